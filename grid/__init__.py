@@ -1,0 +1,1 @@
+"""signworld grid: workspace rasterisation and grid path planning (paper, section 6)."""
