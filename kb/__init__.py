@@ -1,0 +1,66 @@
+"""The sign world model: signs, causal matrices, situations, agents' knowledge bases.
+
+``kb`` knows nothing about files or grids: :mod:`signlang` builds these objects from ``.sign``
+text, :mod:`engine` plans with them.
+"""
+
+from kb.model import (
+    ActionCall,
+    AgentSpec,
+    Capability,
+    CausalMatrix,
+    Circle,
+    Column,
+    Constraint,
+    Feature,
+    Geometry,
+    KnowledgeBase,
+    Literal,
+    Meaning,
+    Operator,
+    Parameter,
+    Point,
+    Polygon,
+    Sign,
+    SignLink,
+    Significance,
+    Value,
+    Variable,
+    World,
+    WorkspaceObstacle,
+    WorkspaceSpec,
+)
+from kb.situations import Event, Situation, event, format_event, format_situation, situation
+
+__all__ = [
+    "ActionCall",
+    "AgentSpec",
+    "Capability",
+    "CausalMatrix",
+    "Circle",
+    "Column",
+    "Constraint",
+    "Event",
+    "Feature",
+    "Geometry",
+    "KnowledgeBase",
+    "Literal",
+    "Meaning",
+    "Operator",
+    "Parameter",
+    "Point",
+    "Polygon",
+    "Sign",
+    "SignLink",
+    "Significance",
+    "Situation",
+    "Value",
+    "Variable",
+    "World",
+    "WorkspaceObstacle",
+    "WorkspaceSpec",
+    "event",
+    "format_event",
+    "format_situation",
+    "situation",
+]

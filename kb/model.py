@@ -1,0 +1,402 @@
+"""The sign world model (paper, sections 4-5) as immutable data.
+
+A :class:`Sign` has a name and three components, each a tuple of causal matrices:
+
+* **image** - how the entity is recognised (``"obstacle 1"``: ``"place X6" | ot1``);
+* **significance** - the generalised actions it takes part in, shared by the coalition
+  (procedural matrices: conditions ``=>`` effects over typed variables);
+* **personal meaning** - how one agent performs such an action: an :class:`Operator`
+  (path planner, skill, message) or a decomposition into sub-actions.
+
+A causal matrix is a sequence of columns; a column is a tuple of features; a feature is a link to
+another sign, a variable, a literal value or a piece of geometry. The ``:`` of the language is an
+image link to a more general sign and is kept in :attr:`Sign.isa`.
+
+Examples
+--------
+>>> place = Sign("place")
+>>> x4 = Sign("place X4", isa=("place",), image=(CausalMatrix(((Point(5.0, 8.0),),)),))
+>>> x4.geometry()
+Point(x=5.0, y=8.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Union
+
+from kb.situations import Event
+
+Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
+
+
+# ---- features ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SignLink:
+    """A feature that links to another sign by name."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A variable of a significance or meaning, written ``?name`` (stored without the ``?``)."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Literal:
+    """A low-level value: a number or a string."""
+
+    value: int | float | str
+
+
+@dataclass(frozen=True)
+class Point:
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Circle:
+    x: float
+    y: float
+    radius: float
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """A simple polygon; vertices in order, not repeating the first one."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+
+Geometry = Union[Point, Circle, Polygon]
+Feature = Union[SignLink, Variable, Literal, Point, Circle, Polygon]
+Column = tuple[Feature, ...]
+GEOMETRY_TYPES = (Point, Circle, Polygon)
+
+
+# ---- causal matrices -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CausalMatrix:
+    """Columns of features; a procedural matrix splits them into conditions and effects.
+
+    For an image or a situation, all columns are in ``conditions`` and ``procedural`` is False.
+    """
+
+    conditions: tuple[Column, ...]
+    effects: tuple[Column, ...] = ()
+    procedural: bool = False
+
+    @property
+    def columns(self) -> tuple[Column, ...]:
+        return self.conditions + self.effects
+
+    def features(self) -> Iterator[Feature]:
+        for column in self.columns:
+            yield from column
+
+    def sign_names(self) -> frozenset[str]:
+        """Names of every sign this matrix links to."""
+        return frozenset(f.name for f in self.features() if isinstance(f, SignLink))
+
+    def variable_names(self) -> frozenset[str]:
+        return frozenset(f.name for f in self.features() if isinstance(f, Variable))
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A declared variable ``?name: type`` (``type`` is a sign name, or None for untyped)."""
+
+    name: str
+    type: str | None = None
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``where ?variable : type`` - the bound sign's image hierarchy must reach ``type``."""
+
+    variable: str
+    type: str
+
+
+@dataclass(frozen=True)
+class Significance:
+    """A procedural feature of a sign's significance: a generalised action with typed variables."""
+
+    action: str
+    parameters: tuple[Parameter, ...]
+    matrix: CausalMatrix
+
+    def parameter(self, name: str) -> Parameter:
+        for parameter in self.parameters:
+            if parameter.name == name:
+                return parameter
+        raise KeyError(f"action {self.action!r} has no parameter ?{name}")
+
+
+@dataclass(frozen=True)
+class Operator:
+    """The lowest level of a personal meaning: something that really acts.
+
+    ``kind`` is ``"path"`` (``name`` a planner: ``astar``, ``theta``, ``lian``, ``auto``),
+    ``"skill"`` (``name`` a skill such as ``destroy``) or ``"message"``.
+    """
+
+    kind: str
+    name: str
+    arguments: tuple[tuple[str, Value], ...] = ()
+
+    def argument(self, name: str, default: Value | None = None) -> Value | None:
+        for key, value in self.arguments:
+            if key == name:
+                return value
+        return default
+
+
+@dataclass(frozen=True)
+class ActionCall:
+    """One sub-action of a decomposed meaning: an action sign applied to arguments."""
+
+    action: str
+    arguments: tuple[Feature, ...] = ()
+
+
+@dataclass(frozen=True)
+class Meaning:
+    """A personal meaning of ``agent`` for the significance of ``action`` (linked by Xi).
+
+    Exactly one of ``operator`` and ``steps`` is given. ``parameters`` refine the types of the
+    significance's variables, ``constraints`` are the ``where`` clauses; ``matrix`` overrides the
+    significance's conditions and effects when the agent's own version differs.
+    """
+
+    agent: str
+    action: str
+    parameters: tuple[Parameter, ...] = ()
+    constraints: tuple[Constraint, ...] = ()
+    operator: Operator | None = None
+    steps: tuple[ActionCall, ...] = ()
+    matrix: CausalMatrix | None = None
+
+    def __post_init__(self) -> None:
+        if (self.operator is None) == (not self.steps):
+            raise ValueError(
+                f"meaning of {self.action!r} for {self.agent!r} needs exactly one of an operator "
+                "and a list of sub-actions"
+            )
+
+
+@dataclass(frozen=True)
+class Sign:
+    """A sign: name, image links ``isa``, and the image, significance and meaning components."""
+
+    name: str
+    isa: tuple[str, ...] = ()
+    image: tuple[CausalMatrix, ...] = ()
+    significance: tuple[Significance, ...] = ()
+    meanings: tuple[Meaning, ...] = ()
+
+    def geometry(self) -> Geometry | None:
+        """The first literal geometry in the image, if any (places and obstacles have one)."""
+        for matrix in self.image:
+            for feature in matrix.features():
+                if isinstance(feature, GEOMETRY_TYPES):
+                    return feature
+        return None
+
+    def image_links(self) -> tuple[str, ...]:
+        """Every sign this sign's image links to: the ``isa`` links first, then image features."""
+        linked = list(self.isa)
+        for matrix in self.image:
+            linked.extend(f.name for f in matrix.features() if isinstance(f, SignLink))
+        return tuple(dict.fromkeys(linked))
+
+    def meanings_of(self, agent: str) -> tuple[Meaning, ...]:
+        return tuple(m for m in self.meanings if m.agent == agent)
+
+
+# ---- workspace, agents, world --------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class WorkspaceObstacle:
+    """A polygon of the workspace; ``type`` None is a wall (indestructible).
+
+    ``name`` is the obstacle sign's name for obstacles known as signs, None for walls.
+    """
+
+    polygon: Polygon
+    type: str | None = None
+    name: str | None = None
+
+
+@dataclass(frozen=True)
+class WorkspaceSpec:
+    """The lowest level of images: what the grid is built from and recognition starts from."""
+
+    bounds: tuple[float, float, float, float]
+    resolution: float = 1.0
+    agent_radius: float = 0.0
+    obstacles: tuple[WorkspaceObstacle, ...] = ()
+
+
+@dataclass(frozen=True)
+class Capability:
+    """What the coalition knows a member can do: an action, restricted by ``where`` clauses."""
+
+    action: str
+    constraints: tuple[Constraint, ...] = ()
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """A coalition member: where it starts, what others know it can do, its cognitive parameters.
+
+    ``start`` is the name of the place sign it starts in; ``position`` its exact start point
+    (the place's point, or the centre of its area). ``parameters`` are raw ``param`` settings;
+    the engine interprets them and documents their defaults.
+    """
+
+    name: str
+    start: str
+    position: tuple[float, float]
+    capabilities: tuple[Capability, ...] = ()
+    parameters: tuple[tuple[str, Value], ...] = ()
+
+    def parameter(self, name: str, default: Value | None = None) -> Value | None:
+        for key, value in self.parameters:
+            if key == name:
+                return value
+        return default
+
+    def can(self, action: str) -> bool:
+        return any(c.action == action for c in self.capabilities)
+
+
+def _index(signs: tuple[Sign, ...]) -> dict[str, Sign]:
+    return {sign.name: sign for sign in signs}
+
+
+@dataclass(frozen=True)
+class KnowledgeBase:
+    """One agent's view: common signs, its specific signs, the signs of the other members.
+
+    Meanings of other agents are not visible here: only this agent's own personal meanings are.
+    What the other members can do is in :attr:`members` (their capabilities).
+    """
+
+    agent: str
+    signs: tuple[Sign, ...]
+    members: tuple[AgentSpec, ...]
+
+    @cached_property
+    def by_name(self) -> Mapping[str, Sign]:
+        return _index(self.signs)
+
+    def sign(self, name: str) -> Sign:
+        try:
+            return self.by_name[name]
+        except KeyError:
+            raise KeyError(f"{self.agent} knows no sign {name!r}") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.by_name
+
+    def own_meanings(self, action: str) -> tuple[Meaning, ...]:
+        """The agent's personal meanings for ``action`` (empty when it cannot do it itself)."""
+        if action not in self.by_name:
+            return ()
+        return self.by_name[action].meanings_of(self.agent)
+
+    def helpers_for(self, action: str) -> tuple[AgentSpec, ...]:
+        """Other members whose significance includes ``action``, in declaration order."""
+        return tuple(m for m in self.members if m.name != self.agent and m.can(action))
+
+
+@dataclass(frozen=True)
+class World:
+    """Everything a ``.sign`` model describes.
+
+    ``signs`` are the common signs; ``specific`` maps an agent's name to the signs only it has;
+    ``goal`` is the coalition's goal situation, already expanded into atomic events;
+    ``facts`` are extra events of the start situation stated by the author.
+    """
+
+    signs: tuple[Sign, ...]
+    agents: tuple[AgentSpec, ...] = ()
+    specific: tuple[tuple[str, tuple[Sign, ...]], ...] = ()
+    workspace: WorkspaceSpec | None = None
+    goal: tuple[Event, ...] = ()
+    facts: tuple[Event, ...] = ()
+
+    @cached_property
+    def by_name(self) -> Mapping[str, Sign]:
+        return _index(self.signs)
+
+    def sign(self, name: str) -> Sign:
+        try:
+            return self.by_name[name]
+        except KeyError:
+            raise KeyError(f"no common sign {name!r}") from None
+
+    def agent(self, name: str) -> AgentSpec:
+        for spec in self.agents:
+            if spec.name == name:
+                return spec
+        raise KeyError(f"no agent {name!r}")
+
+    @property
+    def agent_names(self) -> tuple[str, ...]:
+        return tuple(spec.name for spec in self.agents)
+
+    def specific_signs(self, agent: str) -> tuple[Sign, ...]:
+        for name, signs in self.specific:
+            if name == agent:
+                return signs
+        return ()
+
+    def knowledge_base(self, agent: str) -> KnowledgeBase:
+        """The knowledge base of one agent: common signs overridden by its specific ones."""
+        self.agent(agent)  # raises KeyError for an unknown agent
+        merged = dict(self.by_name)
+        merged.update(_index(self.specific_signs(agent)))
+        members = tuple(spec for spec in self.agents if spec.name != agent)
+        return KnowledgeBase(agent=agent, signs=tuple(merged.values()), members=members)
+
+
+__all__ = [
+    "ActionCall",
+    "AgentSpec",
+    "Capability",
+    "CausalMatrix",
+    "Circle",
+    "Column",
+    "Constraint",
+    "Feature",
+    "GEOMETRY_TYPES",
+    "Geometry",
+    "KnowledgeBase",
+    "Literal",
+    "Meaning",
+    "Operator",
+    "Parameter",
+    "Point",
+    "Polygon",
+    "Sign",
+    "SignLink",
+    "Significance",
+    "Value",
+    "Variable",
+    "World",
+    "WorkspaceObstacle",
+    "WorkspaceSpec",
+]
