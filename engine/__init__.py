@@ -1,0 +1,1 @@
+"""signworld engine: recognition, PMA planning, coalition, simulation, trace and the command line."""
