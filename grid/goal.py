@@ -1,0 +1,108 @@
+"""Fuzzy goal areas (centre + radius) and the paper's consistency check."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from grid.los import as_cell, as_grid
+
+
+@dataclass(frozen=True)
+class GoalArea:
+    """Circle of cells around ``center`` (x, y); ``radius`` in cells, 0 means the centre cell only.
+
+    Examples
+    --------
+    >>> GoalArea((4, 2), 1.5).radius
+    1.5
+    """
+
+    center: tuple[int, int]
+    radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", as_cell(self.center, "goal"))
+        r = float(self.radius)
+        if not math.isfinite(r) or r < 0.0:
+            raise ValueError(f"goal_radius: expected a finite number >= 0, got {self.radius!r}")
+        object.__setattr__(self, "radius", r)
+
+
+def _area_cells(shape: tuple[int, int], goal: GoalArea) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All on-grid cells of the area as (xs, ys, squared distance), row-major order."""
+    h, w = shape
+    cx, cy = goal.center
+    reach = int(math.floor(goal.radius))
+    xs = np.arange(max(0, cx - reach), min(w - 1, cx + reach) + 1)
+    ys = np.arange(max(0, cy - reach), min(h - 1, cy + reach) + 1)
+    if xs.size == 0 or ys.size == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    gy, gx = np.meshgrid(ys, xs, indexing="ij")
+    d2 = (gx - cx) ** 2 + (gy - cy) ** 2
+    # Exact integer comparison against r^2 keeps cells lying on the circle itself.
+    inside = d2 <= goal.radius * goal.radius + 1e-9
+    return gx[inside].astype(np.int64), gy[inside].astype(np.int64), d2[inside].astype(np.int64)
+
+
+def goal_cells(blocked: Any, goal: GoalArea) -> np.ndarray:
+    """Free cells whose centre lies within ``goal.radius`` of ``goal.center``.
+
+    Parameters
+    ----------
+    blocked : array_like of bool, shape (H, W)
+        True = untraversable, indexed ``[y, x]``.
+    goal : GoalArea
+        The centre may lie outside the grid; only on-grid cells are returned.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (k, 2)
+        ``(x, y)`` rows in row-major order (by y, then x).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = np.zeros((3, 3), bool); g[1, 1] = True
+    >>> goal_cells(g, GoalArea((1, 1), 1.0)).tolist()
+    [[1, 0], [0, 1], [2, 1], [1, 2]]
+    """
+    grid = as_grid(blocked)
+    xs, ys, _ = _area_cells(grid.shape, goal)
+    free = ~grid[ys, xs]
+    return np.stack([xs[free], ys[free]], axis=1).reshape(-1, 2)
+
+
+def consistent_goal(blocked: Any, goal: GoalArea) -> GoalArea | None:
+    """The paper's goal-area consistency check.
+
+    A free centre is kept.  Otherwise the nearest free cell of the area becomes the centre, looking
+    ring by ring (Chebyshev distance 1, 2, ...) and breaking ties inside a ring by Euclidean distance,
+    then by ``(y, x)``.  The radius is unchanged.  ``None`` when no free cell lies in the area.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = np.zeros((3, 3), bool); g[1, 1] = True
+    >>> consistent_goal(g, GoalArea((1, 1), 1.0))
+    GoalArea(center=(1, 0), radius=1.0)
+    >>> consistent_goal(g, GoalArea((1, 1))) is None
+    True
+    """
+    grid = as_grid(blocked)
+    h, w = grid.shape
+    cx, cy = goal.center
+    if 0 <= cx < w and 0 <= cy < h and not grid[cy, cx]:
+        return goal
+    xs, ys, d2 = _area_cells(grid.shape, goal)
+    free = ~grid[ys, xs]
+    if not free.any():
+        return None
+    xs, ys, d2 = xs[free], ys[free], d2[free]
+    ring = np.maximum(np.abs(xs - cx), np.abs(ys - cy))
+    best = np.lexsort((xs, ys, d2, ring))[0]
+    return GoalArea((int(xs[best]), int(ys[best])), goal.radius)
