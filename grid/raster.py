@@ -121,6 +121,20 @@ class Grid:
         order = np.argsort(flat, kind="stable")  # stable keeps ids ascending within a cell
         return flat[order], owners[order]
 
+    @cached_property
+    def geometry_index(self) -> tuple[shapely.STRtree, np.ndarray]:
+        """An STRtree over the true polygons of the present obstacles, and their ids (tree order).
+
+        Examples
+        --------
+        >>> tree, ids = rasterize(Workspace((0, 0, 2, 2))).geometry_index
+        >>> ids.tolist()
+        []
+        """
+        ids = np.asarray(self.present, dtype=np.int64)
+        polygons = [self.workspace.obstacles[i].polygon for i in ids]
+        return shapely.STRtree(polygons), ids
+
     def covering(self, flat_cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All (cell index into ``flat_cells``, obstacle id) coverages of the given flat cells.
 
