@@ -1,0 +1,780 @@
+"""Rich renderables for people: the trace as a tree, the plan report, a sign's components.
+
+Every object renders itself (``console.print(TraceTree(trace))``); nothing here prints on its own
+or reads files. The trace tree follows the record tree of :mod:`engine.trace` (agent -> PMA
+iteration -> M/A/P/S steps -> operator calls -> activations and recognition -> messages) and keeps
+long traces readable: runs of similar records without anything notable below them are collapsed,
+``depth`` cuts the tree, ``agent`` keeps one agent's records (and the messages it sent or got).
+
+Examples
+--------
+>>> from engine.trace import Trace
+>>> trace = Trace()
+>>> run = trace.add("run", "plan the coalition", agents=["A1"])
+>>> _ = trace.add("failure", "no plan", parent=run, agent="A1", reason="goal unreachable")
+>>> "goal unreachable" in render_text(TraceTree(trace))
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+from rich.console import Console, ConsoleOptions, Group, RenderResult
+from rich.markup import escape
+from rich.table import Table
+from rich.text import Text
+from rich.tree import Tree
+
+from kb.model import (
+    CausalMatrix,
+    Circle,
+    Column,
+    Feature,
+    Literal,
+    Meaning,
+    Operator,
+    Point,
+    Polygon,
+    Sign,
+    SignLink,
+    Significance,
+    Variable,
+)
+from kb.situations import quote_name
+from engine.trace import Trace, TraceRecord
+
+if TYPE_CHECKING:
+    from engine.result import CoalitionResult
+
+# ---- plain-text formatting shared with explain and the REPL ------------------------------------
+
+
+def _number(value: float) -> str:
+    """Integers without a trailing ``.0``, other numbers with at most three decimals."""
+    as_float = float(value)
+    if as_float.is_integer():
+        return str(int(as_float))
+    return f"{as_float:.3f}".rstrip("0")
+
+
+def format_feature(feature: Feature) -> str:
+    """A feature as written in ``.sign`` text.
+
+    Examples
+    --------
+    >>> format_feature(Point(16.5, 7.0))
+    'point(16.5, 7)'
+    >>> format_feature(SignLink("place X1"))
+    '"place X1"'
+    """
+    if isinstance(feature, SignLink):
+        return quote_name(feature.name)
+    if isinstance(feature, Variable):
+        return f"?{feature.name}"
+    if isinstance(feature, Literal):
+        value = feature.value
+        return f'"{value}"' if isinstance(value, str) else _number(value)
+    if isinstance(feature, Point):
+        return f"point({_number(feature.x)}, {_number(feature.y)})"
+    if isinstance(feature, Circle):
+        return f"circle({_number(feature.x)}, {_number(feature.y)}, {_number(feature.radius)})"
+    if isinstance(feature, Polygon):
+        corners = ", ".join(f"({_number(x)},{_number(y)})" for x, y in feature.vertices)
+        return f"polygon({corners})"
+    return str(feature)
+
+
+def format_column(column: Column) -> str:
+    return ", ".join(format_feature(feature) for feature in column)
+
+
+def format_matrix(matrix: CausalMatrix) -> str:
+    """Columns separated by ``|``; a procedural matrix as ``conditions => effects``.
+
+    Examples
+    --------
+    >>> m = CausalMatrix(((Variable("a"), Variable("from")),), ((Variable("a"), Variable("to")),), True)
+    >>> format_matrix(m)
+    '?a, ?from => ?a, ?to'
+    """
+    conditions = " | ".join(format_column(c) for c in matrix.conditions)
+    if not matrix.procedural:
+        return conditions
+    effects = " | ".join(format_column(c) for c in matrix.effects)
+    return f"{conditions} => {effects}".strip()
+
+
+def format_operator(operator: Operator) -> str:
+    """``path lian(alpha=30, delta=4)``, ``skill destroy``, ``message``.
+
+    Examples
+    --------
+    >>> format_operator(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
+    'path lian(alpha=30, delta=4)'
+    """
+    head = "message" if operator.kind == "message" else f"{operator.kind} {operator.name}"
+    if not operator.arguments:
+        return head
+    arguments = ", ".join(
+        f"{key}={_number(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value}"
+        for key, value in operator.arguments
+    )
+    return f"{head}({arguments})"
+
+
+def _pairs(args: Any) -> list[tuple[str, str]]:
+    """Bindings as (variable, sign) pairs from a mapping or a sequence of pairs."""
+    if isinstance(args, Mapping):
+        return [(str(k), str(v)) for k, v in args.items()]
+    pairs = []
+    for item in args or ():
+        if isinstance(item, (list, tuple)) and len(item) == 2:
+            pairs.append((str(item[0]), str(item[1])))
+        else:
+            pairs.append(("", str(item)))
+    return pairs
+
+
+def format_call(action: str, args: Any) -> str:
+    """``move(A1, "place X4", "place X1")`` from an action and its bindings.
+
+    Examples
+    --------
+    >>> format_call("move", {"a": "A1", "from": "place X4", "to": "place X1"})
+    'move(A1, "place X4", "place X1")'
+    """
+    return f"{action}({', '.join(quote_name(sign) for _, sign in _pairs(args))})"
+
+
+def _event_of(raw: Any) -> frozenset[str]:
+    if isinstance(raw, str):
+        return frozenset((raw,))
+    return frozenset(str(name) for name in raw)
+
+
+def format_event_data(raw: Any) -> str:
+    """An event given as JSON data (a list of sign names).
+
+    Examples
+    --------
+    >>> format_event_data(["place X1", "A1"])
+    'A1, "place X1"'
+    """
+    return ", ".join(quote_name(name) for name in sorted(_event_of(raw)))
+
+
+def format_situation_data(raw: Any, limit: int | None = None) -> str:
+    """A situation given as JSON data (a list of events), at most ``limit`` events shown.
+
+    Examples
+    --------
+    >>> format_situation_data([["A1", "place X4"], ["A2", "place X5"]])
+    'A1, "place X4" | A2, "place X5"'
+    """
+    events = sorted(format_event_data(e) for e in raw or ())
+    if not events:
+        return "∅"
+    if limit is not None and len(events) > limit:
+        return " | ".join(events[:limit]) + f" | … {len(events) - limit} more"
+    return " | ".join(events)
+
+
+def _cell_list(cells: Any) -> list[tuple[int, int]]:
+    """Cells from ``[[x, y], ...]`` or ``{name: [[x, y], ...]}`` data."""
+    if isinstance(cells, Mapping):
+        cells = [cell for group in cells.values() for cell in group]
+    out = []
+    for cell in cells or ():
+        if isinstance(cell, (list, tuple)) and len(cell) == 2:
+            out.append((int(cell[0]), int(cell[1])))
+    return out
+
+
+def format_cells(cells: Any) -> str:
+    """The cells' bounding corners, ``(16,5)–(16,10)``, or one cell ``(3,4)``; empty string if none.
+
+    Examples
+    --------
+    >>> format_cells([[16, 5], [16, 7], [16, 10]])
+    '(16,5)–(16,10)'
+    """
+    listed = _cell_list(cells)
+    if not listed:
+        return ""
+    low = (min(x for x, _ in listed), min(y for _, y in listed))
+    high = (max(x for x, _ in listed), max(y for _, y in listed))
+    if low == high:
+        return f"({low[0]},{low[1]})"
+    return f"({low[0]},{low[1]})–({high[0]},{high[1]})"
+
+
+def _value(value: Any) -> str:
+    try:
+        return f"{float(value):.2f}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
+# ---- the trace tree ----------------------------------------------------------------------------
+
+KIND_LABELS: Mapping[str, tuple[str, str]] = {
+    "run": ("run", "bold"),
+    "round": ("round", "bold blue"),
+    "agent": ("agent", "bold magenta"),
+    "pma": ("PMA", "bold cyan"),
+    "m_step": ("M-step", "cyan"),
+    "a_step": ("A-step", "cyan"),
+    "p_step": ("P-step", "cyan"),
+    "s_step": ("S-step", "cyan"),
+    "operator": ("operator", "yellow"),
+    "activation": ("activation", "green"),
+    "recognition": ("recognition", "bold green"),
+    "message": ("message", "bold magenta"),
+    "wait": ("wait", "magenta"),
+    "failure": ("failure", "bold red"),
+    "simulation": ("simulation", "bold blue"),
+}
+
+# Records that matter for understanding a run: never hidden inside a collapsed run of siblings.
+NOTABLE_KINDS = frozenset({"operator", "recognition", "message", "wait", "failure", "simulation"})
+
+
+def _details(record: TraceRecord, limit: int) -> list[str]:
+    """Lines under a record's headline, from its data (kind by kind, see engine.trace)."""
+    data = record.data
+    kind = record.kind
+    lines: list[str] = []
+    if kind == "run" and data.get("agents"):
+        lines.append("agents: " + ", ".join(map(str, data["agents"])))
+    elif kind in ("agent", "pma"):
+        if "start" in data:
+            lines.append("start: " + format_situation_data(data["start"], limit))
+        if "goal" in data:
+            lines.append("goal:  " + format_situation_data(data["goal"], limit))
+    elif kind == "m_step":
+        candidates = list(data.get("candidates") or ())
+        chosen = data.get("chosen")
+        for index, candidate in enumerate(candidates[:limit]):
+            mark = "✔" if index == chosen else "·"
+            call = format_call(str(candidate.get("action", "?")), candidate.get("args", ()))
+            lines.append(f"{mark} {call}  covers {candidate.get('coverage', '?')}")
+        if len(candidates) > limit:
+            lines.append(f"… {len(candidates) - limit} more candidates")
+        if chosen is None and candidates:
+            lines.append("no candidate chosen")
+        elif not candidates:
+            lines.append("no candidates")
+    elif kind == "a_step":
+        call = format_call(str(data.get("action", "?")), data.get("args", ()))
+        if data.get("meaning") == "message":
+            lines.append(f"{call}: no own meaning, ask {data.get('helper')}")
+        elif data.get("meaning"):
+            lines.append(f"{call}: own meaning")
+        if data.get("reason"):
+            lines.append(f"why: {data['reason']}")
+    elif kind == "p_step":
+        if "action" in data:
+            lines.append("regress " + format_call(str(data["action"]), data.get("args", ())))
+        if "goal" in data:
+            lines.append("new goal: " + format_situation_data(data["goal"], limit))
+    elif kind == "s_step":
+        path = [str(p) for p in data.get("activation_path") or ()]
+        if path:
+            lines.append("activation: " + " → ".join(path))
+    elif kind == "operator":
+        parts = [str(data.get("operator", "operator")), f"status {data.get('status', '?')}"]
+        if data.get("length"):
+            parts.append(f"length {float(data['length']):.2f}")
+        if data.get("max_turn_deg") is not None and data.get("status") == "ok":
+            parts.append(f"max turn {float(data['max_turn_deg']):.1f}°")
+        if data.get("expansions") is not None:
+            parts.append(f"{data['expansions']} expansions")
+        lines.append(", ".join(parts))
+        if data.get("blocking"):
+            lines.append("blocked by " + ", ".join(quote_name(str(b)) for b in data["blocking"]))
+        if data.get("cells"):
+            count = len(_cell_list(data["cells"]))
+            lines.append(f"cells {format_cells(data['cells'])} ({count} cells)")
+    elif kind == "activation":
+        lines.append(
+            f"{data.get('source')} → {quote_name(str(data.get('target')))} ({_value(data.get('value'))})"
+        )
+    elif kind == "recognition":
+        features = [str(f) for f in data.get("features") or ()]
+        if features:
+            shown = ", ".join(features[:limit])
+            more = f", … {len(features) - limit} more" if len(features) > limit else ""
+            lines.append(f"features: {shown}{more}")
+        actualised = data.get("actualised") or ()
+        lines.append(
+            "actualised: "
+            + (
+                ", ".join(
+                    f"{quote_name(str(a.get('sign')))} {_value(a.get('value'))}" for a in actualised
+                )
+                or "nothing"
+            )
+        )
+    elif kind == "message":
+        call = format_call(str(data.get("action", "?")), data.get("args", ()))
+        lines.append(f"message {data.get('id')}: {data.get('from')} → {data.get('to')}: {call}")
+        if data.get("reason"):
+            lines.append(f"why: {data['reason']}")
+        if "accepted" in data and data["accepted"] is not None:
+            lines.append("accepted" if data["accepted"] else "refused")
+    elif kind == "wait":
+        lines.append(f"awaits {format_event_data(data.get('event', ()))} (message {data.get('message')})")
+    elif kind == "failure":
+        if data.get("reason"):
+            lines.append(str(data["reason"]))
+    elif kind == "simulation":
+        lines.append(("ok" if data.get("ok") else "FAILED") + f", makespan {_value(data.get('makespan'))}")
+        for problem in list(data.get("problems") or ())[:limit]:
+            lines.append(f"problem: {problem}")
+    return [line for line in lines if line and line != record.summary]
+
+
+def _chains(edges: Sequence[tuple[str, str, Any]], limit: int) -> list[str]:
+    """Maximal source -> target chains through the given activation edges, in record order."""
+    outgoing: dict[str, list[tuple[str, Any]]] = {}
+    targets = set()
+    for source, target, value in edges:
+        outgoing.setdefault(source, []).append((target, value))
+        targets.add(target)
+    starts = list(dict.fromkeys(s for s, _, _ in edges if s not in targets)) or [edges[0][0]]
+    chains: list[str] = []
+
+    def walk(node: str, text: str, seen: frozenset[str]) -> None:
+        if len(chains) >= limit:
+            return
+        following = [(t, v) for t, v in outgoing.get(node, ()) if t not in seen]
+        if not following:
+            chains.append(text)
+            return
+        for target, value in following:
+            walk(target, f"{text} → {quote_name(target)} ({_value(value)})", seen | {target})
+
+    for start in starts:
+        walk(start, start, frozenset((start,)))
+    return chains
+
+
+class TraceTree:
+    """The trace as a rich tree.
+
+    Parameters
+    ----------
+    trace
+        The run's trace.
+    depth
+        Number of levels shown (1: the top records only); None shows everything.
+    agent
+        Keep only this agent's records, the messages it sent or received, and the records above
+        them.
+    root
+        Show only the subtree of this record id.
+    collapse
+        Runs of more than this many similar sibling records (same kind, nothing notable below)
+        are shown as their first two, a ``… n similar`` line and their last one.
+    limit
+        At most this many items of a list (candidates, events, features) per record.
+
+    Examples
+    --------
+    >>> trace = Trace()
+    >>> _ = trace.add("s_step", "A1 moves", agent="A1", activation_path=["I move", "path lian"])
+    >>> "I move → path lian" in render_text(TraceTree(trace))
+    True
+    """
+
+    def __init__(
+        self,
+        trace: Trace,
+        *,
+        depth: int | None = None,
+        agent: str | None = None,
+        root: int | None = None,
+        collapse: int = 4,
+        limit: int = 8,
+    ) -> None:
+        if depth is not None and depth < 1:
+            raise ValueError(f"depth must be at least 1, got {depth}")
+        if root is not None and not 0 <= root < len(trace):
+            raise ValueError(f"the trace has no record {root} (ids 0–{len(trace) - 1})")
+        self.trace = trace
+        self.depth = depth
+        self.agent = agent
+        self.root = root
+        self.collapse = max(collapse, 3)
+        self.limit = limit
+        self._visible = self._visibility()
+        self._notable = self._notability()
+
+    # -- which records are shown
+
+    def _involves(self, record: TraceRecord) -> bool | None:
+        """True: the agent's own record; False: another agent's; None: neutral."""
+        if record.kind == "message" and self.agent in (record.data.get("from"), record.data.get("to")):
+            return True
+        if record.agent is None:
+            return None
+        return record.agent == self.agent
+
+    def _visibility(self) -> list[bool]:
+        records = list(self.trace)
+        if self.agent is None:
+            return [True] * len(records)
+        involves = [self._involves(r) for r in records]
+        # Children always have larger ids than their parent: one pass up, one pass down.
+        own_below = [flag is True for flag in involves]
+        for record in reversed(records):
+            if own_below[record.id] and record.parent is not None and involves[record.id] is not False:
+                own_below[record.parent] = True
+        own_context = [False] * len(records)
+        visible = [False] * len(records)
+        for record in records:
+            parent = record.parent
+            if involves[record.id] is False or (parent is not None and not visible[parent]):
+                continue
+            own_context[record.id] = involves[record.id] is True or (
+                parent is not None and own_context[parent]
+            )
+            visible[record.id] = own_context[record.id] or own_below[record.id]
+        return visible
+
+    def _notability(self) -> list[bool]:
+        notable = [False] * len(self.trace)
+        for record in reversed(list(self.trace)):
+            if record.kind in NOTABLE_KINDS:
+                notable[record.id] = True
+            if notable[record.id] and record.parent is not None:
+                notable[record.parent] = True
+        return notable
+
+    def _children(self, record_id: int | None) -> list[TraceRecord]:
+        if record_id is None:
+            candidates = self.trace.roots()
+        else:
+            candidates = self.trace.children(record_id)
+        return [r for r in candidates if self._visible[r.id]]
+
+    # -- rendering
+
+    def _label(self, record: TraceRecord) -> Text:
+        tag, style = KIND_LABELS.get(record.kind, (record.kind, "bold"))
+        text = Text()
+        text.append(tag, style=style)
+        if record.agent and record.kind not in ("agent",):
+            text.append(f" [{record.agent}]", style="magenta")
+        text.append(" ")
+        text.append(record.summary)
+        text.append(f"  #{record.id}", style="dim")
+        for line in _details(record, self.limit):
+            text.append("\n  ")
+            text.append(line, style="red" if record.kind == "failure" else "")
+        return text
+
+    def _count_below(self, record_id: int) -> int:
+        total = 0
+        stack = [record_id]
+        while stack:
+            children = self._children(stack.pop())
+            total += len(children)
+            stack.extend(c.id for c in children)
+        return total
+
+    def _add_children(self, node: Tree, record_id: int | None, level: int) -> None:
+        children = self._children(record_id)
+        if self.depth is not None and level > self.depth:
+            if children:
+                hidden = self._count_below(record_id) if record_id is not None else len(children)
+                node.add(Text(f"… {hidden} records below (raise the depth to see them)", style="dim"))
+            return
+        for group in self._groups(children):
+            if isinstance(group, Text):
+                node.add(group)
+                continue
+            record = group
+            child = node.add(self._label(record))
+            self._add_children(child, record.id, level + 1)
+
+    def _groups(self, children: list[TraceRecord]) -> list[TraceRecord | Text]:
+        """The children to show: activation runs joined into chains, similar runs collapsed."""
+        out: list[TraceRecord | Text] = []
+        index = 0
+        while index < len(children):
+            record = children[index]
+            end = index + 1
+            if record.kind == "activation" and not self.trace.children(record.id):
+                while (
+                    end < len(children)
+                    and children[end].kind == "activation"
+                    and not self.trace.children(children[end].id)
+                ):
+                    end += 1
+                out.append(self._activation_group(children[index:end]))
+            else:
+                while (
+                    end < len(children)
+                    and children[end].kind == record.kind
+                    and not self._notable[children[end].id]
+                    and not self._notable[record.id]
+                ):
+                    end += 1
+                run = children[index:end]
+                if len(run) > self.collapse:
+                    hidden = run[2:-1]
+                    out.extend(run[:2])
+                    out.append(
+                        Text(
+                            f"… {len(hidden)} similar {KIND_LABELS.get(record.kind, (record.kind,))[0]}"
+                            f" records (#{hidden[0].id}–#{hidden[-1].id})",
+                            style="dim",
+                        )
+                    )
+                    out.append(run[-1])
+                else:
+                    out.extend(run)
+            index = end
+        return out
+
+    def _activation_group(self, records: list[TraceRecord]) -> Text:
+        edges = [
+            (str(r.data.get("source")), str(r.data.get("target")), r.data.get("value"))
+            for r in records
+        ]
+        text = Text()
+        text.append("activation", style="green")
+        text.append(f" spreading, {len(records)} links  #{records[0].id}–#{records[-1].id}", style="dim")
+        chains = _chains(edges, self.limit)
+        for chain in chains:
+            text.append("\n  " + chain)
+        total = len(_chains(edges, self.limit + 1))
+        if total > len(chains):
+            text.append("\n  … more chains", style="dim")
+        return text
+
+    def tree(self) -> Tree:
+        """The rich :class:`~rich.tree.Tree` (what the console prints)."""
+        if self.root is not None:
+            top = Tree(self._label(self.trace[self.root]))
+            self._add_children(top, self.root, 2)
+            return top
+        title = f"trace: {len(self.trace)} records"
+        if self.agent is not None:
+            title += f", agent {self.agent}"
+        top = Tree(Text(title, style="bold"))
+        self._add_children(top, None, 1)
+        if not self._children(None):
+            top.add(Text("no records" if self.agent is None else f"no records of {self.agent}", style="dim"))
+        return top
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        yield self.tree()
+
+
+# ---- the plan report --------------------------------------------------------------------------
+
+
+def format_args(args: Iterable[tuple[str, str]]) -> str:
+    return ", ".join(quote_name(sign) for _, sign in args)
+
+
+class PlanReport:
+    """The coalition's plan for people: outcome, each agent's steps, messages, simulation.
+
+    Examples
+    --------
+    ``console.print(PlanReport(plan_coalition(world)))``
+    """
+
+    def __init__(self, result: CoalitionResult) -> None:
+        self.result = result
+
+    def _agent_table(self, agent: str, steps: Sequence[Any]) -> Table:
+        table = Table(title=f"{agent}: {len(steps)} steps", title_justify="left", expand=False)
+        for column in ("step", "action", "operator", "length", "serves", "why"):
+            table.add_column(column, overflow="fold")
+        for step in steps:
+            length = f"{step.length:.2f}" if step.kind == "move" and step.path else ""
+            if length and step.max_turn_deg:
+                length += f" ∠{step.max_turn_deg:.0f}°"
+            table.add_row(
+                step.id,
+                f"{step.action}({format_args(step.args)})",
+                step.operator + (f" [m{step.message_id}]" if step.message_id is not None else ""),
+                length,
+                " | ".join(format_event_data(e) for e in step.serves),
+                step.reason,
+            )
+        return table
+
+    def _message_table(self) -> Table:
+        table = Table(title="messages", title_justify="left")
+        for column in ("id", "from → to", "request", "effect", "why", "answer"):
+            table.add_column(column, overflow="fold")
+        for message in self.result.messages:
+            table.add_row(
+                f"m{message.id}",
+                f"{message.sender} → {message.receiver}",
+                f"{message.action}({format_args(message.args)})",
+                " | ".join(format_event_data(e) for e in message.effect),
+                message.reason,
+                ("accepted" if message.accepted else "refused")
+                + (f": {message.answer}" if message.answer else ""),
+            )
+        return table
+
+    def renderables(self) -> list[Any]:
+        result = self.result
+        parts: list[Any] = []
+        headline = Text()
+        if result.success:
+            headline.append("✔ plan found", style="bold green")
+        else:
+            headline.append("✘ no plan", style="bold red")
+        if result.reason:
+            headline.append(f": {result.reason}")
+        parts.append(headline)
+        for agent, steps in result.steps.items():
+            parts.append(self._agent_table(agent, steps))
+        if result.messages:
+            parts.append(self._message_table())
+        if result.destroyed:
+            parts.append(Text("destroyed: " + ", ".join(quote_name(n) for n in result.destroyed)))
+        simulation = result.simulation
+        if simulation is not None:
+            line = Text("simulation: ")
+            if simulation.ok:
+                line.append("ok", style="green")
+            else:
+                line.append("FAILED", style="bold red")
+            line.append(f", makespan {simulation.makespan:.2f}")
+            arrived = [a for a, inside in simulation.in_goal.items() if inside]
+            if simulation.in_goal:
+                line.append(f", in the goal area: {', '.join(arrived) or 'nobody'}")
+            parts.append(line)
+            for problem in simulation.problems:
+                parts.append(Text(f"  problem: {problem}", style="red"))
+        return parts
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        yield Group(*self.renderables())
+
+
+# ---- a sign ------------------------------------------------------------------------------------
+
+
+def format_significance(significance: Significance) -> str:
+    """``move(?a: agent, ?from: place, ?to: place): ?a, ?from => ?a, ?to``."""
+    parameters = ", ".join(
+        f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in significance.parameters
+    )
+    return f"{significance.action}({parameters}): {format_matrix(significance.matrix)}"
+
+
+def format_meaning(meaning: Meaning) -> str:
+    """``A2: destroy(?o: obstacle) where ?o : ot1 -> skill destroy``."""
+    text = f"{meaning.agent}: {meaning.action}"
+    if meaning.parameters:
+        text += "(" + ", ".join(
+            f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in meaning.parameters
+        ) + ")"
+    for constraint in meaning.constraints:
+        text += f" where ?{constraint.variable} : {quote_name(constraint.type)}"
+    if meaning.operator is not None:
+        text += " → " + format_operator(meaning.operator)
+    else:
+        text += " → " + "; ".join(
+            f"{quote_name(call.action)}({', '.join(format_feature(f) for f in call.arguments)})"
+            for call in meaning.steps
+        )
+    if meaning.matrix is not None:
+        text += f"  [{format_matrix(meaning.matrix)}]"
+    return text
+
+
+class SignView:
+    """A sign's components as a tree: image matrices with their columns, significance, meanings.
+
+    Examples
+    --------
+    >>> sign = Sign("obstacle 1", isa=("obstacle",),
+    ...             image=(CausalMatrix(((SignLink("place X6"),), (SignLink("ot1"),))),))
+    >>> '"place X6" | ot1' in render_text(SignView(sign))
+    True
+    """
+
+    def __init__(self, sign: Sign) -> None:
+        self.sign = sign
+
+    def tree(self) -> Tree:
+        sign = self.sign
+        title = Text(quote_name(sign.name), style="bold")
+        if sign.isa:
+            title.append(" : " + ", ".join(quote_name(n) for n in sign.isa), style="cyan")
+        top = Tree(title)
+        if sign.image:
+            image = top.add(Text("image", style="green"))
+            for index, matrix in enumerate(sign.image, 1):
+                node = image.add(f"matrix {index}: {format_matrix(matrix)}")
+                for number, column in enumerate(matrix.columns, 1):
+                    node.add(Text(f"column {number}: {format_column(column)}", style="dim"))
+        if sign.significance:
+            branch = top.add(Text("significance", style="yellow"))
+            for significance in sign.significance:
+                branch.add(format_significance(significance))
+        if sign.meanings:
+            branch = top.add(Text("personal meanings", style="magenta"))
+            for meaning in sign.meanings:
+                branch.add(format_meaning(meaning))
+        if not (sign.image or sign.significance or sign.meanings):
+            top.add(Text("no image, significance or meaning", style="dim"))
+        return top
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        yield self.tree()
+
+
+def render_text(renderable: Any, width: int = 100) -> str:
+    """A renderable as plain text (for tests, explanations and non-terminal output).
+
+    Examples
+    --------
+    >>> render_text(Text("hello"))
+    'hello\\n'
+    """
+    console = Console(record=True, width=width, file=_NullFile(), color_system=None)
+    console.print(renderable)
+    return console.export_text()
+
+
+class _NullFile:
+    """A write-only sink so a recording console prints nowhere."""
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        return None
+
+
+__all__ = [
+    "KIND_LABELS",
+    "PlanReport",
+    "SignView",
+    "TraceTree",
+    "format_call",
+    "format_cells",
+    "format_column",
+    "format_event_data",
+    "format_feature",
+    "format_matrix",
+    "format_meaning",
+    "format_operator",
+    "format_significance",
+    "format_situation_data",
+    "render_text",
+]
