@@ -40,6 +40,28 @@ def cache_dir() -> Path:
 # Must happen before the first `import numba` anywhere in the process to take effect.
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
 
-from numba import njit  # noqa: E402  (the environment above has to be set first)
+from typing import Any, Callable  # noqa: E402
+
+import numba  # noqa: E402  (the environment above has to be set first)
+
+
+def njit(*args: Any, **kwargs: Any) -> Any:
+    """``numba.njit`` that caches only functions of the installed ``grid`` package.
+
+    numba keys its cache on the source file but pickles the module name: a kernel compiled while
+    a file runs under another name (``python -m doctest grid/los.py``) would poison the cache of
+    the normal import, so such runs compile without caching.
+    """
+    if args and callable(args[0]) and len(args) == 1 and not kwargs:
+        return njit()(args[0])
+
+    def decorate(func: Callable[..., Any]) -> Any:
+        options = dict(kwargs)
+        if not str(getattr(func, "__module__", "")).startswith("grid."):
+            options["cache"] = False
+        return numba.njit(*args, **options)(func)
+
+    return decorate
+
 
 __all__ = ["njit", "cache_dir"]

@@ -1,0 +1,422 @@
+"""LIAN (Yakovlev et al. 2015): angle-constrained any-angle search on a grid.
+
+A search state is a cell together with the direction it was entered from (a node of the circle of
+radius Δ around its parent).  Successors of a state lie on the midpoint (Bresenham) circle of radius
+Δ around its cell; one is kept only when the turn from the incoming segment is at most α and the
+segment has line of sight.  As in the reference implementation, a (cell, incoming direction) state
+is expanded once (the closed list is keyed on cell and parent), f = g + hweight * h.  The goal is
+attached directly from any state within Δ of it whose turn into it is within α.
+
+Options: eLIAN's variable Δ (halve Δ when a state has no feasible successor, grow it back after
+``GROW_AFTER`` steps), post-smoothing (drop vertices when line of sight and both adjacent turns
+allow), a step limit and a clearance radius (swept disc line of sight).
+"""
+
+from __future__ import annotations
+
+import math
+import mmap
+from typing import Any
+
+import numpy as np
+
+from grid._jit import njit
+from grid.los import los_kernel
+from grid.result import PathResult
+from grid.search import (EXHAUSTED, FOUND, STEP_LIMIT, check_los, check_step_limit, clock, failure,
+                         finish, heap_pop, heap_push, make_problem, pre_search)
+
+GROW_AFTER = 2  # variable Δ: successful steps at a reduced Δ before it grows back (eLIAN's k)
+
+
+def midpoint_circle(radius: int) -> np.ndarray:
+    """Cells of the midpoint (Bresenham) circle of ``radius`` around the origin, by angle.
+
+    Radius 1 gives the 8 neighbours (the midpoint rule alone would drop the diagonals).
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (k, 2)
+        ``(dx, dy)`` offsets sorted counter-clockwise from the +x axis.
+
+    Examples
+    --------
+    >>> midpoint_circle(1).tolist()
+    [[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]]
+    """
+    if radius < 1:
+        raise ValueError(f"delta: expected an integer >= 1, got {radius!r}")
+    pts: set[tuple[int, int]] = {(1, 1), (-1, 1), (1, -1), (-1, -1)} if radius == 1 else set()
+    x, y, err = radius, 0, 1 - radius
+    while x >= y:
+        for a, b in ((x, y), (y, x)):
+            pts.update({(a, b), (-a, b), (a, -b), (-a, -b)})
+        y += 1
+        if err < 0:
+            err += 2 * y + 1
+        else:
+            x -= 1
+            err += 2 * (y - x) + 1
+    ordered = sorted(pts, key=lambda p: (math.atan2(p[1], p[0]) % (2 * math.pi), p))
+    return np.array(ordered, dtype=np.int64)
+
+
+def delta_levels(delta: int, variable: bool) -> list[int]:
+    """The Δ values searched: ``[delta]``, or ``delta, delta // 2, ..., 1`` with variable Δ.
+
+    Examples
+    --------
+    >>> delta_levels(5, True)
+    [5, 2, 1]
+    """
+    levels = [delta]
+    while variable and levels[-1] > 1:
+        levels.append(max(1, levels[-1] // 2))
+    return levels
+
+
+@njit(cache=True)
+def _grow_i64(a: np.ndarray) -> np.ndarray:
+    b = np.empty(2 * a.shape[0], np.int64)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _grow_f64(a: np.ndarray) -> np.ndarray:
+    b = np.empty(2 * a.shape[0], np.float64)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
+    d = math.sqrt((x - hx) * (x - hx) + (y - hy) * (y - hy)) - hrad
+    return w * d if d > 0.0 else 0.0
+
+
+@njit(cache=True)
+def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int, ty: int, hx: int,
+                hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
+                lvl_r: np.ndarray, cos_alpha: float, hweight: float, los_mode: int, clearance: float,
+                grow_after: int, step_limit: int, table: np.ndarray):
+    """The LIAN search.  ``table[cell * ndir + dir]`` is 0 (unseen), ``node + 1`` (open) or
+    ``-(node + 1)`` (closed); it must be zero-filled by the caller (a lazily zeroed allocation keeps
+    short searches cheap).  Returns ``(status, cells (k, 2), expansions, generated)``."""
+    h, w = blocked.shape
+    ndir = offs.shape[0]
+    nlev = lvl_lo.shape[0]
+    norms = np.empty(ndir, np.float64)
+    for j in range(ndir):
+        norms[j] = math.sqrt(offs[j, 0] * offs[j, 0] + offs[j, 1] * offs[j, 1])
+    cap = 1024
+    # Node data packed as int64 (cell, parent, dir, level, steps at level) plus g.
+    ncell = np.empty(cap, np.int64)
+    npar = np.empty(cap, np.int64)
+    ndirv = np.empty(cap, np.int64)
+    nlvl = np.empty(cap, np.int64)
+    ncnt = np.empty(cap, np.int64)
+    ng = np.empty(cap, np.float64)
+    hf = np.empty(1024, np.float64)
+    hg = np.empty(1024, np.float64)
+    hv = np.empty(1024, np.int64)
+    ncell[0] = sy * w + sx
+    npar[0] = -1
+    ndirv[0] = -1
+    nlvl[0] = 0
+    ncnt[0] = 0
+    ng[0] = 0.0
+    nodes = 1
+    hf, hg, hv = heap_push(hf, hg, hv, 0, _h(sx, sy, hx, hy, hrad, hweight), 0.0, 0)
+    size = 1
+    expansions = 0
+    generated = 1
+    found = -1
+    status = EXHAUSTED
+    target_free = not blocked[ty, tx]
+    while size > 0:
+        fc, gc, n = heap_pop(hf, hg, hv, size)
+        size -= 1
+        if gc != ng[n]:
+            continue  # superseded by a cheaper way into the same state
+        d = ndirv[n]
+        c = ncell[n]
+        if d >= 0:
+            key = c * ndir + d
+            if table[key] != n + 1:
+                continue
+            table[key] = -(n + 1)
+        x = c % w
+        y = c // w
+        if mask[y, x]:
+            found = n
+            status = FOUND
+            break
+        if d < 0 and n != 0:
+            continue  # a goal attachment can only end the search
+        if step_limit >= 0 and expansions >= step_limit:
+            status = STEP_LIMIT
+            break
+        expansions += 1
+        g = ng[n]
+        lvl = nlvl[n]
+        if d >= 0:
+            ix = offs[d, 0]
+            iy = offs[d, 1]
+            inorm = norms[d]
+        else:
+            ix = 0
+            iy = 0
+            inorm = 0.0
+        while True:
+            feasible = False
+            for j in range(lvl_lo[lvl], lvl_hi[lvl]):
+                ox = offs[j, 0]
+                oy = offs[j, 1]
+                nx = x + ox
+                ny = y + oy
+                if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
+                    continue
+                if d >= 0 and (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
+                    continue
+                key2 = (ny * w + nx) * ndir + j
+                t = table[key2]
+                if t < 0:
+                    continue
+                cand = g + norms[j]
+                if t > 0 and ng[t - 1] <= cand:
+                    feasible = True
+                    continue
+                if not los_kernel(blocked, x, y, nx, ny, los_mode, clearance):
+                    continue
+                feasible = True
+                if t > 0:
+                    m = t - 1
+                else:
+                    if nodes == ncell.shape[0]:
+                        ncell = _grow_i64(ncell)
+                        npar = _grow_i64(npar)
+                        ndirv = _grow_i64(ndirv)
+                        nlvl = _grow_i64(nlvl)
+                        ncnt = _grow_i64(ncnt)
+                        ng = _grow_f64(ng)
+                    m = nodes
+                    nodes += 1
+                    ncell[m] = ny * w + nx
+                    ndirv[m] = j
+                    table[key2] = m + 1
+                # An open state has no children yet, so re-parenting it in place is safe.
+                npar[m] = n
+                ng[m] = cand
+                sl = lvl
+                sc = 0
+                if lvl > 0:
+                    sc = (ncnt[n] if lvl == nlvl[n] else 0) + 1
+                    if sc >= grow_after:
+                        sl = lvl - 1
+                        sc = 0
+                nlvl[m] = sl
+                ncnt[m] = sc
+                hf, hg, hv = heap_push(hf, hg, hv, size, cand + _h(nx, ny, hx, hy, hrad, hweight), cand, m)
+                size += 1
+                generated += 1
+            if feasible or lvl == nlev - 1:
+                break
+            lvl += 1
+        # Attach the goal directly when it is within the current Δ (also covers start near goal).
+        gdx = tx - x
+        gdy = ty - y
+        gd = math.sqrt(gdx * gdx + gdy * gdy)
+        if target_free and gd > 0.0 and gd <= lvl_r[lvl] + 1e-9:
+            ok = d < 0 or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
+            if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
+                if nodes == ncell.shape[0]:
+                    ncell = _grow_i64(ncell)
+                    npar = _grow_i64(npar)
+                    ndirv = _grow_i64(ndirv)
+                    nlvl = _grow_i64(nlvl)
+                    ncnt = _grow_i64(ncnt)
+                    ng = _grow_f64(ng)
+                m = nodes
+                nodes += 1
+                ncell[m] = ty * w + tx
+                npar[m] = n
+                ndirv[m] = -1
+                nlvl[m] = lvl
+                ncnt[m] = 0
+                ng[m] = g + gd
+                hf, hg, hv = heap_push(hf, hg, hv, size, g + gd, g + gd, m)
+                size += 1
+                generated += 1
+    if found < 0:
+        return status, np.zeros((0, 2), np.int64), expansions, generated
+    count = 0
+    m = found
+    while m >= 0:
+        count += 1
+        m = npar[m]
+    cells = np.empty((count, 2), np.int64)
+    m = found
+    for i in range(count - 1, -1, -1):
+        cells[i, 0] = ncell[m] % w
+        cells[i, 1] = ncell[m] // w
+        m = npar[m]
+    return status, cells, expansions, generated
+
+
+@njit(cache=True)
+def _turn_ok(ax: int, ay: int, bx: int, by: int, cx: int, cy: int, cos_alpha: float) -> bool:
+    ux = bx - ax
+    uy = by - ay
+    vx = cx - bx
+    vy = cy - by
+    nu = math.sqrt(ux * ux + uy * uy)
+    nv = math.sqrt(vx * vx + vy * vy)
+    return ux * vx + uy * vy >= cos_alpha * nu * nv - 1e-9
+
+
+@njit(cache=True)
+def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_mode: int,
+                  clearance: float) -> np.ndarray:
+    """Greedy post-smoothing: from each kept vertex jump to the farthest later vertex that has line
+    of sight and keeps the turn at both ends within α (the original next step always qualifies)."""
+    k = path.shape[0]
+    keep = np.empty(k, np.int64)
+    keep[0] = 0
+    nk = 1
+    i = 0
+    while i < k - 1:
+        nxt = i + 1
+        for j in range(k - 1, i + 1, -1):
+            if nk >= 2:
+                p = keep[nk - 2]
+                if not _turn_ok(path[p, 0], path[p, 1], path[i, 0], path[i, 1], path[j, 0], path[j, 1], cos_alpha):
+                    continue
+            if j < k - 1 and not _turn_ok(path[i, 0], path[i, 1], path[j, 0], path[j, 1], path[j + 1, 0],
+                                          path[j + 1, 1], cos_alpha):
+                continue
+            if los_kernel(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1], los_mode, clearance):
+                nxt = j
+                break
+        keep[nk] = nxt
+        nk += 1
+        i = nxt
+    out = np.empty((nk, 2), np.int64)
+    for t in range(nk):
+        out[t, 0] = path[keep[t], 0]
+        out[t, 1] = path[keep[t], 1]
+    return out
+
+
+def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0) -> tuple[float, int, float, float]:
+    """Validate LIAN parameters; returns them normalised.
+
+    Examples
+    --------
+    >>> check_lian_params(30, 5, 2)
+    (30.0, 5, 2.0, 0.0)
+    """
+    try:
+        a = float(alpha)
+    except (TypeError, ValueError):
+        raise ValueError(f"alpha: expected a number of degrees in (0, 180], got {alpha!r}") from None
+    if not (0.0 < a <= 180.0):
+        raise ValueError(f"alpha: expected a number of degrees in (0, 180], got {alpha!r}")
+    if isinstance(delta, (bool, np.bool_)) or not isinstance(delta, (int, np.integer)) or delta < 1:
+        raise ValueError(f"delta: expected an integer >= 1, got {delta!r}")
+    try:
+        wgt = float(hweight)
+    except (TypeError, ValueError):
+        raise ValueError(f"hweight: expected a finite number >= 0, got {hweight!r}") from None
+    if not math.isfinite(wgt) or wgt < 0.0:
+        raise ValueError(f"hweight: expected a finite number >= 0, got {hweight!r}")
+    try:
+        r = float(clearance)
+    except (TypeError, ValueError):
+        raise ValueError(f"clearance: expected a finite number >= 0, got {clearance!r}") from None
+    if not math.isfinite(r) or r < 0.0:
+        raise ValueError(f"clearance: expected a finite number >= 0, got {clearance!r}")
+    return a, int(delta), wgt, r
+
+
+def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5,
+         hweight: float = 2.0, goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False,
+         smoothing: bool = False, step_limit: int | None = None, clearance: float = 0.0) -> PathResult:
+    """Angle-constrained path: every turn between consecutive sections is at most ``alpha``.
+
+    Parameters
+    ----------
+    blocked : array_like of bool, shape (H, W)
+        True = untraversable, indexed ``[y, x]``.
+    start, goal : (x, y)
+        Start cell and goal-area centre (a blocked centre is replaced by the consistency check).
+    alpha : float
+        Maximum turn in degrees, in (0, 180].
+    delta : int
+        Section length Δ in cells (radius of the successor circle).
+    hweight : float
+        Heuristic weight (the reference default is 2; 1 gives shorter paths, much more slowly).
+    goal_radius : float
+        Goal-area radius in cells; reaching any free cell of the area ends the search.
+    los : {"exact", "bresenham"}
+        Line-of-sight test of the sections.
+    variable_delta : bool
+        eLIAN: halve Δ where no successor fits, grow it back after a few steps.
+    smoothing : bool
+        Remove vertices afterwards when line of sight and the turn limit allow.
+    step_limit : int, optional
+        Maximum number of expansions (status ``step_limit``).
+    clearance : float
+        Radius (cells) of a disc that must fit along every section.
+
+    Returns
+    -------
+    PathResult
+        ``blocked`` when the search space is exhausted without reaching the goal.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = lian(np.zeros((20, 20), bool), (0, 0), (15, 12), alpha=30)
+    >>> r.found, r.path[-1], r.max_turn_deg <= 30
+    (True, (15, 12), True)
+    """
+    a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
+    limit = check_step_limit(step_limit)
+    mode = check_los(los)
+    problem = make_problem(blocked, start, goal, goal_radius)
+    early = pre_search(problem, "lian")
+    if early is not None:
+        return early
+    assert problem.mask is not None and problem.target is not None
+    t0 = clock()
+    levels = delta_levels(dlt, bool(variable_delta))
+    circles = [midpoint_circle(v) for v in levels]
+    offs = np.ascontiguousarray(np.concatenate(circles), dtype=np.int64)
+    bounds = np.cumsum([0] + [len(c) for c in circles])
+    h, w = problem.grid.shape
+    # An anonymous mapping is zeroed lazily page by page, so a short search pays only for the pages
+    # it touches (np.zeros would ask for huge pages and zero 2 MB per first touch).
+    entries = h * w * len(offs)
+    dtype = np.int64 if entries >= 2**31 else np.int32
+    buffer = mmap.mmap(-1, entries * np.dtype(dtype).itemsize)
+    table = np.frombuffer(buffer, dtype=dtype)
+    cos_alpha = math.cos(math.radians(a))
+    status, cells, expansions, generated = lian_kernel(
+        problem.grid, problem.start[0], problem.start[1], problem.mask, problem.target.center[0],
+        problem.target.center[1], problem.goal.center[0], problem.goal.center[1], problem.goal.radius, offs,
+        bounds[:-1].astype(np.int64), bounds[1:].astype(np.int64), np.array(levels, dtype=np.float64),
+        cos_alpha, wgt, mode, r, GROW_AFTER, limit, table)
+    del table
+    buffer.close()
+    if status == FOUND and smoothing:
+        cells = smooth_kernel(problem.grid, cells, cos_alpha, mode, r)
+    elapsed = clock() - t0
+    if status == FOUND:
+        return finish(problem, "lian", cells, expansions, generated, elapsed, mode, r, a)
+    if status == STEP_LIMIT:
+        return failure("step_limit", "lian", f"step limit of {limit} expansions reached", expansions,
+                       generated, elapsed)
+    return failure("blocked", "lian",
+                   f"no path with turns <= {a:g} deg and sections of {dlt} cells", expansions, generated,
+                   elapsed)
