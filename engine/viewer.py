@@ -287,7 +287,7 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
         parts = [str(data.get("operator", "operator")), f"status {data.get('status', '?')}"]
         if data.get("length"):
             parts.append(f"length {float(data['length']):.2f}")
-        if data.get("max_turn_deg") is not None and data.get("status") == "ok":
+        if data.get("length") and data.get("max_turn_deg") is not None and data.get("status") == "ok":
             parts.append(f"max turn {float(data['max_turn_deg']):.1f}°")
         if data.get("expansions") is not None:
             parts.append(f"{data['expansions']} expansions")
