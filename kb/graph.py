@@ -26,7 +26,8 @@ column -> sign (one per linked sign), ``"isa"`` sign -> sign, ``"step"`` meaning
 sign of a sub-action (``positions``: where it occurs in the decomposition) and ``"type"`` matrix
 -> the sign a parameter or ``where`` clause names as a type (``variables``).
 
-Queries resolve sign names in a *view*: in a graph of one knowledge base (:meth:`SignGraph.of_kb`,
+Queries resolve sign names in a *view*; a name that is no sign of the view is a leaf (no links,
+no ancestors, no meanings). Views: in a graph of one knowledge base (:meth:`SignGraph.of_kb`,
 what the engine uses) that is the agent's knowledge; in a graph of a whole world
 (:meth:`SignGraph.of_world`) the common signs, or with ``agent=`` one agent's view (its specific
 signs override common ones, exactly as :meth:`kb.model.World.knowledge_base`).
@@ -334,13 +335,6 @@ class SignGraph:
             whose = f"{self._owner}'s knowledge base" if self._owner else "this world"
             raise KeyError(f"{whose} has no view of agent {agent!r} (agents: {known})") from None
 
-    @staticmethod
-    def _node(name: str, view: _View) -> Node:
-        try:
-            return view[name]
-        except KeyError:
-            raise KeyError(f"no sign {name!r}") from None
-
     # ---- image hierarchy ----------------------------------------------------------------------
 
     def image_ancestors(self, name: str, *, agent: str | None = None) -> frozenset[str]:
@@ -356,12 +350,13 @@ class SignGraph:
         Returns
         -------
         frozenset of str
-            The ancestors; ``name`` itself only if it lies on a cycle of image links.
+            The proper ancestors (never ``name`` itself, even on a cycle of image links); empty
+            for a name that is no sign of the view.
 
         Raises
         ------
         KeyError
-            ``name`` is not a sign of the view, or the graph has no view of ``agent``.
+            The graph has no view of ``agent``.
 
         Examples
         --------
@@ -371,7 +366,9 @@ class SignGraph:
         frozenset({'obstacle'})
         """
         key, view = self._view(agent)
-        node = self._node(name, view)
+        node = view.get(name)
+        if node is None:
+            return frozenset()
         cached = self._ancestors.get((key, node))
         if cached is not None:
             return cached
@@ -391,6 +388,7 @@ class SignGraph:
                     seen.update(known)
                 else:
                     stack.append(target)
+        seen.discard(name)
         result = frozenset(seen)
         self._ancestors[(key, node)] = result
         return result
@@ -433,8 +431,10 @@ class SignGraph:
         Returns
         -------
         tuple of str
-            Candidates for a variable of that type (``type_name`` itself only on an image cycle).
-            Note that an agent's ``I`` sign (``isa`` the agent) is an instance of ``agent``.
+            Candidates for a variable of that type, never ``type_name`` itself. Note that an
+            agent's ``I`` sign (``isa`` the agent) is an instance of ``agent``, and that an image
+            feature is an image link: ``"obstacle 1"`` (image ``"place X6" | ot1``) is an
+            instance of ``place`` too.
 
         Examples
         --------
@@ -444,7 +444,6 @@ class SignGraph:
         ('X1', 'X4')
         """
         key, view = self._view(agent)
-        self._node(type_name, view)
         cached = self._instances.get((key, type_name))
         if cached is not None:
             return cached
@@ -456,6 +455,7 @@ class SignGraph:
                 if view.get(name) == node and name not in found:
                     found.add(name)
                     stack.append(name)
+        found.discard(type_name)
         result = tuple(sorted(found))
         self._instances[(key, type_name)] = result
         return result
@@ -483,7 +483,6 @@ class SignGraph:
         (('o1', 0, 0),)
         """
         _, view = self._view(agent)
-        self._node(name, view)
         return tuple(sorted(
             (node[1], matrix, column)
             for node, matrix, column in self._mentions.get(name, ())
@@ -606,7 +605,7 @@ class SignGraph:
         ValueError
             The decompositions are cyclic; the message names the cycle.
         KeyError
-            ``action`` is not a sign of the agent's view.
+            The graph has no view of ``agent``.
 
         Examples
         --------
@@ -621,7 +620,6 @@ class SignGraph:
         ['path lian']
         """
         _, view = self._view(agent)
-        self._node(action, view)
         tree = nx.DiGraph(root=("action", action))
         meanings = self._meaning_index(agent)
 
