@@ -24,7 +24,7 @@ from collections.abc import Iterable, Sequence
 
 from engine.result import CoalitionResult, Message, PlanStep
 from engine.trace import Trace, TraceRecord
-from engine.viewer import _cell_list, _pairs, format_cells
+from engine.viewer import _pairs, cells_by_obstacle, format_cells
 
 # Variables whose name reads as a preposition in a sentence ("moves from X to Y", "destroys O at P").
 PREPOSITIONS = {"from": "from", "to": "to", "via": "via", "at": "at", "p": "at", "place": "at"}
@@ -117,12 +117,8 @@ def _recognised_from(trace: Trace, obstacle: str, agent: str | None) -> str:
         blocking = [str(b) for b in record.data.get("blocking") or ()]
         if obstacle not in blocking:
             continue
-        cells = record.data.get("cells")
-        if isinstance(cells, dict):
-            cells = cells.get(obstacle, ())
-        elif len(blocking) > 1:
-            cells = None  # a flat list mixes several obstacles: the recognition record is better
-        if cells and _cell_list(cells):
+        cells = cells_by_obstacle(blocking, record.data.get("cells")).get(obstacle)
+        if cells:
             return f"recognised from cells {format_cells(cells)}"
     for record in trace.of_kind("recognition"):
         if agent is not None and record.agent not in (agent, None):

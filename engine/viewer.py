@@ -181,15 +181,45 @@ def format_situation_data(raw: Any, limit: int | None = None) -> str:
     return " | ".join(events)
 
 
+def _is_cell(item: Any) -> bool:
+    return (
+        isinstance(item, (list, tuple))
+        and len(item) == 2
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in item)
+    )
+
+
 def _cell_list(cells: Any) -> list[tuple[int, int]]:
-    """Cells from ``[[x, y], ...]`` or ``{name: [[x, y], ...]}`` data."""
+    """Cells from ``[[x, y], ...]``, per-obstacle ``[[[x, y], ...], ...]`` or ``{name: [[x, y], ...]}``."""
     if isinstance(cells, Mapping):
-        cells = [cell for group in cells.values() for cell in group]
-    out = []
-    for cell in cells or ():
-        if isinstance(cell, (list, tuple)) and len(cell) == 2:
-            out.append((int(cell[0]), int(cell[1])))
+        cells = list(cells.values())
+    out: list[tuple[int, int]] = []
+    for item in cells or ():
+        if _is_cell(item):
+            out.append((int(item[0]), int(item[1])))
+        elif isinstance(item, (list, tuple)):
+            out.extend(_cell_list(item))
     return out
+
+
+def cells_by_obstacle(blocking: Sequence[Any], cells: Any) -> dict[str, list[tuple[int, int]]]:
+    """The cells of each blocking obstacle from an ``operator`` record's data.
+
+    ``cells`` is either a dict by obstacle name or a list aligned with ``blocking`` (one list of
+    cells per obstacle); a flat list of cells belongs to the only obstacle, or to none.
+
+    Examples
+    --------
+    >>> cells_by_obstacle(["obstacle 1", "obstacle 2"], [[[16, 5], [16, 6]], [[30, 16]]])
+    {'obstacle 1': [(16, 5), (16, 6)], 'obstacle 2': [(30, 16)]}
+    """
+    names = [str(b) for b in blocking or ()]
+    if isinstance(cells, Mapping):
+        return {str(k): _cell_list(v) for k, v in cells.items()}
+    items = list(cells or ())
+    if items and all(_is_cell(item) for item in items):
+        return {names[0]: _cell_list(items)} if len(names) == 1 else {}
+    return {name: _cell_list(group) for name, group in zip(names, items)}
 
 
 def format_cells(cells: Any) -> str:
@@ -293,10 +323,13 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
             parts.append(f"{data['expansions']} expansions")
         lines.append(", ".join(parts))
         if data.get("blocking"):
-            lines.append("blocked by " + ", ".join(quote_name(str(b)) for b in data["blocking"]))
-        if data.get("cells"):
-            count = len(_cell_list(data["cells"]))
-            lines.append(f"cells {format_cells(data['cells'])} ({count} cells)")
+            per_obstacle = cells_by_obstacle(data["blocking"], data.get("cells"))
+            for name in map(str, data["blocking"]):
+                cells = per_obstacle.get(name)
+                where = f" at cells {format_cells(cells)} ({len(cells)} cells)" if cells else ""
+                lines.append(f"blocked by {quote_name(name)}{where}")
+        if data.get("message") and data.get("status") != "ok":
+            lines.append(str(data["message"]))
     elif kind == "activation":
         lines.append(
             f"{data.get('source')} → {quote_name(str(data.get('target')))} ({_value(data.get('value'))})"
@@ -766,6 +799,7 @@ __all__ = [
     "PlanReport",
     "SignView",
     "TraceTree",
+    "cells_by_obstacle",
     "format_call",
     "format_cells",
     "format_column",
