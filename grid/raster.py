@@ -323,8 +323,15 @@ def polygon_cells(workspace: Workspace, geometry: shapely.Geometry) -> np.ndarra
     return np.sort(flat)
 
 
-def _dilate(flat: np.ndarray, width: int, height: int) -> np.ndarray:
-    """The cells and their 8 neighbours (the paper's double outline), sorted and unique."""
+def dilate_cells(flat: np.ndarray, width: int, height: int) -> np.ndarray:
+    """The cells (flat indices) and their 8 neighbours on a ``width x height`` grid, sorted, unique:
+    the paper's double outline.
+
+    Examples
+    --------
+    >>> dilate_cells(np.array([0]), 3, 2).tolist()
+    [0, 1, 3, 4]
+    """
     if len(flat) == 0:
         return flat
     y, x = np.divmod(flat, width)
@@ -390,6 +397,6 @@ def rasterize(workspace: Workspace, *, inflate: bool = True, double_outline: boo
             geometry = shapely.buffer(geometry, radius * _BUFFER_SCALE, quad_segs=_QUAD_SEGS)
         flat = polygon_cells(workspace, geometry)
         if double_outline:
-            flat = _dilate(flat, width, height)
+            flat = dilate_cells(flat, width, height)
         cells[obstacle.id] = flat
     return _assemble(workspace, cells, inflate, double_outline)
