@@ -1,0 +1,544 @@
+"""Path operators: the lowest level of a ``move`` meaning, bound to the grid planners.
+
+A move step whose personal meaning bottoms out in a ``path`` operator plans from the agent's
+current pose to the target place of the step:
+
+* a place whose image is a point: that point (its cell);
+* a circle: the centre with the radius as the goal area;
+* a polygon: the free surroundings of the polygon (:func:`grid.plan.plan_to_region`).
+
+The planner and its settings come from the operator (``path lian(alpha=30, delta=4)``); the
+defaults are those of :class:`PlannerSettings`. Every query runs on the grid of the *current*
+obstacle state (obstacles destroyed so far removed with :meth:`grid.raster.Grid.without`) and is
+cached within a run (:class:`PathOperators`), keyed by that state, the start, the target and the
+settings.
+
+When the planner says ``angle`` the agent relaxes its limit along its ``angle_ladder``; when it says
+``blocked`` the grid's blocking report names the obstacles whose removal makes the target
+reachable. :func:`obstacle_feedback` turns those into sign-level facts: the obstacle sign with
+its place joins the agent's beliefs, and the "obstacle gone" event (``"obstacle 1", empty``,
+derived from the significance of the action that removes obstacles, never hard-coded) becomes a
+condition of the blocked ground move.
+
+Examples
+--------
+>>> PlannerSettings.from_operator(Operator("path", "lian", (("alpha", 30), ("delta", 4)))).label()
+'path lian(alpha=30, delta=4)'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import shapely
+
+from grid.plan import plan_path, plan_to_region
+from grid.raster import Grid, rasterize
+from grid.workspace import Workspace
+from kb import Circle, KnowledgeBase, Operator, Point, Polygon, Significance, Variable
+from kb.graph import SignGraph
+from kb.model import SignLink
+from kb.situations import Event
+
+PLANNERS = ("auto", "lian", "theta", "astar")
+_PLANNER_KEYS = ("alpha", "delta", "hweight")
+
+
+def _number_text(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else f"{float(value):g}"
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Which grid planner a path operator runs, and with which limits.
+
+    ``lian`` and ``auto`` both run the paper's protocol (Theta* first, so that a failure is
+    classified as ``blocked`` or ``angle``; then LIAN with ``alpha``/``delta``); ``theta`` and
+    ``astar`` run that planner alone (no angle limit).
+
+    Attributes
+    ----------
+    algorithm : str
+        ``auto``, ``lian``, ``theta`` or ``astar`` (default ``auto``).
+    alpha : float
+        LIAN's largest turn between consecutive sections, degrees (default 30).
+    delta : int
+        LIAN's section length in cells (default 5).
+    hweight : float
+        LIAN's heuristic weight (default 2).
+    given : tuple of str
+        Which of the three the operator set explicitly (only those are shown by :meth:`label`).
+
+    Examples
+    --------
+    >>> PlannerSettings("theta").label()
+    'path theta'
+    """
+
+    algorithm: str = "auto"
+    alpha: float = 30.0
+    delta: int = 5
+    hweight: float = 2.0
+    given: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.algorithm not in PLANNERS:
+            raise ValueError(f"path operator: unknown planner {self.algorithm!r} (expected one of {', '.join(PLANNERS)})")
+
+    @classmethod
+    def from_operator(cls, operator: Operator) -> PlannerSettings:
+        """The settings of a ``path`` operator (unknown arguments are the loader's business).
+
+        Examples
+        --------
+        >>> PlannerSettings.from_operator(Operator("path", "lian", (("alpha", 45),))).alpha
+        45.0
+        """
+        if operator.kind != "path":
+            raise ValueError(f"{operator.kind} {operator.name} is not a path operator")
+        values: dict[str, Any] = {}
+        given = []
+        for key in _PLANNER_KEYS:
+            value = operator.argument(key)
+            if value is not None:
+                values[key] = int(value) if key == "delta" else float(value)  # type: ignore[arg-type]
+                given.append(key)
+        return cls(algorithm=operator.name, given=tuple(given), **values)
+
+    def with_alpha(self, alpha: float) -> PlannerSettings:
+        given = self.given if "alpha" in self.given else ("alpha", *self.given)
+        return replace(self, alpha=float(alpha), given=given)
+
+    @property
+    def has_angle_limit(self) -> bool:
+        return self.algorithm in ("auto", "lian")
+
+    def label(self) -> str:
+        """The operator as written in ``.sign`` text, e.g. ``path lian(alpha=30, delta=4)``."""
+        shown = [f"{key}={_number_text(getattr(self, key))}" for key in _PLANNER_KEYS if key in self.given]
+        return f"path {self.algorithm}" + (f"({', '.join(shown)})" if shown else "")
+
+    def options(self) -> dict[str, Any]:
+        """Keyword arguments for :func:`grid.plan.plan_path`."""
+        algorithm = "auto" if self.algorithm == "lian" else self.algorithm
+        return {"algorithm": algorithm, "alpha": self.alpha, "delta": self.delta, "hweight": self.hweight}
+
+
+@dataclass(frozen=True)
+class Target:
+    """Where a move goes: a point, a circle (centre + radius) or a polygon's surroundings.
+
+    Examples
+    --------
+    >>> Target.of_geometry("place X1", Circle(52, 20, 3))
+    Target(place='place X1', kind='circle', x=52.0, y=20.0, radius=3.0, vertices=())
+    """
+
+    place: str
+    kind: str
+    x: float = 0.0
+    y: float = 0.0
+    radius: float = 0.0
+    vertices: tuple[tuple[float, float], ...] = ()
+
+    @classmethod
+    def of_geometry(cls, place: str, geometry: Point | Circle | Polygon) -> Target:
+        if isinstance(geometry, Point):
+            return cls(place, "point", float(geometry.x), float(geometry.y))
+        if isinstance(geometry, Circle):
+            return cls(place, "circle", float(geometry.x), float(geometry.y), float(geometry.radius))
+        vertices = tuple((float(x), float(y)) for x, y in geometry.vertices)
+        centre = shapely.Polygon(vertices).centroid
+        return cls(place, "region", float(centre.x), float(centre.y), 0.0, vertices)
+
+    def contains(self, xy: tuple[float, float], tolerance: float) -> bool:
+        """Whether a pose reached this target: within ``tolerance`` of the point, the circle or
+        the polygon (a region is reached from outside, next to it).
+
+        Examples
+        --------
+        >>> Target.of_geometry("X1", Circle(0, 0, 3)).contains((2.0, 2.0), 0.5)
+        True
+        """
+        if self.kind == "region":
+            return shapely.Polygon(self.vertices).distance(shapely.Point(xy)) <= tolerance
+        return math.dist(xy, (self.x, self.y)) <= self.radius + tolerance
+
+
+def target_of(kb: KnowledgeBase, place: str) -> Target:
+    """The target of a move to the place sign ``place``, from the geometry of its image.
+
+    Raises
+    ------
+    ValueError
+        When the sign is unknown or its image has no geometry.
+
+    Examples
+    --------
+    >>> from kb import Sign, CausalMatrix
+    >>> kb = KnowledgeBase("A1", (Sign("X", image=(CausalMatrix(((Point(1, 2),),)),)),), ())
+    >>> target_of(kb, "X").kind
+    'point'
+    """
+    if place not in kb:
+        raise ValueError(f"{kb.agent} knows no place {place!r}")
+    geometry = kb.sign(place).geometry()
+    if geometry is None:
+        raise ValueError(f"the place {place!r} has no point, circle or polygon in its image")
+    return Target.of_geometry(place, geometry)
+
+
+@dataclass(frozen=True)
+class BlockingObstacle:
+    """One obstacle that stands in the way, as the grid reported it."""
+
+    id: int
+    name: str | None
+    type: str | None
+    cells: tuple[tuple[int, int], ...]
+    points: tuple[tuple[float, float], ...]  # world centres of its cells, for recognition
+
+
+@dataclass(frozen=True)
+class PathOutcome:
+    """What one path operator call produced.
+
+    Attributes
+    ----------
+    status : str
+        The planner's status (``ok``, ``blocked``, ``angle``, ``no_free_goal_cell``,
+        ``invalid_start``, ``step_limit``), or ``unreachable`` when the target stays out of reach
+        even with every destroyable obstacle removed.
+    settings : PlannerSettings
+        The settings that produced it (after relaxing the angle along the ladder).
+    points, cells : tuples
+        The path in world coordinates and in cells (start first); empty unless ``ok``.
+    length : float
+        World units.
+    blocking : tuple of BlockingObstacle
+        For ``blocked``: the obstacles to remove.
+    message : str
+        Why it failed.
+    tried_alphas : tuple of float
+        Every angle limit tried, in order.
+    """
+
+    status: str
+    settings: PlannerSettings
+    points: tuple[tuple[float, float], ...] = ()
+    cells: tuple[tuple[int, int], ...] = ()
+    length: float = 0.0
+    max_turn_deg: float = 0.0
+    expansions: int = 0
+    blocking: tuple[BlockingObstacle, ...] = ()
+    message: str = ""
+    tried_alphas: tuple[float, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def trace_data(self) -> dict[str, Any]:
+        """The ``operator`` trace record's data (see :mod:`engine.trace`)."""
+        return {
+            "operator": self.settings.label(),
+            "status": self.status,
+            "length": round(self.length, 6),
+            "max_turn_deg": round(self.max_turn_deg, 6),
+            "expansions": self.expansions,
+            "blocking": [b.name if b.name is not None else f"#{b.id}" for b in self.blocking],
+            "cells": [[list(c) for c in b.cells] for b in self.blocking],
+            "message": self.message,
+            "alphas": list(self.tried_alphas),
+        }
+
+
+class PathOperators:
+    """The path operators of one run: grids per obstacle state and a cache of queries.
+
+    Parameters
+    ----------
+    workspace : Workspace
+        The grid workspace of the world (:func:`engine.worldgrid.workspace_of`).
+    inflate, double_outline : bool
+        How the grid is rasterised (inflation by the agent radius by default).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from grid.workspace import Obstacle
+    >>> ops = PathOperators(Workspace((0, 0, 10, 10)))
+    >>> out = ops.plan((1.5, 1.5), Target("p", "point", 8.5, 8.5), PlannerSettings("theta"))
+    >>> out.status, ops.calls
+    ('ok', 1)
+    >>> _ = ops.plan((1.5, 1.5), Target("p", "point", 8.5, 8.5), PlannerSettings("theta"))
+    >>> ops.calls, ops.cache_hits
+    (1, 1)
+    """
+
+    def __init__(self, workspace: Workspace, *, inflate: bool = True, double_outline: bool = False) -> None:
+        self.workspace = workspace
+        self.inflate = inflate
+        self.double_outline = double_outline
+        self._grids: dict[frozenset[int], Grid] = {}
+        self._cache: dict[tuple[Any, ...], PathOutcome] = {}
+        self.calls = 0
+        self.cache_hits = 0
+
+    def grid(self, removed: Iterable[int] = ()) -> Grid:
+        """The grid with the obstacles ``removed`` gone (built once per obstacle state)."""
+        key = frozenset(removed)
+        grid = self._grids.get(key)
+        if grid is None:
+            base = self._grids.get(frozenset())
+            if base is None:
+                base = rasterize(self.workspace, inflate=self.inflate, double_outline=self.double_outline)
+                self._grids[frozenset()] = base
+            grid = base.without(key) if key else base
+            self._grids[key] = grid
+        return grid
+
+    def ids_of(self, names: Iterable[str]) -> frozenset[int]:
+        """Obstacle ids of the named workspace obstacles (names that are not obstacles are ignored)."""
+        wanted = set(names)
+        return frozenset(o.id for o in self.workspace.obstacles if o.name in wanted)
+
+    def plan(
+        self,
+        start: tuple[float, float],
+        target: Target,
+        settings: PlannerSettings,
+        *,
+        removed: Iterable[int] = (),
+        ladder: Sequence[float] = (),
+        destroyable_types: frozenset[str] | None = None,
+    ) -> PathOutcome:
+        """Plan from ``start`` to ``target``; on ``angle`` relax along ``ladder``.
+
+        Only ladder angles larger than the operator's own are tried, in increasing order.
+        ``destroyable_types`` restricts the blocking report to obstacles of those types; when the
+        target stays out of reach without them the status is ``unreachable``.
+        """
+        removed_key = frozenset(removed)
+        key = (removed_key, round(start[0], 9), round(start[1], 9), target, settings, tuple(ladder),
+               destroyable_types)
+        cached = self._cache.get(key)
+        if cached is not None:
+            self.cache_hits += 1
+            return cached
+        outcome = self._run(start, target, settings, removed_key, destroyable_types)
+        tried = [float(settings.alpha)] if settings.has_angle_limit else []
+        if outcome.status == "angle":
+            for alpha in sorted(a for a in set(ladder) if a > settings.alpha):
+                tried.append(float(alpha))
+                outcome = self._run(start, target, settings.with_alpha(alpha), removed_key, destroyable_types)
+                if outcome.status != "angle":
+                    break
+        outcome = replace(outcome, tried_alphas=tuple(tried))
+        self._cache[key] = outcome
+        return outcome
+
+    def _run(
+        self,
+        start: tuple[float, float],
+        target: Target,
+        settings: PlannerSettings,
+        removed: frozenset[int],
+        destroyable_types: frozenset[str] | None,
+    ) -> PathOutcome:
+        self.calls += 1
+        grid = self.grid(removed)
+        options = settings.options()
+        options["destroyable_types"] = destroyable_types
+        if target.kind == "region":
+            polygon = shapely.Polygon(target.vertices)
+            world_path = plan_to_region(grid, start, polygon, **options)
+            if world_path.result.status == "no_free_goal_cell" and self.workspace.agent_radius > 0:
+                # With inflation the ring next to an obstacle's own cells is blocked too: the place
+                # is reached from just outside the polygon grown by the agent's radius.
+                grown = polygon.buffer(self.workspace.agent_radius, join_style="mitre")
+                world_path = plan_to_region(grid, start, grown, **options)
+        else:
+            world_path = plan_path(grid, start, (target.x, target.y), goal_radius=target.radius, **options)
+        result = world_path.result
+        if result.found:
+            return PathOutcome(
+                status="ok",
+                settings=settings,
+                points=tuple((float(x), float(y)) for x, y in world_path.points),
+                cells=tuple((int(x), int(y)) for x, y in result.path),
+                length=float(world_path.length),
+                max_turn_deg=float(result.max_turn_deg),
+                expansions=int(result.expansions),
+                message=result.message,
+            )
+        blocking: tuple[BlockingObstacle, ...] = ()
+        status = result.status
+        message = result.message
+        report = world_path.blocking
+        if status == "blocked" and report is not None:
+            if not report.reachable_without:
+                status = "unreachable"
+                message = report.message
+            else:
+                blocking = tuple(
+                    BlockingObstacle(
+                        id=int(b.id),
+                        name=b.name,
+                        type=b.type,
+                        cells=tuple((int(x), int(y)) for x, y in b.cells),
+                        points=tuple(self.workspace.center_of((int(x), int(y))) for x, y in b.cells),
+                    )
+                    for b in report.obstacles
+                )
+        return PathOutcome(status=status, settings=settings, expansions=int(result.expansions),
+                           blocking=blocking, message=message)
+
+
+# ---- sign-level feedback ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Removal:
+    """How an action removes an obstacle: the significance and the "gone" event it produces.
+
+    ``obstacle_var`` is the variable bound to the obstacle; ``gone`` the constant signs of the
+    effect column that holds it (``("empty",)``); ``place_vars`` the other variables of the
+    condition column that holds it (its place).
+    """
+
+    action: str
+    obstacle_var: str
+    gone: tuple[str, ...]
+    place_vars: tuple[str, ...]
+
+
+def _removal_of(significance: Significance, obstacle: str, graph: SignGraph, agent: str | None) -> Removal | None:
+    typed = {p.name: p.type for p in significance.parameters}
+    for var, type_name in typed.items():
+        if type_name is not None and not graph.has_type(obstacle, type_name, agent=agent):
+            continue
+        target = Variable(var)
+        for column in significance.matrix.effects:
+            if target not in column:
+                continue
+            others = [f for f in column if f != target]
+            if not others or not all(isinstance(f, SignLink) for f in others):
+                continue
+            before = [c for c in significance.matrix.conditions if target in c]
+            if not before:
+                continue
+            # the obstacle's own fact must disappear: a column with the variable in the
+            # conditions that is not restated in the effects
+            if any(c in significance.matrix.effects for c in before):
+                continue
+            places = tuple(f.name for f in before[0] if isinstance(f, Variable) and f != target)
+            return Removal(significance.action, var, tuple(sorted(f.name for f in others)), places)  # type: ignore[union-attr]
+    return None
+
+
+def removal_for(kb: KnowledgeBase, graph: SignGraph, obstacle: str) -> Removal | None:
+    """The first significance (in sign order) that removes ``obstacle``, or None.
+
+    Examples
+    --------
+    >>> from kb import CausalMatrix, Parameter, Sign, Significance
+    >>> o, p = Variable("o"), Variable("p")
+    >>> destroy = Sign("destroy", significance=(Significance("destroy",
+    ...     (Parameter("o", "obstacle"), Parameter("p", "place")),
+    ...     CausalMatrix(((o, p),), ((o, SignLink("empty")),), True)),))
+    >>> kb = KnowledgeBase("A1", (Sign("obstacle"), Sign("place"), Sign("empty"), destroy,
+    ...                           Sign("rock", isa=("obstacle",))), ())
+    >>> removal_for(kb, SignGraph.of_kb(kb), "rock")
+    Removal(action='destroy', obstacle_var='o', gone=('empty',), place_vars=('p',))
+    """
+    for sign in kb.signs:
+        for significance in sign.significance:
+            removal = _removal_of(significance, obstacle, graph, kb.agent)
+            if removal is not None:
+                return removal
+    return None
+
+
+def gone_event(removal: Removal, obstacle: str) -> Event:
+    """``{"obstacle 1", "empty"}``: the event that says the obstacle is gone."""
+    return frozenset((obstacle, *removal.gone))
+
+
+def obstacle_facts(kb: KnowledgeBase, graph: SignGraph, removal: Removal, obstacle: str) -> frozenset[Event]:
+    """What the agent now believes about a recognised obstacle: the sign with its place.
+
+    The place comes from the obstacle sign's image: every image link whose sign has the type of
+    the removal's place variable (``"obstacle 1"``: ``"place X6" | ot1`` gives
+    ``{"obstacle 1", "place X6"}``).
+    """
+    significance = next(
+        s for sign in kb.signs for s in sign.significance if s.action == removal.action
+    )
+    typed = {p.name: p.type for p in significance.parameters}
+    links = [name for name in kb.sign(obstacle).image_links() if name in kb]
+    facts = set()
+    for var in removal.place_vars:
+        type_name = typed.get(var)
+        for name in links:
+            if type_name is None or graph.has_type(name, type_name, agent=kb.agent):
+                facts.add(frozenset((obstacle, name)))
+                break
+    if not removal.place_vars:
+        facts.add(frozenset((obstacle,)))
+    return frozenset(facts)
+
+
+def destroyable_types(kb: KnowledgeBase, graph: SignGraph, workspace: Workspace) -> frozenset[str] | None:
+    """Obstacle types the agent or a member it knows of can remove; None when unrestricted.
+
+    From the where-constraints of the agent's own meanings and of the members' capabilities for
+    every action that removes obstacles.
+    """
+    types = sorted({o.type for o in workspace.obstacles if o.type is not None})
+    if not types:
+        return frozenset()
+    removers = set()
+    for sign in kb.signs:
+        for significance in sign.significance:
+            for obstacle in workspace.obstacles:
+                if obstacle.name is not None and obstacle.name in kb:
+                    removal = _removal_of(significance, obstacle.name, graph, kb.agent)
+                    if removal is not None:
+                        removers.add((significance.action, removal.obstacle_var))
+                        break
+    allowed: set[str] = set()
+    for action, var in sorted(removers):
+        constraint_sets = [m.constraints for m in kb.own_meanings(action)]
+        constraint_sets += [c.constraints for member in kb.members for c in member.capabilities if c.action == action]
+        for constraints in constraint_sets:
+            on_var = [c.type for c in constraints if c.variable == var]
+            if not on_var:
+                return None
+            allowed.update(t for t in types if all(_type_matches(graph, kb, t, c) for c in on_var))
+    return frozenset(allowed)
+
+
+def _type_matches(graph: SignGraph, kb: KnowledgeBase, obstacle_type: str, constraint: str) -> bool:
+    if obstacle_type == constraint:
+        return True
+    return obstacle_type in kb and graph.has_type(obstacle_type, constraint, agent=kb.agent)
+
+
+__all__ = [
+    "BlockingObstacle",
+    "PLANNERS",
+    "PathOperators",
+    "PathOutcome",
+    "PlannerSettings",
+    "Removal",
+    "Target",
+    "destroyable_types",
+    "gone_event",
+    "obstacle_facts",
+    "removal_for",
+    "target_of",
+]
