@@ -1,0 +1,735 @@
+"""Grounding: significances with their variables bound to signs, as STRIPS-like actions.
+
+A :class:`GroundAction` is a significance (or an agent's own version of it, a meaning with its
+own matrix) whose variables are bound: its conditions ``pre`` and effects ``add`` are events,
+and what it consumes is ``delete = pre - add``.
+
+Grounding is driven by the goal, as the paper's M-step: effect columns are matched against goal
+events first (a ground effect column *equals* a goal event), then the variables still free are
+bound to typed candidates (signs whose image hierarchy reaches the parameter type). Nothing here
+knows a domain name: actions, types and agents all come from the signs.
+
+The A-step's rules are applied while binding, because they decide which bindings exist at all:
+
+* the **actor** of a ground action is the first parameter bound to a coalition member;
+* actor = the planning agent: it needs an own personal meaning whose parameter refinements and
+  ``where`` constraints hold (mode ``"own"``);
+* actor = another member: the planning agent may ask it (``may_ask``) and the member's capability
+  for the action, with its constraints, must hold (mode ``"message"``). The requester does not
+  plan the helper's part: conditions that mention the helper (where the helper has to be) are the
+  helper's business and are left out of ``pre``; variables that occur only there stay unbound.
+
+Examples
+--------
+>>> from kb import situation
+>>> act = GroundAction("move", (("a", "A1"), ("from", "X4"), ("to", "X1")), "A1",
+...                    situation(("A1", "X4")), situation(("A1", "X1")))
+>>> act.label()
+'move(A1, X4, X1)'
+>>> sorted(sorted(e) for e in act.delete)
+[['A1', 'X4']]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
+from functools import cached_property
+from typing import Protocol
+
+from kb import (
+    Constraint,
+    Event,
+    KnowledgeBase,
+    Literal,
+    Meaning,
+    Parameter,
+    SignLink,
+    Situation,
+    Variable,
+    World,
+)
+from kb.situations import quote_name
+
+Binding = dict[str, str]
+
+
+class TypeQueries(Protocol):
+    """The part of :class:`kb.graph.SignGraph` grounding needs (``TypeIndex`` provides it too)."""
+
+    def has_type(self, name: str, type_name: str) -> bool: ...
+
+    def instances_of(self, type_name: str) -> tuple[str, ...]: ...
+
+
+class TypeIndex:
+    """Type queries over the image hierarchy of a knowledge base or a world, precomputed.
+
+    A sign ``s`` has type ``T`` iff ``s == T`` or ``T`` is reachable from ``s`` through image
+    links (``isa`` and image feature links), transitively.
+
+    Examples
+    --------
+    >>> from kb import Sign, KnowledgeBase
+    >>> kb = KnowledgeBase("A1", (Sign("place"), Sign("X1", isa=("place",))), ())
+    >>> TypeIndex.of(kb).instances_of("place")
+    ('X1',)
+    """
+
+    def __init__(self, links: Mapping[str, tuple[str, ...]]) -> None:
+        self._links = links
+        self._ancestors: dict[str, frozenset[str]] = {}
+        self._instances: dict[str, tuple[str, ...]] = {}
+
+    @classmethod
+    def of(cls, source: KnowledgeBase | World) -> TypeIndex:
+        return cls({sign.name: sign.image_links() for sign in source.signs})
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(sorted(self._links))
+
+    def image_ancestors(self, name: str) -> frozenset[str]:
+        """Every sign reachable from ``name`` by image links (iterative: hierarchies may be deep)."""
+        cached = self._ancestors.get(name)
+        if cached is not None:
+            return cached
+        seen: set[str] = set()
+        stack = list(self._links.get(name, ()))
+        while stack:
+            current = stack.pop()
+            if current in seen:
+                continue
+            seen.add(current)
+            known = self._ancestors.get(current)
+            if known is not None:
+                seen.update(known)
+                continue
+            stack.extend(self._links.get(current, ()))
+        seen.discard(name)
+        result = frozenset(seen)
+        self._ancestors[name] = result
+        return result
+
+    def has_type(self, name: str, type_name: str) -> bool:
+        return name == type_name or type_name in self.image_ancestors(name)
+
+    def instances_of(self, type_name: str) -> tuple[str, ...]:
+        cached = self._instances.get(type_name)
+        if cached is None:
+            cached = tuple(
+                name for name in self.names if type_name in self.image_ancestors(name)
+            )
+            self._instances[type_name] = cached
+        return cached
+
+
+# ---- ground actions ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GroundAction:
+    """A significance with its variables bound: conditions ``pre`` and effects ``add``.
+
+    ``bindings`` are ``(variable, sign name)`` in parameter order; ``actor`` is the member that
+    performs it (the first parameter bound to an agent; the planning agent when none is).
+    ``prevail`` are conditions that must hold but are not consumed (those added by
+    :meth:`with_conditions`, e.g. "obstacle 1 is gone" for a move through its place).
+    """
+
+    action: str
+    bindings: tuple[tuple[str, str], ...]
+    actor: str
+    pre: frozenset[Event]
+    add: frozenset[Event]
+    prevail: frozenset[Event] = frozenset()
+
+    @property
+    def delete(self) -> frozenset[Event]:
+        """What the action consumes: conditions it does not restate as effects (nor prevail)."""
+        return self.pre - self.add - self.prevail
+
+    @property
+    def key(self) -> tuple[str, tuple[tuple[str, str], ...]]:
+        """The identity of the ground action (for path feedback): ``(action, bindings)``."""
+        return (self.action, self.bindings)
+
+    def binding(self, variable: str) -> str:
+        """The sign bound to ``variable`` (without the ``?``).
+
+        Examples
+        --------
+        >>> GroundAction("move", (("a", "A1"),), "A1", frozenset(), frozenset()).binding("a")
+        'A1'
+        """
+        for name, value in self.bindings:
+            if name == variable:
+                return value
+        raise KeyError(f"{self.label()} binds no variable ?{variable}")
+
+    def label(self) -> str:
+        """``move(A1, "place X4", "place X1")``: the bound signs in parameter order."""
+        return f"{self.action}({', '.join(quote_name(value) for _, value in self.bindings)})"
+
+    def with_conditions(self, extra: Iterable[Event]) -> GroundAction:
+        """The same action with more conditions (e.g. ``"obstacle 1", empty`` from path feedback).
+
+        The extra conditions prevail: the action needs them but does not consume them.
+
+        Examples
+        --------
+        >>> act = GroundAction("move", (("a", "A1"),), "A1", frozenset(), frozenset())
+        >>> more = act.with_conditions([frozenset({"o1", "empty"})])
+        >>> len(more.pre), len(more.delete)
+        (1, 0)
+        """
+        extra = frozenset(extra) - self.pre
+        return replace(self, pre=self.pre | extra, prevail=self.prevail | extra)
+
+
+def key_matches(pattern: tuple[str, tuple[tuple[str, str], ...]], key: tuple) -> bool:
+    """Whether a ground-action ``key`` matches ``pattern``: same action, pattern bindings included.
+
+    A pattern with fewer bindings stands for every ground action that agrees on them (``("move",
+    (("a", "A1"), ("from", "X4")))``: every move of A1 out of X4).
+
+    Examples
+    --------
+    >>> key_matches(("move", (("a", "A1"),)), ("move", (("a", "A1"), ("to", "X1"))))
+    True
+    """
+    action, bindings = pattern
+    return action == key[0] and set(bindings) <= set(key[1])
+
+
+# ---- templates: significances and own meanings prepared for matching -------------------------
+
+
+@dataclass(frozen=True)
+class _Column:
+    """A column of a procedural matrix: constant sign links and variables."""
+
+    links: frozenset[str]
+    variables: tuple[str, ...]
+
+    def ground(self, binding: Mapping[str, str]) -> Event:
+        return self.links | frozenset(binding[v] for v in self.variables)
+
+    def bound_in(self, binding: Mapping[str, str]) -> bool:
+        return all(v in binding for v in self.variables)
+
+
+def _column(features: Iterable[object], owner: str) -> _Column | None:
+    links: list[str] = []
+    variables: list[str] = []
+    for feature in features:
+        if isinstance(feature, Variable):
+            if feature.name not in variables:
+                variables.append(feature.name)
+        elif isinstance(feature, SignLink):
+            # The link back to the sign that owns the significance is structural (the paper
+            # requires one), not part of the fact the column states.
+            if feature.name != owner:
+                links.append(feature.name)
+        elif isinstance(feature, Literal):
+            links.append(str(feature.value))
+    if not links and not variables:
+        return None
+    return _Column(frozenset(links), tuple(variables))
+
+
+@dataclass(frozen=True)
+class Template:
+    """One way an action can be grounded: its parameters, conditions and effects.
+
+    ``meaning`` is set for the planning agent's own meaning with its own matrix: such a template
+    is only grounded with the planning agent as actor.
+    """
+
+    action: str
+    parameters: tuple[Parameter, ...]
+    conditions: tuple[_Column, ...]
+    effects: tuple[_Column, ...]
+    meaning: Meaning | None = None
+
+    @cached_property
+    def variables(self) -> tuple[str, ...]:
+        """Parameters first, in order, then undeclared matrix variables, sorted."""
+        names = [p.name for p in self.parameters]
+        extra = sorted(
+            {v for c in self.conditions + self.effects for v in c.variables} - set(names)
+        )
+        return tuple(names + extra)
+
+    @cached_property
+    def types(self) -> Mapping[str, str | None]:
+        return {p.name: p.type for p in self.parameters}
+
+    @cached_property
+    def effect_variables(self) -> frozenset[str]:
+        return frozenset(v for c in self.effects for v in c.variables)
+
+
+def _templates(kb: KnowledgeBase) -> tuple[Template, ...]:
+    templates: list[Template] = []
+    for sign in sorted(kb.signs, key=lambda s: s.name):
+        for significance in sign.significance:
+            matrix = significance.matrix
+            owner = significance.action
+            templates.append(
+                Template(
+                    action=significance.action,
+                    parameters=significance.parameters,
+                    conditions=_columns(matrix.conditions, owner),
+                    effects=_columns(matrix.effects, owner),
+                )
+            )
+            for meaning in kb.own_meanings(significance.action):
+                if meaning.matrix is None:
+                    continue
+                refined = {p.name: p for p in significance.parameters}
+                refined.update({p.name: p for p in meaning.parameters})
+                templates.append(
+                    Template(
+                        action=significance.action,
+                        parameters=tuple(refined.values()),
+                        conditions=_columns(meaning.matrix.conditions, owner),
+                        effects=_columns(meaning.matrix.effects, owner),
+                        meaning=meaning,
+                    )
+                )
+    return tuple(templates)
+
+
+def _columns(columns: Iterable[Iterable[object]], owner: str) -> tuple[_Column, ...]:
+    result = []
+    for features in columns:
+        column = _column(features, owner)
+        if column is not None:
+            result.append(column)
+    return tuple(result)
+
+
+# ---- the grounder ----------------------------------------------------------------------------
+
+OWN = "own"
+MESSAGE = "message"
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A ground action with what the A-step decided: how it is performed, and its M-step score."""
+
+    action: GroundAction
+    coverage: int
+    mode: str
+    meaning: Meaning | None
+    helper: str | None
+
+
+class Grounder:
+    """Grounds the actions of one agent's knowledge base, lazily and with memoised matching.
+
+    Parameters
+    ----------
+    kb
+        The planning agent's knowledge base.
+    agents
+        Names of the coalition members (the planning agent is added).
+    types
+        Type queries (a :class:`kb.graph.SignGraph` or a :class:`TypeIndex`); built when None.
+    may_ask
+        Whether communication meanings are allowed (the agent's ``may_ask`` parameter).
+
+    Examples
+    --------
+    >>> from kb import situation
+    >>> from engine.ground import Grounder
+    >>> # see tests/engine/test_ground.py for worlds to ground against
+    """
+
+    def __init__(
+        self,
+        kb: KnowledgeBase,
+        agents: Iterable[str],
+        *,
+        types: TypeQueries | None = None,
+        may_ask: bool = True,
+    ) -> None:
+        self.kb = kb
+        self.agents = frozenset(agents) | {kb.agent}
+        self.types: TypeQueries = types if types is not None else TypeIndex.of(kb)
+        self.may_ask = may_ask
+        self.templates = _templates(kb)
+        self._by_action: dict[str, list[int]] = {}
+        for index, template in enumerate(self.templates):
+            self._by_action.setdefault(template.action, []).append(index)
+        self._helpers = {
+            action: {m.name: m for m in kb.helpers_for(action)} for action in self._by_action
+        }
+        self._own = {action: kb.own_meanings(action) for action in self._by_action}
+        # Effect columns indexed by one of their constant links; link-free columns by size.
+        self._by_link: dict[str, list[tuple[int, int]]] = {}
+        self._free: list[tuple[int, int]] = []
+        for t, template in enumerate(self.templates):
+            for c, column in enumerate(template.effects):
+                if column.links:
+                    self._by_link.setdefault(min(column.links), []).append((t, c))
+                else:
+                    self._free.append((t, c))
+        self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
+        self._domains: dict[str | None, tuple[str, ...]] = {}
+        all_names = sorted(s.name for s in kb.signs)
+        # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
+        # events always use the member's real name.
+        self._aliases = frozenset(
+            s.name for s in kb.signs if s.name not in self.agents and set(s.isa) & self.agents
+        )
+        self._all_names = tuple(n for n in all_names if n not in self._aliases)
+
+    # -- typing and the A-step --------------------------------------------------------------
+
+    def domain(self, type_name: str | None) -> tuple[str, ...]:
+        """Candidate signs for a variable of ``type_name`` (every sign when untyped), sorted."""
+        cached = self._domains.get(type_name)
+        if cached is None:
+            if type_name is None:
+                cached = self._all_names
+            else:
+                cached = tuple(
+                    n for n in self.types.instances_of(type_name) if n not in self._aliases
+                )
+            self._domains[type_name] = cached
+        return cached
+
+    def _typed(self, template: Template, variable: str, value: str) -> bool:
+        if value in self._aliases:
+            return False
+        type_name = template.types.get(variable)
+        return type_name is None or self.types.has_type(value, type_name)
+
+    def _holds(self, constraints: Iterable[Constraint | Parameter], binding: Binding) -> bool:
+        for constraint in constraints:
+            name = constraint.variable if isinstance(constraint, Constraint) else constraint.name
+            type_name = constraint.type
+            value = binding.get(name)
+            if value is not None and type_name is not None:
+                if not self.types.has_type(value, type_name):
+                    return False
+        return True
+
+    def actor_of(self, template: Template, binding: Binding) -> str | None:
+        """The first parameter bound to a member; None while an earlier one may still become one."""
+        for variable in template.variables:
+            value = binding.get(variable)
+            if value is None:
+                if any(a in self.agents for a in self._domain_of(template, variable)):
+                    return None
+                continue
+            if value in self.agents:
+                return value
+        return self.kb.agent
+
+    def _domain_of(self, template: Template, variable: str) -> tuple[str, ...]:
+        return self.domain(template.types.get(variable))
+
+    def own_meaning(self, template: Template, binding: Binding) -> Meaning | None:
+        """The first own meaning whose refinements and ``where`` constraints hold."""
+        meanings = (template.meaning,) if template.meaning is not None else tuple(
+            m for m in self._own.get(template.action, ()) if m.matrix is None
+        )
+        for meaning in meanings:
+            if self._holds(meaning.parameters, binding) and self._holds(
+                meaning.constraints, binding
+            ):
+                return meaning
+        return None
+
+    def can_ask(self, template: Template, helper: str, binding: Binding) -> bool:
+        """Whether ``helper`` is a member that can do the action, with its constraints holding."""
+        if not self.may_ask or template.meaning is not None:
+            return False
+        spec = self._helpers.get(template.action, {}).get(helper)
+        if spec is None:
+            return False
+        return any(
+            capability.action == template.action and self._holds(capability.constraints, binding)
+            for capability in spec.capabilities
+        )
+
+    def _feasible(self, template: Template, binding: Binding) -> bool:
+        """The A-step on a (partial) binding: False when no meaning can possibly apply."""
+        actor = self.actor_of(template, binding)
+        if actor is None:
+            return True
+        if actor == self.kb.agent:
+            return self.own_meaning(template, binding) is not None
+        return self.can_ask(template, actor, binding)
+
+    # -- matching effects against events ----------------------------------------------------
+
+    def _match_column(
+        self, template: Template, column: _Column, fact: Event, binding: Binding
+    ) -> list[Binding]:
+        """Bindings extending ``binding`` under which ``column`` grounds to exactly ``fact``."""
+        if not column.links <= fact:
+            return []
+        free: list[str] = []
+        fixed: set[str] = set(column.links)
+        for variable in column.variables:
+            value = binding.get(variable)
+            if value is None:
+                free.append(variable)
+            elif value not in fact:
+                return []
+            else:
+                fixed.add(value)
+        if len(fixed) + len(free) < len(fact):
+            return []
+        results: list[Binding] = []
+        choices = sorted(fact)
+
+        def extend(i: int, current: Binding, used: frozenset[str]) -> None:
+            if i == len(free):
+                if used | fixed == fact:
+                    results.append(dict(current))
+                return
+            variable = free[i]
+            for value in choices:
+                if self._typed(template, variable, value):
+                    current[variable] = value
+                    extend(i + 1, current, used | {value})
+                    del current[variable]
+
+        extend(0, dict(binding), frozenset())
+        return results
+
+    def matches(self, fact: Event) -> tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]:
+        """``(template, effect column, binding)`` for every effect column that can state ``fact``."""
+        cached = self._matches.get(fact)
+        if cached is not None:
+            return cached
+        found: list[tuple[int, int, tuple[tuple[str, str], ...]]] = []
+        pairs = [p for name in sorted(fact) for p in self._by_link.get(name, ())]
+        for t, c in sorted(set(pairs) | set(self._free)):
+            template = self.templates[t]
+            for binding in self._match_column(template, template.effects[c], fact, {}):
+                if self._feasible(template, binding):
+                    found.append((t, c, tuple(sorted(binding.items()))))
+        result = tuple(found)
+        self._matches[fact] = result
+        return result
+
+    def achievable(self, fact: Event) -> bool:
+        """Whether some ground action could have ``fact`` among its effects."""
+        return bool(self.matches(fact))
+
+    # -- grounding for a goal ---------------------------------------------------------------
+
+    def ground(self, goal: Situation, start: Situation | None = None) -> list[Candidate]:
+        """Every feasible ground action whose effects cover at least one goal event.
+
+        With ``start``, bindings that make a condition neither true in ``start`` nor achievable
+        by any action are pruned (no plan can use them). Sorted: most goal events covered first,
+        then fewest conditions still to achieve, own meanings before messages, then by label.
+        """
+        seeds: dict[int, dict[tuple[tuple[str, str], ...], None]] = {}
+        per_template: dict[int, dict[int, list[tuple[tuple[str, str], ...]]]] = {}
+        for fact in sorted(goal, key=sorted):
+            for t, c, binding in self.matches(fact):
+                per_template.setdefault(t, {}).setdefault(c, []).append(binding)
+        for t in sorted(per_template):
+            columns = per_template[t]
+            found: dict[tuple[tuple[str, str], ...], None] = {}
+            self._combine(sorted(columns), columns, 0, {}, False, found)
+            seeds[t] = found
+        seen: set[tuple] = set()
+        candidates: list[Candidate] = []
+        for t, found in seeds.items():
+            template = self.templates[t]
+            for seed in found:
+                for candidate in self._complete(template, dict(seed), goal, start):
+                    if candidate.action.key not in seen:
+                        seen.add(candidate.action.key)
+                        candidates.append(candidate)
+        state = start if start is not None else frozenset()
+        candidates.sort(
+            key=lambda c: (
+                -c.coverage,
+                len(c.action.pre - state),
+                c.mode != OWN,
+                c.action.action,
+                c.action.bindings,
+            )
+        )
+        return candidates
+
+    def _combine(
+        self,
+        order: list[int],
+        columns: Mapping[int, list[tuple[tuple[str, str], ...]]],
+        i: int,
+        binding: Binding,
+        any_used: bool,
+        found: dict[tuple[tuple[str, str], ...], None],
+    ) -> None:
+        """Consistent unions of matches, at most one per effect column, at least one in all."""
+        if i == len(order):
+            if any_used:
+                found[tuple(sorted(binding.items()))] = None
+            return
+        for match in columns[order[i]]:
+            merged = dict(binding)
+            if all(merged.setdefault(k, v) == v for k, v in match):
+                self._combine(order, columns, i + 1, merged, True, found)
+        self._combine(order, columns, i + 1, binding, any_used, found)
+
+    def _complete(
+        self, template: Template, binding: Binding, goal: Situation, start: Situation | None
+    ) -> list[Candidate]:
+        """Bind the remaining variables (typed candidates), checking conditions as they ground."""
+        results: list[Candidate] = []
+        variables = template.variables
+
+        def step(i: int) -> None:
+            actor = self.actor_of(template, binding)
+            if actor is not None and not self._feasible(template, binding):
+                return
+            skipped = self._helper_only(template, binding, actor)
+            while i < len(variables) and (variables[i] in binding or variables[i] in skipped):
+                i += 1
+            if i == len(variables):
+                candidate = self._candidate(template, binding, goal, actor, skipped)
+                if candidate is not None:
+                    results.append(candidate)
+                return
+            variable = variables[i]
+            for value in self._domain_of(template, variable):
+                binding[variable] = value
+                if start is None or self._conditions_possible(
+                    template, binding, variable, start, actor
+                ):
+                    step(i + 1)
+                del binding[variable]
+
+        step(0)
+        return results
+
+    def _actor_columns(self, template: Template, binding: Binding, actor: str) -> set[int]:
+        """Condition columns that mention the helper: the helper's own business."""
+        return {
+            index
+            for index, column in enumerate(template.conditions)
+            if actor in column.links or any(binding.get(v) == actor for v in column.variables)
+        }
+
+    def _helper_only(self, template: Template, binding: Binding, actor: str | None) -> frozenset[str]:
+        """Variables a requester leaves to the helper: only in the helper's condition columns."""
+        if actor is None or actor == self.kb.agent:
+            return frozenset()
+        mine = self._actor_columns(template, binding, actor)
+        needed = set(template.effect_variables)
+        for index, column in enumerate(template.conditions):
+            if index not in mine:
+                needed.update(column.variables)
+        for variable, value in binding.items():
+            if value == actor:
+                needed.add(variable)
+        return frozenset(
+            v
+            for index in mine
+            for v in template.conditions[index].variables
+            if v not in needed and v not in binding
+        )
+
+    def _conditions_possible(
+        self,
+        template: Template,
+        binding: Binding,
+        variable: str,
+        start: Situation,
+        actor: str | None,
+    ) -> bool:
+        for column in template.conditions:
+            if variable in column.variables and column.bound_in(binding):
+                fact = column.ground(binding)
+                if actor is not None and actor != self.kb.agent and actor in fact:
+                    continue
+                if fact not in start and not self.achievable(fact):
+                    return False
+        return True
+
+    def _candidate(
+        self,
+        template: Template,
+        binding: Binding,
+        goal: Situation,
+        actor: str | None,
+        skipped: frozenset[str],
+    ) -> Candidate | None:
+        actor = actor if actor is not None else self.kb.agent
+        if actor == self.kb.agent:
+            meaning = self.own_meaning(template, binding)
+            if meaning is None:
+                return None
+            mode, helper = OWN, None
+            conditions = template.conditions
+        else:
+            if not self.can_ask(template, actor, binding):
+                return None
+            meaning, mode, helper = None, MESSAGE, actor
+            mine = self._actor_columns(template, binding, actor)
+            conditions = tuple(c for i, c in enumerate(template.conditions) if i not in mine)
+        add = frozenset(column.ground(binding) for column in template.effects)
+        pre = frozenset(column.ground(binding) for column in conditions)
+        bindings = tuple((v, binding[v]) for v in template.variables if v not in skipped)
+        action = GroundAction(template.action, bindings, actor, pre, add)
+        return Candidate(action, len(add & goal), mode, meaning, helper)
+
+
+def ground_for_goal(
+    kb: KnowledgeBase,
+    graph: TypeQueries | None,
+    goal: Situation,
+    agents: frozenset[str],
+    *,
+    start: Situation | None = None,
+    may_ask: bool = True,
+) -> list[tuple[GroundAction, int]]:
+    """The M-step's candidates: ground actions covering goal events, with their coverage.
+
+    Parameters
+    ----------
+    kb
+        The planning agent's knowledge base.
+    graph
+        Type queries (:class:`kb.graph.SignGraph` or :class:`TypeIndex`), or None to build one.
+    goal
+        The goal situation whose events effects are matched against.
+    agents
+        Names of the coalition members.
+    start
+        When given, prune bindings whose conditions can neither hold in it nor be achieved.
+    may_ask
+        Whether actions of other members (asked for by message) are included.
+
+    Examples
+    --------
+    >>> # the move of A1 to X1 covers the goal event {A1, X1}; see tests/engine/test_ground.py
+    """
+    grounder = Grounder(kb, agents, types=graph, may_ask=may_ask)
+    return [(c.action, c.coverage) for c in grounder.ground(goal, start)]
+
+
+__all__ = [
+    "Candidate",
+    "GroundAction",
+    "Grounder",
+    "MESSAGE",
+    "OWN",
+    "Template",
+    "TypeIndex",
+    "TypeQueries",
+    "ground_for_goal",
+    "key_matches",
+]

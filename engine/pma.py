@@ -1,0 +1,644 @@
+"""The PMA behaviour planner (paper, section 5): backward search in the situation space.
+
+One iteration of the paper's procedure on a goal situation ``G``:
+
+* **M-step** - ground significances whose effects cover goal events, ranked by how many they
+  cover (the "maximal effect-covered" rule), see :mod:`engine.ground`;
+* **A-step** - Ξ: the planning agent's own personal meaning when it is the actor, else a
+  communication meaning (ask the member that is the actor), else the candidate is dropped;
+* **P-step** - regression: valid only if ``add ∩ G ≠ ∅`` and ``delete ∩ G = ∅``; the new goal is
+  ``G' = (G - add) ∪ pre``; the plan is complete when ``G' ⊆ S``.
+
+The S-step (forward application, top-down activation to operators, path feedback) belongs to the
+coalition; this module provides :func:`apply` and :func:`top_down` for it.
+
+Two searches are available (:class:`engine.params.CognitiveParameters.search`):
+
+``complete`` (default)
+    breadth first over plan length with a closed list of regressed goals; candidates are tried
+    in M-step order within a level. It finds a plan whenever one of at most ``max_depth``
+    actions exists (within ``max_expansions``), and the plan it finds is a shortest one.
+``greedy``
+    the paper's rule: depth first, trying only the candidates of maximal coverage (ties), with
+    backtracking among those ties. It can miss plans the complete search finds.
+
+Examples
+--------
+>>> from kb import situation
+>>> state = situation(("A1", "X4"))
+>>> from engine.ground import GroundAction
+>>> move = GroundAction("move", (("a", "A1"),), "A1", state, situation(("A1", "X1")))
+>>> sorted(sorted(e) for e in apply(state, move))
+[['A1', 'X1']]
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from kb import (
+    ActionCall,
+    Event,
+    KnowledgeBase,
+    Literal,
+    Meaning,
+    Operator,
+    SignLink,
+    Situation,
+    Variable,
+    format_event,
+)
+from kb.situations import quote_name
+from engine.ground import (
+    OWN,
+    Candidate,
+    GroundAction,
+    Grounder,
+    TypeIndex,
+    TypeQueries,
+    key_matches,
+)
+from engine.params import CognitiveParameters
+from engine.trace import Trace
+
+ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+
+_TRACE_CANDIDATES = 8  # candidates listed per M-step record; the rest are counted
+
+
+@dataclass(frozen=True)
+class PlannedStep:
+    """One step of a behaviour plan and why the planner chose it.
+
+    ``mode`` is ``"own"`` (the planning agent performs it with ``meaning``) or ``"message"``
+    (it asks ``helper``); ``serves`` are the events of the regressed goal its effects achieve;
+    ``trace_id`` is the P-step record of the regression that chose it.
+    """
+
+    action: GroundAction
+    mode: str
+    meaning: Meaning | None
+    helper: str | None
+    serves: frozenset[Event]
+    trace_id: int | None = None
+
+
+@dataclass(frozen=True)
+class PMAResult:
+    """The outcome of one PMA run: ``steps`` in forward order, applicable from the start."""
+
+    found: bool
+    steps: tuple[PlannedStep, ...]
+    reason: str
+    expansions: int
+    trace_id: int | None = None
+
+
+def apply(state: Situation, action: GroundAction) -> Situation:
+    """The situation after ``action``: ``(state - delete) | add``.
+
+    Examples
+    --------
+    >>> from kb import situation
+    >>> from engine.ground import GroundAction
+    >>> act = GroundAction("go", (), "A1", situation(("A1", "X4")), situation(("A1", "X1")))
+    >>> apply(situation(("A1", "X4"), ("A2", "X5")), act) == situation(("A1", "X1"), ("A2", "X5"))
+    True
+    """
+    return (state - action.delete) | action.add
+
+
+def applicable(state: Situation, action: GroundAction) -> bool:
+    """Whether every condition of ``action`` holds in ``state``."""
+    return action.pre <= state
+
+
+# ---- the search --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Node:
+    goal: Situation
+    parent: _Node | None
+    candidate: Candidate | None
+    depth: int
+
+
+class _Search:
+    """State shared by both searches of one PMA run."""
+
+    def __init__(
+        self,
+        kb: KnowledgeBase,
+        start: Situation,
+        agents: Iterable[str],
+        params: CognitiveParameters,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]],
+        excluded: frozenset[ActionKey],
+        types: TypeQueries | None,
+    ) -> None:
+        self.kb = kb
+        self.start = start
+        self.params = params
+        self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask)
+        self.extra: dict[str, list[tuple[ActionKey, frozenset[Event]]]] = {}
+        for pattern, events in sorted(extra_conditions.items(), key=lambda item: item[0]):
+            self.extra.setdefault(pattern[0], []).append((pattern, frozenset(events)))
+        self.excluded: dict[str, list[ActionKey]] = {}
+        for pattern in sorted(excluded):
+            self.excluded.setdefault(pattern[0], []).append(pattern)
+        self.expansions = 0
+        self.generated = 0
+        self.dead: Counter[Event] = Counter()
+
+    def _adjust(self, candidate: Candidate) -> Candidate | None:
+        """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
+        action = candidate.action
+        for pattern in self.excluded.get(action.action, ()):
+            if key_matches(pattern, action.key):
+                return None
+        extra = [
+            events
+            for pattern, events in self.extra.get(action.action, ())
+            if key_matches(pattern, action.key)
+        ]
+        if extra:
+            action = action.with_conditions(frozenset().union(*extra))
+            return Candidate(action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper)
+        return candidate
+
+    def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
+        """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``."""
+        result = []
+        for raw in self.grounder.ground(goal, self.start):
+            candidate = self._adjust(raw)
+            if candidate is None:
+                continue
+            action = candidate.action
+            if action.delete & goal or not action.add & goal:
+                continue
+            result.append((candidate, (goal - action.add) | action.pre))
+        return result
+
+    def dead_events(self, goal: Situation) -> list[Event]:
+        """Events of ``goal`` that neither hold at the start nor can be achieved by any action."""
+        return [e for e in goal - self.start if not self.grounder.achievable(e)]
+
+    def over_budget(self) -> bool:
+        return self.expansions >= self.params.max_expansions
+
+    # -- complete: breadth first over plan length --------------------------------------------
+
+    def breadth_first(self, root: _Node) -> tuple[_Node | None, str]:
+        closed = {root.goal}
+        frontier = [root]
+        for depth in range(1, self.params.max_depth + 1):
+            following: list[_Node] = []
+            for node in frontier:
+                if self.over_budget():
+                    return None, self._budget_reason()
+                self.expansions += 1
+                for candidate, regressed in self.successors(node.goal):
+                    self.generated += 1
+                    if regressed in closed:
+                        continue
+                    closed.add(regressed)
+                    child = _Node(regressed, node, candidate, depth)
+                    if regressed <= self.start:
+                        return child, ""
+                    dead = self.dead_events(regressed)
+                    if dead:
+                        self.dead.update(dead)
+                        continue
+                    following.append(child)
+            if not following:
+                return None, self._exhausted_reason()
+            frontier = following
+        return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
+
+    # -- greedy: the paper's ties-only depth-first rule --------------------------------------
+
+    def greedy(self, root: _Node) -> tuple[_Node | None, str]:
+        on_path = {root.goal}
+        depth_limited = False
+
+        def visit(node: _Node) -> _Node | None:
+            nonlocal depth_limited
+            if self.over_budget():
+                return None
+            self.expansions += 1
+            options = self.successors(node.goal)
+            if not options:
+                return None
+            best = options[0][0].coverage
+            for candidate, regressed in options:
+                if candidate.coverage != best:
+                    break
+                self.generated += 1
+                if regressed in on_path:
+                    continue
+                child = _Node(regressed, node, candidate, node.depth + 1)
+                if regressed <= self.start:
+                    return child
+                dead = self.dead_events(regressed)
+                if dead:
+                    self.dead.update(dead)
+                    continue
+                if child.depth >= self.params.max_depth:
+                    depth_limited = True
+                    continue
+                on_path.add(regressed)
+                found = visit(child)
+                on_path.discard(regressed)
+                if found is not None:
+                    return found
+            return None
+
+        found = visit(root)
+        if found is not None:
+            return found, ""
+        if self.over_budget():
+            return None, self._budget_reason()
+        if depth_limited:
+            return None, f"no plan of at most {self.params.max_depth} actions (max_depth, greedy)"
+        return None, "the greedy search (maximal coverage only) found no plan; " + (
+            self._exhausted_reason()
+        )
+
+    def _budget_reason(self) -> str:
+        return (
+            f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
+        )
+
+    def _exhausted_reason(self) -> str:
+        if self.dead:
+            event, _ = min(self.dead.items(), key=lambda item: (-item[1], sorted(item[0])))
+            return (
+                f"no plan: every regression needs {format_event(event)} (or another event) "
+                "that no action the agent can do or ask for achieves"
+            )
+        return "no plan: every regression of the goal was tried"
+
+
+def _args(action: GroundAction) -> dict[str, str]:
+    return dict(action.bindings)
+
+
+def _candidate_row(candidate: Candidate) -> dict[str, object]:
+    return {
+        "action": candidate.action.action,
+        "args": _args(candidate.action),
+        "coverage": candidate.coverage,
+        "mode": candidate.mode,
+    }
+
+
+def _a_reason(kb: KnowledgeBase, candidate: Candidate) -> str:
+    action = candidate.action
+    if candidate.mode == OWN:
+        return f"{kb.agent} performs {action.label()} with its own meaning of {action.action}"
+    return (
+        f"{action.actor} is the one to perform {action.label()}: {kb.agent} asks it "
+        f"(a communication meaning; {action.actor} can {action.action})"
+    )
+
+
+def _record_plan(
+    search: _Search, trace: Trace, pma_id: int, path: list[_Node]
+) -> list[int]:
+    """M-, A- and P-step records of the chosen branch; returns the P-step ids, goal side first."""
+    agent = search.kb.agent
+    p_ids = []
+    for number, node in enumerate(path, start=1):
+        parent = node.parent
+        assert parent is not None and node.candidate is not None
+        options = search.successors(parent.goal)
+        chosen = next(
+            i for i, (c, _) in enumerate(options) if c.action.key == node.candidate.action.key
+        )
+        listed = [c for c, _ in options[:_TRACE_CANDIDATES]]
+        index = chosen
+        if chosen >= _TRACE_CANDIDATES:
+            listed.append(node.candidate)
+            index = len(listed) - 1
+        step = node.candidate
+        m_id = trace.add(
+            "m_step",
+            f"regression {number}: {len(options)} candidates, {step.action.label()} covers "
+            f"{step.coverage} goal event(s)",
+            parent=pma_id,
+            agent=agent,
+            iteration=number,
+            candidates=[_candidate_row(c) for c in listed],
+            chosen=index,
+            more=max(0, len(options) - len(listed)),
+        )
+        trace.add(
+            "a_step",
+            _a_reason(search.kb, step),
+            parent=m_id,
+            agent=agent,
+            action=step.action.action,
+            args=_args(step.action),
+            meaning=step.mode,
+            helper=step.helper,
+            reason=_a_reason(search.kb, step),
+        )
+        p_ids.append(
+            trace.add(
+                "p_step",
+                f"regressed over {step.action.label()}: "
+                f"{len(node.goal - search.start)} event(s) still to achieve",
+                parent=m_id,
+                agent=agent,
+                action=step.action.action,
+                args=_args(step.action),
+                goal=_situation_data(node.goal),
+            )
+        )
+    return p_ids
+
+
+def _situation_data(state: Iterable[Event]) -> list[list[str]]:
+    return sorted(sorted(e) for e in state)
+
+
+def pma(
+    kb: KnowledgeBase,
+    start: Situation,
+    goal: Situation,
+    *,
+    agents: frozenset[str],
+    params: CognitiveParameters = CognitiveParameters(),
+    extra_conditions: Mapping[ActionKey, frozenset[Event]] | None = None,
+    excluded: frozenset[ActionKey] = frozenset(),
+    trace: Trace | None = None,
+    parent: int | None = None,
+    iteration: int = 1,
+    types: TypeQueries | None = None,
+) -> PMAResult:
+    """Plan for ``kb.agent`` from ``start`` to ``goal`` by the PMA procedure.
+
+    Parameters
+    ----------
+    kb
+        The planning agent's knowledge base.
+    start, goal
+        Situations (sets of events).
+    agents
+        Names of the coalition members.
+    params
+        The agent's cognitive parameters (search mode, bounds, ``may_ask``).
+    extra_conditions
+        Path feedback: ground-action key -> events added to its conditions (they prevail: not
+        consumed). A key with fewer bindings applies to every action that agrees on them.
+    excluded
+        Ground-action keys (or such partial keys) known to be infeasible.
+    trace, parent
+        Where the ``pma`` record and its ``m_step``/``a_step``/``p_step`` children go.
+    iteration
+        The number of this PMA run for the agent (recorded in the trace).
+    types
+        Type queries (a :class:`kb.graph.SignGraph`); a :class:`engine.ground.TypeIndex` is built
+        when None.
+
+    Examples
+    --------
+    >>> # see tests/engine/test_pma.py: the case study's A1 plans
+    >>> # [destroy(A2, "obstacle 1", "place X6") by message, move(A1, "place X4", "place X1")]
+    """
+    search = _Search(
+        kb, start, agents, params, extra_conditions or {}, frozenset(excluded), types
+    )
+    pma_id = None
+    if trace is not None:
+        pma_id = trace.add(
+            "pma",
+            f"{kb.agent} plans (PMA run {iteration}, {params.search} search)",
+            parent=parent,
+            agent=kb.agent,
+            iteration=iteration,
+            start=_situation_data(start),
+            goal=_situation_data(goal),
+        )
+    root = _Node(goal, None, None, 0)
+    found: _Node | None
+    if goal <= start:
+        found, reason = root, ""
+    elif dead := search.dead_events(goal):
+        found = None
+        reason = (
+            f"no action {kb.agent} can do or ask for achieves "
+            f"{format_event(min(dead, key=sorted))}"
+        )
+    elif params.search == "greedy":
+        found, reason = search.greedy(root)
+    else:
+        found, reason = search.breadth_first(root)
+
+    if found is None:
+        if trace is not None:
+            trace.add("failure", reason, parent=pma_id, agent=kb.agent, reason=reason,
+                      expansions=search.expansions, generated=search.generated)
+        return PMAResult(False, (), reason, search.expansions, pma_id)
+
+    path: list[_Node] = []
+    node = found
+    while node.parent is not None:
+        path.append(node)
+        node = node.parent
+    path.reverse()  # goal side first: the order of the regressions
+    p_ids = (
+        _record_plan(search, trace, pma_id, path)
+        if trace is not None and pma_id is not None
+        else [None] * len(path)
+    )
+    steps = []
+    for node, p_id in zip(path, p_ids):
+        assert node.parent is not None and node.candidate is not None
+        candidate = node.candidate
+        steps.append(
+            PlannedStep(
+                action=candidate.action,
+                mode=candidate.mode,
+                meaning=candidate.meaning,
+                helper=candidate.helper,
+                serves=candidate.action.add & node.parent.goal,
+                trace_id=p_id,
+            )
+        )
+    steps.reverse()  # forward order
+    reason = (
+        f"{kb.agent} has a plan of {len(steps)} step(s) "
+        f"({search.expansions} regressed goals expanded)"
+    )
+    return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
+
+
+# ---- top-down activation (the S-step's walk down the action hierarchy) ------------------
+
+
+@dataclass(frozen=True)
+class Activated:
+    """One level of a top-down activation: a meaning of an action with its bindings, or an operator.
+
+    ``operator`` is None for the meaning levels; ``depth`` 0 is the planned action itself.
+    """
+
+    label: str
+    operator: Operator | None
+    action: str
+    bindings: tuple[tuple[str, str], ...]
+    depth: int
+
+
+def operator_label(operator: Operator) -> str:
+    """``path lian(alpha=30, delta=4)``, ``skill destroy``: how an operator is shown.
+
+    Examples
+    --------
+    >>> operator_label(Operator("path", "lian", (("alpha", 30.0), ("delta", 4))))
+    'path lian(alpha=30, delta=4)'
+    """
+    text = f"{operator.kind} {operator.name}".strip()
+    if operator.arguments:
+        text += "(" + ", ".join(f"{k}={_value(v)}" for k, v in operator.arguments) + ")"
+    return text
+
+
+def _value(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_value(v) for v in value) + ")"
+    return str(value)
+
+
+def _sub_bindings(
+    kb: KnowledgeBase, call: ActionCall, bindings: Mapping[str, str]
+) -> tuple[tuple[str, str], ...]:
+    """The sub-action's parameters bound positionally to the call's arguments."""
+    values: list[str | None] = []
+    for feature in call.arguments:
+        if isinstance(feature, Variable):
+            values.append(bindings.get(feature.name))
+        elif isinstance(feature, SignLink):
+            values.append(feature.name)
+        elif isinstance(feature, Literal):
+            values.append(str(feature.value))
+        else:
+            values.append(None)
+    parameters = ()
+    if call.action in kb:
+        for significance in kb.sign(call.action).significance:
+            if significance.action == call.action:
+                parameters = significance.parameters
+                break
+    return tuple(
+        (parameter.name, value)
+        for parameter, value in zip(parameters, values)
+        if value is not None
+    )
+
+
+def expand(
+    kb: KnowledgeBase,
+    action: GroundAction,
+    meaning: Meaning | None,
+    *,
+    types: TypeQueries | None = None,
+) -> tuple[Activated, ...]:
+    """The activation path of ``action`` down the action hierarchy to operators, pre-order.
+
+    A decomposed meaning is expanded into its sub-actions (their parameters bound positionally to
+    the call's arguments, variables substituted), each through the agent's own meaning for it
+    whose ``where`` constraints hold. ``meaning`` None is a communication meaning: the path ends
+    in a ``message`` operator addressed to the actor.
+
+    Raises
+    ------
+    ValueError
+        When a sub-action has no applicable own meaning, or decompositions form a cycle.
+
+    Examples
+    --------
+    >>> from engine.ground import GroundAction
+    >>> act = GroundAction("destroy", (("a", "A2"),), "A2", frozenset(), frozenset())
+    >>> [a.label for a in expand(KnowledgeBase("A1", (), ()), act, None)]
+    ['A2 destroy', 'message']
+    """
+    if meaning is None:
+        message = Operator("message", "", (("to", action.actor), ("action", action.action)))
+        return (
+            Activated(f"{action.actor} {action.action}", None, action.action, action.bindings, 0),
+            Activated("message", message, action.action, action.bindings, 1),
+        )
+    queries = types if types is not None else TypeIndex.of(kb)
+    result: list[Activated] = []
+
+    def holds(candidate: Meaning, bindings: Mapping[str, str]) -> bool:
+        for item in (*candidate.parameters, *candidate.constraints):
+            name = getattr(item, "variable", None) or getattr(item, "name")
+            value = bindings.get(name)
+            if value is not None and item.type is not None and not queries.has_type(
+                value, item.type
+            ):
+                return False
+        return True
+
+    def walk(name: str, bindings: tuple[tuple[str, str], ...], chosen: Meaning,
+             depth: int, active: tuple[str, ...]) -> None:
+        if name in active:
+            raise ValueError(
+                f"{kb.agent}: the meanings of {' -> '.join((*active, name))} form a cycle"
+            )
+        result.append(Activated(f"I {name}", None, name, bindings, depth))
+        if chosen.operator is not None:
+            result.append(
+                Activated(operator_label(chosen.operator), chosen.operator, name, bindings,
+                          depth + 1)
+            )
+            return
+        bound = dict(bindings)
+        for call in chosen.steps:
+            sub = _sub_bindings(kb, call, bound)
+            options = [m for m in kb.own_meanings(call.action) if holds(m, dict(sub))]
+            if not options:
+                raise ValueError(
+                    f"{kb.agent} has no meaning of its own for {call.action}"
+                    f"({', '.join(quote_name(v) for _, v in sub)}), a part of {name}"
+                )
+            walk(call.action, sub, options[0], depth + 1, (*active, name))
+
+    walk(action.action, action.bindings, meaning, 0, ())
+    return tuple(result)
+
+
+def top_down(
+    kb: KnowledgeBase, action: GroundAction, meaning: Meaning | None
+) -> list[tuple[str, Operator | None]]:
+    """``(label, operator)`` of each level of the activation path (see :func:`expand`).
+
+    Examples
+    --------
+    >>> from engine.ground import GroundAction
+    >>> act = GroundAction("destroy", (("a", "A2"),), "A2", frozenset(), frozenset())
+    >>> [label for label, _ in top_down(KnowledgeBase("A1", (), ()), act, None)]
+    ['A2 destroy', 'message']
+    """
+    return [(level.label, level.operator) for level in expand(kb, action, meaning)]
+
+
+__all__ = [
+    "Activated",
+    "PMAResult",
+    "PlannedStep",
+    "applicable",
+    "apply",
+    "expand",
+    "operator_label",
+    "pma",
+    "top_down",
+]
