@@ -175,7 +175,7 @@ def los_clearance_kernel(blocked: np.ndarray, x0: int, y0: int, x1: int, y1: int
             for cx in (-0.5, 0.5):
                 for cy in (-0.5, 0.5):
                     d = min(d, _point_seg_dist2(x + cx, y + cy, x0, y0, x1, y1))
-            if d < r2:
+            if d < r2 - 1e-9:  # tangency (within rounding) is not a collision
                 return False
     return True
 
