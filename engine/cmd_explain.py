@@ -1,0 +1,58 @@
+"""``signworld explain FILE... STEP``: plan the world, then say why a step is in the plan."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
+
+
+def _run(args: argparse.Namespace) -> int:
+    from engine.coalition import plan_coalition
+    from engine.explain import UnknownStep, explain_step
+    from signlang.loader import load
+    from signlang.diagnostics import SignError
+
+    try:
+        world = load(args.files)
+    except SignError as error:
+        print(error.render(), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as error:
+        print(f"signworld explain: error: {error.filename or args.files[0]}: {error.strerror or error}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = plan_coalition(world)
+    try:
+        text = explain_step(result, args.step)
+    except UnknownStep as error:
+        if not result.success and not result.all_steps():
+            print(f"signworld explain: no plan: {result.reason}", file=sys.stderr)
+            return EXIT_NO_PLAN
+        print(f"signworld explain: error: STEP: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.json:
+        json.dump({"step": args.step, "success": result.success, "explanation": text.splitlines()},
+                  sys.stdout, ensure_ascii=False, indent=2)
+        sys.stdout.write("\n")
+    else:
+        print(text)
+    return EXIT_OK
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``explain`` sub-command."""
+    parser = subparsers.add_parser(
+        "explain",
+        help="why a step (A2.2) or message (m1) is in the coalition's plan",
+        description=(
+            "Plan the world, then explain one step of the common plan in plain sentences: the goal "
+            "events it serves, the regressions that chose it, the failure or message that caused it."
+        ),
+    )
+    parser.add_argument("files", nargs="+", metavar="FILE", help=".sign files of the world")
+    parser.add_argument("step", metavar="STEP", help="a step id such as A2.2, or a message such as m1")
+    parser.add_argument("--json", action="store_true", help="print {step, success, explanation} as JSON")
+    parser.set_defaults(func=_run)

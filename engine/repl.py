@@ -1,0 +1,648 @@
+"""The interactive shell: load worlds, look at signs and beliefs, recognise, plan, explain.
+
+``signworld repl [FILE...]`` reads commands with history and tab completion when stdin is a
+terminal, and line by line without a prompt otherwise (so it can be scripted and tested). A bad
+command prints a message and the shell goes on; a bad file in ``load`` shows its diagnostics and
+keeps the previous world.
+
+The session state (the world, the last coalition result, the last trace) lives in a
+:class:`Repl` object, never in module globals.
+
+Examples
+--------
+>>> import io
+>>> from rich.console import Console
+>>> out = Console(file=io.StringIO(), width=80, color_system=None)
+>>> shell = Repl(out, out)
+>>> shell.execute("frobnicate")
+True
+>>> "unknown command 'frobnicate'" in out.file.getvalue()
+True
+>>> shell.execute("quit")
+False
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import os
+import re
+import shlex
+import sys
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from prompt_toolkit.completion import CompleteEvent, Completer, Completion
+from prompt_toolkit.document import Document
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+from rich.text import Text
+
+from engine.trace import Trace
+from engine.viewer import (
+    PlanReport,
+    SignView,
+    TraceTree,
+    format_operator,
+    format_situation_data,
+)
+from kb.model import Literal, Point, Polygon, SignLink, World
+from kb.situations import Event, Situation, format_situation, quote_name
+
+if TYPE_CHECKING:
+    from engine.result import CoalitionResult
+
+
+class CommandError(Exception):
+    """A command cannot run as typed; the message says what to type instead."""
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    usage: str
+    help: str
+    run: Callable[[str], None]
+    completes: str = ""  # what the arguments complete to: "sign", "agent", "agent sign", "file"
+
+
+def history_path() -> Path:
+    """Where the shell's history lives: ``$SIGNWORLD_DATA_DIR``, else the XDG data dir.
+
+    Examples
+    --------
+    >>> history_path().name
+    'history'
+    """
+    base = os.environ.get("SIGNWORLD_DATA_DIR")
+    if base:
+        return Path(base) / "history"
+    xdg = os.environ.get("XDG_DATA_HOME")
+    root = Path(xdg) if xdg else Path.home() / ".local" / "share"
+    return root / "signworld" / "history"
+
+
+# ---- parsing feature lists for `recognize` ---------------------------------------------------
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_POINT = re.compile(rf"point\s*\(\s*({_NUMBER})\s*,\s*({_NUMBER})\s*\)", re.IGNORECASE)
+_PAIR = re.compile(rf"\(\s*({_NUMBER})\s*,\s*({_NUMBER})\s*\)")
+_POLYGON = re.compile(r"polygon\s*\(((?:\s*\([^()]*\)\s*,?)+)\)", re.IGNORECASE)
+_QUOTED = re.compile(r'"((?:[^"\\]|\\.)*)"')
+_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_NUM_TOKEN = re.compile(_NUMBER)
+
+
+def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
+    """Features for recognition from text: ``point(x, y)``, ``polygon((x,y), ...)``, sign names
+    (bare or quoted), numbers; separated by spaces or commas.
+
+    Raises
+    ------
+    CommandError
+        Naming the first thing that is not a feature.
+
+    Examples
+    --------
+    >>> parse_features('point(16.5, 7.5) ot1 "place X6"')
+    [Point(x=16.5, y=7.5), SignLink(name='ot1'), SignLink(name='place X6')]
+    """
+    features: list[Point | Polygon | SignLink | Literal] = []
+    position = 0
+    while position < len(text):
+        if text[position] in " \t,":
+            position += 1
+            continue
+        rest = text[position:]
+        if match := _POINT.match(rest):
+            features.append(Point(float(match.group(1)), float(match.group(2))))
+        elif match := _POLYGON.match(rest):
+            corners = tuple((float(x), float(y)) for x, y in _PAIR.findall(match.group(1)))
+            if len(corners) < 3:
+                raise CommandError(f"a polygon needs at least 3 corners: {match.group(0)}")
+            features.append(Polygon(corners))
+        elif match := _QUOTED.match(rest):
+            features.append(SignLink(match.group(1).replace('\\"', '"').replace("\\\\", "\\")))
+        elif match := _NUM_TOKEN.match(rest):
+            number = match.group(0)
+            value = float(number)
+            features.append(Literal(int(value) if value.is_integer() and "." not in number else value))
+        elif match := _BARE.match(rest):
+            if rest[match.end():].lstrip().startswith("("):
+                raise CommandError(f"cannot read the feature at {rest[:30]!r}: use point(x, y) or polygon((x,y), ...)")
+            features.append(SignLink(match.group(0)))
+        else:
+            raise CommandError(f"cannot read a feature at {rest[:30]!r}")
+        position += match.end()
+    if not features:
+        raise CommandError("recognize needs features, e.g. recognize point(16.5, 7.5) ot1")
+    return features
+
+
+def start_situation(world: World) -> Situation:
+    """What every agent believes at the start: each member at its start place, plus the facts.
+
+    Examples
+    --------
+    >>> start_situation(World(()))
+    frozenset()
+    """
+    events = {frozenset((spec.name, spec.start)) for spec in world.agents}
+    events.update(world.facts)
+    return frozenset(events)
+
+
+def agent_goal(world: World, agent: str) -> Situation:
+    """The goal events about ``agent`` (the whole goal when none mentions it)."""
+    own = frozenset(fact for fact in world.goal if agent in fact)
+    return own or frozenset(world.goal)
+
+
+def _situation_json(state: Iterable[Event]) -> list[list[str]]:
+    return sorted(sorted(fact) for fact in state)
+
+
+# ---- the shell -------------------------------------------------------------------------------
+
+
+class Repl:
+    """One interactive session.
+
+    Parameters
+    ----------
+    console
+        Where results go.
+    errors
+        Where error messages go (the same console by default).
+    """
+
+    def __init__(self, console: Console, errors: Console | None = None) -> None:
+        self.console = console
+        self.errors = errors if errors is not None else console
+        self.world: World | None = None
+        self.paths: tuple[str, ...] = ()
+        self.result: CoalitionResult | None = None
+        self.trace: Trace | None = None
+        self.failures = 0
+        self.commands: dict[str, Command] = {}
+        for command in (
+            Command("help", "help [COMMAND]", "list the commands, or explain one", self.cmd_help, "command"),
+            Command("load", "load FILE...", "load a world from .sign files (replaces the current one)",
+                    self.cmd_load, "file"),
+            Command("signs", "signs [PATTERN]", "list the common signs (PATTERN: text or a glob like 'place*')",
+                    self.cmd_signs),
+            Command("show", "show SIGN", "a sign's image, significance and personal meanings, with columns",
+                    self.cmd_show, "sign"),
+            Command("agents", "agents", "the coalition members, where they start, what they can do",
+                    self.cmd_agents),
+            Command("beliefs", "beliefs AGENT", "what an agent believes and wants, and whom it can ask",
+                    self.cmd_beliefs, "agent"),
+            Command("recognize", "recognize FEATURES",
+                    "bottom-up recognition, e.g. recognize point(16.5, 7.5) ot1", self.cmd_recognize, "sign"),
+            Command("plan", "plan AGENT", "one agent's PMA plan for its part of the goal (no coalition)",
+                    self.cmd_plan, "agent"),
+            Command("run", "run", "plan the whole coalition, simulate, report", self.cmd_run),
+            Command("trace", "trace [ID] [depth=N] [agent=NAME]",
+                    "the trace of the last run or plan, or one record's subtree", self.cmd_trace),
+            Command("explain", "explain STEP", "why a step (A2.2) or message (m1) of the last run is there",
+                    self.cmd_explain, "step"),
+            Command("path", "path AGENT PLACE", "one path query from the agent's start to a place",
+                    self.cmd_path, "agent sign"),
+            Command("quit", "quit", "leave the shell (also: exit, end of input)", self.cmd_quit),
+        ):
+            self.commands[command.name] = command
+        self._quit = False
+
+    # -- running commands
+
+    def execute(self, line: str) -> bool:
+        """Run one command line; False when the shell should stop."""
+        text = line.strip()
+        if not text or text.startswith("#"):
+            return True
+        name, _, rest = text.partition(" ")
+        name = name.lower()
+        if name == "exit":
+            name = "quit"
+        command = self.commands.get(name)
+        try:
+            if command is None:
+                close = [c for c in self.commands if c.startswith(name[:2])]
+                hint = f" (did you mean {', '.join(close)}?)" if close else ""
+                raise CommandError(f"unknown command {name!r}{hint}; type help for the list")
+            command.run(rest.strip())
+        except CommandError as error:
+            self._error(str(error))
+        except (KeyError, ValueError) as error:
+            message = error.args[0] if error.args else str(error)
+            self._error(str(message))
+        return not self._quit
+
+    def _error(self, message: str) -> None:
+        self.failures += 1
+        self.errors.print(Text(f"error: {message}", style="bold red"))
+
+    def run_lines(self, lines: Iterable[str]) -> int:
+        """Run commands from lines (non-interactive); 1 when a command failed, else 0."""
+        for line in lines:
+            if not self.execute(line):
+                break
+        return 1 if self.failures else 0
+
+    def run_interactive(self) -> int:
+        """Read commands with prompt_toolkit: history file and completion."""
+        from prompt_toolkit import PromptSession
+        from prompt_toolkit.history import FileHistory, InMemoryHistory
+
+        history: Any
+        path = history_path()
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            history = FileHistory(str(path))
+        except OSError:
+            history = InMemoryHistory()
+        session: PromptSession[str] = PromptSession(history=history, completer=_Completer(self))
+        self.console.print("signworld shell: type help for the commands, quit to leave")
+        while True:
+            try:
+                line = session.prompt("signworld> ")
+            except KeyboardInterrupt:
+                continue
+            except EOFError:
+                break
+            if not self.execute(line):
+                break
+        return 0
+
+    # -- helpers
+
+    def _world(self) -> World:
+        if self.world is None:
+            raise CommandError("no world loaded: load FILE first")
+        return self.world
+
+    def _agent(self, name: str) -> str:
+        world = self._world()
+        if not name:
+            raise CommandError(f"name an agent: {', '.join(world.agent_names) or 'the world has none'}")
+        if name not in world.agent_names:
+            raise CommandError(f"no agent {name!r}; the agents are {', '.join(world.agent_names) or 'none'}")
+        return name
+
+    def sign_names(self) -> list[str]:
+        """Every sign name of the loaded world (common, then agents' specific ones), sorted."""
+        if self.world is None:
+            return []
+        names = {sign.name for sign in self.world.signs}
+        for _, signs in self.world.specific:
+            names.update(sign.name for sign in signs)
+        return sorted(names)
+
+    def _unquote(self, text: str) -> str:
+        text = text.strip()
+        if len(text) >= 2 and text[0] == text[-1] == '"':
+            return text[1:-1]
+        return text
+
+    # -- commands
+
+    def cmd_help(self, rest: str) -> None:
+        if rest:
+            command = self.commands.get(rest.split()[0].lower())
+            if command is None:
+                raise CommandError(f"no command {rest!r}; type help for the list")
+            self.console.print(f"{command.usage}: {command.help}", markup=False)
+            return
+        table = Table(show_header=False, box=None, pad_edge=False)
+        table.add_column(style="bold")
+        table.add_column()
+        for command in self.commands.values():
+            table.add_row(command.usage, command.help)
+        self.console.print(table)
+
+    def cmd_load(self, rest: str) -> None:
+        from signlang.loader import load
+        from signlang.diagnostics import SignError
+
+        try:
+            paths = shlex.split(rest)
+        except ValueError as error:
+            raise CommandError(f"load: {error}") from None
+        if not paths:
+            raise CommandError("load needs a file: load FILE...")
+        try:
+            world = load(paths)
+        except SignError as error:
+            self.errors.print(error.render(), markup=False, highlight=False)
+            kept = f"kept the world of {', '.join(self.paths)}" if self.world else "no world loaded"
+            raise CommandError(f"{', '.join(paths)} not loaded ({kept})") from None
+        except OSError as error:
+            raise CommandError(f"{error.filename or paths[0]}: {error.strerror or error}") from None
+        self.world = world
+        self.paths = tuple(paths)
+        self.result = None
+        self.trace = None
+        self.console.print(
+            f"loaded {', '.join(paths)}: {len(world.signs)} signs, "
+            f"agents {', '.join(world.agent_names) or '(none)'}",
+            markup=False,
+        )
+
+    def cmd_signs(self, rest: str) -> None:
+        world = self._world()
+        pattern = self._unquote(rest).lower()
+        if pattern and not any(ch in pattern for ch in "*?["):
+            pattern = f"*{pattern}*"
+        table = Table("sign", "is a", "image", "significance", "meanings")
+        shown = 0
+        for sign in sorted(world.signs, key=lambda s: s.name):
+            if pattern and not fnmatch.fnmatchcase(sign.name.lower(), pattern):
+                continue
+            shown += 1
+            table.add_row(
+                escape(quote_name(sign.name)),
+                escape(", ".join(sign.isa)),
+                str(len(sign.image) or ""),
+                ", ".join(s.action for s in sign.significance),
+                ", ".join(sorted({m.agent for m in sign.meanings})),
+            )
+        if not shown:
+            self.console.print(f"no sign matches {rest!r}", markup=False)
+            return
+        self.console.print(table)
+
+    def cmd_show(self, rest: str) -> None:
+        world = self._world()
+        name = self._unquote(rest)
+        if not name:
+            raise CommandError("show needs a sign name: show SIGN")
+        found = False
+        if name in world.by_name:
+            self.console.print(SignView(world.by_name[name]))
+            found = True
+        for agent, signs in world.specific:
+            for sign in signs:
+                if sign.name == name:
+                    self.console.print(Text(f"specific to {agent}:", style="magenta"))
+                    self.console.print(SignView(sign))
+                    found = True
+        if not found:
+            close = [n for n in self.sign_names() if name.lower() in n.lower()][:8]
+            hint = f"; similar: {', '.join(close)}" if close else ""
+            raise CommandError(f"no sign {name!r}{hint}")
+
+    def cmd_agents(self, rest: str) -> None:
+        world = self._world()
+        table = Table("agent", "starts at", "position", "can", "parameters")
+        for spec in world.agents:
+            can = ", ".join(
+                c.action + "".join(f" where ?{k.variable} : {k.type}" for k in c.constraints)
+                for c in spec.capabilities
+            )
+            table.add_row(
+                spec.name,
+                escape(quote_name(spec.start)),
+                f"({spec.position[0]:g}, {spec.position[1]:g})",
+                escape(can),
+                escape(", ".join(f"{k}={v}" for k, v in spec.parameters)),
+            )
+        self.console.print(table)
+
+    def cmd_beliefs(self, rest: str) -> None:
+        world = self._world()
+        agent = self._agent(self._unquote(rest))
+        kb = world.knowledge_base(agent)
+        start = start_situation(world)
+        goal = agent_goal(world, agent)
+        lines = [
+            f"{agent} believes: {format_situation(start)}",
+            f"{agent} wants:    {format_situation(goal)}",
+        ]
+        specific = sorted(s.name for s in world.specific_signs(agent))
+        lines.append(f"specific signs: {', '.join(quote_name(n) for n in specific) or 'none'}")
+        own: list[str] = []
+        for sign in sorted(kb.signs, key=lambda s: s.name):
+            for meaning in sign.meanings_of(agent):
+                how = format_operator(meaning.operator) if meaning.operator is not None else (
+                    " then ".join(call.action for call in meaning.steps)
+                )
+                own.append(f"{meaning.action} → {how}")
+        lines.append("can do itself: " + ("; ".join(own) or "nothing"))
+        actions = sorted({sig.action for sign in kb.signs for sig in sign.significance})
+        asks = []
+        for action in actions:
+            if kb.own_meanings(action):
+                continue
+            helpers = [m.name for m in kb.helpers_for(action)]
+            asks.append(f"{action} → {', '.join(helpers) if helpers else 'nobody'}")
+        lines.append("must ask for: " + ("; ".join(asks) or "nothing"))
+        for line in lines:
+            self.console.print(line, markup=False, highlight=False)
+
+    def cmd_recognize(self, rest: str) -> None:
+        from engine.recognition import recognize
+
+        world = self._world()
+        agent = None
+        match = re.search(r"\s+as\s+(\S+)\s*$", rest)
+        if match:
+            agent = self._agent(match.group(1))
+            rest = rest[: match.start()]
+        features = parse_features(rest)
+        source: Any = world.knowledge_base(agent) if agent else world
+        recognition = recognize(source, features)
+        if not recognition.actualised:
+            self.console.print("nothing is recognised", markup=False)
+        else:
+            table = Table("sign", "activation")
+            for name, value in recognition.actualised:
+                table.add_row(escape(quote_name(name)), f"{value:.2f}")
+            self.console.print(table)
+        trace = Trace()
+        root = trace.add("recognition", "recognition from the REPL",
+                         features=[str(f) for f in features],
+                         actualised=[{"sign": n, "value": v} for n, v in recognition.actualised])
+        for activation in recognition.activations:
+            trace.add("activation", f"{activation.source} activates {activation.target}", parent=root,
+                      source=activation.source, target=activation.target, value=activation.value)
+        if recognition.activations:
+            self.console.print(TraceTree(trace, root=root))
+
+    def cmd_plan(self, rest: str) -> None:
+        from engine.params import parameters_of
+        from engine.pma import pma
+
+        world = self._world()
+        agent = self._agent(self._unquote(rest))
+        kb = world.knowledge_base(agent)
+        trace = Trace()
+        start = start_situation(world)
+        goal = agent_goal(world, agent)
+        root = trace.add("agent", f"{agent} plans alone", agent=agent,
+                         start=_situation_json(start), goal=_situation_json(goal))
+        result = pma(kb, start, goal, agents=frozenset(world.agent_names),
+                     params=parameters_of(world.agent(agent)), trace=trace, parent=root)
+        self.trace = trace
+        if not result.found:
+            self.console.print(Text(f"no plan for {agent}: {result.reason}", style="red"))
+        else:
+            table = Table("#", "action", "how", "serves", title=f"{agent}'s plan ({result.expansions} expansions)",
+                          title_justify="left")
+            for index, step in enumerate(result.steps, 1):
+                how = "own meaning" if step.mode == "own" else f"ask {step.helper}"
+                if step.mode == "own" and step.meaning is not None and step.meaning.operator is not None:
+                    how = format_operator(step.meaning.operator)
+                table.add_row(str(index), escape(step.action.label()), escape(how),
+                              escape(format_situation_data(_situation_json(step.serves))))
+            self.console.print(table)
+        self.console.print("(the trace command shows how it was found)", style="dim")
+
+    def cmd_run(self, rest: str) -> None:
+        from engine.coalition import plan_coalition
+
+        world = self._world()
+        trace = Trace()
+        self.result = plan_coalition(world, trace=trace)
+        self.trace = self.result.trace
+        self.console.print(PlanReport(self.result))
+
+    def cmd_trace(self, rest: str) -> None:
+        if self.trace is None:
+            raise CommandError("no trace yet: run or plan AGENT first")
+        root: int | None = None
+        depth: int | None = None
+        agent: str | None = None
+        for word in rest.split():
+            key, sep, value = word.partition("=")
+            try:
+                if not sep and root is None:
+                    root = int(key.lstrip("#"))
+                elif key == "depth":
+                    depth = int(value)
+                elif key == "agent":
+                    agent = value
+                else:
+                    raise CommandError(f"trace: cannot read {word!r}; usage: trace [ID] [depth=N] [agent=NAME]")
+            except ValueError:
+                raise CommandError(f"trace: {word!r} is not a number") from None
+        self.console.print(TraceTree(self.trace, root=root, depth=depth, agent=agent))
+
+    def cmd_explain(self, rest: str) -> None:
+        from engine.explain import UnknownStep, explain_step
+
+        if self.result is None:
+            raise CommandError("no plan yet: run first")
+        if not rest:
+            raise CommandError("explain needs a step, e.g. explain A2.2 or explain m1")
+        try:
+            self.console.print(explain_step(self.result, rest), markup=False, highlight=False)
+        except UnknownStep as error:
+            raise CommandError(str(error)) from None
+
+    def cmd_path(self, rest: str) -> None:
+        from engine.pathops import PathOperators, PlannerSettings, target_of
+        from engine.worldgrid import workspace_of
+
+        world = self._world()
+        agent_name, _, place_text = rest.strip().partition(" ")
+        agent = self._agent(agent_name)
+        place = self._unquote(place_text)
+        if not place:
+            raise CommandError("path needs a place: path AGENT PLACE")
+        kb = world.knowledge_base(agent)
+        target = target_of(kb, place)
+        moves = [m for m in kb.own_meanings("move") if m.operator is not None and m.operator.kind == "path"]
+        settings = PlannerSettings.from_operator(moves[0].operator) if moves else PlannerSettings("auto")
+        operators = PathOperators(workspace_of(world))
+        start = world.agent(agent).position
+        outcome = operators.plan(start, target, settings)
+        line = Text(f"{agent} → {quote_name(place)} with {settings.label()}: ")
+        line.append(outcome.status, style="green" if outcome.ok else "red")
+        if outcome.ok:
+            line.append(f", length {outcome.length:.2f}, {len(outcome.points)} points, "
+                        f"max turn {outcome.max_turn_deg:.1f}°, {outcome.expansions} expansions")
+        self.console.print(line)
+        if outcome.message and not outcome.ok:
+            self.console.print(f"  {outcome.message}", markup=False)
+        for obstacle in outcome.blocking:
+            label = obstacle.name or f"obstacle #{obstacle.id}"
+            self.console.print(f"  blocked by {quote_name(label)} ({obstacle.type or 'wall'}, "
+                               f"{len(obstacle.cells)} cells)", markup=False)
+        if outcome.ok:
+            shown = ", ".join(f"({x:g}, {y:g})" for x, y in outcome.points[:12])
+            more = f", … {len(outcome.points) - 12} more" if len(outcome.points) > 12 else ""
+            self.console.print(f"  path: {shown}{more}", markup=False)
+
+    def cmd_quit(self, rest: str) -> None:
+        self._quit = True
+
+
+class _Completer(Completer):
+    """Completes command names, then sign / agent names / step ids after the command."""
+
+    def __init__(self, repl: Repl) -> None:
+        self.repl = repl
+
+    def _words(self, kind: str) -> list[str]:
+        repl = self.repl
+        if kind == "command":
+            return list(repl.commands)
+        if kind == "agent":
+            return list(repl.world.agent_names) if repl.world is not None else []
+        if kind == "sign":
+            return repl.sign_names()
+        if kind == "step":
+            if repl.result is None:
+                return []
+            from engine.explain import valid_ids
+
+            return valid_ids(repl.result)
+        return []
+
+    def get_completions(self, document: Document, complete_event: CompleteEvent) -> Iterator[Completion]:
+        text = document.text_before_cursor.lstrip()
+        if " " not in text:
+            for name in self.repl.commands:
+                if name.startswith(text.lower()):
+                    yield Completion(name, start_position=-len(text))
+            return
+        name, _, rest = text.partition(" ")
+        command = self.repl.commands.get(name.lower())
+        if command is None or not command.completes:
+            return
+        kinds = command.completes.split()
+        if len(kinds) > 1:  # "agent sign": the first word is an agent, the rest a sign name
+            first, space, tail = rest.partition(" ")
+            if not space:
+                kind, fragment = kinds[0], first
+            else:
+                kind, fragment = kinds[1], tail
+        elif kinds[0] in ("sign",) and command.name == "recognize":
+            kind, fragment = "sign", rest.rsplit(" ", 1)[-1]
+        else:
+            kind, fragment = kinds[0], rest
+        bare = fragment.lstrip('"').lower()
+        for word in self._words(kind):
+            if word.lower().startswith(bare):
+                yield Completion(word, start_position=-len(fragment))
+
+
+def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:
+    """Start a shell over ``paths``; interactive when stdin is a terminal (unless told)."""
+    console = Console(highlight=False)
+    errors = Console(stderr=True, highlight=False)
+    repl = Repl(console, errors)
+    if paths:
+        repl.execute("load " + " ".join(shlex.quote(p) for p in paths))
+    if interactive is None:
+        interactive = sys.stdin.isatty()
+    if interactive:
+        return repl.run_interactive()
+    return repl.run_lines(sys.stdin)
+
+
+__all__ = ["Command", "CommandError", "Repl", "agent_goal", "history_path", "main", "parse_features",
+           "start_situation"]
