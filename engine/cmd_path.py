@@ -1,0 +1,228 @@
+"""``signworld path``: plan one path on a MovingAI map or in a ``.sign`` world's workspace.
+
+For a ``.map`` coordinates are cells, ``x`` = column and ``y`` = row as in the file (row 0 is the
+first map line), and the output uses the same cell coordinates.  For a ``.sign`` world coordinates
+are workspace units and the grid is the workspace rasterised at its resolution, inflated by the
+agents' radius.  Exit codes: 0 a path was found, 1 bad input, 2 no path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+
+if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
+    from grid.plan import WorldPath
+    from grid.raster import Grid
+
+ALGORITHMS = ("auto", "astar", "theta", "lian")
+PICTURE_SUFFIXES = (".png", ".svg")
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``path`` sub-command.
+
+    Examples
+    --------
+    >>> from engine.cli import build_parser
+    >>> build_parser().parse_args(["path", "m.map", "--start", "0,0", "--goal", "3,4"]).algo
+    'auto'
+    """
+    parser = subparsers.add_parser(
+        "path",
+        help="plan one path on a .map or a .sign world (Theta*, LIAN, the paper's protocol)",
+        description=(
+            "Plan a path from --start to the goal area (--goal, --goal-radius). For a MovingAI .map, "
+            "coordinates are cells: x = column, y = row (row 0 = first map line). For a .sign world, "
+            "coordinates are workspace units. Exit 0: found, 1: bad input, 2: no path."
+        ),
+    )
+    parser.add_argument("map", metavar="MAP", help="a MovingAI .map file or a .sign world")
+    parser.add_argument("--start", required=True, metavar="X,Y", help="start point")
+    parser.add_argument("--goal", required=True, metavar="X,Y", help="centre of the goal area")
+    parser.add_argument("--goal-radius", type=float, default=0.0, metavar="R",
+                        help="radius of the goal area (default 0: the goal cell itself)")
+    parser.add_argument("--algo", choices=ALGORITHMS, default="auto",
+                        help="planner; auto = the paper's protocol: Theta* first, then LIAN (default)")
+    parser.add_argument("--alpha", type=float, default=30.0, metavar="DEG",
+                        help="LIAN turn limit in degrees, in (0, 180] (default 30)")
+    parser.add_argument("--delta", type=int, default=5, metavar="N",
+                        help="LIAN section length in cells, >= 1 (default 5)")
+    parser.add_argument("--hweight", type=float, default=2.0, metavar="W",
+                        help="LIAN heuristic weight, >= 1 (default 2)")
+    parser.add_argument("--destroyable", action="store_true",
+                        help="a .map's obstacles (8-connected components) count as destroyable for the "
+                             "blocking report (a .sign world's obstacles have their own types)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--picture", metavar="OUT", help="also draw the query into OUT (.png or .svg)")
+    parser.set_defaults(func=run)
+
+
+def _point(text: str, option: str, integer: bool) -> tuple[float, float]:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise UsageError(f"{option}: expected X,Y, got {text!r}")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f"{option}: expected two numbers X,Y, got {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{option}: coordinates must be finite, got {text!r}")
+    if integer and not all(v.is_integer() for v in values):
+        raise UsageError(f"{option}: a .map takes integer cell coordinates X,Y, got {text!r}")
+    return values[0], values[1]
+
+
+def _check_numbers(args: argparse.Namespace) -> None:
+    if not (math.isfinite(args.goal_radius) and args.goal_radius >= 0):
+        raise UsageError(f"--goal-radius: expected a number >= 0, got {args.goal_radius:g}")
+    if not (math.isfinite(args.alpha) and 0 < args.alpha <= 180):
+        raise UsageError(f"--alpha: expected degrees in (0, 180], got {args.alpha:g}")
+    if args.delta < 1:
+        raise UsageError(f"--delta: expected an integer >= 1, got {args.delta}")
+    if not (math.isfinite(args.hweight) and args.hweight >= 1):
+        raise UsageError(f"--hweight: expected a number >= 1, got {args.hweight:g}")
+    if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
+        raise UsageError(f"--picture: {args.picture}: use a .png or .svg file name")
+
+
+class _Reported(Exception):
+    """A bad input file whose message (``file:line...``) is printed as is."""
+
+
+def _load_grid(path: Path, destroyable: bool) -> Grid:
+    """The grid of MAP."""
+    from grid.mapio import MapFormatError, read_map_grid
+    from grid.raster import rasterize
+
+    if not path.is_file():
+        raise UsageError(f"MAP: no such file: {path}")
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".map":
+            return read_map_grid(path, destroyable=destroyable)
+    except MapFormatError as error:
+        raise _Reported(str(error)) from None
+    except OSError as error:
+        raise UsageError(f"MAP: cannot read {path}: {error.strerror or error}") from None
+    if suffix == ".sign":
+        # imported lazily: .map queries need neither the language nor the knowledge base
+        import signlang
+        from engine.worldgrid import workspace_of
+        from signlang.diagnostics import SignError
+
+        try:
+            world = signlang.load([str(path)])
+        except SignError as error:
+            raise _Reported(error.render()) from None
+        except OSError as error:
+            raise UsageError(f"MAP: cannot read {path}: {error.strerror or error}") from None
+        try:
+            workspace = workspace_of(world)
+        except ValueError as error:
+            raise UsageError(f"MAP: {path}: {error}") from None
+        return rasterize(workspace)
+    raise UsageError(f"MAP: {path}: expected a .map or .sign file")
+
+
+def _check_point(grid: Grid, point: tuple[float, float], option: str, must_be_free: bool) -> None:
+    workspace = grid.workspace
+    if not workspace.contains_point(*point):
+        raise UsageError(f"{option}: ({point[0]:g}, {point[1]:g}) lies outside the map {workspace.bounds!r}")
+    if must_be_free:
+        cell = workspace.cell_of(*point)
+        if grid.blocked[cell[1], cell[0]]:
+            names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
+            raise UsageError(f"{option}: ({point[0]:g}, {point[1]:g}) is inside an obstacle ({names})")
+
+
+def _output(world_path: WorldPath, is_map: bool) -> dict[str, Any]:
+    data = world_path.to_dict()
+    if is_map:
+        # a map's user speaks in cells: path, length and centroids in cell coordinates
+        data["path"] = data.pop("cells")
+        data["length"] = data.pop("length_cells")
+        if "blocking" in data:
+            for obstacle in data["blocking"]["obstacles"]:
+                obstacle["centroid"] = [c - 0.5 for c in obstacle["centroid"]]
+    return data
+
+
+def _summary(data: dict[str, Any]) -> str:
+    lines = []
+    if data["found"]:
+        lines.append(
+            f"found: {data['algorithm']} path, length {data['length']:.3f}, {data['sections']} sections, "
+            f"max turn {data['max_turn_deg']:.1f} deg, total turn {data['total_turn_deg']:.1f} deg"
+        )
+        lines.append(f"search: {data['expansions']} expansions, {data['time_s']:.4f} s")
+        points = data["path"]
+        shown = " ".join(f"({x:g},{y:g})" for x, y in points[:12])
+        lines.append(f"path: {shown}{' ...' if len(points) > 12 else ''}")
+    else:
+        lines.append(f"no path ({data['status']}): {data['message']}")
+    blocking = data.get("blocking")
+    if blocking is not None:
+        if not blocking["obstacles"]:
+            lines.append(f"blocking: {blocking['message']}")
+        for obstacle in blocking["obstacles"]:
+            label = obstacle["name"] or f"obstacle #{obstacle['id']}"
+            kind = f" ({obstacle['type']})" if obstacle["type"] else ""
+            cx, cy = obstacle["centroid"]
+            lines.append(f"blocked by {label}{kind} at ({cx:.1f}, {cy:.1f}), {len(obstacle['cells'])} cells")
+        if blocking["obstacles"] and blocking["path_length"] is not None:
+            lines.append(f"path length once removed: {blocking['path_length']:.3f}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``signworld path``; returns the exit code.
+
+    Examples
+    --------
+    ``signworld path maze.map --start 10,10 --goal 500,480 --algo theta --json``
+    """
+    _check_numbers(args)
+    path = Path(args.map)
+    is_map = path.suffix.lower() == ".map"
+    start = _point(args.start, "--start", is_map)
+    goal = _point(args.goal, "--goal", is_map)
+    try:
+        grid = _load_grid(path, args.destroyable)
+    except _Reported as error:
+        print(f"signworld path: error: {error}" if is_map else str(error), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if is_map:
+        # cell (x, y) of a map is the unit square [x, x + 1] x [y, y + 1]: plan between centres
+        start = (start[0] + 0.5, start[1] + 0.5)
+        goal = (goal[0] + 0.5, goal[1] + 0.5)
+    _check_point(grid, start, "--start", must_be_free=True)
+    _check_point(grid, goal, "--goal", must_be_free=False)
+    from grid.plan import plan_path
+
+    try:
+        world_path = plan_path(
+            grid, start, goal, goal_radius=args.goal_radius, algorithm=args.algo, alpha=args.alpha,
+            delta=args.delta, hweight=args.hweight,
+        )
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    data = _output(world_path, is_map)
+    if args.picture is not None:
+        from engine.picture import save_path_picture
+
+        try:
+            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius)
+        except OSError as error:
+            raise UsageError(f"--picture: cannot write {args.picture}: {error.strerror or error}") from None
+    if args.json:
+        print(json.dumps(data, sort_keys=True))
+    else:
+        print(_summary(data))
+    return EXIT_OK if world_path.found else EXIT_NO_PLAN
