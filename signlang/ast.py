@@ -1,0 +1,295 @@
+"""The abstract syntax of ``.sign`` files: frozen dataclasses that carry source positions.
+
+Positions (``line``, ``column``, ``end_line``; 1-based, 0 when unknown) are excluded from ``==``,
+so two modules are equal when they say the same thing however they are laid out; that is what
+``parse(fmt(module)) == module`` means. Comments are kept on the :class:`Module` (also outside
+equality) for the pretty-printer.
+
+Examples
+--------
+>>> Name("x", line=3, column=7) == Name("x")
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+Number = Union[int, float]
+Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
+
+
+@dataclass(frozen=True)
+class Node:
+    """Base of every node: where it starts (and, for blocks, the line of its closing brace)."""
+
+    line: int = field(default=0, compare=False, kw_only=True, repr=False)
+    column: int = field(default=0, compare=False, kw_only=True, repr=False)
+    end_line: int = field(default=0, compare=False, kw_only=True, repr=False)
+
+
+# ---- features ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Name(Node):
+    """A sign name, written bare (``place``) or quoted (``"place X1"``)."""
+
+    value: str
+
+
+@dataclass(frozen=True)
+class Var(Node):
+    """A variable ``?name`` (stored without the ``?``)."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Num(Node):
+    value: Number
+
+
+@dataclass(frozen=True)
+class Text(Node):
+    """A string literal feature, written in single quotes (double quotes are sign names)."""
+
+    value: str
+
+
+@dataclass(frozen=True)
+class PointG(Node):
+    x: Number
+    y: Number
+
+
+@dataclass(frozen=True)
+class CircleG(Node):
+    x: Number
+    y: Number
+    radius: Number
+
+
+@dataclass(frozen=True)
+class PolygonG(Node):
+    vertices: tuple[tuple[Number, Number], ...]
+
+
+Feature = Union[Name, Var, Num, Text, PointG, CircleG, PolygonG]
+Columns = tuple[tuple[Feature, ...], ...]
+
+
+# ---- signs ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Param(Node):
+    """A declared variable ``?name`` or ``?name: type``."""
+
+    name: str
+    type: Name | None = None
+
+
+@dataclass(frozen=True)
+class Constraint(Node):
+    """``?variable : type`` in a ``where`` clause."""
+
+    variable: str
+    type: Name
+
+
+@dataclass(frozen=True)
+class Image(Node):
+    columns: Columns
+
+
+@dataclass(frozen=True)
+class SignificanceDecl(Node):
+    params: tuple[Param, ...]
+    conditions: Columns
+    effects: Columns
+
+
+SignItem = Union[Image, SignificanceDecl]
+
+
+@dataclass(frozen=True)
+class SignDecl(Node):
+    name: Name
+    isa: tuple[Name, ...] = ()
+    items: tuple[SignItem, ...] = ()
+
+
+# ---- workspace -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Bounds(Node):
+    low: tuple[Number, Number]
+    high: tuple[Number, Number]
+
+
+@dataclass(frozen=True)
+class Resolution(Node):
+    value: Number
+
+
+@dataclass(frozen=True)
+class AgentRadius(Node):
+    value: Number
+
+
+@dataclass(frozen=True)
+class Wall(Node):
+    polygon: PolygonG
+
+
+@dataclass(frozen=True)
+class Role(Node):
+    """``obstacle_sign NAME`` and friends: which signs play the roles the loader derives from."""
+
+    role: str
+    name: Name
+
+
+WorkspaceItem = Union[Bounds, Resolution, AgentRadius, Wall, Role]
+
+
+@dataclass(frozen=True)
+class Workspace(Node):
+    items: tuple[WorkspaceItem, ...] = ()
+
+
+# ---- agents and meanings -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Arg(Node):
+    name: str
+    value: Value
+
+
+@dataclass(frozen=True)
+class PathOp(Node):
+    planner: str
+    args: tuple[Arg, ...] = ()
+
+
+@dataclass(frozen=True)
+class SkillOp(Node):
+    name: Name
+    args: tuple[Arg, ...] = ()
+
+
+@dataclass(frozen=True)
+class MessageOp(Node):
+    args: tuple[Arg, ...] = ()
+
+
+@dataclass(frozen=True)
+class DoStep(Node):
+    """One sub-action of a decomposed meaning: ``do "move 3"(?a, ?from, ?mid)``."""
+
+    action: Name
+    arguments: tuple[Feature, ...] = ()
+
+
+@dataclass(frozen=True)
+class MatrixOverride(Node):
+    """``matrix { conditions => effects }``: the agent's own version of the causal matrix."""
+
+    conditions: Columns
+    effects: Columns
+
+
+MeaningItem = Union[PathOp, SkillOp, MessageOp, DoStep, MatrixOverride]
+Operator = Union[PathOp, SkillOp, MessageOp]
+
+
+@dataclass(frozen=True)
+class MeaningDecl(Node):
+    action: Name
+    params: tuple[Param, ...] = ()
+    constraints: tuple[Constraint, ...] = ()
+    items: tuple[MeaningItem, ...] = ()
+
+
+@dataclass(frozen=True)
+class At(Node):
+    place: Name | PointG
+
+
+@dataclass(frozen=True)
+class Setting(Node):
+    """``param NAME = VALUE``: a cognitive parameter of the agent."""
+
+    name: str
+    value: Value
+
+
+@dataclass(frozen=True)
+class Can(Node):
+    """``can ACTION [where ...]``: what the other members know this agent can do."""
+
+    action: Name
+    constraints: tuple[Constraint, ...] = ()
+
+
+AgentItem = Union[At, MeaningDecl, Setting, Can, SignDecl]
+
+
+@dataclass(frozen=True)
+class AgentDecl(Node):
+    name: Name
+    isa: tuple[Name, ...] = ()
+    items: tuple[AgentItem, ...] = ()
+
+
+# ---- task and files ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Goal(Node):
+    columns: Columns
+
+
+@dataclass(frozen=True)
+class Fact(Node):
+    columns: Columns
+
+
+@dataclass(frozen=True)
+class Include(Node):
+    path: str
+
+
+Statement = Union[Include, Workspace, SignDecl, AgentDecl, Goal, Fact]
+
+
+@dataclass(frozen=True)
+class Comment:
+    """A ``#`` comment; ``trailing`` when code precedes it on its line."""
+
+    line: int
+    column: int
+    text: str
+    trailing: bool
+
+
+@dataclass(frozen=True)
+class Module(Node):
+    statements: tuple[Statement, ...] = ()
+    filename: str = field(default="<string>", compare=False)
+    comments: tuple[Comment, ...] = field(default=(), compare=False, repr=False)
+    blank_lines: frozenset[int] = field(default=frozenset(), compare=False, repr=False)
+
+
+__all__ = [
+    "AgentDecl", "AgentItem", "AgentRadius", "Arg", "At", "Bounds", "Can", "CircleG", "Columns",
+    "Comment", "Constraint", "DoStep", "Fact", "Feature", "Goal", "Image", "Include",
+    "MatrixOverride", "MeaningDecl", "MeaningItem", "MessageOp", "Module", "Name", "Node", "Num",
+    "Number", "Operator", "Param", "PathOp", "PointG", "PolygonG", "Resolution", "Role", "SignDecl",
+    "SignItem", "SignificanceDecl", "Setting", "SkillOp", "Statement", "Text", "Value", "Var",
+    "Wall", "Workspace", "WorkspaceItem",
+]

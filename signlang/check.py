@@ -1,0 +1,717 @@
+"""Semantic checks of parsed ``.sign`` modules and the build of the :class:`kb.World`.
+
+One :class:`Analyzer` pass resolves names across all modules, checks every rule of the language
+(see ``docs/signlang.md``, section *Checks*) and, when nothing is wrong, builds the world with the
+loader's derivations:
+
+* every agent is a common sign (``agent A1 : agent {...}`` declares sign ``A1``; without ``:``
+  it gets the ``agent_sign``, default ``agent``) and has a specific sign ``I`` with ``isa=(A1,)``;
+* an agent's personal meanings live on its own copy of the action sign (a specific sign), so no
+  agent sees another's meanings; the common action sign keeps only the significance;
+* an agent's capabilities are its ``can`` lines, or else one per meaning (action + ``where``);
+* a sign is a workspace obstacle iff its image hierarchy reaches the ``obstacle_sign`` (default
+  ``obstacle``) and it has a polygon directly in its image or in the image of a sign its image
+  links to (its place); its type is the first image link whose hierarchy reaches the
+  ``type_sign`` (default ``obstacle_type``), no type meaning indestructible;
+* an agent's position is its place's point, circle centre or polygon representative point;
+  ``at point(x, y)`` creates a common place sign ``"A1 start"`` (isa the ``place_sign``);
+* goal (and fact) columns naming several agents expand into one event per agent with the
+  column's other signs.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+
+import shapely
+
+import kb
+from engine.params import PARAMETER_NAMES, parameters_of
+from kb.situations import quote_name
+from signlang import ast
+from signlang.diagnostics import Diagnostic
+
+PLANNER_ARGUMENTS: dict[str, tuple[str, ...]] = {
+    "auto": ("alpha", "delta", "hweight"),
+    "lian": ("alpha", "delta", "hweight"),
+    "theta": ("hweight",),
+    "astar": ("hweight",),
+}
+ROLE_DEFAULTS: dict[str, str] = {
+    "obstacle_sign": "obstacle",
+    "type_sign": "obstacle_type",
+    "place_sign": "place",
+    "agent_sign": "agent",
+}
+RESERVED = "I"
+
+
+@dataclass(frozen=True)
+class Located:
+    """A module's statement or item together with the file it came from."""
+
+    filename: str
+    node: ast.Node
+
+
+@dataclass
+class _Decl:
+    """A declared sign (mutable only inside one analysis run)."""
+
+    name: str
+    filename: str
+    node: ast.Node
+    agent: str | None  # owner of a specific sign, None for a common sign
+
+
+def _q(name: str) -> str:
+    return quote_name(name) if name else '""'
+
+
+def _fmt_number(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
+
+
+class Analyzer:
+    """Checks modules and builds a world; diagnostics accumulate in :attr:`diagnostics`.
+
+    ``references`` holds the diagnostics about unknown names: the loader drops them when a file
+    had syntax errors, since the missing definition may be in the broken part.
+    """
+
+    def __init__(self, modules: Sequence[ast.Module]) -> None:
+        self.modules = modules
+        self.diagnostics: list[Diagnostic] = []
+        self.references: list[Diagnostic] = []
+        self.common: dict[str, _Decl] = {}
+        self.specific: dict[str, dict[str, _Decl]] = {}
+        self.agents: list[tuple[str, ast.AgentDecl]] = []
+        self.workspace: tuple[str, ast.Workspace] | None = None
+        self.roles = dict(ROLE_DEFAULTS)
+        self._ancestors: dict[str, frozenset[str]] = {}
+
+    # ---- reporting
+    def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
+        diagnostic = Diagnostic(filename, node.line, node.column, message)
+        (self.references if reference else self.diagnostics).append(diagnostic)
+
+    def _where(self, decl: _Decl) -> str:
+        return f"{decl.filename}:{decl.node.line}:{decl.node.column}"
+
+    # ---- pass 1: declarations
+    def _statements(self) -> Iterator[tuple[str, ast.Statement]]:
+        for module in self.modules:
+            for statement in module.statements:
+                yield module.filename, statement
+
+    def _declare(self, filename: str, name: ast.Name, agent: str | None) -> None:
+        if name.value == RESERVED:
+            self.error(filename, name, "sign I is reserved: the loader gives every agent its own I sign")
+            return
+        previous = self.common.get(name.value)
+        if previous is None and agent is not None:
+            previous = self.specific.get(agent, {}).get(name.value)
+        if previous is None and agent is None:
+            previous = next(
+                (s[name.value] for s in self.specific.values() if name.value in s), None
+            )
+        if previous is not None:
+            self.error(
+                filename, name,
+                f"sign {_q(name.value)} defined twice (first at {self._where(previous)})",
+            )
+            return
+        decl = _Decl(name.value, filename, name, agent)
+        if agent is None:
+            self.common[name.value] = decl
+        else:
+            self.specific.setdefault(agent, {})[name.value] = decl
+
+    def declare(self) -> None:
+        self._sign_nodes: dict[tuple[str | None, str], tuple[str, ast.SignDecl]] = {}
+        for filename, statement in self._statements():
+            if isinstance(statement, ast.SignDecl):
+                self._declare(filename, statement.name, None)
+                self._sign_nodes.setdefault((None, statement.name.value), (filename, statement))
+            elif isinstance(statement, ast.AgentDecl):
+                agent = statement.name.value
+                self._declare(filename, statement.name, None)
+                self.agents.append((filename, statement))
+                self.specific.setdefault(agent, {})
+                for item in statement.items:
+                    if isinstance(item, ast.SignDecl):
+                        self._declare(filename, item.name, agent)
+                        self._sign_nodes.setdefault((agent, item.name.value), (filename, item))
+            elif isinstance(statement, ast.Workspace):
+                if self.workspace is not None:
+                    first_file, first = self.workspace
+                    self.error(
+                        filename, statement,
+                        f"workspace defined twice (first at {first_file}:{first.line}:{first.column})",
+                    )
+                else:
+                    self.workspace = (filename, statement)
+                    for item in statement.items:
+                        if isinstance(item, ast.Role):
+                            self.roles[item.role] = item.name.value
+
+    # ---- name resolution
+    def known(self, name: str, agent: str | None) -> bool:
+        return name in self.common or (
+            agent is not None and name in self.specific.get(agent, {})
+        ) or (agent is not None and name == RESERVED)
+
+    def resolve(self, filename: str, name: ast.Name, agent: str | None, what: str = "sign") -> bool:
+        if self.known(name.value, agent):
+            return True
+        message = f"undefined {what} {_q(name.value)}"
+        if name.value == RESERVED:
+            message += " (I exists only inside an agent's block; name the agent instead)"
+        else:
+            pool = list(self.common) + list(self.specific.get(agent, {}) if agent else [])
+            close = difflib.get_close_matches(name.value, pool, n=1) if len(pool) < 5000 else []
+            if close:
+                message += f" (did you mean {_q(close[0])}?)"
+        self.error(filename, name, message, reference=True)
+        return False
+
+    def sign_node(self, name: str, agent: str | None) -> ast.SignDecl | None:
+        found = self._sign_nodes.get((agent, name)) if agent else None
+        found = found or self._sign_nodes.get((None, name))
+        return found[1] if found else None
+
+    def image_links(self, name: str, agent: str | None = None) -> tuple[str, ...]:
+        node = self.sign_node(name, agent)
+        if node is None:
+            for _, decl in self.agents:
+                if decl.name.value == name:
+                    return tuple(n.value for n in decl.isa) or (self.roles["agent_sign"],)
+            return ()
+        links = [n.value for n in node.isa]
+        for item in node.items:
+            if isinstance(item, ast.Image):
+                links.extend(f.value for col in item.columns for f in col if isinstance(f, ast.Name))
+        return tuple(links)
+
+    def ancestors(self, name: str) -> frozenset[str]:
+        """Every sign reachable from ``name`` by image links (common signs; cycles allowed)."""
+        cached = self._ancestors.get(name)
+        if cached is not None:
+            return cached
+        seen: set[str] = set()
+        stack = list(self.image_links(name))
+        while stack:
+            current = stack.pop()
+            if current in seen:
+                continue
+            seen.add(current)
+            done = self._ancestors.get(current)
+            if done is not None:
+                seen.update(done)
+            else:
+                stack.extend(self.image_links(current))
+        result = frozenset(seen)
+        self._ancestors[name] = result
+        return result
+
+    # ---- geometry
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        if self.workspace is None:
+            return None
+        for item in self.workspace[1].items:
+            if isinstance(item, ast.Bounds):
+                (x0, y0), (x1, y1) = item.low, item.high
+                if x0 < x1 and y0 < y1:
+                    return (float(x0), float(y0), float(x1), float(y1))
+        return None
+
+    def _outside(self, geometry: shapely.Geometry) -> bool:
+        box = self.bounds()
+        return box is not None and not shapely.box(*box).covers(geometry)
+
+    def _bounds_text(self) -> str:
+        x0, y0, x1, y1 = self.bounds() or (0, 0, 0, 0)
+        return f"({_fmt_number(x0)}, {_fmt_number(y0)})-({_fmt_number(x1)}, {_fmt_number(y1)})"
+
+    def check_geometry(self, filename: str, feature: ast.Feature) -> None:
+        if isinstance(feature, ast.PolygonG):
+            if len(feature.vertices) < 3:
+                self.error(
+                    filename, feature,
+                    f"a polygon needs at least 3 vertices, found {len(feature.vertices)}",
+                )
+                return
+            shape = shapely.Polygon(feature.vertices)
+            if not shape.is_valid:
+                self.error(filename, feature, f"invalid polygon: {_reason(shape)}")
+                return
+        elif isinstance(feature, ast.CircleG):
+            if feature.radius < 0:
+                self.error(filename, feature, f"negative radius {_fmt_number(feature.radius)}")
+                return
+            shape = shapely.Point(feature.x, feature.y).buffer(feature.radius) if feature.radius else shapely.Point(feature.x, feature.y)
+        elif isinstance(feature, ast.PointG):
+            shape = shapely.Point(feature.x, feature.y)
+        else:
+            return
+        if self._outside(shape):
+            self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+
+    # ---- pass 2: checks and build
+    def check_workspace(self) -> kb.WorkspaceSpec | None:
+        if self.workspace is None:
+            return None
+        filename, node = self.workspace
+        seen: dict[str, ast.Node] = {}
+        resolution, radius, walls = 1.0, 0.0, []
+        bounds_ok = False
+        for item in node.items:
+            key = item.role if isinstance(item, ast.Role) else type(item).__name__
+            if not isinstance(item, ast.Wall):
+                if key in seen:
+                    first = seen[key]
+                    self.error(filename, item, f"{_setting_word(item)} given twice (first at {filename}:{first.line}:{first.column})")
+                    continue
+                seen[key] = item
+            if isinstance(item, ast.Bounds):
+                (x0, y0), (x1, y1) = item.low, item.high
+                if not (x0 < x1 and y0 < y1):
+                    self.error(filename, item, "bounds: the first corner must be below and left of the second")
+                else:
+                    bounds_ok = True
+            elif isinstance(item, ast.Resolution):
+                if not (math.isfinite(item.value) and item.value > 0):
+                    self.error(filename, item, f"resolution must be positive, got {_fmt_number(item.value)}")
+                resolution = float(item.value)
+            elif isinstance(item, ast.AgentRadius):
+                if not (math.isfinite(item.value) and item.value >= 0):
+                    self.error(filename, item, f"negative radius {_fmt_number(item.value)}")
+                radius = float(item.value)
+            elif isinstance(item, ast.Wall):
+                self.check_geometry(filename, item.polygon)
+                walls.append(kb.WorkspaceObstacle(_polygon(item.polygon)))
+            elif isinstance(item, ast.Role):
+                self.resolve(filename, item.name, None)
+        if "Bounds" not in seen:
+            self.error(filename, node, "workspace needs bounds: add `bounds (x0, y0) (x1, y1)`")
+        if not bounds_ok:
+            return None
+        return kb.WorkspaceSpec(self.bounds() or (0, 0, 0, 0), resolution, radius, tuple(walls))
+
+    def check_columns(
+        self, filename: str, columns: ast.Columns, agent: str | None, variables: set[str] | None
+    ) -> tuple[kb.Column, ...]:
+        """Resolve the features of a matrix; ``variables`` None means variables are not allowed."""
+        built = []
+        for column in columns:
+            features: list[kb.Feature] = []
+            for feature in column:
+                if isinstance(feature, ast.Name):
+                    self.resolve(filename, feature, agent)
+                elif isinstance(feature, ast.Var):
+                    if variables is None:
+                        self.error(filename, feature, f"variable ?{feature.name} outside a significance or meaning")
+                    elif feature.name not in variables:
+                        self.error(filename, feature, f"undeclared variable ?{feature.name}")
+                else:
+                    self.check_geometry(filename, feature)
+                features.append(_feature(feature))
+            built.append(tuple(features))
+        return tuple(built)
+
+    def check_params(
+        self, filename: str, params: Iterable[ast.Param], agent: str | None
+    ) -> tuple[kb.Parameter, ...]:
+        seen: set[str] = set()
+        built = []
+        for param in params:
+            if param.name in seen:
+                self.error(filename, param, f"variable ?{param.name} declared twice")
+            seen.add(param.name)
+            if param.type is not None:
+                self.resolve(filename, param.type, agent)
+            built.append(kb.Parameter(param.name, param.type.value if param.type else None))
+        return tuple(built)
+
+    def check_sign(self, filename: str, node: ast.SignDecl, agent: str | None) -> kb.Sign:
+        for parent in node.isa:
+            self.resolve(filename, parent, agent)
+        images, significances = [], []
+        for item in node.items:
+            if isinstance(item, ast.Image):
+                images.append(kb.CausalMatrix(self.check_columns(filename, item.columns, agent, None)))
+            else:
+                params = self.check_params(filename, item.params, agent)
+                names = {p.name for p in params}
+                matrix = kb.CausalMatrix(
+                    self.check_columns(filename, item.conditions, agent, names),
+                    self.check_columns(filename, item.effects, agent, names),
+                    procedural=True,
+                )
+                significances.append(kb.Significance(node.name.value, params, matrix))
+        return kb.Sign(
+            node.name.value, tuple(n.value for n in node.isa), tuple(images), tuple(significances)
+        )
+
+    def significance_of(self, action: str, agent: str | None) -> ast.SignificanceDecl | None:
+        node = self.sign_node(action, agent)
+        if node is None:
+            return None
+        return next((i for i in node.items if isinstance(i, ast.SignificanceDecl)), None)
+
+    def action_variables(
+        self, filename: str, action: ast.Name, agent: str | None, what: str
+    ) -> set[str] | None:
+        """The significance's variables of ``action``, or None (with a diagnostic) if it has none."""
+        if not self.resolve(filename, action, agent):
+            return None
+        significance = self.significance_of(action.value, agent)
+        if significance is None:
+            self.error(
+                filename, action,
+                f"{what} for {_q(action.value)}, which has no significance",
+                reference=True,
+            )
+            return None
+        return {p.name for p in significance.params}
+
+    def check_constraints(
+        self, filename: str, constraints: Iterable[ast.Constraint], agent: str, variables: set[str] | None
+    ) -> tuple[kb.Constraint, ...]:
+        built = []
+        for constraint in constraints:
+            if variables is not None and constraint.variable not in variables:
+                self.error(filename, constraint, f"undeclared variable ?{constraint.variable}")
+            self.resolve(filename, constraint.type, agent)
+            built.append(kb.Constraint(constraint.variable, constraint.type.value))
+        return tuple(built)
+
+    def check_args(self, filename: str, op: ast.PathOp) -> None:
+        allowed = PLANNER_ARGUMENTS[op.planner]
+        seen: set[str] = set()
+        for arg in op.args:
+            if arg.name not in allowed:
+                self.error(
+                    filename, arg,
+                    f"unknown parameter {arg.name!r} of path {op.planner} (known: {', '.join(allowed)})",
+                )
+                continue
+            if arg.name in seen:
+                self.error(filename, arg, f"parameter {arg.name!r} given twice")
+            seen.add(arg.name)
+            value = arg.value
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if arg.name == "alpha" and not (number and 0 < value <= 180):
+                self.error(filename, arg, f"alpha must be in (0, 180] degrees, got {_value_text(value)}")
+            elif arg.name == "delta" and not (number and float(value).is_integer() and value >= 1):
+                self.error(filename, arg, f"delta must be an integer >= 1, got {_value_text(value)}")
+            elif arg.name == "hweight" and not (number and math.isfinite(value) and value >= 0):
+                self.error(filename, arg, f"hweight must be a number >= 0, got {_value_text(value)}")
+
+    def check_meaning(self, filename: str, node: ast.MeaningDecl, agent: str) -> kb.Meaning | None:
+        sig_vars = self.action_variables(filename, node.action, agent, "meaning")
+        params = self.check_params(filename, node.params, agent)
+        variables = set(sig_vars or ()) | {p.name for p in params}
+        constraints = self.check_constraints(
+            filename, node.constraints, agent, variables if sig_vars is not None else None
+        )
+        operator: kb.Operator | None = None
+        steps: list[kb.ActionCall] = []
+        matrix: kb.CausalMatrix | None = None
+        operators = 0
+        for item in node.items:
+            if isinstance(item, ast.PathOp):
+                operators += 1
+                if item.planner not in PLANNER_ARGUMENTS:
+                    self.error(
+                        filename, item,
+                        f"unknown operator path {item.planner} (known: {', '.join(PLANNER_ARGUMENTS)})",
+                    )
+                else:
+                    self.check_args(filename, item)
+                operator = kb.Operator("path", item.planner, tuple((a.name, a.value) for a in item.args))
+            elif isinstance(item, ast.SkillOp):
+                operators += 1
+                operator = kb.Operator("skill", item.name.value, tuple((a.name, a.value) for a in item.args))
+            elif isinstance(item, ast.MessageOp):
+                operators += 1
+                operator = kb.Operator("message", "message", tuple((a.name, a.value) for a in item.args))
+            elif isinstance(item, ast.DoStep):
+                steps.append(self.check_step(filename, item, agent, variables if sig_vars is not None else None))
+            elif matrix is not None:
+                self.error(filename, item, "a meaning has at most one matrix")
+            else:
+                matrix = kb.CausalMatrix(
+                    self.check_columns(filename, item.conditions, agent, variables),
+                    self.check_columns(filename, item.effects, agent, variables),
+                    procedural=True,
+                )
+        if operators > 1:
+            self.error(filename, node, "a meaning has one operator (path, skill or message), found several")
+        elif operators and steps:
+            self.error(filename, node, "a meaning has either an operator or sub-actions (do ...), not both")
+        elif not operators and not steps:
+            self.error(filename, node, "a meaning needs an operator (path, skill or message) or sub-actions (do ...)")
+        if sig_vars is None or operators > 1 or (operators and steps) or not (operators or steps):
+            return None
+        return kb.Meaning(
+            agent, node.action.value, params, constraints,
+            operator if not steps else None, tuple(steps), matrix,
+        )
+
+    def check_step(
+        self, filename: str, step: ast.DoStep, agent: str, variables: set[str] | None
+    ) -> kb.ActionCall:
+        sub_vars = self.action_variables(filename, step.action, agent, "sub-action")
+        if sub_vars is not None:
+            significance = self.significance_of(step.action.value, agent)
+            arity = len(significance.params) if significance else 0
+            if len(step.arguments) != arity:
+                self.error(
+                    filename, step,
+                    f"{_q(step.action.value)} takes {arity} argument{'s' * (arity != 1)}, "
+                    f"found {len(step.arguments)}",
+                )
+        arguments = self.check_columns(filename, (step.arguments,), agent, variables or set())
+        return kb.ActionCall(step.action.value, arguments[0] if arguments else ())
+
+    def check_setting(self, filename: str, node: ast.Setting, agent: str) -> None:
+        if node.name not in PARAMETER_NAMES:
+            self.error(
+                filename, node,
+                f"unknown parameter {node.name!r} (known: {', '.join(PARAMETER_NAMES)})",
+            )
+            return
+        try:
+            parameters_of(kb.AgentSpec(agent, "", (0.0, 0.0), parameters=((node.name, node.value),)))
+        except ValueError as error:
+            message = str(error).removeprefix(f"agent {agent}: ").removeprefix("cognitive parameter ")
+            self.error(filename, node, f"bad parameter {message}")
+
+    def position(
+        self, filename: str, at: ast.At, agent: str, common: dict[str, kb.Sign]
+    ) -> tuple[str, tuple[float, float]] | None:
+        if isinstance(at.place, ast.PointG):
+            self.check_geometry(filename, at.place)
+            return f"{agent} start", (float(at.place.x), float(at.place.y))
+        if not self.resolve(filename, at.place, agent):
+            return None
+        sign = common.get(at.place.value)
+        geometry = sign.geometry() if sign else None
+        if geometry is None:
+            self.error(filename, at.place, f"place {_q(at.place.value)} has no geometry (point, circle or polygon) to start at")
+            return None
+        return at.place.value, _centre(geometry)
+
+    def expand(self, filename: str, columns: ast.Columns, what: str) -> tuple[kb.Event, ...]:
+        agent_names = {name for _, decl in self.agents for name in (decl.name.value,)}
+        events: list[kb.Event] = []
+        for column in columns:
+            names = []
+            for feature in column:
+                if isinstance(feature, ast.Name):
+                    if self.resolve(filename, feature, None):
+                        names.append(feature.value)
+                else:
+                    self.error(filename, feature, f"a {what} names signs only")
+            agents = [n for n in names if n in agent_names]
+            others = [n for n in names if n not in agent_names]
+            if len(agents) > 1:
+                events.extend(kb.event(a, *others) for a in agents)
+            elif names:
+                events.append(kb.event(*names))
+        return tuple(dict.fromkeys(events))
+
+    def obstacles(self, common: dict[str, kb.Sign]) -> list[tuple[str, kb.WorkspaceObstacle]]:
+        obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
+        found = []
+        for name, sign in common.items():
+            if name == obstacle_sign or obstacle_sign not in self.ancestors(name):
+                continue
+            polygon = _own_polygon(sign)
+            links = sign.image_links()
+            if polygon is None:
+                polygon = next(
+                    (p for link in links if link in common for p in [_own_polygon(common[link])] if p),
+                    None,
+                )
+            if polygon is None:
+                continue
+            kind = next(
+                (l for l in links if l != type_sign and (type_sign in self.ancestors(l))), None
+            )
+            found.append((name, kb.WorkspaceObstacle(polygon, kind, name)))
+        return found
+
+    def run(self) -> kb.World | None:
+        self.declare()
+        workspace = self.check_workspace()
+        common: dict[str, kb.Sign] = {}
+        specific: dict[str, dict[str, kb.Sign]] = {a: {} for a, _ in ((d.name.value, d) for _, d in self.agents)}
+        goal: list[kb.Event] = []
+        facts: list[kb.Event] = []
+        for filename, statement in self._statements():
+            if isinstance(statement, ast.SignDecl):
+                sign = self.check_sign(filename, statement, None)
+                common.setdefault(sign.name, sign)
+            elif isinstance(statement, ast.AgentDecl):
+                for parent in statement.isa:
+                    self.resolve(filename, parent, None)
+                isa = tuple(n.value for n in statement.isa) or (self.roles["agent_sign"],)
+                common.setdefault(statement.name.value, kb.Sign(statement.name.value, isa))
+            elif isinstance(statement, ast.Goal):
+                goal.extend(self.expand(filename, statement.columns, "goal"))
+            elif isinstance(statement, ast.Fact):
+                facts.extend(self.expand(filename, statement.columns, "fact"))
+        agents: list[kb.AgentSpec] = []
+        starts: list[tuple[str, ast.At, str, tuple[float, float]]] = []
+        for filename, decl in self.agents:
+            agent = decl.name.value
+            own = specific.setdefault(agent, {})
+            own[RESERVED] = kb.Sign(RESERVED, (agent,))
+            for item in decl.items:
+                if isinstance(item, ast.SignDecl):
+                    own.setdefault(item.name.value, self.check_sign(filename, item, agent))
+            meanings: list[kb.Meaning] = []
+            capabilities: list[kb.Capability] = []
+            at_items = [i for i in decl.items if isinstance(i, ast.At)]
+            settings: dict[str, ast.Setting] = {}
+            for item in decl.items:
+                if isinstance(item, ast.MeaningDecl):
+                    meaning = self.check_meaning(filename, item, agent)
+                    if meaning is not None:
+                        meanings.append(meaning)
+                elif isinstance(item, ast.Can):
+                    variables = self.action_variables(filename, item.action, agent, "capability")
+                    constraints = self.check_constraints(filename, item.constraints, agent, variables)
+                    capabilities.append(kb.Capability(item.action.value, constraints))
+                elif isinstance(item, ast.Setting):
+                    if item.name in settings:
+                        first = settings[item.name]
+                        self.error(filename, item, f"parameter {item.name!r} set twice (first at {filename}:{first.line}:{first.column})")
+                        continue
+                    settings[item.name] = item
+                    self.check_setting(filename, item, agent)
+            if not at_items:
+                self.error(filename, decl.name, f"agent {_q(agent)} has no start: add `at PLACE` or `at point(x, y)`")
+                continue
+            for extra in at_items[1:]:
+                self.error(filename, extra, f"agent {_q(agent)} has two starts (first at {filename}:{at_items[0].line}:{at_items[0].column})")
+            start = self.position(filename, at_items[0], agent, common)
+            if start is None:
+                continue
+            place, xy = start
+            if isinstance(at_items[0].place, ast.PointG):
+                place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in common else ()
+                point = kb.Point(*xy)
+                common.setdefault(place, kb.Sign(place, place_isa, (kb.CausalMatrix(((point,),)),)))
+            for meaning in meanings:
+                base = own.get(meaning.action) or common.get(meaning.action)
+                if base is not None:
+                    own[meaning.action] = kb.Sign(
+                        base.name, base.isa, base.image, base.significance,
+                        base.meanings + (meaning,),
+                    )
+            if not capabilities:
+                capabilities = [kb.Capability(m.action, m.constraints) for m in meanings]
+            starts.append((filename, at_items[0], agent, xy))
+            agents.append(kb.AgentSpec(
+                agent, place, xy, tuple(dict.fromkeys(capabilities)),
+                tuple((s.name, s.value) for s in settings.values()),
+            ))
+        if workspace is not None:
+            found = self.obstacles(common)
+            workspace = kb.WorkspaceSpec(
+                workspace.bounds, workspace.resolution, workspace.agent_radius,
+                workspace.obstacles + tuple(o for _, o in found),
+            )
+            self.check_starts(starts, workspace)
+        if self.diagnostics or self.references:
+            return None
+        return kb.World(
+            signs=tuple(common.values()),
+            agents=tuple(agents),
+            specific=tuple((a, tuple(s.values())) for a, s in specific.items()),
+            workspace=workspace,
+            goal=tuple(dict.fromkeys(goal)),
+            facts=tuple(dict.fromkeys(facts)),
+        )
+
+    def check_starts(self, starts: list, workspace: kb.WorkspaceSpec) -> None:
+        radius = workspace.agent_radius
+        shapes = [(o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        for filename, at, agent, xy in starts:
+            point = shapely.Point(xy)
+            for obstacle, shape in shapes:
+                if shape.contains(point) or shape.distance(point) < radius:
+                    what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
+                    self.error(filename, at, f"agent {_q(agent)} starts inside {what} at ({_fmt_number(xy[0])}, {_fmt_number(xy[1])})")
+                    break
+
+
+def _reason(shape: shapely.Geometry) -> str:
+    """GEOS's ``Self-intersection[8.5 5]`` as ``self-intersection at (8.5, 5)``."""
+    reason = shapely.is_valid_reason(shape)
+    text, _, where = reason.partition("[")
+    coordinates = where.rstrip("]").split()
+    if len(coordinates) == 2:
+        x, y = (_fmt_number(float(c)) for c in coordinates)
+        return f"{text.lower()} at ({x}, {y})"
+    return reason.lower()
+
+
+def _setting_word(item: ast.Node) -> str:
+    return {
+        ast.Bounds: "bounds", ast.Resolution: "resolution", ast.AgentRadius: "agent_radius"
+    }.get(type(item), getattr(item, "role", "setting"))
+
+
+def _value_text(value: ast.Value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_fmt_number(v) for v in value) + ")"
+    return _fmt_number(value)
+
+
+def _polygon(node: ast.PolygonG) -> kb.Polygon:
+    return kb.Polygon(tuple((float(x), float(y)) for x, y in node.vertices))
+
+
+def _feature(feature: ast.Feature) -> kb.Feature:
+    if isinstance(feature, ast.Name):
+        return kb.SignLink(feature.value)
+    if isinstance(feature, ast.Var):
+        return kb.Variable(feature.name)
+    if isinstance(feature, (ast.Num, ast.Text)):
+        return kb.Literal(feature.value)
+    if isinstance(feature, ast.PointG):
+        return kb.Point(float(feature.x), float(feature.y))
+    if isinstance(feature, ast.CircleG):
+        return kb.Circle(float(feature.x), float(feature.y), float(feature.radius))
+    return _polygon(feature)
+
+
+def _own_polygon(sign: kb.Sign) -> kb.Polygon | None:
+    for matrix in sign.image:
+        for feature in matrix.features():
+            if isinstance(feature, kb.Polygon):
+                return feature
+    return None
+
+
+def _centre(geometry: kb.Geometry) -> tuple[float, float]:
+    if isinstance(geometry, kb.Point):
+        return (geometry.x, geometry.y)
+    if isinstance(geometry, kb.Circle):
+        return (geometry.x, geometry.y)
+    point = shapely.Polygon(geometry.vertices).representative_point()
+    return (float(point.x), float(point.y))
+
+
+__all__ = ["Analyzer", "PLANNER_ARGUMENTS", "ROLE_DEFAULTS"]

@@ -1,0 +1,325 @@
+"""The canonical pretty-printer of ``.sign`` modules.
+
+Layout rules (the canonical form): two-space indentation; one item per line inside
+``workspace``, ``agent`` and multi-item blocks; a sign whose body is a single image, and a meaning
+with a single operator, stay on one line; a blank line between statements unless both are
+one-line statements of the same kind; numbers as Python writes them (``30``, ``1.0``); names bare
+when they are identifiers, quoted otherwise. ``parse(fmt(m)) == m`` and ``fmt`` is idempotent.
+
+Comments are kept: a comment on its own line stays before the item that follows it, a comment
+after code stays at the end of that item's (first) line.
+
+Examples
+--------
+>>> print(fmt_text('sign   move{significance(?a:agent){?a=>?a}}'), end="")
+sign move {
+  significance (?a: agent) {
+    ?a => ?a
+  }
+}
+"""
+
+from __future__ import annotations
+
+import re
+
+from kb.situations import quote_name
+from signlang import ast
+from signlang.parser import parse
+
+INDENT = "  "
+# Keywords that may stand where a feature (a sign name) is expected, so such names need quotes.
+_FEATURE_KEYWORDS = frozenset({"point", "circle", "polygon"})
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def name_text(name: str) -> str:
+    """A sign name as canonical ``.sign`` text.
+
+    Examples
+    --------
+    >>> name_text("ot1"), name_text("place X1"), name_text("point")
+    ('ot1', '"place X1"', '"point"')
+    """
+    if name in _FEATURE_KEYWORDS:
+        return '"' + name + '"'
+    return quote_name(name)
+
+
+def number_text(value: ast.Number) -> str:
+    """``30``, ``1.0``, ``-0.25``: ints stay ints, floats keep a decimal point or exponent."""
+    return repr(value) if isinstance(value, float) else str(int(value))
+
+
+def _string(value: str, quote: str = '"') -> str:
+    escaped = value.replace("\\", "\\\\").replace(quote, "\\" + quote)
+    return f"{quote}{escaped}{quote}"
+
+
+def value_text(value: ast.Value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return _string(value)
+    if isinstance(value, tuple):
+        return "(" + ", ".join(number_text(v) for v in value) + ")"
+    return number_text(value)
+
+
+def _pair(pair: tuple[ast.Number, ast.Number]) -> str:
+    return f"({number_text(pair[0])}, {number_text(pair[1])})"
+
+
+def feature_text(feature: ast.Feature) -> str:
+    if isinstance(feature, ast.Name):
+        return name_text(feature.value)
+    if isinstance(feature, ast.Var):
+        return "?" + feature.name
+    if isinstance(feature, ast.Num):
+        return number_text(feature.value)
+    if isinstance(feature, ast.Text):
+        return _string(feature.value, "'")
+    if isinstance(feature, ast.PointG):
+        return f"point({number_text(feature.x)}, {number_text(feature.y)})"
+    if isinstance(feature, ast.CircleG):
+        return f"circle({number_text(feature.x)}, {number_text(feature.y)}, {number_text(feature.radius)})"
+    return "polygon(" + ", ".join(_pair(p) for p in feature.vertices) + ")"
+
+
+def columns_text(columns: ast.Columns) -> str:
+    return " | ".join(", ".join(feature_text(f) for f in column) for column in columns)
+
+
+def _proc(conditions: ast.Columns, effects: ast.Columns) -> str:
+    return " ".join(p for p in (columns_text(conditions), "=>", columns_text(effects)) if p)
+
+
+def _params(params: tuple[ast.Param, ...]) -> str:
+    if not params:
+        return ""
+    inner = ", ".join(
+        f"?{p.name}: {name_text(p.type.value)}" if p.type else f"?{p.name}" for p in params
+    )
+    return f" ({inner})"
+
+
+def _where(constraints: tuple[ast.Constraint, ...]) -> str:
+    if not constraints:
+        return ""
+    return " where " + ", ".join(f"?{c.variable} : {name_text(c.type.value)}" for c in constraints)
+
+
+def _args(args: tuple[ast.Arg, ...]) -> str:
+    if not args:
+        return ""
+    return "(" + ", ".join(f"{a.name} = {value_text(a.value)}" for a in args) + ")"
+
+
+def _isa(isa: tuple[ast.Name, ...]) -> str:
+    return " : " + ", ".join(name_text(n.value) for n in isa) if isa else ""
+
+
+class _Printer:
+    """Emits ``(depth, text, source line)``; the source lines place the comments afterwards."""
+
+    def __init__(self) -> None:
+        self.lines: list[tuple[int, str, int]] = []
+
+    def emit(self, depth: int, text: str, source: int) -> None:
+        self.lines.append((depth, text, source))
+
+    def item(self, depth: int, node: ast.Node) -> None:
+        if isinstance(node, ast.SignDecl):
+            self.sign(depth, node)
+        elif isinstance(node, ast.AgentDecl):
+            self.agent(depth, node)
+        elif isinstance(node, ast.MeaningDecl):
+            self.meaning(depth, node)
+        elif isinstance(node, ast.Workspace):
+            self.emit(depth, "workspace {", node.line)
+            for item in node.items:
+                self.emit(depth + 1, workspace_item_text(item), item.line)
+            self.emit(depth, "}", node.end_line)
+        elif isinstance(node, ast.SignificanceDecl):
+            self.emit(depth, f"significance{_params(node.params)} {{", node.line)
+            self.emit(depth + 1, _proc(node.conditions, node.effects), node.line)
+            self.emit(depth, "}", node.end_line)
+        else:
+            self.emit(depth, one_line_text(node), node.line)
+
+    def sign(self, depth: int, node: ast.SignDecl) -> None:
+        head = f"sign {name_text(node.name.value)}{_isa(node.isa)}"
+        if not node.items:
+            self.emit(depth, head, node.line)
+        elif len(node.items) == 1 and isinstance(node.items[0], ast.Image):
+            self.emit(depth, f"{head} {{ {one_line_text(node.items[0])} }}", node.line)
+        else:
+            self.emit(depth, head + " {", node.line)
+            for item in node.items:
+                self.item(depth + 1, item)
+            self.emit(depth, "}", node.end_line)
+
+    def agent(self, depth: int, node: ast.AgentDecl) -> None:
+        self.emit(depth, f"agent {name_text(node.name.value)}{_isa(node.isa)} {{", node.line)
+        for item in node.items:
+            self.item(depth + 1, item)
+        self.emit(depth, "}", node.end_line)
+
+    def meaning(self, depth: int, node: ast.MeaningDecl) -> None:
+        head = f"meaning {name_text(node.action.value)}{_params(node.params)}{_where(node.constraints)}"
+        if len(node.items) == 1 and not isinstance(node.items[0], ast.DoStep):
+            self.emit(depth, f"{head} {{ {one_line_text(node.items[0])} }}", node.line)
+            return
+        self.emit(depth, head + " {", node.line)
+        for item in node.items:
+            self.emit(depth + 1, one_line_text(item), item.line)
+        self.emit(depth, "}", node.end_line)
+
+
+def workspace_item_text(item: ast.WorkspaceItem) -> str:
+    if isinstance(item, ast.Bounds):
+        return f"bounds {_pair(item.low)} {_pair(item.high)}"
+    if isinstance(item, ast.Resolution):
+        return f"resolution {number_text(item.value)}"
+    if isinstance(item, ast.AgentRadius):
+        return f"agent_radius {number_text(item.value)}"
+    if isinstance(item, ast.Wall):
+        return f"wall {feature_text(item.polygon)}"
+    return f"{item.role} {name_text(item.name.value)}"
+
+
+def one_line_text(node: ast.Node) -> str:
+    """The text of a node that always fits on one line."""
+    if isinstance(node, ast.Image):
+        return f"image {{ {columns_text(node.columns)} }}"
+    if isinstance(node, ast.PathOp):
+        return f"path {node.planner}{_args(node.args)}"
+    if isinstance(node, ast.SkillOp):
+        return f"skill {name_text(node.name.value)}{_args(node.args)}"
+    if isinstance(node, ast.MessageOp):
+        return f"message{_args(node.args)}"
+    if isinstance(node, ast.DoStep):
+        return f"do {name_text(node.action.value)}(" + ", ".join(feature_text(f) for f in node.arguments) + ")"
+    if isinstance(node, ast.MatrixOverride):
+        return f"matrix {{ {_proc(node.conditions, node.effects)} }}"
+    if isinstance(node, ast.At):
+        place = node.place
+        return "at " + (feature_text(place) if isinstance(place, ast.PointG) else name_text(place.value))
+    if isinstance(node, ast.Setting):
+        return f"param {node.name} = {value_text(node.value)}"
+    if isinstance(node, ast.Can):
+        return f"can {name_text(node.action.value)}{_where(node.constraints)}"
+    if isinstance(node, ast.Goal):
+        return f"goal {{ {columns_text(node.columns)} }}"
+    if isinstance(node, ast.Fact):
+        return f"fact {{ {columns_text(node.columns)} }}"
+    if isinstance(node, ast.Include):
+        return f"include {_string(node.path)}"
+    raise TypeError(f"not a one-line node: {type(node).__name__}")
+
+
+def _one_line(statement: ast.Statement) -> bool:
+    if isinstance(statement, ast.SignDecl):
+        return not statement.items or (len(statement.items) == 1 and isinstance(statement.items[0], ast.Image))
+    return isinstance(statement, (ast.Goal, ast.Fact, ast.Include))
+
+
+def _place_comments(
+    lines: list[tuple[int, str, int]], comments: tuple[ast.Comment, ...], blank: frozenset[int]
+) -> list[str]:
+    """Put each comment back next to the emitted line that came from its source line."""
+    before: dict[int, list[ast.Comment]] = {}
+    after: dict[int, list[str]] = {}
+    tail: list[str] = []
+    tagged = [(index, source) for index, (_, text, source) in enumerate(lines) if source and text]
+    for comment in comments:
+        if comment.trailing:
+            index = next((i for i, s in tagged if s == comment.line), None)
+            if index is None:
+                index = max((i for i, s in tagged if s < comment.line), default=None)
+            if index is not None:
+                after.setdefault(index, []).append(comment.text)
+                continue
+        index = next((i for i, s in tagged if s > comment.line), None)
+        if index is None:
+            tail.append(comment.text)
+        else:
+            before.setdefault(index, []).append(comment)
+    out: list[str] = []
+    for index, (depth, text, _) in enumerate(lines):
+        pad = INDENT * depth
+        if index in before:
+            for comment in before[index]:
+                if comment.line - 1 in blank:
+                    out.append("")
+                out.append(pad + comment.text)
+                if comment.line + 1 in blank:
+                    out.append("")
+        if not text:
+            out.append("")
+            continue
+        line = pad + text
+        trailing = after.get(index, [])
+        if trailing:
+            line += "  " + trailing[0]
+        out.append(line)
+        out.extend(pad + c for c in trailing[1:])
+    if tail:
+        out.append("")
+        out.extend(tail)
+    # Paragraphs: at most one blank line in a row, none at the start or the end.
+    kept: list[str] = []
+    for line in out:
+        if line or (kept and kept[-1]):
+            kept.append(line)
+    while kept and not kept[-1]:
+        kept.pop()
+    return kept
+
+
+def _blank_between(
+    blank: frozenset[int], first: int, last: int, comments: tuple[ast.Comment, ...]
+) -> bool:
+    """Whether the source had a blank line between two statements (not next to a comment, whose
+    own paragraph rule applies)."""
+    if not blank or last - first < 2:
+        return False
+    near_comment = {c.line + d for c in comments if first < c.line < last for d in (-1, 1)}
+    return any(line in blank and line not in near_comment for line in range(first + 1, last))
+
+
+def fmt(module: ast.Module) -> str:
+    """The canonical text of ``module`` (ends with a newline).
+
+    Examples
+    --------
+    >>> print(fmt(parse("goal{A1,A2,'x'}")), end="")
+    goal { A1, A2, 'x' }
+    """
+    printer = _Printer()
+    previous: ast.Statement | None = None
+    blank = module.blank_lines
+    for statement in module.statements:
+        if previous is not None and (
+            not (_one_line(previous) and _one_line(statement) and type(previous) is type(statement))
+            or _blank_between(blank, previous.end_line or previous.line, statement.line, module.comments)
+        ):
+            printer.emit(0, "", 0)
+        printer.item(0, statement)
+        previous = statement
+    lines = _place_comments(printer.lines, module.comments, blank)
+    return "\n".join(lines) + "\n"
+
+
+def fmt_text(text: str, filename: str = "<string>") -> str:
+    """Parse and pretty-print; raises :class:`~signlang.SignError` for text that does not parse.
+
+    Examples
+    --------
+    >>> fmt_text("sign   a :b   # the a")
+    'sign a : b  # the a\\n'
+    """
+    return fmt(parse(text, filename))
+
+
+__all__ = ["fmt", "fmt_text", "name_text", "number_text", "value_text"]

@@ -1,0 +1,168 @@
+"""Reading ``.sign`` files into one :class:`kb.World`: decoding, includes, checks, build.
+
+``include "common.sign"`` is resolved relative to the including file; a file reached twice is
+read once (so diamonds are fine), a cycle and a missing file are diagnostics at the ``include``.
+Statements of an included file count as if written where the include is (declaration order
+matters for obstacle ids).
+
+Examples
+--------
+>>> world = load_text('sign place\\nsign "place X1" : place { image { point(1, 2) } }')
+>>> world.sign("place X1").geometry()
+Point(x=1.0, y=2.0)
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import kb
+from signlang import ast
+from signlang.check import Analyzer
+from signlang.diagnostics import Diagnostic, SignError
+from signlang.parser import parse
+
+
+def decode(data: bytes, filename: str) -> str:
+    """UTF-8 text of a file (a leading BOM is dropped); :class:`SignError` at the first bad byte.
+
+    Examples
+    --------
+    >>> decode(b"sign a", "f")
+    'sign a'
+    """
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        before = data[: error.start]
+        line = before.count(b"\n") + 1
+        column = len(before[before.rfind(b"\n") + 1 :].decode("utf-8", "replace")) + 1
+        byte = data[error.start]
+        raise SignError(
+            [Diagnostic(filename, line, column, f"file is not UTF-8 text (byte 0x{byte:02x})")],
+            {filename: data.decode("utf-8", "replace")},
+        ) from None
+
+
+class _Reader:
+    """Collects the modules of a run, depth first through includes."""
+
+    def __init__(self) -> None:
+        self.modules: list[ast.Module] = []
+        self.sources: dict[str, str] = {}
+        self.syntax: list[Diagnostic] = []
+        self.other: list[Diagnostic] = []
+        self.seen: set[Path] = set()
+
+    def read_path(self, path: Path, display: str, stack: tuple[Path, ...], at: Diagnostic | None) -> None:
+        resolved = path.resolve()
+        if resolved in stack:
+            chain = " -> ".join([*(p.name for p in stack[stack.index(resolved):]), resolved.name])
+            assert at is not None  # a top-level path cannot be on the include stack
+            self.other.append(Diagnostic(at.filename, at.line, at.column, f"include cycle: {chain}"))
+            return
+        if resolved in self.seen:
+            return
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            self._missing(display, at, "no such file")
+            return
+        except IsADirectoryError:
+            self._missing(display, at, "is a directory")
+            return
+        except OSError as error:
+            self._missing(display, at, error.strerror or str(error))
+            return
+        self.seen.add(resolved)
+        try:
+            text = decode(data, display)
+        except SignError as error:
+            self.syntax.extend(error.diagnostics)
+            return
+        self.read_text(text, display, path.parent, stack + (resolved,))
+
+    def _missing(self, display: str, at: Diagnostic | None, why: str) -> None:
+        if at is None:
+            self.other.append(Diagnostic(display, 0, 0, f"cannot read file: {why}"))
+        else:
+            self.other.append(Diagnostic(at.filename, at.line, at.column, f"cannot include {display!r}: {why}"))
+
+    def read_text(self, text: str, display: str, base: Path, stack: tuple[Path, ...]) -> None:
+        self.sources[display] = text
+        try:
+            module = parse(text, display)
+        except SignError as error:
+            self.syntax.extend(error.diagnostics)
+            return
+        kept: list[ast.Statement] = []
+        for statement in module.statements:
+            if isinstance(statement, ast.Include):
+                # Statements before the include keep their place, the included file's follow.
+                self._flush(module, kept)
+                kept = []
+                at = Diagnostic(display, statement.line, statement.column, "")
+                target = base / statement.path
+                shown = os.path.normpath(Path(display).parent / statement.path) if display != "<string>" else statement.path
+                self.read_path(target, shown, stack, at)
+            else:
+                kept.append(statement)
+        self._flush(module, kept)
+
+    def _flush(self, module: ast.Module, statements: list[ast.Statement]) -> None:
+        if statements:
+            self.modules.append(ast.Module(tuple(statements), filename=module.filename))
+
+
+def _finish(reader: _Reader) -> kb.World:
+    analyzer = Analyzer(reader.modules)
+    world = analyzer.run()
+    diagnostics = reader.syntax + reader.other + analyzer.diagnostics
+    if not reader.syntax:
+        diagnostics += analyzer.references
+    if diagnostics or world is None:
+        order = {name: index for index, name in enumerate(reader.sources)}
+        diagnostics = sorted(set(diagnostics), key=lambda d: (order.get(d.filename, -1), d.line, d.column, d.message))
+        raise SignError(diagnostics, reader.sources)
+    return world
+
+
+def load(paths: Sequence[str | os.PathLike[str]]) -> kb.World:
+    """Load one world from one or more ``.sign`` files (and the files they include).
+
+    Raises
+    ------
+    SignError
+        With every diagnostic of the run (syntax errors of every file, then the checks).
+
+    Examples
+    --------
+    >>> world = load(["examples/relocation.sign"])  # doctest: +SKIP
+    >>> world.agent_names  # doctest: +SKIP
+    ('A1', 'A2')
+    """
+    if not paths:
+        raise SignError([Diagnostic("<command line>", 0, 0, "no .sign file given")])
+    reader = _Reader()
+    for path in paths:
+        reader.read_path(Path(path), str(path), (), None)
+    return _finish(reader)
+
+
+def load_text(text: str, filename: str = "<string>") -> kb.World:
+    """Load one world from ``.sign`` text; includes are relative to ``filename``'s folder.
+
+    Examples
+    --------
+    >>> load_text("sign agent\\nagent A1 { at point(0, 0) }").agent("A1").position
+    (0.0, 0.0)
+    """
+    reader = _Reader()
+    base = Path(filename).parent if filename != "<string>" else Path.cwd()
+    reader.read_text(text, filename, base, (Path(filename).resolve(),) if filename != "<string>" else ())
+    return _finish(reader)
+
+
+__all__ = ["decode", "load", "load_text"]

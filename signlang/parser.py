@@ -1,0 +1,424 @@
+"""Syntax of ``.sign`` files: the LALR parser (``grammar.lark``) and its Transformer into the AST.
+
+The Lark parser is built once per process, on first use, with the transformer inlined into the
+LALR callbacks (no parse tree is built). Syntax errors are reported with the expected tokens in
+words; after the first error the file is re-parsed statement by statement (a statement starts
+with a top-level keyword at the start of a line) so that every broken statement is reported.
+
+Examples
+--------
+>>> module = parse('sign place\\nsign "place X1" : place { image { circle(52, 20, 3) } }')
+>>> [s.name.value for s in module.statements]
+['place', 'place X1']
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from signlang import ast
+from signlang.diagnostics import Diagnostic, SignError
+
+GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
+
+_ESCAPE = re.compile(r"\\(.)")
+_INTEGER = re.compile(r"[+-]?\d+\Z")
+# Strings are matched so that a '#' inside quotes does not start a comment.
+_COMMENT_OR_STRING = re.compile(r"\"(?:[^\"\\\n]|\\.)*\"|'(?:[^'\\\n]|\\.)*'|#[^\n]*")
+_STATEMENT_START = re.compile(r"^(?:include|workspace|sign|agent|goal|fact)\b", re.MULTILINE)
+
+# Terminals with a pattern, in the words a user understands.
+_WORDS = {
+    "NAME": "a sign name",
+    "STRING": "a sign name",
+    "VARIABLE": "a variable (?name)",
+    "NUMBER": "a number",
+    "TEXT": "a text literal",
+    "$END": "end of file",
+}
+
+
+def _unquote(token: str) -> str:
+    return _ESCAPE.sub(r"\1", token[1:-1])
+
+
+def _number(token: str) -> int | float:
+    return int(token) if _INTEGER.match(token) else float(token)
+
+
+def _pos(token: Token, end: Token | None = None) -> dict[str, int]:
+    return {
+        "line": token.line or 0,
+        "column": token.column or 0,
+        "end_line": (end.line if end is not None else token.line) or 0,
+    }
+
+
+def _node_pos(node: ast.Node) -> dict[str, int]:
+    return {"line": node.line, "column": node.column, "end_line": node.end_line}
+
+
+def _value(value: Any) -> ast.Value:
+    """A ``value`` of a setting or an argument: numbers arrive as :class:`ast.Num` nodes."""
+    return value.value if isinstance(value, ast.Num) else value
+
+
+class _Isa(tuple):
+    """Marker for the ``: a, b`` part, to tell it apart from the body among optional children."""
+
+
+class _Where(tuple):
+    """Marker for a ``where`` clause."""
+
+
+class _Body(tuple):
+    """Marker for a sign body; ``end`` is its closing brace."""
+
+    end: Token
+
+
+@v_args(inline=True)
+class ToAst(Transformer):
+    """Inline LALR callbacks: each grammar rule to its AST node."""
+
+    # ---- features
+    def name(self, token: Token) -> ast.Name:
+        value = _unquote(token) if token.type == "STRING" else str(token)
+        return ast.Name(value, **_pos(token))
+
+    def variable(self, token: Token) -> ast.Var:
+        return ast.Var(token[1:], **_pos(token))
+
+    def number(self, token: Token) -> ast.Num:
+        return ast.Num(_number(token), **_pos(token))
+
+    def text(self, token: Token) -> ast.Text:
+        return ast.Text(_unquote(token), **_pos(token))
+
+    def point(self, kw: Token, x: ast.Num, y: ast.Num) -> ast.PointG:
+        return ast.PointG(x.value, y.value, **_pos(kw))
+
+    def circle(self, kw: Token, x: ast.Num, y: ast.Num, r: ast.Num) -> ast.CircleG:
+        return ast.CircleG(x.value, y.value, r.value, **_pos(kw))
+
+    def polygon(self, kw: Token, *pairs: tuple[float, float] | None) -> ast.PolygonG:
+        return ast.PolygonG(tuple(p for p in pairs if p is not None), **_pos(kw))
+
+    def pair(self, x: ast.Num, y: ast.Num) -> tuple[int | float, int | float]:
+        return (x.value, y.value)
+
+    def column(self, *features: ast.Feature) -> tuple[ast.Feature, ...]:
+        return features
+
+    def matrix(self, *columns: tuple[ast.Feature, ...]) -> ast.Columns:
+        return columns
+
+    def proc(self, conditions: ast.Columns | None, _arrow: Token, effects: ast.Columns | None):
+        return (conditions or (), effects or ())
+
+    # ---- signs
+    def isa(self, *names: ast.Name) -> _Isa:
+        return _Isa(names)
+
+    def sign_body(self, *children: Any) -> _Body:
+        body = _Body(children[:-1])
+        body.end = children[-1]
+        return body
+
+    def image(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Image:
+        return ast.Image(columns, **_pos(kw, end))
+
+    def params(self, *params: ast.Param | None) -> tuple[ast.Param, ...]:
+        return tuple(p for p in params if p is not None)
+
+    def param(self, var: Token, type_: ast.Name | None) -> ast.Param:
+        return ast.Param(var[1:], type_, **_pos(var))
+
+    def significance(self, kw: Token, *rest: Any) -> ast.SignificanceDecl:
+        params = rest[0] if len(rest) == 3 else ()
+        conditions, effects = rest[-2]
+        return ast.SignificanceDecl(params, conditions, effects, **_pos(kw, rest[-1]))
+
+    def sign_def(self, kw: Token, name: ast.Name, *rest: Any) -> ast.SignDecl:
+        isa: tuple[ast.Name, ...] = ()
+        items: tuple[ast.SignItem, ...] = ()
+        end = None
+        for part in rest:
+            if isinstance(part, _Isa):
+                isa = tuple(part)
+            else:
+                items, end = tuple(part), part.end
+        return ast.SignDecl(name, isa, items, **_pos(kw, end))
+
+    # ---- workspace
+    def workspace(self, kw: Token, *rest: Any) -> ast.Workspace:
+        return ast.Workspace(tuple(rest[:-1]), **_pos(kw, rest[-1]))
+
+    def bounds(self, kw: Token, low: tuple, high: tuple) -> ast.Bounds:
+        return ast.Bounds(low, high, **_pos(kw))
+
+    def resolution(self, kw: Token, value: ast.Num) -> ast.Resolution:
+        return ast.Resolution(value.value, **_pos(kw))
+
+    def agent_radius(self, kw: Token, value: ast.Num) -> ast.AgentRadius:
+        return ast.AgentRadius(value.value, **_pos(kw))
+
+    def wall(self, kw: Token, polygon: ast.PolygonG) -> ast.Wall:
+        return ast.Wall(polygon, **_pos(kw))
+
+    def role(self, kw: Token, name: ast.Name) -> ast.Role:
+        return ast.Role(str(kw), name, **_pos(kw))
+
+    # ---- agents
+    def agent_def(self, kw: Token, name: ast.Name, *rest: Any) -> ast.AgentDecl:
+        isa: tuple[ast.Name, ...] = ()
+        items = list(rest[:-1])
+        if items and isinstance(items[0], _Isa):
+            isa = tuple(items.pop(0))
+        return ast.AgentDecl(name, isa, tuple(items), **_pos(kw, rest[-1]))
+
+    def at(self, kw: Token, place: ast.Name | ast.PointG) -> ast.At:
+        return ast.At(place, **_pos(kw))
+
+    def setting(self, kw: Token, name: Token, value: Any) -> ast.Setting:
+        return ast.Setting(str(name), _value(value), **_pos(kw))
+
+    def can(self, kw: Token, action: ast.Name, where: _Where = _Where()) -> ast.Can:
+        return ast.Can(action, tuple(where), **_pos(kw))
+
+    def where(self, _kw: Token, *constraints: ast.Constraint) -> _Where:
+        return _Where(constraints)
+
+    def constraint(self, var: Token, type_: ast.Name) -> ast.Constraint:
+        return ast.Constraint(var[1:], type_, **_pos(var))
+
+    def meaning(self, kw: Token, action: ast.Name, *rest: Any) -> ast.MeaningDecl:
+        params: tuple[ast.Param, ...] = ()
+        constraints: tuple[ast.Constraint, ...] = ()
+        items = []
+        for part in rest[:-1]:
+            if isinstance(part, _Where):
+                constraints = tuple(part)
+            elif isinstance(part, tuple):
+                params = part
+            else:
+                items.append(part)
+        return ast.MeaningDecl(action, params, constraints, tuple(items), **_pos(kw, rest[-1]))
+
+    def path_op(self, kw: Token, planner: Token, args: tuple = ()) -> ast.PathOp:
+        return ast.PathOp(str(planner), args, **_pos(kw))
+
+    def skill_op(self, kw: Token, name: ast.Name, args: tuple = ()) -> ast.SkillOp:
+        return ast.SkillOp(name, args, **_pos(kw))
+
+    def message_op(self, kw: Token, args: tuple = ()) -> ast.MessageOp:
+        return ast.MessageOp(args, **_pos(kw))
+
+    def do_step(self, kw: Token, action: ast.Name, *arguments: ast.Feature | None) -> ast.DoStep:
+        return ast.DoStep(action, tuple(a for a in arguments if a is not None), **_pos(kw))
+
+    def matrix_override(self, kw: Token, proc: tuple, end: Token) -> ast.MatrixOverride:
+        return ast.MatrixOverride(proc[0], proc[1], **_pos(kw, end))
+
+    def args(self, *args: ast.Arg | None) -> tuple[ast.Arg, ...]:
+        return tuple(a for a in args if a is not None)
+
+    def arg(self, name: Token, value: Any) -> ast.Arg:
+        return ast.Arg(str(name), _value(value), **_pos(name))
+
+    def string(self, token: Token) -> str:
+        return _unquote(token) if token.type == "STRING" else str(token)
+
+    def true(self, _token: Token) -> bool:
+        return True
+
+    def false(self, _token: Token) -> bool:
+        return False
+
+    def tuple(self, *numbers: ast.Num | None) -> tuple[int | float, ...]:
+        return tuple(n.value for n in numbers if n is not None)
+
+    # ---- task, files
+    def goal(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Goal:
+        return ast.Goal(columns, **_pos(kw, end))
+
+    def fact(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Fact:
+        return ast.Fact(columns, **_pos(kw, end))
+
+    def include(self, kw: Token, path: Token) -> ast.Include:
+        return ast.Include(_unquote(path), **_pos(kw))
+
+    def start(self, *statements: ast.Statement) -> tuple[ast.Statement, ...]:
+        return statements
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    # Built once per process: the LALR tables take ~0.1 s, parsing then needs no rebuilding.
+    return Lark(
+        GRAMMAR_PATH.read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="contextual",
+        transformer=ToAst(visit_tokens=False),
+        maybe_placeholders=True,
+    )
+
+
+@lru_cache(maxsize=1)
+def _terminal_words() -> dict[str, str]:
+    words = dict(_WORDS)
+    for terminal in _parser().terminals:
+        if terminal.name not in words and terminal.pattern.type == "str":
+            words[terminal.name] = f"'{terminal.pattern.value}'"
+    return words
+
+
+def _describe_expected(names: set[str] | frozenset[str]) -> str:
+    words = _terminal_words()
+    described = sorted({words.get(n, n) for n in names}, key=lambda w: (w.startswith("'"), w))
+    if not described:
+        return "nothing"
+    if len(described) == 1:
+        return described[0]
+    return ", ".join(described[:-1]) + " or " + described[-1]
+
+
+def _describe_token(token: Token) -> str:
+    if token.type == "$END":
+        return "end of file"
+    if token.type in ("NAME",):
+        return f"name '{token}'"
+    if token.type == "STRING":
+        return f"name {token}"
+    if token.type == "NUMBER":
+        return f"number {token}"
+    if token.type == "VARIABLE":
+        return f"variable {token}"
+    return f"'{token}'"
+
+
+def _syntax_diagnostic(error: UnexpectedInput, filename: str, text: str) -> Diagnostic:
+    if isinstance(error, UnexpectedCharacters):
+        char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        if char in "\"'":
+            message = "unterminated string (strings end on the same line)"
+        else:
+            message = f"unexpected character {char!r}: expected {_describe_expected(error.allowed)}"
+        return Diagnostic(filename, error.line, error.column, message)
+    if isinstance(error, UnexpectedToken):
+        token = error.token
+        expected = _describe_expected(error.expected)
+        if token.type == "$END":
+            line, column = _end_position(text)
+        else:
+            line, column = token.line, token.column
+        return Diagnostic(
+            filename, line, column, f"expected {expected}, found {_describe_token(token)}"
+        )
+    if isinstance(error, UnexpectedEOF):
+        line, column = _end_position(text)
+        return Diagnostic(filename, line, column, f"expected {_describe_expected(set(error.expected))}, found end of file")
+    line = getattr(error, "line", 1) or 1
+    column = getattr(error, "column", 1) or 1
+    return Diagnostic(filename, line, column, str(error))
+
+
+def _end_position(text: str) -> tuple[int, int]:
+    stripped = text.rstrip()
+    line = stripped.count("\n") + 1
+    column = len(stripped) - (stripped.rfind("\n") + 1) + 1
+    return line, column
+
+
+def _comments(text: str) -> tuple[ast.Comment, ...]:
+    found = []
+    line, last = 1, 0
+    for match in _COMMENT_OR_STRING.finditer(text):
+        if match.group().startswith("#"):
+            start = match.start()
+            line += text.count("\n", last, start)
+            last = start
+            line_start = text.rfind("\n", 0, start) + 1
+            trailing = bool(text[line_start:start].strip())
+            found.append(ast.Comment(line, start - line_start + 1, match.group().rstrip(), trailing))
+    return tuple(found)
+
+
+def _blank_lines(text: str) -> frozenset[int]:
+    """Numbers of the lines with nothing but white space: the pretty-printer keeps paragraphs."""
+    return frozenset(
+        number for number, line in enumerate(text.split("\n"), 1) if not line.strip()
+    )
+
+
+def _parse_statements(text: str) -> tuple[ast.Statement, ...]:
+    return _parser().parse(text)
+
+
+def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagnostic]]:
+    """Parse top-level statements one by one: every broken statement gives one diagnostic."""
+    starts = [m.start() for m in _STATEMENT_START.finditer(text)]
+    if not starts or starts[0] != 0:
+        starts.insert(0, 0)
+    statements: list[ast.Statement] = []
+    diagnostics: list[Diagnostic] = []
+    for index, start in enumerate(starts):
+        end = starts[index + 1] if index + 1 < len(starts) else len(text)
+        offset_lines = text.count("\n", 0, start)
+        chunk = "\n" * offset_lines + text[start:end]
+        try:
+            statements.extend(_parse_statements(chunk))
+        except UnexpectedInput as error:
+            diagnostic = _syntax_diagnostic(error, filename, chunk)
+            if isinstance(error, UnexpectedToken) and error.token.type == "$END" and end < len(text):
+                # The statement ran into the next one: say so where the next one starts.
+                line = text.count("\n", 0, end) + 1
+                word = _STATEMENT_START.match(text, end)
+                found = f"'{word.group()}'" if word else "a new statement"
+                diagnostic = Diagnostic(
+                    filename, line, 1,
+                    f"expected {_describe_expected(error.expected)}, found {found}",
+                )
+            diagnostics.append(diagnostic)
+    return statements, diagnostics
+
+
+def parse(text: str, filename: str = "<string>") -> ast.Module:
+    """Parse ``.sign`` text into a :class:`signlang.ast.Module` (syntax only, no name checks).
+
+    Raises
+    ------
+    SignError
+        With one diagnostic per broken statement, or for a file without statements.
+
+    Examples
+    --------
+    >>> parse("goal { A1, \\"place X1\\" }").statements[0].columns[0][1].value
+    'place X1'
+    """
+    try:
+        statements = _parse_statements(text)
+    except UnexpectedInput as error:
+        first = _syntax_diagnostic(error, filename, text)
+        _, diagnostics = _recover(text, filename)
+        if first not in diagnostics:
+            diagnostics.insert(0, first)
+        raise SignError(sorted(set(diagnostics)), {filename: text}) from None
+    if not statements:
+        raise SignError(
+            [Diagnostic(filename, 1, 1, "empty file: a .sign file needs at least one statement")],
+            {filename: text},
+        )
+    return ast.Module(
+        statements, filename=filename, comments=_comments(text), blank_lines=_blank_lines(text),
+        line=1, column=1,
+    )
+
+
+__all__ = ["GRAMMAR_PATH", "ToAst", "parse"]
