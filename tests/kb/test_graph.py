@@ -173,7 +173,7 @@ def _oracle(signs: tuple[Sign, ...]) -> nx.DiGraph:
     return links
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150, deadline=None, database=None)
 @given(linked_signs(), st.permutations(NAMES))
 def test_queries_agree_with_plain_reachability_in_any_query_order(signs: tuple[Sign, ...], order: list[str]) -> None:
     graph = SignGraph.of_kb(KnowledgeBase("A1", signs, ()))
