@@ -320,7 +320,7 @@ class Repl:
         table.add_column(style="bold")
         table.add_column()
         for command in self.commands.values():
-            table.add_row(command.usage, command.help)
+            table.add_row(escape(command.usage), escape(command.help))
         self.console.print(table)
 
     def cmd_load(self, rest: str) -> None:

@@ -442,7 +442,7 @@ class TraceTree:
         self.root = root
         self.collapse = max(collapse, 3)
         self.limit = limit
-        self._visible = self._visibility()
+        self._visible, self._own_below = self._visibility()
         self._notable = self._notability()
 
     # -- which records are shown
@@ -455,27 +455,32 @@ class TraceTree:
             return None
         return record.agent == self.agent
 
-    def _visibility(self) -> list[bool]:
+    def _visibility(self) -> tuple[list[bool], list[bool]]:
+        """Which records are shown, and which have one of the agent's own records below them.
+
+        Another agent's records are hidden with their subtrees, except the agent's own records
+        inside them (a message it received), which are lifted up to the nearest shown record.
+        """
         records = list(self.trace)
         if self.agent is None:
-            return [True] * len(records)
+            return [True] * len(records), [True] * len(records)
         involves = [self._involves(r) for r in records]
         # Children always have larger ids than their parent: one pass up, one pass down.
         own_below = [flag is True for flag in involves]
         for record in reversed(records):
-            if own_below[record.id] and record.parent is not None and involves[record.id] is not False:
+            if own_below[record.id] and record.parent is not None:
                 own_below[record.parent] = True
         own_context = [False] * len(records)
         visible = [False] * len(records)
         for record in records:
-            parent = record.parent
-            if involves[record.id] is False or (parent is not None and not visible[parent]):
+            if involves[record.id] is False:
                 continue
+            parent = record.parent
             own_context[record.id] = involves[record.id] is True or (
                 parent is not None and own_context[parent]
             )
             visible[record.id] = own_context[record.id] or own_below[record.id]
-        return visible
+        return visible, own_below
 
     def _notability(self) -> list[bool]:
         notable = [False] * len(self.trace)
@@ -487,11 +492,14 @@ class TraceTree:
         return notable
 
     def _children(self, record_id: int | None) -> list[TraceRecord]:
-        if record_id is None:
-            candidates = self.trace.roots()
-        else:
-            candidates = self.trace.children(record_id)
-        return [r for r in candidates if self._visible[r.id]]
+        candidates = self.trace.roots() if record_id is None else self.trace.children(record_id)
+        shown: list[TraceRecord] = []
+        for record in candidates:
+            if self._visible[record.id]:
+                shown.append(record)
+            elif self._own_below[record.id]:
+                shown.extend(self._children(record.id))
+        return shown
 
     # -- rendering
 
