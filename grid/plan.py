@@ -19,7 +19,7 @@ from scipy import ndimage
 
 from grid.blocking import BlockingReport, blocking_obstacles
 from grid.protocol import plan_with_protocol
-from grid.raster import Grid, dilate_cells, polygon_cells
+from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
 from grid.validate import validate_path
 from grid.workspace import Cell
@@ -213,7 +213,8 @@ def plan_path(
 
 def region_cells(grid: Grid, polygon: shapely.Geometry) -> np.ndarray:
     """Cells ``(x, y)`` from which a place given as a polygon is reached: the free cells among the
-    polygon's own cells and their 8 neighbours, row-major.
+    cells the polygon would block on this grid (inflated / outlined like the grid's obstacles) and
+    their 8 neighbours, row-major.
 
     Examples
     --------
@@ -226,7 +227,7 @@ def region_cells(grid: Grid, polygon: shapely.Geometry) -> np.ndarray:
     """
     workspace = grid.workspace
     height, width = grid.shape
-    flat = polygon_cells(workspace, polygon)
+    flat = footprint(workspace, polygon, inflate=grid.inflate, double_outline=grid.double_outline)
     if len(flat) == 0:
         # a point or a line: the cell holding a point of it
         point = polygon.representative_point()

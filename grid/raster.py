@@ -388,15 +388,27 @@ def rasterize(workspace: Workspace, *, inflate: bool = True, double_outline: boo
     >>> int(rasterize(ws).blocked.sum()), int(rasterize(ws, double_outline=True).blocked.sum())
     (1, 9)
     """
-    radius = workspace.agent_radius if inflate else 0.0
-    width, height = workspace.width, workspace.height
-    cells: dict[int, np.ndarray] = {}
-    for obstacle in workspace.obstacles:
-        geometry = obstacle.polygon
-        if radius > 0:
-            geometry = shapely.buffer(geometry, radius * _BUFFER_SCALE, quad_segs=_QUAD_SEGS)
-        flat = polygon_cells(workspace, geometry)
-        if double_outline:
-            flat = dilate_cells(flat, width, height)
-        cells[obstacle.id] = flat
+    cells = {
+        obstacle.id: footprint(workspace, obstacle.polygon, inflate=inflate, double_outline=double_outline)
+        for obstacle in workspace.obstacles
+    }
     return _assemble(workspace, cells, inflate, double_outline)
+
+
+def footprint(workspace: Workspace, geometry: shapely.Geometry, *, inflate: bool = True,
+              double_outline: bool = False) -> np.ndarray:
+    """Sorted flat indices of the cells a geometry makes untraversable, as :func:`rasterize` does.
+
+    Examples
+    --------
+    >>> ws = Workspace((0, 0, 5, 5), agent_radius=0.5)
+    >>> len(footprint(ws, shapely.box(2, 2, 3, 3))), len(footprint(ws, shapely.box(2, 2, 3, 3), inflate=False))
+    (9, 1)
+    """
+    radius = workspace.agent_radius if inflate else 0.0
+    if radius > 0:
+        geometry = shapely.buffer(geometry, radius * _BUFFER_SCALE, quad_segs=_QUAD_SEGS)
+    flat = polygon_cells(workspace, geometry)
+    if double_outline:
+        flat = dilate_cells(flat, workspace.width, workspace.height)
+    return flat

@@ -1,0 +1,142 @@
+"""World-level planning: conversions, start/goal checks, blocking reports, regions."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import ndimage
+
+from grid.plan import plan_path, plan_to_region, region_cells
+from grid.raster import rasterize
+from grid.workspace import Obstacle, Workspace
+
+
+def corridor_world() -> Workspace:
+    # bounds offset from the origin and half-unit cells: conversions must use both
+    obstacles = (
+        Obstacle(0, shapely.box(-5, 0, -4, 2), None, "wall a"),
+        Obstacle(1, shapely.box(-5, 2, -4, 4), "ot1", "obstacle 1"),
+        Obstacle(2, shapely.box(-5, 4, -4, 6), None, "wall b"),
+    )
+    return Workspace((-10.0, 0.0, 0.0, 6.0), resolution=0.5, agent_radius=0.2, obstacles=obstacles)
+
+
+def test_blocked_then_open_after_destroying() -> None:
+    grid = rasterize(corridor_world())
+    out = plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), goal_radius=0.5)
+    assert out.status == "blocked" and not out.found and out.points == ()
+    assert out.blocking is not None and [o.name for o in out.blocking.obstacles] == ["obstacle 1"]
+    assert out.blocking.obstacles[0].centroid == (-4.5, 3.0)
+    data = json.loads(json.dumps(out.to_dict()))
+    assert data["blocking"]["obstacles"][0]["name"] == "obstacle 1"
+    opened = plan_path(grid.without([1]), (-9.0, 1.0), (-1.0, 1.0), goal_radius=0.5, alpha=60, delta=2)
+    assert opened.found and opened.status == "ok"
+    assert opened.points[0] == (-8.75, 1.25)  # centre of the start's cell
+    assert np.hypot(*(np.array(opened.points[-1]) - (-1.25, 1.25))) <= 0.5 + 1e-9
+    assert opened.length == pytest.approx(opened.result.length * 0.5)
+    assert opened.result.max_turn_deg <= 60 + 1e-9
+    assert opened.blocking is None and "blocking" not in opened.to_dict()
+    assert opened.length >= out.blocking.path_length - 1e-9  # LIAN is no shorter than Theta*
+
+
+def test_destroyable_types_reach_the_report() -> None:
+    grid = rasterize(corridor_world())
+    out = plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), destroyable_types={"ot2"})
+    assert out.blocking is not None and not out.blocking.reachable_without
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "status", "fragment"),
+    [
+        ((-11.0, 1.0), (-1.0, 1.0), "invalid_start", "outside the workspace"),
+        ((-4.5, 1.0), (-1.0, 1.0), "invalid_start", "inside an obstacle"),
+        ((-9.0, 1.0), (3.0, 1.0), "no_free_goal_cell", "goal (3, 1) lies outside"),
+        ((-9.0, 1.0), (-4.6, 1.0), "no_free_goal_cell", ""),
+    ],
+)
+def test_bad_endpoints(start: tuple, goal: tuple, status: str, fragment: str) -> None:
+    out = plan_path(rasterize(corridor_world()), start, goal)
+    assert out.status == status and not out.found
+    assert fragment in out.result.message
+
+
+def test_bad_parameters_raise() -> None:
+    grid = rasterize(corridor_world())
+    with pytest.raises(ValueError, match="goal_radius"):
+        plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), goal_radius=-1)
+    with pytest.raises(ValueError, match="alpha"):
+        plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), alpha=0)
+    with pytest.raises(ValueError, match="algorithm"):
+        plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), algorithm="dijkstra")
+
+
+def test_every_algorithm_and_determinism() -> None:
+    grid = rasterize(corridor_world()).without([1])
+    for algorithm in ("astar", "theta", "lian", "auto"):
+        first = plan_path(grid, (-9.0, 1.0), (-1.0, 5.0), algorithm=algorithm, alpha=45)
+        again = plan_path(grid, (-9.0, 1.0), (-1.0, 5.0), algorithm=algorithm, alpha=45)
+        assert first.found and first.points == again.points and first.length == again.length
+
+
+def test_region_is_the_free_surroundings() -> None:
+    ws = corridor_world()
+    grid = rasterize(ws, inflate=False)
+    cells = region_cells(grid, ws.obstacles[1].polygon)
+    # obstacle 1 covers columns 10-11, rows 4-7; free neighbours are columns 9 and 12, rows 3-8
+    assert sorted(map(tuple, cells.tolist())) == [(x, y) for x in (9, 12) for y in range(3, 9)]
+    after = region_cells(grid.without([1]), ws.obstacles[1].polygon)
+    assert {(10, 4), (11, 7)} <= set(map(tuple, after.tolist()))
+
+
+def test_plan_to_region_goes_to_the_nearest_side() -> None:
+    ws = corridor_world()
+    grid = rasterize(ws)
+    out = plan_to_region(grid, (-9.0, 3.5), ws.obstacles[1].polygon, algorithm="theta")
+    assert out.found
+    last = out.result.path[-1]
+    assert last[0] < 10  # the start's side of the barrier
+    # from the other side of the barrier the agent approaches from the right
+    out = plan_to_region(grid, (-1.0, 3.5), ws.obstacles[1].polygon, algorithm="theta")
+    assert out.found and out.result.path[-1][0] > 11
+
+
+def test_plan_to_region_unreachable_reports_blocking() -> None:
+    obstacles = (
+        Obstacle(0, shapely.box(4, 0, 5, 10), "ot1", "fence"),
+        Obstacle(1, shapely.box(7, 4, 8, 5), "ot2", "target"),
+    )
+    ws = Workspace((0, 0, 10, 10), obstacles=obstacles)
+    out = plan_to_region(rasterize(ws), (1.5, 5.5), ws.obstacles[1].polygon)
+    assert out.status == "blocked" and out.blocking is not None
+    assert [o.name for o in out.blocking.obstacles] == ["fence"]
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 10), st.integers(0, 10), st.integers(1, 4), st.integers(1, 6)), max_size=5),
+    st.tuples(st.integers(0, 11), st.integers(0, 11)),
+    st.tuples(st.integers(0, 11), st.integers(0, 11)),
+    st.sampled_from(["theta", "auto", "astar"]),
+)
+def test_found_iff_connected(boxes: list, start: tuple, goal: tuple, algorithm: str) -> None:
+    obstacles = tuple(Obstacle(i, shapely.box(x, y, min(x + w, 12), min(y + h, 12)), "ot1") for i, (x, y, w, h) in enumerate(boxes))
+    ws = Workspace((0, 0, 12, 12), obstacles=obstacles)
+    grid = rasterize(ws)
+    out = plan_path(grid, ws.center_of(start), ws.center_of(goal), algorithm=algorithm, alpha=180)
+    if grid.blocked[start[1], start[0]]:
+        assert out.status == "invalid_start"
+        return
+    labels, _ = ndimage.label(~grid.blocked, structure=ndimage.generate_binary_structure(2, 1))
+    connected = not grid.blocked[goal[1], goal[0]] and labels[start[1], start[0]] == labels[goal[1], goal[0]]
+    if grid.blocked[goal[1], goal[0]]:
+        assert out.status == "no_free_goal_cell"
+    elif connected:
+        assert out.found
+    else:
+        assert out.status == "blocked" and out.blocking is not None
+        assert out.blocking.reachable_without and 1 <= len(out.blocking.obstacles)
