@@ -1,0 +1,710 @@
+"""The coalition: per-agent planning with path feedback, messages between members, the common plan.
+
+How a run goes (every choice is deterministic: agents in declaration order, messages by id):
+
+* **Beliefs and goals.** Every agent starts from the same observed situation: where each member
+  is (``{agent, place}`` events) plus the world's facts. It plans for the goal events *about
+  itself* (the coalition goal ``{A1, X1}, {A2, X1}``: A1 plans ``{A1, X1}``, A2 plans
+  ``{A2, X1}``; a goal event naming no member goes to the first agent) plus the effects other
+  members requested from it (A2 also plans ``{"obstacle 1", empty}`` once A1 asked for it).
+* **Planning an agent** = PMA, then the S-step: its plan is executed mentally in order from the
+  agent's pose on the grid as the plan leaves it (obstacles it destroys, or waits for, removed).
+  A move runs its path operator (:mod:`engine.pathops`): ``ok`` gives the path; ``blocked`` gives
+  the blocking obstacles, which are recognised bottom-up (:mod:`engine.recognition`), join the
+  beliefs with their place, and make "obstacle gone" a condition of that ground move; PMA runs
+  again. ``angle`` after the agent's angle ladder, ``unreachable`` (even with every destroyable
+  obstacle removed) or another failure exclude that ground move, with the reason kept for the
+  explanation. A skill that removes an obstacle removes it from the agent's grid.
+* **Round 1**: every member plans. **Later rounds** deliver the messages of the previous one, by
+  id: the receiver adds the requested effect to its goal and re-plans. It accepts when it finds a
+  plan (a request it already plans to achieve is *merged*: accepted without re-planning, nothing
+  is done twice); otherwise it refuses with its reason, keeps its former plan, and the sender
+  excludes that request and re-plans (another capable member, or a failure that explains why).
+* **The common plan**: each agent's steps in order (its messages first: they are sent at time 0),
+  every request becomes a ``wait`` at the point of the plan that needs it; a networkx DAG with the
+  edges sender's message -> message -> receiver's achieving step -> sender's wait. A cycle (cyclic
+  waits) is reported as the failure, with the cycle. Times: a move takes ``length / speed``
+  (``speed`` agent parameter, 1 unit/s by default), a skill one second, messages and waits none
+  (a wait ends when its events are achieved).
+* **Simulation** (:func:`engine.simulate.simulate`) checks the result independently.
+
+Examples
+--------
+>>> # see tests/engine/test_relocation.py: the paper's case study end to end
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+
+import networkx as nx
+
+from engine.ground import GroundAction
+from engine.params import CognitiveParameters, parameters_of
+from engine.pathops import (
+    PathOperators,
+    PathOutcome,
+    PlannerSettings,
+    Target,
+    destroyable_types,
+    gone_event,
+    obstacle_facts,
+    removal_for,
+    target_of,
+)
+from engine.pma import PlannedStep, expand, operator_label, pma
+from engine.recognition import Recognizer, record_recognition, recognize_obstacle
+from engine.result import CoalitionResult, Message, PlanStep
+from engine.simulate import SKILL_SECONDS, agent_speed, simulate
+from engine.trace import Trace
+from engine.worldgrid import workspace_of
+from kb import KnowledgeBase, World
+from kb.graph import SignGraph
+from kb.situations import Event, format_event, quote_name
+
+ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+
+
+def _events_text(events: Iterable[Event]) -> str:
+    return " and ".join(f"{{{format_event(e)}}}" for e in sorted(events, key=sorted))
+
+
+def _situation_data(events: Iterable[Event]) -> list[list[str]]:
+    return sorted(sorted(e) for e in events)
+
+
+@dataclass(frozen=True)
+class _Executed:
+    """One step of an agent's plan after the S-step."""
+
+    planned: PlannedStep
+    kind: str                      # move | skill | wait (a request)
+    operator: str
+    outcome: PathOutcome | None = None
+    place: str | None = None
+    removes: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True)
+class _Request:
+    """A communication step of a plan: ask ``helper`` for ``effect`` (inverse Xi)."""
+
+    sender: str
+    helper: str
+    action: GroundAction
+    effect: tuple[Event, ...]
+    reason: str
+
+    @property
+    def key(self) -> tuple[str, str, ActionKey]:
+        return (self.sender, self.helper, self.action.key)
+
+
+@dataclass
+class _MessageState:
+    id: int
+    request: _Request
+    accepted: bool | None = None
+    answer: str = ""
+    trace_id: int | None = None
+
+
+@dataclass
+class _Agent:
+    """Mutable planning state of one member during one run (never shared between runs)."""
+
+    name: str
+    kb: KnowledgeBase
+    graph: SignGraph
+    recognizer: Recognizer
+    params: CognitiveParameters
+    beliefs: set[Event]
+    own_goal: frozenset[Event]
+    requested: list[tuple[int, tuple[Event, ...]]] = field(default_factory=list)
+    extra: dict[ActionKey, frozenset[Event]] = field(default_factory=dict)
+    excluded: dict[ActionKey, str] = field(default_factory=dict)
+    causes: dict[Event, str] = field(default_factory=dict)
+    plan: tuple[_Executed, ...] | None = None
+    requests: tuple[_Request, ...] = ()
+    failure: str = ""
+    runs: int = 0
+
+    def goal(self) -> frozenset[Event]:
+        events = set(self.own_goal)
+        for _, effect in self.requested:
+            events.update(effect)
+        return frozenset(events)
+
+    def achieves(self, fact: Event) -> bool:
+        return self.plan is not None and any(
+            fact in step.planned.action.add for step in self.plan if step.kind != "wait"
+        )
+
+
+class _Run:
+    """One coalition run: the agents, the path operators, the messages, the trace."""
+
+    def __init__(self, world: World, trace: Trace) -> None:
+        self.world = world
+        self.trace = trace
+        self.workspace = workspace_of(world)
+        self.ops = PathOperators(self.workspace)
+        self.names = frozenset(world.agent_names)
+        self.order = {name: i for i, name in enumerate(world.agent_names)}
+        self.messages: list[_MessageState] = []
+        self.queue: list[_MessageState] = []
+        self.pma_calls = 0
+        self.pma_expansions = 0
+        self.rounds = 0
+        observed = {frozenset((spec.name, spec.start)) for spec in world.agents}
+        observed.update(world.facts)
+        self.observed = frozenset(observed)
+        self.agents: dict[str, _Agent] = {}
+        for spec in world.agents:
+            kb = world.knowledge_base(spec.name)
+            graph = SignGraph.of_kb(kb)
+            self.agents[spec.name] = _Agent(
+                name=spec.name,
+                kb=kb,
+                graph=graph,
+                recognizer=Recognizer(kb, types=_AgentTypes(graph, spec.name)),
+                params=parameters_of(spec),
+                beliefs=set(self.observed),
+                own_goal=self._own_goal(spec.name),
+            )
+        self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
+        self.replan_limit = 2 * len(self.workspace.obstacles) + 8
+
+    def _own_goal(self, agent: str) -> frozenset[Event]:
+        mine = set()
+        first = self.world.agent_names[0] if self.world.agents else None
+        for fact in self.world.goal:
+            members = [n for n in self.world.agent_names if n in fact]
+            owner = members[0] if members else first
+            if owner == agent:
+                mine.add(fact)
+        return frozenset(mine)
+
+    # ---- planning one agent ----------------------------------------------------------------
+
+    def plan_agent(self, agent: _Agent, parent: int | None) -> bool:
+        """PMA + S-step until the plan survives its path operators; False with ``failure`` set."""
+        record = self.trace.add(
+            "agent", f"{agent.name} plans for {_events_text(agent.goal())}", parent=parent,
+            agent=agent.name, start=_situation_data(agent.beliefs), goal=_situation_data(agent.goal()),
+        )
+        for _ in range(self.replan_limit):
+            agent.runs += 1
+            result = pma(
+                agent.kb, frozenset(agent.beliefs), agent.goal(), agents=self.names, params=agent.params,
+                extra_conditions=dict(agent.extra), excluded=frozenset(agent.excluded), trace=self.trace,
+                parent=record, iteration=agent.runs, types=agent.graph,
+            )
+            self.pma_calls += 1
+            self.pma_expansions += result.expansions
+            if not result.found:
+                reasons = [result.reason, *dict.fromkeys(agent.excluded.values())]
+                agent.failure = "; ".join(r for r in reasons if r)
+                self.trace.add("failure", f"{agent.name} finds no plan: {agent.failure}", parent=record,
+                               agent=agent.name, reason=agent.failure)
+                return False
+            outcome = self._s_step(agent, result.steps, result.trace_id if result.trace_id is not None else record)
+            if outcome is not None:
+                agent.plan, agent.requests = outcome
+                agent.failure = ""
+                return True
+        agent.failure = f"{agent.name} gave up after {self.replan_limit} re-plans after path feedback"
+        self.trace.add("failure", agent.failure, parent=record, agent=agent.name, reason=agent.failure)
+        return False
+
+    def _s_step(self, agent: _Agent, steps: tuple[PlannedStep, ...],
+                parent: int) -> tuple[tuple[_Executed, ...], tuple[_Request, ...]] | None:
+        """Execute the plan mentally; None when path feedback changed what the agent knows."""
+        pose = self.world.agent(agent.name).position
+        removed: set[str] = set()
+        executed: list[_Executed] = []
+        requests: list[_Request] = []
+        for planned in steps:
+            action = planned.action
+            try:
+                levels = expand(agent.kb, action, planned.meaning, types=agent.graph)
+            except ValueError as error:
+                agent.excluded[action.key] = str(error)
+                return None
+            record = self.trace.add(
+                "s_step", f"{agent.name} executes {action.label()}", parent=parent, agent=agent.name,
+                action=action.action, args=dict(action.bindings),
+                activation_path=[level.label for level in levels],
+            )
+            if planned.mode == "message":
+                helper = planned.helper or action.actor
+                effect = tuple(sorted((e for e in action.add if helper not in e), key=sorted)) or tuple(
+                    sorted(action.add, key=sorted))
+                requests.append(_Request(agent.name, helper, action, effect, self._why(agent, effect)))
+                executed.append(_Executed(planned, "wait", "wait"))
+                removed |= self._gone(agent, effect)
+                continue
+            operators = [level.operator for level in levels if level.operator is not None]
+            paths = [op for op in operators if op.kind == "path"]
+            if not paths:
+                label = operator_label(operators[0]) if operators else f"skill {action.action}"
+                gone = self._removed_by(action)
+                removed |= gone
+                executed.append(_Executed(planned, "skill", label, removes=frozenset(gone)))
+                continue
+            place = self._target_place(agent, action)
+            if place is None:
+                agent.excluded[action.key] = f"{action.label()} names no place {agent.name} could move to"
+                return None
+            try:
+                target = target_of(agent.kb, place)
+            except ValueError as error:
+                agent.excluded[action.key] = str(error)
+                return None
+            settings = PlannerSettings.from_operator(paths[0])
+            removed_ids = self.ops.ids_of(removed)
+            outcome = self.ops.plan(pose, target, settings, removed=removed_ids, ladder=agent.params.angle_ladder,
+                                    destroyable_types=self.destroyable[agent.name])
+            op_record = self.trace.add(
+                "operator", f"{outcome.settings.label()} to {quote_name(place)}: {outcome.status}",
+                parent=record, agent=agent.name, **outcome.trace_data(),
+            )
+            if outcome.ok:
+                executed.append(_Executed(planned, "move", outcome.settings.label(), outcome, place))
+                pose = outcome.points[-1]
+                continue
+            self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record)
+            return None
+        return tuple(executed), tuple(requests)
+
+    def _target_place(self, agent: _Agent, action: GroundAction) -> str | None:
+        """Where a move takes its actor: the new event with the actor and a place."""
+        for fact in sorted(action.add - action.pre, key=sorted):
+            if action.actor in fact:
+                for name in sorted(fact - {action.actor}):
+                    if name in agent.kb and agent.kb.sign(name).geometry() is not None:
+                        return name
+        return None
+
+    def _removed_by(self, action: GroundAction) -> set[str]:
+        """Obstacles a skill removes: a fact about the obstacle is consumed, a new one produced."""
+        names = {o.name for o in self.workspace.obstacles if o.name is not None and o.type is not None}
+        consumed = {n for fact in action.delete for n in fact if n in names}
+        produced = {n for fact in action.add - action.pre for n in fact if n in names}
+        return consumed & produced
+
+    def _gone(self, agent: _Agent, events: Iterable[Event]) -> set[str]:
+        names = {o.name for o in self.workspace.obstacles if o.name is not None and o.type is not None}
+        gone = set()
+        for fact in events:
+            for name in fact & names:
+                removal = removal_for(agent.kb, agent.graph, name) if name in agent.kb else None
+                if removal is not None and gone_event(removal, name) == fact:
+                    gone.add(name)
+        return gone
+
+    def _why(self, agent: _Agent, effect: Iterable[Event]) -> str:
+        causes = [agent.causes[e] for e in effect if e in agent.causes]
+        if causes:
+            return "; ".join(dict.fromkeys(causes))
+        return f"{agent.name} needs {_events_text(effect)} for its goal"
+
+    def _recognise(self, agent: _Agent, blocking: object, parent: int) -> str | None:
+        recognition = recognize_obstacle(agent.recognizer, blocking.points, blocking.type,  # type: ignore[attr-defined]
+                                         threshold=agent.params.recognition_threshold)
+        record_recognition(self.trace, recognition, parent=parent, agent=agent.name)
+        for name in recognition.names():
+            if removal_for(agent.kb, agent.graph, name) is not None:
+                return name
+        return None
+
+    def _feedback(self, agent: _Agent, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
+                  pose: tuple[float, float], removed_ids: frozenset[int], parent: int) -> None:
+        where = quote_name(place)
+        if outcome.status == "blocked":
+            learned = False
+            names = []
+            for blocking in outcome.blocking:
+                sign = self._recognise(agent, blocking, parent)
+                label = quote_name(sign or blocking.name or f"#{blocking.id}")
+                names.append(label)
+                if sign is None:
+                    agent.excluded[action.key] = (f"{agent.name}'s path to {where} is blocked by {label}, which it "
+                                                  "does not recognise as an obstacle anyone can remove")
+                    learned = True
+                    continue
+                removal = removal_for(agent.kb, agent.graph, sign)
+                assert removal is not None
+                facts = obstacle_facts(agent.kb, agent.graph, removal, sign)
+                gone = gone_event(removal, sign)
+                conditions = agent.extra.get(action.key, frozenset())
+                if gone not in conditions or not facts <= agent.beliefs:
+                    agent.beliefs |= facts
+                    agent.extra[action.key] = conditions | {gone}
+                    agent.causes.setdefault(gone, f"{agent.name}'s path to {where} is blocked by {quote_name(sign)}")
+                    learned = True
+            if not learned:
+                agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
+            return
+        if outcome.status == "unreachable":
+            detail = self.ops.plan(pose, target, outcome.settings, removed=removed_ids, destroyable_types=None)
+            allowed = self.destroyable[agent.name]
+            stuck = [b for b in detail.blocking if allowed is not None and b.type not in allowed]
+            if detail.status == "blocked" and stuck:
+                named = [quote_name(self._recognise(agent, b, parent) or b.name or f"#{b.id}") for b in stuck]
+                types = sorted({str(b.type) for b in stuck})
+                agent.excluded[action.key] = (
+                    f"{agent.name} cannot reach {where}: {', '.join(named)} (type {', '.join(types)}) "
+                    f"{'blocks' if len(named) == 1 else 'block'} the way and no member can remove "
+                    f"{'that type' if len(types) == 1 else 'those types'}")
+            else:
+                agent.excluded[action.key] = (f"{agent.name} cannot reach {where} even if every destroyable obstacle "
+                                              "were removed")
+            return
+        if outcome.status == "angle":
+            tried = ", ".join(f"{a:g}" for a in outcome.tried_alphas)
+            agent.excluded[action.key] = (f"{agent.name} cannot make the turns to reach {where}: no path within "
+                                          f"the angle limit (tried alpha {tried} deg)")
+            return
+        agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
+
+    # ---- messages --------------------------------------------------------------------------
+
+    def send_requests(self, agent: _Agent, parent: int | None) -> None:
+        """Queue the messages of ``agent``'s plan that were not sent before."""
+        known = {m.request.key for m in self.messages if m.accepted is not False}
+        for request in agent.requests:
+            if request.key in known:
+                continue
+            message = _MessageState(len(self.messages), request)
+            message.trace_id = self.trace.add(
+                "message",
+                f"{request.sender} asks {request.helper} to {request.action.label()}: {request.reason}",
+                parent=parent, agent=request.sender, id=message.id, **{"from": request.sender},
+                to=request.helper, action=request.action.action, args=dict(request.action.bindings),
+                reason=request.reason, accepted=None,
+            )
+            self.messages.append(message)
+            self.queue.append(message)
+            known.add(request.key)
+
+    def deliver(self, message: _MessageState, parent: int | None) -> None:
+        request = message.request
+        receiver = self.agents[request.helper]
+        sender = self.agents[request.sender]
+        answer_parent = message.trace_id
+        pending = [e for e in request.effect if e not in receiver.beliefs and not receiver.achieves(e)]
+        if receiver.plan is not None and not pending:
+            message.accepted = True
+            message.answer = f"merged: {receiver.name} already plans {_events_text(request.effect)}"
+        elif receiver.plan is None:
+            message.accepted = False
+            message.answer = f"{receiver.name} has no plan of its own: {receiver.failure}"
+        else:
+            saved = (list(receiver.requested), receiver.plan, receiver.requests)
+            receiver.requested.append((message.id, request.effect))
+            if self.plan_agent(receiver, answer_parent):
+                message.accepted = True
+                message.answer = f"accepted: {receiver.name} re-planned to achieve {_events_text(request.effect)}"
+                self.send_requests(receiver, answer_parent)
+            else:
+                message.accepted = False
+                message.answer = f"refused: {receiver.failure}"
+                receiver.requested, receiver.plan, receiver.requests = saved
+                receiver.failure = ""
+        self.trace.add(
+            "message", f"{receiver.name} answers message {message.id}: {message.answer}", parent=answer_parent,
+            agent=receiver.name, id=message.id, **{"from": request.sender}, to=request.helper,
+            action=request.action.action, args=dict(request.action.bindings), reason=request.reason,
+            accepted=message.accepted, answer=message.answer,
+        )
+        if not message.accepted:
+            sender.excluded[request.action.key] = f"{receiver.name} refused to {request.action.label()} ({message.answer})"
+            if self.plan_agent(sender, answer_parent):
+                self.send_requests(sender, answer_parent)
+            else:
+                sender.plan = None
+
+    # ---- the common plan -------------------------------------------------------------------
+
+    def message_for(self, request: _Request) -> _MessageState:
+        for message in reversed(self.messages):
+            if message.request.key == request.key and message.accepted:
+                return message
+        raise LookupError(f"no accepted message for {request.action.label()}")
+
+
+class _AgentTypes:
+    """Type queries of one agent's view of a :class:`SignGraph` (the interface ground expects)."""
+
+    def __init__(self, graph: SignGraph, agent: str) -> None:
+        self.graph = graph
+        self.agent = agent
+
+    def has_type(self, name: str, type_name: str) -> bool:
+        return self.graph.has_type(name, type_name, agent=self.agent)
+
+    def instances_of(self, type_name: str) -> tuple[str, ...]:
+        return self.graph.instances_of(type_name, agent=self.agent)
+
+    def image_ancestors(self, name: str) -> frozenset[str]:
+        return self.graph.image_ancestors(name, agent=self.agent)
+
+
+def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResult:
+    """Plan the coalition's behaviour for ``world`` and simulate the common plan.
+
+    Parameters
+    ----------
+    world : World
+        The loaded ``.sign`` model (agents, workspace, goal).
+    trace : Trace, optional
+        Where the records go (a new one when None).
+
+    Returns
+    -------
+    CoalitionResult
+        ``success`` with every agent's steps, the messages, the common plan DAG and the
+        simulation report; or ``success`` False with the ``reason`` (no plan, cyclic waits, a
+        failed simulation check).
+
+    Raises
+    ------
+    ValueError
+        When the world has no workspace or an agent's cognitive parameter is invalid.
+
+    Examples
+    --------
+    >>> # plan_coalition(signlang.load(["examples/relocation.sign"])).messages[0].label()
+    >>> # 'destroy(A2, "obstacle 1", "place X6")'
+    """
+    trace = trace if trace is not None else Trace()
+    run = _Run(world, trace)
+    root = trace.add("run", f"plan the coalition {', '.join(world.agent_names)}", agents=list(world.agent_names))
+    run.rounds = 1
+    first = trace.add("round", "round 1: every member plans", parent=root, number=1)
+    for agent in run.agents.values():
+        run.plan_agent(agent, first)
+    for agent in run.agents.values():
+        run.send_requests(agent, first)
+    limit = 4 * len(run.agents) * (len(run.workspace.obstacles) + 2)
+    overflow = False
+    while run.queue:
+        if len(run.messages) > limit:
+            overflow = True
+            break
+        run.rounds += 1
+        batch, run.queue = run.queue, []
+        record = trace.add("round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root,
+                           number=run.rounds)
+        for message in batch:
+            run.deliver(message, record)
+    return _assemble(run, root, "the members kept asking each other (message limit reached)" if overflow else "")
+
+
+def _assemble(run: _Run, root: int, failure: str) -> CoalitionResult:
+    world, trace = run.world, run.trace
+    failed = [a for a in run.agents.values() if a.plan is None]
+    if not failure and failed:
+        failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
+                            for a in failed)
+
+    raw: dict[str, list[dict]] = {}
+    for agent in run.agents.values():
+        items: list[dict] = []
+        if agent.plan is not None:
+            waits = iter(agent.requests)
+            wanted = []
+            for step in agent.plan:
+                if step.kind == "wait":
+                    request = next(waits)
+                    message = run.message_for(request)
+                    wanted.append((step, request, message))
+            for _, request, message in wanted:
+                items.append(dict(kind="message", action=request.action, operator="message", message=message,
+                                  planned=None, request=request))
+            requests = iter(wanted)
+            for step in agent.plan:
+                if step.kind == "wait":
+                    _, request, message = next(requests)
+                    items.append(dict(kind="wait", action=request.action, operator="wait", message=message,
+                                      planned=step.planned, request=request))
+                else:
+                    items.append(dict(kind=step.kind, action=step.planned.action, operator=step.operator,
+                                      planned=step.planned, executed=step, message=None))
+        raw[agent.name] = items
+
+    ids = {name: [f"{name}.{i + 1}" for i in range(len(items))] for name, items in raw.items()}
+    graph = nx.DiGraph()
+    for name, items in raw.items():
+        for index, step_id in enumerate(ids[name]):
+            graph.add_node(step_id, agent=name, kind=items[index]["kind"])
+            if index:
+                graph.add_edge(ids[name][index - 1], step_id)
+
+    # achievers of requested events, and the message edges
+    answers: dict[str, int] = {}
+    if not failure:
+        for name, items in raw.items():
+            for index, item in enumerate(items):
+                if item["kind"] == "message":
+                    message = item["message"]
+                    node = f"m{message.id}"
+                    graph.add_node(node, kind="message")
+                    graph.add_edge(ids[name][index], node)
+                    item["node"] = node
+        for name, items in raw.items():
+            for index, item in enumerate(items):
+                if item["kind"] != "wait":
+                    continue
+                message = item["message"]
+                for fact in message.request.effect:
+                    achiever = _achiever(run, raw, ids, message.request.helper, fact)
+                    if achiever is None:
+                        if fact in run.observed:
+                            continue
+                        failure = (f"message {message.id}: nobody's plan achieves {{{format_event(fact)}}} that "
+                                   f"{name} waits for")
+                        break
+                    graph.add_edge(f"m{message.id}", achiever)
+                    graph.add_edge(achiever, ids[name][index])
+                    answers.setdefault(achiever, message.id)
+        if not failure:
+            try:
+                cycle = nx.find_cycle(graph)
+            except nx.NetworkXNoCycle:
+                cycle = None
+            if cycle:
+                failure = "cyclic waits: " + " -> ".join([str(u) for u, _ in cycle] + [str(cycle[0][0])])
+
+    # the timeline
+    times: dict[str, tuple[float, float]] = {}
+    durations: dict[str, float] = {}
+    for name, items in raw.items():
+        speed = agent_speed(world, name)
+        for index, item in enumerate(items):
+            if item["kind"] == "move":
+                durations[ids[name][index]] = item["executed"].outcome.length / speed
+            elif item["kind"] == "skill":
+                durations[ids[name][index]] = SKILL_SECONDS
+    if nx.is_directed_acyclic_graph(graph):
+        for node in nx.lexicographical_topological_sort(graph, key=str):
+            begin = max((times[p][1] for p in graph.predecessors(node)), default=0.0)
+            times[node] = (begin, begin + durations.get(node, 0.0))
+
+    steps: dict[str, tuple[PlanStep, ...]] = {}
+    for name, items in raw.items():
+        built = []
+        for index, item in enumerate(items):
+            step_id = ids[name][index]
+            begin, end = times.get(step_id, (0.0, 0.0))
+            built.append(_plan_step(run, name, step_id, item, begin, end, answers.get(step_id)))
+        steps[name] = tuple(built)
+
+    messages = tuple(
+        Message(
+            id=m.id, sender=m.request.sender, receiver=m.request.helper, action=m.request.action.action,
+            args=m.request.action.bindings, effect=m.request.effect, reason=m.request.reason,
+            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id,
+        )
+        for m in run.messages
+    )
+    order = run.order
+    destroyed_steps = sorted(
+        ((step.end, order[step.agent], step.id, name_) for agent_steps in steps.values() for step in agent_steps
+         for name_ in sorted(_step_removes(raw, ids, step.id))),
+    )
+    destroyed = tuple(dict.fromkeys(entry[3] for entry in destroyed_steps))
+    stats = {
+        "rounds": run.rounds,
+        "pma_calls": run.pma_calls,
+        "pma_expansions": run.pma_expansions,
+        "path_calls": run.ops.calls,
+        "path_cache_hits": run.ops.cache_hits,
+    }
+    result = CoalitionResult(
+        success=False, reason=failure, steps=steps, messages=messages, destroyed=destroyed,
+        plan_graph=graph, trace=trace, simulation=None, world=world, stats=stats,
+    )
+    if failure:
+        trace.add("failure", failure, parent=root, reason=failure)
+        return result
+    report = simulate(world, result)
+    trace.add("simulation", "the common plan passes the simulation" if report.ok else
+              f"the simulation finds {len(report.problems)} problem(s)", parent=root, ok=report.ok,
+              problems=list(report.problems), makespan=round(report.makespan, 6))
+    reason = "" if report.ok else "the simulation rejects the plan: " + "; ".join(report.problems[:5])
+    return replace(result, success=report.ok, reason=reason, simulation=report)
+
+
+def _step_removes(raw: Mapping[str, list[dict]], ids: Mapping[str, list[str]], step_id: str) -> frozenset[str]:
+    name, number = step_id.rsplit(".", 1)
+    item = raw[name][int(number) - 1]
+    executed = item.get("executed")
+    return executed.removes if executed is not None else frozenset()
+
+
+def _achiever(run: _Run, raw: Mapping[str, list[dict]], ids: Mapping[str, list[str]], helper: str,
+              fact: Event) -> str | None:
+    """The first own step that makes ``fact`` true: the helper's, else any member's (a merge)."""
+    for name in [helper, *[n for n in run.world.agent_names if n != helper]]:
+        for index, item in enumerate(raw.get(name, ())):
+            if item["kind"] in ("move", "skill") and fact in item["action"].add:
+                return ids[name][index]
+    return None
+
+
+def _plan_step(run: _Run, agent: str, step_id: str, item: dict, begin: float, end: float,
+               answers: int | None) -> PlanStep:
+    action: GroundAction = item["action"]
+    planned: PlannedStep | None = item.get("planned")
+    serves = tuple(sorted(planned.serves, key=sorted)) if planned is not None else ()
+    kind = item["kind"]
+    if kind == "message":
+        message = item["message"]
+        request = item["request"]
+        return PlanStep(
+            id=step_id, agent=agent, action=action.action, args=action.bindings, kind="message",
+            operator="message", reason=f"{agent} asks {request.helper} to {action.label()}: {request.reason}",
+            message_id=message.id, trace_id=message.trace_id, start=begin, end=end,
+        )
+    if kind == "wait":
+        message = item["message"]
+        request = item["request"]
+        return PlanStep(
+            id=step_id, agent=agent, action="wait", args=action.bindings, kind="wait", operator="wait",
+            serves=serves,
+            reason=(f"{agent} waits until {request.helper} achieves {_events_text(request.effect)} "
+                    f"(message {message.id})"),
+            message_id=message.id, trace_id=planned.trace_id if planned else None, start=begin, end=end,
+            effects=request.effect,
+        )
+    executed: _Executed = item["executed"]
+    goal_text = _events_text(serves) if serves else "what its next step needs"
+    if kind == "move":
+        outcome = executed.outcome
+        assert outcome is not None
+        reason = f"{agent} moves to {quote_name(executed.place or '')} to achieve {goal_text}"
+        return PlanStep(
+            id=step_id, agent=agent, action=action.action, args=action.bindings, kind="move",
+            operator=executed.operator, path=outcome.points, length=outcome.length,
+            max_turn_deg=outcome.max_turn_deg, serves=serves, reason=reason, message_id=answers,
+            trace_id=planned.trace_id if planned else None, start=begin, end=end,
+            effects=tuple(sorted(action.add, key=sorted)),
+        )
+    requested_by = ""
+    if answers is not None:
+        message = next(m for m in run.messages if m.id == answers)
+        also = "also " if message.answer.startswith("merged") else ""
+        requested_by = f", {also}requested by {message.request.sender} (message {answers})"
+    return PlanStep(
+        id=step_id, agent=agent, action=action.action, args=action.bindings, kind="skill",
+        operator=executed.operator, serves=serves,
+        reason=f"{agent} performs {action.label()} to achieve {goal_text}{requested_by}",
+        message_id=answers, trace_id=planned.trace_id if planned else None, start=begin, end=end,
+        effects=tuple(sorted(action.add, key=sorted)),
+    )
+
+
+__all__ = ["plan_coalition"]
