@@ -49,6 +49,17 @@ ROLE_DEFAULTS: dict[str, str] = {
 RESERVED = "I"
 
 
+class _Anything(frozenset):
+    """The variables of an action whose significance is unknown: every name passes (the missing
+    significance is reported once, not each variable)."""
+
+    def __contains__(self, item: object) -> bool:
+        return True
+
+
+ANY_VARIABLE = _Anything()
+
+
 @dataclass(frozen=True)
 class Located:
     """A module's statement or item together with the file it came from."""
@@ -302,7 +313,8 @@ class Analyzer:
         return kb.WorkspaceSpec(self.bounds() or (0, 0, 0, 0), resolution, radius, tuple(walls))
 
     def check_columns(
-        self, filename: str, columns: ast.Columns, agent: str | None, variables: set[str] | None
+        self, filename: str, columns: ast.Columns, agent: str | None,
+        variables: set[str] | frozenset[str] | None,
     ) -> tuple[kb.Column, ...]:
         """Resolve the features of a matrix; ``variables`` None means variables are not allowed."""
         built = []
@@ -379,11 +391,12 @@ class Analyzer:
         return {p.name for p in significance.params}
 
     def check_constraints(
-        self, filename: str, constraints: Iterable[ast.Constraint], agent: str, variables: set[str] | None
+        self, filename: str, constraints: Iterable[ast.Constraint], agent: str,
+        variables: set[str] | frozenset[str] | None,
     ) -> tuple[kb.Constraint, ...]:
         built = []
         for constraint in constraints:
-            if variables is not None and constraint.variable not in variables:
+            if constraint.variable not in (ANY_VARIABLE if variables is None else variables):
                 self.error(filename, constraint, f"undeclared variable ?{constraint.variable}")
             self.resolve(filename, constraint.type, agent)
             built.append(kb.Constraint(constraint.variable, constraint.type.value))
@@ -414,10 +427,10 @@ class Analyzer:
     def check_meaning(self, filename: str, node: ast.MeaningDecl, agent: str) -> kb.Meaning | None:
         sig_vars = self.action_variables(filename, node.action, agent, "meaning")
         params = self.check_params(filename, node.params, agent)
-        variables = set(sig_vars or ()) | {p.name for p in params}
-        constraints = self.check_constraints(
-            filename, node.constraints, agent, variables if sig_vars is not None else None
-        )
+        variables: set[str] | frozenset[str] = ANY_VARIABLE
+        if sig_vars is not None:
+            variables = sig_vars | {p.name for p in params}
+        constraints = self.check_constraints(filename, node.constraints, agent, variables)
         operator: kb.Operator | None = None
         steps: list[kb.ActionCall] = []
         matrix: kb.CausalMatrix | None = None
@@ -440,7 +453,7 @@ class Analyzer:
                 operators += 1
                 operator = kb.Operator("message", "message", tuple((a.name, a.value) for a in item.args))
             elif isinstance(item, ast.DoStep):
-                steps.append(self.check_step(filename, item, agent, variables if sig_vars is not None else None))
+                steps.append(self.check_step(filename, item, agent, variables))
             elif matrix is not None:
                 self.error(filename, item, "a meaning has at most one matrix")
             else:
@@ -463,7 +476,7 @@ class Analyzer:
         )
 
     def check_step(
-        self, filename: str, step: ast.DoStep, agent: str, variables: set[str] | None
+        self, filename: str, step: ast.DoStep, agent: str, variables: set[str] | frozenset[str]
     ) -> kb.ActionCall:
         sub_vars = self.action_variables(filename, step.action, agent, "sub-action")
         if sub_vars is not None:
@@ -475,7 +488,7 @@ class Analyzer:
                     f"{_q(step.action.value)} takes {arity} argument{'s' * (arity != 1)}, "
                     f"found {len(step.arguments)}",
                 )
-        arguments = self.check_columns(filename, (step.arguments,), agent, variables or set())
+        arguments = self.check_columns(filename, (step.arguments,), agent, variables)
         return kb.ActionCall(step.action.value, arguments[0] if arguments else ())
 
     def check_setting(self, filename: str, node: ast.Setting, agent: str) -> None:

@@ -224,6 +224,11 @@ def _one_line(statement: ast.Statement) -> bool:
     return isinstance(statement, (ast.Goal, ast.Fact, ast.Include))
 
 
+def _group(statement: ast.Statement) -> str:
+    """One-line statements of a group stay together: signs, the task (goal and facts), includes."""
+    return "task" if isinstance(statement, (ast.Goal, ast.Fact)) else type(statement).__name__
+
+
 def _place_comments(
     lines: list[tuple[int, str, int]], comments: tuple[ast.Comment, ...], blank: frozenset[int]
 ) -> list[str]:
@@ -301,7 +306,7 @@ def fmt(module: ast.Module) -> str:
     blank = module.blank_lines
     for statement in module.statements:
         if previous is not None and (
-            not (_one_line(previous) and _one_line(statement) and type(previous) is type(statement))
+            not (_one_line(previous) and _one_line(statement) and _group(previous) == _group(statement))
             or _blank_between(blank, previous.end_line or previous.line, statement.line, module.comments)
         ):
             printer.emit(0, "", 0)

@@ -1,0 +1,70 @@
+"""``signworld check FILE...``: load ``.sign`` files as one world and report what is wrong.
+
+Exit 0 with a one-line summary (``relocation.sign: 22 signs, 2 agents, 7 obstacles``), or the
+diagnostics on stderr and exit 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from engine.cli import EXIT_BAD_INPUT, EXIT_OK
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``check`` sub-command.
+
+    Examples
+    --------
+    >>> from engine.cli import build_parser
+    >>> build_parser().parse_args(["check", "a.sign", "b.sign"]).files
+    ['a.sign', 'b.sign']
+    """
+    parser = subparsers.add_parser(
+        "check",
+        help="check .sign files (one world) and summarise them",
+        description=(
+            "Parse and check the .sign files as one world (includes followed). Exit 0 and a "
+            "summary when valid; every diagnostic on stderr and exit 1 otherwise."
+        ),
+    )
+    parser.add_argument("files", nargs="+", metavar="FILE", help=".sign files making one world")
+    parser.set_defaults(func=run)
+
+
+def summary(files: list[str], world: Any) -> str:
+    """``a.sign, b.sign: 22 signs, 2 agents, 7 obstacles`` (signs: common plus agent-specific).
+
+    Examples
+    --------
+    >>> from signlang import load_text
+    >>> summary(["w.sign"], load_text("sign agent\\nagent A1 { at point(1, 2) }"))
+    'w.sign: 4 signs, 1 agent, 0 obstacles'
+    """
+    signs = len(world.signs) + sum(len(specific) for _, specific in world.specific)
+    agents = len(world.agents)
+    obstacles = len(world.workspace.obstacles) if world.workspace is not None else 0
+
+    def plural(count: int, word: str) -> str:
+        return f"{count} {word}{'' if count == 1 else 's'}"
+
+    return (
+        f"{', '.join(files)}: {plural(signs, 'sign')}, {plural(agents, 'agent')}, "
+        f"{plural(obstacles, 'obstacle')}"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from signlang import SignError, load
+
+    try:
+        world = load(args.files)
+    except SignError as error:
+        print(error.render(), file=sys.stderr)
+        count = len(error.diagnostics)
+        print(f"signworld check: {count} error{'' if count == 1 else 's'}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(summary(list(args.files), world))
+    return EXIT_OK
