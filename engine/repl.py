@@ -46,6 +46,7 @@ from engine.viewer import (
     PlanReport,
     SignView,
     TraceTree,
+    format_feature,
     format_operator,
     format_situation_data,
 )
@@ -200,7 +201,7 @@ class Repl:
                     self.cmd_agents),
             Command("beliefs", "beliefs AGENT", "what an agent believes and wants, and whom it can ask",
                     self.cmd_beliefs, "agent"),
-            Command("recognize", "recognize FEATURES",
+            Command("recognize", "recognize FEATURES [threshold=T] [as AGENT]",
                     "bottom-up recognition, e.g. recognize point(16.5, 7.5) ot1", self.cmd_recognize, "sign"),
             Command("plan", "plan AGENT", "one agent's PMA plan for its part of the goal (no coalition)",
                     self.cmd_plan, "agent"),
@@ -451,9 +452,16 @@ class Repl:
         if match:
             agent = self._agent(match.group(1))
             rest = rest[: match.start()]
+        threshold = 1.0
+        match = re.search(rf"(?:^|\s)threshold\s*=\s*({_NUMBER})(?=\s|$)", rest)
+        if match:
+            threshold = float(match.group(1))
+            if not 0.0 < threshold <= 1.0:
+                raise CommandError(f"threshold must be in (0, 1], got {match.group(1)}")
+            rest = rest[: match.start()] + rest[match.end():]
         features = parse_features(rest)
         source: Any = world.knowledge_base(agent) if agent else world
-        recognition = recognize(source, features)
+        recognition = recognize(source, features, threshold=threshold)
         if not recognition.actualised:
             self.console.print("nothing is recognised", markup=False)
         else:
@@ -463,7 +471,7 @@ class Repl:
             self.console.print(table)
         trace = Trace()
         root = trace.add("recognition", "recognition from the REPL",
-                         features=[str(f) for f in features],
+                         features=[format_feature(f) for f in features],
                          actualised=[{"sign": n, "value": v} for n, v in recognition.actualised])
         for activation in recognition.activations:
             trace.add("activation", f"{activation.source} activates {activation.target}", parent=root,

@@ -366,7 +366,9 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
         lines.append(("ok" if data.get("ok") else "FAILED") + f", makespan {_value(data.get('makespan'))}")
         for problem in list(data.get("problems") or ())[:limit]:
             lines.append(f"problem: {problem}")
-    return [line for line in lines if line and line != record.summary]
+    # A line that only repeats the headline's summary adds nothing.
+    summary = record.summary.strip()
+    return [line for line in lines if line and line.removeprefix("why: ").strip() != summary]
 
 
 def _chains(edges: Sequence[tuple[str, str, Any]], limit: int) -> list[str]:

@@ -1,0 +1,195 @@
+"""The shell: commands in-process on a hand-made world, and the real CLI driven through stdin."""
+
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rich.console import Console
+
+from engine.repl import CommandError, Repl, history_path, parse_features
+from kb.model import Literal, Point, Polygon, SignLink
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "relocation.sign"
+needs_engine = pytest.mark.skipif(
+    not EXAMPLE.exists() or not all((ROOT / "engine" / f).exists() for f in ("coalition.py", "cmd_plan.py")),
+    reason="end-to-end: needs the example world, the coalition and every CLI command",
+)
+
+
+class Shell:
+    """A Repl over a recording console; ``run(line)`` returns what the command printed."""
+
+    def __init__(self, world=None) -> None:
+        self.out = io.StringIO()
+        self.repl = Repl(Console(file=self.out, width=100, color_system=None))
+        self.repl.world = world
+
+    def run(self, line: str) -> str:
+        start = self.out.tell()
+        self.keep_going = self.repl.execute(line)
+        self.out.seek(start)
+        text = self.out.read()
+        self.out.seek(0, io.SEEK_END)
+        return text
+
+
+@pytest.fixture
+def shell(world) -> Shell:
+    return Shell(world)
+
+
+def test_help_lists_every_command(shell: Shell) -> None:
+    text = shell.run("help")
+    for name in ("load", "signs", "show", "agents", "beliefs", "recognize", "plan", "run", "trace",
+                 "explain", "path", "quit"):
+        assert name in text
+    assert "trace [ID] [depth=N] [agent=NAME]" in text
+    assert shell.run("help show").startswith("show SIGN: ")
+
+
+def test_signs_filters_by_text_or_glob(shell: Shell) -> None:
+    text = shell.run("signs place")
+    assert '"place X1"' in text and "obstacle" not in text
+    text = shell.run("signs obstacle*")
+    assert '"obstacle 1"' in text and "obstacle_type" in text and '"place X1"' not in text
+    assert "no sign matches" in shell.run("signs zebra")
+
+
+def test_show_renders_the_sign_with_columns(shell: Shell) -> None:
+    text = shell.run('show "obstacle 1"')
+    assert 'matrix 1: "place X6" | ot1' in text and "column 2: ot1" in text
+    assert shell.run("show obstacle 1") == text  # quotes are optional
+    assert "specific to A1:" in shell.run("show I")
+
+
+def test_agents_and_beliefs(shell: Shell) -> None:
+    text = shell.run("agents")
+    assert "destroy where ?o : ot1" in text and '"place X5"' in text
+    beliefs = shell.run("beliefs A1")
+    assert 'A1 believes: A1, "place X4" | A2, "place X5"' in beliefs
+    assert 'A1 wants:    A1, "place X1"' in beliefs
+    assert "must ask for: destroy → A2" in beliefs
+
+
+def test_errors_are_reported_and_the_shell_goes_on(shell: Shell) -> None:
+    assert "error: unknown command 'frob'" in shell.run("frob")
+    assert shell.keep_going
+    assert "error: no agent 'A9'; the agents are A1, A2" in shell.run("beliefs A9")
+    assert "error: no sign 'zebra'" in shell.run("show zebra")
+    assert "error: no plan yet: run first" in shell.run("explain A1.1")
+    assert "error: no trace yet" in shell.run("trace")
+    assert "cannot read a feature" in shell.run("recognize point(1, 2) @@")
+    assert shell.repl.failures == 6
+    assert shell.keep_going
+    shell.run("quit")
+    assert not shell.keep_going
+
+
+def test_commands_that_need_a_world_say_so() -> None:
+    empty = Shell()
+    assert "no world loaded: load FILE first" in empty.run("signs")
+    assert "no world loaded" in empty.run("run")
+
+
+def test_recognize_reports_actualised_signs_and_activations(shell: Shell) -> None:
+    text = shell.run("recognize point(16.5, 7.5) ot1")
+    assert '"obstacle 1"' in text and '"place X6"' in text
+    assert 'point(16.5, 7.5) → "place X6" (1.00) → "obstacle 1"' in text
+    assert '"place X4"' in shell.run("recognize point(5, 8) as A1")
+    assert "threshold must be in (0, 1]" in shell.run("recognize ot1 threshold=3")
+
+
+def test_path_reports_the_blocking_obstacles(shell: Shell) -> None:
+    text = shell.run("path A1 place X1")
+    assert 'A1 → "place X1" with path lian(alpha=30, delta=4): blocked' in text
+    assert 'blocked by "obstacle 1"' in text and 'blocked by "obstacle 2"' in text
+    found = shell.run("path A2 place X6")
+    assert ": ok, length" in found and "path: (5.5, 32.5)" in found
+
+
+def test_trace_and_explain_browse_the_last_result(shell: Shell, result) -> None:
+    shell.repl.result, shell.repl.trace = result, result.trace
+    assert "because A1 asked (message 1)" in shell.run("explain A2.2")
+    assert "valid ids: A1.1, A1.2, A1.3, A2.1, A2.2, A2.3, m1" in shell.run("explain A7.1")
+    assert shell.run("trace 9").startswith("recognition [A1] blocked cells recognised  #9")
+    filtered = shell.run("trace depth=3 agent=A2")
+    assert filtered.startswith("trace: 34 records, agent A2")
+    assert "A2 plans with the request" in filtered and "A1 plans" not in filtered
+    assert "trace: 'x' is not a number" in shell.run("trace x")
+    assert "cannot read 'colour=red'" in shell.run("trace colour=red")
+
+
+def test_parse_features() -> None:
+    assert parse_features('point(1, 2.5), "place X6" ot1 3 0.5') == [
+        Point(1.0, 2.5), SignLink("place X6"), SignLink("ot1"), Literal(3), Literal(0.5)
+    ]
+    assert parse_features("polygon((0,0), (1,0), (1,1))") == [Polygon(((0.0, 0.0), (1.0, 0.0), (1.0, 1.0)))]
+    for bad in ("", "circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
+        with pytest.raises(CommandError):
+            parse_features(bad)
+
+
+def test_history_lives_in_the_user_data_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setenv("SIGNWORLD_DATA_DIR", str(tmp_path))
+    assert history_path() == tmp_path / "history"
+    monkeypatch.delenv("SIGNWORLD_DATA_DIR")
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "xdg"))
+    assert history_path() == tmp_path / "xdg" / "signworld" / "history"
+
+
+def run_cli(args: list[str], stdin: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, COLUMNS="100", SIGNWORLD_DATA_DIR=str(cwd / "data"))
+    return subprocess.run(
+        [sys.executable, "-m", "engine.cli", *args], input=stdin, capture_output=True, text=True,
+        cwd=cwd, env=env, timeout=300,
+    )
+
+
+@needs_engine
+def test_cli_repl_reads_commands_from_stdin(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.sign"
+    bad.write_text('sign place\nsign "place X1" : plaice\n')
+    script = "\n".join([
+        "signs place",
+        "bogus command",
+        f"load {bad}",
+        'show "obstacle 1"',
+        "recognize point(16.5, 7.5) ot1",
+        "run",
+        "explain m1",
+        "quit",
+        "signs",  # never reached
+    ]) + "\n"
+    done = run_cli(["repl", str(EXAMPLE)], script, tmp_path)
+    out, err = done.stdout, done.stderr
+    assert "Traceback" not in out + err
+    assert "loaded" in out and "agents A1, A2" in out
+    assert '"place X1"' in out
+    assert "unknown command 'bogus'" in err
+    assert f"{bad}:2:" in err  # the loader's diagnostics, then the old world is kept
+    assert "kept the world of" in err
+    assert 'matrix 1: "place X6" | ot1' in out  # the previous world still answers
+    assert "plan found" in out
+    assert "Message" in out and "A1 asked A2" in out
+    assert out.count("obstacle_type") == 0  # `signs` after quit did not run
+    assert "signworld>" not in out  # no prompt noise when stdin is not a terminal
+    assert done.returncode == 1  # some commands failed
+    assert list(tmp_path.iterdir()) == [bad] or set(p.name for p in tmp_path.iterdir()) <= {"bad.sign", "data"}
+
+
+@needs_engine
+def test_cli_explain(tmp_path: Path) -> None:
+    done = run_cli(["explain", str(EXAMPLE), "A2.99"], "", tmp_path)
+    assert done.returncode == 1
+    assert "STEP: no step 'A2.99' in the plan; valid ids:" in done.stderr
+    assert "Traceback" not in done.stderr
+    step = done.stderr.split("valid ids: ")[1].split(",")[0].strip()
+    again = run_cli(["explain", str(EXAMPLE), step], "", tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.startswith(f"{step}: ")
