@@ -406,11 +406,11 @@ class _Run:
             receiver.requested.append((message.id, request.effect))
             if self.plan_agent(receiver, answer_parent):
                 message.accepted = True
-                message.answer = f"accepted: {receiver.name} re-planned to achieve {_events_text(request.effect)}"
+                message.answer = f"{receiver.name} re-planned to achieve {_events_text(request.effect)}"
                 self.send_requests(receiver, answer_parent)
             else:
                 message.accepted = False
-                message.answer = f"refused: {receiver.failure}"
+                message.answer = receiver.failure
                 receiver.requested, receiver.plan, receiver.requests = saved
                 receiver.failure = ""
         self.trace.add(

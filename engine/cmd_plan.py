@@ -1,0 +1,118 @@
+"""``signworld plan FILE...``: plan the coalition, simulate the common plan, report.
+
+Exit codes: 0 the plan passes the simulation, 1 bad input (arguments, ``.sign`` diagnostics on
+stderr), 2 no plan (the reason on stderr; with ``--json`` the object says it too).
+``--json`` prints :meth:`engine.result.CoalitionResult.to_dict`, byte-identical for the same input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+
+PICTURE_SUFFIXES = (".png", ".svg")
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``plan`` sub-command.
+
+    Examples
+    --------
+    >>> from engine.cli import build_parser
+    >>> build_parser().parse_args(["plan", "w.sign", "--json"]).json
+    True
+    """
+    parser = subparsers.add_parser(
+        "plan",
+        help="plan the coalition, simulate the common plan and report it",
+        description=(
+            "Load the .sign files as one world, plan every member (PMA with path feedback and "
+            "messages), simulate the common plan and print the per-agent report. Exit 0: the plan "
+            "passes the simulation, 1: bad input, 2: no plan (the reason is printed)."
+        ),
+    )
+    parser.add_argument("files", nargs="+", metavar="FILE", help=".sign files making one world")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
+    parser.add_argument("--trace", action="store_true", help="also print the trace tree")
+    parser.add_argument("--trace-depth", type=int, default=None, metavar="N",
+                        help="cut the trace tree below depth N (with --trace)")
+    parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
+    parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE")
+    parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
+    parser.set_defaults(func=run)
+
+
+def _check_arguments(args: argparse.Namespace) -> None:
+    if args.trace_depth is not None and args.trace_depth < 0:
+        raise UsageError(f"--trace-depth: expected an integer >= 0, got {args.trace_depth}")
+    if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
+        raise UsageError(f"--picture: {args.picture} must end in .png or .svg")
+    for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture)):
+        if target is not None and not Path(target).resolve().parent.is_dir():
+            raise UsageError(f"{option}: the folder of {target} does not exist")
+
+
+def _write(option: str, path: str, text: str) -> None:
+    try:
+        Path(path).write_text(text, encoding="utf-8")
+    except OSError as error:
+        raise UsageError(f"{option}: cannot write {path}: {error.strerror}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, simulate and report (see the module documentation for the exit codes)."""
+    _check_arguments(args)
+    from rich.console import Console
+
+    import signlang
+    from engine.coalition import plan_coalition
+
+    try:
+        world = signlang.load(args.files)
+    except signlang.SignError as error:
+        print(error.render(), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.agent is not None and args.agent not in world.agent_names:
+        raise UsageError(f"--agent: no agent {args.agent!r} (the agents are {', '.join(world.agent_names)})")
+    if world.workspace is None:
+        print(f"{args.files[0]}: error: the world declares no workspace, nothing to plan in", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        result = plan_coalition(world)
+    except ValueError as error:
+        # invalid cognitive parameters and the like: the input is wrong, not the planner
+        print(f"{', '.join(args.files)}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    # everything is computed before anything is written, so nothing is written half-way
+    if args.trace_json is not None:
+        buffer = io.StringIO()
+        result.trace.write_jsonl(buffer)
+        _write("--trace-json", args.trace_json, buffer.getvalue())
+    if args.picture is not None:
+        from engine.picture import save_plan_picture
+
+        try:
+            save_plan_picture(result, args.picture)
+        except (OSError, ValueError) as error:
+            raise UsageError(f"--picture: cannot draw {args.picture}: {error}") from None
+
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
+    else:
+        from engine.viewer import PlanReport, TraceTree
+
+        console = Console(highlight=False)
+        if args.trace:
+            console.print(TraceTree(result.trace, depth=args.trace_depth, agent=args.agent))
+        console.print(PlanReport(result))
+    if not result.success:
+        print(f"signworld plan: no plan: {result.reason}", file=sys.stderr)
+        return EXIT_NO_PLAN
+    return EXIT_OK
