@@ -271,7 +271,7 @@ class Grid:
         ids = labels.reshape(-1)[flat]
         order = np.argsort(ids, kind="stable")
         sizes = np.bincount(ids, minlength=count_obstacles)
-        parts = np.split(flat[order], np.cumsum(sizes)[:-1])
+        parts = np.split(flat[order], np.cumsum(sizes)[:-1]) if count_obstacles else []
         cells = {i: _readonly(part.astype(np.int64)) for i, part in enumerate(parts)}
         return cls(
             workspace=workspace,

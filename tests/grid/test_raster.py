@@ -128,3 +128,9 @@ def test_from_owner() -> None:
     grid = Grid.from_owner(ws, np.array([[0, -1, -1], [-1, -1, 1]]))
     assert grid.cells_of(1) == ((2, 1),)
     assert grid.without([1]).blocked.sum() == 1
+
+
+def test_from_owner_without_obstacles() -> None:
+    grid = Grid.from_owner(Workspace((0, 0, 2, 2)), np.full((2, 2), -1))
+    assert grid.present == () and not grid.blocked.any()
+    assert len(grid.geometry_index[1]) == 0

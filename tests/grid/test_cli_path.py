@@ -1,0 +1,135 @@
+"""``signworld path`` through ``engine.cli.main`` (and once as a subprocess)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import engine.cli as cli
+from grid.mapio import write_map
+
+BENCH = Path("/work/shared/bench")
+
+
+@pytest.fixture(autouse=True)
+def only_path_command(monkeypatch: pytest.MonkeyPatch) -> None:
+    # the dispatcher imports every sub-command; this file tests `path` alone
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("engine.cmd_path",))
+
+
+@pytest.fixture()
+def walled_map(tmp_path: Path) -> Path:
+    blocked = np.zeros((8, 12), dtype=bool)
+    blocked[:, 5] = True  # one wall splitting the map: component 1
+    blocked[0, 0] = True  # a lone rock: component 0
+    path = tmp_path / "walled.map"
+    write_map(path, blocked)
+    return path
+
+
+def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = cli.main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_found_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "open.map"
+    write_map(path, np.zeros((10, 10), dtype=bool))
+    code, out, err = run(["path", str(path), "--start", "1,2", "--goal", "8,7", "--algo", "theta", "--json"], capsys)
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    assert data["found"] and data["status"] == "ok" and data["algorithm"] == "theta"
+    assert data["path"] == [[1, 2], [8, 7]]
+    assert data["length"] == pytest.approx(np.hypot(7, 5))
+    assert "blocking" not in data
+    for key in ("sections", "max_turn_deg", "total_turn_deg", "expansions", "generated", "time_s"):
+        assert key in data
+
+
+def test_blocked_reports_obstacles(walled_map: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["path", str(walled_map), "--start", "1,3", "--goal", "10,3", "--json"]
+    code, out, _ = run(argv, capsys)
+    data = json.loads(out)
+    assert code == 2 and data["status"] == "blocked"
+    assert data["blocking"]["reachable_without"] is False  # map obstacles are walls by default
+    code, out, _ = run(argv + ["--destroyable"], capsys)
+    data = json.loads(out)
+    assert code == 2
+    (wall,) = data["blocking"]["obstacles"]
+    assert wall["id"] == 1 and wall["type"] == "map"
+    assert wall["cells"] == [[5, y] for y in range(8)]
+    assert wall["centroid"] == [5.0, 3.5]  # cell coordinates, like the path
+    assert data["blocking"]["path_length"] == pytest.approx(9.0)
+
+
+def test_human_summary(walled_map: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(["path", str(walled_map), "--start", "1,3", "--goal", "3,6"], capsys)
+    assert code == 0 and out.startswith("found: lian path")
+    code, out, _ = run(["path", str(walled_map), "--start", "1,3", "--goal", "10,3", "--destroyable"], capsys)
+    assert code == 2 and "no path (blocked)" in out and "blocked by obstacle #1 (map)" in out
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        (["--start", "1;3", "--goal", "3,6"], "--start: expected X,Y"),
+        (["--start", "1,x", "--goal", "3,6"], "--start: expected two numbers"),
+        (["--start", "1.5,3", "--goal", "3,6"], "--start: a .map takes integer"),
+        (["--start", "40,3", "--goal", "3,6"], "--start: (40.5, 3.5) lies outside"),
+        (["--start", "5,3", "--goal", "3,6"], "--start: (5.5, 3.5) is inside an obstacle (obstacle #1)"),
+        (["--start", "1,3", "--goal", "3,-6"], "--goal: (3.5, -5.5) lies outside"),
+        (["--start", "1,3", "--goal", "3,6", "--goal-radius", "-1"], "--goal-radius"),
+        (["--start", "1,3", "--goal", "3,6", "--alpha", "200"], "--alpha"),
+        (["--start", "1,3", "--goal", "3,6", "--delta", "0"], "--delta"),
+        (["--start", "1,3", "--goal", "3,6", "--hweight", "0.5"], "--hweight"),
+        (["--start", "1,3", "--goal", "3,6", "--picture", "x.gif"], "--picture"),
+        (["--start", "1,3", "--goal", "3,6", "--algo", "bfs"], "--algo"),
+        (["--start", "1,3"], "--goal"),
+    ],
+)
+def test_bad_arguments(walled_map: Path, capsys: pytest.CaptureFixture[str], extra: list[str], fragment: str) -> None:
+    try:
+        code = cli.main(["path", str(walled_map), *extra])
+    except SystemExit as stop:  # argparse's own errors (choices, missing options) exit too
+        code = stop.code
+    out, err = capsys.readouterr()
+    assert code == 1 and out == ""
+    assert fragment in err and "Traceback" not in err
+
+
+def test_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run(["path", str(tmp_path / "none.map"), "--start", "0,0", "--goal", "1,1"], capsys)
+    assert code == 1 and "MAP: no such file" in err
+    bad = tmp_path / "bad.map"
+    bad.write_text("type octile\nheight 2\nwidth 2\nmap\n..\n.?\n")
+    code, _, err = run(["path", str(bad), "--start", "0,0", "--goal", "1,1"], capsys)
+    assert code == 1 and f"{bad}:6: column 2: unknown terrain" in err
+    other = tmp_path / "grid.txt"
+    other.write_text("..")
+    code, _, err = run(["path", str(other), "--start", "0,0", "--goal", "1,1"], capsys)
+    assert code == 1 and "expected a .map or .sign file" in err
+
+
+def test_picture(walled_map: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("engine.picture")
+    out_file = tmp_path / "query.png"
+    code, _, _ = run(["path", str(walled_map), "--start", "1,3", "--goal", "3,6", "--picture", str(out_file)], capsys)
+    assert code == 0 and out_file.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_subprocess_on_the_benchmark_map() -> None:
+    program = (
+        "import sys, engine.cli as c; c.COMMAND_MODULES = ('engine.cmd_path',); sys.exit(c.main(sys.argv[1:]))"
+    )
+    argv = [sys.executable, "-c", program, "path", str(BENCH / "random512_blocks25.map"),
+            "--start", "42,123", "--goal", "378,119", "--algo", "theta", "--json"]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=120, check=False)
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert data["found"] and data["path"][0] == [42, 123] and data["path"][-1] == [378, 119]
