@@ -30,7 +30,6 @@ import shapely
 
 import kb
 from engine.params import PARAMETER_NAMES, parameters_of
-from kb.situations import quote_name
 from signlang import ast
 from signlang.diagnostics import Diagnostic
 
@@ -79,7 +78,8 @@ class _Decl:
 
 
 def _q(name: str) -> str:
-    return quote_name(name) if name else '""'
+    """A sign name in a message: always in double quotes, so that it stands out from the text."""
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def _fmt_number(value: float) -> str:
@@ -175,10 +175,10 @@ class Analyzer:
             agent is not None and name in self.specific.get(agent, {})
         ) or (agent is not None and name == RESERVED)
 
-    def resolve(self, filename: str, name: ast.Name, agent: str | None, what: str = "sign") -> bool:
+    def resolve(self, filename: str, name: ast.Name, agent: str | None, context: str = "") -> bool:
         if self.known(name.value, agent):
             return True
-        message = f"undefined {what} {_q(name.value)}"
+        message = f"{context}undefined sign {_q(name.value)}"
         if name.value == RESERVED:
             message += " (I exists only inside an agent's block; name the agent instead)"
         else:
@@ -495,7 +495,7 @@ class Analyzer:
         if node.name not in PARAMETER_NAMES:
             self.error(
                 filename, node,
-                f"unknown parameter {node.name!r} (known: {', '.join(PARAMETER_NAMES)})",
+                f"unknown cognitive parameter {node.name!r} (known: {', '.join(PARAMETER_NAMES)})",
             )
             return
         try:
@@ -526,7 +526,7 @@ class Analyzer:
             names = []
             for feature in column:
                 if isinstance(feature, ast.Name):
-                    if self.resolve(filename, feature, None):
+                    if self.resolve(filename, feature, None, f"the {what} names an "):
                         names.append(feature.value)
                 else:
                     self.error(filename, feature, f"a {what} names signs only")

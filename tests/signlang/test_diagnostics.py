@@ -1,0 +1,212 @@
+"""Table-driven test of every diagnostic: bad input -> exact line, column and message."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from signlang import Diagnostic, SignError, load, load_text, parse
+
+# A valid world; each case appends lines to it (so case lines start at line 11).
+BASE = """workspace {
+  bounds (0, 0) (20, 20)
+}
+sign agent
+sign place
+sign obstacle
+sign obstacle_type
+sign ot1 : obstacle_type
+sign "place X1" : place { image { point(2, 2) } }
+sign move { significance (?a: agent, ?from: place, ?to: place) { ?a, ?from => ?a, ?to } }
+"""
+AGENT = 'agent A1 : agent { at "place X1"\n'
+
+CASES = [
+    ("syntax: expected words", "sign a : { }", 11, 10, "expected a sign name, found '{'"),
+    ("syntax: missing place", AGENT + "  at\n}", 13, 1, "expected a sign name, found '}'"),
+    ("syntax: bad character", "sign a @", 11, 8, "unexpected character '@'"),
+    ("syntax: unterminated string", 'sign "abc', 11, 6, "unterminated string"),
+    ("syntax: missing brace at end", "sign a { image { a }", 11, 21,
+     "expected 'image', 'significance' or '}', found end of file"),
+    ("undefined sign", "sign b : nowhere", 11, 10, 'undefined sign "nowhere"'),
+    ("undefined sign, close match", 'sign b { image { "place X2" } }', 11, 18,
+     'undefined sign "place X2" (did you mean "place X1"?)'),
+    ("duplicate sign", "sign place", 11, 6, 'sign "place" defined twice (first at w.sign:5:6)'),
+    ("duplicate agent sign", AGENT + "}\nsign A1", 13, 6, 'sign "A1" defined twice (first at w.sign:11:7)'),
+    ("reserved I", "sign I", 11, 6, "sign I is reserved"),
+    ("undeclared variable", "sign m2 { significance (?a: agent) { ?a, ?b => ?a } }", 11, 42,
+     "undeclared variable ?b"),
+    ("variable in an image", "sign m2 { image { ?a } }", 11, 19,
+     "variable ?a outside a significance or meaning"),
+    ("undeclared variable in a sub-action", AGENT + " meaning move { do move(?a, ?x, ?to) } }", 12, 29,
+     "undeclared variable ?x"),
+    ("undeclared where variable", AGENT + " meaning move where ?o : ot1 { path theta } }", 12, 21,
+     "undeclared variable ?o"),
+    ("meaning without significance", AGENT + " meaning place { path theta } }", 12, 10,
+     'meaning for "place", which has no significance'),
+    ("meaning of an undefined action", AGENT + " meaning fly { path theta } }", 12, 10,
+     'undefined sign "fly"'),
+    ("meaning without operator", AGENT + " meaning move { } }", 12, 2,
+     "a meaning needs an operator (path, skill or message) or sub-actions (do ...)"),
+    ("meaning with two operators", AGENT + " meaning move { path theta; skill go } }", 12, 2,
+     "a meaning has one operator (path, skill or message), found several"),
+    ("sub-action arity", AGENT + " meaning move { do move(?a, ?to) } }", 12, 17,
+     '"move" takes 3 arguments, found 2'),
+    ("unknown operator", AGENT + " meaning move { path dijkstra } }", 12, 17,
+     "unknown operator path dijkstra (known: auto, lian, theta, astar)"),
+    ("unknown operator parameter", AGENT + " meaning move { path lian(beta = 3) } }", 12, 27,
+     "unknown parameter 'beta' of path lian (known: alpha, delta, hweight)"),
+    ("alpha 0", AGENT + " meaning move { path lian(alpha = 0) } }", 12, 27,
+     "alpha must be in (0, 180] degrees, got 0"),
+    ("alpha above 180", AGENT + " meaning move { path lian(alpha = 180.5) } }", 12, 27,
+     "alpha must be in (0, 180] degrees, got 180.5"),
+    ("delta below 1", AGENT + " meaning move { path lian(alpha = 30, delta = 0) } }", 12, 39,
+     "delta must be an integer >= 1, got 0"),
+    ("delta not an integer", AGENT + " meaning move { path lian(delta = 2.5) } }", 12, 27,
+     "delta must be an integer >= 1, got 2.5"),
+    ("negative circle radius", 'sign "place X2" : place { image { circle(5, 5, -1) } }', 11, 35,
+     "negative radius -1"),
+    ("unknown cognitive parameter", AGENT + " param speed = 3 }", 12, 2,
+     "unknown cognitive parameter 'speed'"),
+    ("bad cognitive parameter", AGENT + " param max_depth = 0 }", 12, 2,
+     "bad parameter max_depth: 0 is not a positive integer"),
+    ("bad angle ladder", AGENT + " param angle_ladder = (30, 200) }", 12, 2,
+     "bad parameter angle_ladder: 200.0 is not an angle in (0, 180]"),
+    ("parameter set twice", AGENT + " param max_depth = 3\n param max_depth = 4 }", 13, 2,
+     "parameter 'max_depth' set twice (first at w.sign:12:2)"),
+    ("self-intersecting polygon", 'sign o : obstacle { image { polygon((0,0),(4,4),(4,0),(0,4)) | ot1 } }',
+     11, 29, "invalid polygon: self-intersection at (2, 2)"),
+    ("polygon with 2 vertices", "sign o : obstacle { image { polygon((0,0),(4,4)) | ot1 } }", 11, 29,
+     "a polygon needs at least 3 vertices, found 2"),
+    ("geometry out of bounds", 'sign "place X9" : place { image { point(30, 5) } }', 11, 35,
+     "geometry outside the workspace bounds (0, 0)-(20, 20)"),
+    ("agent inside an obstacle sign",
+     "sign o : obstacle { image { polygon((1,1),(3,1),(3,3),(1,3)) | ot1 } }\n" + AGENT + "}",
+     12, 20, 'agent "A1" starts inside obstacle "o" at (2, 2)'),
+    ("agent without a start", "agent A1 : agent { }", 11, 7,
+     'agent "A1" has no start: add `at PLACE` or `at point(x, y)`'),
+    ("agent at a place without geometry", "agent A1 : agent { at place }", 11, 23,
+     'place "place" has no geometry (point, circle or polygon) to start at'),
+    ("goal names an unknown sign", AGENT + '}\ngoal { A1, "place X7" }', 13, 12,
+     'the goal names an undefined sign "place X7" (did you mean "place X1"?)'),
+    ("goal with a variable", AGENT + "}\ngoal { A1, ?x }", 13, 12, "a goal names signs only"),
+    ("goal names I", AGENT + "}\ngoal { I }", 13, 8,
+     "the goal names an undefined sign \"I\" (I exists only inside an agent's block"),
+    ("workspace twice", "workspace { bounds (0, 0) (1, 1) }", 11, 1,
+     "workspace defined twice (first at w.sign:1:1)"),
+]
+
+
+@pytest.mark.parametrize("text, line, column, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_diagnostic(text: str, line: int, column: int, message: str) -> None:
+    with pytest.raises(SignError) as caught:
+        load_text(BASE + text, "w.sign")
+    diagnostics = caught.value.diagnostics
+    assert diagnostics, "a bad input must give at least one diagnostic"
+    first = diagnostics[0]
+    assert (first.filename, first.line, first.column) == ("w.sign", line, column), first
+    assert first.message.startswith(message), first.message
+    assert "__ANON" not in first.message and "RPAR" not in first.message
+
+
+def test_workspace_needs_bounds_and_valid_numbers() -> None:
+    with pytest.raises(SignError) as caught:
+        load_text("workspace {\n  resolution 0\n  agent_radius -1\n}\nsign a", "w.sign")
+    got = [(d.line, d.column, d.message) for d in caught.value.diagnostics]
+    assert got == [
+        (1, 1, "workspace needs bounds: add `bounds (x0, y0) (x1, y1)`"),
+        (2, 3, "resolution must be positive, got 0"),
+        (3, 3, "negative radius -1"),
+    ]
+
+
+def test_rendering_is_header_source_line_and_caret() -> None:
+    with pytest.raises(SignError) as caught:
+        load_text(BASE + "sign b : nowhere", "w.sign")
+    assert caught.value.render() == (
+        'w.sign:11:10: error: undefined sign "nowhere"\nsign b : nowhere\n         ^'
+    )
+    assert str(caught.value) == caught.value.render()
+
+
+def test_every_error_of_a_run_is_reported() -> None:
+    text = BASE + "sign b : nowhere\nsign place\n" + AGENT + " meaning move { path lian(alpha = 0) } }"
+    with pytest.raises(SignError) as caught:
+        load_text(text, "w.sign")
+    assert [(d.line, d.column) for d in caught.value.diagnostics] == [(11, 10), (12, 6), (14, 27)]
+
+
+def test_every_broken_statement_gets_a_syntax_error() -> None:
+    text = "sign a : { }\nsign b\nsign c { image { point(1,) } }\nsign d\ngoal { }\n"
+    with pytest.raises(SignError) as caught:
+        parse(text, "w.sign")
+    assert [(d.line, d.column) for d in caught.value.diagnostics] == [(1, 10), (3, 26), (5, 8)]
+
+
+def test_syntax_errors_of_several_files_and_semantic_errors_are_reported(tmp_path: Path) -> None:
+    (tmp_path / "a.sign").write_text("sign a : {\n", encoding="utf-8")
+    (tmp_path / "b.sign").write_text("sign b\nsign b @\n", encoding="utf-8")
+    (tmp_path / "c.sign").write_text("sign c\nsign c\nsign x : not_here\n", encoding="utf-8")
+    paths = [tmp_path / name for name in ("a.sign", "b.sign", "c.sign")]
+    with pytest.raises(SignError) as caught:
+        load(paths)
+    found = [(Path(d.filename).name, d.line, d.message.split(":")[0]) for d in caught.value.diagnostics]
+    # The undefined name is not reported: it may be defined in the part that does not parse.
+    assert found == [
+        ("a.sign", 1, "expected a sign name, found '{'"),
+        ("b.sign", 2, "unexpected character '@'"),
+        ("c.sign", 2, 'sign "c" defined twice (first at ' + str(tmp_path / "c.sign")),
+    ]
+
+
+def test_include_of_a_missing_file(tmp_path: Path) -> None:
+    main = tmp_path / "main.sign"
+    main.write_text('sign a\ninclude "lib/none.sign"\n', encoding="utf-8")
+    with pytest.raises(SignError) as caught:
+        load([main])
+    (d,) = caught.value.diagnostics
+    assert (d.line, d.column) == (2, 1)
+    assert d.message.startswith("cannot include") and d.message.endswith("no such file")
+
+
+def test_include_cycle(tmp_path: Path) -> None:
+    (tmp_path / "a.sign").write_text('sign a\ninclude "b.sign"\n', encoding="utf-8")
+    (tmp_path / "b.sign").write_text('sign b\n\ninclude "a.sign"\n', encoding="utf-8")
+    with pytest.raises(SignError) as caught:
+        load([tmp_path / "a.sign"])
+    (d,) = caught.value.diagnostics
+    assert (Path(d.filename).name, d.line, d.column) == ("b.sign", 3, 1)
+    assert d.message == "include cycle: a.sign -> b.sign -> a.sign"
+
+
+def test_file_that_is_not_utf8(tmp_path: Path) -> None:
+    path = tmp_path / "bad.sign"
+    path.write_bytes(b"sign a\nsign \"b\xff\"\n")
+    with pytest.raises(SignError) as caught:
+        load([path])
+    (d,) = caught.value.diagnostics
+    assert (d.line, d.column, d.message) == (2, 8, "file is not UTF-8 text (byte 0xff)")
+
+
+@pytest.mark.parametrize("text", ["", "   \n\n", "# only a comment\n"])
+def test_empty_file(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "empty.sign"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(SignError) as caught:
+        load([path])
+    (d,) = caught.value.diagnostics
+    assert (d.line, d.column) == (1, 1)
+    assert d.message == "empty file: a .sign file needs at least one statement"
+
+
+def test_missing_top_level_file(tmp_path: Path) -> None:
+    with pytest.raises(SignError) as caught:
+        load([tmp_path / "nowhere.sign"])
+    (d,) = caught.value.diagnostics
+    assert d.line == 0 and d.message == "cannot read file: no such file"
+    assert d.render() == f"{tmp_path / 'nowhere.sign'}: error: cannot read file: no such file"
+
+
+def test_diagnostic_render_without_source() -> None:
+    assert Diagnostic("f", 3, 4, "m").render() == "f:3:4: error: m"
