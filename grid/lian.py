@@ -15,7 +15,6 @@ allow), a step limit and a clearance radius (swept disc line of sight).
 from __future__ import annotations
 
 import math
-import mmap
 from typing import Any
 
 import numpy as np
@@ -76,15 +75,8 @@ def delta_levels(delta: int, variable: bool) -> list[int]:
 
 
 @njit(cache=True)
-def _grow_i64(a: np.ndarray) -> np.ndarray:
-    b = np.empty(2 * a.shape[0], np.int64)
-    b[: a.shape[0]] = a
-    return b
-
-
-@njit(cache=True)
-def _grow_f64(a: np.ndarray) -> np.ndarray:
-    b = np.empty(2 * a.shape[0], np.float64)
+def _grow(a: np.ndarray) -> np.ndarray:
+    b = np.empty(2 * a.shape[0], a.dtype)
     b[: a.shape[0]] = a
     return b
 
@@ -99,23 +91,30 @@ def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
 def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int, ty: int, hx: int,
                 hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
                 lvl_r: np.ndarray, cos_alpha: float, hweight: float, los_mode: int, clearance: float,
-                grow_after: int, step_limit: int, table: np.ndarray):
-    """The LIAN search.  ``table[cell * ndir + dir]`` is 0 (unseen), ``node + 1`` (open) or
-    ``-(node + 1)`` (closed); it must be zero-filled by the caller (a lazily zeroed allocation keeps
-    short searches cheap).  Returns ``(status, cells (k, 2), expansions, generated)``."""
+                grow_after: int, step_limit: int):
+    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated)``.
+
+    State table: ``slot[cell]`` is 0 or 1 + the index of the cell's block of ``ndir`` entries in
+    ``pool``; an entry is 0 (unseen), ``node + 1`` (open) or ``-(node + 1)`` (closed).  Blocks are
+    allocated when a cell is first reached, so memory and page faults follow the search, not the map.
+    """
     h, w = blocked.shape
     ndir = offs.shape[0]
+    slot = np.zeros(h * w, np.int32)
+    pool = np.zeros(256 * ndir, np.int32)
+    blocks = 0
     nlev = lvl_lo.shape[0]
     norms = np.empty(ndir, np.float64)
     for j in range(ndir):
         norms[j] = math.sqrt(offs[j, 0] * offs[j, 0] + offs[j, 1] * offs[j, 1])
     cap = 1024
-    # Node data packed as int64 (cell, parent, dir, level, steps at level) plus g.
-    ncell = np.empty(cap, np.int64)
-    npar = np.empty(cap, np.int64)
-    ndirv = np.empty(cap, np.int64)
-    nlvl = np.empty(cap, np.int64)
-    ncnt = np.empty(cap, np.int64)
+    # Node data in compact parallel arrays (20 bytes a node): cell, parent, incoming direction,
+    # Δ level and steps taken at that level, plus g.
+    ncell = np.empty(cap, np.int32)
+    npar = np.empty(cap, np.int32)
+    ndirv = np.empty(cap, np.int16)
+    nlvl = np.empty(cap, np.int8)
+    ncnt = np.empty(cap, np.int8)
     ng = np.empty(cap, np.float64)
     hf = np.empty(1024, np.float64)
     hg = np.empty(1024, np.float64)
@@ -142,10 +141,10 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
         d = ndirv[n]
         c = ncell[n]
         if d >= 0:
-            key = c * ndir + d
-            if table[key] != n + 1:
+            key = (slot[c] - 1) * ndir + d
+            if pool[key] != n + 1:
                 continue
-            table[key] = -(n + 1)
+            pool[key] = -(n + 1)
         x = c % w
         y = c // w
         if mask[y, x]:
@@ -179,8 +178,9 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                     continue
                 if d >= 0 and (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
                     continue
-                key2 = (ny * w + nx) * ndir + j
-                t = table[key2]
+                nc = ny * w + nx
+                b = slot[nc]
+                t = pool[(b - 1) * ndir + j] if b > 0 else 0
                 if t < 0:
                     continue
                 cand = g + norms[j]
@@ -194,17 +194,25 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                     m = t - 1
                 else:
                     if nodes == ncell.shape[0]:
-                        ncell = _grow_i64(ncell)
-                        npar = _grow_i64(npar)
-                        ndirv = _grow_i64(ndirv)
-                        nlvl = _grow_i64(nlvl)
-                        ncnt = _grow_i64(ncnt)
-                        ng = _grow_f64(ng)
+                        ncell = _grow(ncell)
+                        npar = _grow(npar)
+                        ndirv = _grow(ndirv)
+                        nlvl = _grow(nlvl)
+                        ncnt = _grow(ncnt)
+                        ng = _grow(ng)
+                    if b == 0:
+                        if (blocks + 1) * ndir > pool.shape[0]:
+                            bigger = np.zeros(2 * pool.shape[0], np.int32)
+                            bigger[: pool.shape[0]] = pool
+                            pool = bigger
+                        blocks += 1
+                        b = blocks
+                        slot[nc] = b
                     m = nodes
                     nodes += 1
-                    ncell[m] = ny * w + nx
+                    ncell[m] = nc
                     ndirv[m] = j
-                    table[key2] = m + 1
+                    pool[(b - 1) * ndir + j] = m + 1
                 # An open state has no children yet, so re-parenting it in place is safe.
                 npar[m] = n
                 ng[m] = cand
@@ -231,12 +239,12 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
             ok = d < 0 or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
             if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
                 if nodes == ncell.shape[0]:
-                    ncell = _grow_i64(ncell)
-                    npar = _grow_i64(npar)
-                    ndirv = _grow_i64(ndirv)
-                    nlvl = _grow_i64(nlvl)
-                    ncnt = _grow_i64(ncnt)
-                    ng = _grow_f64(ng)
+                    ncell = _grow(ncell)
+                    npar = _grow(npar)
+                    ndirv = _grow(ndirv)
+                    nlvl = _grow(nlvl)
+                    ncnt = _grow(ncnt)
+                    ng = _grow(ng)
                 m = nodes
                 nodes += 1
                 ncell[m] = ty * w + tx
@@ -394,21 +402,12 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     circles = [midpoint_circle(v) for v in levels]
     offs = np.ascontiguousarray(np.concatenate(circles), dtype=np.int64)
     bounds = np.cumsum([0] + [len(c) for c in circles])
-    h, w = problem.grid.shape
-    # An anonymous mapping is zeroed lazily page by page, so a short search pays only for the pages
-    # it touches (np.zeros would ask for huge pages and zero 2 MB per first touch).
-    entries = h * w * len(offs)
-    dtype = np.int64 if entries >= 2**31 else np.int32
-    buffer = mmap.mmap(-1, entries * np.dtype(dtype).itemsize)
-    table = np.frombuffer(buffer, dtype=dtype)
     cos_alpha = math.cos(math.radians(a))
     status, cells, expansions, generated = lian_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.target.center[0],
         problem.target.center[1], problem.goal.center[0], problem.goal.center[1], problem.goal.radius, offs,
         bounds[:-1].astype(np.int64), bounds[1:].astype(np.int64), np.array(levels, dtype=np.float64),
-        cos_alpha, wgt, mode, r, GROW_AFTER, limit, table)
-    del table
-    buffer.close()
+        cos_alpha, wgt, mode, r, GROW_AFTER, limit)
     if status == FOUND and smoothing:
         cells = smooth_kernel(problem.grid, cells, cos_alpha, mode, r)
     elapsed = clock() - t0
