@@ -244,7 +244,7 @@ class Repl:
 
     def _error(self, message: str) -> None:
         self.failures += 1
-        self.errors.print(Text(f"error: {message}", style="bold red"))
+        self.errors.print(Text(f"error: {message}", style="bold red"), soft_wrap=True)
 
     def run_lines(self, lines: Iterable[str]) -> int:
         """Run commands from lines (non-interactive); 1 when a command failed, else 0."""
@@ -337,7 +337,7 @@ class Repl:
         try:
             world = load(paths)
         except SignError as error:
-            self.errors.print(error.render(), markup=False, highlight=False)
+            self.errors.print(error.render(), markup=False, highlight=False, soft_wrap=True)
             kept = f"kept the world of {', '.join(self.paths)}" if self.world else "no world loaded"
             raise CommandError(f"{', '.join(paths)} not loaded ({kept})") from None
         except OSError as error:
@@ -546,7 +546,7 @@ class Repl:
         if not rest:
             raise CommandError("explain needs a step, e.g. explain A2.2 or explain m1")
         try:
-            self.console.print(explain_step(self.result, rest), markup=False, highlight=False)
+            self.console.print(explain_step(self.result, rest), markup=False, highlight=False, soft_wrap=True)
         except UnknownStep as error:
             raise CommandError(str(error)) from None
 

@@ -143,11 +143,13 @@ def test_history_lives_in_the_user_data_dir(monkeypatch: pytest.MonkeyPatch, tmp
     assert history_path() == tmp_path / "xdg" / "signworld" / "history"
 
 
-def run_cli(args: list[str], stdin: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, COLUMNS="100", SIGNWORLD_DATA_DIR=str(cwd / "data"))
+def run_cli(args: list[str], stdin: str, data: Path) -> subprocess.CompletedProcess[str]:
+    # Run from the repository root so the packages resolve the same way as in this process.
+    env = dict(os.environ, COLUMNS="100", SIGNWORLD_DATA_DIR=str(data / "data"))
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
     return subprocess.run(
         [sys.executable, "-m", "engine.cli", *args], input=stdin, capture_output=True, text=True,
-        cwd=cwd, env=env, timeout=300,
+        cwd=ROOT, env=env, timeout=300,
     )
 
 
@@ -180,7 +182,7 @@ def test_cli_repl_reads_commands_from_stdin(tmp_path: Path) -> None:
     assert out.count("obstacle_type") == 0  # `signs` after quit did not run
     assert "signworld>" not in out  # no prompt noise when stdin is not a terminal
     assert done.returncode == 1  # some commands failed
-    assert list(tmp_path.iterdir()) == [bad] or set(p.name for p in tmp_path.iterdir()) <= {"bad.sign", "data"}
+    assert [p.name for p in tmp_path.iterdir()] == ["bad.sign"]  # scripted mode keeps no history
 
 
 @needs_engine
