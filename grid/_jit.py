@@ -57,7 +57,8 @@ def njit(*args: Any, **kwargs: Any) -> Any:
 
     def decorate(func: Callable[..., Any]) -> Any:
         options = dict(kwargs)
-        if not str(getattr(func, "__module__", "")).startswith("grid."):
+        in_package = str(getattr(func, "__module__", "")).startswith("grid.")
+        if not (in_package and os.path.isfile(func.__code__.co_filename)):
             options["cache"] = False
         return numba.njit(*args, **options)(func)
 
