@@ -254,10 +254,12 @@ def _place_comments(
     for index, (depth, text, _) in enumerate(lines):
         pad = INDENT * depth
         if index in before:
+            # A comment before a closing brace belongs to the block's content.
+            inner = pad + INDENT if text == "}" else pad
             for comment in before[index]:
                 if comment.line - 1 in blank:
                     out.append("")
-                out.append(pad + comment.text)
+                out.append(inner + comment.text)
                 if comment.line + 1 in blank:
                     out.append("")
         if not text:

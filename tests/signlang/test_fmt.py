@@ -1,0 +1,197 @@
+"""The pretty-printer: round trip over generated ASTs, idempotence, comments kept."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from signlang import ast, fmt, fmt_text, parse
+
+# ---- strategies generating ASTs (positions left at 0) ----
+KEYWORDS = (
+    "sign", "agent", "workspace", "goal", "fact", "include", "image", "significance", "meaning",
+    "at", "param", "can", "where", "path", "skill", "message", "do", "matrix", "point", "circle",
+    "polygon", "true", "false", "bounds", "wall", "resolution", "agent_radius", "obstacle_sign",
+)
+identifiers = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,6}", fullmatch=True)
+free_text = st.text(
+    alphabet=st.characters(blacklist_categories=("Cc", "Cs", "Zl", "Zp")), max_size=8
+)
+sign_names = st.one_of(identifiers, st.sampled_from(KEYWORDS), free_text)
+numbers = st.one_of(
+    st.integers(-10_000, 10_000),
+    st.floats(allow_nan=False, allow_infinity=False, width=64),
+)
+names = st.builds(ast.Name, sign_names)
+pairs = st.tuples(numbers, numbers)
+polygons = st.builds(ast.PolygonG, st.lists(pairs, max_size=4).map(tuple))
+points = st.builds(ast.PointG, numbers, numbers)
+features = st.one_of(
+    names,
+    st.builds(ast.Var, identifiers),
+    st.builds(ast.Num, numbers),
+    st.builds(ast.Text, free_text),
+    points,
+    st.builds(ast.CircleG, numbers, numbers, numbers),
+    polygons,
+)
+columns = st.lists(st.lists(features, min_size=1, max_size=3).map(tuple), min_size=1, max_size=3).map(tuple)
+maybe_columns = st.one_of(st.just(()), columns)
+params = st.lists(st.builds(ast.Param, identifiers, st.one_of(st.none(), names)), max_size=3).map(tuple)
+constraints = st.lists(st.builds(ast.Constraint, identifiers, names), max_size=2).map(tuple)
+values = st.one_of(
+    st.booleans(), numbers, free_text, st.lists(numbers, max_size=3).map(tuple)
+)
+args = st.lists(st.builds(ast.Arg, identifiers, values), max_size=3).map(tuple)
+sign_items = st.one_of(
+    st.builds(ast.Image, columns),
+    st.builds(ast.SignificanceDecl, params, maybe_columns, maybe_columns),
+)
+signs = st.builds(ast.SignDecl, names, st.lists(names, max_size=2).map(tuple),
+                  st.lists(sign_items, max_size=3).map(tuple))
+meaning_items = st.one_of(
+    st.builds(ast.PathOp, identifiers, args),
+    st.builds(ast.SkillOp, names, args),
+    st.builds(ast.MessageOp, args),
+    st.builds(ast.DoStep, names, st.lists(features, max_size=3).map(tuple)),
+    st.builds(ast.MatrixOverride, maybe_columns, maybe_columns),
+)
+meanings = st.builds(ast.MeaningDecl, names, params, constraints,
+                     st.lists(meaning_items, max_size=3).map(tuple))
+agent_items = st.one_of(
+    st.builds(ast.At, st.one_of(names, points)),
+    meanings,
+    st.builds(ast.Setting, identifiers, values),
+    st.builds(ast.Can, names, constraints),
+    signs,
+)
+agents = st.builds(ast.AgentDecl, names, st.lists(names, max_size=2).map(tuple),
+                   st.lists(agent_items, max_size=4).map(tuple))
+workspace_items = st.one_of(
+    st.builds(ast.Bounds, pairs, pairs),
+    st.builds(ast.Resolution, numbers),
+    st.builds(ast.AgentRadius, numbers),
+    st.builds(ast.Wall, polygons),
+    st.builds(ast.Role, st.sampled_from(("obstacle_sign", "type_sign", "place_sign", "agent_sign")), names),
+)
+statements = st.one_of(
+    signs,
+    agents,
+    st.builds(ast.Workspace, st.lists(workspace_items, max_size=4).map(tuple)),
+    st.builds(ast.Goal, columns),
+    st.builds(ast.Fact, columns),
+    st.builds(ast.Include, free_text),
+)
+modules = st.builds(ast.Module, st.lists(statements, min_size=1, max_size=5).map(tuple))
+
+EXAMPLES = sorted(Path(__file__).resolve().parents[2].joinpath("examples").rglob("*.sign"))
+
+
+@settings(max_examples=300, deadline=None)
+@given(modules)
+def test_parse_of_fmt_is_the_module(module) -> None:
+    text = fmt(module)
+    again = parse(text)
+    assert again == module
+    assert fmt(again) == text
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_examples_are_canonical(path: Path) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert fmt_text(text, str(path)) == text
+
+
+def test_layout_is_canonical() -> None:
+    messy = (
+        "sign   a:b,c\nsign move{significance(?a:agent,?b){?a=>?a,?b}}"
+        "agent A1:agent{at point(1,2);param angle_ladder=(30,45.5)"
+        " meaning move(?b:place)where ?b:c{path lian(alpha=30,delta=4)}"
+        " meaning m{do move(?a,x);do move(?a,'y')}can move where ?b : c}"
+        "goal{A1,A2,\"place X1\"|x}fact{x}"
+    )
+    assert fmt_text(messy) == (
+        "sign a : b, c\n"
+        "\n"
+        "sign move {\n"
+        "  significance (?a: agent, ?b) {\n"
+        "    ?a => ?a, ?b\n"
+        "  }\n"
+        "}\n"
+        "\n"
+        "agent A1 : agent {\n"
+        "  at point(1, 2)\n"
+        "  param angle_ladder = (30, 45.5)\n"
+        "  meaning move (?b: place) where ?b : c { path lian(alpha = 30, delta = 4) }\n"
+        "  meaning m {\n"
+        "    do move(?a, x)\n"
+        "    do move(?a, 'y')\n"
+        "  }\n"
+        "  can move where ?b : c\n"
+        "}\n"
+        "\n"
+        'goal { A1, A2, "place X1" | x }\n'
+        "fact { x }\n"
+    )
+
+
+COMMENTED = """# header comment
+
+# second paragraph of the header
+sign a   # about a
+sign b
+
+# a section
+sign move {  # opening
+  # inside, before the significance
+  significance (?x) {
+    ?x => ?x  # effects
+  }
+  # before the closing brace
+}
+agent A1 {
+  at p  # where it starts
+  # a note on the meaning
+  meaning move { path theta }
+}
+# the end
+"""
+
+
+def test_comments_are_kept_in_place() -> None:
+    out = fmt_text(COMMENTED)
+    assert out == (
+        "# header comment\n"
+        "\n"
+        "# second paragraph of the header\n"
+        "sign a  # about a\n"
+        "sign b\n"
+        "\n"
+        "# a section\n"
+        "sign move {  # opening\n"
+        "  # inside, before the significance\n"
+        "  significance (?x) {\n"
+        "    ?x => ?x  # effects\n"
+        "  }\n"
+        "  # before the closing brace\n"
+        "}\n"
+        "\n"
+        "agent A1 {\n"
+        "  at p  # where it starts\n"
+        "  # a note on the meaning\n"
+        "  meaning move { path theta }\n"
+        "}\n"
+        "\n"
+        "# the end\n"
+    )
+    assert fmt_text(out) == out
+
+
+def test_hash_inside_a_name_is_not_a_comment() -> None:
+    text = 'sign "a # b"  # real\n'
+    module = parse(text)
+    assert [c.text for c in module.comments] == ["# real"]
+    assert fmt(module) == text
