@@ -7,8 +7,8 @@ segment has line of sight.  As in the reference implementation, a (cell, incomin
 is expanded once (the closed list is keyed on cell and parent), f = g + hweight * h.  The goal is
 attached directly from any state within Δ of it whose turn into it is within α.
 
-Options: eLIAN's variable Δ (halve Δ when a state has no feasible successor, grow it back after
-``GROW_AFTER`` steps), post-smoothing (drop vertices when line of sight and both adjacent turns
+Options: eLIAN's variable Δ (halve Δ when no successor of a state fits the turn limit and line
+of sight, grow it back after ``GROW_AFTER`` steps), post-smoothing (drop vertices when line of sight and both adjacent turns
 allow), a step limit and a clearance radius (swept disc line of sight).
 """
 
@@ -108,11 +108,11 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
     for j in range(ndir):
         norms[j] = math.sqrt(offs[j, 0] * offs[j, 0] + offs[j, 1] * offs[j, 1])
     cap = 1024
-    # Node data in compact parallel arrays (20 bytes a node): cell, parent, incoming direction,
+    # Node data in compact parallel arrays (22 bytes a node): cell, parent, incoming direction,
     # Δ level and steps taken at that level, plus g.
     ncell = np.empty(cap, np.int32)
     npar = np.empty(cap, np.int32)
-    ndirv = np.empty(cap, np.int16)
+    ndirv = np.empty(cap, np.int32)
     nlvl = np.empty(cap, np.int8)
     ncnt = np.empty(cap, np.int8)
     ng = np.empty(cap, np.float64)
@@ -182,6 +182,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                 b = slot[nc]
                 t = pool[(b - 1) * ndir + j] if b > 0 else 0
                 if t < 0:
+                    feasible = True  # reached from this very cell before, so the segment is clear
                     continue
                 cand = g + norms[j]
                 if t > 0 and ng[t - 1] <= cand:
@@ -393,6 +394,8 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     limit = check_step_limit(step_limit)
     mode = check_los(los)
     problem = make_problem(blocked, start, goal, goal_radius)
+    if problem.grid.size >= 2**31:
+        raise ValueError(f"blocked: a {problem.grid.shape} grid is too large for LIAN's 32-bit cell indices")
     early = pre_search(problem, "lian")
     if early is not None:
         return early
