@@ -117,3 +117,13 @@ def test_clearance_corridor() -> None:
 def test_bad_arguments(args: tuple, kwargs: dict, word: str) -> None:
     with pytest.raises(ValueError, match=word):
         line_of_sight(*args, **kwargs)
+
+
+def test_jit_cache_dir_follows_the_environment(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    from grid._jit import cache_dir
+
+    monkeypatch.delenv("SIGNWORLD_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert cache_dir() == tmp_path / "signworld" / "numba"
+    monkeypatch.setenv("SIGNWORLD_CACHE_DIR", str(tmp_path / "own"))
+    assert cache_dir() == tmp_path / "own" / "numba"
