@@ -281,12 +281,33 @@ def _terminal_words() -> dict[str, str]:
 
 def _describe_expected(names: set[str] | frozenset[str]) -> str:
     words = _terminal_words()
-    described = sorted({words.get(n, n) for n in names}, key=lambda w: (w.startswith("'"), w))
+    # Words first ("a sign name"), then the literal tokens, "end of file" last.
+    described = sorted(
+        {words.get(n, n) for n in names},
+        key=lambda w: (w == "end of file", w.startswith("'"), w),
+    )
     if not described:
         return "nothing"
     if len(described) == 1:
         return described[0]
     return ", ".join(described[:-1]) + " or " + described[-1]
+
+
+def _acceptable(error: UnexpectedToken) -> set[str]:
+    """The terminals the parser would really accept here.
+
+    LALR lookahead sets are merged across contexts (a sign inside an agent block and at the top
+    level share states), so ``error.expected`` can list tokens that would fail one step later;
+    the interactive parser tries each of them.
+    """
+    parser = getattr(error, "interactive_parser", None)
+    if parser is None:
+        return set(error.expected)
+    try:
+        accepted = parser.accepts()
+    except Exception:  # the parser state is unusable: fall back to lark's own list
+        return set(error.expected)
+    return set(accepted) or set(error.expected)
 
 
 def _describe_token(token: Token) -> str:
@@ -313,7 +334,7 @@ def _syntax_diagnostic(error: UnexpectedInput, filename: str, text: str) -> Diag
         return Diagnostic(filename, error.line, error.column, message)
     if isinstance(error, UnexpectedToken):
         token = error.token
-        expected = _describe_expected(error.expected)
+        expected = _describe_expected(_acceptable(error))
         if token.type == "$END":
             line, column = _end_position(text)
         else:
@@ -383,7 +404,7 @@ def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagno
                 found = f"'{word.group()}'" if word else "a new statement"
                 diagnostic = Diagnostic(
                     filename, line, 1,
-                    f"expected {_describe_expected(error.expected)}, found {found}",
+                    f"expected {_describe_expected(_acceptable(error))}, found {found}",
                 )
             diagnostics.append(diagnostic)
     return statements, diagnostics

@@ -24,7 +24,7 @@ AGENT = 'agent A1 : agent { at "place X1"\n'
 
 CASES = [
     ("syntax: expected words", "sign a : { }", 11, 10, "expected a sign name, found '{'"),
-    ("syntax: missing place", AGENT + "  at\n}", 13, 1, "expected a sign name, found '}'"),
+    ("syntax: missing place", AGENT + "  at\n}", 13, 1, "expected a sign name or 'point', found '}'"),
     ("syntax: bad character", "sign a @", 11, 8, "unexpected character '@'"),
     ("syntax: unterminated string", 'sign "abc', 11, 6, "unterminated string"),
     ("syntax: missing brace at end", "sign a { image { a }", 11, 21,
