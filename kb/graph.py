@@ -125,7 +125,9 @@ class SignGraph:
     Attributes
     ----------
     graph : networkx.DiGraph
-        The encoding described in the module documentation. Treat it as read-only.
+        The encoding described in the module documentation, built on first access (the queries
+        use their own indexes, so planners that never look at it do not pay for it). Treat it
+        as read-only.
 
     Examples
     --------
@@ -136,7 +138,9 @@ class SignGraph:
     """
 
     __slots__ = (
-        "graph",
+        "_graph",
+        "_scopes",
+        "_signs",
         "_owner",
         "_views",
         "_up",
@@ -166,12 +170,18 @@ class SignGraph:
         self._down: dict[str, list[Node]] = {}
         self._mentions: dict[str, list[tuple[Node, int, int]]] = {}
 
+        # The last sign of a name wins, as in KnowledgeBase and World lookups.
+        self._scopes = tuple((scope, tuple({s.name: s for s in signs}.values())) for scope, signs in scopes)
+        self._signs: dict[Node, Sign] = {}
         common: _View = {}
         specific: dict[str, _View] = {}
-        for scope, signs in scopes:
+        for scope, signs in self._scopes:
             target = common if scope is None else specific.setdefault(scope, {})
             for sign in signs:
-                target[sign.name] = ("sign", sign.name) if scope is None else ("sign", sign.name, scope)
+                node = ("sign", sign.name) if scope is None else ("sign", sign.name, scope)
+                target[sign.name] = node
+                self._signs[node] = sign
+                self._index_image(node, sign)
         # A view maps a name to its node and carries the key its cached closures are stored
         # under; agents without specific signs share the common view and its caches.
         self._views: dict[str | None, tuple[str | None, _View]] = {None: (None, common)}
@@ -180,7 +190,26 @@ class SignGraph:
                 self._views[agent] = (agent, {**common, **specific[agent]})
             else:
                 self._views[agent] = (None, common)
-        self.graph = self._build(scopes)
+        self._graph: nx.DiGraph | None = None
+
+    def _index_image(self, node: Node, sign: Sign) -> None:
+        # The image hierarchy is indexed by name, not node, so that each view resolves the
+        # names itself (an agent's specific sign may stand in for a common one).
+        links = sign.image_links()
+        self._up[node] = links
+        for name in links:
+            self._down.setdefault(name, []).append(node)
+        for index, matrix in enumerate(sign.image):
+            for column_index, column in enumerate(matrix.columns):
+                for name in dict.fromkeys(f.name for f in column if isinstance(f, SignLink)):
+                    self._mentions.setdefault(name, []).append((node, index, column_index))
+
+    @property
+    def graph(self) -> nx.DiGraph:
+        """The bipartite networkx encoding (built on first use: the queries do not need it)."""
+        if self._graph is None:
+            self._graph = self._build()
+        return self._graph
 
     # ---- construction -----------------------------------------------------------------------
 
@@ -236,12 +265,12 @@ class SignGraph:
         scopes.extend((agent, signs) for agent, signs in world.specific)
         return cls(scopes, world.agents, world.agent_names, None)
 
-    def _build(self, scopes: Sequence[tuple[str | None, Sequence[Sign]]]) -> nx.DiGraph:
+    def _build(self) -> nx.DiGraph:
         nodes: dict[Node, dict[str, Any]] = {}
         edges: list[tuple[Node, Node, dict[str, Any]]] = []
         matrix_ids = iter(range(1 << 62))
         column_ids = iter(range(1 << 62))
-        for scope, signs in scopes:
+        for scope, signs in self._scopes:
             view = self._views[scope][1]
 
             def resolve(name: str) -> Node:
@@ -287,22 +316,14 @@ class SignGraph:
                     edges.append((matrix_node, resolve(type_name),
                                   {"kind": "type", "variables": tuple(names)}))
 
-            # The last sign of a name wins, as in KnowledgeBase and World lookups.
-            for sign in {sign.name: sign for sign in signs}.values():
+            for sign in signs:
                 node = view[sign.name]
                 nodes[node] = {"kind": "sign", "name": sign.name, "scope": scope,
                                "defined": True, "sign": sign}
-                links = sign.image_links()
-                self._up[node] = links
-                for name in links:
-                    self._down.setdefault(name, []).append(node)
                 for name in dict.fromkeys(sign.isa):
                     edges.append((node, resolve(name), {"kind": "isa"}))
                 for index, matrix in enumerate(sign.image):
                     add_matrix(node, sign, matrix, {"component": "image", "index": index})
-                    for column_index, column in enumerate(matrix.columns):
-                        for name in dict.fromkeys(f.name for f in column if isinstance(f, SignLink)):
-                            self._mentions.setdefault(name, []).append((node, index, column_index))
                 for index, significance in enumerate(sign.significance):
                     matrix_node = add_matrix(node, sign, significance.matrix, {
                         "component": "significance", "index": index,
@@ -521,7 +542,7 @@ class SignGraph:
         if index is None:
             collected: dict[tuple[str, str], list[Meaning]] = {}
             for node in view.values():
-                for meaning in self.graph.nodes[node]["sign"].meanings:
+                for meaning in self._signs[node].meanings:
                     collected.setdefault((meaning.agent, meaning.action), []).append(meaning)
             index = {k: tuple(v) for k, v in collected.items()}
             self._meanings[key] = index

@@ -236,9 +236,23 @@ def _event_out(fact: Event) -> list[str]:
 # ---- reading -------------------------------------------------------------------------------
 
 
-def _fail(path: str, message: str) -> ValueError:
+# A JSON path is a chain ``(parent, key)`` (key a field name or an array index), None at the top:
+# cheap to extend for every value read, and only formatted when there is an error to report.
+Path = tuple[Any, str | int] | None
+
+
+def _format_path(path: Path) -> str:
+    parts: list[str] = []
+    while path is not None:
+        path, key = path
+        parts.append(f"[{key}]" if isinstance(key, int) else f".{key}")
+    text = "".join(reversed(parts)).lstrip(".")
+    return text or "top level"
+
+
+def _fail(path: Path, message: str) -> ValueError:
     """The error for a bad value: the message starts with its JSON path."""
-    return ValueError(f"{path or 'top level'}: {message}")
+    return ValueError(f"{_format_path(path)}: {message}")
 
 
 def _describe(value: Json) -> str:
@@ -248,7 +262,7 @@ def _describe(value: Json) -> str:
     return f"{kind} {text if len(text) <= 40 else text[:37] + '...'}"
 
 
-def _object(data: Json, path: str, required: Sequence[str], optional: Sequence[str] = ()) -> dict[str, Json]:
+def _object(data: Json, path: Path, required: Sequence[str], optional: Sequence[str] = ()) -> dict[str, Json]:
     if not isinstance(data, dict):
         raise _fail(path, f"expected an object, got {_describe(data)}")
     for key in required:
@@ -261,32 +275,32 @@ def _object(data: Json, path: str, required: Sequence[str], optional: Sequence[s
     return data
 
 
-Reader = Callable[[Json, str], Any]
+Reader = Callable[[Json, Path], Any]
 
 
-def _read(data: Json, path: str, factory: Callable[..., T], required: Mapping[str, Reader],
+def _read(data: Json, path: Path, factory: Callable[..., T], required: Mapping[str, Reader],
           optional: Mapping[str, Reader] = {}) -> T:
     """Reads a JSON object into ``factory(**fields)``; absent optional keys get the model default."""
     obj = _object(data, path, tuple(required), tuple(optional))
     readers = {**required, **optional}
-    fields = {key: readers[key](value, f"{path}.{key}" if path else key) for key, value in obj.items()}
+    fields = {key: readers[key](value, (path, key)) for key, value in obj.items()}
     try:
         return factory(**fields)
     except ValueError as error:  # the model's own checks, e.g. a meaning needs an operator or steps
         raise _fail(path, str(error)) from None
 
 
-def _string(data: Json, path: str) -> str:
+def _string(data: Json, path: Path) -> str:
     if not isinstance(data, str):
         raise _fail(path, f"expected a string, got {_describe(data)}")
     return data
 
 
-def _optional_string(data: Json, path: str) -> str | None:
+def _optional_string(data: Json, path: Path) -> str | None:
     return None if data is None else _string(data, path)
 
 
-def _number(data: Json, path: str) -> int | float:
+def _number(data: Json, path: Path) -> int | float:
     if isinstance(data, bool) or not isinstance(data, (int, float)):
         raise _fail(path, f"expected a number, got {_describe(data)}")
     if isinstance(data, float) and not math.isfinite(data):
@@ -294,25 +308,25 @@ def _number(data: Json, path: str) -> int | float:
     return data
 
 
-def _boolean(data: Json, path: str) -> bool:
+def _boolean(data: Json, path: Path) -> bool:
     if not isinstance(data, bool):
         raise _fail(path, f"expected true or false, got {_describe(data)}")
     return data
 
 
-def _array(data: Json, path: str, item: Callable[[Json, str], T], length: int | None = None) -> tuple[T, ...]:
+def _array(data: Json, path: Path, item: Callable[[Json, Path], T], length: int | None = None) -> tuple[T, ...]:
     if not isinstance(data, list):
         raise _fail(path, f"expected an array, got {_describe(data)}")
     if length is not None and len(data) != length:
         raise _fail(path, f"expected {length} items, got {len(data)}")
-    return tuple(item(value, f"{path}[{index}]") for index, value in enumerate(data))
+    return tuple(item(value, (path, index)) for index, value in enumerate(data))
 
 
-def _array_of(item: Callable[[Json, str], T], length: int | None = None) -> Callable[[Json, str], tuple[T, ...]]:
+def _array_of(item: Callable[[Json, Path], T], length: int | None = None) -> Callable[[Json, Path], tuple[T, ...]]:
     return lambda data, path: _array(data, path, item, length)
 
 
-def _optional(read: Callable[[Json, str], T]) -> Callable[[Json, str], T | None]:
+def _optional(read: Callable[[Json, Path], T]) -> Callable[[Json, Path], T | None]:
     return lambda data, path: None if data is None else read(data, path)
 
 
@@ -342,7 +356,7 @@ def world_from_json(data: Json) -> World:
     ...
     ValueError: signs[0]: missing 'name'
     """
-    return _read(data, "", _world, {"format": _format_in, "version": _version_in,
+    return _read(data, None, _world, {"format": _format_in, "version": _version_in,
                                     "signs": _array_of(_sign_in)}, {
         "agents": _array_of(_agent_in),
         "specific": _array_of(_specific_in),
@@ -356,13 +370,13 @@ def _world(format: str, version: int, **fields: Any) -> World:
     return World(**fields)
 
 
-def _format_in(data: Json, path: str) -> str:
+def _format_in(data: Json, path: Path) -> str:
     if data != FORMAT:
         raise _fail(path, f"expected {FORMAT!r}, got {_describe(data)}")
     return FORMAT
 
 
-def _version_in(data: Json, path: str) -> int:
+def _version_in(data: Json, path: Path) -> int:
     if isinstance(data, bool) or data != VERSION:
         raise _fail(path, f"unsupported version {_describe(data)} (this reader knows {VERSION})")
     return VERSION
@@ -411,7 +425,7 @@ def _no_constant(name: str) -> Json:
     raise ValueError(f"invalid JSON: {name} is not a number")
 
 
-def _feature_in(data: Json, path: str) -> Feature:
+def _feature_in(data: Json, path: Path) -> Feature:
     if not isinstance(data, dict) or len(data) != 1:
         raise _fail(path, "expected a feature: an object with one key of "
                           f"{', '.join(map(repr, _FEATURES))}, got {_describe(data)}")
@@ -419,25 +433,25 @@ def _feature_in(data: Json, path: str) -> Feature:
     read = _FEATURES.get(kind)
     if read is None:
         raise _fail(path, f"unknown feature kind {kind!r} (expected one of {', '.join(map(repr, _FEATURES))})")
-    return read(value, f"{path}.{kind}")
+    return read(value, (path, kind))
 
 
-def _literal_in(data: Json, path: str) -> Literal:
+def _literal_in(data: Json, path: Path) -> Literal:
     return Literal(data if isinstance(data, (str, bool)) else _number(data, path))
 
 
-def _point_in(data: Json, path: str) -> Point:
+def _point_in(data: Json, path: Path) -> Point:
     return Point(*_array(data, path, _number, 2))
 
 
-def _circle_in(data: Json, path: str) -> Circle:
+def _circle_in(data: Json, path: Path) -> Circle:
     return Circle(*_array(data, path, _number, 3))
 
 
 _vertex_in = _array_of(_number, 2)
 
 
-def _polygon_in(data: Json, path: str) -> Polygon:
+def _polygon_in(data: Json, path: Path) -> Polygon:
     return Polygon(_array(data, path, _vertex_in))
 
 
@@ -453,7 +467,7 @@ _FEATURES: dict[str, Reader] = {
 _column_in = _array_of(_feature_in)
 
 
-def _value_in(data: Json, path: str) -> Value:
+def _value_in(data: Json, path: Path) -> Value:
     if isinstance(data, (str, bool)):
         return data
     if isinstance(data, list):
@@ -463,42 +477,42 @@ def _value_in(data: Json, path: str) -> Value:
     raise _fail(path, f"expected a number, string, boolean or array of numbers, got {_describe(data)}")
 
 
-def _pair_in(data: Json, path: str) -> tuple[str, Value]:
+def _pair_in(data: Json, path: Path) -> tuple[str, Value]:
     if not isinstance(data, list) or len(data) != 2:
         raise _fail(path, f"expected a [key, value] pair, got {_describe(data)}")
-    return (_string(data[0], f"{path}[0]"), _value_in(data[1], f"{path}[1]"))
+    return (_string(data[0], (path, 0)), _value_in(data[1], (path, 1)))
 
 
 _pairs_in = _array_of(_pair_in)
 
 
-def _matrix_in(data: Json, path: str) -> CausalMatrix:
+def _matrix_in(data: Json, path: Path) -> CausalMatrix:
     return _read(data, path, CausalMatrix, {"conditions": _array_of(_column_in)},
                  {"effects": _array_of(_column_in), "procedural": _boolean})
 
 
-def _parameter_in(data: Json, path: str) -> Parameter:
+def _parameter_in(data: Json, path: Path) -> Parameter:
     return _read(data, path, Parameter, {"name": _string}, {"type": _optional_string})
 
 
-def _constraint_in(data: Json, path: str) -> Constraint:
+def _constraint_in(data: Json, path: Path) -> Constraint:
     return _read(data, path, Constraint, {"variable": _string, "type": _string})
 
 
-def _significance_in(data: Json, path: str) -> Significance:
+def _significance_in(data: Json, path: Path) -> Significance:
     return _read(data, path, Significance, {"action": _string, "matrix": _matrix_in},
                  {"parameters": _array_of(_parameter_in)})
 
 
-def _operator_in(data: Json, path: str) -> Operator:
+def _operator_in(data: Json, path: Path) -> Operator:
     return _read(data, path, Operator, {"kind": _string, "name": _string}, {"arguments": _pairs_in})
 
 
-def _call_in(data: Json, path: str) -> ActionCall:
+def _call_in(data: Json, path: Path) -> ActionCall:
     return _read(data, path, ActionCall, {"action": _string}, {"arguments": _column_in})
 
 
-def _meaning_in(data: Json, path: str) -> Meaning:
+def _meaning_in(data: Json, path: Path) -> Meaning:
     return _read(data, path, Meaning, {"agent": _string, "action": _string}, {
         "parameters": _array_of(_parameter_in),
         "constraints": _array_of(_constraint_in),
@@ -508,7 +522,7 @@ def _meaning_in(data: Json, path: str) -> Meaning:
     })
 
 
-def _sign_in(data: Json, path: str) -> Sign:
+def _sign_in(data: Json, path: Path) -> Sign:
     return _read(data, path, Sign, {"name": _string}, {
         "isa": _array_of(_string),
         "image": _array_of(_matrix_in),
@@ -517,32 +531,32 @@ def _sign_in(data: Json, path: str) -> Sign:
     })
 
 
-def _capability_in(data: Json, path: str) -> Capability:
+def _capability_in(data: Json, path: Path) -> Capability:
     return _read(data, path, Capability, {"action": _string},
                  {"constraints": _array_of(_constraint_in)})
 
 
-def _agent_in(data: Json, path: str) -> AgentSpec:
+def _agent_in(data: Json, path: Path) -> AgentSpec:
     return _read(data, path, AgentSpec, {"name": _string, "start": _string, "position": _vertex_in},
                  {"capabilities": _array_of(_capability_in), "parameters": _pairs_in})
 
 
-def _specific_in(data: Json, path: str) -> tuple[str, tuple[Sign, ...]]:
+def _specific_in(data: Json, path: Path) -> tuple[str, tuple[Sign, ...]]:
     return _read(data, path, lambda agent, signs: (agent, signs),
                  {"agent": _string, "signs": _array_of(_sign_in)})
 
 
-def _obstacle_in(data: Json, path: str) -> WorkspaceObstacle:
+def _obstacle_in(data: Json, path: Path) -> WorkspaceObstacle:
     return _read(data, path, WorkspaceObstacle, {"polygon": _polygon_in},
                  {"type": _optional_string, "name": _optional_string})
 
 
-def _workspace_in(data: Json, path: str) -> WorkspaceSpec:
+def _workspace_in(data: Json, path: Path) -> WorkspaceSpec:
     return _read(data, path, WorkspaceSpec, {"bounds": _array_of(_number, 4)}, {
         "resolution": _number, "agent_radius": _number, "obstacles": _array_of(_obstacle_in)})
 
 
-def _event_in(data: Json, path: str) -> Event:
+def _event_in(data: Json, path: Path) -> Event:
     return frozenset(_array(data, path, _string))
 
 
