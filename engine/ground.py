@@ -254,12 +254,13 @@ class Template:
 
     @cached_property
     def variables(self) -> tuple[str, ...]:
-        """Parameters first, in order, then undeclared matrix variables, sorted."""
-        names = [p.name for p in self.parameters]
-        extra = sorted(
-            {v for c in self.conditions + self.effects for v in c.variables} - set(names)
-        )
-        return tuple(names + extra)
+        """Variables to bind: parameters in order, then undeclared ones, sorted.
+
+        A parameter no column uses is left unbound: its value would change nothing.
+        """
+        used = {v for c in self.conditions + self.effects for v in c.variables}
+        names = [p.name for p in self.parameters if p.name in used]
+        return tuple(names + sorted(used - set(names)))
 
     @cached_property
     def types(self) -> Mapping[str, str | None]:
@@ -378,7 +379,7 @@ class Grounder:
                 else:
                     self._free.append((t, c))
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
-        self._domains: dict[str | None, tuple[str, ...]] = {}
+        self._domains: dict[object, tuple[str, ...]] = {}
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
@@ -458,10 +459,37 @@ class Grounder:
         )
 
     def _feasible(self, template: Template, binding: Binding) -> bool:
-        """The A-step on a (partial) binding: False when no meaning can possibly apply."""
-        actor = self.actor_of(template, binding)
-        if actor is None:
-            return True
+        """The A-step on a (partial) binding: False when no meaning can possibly apply.
+
+        While the actor is not bound yet, every member it could still be bound to is tried.
+        """
+        for variable in template.variables:
+            value = binding.get(variable)
+            if value is not None:
+                if value in self.agents:
+                    return self._performs(template, binding, value)
+                continue
+            domain = self._domain_of(template, variable)
+            members = self._members_in(template.types.get(variable))
+            for member in members:
+                binding[variable] = member
+                possible = self._performs(template, binding, member)
+                del binding[variable]
+                if possible:
+                    return True
+            if len(members) == len(domain):
+                return False  # it must be a member, and none can
+        return self._performs(template, binding, self.kb.agent)
+
+    def _members_in(self, type_name: str | None) -> tuple[str, ...]:
+        key = ("members", type_name)
+        cached = self._domains.get(key)  # type: ignore[call-overload]
+        if cached is None:
+            cached = tuple(n for n in self.domain(type_name) if n in self.agents)
+            self._domains[key] = cached  # type: ignore[index]
+        return cached
+
+    def _performs(self, template: Template, binding: Binding, actor: str) -> bool:
         if actor == self.kb.agent:
             return self.own_meaning(template, binding) is not None
         return self.can_ask(template, actor, binding)
@@ -592,9 +620,9 @@ class Grounder:
         variables = template.variables
 
         def step(i: int) -> None:
-            actor = self.actor_of(template, binding)
-            if actor is not None and not self._feasible(template, binding):
+            if not self._feasible(template, binding):
                 return
+            actor = self.actor_of(template, binding)
             skipped = self._helper_only(template, binding, actor)
             while i < len(variables) and (variables[i] in binding or variables[i] in skipped):
                 i += 1

@@ -276,8 +276,8 @@ class _Search:
         if self.dead:
             event, _ = min(self.dead.items(), key=lambda item: (-item[1], sorted(item[0])))
             return (
-                f"no plan: every regression needs {format_event(event)} (or another event) "
-                "that no action the agent can do or ask for achieves"
+                f"no plan: every branch needs an event that no action {self.kb.agent} can do or "
+                f"ask for achieves (most often {format_event(event)})"
             )
         return "no plan: every regression of the goal was tried"
 

@@ -177,3 +177,19 @@ def kb_a1(relocation: World) -> KnowledgeBase:
 @pytest.fixture
 def kb_a2(relocation: World) -> KnowledgeBase:
     return relocation.knowledge_base("A2")
+
+
+@pytest.fixture
+def start() -> Situation:
+    """A1 at X4, A2 at X5, "obstacle 1" at X6, "obstacle 2" at Y3."""
+    return relocation_start()
+
+
+@pytest.fixture
+def move_significance() -> Significance:
+    return MOVE
+
+
+@pytest.fixture
+def destroy_significance() -> Significance:
+    return DESTROY
