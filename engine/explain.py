@@ -47,6 +47,20 @@ def _third_person(verb: str) -> str:
     return verb + "s"
 
 
+_QUOTED = re.compile(r'"((?:[^"\\]|\\.)*)"')
+
+
+def plain(text: str) -> str:
+    """Text for a sentence: sign names without their ``.sign`` quotes, no final full stop.
+
+    Examples
+    --------
+    >>> plain('the path to "place X1" is blocked by "obstacle 1".')
+    'the path to place X1 is blocked by obstacle 1'
+    """
+    return _QUOTED.sub(lambda m: m.group(1), text).strip().rstrip(".")
+
+
 def _reading_order(name: str) -> tuple[bool, str]:
     # Subjects ("A1", "obstacle 1", "place X1") before bare state words ("empty"), so an event
     # reads "obstacle 1, empty".
@@ -172,12 +186,12 @@ def _explain_message(result: CoalitionResult, message: Message) -> str:
         + (f", so that {effect}." if effect else ".")
     ]
     if message.reason:
-        cause = f"Why: {message.reason}"
+        cause = f"Why: {plain(message.reason)}"
         detail = [_recognised_from(result.trace, o, message.sender) for o in _obstacles_in(message, None)]
         detail = [d for d in detail if d]
         lines.append(cause + (", " + "; ".join(detail) if detail else "") + ".")
     answer = "accepted" if message.accepted else "refused"
-    lines.append(f"{message.receiver} {answer}" + (f": {message.answer}." if message.answer else "."))
+    lines.append(f"{message.receiver} {answer}" + (f": {plain(message.answer)}." if message.answer else "."))
     related = [s for s in result.all_steps() if s.message_id == message.id]
     for step in related:
         if step.kind == "message":
@@ -218,14 +232,17 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
             )
             if text
         ]
-        because = f": {message.reason}" if message.reason else ""
+        because = f": {plain(message.reason)}" if message.reason else ""
         extra = (", " + "; ".join(recognised)) if recognised else ""
         if message.receiver == step.agent and step.kind not in ("message", "wait"):
-            lines[0] = f"{head} because {message.sender} asked (message {message.id}){because}{extra}."
+            # A request merged into a plan that already had the step: the request is not the cause.
+            merged = "already" in message.answer.lower()
+            link = f"; {message.sender} asked for it too" if merged else f" because {message.sender} asked"
+            lines[0] = f"{head}{link} (message {message.id}){because}{extra}."
         elif step.kind == "message":
             answer = "accepted" if message.accepted else "refused"
             lines.append(f"Why{because or ': it cannot do this itself'}{extra}.")
-            lines.append(f"{message.receiver} {answer}" + (f": {message.answer}." if message.answer else "."))
+            lines.append(f"{message.receiver} {answer}" + (f": {plain(message.answer)}." if message.answer else "."))
         else:
             lines.append(
                 f"It waits for {message.receiver}, whom it asked in message {message.id}{because}{extra}."
@@ -234,8 +251,10 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
         lines.append(f"It serves the goal event{'s' if len(step.serves) > 1 else ''} {_events_text(step.serves)}.")
     elif step.effects and step.kind != "wait":
         lines.append(f"It makes {_events_text(step.effects)} true, a condition of a later step.")
-    if step.reason and step.reason not in "\n".join(lines):
-        lines.append(f"Reason: {step.reason.rstrip('.')}.")
+    reason = plain(step.reason)
+    told = "\n".join(lines)
+    if reason and reason not in told and not (message is not None and plain(message.reason) in reason):
+        lines.append(f"Reason: {reason}.")
     regressions = _regressions(result.trace, step.trace_id)
     if regressions:
         lines.append(regressions)

@@ -267,6 +267,9 @@ KIND_LABELS: Mapping[str, tuple[str, str]] = {
     "simulation": ("simulation", "bold blue"),
 }
 
+# Candidates listed per M-step record (the chosen one is always among them).
+CANDIDATES_SHOWN = 4
+
 # Records that matter for understanding a run: never hidden inside a collapsed run of siblings.
 NOTABLE_KINDS = frozenset({"operator", "recognition", "message", "wait", "failure", "simulation"})
 
@@ -286,27 +289,37 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
     elif kind == "m_step":
         candidates = list(data.get("candidates") or ())
         chosen = data.get("chosen")
-        for index, candidate in enumerate(candidates[:limit]):
+        # The chosen candidate always shows; the others up to a few, ranked as recorded.
+        shown = list(range(min(len(candidates), CANDIDATES_SHOWN)))
+        if isinstance(chosen, int) and 0 <= chosen < len(candidates) and chosen not in shown:
+            shown = shown[:-1] + [chosen] if shown else [chosen]
+        for index in sorted(shown):
+            candidate = candidates[index]
             mark = "✔" if index == chosen else "·"
             call = format_call(str(candidate.get("action", "?")), candidate.get("args", ()))
             lines.append(f"{mark} {call}  covers {candidate.get('coverage', '?')}")
-        if len(candidates) > limit:
-            lines.append(f"… {len(candidates) - limit} more candidates")
+        if len(candidates) > len(shown):
+            lines.append(f"… {len(candidates) - len(shown)} more candidates")
         if chosen is None and candidates:
             lines.append("no candidate chosen")
         elif not candidates:
             lines.append("no candidates")
     elif kind == "a_step":
         call = format_call(str(data.get("action", "?")), data.get("args", ()))
+        helper = data.get("helper")
+        known = call in record.summary
         if data.get("meaning") == "message":
-            lines.append(f"{call}: no own meaning, ask {data.get('helper')}")
-        elif data.get("meaning"):
+            if not (known and helper and str(helper) in record.summary):
+                lines.append(f"{call}: no own meaning, ask {helper}")
+        elif data.get("meaning") and not known:
             lines.append(f"{call}: own meaning")
         if data.get("reason"):
             lines.append(f"why: {data['reason']}")
     elif kind == "p_step":
         if "action" in data:
-            lines.append("regress " + format_call(str(data["action"]), data.get("args", ())))
+            call = format_call(str(data["action"]), data.get("args", ()))
+            if call not in record.summary:
+                lines.append("regress " + call)
         if "goal" in data:
             lines.append("new goal: " + format_situation_data(data["goal"], limit))
     elif kind == "s_step":
@@ -366,9 +379,9 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
         lines.append(("ok" if data.get("ok") else "FAILED") + f", makespan {_value(data.get('makespan'))}")
         for problem in list(data.get("problems") or ())[:limit]:
             lines.append(f"problem: {problem}")
-    # A line that only repeats the headline's summary adds nothing.
+    # A line that only repeats (part of) the headline's summary adds nothing.
     summary = record.summary.strip()
-    return [line for line in lines if line and line.removeprefix("why: ").strip() != summary]
+    return [line for line in lines if line and line.removeprefix("why: ").strip() not in summary]
 
 
 def _chains(edges: Sequence[tuple[str, str, Any]], limit: int) -> list[str]:
