@@ -36,15 +36,16 @@ candidate options (exponential in the answer k only, which is small in practice)
 
 Ties among minimum sets are broken by the Theta* path length once the set is removed, then by the
 sorted ids.  The minimum sets are enumerated up to ``max_sets`` (default 64); they are evaluated in
-order of a lower bound on the path length (the straight-line distance from the start to the goal
-through the nearest cell of each obstacle of the set, which every path after removal must visit,
-since otherwise a smaller set would do), stopping as soon as that bound exceeds the best length
-found, and after at most ``max_evaluations`` (default 16) Theta* runs.
+order of a lower bound on the path length (the shortest straight-line tour from the start through
+the nearest cells of the set's obstacles, in any order, to the goal: every path after removal must
+touch each of them, since otherwise a smaller set would do), stopping as soon as that bound exceeds
+the best length found, and after at most ``max_evaluations`` (default 16) Theta* runs.
 """
 
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 from collections import deque
 from collections.abc import Iterable
@@ -54,6 +55,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sparse
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from grid.raster import Grid
 from grid.theta import theta_star
@@ -235,12 +237,16 @@ def _build_pieces(grid: Grid, start: Cell, goal: Cell, radius: float, destroyabl
     rows = np.concatenate(same_rows)
     cols = np.concatenate(same_cols)
     adjacency = sparse.coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(size, size))
-    _, component = connected_components(adjacency, directed=False)
+    n_components, component = connected_components(adjacency, directed=False)
     usable = key >= 0
-    piece_ids, compact = np.unique(component[usable], return_inverse=True)
+    # compact numbering of the components of usable cells, in order of component id (no sort)
+    used = np.zeros(n_components, dtype=bool)
+    used[component[usable]] = True
+    renumber = np.cumsum(used) - 1
+    compact = renumber[component[usable]]
     piece_of = np.full(size, -1, dtype=np.int64)
     piece_of[usable] = compact
-    n_pieces = len(piece_ids)
+    n_pieces = int(used.sum())
     piece_key = np.zeros(n_pieces, dtype=np.int64)
     piece_key[compact] = key[usable]
     m = len(destroyable)
@@ -413,16 +419,33 @@ def _minimum_sets(pieces: _Pieces, lower: int, upper: int, dt: list[float], max_
 
 
 def _length_lower_bound(grid: Grid, removed: frozenset[int], start: Cell, goal: Cell, radius: float) -> float:
-    """Every path opened by a minimum set visits a cell of each of its obstacles."""
+    """Lower bound on the path length once ``removed`` is gone.
+
+    A path opened by a *minimum* set touches a cell of each of its obstacles (else a smaller set
+    would do), so it visits them in some order: the bound is the shortest tour start -> obstacle
+    -> ... -> goal area over the orders (nearest cell centres, by KD-tree), less the slack of
+    touching a cell's square rather than its centre.
+    """
     width = grid.shape[1]
-    best = 0.0
-    for i in removed:
-        flat = grid.obstacle_cells[i]
-        ys, xs = np.divmod(flat, width)
-        via = np.hypot(xs - start[0], ys - start[1]) + np.hypot(xs - goal[0], ys - goal[1])
-        # the path only has to touch the cell's square, not its centre
-        best = max(best, float(via.min()) - math.sqrt(2.0) - radius)
-    return best
+    ids = sorted(removed)
+    half_diagonal = math.sqrt(0.5)
+    centres = {}
+    for i in ids:
+        ys, xs = np.divmod(grid.obstacle_cells[i], width)
+        centres[i] = np.stack([xs, ys], axis=1).astype(float)
+    to_start = {i: float(np.hypot(*(c - start).T).min()) for i, c in centres.items()}
+    to_goal = {i: float(np.hypot(*(c - goal).T).min()) for i, c in centres.items()}
+    if len(ids) > 4:
+        # too many orders: each obstacle alone still bounds the tour
+        return max(to_start[i] + to_goal[i] for i in ids) - 2 * half_diagonal - radius
+    trees = {i: cKDTree(c) for i, c in centres.items()}
+    between = {(a, b): float(trees[b].query(centres[a])[0].min()) for a in ids for b in ids if a < b}
+    best = _INF
+    for order in itertools.permutations(ids):
+        tour = to_start[order[0]] + to_goal[order[-1]]
+        tour += sum(between[min(a, b), max(a, b)] for a, b in zip(order, order[1:]))
+        best = min(best, tour)
+    return best - 2 * half_diagonal * len(ids) - radius
 
 
 def _obstacle(grid: Grid, i: int) -> BlockingObstacle:
