@@ -50,7 +50,8 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+import itertools
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
 import networkx as nx
@@ -268,8 +269,8 @@ class SignGraph:
     def _build(self) -> nx.DiGraph:
         nodes: dict[Node, dict[str, Any]] = {}
         edges: list[tuple[Node, Node, dict[str, Any]]] = []
-        matrix_ids = iter(range(1 << 62))
-        column_ids = iter(range(1 << 62))
+        matrix_ids = itertools.count()
+        column_ids = itertools.count()
         for scope, signs in self._scopes:
             view = self._views[scope][1]
 
