@@ -59,7 +59,7 @@ from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
-from kb import KnowledgeBase, World
+from kb import KnowledgeBase, Variable, World
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
@@ -173,8 +173,30 @@ class _Run:
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
             )
+        for agent in self.agents.values():
+            self._prune_targets(agent)
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
+
+    def _prune_targets(self, agent: _Agent) -> None:
+        """Exclude, once and for all, moves to signs that have no geometry to plan a path to.
+
+        The type test lets an obstacle sign be a ``place`` (its image links to its place), so the
+        grounder offers ``move(A1, X4, "obstacle 1")``; no path operator can go there. The target
+        variable of a move-like action is one its effects introduce (absent from its conditions).
+        """
+        for sign in agent.kb.signs:
+            if not any(m.operator is not None and m.operator.kind == "path" for m in agent.kb.own_meanings(sign.name)):
+                continue
+            for significance in sign.significance:
+                before = {f.name for c in significance.matrix.conditions for f in c if isinstance(f, Variable)}
+                after = {f.name for c in significance.matrix.effects for f in c if isinstance(f, Variable)}
+                for parameter in significance.parameters:
+                    if parameter.name not in after - before or parameter.type is None:
+                        continue
+                    for name in agent.graph.instances_of(parameter.type, agent=agent.name):
+                        if name in agent.kb and agent.kb.sign(name).geometry() is None:
+                            agent.excluded[(significance.action, ((parameter.name, name),))] = ""
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -204,7 +226,7 @@ class _Run:
             self.pma_calls += 1
             self.pma_expansions += result.expansions
             if not result.found:
-                reasons = [result.reason, *dict.fromkeys(agent.excluded.values())]
+                reasons = [result.reason, *dict.fromkeys(r for r in agent.excluded.values() if r)]
                 agent.failure = "; ".join(r for r in reasons if r)
                 self.trace.add("failure", f"{agent.name} finds no plan: {agent.failure}", parent=record,
                                agent=agent.name, reason=agent.failure)
