@@ -57,6 +57,19 @@ def test_refused_message_says_so(result) -> None:
     assert "A2 refused: A2 cannot reach obstacle 1." in text
 
 
+def test_a_merged_request_is_not_called_the_cause(result) -> None:
+    merged = replace(result.messages[0], answer="merged: A2 already plans {empty, \"obstacle 1\"}")
+    text = explain_step(replace(result, messages=(merged,)), "A2.2")
+    assert text.startswith("A2.2: A2 destroys obstacle 1 at place X6 (skill destroy); A1 asked for it too (message 1)")
+    assert "because" not in text.splitlines()[0]
+
+
+def test_sign_names_lose_their_quotes_in_sentences(result) -> None:
+    quoted = replace(result.messages[0], reason='A1\'s path to "place X1" is blocked by "obstacle 1"')
+    text = explain_step(replace(result, messages=(quoted,)), "m1")
+    assert "Why: A1's path to place X1 is blocked by obstacle 1, recognised from cells (16,5)–(16,10)." in text
+
+
 def test_unknown_step_lists_the_valid_ids(result) -> None:
     with pytest.raises(UnknownStep) as caught:
         explain_step(result, "A9.9")
