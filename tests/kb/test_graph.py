@@ -353,7 +353,8 @@ def test_long_decomposition_chains_need_no_recursion() -> None:
         (Operator("skill", "destroy"), "skill destroy"),
         (Operator("message", ""), "message"),
         (Operator("path", "lian", (("alpha", 22.5), ("smooth", True), ("ladder", (30, 45.0)))),
-         "path lian(alpha=22.5, smooth=true, ladder=(30, 45.0))"),
+         "path lian(alpha=22.5, smooth=true, ladder=(30, 45))"),
+        (Operator("path", "lian", (("alpha", 30.0), ("delta", 1e-7))), "path lian(alpha=30, delta=1e-07)"),
         (Operator("skill", "say", (("text", "hello world"),)), 'skill say(text="hello world")'),
     ],
 )
