@@ -113,7 +113,7 @@ def _format_value(value: Value) -> str:
         return quote_name(value)
     if isinstance(value, tuple):
         return "(" + ", ".join(_format_value(v) for v in value) + ")"
-    if isinstance(value, float) and value.is_integer():
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return str(int(value))  # alpha=30.0 reads as written: alpha=30
     return repr(value)
 
