@@ -383,6 +383,7 @@ class _Run:
             else:
                 agent.excluded[action.key] = (f"{agent.name} cannot reach {where} even if every destroyable obstacle "
                                               "were removed")
+            self._exclude_unreachable(agent, action, place, pose)
             return
         if outcome.status == "angle":
             tried = ", ".join(f"{a:g}" for a in outcome.tried_alphas)
@@ -390,6 +391,27 @@ class _Run:
                                           f"the angle limit (tried alpha {tried} deg)")
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
+
+    def _exclude_unreachable(self, agent: _Agent, action: GroundAction, place: str,
+                             pose: tuple[float, float]) -> None:
+        """After one ``unreachable`` move, exclude the sibling moves (same bindings but the target)
+        whose targets lie outside the region the agent could reach with every obstacle it may get
+        removed gone, so that PMA does not try them one by one."""
+        variable = next((v for v, value in action.bindings if value == place), None)
+        if variable is None:
+            return
+        component = self.ops.component(pose, self.destroyable[agent.name])
+        if component is None:
+            return
+        reason = agent.excluded[action.key]
+        for name in sorted(n for n in agent.kb.by_name if n != place):
+            geometry = agent.kb.sign(name).geometry()
+            if geometry is None:
+                continue
+            if self.ops.touches_component(component, Target.of_geometry(name, geometry)):
+                continue
+            bindings = tuple((v, name if v == variable else value) for v, value in action.bindings)
+            agent.excluded.setdefault((action.action, bindings), reason.replace(quote_name(place), quote_name(name)))
 
     # ---- messages --------------------------------------------------------------------------
 

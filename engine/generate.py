@@ -128,11 +128,9 @@ def generate_task(spec: TaskSpec) -> str:
     free_types = [usable_type(f) for f in range(free)]
     can: dict[str, str | None] = {}
     for f, name in enumerate(names[pockets:]):
-        can[name] = free_types[f]
+        can[name] = free_types[f] if usable else None
     for j in range(pockets):
-        can[names[j]] = None if j == 0 else usable_type(j + free - 1)
-    if n == 1 and usable:
-        can[names[0]] = None  # a single agent destroys every usable type (see below)
+        can[names[j]] = usable_type(j + free - 1) if j and usable else None
 
     obstacles: list[_Obstacle] = []
     walls: list[tuple[int, int, int, int]] = []

@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import shapely
+from scipy import ndimage
 
 from grid.plan import plan_path, plan_to_region
 from grid.raster import Grid, rasterize
@@ -300,6 +301,33 @@ class PathOperators:
             grid = base.without(key) if key else base
             self._grids[key] = grid
         return grid
+
+    def component(self, start: tuple[float, float], destroyable: frozenset[str] | None) -> Any:
+        """Labels of the free 4-connected region around ``start`` once every obstacle of a
+        ``destroyable`` type (all typed ones for None) is gone: ``(labels, label)`` or None when
+        the start is not free."""
+        ids = [o.id for o in self.workspace.obstacles
+               if o.type is not None and (destroyable is None or o.type in destroyable)]
+        grid = self.grid(ids)
+        labels, _ = ndimage.label(~grid.blocked)
+        x, y = self.workspace.cell_of(*start)
+        label = int(labels[y, x])
+        return None if label == 0 else (labels, label)
+
+    def touches_component(self, component: Any, target: Target) -> bool:
+        """Whether some cell near ``target`` (its geometry grown by the agent radius and two cells)
+        lies in ``component``: an over-approximation of "the target can be reached"."""
+        labels, label = component
+        reach = self.workspace.agent_radius + 2 * self.workspace.resolution
+        if target.kind == "region":
+            area = shapely.Polygon(target.vertices).buffer(reach)
+        else:
+            area = shapely.Point(target.x, target.y).buffer(target.radius + reach)
+        xmin, ymin, xmax, ymax = area.bounds
+        bx0, by0, bx1, by1 = self.workspace.bounds
+        x0, y0 = self.workspace.cell_of(max(xmin, bx0), max(ymin, by0))
+        x1, y1 = self.workspace.cell_of(min(xmax, bx1), min(ymax, by1))
+        return bool((labels[y0:y1 + 1, x0:x1 + 1] == label).any())
 
     def ids_of(self, names: Iterable[str]) -> frozenset[int]:
         """Obstacle ids of the named workspace obstacles (names that are not obstacles are ignored)."""
