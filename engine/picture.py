@@ -113,6 +113,17 @@ def _save(figure: Figure, path: Path) -> None:
         raise
 
 
+def _legend(axes: Axes) -> None:
+    # Above the plot, right-aligned: it never hides the workspace (goals often sit in a corner).
+    handles, labels = axes.get_legend_handles_labels()
+    axes.legend(handles, labels, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=max(1, len(labels)),
+                fontsize=7, frameon=False, borderaxespad=0.2, handlelength=1.5)
+
+
+def _title(axes: Axes, text: str) -> None:
+    axes.set_title(text if len(text) <= 70 else text[:67] + "…", loc="left", fontsize=9)
+
+
 def _type_colours(types: Sequence[str | None]) -> dict[str, str]:
     named = sorted({t for t in types if t is not None})
     return {t: TYPE_COLOURS[i % len(TYPE_COLOURS)] for i, t in enumerate(named)}
@@ -231,11 +242,9 @@ def draw_plan(axes: Axes, result: CoalitionResult) -> None:
                       bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"})
 
     if world.agent_names:
-        axes.legend(loc="upper right", fontsize=7, framealpha=0.85)
+        _legend(axes)
     outcome = "plan found" if result.success else f"no plan: {result.reason}"
-    if len(outcome) > 110:
-        outcome = outcome[:107] + "…"
-    axes.set_title(outcome)
+    _title(axes, outcome)
 
 
 def save_plan_picture(result: CoalitionResult, path: str | os.PathLike[str]) -> None:
@@ -268,6 +277,7 @@ def save_path_picture(
     start: tuple[float, float],
     goal: tuple[float, float],
     goal_radius: float = 0.0,
+    y_down: bool = False,
 ) -> None:
     """Draw one path query: the occupancy grid, the path, start, goal and blocking obstacles.
 
@@ -281,6 +291,8 @@ def save_path_picture(
         Output file, ``.png`` or ``.svg``.
     start, goal, goal_radius
         The query, in world coordinates.
+    y_down
+        Draw row 0 at the top, as a MovingAI map file reads (default: y grows upwards).
 
     Examples
     --------
@@ -333,7 +345,7 @@ def save_path_picture(
                   markeredgecolor="white", linestyle="none", zorder=5, label="start")
         axes.plot([goal[0]], [goal[1]], marker="*", markersize=11, color=GOAL_COLOUR,
                   markeredgecolor="black", linestyle="none", zorder=5, label="goal")
-        axes.legend(loc="upper right", fontsize=7, framealpha=0.85)
+        _legend(axes)
         result = getattr(world_path, "result", None)
         title = "path"
         if result is not None:
@@ -342,7 +354,9 @@ def save_path_picture(
                 title += f", length {float(world_path.length):.2f}, max turn {result.max_turn_deg:.1f}°"
             elif result.message:
                 title += f": {result.message}"
-        axes.set_title(title if len(title) <= 110 else title[:107] + "…")
+        _title(axes, title)
+        if y_down:
+            axes.invert_yaxis()
         _save(figure, target)
 
 

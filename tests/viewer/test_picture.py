@@ -117,3 +117,16 @@ def test_path_picture_of_a_found_path(world, tmp_path: Path) -> None:
     save_path_picture(grid, found, out, start=(5.0, 8.0), goal=(52.0, 20.0), goal_radius=3.0)
     text = " ".join(t.text or "" for t in svg_root(out).iter(f"{SVG}text"))
     assert "length" in text and "path" in text
+
+
+def test_path_picture_can_put_row_zero_on_top(world, tmp_path: Path) -> None:
+    from engine.worldgrid import workspace_of
+    from grid.plan import plan_path
+    from grid.raster import rasterize
+
+    grid = rasterize(workspace_of(world)).without([5, 6])
+    found = plan_path(grid, (5.0, 8.0), (52.0, 20.0), goal_radius=3.0)
+    up, down = tmp_path / "up.png", tmp_path / "down.png"
+    save_path_picture(grid, found, up, start=(5.0, 8.0), goal=(52.0, 20.0))
+    save_path_picture(grid, found, down, start=(5.0, 8.0), goal=(52.0, 20.0), y_down=True)
+    assert png_size(up) == png_size(down) and up.read_bytes() != down.read_bytes()
