@@ -233,13 +233,20 @@ def draw_plan(axes: Axes, result: CoalitionResult) -> None:
         axes.annotate(f"{agent} start", (start[0], start[1]), xytext=(5, -9),
                       textcoords="offset points", fontsize=7, color=colour, zorder=6)
 
+    # Messages sent from the same place share one marker; their labels stack upwards.
+    groups: dict[tuple[float, float], dict[tuple[str, str, str], list[int]]] = {}
     for message in result.messages:
-        x, y = _message_position(result, message.id, message.sender)
+        where = _message_position(result, message.id, message.sender)
+        key = (message.sender, message.receiver, message.action)
+        groups.setdefault(where, {}).setdefault(key, []).append(message.id)
+    for (x, y), by_request in groups.items():
         axes.plot([x], [y], marker="D", markersize=6, color="#ffd600", markeredgecolor="black",
                   linestyle="none", zorder=7)
-        axes.annotate(f"m{message.id}: {message.sender}→{message.receiver} {message.action}",
-                      (x, y), xytext=(6, 6), textcoords="offset points", fontsize=7, zorder=7,
-                      bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"})
+        for row, ((sender, receiver, action), ids) in enumerate(by_request.items()):
+            names = ", ".join(f"m{i}" for i in ids)
+            axes.annotate(f"{names}: {sender}→{receiver} {action}", (x, y), xytext=(6, 6 + 13 * row),
+                          textcoords="offset points", fontsize=7, zorder=7,
+                          bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"})
 
     if world.agent_names:
         _legend(axes)
