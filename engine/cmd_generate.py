@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 from engine.generate import TaskSpec, generate_task
-from signlang import fmt_text
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -17,12 +16,6 @@ def _size(text: str) -> tuple[int, int]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected W,H (two integers), got {text!r}") from None
     return width, height
-
-
-def canonical(text: str) -> str:
-    """The text as ``signworld fmt`` prints it (the generator's output is already canonical
-    in layout; this keeps it so if the pretty-printer's conventions change)."""
-    return fmt_text(text, "<generated>")
 
 
 def register(subparsers: Any) -> None:
@@ -48,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
 
     spec = TaskSpec(args.agents, args.obstacles, args.types, tuple(args.size), args.seed, args.unsolvable)
     try:
-        text = canonical(generate_task(spec))
+        text = generate_task(spec)
     except ValueError as error:
         raise UsageError(str(error)) from None
     if args.output is None:

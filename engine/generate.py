@@ -29,6 +29,7 @@ import random
 from dataclasses import dataclass
 
 from kb.situations import quote_name
+from signlang import fmt_text
 
 POCKET = 9          # pocket pitch: 8 inside + 1 roof
 POCKET_WIDTH = 8    # inside, the door wall is x in [8, 9]
@@ -216,7 +217,9 @@ def generate_task(spec: TaskSpec) -> str:
         obstacles.append(_Obstacle(f"obstacle {index}", place, f"ot{rng.randrange(k) + 1}", box))
         places.append((place, _box_text(box)))
 
-    return _render(spec, names, starts, can, walls, obstacles, places, (goal_x, goal_y, goal_r), culprit)
+    text = _render(spec, names, starts, can, walls, obstacles, places, (goal_x, goal_y, goal_r), culprit)
+    # the text is laid out as `signworld fmt` does; printing it through fmt guarantees it
+    return fmt_text(text, "<generated>")
 
 
 def _render(spec: TaskSpec, names: list[str], starts: dict[str, tuple[float, float]],

@@ -1,0 +1,60 @@
+"""Generated tasks: solvable ones are solved and pass the simulator, unsolvable ones name the obstacle."""
+
+from __future__ import annotations
+
+import json
+import re
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import signlang
+from engine.coalition import plan_coalition
+from engine.generate import TaskSpec, generate_task
+
+SLOW = settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+specs = st.builds(
+    TaskSpec,
+    agents=st.integers(1, 2),
+    obstacles=st.integers(1, 3),
+    types=st.integers(1, 2),
+    size=st.just((40, 40)),
+    seed=st.integers(0, 10_000),
+)
+
+
+@SLOW
+@given(specs)
+def test_every_solvable_task_is_solved_and_passes_the_simulation(spec: TaskSpec) -> None:
+    world = signlang.load_text(generate_task(spec), "generated.sign")
+    result = plan_coalition(world)
+    assert result.success, result.reason
+    assert result.simulation is not None and result.simulation.ok
+    assert all(result.simulation.in_goal.values())
+    destroyed = list(result.destroyed)
+    assert len(destroyed) == len(set(destroyed))  # never destroyed twice
+
+
+@SLOW
+@given(specs)
+def test_every_unsolvable_task_fails_naming_an_obstacle_nobody_can_destroy(spec: TaskSpec) -> None:
+    spec = TaskSpec(spec.agents, spec.obstacles, spec.types, spec.size, spec.seed, unsolvable=True)
+    world = signlang.load_text(generate_task(spec), "generated.sign")
+    result = plan_coalition(world)
+    assert not result.success
+    culprit = f"ot{spec.types}"
+    stuck = {o.name for o in world.workspace.obstacles if o.type == culprit}
+    named = set(re.findall(r'"(obstacle \d+)"', result.reason))
+    assert named & stuck, result.reason
+
+
+def test_chain_of_help_and_determinism() -> None:
+    text = generate_task(TaskSpec(3, 4, 2, (40, 40), 1))
+    first = plan_coalition(signlang.load_text(text, "chain.sign"))
+    assert first.success, first.reason
+    # A1 is released by A2, which A3 released first
+    pairs = {(m.sender, m.receiver, dict(m.args)["o"]) for m in first.messages if m.accepted}
+    assert ("A1", "A2", "obstacle 1") in pairs and ("A2", "A3", "obstacle 2") in pairs
+    second = plan_coalition(signlang.load_text(text, "chain.sign"))
+    assert json.dumps(first.to_dict()) == json.dumps(second.to_dict())
