@@ -8,7 +8,8 @@ Instances (deterministic, seeded):
 * ``maze``: the benchmark maze map with every component destroyable and the goal sealed in by an
   extra ring.
 
-Prints, per instance: queries, median and max time of ``blocking_obstacles`` (pieces, exact search
+Prints, per instance: queries, median and max wall-clock time (and CPU time, the machine may be
+shared) of ``blocking_obstacles`` (pieces, exact search
 and the Theta* tie-break included), the size of the answer, and the ratio of the median to 1 s.
 Run: ``python bench/bench_blocking.py``.
 """
@@ -82,20 +83,24 @@ def free_starts(grid: Grid, count: int, seed: int) -> list[tuple[int, int]]:
     return [(int(xs[i]), int(ys[i])) for i in pick]
 
 
-def timed(grid: Grid, starts: list[tuple[int, int]], goal: tuple[int, int], **options: object) -> tuple[list[float], list[int]]:
+def timed(grid: Grid, starts: list[tuple[int, int]], goal: tuple[int, int], **options: object) -> tuple[list[float], list[float], list[int]]:
     times, sizes = [], []
+    cpu = []
     for start in starts:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         report = blocking_obstacles(grid, start, goal, **options)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         sizes.append(len(report.obstacles) if report.reachable_without else -1)
-    return times, sizes
+    return times, cpu, sizes
 
 
-def show(name: str, times: list[float], sizes: list[int], extra: str = "") -> None:
+def show(name: str, measured: tuple[list[float], list[float], list[int]], extra: str = "") -> None:
+    times, cpu, sizes = measured
     median = statistics.median(times)
     print(
         f"{name:<34} queries {len(times):>2}  median {median:.3f} s  max {max(times):.3f} s  "
+        f"(cpu median {statistics.median(cpu):.3f} s, max {max(cpu):.3f} s)  "
         f"answer sizes {sorted(set(sizes))}  median/1s {median:.2f}{extra}"
     )
 
@@ -108,11 +113,10 @@ def main() -> None:
         build = time.perf_counter() - t0
         starts = free_starts(grid, 10, seed=3)
         blocking_obstacles(grid, starts[0], goal)  # warm the JIT (Theta*) once
-        times, sizes = timed(grid, starts, goal)
+        measured = timed(grid, starts, goal)
         overlap = int((grid.count > 1).sum())
-        show(f"rings, 500 obstacles, r={radius:g}", times, sizes, f"  (rasterise {build:.2f} s, {overlap} overlap cells)")
-        times, sizes = timed(grid, starts, goal, destroyable_types={"ot1"})
-        show(f"rings, only ot1 destroyable, r={radius:g}", times, sizes)
+        show(f"rings, 500 obstacles, r={radius:g}", measured, f"  (rasterise {build:.2f} s, {overlap} overlap cells)")
+        show(f"rings, only ot1 destroyable, r={radius:g}", timed(grid, starts, goal, destroyable_types={"ot1"}))
     blocked = read_map(BENCH / "maze512_p16w4.map")
     gy, gx = 233, 248
     sealed = blocked.copy()
@@ -120,8 +124,7 @@ def main() -> None:
     sealed[gy - 6 : gy + 7, gx - 6 : gx + 7] = False
     grid = grid_from_blocked(sealed, destroyable=True)
     starts = free_starts(grid, 10, seed=5)
-    times, sizes = timed(grid, starts, (gx, gy))
-    show(f"maze512 sealed goal, {len(grid.workspace.obstacles)} obstacles", times, sizes)
+    show(f"maze512 sealed goal, {len(grid.workspace.obstacles)} obstacles", timed(grid, starts, (gx, gy)))
 
 
 if __name__ == "__main__":

@@ -318,7 +318,15 @@ def polygon_cells(workspace: Workspace, geometry: shapely.Geometry) -> np.ndarra
         x0 = xmin + cx[rest] * res
         y0 = ymin + cy[rest] * res
         boxes = shapely.box(x0, y0, x0 + res, y0 + res)
-        hit[rest] = shapely.intersects(geometry, boxes) & ~shapely.touches(geometry, boxes)
+        meets = shapely.intersects(geometry, boxes)
+        rest, x0, y0, boxes = rest[meets], x0[meets], y0[meets], boxes[meets]
+        # a corner strictly inside settles it cheaply; only the others need the costlier touches
+        corner = np.zeros(len(rest), dtype=bool)
+        for dx, dy in ((0, 0), (res, 0), (0, res), (res, res)):
+            corner |= shapely.contains_xy(geometry, x0 + dx, y0 + dy)
+        unsure = np.flatnonzero(~corner)
+        corner[unsure] = ~shapely.touches(geometry, boxes[unsure])
+        hit[rest] = corner
     flat = cy[hit].astype(np.int64) * width + cx[hit]
     return np.sort(flat)
 
