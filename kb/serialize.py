@@ -262,13 +262,12 @@ def _describe(value: Json) -> str:
     return f"{kind} {text if len(text) <= 40 else text[:37] + '...'}"
 
 
-def _object(data: Json, path: Path, required: Sequence[str], optional: Sequence[str] = ()) -> dict[str, Json]:
+def _object(data: Json, path: Path, required: Sequence[str], allowed: Sequence[str]) -> dict[str, Json]:
     if not isinstance(data, dict):
         raise _fail(path, f"expected an object, got {_describe(data)}")
     for key in required:
         if key not in data:
             raise _fail(path, f"missing {key!r}")
-    allowed = (*required, *optional)
     for key in data:
         if key not in allowed:
             raise _fail(path, f"unknown key {key!r} (expected {', '.join(map(repr, allowed))})")
@@ -278,16 +277,23 @@ def _object(data: Json, path: Path, required: Sequence[str], optional: Sequence[
 Reader = Callable[[Json, Path], Any]
 
 
-def _read(data: Json, path: Path, factory: Callable[..., T], required: Mapping[str, Reader],
-          optional: Mapping[str, Reader] = {}) -> T:
-    """Reads a JSON object into ``factory(**fields)``; absent optional keys get the model default."""
-    obj = _object(data, path, tuple(required), tuple(optional))
-    readers = {**required, **optional}
-    fields = {key: readers[key](value, (path, key)) for key, value in obj.items()}
-    try:
-        return factory(**fields)
-    except ValueError as error:  # the model's own checks, e.g. a meaning needs an operator or steps
-        raise _fail(path, str(error)) from None
+def _object_reader(factory: Callable[..., T], required: Mapping[str, Reader],
+                   optional: Mapping[str, Reader] | None = None) -> Callable[[Json, Path], T]:
+    """A reader of a JSON object into ``factory(**fields)``; absent optional keys get the
+    model's defaults, because only the keys present are passed."""
+    readers = {**required, **(optional or {})}
+    required_keys = tuple(required)
+    allowed = tuple(readers)
+
+    def read(data: Json, path: Path) -> T:
+        obj = _object(data, path, required_keys, allowed)
+        fields = {key: readers[key](value, (path, key)) for key, value in obj.items()}
+        try:
+            return factory(**fields)
+        except ValueError as error:  # the model's own checks: a meaning needs an operator or steps
+            raise _fail(path, str(error)) from None
+
+    return read
 
 
 def _string(data: Json, path: Path) -> str:
@@ -328,58 +334,6 @@ def _array_of(item: Callable[[Json, Path], T], length: int | None = None) -> Cal
 
 def _optional(read: Callable[[Json, Path], T]) -> Callable[[Json, Path], T | None]:
     return lambda data, path: None if data is None else read(data, path)
-
-
-def world_from_json(data: Json) -> World:
-    """The world described by JSON data written by :func:`world_to_json`.
-
-    Parameters
-    ----------
-    data : object
-        Parsed JSON (a dict).
-
-    Returns
-    -------
-    World
-
-    Raises
-    ------
-    ValueError
-        The data is not a ``signworld-world`` object; the message starts with the JSON path.
-
-    Examples
-    --------
-    >>> world_from_json({"format": "signworld-world", "version": 1, "signs": [{"name": "agent"}]}).signs
-    (Sign(name='agent', isa=(), image=(), significance=(), meanings=()),)
-    >>> world_from_json({"format": "signworld-world", "version": 1, "signs": [{"isa": []}]})
-    Traceback (most recent call last):
-    ...
-    ValueError: signs[0]: missing 'name'
-    """
-    return _read(data, None, _world, {"format": _format_in, "version": _version_in,
-                                    "signs": _array_of(_sign_in)}, {
-        "agents": _array_of(_agent_in),
-        "specific": _array_of(_specific_in),
-        "workspace": _optional(_workspace_in),
-        "goal": _array_of(_event_in),
-        "facts": _array_of(_event_in),
-    })
-
-
-def _world(format: str, version: int, **fields: Any) -> World:
-    return World(**fields)
-
-
-def _format_in(data: Json, path: Path) -> str:
-    if data != FORMAT:
-        raise _fail(path, f"expected {FORMAT!r}, got {_describe(data)}")
-    return FORMAT
-
-
-def _version_in(data: Json, path: Path) -> int:
-    if isinstance(data, bool) or data != VERSION:
-        raise _fail(path, f"unsupported version {_describe(data)} (this reader knows {VERSION})")
-    return VERSION
 
 
 def loads(text: str) -> World:
@@ -486,78 +440,96 @@ def _pair_in(data: Json, path: Path) -> tuple[str, Value]:
 _pairs_in = _array_of(_pair_in)
 
 
-def _matrix_in(data: Json, path: Path) -> CausalMatrix:
-    return _read(data, path, CausalMatrix, {"conditions": _array_of(_column_in)},
-                 {"effects": _array_of(_column_in), "procedural": _boolean})
-
-
-def _parameter_in(data: Json, path: Path) -> Parameter:
-    return _read(data, path, Parameter, {"name": _string}, {"type": _optional_string})
-
-
-def _constraint_in(data: Json, path: Path) -> Constraint:
-    return _read(data, path, Constraint, {"variable": _string, "type": _string})
-
-
-def _significance_in(data: Json, path: Path) -> Significance:
-    return _read(data, path, Significance, {"action": _string, "matrix": _matrix_in},
-                 {"parameters": _array_of(_parameter_in)})
-
-
-def _operator_in(data: Json, path: Path) -> Operator:
-    return _read(data, path, Operator, {"kind": _string, "name": _string}, {"arguments": _pairs_in})
-
-
-def _call_in(data: Json, path: Path) -> ActionCall:
-    return _read(data, path, ActionCall, {"action": _string}, {"arguments": _column_in})
-
-
-def _meaning_in(data: Json, path: Path) -> Meaning:
-    return _read(data, path, Meaning, {"agent": _string, "action": _string}, {
-        "parameters": _array_of(_parameter_in),
-        "constraints": _array_of(_constraint_in),
-        "operator": _optional(_operator_in),
-        "steps": _array_of(_call_in),
-        "matrix": _optional(_matrix_in),
-    })
-
-
-def _sign_in(data: Json, path: Path) -> Sign:
-    return _read(data, path, Sign, {"name": _string}, {
-        "isa": _array_of(_string),
-        "image": _array_of(_matrix_in),
-        "significance": _array_of(_significance_in),
-        "meanings": _array_of(_meaning_in),
-    })
-
-
-def _capability_in(data: Json, path: Path) -> Capability:
-    return _read(data, path, Capability, {"action": _string},
-                 {"constraints": _array_of(_constraint_in)})
-
-
-def _agent_in(data: Json, path: Path) -> AgentSpec:
-    return _read(data, path, AgentSpec, {"name": _string, "start": _string, "position": _vertex_in},
-                 {"capabilities": _array_of(_capability_in), "parameters": _pairs_in})
-
-
-def _specific_in(data: Json, path: Path) -> tuple[str, tuple[Sign, ...]]:
-    return _read(data, path, lambda agent, signs: (agent, signs),
-                 {"agent": _string, "signs": _array_of(_sign_in)})
-
-
-def _obstacle_in(data: Json, path: Path) -> WorkspaceObstacle:
-    return _read(data, path, WorkspaceObstacle, {"polygon": _polygon_in},
-                 {"type": _optional_string, "name": _optional_string})
-
-
-def _workspace_in(data: Json, path: Path) -> WorkspaceSpec:
-    return _read(data, path, WorkspaceSpec, {"bounds": _array_of(_number, 4)}, {
-        "resolution": _number, "agent_radius": _number, "obstacles": _array_of(_obstacle_in)})
+_matrix_in = _object_reader(CausalMatrix, {"conditions": _array_of(_column_in)},
+                           {"effects": _array_of(_column_in), "procedural": _boolean})
+_parameter_in = _object_reader(Parameter, {"name": _string}, {"type": _optional_string})
+_constraint_in = _object_reader(Constraint, {"variable": _string, "type": _string})
+_significance_in = _object_reader(Significance, {"action": _string, "matrix": _matrix_in},
+                                  {"parameters": _array_of(_parameter_in)})
+_operator_in = _object_reader(Operator, {"kind": _string, "name": _string}, {"arguments": _pairs_in})
+_call_in = _object_reader(ActionCall, {"action": _string}, {"arguments": _column_in})
+_meaning_in = _object_reader(Meaning, {"agent": _string, "action": _string}, {
+    "parameters": _array_of(_parameter_in),
+    "constraints": _array_of(_constraint_in),
+    "operator": _optional(_operator_in),
+    "steps": _array_of(_call_in),
+    "matrix": _optional(_matrix_in),
+})
+_sign_in = _object_reader(Sign, {"name": _string}, {
+    "isa": _array_of(_string),
+    "image": _array_of(_matrix_in),
+    "significance": _array_of(_significance_in),
+    "meanings": _array_of(_meaning_in),
+})
+_capability_in = _object_reader(Capability, {"action": _string},
+                                {"constraints": _array_of(_constraint_in)})
+_agent_in = _object_reader(AgentSpec, {"name": _string, "start": _string, "position": _vertex_in},
+                           {"capabilities": _array_of(_capability_in), "parameters": _pairs_in})
+_specific_in = _object_reader(lambda agent, signs: (agent, signs),
+                              {"agent": _string, "signs": _array_of(_sign_in)})
+_obstacle_in = _object_reader(WorkspaceObstacle, {"polygon": _polygon_in},
+                              {"type": _optional_string, "name": _optional_string})
+_workspace_in = _object_reader(WorkspaceSpec, {"bounds": _array_of(_number, 4)}, {
+    "resolution": _number, "agent_radius": _number, "obstacles": _array_of(_obstacle_in)})
 
 
 def _event_in(data: Json, path: Path) -> Event:
     return frozenset(_array(data, path, _string))
+
+
+def _format_in(data: Json, path: Path) -> str:
+    if data != FORMAT:
+        raise _fail(path, f"expected {FORMAT!r}, got {_describe(data)}")
+    return FORMAT
+
+
+def _version_in(data: Json, path: Path) -> int:
+    if isinstance(data, bool) or data != VERSION:
+        raise _fail(path, f"unsupported version {_describe(data)} (this reader knows {VERSION})")
+    return VERSION
+
+
+def _world(format: str, version: int, **fields: Any) -> World:  # noqa: A002 (the JSON key)
+    return World(**fields)
+
+
+_world_in = _object_reader(_world, {"format": _format_in, "version": _version_in,
+                                    "signs": _array_of(_sign_in)}, {
+    "agents": _array_of(_agent_in),
+    "specific": _array_of(_specific_in),
+    "workspace": _optional(_workspace_in),
+    "goal": _array_of(_event_in),
+    "facts": _array_of(_event_in),
+})
+
+
+def world_from_json(data: Json) -> World:
+    """The world described by JSON data written by :func:`world_to_json`.
+
+    Parameters
+    ----------
+    data : object
+        Parsed JSON (a dict).
+
+    Returns
+    -------
+    World
+
+    Raises
+    ------
+    ValueError
+        The data is not a ``signworld-world`` object; the message starts with the JSON path.
+
+    Examples
+    --------
+    >>> world_from_json({"format": "signworld-world", "version": 1, "signs": [{"name": "agent"}]}).signs
+    (Sign(name='agent', isa=(), image=(), significance=(), meanings=()),)
+    >>> world_from_json({"format": "signworld-world", "version": 1, "signs": [{"isa": []}]})
+    Traceback (most recent call last):
+    ...
+    ValueError: signs[0]: missing 'name'
+    """
+    return _world_in(data, None)
 
 
 __all__ = ["FORMAT", "VERSION", "dumps", "loads", "world_from_json", "world_to_json"]
