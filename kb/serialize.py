@@ -336,49 +336,6 @@ def _optional(read: Callable[[Json, Path], T]) -> Callable[[Json, Path], T | Non
     return lambda data, path: None if data is None else read(data, path)
 
 
-def loads(text: str) -> World:
-    """The world in JSON text written by :func:`dumps`.
-
-    Parameters
-    ----------
-    text : str
-        JSON text.
-
-    Returns
-    -------
-    World
-
-    Raises
-    ------
-    ValueError
-        Invalid JSON (with line and column), a duplicate key, or a wrong ``signworld-world``.
-
-    Examples
-    --------
-    >>> world = loads('{"format": "signworld-world", "version": 1, "signs": [], "goal": [["A1", "X1"]]}')
-    >>> [sorted(fact) for fact in world.goal]
-    [['A1', 'X1']]
-    """
-    try:
-        data = json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
-    except json.JSONDecodeError as error:
-        raise ValueError(f"line {error.lineno} column {error.colno}: invalid JSON: {error.msg}") from None
-    return world_from_json(data)
-
-
-def _no_duplicates(pairs: list[tuple[str, Json]]) -> dict[str, Json]:
-    result: dict[str, Json] = {}
-    for key, value in pairs:
-        if key in result:
-            raise ValueError(f"invalid JSON: duplicate key {key!r} in an object")
-        result[key] = value
-    return result
-
-
-def _no_constant(name: str) -> Json:
-    raise ValueError(f"invalid JSON: {name} is not a number")
-
-
 def _feature_in(data: Json, path: Path) -> Feature:
     if not isinstance(data, dict) or len(data) != 1:
         raise _fail(path, "expected a feature: an object with one key of "
@@ -530,6 +487,49 @@ def world_from_json(data: Json) -> World:
     ValueError: signs[0]: missing 'name'
     """
     return _world_in(data, None)
+
+
+def loads(text: str) -> World:
+    """The world in JSON text written by :func:`dumps`.
+
+    Parameters
+    ----------
+    text : str
+        JSON text.
+
+    Returns
+    -------
+    World
+
+    Raises
+    ------
+    ValueError
+        Invalid JSON (with line and column), a duplicate key, or a wrong ``signworld-world``.
+
+    Examples
+    --------
+    >>> world = loads('{"format": "signworld-world", "version": 1, "signs": [], "goal": [["A1", "X1"]]}')
+    >>> [sorted(fact) for fact in world.goal]
+    [['A1', 'X1']]
+    """
+    try:
+        data = json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"line {error.lineno} column {error.colno}: invalid JSON: {error.msg}") from None
+    return world_from_json(data)
+
+
+def _no_duplicates(pairs: list[tuple[str, Json]]) -> dict[str, Json]:
+    result: dict[str, Json] = {}
+    for key, value in pairs:
+        if key in result:
+            raise ValueError(f"invalid JSON: duplicate key {key!r} in an object")
+        result[key] = value
+    return result
+
+
+def _no_constant(name: str) -> Json:
+    raise ValueError(f"invalid JSON: {name} is not a number")
 
 
 __all__ = ["FORMAT", "VERSION", "dumps", "loads", "world_from_json", "world_to_json"]
