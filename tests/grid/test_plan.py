@@ -140,3 +140,13 @@ def test_found_iff_connected(boxes: list, start: tuple, goal: tuple, algorithm: 
     else:
         assert out.status == "blocked" and out.blocking is not None
         assert out.blocking.reachable_without and 1 <= len(out.blocking.obstacles)
+
+
+def test_package_exports_resolve() -> None:
+    import grid
+
+    for name in grid.__all__:
+        assert getattr(grid, name) is not None
+    assert grid.plan_path is plan_path
+    with pytest.raises(AttributeError):
+        getattr(grid, "no_such_name")
