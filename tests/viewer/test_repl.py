@@ -195,3 +195,28 @@ def test_cli_explain(tmp_path: Path) -> None:
     again = run_cli(["explain", str(EXAMPLE), step], "", tmp_path)
     assert again.returncode == 0, again.stderr
     assert again.stdout.startswith(f"{step}: ")
+
+
+def completions(shell: Shell, text: str) -> list[str]:
+    from prompt_toolkit.completion import CompleteEvent
+    from prompt_toolkit.document import Document
+
+    from engine.repl import _Completer
+
+    found = _Completer(shell.repl).get_completions(Document(text), CompleteEvent(completion_requested=True))
+    return [c.text for c in found]
+
+
+def test_completion_of_commands_signs_agents_and_steps(shell: Shell, result) -> None:
+    assert completions(shell, "be") == ["beliefs"]
+    assert set(completions(shell, "")) == set(shell.repl.commands)
+    assert completions(shell, "show place X") == ["place X1", "place X4", "place X5", "place X6"]
+    assert completions(shell, 'show "obst') == ["obstacle", "obstacle 1", "obstacle 2", "obstacle_type"]
+    assert completions(shell, "beliefs ") == ["A1", "A2"]
+    assert completions(shell, "path A2 place Y") == ["place Y3"]
+    assert completions(shell, "path A") == ["A1", "A2"]
+    assert completions(shell, "recognize point(1, 2) o") == ["obstacle", "obstacle 1", "obstacle 2", "obstacle_type", "ot1"]
+    assert completions(shell, "explain A") == []  # nothing planned yet
+    shell.repl.result = result
+    assert completions(shell, "explain A2") == ["A2.1", "A2.2", "A2.3"]
+    assert completions(shell, "agents x") == []
