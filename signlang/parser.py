@@ -17,9 +17,13 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any
 
 from lark import Lark, Token, Transformer, v_args
+from lark.lexer import Lexer
+from lark.parsers.lalr_analysis import Shift as _SHIFT
+from lark.utils import TextSlice
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from signlang import ast
@@ -45,7 +49,12 @@ _WORDS = {
 
 
 def _unquote(token: str) -> str:
-    return _ESCAPE.sub(r"\1", token[1:-1])
+    body = token[1:-1]
+    return _ESCAPE.sub(_escaped, body) if "\\" in body else body
+
+
+def _escaped(match: re.Match[str]) -> str:
+    return match.group(1)
 
 
 def _number(token: str) -> int | float:
@@ -258,13 +267,86 @@ class ToAst(Transformer):
         return statements
 
 
+class SignLexer(Lexer):
+    """A contextual lexer in one compiled regular expression, built from the grammar's terminals.
+
+    Lark's contextual lexer tries one pattern set per parser state; here a single alternation
+    scans everything and a word that spells a keyword becomes that keyword only when the parser's
+    current state accepts it (so ``agent`` is a keyword in ``agent A1 {`` and a sign name in
+    ``sign agent``), which is what the contextual lexer does, several times faster.
+    """
+
+    __future_interface__ = 2
+
+    def __init__(self, lexer_conf: Any) -> None:
+        words = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+        self.keywords: dict[str, str] = {}
+        literals: list[tuple[str, str]] = []
+        patterns: list[tuple[str, str]] = []
+        for terminal in lexer_conf.terminals:
+            if terminal.name in lexer_conf.ignore:
+                continue
+            if terminal.pattern.type == "str":
+                if words.match(terminal.pattern.value):
+                    self.keywords[terminal.pattern.value] = terminal.name
+                else:
+                    literals.append((terminal.name, re.escape(terminal.pattern.value)))
+            else:
+                patterns.append((terminal.name, terminal.pattern.to_regexp()))
+        ignored = [
+            t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore
+        ]
+        literals.sort(key=lambda item: -len(item[1]))  # "=>" before "="
+        alternatives = [f"(?P<_IGNORE>{'|'.join(ignored)})"] + [
+            f"(?P<{name}>{pattern})" for name, pattern in patterns + literals
+        ]
+        self.scanner = re.compile("|".join(alternatives))
+
+    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
+        source = lexer_state.text
+        text = source.text if isinstance(source, TextSlice) else source
+        start = source.start if isinstance(source, TextSlice) else 0
+        end = source.end if isinstance(source, TextSlice) else len(text)
+        match = self.scanner.match
+        keywords = self.keywords
+        states = parser_state.parse_conf.parse_table.states
+        stack = parser_state.state_stack
+        line = text.count("\n", 0, start) + 1
+        line_start = text.rfind("\n", 0, start) + 1
+        pos = start
+        while pos < end:
+            found = match(text, pos, end)
+            if found is None:
+                accepted = {t for t in states[stack[-1]] if t.isupper()}
+                raise UnexpectedCharacters(
+                    text, pos, line, pos - line_start + 1, allowed=accepted, state=parser_state
+                )
+            kind = found.lastgroup
+            stop = found.end()
+            if kind == "_IGNORE":
+                newlines = text.count("\n", pos, stop)
+                if newlines:
+                    line += newlines
+                    line_start = text.rfind("\n", pos, stop) + 1
+                pos = stop
+                continue
+            value = found.group()
+            if kind == "NAME":
+                keyword = keywords.get(value)
+                if keyword is not None and keyword in states[stack[-1]]:
+                    kind = keyword
+            column = pos - line_start + 1
+            yield Token(kind, value, pos, line, column, line, column + stop - pos, stop)
+            pos = stop
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
     # Built once per process: the LALR tables take ~0.1 s, parsing then needs no rebuilding.
     return Lark(
         GRAMMAR_PATH.read_text(encoding="utf-8"),
         parser="lalr",
-        lexer="contextual",
+        lexer=SignLexer,
         transformer=ToAst(visit_tokens=False),
         maybe_placeholders=True,
     )
@@ -378,8 +460,99 @@ def _blank_lines(text: str) -> frozenset[int]:
     )
 
 
+class _Token(str):
+    """A token for the fast path: the text plus what the transformer reads (type and position)."""
+
+    __slots__ = ("type", "line", "column", "end_line")
+
+
+@lru_cache(maxsize=1)
+def _tables() -> tuple[Any, Any, Any, Any]:
+    """Lark's LALR tables and rule callbacks (the transformer, child filters, placeholders)."""
+    lark = _parser()
+    parser = lark.parser.parser.parser  # frontend -> LALR_Parser -> _Parser
+    table = parser.parse_table
+    # Plain-str keys (lark's are partly Token objects, whose __eq__ is slow) and, for reductions,
+    # (callback, length of the right-hand side, name of the left-hand side).
+    states: dict[Any, dict[str, tuple[bool, Any]]] = {}
+    for state, actions in table.states.items():
+        states[state] = {
+            str(symbol): (True, arg) if action is _SHIFT
+            else (False, (parser.callbacks[arg], len(arg.expansion), str(arg.origin.name)))
+            for symbol, (action, arg) in actions.items()
+        }
+    return states, table.start_states["start"], table.end_states["start"], None
+
+
+def _fast_parse(text: str) -> tuple[ast.Statement, ...] | None:
+    """The statements of ``text``, by a fused scanner + LALR loop over lark's own tables.
+
+    Same tokens (:class:`SignLexer`), same tables and callbacks as the lark parser, without the
+    per-token generator, token class and parser-state overhead (about twice as fast). Returns None
+    at the first syntax problem: the lark parser then re-parses to produce its exact error.
+    """
+    states, start_state, end_state, _ = _tables()
+    lexer = _parser().parser.lexer
+    match, keywords = lexer.scanner.match, lexer.keywords
+    stack = [start_state]
+    values: list[Any] = []
+    pos, end, line, line_start = 0, len(text), 1, 0
+    new = str.__new__
+    while True:
+        if pos < end:
+            found = match(text, pos)
+            if found is None:
+                return None
+            kind = found.lastgroup
+            stop = found.end()
+            if kind == "_IGNORE":
+                newlines = text.count("\n", pos, stop)
+                if newlines:
+                    line += newlines
+                    line_start = text.rfind("\n", pos, stop) + 1
+                pos = stop
+                continue
+            token = new(_Token, found.group())
+            if kind == "NAME":
+                keyword = keywords.get(token)
+                if keyword is not None and keyword in states[stack[-1]]:
+                    kind = keyword
+            token.type, token.line, token.end_line = kind, line, line
+            token.column = pos - line_start + 1
+            pos = stop
+        else:
+            kind, token = "$END", None
+        while True:
+            action = states[stack[-1]].get(kind)
+            if action is None:
+                return None
+            shift, arg = action
+            if shift:
+                if token is None:
+                    return None
+                stack.append(arg)
+                values.append(token)
+                break
+            callback, size, origin = arg
+            if size:
+                children = values[-size:]
+                del stack[-size:]
+                del values[-size:]
+            else:
+                children = []
+            value = callback(children)
+            goto = states[stack[-1]][origin][1]
+            stack.append(goto)
+            values.append(value)
+            if token is None and goto == end_state:
+                return values[-1]
+
+
 def _parse_statements(text: str) -> tuple[ast.Statement, ...]:
-    return _parser().parse(text)
+    statements = _fast_parse(text)
+    if statements is None:
+        statements = _parser().parse(text)  # raises the syntax error with lark's context
+    return statements
 
 
 def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagnostic]]:

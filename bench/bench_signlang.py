@@ -1,0 +1,136 @@
+"""Benchmark of the ``.sign`` front end: parse + check + build of generated worlds.
+
+Generates worlds of 1,000 / 10,000 / 50,000 signs in memory (places with points, circles and
+polygons, typed obstacle signs, actions with significances, agents with meanings, a goal) in the
+canonical layout, then prints per size: lines, signs, median seconds of ``load_text`` over a few
+runs, lines per second, and the peak memory of one run measured separately with tracemalloc
+(tracing slows Python down, so it is not timed). Targets: >= 30,000 lines/s end to end; 10,000
+signs in < 2 s and < 200 MB.
+
+Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+import tracemalloc
+
+from signlang import fmt_text, load_text
+
+
+def generate(signs: int, agents: int = 8) -> str:
+    """Canonical ``.sign`` text of a world with about ``signs`` signs (deterministic).
+
+    Examples
+    --------
+    >>> "agent A1" in generate(100)
+    True
+    """
+    side = 10_000
+    lines = [
+        "workspace {",
+        f"  bounds (0, 0) ({side}, {side})",
+        "  resolution 1.0",
+        "  agent_radius 0.4",
+        "  wall polygon((0, 0), (10, 0), (10, 1), (0, 1))",
+        "}",
+        "",
+        "sign agent",
+        "sign place",
+        "sign obstacle",
+        "sign empty",
+        "sign obstacle_type",
+    ]
+    types = 20
+    lines += [f"sign ot{t} : obstacle_type" for t in range(types)]
+    lines += [
+        "",
+        "sign move {",
+        "  significance (?a: agent, ?from: place, ?to: place) {",
+        "    ?a, ?from => ?a, ?to",
+        "  }",
+        "}",
+        "",
+        "sign destroy {",
+        "  significance (?a: agent, ?o: obstacle, ?p: place) {",
+        "    ?a, ?p | ?o, ?p => ?a, ?p | ?o, empty",
+        "  }",
+        "}",
+        "",
+    ]
+    made = 5 + types + 2 + agents
+    index = 0
+    while made < signs:
+        # One block: 2 point places, 1 circle place, 1 polygon place with its obstacle, 1 action.
+        x, y = 20 + (index * 37) % (side - 40), 20 + (index * 53) % (side - 40)
+        lines += [
+            f'sign "place P{index}" : place {{ image {{ point({x}, {y}) }} }}',
+            f'sign "place Q{index}" : place {{ image {{ point({x + 5}, {y + 1}) }} }}',
+            f'sign "area C{index}" : place {{ image {{ circle({x + 2}, {y + 9}, 1.5) }} }}',
+            f'sign "door D{index}" : place {{ image {{ polygon(({x + 8}, {y}), ({x + 9}, {y}), ({x + 9}, {y + 4}), ({x + 8}, {y + 4})) }} }}',
+            f'sign "obstacle O{index}" : obstacle {{ image {{ "door D{index}" | ot{index % types} }} }}',
+            "",
+            f'sign "act {index}" {{',
+            f"  significance (?a: agent, ?p: place) {{",
+            f'    ?a, ?p => ?a, "place P{index}"',
+            "  }",
+            "}",
+            "",
+        ]
+        made += 6
+        index += 1
+    for a in range(agents):
+        lines += [
+            f"agent A{a + 1} : agent {{",
+            f"  at point({5 + a}, 5000)",
+            "  param max_depth = 10",
+            "  meaning move { path lian(alpha = 30, delta = 4) }",
+            f"  meaning destroy where ?o : ot{a % types} {{ skill destroy }}",
+            "}",
+            "",
+        ]
+    lines.append("goal { " + ", ".join(f"A{a + 1}" for a in range(agents)) + ', "place P0" }')
+    return "\n".join(lines) + "\n"
+
+
+def measure(text: str, repeat: int) -> tuple[float, int, int]:
+    """(median seconds, number of signs, peak bytes) of loading ``text``."""
+    times = []
+    world = None
+    for _ in range(repeat):
+        started = time.perf_counter()
+        world = load_text(text, "bench.sign")
+        times.append(time.perf_counter() - started)
+    assert world is not None
+    count = len(world.signs) + sum(len(s) for _, s in world.specific)
+    tracemalloc.start()
+    load_text(text, "bench.sign")
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return statistics.median(times), count, peak
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", default="1000,10000,50000", help="comma-separated sign counts")
+    parser.add_argument("--repeat", type=int, default=3, help="timed runs per size (median)")
+    args = parser.parse_args()
+    load_text("sign warm_up", "warm.sign")  # builds the LALR parser once, as any process does
+    print(f"{'signs':>8} {'lines':>8} {'seconds':>9} {'lines/s':>9} {'peak MB':>8} {'fmt s':>7}")
+    for size in (int(s) for s in args.sizes.split(",")):
+        text = generate(size)
+        lines = text.count("\n")
+        seconds, count, peak = measure(text, args.repeat)
+        started = time.perf_counter()
+        assert fmt_text(text) == text  # the generated text is canonical
+        fmt_seconds = time.perf_counter() - started
+        print(
+            f"{count:>8} {lines:>8} {seconds:>9.3f} {lines / seconds:>9.0f} "
+            f"{peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
