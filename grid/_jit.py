@@ -2,8 +2,8 @@
 
 Every compiled grid module imports ``njit`` from here, so that ``NUMBA_CACHE_DIR`` is set before
 numba reads its configuration.  The cache goes to ``$SIGNWORLD_CACHE_DIR/numba`` when that variable
-is set, else ``$XDG_CACHE_HOME/signworld/numba``, else ``~/.cache/signworld/numba``; an explicit
-``NUMBA_CACHE_DIR`` always wins.
+is set, else ``$XDG_CACHE_HOME/signworld/numba``, else ``~/.cache/signworld/numba``, in a subfolder
+keyed on the kernel sources (:func:`source_key`); an explicit ``NUMBA_CACHE_DIR`` always wins.
 
 Examples
 --------
@@ -17,6 +17,7 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 
@@ -37,8 +38,32 @@ def cache_dir() -> Path:
     return base / "signworld" / "numba"
 
 
+KERNEL_SOURCES: tuple[str, ...] = ("_jit.py", "los.py", "search.py", "lian.py")
+
+
+def source_key() -> str:
+    """Short key of the state (size, mtime) of the files that define compiled kernels.
+
+    numba checks only the defining file of a cached kernel, not the files of the kernels it
+    inlines (LIAN inlines the heap and the line of sight); keying the cache folder on all kernel
+    sources makes an edit of any of them recompile everything.
+
+    Examples
+    --------
+    >>> len(source_key())
+    12
+    """
+    digest = hashlib.sha1()
+    here = Path(__file__).resolve().parent
+    for name in KERNEL_SOURCES:
+        path = here / name
+        st = path.stat()
+        digest.update(f"{path.name}:{st.st_size}:{st.st_mtime_ns};".encode())
+    return digest.hexdigest()[:12]
+
+
 # Must happen before the first `import numba` anywhere in the process to take effect.
-os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
+os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
 from typing import Any, Callable  # noqa: E402
 

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
-from grid.goal import GoalArea, consistent_goal
+from grid.goal import GoalArea, consistent_goal, goal_cells
 from grid.los import LOS_MODES, as_cell, as_grid, los_kernel
 from grid.result import PathResult
 
@@ -94,7 +94,8 @@ def heap_pop(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int):
 
 @njit(cache=True)
 def path_valid_kernel(blocked: np.ndarray, path: np.ndarray, mode: int, r: float) -> int:
-    """Index of the first bad segment (or -1 for a free start/goal problem), ``len(path)`` if valid."""
+    """``len(path)`` if the path is valid, -1 if a vertex is off the grid or blocked, else the index
+    of the first segment without line of sight."""
     h, w = blocked.shape
     k = path.shape[0]
     for i in range(k):
@@ -153,16 +154,9 @@ def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any) -> Probl
     target = consistent_goal(grid, area)
     mask = None
     if target is not None:
-        h, w = grid.shape
-        cx, cy = area.center
-        reach = int(math.floor(area.radius))
-        x0, x1 = max(0, cx - reach), min(w - 1, cx + reach)
-        y0, y1 = max(0, cy - reach), min(h - 1, cy + reach)
+        cells = goal_cells(grid, area)
         mask = np.zeros(grid.shape, dtype=np.bool_)
-        ys, xs = np.mgrid[y0 : y1 + 1, x0 : x1 + 1]
-        mask[y0 : y1 + 1, x0 : x1 + 1] = ((xs - cx) ** 2 + (ys - cy) ** 2 <= area.radius**2 + 1e-9) & ~grid[
-            y0 : y1 + 1, x0 : x1 + 1
-        ]
+        mask[cells[:, 1], cells[:, 0]] = True
     return Problem(grid, s, area, target, mask)
 
 
