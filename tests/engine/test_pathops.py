@@ -1,0 +1,116 @@
+"""Path operators: settings, targets, caching, the angle ladder, blocking feedback to signs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import signlang
+from engine.pathops import (
+    PathOperators,
+    PlannerSettings,
+    Target,
+    destroyable_types,
+    gone_event,
+    obstacle_facts,
+    removal_for,
+    target_of,
+)
+from engine.worldgrid import workspace_of
+from grid.workspace import Obstacle, Workspace
+from kb import Circle, Operator, Point, Polygon
+from kb.graph import SignGraph
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
+
+
+@pytest.fixture(scope="module")
+def world():  # type: ignore[no-untyped-def]
+    return signlang.load([EXAMPLE])
+
+
+def test_settings_from_operators() -> None:
+    lian = PlannerSettings.from_operator(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
+    assert (lian.algorithm, lian.alpha, lian.delta, lian.hweight) == ("lian", 30.0, 4, 2.0)
+    assert lian.label() == "path lian(alpha=30, delta=4)"
+    assert lian.options()["algorithm"] == "auto"  # the protocol, so failures are classified
+    assert PlannerSettings.from_operator(Operator("path", "theta")).options()["algorithm"] == "theta"
+    assert lian.with_alpha(45).label() == "path lian(alpha=45, delta=4)"
+    with pytest.raises(ValueError, match="planner"):
+        PlannerSettings("dijkstra")
+    with pytest.raises(ValueError, match="not a path operator"):
+        PlannerSettings.from_operator(Operator("skill", "destroy"))
+
+
+def test_targets_of_places(world) -> None:  # type: ignore[no-untyped-def]
+    kb = world.knowledge_base("A1")
+    assert target_of(kb, "place X1") == Target("place X1", "circle", 52.0, 20.0, 3.0)
+    assert target_of(kb, "place X4").kind == "point"
+    x6 = target_of(kb, "place X6")
+    assert x6.kind == "region" and x6.contains((17.9, 8.0), 1.0) and not x6.contains((25.0, 8.0), 1.0)
+    with pytest.raises(ValueError, match="no point, circle or polygon"):
+        target_of(kb, "agent")
+
+
+def test_blocked_paths_report_obstacles_and_feedback_derives_the_gone_event(world) -> None:  # type: ignore[no-untyped-def]
+    kb = world.knowledge_base("A1")
+    graph = SignGraph.of_kb(kb)
+    ops = PathOperators(workspace_of(world))
+    settings_ = PlannerSettings("lian", 30.0, 4, given=("alpha", "delta"))
+    out = ops.plan((5.0, 8.0), target_of(kb, "place X1"), settings_, destroyable_types=frozenset({"ot1"}))
+    assert out.status == "blocked"
+    assert sorted(b.name for b in out.blocking) == ["obstacle 1", "obstacle 2"]
+    removal = removal_for(kb, graph, "obstacle 1")
+    assert removal is not None and removal.action == "destroy" and removal.gone == ("empty",)
+    assert gone_event(removal, "obstacle 1") == frozenset({"obstacle 1", "empty"})
+    assert obstacle_facts(kb, graph, removal, "obstacle 1") == {frozenset({"obstacle 1", "place X6"})}
+    assert destroyable_types(kb, graph, ops.workspace) == frozenset({"ot1"})
+    # with both obstacles gone the same query succeeds, on an incrementally updated grid
+    cleared = ops.plan((5.0, 8.0), target_of(kb, "place X1"), settings_,
+                       removed=ops.ids_of(["obstacle 1", "obstacle 2"]))
+    assert cleared.ok and cleared.points[0] == (5.5, 8.5)
+    assert Target("X1", "circle", 52.0, 20.0, 3.0).contains(cleared.points[-1], 1e-9)
+
+
+def test_unreachable_when_the_blocking_type_is_not_destroyable(world) -> None:  # type: ignore[no-untyped-def]
+    kb = world.knowledge_base("A1")
+    ops = PathOperators(workspace_of(world))
+    out = ops.plan((5.0, 8.0), target_of(kb, "place X1"), PlannerSettings("theta"), destroyable_types=frozenset())
+    assert out.status == "unreachable" and not out.blocking
+
+
+def test_queries_are_cached_per_grid_state() -> None:
+    ws = Workspace((0, 0, 20, 10), 1.0, 0.0, (Obstacle(0, shapely.box(9, 0, 10, 10), "ot1", "rock"),))
+    ops = PathOperators(ws)
+    target = Target.of_geometry("goal", Point(18.5, 5.5))
+    first = ops.plan((1.5, 5.5), target, PlannerSettings("theta"))
+    again = ops.plan((1.5, 5.5), target, PlannerSettings("theta"))
+    assert first is again and (ops.calls, ops.cache_hits) == (1, 1)
+    opened = ops.plan((1.5, 5.5), target, PlannerSettings("theta"), removed=[0])
+    assert opened.ok and ops.calls == 2 and first.status == "blocked"
+
+
+def test_the_angle_ladder_relaxes_a_too_strict_limit() -> None:
+    # a wall with a gap at the top: the path must turn sharply through it
+    ws = Workspace((0, 0, 12, 12), 1.0, 0.0, (Obstacle(0, shapely.box(5, 0, 6, 10)),))
+    ops = PathOperators(ws)
+    target = Target.of_geometry("goal", Point(7.5, 0.5))
+    strict = PlannerSettings("lian", alpha=5.0, delta=2, given=("alpha", "delta"))
+    out = ops.plan((4.5, 0.5), target, strict)
+    assert out.status == "angle" and out.tried_alphas == (5.0,)
+    relaxed = ops.plan((4.5, 0.5), target, strict, ladder=(3.0, 180.0))
+    assert relaxed.ok and relaxed.settings.alpha == 180.0 and relaxed.tried_alphas == (5.0, 180.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0, 10), st.floats(0, 10), st.floats(0.1, 5), st.floats(0, 20), st.floats(0, 20))
+def test_target_containment_matches_geometry(x: float, y: float, r: float, px: float, py: float) -> None:
+    circle = Target.of_geometry("c", Circle(x, y, r))
+    assert circle.contains((px, py), 0.0) == (((px - x) ** 2 + (py - y) ** 2) ** 0.5 <= r)
+    square = Target.of_geometry("s", Polygon(((x, y), (x + r, y), (x + r, y + r), (x, y + r))))
+    inside = shapely.box(x, y, x + r, y + r).distance(shapely.Point(px, py)) <= 0.5
+    assert square.contains((px, py), 0.5) == inside
