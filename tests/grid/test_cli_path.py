@@ -133,3 +133,28 @@ def test_subprocess_on_the_benchmark_map() -> None:
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
     assert data["found"] and data["path"][0] == [42, 123] and data["path"][-1] == [378, 119]
+
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
+
+
+def test_sign_world_case_study(capsys: pytest.CaptureFixture[str]) -> None:
+    # the paper's case: A1 (at X4) is shut in by obstacle 1, and obstacle 2 closes the barrier
+    code, out, _ = run(["path", str(EXAMPLE), "--start", "5,8", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys)
+    data = json.loads(out)
+    assert code == 2 and data["status"] == "blocked"
+    assert [o["name"] for o in data["blocking"]["obstacles"]] == ["obstacle 1", "obstacle 2"]
+    code, out, _ = run(["path", str(EXAMPLE), "--start", "5,32", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys)
+    assert code == 2 and [o["name"] for o in json.loads(out)["blocking"]["obstacles"]] == ["obstacle 2"]
+    code, out, _ = run(["path", str(EXAMPLE), "--start", "5,8", "--goal", "10,12.5", "--json"], capsys)
+    data = json.loads(out)
+    assert code == 0 and data["path"][0] == [5.5, 8.5]  # world points: centres of the cells
+    assert data["cells"][0] == [5, 8]
+
+
+def test_bad_sign_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.sign"
+    bad.write_text("workspace {\n  bounds (0, 0) (10, 10)\n  resolution -1\n}\n")
+    code, out, err = run(["path", str(bad), "--start", "1,1", "--goal", "2,2"], capsys)
+    assert code == 1 and out == ""
+    assert f"{bad}:" in err and "Traceback" not in err
