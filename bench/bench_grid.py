@@ -103,9 +103,14 @@ def warm(grid: np.ndarray, planner: Planner) -> None:
     planner(grid, (int(x0), int(y0)), (int(x1), int(y1)))
 
 
-def run_planner(grid: np.ndarray, tasks: list[tuple[Cell, Cell]], planner: Planner) -> list[PathResult]:
+def run_planner(grid: np.ndarray, tasks: list[tuple[Cell, Cell]], planner: Planner, repeat: int = 1) -> list[PathResult]:
+    """One result per task; with ``repeat > 1`` the fastest of the repeated (identical) searches,
+    which filters out the noise of other processes on a shared machine."""
     warm(grid, planner)
-    return [planner(grid, s, t) for s, t in tasks]
+    results = []
+    for s, t in tasks:
+        results.append(min((planner(grid, s, t) for _ in range(repeat)), key=lambda r: r.time_s))
+    return results
 
 
 def summarise(map_key: str, name: str, results: list[PathResult], theta: list[PathResult] | None) -> Row:
@@ -177,6 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--planners", default="astar,theta,lian30,lian45", help="comma list of: " + ", ".join(PLANNERS))
     parser.add_argument("--tasks", type=int, default=None, help="use only the first N tasks of each map")
     parser.add_argument("--with-w1", action="store_true", help="add LIAN alpha 30 hweight 1 (slow)")
+    parser.add_argument("--repeat", type=int, default=1, help="time each task N times and keep the fastest")
     parser.add_argument("--memory", action="store_true", help="peak memory of the heaviest LIAN query per map")
     parser.add_argument("--bench-dir", type=Path, default=default_dir, help="folder with the .map and .tasks.csv files")
     parser.add_argument("--memory-probe", help=argparse.SUPPRESS)
@@ -195,6 +201,9 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"{label}: unknown {', '.join(unknown)} (choose from {', '.join(known)})")
     if args.tasks is not None and args.tasks < 1:
         parser.error("--tasks: expected an integer >= 1")
+    if args.repeat < 1:
+        parser.error("--repeat: expected an integer >= 1")
+    load_before = os.getloadavg()[0]
 
     console = Console(width=max(Console().width, 150))
     table = Table(title="signworld grid planners vs reference C++ (search time, map loaded, JIT warm)")
@@ -206,9 +215,9 @@ def main(argv: list[str] | None = None) -> int:
         map_path = args.bench_dir / f"{MAPS[map_key]}.map"
         grid = read_map(map_path)
         tasks = read_tasks(args.bench_dir / f"{MAPS[map_key]}.tasks.csv", args.tasks)
-        theta = run_planner(grid, tasks, PLANNERS["theta"])
+        theta = run_planner(grid, tasks, PLANNERS["theta"], args.repeat)
         for name in planners:
-            results = theta if name == "theta" else run_planner(grid, tasks, PLANNERS[name])
+            results = theta if name == "theta" else run_planner(grid, tasks, PLANNERS[name], args.repeat)
             row = summarise(map_key, name, results, theta)
             ref = REFERENCE.get((map_key, name))
             target = TARGETS.get((map_key, name))
@@ -232,10 +241,12 @@ def main(argv: list[str] | None = None) -> int:
             if pf is None:
                 notes.append(f"{map_key}: pathfinding is not installed; no same-run comparison")
             else:
-                ours = statistics.median(r.time_s for r in run_planner(grid, tasks, PLANNERS["astar"]))
+                ours = statistics.median(r.time_s for r in run_planner(grid, tasks, PLANNERS["astar"]))  # same conditions as pathfinding (one run each)
                 notes.append(f"{map_key}: pathfinding A* median {fmt_time(pf[0])} (+{fmt_time(pf[1])} grid build); "
                              f"ours {fmt_time(ours)} = {pf[0] / ours:.1f}x faster")
     console.print(table)
+    console.print(f"load average (1 min) {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
+                  f"{os.cpu_count()} CPUs; repeat={args.repeat}")
     for note in notes:
         console.print(note)
     return 0
