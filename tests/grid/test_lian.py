@@ -176,3 +176,13 @@ def test_random_grids(seed: int, density: float, alpha: float, delta: int, varia
     assert all(not LineString([a, b]).intersects(q) for a, b in zip(r.path, r.path[1:]) for q in boxes)
     again = lian(g, s, t, alpha=alpha, delta=delta, variable_delta=variable, smoothing=smoothing)
     assert (again.path, again.expansions, again.generated) == (r.path, r.expansions, r.generated)
+
+
+def test_goal_area_with_blocked_centre() -> None:
+    g = np.zeros((30, 30), bool)
+    g[12:19, 22:29] = True       # the centre (25, 15) and its neighbourhood are blocked
+    r = lian(g, (2, 15), (25, 15), alpha=30, delta=4, goal_radius=5.0)
+    end = r.path[-1]
+    assert r.found and math.dist(end, (25, 15)) <= 5.0 and not g[end[1], end[0]]
+    assert r.max_turn_deg <= 30 + 1e-9
+    assert lian(g, (2, 15), (25, 15), goal_radius=2.0).status == "no_free_goal_cell"
