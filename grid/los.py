@@ -37,7 +37,14 @@ def _floor_div(a: int, b: int) -> int:
 
 @njit(cache=True)
 def los_exact_kernel(blocked: np.ndarray, x0: int, y0: int, x1: int, y1: int) -> bool:
-    """Closed-square supercover test; endpoints must be on the grid."""
+    """Closed-square supercover test; endpoints must be on the grid (not checked).
+
+    Examples
+    --------
+    >>> g = np.zeros((2, 2), bool); g[0, 1] = True
+    >>> los_exact_kernel(g, 0, 0, 1, 1), los_exact_kernel(g, 0, 1, 1, 1)
+    (False, True)
+    """
     if x0 > x1:
         x0, y0, x1, y1 = x1, y1, x0, y0
     dx = x1 - x0
@@ -182,7 +189,14 @@ def los_clearance_kernel(blocked: np.ndarray, x0: int, y0: int, x1: int, y1: int
 
 @njit(cache=True)
 def los_kernel(blocked: np.ndarray, x0: int, y0: int, x1: int, y1: int, mode: int, r: float) -> bool:
-    """Dispatch used by the planners: mode 0 exact (with clearance ``r``), 1 Bresenham."""
+    """Dispatch used by the planners: mode 0 exact (with clearance ``r``), 1 Bresenham.
+
+    Examples
+    --------
+    >>> g = np.zeros((2, 2), bool); g[0, 1] = g[1, 0] = True
+    >>> los_kernel(g, 0, 0, 1, 1, 0, 0.0), los_kernel(g, 0, 0, 1, 1, 1, 0.0)
+    (False, True)
+    """
     if mode == 1:
         return los_bresenham_kernel(blocked, x0, y0, x1, y1)
     if r > 0.0:

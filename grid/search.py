@@ -36,7 +36,16 @@ def _before(f1: float, g1: float, v1: int, f2: float, g2: float, v2: int) -> boo
 
 @njit(cache=True)
 def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, g: float, v: int):
-    """Insert an entry into a heap of size ``n``; returns the (possibly grown) arrays."""
+    """Insert an entry into a heap of size ``n``; returns the (possibly grown) arrays.
+
+    Examples
+    --------
+    >>> hf, hg, hv = np.empty(1), np.empty(1), np.empty(1, np.int64)
+    >>> hf, hg, hv = heap_push(hf, hg, hv, 0, 5.0, 1.0, 7)
+    >>> hf, hg, hv = heap_push(hf, hg, hv, 1, 3.0, 0.0, 8)   # grows to 2 entries
+    >>> heap_pop(hf, hg, hv, 2)
+    (3.0, 0.0, 8)
+    """
     if n == hf.shape[0]:
         nf = np.empty(2 * n, np.float64)
         ng = np.empty(2 * n, np.float64)
@@ -63,7 +72,10 @@ def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, 
 
 @njit(cache=True)
 def heap_pop(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int):
-    """Remove the first entry of a heap of size ``n`` (> 0); returns ``(f, g, item)``."""
+    """Remove the first entry of a heap of size ``n`` (> 0); returns ``(f, g, item)``.
+
+    The caller decrements its size; see :func:`heap_push` for an example.
+    """
     f0 = hf[0]
     g0 = hg[0]
     v0 = hv[0]
