@@ -21,6 +21,7 @@ sign move {
 
 from __future__ import annotations
 
+import bisect
 import re
 
 from kb.situations import quote_name
@@ -142,7 +143,7 @@ class _Printer:
             self.emit(depth, "}", node.end_line)
         elif isinstance(node, ast.SignificanceDecl):
             self.emit(depth, f"significance{_params(node.params)} {{", node.line)
-            self.emit(depth + 1, _proc(node.conditions, node.effects), node.line)
+            self.emit(depth + 1, _proc(node.conditions, node.effects), _first_line(node))
             self.emit(depth, "}", node.end_line)
         else:
             self.emit(depth, one_line_text(node), node.line)
@@ -174,6 +175,14 @@ class _Printer:
         for item in node.items:
             self.emit(depth + 1, one_line_text(item), item.line)
         self.emit(depth, "}", node.end_line)
+
+
+def _first_line(node: ast.SignificanceDecl) -> int:
+    """The source line where a significance's matrix starts (its own line when unknown)."""
+    for columns in (node.conditions, node.effects):
+        if columns and columns[0] and columns[0][0].line:
+            return columns[0][0].line
+    return node.line
 
 
 def workspace_item_text(item: ast.WorkspaceItem) -> str:
@@ -236,16 +245,25 @@ def _place_comments(
     before: dict[int, list[ast.Comment]] = {}
     after: dict[int, list[str]] = {}
     tail: list[str] = []
-    tagged = [(index, source) for index, (_, text, source) in enumerate(lines) if source and text]
+    indices = [index for index, (_, text, source) in enumerate(lines) if source and text]
+    tags = [lines[index][2] for index in indices]
+    if any(a > b for a, b in zip(tags, tags[1:])):
+        # Source lines out of order (a hand-built AST): keep the comments at the end.
+        indices, tags = [], []
     for comment in comments:
+        index: int | None
         if comment.trailing:
-            index = next((i for i, s in tagged if s == comment.line), None)
-            if index is None:
-                index = max((i for i, s in tagged if s < comment.line), default=None)
+            # The first emitted line from the comment's source line, else the last before it.
+            at = bisect.bisect_left(tags, comment.line)
+            if at < len(tags) and tags[at] == comment.line:
+                index = indices[at]
+            else:
+                index = indices[at - 1] if at else None
             if index is not None:
                 after.setdefault(index, []).append(comment.text)
                 continue
-        index = next((i for i, s in tagged if s > comment.line), None)
+        at = bisect.bisect_right(tags, comment.line)
+        index = indices[at] if at < len(tags) else None
         if index is None:
             tail.append(comment.text)
         else:
@@ -284,14 +302,11 @@ def _place_comments(
     return kept
 
 
-def _blank_between(
-    blank: frozenset[int], first: int, last: int, comments: tuple[ast.Comment, ...]
-) -> bool:
+def _blank_between(blank: frozenset[int], first: int, last: int, near_comment: set[int]) -> bool:
     """Whether the source had a blank line between two statements (not next to a comment, whose
     own paragraph rule applies)."""
     if not blank or last - first < 2:
         return False
-    near_comment = {c.line + d for c in comments if first < c.line < last for d in (-1, 1)}
     return any(line in blank and line not in near_comment for line in range(first + 1, last))
 
 
@@ -306,10 +321,11 @@ def fmt(module: ast.Module) -> str:
     printer = _Printer()
     previous: ast.Statement | None = None
     blank = module.blank_lines
+    near_comment = {c.line + d for c in module.comments if not c.trailing for d in (-1, 1)}
     for statement in module.statements:
         if previous is not None and (
             not (_one_line(previous) and _one_line(statement) and _group(previous) == _group(statement))
-            or _blank_between(blank, previous.end_line or previous.line, statement.line, module.comments)
+            or _blank_between(blank, previous.end_line or previous.line, statement.line, near_comment)
         ):
             printer.emit(0, "", 0)
         printer.item(0, statement)

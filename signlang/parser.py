@@ -30,6 +30,7 @@ from signlang import ast
 from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
+MAX_SYNTAX_ERRORS = 50  # per file: past that, more messages rarely help
 
 _ESCAPE = re.compile(r"\\(.)")
 _INTEGER = re.compile(r"[+-]?\d+\Z")
@@ -484,7 +485,9 @@ def _tables() -> tuple[Any, Any, Any, Any]:
     return states, table.start_states["start"], table.end_states["start"], None
 
 
-def _fast_parse(text: str) -> tuple[ast.Statement, ...] | None:
+def _fast_parse(
+    text: str, start: int = 0, end: int | None = None, line: int = 1
+) -> tuple[ast.Statement, ...] | None:
     """The statements of ``text``, by a fused scanner + LALR loop over lark's own tables.
 
     Same tokens (:class:`SignLexer`), same tables and callbacks as the lark parser, without the
@@ -496,11 +499,12 @@ def _fast_parse(text: str) -> tuple[ast.Statement, ...] | None:
     match, keywords = lexer.scanner.match, lexer.keywords
     stack = [start_state]
     values: list[Any] = []
-    pos, end, line, line_start = 0, len(text), 1, 0
+    pos, end = start, len(text) if end is None else end
+    line_start = text.rfind("\n", 0, start) + 1
     new = str.__new__
     while True:
         if pos < end:
-            found = match(text, pos)
+            found = match(text, pos, end)
             if found is None:
                 return None
             kind = found.lastgroup
@@ -548,10 +552,14 @@ def _fast_parse(text: str) -> tuple[ast.Statement, ...] | None:
                 return values[-1]
 
 
-def _parse_statements(text: str) -> tuple[ast.Statement, ...]:
-    statements = _fast_parse(text)
+def _parse_statements(
+    text: str, start: int = 0, end: int | None = None, line: int = 1
+) -> tuple[ast.Statement, ...]:
+    """The statements of ``text[start:end]`` (``line``: the line number at ``start``)."""
+    statements = _fast_parse(text, start, end, line)
     if statements is None:
-        statements = _parser().parse(text)  # raises the syntax error with lark's context
+        # Raises the syntax error with lark's context (expected tokens, interactive parser).
+        statements = _parser().parse(TextSlice(text, start, len(text) if end is None else end))
     return statements
 
 
@@ -562,14 +570,20 @@ def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagno
         starts.insert(0, 0)
     statements: list[ast.Statement] = []
     diagnostics: list[Diagnostic] = []
+    line, counted = 1, 0
     for index, start in enumerate(starts):
         end = starts[index + 1] if index + 1 < len(starts) else len(text)
-        offset_lines = text.count("\n", 0, start)
-        chunk = "\n" * offset_lines + text[start:end]
+        line += text.count("\n", counted, start)
+        counted = start
         try:
-            statements.extend(_parse_statements(chunk))
+            statements.extend(_parse_statements(text, start, end, line))
         except UnexpectedInput as error:
-            diagnostic = _syntax_diagnostic(error, filename, chunk)
+            if len(diagnostics) >= MAX_SYNTAX_ERRORS:
+                diagnostics.append(Diagnostic(
+                    filename, line, 1, f"too many syntax errors; stopped after {MAX_SYNTAX_ERRORS}"
+                ))
+                break
+            diagnostic = _syntax_diagnostic(error, filename, text)
             if isinstance(error, UnexpectedToken) and error.token.type == "$END" and end < len(text):
                 # The statement ran into the next one: say so where the next one starts.
                 line = text.count("\n", 0, end) + 1
