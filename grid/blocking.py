@@ -221,17 +221,16 @@ def _build_pieces(grid: Grid, start: Cell, goal: Cell, radius: float, destroyabl
 
     grid_key = key.reshape(height, width)
     index = np.arange(size, dtype=np.int64).reshape(height, width)
-    pairs = []
-    for a, b in ((grid_key[:, :-1], grid_key[:, 1:]), (grid_key[:-1, :], grid_key[1:, :])):
-        pairs.append((a, b))
-    same_rows, same_cols = [], []
-    diff_a, diff_b = [], []
-    for (ka, kb), (ia, ib) in zip(pairs, ((index[:, :-1], index[:, 1:]), (index[:-1, :], index[1:, :]))):
+    # 4-neighbour cell pairs (right and down): equal keys join a piece, different keys link pieces
+    same_rows, same_cols, diff_a, diff_b = [], [], [], []
+    for first, second in ((np.s_[:, :-1], np.s_[:, 1:]), (np.s_[:-1, :], np.s_[1:, :])):
+        ka, kb = grid_key[first], grid_key[second]
+        ia, ib = index[first], index[second]
         both = (ka >= 0) & (kb >= 0)
         same = both & (ka == kb)
+        diff = both & (ka != kb)
         same_rows.append(ia[same])
         same_cols.append(ib[same])
-        diff = both & (ka != kb)
         diff_a.append(ia[diff])
         diff_b.append(ib[diff])
     rows = np.concatenate(same_rows)
@@ -413,7 +412,7 @@ def _minimum_sets(pieces: _Pieces, lower: int, upper: int, dt: list[float], max_
 
         search(start_region, start_frontier, frozenset())
         if found:
-            # a set found at level k may contain a smaller solution only if k were not minimal
+            # no level below k had a solution, so every set found here is a minimum one
             return sorted(found, key=lambda s: sorted(s))
     return []
 
