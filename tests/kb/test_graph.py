@@ -193,6 +193,25 @@ def test_queries_agree_with_plain_reachability_in_any_query_order(signs: tuple[S
 # ---- views ---------------------------------------------------------------------------------
 
 
+@settings(max_examples=100, deadline=None, database=None)
+@given(linked_signs(), linked_signs(), linked_signs())
+def test_every_world_view_equals_its_knowledge_base_graph(common: tuple[Sign, ...], own1: tuple[Sign, ...],
+                                                          own2: tuple[Sign, ...]) -> None:
+    world = World(signs=common, agents=(AgentSpec("B1", "x", (0, 0)), AgentSpec("B2", "x", (0, 0))),
+                  specific=(("B1", own1), ("B2", own2)))
+    graph = SignGraph.of_world(world)
+    for agent in ("B1", "B2"):
+        alone = SignGraph.of_kb(world.knowledge_base(agent))
+        for name in NAMES:
+            assert graph.image_ancestors(name, agent=agent) == alone.image_ancestors(name)
+            assert graph.instances_of(name, agent=agent) == alone.instances_of(name)
+            assert graph.mentioned_by(name, agent=agent) == alone.mentioned_by(name)
+    common_only = SignGraph.of_kb(KnowledgeBase("B0", common, ()))
+    for name in NAMES:
+        assert graph.image_ancestors(name) == common_only.image_ancestors(name)
+        assert graph.instances_of(name) == common_only.instances_of(name)
+
+
 def test_world_graph_keys_specific_signs_by_agent(world: World) -> None:
     graph = SignGraph.of_world(world)
     assert ("sign", "I", "A1") in graph.graph and ("sign", "I", "A2") in graph.graph
