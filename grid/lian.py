@@ -317,6 +317,18 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
     return out
 
 
+def _run_kernel(grid: np.ndarray, start: tuple[int, int], mask: np.ndarray, target: tuple[int, int],
+                center: tuple[int, int], radius: float, levels: list[int], cos_alpha: float, hweight: float,
+                mode: int, clearance: float, limit: int) -> tuple[int, np.ndarray, int, int]:
+    circles = [midpoint_circle(v) for v in levels]
+    offs = np.ascontiguousarray(np.concatenate(circles), dtype=np.int64)
+    bounds = np.cumsum([0] + [len(c) for c in circles]).astype(np.int64)
+    return lian_kernel(grid, int(start[0]), int(start[1]), mask, int(target[0]), int(target[1]), int(center[0]),
+                       int(center[1]), float(radius), offs, bounds[:-1].copy(), bounds[1:].copy(),
+                       np.array(levels, dtype=np.float64), float(cos_alpha), float(hweight), int(mode),
+                       float(clearance), GROW_AFTER, int(limit))
+
+
 def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0) -> tuple[float, int, float, float]:
     """Validate LIAN parameters; returns them normalised.
 
@@ -400,17 +412,17 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     if early is not None:
         return early
     assert problem.mask is not None and problem.target is not None
-    t0 = clock()
     levels = delta_levels(dlt, bool(variable_delta))
-    circles = [midpoint_circle(v) for v in levels]
-    offs = np.ascontiguousarray(np.concatenate(circles), dtype=np.int64)
-    bounds = np.cumsum([0] + [len(c) for c in circles])
     cos_alpha = math.cos(math.radians(a))
-    status, cells, expansions, generated = lian_kernel(
-        problem.grid, problem.start[0], problem.start[1], problem.mask, problem.target.center[0],
-        problem.target.center[1], problem.goal.center[0], problem.goal.center[1], problem.goal.radius, offs,
-        bounds[:-1].astype(np.int64), bounds[1:].astype(np.int64), np.array(levels, dtype=np.float64),
-        cos_alpha, wgt, mode, r, GROW_AFTER, limit)
+    if not lian_kernel.signatures:
+        # Load (or compile) the kernels outside the timed region, with the argument types used below.
+        tiny = np.zeros((1, 2), dtype=np.bool_)
+        _run_kernel(tiny, (0, 0), ~tiny, (1, 0), (1, 0), 0.0, [1], 0.5, 1.0, 0, 0.0, -1)
+        smooth_kernel(tiny, np.zeros((2, 2), np.int64), 0.5, 0, 0.0)
+    t0 = clock()
+    status, cells, expansions, generated = _run_kernel(
+        problem.grid, problem.start, problem.mask, problem.target.center, problem.goal.center,
+        problem.goal.radius, levels, cos_alpha, wgt, mode, r, limit)
     if status == FOUND and smoothing:
         cells = smooth_kernel(problem.grid, cells, cos_alpha, mode, r)
     elapsed = clock() - t0

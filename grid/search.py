@@ -382,10 +382,14 @@ def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_a
     if early is not None:
         return early
     assert problem.mask is not None
+    if not cell_search_kernel.signatures:
+        # Load (or compile) the kernel outside the timed region, with the argument types used below.
+        tiny = np.zeros((1, 2), dtype=np.bool_)
+        cell_search_kernel(tiny, 0, 0, ~tiny, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
     t0 = clock()
     status, cells, expansions, generated = cell_search_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
-        problem.goal.center[1], problem.goal.radius, any_angle, mode if any_angle else 0, limit, _DX, _DY)
+        problem.goal.center[1], float(problem.goal.radius), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
     elapsed = clock() - t0
     if status == FOUND:
         return finish(problem, algorithm, cells, expansions, generated, elapsed, mode if any_angle else 0, 0.0, None)
