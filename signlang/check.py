@@ -239,12 +239,16 @@ class Analyzer:
                     return (float(x0), float(y0), float(x1), float(y1))
         return None
 
-    def _outside(self, geometry: shapely.Geometry) -> bool:
-        box = self.bounds()
-        return box is not None and not shapely.box(*box).covers(geometry)
+    def _inside_bounds(self, xs: Iterable[float], ys: Iterable[float]) -> bool:
+        # The bounds are a box, so a shape is inside iff its extreme coordinates are.
+        box = self._box
+        if box is None:
+            return True
+        xs, ys = list(xs), list(ys)
+        return box[0] <= min(xs) and max(xs) <= box[2] and box[1] <= min(ys) and max(ys) <= box[3]
 
     def _bounds_text(self) -> str:
-        x0, y0, x1, y1 = self.bounds() or (0, 0, 0, 0)
+        x0, y0, x1, y1 = self._box or (0, 0, 0, 0)
         return f"({_fmt_number(x0)}, {_fmt_number(y0)})-({_fmt_number(x1)}, {_fmt_number(y1)})"
 
     def check_geometry(self, filename: str, feature: ast.Feature) -> None:
@@ -259,16 +263,18 @@ class Analyzer:
             if not shape.is_valid:
                 self.error(filename, feature, f"invalid polygon: {_reason(shape)}")
                 return
+            inside = self._inside_bounds((v[0] for v in feature.vertices), (v[1] for v in feature.vertices))
         elif isinstance(feature, ast.CircleG):
             if feature.radius < 0:
                 self.error(filename, feature, f"negative radius {_fmt_number(feature.radius)}")
                 return
-            shape = shapely.Point(feature.x, feature.y).buffer(feature.radius) if feature.radius else shapely.Point(feature.x, feature.y)
+            r = feature.radius
+            inside = self._inside_bounds((feature.x - r, feature.x + r), (feature.y - r, feature.y + r))
         elif isinstance(feature, ast.PointG):
-            shape = shapely.Point(feature.x, feature.y)
+            inside = self._inside_bounds((feature.x,), (feature.y,))
         else:
             return
-        if self._outside(shape):
+        if not inside:
             self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
 
     # ---- pass 2: checks and build
@@ -561,6 +567,7 @@ class Analyzer:
 
     def run(self) -> kb.World | None:
         self.declare()
+        self._box = self.bounds()
         workspace = self.check_workspace()
         common: dict[str, kb.Sign] = {}
         specific: dict[str, dict[str, kb.Sign]] = {a: {} for a, _ in ((d.name.value, d) for _, d in self.agents)}

@@ -20,7 +20,7 @@ from pathlib import Path
 from collections.abc import Iterator
 from typing import Any
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer
 from lark.lexer import Lexer
 from lark.parsers.lalr_analysis import Shift as _SHIFT
 from lark.utils import TextSlice
@@ -93,73 +93,87 @@ class _Body(tuple):
     end: Token
 
 
-@v_args(inline=True)
 class ToAst(Transformer):
-    """Inline LALR callbacks: each grammar rule to its AST node."""
+    """LALR callbacks: each grammar rule's children (a list, anonymous tokens filtered) to its node.
+
+    The methods take the children list as it is (no ``v_args`` wrappers): the callbacks run
+    once per reduction, so every call layer saved counts.
+    """
 
     # ---- features
-    def name(self, token: Token) -> ast.Name:
+    def name(self, c: list[Any]) -> ast.Name:
+        token = c[0]
         value = _unquote(token) if token.type == "STRING" else str(token)
-        return ast.Name(value, **_pos(token))
+        return ast.Name(value, line=token.line, column=token.column, end_line=token.line)
 
-    def variable(self, token: Token) -> ast.Var:
-        return ast.Var(token[1:], **_pos(token))
+    def variable(self, c: list[Any]) -> ast.Var:
+        token = c[0]
+        return ast.Var(token[1:], line=token.line, column=token.column, end_line=token.line)
 
-    def number(self, token: Token) -> ast.Num:
-        return ast.Num(_number(token), **_pos(token))
+    def number(self, c: list[Any]) -> ast.Num:
+        token = c[0]
+        return ast.Num(_number(token), line=token.line, column=token.column, end_line=token.line)
 
-    def text(self, token: Token) -> ast.Text:
-        return ast.Text(_unquote(token), **_pos(token))
+    def text(self, c: list[Any]) -> ast.Text:
+        token = c[0]
+        return ast.Text(_unquote(token), line=token.line, column=token.column, end_line=token.line)
 
-    def point(self, kw: Token, x: ast.Num, y: ast.Num) -> ast.PointG:
-        return ast.PointG(x.value, y.value, **_pos(kw))
+    def point(self, c: list[Any]) -> ast.PointG:
+        kw, x, y = c
+        return ast.PointG(x.value, y.value, line=kw.line, column=kw.column, end_line=kw.line)
 
-    def circle(self, kw: Token, x: ast.Num, y: ast.Num, r: ast.Num) -> ast.CircleG:
-        return ast.CircleG(x.value, y.value, r.value, **_pos(kw))
+    def circle(self, c: list[Any]) -> ast.CircleG:
+        kw, x, y, r = c
+        return ast.CircleG(x.value, y.value, r.value, line=kw.line, column=kw.column, end_line=kw.line)
 
-    def polygon(self, kw: Token, *pairs: tuple[float, float] | None) -> ast.PolygonG:
-        return ast.PolygonG(tuple(p for p in pairs if p is not None), **_pos(kw))
+    def polygon(self, c: list[Any]) -> ast.PolygonG:
+        kw = c[0]
+        vertices = tuple(p for p in c[1:] if p is not None)
+        return ast.PolygonG(vertices, line=kw.line, column=kw.column, end_line=kw.line)
 
-    def pair(self, x: ast.Num, y: ast.Num) -> tuple[int | float, int | float]:
-        return (x.value, y.value)
+    def pair(self, c: list[Any]) -> tuple[int | float, int | float]:
+        return (c[0].value, c[1].value)
 
-    def column(self, *features: ast.Feature) -> tuple[ast.Feature, ...]:
-        return features
+    def column(self, c: list[Any]) -> tuple[ast.Feature, ...]:
+        return tuple(c)
 
-    def matrix(self, *columns: tuple[ast.Feature, ...]) -> ast.Columns:
-        return columns
+    def matrix(self, c: list[Any]) -> ast.Columns:
+        return tuple(c)
 
-    def proc(self, conditions: ast.Columns | None, _arrow: Token, effects: ast.Columns | None):
-        return (conditions or (), effects or ())
+    def proc(self, c: list[Any]) -> tuple[ast.Columns, ast.Columns]:
+        return (c[0] or (), c[2] or ())
 
     # ---- signs
-    def isa(self, *names: ast.Name) -> _Isa:
-        return _Isa(names)
+    def isa(self, c: list[Any]) -> _Isa:
+        return _Isa(c)
 
-    def sign_body(self, *children: Any) -> _Body:
-        body = _Body(children[:-1])
-        body.end = children[-1]
+    def sign_body(self, c: list[Any]) -> _Body:
+        body = _Body(c[:-1])
+        body.end = c[-1]
         return body
 
-    def image(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Image:
+    def image(self, c: list[Any]) -> ast.Image:
+        kw, columns, end = c
         return ast.Image(columns, **_pos(kw, end))
 
-    def params(self, *params: ast.Param | None) -> tuple[ast.Param, ...]:
-        return tuple(p for p in params if p is not None)
+    def params(self, c: list[Any]) -> tuple[ast.Param, ...]:
+        return tuple(p for p in c if p is not None)
 
-    def param(self, var: Token, type_: ast.Name | None) -> ast.Param:
-        return ast.Param(var[1:], type_, **_pos(var))
+    def param(self, c: list[Any]) -> ast.Param:
+        var, type_ = c
+        return ast.Param(var[1:], type_, line=var.line, column=var.column, end_line=var.line)
 
-    def significance(self, kw: Token, *rest: Any) -> ast.SignificanceDecl:
-        params = rest[0] if len(rest) == 3 else ()
-        conditions, effects = rest[-2]
-        return ast.SignificanceDecl(params, conditions, effects, **_pos(kw, rest[-1]))
+    def significance(self, c: list[Any]) -> ast.SignificanceDecl:
+        params = c[1] if len(c) == 4 else ()
+        conditions, effects = c[-2]
+        return ast.SignificanceDecl(params, conditions, effects, **_pos(c[0], c[-1]))
 
-    def sign_def(self, kw: Token, name: ast.Name, *rest: Any) -> ast.SignDecl:
+    def sign_def(self, c: list[Any]) -> ast.SignDecl:
+        kw, name = c[0], c[1]
         isa: tuple[ast.Name, ...] = ()
         items: tuple[ast.SignItem, ...] = ()
         end = None
-        for part in rest:
+        for part in c[2:]:
             if isinstance(part, _Isa):
                 isa = tuple(part)
             else:
@@ -167,105 +181,125 @@ class ToAst(Transformer):
         return ast.SignDecl(name, isa, items, **_pos(kw, end))
 
     # ---- workspace
-    def workspace(self, kw: Token, *rest: Any) -> ast.Workspace:
-        return ast.Workspace(tuple(rest[:-1]), **_pos(kw, rest[-1]))
+    def workspace(self, c: list[Any]) -> ast.Workspace:
+        return ast.Workspace(tuple(c[1:-1]), **_pos(c[0], c[-1]))
 
-    def bounds(self, kw: Token, low: tuple, high: tuple) -> ast.Bounds:
+    def bounds(self, c: list[Any]) -> ast.Bounds:
+        kw, low, high = c
         return ast.Bounds(low, high, **_pos(kw))
 
-    def resolution(self, kw: Token, value: ast.Num) -> ast.Resolution:
+    def resolution(self, c: list[Any]) -> ast.Resolution:
+        kw, value = c
         return ast.Resolution(value.value, **_pos(kw))
 
-    def agent_radius(self, kw: Token, value: ast.Num) -> ast.AgentRadius:
+    def agent_radius(self, c: list[Any]) -> ast.AgentRadius:
+        kw, value = c
         return ast.AgentRadius(value.value, **_pos(kw))
 
-    def wall(self, kw: Token, polygon: ast.PolygonG) -> ast.Wall:
+    def wall(self, c: list[Any]) -> ast.Wall:
+        kw, polygon = c
         return ast.Wall(polygon, **_pos(kw))
 
-    def role(self, kw: Token, name: ast.Name) -> ast.Role:
+    def role(self, c: list[Any]) -> ast.Role:
+        kw, name = c
         return ast.Role(str(kw), name, **_pos(kw))
 
     # ---- agents
-    def agent_def(self, kw: Token, name: ast.Name, *rest: Any) -> ast.AgentDecl:
+    def agent_def(self, c: list[Any]) -> ast.AgentDecl:
+        kw, name = c[0], c[1]
+        items = c[2:-1]
         isa: tuple[ast.Name, ...] = ()
-        items = list(rest[:-1])
         if items and isinstance(items[0], _Isa):
             isa = tuple(items.pop(0))
-        return ast.AgentDecl(name, isa, tuple(items), **_pos(kw, rest[-1]))
+        return ast.AgentDecl(name, isa, tuple(items), **_pos(kw, c[-1]))
 
-    def at(self, kw: Token, place: ast.Name | ast.PointG) -> ast.At:
+    def at(self, c: list[Any]) -> ast.At:
+        kw, place = c
         return ast.At(place, **_pos(kw))
 
-    def setting(self, kw: Token, name: Token, value: Any) -> ast.Setting:
+    def setting(self, c: list[Any]) -> ast.Setting:
+        kw, name, value = c
         return ast.Setting(str(name), _value(value), **_pos(kw))
 
-    def can(self, kw: Token, action: ast.Name, where: _Where = _Where()) -> ast.Can:
-        return ast.Can(action, tuple(where), **_pos(kw))
+    def can(self, c: list[Any]) -> ast.Can:
+        where = c[2] if len(c) > 2 else ()
+        return ast.Can(c[1], tuple(where), **_pos(c[0]))
 
-    def where(self, _kw: Token, *constraints: ast.Constraint) -> _Where:
-        return _Where(constraints)
+    def where(self, c: list[Any]) -> _Where:
+        return _Where(c[1:])
 
-    def constraint(self, var: Token, type_: ast.Name) -> ast.Constraint:
+    def constraint(self, c: list[Any]) -> ast.Constraint:
+        var, type_ = c
         return ast.Constraint(var[1:], type_, **_pos(var))
 
-    def meaning(self, kw: Token, action: ast.Name, *rest: Any) -> ast.MeaningDecl:
+    def meaning(self, c: list[Any]) -> ast.MeaningDecl:
         params: tuple[ast.Param, ...] = ()
         constraints: tuple[ast.Constraint, ...] = ()
         items = []
-        for part in rest[:-1]:
+        for part in c[2:-1]:
             if isinstance(part, _Where):
                 constraints = tuple(part)
             elif isinstance(part, tuple):
                 params = part
             else:
                 items.append(part)
-        return ast.MeaningDecl(action, params, constraints, tuple(items), **_pos(kw, rest[-1]))
+        return ast.MeaningDecl(c[1], params, constraints, tuple(items), **_pos(c[0], c[-1]))
 
-    def path_op(self, kw: Token, planner: Token, args: tuple = ()) -> ast.PathOp:
-        return ast.PathOp(str(planner), args, **_pos(kw))
+    def path_op(self, c: list[Any]) -> ast.PathOp:
+        args = c[2] if len(c) > 2 else ()
+        return ast.PathOp(str(c[1]), args, **_pos(c[0]))
 
-    def skill_op(self, kw: Token, name: ast.Name, args: tuple = ()) -> ast.SkillOp:
-        return ast.SkillOp(name, args, **_pos(kw))
+    def skill_op(self, c: list[Any]) -> ast.SkillOp:
+        args = c[2] if len(c) > 2 else ()
+        return ast.SkillOp(c[1], args, **_pos(c[0]))
 
-    def message_op(self, kw: Token, args: tuple = ()) -> ast.MessageOp:
-        return ast.MessageOp(args, **_pos(kw))
+    def message_op(self, c: list[Any]) -> ast.MessageOp:
+        args = c[1] if len(c) > 1 else ()
+        return ast.MessageOp(args, **_pos(c[0]))
 
-    def do_step(self, kw: Token, action: ast.Name, *arguments: ast.Feature | None) -> ast.DoStep:
-        return ast.DoStep(action, tuple(a for a in arguments if a is not None), **_pos(kw))
+    def do_step(self, c: list[Any]) -> ast.DoStep:
+        arguments = tuple(a for a in c[2:] if a is not None)
+        return ast.DoStep(c[1], arguments, **_pos(c[0]))
 
-    def matrix_override(self, kw: Token, proc: tuple, end: Token) -> ast.MatrixOverride:
+    def matrix_override(self, c: list[Any]) -> ast.MatrixOverride:
+        kw, proc, end = c
         return ast.MatrixOverride(proc[0], proc[1], **_pos(kw, end))
 
-    def args(self, *args: ast.Arg | None) -> tuple[ast.Arg, ...]:
-        return tuple(a for a in args if a is not None)
+    def args(self, c: list[Any]) -> tuple[ast.Arg, ...]:
+        return tuple(a for a in c if a is not None)
 
-    def arg(self, name: Token, value: Any) -> ast.Arg:
+    def arg(self, c: list[Any]) -> ast.Arg:
+        name, value = c
         return ast.Arg(str(name), _value(value), **_pos(name))
 
-    def string(self, token: Token) -> str:
+    def string(self, c: list[Any]) -> str:
+        token = c[0]
         return _unquote(token) if token.type == "STRING" else str(token)
 
-    def true(self, _token: Token) -> bool:
+    def true(self, c: list[Any]) -> bool:
         return True
 
-    def false(self, _token: Token) -> bool:
+    def false(self, c: list[Any]) -> bool:
         return False
 
-    def tuple(self, *numbers: ast.Num | None) -> tuple[int | float, ...]:
-        return tuple(n.value for n in numbers if n is not None)
+    def tuple(self, c: list[Any]) -> tuple[int | float, ...]:
+        return tuple(n.value for n in c if n is not None)
 
     # ---- task, files
-    def goal(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Goal:
+    def goal(self, c: list[Any]) -> ast.Goal:
+        kw, columns, end = c
         return ast.Goal(columns, **_pos(kw, end))
 
-    def fact(self, kw: Token, columns: ast.Columns, end: Token) -> ast.Fact:
+    def fact(self, c: list[Any]) -> ast.Fact:
+        kw, columns, end = c
         return ast.Fact(columns, **_pos(kw, end))
 
-    def include(self, kw: Token, path: Token) -> ast.Include:
+    def include(self, c: list[Any]) -> ast.Include:
+        kw, path = c
         return ast.Include(_unquote(path), **_pos(kw))
 
-    def start(self, *statements: ast.Statement) -> tuple[ast.Statement, ...]:
-        return statements
+    def start(self, c: list[Any]) -> tuple[ast.Statement, ...]:
+        return tuple(c)
 
 
 class SignLexer(Lexer):
