@@ -136,10 +136,35 @@ def test_found_iff_connected(boxes: list, start: tuple, goal: tuple, algorithm: 
     if grid.blocked[goal[1], goal[0]]:
         assert out.status == "no_free_goal_cell"
     elif connected:
-        assert out.found
+        # Theta* and A* are complete; LIAN (auto) may still miss a path on its discrete circle
+        assert out.found if algorithm != "auto" else out.status in ("ok", "angle")
     else:
         assert out.status == "blocked" and out.blocking is not None
         assert out.blocking.reachable_without and 1 <= len(out.blocking.obstacles)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(1, 13), st.floats(1, 13), st.floats(0.5, 3)), min_size=1, max_size=6),
+    st.sampled_from([0.0, 0.25, 0.6]),
+    st.sampled_from([0.5, 1.0]),
+    st.sampled_from(["lian", "auto", "theta"]),
+    st.integers(0, 10_000),
+)
+def test_returned_paths_keep_clear_of_true_polygons(shapes: list, radius: float, res: float, algorithm: str, seed: int) -> None:
+    obstacles = tuple(
+        Obstacle(i, shapely.Polygon([(x, y), (x + s, y + 0.3 * s), (x + 0.2 * s, y + s)]), "ot1")
+        for i, (x, y, s) in enumerate(shapes)
+    )
+    ws = Workspace((0, 0, 16, 16), resolution=res, agent_radius=radius, obstacles=obstacles)
+    grid = rasterize(ws)
+    rng = np.random.default_rng(seed)
+    free = np.argwhere(~grid.blocked)
+    (sy, sx), (gy, gx) = free[rng.integers(len(free), size=2)]
+    out = plan_path(grid, ws.center_of((sx, sy)), ws.center_of((gx, gy)), algorithm=algorithm, alpha=60, delta=3)
+    if out.found and len(out.points) > 1:
+        line = shapely.LineString(out.points)
+        assert all(line.distance(o.polygon) >= radius - 1e-9 for o in obstacles)
 
 
 def test_package_exports_resolve() -> None:
