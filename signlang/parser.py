@@ -332,10 +332,13 @@ class SignLexer(Lexer):
             t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore
         ]
         literals.sort(key=lambda item: -len(item[1]))  # "=>" before "="
-        alternatives = [f"(?P<_IGNORE>{'|'.join(ignored)})"] + [
-            f"(?P<{name}>{pattern})" for name, pattern in patterns + literals
-        ]
-        self.scanner = re.compile("|".join(alternatives))
+        # Atomic: a comment must not give back characters for a token to match inside it.
+        skip = f"(?>(?:{'|'.join(ignored)})*)"
+        alternatives = "|".join(f"(?P<{name}>{pattern})" for name, pattern in patterns + literals)
+        # White space and comments are folded into the token that follows them: one match per
+        # token. Only the trailing ones match ``rest``.
+        self.scanner = re.compile(f"{skip}(?:{alternatives})")
+        self.rest = re.compile(skip)
 
     def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
         source = lexer_state.text
@@ -352,20 +355,23 @@ class SignLexer(Lexer):
         while pos < end:
             found = match(text, pos, end)
             if found is None:
+                skipped = self.rest.match(text, pos, end).end()
+                line += text.count("\n", pos, skipped)
+                line_start = text.rfind("\n", 0, skipped) + 1
+                if skipped == end:
+                    return
                 accepted = {t for t in states[stack[-1]] if t.isupper()}
                 raise UnexpectedCharacters(
-                    text, pos, line, pos - line_start + 1, allowed=accepted, state=parser_state
+                    text, skipped, line, skipped - line_start + 1, allowed=accepted, state=parser_state
                 )
             kind = found.lastgroup
-            stop = found.end()
-            if kind == "_IGNORE":
-                newlines = text.count("\n", pos, stop)
+            pos, stop = found.span(kind)
+            if pos > found.start():
+                newlines = text.count("\n", found.start(), pos)
                 if newlines:
                     line += newlines
-                    line_start = text.rfind("\n", pos, stop) + 1
-                pos = stop
-                continue
-            value = found.group()
+                    line_start = text.rfind("\n", 0, pos) + 1
+            value = found.group(kind)
             if kind == "NAME":
                 keyword = keywords.get(value)
                 if keyword is not None and keyword in states[stack[-1]]:
@@ -530,7 +536,7 @@ def _fast_parse(
     """
     states, start_state, end_state, _ = _tables()
     lexer = _parser().parser.lexer
-    match, keywords = lexer.scanner.match, lexer.keywords
+    match, keywords, rest = lexer.scanner.match, lexer.keywords, lexer.rest.match
     stack = [start_state]
     values: list[Any] = []
     pos, end = start, len(text) if end is None else end
@@ -540,17 +546,19 @@ def _fast_parse(
         if pos < end:
             found = match(text, pos, end)
             if found is None:
-                return None
+                if rest(text, pos, end).end() != end:
+                    return None
+                pos = end
+                continue
             kind = found.lastgroup
-            stop = found.end()
-            if kind == "_IGNORE":
-                newlines = text.count("\n", pos, stop)
+            begin, stop = found.span(kind)
+            if begin > pos:
+                newlines = text.count("\n", pos, begin)
                 if newlines:
                     line += newlines
-                    line_start = text.rfind("\n", pos, stop) + 1
-                pos = stop
-                continue
-            token = new(_Token, found.group())
+                    line_start = text.rfind("\n", pos, begin) + 1
+            pos = begin
+            token = new(_Token, found.group(kind))
             if kind == "NAME":
                 keyword = keywords.get(token)
                 if keyword is not None and keyword in states[stack[-1]]:
