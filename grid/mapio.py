@@ -91,17 +91,16 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
         raise MapFormatError(path, number + len(rows) + 1, f"expected {height} map rows, found {len(rows)}")
     blocked = np.zeros((height, width), dtype=bool)
     allowed = _FREE | _BLOCKED
+    blocked_codes = np.frombuffer("".join(sorted(_BLOCKED)).encode("ascii"), dtype=np.uint8)
     for y, row in enumerate(rows):
         line_number = number + 1 + y
-        row = row.rstrip("\r\n")
         if len(row) != width:
             raise MapFormatError(path, line_number, f"row {y} has {len(row)} characters, expected {width}")
-        codes = np.frombuffer(row.encode("latin-1", errors="replace"), dtype=np.uint8)
         bad = set(row) - allowed
         if bad:
             col = min(row.index(ch) for ch in bad)
             raise MapFormatError(path, line_number, f"column {col + 1}: unknown terrain character {row[col]!r}")
-        blocked[y] = np.isin(codes, np.frombuffer("@OTW".encode(), dtype=np.uint8))
+        blocked[y] = np.isin(np.frombuffer(row.encode("ascii"), dtype=np.uint8), blocked_codes)
     for extra, line in enumerate(lines[number + height :], start=number + height + 1):
         if line.strip():
             raise MapFormatError(path, extra, "unexpected text after the last map row")
