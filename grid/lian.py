@@ -82,6 +82,12 @@ def _grow(a: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def _grow_nodes(ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray, nlvl: np.ndarray, ncnt: np.ndarray,
+                ng: np.ndarray):
+    return _grow(ncell), _grow(npar), _grow(ndirv), _grow(nlvl), _grow(ncnt), _grow(ng)
+
+
+@njit(cache=True)
 def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
     d = math.sqrt((x - hx) * (x - hx) + (y - hy) * (y - hy)) - hrad
     return w * d if d > 0.0 else 0.0
@@ -195,12 +201,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                     m = t - 1
                 else:
                     if nodes == ncell.shape[0]:
-                        ncell = _grow(ncell)
-                        npar = _grow(npar)
-                        ndirv = _grow(ndirv)
-                        nlvl = _grow(nlvl)
-                        ncnt = _grow(ncnt)
-                        ng = _grow(ng)
+                        ncell, npar, ndirv, nlvl, ncnt, ng = _grow_nodes(ncell, npar, ndirv, nlvl, ncnt, ng)
                     if b == 0:
                         if (blocks + 1) * ndir > pool.shape[0]:
                             bigger = np.zeros(2 * pool.shape[0], np.int32)
@@ -240,12 +241,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
             ok = d < 0 or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
             if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
                 if nodes == ncell.shape[0]:
-                    ncell = _grow(ncell)
-                    npar = _grow(npar)
-                    ndirv = _grow(ndirv)
-                    nlvl = _grow(nlvl)
-                    ncnt = _grow(ncnt)
-                    ng = _grow(ng)
+                    ncell, npar, ndirv, nlvl, ncnt, ng = _grow_nodes(ncell, npar, ndirv, nlvl, ncnt, ng)
                 m = nodes
                 nodes += 1
                 ncell[m] = ty * w + tx
