@@ -131,15 +131,17 @@ def _load_grid(path: Path, destroyable: bool) -> Grid:
     raise UsageError(f"MAP: {path}: expected a .map or .sign file")
 
 
-def _check_point(grid: Grid, point: tuple[float, float], option: str, must_be_free: bool) -> None:
+def _check_point(grid: Grid, point: tuple[float, float], option: str, shown: str, where: str,
+                 must_be_free: bool) -> None:
+    """``shown`` is the point as the user wrote it (a map's cell, not the centre planned from)."""
     workspace = grid.workspace
     if not workspace.contains_point(*point):
-        raise UsageError(f"{option}: ({point[0]:g}, {point[1]:g}) lies outside the map {workspace.bounds!r}")
+        raise UsageError(f"{option}: {shown} lies outside {where}")
     if must_be_free:
         cell = workspace.cell_of(*point)
         if grid.blocked[cell[1], cell[0]]:
             names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
-            raise UsageError(f"{option}: ({point[0]:g}, {point[1]:g}) is inside an obstacle ({names})")
+            raise UsageError(f"{option}: {shown} is inside an obstacle ({names})")
 
 
 def _output(world_path: WorldPath, is_map: bool) -> dict[str, Any]:
@@ -202,8 +204,13 @@ def run(args: argparse.Namespace) -> int:
         # cell (x, y) of a map is the unit square [x, x + 1] x [y, y + 1]: plan between centres
         start = (start[0] + 0.5, start[1] + 0.5)
         goal = (goal[0] + 0.5, goal[1] + 0.5)
-    _check_point(grid, start, "--start", must_be_free=True)
-    _check_point(grid, goal, "--goal", must_be_free=False)
+    workspace = grid.workspace
+    if is_map:
+        where = f"the {workspace.width}x{workspace.height} map (x in 0..{workspace.width - 1}, y in 0..{workspace.height - 1})"
+    else:
+        where = f"the workspace bounds {workspace.bounds!r}"
+    _check_point(grid, start, "--start", args.start, where, must_be_free=True)
+    _check_point(grid, goal, "--goal", args.goal, where, must_be_free=False)
     from grid.plan import plan_path
 
     try:
