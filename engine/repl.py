@@ -253,8 +253,11 @@ class Repl:
                 break
         return 1 if self.failures else 0
 
-    def run_interactive(self) -> int:
-        """Read commands with prompt_toolkit: history file and completion."""
+    def run_interactive(self, *, input: Any = None, output: Any = None) -> int:
+        """Read commands with prompt_toolkit: history file and completion.
+
+        ``input`` and ``output`` are prompt_toolkit's, for driving the shell without a terminal.
+        """
         from prompt_toolkit import PromptSession
         from prompt_toolkit.history import FileHistory, InMemoryHistory
 
@@ -265,7 +268,9 @@ class Repl:
             history = FileHistory(str(path))
         except OSError:
             history = InMemoryHistory()
-        session: PromptSession[str] = PromptSession(history=history, completer=_Completer(self))
+        session: PromptSession[str] = PromptSession(
+            history=history, completer=_Completer(self), input=input, output=output
+        )
         self.console.print("signworld shell: type help for the commands, quit to leave")
         while True:
             try:

@@ -220,3 +220,20 @@ def test_completion_of_commands_signs_agents_and_steps(shell: Shell, result) -> 
     shell.repl.result = result
     assert completions(shell, "explain A2") == ["A2.1", "A2.2", "A2.3"]
     assert completions(shell, "agents x") == []
+
+
+def test_interactive_shell_keeps_history_in_the_data_dir(
+    shell: Shell, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from prompt_toolkit.input import create_pipe_input
+    from prompt_toolkit.output import DummyOutput
+
+    monkeypatch.setenv("SIGNWORLD_DATA_DIR", str(tmp_path / "data"))
+    with create_pipe_input() as pipe:
+        pipe.send_text("beliefs A1\rfrob\rquit\r")
+        assert shell.repl.run_interactive(input=pipe, output=DummyOutput()) == 0
+    printed = shell.out.getvalue()
+    assert 'A1 believes: A1, "place X4"' in printed
+    assert "error: unknown command 'frob'" in printed
+    history = (tmp_path / "data" / "history").read_text()
+    assert "beliefs A1" in history and "frob" in history and "quit" in history
