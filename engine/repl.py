@@ -212,6 +212,8 @@ class Repl:
                     self.cmd_explain, "step"),
             Command("path", "path AGENT PLACE", "one path query from the agent's start to a place",
                     self.cmd_path, "agent sign"),
+            Command("picture", "picture OUT.png|OUT.svg", "draw the last run's plan into a file",
+                    self.cmd_picture, "file"),
             Command("quit", "quit", "leave the shell (also: exit, end of input)", self.cmd_quit),
         ):
             self.commands[command.name] = command
@@ -588,6 +590,21 @@ class Repl:
             shown = ", ".join(f"({x:g}, {y:g})" for x, y in outcome.points[:12])
             more = f", … {len(outcome.points) - 12} more" if len(outcome.points) > 12 else ""
             self.console.print(f"  path: {shown}{more}", markup=False)
+
+    def cmd_picture(self, rest: str) -> None:
+        from engine.picture import save_plan_picture
+
+        if self.result is None:
+            raise CommandError("no plan yet: run first")
+        try:
+            (target,) = shlex.split(rest)
+        except ValueError:
+            raise CommandError("picture needs one file name: picture OUT.png or picture OUT.svg") from None
+        try:
+            save_plan_picture(self.result, target)
+        except OSError as error:
+            raise CommandError(f"{target}: {error.strerror or error}") from None
+        self.console.print(f"wrote {target}", markup=False, highlight=False)
 
     def cmd_quit(self, rest: str) -> None:
         self._quit = True

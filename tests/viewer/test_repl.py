@@ -125,6 +125,17 @@ def test_trace_and_explain_browse_the_last_result(shell: Shell, result) -> None:
     assert "cannot read 'colour=red'" in shell.run("trace colour=red")
 
 
+def test_picture_draws_the_last_result(shell: Shell, result, tmp_path: Path) -> None:
+    out = tmp_path / "plan.svg"
+    assert "no plan yet: run first" in shell.run(f"picture {out}")
+    shell.repl.result = result
+    assert "use .png or .svg" in shell.run(f"picture {tmp_path / 'plan.gif'}")
+    assert "needs one file name" in shell.run("picture")
+    assert shell.run(f"picture {out}") == f"wrote {out}\n"
+    assert out.read_bytes().startswith(b"<?xml")
+    assert "error:" in shell.run(f"picture {tmp_path / 'missing' / 'plan.png'}")
+
+
 def test_parse_features() -> None:
     assert parse_features('point(1, 2.5), "place X6" ot1 3 0.5') == [
         Point(1.0, 2.5), SignLink("place X6"), SignLink("ot1"), Literal(3), Literal(0.5)
