@@ -376,7 +376,8 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     goal_radius : float
         Goal-area radius in cells; reaching any free cell of the area ends the search.
     los : {"exact", "bresenham"}
-        Line-of-sight test of the sections.
+        Line-of-sight test of the sections, also used to validate the returned path (Bresenham is
+        the paper's variant, meant for double-outlined grids).
     variable_delta : bool
         eLIAN: halve Δ where no successor fits, grow it back after a few steps.
     smoothing : bool
