@@ -242,6 +242,8 @@ class Repl:
         except (KeyError, ValueError) as error:
             message = error.args[0] if error.args else str(error)
             self._error(str(message))
+        except Exception as error:  # noqa: BLE001 - a shell outlives a failing command
+            self._error(f"internal error in {name}: {type(error).__name__}: {error}")
         return not self._quit
 
     def _error(self, message: str) -> None:
