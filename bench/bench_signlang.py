@@ -2,9 +2,9 @@
 
 Generates worlds of 1,000 / 10,000 / 50,000 signs in memory (places with points, circles and
 polygons, typed obstacle signs, actions with significances, agents with meanings, a goal) in the
-canonical layout, then prints per size: lines, signs, median seconds of ``load_text`` over a few
-runs, lines per second, and the peak memory of one run measured separately with tracemalloc
-(tracing slows Python down, so it is not timed). Targets: >= 30,000 lines/s end to end; 10,000
+canonical layout, then prints per size: signs, lines, median wall and CPU seconds of
+``load_text`` over a few runs, lines per second for both, the peak memory of one run measured separately with tracemalloc
+(tracing slows Python down, so it is not timed), and the time of ``fmt_text``. Targets: >= 30,000 lines/s end to end; 10,000
 signs in < 2 s and < 200 MB.
 
 Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3]``
@@ -95,21 +95,26 @@ def generate(signs: int, agents: int = 8) -> str:
     return "\n".join(lines) + "\n"
 
 
-def measure(text: str, repeat: int) -> tuple[float, int, int]:
-    """(median seconds, number of signs, peak bytes) of loading ``text``."""
-    times = []
+def measure(text: str, repeat: int) -> tuple[float, float, int, int]:
+    """(median wall seconds, median CPU seconds, number of signs, peak bytes) of loading ``text``.
+
+    The CPU time of the process is printed too: on a shared machine the wall time also counts
+    the time other processes hold the cores.
+    """
+    times, cpu = [], []
     world = None
     for _ in range(repeat):
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         world = load_text(text, "bench.sign")
         times.append(time.perf_counter() - started)
+        cpu.append(time.process_time() - started_cpu)
     assert world is not None
     count = len(world.signs) + sum(len(s) for _, s in world.specific)
     tracemalloc.start()
     load_text(text, "bench.sign")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    return statistics.median(times), count, peak
+    return statistics.median(times), statistics.median(cpu), count, peak
 
 
 def main() -> None:
@@ -118,17 +123,20 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per size (median)")
     args = parser.parse_args()
     load_text("sign warm_up", "warm.sign")  # builds the LALR parser once, as any process does
-    print(f"{'signs':>8} {'lines':>8} {'seconds':>9} {'lines/s':>9} {'peak MB':>8} {'fmt s':>7}")
+    print(
+        f"{'signs':>8} {'lines':>8} {'wall s':>8} {'lines/s':>9} {'cpu s':>8} {'cpu lines/s':>11} "
+        f"{'peak MB':>8} {'fmt s':>7}"
+    )
     for size in (int(s) for s in args.sizes.split(",")):
         text = generate(size)
         lines = text.count("\n")
-        seconds, count, peak = measure(text, args.repeat)
+        seconds, cpu, count, peak = measure(text, args.repeat)
         started = time.perf_counter()
         assert fmt_text(text) == text  # the generated text is canonical
         fmt_seconds = time.perf_counter() - started
         print(
-            f"{count:>8} {lines:>8} {seconds:>9.3f} {lines / seconds:>9.0f} "
-            f"{peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
+            f"{count:>8} {lines:>8} {seconds:>8.3f} {lines / seconds:>9.0f} {cpu:>8.3f} "
+            f"{lines / cpu:>11.0f} {peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
         )
 
 

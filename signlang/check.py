@@ -26,6 +26,7 @@ import math
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
 
 import kb
@@ -103,6 +104,9 @@ class Analyzer:
         self.workspace: tuple[str, ast.Workspace] | None = None
         self.roles = dict(ROLE_DEFAULTS)
         self._ancestors: dict[str, frozenset[str]] = {}
+        self._polygons: list[tuple[str, ast.PolygonG]] = []
+        self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
+        self._box: tuple[float, float, float, float] | None = None
 
     # ---- reporting
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
@@ -126,9 +130,7 @@ class Analyzer:
         if previous is None and agent is not None:
             previous = self.specific.get(agent, {}).get(name.value)
         if previous is None and agent is None:
-            previous = next(
-                (s[name.value] for s in self.specific.values() if name.value in s), None
-            )
+            previous = self._any_specific.get(name.value)
         if previous is not None:
             self.error(
                 filename, name,
@@ -140,6 +142,7 @@ class Analyzer:
             self.common[name.value] = decl
         else:
             self.specific.setdefault(agent, {})[name.value] = decl
+            self._any_specific.setdefault(name.value, decl)
 
     def declare(self) -> None:
         self._sign_nodes: dict[tuple[str | None, str], tuple[str, ast.SignDecl]] = {}
@@ -259,10 +262,9 @@ class Analyzer:
                     f"a polygon needs at least 3 vertices, found {len(feature.vertices)}",
                 )
                 return
-            shape = shapely.Polygon(feature.vertices)
-            if not shape.is_valid:
-                self.error(filename, feature, f"invalid polygon: {_reason(shape)}")
-                return
+            # Validity is checked for all polygons at once (see check_polygons): GEOS is fast,
+            # creating one shapely object at a time is not.
+            self._polygons.append((filename, feature))
             inside = self._inside_bounds((v[0] for v in feature.vertices), (v[1] for v in feature.vertices))
         elif isinstance(feature, ast.CircleG):
             if feature.radius < 0:
@@ -649,6 +651,7 @@ class Analyzer:
                 workspace.obstacles + tuple(o for _, o in found),
             )
             self.check_starts(starts, workspace)
+        self.check_polygons()
         if self.diagnostics or self.references:
             return None
         return kb.World(
@@ -660,16 +663,37 @@ class Analyzer:
             facts=tuple(dict.fromkeys(facts)),
         )
 
+    def check_polygons(self) -> None:
+        """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
+        shapes = _shapes([feature.vertices for _, feature in self._polygons])
+        for index in np.flatnonzero(~shapely.is_valid(shapes)):
+            filename, feature = self._polygons[index]
+            self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
+
     def check_starts(self, starts: list, workspace: kb.WorkspaceSpec) -> None:
         radius = workspace.agent_radius
-        shapes = [(o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        shapes = _shapes([o.polygon.vertices for o in obstacles])
         for filename, at, agent, xy in starts:
-            point = shapely.Point(xy)
-            for obstacle, shape in shapes:
-                if shape.contains(point) or shape.distance(point) < radius:
-                    what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
-                    self.error(filename, at, f"agent {_q(agent)} starts inside {what} at ({_fmt_number(xy[0])}, {_fmt_number(xy[1])})")
-                    break
+            # Inside, or closer than the agent's radius: its body overlaps the obstacle.
+            hit = shapely.contains_xy(shapes, *xy) | (shapely.distance(shapes, shapely.Point(xy)) < radius)
+            if hit.any():
+                obstacle = obstacles[int(np.flatnonzero(hit)[0])]
+                what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
+                where = f"({_fmt_number(xy[0])}, {_fmt_number(xy[1])})"
+                self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
+
+
+def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
+    """Shapely polygons for many vertex lists (of 3 or more vertices), created in bulk."""
+    shapes = np.empty(len(vertex_lists), dtype=object)
+    by_size: dict[int, list[int]] = {}
+    for index, vertices in enumerate(vertex_lists):
+        by_size.setdefault(len(vertices), []).append(index)
+    for indices in by_size.values():
+        coordinates = np.array([vertex_lists[i] for i in indices], dtype=float)
+        shapes[indices] = shapely.polygons(coordinates)
+    return shapes
 
 
 def _reason(shape: shapely.Geometry) -> str:

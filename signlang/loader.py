@@ -20,6 +20,7 @@ from pathlib import Path
 
 import kb
 from signlang import ast
+from signlang._gc import collector_paused
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError
 from signlang.parser import parse
@@ -145,10 +146,11 @@ def load(paths: Sequence[str | os.PathLike[str]]) -> kb.World:
     """
     if not paths:
         raise SignError([Diagnostic("<command line>", 0, 0, "no .sign file given")])
-    reader = _Reader()
-    for path in paths:
-        reader.read_path(Path(path), str(path), (), None)
-    return _finish(reader)
+    with collector_paused():
+        reader = _Reader()
+        for path in paths:
+            reader.read_path(Path(path), str(path), (), None)
+        return _finish(reader)
 
 
 def load_text(text: str, filename: str = "<string>") -> kb.World:
@@ -159,10 +161,12 @@ def load_text(text: str, filename: str = "<string>") -> kb.World:
     >>> load_text("sign agent\\nagent A1 { at point(0, 0) }").agent("A1").position
     (0.0, 0.0)
     """
-    reader = _Reader()
-    base = Path(filename).parent if filename != "<string>" else Path.cwd()
-    reader.read_text(text, filename, base, (Path(filename).resolve(),) if filename != "<string>" else ())
-    return _finish(reader)
+    with collector_paused():
+        reader = _Reader()
+        base = Path(filename).parent if filename != "<string>" else Path.cwd()
+        stack = (Path(filename).resolve(),) if filename != "<string>" else ()
+        reader.read_text(text, filename, base, stack)
+        return _finish(reader)
 
 
 __all__ = ["decode", "load", "load_text"]

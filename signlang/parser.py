@@ -27,6 +27,7 @@ from lark.utils import TextSlice
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from signlang import ast
+from signlang._gc import collector_paused
 from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
@@ -653,7 +654,8 @@ def parse(text: str, filename: str = "<string>") -> ast.Module:
     'place X1'
     """
     try:
-        statements = _parse_statements(text)
+        with collector_paused():
+            statements = _parse_statements(text)
     except UnexpectedInput as error:
         first = _syntax_diagnostic(error, filename, text)
         _, diagnostics = _recover(text, filename)
