@@ -248,3 +248,15 @@ def test_interactive_shell_keeps_history_in_the_data_dir(
     assert "error: unknown command 'frob'" in printed
     history = (tmp_path / "data" / "history").read_text()
     assert "beliefs A1" in history and "frob" in history and "quit" in history
+
+
+def test_an_unexpected_failure_does_not_end_the_shell(shell: Shell, monkeypatch: pytest.MonkeyPatch) -> None:
+    from dataclasses import replace
+
+    def broken(rest: str) -> None:
+        raise RuntimeError("boom")
+
+    shell.repl.commands["agents"] = replace(shell.repl.commands["agents"], run=broken)
+    assert "error: internal error in agents: RuntimeError: boom" in shell.run("agents")
+    assert shell.keep_going
+    assert '"place X1"' in shell.run("signs place")
