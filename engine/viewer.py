@@ -602,7 +602,9 @@ class TraceTree:
         ]
         text = Text()
         text.append("activation", style="green")
-        text.append(f" spreading, {len(records)} links  #{records[0].id}–#{records[-1].id}", style="dim")
+        ids = f"#{records[0].id}" + (f"–#{records[-1].id}" if len(records) > 1 else "")
+        links = f"{len(records)} link" + ("s" if len(records) > 1 else "")
+        text.append(f" spreading, {links}  {ids}", style="dim")
         chains = _chains(edges, self.limit)
         for chain in chains:
             text.append("\n  " + chain)
