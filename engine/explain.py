@@ -113,14 +113,11 @@ def _message_id(step_id: str) -> int | None:
     return int(match.group(1)) if match else None
 
 
-def _obstacles_in(message: Message | None, step: PlanStep | None) -> list[str]:
-    """Obstacle-like sign names a step or message is about: its bound ``o``/obstacle arguments."""
-    names: list[str] = []
-    for args in ((message.args if message else ()), (step.args if step else ())):
-        for variable, value in args:
-            if variable in ("o", "obstacle") or value.startswith("obstacle"):
-                names.append(value)
-    return list(dict.fromkeys(names))
+def _obstacles_in(result: CoalitionResult, *bindings: Sequence[tuple[str, str]]) -> list[str]:
+    """The workspace obstacles (by sign name) that the given bindings are about, in order."""
+    spec = result.world.workspace
+    known = {o.name for o in spec.obstacles if o.name is not None} if spec is not None else set()
+    return list(dict.fromkeys(value for args in bindings for _, value in args if value in known))
 
 
 def _recognised_from(trace: Trace, obstacle: str, agent: str | None) -> str:
@@ -187,7 +184,7 @@ def _explain_message(result: CoalitionResult, message: Message) -> str:
     ]
     if message.reason:
         cause = f"Why: {plain(message.reason)}"
-        detail = [_recognised_from(result.trace, o, message.sender) for o in _obstacles_in(message, None)]
+        detail = [_recognised_from(result.trace, o, message.sender) for o in _obstacles_in(result, message.args)]
         detail = [d for d in detail if d]
         lines.append(cause + (", " + "; ".join(detail) if detail else "") + ".")
     answer = "accepted" if message.accepted else "refused"
@@ -228,7 +225,8 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
         recognised = [
             text
             for text in (
-                _recognised_from(result.trace, o, message.sender) for o in _obstacles_in(message, step)
+                _recognised_from(result.trace, o, message.sender)
+                for o in _obstacles_in(result, message.args, step.args)
             )
             if text
         ]
