@@ -84,7 +84,9 @@ def _q(name: str) -> str:
 
 
 def _fmt_number(value: float) -> str:
-    return str(int(value)) if float(value).is_integer() else repr(float(value))
+    if isinstance(value, int):
+        return str(value)
+    return str(int(value)) if value.is_integer() else repr(value)
 
 
 class Analyzer:
@@ -256,6 +258,17 @@ class Analyzer:
 
     def check_geometry(self, filename: str, feature: ast.Feature) -> None:
         if isinstance(feature, ast.PolygonG):
+            numbers: Iterable[float] = (c for vertex in feature.vertices for c in vertex)
+        elif isinstance(feature, ast.CircleG):
+            numbers = (feature.x, feature.y, feature.radius)
+        elif isinstance(feature, ast.PointG):
+            numbers = (feature.x, feature.y)
+        else:
+            return
+        if not all(_finite(n) for n in numbers):
+            self.error(filename, feature, "a coordinate is too large to be a finite number")
+            return
+        if isinstance(feature, ast.PolygonG):
             if len(feature.vertices) < 3:
                 self.error(
                     filename, feature,
@@ -302,11 +315,13 @@ class Analyzer:
                 else:
                     bounds_ok = True
             elif isinstance(item, ast.Resolution):
-                if not (math.isfinite(item.value) and item.value > 0):
+                if not (_finite(item.value) and item.value > 0):
                     self.error(filename, item, f"resolution must be positive, got {_fmt_number(item.value)}")
                 resolution = float(item.value)
             elif isinstance(item, ast.AgentRadius):
-                if not (math.isfinite(item.value) and item.value >= 0):
+                if not _finite(item.value):
+                    self.error(filename, item, "agent_radius must be a finite number")
+                elif item.value < 0:
                     self.error(filename, item, f"negative radius {_fmt_number(item.value)}")
                 radius = float(item.value)
             elif isinstance(item, ast.Wall):
@@ -508,7 +523,9 @@ class Analyzer:
             return
         try:
             parameters_of(kb.AgentSpec(agent, "", (0.0, 0.0), parameters=((node.name, node.value),)))
-        except ValueError as error:
+        except OverflowError:
+            self.error(filename, node, f"bad parameter {node.name}: a number is too large")
+        except (ValueError, TypeError) as error:
             message = str(error).removeprefix(f"agent {agent}: ").removeprefix("cognitive parameter ")
             self.error(filename, node, f"bad parameter {message}")
 
@@ -696,6 +713,14 @@ def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray
     return shapes
 
 
+def _finite(value: float) -> bool:
+    """A number usable as a float coordinate (``1e400`` is infinite, ``10**400`` too large)."""
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
 def _reason(shape: shapely.Geometry) -> str:
     """GEOS's ``Self-intersection[8.5 5]`` as ``self-intersection at (8.5, 5)``."""
     reason = shapely.is_valid_reason(shape)
@@ -724,7 +749,7 @@ def _value_text(value: ast.Value) -> str:
 
 
 def _polygon(node: ast.PolygonG) -> kb.Polygon:
-    return kb.Polygon(tuple((float(x), float(y)) for x, y in node.vertices))
+    return kb.Polygon(tuple((_float(x), _float(y)) for x, y in node.vertices))
 
 
 def _feature(feature: ast.Feature) -> kb.Feature:
@@ -735,10 +760,18 @@ def _feature(feature: ast.Feature) -> kb.Feature:
     if isinstance(feature, (ast.Num, ast.Text)):
         return kb.Literal(feature.value)
     if isinstance(feature, ast.PointG):
-        return kb.Point(float(feature.x), float(feature.y))
+        return kb.Point(_float(feature.x), _float(feature.y))
     if isinstance(feature, ast.CircleG):
-        return kb.Circle(float(feature.x), float(feature.y), float(feature.radius))
+        return kb.Circle(_float(feature.x), _float(feature.y), _float(feature.radius))
     return _polygon(feature)
+
+
+def _float(value: float) -> float:
+    """``float(value)``; an integer too large for a float (already diagnosed) becomes infinite."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
 
 
 def _own_polygon(sign: kb.Sign) -> kb.Polygon | None:

@@ -62,7 +62,8 @@ class SignError(Exception):
     ) -> None:
         self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
         self._lines: dict[str, Sequence[str]] = {
-            name: text.splitlines() for name, text in (sources or {}).items()
+            # Lines end at "\n" only, as for the lexer (str.splitlines also splits at \f, \x1c…).
+            name: text.split("\n") for name, text in (sources or {}).items()
         }
         super().__init__(self.render())
 

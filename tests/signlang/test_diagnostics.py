@@ -210,3 +210,22 @@ def test_missing_top_level_file(tmp_path: Path) -> None:
 
 def test_diagnostic_render_without_source() -> None:
     assert Diagnostic("f", 3, 4, "m").render() == "f:3:4: error: m"
+
+
+@pytest.mark.parametrize("text, message", [
+    ('sign "place X2" : place { image { point(1e400, 5) } }', "a coordinate is too large"),
+    ("sign \"place X2\" : place { image { point(" + "9" * 400 + ", 5) } }", "a coordinate is too large"),
+    (AGENT + " param angle_ladder = (" + "9" * 400 + ") }", "bad parameter"),
+    (AGENT + " meaning move { path lian(alpha = 1e400) } }", "alpha must be in (0, 180] degrees, got inf"),
+    ("workspace { bounds (0, 0) (1, 1) agent_radius 1e999 }", "workspace defined twice"),
+])
+def test_huge_numbers_are_diagnostics_not_tracebacks(text: str, message: str) -> None:
+    with pytest.raises(SignError) as caught:
+        load_text(BASE + text, "w.sign")
+    assert any(d.message.startswith(message) for d in caught.value.diagnostics), caught.value.render()
+
+
+def test_form_feed_and_unicode_separators_do_not_shift_source_lines() -> None:
+    with pytest.raises(SignError) as caught:
+        load_text('sign "a\u2028b"\f\nsign c : nowhere', "w.sign")
+    assert caught.value.render().splitlines()[1] == "sign c : nowhere"
