@@ -693,7 +693,9 @@ class Analyzer:
         shapes = _shapes([o.polygon.vertices for o in obstacles])
         for filename, at, agent, xy in starts:
             # Inside, or closer than the agent's radius: its body overlaps the obstacle.
-            hit = shapely.contains_xy(shapes, *xy) | (shapely.distance(shapes, shapely.Point(xy)) < radius)
+            with np.errstate(invalid="ignore"):  # an invalid polygon (reported) gives NaN
+                distance = shapely.distance(shapes, shapely.Point(xy))
+            hit = shapely.contains_xy(shapes, *xy) | (distance < radius)
             if hit.any():
                 obstacle = obstacles[int(np.flatnonzero(hit)[0])]
                 what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
