@@ -61,16 +61,8 @@ ANY_VARIABLE = _Anything()
 
 
 @dataclass(frozen=True)
-class Located:
-    """A module's statement or item together with the file it came from."""
-
-    filename: str
-    node: ast.Node
-
-
-@dataclass
 class _Decl:
-    """A declared sign (mutable only inside one analysis run)."""
+    """Where a sign is declared, for the "defined twice" diagnostic."""
 
     name: str
     filename: str
@@ -545,7 +537,7 @@ class Analyzer:
         return at.place.value, _centre(geometry)
 
     def expand(self, filename: str, columns: ast.Columns, what: str) -> tuple[kb.Event, ...]:
-        agent_names = {name for _, decl in self.agents for name in (decl.name.value,)}
+        agent_names = {decl.name.value for _, decl in self.agents}
         events: list[kb.Event] = []
         for column in columns:
             names = []
@@ -563,7 +555,8 @@ class Analyzer:
                 events.append(kb.event(*names))
         return tuple(dict.fromkeys(events))
 
-    def obstacles(self, common: dict[str, kb.Sign]) -> list[tuple[str, kb.WorkspaceObstacle]]:
+    def obstacles(self, common: dict[str, kb.Sign]) -> tuple[kb.WorkspaceObstacle, ...]:
+        """The workspace obstacles named by obstacle signs, in declaration order."""
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
         found = []
         for name, sign in common.items():
@@ -579,17 +572,18 @@ class Analyzer:
             if polygon is None:
                 continue
             kind = next(
-                (l for l in links if l != type_sign and (type_sign in self.ancestors(l))), None
+                (link for link in links if link != type_sign and type_sign in self.ancestors(link)),
+                None,
             )
-            found.append((name, kb.WorkspaceObstacle(polygon, kind, name)))
-        return found
+            found.append(kb.WorkspaceObstacle(polygon, kind, name))
+        return tuple(found)
 
     def run(self) -> kb.World | None:
+        """Check everything; the world when there is no diagnostic, else None."""
         self.declare()
         self._box = self.bounds()
         workspace = self.check_workspace()
         common: dict[str, kb.Sign] = {}
-        specific: dict[str, dict[str, kb.Sign]] = {a: {} for a, _ in ((d.name.value, d) for _, d in self.agents)}
         goal: list[kb.Event] = []
         facts: list[kb.Event] = []
         for filename, statement in self._statements():
@@ -606,66 +600,19 @@ class Analyzer:
             elif isinstance(statement, ast.Fact):
                 facts.extend(self.expand(filename, statement.columns, "fact"))
         agents: list[kb.AgentSpec] = []
+        specific: dict[str, dict[str, kb.Sign]] = {}
         starts: list[tuple[str, ast.At, str, tuple[float, float]]] = []
         for filename, decl in self.agents:
-            agent = decl.name.value
-            own = specific.setdefault(agent, {})
-            own[RESERVED] = kb.Sign(RESERVED, (agent,))
-            for item in decl.items:
-                if isinstance(item, ast.SignDecl):
-                    own.setdefault(item.name.value, self.check_sign(filename, item, agent))
-            meanings: list[kb.Meaning] = []
-            capabilities: list[kb.Capability] = []
-            at_items = [i for i in decl.items if isinstance(i, ast.At)]
-            settings: dict[str, ast.Setting] = {}
-            for item in decl.items:
-                if isinstance(item, ast.MeaningDecl):
-                    meaning = self.check_meaning(filename, item, agent)
-                    if meaning is not None:
-                        meanings.append(meaning)
-                elif isinstance(item, ast.Can):
-                    variables = self.action_variables(filename, item.action, agent, "capability")
-                    constraints = self.check_constraints(filename, item.constraints, agent, variables)
-                    capabilities.append(kb.Capability(item.action.value, constraints))
-                elif isinstance(item, ast.Setting):
-                    if item.name in settings:
-                        first = settings[item.name]
-                        self.error(filename, item, f"parameter {item.name!r} set twice (first at {filename}:{first.line}:{first.column})")
-                        continue
-                    settings[item.name] = item
-                    self.check_setting(filename, item, agent)
-            if not at_items:
-                self.error(filename, decl.name, f"agent {_q(agent)} has no start: add `at PLACE` or `at point(x, y)`")
-                continue
-            for extra in at_items[1:]:
-                self.error(filename, extra, f"agent {_q(agent)} has two starts (first at {filename}:{at_items[0].line}:{at_items[0].column})")
-            start = self.position(filename, at_items[0], agent, common)
-            if start is None:
-                continue
-            place, xy = start
-            if isinstance(at_items[0].place, ast.PointG):
-                place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in common else ()
-                point = kb.Point(*xy)
-                common.setdefault(place, kb.Sign(place, place_isa, (kb.CausalMatrix(((point,),)),)))
-            for meaning in meanings:
-                base = own.get(meaning.action) or common.get(meaning.action)
-                if base is not None:
-                    own[meaning.action] = kb.Sign(
-                        base.name, base.isa, base.image, base.significance,
-                        base.meanings + (meaning,),
-                    )
-            if not capabilities:
-                capabilities = [kb.Capability(m.action, m.constraints) for m in meanings]
-            starts.append((filename, at_items[0], agent, xy))
-            agents.append(kb.AgentSpec(
-                agent, place, xy, tuple(dict.fromkeys(capabilities)),
-                tuple((s.name, s.value) for s in settings.values()),
-            ))
+            own = specific.setdefault(decl.name.value, {})
+            built = self.build_agent(filename, decl, common, own)
+            if built is not None:
+                spec, at = built
+                agents.append(spec)
+                starts.append((filename, at, spec.name, spec.position))
         if workspace is not None:
-            found = self.obstacles(common)
             workspace = kb.WorkspaceSpec(
                 workspace.bounds, workspace.resolution, workspace.agent_radius,
-                workspace.obstacles + tuple(o for _, o in found),
+                workspace.obstacles + self.obstacles(common),
             )
             self.check_starts(starts, workspace)
         self.check_polygons()
@@ -680,6 +627,69 @@ class Analyzer:
             facts=tuple(dict.fromkeys(facts)),
         )
 
+    def build_agent(
+        self, filename: str, decl: ast.AgentDecl, common: dict[str, kb.Sign],
+        own: dict[str, kb.Sign],
+    ) -> tuple[kb.AgentSpec, ast.At] | None:
+        """Check one agent block; fill ``own`` (its specific signs) and maybe ``common`` (its
+        start place); the agent's spec and its ``at`` item, or None when it cannot start."""
+        agent = decl.name.value
+        own[RESERVED] = kb.Sign(RESERVED, (agent,))
+        for item in decl.items:
+            if isinstance(item, ast.SignDecl):
+                own.setdefault(item.name.value, self.check_sign(filename, item, agent))
+        meanings: list[kb.Meaning] = []
+        capabilities: list[kb.Capability] = []
+        settings: dict[str, ast.Setting] = {}
+        for item in decl.items:
+            if isinstance(item, ast.MeaningDecl):
+                meaning = self.check_meaning(filename, item, agent)
+                if meaning is not None:
+                    meanings.append(meaning)
+            elif isinstance(item, ast.Can):
+                variables = self.action_variables(filename, item.action, agent, "capability")
+                constraints = self.check_constraints(filename, item.constraints, agent, variables)
+                capabilities.append(kb.Capability(item.action.value, constraints))
+            elif isinstance(item, ast.Setting):
+                first = settings.get(item.name)
+                if first is not None:
+                    self.error(
+                        filename, item,
+                        f"parameter {item.name!r} set twice (first at {filename}:{first.line}:{first.column})",
+                    )
+                    continue
+                settings[item.name] = item
+                self.check_setting(filename, item, agent)
+        # Meanings go on the agent's own copy of the action sign: nobody else sees them.
+        for meaning in meanings:
+            base = own.get(meaning.action) or common.get(meaning.action)
+            if base is not None:
+                own[meaning.action] = kb.Sign(
+                    base.name, base.isa, base.image, base.significance, base.meanings + (meaning,)
+                )
+        at_items = [i for i in decl.items if isinstance(i, ast.At)]
+        if not at_items:
+            self.error(filename, decl.name, f"agent {_q(agent)} has no start: add `at PLACE` or `at point(x, y)`")
+            return None
+        at = at_items[0]
+        for extra in at_items[1:]:
+            self.error(filename, extra, f"agent {_q(agent)} has two starts (first at {filename}:{at.line}:{at.column})")
+        start = self.position(filename, at, agent, common)
+        if start is None:
+            return None
+        place, xy = start
+        if isinstance(at.place, ast.PointG):
+            place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in common else ()
+            image = (kb.CausalMatrix(((kb.Point(*xy),),)),)
+            common.setdefault(place, kb.Sign(place, place_isa, image))
+        if not capabilities:
+            capabilities = [kb.Capability(m.action, m.constraints) for m in meanings]
+        spec = kb.AgentSpec(
+            agent, place, xy, tuple(dict.fromkeys(capabilities)),
+            tuple((s.name, s.value) for s in settings.values()),
+        )
+        return spec, at
+
     def check_polygons(self) -> None:
         """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
         shapes = _shapes([feature.vertices for _, feature in self._polygons])
@@ -687,7 +697,10 @@ class Analyzer:
             filename, feature = self._polygons[index]
             self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
 
-    def check_starts(self, starts: list, workspace: kb.WorkspaceSpec) -> None:
+    def check_starts(
+        self, starts: Sequence[tuple[str, ast.At, str, tuple[float, float]]], workspace: kb.WorkspaceSpec
+    ) -> None:
+        """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
         radius = workspace.agent_radius
         obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
         shapes = _shapes([o.polygon.vertices for o in obstacles])
