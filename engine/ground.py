@@ -380,6 +380,8 @@ class Grounder:
                     self._free.append((t, c))
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
+        self._candidates: dict[tuple, tuple[tuple[Candidate, int], ...]] = {}
+        self._type_cache: dict[tuple[str, str], bool] = {}
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
@@ -403,11 +405,19 @@ class Grounder:
             self._domains[type_name] = cached
         return cached
 
+    def has_type(self, name: str, type_name: str) -> bool:
+        """The type test, memoised (the queries may walk a networkx graph)."""
+        key = (name, type_name)
+        known = self._type_cache.get(key)
+        if known is None:
+            known = self._type_cache[key] = self.types.has_type(name, type_name)
+        return known
+
     def _typed(self, template: Template, variable: str, value: str) -> bool:
         if value in self._aliases:
             return False
         type_name = template.types.get(variable)
-        return type_name is None or self.types.has_type(value, type_name)
+        return type_name is None or self.has_type(value, type_name)
 
     def _holds(self, constraints: Iterable[Constraint | Parameter], binding: Binding) -> bool:
         for constraint in constraints:
@@ -415,7 +425,7 @@ class Grounder:
             type_name = constraint.type
             value = binding.get(name)
             if value is not None and type_name is not None:
-                if not self.types.has_type(value, type_name):
+                if not self.has_type(value, type_name):
                     return False
         return True
 
@@ -552,6 +562,105 @@ class Grounder:
         """Whether some ground action could have ``fact`` among its effects."""
         return bool(self.matches(fact))
 
+    # -- a state invariant: where the planning agent is ----------------------------------
+
+    def single_valued(self) -> frozenset[str] | None:
+        """Signs ``D`` such that, in every state reached by actions, at most one event ``{me, x}``
+        with ``x`` in ``D`` holds (``me`` the planning agent), provided the start has at most one.
+
+        Found from the significances, nothing hard-coded: a pattern like ``?a, ?from => ?a, ?to``
+        (a consumed condition and an effect that differ in one variable) proposes ``D`` = the
+        candidates of those variables; it is kept only if every effect that can state ``{me, x}``
+        comes with a condition ``{me, y}`` (``y`` in ``D``) that it consumes or restates. None
+        when there is no such invariant. Regressed goals that hold two such events are
+        unreachable (in the case study: A1 in two places at once).
+        """
+        me = self.kb.agent
+        proposals: list[frozenset[str]] = []
+        for template in self.templates:
+            for condition in template.conditions:
+                if condition.links or len(condition.variables) != 2:
+                    continue
+                for effect in template.effects:
+                    if effect.links or len(effect.variables) != 2:
+                        continue
+                    shared = set(condition.variables) & set(effect.variables)
+                    if len(shared) != 1 or condition in template.effects:
+                        continue
+                    (subject,) = shared
+                    if not self._may_be(template, subject, me):
+                        continue
+                    (before,) = set(condition.variables) - shared
+                    (after,) = set(effect.variables) - shared
+                    values = frozenset(self._domain_of(template, before)) | frozenset(
+                        self._domain_of(template, after)
+                    )
+                    if values and not values & self.agents and values not in proposals:
+                        proposals.append(values)
+        for values in sorted(proposals, key=lambda v: (len(v), sorted(v))):
+            if self._preserves(values):
+                return values
+        return None
+
+    def _may_be(self, template: Template, variable: str, value: str) -> bool:
+        type_name = template.types.get(variable)
+        return type_name is None or self.has_type(value, type_name)
+
+    def _slot_values(self, template: Template, column: _Column) -> list[frozenset[str] | None]:
+        """Possible values of each slot of a column (None: any sign)."""
+        slots: list[frozenset[str] | None] = [frozenset({link}) for link in sorted(column.links)]
+        for variable in column.variables:
+            type_name = template.types.get(variable)
+            slots.append(None if type_name is None else frozenset(self.domain(type_name)))
+        return slots
+
+    def _preserves(self, values: frozenset[str]) -> bool:
+        me = self.kb.agent
+        for template in self.templates:
+            for effect in template.effects:
+                slots = self._slot_values(template, effect)
+                if len(slots) < 2:
+                    continue
+                fits_me = [s is None or me in s for s in slots]
+                fits_value = [s is None or bool(s & values) for s in slots]
+                if not any(fits_me) or not any(fits_value):
+                    continue
+                if len(slots) > 2 or all(fits_me) or all(fits_value):
+                    return False  # ambiguous roles: do not claim an invariant
+                subject = 0 if fits_me[0] else 1
+                if not self._balanced(template, effect, subject, values):
+                    return False
+        return True
+
+    def _balanced(
+        self, template: Template, effect: _Column, subject: int, values: frozenset[str]
+    ) -> bool:
+        """Whether ``effect`` (its slot ``subject`` being the agent) consumes or restates a
+        condition that puts the same subject at a value of ``values``."""
+        features = [("link", link) for link in sorted(effect.links)] + [
+            ("var", v) for v in effect.variables
+        ]
+        who = features[subject]
+        for condition in template.conditions:
+            slots = [("link", link) for link in sorted(condition.links)] + [
+                ("var", v) for v in condition.variables
+            ]
+            if len(slots) != 2 or who not in slots:
+                continue
+            other = slots[1 - slots.index(who)]
+            if other[0] == "link":
+                possible = frozenset({other[1]})
+            else:
+                type_name = template.types.get(other[1])
+                if type_name is None:
+                    continue
+                possible = frozenset(self.domain(type_name))
+            if not possible <= values:
+                continue
+            if condition == effect or condition not in template.effects:
+                return True
+        return False
+
     # -- grounding for a goal ---------------------------------------------------------------
 
     def ground(self, goal: Situation, start: Situation | None = None) -> list[Candidate]:
@@ -561,59 +670,49 @@ class Grounder:
         by any action are pruned (no plan can use them). Sorted: most goal events covered first,
         then fewest conditions still to achieve, own meanings before messages, then by label.
         """
-        seeds: dict[int, dict[tuple[tuple[str, str], ...], None]] = {}
-        per_template: dict[int, dict[int, list[tuple[tuple[str, str], ...]]]] = {}
+        # An action covers a goal event only through an effect column equal to it, so the
+        # candidates of a goal are the union of those of its events (each computed once).
+        found: dict[tuple, tuple[Candidate, int]] = {}
         for fact in sorted(goal, key=sorted):
-            for t, c, binding in self.matches(fact):
-                per_template.setdefault(t, {}).setdefault(c, []).append(binding)
-        for t in sorted(per_template):
-            columns = per_template[t]
-            found: dict[tuple[tuple[str, str], ...], None] = {}
-            self._combine(sorted(columns), columns, 0, {}, False, found)
-            seeds[t] = found
-        seen: set[tuple] = set()
-        candidates: list[Candidate] = []
-        for t, found in seeds.items():
-            template = self.templates[t]
-            for seed in found:
-                for candidate in self._complete(template, dict(seed), goal, start):
-                    if candidate.action.key not in seen:
-                        seen.add(candidate.action.key)
-                        candidates.append(candidate)
-        state = start if start is not None else frozenset()
-        candidates.sort(
-            key=lambda c: (
-                -c.coverage,
-                len(c.action.pre - state),
-                c.mode != OWN,
-                c.action.action,
-                c.action.bindings,
+            for item in self.candidates_for(fact, start):
+                candidate = item[0]
+                found.setdefault((candidate.action.key, candidate.action.pre), item)
+        ranked = []
+        for candidate, unsatisfied in found.values():
+            coverage = len(candidate.action.add & goal)
+            ranked.append(
+                (
+                    (-coverage, unsatisfied, candidate.mode != OWN, candidate.action.key),
+                    candidate,
+                    coverage,
+                )
             )
-        )
-        return candidates
+        ranked.sort(key=lambda item: item[0])
+        return [
+            Candidate(c.action, coverage, c.mode, c.meaning, c.helper) for _, c, coverage in ranked
+        ]
 
-    def _combine(
-        self,
-        order: list[int],
-        columns: Mapping[int, list[tuple[tuple[str, str], ...]]],
-        i: int,
-        binding: Binding,
-        any_used: bool,
-        found: dict[tuple[tuple[str, str], ...], None],
-    ) -> None:
-        """Consistent unions of matches, at most one per effect column, at least one in all."""
-        if i == len(order):
-            if any_used:
-                found[tuple(sorted(binding.items()))] = None
-            return
-        for match in columns[order[i]]:
-            merged = dict(binding)
-            if all(merged.setdefault(k, v) == v for k, v in match):
-                self._combine(order, columns, i + 1, merged, True, found)
-        self._combine(order, columns, i + 1, binding, any_used, found)
+    def candidates_for(
+        self, fact: Event, start: Situation | None = None
+    ) -> tuple[tuple[Candidate, int], ...]:
+        """Feasible ground actions with ``fact`` among their effects, with how many of their
+        conditions do not hold in ``start`` (memoised; ``coverage`` is left 0)."""
+        key = (fact, start)
+        cached = self._candidates.get(key)
+        if cached is not None:
+            return cached
+        state = start if start is not None else frozenset()
+        found: dict[tuple, tuple[Candidate, int]] = {}
+        for t, _, binding in self.matches(fact):
+            for candidate in self._complete(self.templates[t], dict(binding), start):
+                action = candidate.action
+                found.setdefault((action.key, action.pre), (candidate, len(action.pre - state)))
+        result = tuple(found.values())
+        self._candidates[key] = result
+        return result
 
     def _complete(
-        self, template: Template, binding: Binding, goal: Situation, start: Situation | None
+        self, template: Template, binding: Binding, start: Situation | None
     ) -> list[Candidate]:
         """Bind the remaining variables (typed candidates), checking conditions as they ground."""
         results: list[Candidate] = []
@@ -627,7 +726,7 @@ class Grounder:
             while i < len(variables) and (variables[i] in binding or variables[i] in skipped):
                 i += 1
             if i == len(variables):
-                candidate = self._candidate(template, binding, goal, actor, skipped)
+                candidate = self._candidate(template, binding, actor, skipped)
                 if candidate is not None:
                     results.append(candidate)
                 return
@@ -691,7 +790,6 @@ class Grounder:
         self,
         template: Template,
         binding: Binding,
-        goal: Situation,
         actor: str | None,
         skipped: frozenset[str],
     ) -> Candidate | None:
@@ -712,7 +810,7 @@ class Grounder:
         pre = frozenset(column.ground(binding) for column in conditions)
         bindings = tuple((v, binding[v]) for v in template.variables if v not in skipped)
         action = GroundAction(template.action, bindings, actor, pre, add)
-        return Candidate(action, len(add & goal), mode, meaning, helper)
+        return Candidate(action, 0, mode, meaning, helper)
 
 
 def ground_for_goal(

@@ -34,6 +34,9 @@ Examples
 
 from __future__ import annotations
 
+import heapq
+import itertools
+import math
 from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -58,7 +61,7 @@ from engine.ground import (
     Grounder,
     TypeIndex,
     TypeQueries,
-    key_matches,
+
 )
 from engine.params import CognitiveParameters
 from engine.trace import Trace
@@ -126,6 +129,37 @@ class _Node:
     depth: int
 
 
+class _Patterns:
+    """Ground-action key patterns (path feedback), looked up fast.
+
+    Patterns are grouped by action and by the variables they bind; a key matches a group when
+    its bindings projected on those variables are one of the group's.
+    """
+
+    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]]) -> None:
+        self._groups: dict[str, dict[tuple[str, ...], dict[tuple, frozenset[Event]]]] = {}
+        for (action, bindings), events in patterns:
+            ordered = tuple(sorted(bindings))
+            variables = tuple(v for v, _ in ordered)
+            group = self._groups.setdefault(action, {}).setdefault(variables, {})
+            group[ordered] = group.get(ordered, frozenset()) | events
+
+    def lookup(self, key: ActionKey) -> frozenset[Event] | None:
+        """The union of the events of every matching pattern; None when none matches."""
+        groups = self._groups.get(key[0])
+        if not groups:
+            return None
+        bound = dict(key[1])
+        found: frozenset[Event] | None = None
+        for variables, patterns in groups.items():
+            if not all(v in bound for v in variables):
+                continue
+            events = patterns.get(tuple((v, bound[v]) for v in variables))
+            if events is not None:
+                found = events if found is None else found | events
+        return found
+
+
 class _Search:
     """State shared by both searches of one PMA run."""
 
@@ -143,44 +177,141 @@ class _Search:
         self.start = start
         self.params = params
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask)
-        self.extra: dict[str, list[tuple[ActionKey, frozenset[Event]]]] = {}
-        for pattern, events in sorted(extra_conditions.items(), key=lambda item: item[0]):
-            self.extra.setdefault(pattern[0], []).append((pattern, frozenset(events)))
-        self.excluded: dict[str, list[ActionKey]] = {}
-        for pattern in sorted(excluded):
-            self.excluded.setdefault(pattern[0], []).append(pattern)
+        self.extra = _Patterns(
+            (pattern, frozenset(events)) for pattern, events in extra_conditions.items()
+        )
+        self.excluded = _Patterns((pattern, frozenset()) for pattern in excluded)
         self.expansions = 0
         self.generated = 0
         self.dead: Counter[Event] = Counter()
+        self._successors: dict[Situation, tuple[list[tuple[Candidate, Situation]], float]] = {}
+        self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
+        self.me = kb.agent
+        self.places = self.grounder.single_valued()
+        if self.places is not None and self._placed(start) > 1:
+            self.places = None
+        self.impossible = 0
+        self._most_gained = max(
+            (len(t.effects) for t in self.grounder.templates), default=1
+        ) or 1
 
     def _adjust(self, candidate: Candidate) -> Candidate | None:
         """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
-        action = candidate.action
-        for pattern in self.excluded.get(action.action, ()):
-            if key_matches(pattern, action.key):
-                return None
-        extra = [
-            events
-            for pattern, events in self.extra.get(action.action, ())
-            if key_matches(pattern, action.key)
-        ]
+        key = candidate.action.key
+        if self.excluded.lookup(key) is not None:
+            return None
+        extra = self.extra.lookup(key)
         if extra:
-            action = action.with_conditions(frozenset().union(*extra))
-            return Candidate(action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper)
+            action = candidate.action.with_conditions(extra)
+            return Candidate(
+                action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper
+            )
         return candidate
+
+    def _candidates(self, fact: Event) -> list[tuple[Candidate, int]]:
+        """The grounder's candidates for one event after path feedback, memoised."""
+        cached = self._by_event.get(fact)
+        if cached is None:
+            cached = []
+            for raw, unsatisfied in self.grounder.candidates_for(fact, self.start):
+                candidate = self._adjust(raw)
+                if candidate is not None:
+                    if candidate is not raw:
+                        unsatisfied = len(candidate.action.pre - self.start)
+                    cached.append((candidate, unsatisfied))
+            self._by_event[fact] = cached
+        return cached
+
+    def _expand(self, goal: Situation) -> tuple[list[tuple[Candidate, Situation]], float]:
+        """Valid regressions of ``goal`` in M-step order, and the estimate of the actions still
+        needed (see :meth:`estimate`); memoised per goal."""
+        cached = self._successors.get(goal)
+        if cached is not None:
+            return cached
+        open_events = goal - self.start
+        found: dict[tuple, tuple[Candidate, int]] = {}
+        for fact in sorted(goal, key=sorted):
+            for item in self._candidates(fact):
+                action = item[0].action
+                found.setdefault((action.key, action.pre), item)
+        ranked = []
+        # Events some single action adds together form a group; an action serves one group only.
+        group: dict[Event, Event] = {e: e for e in open_events}
+
+        def root(e: Event) -> Event:
+            while group[e] != e:
+                group[e] = group[group[e]]
+                e = group[e]
+            return e
+
+        most: dict[Event, int] = {}
+        for candidate, unsatisfied in found.values():
+            action = candidate.action
+            gained = action.add & open_events
+            if len(gained) > 1:
+                first, *rest = gained
+                for other in rest:
+                    a, b = root(first), root(other)
+                    if a != b:
+                        group[max(a, b, key=sorted)] = min(a, b, key=sorted)
+            for fact in gained:
+                most[fact] = max(most.get(fact, 0), len(gained))
+            if action.delete & goal:
+                continue
+            coverage = len(action.add & goal)
+            ranked.append(
+                ((-coverage, unsatisfied, candidate.mode != OWN, action.key), candidate, coverage)
+            )
+        ranked.sort(key=lambda item: item[0])
+        result = [
+            (
+                Candidate(c.action, coverage, c.mode, c.meaning, c.helper),
+                (goal - c.action.add) | c.action.pre,
+            )
+            for _, c, coverage in ranked
+        ]
+        members: dict[Event, list[Event]] = {}
+        for fact in open_events:
+            members.setdefault(root(fact), []).append(fact)
+        estimate: float = 0
+        for facts in members.values():
+            gain = max(most.get(f, 0) for f in facts)
+            if gain == 0:
+                estimate = math.inf
+                break
+            estimate += -(-len(facts) // gain)
+        self._successors[goal] = (result, estimate)
+        return result, estimate
 
     def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
         """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``."""
-        result = []
-        for raw in self.grounder.ground(goal, self.start):
-            candidate = self._adjust(raw)
-            if candidate is None:
-                continue
-            action = candidate.action
-            if action.delete & goal or not action.add & goal:
-                continue
-            result.append((candidate, (goal - action.add) | action.pre))
-        return result
+        return self._expand(goal)[0]
+
+    def estimate(self, goal: Situation, *, exact: bool) -> float:
+        """A lower bound on the actions still needed to reach ``goal`` from the start.
+
+        The events still to achieve are grouped so that no action adds events of two groups;
+        each group needs at least its size over the most of its events one action adds. Without
+        ``exact`` (cheap, before the goal's candidates are known) every action is assumed to add
+        as many events as the largest effect has columns.
+        """
+        missing = len(goal - self.start)
+        if not missing:
+            return 0
+        if exact:
+            return self._expand(goal)[1]
+        return -(-missing // self._most_gained)
+
+    def _placed(self, goal: Situation) -> int:
+        """How many events of ``goal`` put the planning agent at one of the single-valued signs."""
+        assert self.places is not None
+        return sum(
+            1 for e in goal if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places
+        )
+
+    def contradictory(self, goal: Situation) -> bool:
+        """Whether ``goal`` needs the planning agent at two single-valued places at once."""
+        return self.places is not None and self._placed(goal) > 1
 
     def dead_events(self, goal: Situation) -> list[Event]:
         """Events of ``goal`` that neither hold at the start nor can be achieved by any action."""
@@ -189,34 +320,65 @@ class _Search:
     def over_budget(self) -> bool:
         return self.expansions >= self.params.max_expansions
 
-    # -- complete: breadth first over plan length --------------------------------------------
+    # -- complete: best first on plan length (A* with an admissible estimate) ---------------
 
-    def breadth_first(self, root: _Node) -> tuple[_Node | None, str]:
-        closed = {root.goal}
-        frontier = [root]
-        for depth in range(1, self.params.max_depth + 1):
-            following: list[_Node] = []
-            for node in frontier:
-                if self.over_budget():
-                    return None, self._budget_reason()
-                self.expansions += 1
-                for candidate, regressed in self.successors(node.goal):
-                    self.generated += 1
-                    if regressed in closed:
-                        continue
-                    closed.add(regressed)
-                    child = _Node(regressed, node, candidate, depth)
-                    if regressed <= self.start:
-                        return child, ""
-                    dead = self.dead_events(regressed)
-                    if dead:
-                        self.dead.update(dead)
-                        continue
-                    following.append(child)
-            if not following:
-                return None, self._exhausted_reason()
-            frontier = following
-        return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
+    def best_first(self, root: _Node) -> tuple[_Node | None, str]:
+        """A* over regressed goals: cost = actions so far, estimate = :meth:`estimate`.
+
+        The estimate never overstates, so the first goal popped that holds at the start ends a
+        shortest plan; a goal reached again more cheaply is reopened. Ties prefer the goal closer
+        to the start, then the earlier one (candidates in M-step order).
+        """
+        best: dict[Situation, int] = {root.goal: 0}
+        nodes: dict[Situation, _Node] = {root.goal: root}
+        order = itertools.count()
+        estimate = self.estimate(root.goal, exact=False)
+        frontier: list[tuple[float, float, int, Situation, bool]] = [
+            (estimate, estimate, next(order), root.goal, False)
+        ]
+        cut_by_depth = False
+        while frontier:
+            f, h, _, goal, refined = heapq.heappop(frontier)
+            node = nodes[goal]
+            if f > node.depth + h or best[goal] < node.depth:
+                continue  # stale entry
+            if goal <= self.start:
+                return node, ""
+            if not refined:
+                exact = self.estimate(goal, exact=True)
+                if exact > h:
+                    if exact != math.inf:
+                        heapq.heappush(
+                            frontier, (node.depth + exact, exact, next(order), goal, True)
+                        )
+                    continue
+            if node.depth >= self.params.max_depth:
+                cut_by_depth = True
+                continue
+            if self.over_budget():
+                return None, self._budget_reason()
+            self.expansions += 1
+            for candidate, regressed in self.successors(goal):
+                self.generated += 1
+                depth = node.depth + 1
+                if best.get(regressed, depth + 1) <= depth:
+                    continue
+                if self.contradictory(regressed):
+                    self.impossible += 1
+                    continue
+                dead = self.dead_events(regressed)
+                if dead:
+                    self.dead.update(dead)
+                    continue
+                best[regressed] = depth
+                nodes[regressed] = _Node(regressed, node, candidate, depth)
+                h_child = self.estimate(regressed, exact=False)
+                heapq.heappush(
+                    frontier, (depth + h_child, h_child, next(order), regressed, False)
+                )
+        if cut_by_depth:
+            return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
+        return None, self._exhausted_reason()
 
     # -- greedy: the paper's ties-only depth-first rule --------------------------------------
 
@@ -242,6 +404,9 @@ class _Search:
                 child = _Node(regressed, node, candidate, node.depth + 1)
                 if regressed <= self.start:
                     return child
+                if self.contradictory(regressed):
+                    self.impossible += 1
+                    continue
                 dead = self.dead_events(regressed)
                 if dead:
                     self.dead.update(dead)
@@ -436,7 +601,7 @@ def pma(
     elif params.search == "greedy":
         found, reason = search.greedy(root)
     else:
-        found, reason = search.breadth_first(root)
+        found, reason = search.best_first(root)
 
     if found is None:
         if trace is not None:
