@@ -9,8 +9,8 @@ Examples
 ... agent A1 : agent { at "place X1" }
 ... goal { A1, "place X1" }
 ... ''')
->>> world.agent("A1").position, world.goal
-((5.0, 8.0), (frozenset({'A1', 'place X1'}),))
+>>> world.agent("A1").position, [sorted(event) for event in world.goal]
+((5.0, 8.0), [['A1', 'place X1']])
 """
 
 from signlang.diagnostics import Diagnostic, SignError

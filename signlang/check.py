@@ -86,6 +86,13 @@ class Analyzer:
 
     ``references`` holds the diagnostics about unknown names: the loader drops them when a file
     had syntax errors, since the missing definition may be in the broken part.
+
+    Examples
+    --------
+    >>> from signlang.parser import parse
+    >>> analyzer = Analyzer([parse("sign a : b", "w.sign")])
+    >>> analyzer.run() is None, [d.message for d in analyzer.references]
+    (True, ['undefined sign "b"'])
     """
 
     def __init__(self, modules: Sequence[ast.Module]) -> None:

@@ -52,9 +52,11 @@ class SignError(Exception):
 
     Examples
     --------
-    >>> error = SignError([Diagnostic("f", 1, 1, "empty file")], {"f": ""})
-    >>> error.render()
-    'f:1:1: error: empty file'
+    >>> error = SignError([Diagnostic("f", 1, 6, "undefined sign")], {"f": "sign a"})
+    >>> print(error.render())
+    f:1:6: error: undefined sign
+    sign a
+         ^
     """
 
     def __init__(

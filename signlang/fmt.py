@@ -48,7 +48,13 @@ def name_text(name: str) -> str:
 
 
 def number_text(value: ast.Number) -> str:
-    """``30``, ``1.0``, ``-0.25``: ints stay ints, floats keep a decimal point or exponent."""
+    """``30``, ``1.0``, ``-0.25``: ints stay ints, floats keep a decimal point or exponent.
+
+    Examples
+    --------
+    >>> number_text(30), number_text(30.0), number_text(1e-05)
+    ('30', '30.0', '1e-05')
+    """
     return repr(value) if isinstance(value, float) else str(int(value))
 
 
@@ -58,6 +64,13 @@ def _string(value: str, quote: str = '"') -> str:
 
 
 def value_text(value: ast.Value) -> str:
+    """A ``param`` or operator argument value as ``.sign`` text.
+
+    Examples
+    --------
+    >>> value_text(True), value_text("greedy"), value_text((30, 45.5))
+    ('true', '"greedy"', '(30, 45.5)')
+    """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
@@ -71,7 +84,7 @@ def _pair(pair: tuple[ast.Number, ast.Number]) -> str:
     return f"({number_text(pair[0])}, {number_text(pair[1])})"
 
 
-def feature_text(feature: ast.Feature) -> str:
+def _feature_text(feature: ast.Feature) -> str:
     if isinstance(feature, ast.Name):
         return name_text(feature.value)
     if isinstance(feature, ast.Var):
@@ -87,12 +100,12 @@ def feature_text(feature: ast.Feature) -> str:
     return "polygon(" + ", ".join(_pair(p) for p in feature.vertices) + ")"
 
 
-def columns_text(columns: ast.Columns) -> str:
-    return " | ".join(", ".join(feature_text(f) for f in column) for column in columns)
+def _columns_text(columns: ast.Columns) -> str:
+    return " | ".join(", ".join(_feature_text(f) for f in column) for column in columns)
 
 
 def _proc(conditions: ast.Columns, effects: ast.Columns) -> str:
-    return " ".join(p for p in (columns_text(conditions), "=>", columns_text(effects)) if p)
+    return " ".join(p for p in (_columns_text(conditions), "=>", _columns_text(effects)) if p)
 
 
 def _params(params: tuple[ast.Param, ...]) -> str:
@@ -139,21 +152,21 @@ class _Printer:
         elif isinstance(node, ast.Workspace):
             self.emit(depth, "workspace {", node.line)
             for item in node.items:
-                self.emit(depth + 1, workspace_item_text(item), item.line)
+                self.emit(depth + 1, _workspace_item_text(item), item.line)
             self.emit(depth, "}", node.end_line)
         elif isinstance(node, ast.SignificanceDecl):
             self.emit(depth, f"significance{_params(node.params)} {{", node.line)
             self.emit(depth + 1, _proc(node.conditions, node.effects), _first_line(node))
             self.emit(depth, "}", node.end_line)
         else:
-            self.emit(depth, one_line_text(node), node.line)
+            self.emit(depth, _one_line_text(node), node.line)
 
     def sign(self, depth: int, node: ast.SignDecl) -> None:
         head = f"sign {name_text(node.name.value)}{_isa(node.isa)}"
         if not node.items:
             self.emit(depth, head, node.line)
         elif len(node.items) == 1 and isinstance(node.items[0], ast.Image):
-            self.emit(depth, f"{head} {{ {one_line_text(node.items[0])} }}", node.line)
+            self.emit(depth, f"{head} {{ {_one_line_text(node.items[0])} }}", node.line)
         else:
             self.emit(depth, head + " {", node.line)
             for item in node.items:
@@ -169,11 +182,11 @@ class _Printer:
     def meaning(self, depth: int, node: ast.MeaningDecl) -> None:
         head = f"meaning {name_text(node.action.value)}{_params(node.params)}{_where(node.constraints)}"
         if len(node.items) == 1 and not isinstance(node.items[0], ast.DoStep):
-            self.emit(depth, f"{head} {{ {one_line_text(node.items[0])} }}", node.line)
+            self.emit(depth, f"{head} {{ {_one_line_text(node.items[0])} }}", node.line)
             return
         self.emit(depth, head + " {", node.line)
         for item in node.items:
-            self.emit(depth + 1, one_line_text(item), item.line)
+            self.emit(depth + 1, _one_line_text(item), item.line)
         self.emit(depth, "}", node.end_line)
 
 
@@ -185,7 +198,7 @@ def _first_line(node: ast.SignificanceDecl) -> int:
     return node.line
 
 
-def workspace_item_text(item: ast.WorkspaceItem) -> str:
+def _workspace_item_text(item: ast.WorkspaceItem) -> str:
     if isinstance(item, ast.Bounds):
         return f"bounds {_pair(item.low)} {_pair(item.high)}"
     if isinstance(item, ast.Resolution):
@@ -193,14 +206,14 @@ def workspace_item_text(item: ast.WorkspaceItem) -> str:
     if isinstance(item, ast.AgentRadius):
         return f"agent_radius {number_text(item.value)}"
     if isinstance(item, ast.Wall):
-        return f"wall {feature_text(item.polygon)}"
+        return f"wall {_feature_text(item.polygon)}"
     return f"{item.role} {name_text(item.name.value)}"
 
 
-def one_line_text(node: ast.Node) -> str:
+def _one_line_text(node: ast.Node) -> str:
     """The text of a node that always fits on one line."""
     if isinstance(node, ast.Image):
-        return f"image {{ {columns_text(node.columns)} }}"
+        return f"image {{ {_columns_text(node.columns)} }}"
     if isinstance(node, ast.PathOp):
         return f"path {node.planner}{_args(node.args)}"
     if isinstance(node, ast.SkillOp):
@@ -208,20 +221,20 @@ def one_line_text(node: ast.Node) -> str:
     if isinstance(node, ast.MessageOp):
         return f"message{_args(node.args)}"
     if isinstance(node, ast.DoStep):
-        return f"do {name_text(node.action.value)}(" + ", ".join(feature_text(f) for f in node.arguments) + ")"
+        return f"do {name_text(node.action.value)}(" + ", ".join(_feature_text(f) for f in node.arguments) + ")"
     if isinstance(node, ast.MatrixOverride):
         return f"matrix {{ {_proc(node.conditions, node.effects)} }}"
     if isinstance(node, ast.At):
         place = node.place
-        return "at " + (feature_text(place) if isinstance(place, ast.PointG) else name_text(place.value))
+        return "at " + (_feature_text(place) if isinstance(place, ast.PointG) else name_text(place.value))
     if isinstance(node, ast.Setting):
         return f"param {node.name} = {value_text(node.value)}"
     if isinstance(node, ast.Can):
         return f"can {name_text(node.action.value)}{_where(node.constraints)}"
     if isinstance(node, ast.Goal):
-        return f"goal {{ {columns_text(node.columns)} }}"
+        return f"goal {{ {_columns_text(node.columns)} }}"
     if isinstance(node, ast.Fact):
-        return f"fact {{ {columns_text(node.columns)} }}"
+        return f"fact {{ {_columns_text(node.columns)} }}"
     if isinstance(node, ast.Include):
         return f"include {_string(node.path)}"
     raise TypeError(f"not a one-line node: {type(node).__name__}")

@@ -673,4 +673,4 @@ def parse(text: str, filename: str = "<string>") -> ast.Module:
     )
 
 
-__all__ = ["GRAMMAR_PATH", "ToAst", "parse"]
+__all__ = ["GRAMMAR_PATH", "MAX_SYNTAX_ERRORS", "parse"]
