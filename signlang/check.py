@@ -193,6 +193,11 @@ class Analyzer:
         self.error(filename, name, message, reference=True)
         return False
 
+    def default_agent_isa(self) -> tuple[str, ...]:
+        """The image link of an agent declared without ``:``: the agent_sign, if it exists."""
+        role = self.roles["agent_sign"]
+        return (role,) if role in self.common else ()
+
     def sign_node(self, name: str, agent: str | None) -> ast.SignDecl | None:
         found = self._sign_nodes.get((agent, name)) if agent else None
         found = found or self._sign_nodes.get((None, name))
@@ -203,7 +208,7 @@ class Analyzer:
         if node is None:
             for _, decl in self.agents:
                 if decl.name.value == name:
-                    return tuple(n.value for n in decl.isa) or (self.roles["agent_sign"],)
+                    return tuple(n.value for n in decl.isa) or self.default_agent_isa()
             return ()
         links = [n.value for n in node.isa]
         for item in node.items:
@@ -600,7 +605,7 @@ class Analyzer:
             elif isinstance(statement, ast.AgentDecl):
                 for parent in statement.isa:
                     self.resolve(filename, parent, None)
-                isa = tuple(n.value for n in statement.isa) or (self.roles["agent_sign"],)
+                isa = tuple(n.value for n in statement.isa) or self.default_agent_isa()
                 common.setdefault(statement.name.value, kb.Sign(statement.name.value, isa))
             elif isinstance(statement, ast.Goal):
                 goal.extend(self.expand(filename, statement.columns, "goal"))
@@ -686,7 +691,7 @@ class Analyzer:
             return None
         place, xy = start
         if isinstance(at.place, ast.PointG):
-            place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in common else ()
+            place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in self.common else ()
             image = (kb.CausalMatrix(((kb.Point(*xy),),)),)
             common.setdefault(place, kb.Sign(place, place_isa, image))
         if not capabilities:

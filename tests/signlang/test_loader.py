@@ -169,3 +169,12 @@ def test_several_paths_make_one_world(tmp_path: Path) -> None:
 
 def test_load_is_deterministic() -> None:
     assert load([RELOCATION]) == load([RELOCATION])
+
+
+def test_default_links_only_to_declared_role_signs() -> None:
+    world = load_text("agent A1 { at point(1, 1) }")
+    assert world.sign("A1").isa == ()
+    assert world.sign("A1 start").isa == ()
+    world = load_text("sign agent\nsign place\nagent A1 { at point(1, 1) }")
+    assert world.sign("A1").isa == ("agent",)
+    assert world.sign("A1 start").isa == ("place",)
