@@ -438,6 +438,15 @@ class _Run:
         receiver = self.agents[request.helper]
         sender = self.agents[request.sender]
         answer_parent = message.trace_id
+        if request.key not in {r.key for r in sender.requests}:
+            # the sender re-planned meanwhile and no longer needs it
+            message.accepted = False
+            message.answer = f"cancelled: {sender.name} no longer needs it"
+            self.trace.add("message", f"message {message.id} is cancelled", parent=answer_parent,
+                           agent=sender.name, id=message.id, **{"from": request.sender}, to=request.helper,
+                           action=request.action.action, args=dict(request.action.bindings),
+                           reason=request.reason, accepted=False, answer=message.answer)
+            return
         pending = [e for e in request.effect if e not in receiver.beliefs and not receiver.achieves(e)]
         if receiver.plan is not None and not pending:
             message.accepted = True
@@ -446,8 +455,15 @@ class _Run:
             message.accepted = False
             message.answer = f"{receiver.name} has no plan of its own: {receiver.failure}"
         else:
-            saved = (list(receiver.requested), receiver.plan, receiver.requests)
+            saved = (list(receiver.requested), receiver.plan, receiver.requests, dict(receiver.excluded))
             receiver.requested.append((message.id, request.effect))
+            # a member asked to act does it itself or refuses: it never passes the same request on
+            # (that is how delegation ping-pong, A -> B -> A, would start)
+            actor = next(v for v, value in request.action.bindings if value == receiver.name)
+            rest = tuple((v, value) for v, value in request.action.bindings if v != actor)
+            for other in self.world.agent_names:
+                if other != receiver.name:
+                    receiver.excluded.setdefault((request.action.action, ((actor, other), *rest)), "")
             if self.plan_agent(receiver, answer_parent):
                 message.accepted = True
                 message.answer = f"{receiver.name} re-planned to achieve {_events_text(request.effect)}"
@@ -455,7 +471,7 @@ class _Run:
             else:
                 message.accepted = False
                 message.answer = receiver.failure
-                receiver.requested, receiver.plan, receiver.requests = saved
+                receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
                 receiver.failure = ""
         self.trace.add(
             "message", f"{receiver.name} answers message {message.id}: {message.answer}", parent=answer_parent,
@@ -469,6 +485,78 @@ class _Run:
                 self.send_requests(sender, answer_parent)
             else:
                 sender.plan = None
+
+    def cancel_obsolete(self, parent: int | None) -> None:
+        """Accepted requests that their sender's current plan no longer makes are taken back."""
+        for message in self.messages:
+            request = message.request
+            sender = self.agents[request.sender]
+            if not message.accepted or request.key in {r.key for r in sender.requests}:
+                continue
+            message.accepted = False
+            message.answer = f"cancelled: {sender.name} re-planned and no longer needs it"
+            self.trace.add("message", f"message {message.id} is cancelled", parent=parent,
+                           agent=sender.name, id=message.id, **{"from": request.sender}, to=request.helper,
+                           action=request.action.action, args=dict(request.action.bindings),
+                           reason=request.reason, accepted=False, answer=message.answer)
+            receiver = self.agents[request.helper]
+            before = len(receiver.requested)
+            receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
+            if len(receiver.requested) != before:
+                if self.plan_agent(receiver, parent):
+                    self.send_requests(receiver, parent)
+                else:
+                    receiver.plan = None
+
+    def withdraw(self, cycle: list[str], ids: list[int], parent: int | None) -> bool:
+        """Break cyclic waits: withdraw the newest message on the cycle and let both re-plan.
+
+        The receiver drops the requested effect from its goal; the sender excludes that helper for
+        that request (it may find another one). False when the cycle holds no message.
+        """
+        if not ids:
+            return False
+        # withdraw the request whose sender has the most other members left to ask (newest first
+        # among equals): that is the one most likely to be re-planned without a cycle
+        message = self.messages[max(ids, key=lambda i: (self._alternatives(self.messages[i].request), i))]
+        request = message.request
+        receiver, sender = self.agents[request.helper], self.agents[request.sender]
+        message.accepted = False
+        message.answer = "withdrawn: it made the members wait for each other (" + " -> ".join([*cycle, cycle[0]]) + ")"
+        self.trace.add("message", f"message {message.id} is withdrawn: cyclic waits", parent=parent,
+                       agent=request.sender, id=message.id, **{"from": request.sender}, to=request.helper,
+                       action=request.action.action, args=dict(request.action.bindings), reason=request.reason,
+                       accepted=False, answer=message.answer)
+        receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
+        if self.plan_agent(receiver, parent):
+            self.send_requests(receiver, parent)
+        else:
+            receiver.plan = None
+        sender.excluded[request.action.key] = f"asking {receiver.name} to {request.action.label()} made them wait for each other"
+        if self.plan_agent(sender, parent):
+            self.send_requests(sender, parent)
+        else:
+            sender.plan = None
+        return True
+
+    def _alternatives(self, request: _Request) -> int:
+        """How many other members the sender could still ask for the same action and bindings."""
+        sender = self.agents[request.sender]
+        actor = next(v for v, value in request.action.bindings if value == request.helper)
+        bindings = dict(request.action.bindings)
+        count = 0
+        for member in sender.kb.members:
+            if member.name in (request.helper, request.sender):
+                continue
+            key = (request.action.action, tuple((v, member.name if v == actor else value)
+                                                for v, value in request.action.bindings))
+            if key in sender.excluded:
+                continue
+            if any(c.action == request.action.action and all(
+                    c2.variable in bindings and sender.graph.has_type(bindings[c2.variable], c2.type, agent=sender.name)
+                    for c2 in c.constraints) for c in member.capabilities):
+                count += 1
+        return count
 
     # ---- the common plan -------------------------------------------------------------------
 
@@ -534,26 +622,44 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
         run.send_requests(agent, first)
     limit = 4 * len(run.agents) * (len(run.workspace.obstacles) + 2)
     overflow = False
-    while run.queue:
-        if len(run.messages) > limit:
-            overflow = True
+    record = first
+    while True:
+        while run.queue and not overflow:
+            if len(run.messages) > limit:
+                overflow = True
+                break
+            run.rounds += 1
+            batch, run.queue = run.queue, []
+            record = trace.add("round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root,
+                               number=run.rounds)
+            for message in batch:
+                run.deliver(message, record)
+            if not run.queue:
+                run.cancel_obsolete(record)
+        common = _common_plan(run)
+        if overflow or not common.cycle or len(run.messages) > limit or not run.withdraw(common.cycle, common.cycle_messages, record):
             break
-        run.rounds += 1
-        batch, run.queue = run.queue, []
-        record = trace.add("round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root,
-                           number=run.rounds)
-        for message in batch:
-            run.deliver(message, record)
-    return _assemble(run, root, "the members kept asking each other (message limit reached)" if overflow else "")
+    return _assemble(run, root, "the members kept asking each other (message limit reached)" if overflow else "",
+                     common)
 
 
-def _assemble(run: _Run, root: int, failure: str) -> CoalitionResult:
-    world, trace = run.world, run.trace
+@dataclass
+class _Common:
+    """The common plan before timing: per-agent items, step ids, the DAG, who answers what."""
+
+    raw: dict[str, list[dict]]
+    ids: dict[str, list[str]]
+    graph: nx.DiGraph
+    answers: dict[str, int]
+    failure: str
+    cycle: list[str]
+    cycle_messages: list[int]
+
+
+def _common_plan(run: _Run) -> _Common:
     failed = [a for a in run.agents.values() if a.plan is None]
-    if not failure and failed:
-        failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
-                            for a in failed)
-
+    failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
+                        for a in failed)
     raw: dict[str, list[dict]] = {}
     for agent in run.agents.values():
         items: list[dict] = []
@@ -614,13 +720,25 @@ def _assemble(run: _Run, root: int, failure: str) -> CoalitionResult:
                     graph.add_edge(f"m{message.id}", achiever)
                     graph.add_edge(achiever, ids[name][index])
                     answers.setdefault(achiever, message.id)
-        if not failure:
-            try:
-                cycle = nx.find_cycle(graph)
-            except nx.NetworkXNoCycle:
-                cycle = None
-            if cycle:
-                failure = "cyclic waits: " + " -> ".join([str(u) for u, _ in cycle] + [str(cycle[0][0])])
+    nodes: list[str] = []
+    if not failure:
+        try:
+            nodes = [str(u) for u, _ in nx.find_cycle(graph)]
+        except nx.NetworkXNoCycle:
+            nodes = []
+        if nodes:
+            failure = "cyclic waits: " + " -> ".join([*nodes, nodes[0]])
+    waiting = {ids[name][i]: item["message"].id for name, items in raw.items() for i, item in enumerate(items)
+               if item["kind"] == "wait"}
+    on_cycle = sorted({waiting[n] for n in nodes if n in waiting} |
+                      {int(n[1:]) for n in nodes if n.startswith("m") and n[1:].isdigit()})
+    return _Common(raw, ids, graph, answers, failure, nodes, on_cycle)
+
+
+def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionResult:
+    world, trace = run.world, run.trace
+    raw, ids, graph, answers = common.raw, common.ids, common.graph, common.answers
+    failure = failure or common.failure
 
     # the timeline
     times: dict[str, tuple[float, float]] = {}
