@@ -71,8 +71,11 @@ def write_atomically(path: Path, text: str) -> None:
         raise
 
 
-def _canonical(path: str) -> str:
-    """The canonical text of the file; :class:`signlang.SignError` when it cannot be formatted."""
+def _canonical(path: str) -> tuple[str, str]:
+    """The file's text (exactly, line endings kept) and its canonical text.
+
+    Raises :class:`signlang.SignError` when the file cannot be read or formatted.
+    """
     from signlang import Diagnostic, SignError, fmt, parse
     from signlang.loader import decode
 
@@ -86,7 +89,7 @@ def _canonical(path: str) -> str:
     again = parse(out, path)
     if again != module or len(again.comments) != len(module.comments):
         raise SignError([Diagnostic(path, 0, 0, "formatting would change the model; file left as is")])
-    return out
+    return text, out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -95,17 +98,17 @@ def run(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for path in args.files:
         try:
-            out = _canonical(path)
+            text, out = _canonical(path)
         except SignError as error:
             print(error.render(), file=sys.stderr)
             status = EXIT_BAD_INPUT
             continue
         if args.check:
-            if Path(path).read_text(encoding="utf-8-sig") != out:
+            if text != out:
                 print(f"{path}: not in canonical form (signworld fmt --write {path})", file=sys.stderr)
                 status = EXIT_BAD_INPUT
         elif args.write:
-            if Path(path).read_text(encoding="utf-8-sig") != out:
+            if text != out:
                 write_atomically(Path(path), out)
         else:
             sys.stdout.write(out)

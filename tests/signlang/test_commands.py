@@ -92,3 +92,12 @@ def test_fmt_write_and_check_are_exclusive(capsys: pytest.CaptureFixture[str]) -
 def test_fmt_of_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert run("fmt", tmp_path / "none.sign") == 1
     assert "cannot read file" in capsys.readouterr().err
+
+
+def test_fmt_check_sees_crlf_line_endings(tmp_path: Path) -> None:
+    path = tmp_path / "w.sign"
+    path.write_bytes(b"sign a\r\nsign b\r\n")
+    assert run("fmt", "--check", path) == 1
+    assert run("fmt", "--write", path) == 0
+    assert path.read_bytes() == b"sign a\nsign b\n"
+    assert run("fmt", "--check", path) == 0
