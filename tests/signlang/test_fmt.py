@@ -195,3 +195,29 @@ def test_hash_inside_a_name_is_not_a_comment() -> None:
     module = parse(text)
     assert [c.text for c in module.comments] == ["# real"]
     assert fmt(module) == text
+
+
+@st.composite
+def commented(draw: st.DrawFn) -> tuple[ast.Module, str]:
+    """A generated module's canonical text with comments added at line ends and on own lines."""
+    module = draw(modules)
+    lines = fmt(module).splitlines()
+    out = []
+    for index, line in enumerate(lines):
+        if draw(st.booleans()) and draw(st.booleans()):
+            out.append(f"# own {index}")
+        if draw(st.booleans()) and draw(st.booleans()):
+            line += f"  # end {index}"
+        out.append(line)
+    return module, "\n".join(out) + "\n"
+
+
+@settings(max_examples=150, deadline=None)
+@given(commented())
+def test_comments_never_change_the_model_and_are_all_kept(case: tuple[ast.Module, str]) -> None:
+    module, text = case
+    parsed = parse(text)
+    assert parsed == module
+    out = fmt(parsed)
+    assert [c.text for c in parse(out).comments] == [c.text for c in parsed.comments]
+    assert fmt_text(out) == out
