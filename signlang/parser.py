@@ -16,12 +16,14 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
+from operator import itemgetter
 from pathlib import Path
 from collections.abc import Iterator
 from typing import Any
 
 from lark import Lark, Token, Transformer
 from lark.lexer import Lexer
+from lark.parse_tree_builder import ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift as _SHIFT
 from lark.utils import TextSlice
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
@@ -516,11 +518,19 @@ def _tables() -> tuple[Any, Any, Any, Any]:
     table = parser.parse_table
     # Plain-str keys (lark's are partly Token objects, whose __eq__ is slow) and, for reductions,
     # (callback, length of the right-hand side, name of the left-hand side).
+    callbacks = dict(parser.callbacks)
+    for rule, callback in callbacks.items():
+        # `?rule: one_symbol`: lark's wrapper returns the only child; a C itemgetter does too.
+        if (
+            isinstance(callback, ExpandSingleChild) and rule.alias is None
+            and len(rule.expansion) == 1 and not getattr(rule.expansion[0], "filter_out", False)
+        ):
+            callbacks[rule] = itemgetter(0)
     states: dict[Any, dict[str, tuple[bool, Any]]] = {}
     for state, actions in table.states.items():
         states[state] = {
             str(symbol): (True, arg) if action is _SHIFT
-            else (False, (parser.callbacks[arg], len(arg.expansion), str(arg.origin.name)))
+            else (False, (callbacks[arg], len(arg.expansion), str(arg.origin.name)))
             for symbol, (action, arg) in actions.items()
         }
     return states, table.start_states["start"], table.end_states["start"], None
