@@ -247,6 +247,7 @@ class _Run:
         removed: set[str] = set()
         executed: list[_Executed] = []
         requests: list[_Request] = []
+        revised = False
         for planned in steps:
             action = planned.action
             try:
@@ -297,6 +298,19 @@ class _Run:
                 pose = outcome.points[-1]
                 continue
             self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record)
+            revised = True
+            if outcome.status == "blocked" and action.key not in agent.excluded:
+                # go on as if the blocking obstacles were gone (the next plan makes sure they are),
+                # so that one S-step gathers the feedback of every later move too
+                opened = removed_ids | {b.id for b in outcome.blocking}
+                retry = self.ops.plan(pose, target, settings, removed=opened, ladder=agent.params.angle_ladder,
+                                      destroyable_types=self.destroyable[agent.name])
+                if retry.ok:
+                    removed |= {b.name for b in outcome.blocking if b.name is not None}
+                    pose = retry.points[-1]
+                    continue
+            return None
+        if revised:
             return None
         return tuple(executed), tuple(requests)
 
@@ -433,29 +447,20 @@ class _Run:
             self.queue.append(message)
             known.add(request.key)
 
-    def deliver(self, message: _MessageState, parent: int | None) -> None:
+    def _answer(self, message: _MessageState, accepted: bool, answer: str, agent: str) -> None:
+        message.accepted, message.answer = accepted, answer
         request = message.request
-        receiver = self.agents[request.helper]
-        sender = self.agents[request.sender]
-        answer_parent = message.trace_id
-        if request.key not in {r.key for r in sender.requests}:
-            # the sender re-planned meanwhile and no longer needs it
-            message.accepted = False
-            message.answer = f"cancelled: {sender.name} no longer needs it"
-            self.trace.add("message", f"message {message.id} is cancelled", parent=answer_parent,
-                           agent=sender.name, id=message.id, **{"from": request.sender}, to=request.helper,
-                           action=request.action.action, args=dict(request.action.bindings),
-                           reason=request.reason, accepted=False, answer=message.answer)
-            return
-        pending = [e for e in request.effect if e not in receiver.beliefs and not receiver.achieves(e)]
-        if receiver.plan is not None and not pending:
-            message.accepted = True
-            message.answer = f"merged: {receiver.name} already plans {_events_text(request.effect)}"
-        elif receiver.plan is None:
-            message.accepted = False
-            message.answer = f"{receiver.name} has no plan of its own: {receiver.failure}"
-        else:
-            saved = (list(receiver.requested), receiver.plan, receiver.requests, dict(receiver.excluded))
+        self.trace.add(
+            "message", f"{agent} answers message {message.id}: {answer}", parent=message.trace_id, agent=agent,
+            id=message.id, **{"from": request.sender}, to=request.helper, action=request.action.action,
+            args=dict(request.action.bindings), reason=request.reason, accepted=accepted, answer=answer,
+        )
+
+    def _take(self, receiver: _Agent, messages: list[_MessageState], parent: int | None) -> bool:
+        """Add the requested effects to the receiver's goal and re-plan; undo it all on failure."""
+        saved = (list(receiver.requested), receiver.plan, receiver.requests, dict(receiver.excluded))
+        for message in messages:
+            request = message.request
             receiver.requested.append((message.id, request.effect))
             # a member asked to act does it itself or refuses: it never passes the same request on
             # (that is how delegation ping-pong, A -> B -> A, would start)
@@ -464,25 +469,59 @@ class _Run:
             for other in self.world.agent_names:
                 if other != receiver.name:
                     receiver.excluded.setdefault((request.action.action, ((actor, other), *rest)), "")
-            if self.plan_agent(receiver, answer_parent):
-                message.accepted = True
-                message.answer = f"{receiver.name} re-planned to achieve {_events_text(request.effect)}"
-                self.send_requests(receiver, answer_parent)
+        if self.plan_agent(receiver, parent):
+            return True
+        receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
+        return False
+
+    def deliver(self, group: list[_MessageState], parent: int | None) -> None:
+        """Deliver the messages of one round to one receiver, in id order.
+
+        The requests it must re-plan for are first tried together (one re-planning), then one by
+        one when that fails, so that only the requests it cannot take are refused.
+        """
+        receiver = self.agents[group[0].request.helper]
+        todo: list[_MessageState] = []
+        refused: list[_MessageState] = []
+        for message in group:
+            request = message.request
+            sender = self.agents[request.sender]
+            if request.key not in {r.key for r in sender.requests}:
+                # the sender re-planned meanwhile and no longer needs it
+                self._answer(message, False, f"cancelled: {sender.name} no longer needs it", sender.name)
+            elif receiver.plan is None:
+                self._answer(message, False, f"{receiver.name} has no plan of its own: {receiver.failure}",
+                             receiver.name)
+                refused.append(message)
+            elif all(e in receiver.beliefs or receiver.achieves(e) for e in request.effect):
+                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(request.effect)}",
+                             receiver.name)
             else:
-                message.accepted = False
-                message.answer = receiver.failure
-                receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
+                todo.append(message)
+        if len(todo) > 1 and self._take(receiver, todo, todo[0].trace_id):
+            for message in todo:
+                self._answer(message, True, f"{receiver.name} re-planned to achieve "
+                                            f"{_events_text(message.request.effect)}", receiver.name)
+            todo = []
+        for message in todo:
+            effect = message.request.effect
+            if all(e in receiver.beliefs or receiver.achieves(e) for e in effect):
+                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(effect)}",
+                             receiver.name)
+            elif self._take(receiver, [message], message.trace_id):
+                self._answer(message, True, f"{receiver.name} re-planned to achieve {_events_text(effect)}",
+                             receiver.name)
+            else:
+                self._answer(message, False, receiver.failure, receiver.name)
                 receiver.failure = ""
-        self.trace.add(
-            "message", f"{receiver.name} answers message {message.id}: {message.answer}", parent=answer_parent,
-            agent=receiver.name, id=message.id, **{"from": request.sender}, to=request.helper,
-            action=request.action.action, args=dict(request.action.bindings), reason=request.reason,
-            accepted=message.accepted, answer=message.answer,
-        )
-        if not message.accepted:
+                refused.append(message)
+        self.send_requests(receiver, parent)
+        for message in refused:
+            request = message.request
+            sender = self.agents[request.sender]
             sender.excluded[request.action.key] = f"{receiver.name} refused to {request.action.label()} ({message.answer})"
-            if self.plan_agent(sender, answer_parent):
-                self.send_requests(sender, answer_parent)
+            if self.plan_agent(sender, message.trace_id):
+                self.send_requests(sender, message.trace_id)
             else:
                 sender.plan = None
 
@@ -632,8 +671,12 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
             batch, run.queue = run.queue, []
             record = trace.add("round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root,
                                number=run.rounds)
+            groups: dict[str, list[_MessageState]] = {}
             for message in batch:
-                run.deliver(message, record)
+                groups.setdefault(message.request.helper, []).append(message)
+            for receiver in world.agent_names:
+                if receiver in groups:
+                    run.deliver(groups[receiver], record)
             if not run.queue:
                 run.cancel_obsolete(record)
         common = _common_plan(run)
