@@ -686,12 +686,24 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
                      common)
 
 
+@dataclass(frozen=True)
+class _Item:
+    """One step of the common plan before timing: what it is and where it comes from."""
+
+    id: str
+    agent: str
+    kind: str                             # move | skill | message | wait
+    action: GroundAction
+    planned: PlannedStep | None = None
+    executed: _Executed | None = None
+    message: _MessageState | None = None  # sent (message) or awaited (wait)
+
+
 @dataclass
 class _Common:
-    """The common plan before timing: per-agent items, step ids, the DAG, who answers what."""
+    """The common plan before timing: per-agent items, the DAG, who answers which message."""
 
-    raw: dict[str, list[dict]]
-    ids: dict[str, list[str]]
+    items: dict[str, list[_Item]]
     graph: nx.DiGraph
     answers: dict[str, int]
     failure: str
@@ -699,70 +711,58 @@ class _Common:
     cycle_messages: list[int]
 
 
+def _items_of(run: _Run, agent: _Agent) -> list[_Item]:
+    """The agent's steps: its messages first (sent at time 0), then its plan with a wait for each."""
+    if agent.plan is None:
+        return []
+    requests = iter(agent.requests)
+    sent = [run.message_for(next(requests)) for step in agent.plan if step.kind == "wait"]
+    kinds: list[tuple[str, GroundAction, PlannedStep | None, _Executed | None, _MessageState | None]]
+    kinds = [("message", m.request.action, None, None, m) for m in sent]
+    awaited = iter(sent)
+    for step in agent.plan:
+        if step.kind == "wait":
+            message = next(awaited)
+            kinds.append(("wait", message.request.action, step.planned, None, message))
+        else:
+            kinds.append((step.kind, step.planned.action, step.planned, step, None))
+    return [_Item(f"{agent.name}.{i + 1}", agent.name, kind, action, planned, executed, message)
+            for i, (kind, action, planned, executed, message) in enumerate(kinds)]
+
+
 def _common_plan(run: _Run) -> _Common:
     failed = [a for a in run.agents.values() if a.plan is None]
     failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
                         for a in failed)
-    raw: dict[str, list[dict]] = {}
-    for agent in run.agents.values():
-        items: list[dict] = []
-        if agent.plan is not None:
-            waits = iter(agent.requests)
-            wanted = []
-            for step in agent.plan:
-                if step.kind == "wait":
-                    request = next(waits)
-                    message = run.message_for(request)
-                    wanted.append((step, request, message))
-            for _, request, message in wanted:
-                items.append(dict(kind="message", action=request.action, operator="message", message=message,
-                                  planned=None, request=request))
-            requests = iter(wanted)
-            for step in agent.plan:
-                if step.kind == "wait":
-                    _, request, message = next(requests)
-                    items.append(dict(kind="wait", action=request.action, operator="wait", message=message,
-                                      planned=step.planned, request=request))
-                else:
-                    items.append(dict(kind=step.kind, action=step.planned.action, operator=step.operator,
-                                      planned=step.planned, executed=step, message=None))
-        raw[agent.name] = items
-
-    ids = {name: [f"{name}.{i + 1}" for i in range(len(items))] for name, items in raw.items()}
+    items = {name: _items_of(run, agent) for name, agent in run.agents.items()}
     graph = nx.DiGraph()
-    for name, items in raw.items():
-        for index, step_id in enumerate(ids[name]):
-            graph.add_node(step_id, agent=name, kind=items[index]["kind"])
+    for steps in items.values():
+        for index, item in enumerate(steps):
+            graph.add_node(item.id, agent=item.agent, kind=item.kind)
             if index:
-                graph.add_edge(ids[name][index - 1], step_id)
-
-    # achievers of requested events, and the message edges
+                graph.add_edge(steps[index - 1].id, item.id)
     answers: dict[str, int] = {}
     if not failure:
-        for name, items in raw.items():
-            for index, item in enumerate(items):
-                if item["kind"] == "message":
-                    message = item["message"]
-                    node = f"m{message.id}"
-                    graph.add_node(node, kind="message")
-                    graph.add_edge(ids[name][index], node)
-                    item["node"] = node
-        for name, items in raw.items():
-            for index, item in enumerate(items):
-                if item["kind"] != "wait":
-                    continue
-                message = item["message"]
-                for fact in message.request.effect:
-                    achiever = _achiever(run, raw, ids, message.request.helper, fact)
-                    if achiever is None:
-                        if fact in run.observed:
-                            continue
-                        failure = (f"message {message.id}: nobody's plan achieves {{{format_event(fact)}}} that "
-                                   f"{name} waits for")
-                        break
-                    graph.add_edge(f"m{message.id}", achiever)
-                    graph.add_edge(achiever, ids[name][index])
-                    answers.setdefault(achiever, message.id)
+        # sender's message step -> message -> the achieving step -> the sender's wait
+        for item in (i for steps in items.values() for i in steps):
+            if item.kind == "message" and item.message is not None:
+                graph.add_node(f"m{item.message.id}", kind="message")
+                graph.add_edge(item.id, f"m{item.message.id}")
+        for item in (i for steps in items.values() for i in steps):
+            if item.kind != "wait" or item.message is None:
+                continue
+            message = item.message
+            for fact in message.request.effect:
+                achiever = _achiever(run, items, message.request.helper, fact)
+                if achiever is None:
+                    if fact in run.observed:
+                        continue
+                    failure = (f"message {message.id}: nobody's plan achieves {{{format_event(fact)}}} that "
+                               f"{item.agent} waits for")
+                    break
+                graph.add_edge(f"m{message.id}", achiever)
+                graph.add_edge(achiever, item.id)
+                answers.setdefault(achiever, message.id)
     nodes: list[str] = []
     if not failure:
         try:
@@ -771,42 +771,37 @@ def _common_plan(run: _Run) -> _Common:
             nodes = []
         if nodes:
             failure = "cyclic waits: " + " -> ".join([*nodes, nodes[0]])
-    waiting = {ids[name][i]: item["message"].id for name, items in raw.items() for i, item in enumerate(items)
-               if item["kind"] == "wait"}
+    waiting = {i.id: i.message.id for steps in items.values() for i in steps
+               if i.kind == "wait" and i.message is not None}
     on_cycle = sorted({waiting[n] for n in nodes if n in waiting} |
                       {int(n[1:]) for n in nodes if n.startswith("m") and n[1:].isdigit()})
-    return _Common(raw, ids, graph, answers, failure, nodes, on_cycle)
+    return _Common(items, graph, answers, failure, nodes, on_cycle)
 
 
 def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionResult:
-    world, trace = run.world, run.trace
-    raw, ids, graph, answers = common.raw, common.ids, common.graph, common.answers
+    world, trace, graph = run.world, run.trace, common.graph
     failure = failure or common.failure
 
-    # the timeline
-    times: dict[str, tuple[float, float]] = {}
+    # the timeline: a step starts when everything before it in the DAG has ended
     durations: dict[str, float] = {}
-    for name, items in raw.items():
+    for name, steps in common.items.items():
         speed = agent_speed(world, name)
-        for index, item in enumerate(items):
-            if item["kind"] == "move":
-                durations[ids[name][index]] = item["executed"].outcome.length / speed
-            elif item["kind"] == "skill":
-                durations[ids[name][index]] = SKILL_SECONDS
+        for item in steps:
+            if item.kind == "move" and item.executed is not None and item.executed.outcome is not None:
+                durations[item.id] = item.executed.outcome.length / speed
+            elif item.kind == "skill":
+                durations[item.id] = SKILL_SECONDS
+    times: dict[str, tuple[float, float]] = {}
     if nx.is_directed_acyclic_graph(graph):
         for node in nx.lexicographical_topological_sort(graph, key=str):
             begin = max((times[p][1] for p in graph.predecessors(node)), default=0.0)
             times[node] = (begin, begin + durations.get(node, 0.0))
 
-    steps: dict[str, tuple[PlanStep, ...]] = {}
-    for name, items in raw.items():
-        built = []
-        for index, item in enumerate(items):
-            step_id = ids[name][index]
-            begin, end = times.get(step_id, (0.0, 0.0))
-            built.append(_plan_step(run, name, step_id, item, begin, end, answers.get(step_id)))
-        steps[name] = tuple(built)
-
+    steps = {
+        name: tuple(_plan_step(run, item, *times.get(item.id, (0.0, 0.0)), common.answers.get(item.id))
+                    for item in items)
+        for name, items in common.items.items()
+    }
     messages = tuple(
         Message(
             id=m.id, sender=m.request.sender, receiver=m.request.helper, action=m.request.action.action,
@@ -815,12 +810,12 @@ def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionR
         )
         for m in run.messages
     )
-    order = run.order
-    destroyed_steps = sorted(
-        ((step.end, order[step.agent], step.id, name_) for agent_steps in steps.values() for step in agent_steps
-         for name_ in sorted(_step_removes(raw, ids, step.id))),
+    removals = sorted(
+        (times.get(item.id, (0.0, 0.0))[1], run.order[item.agent], item.id, name)
+        for items in common.items.values() for item in items if item.executed is not None
+        for name in sorted(item.executed.removes)
     )
-    destroyed = tuple(dict.fromkeys(entry[3] for entry in destroyed_steps))
+    destroyed = tuple(dict.fromkeys(entry[3] for entry in removals))
     stats = {
         "rounds": run.rounds,
         "pma_calls": run.pma_calls,
@@ -843,73 +838,50 @@ def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionR
     return replace(result, success=report.ok, reason=reason, simulation=report)
 
 
-def _step_removes(raw: Mapping[str, list[dict]], ids: Mapping[str, list[str]], step_id: str) -> frozenset[str]:
-    name, number = step_id.rsplit(".", 1)
-    item = raw[name][int(number) - 1]
-    executed = item.get("executed")
-    return executed.removes if executed is not None else frozenset()
-
-
-def _achiever(run: _Run, raw: Mapping[str, list[dict]], ids: Mapping[str, list[str]], helper: str,
-              fact: Event) -> str | None:
+def _achiever(run: _Run, items: Mapping[str, list[_Item]], helper: str, fact: Event) -> str | None:
     """The first own step that makes ``fact`` true: the helper's, else any member's (a merge)."""
     for name in [helper, *[n for n in run.world.agent_names if n != helper]]:
-        for index, item in enumerate(raw.get(name, ())):
-            if item["kind"] in ("move", "skill") and fact in item["action"].add:
-                return ids[name][index]
+        for item in items.get(name, ()):
+            if item.kind in ("move", "skill") and fact in item.action.add:
+                return item.id
     return None
 
 
-def _plan_step(run: _Run, agent: str, step_id: str, item: dict, begin: float, end: float,
-               answers: int | None) -> PlanStep:
-    action: GroundAction = item["action"]
-    planned: PlannedStep | None = item.get("planned")
+def _plan_step(run: _Run, item: _Item, begin: float, end: float, answers: int | None) -> PlanStep:
+    agent, action, planned = item.agent, item.action, item.planned
     serves = tuple(sorted(planned.serves, key=sorted)) if planned is not None else ()
-    kind = item["kind"]
-    if kind == "message":
-        message = item["message"]
-        request = item["request"]
-        return PlanStep(
-            id=step_id, agent=agent, action=action.action, args=action.bindings, kind="message",
-            operator="message", reason=f"{agent} asks {request.helper} to {action.label()}: {request.reason}",
-            message_id=message.id, trace_id=message.trace_id, start=begin, end=end,
-        )
-    if kind == "wait":
-        message = item["message"]
-        request = item["request"]
-        return PlanStep(
-            id=step_id, agent=agent, action="wait", args=action.bindings, kind="wait", operator="wait",
-            serves=serves,
-            reason=(f"{agent} waits until {request.helper} achieves {_events_text(request.effect)} "
-                    f"(message {message.id})"),
-            message_id=message.id, trace_id=planned.trace_id if planned else None, start=begin, end=end,
-            effects=request.effect,
-        )
-    executed: _Executed = item["executed"]
+    trace_id = planned.trace_id if planned is not None else None
+    common = dict(id=item.id, agent=agent, args=action.bindings, start=begin, end=end)
+    if item.kind in ("message", "wait"):
+        assert item.message is not None
+        request = item.message.request
+        if item.kind == "message":
+            return PlanStep(action=action.action, kind="message", operator="message",
+                            reason=f"{agent} asks {request.helper} to {action.label()}: {request.reason}",
+                            message_id=item.message.id, trace_id=item.message.trace_id, **common)
+        return PlanStep(action="wait", kind="wait", operator="wait", serves=serves,
+                        reason=(f"{agent} waits until {request.helper} achieves {_events_text(request.effect)} "
+                                f"(message {item.message.id})"),
+                        message_id=item.message.id, trace_id=trace_id, effects=request.effect, **common)
+    executed = item.executed
+    assert executed is not None
     goal_text = _events_text(serves) if serves else "what its next step needs"
-    if kind == "move":
+    effects = tuple(sorted(action.add, key=sorted))
+    if item.kind == "move":
         outcome = executed.outcome
         assert outcome is not None
-        reason = f"{agent} moves to {quote_name(executed.place or '')} to achieve {goal_text}"
-        return PlanStep(
-            id=step_id, agent=agent, action=action.action, args=action.bindings, kind="move",
-            operator=executed.operator, path=outcome.points, length=outcome.length,
-            max_turn_deg=outcome.max_turn_deg, serves=serves, reason=reason, message_id=answers,
-            trace_id=planned.trace_id if planned else None, start=begin, end=end,
-            effects=tuple(sorted(action.add, key=sorted)),
-        )
+        return PlanStep(action=action.action, kind="move", operator=executed.operator, path=outcome.points,
+                        length=outcome.length, max_turn_deg=outcome.max_turn_deg, serves=serves,
+                        reason=f"{agent} moves to {quote_name(executed.place or '')} to achieve {goal_text}",
+                        message_id=answers, trace_id=trace_id, effects=effects, **common)
     requested_by = ""
     if answers is not None:
-        message = next(m for m in run.messages if m.id == answers)
+        message = run.messages[answers]
         also = "also " if message.answer.startswith("merged") else ""
         requested_by = f", {also}requested by {message.request.sender} (message {answers})"
-    return PlanStep(
-        id=step_id, agent=agent, action=action.action, args=action.bindings, kind="skill",
-        operator=executed.operator, serves=serves,
-        reason=f"{agent} performs {action.label()} to achieve {goal_text}{requested_by}",
-        message_id=answers, trace_id=planned.trace_id if planned else None, start=begin, end=end,
-        effects=tuple(sorted(action.add, key=sorted)),
-    )
+    return PlanStep(action=action.action, kind="skill", operator=executed.operator, serves=serves,
+                    reason=f"{agent} performs {action.label()} to achieve {goal_text}{requested_by}",
+                    message_id=answers, trace_id=trace_id, effects=effects, **common)
 
 
 __all__ = ["plan_coalition"]
