@@ -32,7 +32,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Protocol
@@ -144,12 +144,12 @@ class GroundAction:
     add: frozenset[Event]
     prevail: frozenset[Event] = frozenset()
 
-    @property
+    @cached_property
     def delete(self) -> frozenset[Event]:
         """What the action consumes: conditions it does not restate as effects (nor prevail)."""
         return self.pre - self.add - self.prevail
 
-    @property
+    @cached_property
     def key(self) -> tuple[str, tuple[tuple[str, str], ...]]:
         """The identity of the ground action (for path feedback): ``(action, bindings)``."""
         return (self.action, self.bindings)
@@ -213,7 +213,9 @@ class _Column:
     variables: tuple[str, ...]
 
     def ground(self, binding: Mapping[str, str]) -> Event:
-        return self.links | frozenset(binding[v] for v in self.variables)
+        if not self.links:
+            return frozenset([binding[v] for v in self.variables])
+        return self.links.union([binding[v] for v in self.variables])
 
     def bound_in(self, binding: Mapping[str, str]) -> bool:
         return all(v in binding for v in self.variables)
@@ -261,6 +263,11 @@ class Template:
         used = {v for c in self.conditions + self.effects for v in c.variables}
         names = [p.name for p in self.parameters if p.name in used]
         return tuple(names + sorted(used - set(names)))
+
+    @cached_property
+    def binding_order(self) -> tuple[str, ...]:
+        """:attr:`variables` with those the effects use first."""
+        return tuple(sorted(self.variables, key=lambda v: v not in self.effect_variables))
 
     @cached_property
     def types(self) -> Mapping[str, str | None]:
@@ -382,6 +389,7 @@ class Grounder:
         self._domains: dict[object, tuple[str, ...]] = {}
         self._candidates: dict[tuple, tuple[tuple[Candidate, int], ...]] = {}
         self._type_cache: dict[tuple[str, str], bool] = {}
+        self._meanings_of: dict[int, tuple[Meaning, ...]] = {}
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
@@ -446,10 +454,15 @@ class Grounder:
 
     def own_meaning(self, template: Template, binding: Binding) -> Meaning | None:
         """The first own meaning whose refinements and ``where`` constraints hold."""
-        meanings = (template.meaning,) if template.meaning is not None else tuple(
-            m for m in self._own.get(template.action, ()) if m.matrix is None
-        )
+        meanings = self._meanings_of.get(id(template))
+        if meanings is None:
+            meanings = (template.meaning,) if template.meaning is not None else tuple(
+                m for m in self._own.get(template.action, ()) if m.matrix is None
+            )
+            self._meanings_of[id(template)] = meanings
         for meaning in meanings:
+            if not meaning.parameters and not meaning.constraints:
+                return meaning
             if self._holds(meaning.parameters, binding) and self._holds(
                 meaning.constraints, binding
             ):
@@ -711,33 +724,67 @@ class Grounder:
         self._candidates[key] = result
         return result
 
-    def _complete(
-        self, template: Template, binding: Binding, start: Situation | None
-    ) -> list[Candidate]:
-        """Bind the remaining variables (typed candidates), checking conditions as they ground."""
-        results: list[Candidate] = []
-        variables = template.variables
+    def effects_for(
+        self,
+        fact: Event,
+        start: Situation | None = None,
+        usable: Callable[[tuple], bool] | None = None,
+    ) -> tuple[frozenset[Event], ...]:
+        """The distinct effect sets of the feasible ground actions with ``fact`` among their
+        effects (``usable`` filters by key). Cheaper than :meth:`candidates_for`: for each
+        binding of the effect variables, one completion of the others is enough."""
+        found: dict[frozenset[Event], None] = {}
+        for t, _, binding in self.matches(fact):
+            for candidate in self._complete(
+                self.templates[t], dict(binding), start, usable=usable, one_per_effects=True
+            ):
+                found.setdefault(candidate.action.add, None)
+        return tuple(found)
 
-        def step(i: int) -> None:
+    def _complete(
+        self,
+        template: Template,
+        binding: Binding,
+        start: Situation | None,
+        *,
+        usable: Callable[[tuple], bool] | None = None,
+        one_per_effects: bool = False,
+    ) -> list[Candidate]:
+        """Bind the remaining variables (typed candidates), checking conditions as they ground.
+
+        Effect variables are bound first; with ``one_per_effects`` the other variables stop at
+        the first completion that gives a (usable) candidate.
+        """
+        results: list[Candidate] = []
+        variables = template.binding_order
+        effect_variables = template.effect_variables
+
+        def step(i: int) -> bool:
             if not self._feasible(template, binding):
-                return
+                return False
             actor = self.actor_of(template, binding)
             skipped = self._helper_only(template, binding, actor)
             while i < len(variables) and (variables[i] in binding or variables[i] in skipped):
                 i += 1
             if i == len(variables):
                 candidate = self._candidate(template, binding, actor, skipped)
-                if candidate is not None:
-                    results.append(candidate)
-                return
+                if candidate is None or (usable is not None and not usable(candidate.action.key)):
+                    return False
+                results.append(candidate)
+                return True
             variable = variables[i]
+            stop_early = one_per_effects and variable not in effect_variables
+            found = False
             for value in self._domain_of(template, variable):
                 binding[variable] = value
                 if start is None or self._conditions_possible(
                     template, binding, variable, start, actor
                 ):
-                    step(i + 1)
+                    found = step(i + 1) or found
                 del binding[variable]
+                if found and stop_early:
+                    break
+            return found
 
         step(0)
         return results

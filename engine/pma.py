@@ -15,9 +15,13 @@ coalition; this module provides :func:`apply` and :func:`top_down` for it.
 Two searches are available (:class:`engine.params.CognitiveParameters.search`):
 
 ``complete`` (default)
-    breadth first over plan length with a closed list of regressed goals; candidates are tried
-    in M-step order within a level. It finds a plan whenever one of at most ``max_depth``
-    actions exists (within ``max_expansions``), and the plan it finds is a shortest one.
+    best first on plan length (A*) over regressed goals, with a closed list (a goal reached
+    again more cheaply is reopened) and an estimate that never overstates the actions still
+    needed; ties go to the goal closer to the start, then to M-step order. It finds a plan
+    whenever one of at most ``max_depth`` actions exists (within ``max_expansions``), and the
+    plan it finds is a shortest one. Regressed goals are pruned only when no plan can pass
+    through them: an event no action achieves, or (an invariant found in the significances)
+    the planning agent in two places at once.
 ``greedy``
     the paper's rule: depth first, trying only the candidates of maximal coverage (ties), with
     backtracking among those ties. It can miss plans the complete search finds.
@@ -184,16 +188,14 @@ class _Search:
         self.expansions = 0
         self.generated = 0
         self.dead: Counter[Event] = Counter()
-        self._successors: dict[Situation, tuple[list[tuple[Candidate, Situation]], float]] = {}
+        self._successors: dict[Situation, list[tuple[Candidate, Situation]]] = {}
+        self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
         self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
         self.me = kb.agent
         self.places = self.grounder.single_valued()
         if self.places is not None and self._placed(start) > 1:
             self.places = None
         self.impossible = 0
-        self._most_gained = max(
-            (len(t.effects) for t in self.grounder.templates), default=1
-        ) or 1
 
     def _adjust(self, candidate: Candidate) -> Candidate | None:
         """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
@@ -222,42 +224,36 @@ class _Search:
             self._by_event[fact] = cached
         return cached
 
-    def _expand(self, goal: Situation) -> tuple[list[tuple[Candidate, Situation]], float]:
-        """Valid regressions of ``goal`` in M-step order, and the estimate of the actions still
-        needed (see :meth:`estimate`); memoised per goal."""
+    def _adds(self, fact: Event) -> tuple[frozenset[Event], ...]:
+        """The distinct effect sets of the usable actions that achieve ``fact`` (memoised)."""
+        cached = self._add_sets.get(fact)
+        if cached is None:
+            cached = self.grounder.effects_for(fact, self.start, self._usable)
+            self._add_sets[fact] = cached
+        return cached
+
+    def _usable(self, key: ActionKey) -> bool:
+        return self.excluded.lookup(key) is None
+
+    def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
+        """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``.
+
+        The candidates are those of the goal's events (an action covers a goal event only
+        through an effect column equal to it), after path feedback; memoised per goal.
+        """
         cached = self._successors.get(goal)
         if cached is not None:
             return cached
-        open_events = goal - self.start
         found: dict[tuple, tuple[Candidate, int]] = {}
         for fact in sorted(goal, key=sorted):
             for item in self._candidates(fact):
                 action = item[0].action
                 found.setdefault((action.key, action.pre), item)
         ranked = []
-        # Events some single action adds together form a group; an action serves one group only.
-        group: dict[Event, Event] = {e: e for e in open_events}
-
-        def root(e: Event) -> Event:
-            while group[e] != e:
-                group[e] = group[group[e]]
-                e = group[e]
-            return e
-
-        most: dict[Event, int] = {}
         for candidate, unsatisfied in found.values():
             action = candidate.action
-            gained = action.add & open_events
-            if len(gained) > 1:
-                first, *rest = gained
-                for other in rest:
-                    a, b = root(first), root(other)
-                    if a != b:
-                        group[max(a, b, key=sorted)] = min(a, b, key=sorted)
-            for fact in gained:
-                most[fact] = max(most.get(fact, 0), len(gained))
             if action.delete & goal:
-                continue
+                continue  # the P-step: it would destroy what the goal still needs
             coverage = len(action.add & goal)
             ranked.append(
                 ((-coverage, unsatisfied, candidate.mode != OWN, action.key), candidate, coverage)
@@ -270,37 +266,46 @@ class _Search:
             )
             for _, c, coverage in ranked
         ]
+        self._successors[goal] = result
+        return result
+
+    def estimate(self, goal: Situation) -> float:
+        """A lower bound on the actions still needed to reach ``goal`` from the start.
+
+        The events still to achieve are grouped so that no usable action adds events of two
+        groups; a group needs at least its size over the most of its events one action adds, and
+        the groups add up. Infinite when some event cannot be achieved at all.
+        """
+        open_events = goal - self.start
+        if not open_events:
+            return 0
+        group: dict[Event, Event] = {e: e for e in open_events}
+
+        def root(e: Event) -> Event:
+            while group[e] != e:
+                group[e] = group[group[e]]
+                e = group[e]
+            return e
+
+        most: dict[Event, int] = {}
+        for fact in open_events:
+            best = 0
+            for add in self._adds(fact):
+                gained = add & open_events
+                best = max(best, len(gained))
+                for other in gained:
+                    a, b = root(fact), root(other)
+                    if a != b:
+                        group[max(a, b, key=sorted)] = min(a, b, key=sorted)
+            if best == 0:
+                return math.inf
+            most[fact] = best
         members: dict[Event, list[Event]] = {}
         for fact in open_events:
             members.setdefault(root(fact), []).append(fact)
-        estimate: float = 0
-        for facts in members.values():
-            gain = max(most.get(f, 0) for f in facts)
-            if gain == 0:
-                estimate = math.inf
-                break
-            estimate += -(-len(facts) // gain)
-        self._successors[goal] = (result, estimate)
-        return result, estimate
-
-    def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
-        """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``."""
-        return self._expand(goal)[0]
-
-    def estimate(self, goal: Situation, *, exact: bool) -> float:
-        """A lower bound on the actions still needed to reach ``goal`` from the start.
-
-        The events still to achieve are grouped so that no action adds events of two groups;
-        each group needs at least its size over the most of its events one action adds. Without
-        ``exact`` (cheap, before the goal's candidates are known) every action is assumed to add
-        as many events as the largest effect has columns.
-        """
-        missing = len(goal - self.start)
-        if not missing:
-            return 0
-        if exact:
-            return self._expand(goal)[1]
-        return -(-missing // self._most_gained)
+        return sum(
+            -(-len(facts) // max(most[f] for f in facts)) for facts in members.values()
+        )
 
     def _placed(self, goal: Situation) -> int:
         """How many events of ``goal`` put the planning agent at one of the single-valued signs."""
@@ -314,8 +319,8 @@ class _Search:
         return self.places is not None and self._placed(goal) > 1
 
     def dead_events(self, goal: Situation) -> list[Event]:
-        """Events of ``goal`` that neither hold at the start nor can be achieved by any action."""
-        return [e for e in goal - self.start if not self.grounder.achievable(e)]
+        """Events of ``goal`` that neither hold at the start nor are achieved by a usable action."""
+        return [e for e in goal - self.start if not self._adds(e)]
 
     def over_budget(self) -> bool:
         return self.expansions >= self.params.max_expansions
@@ -332,49 +337,42 @@ class _Search:
         best: dict[Situation, int] = {root.goal: 0}
         nodes: dict[Situation, _Node] = {root.goal: root}
         order = itertools.count()
-        estimate = self.estimate(root.goal, exact=False)
-        frontier: list[tuple[float, float, int, Situation, bool]] = [
-            (estimate, estimate, next(order), root.goal, False)
+        estimate = self.estimate(root.goal)
+        frontier: list[tuple[float, float, int, Situation, int]] = [
+            (estimate, estimate, next(order), root.goal, 0)
         ]
         cut_by_depth = False
         while frontier:
-            f, h, _, goal, refined = heapq.heappop(frontier)
+            _, h, _, goal, depth = heapq.heappop(frontier)
+            if best[goal] != depth:
+                continue  # reached more cheaply since
             node = nodes[goal]
-            if f > node.depth + h or best[goal] < node.depth:
-                continue  # stale entry
             if goal <= self.start:
                 return node, ""
-            if not refined:
-                exact = self.estimate(goal, exact=True)
-                if exact > h:
-                    if exact != math.inf:
-                        heapq.heappush(
-                            frontier, (node.depth + exact, exact, next(order), goal, True)
-                        )
-                    continue
             if node.depth >= self.params.max_depth:
                 cut_by_depth = True
                 continue
             if self.over_budget():
                 return None, self._budget_reason()
             self.expansions += 1
+            depth = node.depth + 1
             for candidate, regressed in self.successors(goal):
                 self.generated += 1
-                depth = node.depth + 1
                 if best.get(regressed, depth + 1) <= depth:
                     continue
                 if self.contradictory(regressed):
                     self.impossible += 1
                     continue
-                dead = self.dead_events(regressed)
-                if dead:
-                    self.dead.update(dead)
+                estimate = self.estimate(regressed)
+                if estimate == math.inf:
+                    self.dead.update(self.dead_events(regressed))
                     continue
+                # pathmax: a child is at most one action closer than its parent
+                estimate = max(estimate, h - 1)
                 best[regressed] = depth
                 nodes[regressed] = _Node(regressed, node, candidate, depth)
-                h_child = self.estimate(regressed, exact=False)
                 heapq.heappush(
-                    frontier, (depth + h_child, h_child, next(order), regressed, False)
+                    frontier, (depth + estimate, estimate, next(order), regressed, depth)
                 )
         if cut_by_depth:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
