@@ -12,12 +12,12 @@ import signlang
 from engine.coalition import plan_coalition
 from engine.generate import TaskSpec, generate_task
 
-SLOW = settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SLOW = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 specs = st.builds(
     TaskSpec,
-    agents=st.integers(1, 2),
-    obstacles=st.integers(1, 3),
+    agents=st.integers(1, 3),
+    obstacles=st.integers(1, 4),
     types=st.integers(1, 2),
     size=st.just((40, 40)),
     seed=st.integers(0, 10_000),
