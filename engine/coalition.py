@@ -857,10 +857,10 @@ def _plan_step(run: _Run, item: _Item, begin: float, end: float, answers: int | 
         request = item.message.request
         if item.kind == "message":
             return PlanStep(action=action.action, kind="message", operator="message",
-                            reason=f"{agent} asks {request.helper} to {action.label()}: {request.reason}",
+                            reason=request.reason,
                             message_id=item.message.id, trace_id=item.message.trace_id, **common)
         return PlanStep(action="wait", kind="wait", operator="wait", serves=serves,
-                        reason=(f"{agent} waits until {request.helper} achieves {_events_text(request.effect)} "
+                        reason=(f"{agent} needs {_events_text(request.effect)}, which {request.helper} achieves "
                                 f"(message {item.message.id})"),
                         message_id=item.message.id, trace_id=trace_id, effects=request.effect, **common)
     executed = item.executed
@@ -872,7 +872,7 @@ def _plan_step(run: _Run, item: _Item, begin: float, end: float, answers: int | 
         assert outcome is not None
         return PlanStep(action=action.action, kind="move", operator=executed.operator, path=outcome.points,
                         length=outcome.length, max_turn_deg=outcome.max_turn_deg, serves=serves,
-                        reason=f"{agent} moves to {quote_name(executed.place or '')} to achieve {goal_text}",
+                        reason=f"to achieve {goal_text}",
                         message_id=answers, trace_id=trace_id, effects=effects, **common)
     requested_by = ""
     if answers is not None:
@@ -880,7 +880,7 @@ def _plan_step(run: _Run, item: _Item, begin: float, end: float, answers: int | 
         also = "also " if message.answer.startswith("merged") else ""
         requested_by = f", {also}requested by {message.request.sender} (message {answers})"
     return PlanStep(action=action.action, kind="skill", operator=executed.operator, serves=serves,
-                    reason=f"{agent} performs {action.label()} to achieve {goal_text}{requested_by}",
+                    reason=f"to achieve {goal_text}{requested_by}",
                     message_id=answers, trace_id=trace_id, effects=effects, **common)
 
 
