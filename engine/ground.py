@@ -390,6 +390,7 @@ class Grounder:
         self._candidates: dict[tuple, tuple[tuple[Candidate, int], ...]] = {}
         self._type_cache: dict[tuple[str, str], bool] = {}
         self._meanings_of: dict[int, tuple[Meaning, ...]] = {}
+        self._cached_start: Situation | None = None
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
@@ -704,6 +705,12 @@ class Grounder:
         return [
             Candidate(c.action, coverage, c.mode, c.meaning, c.helper) for _, c, coverage in ranked
         ]
+
+    def forget_other_starts(self, start: Situation | None) -> None:
+        """Drop memoised candidates computed for other start situations (bounded memory)."""
+        if start != self._cached_start:
+            self._candidates = {}
+            self._cached_start = start
 
     def candidates_for(
         self, fact: Event, start: Situation | None = None

@@ -169,18 +169,17 @@ class _Search:
 
     def __init__(
         self,
-        kb: KnowledgeBase,
+        grounder: Grounder,
+        places: frozenset[str] | None,
         start: Situation,
-        agents: Iterable[str],
         params: CognitiveParameters,
         extra_conditions: Mapping[ActionKey, frozenset[Event]],
         excluded: frozenset[ActionKey],
-        types: TypeQueries | None,
     ) -> None:
-        self.kb = kb
+        self.kb = grounder.kb
         self.start = start
         self.params = params
-        self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask)
+        self.grounder = grounder
         self.extra = _Patterns(
             (pattern, frozenset(events)) for pattern, events in extra_conditions.items()
         )
@@ -191,8 +190,8 @@ class _Search:
         self._successors: dict[Situation, list[tuple[Candidate, Situation]]] = {}
         self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
         self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
-        self.me = kb.agent
-        self.places = self.grounder.single_valued()
+        self.me = self.kb.agent
+        self.places = places
         if self.places is not None and self._placed(start) > 1:
             self.places = None
         self.impossible = 0
@@ -528,6 +527,113 @@ def _situation_data(state: Iterable[Event]) -> list[list[str]]:
     return sorted(sorted(e) for e in state)
 
 
+class Planner:
+    """The PMA planner of one agent, kept across runs so that grounding work is reused.
+
+    The coalition re-plans an agent many times (path feedback, requests): build one planner per
+    agent and call :meth:`plan` each time; :func:`pma` is the one-shot form.
+
+    Examples
+    --------
+    >>> # planner = Planner(world.knowledge_base("A1"), agents=frozenset(world.agent_names))
+    >>> # result = planner.plan(start, goal, extra_conditions={...})
+    """
+
+    def __init__(
+        self,
+        kb: KnowledgeBase,
+        *,
+        agents: Iterable[str],
+        params: CognitiveParameters = CognitiveParameters(),
+        types: TypeQueries | None = None,
+    ) -> None:
+        self.kb = kb
+        self.params = params
+        self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask)
+        self.places = self.grounder.single_valued()
+
+    def plan(
+        self,
+        start: Situation,
+        goal: Situation,
+        *,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]] | None = None,
+        excluded: frozenset[ActionKey] = frozenset(),
+        trace: Trace | None = None,
+        parent: int | None = None,
+        iteration: int = 1,
+    ) -> PMAResult:
+        """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`)."""
+        kb, params = self.kb, self.params
+        self.grounder.forget_other_starts(start)
+        search = _Search(
+            self.grounder, self.places, start, params, extra_conditions or {}, frozenset(excluded)
+        )
+        pma_id = None
+        if trace is not None:
+            pma_id = trace.add(
+                "pma",
+                f"{kb.agent} plans (PMA run {iteration}, {params.search} search)",
+                parent=parent,
+                agent=kb.agent,
+                iteration=iteration,
+                start=_situation_data(start),
+                goal=_situation_data(goal),
+            )
+        root = _Node(goal, None, None, 0)
+        found: _Node | None
+        if goal <= start:
+            found, reason = root, ""
+        elif dead := search.dead_events(goal):
+            found = None
+            reason = (
+                f"no action {kb.agent} can do or ask for achieves "
+                f"{format_event(min(dead, key=sorted))}"
+            )
+        elif params.search == "greedy":
+            found, reason = search.greedy(root)
+        else:
+            found, reason = search.best_first(root)
+
+        if found is None:
+            if trace is not None:
+                trace.add("failure", reason, parent=pma_id, agent=kb.agent, reason=reason,
+                          expansions=search.expansions, generated=search.generated)
+            return PMAResult(False, (), reason, search.expansions, pma_id)
+
+        path: list[_Node] = []
+        node = found
+        while node.parent is not None:
+            path.append(node)
+            node = node.parent
+        path.reverse()  # goal side first: the order of the regressions
+        p_ids = (
+            _record_plan(search, trace, pma_id, path)
+            if trace is not None and pma_id is not None
+            else [None] * len(path)
+        )
+        steps = []
+        for node, p_id in zip(path, p_ids):
+            assert node.parent is not None and node.candidate is not None
+            candidate = node.candidate
+            steps.append(
+                PlannedStep(
+                    action=candidate.action,
+                    mode=candidate.mode,
+                    meaning=candidate.meaning,
+                    helper=candidate.helper,
+                    serves=candidate.action.add & node.parent.goal,
+                    trace_id=p_id,
+                )
+            )
+        steps.reverse()  # forward order
+        reason = (
+            f"{kb.agent} has a plan of {len(steps)} step(s) "
+            f"({search.expansions} regressed goals expanded)"
+        )
+        return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
+
+
 def pma(
     kb: KnowledgeBase,
     start: Situation,
@@ -572,72 +678,16 @@ def pma(
     >>> # see tests/engine/test_pma.py: the case study's A1 plans
     >>> # [destroy(A2, "obstacle 1", "place X6") by message, move(A1, "place X4", "place X1")]
     """
-    search = _Search(
-        kb, start, agents, params, extra_conditions or {}, frozenset(excluded), types
+    planner = Planner(kb, agents=agents, params=params, types=types)
+    return planner.plan(
+        start,
+        goal,
+        extra_conditions=extra_conditions,
+        excluded=excluded,
+        trace=trace,
+        parent=parent,
+        iteration=iteration,
     )
-    pma_id = None
-    if trace is not None:
-        pma_id = trace.add(
-            "pma",
-            f"{kb.agent} plans (PMA run {iteration}, {params.search} search)",
-            parent=parent,
-            agent=kb.agent,
-            iteration=iteration,
-            start=_situation_data(start),
-            goal=_situation_data(goal),
-        )
-    root = _Node(goal, None, None, 0)
-    found: _Node | None
-    if goal <= start:
-        found, reason = root, ""
-    elif dead := search.dead_events(goal):
-        found = None
-        reason = (
-            f"no action {kb.agent} can do or ask for achieves "
-            f"{format_event(min(dead, key=sorted))}"
-        )
-    elif params.search == "greedy":
-        found, reason = search.greedy(root)
-    else:
-        found, reason = search.best_first(root)
-
-    if found is None:
-        if trace is not None:
-            trace.add("failure", reason, parent=pma_id, agent=kb.agent, reason=reason,
-                      expansions=search.expansions, generated=search.generated)
-        return PMAResult(False, (), reason, search.expansions, pma_id)
-
-    path: list[_Node] = []
-    node = found
-    while node.parent is not None:
-        path.append(node)
-        node = node.parent
-    path.reverse()  # goal side first: the order of the regressions
-    p_ids = (
-        _record_plan(search, trace, pma_id, path)
-        if trace is not None and pma_id is not None
-        else [None] * len(path)
-    )
-    steps = []
-    for node, p_id in zip(path, p_ids):
-        assert node.parent is not None and node.candidate is not None
-        candidate = node.candidate
-        steps.append(
-            PlannedStep(
-                action=candidate.action,
-                mode=candidate.mode,
-                meaning=candidate.meaning,
-                helper=candidate.helper,
-                serves=candidate.action.add & node.parent.goal,
-                trace_id=p_id,
-            )
-        )
-    steps.reverse()  # forward order
-    reason = (
-        f"{kb.agent} has a plan of {len(steps)} step(s) "
-        f"({search.expansions} regressed goals expanded)"
-    )
-    return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
 
 
 # ---- top-down activation (the S-step's walk down the action hierarchy) ------------------
@@ -798,6 +848,7 @@ __all__ = [
     "Activated",
     "PMAResult",
     "PlannedStep",
+    "Planner",
     "applicable",
     "apply",
     "expand",

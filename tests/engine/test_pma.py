@@ -325,3 +325,42 @@ def test_the_loaded_example_plans_like_the_fixture(relocation: World, start) -> 
     assert labels(theirs) == labels(ours)
     assert [s.mode for s in theirs.steps] == ["message", "own"]
     assert AgentSpec  # the loader builds the same members
+
+
+def test_a_planner_reused_across_runs_gives_the_same_plans(kb_a1, start) -> None:
+    from engine.pma import Planner
+
+    planner = Planner(kb_a1, agents=AGENTS)
+    goal = situation(("A1", "place X1"))
+    extras = [{}, {OUT_OF_X4: frozenset({GONE_1})}, {OUT_OF_X4: frozenset({GONE_1, GONE_2})}]
+    for extra in extras + extras[::-1]:
+        assert planner.plan(start, goal, extra_conditions=extra) == pma(
+            kb_a1, start, goal, agents=AGENTS, extra_conditions=extra)
+    moved = start - situation(("A1", "place X4")) | situation(("A1", "place X5"))
+    assert labels(planner.plan(moved, goal)) == ['move(A1, "place X5", "place X1")']
+
+
+def test_the_position_invariant_is_found_in_the_significances(kb_a1) -> None:
+    from engine.ground import Grounder
+
+    places = Grounder(kb_a1, AGENTS).single_valued()
+    assert places is not None and {"place X1", "place X4", "place X6"} <= places
+    assert not places & AGENTS
+
+
+def test_no_invariant_when_an_action_adds_a_position_without_consuming_one() -> None:
+    from engine.ground import Grounder
+
+    kb = _task({"beam": ([[A, SignLink("pad")]], [[A, SignLink("X1")]])}, ("pad", "X1"))
+    place = Significance("go", (Parameter("a", "agent"), Parameter("p", "place"),
+                                Parameter("q", "place")),
+                         CausalMatrix(((A, Variable("p")),), ((A, Variable("q")),),
+                                      procedural=True))
+    signs = kb.signs + (Sign("place"), Sign("X2", isa=("place",)),
+                        Sign("go", significance=(place,),
+                             meanings=(Meaning("A1", "go", operator=Operator("path", "auto")),)))
+    with_go = KnowledgeBase("A1", tuple(s for s in signs if s.name != "X1")
+                            + (Sign("X1", isa=("place",)),), ())
+    assert Grounder(with_go, {"A1"}).single_valued() is None  # "beam" puts A1 at X1 from a pad
+    without_beam = KnowledgeBase("A1", tuple(s for s in with_go.signs if s.name != "beam"), ())
+    assert Grounder(without_beam, {"A1"}).single_valued() == frozenset({"X1", "X2"})
