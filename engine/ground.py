@@ -351,9 +351,20 @@ class Grounder:
 
     Examples
     --------
-    >>> from kb import situation
-    >>> from engine.ground import Grounder
-    >>> # see tests/engine/test_ground.py for worlds to ground against
+    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
+    ...                 Significance, Variable, situation)
+    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
+    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
+    ...                              Parameter("to", "place")),
+    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
+    >>> kb = KnowledgeBase("A1", (
+    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
+    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
+    ...     Sign("move", significance=(move,),
+    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> grounder = Grounder(kb, {"A1"})
+    >>> [c.action.label() for c in grounder.ground(situation(("A1", "X1")), situation(("A1", "X4")))]
+    ['move(A1, X4, X1)', 'move(A1, X1, X1)']
     """
 
     def __init__(
@@ -895,7 +906,20 @@ def ground_for_goal(
 
     Examples
     --------
-    >>> # the move of A1 to X1 covers the goal event {A1, X1}; see tests/engine/test_ground.py
+    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
+    ...                 Significance, Variable, situation)
+    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
+    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
+    ...                              Parameter("to", "place")),
+    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
+    >>> kb = KnowledgeBase("A1", (
+    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
+    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
+    ...     Sign("move", significance=(move,),
+    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> [(act.label(), coverage) for act, coverage in
+    ...  ground_for_goal(kb, None, situation(("A1", "X1")), frozenset({"A1"}))]
+    [('move(A1, X1, X1)', 1), ('move(A1, X4, X1)', 1)]
     """
     grounder = Grounder(kb, agents, types=graph, may_ask=may_ask)
     return [(c.action, c.coverage) for c in grounder.ground(goal, start)]

@@ -535,8 +535,23 @@ class Planner:
 
     Examples
     --------
-    >>> # planner = Planner(world.knowledge_base("A1"), agents=frozenset(world.agent_names))
-    >>> # result = planner.plan(start, goal, extra_conditions={...})
+    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
+    ...                 Significance, Variable, situation)
+    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
+    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
+    ...                              Parameter("to", "place")),
+    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
+    >>> kb = KnowledgeBase("A1", (
+    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
+    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
+    ...     Sign("move", significance=(move,),
+    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> planner = Planner(kb, agents={"A1"})
+    >>> needs = {("move", (("a", "A1"), ("from", "X4"))): frozenset({frozenset({"door", "open"})})}
+    >>> result = planner.plan(situation(("A1", "X4")), situation(("A1", "X1")),
+    ...                       extra_conditions=needs)
+    >>> result.found, result.reason.endswith("(most often door, open)")
+    (False, True)
     """
 
     def __init__(
@@ -675,8 +690,20 @@ def pma(
 
     Examples
     --------
-    >>> # see tests/engine/test_pma.py: the case study's A1 plans
-    >>> # [destroy(A2, "obstacle 1", "place X6") by message, move(A1, "place X4", "place X1")]
+    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
+    ...                 Significance, Variable, situation)
+    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
+    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
+    ...                              Parameter("to", "place")),
+    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
+    >>> kb = KnowledgeBase("A1", (
+    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
+    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
+    ...     Sign("move", significance=(move,),
+    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> result = pma(kb, situation(("A1", "X4")), situation(("A1", "X1")), agents={"A1"})
+    >>> [step.action.label() for step in result.steps]
+    ['move(A1, X4, X1)']
     """
     planner = Planner(kb, agents=agents, params=params, types=types)
     return planner.plan(

@@ -82,3 +82,14 @@ def test_angle_ladder_accepts_exactly_angles_in_range(angles: list[float]) -> No
     else:
         with pytest.raises(ValueError, match="angle_ladder"):
             CognitiveParameters(angle_ladder=tuple(angles))
+
+
+@pytest.mark.parametrize(
+    "module", ["engine.params", "engine.ground", "engine.recognition", "engine.pma"]
+)
+def test_the_examples_in_the_docstrings_run(module: str) -> None:
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.attempted > 0 and result.failed == 0

@@ -11,7 +11,6 @@ from engine.pma import apply, expand, operator_label, pma, top_down
 from engine.trace import Trace
 from kb import (
     ActionCall,
-    AgentSpec,
     CausalMatrix,
     KnowledgeBase,
     Meaning,
@@ -324,7 +323,7 @@ def test_the_loaded_example_plans_like_the_fixture(relocation: World, start) -> 
     theirs = pma(loaded.knowledge_base("A1"), start, goal, agents=AGENTS, extra_conditions=extra)
     assert labels(theirs) == labels(ours)
     assert [s.mode for s in theirs.steps] == ["message", "own"]
-    assert AgentSpec  # the loader builds the same members
+    assert loaded.agents == relocation.agents  # the same members and capabilities
 
 
 def test_a_planner_reused_across_runs_gives_the_same_plans(kb_a1, start) -> None:
