@@ -329,9 +329,10 @@ class _Search:
     def best_first(self, root: _Node) -> tuple[_Node | None, str]:
         """A* over regressed goals: cost = actions so far, estimate = :meth:`estimate`.
 
-        The estimate never overstates, so the first goal popped that holds at the start ends a
-        shortest plan; a goal reached again more cheaply is reopened. Ties prefer the goal closer
-        to the start, then the earlier one (candidates in M-step order).
+        The estimate never overstates (and pathmax keeps ``f`` from decreasing along a path), so
+        the first regressed goal generated that holds at the start ends a shortest plan; a goal
+        reached again more cheaply is reopened. Ties prefer the goal closer to the start, then
+        the earlier one (candidates in M-step order).
         """
         best: dict[Situation, int] = {root.goal: 0}
         nodes: dict[Situation, _Node] = {root.goal: root}
@@ -359,6 +360,11 @@ class _Search:
                 self.generated += 1
                 if best.get(regressed, depth + 1) <= depth:
                     continue
+                if regressed <= self.start:
+                    # Optimal already: with pathmax, f never decreases along a path, so every
+                    # other plan costs at least f(goal) >= depth (the goal popped is not done).
+                    best[regressed] = depth
+                    return _Node(regressed, node, candidate, depth), ""
                 if self.contradictory(regressed):
                     self.impossible += 1
                     continue
