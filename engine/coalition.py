@@ -35,6 +35,7 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
@@ -59,7 +60,7 @@ from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
-from kb import KnowledgeBase, Variable, World
+from kb import Circle, KnowledgeBase, Point, Variable, World
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
@@ -361,6 +362,7 @@ class _Run:
         if outcome.status == "blocked":
             learned = False
             names = []
+            gone_of: dict[int, Event] = {}
             for blocking in outcome.blocking:
                 sign = self._recognise(agent, blocking, parent)
                 label = quote_name(sign or blocking.name or f"#{blocking.id}")
@@ -374,6 +376,7 @@ class _Run:
                 assert removal is not None
                 facts = obstacle_facts(agent.kb, agent.graph, removal, sign)
                 gone = gone_event(removal, sign)
+                gone_of[blocking.id] = gone
                 conditions = agent.extra.get(action.key, frozenset())
                 if gone not in conditions or not facts <= agent.beliefs:
                     agent.beliefs |= facts
@@ -382,6 +385,9 @@ class _Run:
                     learned = True
             if not learned:
                 agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
+            elif action.key in agent.extra:
+                self._share_feedback(agent, action, pose, removed_ids)
+                self._share_targets(agent, action, place, pose, removed_ids, gone_of)
             return
         if outcome.status == "unreachable":
             detail = self.ops.plan(pose, target, outcome.settings, removed=removed_ids, destroyable_types=None)
@@ -405,6 +411,57 @@ class _Run:
                                           f"the angle limit (tried alpha {tried} deg)")
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
+
+    def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
+                        removed_ids: frozenset[int]) -> None:
+        """Give the blocked move's new conditions to the same move from every other place in the
+        agent's free region: the blocking obstacles depend on the region the move starts in, not on
+        the point, so PMA need not rediscover them one ground move at a time."""
+        own = [v for v, value in action.bindings
+               if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
+        component = self.ops.component(pose, None, removed_ids)
+        if len(own) != 1 or component is None:
+            return
+        variable, conditions = own[0], agent.extra[action.key]
+        labels, label = component
+        for name in sorted(agent.kb.by_name):
+            geometry = agent.kb.sign(name).geometry()
+            if not isinstance(geometry, (Point, Circle)) or not self.workspace.contains_point(geometry.x, geometry.y):
+                continue
+            x, y = self.workspace.cell_of(geometry.x, geometry.y)
+            if labels[y, x] != label:
+                continue
+            key = (action.action, tuple((v, name if v == variable else value) for v, value in action.bindings))
+            if key != action.key:
+                agent.extra[key] = agent.extra.get(key, frozenset()) | conditions
+
+    def _share_targets(self, agent: _Agent, action: GroundAction, place: str, pose: tuple[float, float],
+                       removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
+        """The other side of :meth:`_share_feedback`: the same move to every other place outside the
+        agent's free region gets, as conditions, the smallest subset of the blocking obstacles whose
+        removal lets the region reach it (an agent in a pocket needs its door gone whatever the
+        destination). Conditions stay sound: a path is still planned, and fed back, for each move."""
+        target_var = next((v for v, value in action.bindings if value == place), None)
+        here = self.ops.component(pose, None, removed_ids)
+        if target_var is None or here is None or not gone_of:
+            return
+        ids = sorted(gone_of)
+        subsets = [frozenset(c) for size in range(1, len(ids) + 1) for c in itertools.combinations(ids, size)]
+        for name in sorted(agent.kb.by_name):
+            if name == place:
+                continue
+            geometry = agent.kb.sign(name).geometry()
+            if geometry is None:
+                continue
+            target = Target.of_geometry(name, geometry)
+            if self.ops.touches_component(here, target):
+                continue
+            for subset in subsets:
+                region = self.ops.component(pose, None, removed_ids | subset)
+                if region is not None and self.ops.touches_component(region, target):
+                    key = (action.action, tuple((v, name if v == target_var else value) for v, value in action.bindings))
+                    agent.extra[key] = agent.extra.get(key, frozenset()) | {gone_of[i] for i in subset}
+                    break
 
     def _exclude_unreachable(self, agent: _Agent, action: GroundAction, place: str,
                              pose: tuple[float, float]) -> None:

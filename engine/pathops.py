@@ -286,6 +286,7 @@ class PathOperators:
         self.double_outline = double_outline
         self._grids: dict[frozenset[int], Grid] = {}
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
+        self._labels: dict[frozenset[int], Any] = {}
         self.calls = 0
         self.cache_hits = 0
 
@@ -302,14 +303,24 @@ class PathOperators:
             self._grids[key] = grid
         return grid
 
-    def component(self, start: tuple[float, float], destroyable: frozenset[str] | None) -> Any:
-        """Labels of the free 4-connected region around ``start`` once every obstacle of a
-        ``destroyable`` type (all typed ones for None) is gone: ``(labels, label)`` or None when
-        the start is not free."""
-        ids = [o.id for o in self.workspace.obstacles
-               if o.type is not None and (destroyable is None or o.type in destroyable)]
-        grid = self.grid(ids)
-        labels, _ = ndimage.label(~grid.blocked)
+    def labels(self, removed: Iterable[int] = ()) -> Any:
+        """The free 4-connected regions of the grid with ``removed`` gone (cached per state)."""
+        key = frozenset(removed)
+        labels = self._labels.get(key)
+        if labels is None:
+            labels, _ = ndimage.label(~self.grid(key).blocked)
+            self._labels[key] = labels
+        return labels
+
+    def component(self, start: tuple[float, float], destroyable: frozenset[str] | None,
+                  removed: Iterable[int] | None = None) -> Any:
+        """The free region around ``start`` as ``(labels, label)`` (None when the start is not free):
+        on the grid with ``removed`` gone, or, when ``removed`` is None, with every obstacle of a
+        ``destroyable`` type (all typed ones for None) gone."""
+        if removed is None:
+            removed = [o.id for o in self.workspace.obstacles
+                       if o.type is not None and (destroyable is None or o.type in destroyable)]
+        labels = self.labels(removed)
         x, y = self.workspace.cell_of(*start)
         label = int(labels[y, x])
         return None if label == 0 else (labels, label)
@@ -390,7 +401,10 @@ class PathOperators:
                 grown = polygon.buffer(self.workspace.agent_radius, join_style="mitre")
                 world_path = plan_to_region(grid, start, grown, **options)
         else:
-            world_path = plan_path(grid, start, (target.x, target.y), goal_radius=target.radius, **options)
+            # the grid's goal area is the cells whose centres lie within the radius of the centre's
+            # cell; shrinking it by half a cell diagonal keeps every such centre in the true circle
+            radius = max(0.0, target.radius - self.workspace.resolution * math.sqrt(0.5)) if target.radius else 0.0
+            world_path = plan_path(grid, start, (target.x, target.y), goal_radius=radius, **options)
         result = world_path.result
         if result.found:
             return PathOutcome(
