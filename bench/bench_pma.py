@@ -9,6 +9,10 @@ problems per task, both as the coalition poses them after path feedback:
 * **own**: A2 must reach the goal and make ``k`` obstacles gone itself where it can, asking for
   the others (own moves to each obstacle, own destroys, messages).
 
+A last table re-plans the **ask** problem ten times, one more detour excluded each time (as path
+feedback does), with one-shot :func:`engine.pma.pma` calls and with one reused
+:class:`engine.pma.Planner`, and prints both totals and their ratio.
+
 Run: ``python bench/bench_pma.py [--repeat 5]``. Prints one line per size with median time,
 median expansions and plan lengths, and the ratio of time to the smallest size.
 """
@@ -21,7 +25,7 @@ import statistics
 import time
 
 from engine.params import CognitiveParameters
-from engine.pma import pma
+from engine.pma import Planner, pma
 from kb import (
     AgentSpec,
     Capability,
@@ -142,6 +146,32 @@ def main() -> None:
             print(f"{agents:>6} {obstacles:>5} {name:>7} {median:>9.4f} "
                   f"{statistics.median(expansions):>10.0f} {statistics.median(steps):>5.0f} "
                   f"{median / base[name]:>10.1f}")
+    print(f"\n{'agents':>6} {'obst':>5} {'10 re-plans one-shot s':>22} {'reused planner s':>16} "
+          f"{'ratio':>6}")
+    for agents, obstacles in SIZES[1:4]:
+        once, reused = replans(agents, obstacles)
+        print(f"{agents:>6} {obstacles:>5} {once:>22.3f} {reused:>16.3f} {once / reused:>6.1f}")
+
+
+def replans(agents: int, obstacles: int, rounds: int = 10) -> tuple[float, float]:
+    """Total time of ``rounds`` re-plans, one-shot and with a reused planner."""
+    world = build(agents, obstacles, 0)
+    kb, start, goal, extra = problems(world, obstacles)["ask"]
+    names = frozenset(world.agent_names)
+    detours = [("move", (("a", "A1"), ("to", f"place F{i}"))) for i in range(FREE_PLACES)]
+    detours += [("move", (("a", "A1"), ("to", f"place S{i}"))) for i in range(2, agents + 1)]
+    totals = []
+    for reuse in (False, True):
+        planner = Planner(kb, agents=names) if reuse else None
+        began = time.perf_counter()
+        for round_ in range(rounds):
+            excluded = frozenset(detours[:round_])
+            if planner is None:
+                pma(kb, start, goal, agents=names, extra_conditions=extra, excluded=excluded)
+            else:
+                planner.plan(start, goal, extra_conditions=extra, excluded=excluded)
+        totals.append(time.perf_counter() - began)
+    return totals[0], totals[1]
 
 
 if __name__ == "__main__":
