@@ -402,6 +402,7 @@ class Grounder:
         self._type_cache: dict[tuple[str, str], bool] = {}
         self._meanings_of: dict[int, tuple[Meaning, ...]] = {}
         self._cached_start: Situation | None = None
+        self._domain_sets: dict[str, frozenset[str]] = {}
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
@@ -432,6 +433,12 @@ class Grounder:
         if known is None:
             known = self._type_cache[key] = self.types.has_type(name, type_name)
         return known
+
+    def _domain_set(self, type_name: str) -> frozenset[str]:
+        cached = self._domain_sets.get(type_name)
+        if cached is None:
+            cached = self._domain_sets[type_name] = frozenset(self.domain(type_name))
+        return cached
 
     def _typed(self, template: Template, variable: str, value: str) -> bool:
         if value in self._aliases:
@@ -549,6 +556,10 @@ class Grounder:
                 fixed.add(value)
         if len(fixed) + len(free) < len(fact):
             return []
+        for variable in free:  # every free variable must take one of the event's signs
+            type_name = template.types.get(variable)
+            if type_name is not None and self._domain_set(type_name).isdisjoint(fact):
+                return []
         results: list[Binding] = []
         choices = sorted(fact)
 
