@@ -387,12 +387,15 @@ class SignLexer(Lexer):
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
     # Built once per process: the LALR tables take ~0.1 s, parsing then needs no rebuilding.
+    # strict: terminal collisions are grammar errors. No propagate_positions: every AST node takes
+    # its position from its first token, which is cheaper than lark's meta (it halves throughput).
     return Lark(
         GRAMMAR_PATH.read_text(encoding="utf-8"),
         parser="lalr",
         lexer=SignLexer,
         transformer=ToAst(visit_tokens=False),
         maybe_placeholders=True,
+        strict=True,
     )
 
 
