@@ -38,11 +38,13 @@ Examples
 
 from __future__ import annotations
 
+import gc
 import heapq
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from kb import (
@@ -533,6 +535,23 @@ def _situation_data(state: Iterable[Event]) -> list[list[str]]:
     return sorted(sorted(e) for e in state)
 
 
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector for one search, restoring its state afterwards.
+
+    A search allocates many small acyclic objects (freed by reference counting); in a process
+    that holds a large heap (grids, paths, traces), the collections they trigger would scan that
+    heap again and again and dominate the planning time.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 class Planner:
     """The PMA planner of one agent, kept across runs so that grounding work is reused.
 
@@ -585,6 +604,19 @@ class Planner:
         iteration: int = 1,
     ) -> PMAResult:
         """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`)."""
+        with _collector_paused():
+            return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration)
+
+    def _plan(
+        self,
+        start: Situation,
+        goal: Situation,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]] | None,
+        excluded: frozenset[ActionKey],
+        trace: Trace | None,
+        parent: int | None,
+        iteration: int,
+    ) -> PMAResult:
         kb, params = self.kb, self.params
         self.grounder.forget_other_starts(start)
         search = _Search(
