@@ -19,6 +19,11 @@ The A-step's rules are applied while binding, because they decide which bindings
   plan the helper's part: conditions that mention the helper (where the helper has to be) are the
   helper's business and are left out of ``pre``; variables that occur only there stay unbound.
 
+Given a start situation, a binding is dropped as soon as one of its conditions can neither hold
+at the start nor be achieved by any action (no plan could use it). Signs that stand for a member
+(``I``, isa the agent) never fill a variable, a parameter no column uses stays unbound, and the
+link of a significance back to its own sign is not part of any event.
+
 Examples
 --------
 >>> from kb import situation

@@ -857,11 +857,12 @@ def expand(
     result: list[Activated] = []
 
     def holds(candidate: Meaning, bindings: Mapping[str, str]) -> bool:
-        for item in (*candidate.parameters, *candidate.constraints):
-            name = getattr(item, "variable", None) or getattr(item, "name")
+        checks = [(p.name, p.type) for p in candidate.parameters]
+        checks += [(c.variable, c.type) for c in candidate.constraints]
+        for name, type_name in checks:
             value = bindings.get(name)
-            if value is not None and item.type is not None and not queries.has_type(
-                value, item.type
+            if value is not None and type_name is not None and not queries.has_type(
+                value, type_name
             ):
                 return False
         return True
