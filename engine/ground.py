@@ -258,15 +258,17 @@ class Template:
     conditions: tuple[_Column, ...]
     effects: tuple[_Column, ...]
     meaning: Meaning | None = None
+    keep: frozenset[str] = frozenset()
 
     @cached_property
     def variables(self) -> tuple[str, ...]:
         """Variables to bind: parameters in order, then undeclared ones, sorted.
 
-        A parameter no column uses is left unbound: its value would change nothing.
+        A parameter no column uses is left unbound (its value would change nothing) unless it
+        is in ``keep``: one that may name a member decides who the actor is.
         """
         used = {v for c in self.conditions + self.effects for v in c.variables}
-        names = [p.name for p in self.parameters if p.name in used]
+        names = [p.name for p in self.parameters if p.name in used or p.name in self.keep]
         return tuple(names + sorted(used - set(names)))
 
     @cached_property
@@ -384,7 +386,18 @@ class Grounder:
         self.agents = frozenset(agents) | {kb.agent}
         self.types: TypeQueries = types if types is not None else TypeIndex.of(kb)
         self.may_ask = may_ask
-        self.templates = _templates(kb)
+        self.templates = tuple(
+            replace(
+                template,
+                keep=frozenset(
+                    p.name
+                    for p in template.parameters
+                    if p.type is None
+                    or any(self.types.has_type(a, p.type) for a in sorted(self.agents))
+                ),
+            )
+            for template in _templates(kb)
+        )
         self._by_action: dict[str, list[int]] = {}
         for index, template in enumerate(self.templates):
             self._by_action.setdefault(template.action, []).append(index)

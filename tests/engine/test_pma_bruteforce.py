@@ -19,6 +19,8 @@ from engine.params import CognitiveParameters
 from engine.pma import PMAResult, apply, pma
 from engine.ground import GroundAction
 from kb import (
+    AgentSpec,
+    Capability,
     CausalMatrix,
     Event,
     KnowledgeBase,
@@ -213,3 +215,33 @@ def test_greedy_plans_are_valid_and_never_shorter(case) -> None:
         assert goal <= replay(start, greedy)
         complete = pma(task.kb, start, goal, agents=frozenset({"A1"}), params=PARAMS)
         assert complete.found and len(complete.steps) <= len(greedy.steps)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tasks(), st.data())
+def test_plans_with_a_helper_are_valid_and_ask_only_what_it_can_do(case, data) -> None:
+    """A second member A2 can do some of the actions; A1 keeps its meanings for the others."""
+    task, start, goal = case
+    # actions whose effects do not mention the actor achieve the same for whoever does them
+    neutral = [name for name, _, _, effects in task.actions if all("?a" not in c for c in effects)]
+    assume(neutral)
+    helped = set(data.draw(st.lists(st.sampled_from(neutral), min_size=1, unique=True)))
+    signs = []
+    for sign in task.kb.signs:
+        if sign.name in helped:  # A1 cannot do it itself: only A2 can
+            sign = Sign(sign.name, sign.isa, sign.image, sign.significance, ())
+        signs.append(sign)
+    signs.append(Sign("A2", isa=("agent",)))
+    helper = AgentSpec("A2", "P0", (0.0, 0.0), tuple(Capability(n) for n in sorted(helped)))
+    kb = KnowledgeBase("A1", tuple(signs), (helper,))
+    result = pma(kb, start, goal, agents=frozenset({"A1", "A2"}), params=PARAMS)
+    if not result.found:
+        return
+    assert goal <= replay(start, result)
+    for step in result.steps:
+        assert (step.mode == "own") == (step.action.actor == "A1")
+        if step.mode == "message":
+            assert step.helper == "A2" and step.action.action in helped
+            assert all("A2" not in e for e in step.action.pre)  # A2's part is A2's business
+        else:
+            assert step.action.action not in helped
