@@ -778,8 +778,10 @@ class Grounder:
         usable: Callable[[tuple], bool] | None = None,
     ) -> tuple[frozenset[Event], ...]:
         """The distinct effect sets of the feasible ground actions with ``fact`` among their
-        effects (``usable`` filters by key). Cheaper than :meth:`candidates_for`: for each
-        binding of the effect variables, one completion of the others is enough."""
+        effects. ``usable`` filters by ground-action key; it is also asked about partial keys
+        (the bindings so far) and must answer False only when every completion is unusable.
+        Cheaper than :meth:`candidates_for`: per binding of the effect variables, one completion
+        of the others is enough."""
         found: dict[frozenset[Event], None] = {}
         for t, _, binding in self.matches(fact):
             for candidate in self._complete(
@@ -808,6 +810,10 @@ class Grounder:
 
         def step(i: int) -> bool:
             if not self._feasible(template, binding):
+                return False
+            # ``usable`` sees partial keys too: a pattern whose variables are all bound already
+            # excludes every completion
+            if usable is not None and not usable((template.action, tuple(binding.items()))):
                 return False
             actor = self.actor_of(template, binding)
             skipped = self._helper_only(template, binding, actor)
