@@ -363,3 +363,41 @@ def test_no_invariant_when_an_action_adds_a_position_without_consuming_one() -> 
     assert Grounder(with_go, {"A1"}).single_valued() is None  # "beam" puts A1 at X1 from a pad
     without_beam = KnowledgeBase("A1", tuple(s for s in with_go.signs if s.name != "beam"), ())
     assert Grounder(without_beam, {"A1"}).single_valued() == frozenset({"X1", "X2"})
+
+
+_TRACE_SCRIPT = """
+import importlib.util, io, sys
+spec = importlib.util.spec_from_file_location("fixtures", sys.argv[1])
+fixtures = importlib.util.module_from_spec(spec); spec.loader.exec_module(fixtures)
+from engine.pma import pma
+from engine.recognition import recognize_obstacle, record_recognition
+from engine.trace import Trace
+from kb import event, situation
+world, start = fixtures.relocation_world(), fixtures.relocation_start()
+gone = frozenset({event("obstacle 1", "empty"), event("obstacle 2", "empty")})
+trace = Trace()
+for agent, goal in (("A1", situation(("A1", "place X1"))),
+                    ("A2", situation(("A2", "place X1"), ("obstacle 1", "empty")))):
+    pma(world.knowledge_base(agent), start, goal, agents=frozenset(world.agent_names),
+        trace=trace, extra_conditions={("move", (("a", "A1"), ("from", "place X4"))): gone})
+cells = [(16.5, y + 0.5) for y in range(5, 11)]
+record_recognition(trace, recognize_obstacle(world.knowledge_base("A1"), cells, "ot1"))
+out = io.StringIO(); trace.write_jsonl(out); sys.stdout.write(out.getvalue())
+"""
+
+
+def test_plans_and_traces_do_not_depend_on_hash_seeds() -> None:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    fixtures = Path(__file__).with_name("conftest.py")
+    root = Path(__file__).resolve().parents[2]
+    outputs = []
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=str(root))
+        done = subprocess.run([sys.executable, "-c", _TRACE_SCRIPT, str(fixtures)], env=env,
+                              capture_output=True, text=True, check=True, cwd=root)
+        outputs.append(done.stdout)
+    assert outputs[0] == outputs[1] and '"kind": "p_step"' in outputs[0]
