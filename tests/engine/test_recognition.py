@@ -160,3 +160,14 @@ def test_points_inside_the_goal_circle_are_place_x1_and_outside_not(
     assert recognize_place(kb_a1, at(outside), tolerance=0.0).best() is None
     # deterministic: the same input gives the same recognition
     assert recognize_place(kb_a1, at(inside)) == recognize_place(kb_a1, at(inside))
+
+
+def test_spreading_follows_the_same_up_links_as_the_sign_graph(kb_a1: KnowledgeBase) -> None:
+    from kb.graph import SignGraph
+
+    graph = SignGraph.of_kb(kb_a1)
+    recognizer = Recognizer(kb_a1, types=graph)
+    for sign in kb_a1.signs:
+        assert recognizer.mentioned_by(sign.name) == graph.mentioned_by(sign.name)
+    features = [SignLink("ot1"), *(Point(x, y) for x, y in DOOR_CELLS)]
+    assert recognizer.recognize(features).best() == "obstacle 1"
