@@ -40,6 +40,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 import networkx as nx
+import shapely
 
 from engine.ground import GroundAction
 from engine.params import CognitiveParameters, parameters_of
@@ -60,7 +61,7 @@ from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
-from kb import Circle, KnowledgeBase, Point, Variable, World
+from kb import Circle, KnowledgeBase, Point, Polygon, Variable, World
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
@@ -386,7 +387,7 @@ class _Run:
             if not learned:
                 agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
             elif action.key in agent.extra:
-                self._share_feedback(agent, action, pose, removed_ids)
+                self._share_feedback(agent, action, pose, removed_ids, target)
                 self._share_targets(agent, action, place, pose, removed_ids, gone_of)
             return
         if outcome.status == "unreachable":
@@ -412,8 +413,18 @@ class _Run:
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
 
+    def _opens_way(self, geometry: Polygon, pose: tuple[float, float], removed_ids: frozenset[int],
+                   target: Target) -> bool:
+        area = shapely.Polygon(geometry.vertices)
+        there = frozenset(o.id for o in self.workspace.obstacles
+                          if o.type is not None and o.polygon.intersection(area).area > 0)
+        if not there:
+            return False
+        region = self.ops.component(pose, None, removed_ids | there)
+        return region is not None and self.ops.touches_component(region, target)
+
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
-                        removed_ids: frozenset[int]) -> None:
+                        removed_ids: frozenset[int], target: Target) -> None:
         """Give the blocked move's new conditions to the same move from every other place in the
         agent's free region: the blocking obstacles depend on the region the move starts in, not on
         the point, so PMA need not rediscover them one ground move at a time."""
@@ -426,10 +437,20 @@ class _Run:
         labels, label = component
         for name in sorted(agent.kb.by_name):
             geometry = agent.kb.sign(name).geometry()
-            if not isinstance(geometry, (Point, Circle)) or not self.workspace.contains_point(geometry.x, geometry.y):
+            if geometry is None:
                 continue
-            x, y = self.workspace.cell_of(geometry.x, geometry.y)
-            if labels[y, x] != label:
+            if isinstance(geometry, (Point, Circle)):
+                if not self.workspace.contains_point(geometry.x, geometry.y):
+                    continue
+                x, y = self.workspace.cell_of(geometry.x, geometry.y)
+                if labels[y, x] != label:
+                    continue
+            elif not self.ops.touches_component(component, Target.of_geometry(name, geometry)):
+                # a polygon place is reached from next to it: from this region if it borders it
+                continue
+            elif self._opens_way(geometry, pose, removed_ids, target):
+                # it is where an obstacle stands whose removal alone opens the way: a move from
+                # there usually comes after that removal, and must not inherit this feedback
                 continue
             key = (action.action, tuple((v, name if v == variable else value) for v, value in action.bindings))
             if key != action.key:
