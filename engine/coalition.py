@@ -15,22 +15,32 @@ How a run goes (every choice is deterministic: agents in declaration order, mess
   again. ``angle`` after the agent's angle ladder, ``unreachable`` (even with every destroyable
   obstacle removed) or another failure exclude that ground move, with the reason kept for the
   explanation. A skill that removes an obstacle removes it from the agent's grid.
+  The S-step goes on past a blocked move as if its obstacles were gone, so one pass collects the
+  feedback of every move; the feedback is also given to the same move from the other places of
+  the agent's free region, and to moves to places outside it (with the smallest subset of the
+  blocking obstacles that opens them), so PMA does not rediscover it one ground move at a time.
 * **Round 1**: every member plans. **Later rounds** deliver the messages of the previous one, by
-  id: the receiver adds the requested effect to its goal and re-plans. It accepts when it finds a
-  plan (a request it already plans to achieve is *merged*: accepted without re-planning, nothing
-  is done twice); otherwise it refuses with its reason, keeps its former plan, and the sender
-  excludes that request and re-plans (another capable member, or a failure that explains why).
+  id, grouped by receiver: the receiver adds the requested effects to its goal and re-plans once
+  (one by one if that fails). It accepts when it finds a plan (a request it already plans to
+  achieve is *merged*: accepted without re-planning, nothing is done twice); it never passes a
+  request on to another member; otherwise it refuses with its reason, keeps its former plan, and
+  the sender excludes that request and re-plans (another capable member, or a failure that
+  explains why). A request its sender no longer makes after re-planning is *cancelled*.
 * **The common plan**: each agent's steps in order (its messages first: they are sent at time 0),
   every request becomes a ``wait`` at the point of the plan that needs it; a networkx DAG with the
-  edges sender's message -> message -> receiver's achieving step -> sender's wait. A cycle (cyclic
-  waits) is reported as the failure, with the cycle. Times: a move takes ``length / speed``
-  (``speed`` agent parameter, 1 unit/s by default), a skill one second, messages and waits none
-  (a wait ends when its events are achieved).
+  edges sender's message -> message -> receiver's achieving step -> sender's wait. Cyclic waits
+  are broken by withdrawing the request on the cycle whose sender has the most other members to
+  ask (both re-plan); a cycle that cannot be broken is the failure, reported with the cycle.
+  Times: a move takes ``length / speed`` (``speed`` agent parameter, 1 unit/s by default), a
+  skill one second, messages and waits none (a wait ends when its events are achieved).
 * **Simulation** (:func:`engine.simulate.simulate`) checks the result independently.
 
 Examples
 --------
->>> # see tests/engine/test_relocation.py: the paper's case study end to end
+>>> import signlang
+>>> result = plan_coalition(signlang.load(["examples/relocation.sign"]))  # doctest: +SKIP
+>>> [(m.sender, m.receiver, m.label()) for m in result.messages if m.answer.startswith("A2 re-planned")]  # doctest: +SKIP
+[('A1', 'A2', 'destroy(A2, "obstacle 1", "place X6")')]
 """
 
 from __future__ import annotations
@@ -725,8 +735,10 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
 
     Examples
     --------
-    >>> # plan_coalition(signlang.load(["examples/relocation.sign"])).messages[0].label()
-    >>> # 'destroy(A2, "obstacle 1", "place X6")'
+    >>> import signlang
+    >>> result = plan_coalition(signlang.load(["examples/relocation.sign"]))  # doctest: +SKIP
+    >>> result.success, result.destroyed  # doctest: +SKIP
+    (True, ('obstacle 2', 'obstacle 1'))
     """
     trace = trace if trace is not None else Trace()
     run = _Run(world, trace)
