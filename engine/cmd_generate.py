@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from engine.generate import TaskSpec, generate_task
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -38,6 +37,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from engine.cli import UsageError
+    from engine.generate import TaskSpec, generate_task  # the language stack only when generating
 
     spec = TaskSpec(args.agents, args.obstacles, args.types, tuple(args.size), args.seed, args.unsolvable)
     try:
