@@ -81,8 +81,9 @@ def build(agents: int, obstacles: int, seed: int) -> World:
         Sign(p, isa=("place",), image=(CausalMatrix(((Point(float(i), 0.0),),)),))
         for i, p in enumerate(places)
     ]
+    destroyable = sorted({types[i % TYPES] for i in range(2, agents + 1)})
     for i in range(1, obstacles + 1):
-        kind = rng.choice(types)
+        kind = rng.choice(destroyable)  # solvable: some member can destroy each obstacle
         signs.append(Sign(f"obstacle {i}", isa=("obstacle",),
                           image=(CausalMatrix(((SignLink(f"place D{i}"),), (SignLink(kind),))),)))
     signs += [Sign(f"A{i}", isa=("agent",)) for i in range(1, agents + 1)]
