@@ -175,8 +175,9 @@ def generate_task(spec: TaskSpec) -> str:
             places.append((place, _box_text(box)))
         walls.append((barrier_x, bottom, barrier_x + 2, height))
 
-    goal_x = (barrier_x + 2 + width) / 2
-    goal_y = height / 2
+    # the goal's centre is a cell centre, so the grid's goal area is centred on it
+    goal_x = (barrier_x + 2 + width) // 2 + 0.5
+    goal_y = height // 2 + 0.5
     goal_r = 3
     goal_box = (goal_x - goal_r, goal_y - goal_r, goal_x + goal_r, goal_y + goal_r)
 
