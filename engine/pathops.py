@@ -326,15 +326,16 @@ class PathOperators:
         return None if label == 0 else (labels, label)
 
     def touches_component(self, component: Any, target: Target) -> bool:
-        """Whether some cell near ``target`` (its geometry grown by the agent radius and two cells)
-        lies in ``component``: an over-approximation of "the target can be reached"."""
+        """Whether some cell near ``target`` (the bounding box of its geometry grown by the agent
+        radius and two cells) lies in ``component``: an over-approximation of "it can be reached"."""
         labels, label = component
         reach = self.workspace.agent_radius + 2 * self.workspace.resolution
         if target.kind == "region":
-            area = shapely.Polygon(target.vertices).buffer(reach)
+            xs, ys = [x for x, _ in target.vertices], [y for _, y in target.vertices]
+            xmin, ymin, xmax, ymax = min(xs) - reach, min(ys) - reach, max(xs) + reach, max(ys) + reach
         else:
-            area = shapely.Point(target.x, target.y).buffer(target.radius + reach)
-        xmin, ymin, xmax, ymax = area.bounds
+            grow = target.radius + reach
+            xmin, ymin, xmax, ymax = target.x - grow, target.y - grow, target.x + grow, target.y + grow
         bx0, by0, bx1, by1 = self.workspace.bounds
         x0, y0 = self.workspace.cell_of(max(xmin, bx0), max(ymin, by0))
         x1, y1 = self.workspace.cell_of(min(xmax, bx1), min(ymax, by1))
