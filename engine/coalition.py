@@ -65,7 +65,7 @@ from engine.pathops import (
     removal_for,
     target_of,
 )
-from engine.pma import PlannedStep, expand, operator_label, pma
+from engine.pma import PlannedStep, Planner, expand, operator_label
 from engine.recognition import Recognizer, record_recognition, recognize_obstacle
 from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
@@ -131,6 +131,7 @@ class _Agent:
     graph: SignGraph
     recognizer: Recognizer
     params: CognitiveParameters
+    planner: Planner
     beliefs: set[Event]
     own_goal: frozenset[Event]
     requested: list[tuple[int, tuple[Event, ...]]] = field(default_factory=list)
@@ -176,12 +177,14 @@ class _Run:
         for spec in world.agents:
             kb = world.knowledge_base(spec.name)
             graph = SignGraph.of_kb(kb)
+            params = parameters_of(spec)
             self.agents[spec.name] = _Agent(
                 name=spec.name,
                 kb=kb,
                 graph=graph,
                 recognizer=Recognizer(kb, types=_AgentTypes(graph, spec.name)),
-                params=parameters_of(spec),
+                params=params,
+                planner=Planner(kb, agents=self.names, params=params, types=graph),
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
             )
@@ -230,10 +233,9 @@ class _Run:
         )
         for _ in range(self.replan_limit):
             agent.runs += 1
-            result = pma(
-                agent.kb, frozenset(agent.beliefs), agent.goal(), agents=self.names, params=agent.params,
-                extra_conditions=dict(agent.extra), excluded=frozenset(agent.excluded), trace=self.trace,
-                parent=record, iteration=agent.runs, types=agent.graph,
+            result = agent.planner.plan(
+                frozenset(agent.beliefs), agent.goal(), extra_conditions=dict(agent.extra),
+                excluded=frozenset(agent.excluded), trace=self.trace, parent=record, iteration=agent.runs,
             )
             self.pma_calls += 1
             self.pma_expansions += result.expansions
