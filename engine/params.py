@@ -1,8 +1,10 @@
 """Cognitive parameters of an agent: how its behaviour planner and recognition are tuned.
 
-The paper (section 5) lets an agent's *cognitive qualities* steer the PMA procedure, e.g. its
-introspection level decides when the S-step is attempted. Here they are plain, validated values
-read from the agent's ``param`` settings in a ``.sign`` file (:attr:`kb.AgentSpec.parameters`).
+The paper (section 5) lets an agent's *cognitive qualities* steer the PMA procedure. Here they
+are plain, validated values read from the agent's ``param`` settings in a ``.sign`` file
+(:attr:`kb.AgentSpec.parameters`): how the behaviour search runs, which angle limits the agent
+may relax to, whether it may ask for help, when recognition actualises a sign, and how fast the
+agent moves (the one physical quality, which the plan's timeline needs).
 
 Examples
 --------
@@ -24,19 +26,17 @@ from typing import Any
 from kb import AgentSpec
 
 SEARCH_MODES = ("complete", "greedy")
-INTROSPECTION_LEVELS = ("plan", "step")
 
 _MEANINGS: Mapping[str, str] = {
     "search": "behaviour search: 'complete' (shortest plan, backtracking into every candidate) "
     "or 'greedy' (the paper's rule: only the candidates of maximal coverage, depth first)",
     "max_depth": "longest plan searched, in actions",
     "max_expansions": "regressed goals the planner may expand before it gives up",
-    "introspection": "when the S-step runs: 'plan' (on a complete plan) or 'step' (after each "
-    "P-step)",
     "angle_ladder": "angle limits in degrees, in (0, 180], tried in order when a path operator "
     "reports that the angle limit is too strict",
     "may_ask": "whether the agent may ask coalition members for help (communication meanings)",
     "recognition_threshold": "activation in (0, 1] at which recognition actualises a sign",
+    "speed": "how fast the agent moves, in workspace units per second (> 0): the plan's timeline",
 }
 
 
@@ -58,18 +58,14 @@ class CognitiveParameters:
     search: str = "complete"
     max_depth: int = 12
     max_expansions: int = 50_000
-    introspection: str = "plan"
     angle_ladder: tuple[float, ...] = ()
     may_ask: bool = True
     recognition_threshold: float = 1.0
+    speed: float = 1.0
 
     def __post_init__(self) -> None:
         if self.search not in SEARCH_MODES:
             raise _fail("search", f"{self.search!r} is not one of 'complete', 'greedy'")
-        if self.introspection not in INTROSPECTION_LEVELS:
-            raise _fail(
-                "introspection", f"{self.introspection!r} is not one of 'plan', 'step'"
-            )
         for name in ("max_depth", "max_expansions"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -84,6 +80,8 @@ class CognitiveParameters:
         threshold = self.recognition_threshold
         if not _is_number(threshold) or not 0.0 < float(threshold) <= 1.0:
             raise _fail("recognition_threshold", f"{threshold!r} is not a number in (0, 1]")
+        if not _is_number(self.speed) or not float(self.speed) > 0.0:
+            raise _fail("speed", f"{self.speed!r} is not a number > 0")
 
     @classmethod
     def describe(cls) -> tuple[tuple[str, str, str], ...]:
@@ -120,7 +118,7 @@ def _coerce(name: str, value: Any) -> Any:
         if isinstance(value, tuple):
             return tuple(float(v) if _is_number(v) else v for v in value)
         return value
-    if name == "recognition_threshold" and _is_number(value):
+    if name in ("recognition_threshold", "speed") and _is_number(value):
         return float(value)
     if name == "may_ask" and isinstance(value, str) and value in ("true", "false"):
         return value == "true"
@@ -133,8 +131,8 @@ PARAMETER_NAMES = tuple(f.name for f in fields(CognitiveParameters))
 def parameters_of(agent: AgentSpec, *, strict: bool = False) -> CognitiveParameters:
     """The cognitive parameters set by ``agent``'s ``param`` settings, defaults elsewhere.
 
-    Settings whose names are not cognitive parameters belong to other layers (a speed, say)
-    and are ignored, unless ``strict`` is true.
+    Settings whose names are not parameters are ignored, unless ``strict`` is true (the
+    ``.sign`` checker is strict, so they never reach a world loaded from a file).
 
     Raises
     ------

@@ -32,6 +32,7 @@ from typing import Any
 
 import shapely
 
+from engine.params import parameters_of
 from engine.result import CoalitionResult, PlanStep, SimulationReport
 from engine.worldgrid import workspace_of
 from grid.raster import Grid, rasterize
@@ -56,10 +57,7 @@ def agent_speed(world: World, agent: str) -> float:
     >>> agent_speed(World((), agents=(AgentSpec("A1", "X", (0.0, 0.0), parameters=(("speed", 2),)),)), "A1")
     2.0
     """
-    value = world.agent(agent).parameter("speed", 1.0)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-        raise ValueError(f"agent {agent}: parameter speed must be a number > 0, got {value!r}")
-    return float(value)
+    return float(parameters_of(world.agent(agent)).speed)
 
 
 def ground_effects(world: World, step: PlanStep) -> tuple[frozenset[Event], frozenset[Event]]:

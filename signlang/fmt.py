@@ -21,6 +21,8 @@ sign move {
 
 from __future__ import annotations
 
+import math
+
 import bisect
 import re
 
@@ -52,9 +54,12 @@ def number_text(value: ast.Number) -> str:
 
     Examples
     --------
-    >>> number_text(30), number_text(30.0), number_text(1e-05)
-    ('30', '30.0', '1e-05')
+    >>> number_text(30), number_text(30.0), number_text(1e-05), number_text(float("-inf"))
+    ('30', '30.0', '1e-05', '-1e999')
     """
+    if isinstance(value, float) and math.isinf(value):
+        # A literal too large for a float reads as infinity; 1e999 reads back as the same value.
+        return "1e999" if value > 0 else "-1e999"
     return repr(value) if isinstance(value, float) else str(int(value))
 
 

@@ -17,7 +17,7 @@ def agent(*settings: tuple[str, object]) -> AgentSpec:
 def test_defaults_match_the_contract() -> None:
     params = CognitiveParameters()
     assert (params.search, params.max_depth, params.max_expansions) == ("complete", 12, 50_000)
-    assert (params.introspection, params.angle_ladder, params.may_ask) == ("plan", (), True)
+    assert (params.angle_ladder, params.may_ask, params.speed) == ((), True, 1.0)
     assert params.recognition_threshold == 1.0
 
 
@@ -32,7 +32,8 @@ def test_describe_lists_every_field_with_its_default() -> None:
     ("name", "value"),
     [
         ("search", "sideways"),
-        ("introspection", "always"),
+        ("speed", 0),
+        ("speed", "fast"),
         ("max_depth", 0),
         ("max_depth", True),
         ("max_expansions", -3),
@@ -67,9 +68,9 @@ def test_parameters_of_reads_and_coerces_settings() -> None:
 
 
 def test_unknown_settings_are_ignored_unless_strict() -> None:
-    spec = agent(("speed", 2.0))
+    spec = agent(("colour", "red"))
     assert parameters_of(spec) == CognitiveParameters()
-    with pytest.raises(ValueError, match="unknown cognitive parameter 'speed'"):
+    with pytest.raises(ValueError, match="unknown cognitive parameter 'colour'"):
         parameters_of(spec, strict=True)
 
 
