@@ -221,3 +221,10 @@ def test_comments_never_change_the_model_and_are_all_kept(case: tuple[ast.Module
     out = fmt(parsed)
     assert [c.text for c in parse(out).comments] == [c.text for c in parsed.comments]
     assert fmt_text(out) == out
+
+
+def test_a_literal_too_large_for_a_float_survives_the_round_trip() -> None:
+    text = "sign a { image { 1e999 | -1e999 } }\n"
+    once = fmt_text(text, "big.sign")
+    assert "1e999 | -1e999" in once
+    assert fmt_text(once, "big.sign") == once
