@@ -651,21 +651,25 @@ class PlanReport:
         self.result = result
 
     def _agent_table(self, agent: str, steps: Sequence[Any]) -> Table:
+        # Four columns so the table stays readable in an 80-column terminal: the operator and the
+        # path figures go under the action, the goal events it serves are in the "why" sentence.
         table = Table(title=f"{agent}: {len(steps)} steps", title_justify="left", expand=False)
-        for column in ("step", "action", "operator", "length", "serves", "why"):
-            table.add_column(column, overflow="fold")
+        table.add_column("step", no_wrap=True)
+        table.add_column("time", justify="right", no_wrap=True)
+        table.add_column("action", overflow="fold", ratio=3)
+        table.add_column("why", overflow="fold", ratio=2)
         for step in steps:
-            length = f"{step.length:.2f}" if step.kind == "move" and step.path else ""
-            if length and step.max_turn_deg:
-                length += f" ∠{step.max_turn_deg:.0f}°"
-            table.add_row(
-                step.id,
-                f"{step.action}({format_args(step.args)})",
-                step.operator + (f" [m{step.message_id}]" if step.message_id is not None else ""),
-                length,
-                " | ".join(format_event_data(e) for e in step.serves),
-                step.reason,
-            )
+            operator = step.operator
+            if step.message_id is not None:
+                operator += f" m{step.message_id}"
+            if step.kind == "move" and step.path:
+                operator += f" · {step.length:.2f}"
+                if step.max_turn_deg:
+                    operator += f" ∠{step.max_turn_deg:.0f}°"
+            action = Text(f"{step.action}({format_args(step.args)})")
+            action.append(f"\n{operator}", style="dim")
+            when = f"{step.start:.1f}" if step.end == step.start else f"{step.start:.1f}–{step.end:.1f}"
+            table.add_row(step.id, when, action, step.reason)
         return table
 
     def _message_table(self) -> Table:
