@@ -14,13 +14,17 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
+import os
 import re
+import sys
 from functools import lru_cache
 from operator import itemgetter
 from pathlib import Path
 from collections.abc import Iterator
 from typing import Any
 
+import lark
 from lark import Lark, Token, Transformer
 from lark.lexer import Lexer
 from lark.parse_tree_builder import ExpandSingleChild
@@ -384,19 +388,58 @@ class SignLexer(Lexer):
             pos = stop
 
 
+def cache_file(grammar: str) -> Path | None:
+    """Where the analysed grammar is cached: ``signworld/lark/`` in the user cache directory.
+
+    ``$SIGNWORLD_CACHE_DIR`` when set, else ``$XDG_CACHE_HOME/signworld``, else
+    ``~/.cache/signworld``; the name carries a digest of the grammar and the lark version, so an
+    edited grammar never meets a stale table. None when the directory cannot be created.
+
+    Examples
+    --------
+    >>> cache_file("start: NAME").suffix
+    '.pickle'
+    """
+    explicit = os.environ.get("SIGNWORLD_CACHE_DIR")
+    if explicit:
+        base = Path(explicit)
+    else:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        base = (Path(xdg) if xdg else Path.home() / ".cache") / "signworld"
+    digest = hashlib.sha1(f"{grammar}\0{lark.__version__}\0{sys.version_info[:2]}".encode()).hexdigest()
+    folder = base / "lark"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return folder / f"signlang-{digest[:16]}.pickle"
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    # Built once per process: the LALR tables take ~0.1 s, parsing then needs no rebuilding.
-    # strict: terminal collisions are grammar errors. No propagate_positions: every AST node takes
-    # its position from its first token, which is cheaper than lark's meta (it halves throughput).
-    return Lark(
-        GRAMMAR_PATH.read_text(encoding="utf-8"),
-        parser="lalr",
-        lexer=SignLexer,
-        transformer=ToAst(visit_tokens=False),
-        maybe_placeholders=True,
-        strict=True,
+    # Built once per process. strict: terminal collisions are grammar errors. No
+    # propagate_positions: every AST node takes its position from its first token, which is
+    # cheaper than lark's meta (it halves throughput).
+    grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
+    options: dict[str, Any] = dict(
+        parser="lalr", lexer=SignLexer, transformer=ToAst(visit_tokens=False),
+        maybe_placeholders=True, strict=True,
     )
+    target = cache_file(grammar)
+    if target is None:
+        return Lark(grammar, **options)
+    if target.exists():
+        # The analysis (LALR tables, strict collision check) takes ~0.2 s; loading it ~0.01 s.
+        # A damaged file makes lark rebuild (and rewrite) it.
+        return Lark(grammar, cache=str(target), **options)
+    # Written under a private name, then renamed: a concurrent reader never sees half a file.
+    partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
+    parser = Lark(grammar, cache=str(partial), **options)
+    try:
+        os.replace(partial, target)
+    except OSError:
+        partial.unlink(missing_ok=True)
+    return parser
 
 
 @lru_cache(maxsize=1)
