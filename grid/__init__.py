@@ -53,6 +53,8 @@ _EXPORTS: dict[str, str] = {
     "smallest_feasible_alpha": "grid.protocol",
     # validation, blocking obstacles, world-level planning
     "validate_path": "grid.validate",
+    "label_cells": "grid.label",
+    "edge_components": "grid.label",
     "BlockingObstacle": "grid.blocking",
     "BlockingReport": "grid.blocking",
     "blocking_obstacles": "grid.blocking",

@@ -53,10 +53,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sparse
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
+from grid._jit import njit
+from grid.label import edge_components
 from grid.raster import Grid
 from grid.theta import theta_star
 from grid.workspace import Cell
@@ -235,8 +234,7 @@ def _build_pieces(grid: Grid, start: Cell, goal: Cell, radius: float, destroyabl
         diff_b.append(ib[diff])
     rows = np.concatenate(same_rows)
     cols = np.concatenate(same_cols)
-    adjacency = sparse.coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(size, size))
-    n_components, component = connected_components(adjacency, directed=False)
+    n_components, component = edge_components(size, rows, cols)
     usable = key >= 0
     # compact numbering of the components of usable cells, in order of component id (no sort)
     used = np.zeros(n_components, dtype=bool)
@@ -417,12 +415,40 @@ def _minimum_sets(pieces: _Pieces, lower: int, upper: int, dt: list[float], max_
     return []
 
 
+def _outline(flat: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """``(x, y)`` of the cells of ``flat`` with a 4-neighbour outside it (or off the grid).
+
+    The nearest pair of two disjoint cell sets lies on their outlines: from an inner cell, the
+    neighbour one step towards the other set is closer.
+    """
+    height, width = shape
+    member = np.zeros((height + 2, width + 2), dtype=bool)
+    ys, xs = np.divmod(np.asarray(flat, dtype=np.int64), width)
+    member[ys + 1, xs + 1] = True
+    inner = member[ys, xs + 1] & member[ys + 2, xs + 1] & member[ys + 1, xs] & member[ys + 1, xs + 2]
+    return np.ascontiguousarray(np.stack([xs[~inner], ys[~inner]], axis=1), dtype=np.int64)
+
+
+@njit(cache=True)
+def _min_distance(a: np.ndarray, b: np.ndarray) -> float:
+    # Exhaustive over two outlines (small next to the cells); exact integer squares, one sqrt.
+    best = -1
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            dx = a[i, 0] - b[j, 0]
+            dy = a[i, 1] - b[j, 1]
+            d = dx * dx + dy * dy
+            if best < 0 or d < best:
+                best = d
+    return math.sqrt(best) if best >= 0 else math.inf
+
+
 def _length_lower_bound(grid: Grid, removed: frozenset[int], start: Cell, goal: Cell, radius: float) -> float:
     """Lower bound on the path length once ``removed`` is gone.
 
     A path opened by a *minimum* set touches a cell of each of its obstacles (else a smaller set
     would do), so it visits them in some order: the bound is the shortest tour start -> obstacle
-    -> ... -> goal area over the orders (nearest cell centres, by KD-tree), less the slack of
+    -> ... -> goal area over the orders (nearest cell centres), less the slack of
     touching a cell's square rather than its centre.
     """
     width = grid.shape[1]
@@ -437,8 +463,12 @@ def _length_lower_bound(grid: Grid, removed: frozenset[int], start: Cell, goal: 
     if len(ids) > 4:
         # too many orders: each obstacle alone still bounds the tour
         return max(to_start[i] + to_goal[i] for i in ids) - 2 * half_diagonal - radius
-    trees = {i: cKDTree(c) for i, c in centres.items()}
-    between = {(a, b): float(trees[b].query(centres[a])[0].min()) for a in ids for b in ids if a < b}
+    outlines = {i: _outline(grid.obstacle_cells[i], grid.shape) for i in ids}
+    between = {
+        (a, b): 0.0 if np.intersect1d(grid.obstacle_cells[a], grid.obstacle_cells[b]).size
+        else _min_distance(outlines[a], outlines[b])
+        for a in ids for b in ids if a < b
+    }
     best = _INF
     for order in itertools.permutations(ids):
         tour = to_start[order[0]] + to_goal[order[-1]]

@@ -17,8 +17,8 @@ from types import MappingProxyType
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
+from grid.label import label_cells
 from grid.raster import Grid
 from grid.workspace import Cell, Obstacle, Workspace
 
@@ -173,9 +173,8 @@ def label_components(blocked: np.ndarray) -> tuple[np.ndarray, int]:
     >>> n, labels.tolist()
     (2, [[0, -1, -1], [-1, 0, -1], [-1, -1, -1], [1, 1, -1]])
     """
-    array = np.asarray(blocked, dtype=bool)
-    labels, count = ndimage.label(array, structure=np.ones((3, 3), dtype=bool))
-    return labels.astype(np.int32) - 1, int(count)
+    labels, count = label_cells(np.asarray(blocked, dtype=bool), diagonal=True)
+    return labels.astype(np.int32) - 1, count
 
 
 def _component_polygons(labels: np.ndarray, count: int) -> list[shapely.Geometry]:

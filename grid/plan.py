@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
 from grid.blocking import BlockingReport, blocking_obstacles
+from grid.label import label_cells
 from grid.protocol import plan_with_protocol
 from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
@@ -298,7 +298,7 @@ def plan_to_region(
         point = polygon.representative_point()
         return _failure("no_free_goal_cell", algorithm,
                         f"no free cell lies in or next to the region around ({point.x:g}, {point.y:g})")
-    labels, _ = ndimage.label(~grid.blocked, structure=ndimage.generate_binary_structure(2, 1))
+    labels, _ = label_cells(~grid.blocked)
     mine = labels[start[1], start[0]]
     connected = labels[cells[:, 1], cells[:, 0]] == mine
     distance = np.hypot(cells[:, 0] - start[0], cells[:, 1] - start[1])

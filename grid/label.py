@@ -1,0 +1,143 @@
+"""Connected components without scipy: a numba union-find over cells or over an edge list.
+
+Importing scipy costs about 0.3 s, more than a whole case-study plan; these kernels give the same
+numbering as ``scipy.ndimage.label`` (components in raster order of their first cell) and as
+``scipy.sparse.csgraph.connected_components`` (components in order of their smallest node), so
+callers see identical results.
+
+Examples
+--------
+>>> import numpy as np
+>>> labels, n = label_cells(np.array([[1, 0, 1], [1, 0, 1]], bool))
+>>> n, labels.tolist()
+(2, [[1, 0, 2], [1, 0, 2]])
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from grid._jit import njit
+
+
+@njit(cache=True)
+def _root(parent: np.ndarray, i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]  # path halving keeps the trees flat
+        i = parent[i]
+    return i
+
+
+@njit(cache=True)
+def _join(parent: np.ndarray, a: int, b: int) -> None:
+    ra = _root(parent, a)
+    rb = _root(parent, b)
+    if ra < rb:
+        parent[rb] = ra
+    elif rb < ra:
+        parent[ra] = rb
+
+
+@njit(cache=True)
+def _number(parent: np.ndarray, member: np.ndarray, first: int) -> tuple[np.ndarray, int]:
+    # Label ``first``, ``first + 1``, ... in order of each component's smallest member (the root,
+    # since joins keep the smaller index as root); non-members get ``first - 1``.
+    n = parent.shape[0]
+    labels = np.full(n, first - 1, np.int64)
+    count = 0
+    for i in range(n):
+        if member[i]:
+            r = _root(parent, i)
+            if r == i:
+                labels[i] = first + count
+                count += 1
+            else:
+                labels[i] = labels[r]
+    return labels, count
+
+
+@njit(cache=True)
+def _label_kernel(mask: np.ndarray, diagonal: bool) -> tuple[np.ndarray, int]:
+    h, w = mask.shape
+    parent = np.arange(h * w)
+    flat = mask.ravel()
+    for y in range(h):
+        for x in range(w):
+            if not mask[y, x]:
+                continue
+            i = y * w + x
+            if x > 0 and mask[y, x - 1]:
+                _join(parent, i, i - 1)
+            if y > 0:
+                if mask[y - 1, x]:
+                    _join(parent, i, i - w)
+                if diagonal:
+                    if x > 0 and mask[y - 1, x - 1]:
+                        _join(parent, i, i - w - 1)
+                    if x + 1 < w and mask[y - 1, x + 1]:
+                        _join(parent, i, i - w + 1)
+    return _number(parent, flat, 1)
+
+
+@njit(cache=True)
+def _edge_kernel(size: int, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, int]:
+    parent = np.arange(size)
+    for k in range(rows.shape[0]):
+        _join(parent, rows[k], cols[k])
+    return _number(parent, np.ones(size, np.bool_), 0)
+
+
+def label_cells(mask: Any, *, diagonal: bool = False) -> tuple[np.ndarray, int]:
+    """Connected components of the True cells of a 2-d mask.
+
+    Parameters
+    ----------
+    mask : array_like of bool, shape (H, W)
+    diagonal : bool
+        8-connectivity when True, else 4-connectivity.
+
+    Returns
+    -------
+    labels : numpy.ndarray of int64, shape (H, W)
+        0 for False cells, components numbered 1, 2, ... in raster order of their first cell
+        (as ``scipy.ndimage.label``).
+    count : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.array([[1, 0], [0, 1]], bool)
+    >>> label_cells(m)[1], label_cells(m, diagonal=True)[1]
+    (2, 1)
+    """
+    array = np.ascontiguousarray(mask, dtype=np.bool_)
+    if array.ndim != 2:
+        raise ValueError(f"mask: expected a 2-d array, got shape {array.shape}")
+    labels, count = _label_kernel(array, bool(diagonal))
+    return labels.reshape(array.shape), int(count)
+
+
+def edge_components(size: int, rows: Any, cols: Any) -> tuple[int, np.ndarray]:
+    """Connected components of an undirected graph on nodes ``0 .. size-1`` given by edges.
+
+    Returns ``(count, labels)`` like ``scipy.sparse.csgraph.connected_components(directed=False)``:
+    components numbered 0, 1, ... in order of their smallest node.
+
+    Examples
+    --------
+    >>> edge_components(5, [3, 1], [4, 0])
+    (3, array([0, 0, 1, 2, 2]))
+    """
+    r = np.ascontiguousarray(rows, dtype=np.int64)
+    c = np.ascontiguousarray(cols, dtype=np.int64)
+    if r.shape != c.shape or r.ndim != 1:
+        raise ValueError("rows, cols: expected two 1-d sequences of the same length")
+    if r.size and (min(r.min(), c.min()) < 0 or max(r.max(), c.max()) >= size):
+        raise ValueError(f"rows, cols: node indices must lie in 0..{size - 1}")
+    labels, count = _edge_kernel(int(size), r, c)
+    return int(count), labels
+
+
+__all__ = ["edge_components", "label_cells"]
