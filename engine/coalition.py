@@ -192,6 +192,8 @@ class _Run:
             self._prune_targets(agent)
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
+        self._targets: dict[tuple[str, object], Target] = {}
+        self._under: dict[Polygon, frozenset[int]] = {}
 
     def _prune_targets(self, agent: _Agent) -> None:
         """Exclude, once and for all, moves to signs that have no geometry to plan a path to.
@@ -425,11 +427,27 @@ class _Run:
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
 
+    def _place_target(self, name: str, geometry: Point | Circle | Polygon) -> Target:
+        """The move target of a place sign (cached: building a polygon's target costs a centroid)."""
+        target = self._targets.get((name, geometry))
+        if target is None:
+            target = Target.of_geometry(name, geometry)
+            self._targets[(name, geometry)] = target
+        return target
+
+    def _obstacles_under(self, geometry: Polygon) -> frozenset[int]:
+        """Typed obstacles standing on a polygon place (static for a run, so cached)."""
+        there = self._under.get(geometry)
+        if there is None:
+            area = shapely.Polygon(geometry.vertices)
+            there = frozenset(o.id for o in self.workspace.obstacles
+                              if o.type is not None and o.polygon.intersection(area).area > 0)
+            self._under[geometry] = there
+        return there
+
     def _opens_way(self, geometry: Polygon, pose: tuple[float, float], removed_ids: frozenset[int],
                    target: Target) -> bool:
-        area = shapely.Polygon(geometry.vertices)
-        there = frozenset(o.id for o in self.workspace.obstacles
-                          if o.type is not None and o.polygon.intersection(area).area > 0)
+        there = self._obstacles_under(geometry)
         if not there:
             return False
         region = self.ops.component(pose, None, removed_ids | there)
@@ -438,8 +456,14 @@ class _Run:
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
                         removed_ids: frozenset[int], target: Target) -> None:
         """Give the blocked move's new conditions to the same move from every other place in the
-        agent's free region: the blocking obstacles depend on the region the move starts in, not on
-        the point, so PMA need not rediscover them one ground move at a time."""
+        agent's free region, to the blocked target and to every other target on its side.
+
+        The blocking obstacles depend on the region the move starts in and on the free regions
+        around the target, not on the exact places: a target whose surroundings lie in the free
+        regions around the blocked target (none of them the start's) is reached through the same
+        obstacles (the goal circle and a place next to it). PMA need not rediscover them one
+        ground move at a time; a path is still planned, and fed back, for each move it chooses.
+        """
         own = [v for v, value in action.bindings
                if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
         component = self.ops.component(pose, None, removed_ids)
@@ -447,26 +471,40 @@ class _Run:
             return
         variable, conditions = own[0], agent.extra[action.key]
         labels, label = component
+        target_var = next((v for v, value in action.bindings if value == target.place and v != variable), None)
+        side = self.ops.touched_labels(labels, target) - {label}
+        starts = [dict(action.bindings)[variable]]
+        ends = [target.place]
         for name in sorted(agent.kb.by_name):
             geometry = agent.kb.sign(name).geometry()
             if geometry is None:
                 continue
+            if isinstance(geometry, (Point, Circle)) and not self.workspace.contains_point(geometry.x, geometry.y):
+                continue
+            place = self._place_target(name, geometry)
+            touched = self.ops.touched_labels(labels, place)
+            if target_var is not None and name != target.place and touched and label not in touched \
+                    and touched <= side:
+                ends.append(name)
             if isinstance(geometry, (Point, Circle)):
-                if not self.workspace.contains_point(geometry.x, geometry.y):
-                    continue
                 x, y = self.workspace.cell_of(geometry.x, geometry.y)
                 if labels[y, x] != label:
                     continue
-            elif not self.ops.touches_component(component, Target.of_geometry(name, geometry)):
+            elif label not in touched:
                 # a polygon place is reached from next to it: from this region if it borders it
                 continue
             elif self._opens_way(geometry, pose, removed_ids, target):
                 # it is where an obstacle stands whose removal alone opens the way: a move from
                 # there usually comes after that removal, and must not inherit this feedback
                 continue
-            key = (action.action, tuple((v, name if v == variable else value) for v, value in action.bindings))
-            if key != action.key:
-                agent.extra[key] = agent.extra.get(key, frozenset()) | conditions
+            if name not in starts:
+                starts.append(name)
+        for start in starts:
+            for end in ends:
+                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
+                                            for v, value in action.bindings))
+                if key != action.key:
+                    agent.extra[key] = agent.extra.get(key, frozenset()) | conditions
 
     def _share_targets(self, agent: _Agent, action: GroundAction, place: str, pose: tuple[float, float],
                        removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
@@ -486,7 +524,7 @@ class _Run:
             geometry = agent.kb.sign(name).geometry()
             if geometry is None:
                 continue
-            target = Target.of_geometry(name, geometry)
+            target = self._place_target(name, geometry)
             if self.ops.touches_component(here, target):
                 continue
             for subset in subsets:
@@ -512,7 +550,7 @@ class _Run:
             geometry = agent.kb.sign(name).geometry()
             if geometry is None:
                 continue
-            if self.ops.touches_component(component, Target.of_geometry(name, geometry)):
+            if self.ops.touches_component(component, self._place_target(name, geometry)):
                 continue
             bindings = tuple((v, name if v == variable else value) for v, value in action.bindings)
             agent.excluded.setdefault((action.action, bindings), reason.replace(quote_name(place), quote_name(name)))

@@ -33,6 +33,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+import numpy as np
 import shapely
 from scipy import ndimage
 
@@ -325,10 +326,9 @@ class PathOperators:
         label = int(labels[y, x])
         return None if label == 0 else (labels, label)
 
-    def touches_component(self, component: Any, target: Target) -> bool:
-        """Whether some cell near ``target`` (the bounding box of its geometry grown by the agent
-        radius and two cells) lies in ``component``: an over-approximation of "it can be reached"."""
-        labels, label = component
+    def _near(self, target: Target) -> tuple[slice, slice]:
+        """The cells near ``target``: the bounding box of its geometry grown by the agent radius and
+        two cells, as ``(rows, columns)`` slices."""
         reach = self.workspace.agent_radius + 2 * self.workspace.resolution
         if target.kind == "region":
             xs, ys = [x for x, _ in target.vertices], [y for _, y in target.vertices]
@@ -339,7 +339,26 @@ class PathOperators:
         bx0, by0, bx1, by1 = self.workspace.bounds
         x0, y0 = self.workspace.cell_of(max(xmin, bx0), max(ymin, by0))
         x1, y1 = self.workspace.cell_of(min(xmax, bx1), min(ymax, by1))
-        return bool((labels[y0:y1 + 1, x0:x1 + 1] == label).any())
+        return slice(y0, y1 + 1), slice(x0, x1 + 1)
+
+    def touches_component(self, component: Any, target: Target) -> bool:
+        """Whether some cell near ``target`` (the bounding box of its geometry grown by the agent
+        radius and two cells) lies in ``component``: an over-approximation of "it can be reached"."""
+        labels, label = component
+        return bool((labels[self._near(target)] == label).any())
+
+    def touched_labels(self, labels: Any, target: Target) -> frozenset[int]:
+        """The free regions (labels of :meth:`labels`) that some cell near ``target`` lies in.
+
+        Examples
+        --------
+        >>> ops = PathOperators(Workspace((0, 0, 10, 10)))
+        >>> sorted(ops.touched_labels(ops.labels(), Target("p", "point", 5.5, 5.5)))
+        [1]
+        """
+        found = set(int(v) for v in np.unique(labels[self._near(target)]))
+        found.discard(0)
+        return frozenset(found)
 
     def ids_of(self, names: Iterable[str]) -> frozenset[int]:
         """Obstacle ids of the named workspace obstacles (names that are not obstacles are ignored)."""
