@@ -65,9 +65,32 @@ def source_key() -> str:
 # Must happen before the first `import numba` anywhere in the process to take effect.
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
+import sys  # noqa: E402
 from typing import Any, Callable  # noqa: E402
 
 import numba  # noqa: E402  (the environment above has to be set first)
+
+
+def _skip_blas_probe() -> None:
+    """Load numba's array-math registry without its BLAS probe, which imports ``scipy.linalg``.
+
+    numba probes BLAS (``import scipy.linalg.cython_blas``, ~0.25 s) when it first sets up its
+    CPU target, only to support ``np.dot`` and ``np.linalg`` inside compiled code.  The grid
+    kernels use neither, so the probe is made to fail while the registry loads: a third of the
+    start-up of a small plan.  Skipped when scipy.linalg is loaded already (nothing to save) or
+    when ``SIGNWORLD_NUMBA_BLAS`` is set (for programs that also compile linear algebra).
+    """
+    if "scipy.linalg" in sys.modules or os.environ.get("SIGNWORLD_NUMBA_BLAS"):
+        return
+    key = "scipy.linalg.cython_blas"
+    sys.modules[key] = None  # type: ignore[assignment]  # `import` of a None entry raises ImportError
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        del sys.modules[key]
+
+
+_skip_blas_probe()
 
 
 def njit(*args: Any, **kwargs: Any) -> Any:
