@@ -412,9 +412,15 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     levels = delta_levels(dlt, bool(variable_delta))
     cos_alpha = math.cos(math.radians(a))
     if not lian_kernel.signatures:
-        # Load (or compile) the kernels outside the timed region, with the argument types used below.
+        # Load (or compile) the kernel outside the timed region, with the argument types used below
+        # (a read-only grid is another signature: warming up a writable one would load two).
         tiny = np.zeros((1, 2), dtype=np.bool_)
-        _run_kernel(tiny, (0, 0), ~tiny, (1, 0), (1, 0), 0.0, [1], 0.5, 1.0, 0, 0.0, -1)
+        free = ~tiny
+        tiny.setflags(write=problem.grid.flags.writeable)
+        _run_kernel(tiny, (0, 0), free, (1, 0), (1, 0), 0.0, [1], 0.5, 1.0, 0, 0.0, -1)
+    if smoothing and not smooth_kernel.signatures:
+        tiny = np.zeros((1, 2), dtype=np.bool_)
+        tiny.setflags(write=problem.grid.flags.writeable)
         smooth_kernel(tiny, np.zeros((2, 2), np.int64), 0.5, 0, 0.0)
     t0 = clock()
     status, cells, expansions, generated = _run_kernel(

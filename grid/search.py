@@ -383,9 +383,12 @@ def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_a
         return early
     assert problem.mask is not None
     if not cell_search_kernel.signatures:
-        # Load (or compile) the kernel outside the timed region, with the argument types used below.
+        # Load (or compile) the kernel outside the timed region, with the argument types used below
+        # (a read-only grid is another signature: warming up a writable one would load two).
         tiny = np.zeros((1, 2), dtype=np.bool_)
-        cell_search_kernel(tiny, 0, 0, ~tiny, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
+        free = ~tiny
+        tiny.setflags(write=problem.grid.flags.writeable)
+        cell_search_kernel(tiny, 0, 0, free, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
     t0 = clock()
     status, cells, expansions, generated = cell_search_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
