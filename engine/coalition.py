@@ -55,6 +55,7 @@ import shapely
 from engine.ground import GroundAction
 from engine.params import CognitiveParameters, parameters_of
 from engine.pathops import (
+    BlockingObstacle,
     PathOperators,
     PathOutcome,
     PlannerSettings,
@@ -194,6 +195,7 @@ class _Run:
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
         self._targets: dict[tuple[str, object], Target] = {}
         self._under: dict[Polygon, frozenset[int]] = {}
+        self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
 
     def _prune_targets(self, agent: _Agent) -> None:
         """Exclude, once and for all, moves to signs that have no geometry to plan a path to.
@@ -401,6 +403,7 @@ class _Run:
             if not learned:
                 agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
             elif action.key in agent.extra:
+                self._pocket_conditions(agent, action, place, parent)
                 self._share_feedback(agent, action, pose, removed_ids, target)
                 self._share_targets(agent, action, place, pose, removed_ids, gone_of)
             return
@@ -452,6 +455,63 @@ class _Run:
             return False
         region = self.ops.component(pose, None, removed_ids | there)
         return region is not None and self.ops.touches_component(region, target)
+
+    def _pocket_conditions(self, agent: _Agent, action: GroundAction, place: str, parent: int) -> None:
+        """After the first blocked move of a kind, make every move into or out of a pocket (a free
+        region with a single obstacle as its way out, :meth:`PathOperators.pockets`) need that
+        obstacle gone: a necessary condition, so PMA stops trying detours through other pockets
+        one at a time. Done once per agent and move bindings other than the two places."""
+        own = [v for v, value in action.bindings
+               if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
+        target_var = next((v for v, value in action.bindings if value == place), None)
+        if len(own) != 1 or target_var is None or target_var == own[0]:
+            return
+        variable = own[0]
+        rest = tuple((v, value) for v, value in action.bindings if v not in (variable, target_var))
+        if (agent.name, action.action, rest) in self._pocketed:
+            return
+        self._pocketed.add((agent.name, action.action, rest))
+        labels, single = self.ops.pockets()
+        if not single:
+            return
+        regions: dict[str, frozenset[int]] = {}
+        for name in sorted(agent.kb.by_name):
+            geometry = agent.kb.sign(name).geometry()
+            if geometry is None:
+                continue
+            if isinstance(geometry, (Point, Circle)):
+                if not self.workspace.contains_point(geometry.x, geometry.y):
+                    continue
+                x, y = self.workspace.cell_of(geometry.x, geometry.y)
+                if isinstance(geometry, Point):
+                    regions[name] = frozenset({int(labels[y, x])}) - {0}
+                    continue
+            regions[name] = self.ops.touched_labels(labels, self._place_target(name, geometry))
+        grid = self.ops.grid()
+        width = grid.blocked.shape[1]
+        by_id = {o.id: o for o in self.workspace.obstacles}
+        for label, obstacle_id in sorted(single.items()):
+            obstacle = by_id[obstacle_id]
+            cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
+            seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
+                                    tuple(self.workspace.center_of(c) for c in cells))
+            sign = self._recognise(agent, seen, parent)
+            if sign is None:
+                continue
+            removal = removal_for(agent.kb, agent.graph, sign)
+            assert removal is not None
+            gone = gone_event(removal, sign)
+            agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
+            inside = [n for n, r in regions.items() if r == {label}]
+            outside = [n for n, r in regions.items() if r and label not in r]
+            if not inside or not outside:
+                continue
+            agent.causes.setdefault(gone, f"{quote_name(sign)} closes the only way into or out of "
+                                          f"{', '.join(quote_name(n) for n in inside)}")
+            for start, end in [*((a, b) for a in inside for b in outside), *((a, b) for a in outside for b in inside)]:
+                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
+                                            for v, value in action.bindings))
+                agent.extra[key] = agent.extra.get(key, frozenset()) | {gone}
 
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
                         removed_ids: frozenset[int], target: Target) -> None:

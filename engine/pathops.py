@@ -288,6 +288,7 @@ class PathOperators:
         self._grids: dict[frozenset[int], Grid] = {}
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
         self._labels: dict[frozenset[int], Any] = {}
+        self._pockets: tuple[Any, dict[int, int]] | None = None
         self.calls = 0
         self.cache_hits = 0
 
@@ -359,6 +360,40 @@ class PathOperators:
         found = set(int(v) for v in np.unique(labels[self._near(target)]))
         found.discard(0)
         return frozenset(found)
+
+    def pockets(self) -> tuple[Any, dict[int, int]]:
+        """Free regions with a single way out, on the grid with every obstacle standing.
+
+        Returns the 8-connected labels of the free cells and, for each region whose blocked
+        neighbours are walls and the cells of one typed obstacle only, that obstacle's id. Leaving
+        such a region, or entering it from outside, needs that obstacle gone: a path steps onto a
+        blocked neighbour of the region, and only its removal frees one (8-connectivity is an
+        over-approximation of every planner's moves, so this holds whatever the planner).
+
+        Examples
+        --------
+        >>> ops = PathOperators(Workspace((0, 0, 10, 10)))
+        >>> ops.pockets()[1]
+        {}
+        """
+        if self._pockets is None:
+            grid = self.grid()
+            labels, _ = ndimage.label(~grid.blocked, structure=np.ones((3, 3), dtype=bool))
+            height, width = labels.shape
+            padded = np.pad(labels, 1)
+            typed = {o.id for o in self.workspace.obstacles if o.type is not None}
+            exits: dict[int, set[int]] = {}
+            for obstacle, flat in sorted(grid.obstacle_cells.items()):
+                if obstacle not in typed:
+                    continue  # a wall never opens
+                ys, xs = np.divmod(np.asarray(flat), width)
+                near = {int(v) for dy in (0, 1, 2) for dx in (0, 1, 2) for v in np.unique(padded[ys + dy, xs + dx])}
+                near.discard(0)
+                for label in near:
+                    exits.setdefault(label, set()).add(obstacle)
+            single = {label: next(iter(ids)) for label, ids in exits.items() if len(ids) == 1}
+            self._pockets = (labels, single)
+        return self._pockets
 
     def ids_of(self, names: Iterable[str]) -> frozenset[int]:
         """Obstacle ids of the named workspace obstacles (names that are not obstacles are ignored)."""
