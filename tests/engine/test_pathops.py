@@ -114,3 +114,28 @@ def test_target_containment_matches_geometry(x: float, y: float, r: float, px: f
     square = Target.of_geometry("s", Polygon(((x, y), (x + r, y), (x + r, y + r), (x, y + r))))
     inside = shapely.box(x, y, x + r, y + r).distance(shapely.Point(px, py)) <= 0.5
     assert square.contains((px, py), 0.5) == inside
+
+
+def test_pockets_are_regions_with_one_typed_way_out() -> None:
+    # a room in the south-west corner: walls east and north, a door in the north wall; the room
+    # next to it (east) has two doors, so it is no pocket
+    ws = Workspace((0, 0, 20, 12), 1.0, 0.0, (
+        Obstacle(0, shapely.box(6, 0, 7, 6)),            # wall east of room 1
+        Obstacle(1, shapely.box(0, 6, 3, 7)),            # wall north of room 1, west part
+        Obstacle(2, shapely.box(3, 6, 5, 7), "ot1", "door"),
+        Obstacle(3, shapely.box(5, 6, 7, 7)),            # wall north, east part
+        Obstacle(4, shapely.box(12, 0, 13, 3), "ot1", "door a"),
+        Obstacle(5, shapely.box(12, 3, 13, 6)),
+        Obstacle(6, shapely.box(7, 6, 12, 7), "ot2", "door b"),
+        Obstacle(7, shapely.box(12, 6, 13, 7)),
+    ))
+    ops = PathOperators(ws)
+    labels, single = ops.pockets()
+    room = int(labels[2, 2])
+    assert single == {room: 2}
+    assert ops.touched_labels(labels, Target("in", "point", 2.5, 2.5)) == {room}
+    outside = ops.touched_labels(labels, Target("out", "point", 15.5, 10.5))
+    assert room not in outside and len(outside) == 1
+    # a door's place borders both sides
+    door = ops.touched_labels(labels, Target.of_geometry("d", Polygon(((3, 6), (5, 6), (5, 7), (3, 7)))))
+    assert room in door and outside <= door
