@@ -9,7 +9,7 @@ from grid.search import run_cell_search
 
 
 def astar(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
-          step_limit: int | None = None) -> PathResult:
+          step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
     """Shortest 8-connected path; a diagonal step needs both orthogonal neighbours free.
 
     Parameters
@@ -22,6 +22,8 @@ def astar(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
         Goal-area radius in cells (0: the goal cell itself).
     step_limit : int, optional
         Maximum number of expansions (status ``step_limit`` when reached).
+    goal_offset : (float, float)
+        The true goal-area centre relative to the goal cell's centre, in cells.
 
     Returns
     -------
@@ -34,4 +36,4 @@ def astar(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
     >>> r.path[0], r.path[-1], r.sections, round(r.length, 3)
     ((0, 0), (3, 2), 3, 3.828)
     """
-    return run_cell_search(blocked, start, goal, goal_radius, False, "exact", step_limit, "astar")
+    return run_cell_search(blocked, start, goal, goal_radius, False, "exact", step_limit, "astar", goal_offset)

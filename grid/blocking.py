@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
+from grid.goal import GoalArea, area_cells
 from grid.label import edge_components
 from grid.raster import Grid
 from grid.theta import theta_star
@@ -177,19 +178,13 @@ def _destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None) -> np
     )
 
 
-def _goal_target_cells(shape: tuple[int, int], goal: Cell, radius: float) -> np.ndarray:
-    """Flat indices of the on-grid cells whose centre lies within ``radius`` of the goal cell."""
-    height, width = shape
-    reach = int(math.floor(radius))
-    gx, gy = goal
-    xs = np.arange(max(0, gx - reach), min(width - 1, gx + reach) + 1)
-    ys = np.arange(max(0, gy - reach), min(height - 1, gy + reach) + 1)
-    mx, my = np.meshgrid(xs, ys)
-    inside = (mx - gx) ** 2 + (my - gy) ** 2 <= radius * radius + 1e-9
-    return (my[inside] * width + mx[inside]).astype(np.int64)
+def _goal_target_cells(shape: tuple[int, int], area: GoalArea) -> np.ndarray:
+    """Flat indices of the on-grid cells of the goal area (free or not), row-major."""
+    xs, ys, _ = area_cells(shape, area)
+    return (ys * shape[1] + xs).astype(np.int64)
 
 
-def _build_pieces(grid: Grid, start: Cell, goal: Cell, radius: float, destroyable: np.ndarray) -> _Pieces:
+def _build_pieces(grid: Grid, start: Cell, area: GoalArea, destroyable: np.ndarray) -> _Pieces:
     height, width = grid.shape
     size = height * width
     count = grid.count.reshape(-1)
@@ -258,7 +253,7 @@ def _build_pieces(grid: Grid, start: Cell, goal: Cell, radius: float, destroyabl
     bounds = np.searchsorted(src, np.arange(n_pieces + 1))
     dst_list = dst.tolist()
     neighbours = tuple(tuple(dst_list[bounds[p] : bounds[p + 1]]) for p in range(n_pieces))
-    targets = piece_of[_goal_target_cells(grid.shape, goal, radius)]
+    targets = piece_of[_goal_target_cells(grid.shape, area)]
     return _Pieces(
         piece_of=piece_of,
         owners=owners,
@@ -492,6 +487,7 @@ def blocking_obstacles(
     destroyable_types: Iterable[str] | None = None,
     max_sets: int = 64,
     max_evaluations: int = 16,
+    goal_offset: tuple[float, float] = (0.0, 0.0),
 ) -> BlockingReport:
     """A minimum set of destroyable obstacles whose removal connects ``start`` to the goal area.
 
@@ -510,6 +506,9 @@ def blocking_obstacles(
         never are.
     max_sets, max_evaluations : int
         Bounds of the tie-breaking among minimum sets (see the module docstring).
+    goal_offset : (float, float)
+        The true goal-area centre relative to the centre of ``goal``, in cells (see
+        :class:`grid.goal.GoalArea`).
 
     Returns
     -------
@@ -540,10 +539,11 @@ def blocking_obstacles(
         raise ValueError(f"start: cell ({sx}, {sy}) lies outside the {width}x{height} grid")
     if grid.blocked[sy, sx]:
         raise ValueError(f"start: cell ({sx}, {sy}) is blocked")
-    if len(_goal_target_cells(grid.shape, (gx, gy), radius)) == 0:
+    area = GoalArea((gx, gy), radius, goal_offset)
+    if len(_goal_target_cells(grid.shape, area)) == 0:
         raise ValueError(f"goal: the area around ({gx}, {gy}) holds no cell of the grid")
     destroyable = _destroyable_mask(grid, destroyable_types)
-    pieces = _build_pieces(grid, (sx, sy), (gx, gy), radius, destroyable)
+    pieces = _build_pieces(grid, (sx, sy), area, destroyable)
     res = grid.workspace.resolution
     if not _reachable_all(pieces):
         return BlockingReport(
@@ -556,13 +556,14 @@ def blocking_obstacles(
     candidates = _minimum_sets(pieces, lower, len(upper_set), dt, max(1, max_sets))
     best: tuple[float, tuple[int, ...]] | None = None
     if candidates == [frozenset()]:
-        result = theta_star(grid.blocked, (sx, sy), (gx, gy), goal_radius=radius)
+        result = theta_star(grid.blocked, (sx, sy), (gx, gy), goal_radius=radius, goal_offset=area.offset)
         return BlockingReport(True, (), result.length * res, "the goal area is reachable without removing any obstacle")
-    bounds = sorted((_length_lower_bound(grid, s, (sx, sy), (gx, gy), radius), sorted(s)) for s in candidates)
+    bounds = sorted((_length_lower_bound(grid, s, (sx, sy), (gx, gy), area.reach), sorted(s)) for s in candidates)
     for evaluated, (bound, ids) in enumerate(bounds):
         if evaluated >= max(1, max_evaluations) or (best is not None and bound > best[0] + 1e-9):
             break
-        result = theta_star(grid.without(ids).blocked, (sx, sy), (gx, gy), goal_radius=radius)
+        result = theta_star(grid.without(ids).blocked, (sx, sy), (gx, gy), goal_radius=radius,
+                            goal_offset=area.offset)
         if not result.found:
             raise RuntimeError(f"blocking: removing {ids} should open the goal but Theta* found no path")
         key = (result.length, tuple(ids))

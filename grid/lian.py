@@ -358,7 +358,8 @@ def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0
 
 def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5,
          hweight: float = 2.0, goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False,
-         smoothing: bool = False, step_limit: int | None = None, clearance: float = 0.0) -> PathResult:
+         smoothing: bool = False, step_limit: int | None = None, clearance: float = 0.0,
+         goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
     """Angle-constrained path: every turn between consecutive sections is at most ``alpha``.
 
     Parameters
@@ -386,6 +387,8 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
         Maximum number of expansions (status ``step_limit``).
     clearance : float
         Radius (cells) of a disc that must fit along every section.
+    goal_offset : (float, float)
+        The true goal-area centre relative to the goal cell's centre, in cells.
 
     Returns
     -------
@@ -402,7 +405,7 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
     limit = check_step_limit(step_limit)
     mode = check_los(los)
-    problem = make_problem(blocked, start, goal, goal_radius)
+    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
     if problem.grid.size >= 2**31:
         raise ValueError(f"blocked: a {problem.grid.shape} grid is too large for LIAN's 32-bit cell indices")
     early = pre_search(problem, "lian")
@@ -425,7 +428,7 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     t0 = clock()
     status, cells, expansions, generated = _run_kernel(
         problem.grid, problem.start, problem.mask, problem.target.center, problem.goal.center,
-        problem.goal.radius, levels, cos_alpha, wgt, mode, r, limit)
+        problem.goal.reach, levels, cos_alpha, wgt, mode, r, limit)
     if status == FOUND and smoothing:
         cells = smooth_kernel(problem.grid, cells, cos_alpha, mode, r)
     elapsed = clock() - t0

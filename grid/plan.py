@@ -149,7 +149,8 @@ def plan_path(
     start_xy, goal_xy : (x, y)
         World coordinates; the cells containing them are used.
     goal_radius : float
-        World units (converted to cells by the resolution).
+        World units: the goal cells are the free cells whose centre lies within this distance of
+        ``goal_xy`` itself (0: the cell containing ``goal_xy``).
     algorithm : {"auto", "astar", "theta", "lian"}
         ``auto`` is the paper's protocol (Theta* first, then LIAN).
     alpha, delta, hweight, los
@@ -199,15 +200,19 @@ def plan_path(
                         f"goal ({gx:g}, {gy:g}) lies outside the workspace {workspace.bounds!r}")
     goal = workspace.cell_of(gx, gy)
     radius_cells = radius / workspace.resolution
+    # The goal area is measured from the true centre, not from its cell's centre: every goal cell's
+    # centre (where the agent stops) lies inside the circle given in world units.
+    cx, cy = workspace.center_of(goal)
+    offset = tuple(min(0.5, max(-0.5, (v - c) / workspace.resolution)) for v, c in ((gx, cx), (gy, cy)))
     result = plan_with_protocol(
         grid.blocked, start, goal, goal_radius=radius_cells, alpha=alpha, delta=delta,
-        hweight=hweight, algorithm=algorithm, los=los, **planner_options,
+        hweight=hweight, algorithm=algorithm, los=los, goal_offset=offset, **planner_options,
     )
     points, length = _finish(grid, result, los)
     blocking = None
     if result.status == "blocked":
         blocking = blocking_obstacles(grid, start, goal, goal_radius=radius_cells,
-                                      destroyable_types=destroyable_types)
+                                      destroyable_types=destroyable_types, goal_offset=offset)
     return WorldPath(result, points, length, blocking)
 
 

@@ -24,7 +24,7 @@ ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
 def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
                        alpha: float = 30.0, delta: int = 5, hweight: float = 2.0, algorithm: str = "auto",
                        los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
-                       step_limit: int | None = None) -> PathResult:
+                       step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
     """Plan one path with the paper's protocol (``algorithm="auto"``) or a single planner.
 
     Parameters
@@ -33,7 +33,7 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
         True = untraversable, indexed ``[y, x]``.
     start, goal : (x, y)
         Start cell and goal-area centre.
-    goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit
+    goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit, goal_offset
         As in :func:`grid.lian.lian` (``step_limit`` applies to each search).
     algorithm : {"auto", "astar", "theta", "lian"}
         ``auto`` is the protocol; the others run that planner alone.
@@ -62,15 +62,17 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
     check_los(los)
     check_step_limit(step_limit)
     if algorithm == "astar":
-        return astar(blocked, start, goal, goal_radius=goal_radius, step_limit=step_limit)
+        return astar(blocked, start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)
     if algorithm == "theta":
-        return theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit)
+        return theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
+                          goal_offset=goal_offset)
     lian_kwargs: dict[str, Any] = dict(alpha=alpha, delta=delta, hweight=hweight, goal_radius=goal_radius,
                                        los=los, variable_delta=variable_delta, smoothing=smoothing,
-                                       step_limit=step_limit)
+                                       step_limit=step_limit, goal_offset=goal_offset)
     if algorithm == "lian":
         return lian(blocked, start, goal, **lian_kwargs)
-    any_angle = theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit)
+    any_angle = theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
+                           goal_offset=goal_offset)
     if not any_angle.found:
         if any_angle.status == "blocked":
             return replace(any_angle, message="no path even without the angle limit: obstacles block "

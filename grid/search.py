@@ -148,7 +148,8 @@ def check_los(los: Any) -> int:
     return LOS_MODES[los]
 
 
-def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any) -> Problem:
+def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any,
+                 goal_offset: Any = (0.0, 0.0)) -> Problem:
     """Validate the common arguments and run the goal-area consistency check.
 
     ``target`` is None when no free goal cell exists; ``mask`` is None as well then.
@@ -162,7 +163,7 @@ def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any) -> Probl
     """
     grid = as_grid(blocked)
     s = as_cell(start, "start")
-    area = GoalArea(as_cell(goal, "goal"), goal_radius)
+    area = GoalArea(as_cell(goal, "goal"), goal_radius, goal_offset)
     target = consistent_goal(grid, area)
     mask = None
     if target is not None:
@@ -373,11 +374,11 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, 
 
 
 def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_angle: bool, los: str,
-                    step_limit: Any, algorithm: str) -> PathResult:
+                    step_limit: Any, algorithm: str, goal_offset: Any = (0.0, 0.0)) -> PathResult:
     """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`."""
     limit = check_step_limit(step_limit)
     mode = check_los(los)
-    problem = make_problem(blocked, start, goal, goal_radius)
+    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
     early = pre_search(problem, algorithm)
     if early is not None:
         return early
@@ -392,7 +393,7 @@ def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_a
     t0 = clock()
     status, cells, expansions, generated = cell_search_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
-        problem.goal.center[1], float(problem.goal.radius), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
+        problem.goal.center[1], float(problem.goal.reach), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
     elapsed = clock() - t0
     if status == FOUND:
         return finish(problem, algorithm, cells, expansions, generated, elapsed, mode if any_angle else 0, 0.0, None)

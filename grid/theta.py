@@ -9,7 +9,7 @@ from grid.search import run_cell_search
 
 
 def theta_star(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0, los: str = "exact",
-               step_limit: int | None = None) -> PathResult:
+               step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
     """Any-angle path; sound and complete with respect to the 8-connected no-corner-cutting grid.
 
     Parameters
@@ -24,6 +24,9 @@ def theta_star(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
         Line-of-sight test for the shortcuts (and for validating the result).
     step_limit : int, optional
         Maximum number of expansions.
+    goal_offset : (float, float)
+        The true goal-area centre relative to the goal cell's centre, in cells (see
+        :class:`grid.goal.GoalArea`).
 
     Returns
     -------
@@ -35,4 +38,4 @@ def theta_star(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
     >>> theta_star(np.zeros((3, 4), bool), (0, 0), (3, 2)).path
     ((0, 0), (3, 2))
     """
-    return run_cell_search(blocked, start, goal, goal_radius, True, los, step_limit, "theta")
+    return run_cell_search(blocked, start, goal, goal_radius, True, los, step_limit, "theta", goal_offset)

@@ -79,3 +79,18 @@ def test_bad_goal_area() -> None:
         GoalArea((0, 0), -1.0)
     with pytest.raises(ValueError, match="goal"):
         GoalArea((0.5, 0))  # type: ignore[arg-type]
+
+
+def test_goal_offset_measures_from_the_true_centre() -> None:
+    g = np.zeros((5, 5), bool)
+    # centre of cell (2, 2) moved half a cell right: (3, 2) is as close as (2, 2), (1, 2) is not
+    cells = goal_cells(g, GoalArea((2, 2), 0.5, (0.5, 0.0))).tolist()
+    assert cells == [[2, 2], [3, 2]]
+    assert GoalArea((2, 2), 0.5, (0.5, 0.0)).reach == 1.0
+    # radius 0 is the centre cell whatever the offset
+    assert goal_cells(g, GoalArea((2, 2), 0.0, (0.5, 0.5))).tolist() == [[2, 2]]
+    # a centre cell outside the area is not kept by the consistency check
+    out = consistent_goal(g, GoalArea((2, 2), 0.3, (0.5, 0.0)))
+    assert out is None
+    with pytest.raises(ValueError, match="goal_offset"):
+        GoalArea((2, 2), 1.0, (0.7, 0.0))

@@ -175,3 +175,50 @@ def test_package_exports_resolve() -> None:
     assert grid.plan_path is plan_path
     with pytest.raises(AttributeError):
         getattr(grid, "no_such_name")
+
+
+def test_region_of_an_inflated_obstacle_is_the_free_ring_around_its_cells() -> None:
+    # agent radius of two cells: the cells next to the polygon itself are blocked by the inflation
+    obstacle = Obstacle(0, shapely.box(10, 4, 12, 8), "ot1", "rock")
+    ws = Workspace((0, 0, 20, 12), resolution=0.5, agent_radius=1.0, obstacles=(obstacle,))
+    grid = rasterize(ws)
+    cells = region_cells(grid, obstacle.polygon)
+    assert len(cells) > 0
+    assert not grid.blocked[cells[:, 1], cells[:, 0]].any()
+    own = set(grid.obstacle_cells[0].tolist())
+    width = grid.shape[1]
+    for x, y in cells.tolist():  # each touches (8-neighbourhood) a cell the obstacle blocks
+        assert any((y + dy) * width + (x + dx) in own for dx in (-1, 0, 1) for dy in (-1, 0, 1))
+    out = plan_to_region(grid, (1.0, 1.0), obstacle.polygon)
+    assert out.found and tuple(out.result.path[-1]) in set(map(tuple, cells.tolist()))
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.floats(0.0, 12.0), st.floats(0.0, 8.0), st.floats(0.0, 3.0), st.sampled_from([0.5, 1.0]),
+    st.sampled_from(["theta", "astar", "auto"]),
+)
+def test_circle_goal_is_exact_in_world_units(gx: float, gy: float, radius: float, res: float,
+                                             algorithm: str) -> None:
+    obstacle = Obstacle(0, shapely.box(5, 0, 6, 6), None, "wall")
+    ws = Workspace((0.0, 0.0, 12.0, 8.0), resolution=res, obstacles=(obstacle,))
+    grid = rasterize(ws)
+    height, width = grid.shape
+    goal_cell = ws.cell_of(gx, gy)
+    # the goal cells: free cells whose centre lies in the true circle (radius 0: the goal's cell)
+    expected = {
+        (x, y) for y in range(height) for x in range(width)
+        if not grid.blocked[y, x]
+        and ((x, y) == goal_cell if radius == 0
+             else np.hypot(*(np.subtract(ws.center_of((x, y)), (gx, gy)))) <= radius + 1e-9)
+    }
+    out = plan_path(grid, (0.25, 7.75), (gx, gy), goal_radius=radius, algorithm=algorithm)
+    if not expected:
+        assert out.status == "no_free_goal_cell"
+        return
+    if algorithm == "auto" and out.status == "angle":
+        return  # the turn limit, not the goal area, decided (Theta* found a path)
+    assert out.found, out.result.message
+    assert tuple(out.result.path[-1]) in expected
+    if radius > 0:
+        assert np.hypot(out.points[-1][0] - gx, out.points[-1][1] - gy) <= radius + 1e-9
