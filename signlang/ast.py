@@ -109,6 +109,8 @@ class SignificanceDecl(Node):
     params: tuple[Param, ...]
     conditions: Columns
     effects: Columns
+    # where the ``=>`` stands: the pretty-printer places comments around an empty matrix by it
+    arrow_line: int = field(default=0, compare=False, kw_only=True, repr=False)
 
 
 SignItem = Union[Image, SignificanceDecl]

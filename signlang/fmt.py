@@ -200,7 +200,7 @@ def _first_line(node: ast.SignificanceDecl) -> int:
     for columns in (node.conditions, node.effects):
         if columns and columns[0] and columns[0][0].line:
             return columns[0][0].line
-    return node.line
+    return node.arrow_line or node.line
 
 
 def _workspace_item_text(item: ast.WorkspaceItem) -> str:

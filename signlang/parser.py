@@ -100,6 +100,12 @@ class _Body(tuple):
     end: Token
 
 
+class _Proc(tuple):
+    """``(conditions, effects)`` of a matrix; ``arrow`` is the line of its ``=>``."""
+
+    arrow: int
+
+
 class ToAst(Transformer):
     """LALR callbacks: each grammar rule's children (a list, anonymous tokens filtered) to its node.
 
@@ -148,7 +154,9 @@ class ToAst(Transformer):
         return tuple(c)
 
     def proc(self, c: list[Any]) -> tuple[ast.Columns, ast.Columns]:
-        return (c[0] or (), c[2] or ())
+        proc = _Proc((c[0] or (), c[2] or ()))
+        proc.arrow = c[1].line or 0
+        return proc
 
     # ---- signs
     def isa(self, c: list[Any]) -> _Isa:
@@ -173,7 +181,8 @@ class ToAst(Transformer):
     def significance(self, c: list[Any]) -> ast.SignificanceDecl:
         params = c[1] if len(c) == 4 else ()
         conditions, effects = c[-2]
-        return ast.SignificanceDecl(params, conditions, effects, **_pos(c[0], c[-1]))
+        arrow = getattr(c[-2], "arrow", 0)
+        return ast.SignificanceDecl(params, conditions, effects, arrow_line=arrow, **_pos(c[0], c[-1]))
 
     def sign_def(self, c: list[Any]) -> ast.SignDecl:
         kw, name = c[0], c[1]
