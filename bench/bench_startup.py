@@ -64,7 +64,7 @@ def import_breakdown(file: str, cwd: str) -> list[tuple[int, int, str]]:
         parts = line[len("import time:"):].split("|")
         if len(parts) != 3 or not parts[0].strip().isdigit():
             continue
-        rows.append((int(parts[1]), int(parts[0]), parts[2].rstrip()))
+        rows.append((int(parts[1]), int(parts[0]), parts[2].rstrip()[1:]))  # keep the nesting indent
     return rows
 
 
@@ -90,9 +90,15 @@ def main() -> None:
     print(f"imports: {total / 1e6:.3f} s in total (one -X importtime run); heaviest top-level imports:")
     for cumulative, _, name in sorted(top_level, reverse=True)[: args.top]:
         print(f"  {cumulative / 1e6:8.3f} s  {name.strip()}")
-    heavy = [name.strip() for _, _, name in rows if name.strip() in ("scipy", "scipy.linalg", "scipy.ndimage",
-                                                                    "scipy.sparse", "scipy.spatial")]
-    print(f"scipy modules imported: {', '.join(heavy) if heavy else 'none'}")
+    # scipy costs 0.2-0.4 s to import: name its subpackages that took time (>= 1 ms of their own)
+    spent: dict[str, int] = {}
+    for _, own, name in rows:
+        if name.strip().startswith("scipy.") and not name.strip().startswith("scipy._"):
+            part = ".".join(name.strip().split(".")[:2])
+            spent[part] = spent.get(part, 0) + own
+    scipy_parts = sorted(part for part, us in spent.items() if us >= 1000)
+    scipy_ms = sum(r[1] for r in rows if r[2].strip().split(".")[0] == "scipy") / 1e3
+    print(f"scipy: {', '.join(scipy_parts) if scipy_parts else 'not imported'} ({scipy_ms:.0f} ms self time)")
 
 
 if __name__ == "__main__":
