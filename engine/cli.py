@@ -8,9 +8,12 @@ its parser and sets ``func`` (``args -> exit code``). Exit codes: 0 ok, 1 the in
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
+import os
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 COMMAND_MODULES: tuple[str, ...] = (
     "engine.cmd_check",
@@ -54,6 +57,18 @@ def build_parser() -> ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; ``argv`` None means the command line of this process.
+
+    Called as the program (``argv`` None: the ``signworld`` script, ``python -m engine.cli``) it
+    ends the process itself, see :func:`exit_now`; called with a list it returns the exit code.
+    """
+    code = _run(argv)
+    if argv is None:
+        exit_now(code)
+    return code
+
+
+def _run(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -63,6 +78,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
+
+
+def exit_now(code: int) -> NoReturn:
+    """End the process without the interpreter's teardown.
+
+    Freeing numba's compiled code and the rest of the heap at exit takes ~0.4 s after a plan, a
+    quarter of the whole command, and nothing depends on it: the exit handlers run and the
+    standard streams are flushed, then the process leaves.
+    """
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):
+            pass  # closed or broken pipe: nothing more can be written anyway
+    os._exit(code)
 
 
 if __name__ == "__main__":

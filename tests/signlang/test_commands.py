@@ -101,3 +101,22 @@ def test_fmt_check_sees_crlf_line_endings(tmp_path: Path) -> None:
     assert run("fmt", "--write", path) == 0
     assert path.read_bytes() == b"sign a\nsign b\n"
     assert run("fmt", "--check", path) == 0
+
+
+@pytest.mark.parametrize(
+    "argv, code, stream, text",
+    [
+        (["check", str(RELOCATION)], 0, "stdout", "22 signs, 2 agents, 7 obstacles"),
+        (["fmt", "--check", str(ROOT / "no such.sign")], 1, "stderr", "cannot read file"),
+    ],
+)
+def test_the_program_exits_with_its_code_and_all_output(argv: list[str], code: int, stream: str, text: str) -> None:
+    # as a program, main() leaves through exit_now (no interpreter teardown): the output must be
+    # complete and the exit code the command's
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "engine.cli", *argv], capture_output=True, text=True, cwd=ROOT,
+                          timeout=120)
+    assert done.returncode == code
+    assert text in getattr(done, stream)
