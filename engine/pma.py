@@ -192,6 +192,8 @@ class _Search:
         self._successors: dict[Situation, list[tuple[Candidate, Situation]]] = {}
         self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
         self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
+        self._where: dict[Event, frozenset[str] | None] = {}
+        self._arrivals: dict[str, tuple[frozenset[Event], ...]] = {}
         self.me = self.kb.agent
         self.places = places
         if self.places is not None and self._placed(start) > 1:
@@ -306,7 +308,66 @@ class _Search:
             members.setdefault(root(fact), []).append(fact)
         return sum(
             -(-len(facts) // max(most[f] for f in facts)) for facts in members.values()
-        )
+        ) + self._visits(open_events)
+
+    def _visits(self, open_events: frozenset[Event]) -> int:
+        """A lower bound on the moves that the groups of :meth:`estimate` do not count.
+
+        An event whose every achiever needs the planning agent at one of a few places, none the
+        one it starts at, needs a move there first (destroy an obstacle: be at its place). Events
+        with pairwise disjoint such place sets need distinct moves (one action puts the agent at
+        one single-valued place). Places a move to which would also add an open event are left
+        out, since the groups may count that move already.
+        """
+        if self.places is None:
+            return 0
+        sets = []
+        for fact in open_events:
+            places = self._places_for(fact)
+            if places is None:
+                continue
+            if any(self._visit_counted(p, open_events) for p in places):
+                continue
+            sets.append(places)
+        if not sets:
+            return 0
+        sets.sort(key=lambda places: (len(places), sorted(places)))
+        taken: set[str] = set()
+        count = 0
+        for places in sets:
+            if taken.isdisjoint(places):
+                taken |= places
+                count += 1
+        return count
+
+    def _places_for(self, fact: Event) -> frozenset[str] | None:
+        """Where the planning agent must be for every achiever of ``fact`` (memoised); None when
+        some achiever does not need it at a place other than its start place."""
+        if fact in self._where:
+            return self._where[fact]
+        assert self.places is not None
+        found: set[str] | None = set()
+        for candidate, _ in self._candidates(fact):
+            at = [next(iter(e - {self.me})) for e in candidate.action.pre
+                  if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places]
+            if candidate.mode != OWN or len(at) != 1 or frozenset((self.me, at[0])) in self.start:
+                found = None
+                break
+            found.add(at[0])
+        result = frozenset(found) if found else None
+        self._where[fact] = result
+        return result
+
+    def _visit_counted(self, place: str, open_events: frozenset[Event]) -> bool:
+        """Whether an action that brings the agent to ``place`` also adds an open event (an action
+        that needs the agent there already, restating it, brings it nowhere)."""
+        adds = self._arrivals.get(place)
+        if adds is None:
+            there = frozenset((self.me, place))
+            adds = tuple(dict.fromkeys(c.action.add for c, _ in self._candidates(there)
+                                       if there not in c.action.pre))
+            self._arrivals[place] = adds
+        return any(add & open_events for add in adds)
 
     def _placed(self, goal: Situation) -> int:
         """How many events of ``goal`` put the planning agent at one of the single-valued signs."""
