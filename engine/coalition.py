@@ -735,6 +735,52 @@ class _Run:
                 else:
                     receiver.plan = None
 
+    def share_removals(self, parent: int | None) -> bool:
+        """One obstacle removed by the plans of several members: the first that was asked for it
+        (else the first in declaration order) keeps the removal, the others exclude removing it or
+        asking anyone else to, and re-plan (they ask the keeper, whose plan merges the request).
+        A member that finds no plan then keeps its former one. True when someone re-planned."""
+        owners: dict[str, list[str]] = {}
+        steps: dict[tuple[str, str], GroundAction] = {}
+        for name in self.world.agent_names:
+            agent = self.agents[name]
+            for step in agent.plan or ():
+                if step.kind == "skill":
+                    for obstacle in sorted(step.removes):
+                        if name not in owners.setdefault(obstacle, []):
+                            owners[obstacle].append(name)
+                            steps[(obstacle, name)] = step.planned.action
+        changed = False
+        for obstacle, names in sorted(owners.items()):
+            if len(names) < 2:
+                continue
+            asked = [n for n in names
+                     if any(step.planned.action.add & set(effect)
+                            for _, effect in self.agents[n].requested
+                            for step in self.agents[n].plan or () if step.kind == "skill" and obstacle in step.removes)]
+            keeper = (asked or names)[0]
+            for name in names:
+                if name == keeper:
+                    continue
+                agent = self.agents[name]
+                action = steps[(obstacle, name)]
+                actor = next((v for v, value in action.bindings if value == name), None)
+                if actor is None:
+                    continue
+                saved = (agent.plan, agent.requests, dict(agent.excluded))
+                reason = f"{keeper} removes {quote_name(obstacle)} already"
+                for other in self.world.agent_names:
+                    if other != keeper:
+                        key = (action.action, tuple((v, other if v == actor else value) for v, value in action.bindings))
+                        agent.excluded.setdefault(key, reason)
+                if self.plan_agent(agent, parent):
+                    self.send_requests(agent, parent)
+                    changed = True
+                else:
+                    agent.plan, agent.requests, agent.excluded = saved
+                    agent.failure = ""
+        return changed
+
     def withdraw(self, cycle: list[str], ids: list[int], parent: int | None) -> bool:
         """Break cyclic waits: withdraw the newest message on the cycle and let both re-plan.
 
@@ -852,6 +898,7 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
     limit = 4 * len(run.agents) * (len(run.workspace.obstacles) + 2)
     overflow = False
     record = first
+    sharing = len(run.agents) * (len(run.workspace.obstacles) + 1)
     while True:
         while run.queue and not overflow:
             if len(run.messages) > limit:
@@ -869,6 +916,9 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
                     run.deliver(groups[receiver], record)
             if not run.queue:
                 run.cancel_obsolete(record)
+        if not overflow and sharing > 0 and run.share_removals(record):
+            sharing -= 1
+            continue
         common = _common_plan(run)
         if overflow or not common.cycle or len(run.messages) > limit or not run.withdraw(common.cycle, common.cycle_messages, record):
             break
