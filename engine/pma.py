@@ -323,6 +323,9 @@ class _Search:
             return 0
         sets = []
         for fact in open_events:
+            if self.me in fact:
+                # about the agent itself (where it is): achieved by moves, which start anywhere
+                continue
             places = self._places_for(fact)
             if places is None:
                 continue
