@@ -29,6 +29,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -46,6 +47,7 @@ from kb.model import SignLink
 from kb.situations import Event
 
 PLANNERS = ("auto", "lian", "theta", "astar")
+GRID_STATES = 64  # obstacle states whose grid and free regions are kept (least recently used go)
 _PLANNER_KEYS = ("alpha", "delta", "hweight")
 
 
@@ -285,9 +287,10 @@ class PathOperators:
         self.workspace = workspace
         self.inflate = inflate
         self.double_outline = double_outline
-        self._grids: dict[frozenset[int], Grid] = {}
+        self._base: Grid | None = None
+        self._grids: OrderedDict[frozenset[int], Grid] = OrderedDict()
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
-        self._labels: dict[frozenset[int], Any] = {}
+        self._labels: OrderedDict[frozenset[int], Any] = OrderedDict()
         self._pockets: tuple[Any, dict[int, int]] | None = None
         self.calls = 0
         self.cache_hits = 0
@@ -297,12 +300,16 @@ class PathOperators:
         key = frozenset(removed)
         grid = self._grids.get(key)
         if grid is None:
-            base = self._grids.get(frozenset())
-            if base is None:
-                base = rasterize(self.workspace, inflate=self.inflate, double_outline=self.double_outline)
-                self._grids[frozenset()] = base
-            grid = base.without(key) if key else base
+            if self._base is None:
+                self._base = rasterize(self.workspace, inflate=self.inflate, double_outline=self.double_outline)
+            grid = self._base.without(key) if key else self._base
             self._grids[key] = grid
+            if len(self._grids) > GRID_STATES:
+                # least recently used first: a run visits many obstacle states, and a grid is cheap
+                # to derive again from the base (only the removed obstacles' cells change)
+                self._grids.pop(next(iter(self._grids)))
+        else:
+            self._grids.move_to_end(key)
         return grid
 
     def labels(self, removed: Iterable[int] = ()) -> Any:
@@ -312,6 +319,10 @@ class PathOperators:
         if labels is None:
             labels, _ = ndimage.label(~self.grid(key).blocked)
             self._labels[key] = labels
+            if len(self._labels) > GRID_STATES:
+                self._labels.pop(next(iter(self._labels)))
+        else:
+            self._labels.move_to_end(key)
         return labels
 
     def component(self, start: tuple[float, float], destroyable: frozenset[str] | None,
