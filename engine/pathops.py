@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
+from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
 from grid.raster import Grid, rasterize
 from grid.workspace import Workspace
@@ -317,7 +317,7 @@ class PathOperators:
         key = frozenset(removed)
         labels = self._labels.get(key)
         if labels is None:
-            labels, _ = ndimage.label(~self.grid(key).blocked)
+            labels, _ = label_cells(~self.grid(key).blocked)
             self._labels[key] = labels
             if len(self._labels) > GRID_STATES:
                 self._labels.pop(next(iter(self._labels)))
@@ -389,7 +389,7 @@ class PathOperators:
         """
         if self._pockets is None:
             grid = self.grid()
-            labels, _ = ndimage.label(~grid.blocked, structure=np.ones((3, 3), dtype=bool))
+            labels, _ = label_cells(~grid.blocked, diagonal=True)
             height, width = labels.shape
             padded = np.pad(labels, 1)
             typed = {o.id for o in self.workspace.obstacles if o.type is not None}
