@@ -54,79 +54,36 @@ from kb import (
     Variable,
     World,
 )
+from kb.graph import SignGraph
 from kb.situations import quote_name
 
 Binding = dict[str, str]
 
 
 class TypeQueries(Protocol):
-    """The part of :class:`kb.graph.SignGraph` grounding needs (``TypeIndex`` provides it too)."""
+    """The part of :class:`kb.graph.SignGraph` grounding needs."""
 
     def has_type(self, name: str, type_name: str) -> bool: ...
 
     def instances_of(self, type_name: str) -> tuple[str, ...]: ...
 
 
-class TypeIndex:
-    """Type queries over the image hierarchy of a knowledge base or a world, precomputed.
+def type_queries(source: KnowledgeBase | World) -> TypeQueries:
+    """The type queries of a knowledge base (one agent's view) or of a world's common signs.
 
     A sign ``s`` has type ``T`` iff ``s == T`` or ``T`` is reachable from ``s`` through image
-    links (``isa`` and image feature links), transitively.
+    links (``isa`` and image feature links), transitively: :class:`kb.graph.SignGraph` answers it.
 
     Examples
     --------
     >>> from kb import Sign, KnowledgeBase
     >>> kb = KnowledgeBase("A1", (Sign("place"), Sign("X1", isa=("place",))), ())
-    >>> TypeIndex.of(kb).instances_of("place")
+    >>> type_queries(kb).instances_of("place")
     ('X1',)
     """
-
-    def __init__(self, links: Mapping[str, tuple[str, ...]]) -> None:
-        self._links = links
-        self._ancestors: dict[str, frozenset[str]] = {}
-        self._instances: dict[str, tuple[str, ...]] = {}
-
-    @classmethod
-    def of(cls, source: KnowledgeBase | World) -> TypeIndex:
-        return cls({sign.name: sign.image_links() for sign in source.signs})
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(sorted(self._links))
-
-    def image_ancestors(self, name: str) -> frozenset[str]:
-        """Every sign reachable from ``name`` by image links (iterative: hierarchies may be deep)."""
-        cached = self._ancestors.get(name)
-        if cached is not None:
-            return cached
-        seen: set[str] = set()
-        stack = list(self._links.get(name, ()))
-        while stack:
-            current = stack.pop()
-            if current in seen:
-                continue
-            seen.add(current)
-            known = self._ancestors.get(current)
-            if known is not None:
-                seen.update(known)
-                continue
-            stack.extend(self._links.get(current, ()))
-        seen.discard(name)
-        result = frozenset(seen)
-        self._ancestors[name] = result
-        return result
-
-    def has_type(self, name: str, type_name: str) -> bool:
-        return name == type_name or type_name in self.image_ancestors(name)
-
-    def instances_of(self, type_name: str) -> tuple[str, ...]:
-        cached = self._instances.get(type_name)
-        if cached is None:
-            cached = tuple(
-                name for name in self.names if type_name in self.image_ancestors(name)
-            )
-            self._instances[type_name] = cached
-        return cached
+    if isinstance(source, KnowledgeBase):
+        return SignGraph.of_kb(source)
+    return SignGraph.of_world(source)
 
 
 # ---- ground actions ------------------------------------------------------------------------
@@ -352,7 +309,7 @@ class Grounder:
     agents
         Names of the coalition members (the planning agent is added).
     types
-        Type queries (a :class:`kb.graph.SignGraph` or a :class:`TypeIndex`); built when None.
+        Type queries (a :class:`kb.graph.SignGraph`); built when None.
     may_ask
         Whether communication meanings are allowed (the agent's ``may_ask`` parameter).
 
@@ -384,7 +341,7 @@ class Grounder:
     ) -> None:
         self.kb = kb
         self.agents = frozenset(agents) | {kb.agent}
-        self.types: TypeQueries = types if types is not None else TypeIndex.of(kb)
+        self.types: TypeQueries = types if types is not None else type_queries(kb)
         self.may_ask = may_ask
         self.templates = tuple(
             replace(
@@ -929,7 +886,7 @@ def ground_for_goal(
     kb
         The planning agent's knowledge base.
     graph
-        Type queries (:class:`kb.graph.SignGraph` or :class:`TypeIndex`), or None to build one.
+        Type queries (a :class:`kb.graph.SignGraph`), or None to build one.
     goal
         The goal situation whose events effects are matched against.
     agents
@@ -967,8 +924,8 @@ __all__ = [
     "MESSAGE",
     "OWN",
     "Template",
-    "TypeIndex",
     "TypeQueries",
     "ground_for_goal",
     "key_matches",
+    "type_queries",
 ]

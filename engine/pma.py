@@ -65,7 +65,7 @@ from engine.ground import (
     Candidate,
     GroundAction,
     Grounder,
-    TypeIndex,
+    type_queries,
     TypeQueries,
 
 )
@@ -787,7 +787,7 @@ def pma(
     iteration
         The number of this PMA run for the agent (recorded in the trace).
     types
-        Type queries (a :class:`kb.graph.SignGraph`); a :class:`engine.ground.TypeIndex` is built
+        Type queries (a :class:`kb.graph.SignGraph`); one is built
         when None.
 
     Examples
@@ -917,7 +917,7 @@ def expand(
             Activated(f"{action.actor} {action.action}", None, action.action, action.bindings, 0),
             Activated("message", message, action.action, action.bindings, 1),
         )
-    queries = types if types is not None else TypeIndex.of(kb)
+    queries = types if types is not None else type_queries(kb)
     result: list[Activated] = []
 
     def holds(candidate: Meaning, bindings: Mapping[str, str]) -> bool:

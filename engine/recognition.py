@@ -51,7 +51,7 @@ from kb import (
     SignLink,
     World,
 )
-from engine.ground import TypeIndex, TypeQueries
+from engine.ground import TypeQueries, type_queries
 from engine.trace import Trace
 
 InputFeature = Point | SignLink | Literal | Polygon | Circle
@@ -162,7 +162,7 @@ class Recognizer:
     """
 
     def __init__(self, source: KnowledgeBase | World, *, types: TypeQueries | None = None) -> None:
-        self.types: TypeQueries = types if types is not None else TypeIndex.of(source)
+        self.types: TypeQueries = types if types is not None else type_queries(source)
         self.signs = {sign.name: sign for sign in source.signs}
         self._columns: dict[tuple[str, int], int] = {}
         self._mentioned_by: dict[str, list[ColumnRef]] = {}

@@ -12,7 +12,7 @@ from engine.ground import (
     OWN,
     GroundAction,
     Grounder,
-    TypeIndex,
+    type_queries,
     ground_for_goal,
     key_matches,
 )
@@ -36,7 +36,7 @@ PLACES = {"place X1", "place X4", "place X5", "place X6", "place Y3"}
 
 
 def test_type_index_follows_isa_and_image_links(kb_a1: KnowledgeBase) -> None:
-    types = TypeIndex.of(kb_a1)
+    types = type_queries(kb_a1)
     assert types.has_type("obstacle 1", "obstacle")
     assert types.has_type("obstacle 1", "ot1") and types.has_type("obstacle 1", "obstacle_type")
     assert types.has_type("obstacle 1", "place")  # its image links to "place X6"

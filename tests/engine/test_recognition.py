@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from engine.ground import TypeIndex
+from engine.ground import type_queries
 from engine.recognition import (
     Recognition,
     Recognizer,
@@ -132,7 +132,7 @@ def test_bad_arguments_are_rejected(kb_a1: KnowledgeBase) -> None:
 
 def test_best_can_use_a_graph_for_types(kb_a1: KnowledgeBase) -> None:
     recognition = recognize_obstacle(kb_a1, GAP_CELLS, "ot1")
-    assert recognition.best("obstacle", graph=TypeIndex.of(kb_a1)) == "obstacle 2"
+    assert recognition.best("obstacle", graph=type_queries(kb_a1)) == "obstacle 2"
     assert Recognition((), ()).best() is None
 
 
