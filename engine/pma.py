@@ -38,13 +38,11 @@ Examples
 
 from __future__ import annotations
 
-import gc
 import heapq
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from kb import (
@@ -59,6 +57,7 @@ from kb import (
     Variable,
     format_event,
 )
+from kb.gcpause import collector_paused
 from kb.situations import quote_name
 from engine.ground import (
     OWN,
@@ -599,23 +598,6 @@ def _situation_data(state: Iterable[Event]) -> list[list[str]]:
     return sorted(sorted(e) for e in state)
 
 
-@contextmanager
-def _collector_paused() -> Iterator[None]:
-    """Pause the cyclic garbage collector for one search, restoring its state afterwards.
-
-    A search allocates many small acyclic objects (freed by reference counting); in a process
-    that holds a large heap (grids, paths, traces), the collections they trigger would scan that
-    heap again and again and dominate the planning time.
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
 class Planner:
     """The PMA planner of one agent, kept across runs so that grounding work is reused.
 
@@ -668,7 +650,7 @@ class Planner:
         iteration: int = 1,
     ) -> PMAResult:
         """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`)."""
-        with _collector_paused():
+        with collector_paused():
             return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration)
 
     def _plan(

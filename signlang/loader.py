@@ -20,7 +20,7 @@ from pathlib import Path
 
 import kb
 from signlang import ast
-from signlang._gc import collector_paused
+from kb.gcpause import collector_paused
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError
 from signlang.parser import parse

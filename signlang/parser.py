@@ -33,7 +33,7 @@ from lark.utils import TextSlice
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from signlang import ast
-from signlang._gc import collector_paused
+from kb.gcpause import collector_paused
 from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")

@@ -8,7 +8,7 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("module", ["kb.graph", "kb.serialize", "kb.model", "kb.situations"])
+@pytest.mark.parametrize("module", ["kb.graph", "kb.serialize", "kb.model", "kb.situations", "kb.gcpause"])
 def test_docstring_examples(module: str) -> None:
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
