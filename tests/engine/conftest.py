@@ -32,29 +32,7 @@ from kb import (
     situation,
 )
 
-X6 = Polygon(((16, 5), (17, 5), (17, 11), (16, 11)))
-Y3 = Polygon(((30, 16), (32, 16), (32, 24), (30, 24)))
-
-
-def _v(name: str) -> Variable:
-    return Variable(name)
-
-
-MOVE = Significance(
-    "move",
-    (Parameter("a", "agent"), Parameter("from", "place"), Parameter("to", "place")),
-    CausalMatrix(((_v("a"), _v("from")),), ((_v("a"), _v("to")),), procedural=True),
-)
-DESTROY = Significance(
-    "destroy",
-    (Parameter("a", "agent"), Parameter("o", "obstacle"), Parameter("p", "place")),
-    CausalMatrix(
-        ((_v("a"), _v("p")), (_v("o"), _v("p"))),
-        ((_v("a"), _v("p")), (_v("o"), SignLink("empty"))),
-        procedural=True,
-    ),
-)
-
+from casestudy import DESTROY, MOVE, X6, Y3
 
 def _place(name: str, geometry: object) -> Sign:
     return Sign(name, isa=("place",), image=(CausalMatrix(((geometry,),)),))

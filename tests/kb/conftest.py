@@ -33,31 +33,9 @@ from kb.model import (
 )
 from kb.situations import event
 
-X6 = Polygon(((16, 5), (17, 5), (17, 11), (16, 11)))
-Y3 = Polygon(((30, 16), (32, 16), (32, 24), (30, 24)))
-WALLS = (
-    Polygon(((0, 16), (17, 16), (17, 17), (0, 17))),
-    Polygon(((16, 0), (17, 0), (17, 5), (16, 5))),
-    Polygon(((16, 11), (17, 11), (17, 16), (16, 16))),
-    Polygon(((30, 0), (32, 0), (32, 16), (30, 16))),
-    Polygon(((30, 24), (32, 24), (32, 40), (30, 40))),
-)
+from casestudy import DESTROY, MOVE, WALLS, X6, Y3
 
 V = Variable
-MOVE_SIGNIFICANCE = Significance(
-    "move",
-    (Parameter("a", "agent"), Parameter("from", "place"), Parameter("to", "place")),
-    CausalMatrix(((V("a"), V("from")),), ((V("a"), V("to")),), procedural=True),
-)
-DESTROY_SIGNIFICANCE = Significance(
-    "destroy",
-    (Parameter("a", "agent"), Parameter("o", "obstacle"), Parameter("p", "place")),
-    CausalMatrix(
-        ((V("a"), V("p")), (V("o"), V("p"))),
-        ((V("a"), V("p")), (V("o"), SignLink("empty"))),
-        procedural=True,
-    ),
-)
 A1_MOVE = Meaning("A1", "move", operator=Operator("path", "lian", (("alpha", 30), ("delta", 4))))
 A2_MOVE = Meaning("A2", "move", operator=Operator("path", "lian", (("alpha", 45), ("delta", 4))))
 A2_DESTROY = Meaning(
@@ -102,23 +80,23 @@ def make_world() -> World:
         _located("place Y3", "place", geometry=Y3),
         _obstacle("obstacle 1", "place X6"),
         _obstacle("obstacle 2", "place Y3"),
-        Sign("move", significance=(MOVE_SIGNIFICANCE,)),
-        Sign("destroy", significance=(DESTROY_SIGNIFICANCE,)),
-        Sign("move 1", significance=(Significance("move 1", MOVE_SIGNIFICANCE.parameters, MOVE_SIGNIFICANCE.matrix),)),
-        Sign("move 3", significance=(Significance("move 3", MOVE_SIGNIFICANCE.parameters, MOVE_SIGNIFICANCE.matrix),)),
+        Sign("move", significance=(MOVE,)),
+        Sign("destroy", significance=(DESTROY,)),
+        Sign("move 1", significance=(Significance("move 1", MOVE.parameters, MOVE.matrix),)),
+        Sign("move 3", significance=(Significance("move 3", MOVE.parameters, MOVE.matrix),)),
         Sign("A1", isa=("agent",)),
         Sign("A2", isa=("agent",)),
     )
     a1_specific = (
         Sign("I", isa=("A1",)),
-        Sign("move", significance=(MOVE_SIGNIFICANCE,), meanings=(A1_MOVE,)),
+        Sign("move", significance=(MOVE,), meanings=(A1_MOVE,)),
         Sign("move 1", significance=common[15].significance, meanings=(A1_MOVE_1,)),
         Sign("move 3", significance=common[16].significance, meanings=(A1_MOVE_3,)),
     )
     a2_specific = (
         Sign("I", isa=("A2",)),
-        Sign("move", significance=(MOVE_SIGNIFICANCE,), meanings=(A2_MOVE,)),
-        Sign("destroy", significance=(DESTROY_SIGNIFICANCE,), meanings=(A2_DESTROY,)),
+        Sign("move", significance=(MOVE,), meanings=(A2_MOVE,)),
+        Sign("destroy", significance=(DESTROY,), meanings=(A2_DESTROY,)),
     )
     agents = (
         AgentSpec("A1", "place X4", (5.0, 8.0),

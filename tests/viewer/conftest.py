@@ -31,16 +31,7 @@ from kb.model import (
     WorkspaceSpec,
 )
 
-X6 = Polygon(((16, 5), (17, 5), (17, 11), (16, 11)))
-Y3 = Polygon(((30, 16), (32, 16), (32, 24), (30, 24)))
-WALLS = (
-    Polygon(((0, 16), (17, 16), (17, 17), (0, 17))),
-    Polygon(((16, 0), (17, 0), (17, 5), (16, 5))),
-    Polygon(((16, 11), (17, 11), (17, 16), (16, 16))),
-    Polygon(((30, 0), (32, 0), (32, 16), (30, 16))),
-    Polygon(((30, 24), (32, 24), (32, 40), (30, 40))),
-)
-
+from casestudy import DESTROY, MOVE, WALLS, X6, Y3
 
 def _image(*columns: tuple) -> tuple[CausalMatrix, ...]:
     return (CausalMatrix(tuple(tuple(c) for c in columns)),)
@@ -51,11 +42,7 @@ def make_world() -> World:
     move = Sign(
         "move",
         significance=(
-            Significance(
-                "move",
-                (Parameter("a", "agent"), Parameter("from", "place"), Parameter("to", "place")),
-                CausalMatrix(((v("a"), v("from")),), ((v("a"), v("to")),), procedural=True),
-            ),
+            MOVE,
         ),
         meanings=(
             Meaning("A1", "move", operator=Operator("path", "lian", (("alpha", 30), ("delta", 4)))),
@@ -65,15 +52,7 @@ def make_world() -> World:
     destroy = Sign(
         "destroy",
         significance=(
-            Significance(
-                "destroy",
-                (Parameter("a", "agent"), Parameter("o", "obstacle"), Parameter("p", "place")),
-                CausalMatrix(
-                    ((v("a"), v("p")), (v("o"), v("p"))),
-                    ((v("a"), v("p")), (v("o"), SignLink("empty"))),
-                    procedural=True,
-                ),
-            ),
+            DESTROY,
         ),
         meanings=(
             Meaning(
