@@ -373,6 +373,41 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, 
     return status, cells, expansions, generated
 
 
+@njit(cache=True)
+def reaches_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray) -> bool:
+    """Whether a cell of ``mask`` is 4-connected to the start through free cells.
+
+    The searches move to the 8 neighbours without cutting corners, and a diagonal step is allowed
+    only when both cells beside it are free: their reachable cells are exactly the start's
+    4-connected region. A flood fill answers "blocked" far cheaper than exhausting a search.
+    """
+    h, w = blocked.shape
+    seen = np.zeros(h * w, np.bool_)
+    stack = np.empty(h * w, np.int64)
+    top = 0
+    stack[top] = sy * w + sx
+    top += 1
+    seen[sy * w + sx] = True
+    while top > 0:
+        top -= 1
+        c = stack[top]
+        x = c % w
+        y = c // w
+        if mask[y, x]:
+            return True
+        for k in range(4):
+            nx = x + (1 if k == 0 else -1 if k == 1 else 0)
+            ny = y + (1 if k == 2 else -1 if k == 3 else 0)
+            if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
+                continue
+            m = ny * w + nx
+            if not seen[m]:
+                seen[m] = True
+                stack[top] = m
+                top += 1
+    return False
+
+
 def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_angle: bool, los: str,
                     step_limit: Any, algorithm: str, goal_offset: Any = (0.0, 0.0)) -> PathResult:
     """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`."""
@@ -390,7 +425,11 @@ def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_a
         free = ~tiny
         tiny.setflags(write=problem.grid.flags.writeable)
         cell_search_kernel(tiny, 0, 0, free, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
+        reaches_kernel(tiny, 0, 0, free)
     t0 = clock()
+    if not reaches_kernel(problem.grid, problem.start[0], problem.start[1], problem.mask):
+        return failure("blocked", algorithm, "no path: the goal area is not reachable from the start", 0, 0,
+                       clock() - t0)
     status, cells, expansions, generated = cell_search_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
         problem.goal.center[1], float(problem.goal.reach), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
