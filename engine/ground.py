@@ -37,7 +37,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Hashable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Protocol
@@ -299,6 +299,27 @@ class Candidate:
     helper: str | None
 
 
+@dataclass(frozen=True)
+class _StartMemo:
+    """A memoised result that depended on the start only through which of the unachievable
+    facts ``tested`` it holds (``present``): such a fact can only be true if it is true at the
+    start, so bindings needing it are pruned exactly when it is absent."""
+
+    tested: frozenset[Event]
+    present: frozenset[Event] | None  # None: computed without a start (nothing pruned)
+    value: tuple
+
+    @classmethod
+    def of(cls, start: Situation | None, tested: set[Event], value: tuple) -> _StartMemo:
+        present = None if start is None else frozenset(f for f in tested if f in start)
+        return cls(frozenset(tested), present, value)
+
+    def valid_for(self, start: Situation | None) -> bool:
+        if start is None or self.present is None:
+            return start is None and self.present is None
+        return all((fact in start) == (fact in self.present) for fact in self.tested)
+
+
 class Grounder:
     """Grounds the actions of one agent's knowledge base, lazily and with memoised matching.
 
@@ -373,10 +394,12 @@ class Grounder:
                     self._free.append((t, c))
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
-        self._candidates: dict[tuple, tuple[tuple[Candidate, int], ...]] = {}
+        # Start-dependent results, one per event: valid for any start that agrees with the one
+        # they were computed for on the unachievable facts the computation asked about.
+        self._candidates: dict[Event, _StartMemo] = {}
+        self._effects: dict[tuple[Event, Hashable], _StartMemo] = {}
         self._type_cache: dict[tuple[str, str], bool] = {}
         self._meanings_of: dict[int, tuple[Meaning, ...]] = {}
-        self._cached_start: Situation | None = None
         self._domain_sets: dict[str, frozenset[str]] = {}
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
@@ -703,49 +726,52 @@ class Grounder:
             Candidate(c.action, coverage, c.mode, c.meaning, c.helper) for _, c, coverage in ranked
         ]
 
-    def forget_other_starts(self, start: Situation | None) -> None:
-        """Drop memoised candidates computed for other start situations (bounded memory)."""
-        if start != self._cached_start:
-            self._candidates = {}
-            self._cached_start = start
-
     def candidates_for(
         self, fact: Event, start: Situation | None = None
     ) -> tuple[tuple[Candidate, int], ...]:
         """Feasible ground actions with ``fact`` among their effects, with how many of their
-        conditions do not hold in ``start`` (memoised; ``coverage`` is left 0)."""
-        key = (fact, start)
-        cached = self._candidates.get(key)
-        if cached is not None:
-            return cached
+        conditions do not hold in ``start`` (memoised across starts; ``coverage`` is left 0)."""
+        memo = self._candidates.get(fact)
+        if memo is None or not memo.valid_for(start):
+            tested: set[Event] = set()
+            found: dict[tuple, Candidate] = {}
+            for t, _, binding in self.matches(fact):
+                for candidate in self._complete(self.templates[t], dict(binding), start, tested=tested):
+                    found.setdefault((candidate.action.key, candidate.action.pre), candidate)
+            memo = _StartMemo.of(start, tested, tuple(found.values()))
+            self._candidates[fact] = memo
         state = start if start is not None else frozenset()
-        found: dict[tuple, tuple[Candidate, int]] = {}
-        for t, _, binding in self.matches(fact):
-            for candidate in self._complete(self.templates[t], dict(binding), start):
-                action = candidate.action
-                found.setdefault((action.key, action.pre), (candidate, len(action.pre - state)))
-        result = tuple(found.values())
-        self._candidates[key] = result
-        return result
+        return tuple((candidate, len(candidate.action.pre - state)) for candidate in memo.value)
 
     def effects_for(
         self,
         fact: Event,
         start: Situation | None = None,
         usable: Callable[[tuple], bool] | None = None,
+        *,
+        usable_key: Hashable = None,
     ) -> tuple[frozenset[Event], ...]:
         """The distinct effect sets of the feasible ground actions with ``fact`` among their
         effects. ``usable`` filters by ground-action key; it is also asked about partial keys
         (the bindings so far) and must answer False only when every completion is unusable.
         Cheaper than :meth:`candidates_for`: per binding of the effect variables, one completion
-        of the others is enough."""
+        of the others is enough. Memoised when ``usable`` is None or ``usable_key`` names it (a
+        hashable value equal for equal filters, e.g. the excluded keys)."""
+        key = (fact, usable_key)
+        memo = self._effects.get(key) if usable is None or usable_key is not None else None
+        if memo is not None and memo.valid_for(start):
+            return memo.value
+        tested: set[Event] = set()
         found: dict[frozenset[Event], None] = {}
         for t, _, binding in self.matches(fact):
             for candidate in self._complete(
-                self.templates[t], dict(binding), start, usable=usable, one_per_effects=True
+                self.templates[t], dict(binding), start, usable=usable, one_per_effects=True, tested=tested
             ):
                 found.setdefault(candidate.action.add, None)
-        return tuple(found)
+        result = tuple(found)
+        if usable is None or usable_key is not None:
+            self._effects[key] = _StartMemo.of(start, tested, result)
+        return result
 
     def _complete(
         self,
@@ -755,11 +781,13 @@ class Grounder:
         *,
         usable: Callable[[tuple], bool] | None = None,
         one_per_effects: bool = False,
+        tested: set[Event] | None = None,
     ) -> list[Candidate]:
         """Bind the remaining variables (typed candidates), checking conditions as they ground.
 
         Effect variables are bound first; with ``one_per_effects`` the other variables stop at
-        the first completion that gives a (usable) candidate.
+        the first completion that gives a (usable) candidate. The unachievable conditions whose
+        presence in ``start`` was asked go into ``tested`` (they are all the result depends on).
         """
         results: list[Candidate] = []
         variables = template.binding_order
@@ -788,7 +816,7 @@ class Grounder:
             for value in self._domain_of(template, variable):
                 binding[variable] = value
                 if start is None or self._conditions_possible(
-                    template, binding, variable, start, actor
+                    template, binding, variable, start, actor, tested
                 ):
                     found = step(i + 1) or found
                 del binding[variable]
@@ -833,14 +861,18 @@ class Grounder:
         variable: str,
         start: Situation,
         actor: str | None,
+        tested: set[Event] | None,
     ) -> bool:
         for column in template.conditions:
             if variable in column.variables and column.bound_in(binding):
                 fact = column.ground(binding)
                 if actor is not None and actor != self.kb.agent and actor in fact:
                     continue
-                if fact not in start and not self.achievable(fact):
-                    return False
+                if not self.achievable(fact):
+                    if tested is not None:
+                        tested.add(fact)
+                    if fact not in start:
+                        return False
         return True
 
     def _candidate(

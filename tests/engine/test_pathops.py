@@ -110,7 +110,10 @@ def test_the_angle_ladder_relaxes_a_too_strict_limit() -> None:
 @given(st.floats(0, 10), st.floats(0, 10), st.floats(0.1, 5), st.floats(0, 20), st.floats(0, 20))
 def test_target_containment_matches_geometry(x: float, y: float, r: float, px: float, py: float) -> None:
     circle = Target.of_geometry("c", Circle(x, y, r))
-    assert circle.contains((px, py), 0.0) == (((px - x) ** 2 + (py - y) ** 2) ** 0.5 <= r)
+    distance = ((px - x) ** 2 + (py - y) ** 2) ** 0.5
+    # on the rim itself, two roundings of the same distance may disagree: not a containment question
+    if abs(distance - r) > 1e-9:
+        assert circle.contains((px, py), 0.0) == (distance <= r)
     square = Target.of_geometry("s", Polygon(((x, y), (x + r, y), (x + r, y + r), (x, y + r))))
     inside = shapely.box(x, y, x + r, y + r).distance(shapely.Point(px, py)) <= 0.5
     assert square.contains((px, py), 0.5) == inside
