@@ -19,7 +19,6 @@ import os
 import re
 import sys
 from functools import lru_cache
-from operator import itemgetter
 from pathlib import Path
 from collections.abc import Iterator
 from typing import Any
@@ -27,7 +26,7 @@ from typing import Any
 import lark
 from lark import Lark, Token, Transformer
 from lark.lexer import Lexer
-from lark.parse_tree_builder import ExpandSingleChild
+from lark.parse_tree_builder import ChildFilter, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift as _SHIFT
 from lark.utils import TextSlice
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
@@ -66,7 +65,7 @@ def _escaped(match: re.Match[str]) -> str:
 
 
 def _number(token: str) -> int | float:
-    return int(token) if _INTEGER.match(token) else float(token)
+    return int(token) if token.isdecimal() or _INTEGER.match(token) else float(token)
 
 
 def _pos(token: Token, end: Token | None = None) -> dict[str, int]:
@@ -84,6 +83,28 @@ def _node_pos(node: ast.Node) -> dict[str, int]:
 def _value(value: Any) -> ast.Value:
     """A ``value`` of a setting or an argument: numbers arrive as :class:`ast.Num` nodes."""
     return value.value if isinstance(value, ast.Num) else value
+
+
+def _name_leaf(value: str, kind: str, line: int, column: int) -> ast.Name:
+    return ast.Name(
+        _unquote(value) if kind == "STRING" else value, line=line, column=column, end_line=line
+    )
+
+
+def _variable_leaf(value: str, kind: str, line: int, column: int) -> ast.Var:
+    return ast.Var(value[1:], line=line, column=column, end_line=line)
+
+
+def _number_leaf(value: str, kind: str, line: int, column: int) -> ast.Num:
+    return ast.Num(_number(value), line=line, column=column, end_line=line)
+
+
+def _text_leaf(value: str, kind: str, line: int, column: int) -> ast.Text:
+    return ast.Text(_unquote(value), line=line, column=column, end_line=line)
+
+
+# Rules of one terminal whose node the fast parser builds from the token's text and position.
+_LEAVES = {"name": _name_leaf, "variable": _variable_leaf, "number": _number_leaf, "text": _text_leaf}
 
 
 class _Isa(tuple):
@@ -113,23 +134,22 @@ class ToAst(Transformer):
     once per reduction, so every call layer saved counts.
     """
 
-    # ---- features
+    # ---- features (the fast parser calls the leaf builders below directly, without a token)
     def name(self, c: list[Any]) -> ast.Name:
         token = c[0]
-        value = _unquote(token) if token.type == "STRING" else str(token)
-        return ast.Name(value, line=token.line, column=token.column, end_line=token.line)
+        return _name_leaf(str(token), token.type, token.line, token.column)
 
     def variable(self, c: list[Any]) -> ast.Var:
         token = c[0]
-        return ast.Var(token[1:], line=token.line, column=token.column, end_line=token.line)
+        return _variable_leaf(str(token), token.type, token.line, token.column)
 
     def number(self, c: list[Any]) -> ast.Num:
         token = c[0]
-        return ast.Num(_number(token), line=token.line, column=token.column, end_line=token.line)
+        return _number_leaf(str(token), token.type, token.line, token.column)
 
     def text(self, c: list[Any]) -> ast.Text:
         token = c[0]
-        return ast.Text(_unquote(token), line=token.line, column=token.column, end_line=token.line)
+        return _text_leaf(str(token), token.type, token.line, token.column)
 
     def point(self, c: list[Any]) -> ast.PointG:
         kw, x, y = c
@@ -565,30 +585,140 @@ class _Token(str):
     __slots__ = ("type", "line", "column", "end_line")
 
 
+def _children(
+    include: list[tuple[int, bool, int]], append_none: int, expand1: bool, builder: Any
+) -> Any:
+    """A reduction that shapes its children as lark's child filter does, then builds the node.
+
+    ``include``: (index among the popped values, inline it (a ``_rule``'s list), placeholders
+    to insert before it); ``append_none`` placeholders go at the end; ``expand1``: a ``?rule``
+    with a single child is that child.
+    """
+
+    def reduce(children: list[Any]) -> Any:
+        filtered: list[Any] = []
+        for index, inline, nones in include:
+            if nones:
+                filtered += [None] * nones
+            if inline:
+                filtered += children[index]
+            else:
+                filtered.append(children[index])
+        if append_none:
+            filtered += [None] * append_none
+        if expand1 and len(filtered) == 1:
+            return filtered[0]
+        return builder(filtered)
+
+    return reduce
+
+
+_APPEND = object()  # reduction marker: `_rule: _rule item` appends the item to the list in place
+
+
+class _Leaf(tuple):
+    """Shift action of a token whose state only reduces it to a leaf node (``name: NAME``):
+    ``(builder, state after the reductions, actions of the state the token was shifted to,
+    callbacks of the single-child reductions that follow)``."""
+
+
 @lru_cache(maxsize=1)
-def _tables() -> tuple[Any, Any, Any, Any]:
-    """Lark's LALR tables and rule callbacks (the transformer, child filters, placeholders)."""
+def _tables() -> tuple[Any, int, int, frozenset[str]]:
+    """Lark's LALR tables and rule callbacks, laid out for :func:`_fast_parse`.
+
+    Per state, a dict from a terminal or rule name to the next state (shift, goto), to a
+    reduction ``(callback, symbols popped, values popped, rule name)``, or to a :class:`_Leaf`.
+    Tokens that every rule filters out (anonymous punctuation such as ``(`` and ``,``) get no
+    value on the value stack, so they are never built; each reduction shapes its children
+    exactly as lark's child filter (placeholders for ``[optional]`` parts, ``_rule`` lists
+    inlined) and calls the same transformer method. A token shifted into a state whose only
+    action is one reduction of that token alone (a *default reduction*: ``name: NAME``) is
+    reduced at once, and so are the single-child reductions that follow in the same way (``?feature:
+    name``): a valid input takes these reductions whatever comes next, and an invalid one is
+    still rejected at the next token. The last item is the set of terminals that get a value.
+    """
     lark = _parser()
     parser = lark.parser.parser.parser  # frontend -> LALR_Parser -> _Parser
     table = parser.parse_table
-    # Plain-str keys (lark's are partly Token objects, whose __eq__ is slow) and, for reductions,
-    # (callback, length of the right-hand side, name of the left-hand side).
-    callbacks = dict(parser.callbacks)
-    for rule, callback in callbacks.items():
-        # `?rule: one_symbol`: lark's wrapper returns the only child; a C itemgetter does too.
-        if (
-            isinstance(callback, ExpandSingleChild) and rule.alias is None
-            and len(rule.expansion) == 1 and not getattr(rule.expansion[0], "filter_out", False)
-        ):
-            callbacks[rule] = itemgetter(0)
-    states: dict[Any, dict[str, tuple[bool, Any]]] = {}
-    for state, actions in table.states.items():
+    transformer = lark.options.transformer
+    shaped: dict[Any, tuple[list[tuple[int, bool, int]], int, bool, Any]] = {}
+    pushed: set[str] = set()
+    for rule, callback in parser.callbacks.items():
+        include = [(i, False, 0) for i in range(len(rule.expansion))]
+        append_none = 0
+        if isinstance(callback, ChildFilter):
+            include = [(i, inline, nones[0] if nones else 0) for i, inline, *nones in callback.to_include]
+            append_none = getattr(callback, "append_none", 0)
+            callback = callback.node_builder
+        expand1 = isinstance(callback, ExpandSingleChild)
+        if expand1:
+            callback = callback.node_builder
+        name = rule.origin.name
+        if name.startswith("_") and not hasattr(transformer, name):
+            callback = None  # an inlined rule: its value is the list of its children
+        shaped[rule] = (include, append_none, expand1, callback)
+        pushed.update(rule.expansion[i].name for i, _, _ in include if rule.expansion[i].is_term)
+    reductions = {}
+    for rule, (include, append_none, expand1, builder) in shaped.items():
+        # Where each symbol's value is on the value stack (terminals without a value have none).
+        slots = [i for i, s in enumerate(rule.expansion) if not s.is_term or s.name in pushed]
+        where = {i: j for j, i in enumerate(slots)}
+        include = [(where[i], inline, nones) for i, inline, nones in include]
+        count = len(slots)
+        plain = include == [(j, False, 0) for j in range(count)] and not append_none
+        if plain and expand1 and count == 1:
+            callback = None  # `?rule: one_symbol`: the value stays as it is
+        elif plain and builder is not None:
+            callback = builder  # the popped values are the children
+        elif builder is None and include == [(0, True, 0), (1, False, 0)] and not append_none:
+            callback = _APPEND
+        elif plain and builder is None:
+            callback = list
+        else:
+            callback = _children(include, append_none, expand1, builder if builder is not None else list)
+        reductions[rule] = (callback, len(rule.expansion), count, str(rule.origin.name))
+    raw = table.states
+
+    def default_reduction(state: Any) -> Any:
+        """The rule of a one-symbol default reduction in ``state``, else None."""
+        actions = {arg for action, arg in raw[state].values() if action is not _SHIFT}
+        if len(actions) != 1 or len(actions) != len({id(a) for _, a in raw[state].values()}):
+            return None
+        (rule,) = actions
+        return rule if len(rule.expansion) == 1 else None
+
+    states: dict[int, dict[str, Any]] = {}
+    for state, actions in raw.items():
         states[state] = {
-            str(symbol): (True, arg) if action is _SHIFT
-            else (False, (callbacks[arg], len(arg.expansion), str(arg.origin.name)))
+            str(symbol): arg if action is _SHIFT else reductions[arg]
             for symbol, (action, arg) in actions.items()
         }
-    return states, table.start_states["start"], table.end_states["start"], None
+    for state, actions in raw.items():
+        for symbol, (action, target) in actions.items():
+            if action is not _SHIFT or not symbol.isupper() or str(symbol) not in pushed:
+                continue
+            rule = default_reduction(target)
+            if rule is None or not rule.expansion[0].is_term or reductions[rule][2] != 1:
+                continue
+            method = rule.alias or rule.options.template_source or rule.origin.name
+            leaf = _LEAVES.get(method)
+            builder = getattr(shaped[rule][3], "__func__", None)
+            if leaf is None or builder is None or builder is not getattr(ToAst, method):
+                continue  # only ToAst's own leaf methods are known to equal their builders
+            goto = raw[state][rule.origin.name][1]
+            then = []
+            while (follow := default_reduction(goto)) is not None and not follow.expansion[0].is_term:
+                callback = reductions[follow][0]
+                if callback is _APPEND or reductions[follow][2] != 1:
+                    break
+                if callback is not None:
+                    then.append(callback)
+                goto = raw[state][follow.origin.name][1]
+            states[state][str(symbol)] = _Leaf((leaf, goto, states[target], tuple(then)))
+    layout: Any = states
+    if sorted(states) == list(range(len(states))):
+        layout = [states[i] for i in range(len(states))]  # a list is indexed faster than a dict
+    return layout, table.start_states["start"], table.end_states["start"], frozenset(pushed)
 
 
 def _fast_parse(
@@ -597,67 +727,106 @@ def _fast_parse(
     """The statements of ``text``, by a fused scanner + LALR loop over lark's own tables.
 
     Same tokens (:class:`SignLexer`), same tables and callbacks as the lark parser, without the
-    per-token generator, token class and parser-state overhead (about twice as fast). Returns None
-    at the first syntax problem: the lark parser then re-parses to produce its exact error.
+    per-token generator, token class and parser-state overhead. Punctuation that no rule keeps
+    is never made into a token, leaves (names, numbers, variables) are built straight from the
+    text, and positions are counted only for the tokens that are kept. Returns None at the first
+    syntax problem: the lark parser then re-parses to produce its exact error.
     """
-    states, start_state, end_state, _ = _tables()
+    states, start_state, end_state, pushed = _tables()
     lexer = _parser().parser.lexer
-    match, keywords, rest = lexer.scanner.match, lexer.keywords, lexer.rest.match
+    keywords, rest = lexer.keywords, lexer.rest.match
     stack = [start_state]
     values: list[Any] = []
-    pos, end = start, len(text) if end is None else end
+    end = len(text) if end is None else end
+    pos = counted = start
     line_start = text.rfind("\n", 0, start) + 1
     new = str.__new__
-    while True:
-        if pos < end:
-            found = match(text, pos, end)
-            if found is None:
-                if rest(text, pos, end).end() != end:
-                    return None
-                pos = end
-                continue
-            kind = found.lastgroup
-            begin, stop = found.span(kind)
-            if begin > pos:
-                newlines = text.count("\n", pos, begin)
-                if newlines:
-                    line += newlines
-                    line_start = text.rfind("\n", pos, begin) + 1
-            pos = begin
-            token = new(_Token, found.group(kind))
+    count = text.count
+    # The actions of the state the last token was shifted to: keywords are recognised there,
+    # as by lark's contextual lexer (a leaf's reductions have moved the stack on since).
+    lexed = states[start_state]
+    for found in lexer.scanner.finditer(text, start, end):
+        if found.start() != pos:
+            return None  # a character no token matches
+        kind = found.lastgroup
+        begin, pos = found.span(kind)
+        value = None
+        if kind in pushed:
+            value = text[begin:pos]
             if kind == "NAME":
-                keyword = keywords.get(token)
-                if keyword is not None and keyword in states[stack[-1]]:
+                keyword = keywords.get(value)
+                if keyword is not None and keyword in lexed:
                     kind = keyword
-            token.type, token.line, token.end_line = kind, line, line
-            token.column = pos - line_start + 1
-            pos = stop
-        else:
-            kind, token = "$END", None
+            newlines = count("\n", counted, begin)
+            if newlines:
+                line += newlines
+                line_start = text.rfind("\n", counted, begin) + 1
+            counted = begin
+        actions = states[stack[-1]]
         while True:
-            action = states[stack[-1]].get(kind)
+            action = actions.get(kind)
             if action is None:
                 return None
-            shift, arg = action
-            if shift:
-                if token is None:
-                    return None
-                stack.append(arg)
-                values.append(token)
+            cls = action.__class__
+            if cls is tuple:  # reduce
+                callback, size, popped, origin = action
+                if size:
+                    del stack[-size:]
+                if callback is None:
+                    pass  # the value stays
+                elif callback is _APPEND:
+                    item = values.pop()
+                    values[-1].append(item)
+                elif popped:
+                    children = values[-popped:]
+                    del values[-popped:]
+                    values.append(callback(children))
+                else:
+                    values.append(callback([]))
+                actions = states[stack[-1]]
+                stack.append(actions[origin])
+                actions = states[stack[-1]]
+            elif cls is int:  # shift
+                stack.append(action)
+                lexed = states[action]
+                if value is not None:
+                    token = new(_Token, value)
+                    token.type, token.line, token.end_line = kind, line, line
+                    token.column = begin - line_start + 1
+                    values.append(token)
                 break
-            callback, size, origin = arg
-            if size:
-                children = values[-size:]
-                del stack[-size:]
-                del values[-size:]
-            else:
-                children = []
-            value = callback(children)
-            goto = states[stack[-1]][origin][1]
-            stack.append(goto)
-            values.append(value)
-            if token is None and goto == end_state:
-                return values[-1]
+            else:  # shift a leaf and reduce it
+                leaf, goto, lexed, then = action
+                node = leaf(value, kind, line, begin - line_start + 1)
+                for callback in then:
+                    node = callback([node])
+                stack.append(goto)
+                values.append(node)
+                break
+    if pos != end and rest(text, pos, end).end() != end:
+        return None
+    while True:
+        action = states[stack[-1]].get("$END")
+        if action is None or action.__class__ is not tuple:
+            return None
+        callback, size, popped, origin = action
+        if size:
+            del stack[-size:]
+        if callback is None:
+            pass
+        elif callback is _APPEND:
+            item = values.pop()
+            values[-1].append(item)
+        elif popped:
+            children = values[-popped:]
+            del values[-popped:]
+            values.append(callback(children))
+        else:
+            values.append(callback([]))
+        goto = states[stack[-1]][origin]
+        stack.append(goto)
+        if goto == end_state:
+            return values[-1]
 
 
 def _parse_statements(
