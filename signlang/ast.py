@@ -1,6 +1,7 @@
 """The abstract syntax of ``.sign`` files: frozen dataclasses that carry source positions.
 
-Positions (``line``, ``column``, ``end_line``; 1-based, 0 when unknown) are excluded from ``==``,
+Nodes have slots (a parse makes about ten nodes per line of input: slots keep them small and
+quick to make). Positions (``line``, ``column``, ``end_line``; 1-based, 0 when unknown) are excluded from ``==``,
 so two modules are equal when they say the same thing however they are laid out; that is what
 ``parse(fmt(module)) == module`` means. Comments are kept on the :class:`Module` (also outside
 equality) for the pretty-printer.
@@ -13,14 +14,15 @@ True
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Union
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from typing import Any, TypeVar, Union
 
 Number = Union[int, float]
 Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Node:
     """Base of every node: where it starts (and, for blocks, the line of its closing brace)."""
 
@@ -32,46 +34,46 @@ class Node:
 # ---- features ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Name(Node):
     """A sign name, written bare (``place``) or quoted (``"place X1"``)."""
 
     value: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Var(Node):
     """A variable ``?name`` (stored without the ``?``)."""
 
     name: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Num(Node):
     value: Number
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Text(Node):
     """A string literal feature, written in single quotes (double quotes are sign names)."""
 
     value: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PointG(Node):
     x: Number
     y: Number
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class CircleG(Node):
     x: Number
     y: Number
     radius: Number
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PolygonG(Node):
     vertices: tuple[tuple[Number, Number], ...]
 
@@ -83,7 +85,7 @@ Columns = tuple[tuple[Feature, ...], ...]
 # ---- signs ---------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Param(Node):
     """A declared variable ``?name`` or ``?name: type``."""
 
@@ -91,7 +93,7 @@ class Param(Node):
     type: Name | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Constraint(Node):
     """``?variable : type`` in a ``where`` clause."""
 
@@ -99,12 +101,12 @@ class Constraint(Node):
     type: Name
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Image(Node):
     columns: Columns
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SignificanceDecl(Node):
     params: tuple[Param, ...]
     conditions: Columns
@@ -116,7 +118,7 @@ class SignificanceDecl(Node):
 SignItem = Union[Image, SignificanceDecl]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SignDecl(Node):
     name: Name
     isa: tuple[Name, ...] = ()
@@ -126,28 +128,28 @@ class SignDecl(Node):
 # ---- workspace -----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bounds(Node):
     low: tuple[Number, Number]
     high: tuple[Number, Number]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Resolution(Node):
     value: Number
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AgentRadius(Node):
     value: Number
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Wall(Node):
     polygon: PolygonG
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Role(Node):
     """``obstacle_sign NAME`` and friends: which signs play the roles the loader derives from."""
 
@@ -158,7 +160,7 @@ class Role(Node):
 WorkspaceItem = Union[Bounds, Resolution, AgentRadius, Wall, Role]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Workspace(Node):
     items: tuple[WorkspaceItem, ...] = ()
 
@@ -166,30 +168,30 @@ class Workspace(Node):
 # ---- agents and meanings -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Arg(Node):
     name: str
     value: Value
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PathOp(Node):
     planner: str
     args: tuple[Arg, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SkillOp(Node):
     name: Name
     args: tuple[Arg, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MessageOp(Node):
     args: tuple[Arg, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class DoStep(Node):
     """One sub-action of a decomposed meaning: ``do "move 3"(?a, ?from, ?mid)``."""
 
@@ -197,7 +199,7 @@ class DoStep(Node):
     arguments: tuple[Feature, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MatrixOverride(Node):
     """``matrix { conditions => effects }``: the agent's own version of the causal matrix."""
 
@@ -209,7 +211,7 @@ MeaningItem = Union[PathOp, SkillOp, MessageOp, DoStep, MatrixOverride]
 Operator = Union[PathOp, SkillOp, MessageOp]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MeaningDecl(Node):
     action: Name
     params: tuple[Param, ...] = ()
@@ -217,12 +219,12 @@ class MeaningDecl(Node):
     items: tuple[MeaningItem, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class At(Node):
     place: Name | PointG
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Setting(Node):
     """``param NAME = VALUE``: a cognitive parameter of the agent."""
 
@@ -230,7 +232,7 @@ class Setting(Node):
     value: Value
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Can(Node):
     """``can ACTION [where ...]``: what the other members know this agent can do."""
 
@@ -241,7 +243,7 @@ class Can(Node):
 AgentItem = Union[At, MeaningDecl, Setting, Can, SignDecl]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AgentDecl(Node):
     name: Name
     isa: tuple[Name, ...] = ()
@@ -251,17 +253,17 @@ class AgentDecl(Node):
 # ---- task and files ------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Goal(Node):
     columns: Columns
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Fact(Node):
     columns: Columns
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Include(Node):
     path: str
 
@@ -269,7 +271,7 @@ class Include(Node):
 Statement = Union[Include, Workspace, SignDecl, AgentDecl, Goal, Fact]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Comment:
     """A ``#`` comment; ``trailing`` when code precedes it on its line."""
 
@@ -279,12 +281,48 @@ class Comment:
     trailing: bool
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Module(Node):
     statements: tuple[Statement, ...] = ()
     filename: str = field(default="<string>", compare=False)
     comments: tuple[Comment, ...] = field(default=(), compare=False, repr=False)
     blank_lines: frozenset[int] = field(default=frozenset(), compare=False, repr=False)
+
+
+_N = TypeVar("_N", bound=Node)
+
+
+def leaf_maker(cls: type[_N]) -> Callable[[Any, int, int, int], _N]:
+    """A fast ``(value, line, column, end_line) -> cls(value, line=…, column=…, end_line=…)``
+    for a node class with one field besides the positions (:class:`Name`, :class:`Num`, …).
+
+    The parser makes tens of thousands of leaves per file; a frozen dataclass's ``__init__``
+    sets each field through ``object.__setattr__``, this sets the slots directly. The node is
+    the same: equal, hashed and frozen alike (no node class has a ``__post_init__``).
+
+    Examples
+    --------
+    >>> make = leaf_maker(Name)
+    >>> node = make("x", 3, 7, 3)
+    >>> node == Name("x"), (node.line, node.column, node.end_line)
+    (True, (3, 7, 3))
+    """
+    (value,) = [f.name for f in fields(cls) if f.name not in ("line", "column", "end_line")]
+    assert not hasattr(cls, "__post_init__")
+    new = object.__new__
+    set_value, set_line = getattr(cls, value).__set__, Node.line.__set__  # type: ignore[attr-defined]
+    set_column, set_end_line = Node.column.__set__, Node.end_line.__set__  # type: ignore[attr-defined]
+
+    def make(value: Any, line: int, column: int, end_line: int) -> _N:
+        node = new(cls)
+        set_value(node, value)
+        set_line(node, line)
+        set_column(node, column)
+        set_end_line(node, end_line)
+        return node
+
+    make.__name__ = make.__qualname__ = f"make_{cls.__name__}"
+    return make
 
 
 __all__ = [

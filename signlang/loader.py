@@ -94,7 +94,7 @@ class _Reader:
     def read_text(self, text: str, display: str, base: Path, stack: tuple[Path, ...]) -> None:
         self.sources[display] = text
         try:
-            module = parse(text, display)
+            module = parse(text, display, layout=False)  # comments matter to fmt only
         except SignError as error:
             self.syntax.extend(error.diagnostics)
             return

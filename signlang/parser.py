@@ -85,22 +85,24 @@ def _value(value: Any) -> ast.Value:
     return value.value if isinstance(value, ast.Num) else value
 
 
+_NAME, _VAR = ast.leaf_maker(ast.Name), ast.leaf_maker(ast.Var)
+_NUM, _TEXT = ast.leaf_maker(ast.Num), ast.leaf_maker(ast.Text)
+
+
 def _name_leaf(value: str, kind: str, line: int, column: int) -> ast.Name:
-    return ast.Name(
-        _unquote(value) if kind == "STRING" else value, line=line, column=column, end_line=line
-    )
+    return _NAME(_unquote(value) if kind == "STRING" else value, line, column, line)
 
 
 def _variable_leaf(value: str, kind: str, line: int, column: int) -> ast.Var:
-    return ast.Var(value[1:], line=line, column=column, end_line=line)
+    return _VAR(value[1:], line, column, line)
 
 
 def _number_leaf(value: str, kind: str, line: int, column: int) -> ast.Num:
-    return ast.Num(_number(value), line=line, column=column, end_line=line)
+    return _NUM(_number(value), line, column, line)
 
 
 def _text_leaf(value: str, kind: str, line: int, column: int) -> ast.Text:
-    return ast.Text(_unquote(value), line=line, column=column, end_line=line)
+    return _TEXT(_unquote(value), line, column, line)
 
 
 # Rules of one terminal whose node the fast parser builds from the token's text and position.
@@ -189,7 +191,7 @@ class ToAst(Transformer):
 
     def image(self, c: list[Any]) -> ast.Image:
         kw, columns, end = c
-        return ast.Image(columns, **_pos(kw, end))
+        return ast.Image(columns, line=kw.line or 0, column=kw.column or 0, end_line=end.line or 0)
 
     def params(self, c: list[Any]) -> tuple[ast.Param, ...]:
         return tuple(p for p in c if p is not None)
@@ -202,7 +204,11 @@ class ToAst(Transformer):
         params = c[1] if len(c) == 4 else ()
         conditions, effects = c[-2]
         arrow = getattr(c[-2], "arrow", 0)
-        return ast.SignificanceDecl(params, conditions, effects, arrow_line=arrow, **_pos(c[0], c[-1]))
+        kw, end = c[0], c[-1]
+        return ast.SignificanceDecl(
+            params, conditions, effects, arrow_line=arrow,
+            line=kw.line or 0, column=kw.column or 0, end_line=end.line or 0,
+        )
 
     def sign_def(self, c: list[Any]) -> ast.SignDecl:
         kw, name = c[0], c[1]
@@ -214,7 +220,11 @@ class ToAst(Transformer):
                 isa = tuple(part)
             else:
                 items, end = tuple(part), part.end
-        return ast.SignDecl(name, isa, items, **_pos(kw, end))
+        line = kw.line or 0
+        return ast.SignDecl(
+            name, isa, items, line=line, column=kw.column or 0,
+            end_line=(end.line if end is not None else line) or 0,
+        )
 
     # ---- workspace
     def workspace(self, c: list[Any]) -> ast.Workspace:
@@ -874,8 +884,11 @@ def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagno
     return statements, diagnostics
 
 
-def parse(text: str, filename: str = "<string>") -> ast.Module:
+def parse(text: str, filename: str = "<string>", *, layout: bool = True) -> ast.Module:
     """Parse ``.sign`` text into a :class:`signlang.ast.Module` (syntax only, no name checks).
+
+    ``layout``: also collect the comments and blank lines (``Module.comments``,
+    ``Module.blank_lines``) that the pretty-printer keeps; the loader does without.
 
     Raises
     ------
@@ -901,6 +914,8 @@ def parse(text: str, filename: str = "<string>") -> ast.Module:
             [Diagnostic(filename, 1, 1, "empty file: a .sign file needs at least one statement")],
             {filename: text},
         )
+    if not layout:
+        return ast.Module(statements, filename=filename, line=1, column=1)
     return ast.Module(
         statements, filename=filename, comments=_comments(text), blank_lines=_blank_lines(text),
         line=1, column=1,
