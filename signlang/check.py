@@ -24,7 +24,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -60,8 +60,7 @@ class _Anything(frozenset):
 ANY_VARIABLE = _Anything()
 
 
-@dataclass(frozen=True)
-class _Decl:
+class _Decl(NamedTuple):
     """Where a sign is declared, for the "defined twice" diagnostic."""
 
     name: str
@@ -108,6 +107,7 @@ class Analyzer:
         self._polygons: list[tuple[str, ast.PolygonG]] = []
         self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
         self._box: tuple[float, float, float, float] | None = None
+        self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
 
     # ---- reporting
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
@@ -237,6 +237,26 @@ class Analyzer:
         self._ancestors[name] = result
         return result
 
+    def reaching(self, target: str) -> set[str]:
+        """Every name whose image links reach ``target``, in one step or more: the names ``n``
+        with ``target in self.ancestors(n)``, found in one walk against the links."""
+        if self._linked_from is None:
+            linked_from: dict[str, list[str]] = {}
+            names = dict.fromkeys(n for agent, n in self._sign_nodes if agent is None)
+            names.update(dict.fromkeys(decl.name.value for _, decl in self.agents))
+            for name in names:
+                for link in self.image_links(name):
+                    linked_from.setdefault(link, []).append(name)
+            self._linked_from = linked_from
+        found: set[str] = set()
+        stack = [target]
+        while stack:
+            for name in self._linked_from.get(stack.pop(), ()):
+                if name not in found:
+                    found.add(name)
+                    stack.append(name)
+        return found
+
     # ---- geometry
     def bounds(self) -> tuple[float, float, float, float] | None:
         if self.workspace is None:
@@ -261,6 +281,15 @@ class Analyzer:
         return f"({_fmt_number(x0)}, {_fmt_number(y0)})-({_fmt_number(x1)}, {_fmt_number(y1)})"
 
     def check_geometry(self, filename: str, feature: ast.Feature) -> None:
+        if isinstance(feature, ast.PointG):  # the most common geometry: checked without detours
+            x, y = feature.x, feature.y
+            if not (_finite(x) and _finite(y)):
+                self.error(filename, feature, "a coordinate is too large to be a finite number")
+                return
+            box = self._box
+            if box is not None and not (box[0] <= x <= box[2] and box[1] <= y <= box[3]):
+                self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+            return
         if isinstance(feature, ast.PolygonG):
             numbers: Iterable[float] = (c for vertex in feature.vertices for c in vertex)
         elif isinstance(feature, ast.CircleG):
@@ -282,7 +311,7 @@ class Analyzer:
             # Validity is checked for all polygons at once (see check_polygons): GEOS is fast,
             # creating one shapely object at a time is not.
             self._polygons.append((filename, feature))
-            inside = self._inside_bounds((v[0] for v in feature.vertices), (v[1] for v in feature.vertices))
+            inside = self._inside_bounds([v[0] for v in feature.vertices], [v[1] for v in feature.vertices])
         elif isinstance(feature, ast.CircleG):
             if feature.radius < 0:
                 self.error(filename, feature, f"negative radius {_fmt_number(feature.radius)}")
@@ -345,19 +374,25 @@ class Analyzer:
     ) -> tuple[kb.Column, ...]:
         """Resolve the features of a matrix; ``variables`` None means variables are not allowed."""
         built = []
+        common = self.common
+        own = self.specific.get(agent, {}) if agent is not None else {}
         for column in columns:
             features: list[kb.Feature] = []
             for feature in column:
                 if isinstance(feature, ast.Name):
-                    self.resolve(filename, feature, agent)
+                    name = feature.value
+                    if name not in common and name not in own:  # else known: see known()
+                        self.resolve(filename, feature, agent)
+                    features.append(kb.SignLink(name))
                 elif isinstance(feature, ast.Var):
                     if variables is None:
                         self.error(filename, feature, f"variable ?{feature.name} outside a significance or meaning")
                     elif feature.name not in variables:
                         self.error(filename, feature, f"undeclared variable ?{feature.name}")
+                    features.append(kb.Variable(feature.name))
                 else:
                     self.check_geometry(filename, feature)
-                features.append(_feature(feature))
+                    features.append(_feature(feature))
             built.append(tuple(features))
         return tuple(built)
 
@@ -376,8 +411,10 @@ class Analyzer:
         return tuple(built)
 
     def check_sign(self, filename: str, node: ast.SignDecl, agent: str | None) -> kb.Sign:
+        common = self.common
         for parent in node.isa:
-            self.resolve(filename, parent, agent)
+            if parent.value not in common:
+                self.resolve(filename, parent, agent)
         images, significances = [], []
         for item in node.items:
             if isinstance(item, ast.Image):
@@ -392,7 +429,7 @@ class Analyzer:
                 )
                 significances.append(kb.Significance(node.name.value, params, matrix))
         return kb.Sign(
-            node.name.value, tuple(n.value for n in node.isa), tuple(images), tuple(significances)
+            node.name.value, tuple([n.value for n in node.isa]), tuple(images), tuple(significances)
         )
 
     def significance_of(self, action: str, agent: str | None) -> ast.SignificanceDecl | None:
@@ -570,9 +607,10 @@ class Analyzer:
     def obstacles(self, common: dict[str, kb.Sign]) -> tuple[kb.WorkspaceObstacle, ...]:
         """The workspace obstacles named by obstacle signs, in declaration order."""
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
+        obstacles, types = self.reaching(obstacle_sign), self.reaching(type_sign)
         found = []
         for name, sign in common.items():
-            if name == obstacle_sign or obstacle_sign not in self.ancestors(name):
+            if name == obstacle_sign or name not in obstacles:
                 continue
             polygon = _own_polygon(sign)
             links = sign.image_links()
@@ -584,7 +622,7 @@ class Analyzer:
             if polygon is None:
                 continue
             kind = next(
-                (link for link in links if link != type_sign and type_sign in self.ancestors(link)),
+                (link for link in links if link != type_sign and link in types),
                 None,
             )
             found.append(kb.WorkspaceObstacle(polygon, kind, name))
@@ -780,14 +818,14 @@ def _polygon(node: ast.PolygonG) -> kb.Polygon:
 
 
 def _feature(feature: ast.Feature) -> kb.Feature:
+    if isinstance(feature, ast.PointG):
+        return kb.Point(_float(feature.x), _float(feature.y))
     if isinstance(feature, ast.Name):
         return kb.SignLink(feature.value)
     if isinstance(feature, ast.Var):
         return kb.Variable(feature.name)
     if isinstance(feature, (ast.Num, ast.Text)):
         return kb.Literal(feature.value)
-    if isinstance(feature, ast.PointG):
-        return kb.Point(_float(feature.x), _float(feature.y))
     if isinstance(feature, ast.CircleG):
         return kb.Circle(_float(feature.x), _float(feature.y), _float(feature.radius))
     return _polygon(feature)

@@ -150,7 +150,9 @@ def load(paths: Sequence[str | os.PathLike[str]]) -> kb.World:
         reader = _Reader()
         for path in paths:
             reader.read_path(Path(path), str(path), (), None)
-        return _finish(reader)
+        world = _finish(reader)
+        del reader  # see load_text
+    return world
 
 
 def load_text(text: str, filename: str = "<string>") -> kb.World:
@@ -166,7 +168,11 @@ def load_text(text: str, filename: str = "<string>") -> kb.World:
         base = Path(filename).parent if filename != "<string>" else Path.cwd()
         stack = (Path(filename).resolve(),) if filename != "<string>" else ()
         reader.read_text(text, filename, base, stack)
-        return _finish(reader)
+        world = _finish(reader)
+        # The syntax trees go while the collector still sleeps: its first pass after waking
+        # scans every object made in the block, and they would only be freed after it.
+        del reader
+    return world
 
 
 __all__ = ["decode", "load", "load_text"]
