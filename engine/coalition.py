@@ -66,7 +66,7 @@ from engine.pathops import (
     removal_for,
     target_of,
 )
-from engine.pma import PlannedStep, Planner, expand, operator_label
+from engine.pma import PlannedStep, Planner, PMAResult, apply, expand, operator_label
 from engine.recognition import Recognizer, record_recognition, recognize_obstacle
 from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
@@ -236,13 +236,7 @@ class _Run:
             agent=agent.name, start=_situation_data(agent.beliefs), goal=_situation_data(agent.goal()),
         )
         for _ in range(self.replan_limit):
-            agent.runs += 1
-            result = agent.planner.plan(
-                frozenset(agent.beliefs), agent.goal(), extra_conditions=dict(agent.extra),
-                excluded=frozenset(agent.excluded), trace=self.trace, parent=record, iteration=agent.runs,
-            )
-            self.pma_calls += 1
-            self.pma_expansions += result.expansions
+            result = self._pma(agent, record)
             if not result.found:
                 reasons = [result.reason, *dict.fromkeys(r for r in agent.excluded.values() if r)]
                 agent.failure = "; ".join(r for r in reasons if r)
@@ -257,6 +251,49 @@ class _Run:
         agent.failure = f"{agent.name} gave up after {self.replan_limit} re-plans after path feedback"
         self.trace.add("failure", agent.failure, parent=record, agent=agent.name, reason=agent.failure)
         return False
+
+    def _pma_run(self, agent: _Agent, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
+        agent.runs += 1
+        result = agent.planner.plan(
+            start, goal, extra_conditions=agent.extra, excluded=frozenset(agent.excluded), trace=self.trace,
+            parent=record, iteration=agent.runs,
+        )
+        self.pma_calls += 1
+        self.pma_expansions += result.expansions
+        return result
+
+    def _pma(self, agent: _Agent, record: int) -> PMAResult:
+        """The agent's plan for its goal: PMA on the whole goal, or, when members asked it for
+        effects, one PMA run per request (in the order they came) and then its own goal, each from
+        where the plan so far leaves it and keeping what the plan achieved so far.
+
+        Requests are independent in general (obstacles in different places), and one search over
+        all their orders costs exponentially many regressed goals; served one after the other they
+        cost a short search each. When that fails (a request needs another to come later), the
+        whole goal is planned in one search.
+        """
+        start = frozenset(agent.beliefs)
+        effects = [frozenset(effect) - agent.own_goal for _, effect in agent.requested]
+        segments = [e for e in dict.fromkeys(effects) if e]
+        if not segments:
+            return self._pma_run(agent, start, agent.goal(), record)
+        state, kept = start, frozenset()
+        steps: list[PlannedStep] = []
+        expansions = 0
+        result: PMAResult | None = None
+        for events in [*segments, agent.own_goal]:
+            kept |= events
+            result = self._pma_run(agent, state, kept, record)
+            expansions += result.expansions
+            if not result.found:
+                return self._pma_run(agent, start, agent.goal(), record)
+            steps.extend(result.steps)
+            for step in result.steps:
+                state = apply(state, step.action)
+        assert result is not None
+        return PMAResult(True, tuple(steps), f"{agent.name} has a plan of {len(steps)} step(s), one request at a "
+                                             f"time ({expansions} regressed goals expanded)", expansions,
+                         result.trace_id)
 
     def _s_step(self, agent: _Agent, steps: tuple[PlannedStep, ...],
                 parent: int) -> tuple[tuple[_Executed, ...], tuple[_Request, ...]] | None:
@@ -404,7 +441,7 @@ class _Run:
                 agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
             elif action.key in agent.extra:
                 self._pocket_conditions(agent, action, place, parent)
-                self._share_feedback(agent, action, pose, removed_ids, target)
+                self._share_feedback(agent, action, pose, removed_ids, target, parent)
                 self._share_targets(agent, action, place, pose, removed_ids, gone_of)
             return
         if outcome.status == "unreachable":
@@ -456,6 +493,24 @@ class _Run:
         region = self.ops.component(pose, None, removed_ids | there)
         return region is not None and self.ops.touches_component(region, target)
 
+    def _learn_obstacle(self, agent: _Agent, obstacle_id: int, parent: int) -> tuple[str, Event] | None:
+        """Recognise a workspace obstacle from its cells as the agent would see it; when it is a sign
+        some action removes, its facts join the agent's beliefs. Returns the sign and its "gone"
+        event, or None."""
+        grid = self.ops.grid()
+        width = grid.blocked.shape[1]
+        obstacle = self.workspace.obstacles[obstacle_id]
+        cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
+        seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
+                                tuple(self.workspace.center_of(c) for c in cells))
+        sign = self._recognise(agent, seen, parent)
+        if sign is None:
+            return None
+        removal = removal_for(agent.kb, agent.graph, sign)
+        assert removal is not None
+        agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
+        return sign, gone_event(removal, sign)
+
     def _pocket_conditions(self, agent: _Agent, action: GroundAction, place: str, parent: int) -> None:
         """After the first blocked move of a kind, make every move into or out of a pocket (a free
         region with a single obstacle as its way out, :meth:`PathOperators.pockets`) need that
@@ -487,21 +542,11 @@ class _Run:
                     regions[name] = frozenset({int(labels[y, x])}) - {0}
                     continue
             regions[name] = self.ops.touched_labels(labels, self._place_target(name, geometry))
-        grid = self.ops.grid()
-        width = grid.blocked.shape[1]
-        by_id = {o.id: o for o in self.workspace.obstacles}
         for label, obstacle_id in sorted(single.items()):
-            obstacle = by_id[obstacle_id]
-            cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
-            seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
-                                    tuple(self.workspace.center_of(c) for c in cells))
-            sign = self._recognise(agent, seen, parent)
-            if sign is None:
+            recognised = self._learn_obstacle(agent, obstacle_id, parent)
+            if recognised is None:
                 continue
-            removal = removal_for(agent.kb, agent.graph, sign)
-            assert removal is not None
-            gone = gone_event(removal, sign)
-            agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
+            sign, gone = recognised
             inside = [n for n, r in regions.items() if r == {label}]
             outside = [n for n, r in regions.items() if r and label not in r]
             if not inside or not outside:
@@ -514,7 +559,7 @@ class _Run:
                 agent.extra[key] = agent.extra.get(key, frozenset()) | {gone}
 
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
-                        removed_ids: frozenset[int], target: Target) -> None:
+                        removed_ids: frozenset[int], target: Target, parent: int) -> None:
         """Give the blocked move's new conditions to the same move from every other place in the
         agent's free region, to the blocked target and to every other target on its side.
 
@@ -523,6 +568,9 @@ class _Run:
         regions around the blocked target (none of them the start's) is reached through the same
         obstacles (the goal circle and a place next to it). PMA need not rediscover them one
         ground move at a time; a path is still planned, and fed back, for each move it chooses.
+        A polygon place of the region where obstacles stand whose removal alone opens the way (a
+        gap in a barrier) gives its moves to those targets the condition that these are gone
+        instead: from there, that is the way through.
         """
         own = [v for v, value in action.bindings
                if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
@@ -535,6 +583,7 @@ class _Run:
         side = self.ops.touched_labels(labels, target) - {label}
         starts = [dict(action.bindings)[variable]]
         ends = [target.place]
+        doors: dict[str, frozenset[int]] = {}
         for name in sorted(agent.kb.by_name):
             geometry = agent.kb.sign(name).geometry()
             if geometry is None:
@@ -555,7 +604,8 @@ class _Run:
                 continue
             elif self._opens_way(geometry, pose, removed_ids, target):
                 # it is where an obstacle stands whose removal alone opens the way: a move from
-                # there usually comes after that removal, and must not inherit this feedback
+                # there comes after that removal, and must not inherit this feedback
+                doors[name] = self._obstacles_under(geometry) - removed_ids
                 continue
             if name not in starts:
                 starts.append(name)
@@ -565,6 +615,16 @@ class _Run:
                                             for v, value in action.bindings))
                 if key != action.key:
                     agent.extra[key] = agent.extra.get(key, frozenset()) | conditions
+        for start, ids in sorted(doors.items()):
+            learned = [self._learn_obstacle(agent, i, parent) for i in sorted(ids)]
+            if not ids or any(item is None for item in learned):
+                continue
+            gone = frozenset(item[1] for item in learned if item is not None)
+            for end in ends:
+                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
+                                            for v, value in action.bindings))
+                if key != action.key:
+                    agent.extra[key] = agent.extra.get(key, frozenset()) | gone
 
     def _share_targets(self, agent: _Agent, action: GroundAction, place: str, pose: tuple[float, float],
                        removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
