@@ -112,15 +112,19 @@ _LEAVES = {"name": _name_leaf, "variable": _variable_leaf, "number": _number_lea
 class _Isa(tuple):
     """Marker for the ``: a, b`` part, to tell it apart from the body among optional children."""
 
+    __slots__ = ()
+
 
 class _Where(tuple):
     """Marker for a ``where`` clause."""
 
+    __slots__ = ()
+
 
 class _Body(tuple):
-    """Marker for a sign body; ``end`` is its closing brace."""
+    """A sign body: its items, then its closing brace (the last element)."""
 
-    end: Token
+    __slots__ = ()
 
 
 class _Proc(tuple):
@@ -185,9 +189,7 @@ class ToAst(Transformer):
         return _Isa(c)
 
     def sign_body(self, c: list[Any]) -> _Body:
-        body = _Body(c[:-1])
-        body.end = c[-1]
-        return body
+        return _Body(c)
 
     def image(self, c: list[Any]) -> ast.Image:
         kw, columns, end = c
@@ -219,7 +221,7 @@ class ToAst(Transformer):
             if isinstance(part, _Isa):
                 isa = tuple(part)
             else:
-                items, end = tuple(part), part.end
+                items, end = part[:-1], part[-1]
         line = kw.line or 0
         return ast.SignDecl(
             name, isa, items, line=line, column=kw.column or 0,
@@ -348,6 +350,9 @@ class ToAst(Transformer):
         return tuple(c)
 
 
+NO_TOKEN = "_NO_TOKEN"
+
+
 class SignLexer(Lexer):
     """A contextual lexer in one compiled regular expression, built from the grammar's terminals.
 
@@ -385,6 +390,11 @@ class SignLexer(Lexer):
         # token. Only the trailing ones match ``rest``.
         self.scanner = re.compile(f"{skip}(?:{alternatives})")
         self.rest = re.compile(skip)
+        # For the fast parser: one match at every position, so that a scan never skips a
+        # character; where no token matches, the next character alone is NO_TOKEN (trailing
+        # white space and comments, or a syntax error).
+        assert NO_TOKEN not in lexer_conf.terminals_by_name
+        self.stream = re.compile(f"{skip}(?:{alternatives})|(?P<{NO_TOKEN}>[\\s\\S])")
 
     def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
         source = lexer_state.text
@@ -602,25 +612,24 @@ def _children(
 
     ``include``: (index among the popped values, inline it (a ``_rule``'s list), placeholders
     to insert before it); ``append_none`` placeholders go at the end; ``expand1``: a ``?rule``
-    with a single child is that child.
+    with a single child is that child; ``builder`` None: the children list is the value (an
+    inlined ``_rule``). The shape is fixed per rule, so it is written out as one list display:
+    ``[None, *c[0], c[1]]``.
     """
-
-    def reduce(children: list[Any]) -> Any:
-        filtered: list[Any] = []
-        for index, inline, nones in include:
-            if nones:
-                filtered += [None] * nones
-            if inline:
-                filtered += children[index]
-            else:
-                filtered.append(children[index])
-        if append_none:
-            filtered += [None] * append_none
-        if expand1 and len(filtered) == 1:
-            return filtered[0]
-        return builder(filtered)
-
-    return reduce
+    parts: list[str] = []
+    for index, inline, nones in include:
+        parts += ["None"] * nones
+        parts.append(f"*c[{index}]" if inline else f"c[{index}]")
+    parts += ["None"] * append_none
+    if builder is None:
+        result = "f"
+    elif expand1:
+        result = "f[0] if len(f) == 1 else builder(f)"
+    else:
+        result = "builder(f)"
+    namespace: dict[str, Any] = {"builder": builder}
+    exec(f"def reduce(c):\n    f = [{', '.join(parts)}]\n    return {result}\n", namespace)
+    return namespace["reduce"]
 
 
 _APPEND = object()  # reduction marker: `_rule: _rule item` appends the item to the list in place
@@ -633,11 +642,12 @@ class _Leaf(tuple):
 
 
 @lru_cache(maxsize=1)
-def _tables() -> tuple[Any, int, int, frozenset[str]]:
+def _tables() -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
     """Lark's LALR tables and rule callbacks, laid out for :func:`_fast_parse`.
 
-    Per state, a dict from a terminal or rule name to the next state (shift, goto), to a
-    reduction ``(callback, symbols popped, values popped, rule name)``, or to a :class:`_Leaf`.
+    Per state, a dict from a terminal or rule name to the next state's dict (shift, goto), to a
+    reduction ``(callback, symbols popped, values popped, rule name)``, or to a :class:`_Leaf`;
+    the dicts of the start and the end state come first.
     Tokens that every rule filters out (anonymous punctuation such as ``(`` and ``,``) get no
     value on the value stack, so they are never built; each reduction shapes its children
     exactly as lark's child filter (placeholders for ``[optional]`` parts, ``_rule`` lists
@@ -685,7 +695,7 @@ def _tables() -> tuple[Any, int, int, frozenset[str]]:
         elif plain and builder is None:
             callback = list
         else:
-            callback = _children(include, append_none, expand1, builder if builder is not None else list)
+            callback = _children(include, append_none, expand1, builder)
         reductions[rule] = (callback, len(rule.expansion), count, str(rule.origin.name))
     raw = table.states
 
@@ -697,12 +707,14 @@ def _tables() -> tuple[Any, int, int, frozenset[str]]:
         (rule,) = actions
         return rule if len(rule.expansion) == 1 else None
 
-    states: dict[int, dict[str, Any]] = {}
+    # The state stack holds each state's action dict itself: shifts and gotos name the dict of
+    # the next state, so the loop never looks a state number up.
+    states: dict[Any, dict[str, Any]] = {state: {} for state in raw}
     for state, actions in raw.items():
-        states[state] = {
-            str(symbol): arg if action is _SHIFT else reductions[arg]
+        states[state].update({
+            str(symbol): states[arg] if action is _SHIFT else reductions[arg]
             for symbol, (action, arg) in actions.items()
-        }
+        })
     for state, actions in raw.items():
         for symbol, (action, target) in actions.items():
             if action is not _SHIFT or not symbol.isupper() or str(symbol) not in pushed:
@@ -724,11 +736,9 @@ def _tables() -> tuple[Any, int, int, frozenset[str]]:
                 if callback is not None:
                     then.append(callback)
                 goto = raw[state][follow.origin.name][1]
-            states[state][str(symbol)] = _Leaf((leaf, goto, states[target], tuple(then)))
-    layout: Any = states
-    if sorted(states) == list(range(len(states))):
-        layout = [states[i] for i in range(len(states))]  # a list is indexed faster than a dict
-    return layout, table.start_states["start"], table.end_states["start"], frozenset(pushed)
+            states[state][str(symbol)] = _Leaf((leaf, states[goto], states[target], tuple(then)))
+    start, end = table.start_states["start"], table.end_states["start"]
+    return states[start], states[end], frozenset(pushed)
 
 
 def _fast_parse(
@@ -742,27 +752,26 @@ def _fast_parse(
     text, and positions are counted only for the tokens that are kept. Returns None at the first
     syntax problem: the lark parser then re-parses to produce its exact error.
     """
-    states, start_state, end_state, pushed = _tables()
+    start_actions, end_actions, pushed = _tables()
     lexer = _parser().parser.lexer
     keywords, rest = lexer.keywords, lexer.rest.match
-    stack = [start_state]
+    stack = [start_actions]  # the action dicts of the states
     values: list[Any] = []
     end = len(text) if end is None else end
-    pos = counted = start
+    counted = start
     line_start = text.rfind("\n", 0, start) + 1
     new = str.__new__
     count = text.count
     # The actions of the state the last token was shifted to: keywords are recognised there,
     # as by lark's contextual lexer (a leaf's reductions have moved the stack on since).
-    lexed = states[start_state]
-    for found in lexer.scanner.finditer(text, start, end):
-        if found.start() != pos:
-            return None  # a character no token matches
+    lexed = start_actions
+    actions = start_actions
+    for found in lexer.stream.finditer(text, start, end):
         kind = found.lastgroup
-        begin, pos = found.span(kind)
+        begin = found.start(kind)
         value = None
         if kind in pushed:
-            value = text[begin:pos]
+            value = found.group(kind)
             if kind == "NAME":
                 keyword = keywords.get(value)
                 if keyword is not None and keyword in lexed:
@@ -772,10 +781,11 @@ def _fast_parse(
                 line += newlines
                 line_start = text.rfind("\n", counted, begin) + 1
             counted = begin
-        actions = states[stack[-1]]
         while True:
             action = actions.get(kind)
             if action is None:
+                if kind == NO_TOKEN and rest(text, begin, end).end() == end:
+                    return _end_of_input(stack, values, actions, end_actions)
                 return None
             cls = action.__class__
             if cls is tuple:  # reduce
@@ -793,12 +803,11 @@ def _fast_parse(
                     values.append(callback(children))
                 else:
                     values.append(callback([]))
-                actions = states[stack[-1]]
-                stack.append(actions[origin])
-                actions = states[stack[-1]]
-            elif cls is int:  # shift
+                actions = stack[-1][origin]
+                stack.append(actions)
+            elif cls is dict:  # shift
                 stack.append(action)
-                lexed = states[action]
+                actions = lexed = action
                 if value is not None:
                     token = new(_Token, value)
                     token.type, token.line, token.end_line = kind, line, line
@@ -806,17 +815,23 @@ def _fast_parse(
                     values.append(token)
                 break
             else:  # shift a leaf and reduce it
-                leaf, goto, lexed, then = action
+                leaf, actions, lexed, then = action
                 node = leaf(value, kind, line, begin - line_start + 1)
                 for callback in then:
                     node = callback([node])
-                stack.append(goto)
+                stack.append(actions)
                 values.append(node)
                 break
-    if pos != end and rest(text, pos, end).end() != end:
-        return None
+    return _end_of_input(stack, values, actions, end_actions)
+
+
+def _end_of_input(
+    stack: list[dict[str, Any]], values: list[Any], actions: dict[str, Any],
+    end_actions: dict[str, Any],
+) -> tuple[ast.Statement, ...] | None:
+    """The reductions of :func:`_fast_parse` at the end of the input; None if it cannot end here."""
     while True:
-        action = states[stack[-1]].get("$END")
+        action = actions.get("$END")
         if action is None or action.__class__ is not tuple:
             return None
         callback, size, popped, origin = action
@@ -833,9 +848,9 @@ def _fast_parse(
             values.append(callback(children))
         else:
             values.append(callback([]))
-        goto = states[stack[-1]][origin]
-        stack.append(goto)
-        if goto == end_state:
+        actions = stack[-1][origin]
+        stack.append(actions)
+        if actions is end_actions:
             return values[-1]
 
 

@@ -102,6 +102,8 @@ FAST_PATH_TEXTS = [
     r'sign "a\\b" sign "a \" c" sign "#" sign x { image { circle(1, 2, 3) | -4 } }',
     'agent C : x, y { at point(1, 2) meaning m { path lian(alpha = 30, delta = 4, hweight = 1.5) } '
     'meaning n (?z) { message } }',
+    'sign a # a comment at the very end',
+    '\n\n  sign a\n\n   # trailing\n\n  \t',
 ]
 
 
@@ -115,7 +117,7 @@ def test_fast_parser_builds_what_lark_builds(text: str) -> None:
     assert _with_positions(fast) == _with_positions(_parser().parse(text))
 
 
-@pytest.mark.parametrize("text", ["sign a @", 'sign "open', "sign a {", "agent A { at }", "sign a : "])
+@pytest.mark.parametrize("text", ["sign a @", 'sign "open', "sign a {", "agent A { at }", "sign a : ", "sign a  \n @", "sign a #\n'x"])
 def test_fast_parser_gives_up_where_lark_fails(text: str) -> None:
     from signlang.parser import _fast_parse
 
