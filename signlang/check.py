@@ -108,6 +108,11 @@ class Analyzer:
         self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
         self._box: tuple[float, float, float, float] | None = None
         self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
+        # One kb object per distinct link, variable and parameter: they are immutable values, so
+        # the world can share them (fewer objects to make, keep and free).
+        self._sign_links: dict[str, kb.SignLink] = {}
+        self._variables: dict[str, kb.Variable] = {}
+        self._parameters: dict[tuple[str, str | None], kb.Parameter] = {}
 
     # ---- reporting
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
@@ -210,11 +215,7 @@ class Analyzer:
                 if decl.name.value == name:
                     return tuple(n.value for n in decl.isa) or self.default_agent_isa()
             return ()
-        links = [n.value for n in node.isa]
-        for item in node.items:
-            if isinstance(item, ast.Image):
-                links.extend(f.value for col in item.columns for f in col if isinstance(f, ast.Name))
-        return tuple(links)
+        return _node_links(node)
 
     def ancestors(self, name: str) -> frozenset[str]:
         """Every sign reachable from ``name`` by image links (common signs; cycles allowed)."""
@@ -242,11 +243,16 @@ class Analyzer:
         with ``target in self.ancestors(n)``, found in one walk against the links."""
         if self._linked_from is None:
             linked_from: dict[str, list[str]] = {}
-            names = dict.fromkeys(n for agent, n in self._sign_nodes if agent is None)
-            names.update(dict.fromkeys(decl.name.value for _, decl in self.agents))
-            for name in names:
-                for link in self.image_links(name):
-                    linked_from.setdefault(link, []).append(name)
+            # image_links(name) of every name that has links: common signs, then agents
+            for (agent, name), (_, node) in self._sign_nodes.items():
+                if agent is None:
+                    for link in _node_links(node):
+                        linked_from.setdefault(link, []).append(name)
+            for _, decl in self.agents:
+                name = decl.name.value
+                if (None, name) not in self._sign_nodes:
+                    for link in self.image_links(name):
+                        linked_from.setdefault(link, []).append(name)
             self._linked_from = linked_from
         found: set[str] = set()
         stack = [target]
@@ -376,6 +382,7 @@ class Analyzer:
         built = []
         common = self.common
         own = self.specific.get(agent, {}) if agent is not None else {}
+        sign_links, known_variables = self._sign_links, self._variables
         for column in columns:
             features: list[kb.Feature] = []
             for feature in column:
@@ -383,13 +390,20 @@ class Analyzer:
                     name = feature.value
                     if name not in common and name not in own:  # else known: see known()
                         self.resolve(filename, feature, agent)
-                    features.append(kb.SignLink(name))
+                    link = sign_links.get(name)
+                    if link is None:
+                        link = sign_links[name] = kb.SignLink(name)
+                    features.append(link)
                 elif isinstance(feature, ast.Var):
+                    name = feature.name
                     if variables is None:
-                        self.error(filename, feature, f"variable ?{feature.name} outside a significance or meaning")
-                    elif feature.name not in variables:
-                        self.error(filename, feature, f"undeclared variable ?{feature.name}")
-                    features.append(kb.Variable(feature.name))
+                        self.error(filename, feature, f"variable ?{name} outside a significance or meaning")
+                    elif name not in variables:
+                        self.error(filename, feature, f"undeclared variable ?{name}")
+                    variable = known_variables.get(name)
+                    if variable is None:
+                        variable = known_variables[name] = kb.Variable(name)
+                    features.append(variable)
                 else:
                     self.check_geometry(filename, feature)
                     features.append(_feature(feature))
@@ -407,7 +421,11 @@ class Analyzer:
             seen.add(param.name)
             if param.type is not None:
                 self.resolve(filename, param.type, agent)
-            built.append(kb.Parameter(param.name, param.type.value if param.type else None))
+            key = (param.name, param.type.value if param.type else None)
+            parameter = self._parameters.get(key)
+            if parameter is None:
+                parameter = self._parameters[key] = kb.Parameter(*key)
+            built.append(parameter)
         return tuple(built)
 
     def check_sign(self, filename: str, node: ast.SignDecl, agent: str | None) -> kb.Sign:
@@ -837,6 +855,18 @@ def _float(value: float) -> float:
         return float(value)
     except OverflowError:
         return math.inf
+
+
+def _node_links(node: ast.SignDecl) -> tuple[str, ...]:
+    """The image links of a sign declaration: its ``: isa`` names, then the names in its images."""
+    links = [n.value for n in node.isa]
+    for item in node.items:
+        if isinstance(item, ast.Image):
+            for column in item.columns:
+                for feature in column:
+                    if isinstance(feature, ast.Name):
+                        links.append(feature.value)
+    return tuple(links)
 
 
 def _own_polygon(sign: kb.Sign) -> kb.Polygon | None:
