@@ -89,24 +89,31 @@ _NAME, _VAR = ast.leaf_maker(ast.Name), ast.leaf_maker(ast.Var)
 _NUM, _TEXT = ast.leaf_maker(ast.Num), ast.leaf_maker(ast.Text)
 
 
-def _name_leaf(value: str, kind: str, line: int, column: int) -> ast.Name:
-    return _NAME(_unquote(value) if kind == "STRING" else value, line, column, line)
+def _string_leaf(value: str, line: int, column: int, end_line: int) -> ast.Name:
+    return _NAME(_unquote(value), line, column, end_line)
 
 
-def _variable_leaf(value: str, kind: str, line: int, column: int) -> ast.Var:
-    return _VAR(value[1:], line, column, line)
+def _variable_leaf(value: str, line: int, column: int, end_line: int) -> ast.Var:
+    return _VAR(value[1:], line, column, end_line)
 
 
-def _number_leaf(value: str, kind: str, line: int, column: int) -> ast.Num:
-    return _NUM(_number(value), line, column, line)
+def _number_leaf(value: str, line: int, column: int, end_line: int) -> ast.Num:
+    return _NUM(int(value) if value.isdecimal() else _number(value), line, column, end_line)
 
 
-def _text_leaf(value: str, kind: str, line: int, column: int) -> ast.Text:
-    return _TEXT(_unquote(value), line, column, line)
+def _text_leaf(value: str, line: int, column: int, end_line: int) -> ast.Text:
+    return _TEXT(_unquote(value), line, column, end_line)
 
 
-# Rules of one terminal whose node the fast parser builds from the token's text and position.
-_LEAVES = {"name": _name_leaf, "variable": _variable_leaf, "number": _number_leaf, "text": _text_leaf}
+# (rule, terminal) -> the node of that rule of one token, from the token's text and position:
+# what ToAst makes of it, without a token. The fast parser calls them directly.
+_LEAVES: dict[tuple[str, str], Any] = {
+    ("name", "NAME"): _NAME,
+    ("name", "STRING"): _string_leaf,
+    ("variable", "VARIABLE"): _variable_leaf,
+    ("number", "NUMBER"): _number_leaf,
+    ("text", "TEXT"): _text_leaf,
+}
 
 
 class _Isa(tuple):
@@ -143,19 +150,19 @@ class ToAst(Transformer):
     # ---- features (the fast parser calls the leaf builders below directly, without a token)
     def name(self, c: list[Any]) -> ast.Name:
         token = c[0]
-        return _name_leaf(str(token), token.type, token.line, token.column)
+        return _LEAVES["name", token.type](str(token), token.line, token.column, token.line)
 
     def variable(self, c: list[Any]) -> ast.Var:
         token = c[0]
-        return _variable_leaf(str(token), token.type, token.line, token.column)
+        return _variable_leaf(str(token), token.line, token.column, token.line)
 
     def number(self, c: list[Any]) -> ast.Num:
         token = c[0]
-        return _number_leaf(str(token), token.type, token.line, token.column)
+        return _number_leaf(str(token), token.line, token.column, token.line)
 
     def text(self, c: list[Any]) -> ast.Text:
         token = c[0]
-        return _text_leaf(str(token), token.type, token.line, token.column)
+        return _text_leaf(str(token), token.line, token.column, token.line)
 
     def point(self, c: list[Any]) -> ast.PointG:
         kw, x, y = c
@@ -723,7 +730,7 @@ def _tables() -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
             if rule is None or not rule.expansion[0].is_term or reductions[rule][2] != 1:
                 continue
             method = rule.alias or rule.options.template_source or rule.origin.name
-            leaf = _LEAVES.get(method)
+            leaf = _LEAVES.get((method, rule.expansion[0].name))
             builder = getattr(shaped[rule][3], "__func__", None)
             if leaf is None or builder is None or builder is not getattr(ToAst, method):
                 continue  # only ToAst's own leaf methods are known to equal their builders
@@ -768,9 +775,9 @@ def _fast_parse(
     actions = start_actions
     for found in lexer.stream.finditer(text, start, end):
         kind = found.lastgroup
-        begin = found.start(kind)
         value = None
         if kind in pushed:
+            begin = found.start(kind)
             value = found.group(kind)
             if kind == "NAME":
                 keyword = keywords.get(value)
@@ -784,7 +791,7 @@ def _fast_parse(
         while True:
             action = actions.get(kind)
             if action is None:
-                if kind == NO_TOKEN and rest(text, begin, end).end() == end:
+                if kind == NO_TOKEN and rest(text, found.start(), end).end() == end:
                     return _end_of_input(stack, values, actions, end_actions)
                 return None
             cls = action.__class__
@@ -816,7 +823,7 @@ def _fast_parse(
                 break
             else:  # shift a leaf and reduce it
                 leaf, actions, lexed, then = action
-                node = leaf(value, kind, line, begin - line_start + 1)
+                node = leaf(value, line, begin - line_start + 1, line)
                 for callback in then:
                     node = callback([node])
                 stack.append(actions)
