@@ -765,10 +765,12 @@ def _fast_parse(
     stack = [start_actions]  # the action dicts of the states
     values: list[Any] = []
     end = len(text) if end is None else end
-    counted = start
     line_start = text.rfind("\n", 0, start) + 1
     new = str.__new__
-    count = text.count
+    count, find = text.count, text.find
+    newline = find("\n", start)  # the next line break not yet counted (tokens never span one)
+    if newline < 0:
+        newline = end
     # The actions of the state the last token was shifted to: keywords are recognised there,
     # as by lark's contextual lexer (a leaf's reductions have moved the stack on since).
     lexed = start_actions
@@ -783,11 +785,12 @@ def _fast_parse(
                 keyword = keywords.get(value)
                 if keyword is not None and keyword in lexed:
                     kind = keyword
-            newlines = count("\n", counted, begin)
-            if newlines:
-                line += newlines
-                line_start = text.rfind("\n", counted, begin) + 1
-            counted = begin
+            if begin > newline:  # the token is past the next line break: count the lines
+                line += count("\n", newline, begin)
+                line_start = text.rfind("\n", newline, begin) + 1
+                newline = find("\n", begin)
+                if newline < 0:
+                    newline = end
         while True:
             action = actions.get(kind)
             if action is None:
@@ -804,6 +807,8 @@ def _fast_parse(
                 elif callback is _APPEND:
                     item = values.pop()
                     values[-1].append(item)
+                elif popped == 1:
+                    values[-1] = callback([values[-1]])
                 elif popped:
                     children = values[-popped:]
                     del values[-popped:]
@@ -824,8 +829,9 @@ def _fast_parse(
             else:  # shift a leaf and reduce it
                 leaf, actions, lexed, then = action
                 node = leaf(value, line, begin - line_start + 1, line)
-                for callback in then:
-                    node = callback([node])
+                if then:
+                    for callback in then:
+                        node = callback([node])
                 stack.append(actions)
                 values.append(node)
                 break
