@@ -499,7 +499,7 @@ class _Run:
         event, or None."""
         grid = self.ops.grid()
         width = grid.blocked.shape[1]
-        obstacle = self.workspace.obstacles[obstacle_id]
+        obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
         cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
         seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
                                 tuple(self.workspace.center_of(c) for c in cells))
@@ -510,6 +510,24 @@ class _Run:
         assert removal is not None
         agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
         return sign, gone_event(removal, sign)
+
+    def _pocket_regions(self, agent: _Agent) -> dict[str, frozenset[int]]:
+        """The free regions of :meth:`PathOperators.pockets` each place sign of the agent touches."""
+        labels, _ = self.ops.pockets()
+        regions: dict[str, frozenset[int]] = {}
+        for name in sorted(agent.kb.by_name):
+            geometry = agent.kb.sign(name).geometry()
+            if geometry is None:
+                continue
+            if isinstance(geometry, (Point, Circle)):
+                if not self.workspace.contains_point(geometry.x, geometry.y):
+                    continue
+                x, y = self.workspace.cell_of(geometry.x, geometry.y)
+                if isinstance(geometry, Point):
+                    regions[name] = frozenset({int(labels[y, x])}) - {0}
+                    continue
+            regions[name] = self.ops.touched_labels(labels, self._place_target(name, geometry))
+        return regions
 
     def _pocket_conditions(self, agent: _Agent, action: GroundAction, place: str, parent: int) -> None:
         """After the first blocked move of a kind, make every move into or out of a pocket (a free
@@ -526,22 +544,10 @@ class _Run:
         if (agent.name, action.action, rest) in self._pocketed:
             return
         self._pocketed.add((agent.name, action.action, rest))
-        labels, single = self.ops.pockets()
+        _, single = self.ops.pockets()
         if not single:
             return
-        regions: dict[str, frozenset[int]] = {}
-        for name in sorted(agent.kb.by_name):
-            geometry = agent.kb.sign(name).geometry()
-            if geometry is None:
-                continue
-            if isinstance(geometry, (Point, Circle)):
-                if not self.workspace.contains_point(geometry.x, geometry.y):
-                    continue
-                x, y = self.workspace.cell_of(geometry.x, geometry.y)
-                if isinstance(geometry, Point):
-                    regions[name] = frozenset({int(labels[y, x])}) - {0}
-                    continue
-            regions[name] = self.ops.touched_labels(labels, self._place_target(name, geometry))
+        regions = self._pocket_regions(agent)
         for label, obstacle_id in sorted(single.items()):
             recognised = self._learn_obstacle(agent, obstacle_id, parent)
             if recognised is None:
@@ -796,10 +802,11 @@ class _Run:
                     receiver.plan = None
 
     def share_removals(self, parent: int | None) -> bool:
-        """One obstacle removed by the plans of several members: the first that was asked for it
-        (else the first in declaration order) keeps the removal, the others exclude removing it or
-        asking anyone else to, and re-plan (they ask the keeper, whose plan merges the request).
-        A member that finds no plan then keeps its former one. True when someone re-planned."""
+        """One obstacle removed by the plans of several members: the one asked for it by the most
+        members (then the first in declaration order) keeps the removal. Each other one excludes
+        removing it, refuses the requests for it it had accepted, and re-plans; its senders ask
+        again (the keeper, whose plan merges the request). A member that finds no plan then keeps
+        its former one. True when someone re-planned."""
         owners: dict[str, list[str]] = {}
         steps: dict[tuple[str, str], GroundAction] = {}
         for name in self.world.agent_names:
@@ -814,11 +821,13 @@ class _Run:
         for obstacle, names in sorted(owners.items()):
             if len(names) < 2:
                 continue
-            asked = [n for n in names
-                     if any(step.planned.action.add & set(effect)
-                            for _, effect in self.agents[n].requested
-                            for step in self.agents[n].plan or () if step.kind == "skill" and obstacle in step.removes)]
-            keeper = (asked or names)[0]
+
+            def asked_for(name: str) -> list[int]:
+                agent = self.agents[name]
+                removal = steps[(obstacle, name)].add
+                return [mid for mid, effect in agent.requested if removal & set(effect)]
+
+            keeper = min(names, key=lambda n: (-len(asked_for(n)), self.order[n]))
             for name in names:
                 if name == keeper:
                     continue
@@ -827,18 +836,29 @@ class _Run:
                 actor = next((v for v, value in action.bindings if value == name), None)
                 if actor is None:
                     continue
-                saved = (agent.plan, agent.requests, dict(agent.excluded))
+                saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested))
                 reason = f"{keeper} removes {quote_name(obstacle)} already"
                 for other in self.world.agent_names:
                     if other != keeper:
                         key = (action.action, tuple((v, other if v == actor else value) for v, value in action.bindings))
                         agent.excluded.setdefault(key, reason)
-                if self.plan_agent(agent, parent):
-                    self.send_requests(agent, parent)
-                    changed = True
-                else:
-                    agent.plan, agent.requests, agent.excluded = saved
+                dropped = set(asked_for(name))
+                agent.requested = [(mid, effect) for mid, effect in agent.requested if mid not in dropped]
+                if not self.plan_agent(agent, parent):
+                    agent.plan, agent.requests, agent.excluded, agent.requested = saved
                     agent.failure = ""
+                    continue
+                self.send_requests(agent, parent)
+                changed = True
+                for mid in sorted(dropped):
+                    message = self.messages[mid]
+                    self._answer(message, False, reason, name)
+                    sender = self.agents[message.request.sender]
+                    sender.excluded[message.request.action.key] = f"{name} left it to {keeper}: {reason}"
+                    if self.plan_agent(sender, message.trace_id):
+                        self.send_requests(sender, message.trace_id)
+                    else:
+                        sender.plan = None
         return changed
 
     def withdraw(self, cycle: list[str], ids: list[int], parent: int | None) -> bool:
