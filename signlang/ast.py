@@ -292,35 +292,33 @@ class Module(Node):
 _N = TypeVar("_N", bound=Node)
 
 
-def leaf_maker(cls: type[_N]) -> Callable[[Any, int, int, int], _N]:
-    """A fast ``(value, line, column, end_line) -> cls(value, line=…, column=…, end_line=…)``
-    for a node class with one field besides the positions (:class:`Name`, :class:`Num`, …).
+def maker(cls: type[_N]) -> Callable[..., _N]:
+    """A fast positional constructor of a node class: its fields in order, then ``line``,
+    ``column`` and ``end_line``; ``maker(Name)("x", 3, 7, 3) == Name("x", line=3, column=7,
+    end_line=3)``.
 
-    The parser makes tens of thousands of leaves per file; a frozen dataclass's ``__init__``
-    sets each field through ``object.__setattr__``, this sets the slots directly. The node is
-    the same: equal, hashed and frozen alike (no node class has a ``__post_init__``).
+    The parser makes about ten nodes per line of input; a frozen dataclass's ``__init__`` sets
+    each field through ``object.__setattr__``, this sets the slots directly. The node is the
+    same: equal, hashed and frozen alike (no node class has a ``__post_init__`` or a default
+    factory, and every field is given).
 
     Examples
     --------
-    >>> make = leaf_maker(Name)
-    >>> node = make("x", 3, 7, 3)
+    >>> node = maker(Name)("x", 3, 7, 3)
     >>> node == Name("x"), (node.line, node.column, node.end_line)
     (True, (3, 7, 3))
+    >>> maker(PointG)(1, 2, 4, 5, 4) == PointG(1, 2)
+    True
     """
-    (value,) = [f.name for f in fields(cls) if f.name not in ("line", "column", "end_line")]
     assert not hasattr(cls, "__post_init__")
-    new = object.__new__
-    set_value, set_line = getattr(cls, value).__set__, Node.line.__set__  # type: ignore[attr-defined]
-    set_column, set_end_line = Node.column.__set__, Node.end_line.__set__  # type: ignore[attr-defined]
-
-    def make(value: Any, line: int, column: int, end_line: int) -> _N:
-        node = new(cls)
-        set_value(node, value)
-        set_line(node, line)
-        set_column(node, column)
-        set_end_line(node, end_line)
-        return node
-
+    positions = ("line", "column", "end_line")
+    names = [f.name for f in fields(cls) if f.name not in positions] + list(positions)
+    namespace: dict[str, Any] = {"new": object.__new__, "cls": cls}
+    for name in names:
+        namespace[f"set_{name}"] = getattr(cls, name).__set__  # the slot's descriptor
+    body = "".join(f"    set_{name}(node, {name})\n" for name in names)
+    exec(f"def make({', '.join(names)}):\n    node = new(cls)\n{body}    return node\n", namespace)
+    make = namespace["make"]
     make.__name__ = make.__qualname__ = f"make_{cls.__name__}"
     return make
 
@@ -331,5 +329,5 @@ __all__ = [
     "MatrixOverride", "MeaningDecl", "MeaningItem", "MessageOp", "Module", "Name", "Node", "Num",
     "Number", "Operator", "Param", "PathOp", "PointG", "PolygonG", "Resolution", "Role", "SignDecl",
     "SignItem", "SignificanceDecl", "Setting", "SkillOp", "Statement", "Text", "Value", "Var",
-    "Wall", "Workspace", "WorkspaceItem",
+    "Wall", "Workspace", "WorkspaceItem", "maker",
 ]

@@ -85,8 +85,11 @@ def _value(value: Any) -> ast.Value:
     return value.value if isinstance(value, ast.Num) else value
 
 
-_NAME, _VAR = ast.leaf_maker(ast.Name), ast.leaf_maker(ast.Var)
-_NUM, _TEXT = ast.leaf_maker(ast.Num), ast.leaf_maker(ast.Text)
+# Positional constructors of the nodes made most often (see ast.maker).
+_NAME, _VAR, _NUM, _TEXT = ast.maker(ast.Name), ast.maker(ast.Var), ast.maker(ast.Num), ast.maker(ast.Text)
+_POINT, _CIRCLE, _POLYGON = ast.maker(ast.PointG), ast.maker(ast.CircleG), ast.maker(ast.PolygonG)
+_SIGN, _IMAGE, _PARAM = ast.maker(ast.SignDecl), ast.maker(ast.Image), ast.maker(ast.Param)
+_SIGNIFICANCE = ast.maker(ast.SignificanceDecl)
 
 
 def _string_leaf(value: str, line: int, column: int, end_line: int) -> ast.Name:
@@ -166,25 +169,22 @@ class ToAst(Transformer):
 
     def point(self, c: list[Any]) -> ast.PointG:
         kw, x, y = c
-        return ast.PointG(x.value, y.value, line=kw.line, column=kw.column, end_line=kw.line)
+        return _POINT(x.value, y.value, kw.line, kw.column, kw.line)
 
     def circle(self, c: list[Any]) -> ast.CircleG:
         kw, x, y, r = c
-        return ast.CircleG(x.value, y.value, r.value, line=kw.line, column=kw.column, end_line=kw.line)
+        return _CIRCLE(x.value, y.value, r.value, kw.line, kw.column, kw.line)
 
     def polygon(self, c: list[Any]) -> ast.PolygonG:
         kw = c[0]
-        vertices = tuple(p for p in c[1:] if p is not None)
-        return ast.PolygonG(vertices, line=kw.line, column=kw.column, end_line=kw.line)
+        vertices = tuple([p for p in c[1:] if p is not None])
+        return _POLYGON(vertices, kw.line, kw.column, kw.line)
 
     def pair(self, c: list[Any]) -> tuple[int | float, int | float]:
         return (c[0].value, c[1].value)
 
-    def column(self, c: list[Any]) -> tuple[ast.Feature, ...]:
-        return tuple(c)
-
-    def matrix(self, c: list[Any]) -> ast.Columns:
-        return tuple(c)
+    # Rules whose node is just their children, as a tuple: the type itself is the callback.
+    column = matrix = start = staticmethod(tuple)
 
     def proc(self, c: list[Any]) -> tuple[ast.Columns, ast.Columns]:
         proc = _Proc((c[0] or (), c[2] or ()))
@@ -192,31 +192,27 @@ class ToAst(Transformer):
         return proc
 
     # ---- signs
-    def isa(self, c: list[Any]) -> _Isa:
-        return _Isa(c)
-
-    def sign_body(self, c: list[Any]) -> _Body:
-        return _Body(c)
+    isa = staticmethod(_Isa)
+    sign_body = staticmethod(_Body)  # the items, then the closing brace
 
     def image(self, c: list[Any]) -> ast.Image:
         kw, columns, end = c
-        return ast.Image(columns, line=kw.line or 0, column=kw.column or 0, end_line=end.line or 0)
+        return _IMAGE(columns, kw.line or 0, kw.column or 0, end.line or 0)
 
     def params(self, c: list[Any]) -> tuple[ast.Param, ...]:
         return tuple(p for p in c if p is not None)
 
     def param(self, c: list[Any]) -> ast.Param:
         var, type_ = c
-        return ast.Param(var[1:], type_, line=var.line, column=var.column, end_line=var.line)
+        return _PARAM(var[1:], type_, var.line, var.column, var.line)
 
     def significance(self, c: list[Any]) -> ast.SignificanceDecl:
         params = c[1] if len(c) == 4 else ()
         conditions, effects = c[-2]
         arrow = getattr(c[-2], "arrow", 0)
         kw, end = c[0], c[-1]
-        return ast.SignificanceDecl(
-            params, conditions, effects, arrow_line=arrow,
-            line=kw.line or 0, column=kw.column or 0, end_line=end.line or 0,
+        return _SIGNIFICANCE(
+            params, conditions, effects, arrow, kw.line or 0, kw.column or 0, end.line or 0
         )
 
     def sign_def(self, c: list[Any]) -> ast.SignDecl:
@@ -230,9 +226,8 @@ class ToAst(Transformer):
             else:
                 items, end = part[:-1], part[-1]
         line = kw.line or 0
-        return ast.SignDecl(
-            name, isa, items, line=line, column=kw.column or 0,
-            end_line=(end.line if end is not None else line) or 0,
+        return _SIGN(
+            name, isa, items, line, kw.column or 0, (end.line if end is not None else line) or 0
         )
 
     # ---- workspace
@@ -353,8 +348,6 @@ class ToAst(Transformer):
         kw, path = c
         return ast.Include(_unquote(path), **_pos(kw))
 
-    def start(self, c: list[Any]) -> tuple[ast.Statement, ...]:
-        return tuple(c)
 
 
 NO_TOKEN = "_NO_TOKEN"

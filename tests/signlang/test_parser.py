@@ -126,11 +126,14 @@ def test_fast_parser_gives_up_where_lark_fails(text: str) -> None:
         parse(text)
 
 
-def test_leaf_maker_makes_the_same_frozen_node() -> None:
+def test_maker_makes_the_same_frozen_node() -> None:
     import dataclasses
 
-    made = ast.leaf_maker(ast.Num)(2.5, 4, 9, 4)
+    made = ast.maker(ast.Num)(2.5, 4, 9, 4)
     assert made == ast.Num(2.5) and hash(made) == hash(ast.Num(2.5))
     assert (made.line, made.column, made.end_line) == (4, 9, 4)
+    significance = ast.maker(ast.SignificanceDecl)((), ((ast.Var("a"),),), (), 7, 1, 2, 8)
+    assert significance == ast.SignificanceDecl((), ((ast.Var("a"),),), ())
+    assert (significance.arrow_line, significance.line, significance.column, significance.end_line) == (7, 1, 2, 8)
     with pytest.raises(dataclasses.FrozenInstanceError):
         made.value = 3  # type: ignore[misc]
