@@ -5,7 +5,9 @@ polygons, typed obstacle signs, actions with significances, agents with meanings
 canonical layout, then prints per size: signs, lines, median wall and CPU seconds of
 ``load_text`` over a few runs, lines per second for both, the peak memory of one run measured separately with tracemalloc
 (tracing slows Python down, so it is not timed), and the time of ``fmt_text``. Targets: >= 30,000 lines/s end to end; 10,000
-signs in < 2 s and < 200 MB.
+signs in < 2 s and < 200 MB. A second table breaks ``load_text`` into its phases (median CPU seconds): ``parse`` (text to
+syntax tree), ``check + build`` (one pass of :class:`signlang.check.Analyzer`: names, rules, the ``kb.World``), and ``rest``
+(end to end minus both: reading includes, freeing the trees, the collector's first pass after the load).
 
 Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3]``
 """
@@ -17,7 +19,9 @@ import statistics
 import time
 import tracemalloc
 
-from signlang import fmt_text, load_text
+from kb.gcpause import collector_paused
+from signlang import fmt_text, load_text, parse
+from signlang.check import Analyzer
 
 
 def generate(signs: int, agents: int = 8) -> str:
@@ -117,6 +121,22 @@ def measure(text: str, repeat: int) -> tuple[float, float, int, int]:
     return statistics.median(times), statistics.median(cpu), count, peak
 
 
+def phases(text: str, repeat: int) -> tuple[float, float]:
+    """Median CPU seconds of the two phases of ``load_text``: parse, then check + build."""
+    parsing, checking = [], []
+    for _ in range(repeat):
+        with collector_paused():  # as load_text
+            started = time.process_time()
+            module = parse(text, "bench.sign", layout=False)
+            parsed = time.process_time()
+            world = Analyzer([module]).run()
+            checking.append(time.process_time() - parsed)
+            parsing.append(parsed - started)
+            assert world is not None
+            del module, world
+    return statistics.median(parsing), statistics.median(checking)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1000,10000,50000", help="comma-separated sign counts")
@@ -127,6 +147,7 @@ def main() -> None:
         f"{'signs':>8} {'lines':>8} {'wall s':>8} {'lines/s':>9} {'cpu s':>8} {'cpu lines/s':>11} "
         f"{'peak MB':>8} {'fmt s':>7}"
     )
+    rows = []
     for size in (int(s) for s in args.sizes.split(",")):
         text = generate(size)
         lines = text.count("\n")
@@ -137,6 +158,13 @@ def main() -> None:
         print(
             f"{count:>8} {lines:>8} {seconds:>8.3f} {lines / seconds:>9.0f} {cpu:>8.3f} "
             f"{lines / cpu:>11.0f} {peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
+        )
+        rows.append((count, lines, cpu, *phases(text, args.repeat)))
+    print(f"\n{'signs':>8} {'parse s':>8} {'lines/s':>9} {'check+build s':>14} {'lines/s':>9} {'rest s':>7}")
+    for count, lines, cpu, parsing, checking in rows:
+        print(
+            f"{count:>8} {parsing:>8.3f} {lines / parsing:>9.0f} {checking:>14.3f} "
+            f"{lines / checking:>9.0f} {max(cpu - parsing - checking, 0.0):>7.3f}"
         )
 
 
