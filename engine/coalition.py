@@ -21,7 +21,8 @@ How a run goes (every choice is deterministic: agents in declaration order, mess
   blocking obstacles that opens them), so PMA does not rediscover it one ground move at a time.
 * **Round 1**: every member plans. **Later rounds** deliver the messages of the previous one, by
   id, grouped by receiver: the receiver adds the requested effects to its goal and re-plans once
-  (one by one if that fails). It accepts when it finds a plan (a request it already plans to
+  (one by one if that fails); its plan serves the requests one PMA run at a time, then its own
+  goal (:meth:`_Run._pma`). It accepts when it finds a plan (a request it already plans to
   achieve is *merged*: accepted without re-planning, nothing is done twice); it never passes a
   request on to another member; otherwise it refuses with its reason, keeps its former plan, and
   the sender excludes that request and re-plans (another capable member, or a failure that
