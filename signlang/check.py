@@ -22,6 +22,7 @@ loader's derivations:
 from __future__ import annotations
 
 import difflib
+import itertools
 import math
 from collections.abc import Iterable, Iterator, Sequence
 from typing import NamedTuple
@@ -771,14 +772,28 @@ class Analyzer:
         """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
         radius = workspace.agent_radius
         obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        if not starts or not obstacles:
+            return
         shapes = _shapes([o.polygon.vertices for o in obstacles])
+        low_x, low_y, high_x, high_y = shapely.bounds(shapes).T
         for filename, at, agent, xy in starts:
+            x, y = xy
+            # Only obstacles whose box, grown by more than the radius, holds the start can hit
+            # (the slack covers rounding; NaN bounds stay in): the test below decides.
+            slack = 2 * max(radius, 0.0) + 1.0 + 1e-6 * (abs(x) + abs(y))
+            with np.errstate(invalid="ignore"):
+                near = np.flatnonzero(~(
+                    (x < low_x - slack) | (x > high_x + slack) | (y < low_y - slack) | (y > high_y + slack)
+                ))
+            if not len(near):
+                continue
+            candidates = shapes[near]
             # Inside, or closer than the agent's radius: its body overlaps the obstacle.
             with np.errstate(invalid="ignore"):  # an invalid polygon (reported) gives NaN
-                distance = shapely.distance(shapes, shapely.Point(xy))
-            hit = shapely.contains_xy(shapes, *xy) | (distance < radius)
+                distance = shapely.distance(candidates, shapely.Point(xy))
+            hit = shapely.contains_xy(candidates, x, y) | (distance < radius)
             if hit.any():
-                obstacle = obstacles[int(np.flatnonzero(hit)[0])]
+                obstacle = obstacles[int(near[np.flatnonzero(hit)[0]])]
                 what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
                 where = f"({_fmt_number(xy[0])}, {_fmt_number(xy[1])})"
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
@@ -790,9 +805,12 @@ def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray
     by_size: dict[int, list[int]] = {}
     for index, vertices in enumerate(vertex_lists):
         by_size.setdefault(len(vertices), []).append(index)
-    for indices in by_size.values():
-        coordinates = np.array([vertex_lists[i] for i in indices], dtype=float)
-        shapes[indices] = shapely.polygons(coordinates)
+    chain = itertools.chain.from_iterable
+    for size, indices in by_size.items():
+        # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
+        flat = chain(chain(vertex_lists[i] for i in indices))
+        coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
+        shapes[indices] = shapely.polygons(coordinates.reshape(len(indices), size, 2))
     return shapes
 
 
@@ -871,9 +889,11 @@ def _node_links(node: ast.SignDecl) -> tuple[str, ...]:
 
 def _own_polygon(sign: kb.Sign) -> kb.Polygon | None:
     for matrix in sign.image:
-        for feature in matrix.features():
-            if isinstance(feature, kb.Polygon):
-                return feature
+        for columns in (matrix.conditions, matrix.effects):  # matrix.features(), in order
+            for column in columns:
+                for feature in column:
+                    if isinstance(feature, kb.Polygon):
+                        return feature
     return None
 
 
