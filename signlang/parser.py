@@ -737,6 +737,19 @@ def _tables() -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
                     then.append(callback)
                 goto = raw[state][follow.origin.name][1]
             states[state][str(symbol)] = _Leaf((leaf, states[goto], states[target], tuple(then)))
+    # A goto into a state whose only action is `?rule: one_symbol` (the value stays) goes on
+    # to that rule's goto at once: the same steps, without a turn of the loop of their own.
+    for state, actions in raw.items():
+        for symbol, (action, target) in actions.items():
+            if action is not _SHIFT or symbol.isupper():
+                continue  # gotos are the shifts of rule names
+            final = target
+            while (
+                (rule := default_reduction(final)) is not None
+                and not rule.expansion[0].is_term and reductions[rule][0] is None
+            ):
+                final = raw[state][rule.origin.name][1]
+            states[state][str(symbol)] = states[final]
     start, end = table.start_states["start"], table.end_states["start"]
     return states[start], states[end], frozenset(pushed)
 
