@@ -725,9 +725,44 @@ class _Run:
                 if other != receiver.name:
                     receiver.excluded.setdefault((request.action.action, ((actor, other), *rest)), "")
         if self.plan_agent(receiver, parent):
-            return True
+            cycle = self._cyclic_waits(messages)
+            if cycle is None:
+                return True
+            receiver.failure = (f"{receiver.name} would wait for help that waits for it "
+                                f"({' -> '.join([*cycle, cycle[0]])})")
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
         return False
+
+    def _cyclic_waits(self, taken: Iterable[_MessageState]) -> list[str] | None:
+        """The members on a cycle of waits if the messages ``taken`` were accepted too (a wait
+        needs the step that achieves the awaited event, which comes after that member's own
+        waits), else None. Checked when a member would accept, so that a request it can only
+        serve after help from its sender is refused at once instead of withdrawn later."""
+        keys = {m.request.key for m in self.messages if m.accepted} | {m.request.key for m in taken}
+        graph = nx.DiGraph()
+        for agent in self.agents.values():
+            steps = agent.plan or ()
+            graph.add_nodes_from((agent.name, i) for i in range(len(steps)))
+            graph.add_edges_from(((agent.name, i - 1), (agent.name, i)) for i in range(1, len(steps)))
+        for agent in self.agents.values():
+            requests = iter(agent.requests)
+            for i, step in enumerate(agent.plan or ()):
+                if step.kind != "wait":
+                    continue
+                request = next(requests)
+                helper = self.agents[request.helper]
+                if request.key not in keys or helper.plan is None:
+                    continue
+                for fact in request.effect:
+                    achiever = next((j for j, other in enumerate(helper.plan)
+                                     if other.kind != "wait" and fact in other.planned.action.add), None)
+                    if achiever is not None:
+                        graph.add_edge((helper.name, achiever), (agent.name, i))
+        try:
+            cycle = nx.find_cycle(graph)
+        except nx.NetworkXNoCycle:
+            return None
+        return list(dict.fromkeys(node[0] for node, _ in cycle))
 
     def deliver(self, group: list[_MessageState], parent: int | None) -> None:
         """Deliver the messages of one round to one receiver, in id order.
