@@ -80,3 +80,15 @@ def test_a_member_asked_for_several_removals_serves_them_all() -> None:
     asked = {dict(m.args)["o"] for m in result.messages if m.accepted and m.receiver == "A3"}
     done = {dict(step.args)["o"] for step in result.steps["A3"] if step.kind == "skill"}
     assert len(asked) >= 3 and asked <= done
+
+
+def test_a_request_that_would_make_two_members_wait_for_each_other_is_refused_at_once() -> None:
+    # A2 is shut in and asks A3 to open its door; A3 is shut in too and waits for A2 to open its
+    # own: A3 refuses (naming the cycle), and A2 asks A5, which is free.
+    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(5, 8, 2, (60, 60), 1)), "cycle.sign"))
+    assert result.success, result.reason
+    assert result.simulation is not None and result.simulation.ok
+    door = [m for m in result.messages if m.sender == "A2" and dict(m.args)["o"] == "obstacle 2"]
+    assert [(m.receiver, m.accepted) for m in door] == [("A3", False), ("A5", True)]
+    assert "would wait for help that waits for it (A2 -> A3 -> A2)" in door[0].answer
+    assert not any(m.answer.startswith("withdrawn") for m in result.messages)
