@@ -1,10 +1,10 @@
 """The abstract syntax of ``.sign`` files: frozen dataclasses that carry source positions.
 
 Nodes have slots (a parse makes about ten nodes per line of input: slots keep them small and
-quick to make). Positions (``line``, ``column``, ``end_line``; 1-based, 0 when unknown) are excluded from ``==``,
-so two modules are equal when they say the same thing however they are laid out; that is what
-``parse(fmt(module)) == module`` means. Comments are kept on the :class:`Module` (also outside
-equality) for the pretty-printer.
+quick to make). Positions (``line``, ``column``, ``end_line``; 1-based, 0 when unknown) are
+excluded from ``==``, so two modules are equal when they say the same thing however they are
+laid out; that is what ``parse(fmt(module)) == module`` means. Comments are kept on the
+:class:`Module` (also outside equality) for the pretty-printer.
 
 Examples
 --------

@@ -86,9 +86,9 @@ def _value(value: Any) -> ast.Value:
 
 
 # Positional constructors of the nodes made most often (see ast.maker).
-_NAME, _VAR, _NUM, _TEXT = ast.maker(ast.Name), ast.maker(ast.Var), ast.maker(ast.Num), ast.maker(ast.Text)
-_POINT, _CIRCLE, _POLYGON = ast.maker(ast.PointG), ast.maker(ast.CircleG), ast.maker(ast.PolygonG)
-_SIGN, _IMAGE, _PARAM = ast.maker(ast.SignDecl), ast.maker(ast.Image), ast.maker(ast.Param)
+_NAME, _VAR, _NUM, _TEXT = (ast.maker(c) for c in (ast.Name, ast.Var, ast.Num, ast.Text))
+_POINT, _CIRCLE, _POLYGON = (ast.maker(c) for c in (ast.PointG, ast.CircleG, ast.PolygonG))
+_SIGN, _IMAGE, _PARAM = (ast.maker(c) for c in (ast.SignDecl, ast.Image, ast.Param))
 _SIGNIFICANCE = ast.maker(ast.SignificanceDecl)
 
 
@@ -347,7 +347,6 @@ class ToAst(Transformer):
     def include(self, c: list[Any]) -> ast.Include:
         kw, path = c
         return ast.Include(_unquote(path), **_pos(kw))
-
 
 
 NO_TOKEN = "_NO_TOKEN"
@@ -653,9 +652,11 @@ def _tables() -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
     exactly as lark's child filter (placeholders for ``[optional]`` parts, ``_rule`` lists
     inlined) and calls the same transformer method. A token shifted into a state whose only
     action is one reduction of that token alone (a *default reduction*: ``name: NAME``) is
-    reduced at once, and so are the single-child reductions that follow in the same way (``?feature:
-    name``): a valid input takes these reductions whatever comes next, and an invalid one is
-    still rejected at the next token. The last item is the set of terminals that get a value.
+    reduced at once, and so are the single-child reductions that follow in the same way
+    (``?feature: name``); a goto into a state that only passes its single child on
+    (``?statement: sign_def``) goes on to that rule's goto. A valid input takes these
+    reductions whatever comes next, and an invalid one is still rejected at the next token.
+    The last item is the set of terminals that get a value.
     """
     lark = _parser()
     parser = lark.parser.parser.parser  # frontend -> LALR_Parser -> _Parser
