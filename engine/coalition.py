@@ -180,43 +180,23 @@ class _Run:
             kb = world.knowledge_base(spec.name)
             graph = SignGraph.of_kb(kb)
             params = parameters_of(spec)
+            nowhere = _moves_to_nowhere(kb, graph, spec.name)
             self.agents[spec.name] = _Agent(
                 name=spec.name,
                 kb=kb,
                 graph=graph,
                 recognizer=Recognizer(kb, types=_AgentTypes(graph, spec.name)),
                 params=params,
-                planner=Planner(kb, agents=self.names, params=params, types=graph),
+                planner=Planner(kb, agents=self.names, params=params, types=graph, never=nowhere),
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
+                excluded=dict.fromkeys(nowhere, ""),
             )
-        for agent in self.agents.values():
-            self._prune_targets(agent)
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
         self._targets: dict[tuple[str, object], Target] = {}
         self._under: dict[Polygon, frozenset[int]] = {}
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
-
-    def _prune_targets(self, agent: _Agent) -> None:
-        """Exclude, once and for all, moves to signs that have no geometry to plan a path to.
-
-        The type test lets an obstacle sign be a ``place`` (its image links to its place), so the
-        grounder offers ``move(A1, X4, "obstacle 1")``; no path operator can go there. The target
-        variable of a move-like action is one its effects introduce (absent from its conditions).
-        """
-        for sign in agent.kb.signs:
-            if not any(m.operator is not None and m.operator.kind == "path" for m in agent.kb.own_meanings(sign.name)):
-                continue
-            for significance in sign.significance:
-                before = {f.name for c in significance.matrix.conditions for f in c if isinstance(f, Variable)}
-                after = {f.name for c in significance.matrix.effects for f in c if isinstance(f, Variable)}
-                for parameter in significance.parameters:
-                    if parameter.name not in after - before or parameter.type is None:
-                        continue
-                    for name in agent.graph.instances_of(parameter.type, agent=agent.name):
-                        if name in agent.kb and agent.kb.sign(name).geometry() is None:
-                            agent.excluded[(significance.action, ((parameter.name, name),))] = ""
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -954,6 +934,30 @@ class _Run:
             if message.request.key == request.key and message.accepted:
                 return message
         raise LookupError(f"no accepted message for {request.action.label()}")
+
+
+def _moves_to_nowhere(kb: KnowledgeBase, graph: SignGraph, agent: str) -> tuple[ActionKey, ...]:
+    """Moves to signs that have no geometry to plan a path to, as partial ground-action keys.
+
+    The type test lets an obstacle sign be a ``place`` (its image links to its place), so the
+    grounder would offer ``move(A1, X4, "obstacle 1")``; no path operator can go there. The target
+    variable of a move-like action (one with a ``path`` meaning) is one its effects introduce
+    (absent from its conditions).
+    """
+    found = []
+    for sign in kb.signs:
+        if not any(m.operator is not None and m.operator.kind == "path" for m in kb.own_meanings(sign.name)):
+            continue
+        for significance in sign.significance:
+            before = {f.name for c in significance.matrix.conditions for f in c if isinstance(f, Variable)}
+            after = {f.name for c in significance.matrix.effects for f in c if isinstance(f, Variable)}
+            for parameter in significance.parameters:
+                if parameter.name not in after - before or parameter.type is None:
+                    continue
+                for name in graph.instances_of(parameter.type, agent=agent):
+                    if name in kb and kb.sign(name).geometry() is None:
+                        found.append((significance.action, ((parameter.name, name),)))
+    return tuple(dict.fromkeys(found))
 
 
 class _AgentTypes:

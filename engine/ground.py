@@ -333,6 +333,10 @@ class Grounder:
         Type queries (a :class:`kb.graph.SignGraph`); built when None.
     may_ask
         Whether communication meanings are allowed (the agent's ``may_ask`` parameter).
+    never
+        Ground-action keys, or partial ones (some of the bindings), that no plan may use: they are
+        never grounded, and an event only they would state counts as not achievable, so bindings
+        that need it are pruned early (a move to a sign without a place to go to).
 
     Examples
     --------
@@ -359,9 +363,13 @@ class Grounder:
         *,
         types: TypeQueries | None = None,
         may_ask: bool = True,
+        never: Iterable[tuple[str, tuple[tuple[str, str], ...]]] = (),
     ) -> None:
         self.kb = kb
         self.agents = frozenset(agents) | {kb.agent}
+        self._never: dict[str, list[tuple[tuple[str, str], ...]]] = {}
+        for action, bindings in never:
+            self._never.setdefault(action, []).append(tuple(bindings))
         self.types: TypeQueries = types if types is not None else type_queries(kb)
         self.may_ask = may_ask
         self.templates = tuple(
@@ -394,6 +402,7 @@ class Grounder:
                     self._free.append((t, c))
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
+        self._achievable: dict[Event, bool] = {}
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
         self._candidates: dict[Event, _StartMemo] = {}
@@ -585,7 +594,10 @@ class Grounder:
         pairs = [p for name in sorted(fact) for p in self._by_link.get(name, ())]
         for t, c in sorted(set(pairs) | set(self._free)):
             template = self.templates[t]
+            never = self._never.get(template.action, ())
             for binding in self._match_column(template, template.effects[c], fact, {}):
+                if any(all(binding.get(v) == value for v, value in pattern) for pattern in never):
+                    continue
                 if self._feasible(template, binding):
                     found.append((t, c, tuple(sorted(binding.items()))))
         result = tuple(found)
@@ -593,8 +605,16 @@ class Grounder:
         return result
 
     def achievable(self, fact: Event) -> bool:
-        """Whether some ground action could have ``fact`` among its effects."""
-        return bool(self.matches(fact))
+        """Whether some ground action could make ``fact`` true: have it among its effects
+        through a column that is not also one of its conditions (an action that restates an
+        event needs it already)."""
+        known = self._achievable.get(fact)
+        if known is None:
+            known = self._achievable[fact] = any(
+                self.templates[t].effects[c] not in self.templates[t].conditions
+                for t, c, _ in self.matches(fact)
+            )
+        return known
 
     # -- a state invariant: where the planning agent is ----------------------------------
 

@@ -603,7 +603,8 @@ class Planner:
     """The PMA planner of one agent, kept across runs so that grounding work is reused.
 
     The coalition re-plans an agent many times (path feedback, requests): build one planner per
-    agent and call :meth:`plan` each time; :func:`pma` is the one-shot form.
+    agent and call :meth:`plan` each time; :func:`pma` is the one-shot form. ``never`` are
+    (partial) ground-action keys no run may use, known once and for all (:class:`Grounder`).
 
     Examples
     --------
@@ -633,10 +634,11 @@ class Planner:
         agents: Iterable[str],
         params: CognitiveParameters = CognitiveParameters(),
         types: TypeQueries | None = None,
+        never: Iterable[ActionKey] = (),
     ) -> None:
         self.kb = kb
         self.params = params
-        self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask)
+        self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
 
     def plan(
