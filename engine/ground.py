@@ -37,7 +37,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Protocol
@@ -308,6 +308,7 @@ class _StartMemo:
     tested: frozenset[Event]
     present: frozenset[Event] | None  # None: computed without a start (nothing pruned)
     value: tuple
+    asked: dict[tuple, bool] | None = None  # the keys a filter was asked about, and its answers
 
     @classmethod
     def of(cls, start: Situation | None, tested: set[Event], value: tuple) -> _StartMemo:
@@ -406,7 +407,7 @@ class Grounder:
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
         self._candidates: dict[Event, _StartMemo] = {}
-        self._effects: dict[tuple[Event, Hashable], _StartMemo] = {}
+        self._effects: dict[Event, _StartMemo] = {}
         self._type_cache: dict[tuple[str, str], bool] = {}
         self._meanings_of: dict[int, tuple[Meaning, ...]] = {}
         self._domain_sets: dict[str, frozenset[str]] = {}
@@ -768,29 +769,38 @@ class Grounder:
         fact: Event,
         start: Situation | None = None,
         usable: Callable[[tuple], bool] | None = None,
-        *,
-        usable_key: Hashable = None,
     ) -> tuple[frozenset[Event], ...]:
         """The distinct effect sets of the feasible ground actions with ``fact`` among their
         effects. ``usable`` filters by ground-action key; it is also asked about partial keys
         (the bindings so far) and must answer False only when every completion is unusable.
         Cheaper than :meth:`candidates_for`: per binding of the effect variables, one completion
-        of the others is enough. Memoised when ``usable`` is None or ``usable_key`` names it (a
-        hashable value equal for equal filters, e.g. the excluded keys)."""
-        key = (fact, usable_key)
-        memo = self._effects.get(key) if usable is None or usable_key is not None else None
-        if memo is not None and memo.valid_for(start):
+        of the others is enough. Memoised across starts and filters: a result is reused when the
+        start agrees on the unachievable facts it tested and ``usable`` gives the same answers
+        to the keys it was asked about."""
+        memo = self._effects.get(fact)
+        if memo is not None and memo.valid_for(start) and (memo.asked is None) == (usable is None) and (
+                usable is None or all(usable(key) == answer for key, answer in memo.asked.items())):
             return memo.value
         tested: set[Event] = set()
+        asked: dict[tuple, bool] | None = None
+        recording = None
+        if usable is not None:
+            asked = {}
+
+            def recording(key: tuple) -> bool:
+                answer = asked.get(key)
+                if answer is None:
+                    answer = asked[key] = usable(key)
+                return answer
+
         found: dict[frozenset[Event], None] = {}
         for t, _, binding in self.matches(fact):
             for candidate in self._complete(
-                self.templates[t], dict(binding), start, usable=usable, one_per_effects=True, tested=tested
+                self.templates[t], dict(binding), start, usable=recording, one_per_effects=True, tested=tested
             ):
                 found.setdefault(candidate.action.add, None)
         result = tuple(found)
-        if usable is None or usable_key is not None:
-            self._effects[key] = _StartMemo.of(start, tested, result)
+        self._effects[fact] = replace(_StartMemo.of(start, tested, result), asked=asked)
         return result
 
     def _complete(

@@ -185,7 +185,6 @@ class _Search:
             (pattern, frozenset(events)) for pattern, events in extra_conditions.items()
         )
         self.excluded = _Patterns((pattern, frozenset()) for pattern in excluded)
-        self.excluded_keys = excluded
         self.expansions = 0
         self.generated = 0
         self.dead: Counter[Event] = Counter()
@@ -231,7 +230,7 @@ class _Search:
         """The distinct effect sets of the usable actions that achieve ``fact`` (memoised)."""
         cached = self._add_sets.get(fact)
         if cached is None:
-            cached = self.grounder.effects_for(fact, self.start, self._usable, usable_key=self.excluded_keys)
+            cached = self.grounder.effects_for(fact, self.start, self._usable)
             self._add_sets[fact] = cached
         return cached
 
