@@ -174,17 +174,15 @@ class _Search:
         places: frozenset[str] | None,
         start: Situation,
         params: CognitiveParameters,
-        extra_conditions: Mapping[ActionKey, frozenset[Event]],
-        excluded: frozenset[ActionKey],
+        extra: _Patterns,
+        excluded: _Patterns,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
         self.params = params
         self.grounder = grounder
-        self.extra = _Patterns(
-            (pattern, frozenset(events)) for pattern, events in extra_conditions.items()
-        )
-        self.excluded = _Patterns((pattern, frozenset()) for pattern in excluded)
+        self.extra = extra
+        self.excluded = excluded
         self.expansions = 0
         self.generated = 0
         self.dead: Counter[Event] = Counter()
@@ -639,6 +637,18 @@ class Planner:
         self.params = params
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
+        # the feedback of the previous run and its lookup tables: runs in a row mostly share it
+        self._extra: tuple[dict[ActionKey, frozenset[Event]], _Patterns] = ({}, _Patterns(()))
+        self._excluded: tuple[frozenset[ActionKey], _Patterns] = (frozenset(), _Patterns(()))
+
+    def _patterns(
+        self, extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
+    ) -> tuple[_Patterns, _Patterns]:
+        if extra != self._extra[0]:
+            self._extra = (dict(extra), _Patterns((key, frozenset(events)) for key, events in extra.items()))
+        if excluded != self._excluded[0]:
+            self._excluded = (excluded, _Patterns((key, frozenset()) for key in excluded))
+        return self._extra[1], self._excluded[1]
 
     def plan(
         self,
@@ -667,7 +677,7 @@ class Planner:
     ) -> PMAResult:
         kb, params = self.kb, self.params
         search = _Search(
-            self.grounder, self.places, start, params, extra_conditions or {}, frozenset(excluded)
+            self.grounder, self.places, start, params, *self._patterns(extra_conditions or {}, frozenset(excluded))
         )
         pma_id = None
         if trace is not None:
