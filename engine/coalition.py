@@ -197,6 +197,7 @@ class _Run:
         self._targets: dict[tuple[str, object], Target] = {}
         self._under: dict[Polygon, frozenset[int]] = {}
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
+        self._regions: dict[str, dict[str, frozenset[int]]] = {}
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -493,9 +494,14 @@ class _Run:
         return sign, gone_event(removal, sign)
 
     def _pocket_regions(self, agent: _Agent) -> dict[str, frozenset[int]]:
-        """The free regions of :meth:`PathOperators.pockets` each place sign of the agent touches."""
+        """The free regions of :meth:`PathOperators.pockets` each place sign of the agent touches
+        (static for a run, so cached per agent)."""
+        cached = self._regions.get(agent.name)
+        if cached is not None:
+            return cached
         labels, _ = self.ops.pockets()
         regions: dict[str, frozenset[int]] = {}
+        self._regions[agent.name] = regions
         for name in sorted(agent.kb.by_name):
             geometry = agent.kb.sign(name).geometry()
             if geometry is None:

@@ -230,8 +230,23 @@ class Template:
 
     @cached_property
     def binding_order(self) -> tuple[str, ...]:
-        """:attr:`variables` with those the effects use first."""
-        return tuple(sorted(self.variables, key=lambda v: v not in self.effect_variables))
+        """:attr:`variables` with those the effects use first; then, one at a time, the one that
+        completes the most condition columns (ties in parameter order), so that conditions are
+        checked, and bindings pruned, as early as possible (``?o, ?p`` before ``?a, ?p`` once
+        ``?o`` is bound: one place per obstacle instead of every place per actor)."""
+        order = [v for v in self.variables if v in self.effect_variables]
+        rest = [v for v in self.variables if v not in self.effect_variables]
+        while rest:
+            bound = set(order)
+
+            def completes(variable: str) -> int:
+                return sum(1 for column in self.conditions
+                           if variable in column.variables and set(column.variables) - {variable} <= bound)
+
+            best = max(rest, key=lambda v: (completes(v), -rest.index(v)))
+            order.append(best)
+            rest.remove(best)
+        return tuple(order)
 
     @cached_property
     def types(self) -> Mapping[str, str | None]:
