@@ -396,8 +396,8 @@ def test_plans_and_traces_do_not_depend_on_hash_seeds() -> None:
     root = Path(__file__).resolve().parents[2]
     outputs = []
     for seed in ("1", "2"):
-        # the conftest imports tests/casestudy.py, as pytest's `pythonpath` setting allows
-        paths = os.pathsep.join((str(root), str(root / "tests")))
+        # the conftest imports tests/support/casestudy.py, as pytest's `pythonpath` setting allows
+        paths = os.pathsep.join((str(root), str(root / "tests" / "support")))
         env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=paths)
         done = subprocess.run([sys.executable, "-c", _TRACE_SCRIPT, str(fixtures)], env=env,
                               capture_output=True, text=True, check=True, cwd=root)
