@@ -228,24 +228,36 @@ class Template:
         names = [p.name for p in self.parameters if p.name in used or p.name in self.keep]
         return tuple(names + sorted(used - set(names)))
 
-    @cached_property
-    def binding_order(self) -> tuple[str, ...]:
-        """:attr:`variables` with those the effects use first; then, one at a time, the one that
-        completes the most condition columns (ties in parameter order), so that conditions are
-        checked, and bindings pruned, as early as possible (``?o, ?p`` before ``?a, ?p`` once
-        ``?o`` is bound: one place per obstacle instead of every place per actor)."""
-        order = [v for v in self.variables if v in self.effect_variables]
-        rest = [v for v in self.variables if v not in self.effect_variables]
-        while rest:
-            bound = set(order)
+    def binding_order(self, bound: frozenset[str] = frozenset()) -> tuple[str, ...]:
+        """:attr:`variables` not in ``bound``, those the effects use first; within each group, one
+        at a time, the one that completes the most condition columns given what is bound (ties in
+        parameter order), so that conditions are checked, and bindings pruned, as early as
+        possible (with ``?o`` bound: ``?o, ?p`` before ``?a, ?p``, one place per obstacle instead
+        of every place per actor).
 
-            def completes(variable: str) -> int:
-                return sum(1 for column in self.conditions
-                           if variable in column.variables and set(column.variables) - {variable} <= bound)
+        Examples
+        --------
+        >>> from kb import Parameter
+        >>> t = Template("destroy", (Parameter("a"), Parameter("o"), Parameter("p")),
+        ...              (_Column(frozenset(), ("a", "p")), _Column(frozenset(), ("o", "p"))),
+        ...              (_Column(frozenset(), ("a", "p")), _Column(frozenset({"empty"}), ("o",))))
+        >>> t.binding_order(frozenset({"o"}))
+        ('p', 'a')
+        """
+        order: list[str] = []
+        done = set(bound)
+        for group in ([v for v in self.variables if v in self.effect_variables and v not in bound],
+                      [v for v in self.variables if v not in self.effect_variables and v not in bound]):
+            while group:
 
-            best = max(rest, key=lambda v: (completes(v), -rest.index(v)))
-            order.append(best)
-            rest.remove(best)
+                def completes(variable: str) -> int:
+                    return sum(1 for column in self.conditions
+                               if variable in column.variables and set(column.variables) - {variable} <= done)
+
+                best = max(group, key=lambda v: (completes(v), -group.index(v)))
+                order.append(best)
+                done.add(best)
+                group.remove(best)
         return tuple(order)
 
     @cached_property
@@ -419,6 +431,7 @@ class Grounder:
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
         self._achievable: dict[Event, bool] = {}
+        self._orders: dict[tuple[int, frozenset[str]], tuple[str, ...]] = {}
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
         self._candidates: dict[Event, _StartMemo] = {}
@@ -835,7 +848,10 @@ class Grounder:
         presence in ``start`` was asked go into ``tested`` (they are all the result depends on).
         """
         results: list[Candidate] = []
-        variables = template.binding_order
+        key = (id(template), frozenset(binding))
+        variables = self._orders.get(key)
+        if variables is None:
+            variables = self._orders[key] = template.binding_order(key[1])
         effect_variables = template.effect_variables
 
         def step(i: int) -> bool:
