@@ -535,6 +535,14 @@ class _Run:
         if not single:
             return
         regions = self._pocket_regions(agent)
+        names = [v for v, _ in action.bindings]
+        values = [value for _, value in action.bindings]
+        at_start, at_end = names.index(variable), names.index(target_var)
+
+        def key_of(start: str, end: str) -> ActionKey:
+            values[at_start], values[at_end] = start, end
+            return (action.action, tuple(zip(names, values)))
+
         for label, obstacle_id in sorted(single.items()):
             recognised = self._learn_obstacle(agent, obstacle_id, parent)
             if recognised is None:
@@ -546,10 +554,12 @@ class _Run:
                 continue
             agent.causes.setdefault(gone, f"{quote_name(sign)} closes the only way into or out of "
                                           f"{', '.join(quote_name(n) for n in inside)}")
+            needs = frozenset({gone})
+            extra = agent.extra
             for start, end in [*((a, b) for a in inside for b in outside), *((a, b) for a in outside for b in inside)]:
-                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
-                                            for v, value in action.bindings))
-                agent.extra[key] = agent.extra.get(key, frozenset()) | {gone}
+                key = key_of(start, end)
+                known = extra.get(key)
+                extra[key] = needs if known is None else known | needs
 
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
                         removed_ids: frozenset[int], target: Target, parent: int) -> None:

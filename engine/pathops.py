@@ -47,7 +47,10 @@ from kb.model import SignLink
 from kb.situations import Event
 
 PLANNERS = ("auto", "lian", "theta", "astar")
-GRID_STATES = 64  # obstacle states whose grid and free regions are kept (least recently used go)
+GRID_STATES = 64  # obstacle states whose grid is kept (least recently used go)
+# bytes of free-region labellings kept: feedback asks about one state per obstacle (what removing
+# it alone would open), so a state per obstacle of a few hundred fits on a 256 x 256 grid
+LABEL_BYTES = 128 * 2**20
 _PLANNER_KEYS = ("alpha", "delta", "hweight")
 
 
@@ -319,7 +322,7 @@ class PathOperators:
         if labels is None:
             labels, _ = label_cells(~self.grid(key).blocked)
             self._labels[key] = labels
-            if len(self._labels) > GRID_STATES:
+            while len(self._labels) > 1 and len(self._labels) * labels.nbytes > LABEL_BYTES:
                 self._labels.pop(next(iter(self._labels)))
         else:
             self._labels.move_to_end(key)
