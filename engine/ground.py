@@ -612,6 +612,7 @@ class Grounder:
                     del current[variable]
 
         extend(0, dict(binding), frozenset())
+        del extend  # a recursive closure is a reference cycle: break it, leave nothing to the collector
         return results
 
     def matches(self, fact: Event) -> tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]:
@@ -886,6 +887,7 @@ class Grounder:
             return found
 
         step(0)
+        del step  # a recursive closure is a reference cycle: break it, leave nothing to the collector
         return results
 
     def _actor_columns(self, template: Template, binding: Binding, actor: str) -> set[int]:

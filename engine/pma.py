@@ -488,6 +488,7 @@ class _Search:
             return None
 
         found = visit(root)
+        del visit  # a recursive closure is a reference cycle: break it, leave nothing to the collector
         if found is not None:
             return found, ""
         if self.over_budget():
@@ -948,7 +949,10 @@ def expand(
                 )
             walk(call.action, sub, options[0], depth + 1, (*active, name))
 
-    walk(action.action, action.bindings, meaning, 0, ())
+    try:
+        walk(action.action, action.bindings, meaning, 0, ())
+    finally:
+        del walk  # a recursive closure is a reference cycle: break it, leave nothing to the collector
     return tuple(result)
 
 

@@ -404,6 +404,7 @@ def _minimum_sets(pieces: _Pieces, lower: int, upper: int, dt: list[float], max_
                     search(new_region, new_frontier, need)
 
         search(start_region, start_frontier, frozenset())
+        del search  # a recursive closure is a reference cycle: break it, leave nothing to the collector
         if found:
             # no level below k had a solution, so every set found here is a minimum one
             return sorted(found, key=lambda s: sorted(s))
