@@ -74,6 +74,7 @@ from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
 from kb import Circle, KnowledgeBase, Point, Polygon, Variable, World
+from kb.gcpause import collector_paused
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
@@ -1022,7 +1023,11 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
     >>> result.success, result.destroyed  # doctest: +SKIP
     (True, ('obstacle 2', 'obstacle 1'))
     """
-    trace = trace if trace is not None else Trace()
+    with collector_paused():
+        return _plan_coalition(world, trace if trace is not None else Trace())
+
+
+def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
     run = _Run(world, trace)
     root = trace.add("run", f"plan the coalition {', '.join(world.agent_names)}", agents=list(world.agent_names))
     run.rounds = 1
