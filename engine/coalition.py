@@ -199,6 +199,7 @@ class _Run:
         self._under: dict[Polygon, frozenset[int]] = {}
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
+        self._opens: dict[tuple[object, ...], bool] = {}
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -473,8 +474,15 @@ class _Run:
         there = self._obstacles_under(geometry)
         if not there:
             return False
-        region = self.ops.component(pose, None, removed_ids | there)
-        return region is not None and self.ops.touches_component(region, target)
+        # removing more obstacles only merges free regions: the answer depends on the region the
+        # pose is in, not on the pose
+        here = self.ops.component(pose, None, removed_ids)
+        key = (geometry, removed_ids, here[1] if here is not None else None, target)
+        opens = self._opens.get(key)
+        if opens is None:
+            region = self.ops.component(pose, None, removed_ids | there)
+            opens = self._opens[key] = region is not None and self.ops.touches_component(region, target)
+        return opens
 
     def _learn_obstacle(self, agent: _Agent, obstacle_id: int, parent: int) -> tuple[str, Event] | None:
         """Recognise a workspace obstacle from its cells as the agent would see it; when it is a sign
@@ -584,7 +592,7 @@ class _Run:
         variable, conditions = own[0], agent.extra[action.key]
         labels, label = component
         target_var = next((v for v, value in action.bindings if value == target.place and v != variable), None)
-        side = self.ops.touched_labels(labels, target) - {label}
+        side = self.ops.touched(target, removed_ids) - {label}
         starts = [dict(action.bindings)[variable]]
         ends = [target.place]
         doors: dict[str, frozenset[int]] = {}
@@ -595,7 +603,7 @@ class _Run:
             if isinstance(geometry, (Point, Circle)) and not self.workspace.contains_point(geometry.x, geometry.y):
                 continue
             place = self._place_target(name, geometry)
-            touched = self.ops.touched_labels(labels, place)
+            touched = self.ops.touched(place, removed_ids)
             if target_var is not None and name != target.place and touched and label not in touched \
                     and touched <= side:
                 ends.append(name)

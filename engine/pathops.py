@@ -295,6 +295,7 @@ class PathOperators:
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
         self._labels: OrderedDict[frozenset[int], Any] = OrderedDict()
         self._pockets: tuple[Any, dict[int, int]] | None = None
+        self._touched: dict[tuple[frozenset[int], Target], frozenset[int]] = {}
         self.calls = 0
         self.cache_hits = 0
 
@@ -374,6 +375,14 @@ class PathOperators:
         found = set(int(v) for v in np.unique(labels[self._near(target)]))
         found.discard(0)
         return frozenset(found)
+
+    def touched(self, target: Target, removed: Iterable[int] = ()) -> frozenset[int]:
+        """:meth:`touched_labels` of the free regions with ``removed`` gone (cached per state)."""
+        key = (frozenset(removed), target)
+        found = self._touched.get(key)
+        if found is None:
+            found = self._touched[key] = self.touched_labels(self.labels(key[0]), target)
+        return found
 
     def pockets(self) -> tuple[Any, dict[int, int]]:
         """Free regions with a single way out, on the grid with every obstacle standing.
