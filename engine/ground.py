@@ -332,20 +332,23 @@ class _StartMemo:
     facts ``tested`` it holds (``present``): such a fact can only be true if it is true at the
     start, so bindings needing it are pruned exactly when it is absent."""
 
-    tested: frozenset[Event]
     present: frozenset[Event] | None  # None: computed without a start (nothing pruned)
+    absent: frozenset[Event]  # the tested facts the start did not hold
     value: tuple
     asked: dict[tuple, bool] | None = None  # the keys a filter was asked about, and its answers
 
     @classmethod
     def of(cls, start: Situation | None, tested: set[Event], value: tuple) -> _StartMemo:
-        present = None if start is None else frozenset(f for f in tested if f in start)
-        return cls(frozenset(tested), present, value)
+        if start is None:
+            return cls(None, frozenset(), value)
+        present = frozenset(tested & start) if isinstance(start, (set, frozenset)) else frozenset(
+            f for f in tested if f in start)
+        return cls(present, frozenset(tested) - present, value)
 
     def valid_for(self, start: Situation | None) -> bool:
         if start is None or self.present is None:
             return start is None and self.present is None
-        return all((fact in start) == (fact in self.present) for fact in self.tested)
+        return self.present <= start and self.absent.isdisjoint(start)
 
 
 class Grounder:
@@ -395,9 +398,14 @@ class Grounder:
     ) -> None:
         self.kb = kb
         self.agents = frozenset(agents) | {kb.agent}
+        # single bindings ((variable, sign), the usual case) apart, for a set lookup per binding
+        self._never_one: dict[str, set[tuple[str, str]]] = {}
         self._never: dict[str, list[tuple[tuple[str, str], ...]]] = {}
         for action, bindings in never:
-            self._never.setdefault(action, []).append(tuple(bindings))
+            if len(bindings) == 1:
+                self._never_one.setdefault(action, set()).add(tuple(bindings[0]))
+            else:
+                self._never.setdefault(action, []).append(tuple(bindings))
         self.types: TypeQueries = types if types is not None else type_queries(kb)
         self.may_ask = may_ask
         self.templates = tuple(
@@ -625,7 +633,10 @@ class Grounder:
         for t, c in sorted(set(pairs) | set(self._free)):
             template = self.templates[t]
             never = self._never.get(template.action, ())
+            never_one = self._never_one.get(template.action, ())
             for binding in self._match_column(template, template.effects[c], fact, {}):
+                if never_one and any(item in never_one for item in binding.items()):
+                    continue
                 if any(all(binding.get(v) == value for v, value in pattern) for pattern in never):
                     continue
                 if self._feasible(template, binding):
