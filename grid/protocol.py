@@ -5,6 +5,10 @@
 * Theta* finds a path but LIAN does not: status ``angle``; the angle constraint is too strict for
   these endpoints and Δ (:func:`smallest_feasible_alpha` says which α would work).
 * Both find one: the LIAN path, status ``ok``.
+
+The answers are the paper's; the order of work is cheaper: Theta* fails exactly when the goal area
+lies outside the start's free region, which a flood fill decides first, so LIAN runs next and
+Theta* only to confirm an ``angle`` failure.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from typing import Any
 from grid.astar import astar
 from grid.lian import check_lian_params, lian
 from grid.result import PathResult
-from grid.search import check_los, check_step_limit
+from grid.search import check_los, check_step_limit, unreachable
 from grid.theta import theta_star
 
 ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
@@ -41,10 +45,12 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
     Returns
     -------
     PathResult
-        For ``auto``: the LIAN result when it succeeds, the Theta* result when Theta* fails
-        (``blocked``, ``invalid_start``, ``no_free_goal_cell``, ``step_limit``), otherwise a
-        not-found result with status ``angle`` (or ``step_limit`` if LIAN ran out of steps).  Its
-        ``time_s``, ``expansions`` and ``generated`` add up both searches.
+        For ``auto``: the LIAN result when it succeeds; ``blocked`` (found by a flood fill:
+        Theta* is complete, so this is exactly when it fails), ``invalid_start`` or
+        ``no_free_goal_cell`` without searching; otherwise a not-found result with status
+        ``angle`` once Theta* confirms a path exists (or ``step_limit`` if either search ran out
+        of steps).  After an angle failure, ``time_s``, ``expansions`` and ``generated`` add up
+        both searches.
 
     Examples
     --------
@@ -71,19 +77,23 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
                                        step_limit=step_limit, goal_offset=goal_offset)
     if algorithm == "lian":
         return lian(blocked, start, goal, **lian_kwargs)
+    # Theta* is complete: it fails exactly when the goal area lies outside the start's free region,
+    # which a flood fill tells at once; it runs only to confirm an angle failure (and measure it).
+    known = unreachable(blocked, start, goal, goal_radius, goal_offset, "theta")
+    if known is not None:
+        if known.status == "blocked":
+            return replace(known, message="no path even without the angle limit: obstacles block the goal area")
+        return known
+    constrained = lian(blocked, start, goal, **lian_kwargs)
+    if constrained.found or constrained.status == "step_limit":
+        return constrained
     any_angle = theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
                            goal_offset=goal_offset)
-    if not any_angle.found:
-        if any_angle.status == "blocked":
-            return replace(any_angle, message="no path even without the angle limit: obstacles block "
-                                              "the goal area (Theta* exhausted the grid)")
-        return any_angle
-    constrained = lian(blocked, start, goal, **lian_kwargs)
     total = dict(time_s=any_angle.time_s + constrained.time_s,
                  expansions=any_angle.expansions + constrained.expansions,
                  generated=any_angle.generated + constrained.generated)
-    if constrained.found or constrained.status == "step_limit":
-        return replace(constrained, **total)
+    if not any_angle.found:
+        return replace(any_angle, **total)
     return replace(constrained, status="angle", **total,
                    message=(f"the angle constraint is too strict: Theta* found a path of length "
                             f"{any_angle.length:.3f} but LIAN found none with alpha={float(alpha):g} deg, "

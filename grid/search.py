@@ -408,6 +408,32 @@ def reaches_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray) -> b
     return False
 
 
+def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0),
+                algorithm: str = "theta") -> PathResult | None:
+    """The not-found result of any grid search when it is known without searching: a bad start, no
+    free goal cell, or a goal area outside the start's free region (a flood fill); else None.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> wall = np.zeros((5, 5), bool); wall[:, 2] = True
+    >>> unreachable(wall, (0, 0), (4, 4)).status, unreachable(~wall | wall, (0, 0), (4, 4)).status
+    ('blocked', 'invalid_start')
+    >>> unreachable(np.zeros((5, 5), bool), (0, 0), (4, 4)) is None
+    True
+    """
+    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
+    early = pre_search(problem, algorithm)
+    if early is not None:
+        return None if early.found else early
+    assert problem.mask is not None
+    t0 = clock()
+    if reaches_kernel(problem.grid, problem.start[0], problem.start[1], problem.mask):
+        return None
+    return failure("blocked", algorithm, "no path: the goal area is not reachable from the start", 0, 0,
+                   clock() - t0)
+
+
 def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_angle: bool, los: str,
                     step_limit: Any, algorithm: str, goal_offset: Any = (0.0, 0.0)) -> PathResult:
     """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`."""

@@ -33,7 +33,9 @@ def test_angle_then_ok() -> None:
     ok = plan_with_protocol(g, (0, 0), (8, 8), alpha=120, delta=2)
     assert ok.status == "ok" and ok.algorithm == "lian" and ok.max_turn_deg <= 120 + 1e-9
     single = lian(g, (0, 0), (8, 8), alpha=120, delta=2)
-    assert ok.path == single.path and ok.expansions > single.expansions  # includes the Theta* run
+    # a LIAN success needs no Theta* run; an angle failure is confirmed by one (and counts it)
+    assert ok.path == single.path and ok.expansions == single.expansions
+    assert tight.expansions > lian(g, (0, 0), (8, 8), alpha=10, delta=2).expansions
 
 
 def test_smallest_feasible_alpha() -> None:
