@@ -439,6 +439,7 @@ class Grounder:
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
         self._achievable: dict[Event, bool] = {}
+        self._producers: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._orders: dict[tuple[int, frozenset[str]], tuple[str, ...]] = {}
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
@@ -651,11 +652,21 @@ class Grounder:
         event needs it already)."""
         known = self._achievable.get(fact)
         if known is None:
-            known = self._achievable[fact] = any(
-                self.templates[t].effects[c] not in self.templates[t].conditions
-                for t, c, _ in self.matches(fact)
-            )
+            known = self._achievable[fact] = bool(self.producers(fact))
         return known
+
+    def producers(self, fact: Event) -> tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]:
+        """The :meth:`matches` of ``fact`` through columns that are not also conditions: the
+        actions that can make it true. One that only restates it needs it already, so choosing it
+        for ``fact`` regresses to a goal that still holds ``fact`` (the M-step skips it; it is still
+        a candidate for the other events it adds)."""
+        cached = self._producers.get(fact)
+        if cached is None:
+            cached = self._producers[fact] = tuple(
+                (t, c, binding) for t, c, binding in self.matches(fact)
+                if self.templates[t].effects[c] not in self.templates[t].conditions
+            )
+        return cached
 
     # -- a state invariant: where the planning agent is ----------------------------------
 
@@ -796,7 +807,7 @@ class Grounder:
         if memo is None or not memo.valid_for(start):
             tested: set[Event] = set()
             found: dict[tuple, Candidate] = {}
-            for t, _, binding in self.matches(fact):
+            for t, _, binding in self.producers(fact):
                 for candidate in self._complete(self.templates[t], dict(binding), start, tested=tested):
                     found.setdefault((candidate.action.key, candidate.action.pre), candidate)
             memo = _StartMemo.of(start, tested, tuple(found.values()))
@@ -834,7 +845,7 @@ class Grounder:
                 return answer
 
         found: dict[frozenset[Event], None] = {}
-        for t, _, binding in self.matches(fact):
+        for t, _, binding in self.producers(fact):
             for candidate in self._complete(
                 self.templates[t], dict(binding), start, usable=recording, one_per_effects=True, tested=tested
             ):
