@@ -885,6 +885,11 @@ class _Run:
                         agent.excluded.setdefault(key, reason)
                 dropped = set(asked_for(name))
                 agent.requested = [(mid, effect) for mid, effect in agent.requested if mid not in dropped]
+                # asking the keeper is the way now, even if a request it once took from the keeper
+                # forbade passing that removal on (see _take)
+                ask_keeper = (action.action, tuple((v, keeper if v == actor else value) for v, value in action.bindings))
+                if agent.excluded.get(ask_keeper) == "":
+                    del agent.excluded[ask_keeper]
                 if not self.plan_agent(agent, parent):
                     agent.plan, agent.requests, agent.excluded, agent.requested = saved
                     agent.failure = ""

@@ -92,3 +92,15 @@ def test_a_request_that_would_make_two_members_wait_for_each_other_is_refused_at
     assert [(m.receiver, m.accepted) for m in door] == [("A3", False), ("A5", True)]
     assert "would wait for help that waits for it (A2 -> A3 -> A2)" in door[0].answer
     assert not any(m.answer.startswith("withdrawn") for m in result.messages)
+
+
+def test_a_member_that_once_took_a_removal_from_the_keeper_can_still_ask_it() -> None:
+    # A3 accepted A11's request for "obstacle 11" (so it may not pass that removal on), A11 then
+    # planned the removal itself for ten members; A3, no longer asked, must leave it to A11 and ask
+    # it rather than keep its own removal: nobody destroys an obstacle twice.
+    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(11, 15, 2, (100, 100), 8011)), "keep.sign"))
+    assert result.success, result.reason
+    assert result.simulation is not None and result.simulation.ok
+    removers = [agent for agent, steps in result.steps.items()
+                if any(step.kind == "skill" and dict(step.args)["o"] == "obstacle 11" for step in steps)]
+    assert removers == ["A11"]
