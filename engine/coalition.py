@@ -716,8 +716,11 @@ class _Run:
             args=dict(request.action.bindings), reason=request.reason, accepted=accepted, answer=answer,
         )
 
-    def _take(self, receiver: _Agent, messages: list[_MessageState], parent: int | None) -> bool:
-        """Add the requested effects to the receiver's goal and re-plan; undo it all on failure."""
+    def _take(self, receiver: _Agent, messages: list[_MessageState],
+              parent: int | None) -> tuple[bool, list[str] | None]:
+        """Add the requested effects to the receiver's goal and re-plan; undo it all on failure.
+        Returns whether it took them and, when its plan would make members wait for each other,
+        the members on that cycle."""
         saved = (list(receiver.requested), receiver.plan, receiver.requests, dict(receiver.excluded))
         for message in messages:
             request = message.request
@@ -729,14 +732,15 @@ class _Run:
             for other in self.world.agent_names:
                 if other != receiver.name:
                     receiver.excluded.setdefault((request.action.action, ((actor, other), *rest)), "")
+        cycle = None
         if self.plan_agent(receiver, parent):
             cycle = self._cyclic_waits(messages)
             if cycle is None:
-                return True
+                return True, None
             receiver.failure = (f"{receiver.name} would wait for help that waits for it "
                                 f"({' -> '.join([*cycle, cycle[0]])})")
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
-        return False
+        return False, cycle
 
     def _cyclic_waits(self, taken: Iterable[_MessageState]) -> list[str] | None:
         """The members on a cycle of waits if the messages ``taken`` were accepted too (a wait
@@ -769,11 +773,17 @@ class _Run:
             return None
         return list(dict.fromkeys(node[0] for node, _ in cycle))
 
+    def _accept_all(self, receiver: _Agent, messages: list[_MessageState]) -> None:
+        for message in messages:
+            self._answer(message, True, f"{receiver.name} re-planned to achieve "
+                                        f"{_events_text(message.request.effect)}", receiver.name)
+
     def deliver(self, group: list[_MessageState], parent: int | None) -> None:
         """Deliver the messages of one round to one receiver, in id order.
 
-        The requests it must re-plan for are first tried together (one re-planning), then one by
-        one when that fails, so that only the requests it cannot take are refused.
+        The requests it must re-plan for are first tried together (one re-planning); when that
+        would make members wait for each other, again without those of the senders on the cycle;
+        then one by one, so that only the requests it cannot take are refused.
         """
         receiver = self.agents[group[0].request.helper]
         todo: list[_MessageState] = []
@@ -793,19 +803,26 @@ class _Run:
                              receiver.name)
             else:
                 todo.append(message)
-        if len(todo) > 1 and self._take(receiver, todo, todo[0].trace_id):
-            for message in todo:
-                self._answer(message, True, f"{receiver.name} re-planned to achieve "
-                                            f"{_events_text(message.request.effect)}", receiver.name)
-            todo = []
+        if len(todo) > 1:
+            taken, cycle = self._take(receiver, todo, todo[0].trace_id)
+            if not taken and cycle:
+                # the senders on the cycle wait, through others, for what the receiver would do
+                # only after them: take the other requests together, try these one by one
+                later = [m for m in todo if m.request.sender in cycle]
+                first = [m for m in todo if m.request.sender not in cycle]
+                if later and len(first) > 1 and self._take(receiver, first, first[0].trace_id)[0]:
+                    self._accept_all(receiver, first)
+                    todo = later
+            elif taken:
+                self._accept_all(receiver, todo)
+                todo = []
         for message in todo:
             effect = message.request.effect
             if all(e in receiver.beliefs or receiver.achieves(e) for e in effect):
                 self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(effect)}",
                              receiver.name)
-            elif self._take(receiver, [message], message.trace_id):
-                self._answer(message, True, f"{receiver.name} re-planned to achieve {_events_text(effect)}",
-                             receiver.name)
+            elif self._take(receiver, [message], message.trace_id)[0]:
+                self._accept_all(receiver, [message])
             else:
                 self._answer(message, False, receiver.failure, receiver.name)
                 receiver.failure = ""

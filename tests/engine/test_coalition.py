@@ -61,18 +61,18 @@ def test_chain_of_help_and_determinism() -> None:
 
 
 def test_a_removal_planned_by_two_members_is_done_once_by_the_one_asked() -> None:
-    # In this task A5 first plans to destroy "obstacle 6" itself while A3, asked by three members,
-    # plans it too: A3 keeps it, A5 asks A3 instead (merged), and nobody destroys it twice.
-    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(6, 10, 2, (80, 80), 1)), "dup.sign"))
+    # In this task A4 plans to destroy "obstacle 10" itself while A10, asked by eight members,
+    # plans it too: A10 keeps it, A4 asks A10 instead (merged), and nobody destroys it twice.
+    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(10, 14, 3, (160, 160), 884)), "dup.sign"))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     assert sorted(result.destroyed) == sorted(set(result.destroyed))
     merged = [(m.sender, m.receiver) for m in result.messages
-              if dict(m.args)["o"] == "obstacle 6" and m.accepted and m.answer.startswith("merged")]
-    assert ("A5", "A3") in merged
+              if dict(m.args)["o"] == "obstacle 10" and m.accepted and m.answer.startswith("merged")]
+    assert ("A4", "A10") in merged
     removers = [agent for agent, steps in result.steps.items()
-                if any(step.kind == "skill" and dict(step.args)["o"] == "obstacle 6" for step in steps)]
-    assert removers == ["A3"]
+                if any(step.kind == "skill" and dict(step.args)["o"] == "obstacle 10" for step in steps)]
+    assert removers == ["A10"]
 
 
 def test_a_member_asked_for_several_removals_serves_them_all() -> None:
