@@ -152,10 +152,13 @@ class _Agent:
             events.update(effect)
         return frozenset(events)
 
+    def achiever(self, fact: Event) -> int | None:
+        """The index of the first step of its plan (not a wait) that makes ``fact`` true."""
+        return next((i for i, step in enumerate(self.plan or ())
+                     if step.kind != "wait" and fact in step.planned.action.add), None)
+
     def achieves(self, fact: Event) -> bool:
-        return self.plan is not None and any(
-            fact in step.planned.action.add for step in self.plan if step.kind != "wait"
-        )
+        return self.achiever(fact) is not None
 
 
 class _Run:
@@ -763,8 +766,7 @@ class _Run:
                 if request.key not in keys or helper.plan is None:
                     continue
                 for fact in request.effect:
-                    achiever = next((j for j, other in enumerate(helper.plan)
-                                     if other.kind != "wait" and fact in other.planned.action.add), None)
+                    achiever = helper.achiever(fact)
                     if achiever is not None:
                         graph.add_edge((helper.name, achiever), (agent.name, i))
         try:

@@ -164,6 +164,45 @@ def key_matches(pattern: tuple[str, tuple[tuple[str, str], ...]], key: tuple) ->
     return action == key[0] and set(bindings) <= set(key[1])
 
 
+class KeyPatterns:
+    """Ground-action key patterns with what each stands for, indexed: :func:`key_matches` for many
+    patterns at once (path feedback, exclusions, actions never to ground).
+
+    Patterns are grouped by action and by the variables they bind; a key matches a group when
+    its bindings projected on those variables are one of the group's.
+
+    Examples
+    --------
+    >>> door = frozenset({"door", "open"})
+    >>> patterns = KeyPatterns([(("move", (("a", "A1"),)), frozenset({door}))])
+    >>> patterns.lookup(("move", (("a", "A1"), ("to", "X1")))) == {door}, patterns.lookup(("move", ()))
+    (True, None)
+    """
+
+    def __init__(self, patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]]) -> None:
+        self._groups: dict[str, dict[tuple[str, ...], dict[tuple, frozenset[Event]]]] = {}
+        for (action, bindings), events in patterns:
+            ordered = tuple(sorted(bindings))
+            variables = tuple(v for v, _ in ordered)
+            group = self._groups.setdefault(action, {}).setdefault(variables, {})
+            group[ordered] = group.get(ordered, frozenset()) | events
+
+    def lookup(self, key: tuple[str, tuple[tuple[str, str], ...]]) -> frozenset[Event] | None:
+        """The union of the events of every matching pattern; None when none matches."""
+        groups = self._groups.get(key[0])
+        if not groups:
+            return None
+        bound = dict(key[1])
+        found: frozenset[Event] | None = None
+        for variables, patterns in groups.items():
+            if not all(v in bound for v in variables):
+                continue
+            events = patterns.get(tuple((v, bound[v]) for v in variables))
+            if events is not None:
+                found = events if found is None else found | events
+        return found
+
+
 # ---- templates: significances and own meanings prepared for matching -------------------------
 
 
@@ -341,8 +380,7 @@ class _StartMemo:
     def of(cls, start: Situation | None, tested: set[Event], value: tuple) -> _StartMemo:
         if start is None:
             return cls(None, frozenset(), value)
-        present = frozenset(tested & start) if isinstance(start, (set, frozenset)) else frozenset(
-            f for f in tested if f in start)
+        present = frozenset(tested).intersection(start)
         return cls(present, frozenset(tested) - present, value)
 
     def valid_for(self, start: Situation | None) -> bool:
@@ -398,14 +436,7 @@ class Grounder:
     ) -> None:
         self.kb = kb
         self.agents = frozenset(agents) | {kb.agent}
-        # single bindings ((variable, sign), the usual case) apart, for a set lookup per binding
-        self._never_one: dict[str, set[tuple[str, str]]] = {}
-        self._never: dict[str, list[tuple[tuple[str, str], ...]]] = {}
-        for action, bindings in never:
-            if len(bindings) == 1:
-                self._never_one.setdefault(action, set()).add(tuple(bindings[0]))
-            else:
-                self._never.setdefault(action, []).append(tuple(bindings))
+        self._never = KeyPatterns((key, frozenset()) for key in never)
         self.types: TypeQueries = types if types is not None else type_queries(kb)
         self.may_ask = may_ask
         self.templates = tuple(
@@ -438,7 +469,6 @@ class Grounder:
                     self._free.append((t, c))
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._domains: dict[object, tuple[str, ...]] = {}
-        self._achievable: dict[Event, bool] = {}
         self._producers: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._orders: dict[tuple[int, frozenset[str]], tuple[str, ...]] = {}
         # Start-dependent results, one per event: valid for any start that agrees with the one
@@ -633,12 +663,8 @@ class Grounder:
         pairs = [p for name in sorted(fact) for p in self._by_link.get(name, ())]
         for t, c in sorted(set(pairs) | set(self._free)):
             template = self.templates[t]
-            never = self._never.get(template.action, ())
-            never_one = self._never_one.get(template.action, ())
             for binding in self._match_column(template, template.effects[c], fact, {}):
-                if never_one and any(item in never_one for item in binding.items()):
-                    continue
-                if any(all(binding.get(v) == value for v, value in pattern) for pattern in never):
+                if self._never.lookup((template.action, tuple(binding.items()))) is not None:
                     continue
                 if self._feasible(template, binding):
                     found.append((t, c, tuple(sorted(binding.items()))))
@@ -650,10 +676,7 @@ class Grounder:
         """Whether some ground action could make ``fact`` true: have it among its effects
         through a column that is not also one of its conditions (an action that restates an
         event needs it already)."""
-        known = self._achievable.get(fact)
-        if known is None:
-            known = self._achievable[fact] = bool(self.producers(fact))
-        return known
+        return bool(self.producers(fact))
 
     def producers(self, fact: Event) -> tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]:
         """The :meth:`matches` of ``fact`` through columns that are not also conditions: the
@@ -1038,6 +1061,7 @@ __all__ = [
     "Candidate",
     "GroundAction",
     "Grounder",
+    "KeyPatterns",
     "MESSAGE",
     "OWN",
     "Template",

@@ -64,6 +64,7 @@ from engine.ground import (
     Candidate,
     GroundAction,
     Grounder,
+    KeyPatterns,
     type_queries,
     TypeQueries,
 
@@ -134,37 +135,6 @@ class _Node:
     depth: int
 
 
-class _Patterns:
-    """Ground-action key patterns (path feedback), looked up fast.
-
-    Patterns are grouped by action and by the variables they bind; a key matches a group when
-    its bindings projected on those variables are one of the group's.
-    """
-
-    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]]) -> None:
-        self._groups: dict[str, dict[tuple[str, ...], dict[tuple, frozenset[Event]]]] = {}
-        for (action, bindings), events in patterns:
-            ordered = tuple(sorted(bindings))
-            variables = tuple(v for v, _ in ordered)
-            group = self._groups.setdefault(action, {}).setdefault(variables, {})
-            group[ordered] = group.get(ordered, frozenset()) | events
-
-    def lookup(self, key: ActionKey) -> frozenset[Event] | None:
-        """The union of the events of every matching pattern; None when none matches."""
-        groups = self._groups.get(key[0])
-        if not groups:
-            return None
-        bound = dict(key[1])
-        found: frozenset[Event] | None = None
-        for variables, patterns in groups.items():
-            if not all(v in bound for v in variables):
-                continue
-            events = patterns.get(tuple((v, bound[v]) for v in variables))
-            if events is not None:
-                found = events if found is None else found | events
-        return found
-
-
 class _Search:
     """State shared by both searches of one PMA run."""
 
@@ -174,8 +144,8 @@ class _Search:
         places: frozenset[str] | None,
         start: Situation,
         params: CognitiveParameters,
-        extra: _Patterns,
-        excluded: _Patterns,
+        extra: KeyPatterns,
+        excluded: KeyPatterns,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
@@ -639,16 +609,16 @@ class Planner:
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
         # the feedback of the previous run and its lookup tables: runs in a row mostly share it
-        self._extra: tuple[dict[ActionKey, frozenset[Event]], _Patterns] = ({}, _Patterns(()))
-        self._excluded: tuple[frozenset[ActionKey], _Patterns] = (frozenset(), _Patterns(()))
+        self._extra: tuple[dict[ActionKey, frozenset[Event]], KeyPatterns] = ({}, KeyPatterns(()))
+        self._excluded: tuple[frozenset[ActionKey], KeyPatterns] = (frozenset(), KeyPatterns(()))
 
     def _patterns(
         self, extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
-    ) -> tuple[_Patterns, _Patterns]:
+    ) -> tuple[KeyPatterns, KeyPatterns]:
         if extra != self._extra[0]:
-            self._extra = (dict(extra), _Patterns((key, frozenset(events)) for key, events in extra.items()))
+            self._extra = (dict(extra), KeyPatterns((key, frozenset(events)) for key, events in extra.items()))
         if excluded != self._excluded[0]:
-            self._excluded = (excluded, _Patterns((key, frozenset()) for key in excluded))
+            self._excluded = (excluded, KeyPatterns((key, frozenset()) for key in excluded))
         return self._extra[1], self._excluded[1]
 
     def plan(

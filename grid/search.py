@@ -426,6 +426,11 @@ def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goa
     early = pre_search(problem, algorithm)
     if early is not None:
         return None if early.found else early
+    return _flood_blocked(problem, algorithm)
+
+
+def _flood_blocked(problem: Problem, algorithm: str) -> PathResult | None:
+    """The ``blocked`` result when the flood fill reaches no goal cell, else None."""
     assert problem.mask is not None
     t0 = clock()
     if reaches_kernel(problem.grid, problem.start[0], problem.start[1], problem.mask):
@@ -452,10 +457,10 @@ def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_a
         tiny.setflags(write=problem.grid.flags.writeable)
         cell_search_kernel(tiny, 0, 0, free, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
         reaches_kernel(tiny, 0, 0, free)
-    t0 = clock()
-    if not reaches_kernel(problem.grid, problem.start[0], problem.start[1], problem.mask):
-        return failure("blocked", algorithm, "no path: the goal area is not reachable from the start", 0, 0,
-                       clock() - t0)
+    t0 = clock()  # the flood fill counts in the search's time
+    blocked_result = _flood_blocked(problem, algorithm)
+    if blocked_result is not None:
+        return blocked_result
     status, cells, expansions, generated = cell_search_kernel(
         problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
         problem.goal.center[1], float(problem.goal.reach), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
