@@ -152,6 +152,11 @@ class _Agent:
             events.update(effect)
         return frozenset(events)
 
+    def require(self, key: ActionKey, events: frozenset[Event]) -> None:
+        """Path feedback: the ground action ``key`` (or every one it matches) needs ``events``."""
+        known = self.extra.get(key)
+        self.extra[key] = events if known is None else known | events
+
     def achiever(self, fact: Event) -> int | None:
         """The index of the first step of its plan (not a wait) that makes ``fact`` true."""
         return next((i for i, step in enumerate(self.plan or ())
@@ -533,8 +538,7 @@ class _Run:
         region with a single obstacle as its way out, :meth:`PathOperators.pockets`) need that
         obstacle gone: a necessary condition, so PMA stops trying detours through other pockets
         one at a time. Done once per agent and move bindings other than the two places."""
-        own = [v for v, value in action.bindings
-               if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
+        own = _source_variables(action)
         target_var = next((v for v, value in action.bindings if value == place), None)
         if len(own) != 1 or target_var is None or target_var == own[0]:
             return
@@ -547,14 +551,6 @@ class _Run:
         if not single:
             return
         regions = self._pocket_regions(agent)
-        names = [v for v, _ in action.bindings]
-        values = [value for _, value in action.bindings]
-        at_start, at_end = names.index(variable), names.index(target_var)
-
-        def key_of(start: str, end: str) -> ActionKey:
-            values[at_start], values[at_end] = start, end
-            return (action.action, tuple(zip(names, values)))
-
         for label, obstacle_id in sorted(single.items()):
             recognised = self._learn_obstacle(agent, obstacle_id, parent)
             if recognised is None:
@@ -567,11 +563,8 @@ class _Run:
             agent.causes.setdefault(gone, f"{quote_name(sign)} closes the only way into or out of "
                                           f"{', '.join(quote_name(n) for n in inside)}")
             needs = frozenset({gone})
-            extra = agent.extra
             for start, end in [*((a, b) for a in inside for b in outside), *((a, b) for a in outside for b in inside)]:
-                key = key_of(start, end)
-                known = extra.get(key)
-                extra[key] = needs if known is None else known | needs
+                agent.require(_rebound(action, {variable: start, target_var: end}), needs)
 
     def _share_feedback(self, agent: _Agent, action: GroundAction, pose: tuple[float, float],
                         removed_ids: frozenset[int], target: Target, parent: int) -> None:
@@ -587,8 +580,7 @@ class _Run:
         gap in a barrier) gives its moves to those targets the condition that these are gone
         instead: from there, that is the way through.
         """
-        own = [v for v, value in action.bindings
-               if any(value in fact and action.actor in fact for fact in action.delete) and value != action.actor]
+        own = _source_variables(action)
         component = self.ops.component(pose, None, removed_ids)
         if len(own) != 1 or component is None:
             return
@@ -626,20 +618,18 @@ class _Run:
                 starts.append(name)
         for start in starts:
             for end in ends:
-                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
-                                            for v, value in action.bindings))
+                key = _rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
                 if key != action.key:
-                    agent.extra[key] = agent.extra.get(key, frozenset()) | conditions
+                    agent.require(key, conditions)
         for start, ids in sorted(doors.items()):
             learned = [self._learn_obstacle(agent, i, parent) for i in sorted(ids)]
             if not ids or any(item is None for item in learned):
                 continue
             gone = frozenset(item[1] for item in learned if item is not None)
             for end in ends:
-                key = (action.action, tuple((v, start if v == variable else end if v == target_var else value)
-                                            for v, value in action.bindings))
+                key = _rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
                 if key != action.key:
-                    agent.extra[key] = agent.extra.get(key, frozenset()) | gone
+                    agent.require(key, gone)
 
     def _share_targets(self, agent: _Agent, action: GroundAction, place: str, pose: tuple[float, float],
                        removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
@@ -665,8 +655,7 @@ class _Run:
             for subset in subsets:
                 region = self.ops.component(pose, None, removed_ids | subset)
                 if region is not None and self.ops.touches_component(region, target):
-                    key = (action.action, tuple((v, name if v == target_var else value) for v, value in action.bindings))
-                    agent.extra[key] = agent.extra.get(key, frozenset()) | {gone_of[i] for i in subset}
+                    agent.require(_rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
                     break
 
     def _exclude_unreachable(self, agent: _Agent, action: GroundAction, place: str,
@@ -687,8 +676,7 @@ class _Run:
                 continue
             if self.ops.touches_component(component, self._place_target(name, geometry)):
                 continue
-            bindings = tuple((v, name if v == variable else value) for v, value in action.bindings)
-            agent.excluded.setdefault((action.action, bindings), reason.replace(quote_name(place), quote_name(name)))
+            agent.excluded.setdefault(_rebound(action, {variable: name}), reason.replace(quote_name(place), quote_name(name)))
 
     # ---- messages --------------------------------------------------------------------------
 
@@ -900,13 +888,12 @@ class _Run:
                 reason = f"{keeper} removes {quote_name(obstacle)} already"
                 for other in self.world.agent_names:
                     if other != keeper:
-                        key = (action.action, tuple((v, other if v == actor else value) for v, value in action.bindings))
-                        agent.excluded.setdefault(key, reason)
+                        agent.excluded.setdefault(_rebound(action, {actor: other}), reason)
                 dropped = set(asked_for(name))
                 agent.requested = [(mid, effect) for mid, effect in agent.requested if mid not in dropped]
                 # asking the keeper is the way now, even if a request it once took from the keeper
                 # forbade passing that removal on (see _take)
-                ask_keeper = (action.action, tuple((v, keeper if v == actor else value) for v, value in action.bindings))
+                ask_keeper = _rebound(action, {actor: keeper})
                 if agent.excluded.get(ask_keeper) == "":
                     del agent.excluded[ask_keeper]
                 if not self.plan_agent(agent, parent):
@@ -966,8 +953,7 @@ class _Run:
         for member in sender.kb.members:
             if member.name in (request.helper, request.sender):
                 continue
-            key = (request.action.action, tuple((v, member.name if v == actor else value)
-                                                for v, value in request.action.bindings))
+            key = _rebound(request.action, {actor: member.name})
             if key in sender.excluded:
                 continue
             if any(c.action == request.action.action and all(
@@ -983,6 +969,19 @@ class _Run:
             if message.request.key == request.key and message.accepted:
                 return message
         raise LookupError(f"no accepted message for {request.action.label()}")
+
+
+def _rebound(action: GroundAction, values: Mapping[str, str]) -> ActionKey:
+    """The key of ``action`` with some variables bound to other signs (the same move from
+    another place, the same request to another member)."""
+    return (action.action, tuple((v, values.get(v, value)) for v, value in action.bindings))
+
+
+def _source_variables(action: GroundAction) -> list[str]:
+    """The variables bound to where the actor is before a move: in a fact with the actor that
+    the action consumes."""
+    return [v for v, value in action.bindings
+            if value != action.actor and any(value in fact and action.actor in fact for fact in action.delete)]
 
 
 def _moves_to_nowhere(kb: KnowledgeBase, graph: SignGraph, agent: str) -> tuple[ActionKey, ...]:
