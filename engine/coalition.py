@@ -110,6 +110,10 @@ class _Request:
     action: GroundAction
     effect: tuple[Event, ...]
     reason: str
+    # what the sender knows of the signs in the effect (an obstacle's place): the receiver may
+    # never have seen them, and it plans from its own beliefs (the paper's communication: the
+    # sender's signs become the receiver's)
+    facts: frozenset[Event] = frozenset()
 
     @property
     def key(self) -> tuple[str, str, ActionKey]:
@@ -311,7 +315,8 @@ class _Run:
                 helper = planned.helper or action.actor
                 effect = tuple(sorted((e for e in action.add if helper not in e), key=sorted)) or tuple(
                     sorted(action.add, key=sorted))
-                requests.append(_Request(agent.name, helper, action, effect, self._why(agent, effect)))
+                requests.append(_Request(agent.name, helper, action, effect, self._why(agent, effect),
+                                         self._known_about(agent, effect, helper)))
                 executed.append(_Executed(planned, "wait", "wait"))
                 removed |= self._gone(agent, effect)
                 continue
@@ -386,6 +391,14 @@ class _Run:
                 if removal is not None and gone_event(removal, name) == fact:
                     gone.add(name)
         return gone
+
+    def _known_about(self, agent: _Agent, effect: Iterable[Event], helper: str) -> frozenset[Event]:
+        """The agent's beliefs about the non-member signs of ``effect`` (where an obstacle stands),
+        without the effect itself: what a request carries to its receiver."""
+        effect = frozenset(effect)
+        names = {name for fact in effect for name in fact} - self.names
+        return frozenset(fact for fact in agent.beliefs
+                         if fact not in effect and fact & names and not fact & self.names)
 
     def _why(self, agent: _Agent, effect: Iterable[Event]) -> str:
         causes = [agent.causes[e] for e in effect if e in agent.causes]
@@ -715,6 +728,7 @@ class _Run:
         saved = (list(receiver.requested), receiver.plan, receiver.requests, dict(receiver.excluded))
         for message in messages:
             request = message.request
+            self._learn_from(receiver, request, message.trace_id)
             receiver.requested.append((message.id, request.effect))
             # a member asked to act does it itself or refuses: it never passes the same request on
             # (that is how delegation ping-pong, A -> B -> A, would start)
@@ -732,6 +746,16 @@ class _Run:
                                 f"({' -> '.join([*cycle, cycle[0]])})")
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
         return False, cycle
+
+    def _learn_from(self, receiver: _Agent, request: _Request, parent: int | None) -> None:
+        """The receiver adds the signs a request carries to its beliefs (kept even if it refuses:
+        they are what the sender saw of the world)."""
+        new = request.facts - receiver.beliefs
+        if not new:
+            return
+        receiver.beliefs |= new
+        self.trace.add("belief", f"{receiver.name} learns {_events_text(new)} from {request.sender}",
+                       parent=parent, agent=receiver.name, events=_situation_data(new), source=request.sender)
 
     def _cyclic_waits(self, taken: Iterable[_MessageState]) -> list[str] | None:
         """The members on a cycle of waits if the messages ``taken`` were accepted too (a wait

@@ -26,6 +26,7 @@ kind            data
 ``recognition`` ``features``: list of str; ``actualised``: list of {``sign``, ``value``}
 ``message``     ``id``, ``from``, ``to``, ``action``, ``args``, ``reason``, ``accepted``
 ``wait``        ``event``: the awaited event; ``message``: message id
+``belief``      ``events``: the events an agent learns from a message; ``source``: the sender
 ``failure``     ``reason``
 ``simulation``  ``ok``, ``problems``: list of str, ``makespan``
 ==============  ===============================================================================
@@ -61,6 +62,7 @@ RECORD_KINDS = frozenset(
         "recognition",
         "message",
         "wait",
+        "belief",
         "failure",
         "simulation",
     }

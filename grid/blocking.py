@@ -170,12 +170,26 @@ class _Pieces:
     targets: frozenset[int]
 
 
-def _destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None) -> np.ndarray:
+def destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None,
+                     kept: Iterable[int] = ()) -> np.ndarray:
+    """Per obstacle id: whether it counts as destroyable (typed, of an allowed type, not kept).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from grid.raster import rasterize
+    >>> from grid.workspace import Obstacle, Workspace
+    >>> obs = (Obstacle(0, shapely.box(0, 0, 1, 1), "ot1"), Obstacle(1, shapely.box(1, 0, 2, 1), "ot1"))
+    >>> destroyable_mask(rasterize(Workspace((0, 0, 3, 1), obstacles=obs)), None, kept=[1]).tolist()
+    [True, False]
+    """
     kinds = None if destroyable_types is None else frozenset(destroyable_types)
-    return np.array(
+    mask = np.array(
         [o.type is not None and (kinds is None or o.type in kinds) for o in grid.workspace.obstacles],
         dtype=bool,
     )
+    mask[[int(i) for i in kept]] = False
+    return mask
 
 
 def _goal_target_cells(shape: tuple[int, int], area: GoalArea) -> np.ndarray:
@@ -489,6 +503,7 @@ def blocking_obstacles(
     max_sets: int = 64,
     max_evaluations: int = 16,
     goal_offset: tuple[float, float] = (0.0, 0.0),
+    kept: Iterable[int] = (),
 ) -> BlockingReport:
     """A minimum set of destroyable obstacles whose removal connects ``start`` to the goal area.
 
@@ -510,6 +525,9 @@ def blocking_obstacles(
     goal_offset : (float, float)
         The true goal-area centre relative to the centre of ``goal``, in cells (see
         :class:`grid.goal.GoalArea`).
+    kept : iterable of int
+        Ids of obstacles that must stay whatever their type (counted as walls): the obstacle a
+        move goes to destroy is approached, never passed through.
 
     Returns
     -------
@@ -543,7 +561,7 @@ def blocking_obstacles(
     area = GoalArea((gx, gy), radius, goal_offset)
     if len(_goal_target_cells(grid.shape, area)) == 0:
         raise ValueError(f"goal: the area around ({gx}, {gy}) holds no cell of the grid")
-    destroyable = _destroyable_mask(grid, destroyable_types)
+    destroyable = destroyable_mask(grid, destroyable_types, kept)
     pieces = _build_pieces(grid, (sx, sy), area, destroyable)
     res = grid.workspace.resolution
     if not _reachable_all(pieces):

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from grid.blocking import BlockingReport, blocking_obstacles
+from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
 from grid.protocol import plan_with_protocol
 from grid.raster import Grid, dilate_cells, footprint
@@ -139,6 +139,7 @@ def plan_path(
     hweight: float = 2.0,
     los: str = "exact",
     destroyable_types: Iterable[str] | None = None,
+    kept_obstacles: Iterable[int] = (),
     **planner_options: Any,
 ) -> WorldPath:
     """Plan from a world point to a goal area (centre, radius in world units) on ``grid``.
@@ -157,6 +158,8 @@ def plan_path(
         Passed to the planners (Δ in cells).
     destroyable_types : iterable of str, optional
         For the blocking report (None: every typed obstacle counts as destroyable).
+    kept_obstacles : iterable of int
+        Obstacle ids the blocking report must not remove (see :func:`grid.blocking.blocking_obstacles`).
     **planner_options
         ``variable_delta``, ``smoothing``, ``step_limit`` of
         :func:`grid.protocol.plan_with_protocol`.
@@ -212,7 +215,8 @@ def plan_path(
     blocking = None
     if result.status == "blocked":
         blocking = blocking_obstacles(grid, start, goal, goal_radius=radius_cells,
-                                      destroyable_types=destroyable_types, goal_offset=offset)
+                                      destroyable_types=destroyable_types, goal_offset=offset,
+                                      kept=kept_obstacles)
     return WorldPath(result, points, length, blocking)
 
 
@@ -261,8 +265,12 @@ def plan_to_region(
     4-connected free component, i.e. reachable) are tried in order of Euclidean distance from the
     start cell (ties by row, then column), up to ``max_candidates`` planner runs, and the first path
     found is returned; if none is found the first attempt's result is returned (e.g. ``angle``).  If
-    no candidate is connected, the nearest candidates are planned to in the same order until one has
-    a blocking report that opens it (else the first report is returned).
+    no candidate is connected (the start is shut in), the candidates are those that removing
+    destroyable obstacles *other than the ones standing on the polygon* would connect: the place is
+    approached from where one can stand next to it, never through it (the obstacle a move goes to
+    destroy is not in its blocking set).  They are planned to in the same order, with those
+    obstacles kept, until one has a blocking report that opens it (else the first report is
+    returned; when no candidate can be connected at all, the report is ``unreachable``).
 
     Parameters
     ----------
@@ -304,15 +312,21 @@ def plan_to_region(
         return _failure("no_free_goal_cell", algorithm,
                         f"no free cell lies in or next to the region around ({point.x:g}, {point.y:g})")
     labels, _ = label_cells(~grid.blocked)
-    mine = labels[start[1], start[0]]
-    connected = labels[cells[:, 1], cells[:, 0]] == mine
-    distance = np.hypot(cells[:, 0] - start[0], cells[:, 1] - start[1])
-    pool = cells[connected] if connected.any() else cells
-    order = np.lexsort((pool[:, 0], pool[:, 1], distance[connected] if connected.any() else distance))
+    connected = labels[cells[:, 1], cells[:, 0]] == labels[start[1], start[0]]
+    kept: tuple[int, ...] = ()
+    if connected.any():
+        pool = cells[connected]
+    else:
+        kept = _standing_on(grid, polygon)
+        pool = _reachable_once_opened(grid, start, cells, options.get("destroyable_types"), kept)
+        if len(pool) == 0:
+            pool = cells  # nothing opens the way: the first report says it is unreachable
+    distance = np.hypot(pool[:, 0] - start[0], pool[:, 1] - start[1])
+    order = np.lexsort((pool[:, 0], pool[:, 1], distance))
     first: WorldPath | None = None
     for index in order[:max_candidates]:
         cell = (int(pool[index, 0]), int(pool[index, 1]))
-        attempt = plan_path(grid, start_xy, workspace.center_of(cell), **options)
+        attempt = plan_path(grid, start_xy, workspace.center_of(cell), kept_obstacles=kept, **options)
         if first is None:
             first = attempt
         if attempt.found:
@@ -321,3 +335,21 @@ def plan_to_region(
             return attempt
     assert first is not None
     return first
+
+
+def _standing_on(grid: Grid, polygon: shapely.Geometry) -> tuple[int, ...]:
+    """Ids of the present obstacles that cover cells of the polygon's own footprint."""
+    flat = footprint(grid.workspace, polygon, inflate=grid.inflate, double_outline=grid.double_outline)
+    if len(flat) == 0:
+        return ()
+    _, ids = grid.covering(np.asarray(flat, dtype=np.int64))
+    return tuple(sorted({int(i) for i in ids}))
+
+
+def _reachable_once_opened(grid: Grid, start: Cell, cells: np.ndarray, destroyable_types: Any,
+                           kept: tuple[int, ...]) -> np.ndarray:
+    """The ``cells`` connected to ``start`` once every destroyable obstacle but ``kept`` is gone."""
+    mask = destroyable_mask(grid, destroyable_types, kept)
+    opened = grid.without(i for i in grid.present if mask[i])
+    labels, _ = label_cells(~opened.blocked)
+    return cells[labels[cells[:, 1], cells[:, 0]] == labels[start[1], start[0]]]
