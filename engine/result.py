@@ -18,6 +18,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -79,6 +80,10 @@ class PlanStep:
         Its interval on the common timeline.
     effects : tuple of Event
         The events the step makes true (its ground action's effects; for a wait, the awaited event).
+    times : tuple of float
+        For a move, the time at which the agent is at each point of ``path`` (same length). Empty
+        means constant speed from ``start`` to ``end``. The same point twice in a row at two times
+        is a wait in place (a scheduled move that gives way to another robot).
     """
 
     id: str
@@ -97,10 +102,33 @@ class PlanStep:
     start: float = 0.0
     end: float = 0.0
     effects: tuple[Event, ...] = ()
+    times: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in STEP_KINDS:
             raise ValueError(f"kind: {self.kind!r} is not one of {', '.join(STEP_KINDS)}")
+        if self.times and len(self.times) != len(self.path):
+            raise ValueError(f"times: {len(self.times)} times for {len(self.path)} path points")
+
+    def point_times(self) -> tuple[float, ...]:
+        """When the agent is at each point of :attr:`path`: :attr:`times`, else constant speed.
+
+        Examples
+        --------
+        >>> PlanStep("A1.1", "A1", "move", (), "move", "path", path=((0.0, 0.0), (3.0, 0.0), (3.0, 1.0)),
+        ...          length=4.0, start=1.0, end=5.0).point_times()
+        (1.0, 4.0, 5.0)
+        """
+        if self.times or not self.path:
+            return self.times
+        total = sum(math.dist(a, b) for a, b in zip(self.path, self.path[1:]))
+        if total <= 0.0:
+            return (self.start,) * (len(self.path) - 1) + (self.end,)
+        times, walked = [self.start], 0.0
+        for a, b in zip(self.path, self.path[1:]):
+            walked += math.dist(a, b)
+            times.append(self.start + (self.end - self.start) * walked / total)
+        return tuple(times)
 
     def arg(self, variable: str) -> str:
         """The sign bound to ``variable``.
@@ -142,6 +170,7 @@ class PlanStep:
         }
         if self.kind == "move":
             data["path"] = [[_number(x), _number(y)] for x, y in self.path]
+            data["times"] = [_number(t) for t in self.point_times()]
             data["length"] = _number(self.length)
             data["max_turn_deg"] = _number(self.max_turn_deg)
         data["start"] = _number(self.start)
@@ -203,6 +232,32 @@ class Message:
 
 
 @dataclass(frozen=True)
+class Conflict:
+    """Two robots whose discs overlap: when it starts, where, and how close their centres come.
+
+    Examples
+    --------
+    >>> Conflict("A1", "A2", 3.5, (10.0, 4.0), 0.3).describe()
+    'A1 and A2 collide at (10.00, 4.00) at 3.500 s (centres 0.300 apart)'
+    """
+
+    first: str
+    second: str
+    time: float
+    place: tuple[float, float]
+    distance: float
+
+    def describe(self) -> str:
+        x, y = self.place
+        return (f"{self.first} and {self.second} collide at ({x:.2f}, {y:.2f}) at {self.time:.3f} s "
+                f"(centres {self.distance:.3f} apart)")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"agents": [self.first, self.second], "time": _number(self.time),
+                "place": [_number(self.place[0]), _number(self.place[1])], "distance": _number(self.distance)}
+
+
+@dataclass(frozen=True)
 class SimulationReport:
     """The simulator's verdict on a common plan.
 
@@ -218,6 +273,11 @@ class SimulationReport:
         One entry per executed step in time order: ``{"t0", "t1", "agent", "step", "what"}``.
     final_positions : mapping agent -> (x, y)
     in_goal : mapping agent -> bool
+    not_executed : mapping step id -> str
+        The steps that could never be executed, with why (its own failed check, or the earlier
+        step of the same agent that failed), in plan order.
+    conflicts : tuple of Conflict
+        Robot pairs whose discs overlap, the first overlap of each pair (empty when not checked).
     """
 
     ok: bool
@@ -226,6 +286,8 @@ class SimulationReport:
     timeline: tuple[dict[str, Any], ...] = ()
     final_positions: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     in_goal: Mapping[str, bool] = field(default_factory=dict)
+    not_executed: Mapping[str, str] = field(default_factory=dict)
+    conflicts: tuple[Conflict, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -235,6 +297,8 @@ class SimulationReport:
             "timeline": [dict(entry) for entry in self.timeline],
             "final": {name: [_number(x), _number(y)] for name, (x, y) in self.final_positions.items()},
             "in_goal": dict(self.in_goal),
+            "not_executed": dict(self.not_executed),
+            "conflicts": [conflict.to_dict() for conflict in self.conflicts],
         }
 
 
@@ -319,6 +383,12 @@ class CoalitionResult:
                 return step.path[-1]
         return self.world.agent(agent).position
 
+    def _step_dict(self, step: PlanStep) -> dict[str, Any]:
+        data = step.to_dict()
+        if self.simulation is not None:
+            data["executed"] = step.id not in self.simulation.not_executed
+        return data
+
     def to_dict(self) -> dict[str, Any]:
         """The object printed by ``signworld plan --json`` (deterministic key order)."""
         in_goal = self.simulation.in_goal if self.simulation is not None else {}
@@ -327,7 +397,7 @@ class CoalitionResult:
             x, y = self.final_position(spec.name)
             agents[spec.name] = {
                 "start": [_number(spec.position[0]), _number(spec.position[1])],
-                "steps": [step.to_dict() for step in self.steps.get(spec.name, ())],
+                "steps": [self._step_dict(step) for step in self.steps.get(spec.name, ())],
                 "final": [_number(x), _number(y)],
                 "in_goal": bool(in_goal.get(spec.name, False)),
             }
@@ -343,4 +413,4 @@ class CoalitionResult:
         }
 
 
-__all__ = ["CoalitionResult", "Message", "PlanStep", "STEP_KINDS", "SimulationReport"]
+__all__ = ["CoalitionResult", "Conflict", "Message", "PlanStep", "STEP_KINDS", "SimulationReport"]

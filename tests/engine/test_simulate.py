@@ -1,4 +1,4 @@
-"""The simulator is an independent check: tampered plans of the case study are rejected."""
+"""The simulator is an independent state machine: produced plans pass, doctored ones are rejected."""
 
 from __future__ import annotations
 
@@ -9,10 +9,12 @@ import pytest
 
 import signlang
 from engine.coalition import plan_coalition
+from engine.generate import TaskSpec, generate_task
 from engine.result import CoalitionResult, PlanStep
-from engine.simulate import ground_effects, simulate
+from engine.simulate import ground_effects, initial_situation, simulate
 
-EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+EXAMPLE = EXAMPLES / "relocation.sign"
 
 
 @pytest.fixture(scope="module")
@@ -31,41 +33,95 @@ def _destroy(result: CoalitionResult, obstacle: str) -> PlanStep:
 
 
 def test_the_planned_result_passes(planned: CoalitionResult) -> None:
-    report = simulate(planned.world, planned)
-    assert report.ok and report.problems == ()
+    report = simulate(planned.world, planned, conflicts=False)
+    assert report.ok and report.problems == () and report.not_executed == {}
     assert report.makespan == pytest.approx(max(s.end for s in planned.all_steps()))
     assert [entry["t0"] for entry in report.timeline] == sorted(entry["t0"] for entry in report.timeline)
+    assert len(report.timeline) == len(planned.all_steps())
 
 
-def test_moving_before_the_door_is_destroyed_is_caught(planned: CoalitionResult) -> None:
-    a1 = planned.steps["A1"]
-    move = a1[-1]
-    early = replace(move, start=0.0, end=move.end - move.start)
-    report = simulate(planned.world, _with(planned, "A1", a1[:-1] + (early,)))
-    assert not report.ok
-    assert any("A1" in p and "segment" in p for p in report.problems)
+@pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.sign")))
+def test_every_plan_of_the_examples_passes(name: str) -> None:
+    result = plan_coalition(signlang.load([EXAMPLES / name]))
+    if result.success:
+        report = simulate(result.world, result, conflicts=False)
+        assert report.ok, report.problems
 
 
-def test_a_missing_destroy_leaves_the_path_blocked_and_the_wait_unanswered(planned: CoalitionResult) -> None:
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_every_plan_of_generated_tasks_passes(seed: int) -> None:
+    world = signlang.load_text(generate_task(TaskSpec(agents=3, obstacles=5, types=2, size=(60, 60), seed=seed)))
+    result = plan_coalition(world)
+    assert result.success, result.reason
+    assert simulate(world, result, conflicts=False).ok
+
+
+def test_the_initial_situation_holds_positions_facts_and_obstacle_places(planned: CoalitionResult) -> None:
+    start = initial_situation(planned.world)
+    assert frozenset({"A1", "place X4"}) in start and frozenset({"A2", "place X5"}) in start
+    assert frozenset({"obstacle 1", "place X6"}) in start and frozenset({"obstacle 2", "place Y3"}) in start
+
+
+def test_a_removed_destroy_leaves_the_wait_unanswered_and_the_move_unexecuted(planned: CoalitionResult) -> None:
     removed = _destroy(planned, "obstacle 1")
     a2 = tuple(s for s in planned.steps["A2"] if s.id != removed.id)
-    report = simulate(planned.world, _with(planned, "A2", a2))
+    report = simulate(planned.world, _with(planned, "A2", a2), conflicts=False)
     assert not report.ok
-    assert any("never happens" in p for p in report.problems)
-    assert any(p.startswith("A1.") and "segment" in p for p in report.problems)
+    assert any(p.startswith("A1.4") and "does not hold" in p for p in report.problems)
+    # the move after the refused wait never ran: A1 stays in its pocket
+    assert set(report.not_executed) == {"A1.4", "A1.5"}
+    assert report.final_positions["A1"] == planned.world.agent("A1").position
+    assert report.in_goal["A1"] is False
+    assert "A1.5" not in {entry["step"] for entry in report.timeline}
 
 
-def test_an_incapable_destroyer_is_caught(planned: CoalitionResult) -> None:
+def test_a_destroy_by_an_incapable_agent_is_rejected(planned: CoalitionResult) -> None:
     stolen = _destroy(planned, "obstacle 2")
     by_a1 = replace(stolen, id="A1.9", agent="A1", args=(("a", "A1"),) + stolen.args[1:], start=200.0, end=201.0)
-    report = simulate(planned.world, _with(planned, "A1", planned.steps["A1"] + (by_a1,)))
-    assert any("A1 cannot destroy" in p for p in report.problems)
-    assert any("already removed" in p or "away from" in p for p in report.problems)
+    report = simulate(planned.world, _with(planned, "A1", planned.steps["A1"] + (by_a1,)), conflicts=False)
+    assert not report.ok and "A1.9" in report.not_executed
+    assert any(p.startswith("A1.9") and "A1 has no meaning of destroy" in p for p in report.problems)
+
+
+def test_a_wait_before_its_event_is_rejected(planned: CoalitionResult) -> None:
+    a1 = list(planned.steps["A1"])
+    wait = next(i for i, s in enumerate(a1) if s.kind == "wait" and s.args[1] == ("o", "obstacle 2"))
+    a1[wait] = replace(a1[wait], start=10.0, end=10.0)
+    report = simulate(planned.world, _with(planned, "A1", tuple(a1)), conflicts=False)
+    assert not report.ok
+    assert report.not_executed[a1[wait].id].startswith(f"{a1[wait].id} ends at 10.000 s")
+
+
+def test_a_move_through_a_standing_obstacle_is_rejected(planned: CoalitionResult) -> None:
+    move = planned.steps["A1"][-1]
+    # no waits: A1 leaves its pocket at once, through the door A2 has not destroyed yet
+    early = replace(move, start=0.0, end=move.end - move.start)
+    report = simulate(planned.world, _with(planned, "A1", (early,)), conflicts=False)
+    assert not report.ok and "A1.5" in report.not_executed
+    assert any(p.startswith("A1.5 at 0.000 s") and "obstacle 1" in p for p in report.problems)
+    assert report.final_positions["A1"] == planned.world.agent("A1").position
+
+
+def test_a_goal_event_that_holds_from_the_start_and_one_deleted_at_the_end(planned: CoalitionResult) -> None:
+    ready = frozenset({"A1", "ready"})
+    world = replace(planned.world, facts=(ready,), goal=planned.world.goal + (ready,))
+    assert simulate(world, replace(planned, world=world), conflicts=False).ok
+    # "obstacle 2" stands at Y3 at the start; A2's destroy deletes that event
+    standing = frozenset({"obstacle 2", "place Y3"})
+    world = replace(planned.world, goal=planned.world.goal + (standing,))
+    report = simulate(world, replace(planned, world=world), conflicts=False)
+    assert report.problems == ('the goal event "obstacle 2", "place Y3" does not hold at the end',)
+
+
+def test_a_goal_event_nobody_produces_does_not_hold(planned: CoalitionResult) -> None:
+    world = replace(planned.world, goal=planned.world.goal + (frozenset({"A1", "ready"}),))
+    report = simulate(world, replace(planned, world=world), conflicts=False)
+    assert not report.ok and report.in_goal["A1"] is False
 
 
 def test_an_agent_that_stops_short_is_not_in_the_goal(planned: CoalitionResult) -> None:
     a2 = planned.steps["A2"][:-1]
-    report = simulate(planned.world, _with(planned, "A2", a2))
+    report = simulate(planned.world, _with(planned, "A2", a2), conflicts=False)
     assert not report.ok and report.in_goal["A2"] is False and report.in_goal["A1"] is True
     assert any("A2 ends at" in p for p in report.problems)
 
@@ -73,14 +129,32 @@ def test_an_agent_that_stops_short_is_not_in_the_goal(planned: CoalitionResult) 
 def test_a_wrong_duration_and_a_teleport_are_caught(planned: CoalitionResult) -> None:
     move = planned.steps["A2"][0]
     fast = replace(move, end=move.start + 1.0)
-    report = simulate(planned.world, _with(planned, "A2", (fast,) + planned.steps["A2"][1:]))
-    assert any("takes" in p for p in report.problems)
+    report = simulate(planned.world, _with(planned, "A2", (fast,) + planned.steps["A2"][1:]), conflicts=False)
+    assert any("takes" in p for p in report.problems) and "A2.1" in report.not_executed
     jump = replace(move, path=((50.5, 20.5),) + move.path[1:])
-    report = simulate(planned.world, _with(planned, "A2", (jump,) + planned.steps["A2"][1:]))
+    report = simulate(planned.world, _with(planned, "A2", (jump,) + planned.steps["A2"][1:]), conflicts=False)
     assert any("starts at" in p for p in report.problems)
+
+
+def test_an_unknown_symbolic_condition_blocks_the_step(planned: CoalitionResult) -> None:
+    # a destroy at the wrong place: its conditions ("obstacle 1" at Y3) never hold
+    wrong = replace(_destroy(planned, "obstacle 1"), args=(("a", "A2"), ("o", "obstacle 1"), ("p", "place Y3")))
+    a2 = tuple(wrong if s.id == wrong.id else s for s in planned.steps["A2"])
+    report = simulate(planned.world, _with(planned, "A2", a2), conflicts=False)
+    assert report.not_executed["A2.2"].startswith("A2.2 cannot start") and "A2.5" in report.not_executed
+
+
+def test_the_json_marks_unexecuted_steps(planned: CoalitionResult) -> None:
+    a2 = tuple(s for s in planned.steps["A2"] if s.id != _destroy(planned, "obstacle 1").id)
+    doctored = _with(planned, "A2", a2)
+    doctored = replace(doctored, simulation=simulate(planned.world, doctored, conflicts=False))
+    data = doctored.to_dict()
+    assert [s["executed"] for s in data["agents"]["A1"]["steps"]] == [True, True, True, False, False]
+    assert list(data["simulation"]["not_executed"]) == ["A1.4", "A1.5"]
 
 
 def test_ground_effects_substitute_the_bindings(planned: CoalitionResult) -> None:
     pre, add = ground_effects(planned.world, _destroy(planned, "obstacle 1"))
     assert frozenset({"obstacle 1", "place X6"}) in pre
     assert frozenset({"obstacle 1", "empty"}) in add
+    assert frozenset({"A2", "place X6"}) in pre & add
