@@ -16,6 +16,7 @@ from kb.model import (
     Circle,
     Column,
     Constraint,
+    Equality,
     Feature,
     Geometry,
     KnowledgeBase,
@@ -23,6 +24,7 @@ from kb.model import (
     Meaning,
     Operator,
     Parameter,
+    Pattern,
     Point,
     Polygon,
     Sign,
@@ -34,7 +36,16 @@ from kb.model import (
     WorkspaceObstacle,
     WorkspaceSpec,
 )
-from kb.situations import Event, Situation, event, format_event, format_situation, situation
+from kb.situations import (
+    Atom,
+    Event,
+    Situation,
+    event,
+    event_key,
+    format_event,
+    format_situation,
+    situation,
+)
 
 _LAZY = {
     "SignGraph": "kb.graph",
@@ -56,6 +67,10 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "ActionCall",
+    "Atom",
+    "Equality",
+    "Pattern",
+    "event_key",
     "AgentSpec",
     "Capability",
     "CausalMatrix",

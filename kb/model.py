@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Union
 
-from kb.situations import Event
+from kb.situations import Atom, Event
 
 Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
 
@@ -78,8 +78,58 @@ class Polygon:
 
 Geometry = Union[Point, Circle, Polygon]
 Feature = Union[SignLink, Variable, Literal, Point, Circle, Polygon]
-Column = tuple[Feature, ...]
 GEOMETRY_TYPES = (Point, Circle, Polygon)
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """An ordered column ``predicate(arguments...)``: it grounds to a :class:`kb.Atom`.
+
+    Iterating it yields its features (the predicate as a :class:`SignLink`, then the arguments),
+    so code that walks the features of a column sees it as one.
+
+    Examples
+    --------
+    >>> on = Pattern("on", (Variable("x"), SignLink("table")))
+    >>> [type(f).__name__ for f in on], on.ground({"x": "A"})
+    (['SignLink', 'Variable', 'SignLink'], Atom('on', 'A', 'table'))
+    """
+
+    predicate: str
+    arguments: tuple[Feature, ...] = ()
+
+    def __iter__(self) -> Iterator[Feature]:
+        yield SignLink(self.predicate)
+        yield from self.arguments
+
+    def __len__(self) -> int:
+        return 1 + len(self.arguments)
+
+    def ground(self, binding: Mapping[str, str]) -> Atom:
+        """The atom with the variables replaced by their bound signs (KeyError if one is free)."""
+        names = []
+        for feature in self.arguments:
+            if isinstance(feature, Variable):
+                names.append(binding[feature.name])
+            elif isinstance(feature, SignLink):
+                names.append(feature.name)
+            elif isinstance(feature, Literal):
+                names.append(str(feature.value))
+            else:
+                raise ValueError(f"{self.predicate}(...): geometry cannot be an argument")
+        return Atom(self.predicate, *names)
+
+
+Column = Union[tuple[Feature, ...], Pattern]
+
+
+@dataclass(frozen=True)
+class Equality:
+    """``?x = ?y`` (or ``?x != ?y`` when ``negated``): a constraint on a procedural matrix."""
+
+    left: Feature
+    right: Feature
+    negated: bool = False
 
 
 # ---- causal matrices -----------------------------------------------------------------------
@@ -90,15 +140,30 @@ class CausalMatrix:
     """Columns of features; a procedural matrix splits them into conditions and effects.
 
     For an image or a situation, all columns are in ``conditions`` and ``procedural`` is False.
+
+    Deletes: a set-style condition column that the effects do not restate is consumed (the
+    case study's reading, ``del = pre - add``); an ordered column (:class:`Pattern`) is deleted only
+    when it is listed in ``deletes`` (the STRIPS reading). ``absent`` are conditions that must not
+    hold, ``equalities`` constrain the variables (``?x != ?y``).
     """
 
     conditions: tuple[Column, ...]
     effects: tuple[Column, ...] = ()
     procedural: bool = False
+    absent: tuple[Column, ...] = ()
+    deletes: tuple[Column, ...] = ()
+    equalities: tuple[Equality, ...] = ()
 
     @property
     def columns(self) -> tuple[Column, ...]:
-        return self.conditions + self.effects
+        return self.conditions + self.effects + self.absent + self.deletes
+
+    @property
+    def ordered(self) -> bool:
+        """Whether any column is ordered, or deletes or absences are explicit (STRIPS-like)."""
+        return bool(self.absent or self.deletes or self.equalities) or any(
+            isinstance(column, Pattern) for column in self.columns
+        )
 
     def features(self) -> Iterator[Feature]:
         for column in self.columns:
@@ -109,7 +174,10 @@ class CausalMatrix:
         return frozenset(f.name for f in self.features() if isinstance(f, SignLink))
 
     def variable_names(self) -> frozenset[str]:
-        return frozenset(f.name for f in self.features() if isinstance(f, Variable))
+        named = [f for f in self.features() if isinstance(f, Variable)]
+        for equality in self.equalities:
+            named.extend(f for f in (equality.left, equality.right) if isinstance(f, Variable))
+        return frozenset(f.name for f in named)
 
 
 @dataclass(frozen=True)
@@ -381,6 +449,7 @@ __all__ = [
     "Circle",
     "Column",
     "Constraint",
+    "Equality",
     "Feature",
     "GEOMETRY_TYPES",
     "Geometry",
@@ -389,6 +458,7 @@ __all__ = [
     "Meaning",
     "Operator",
     "Parameter",
+    "Pattern",
     "Point",
     "Polygon",
     "Sign",

@@ -4,6 +4,11 @@ An *event* is one column of a situation: a set of ground sign names that togethe
 (``{"A1", "place X4"}``: A1 is at X4; ``{"obstacle 1", "empty"}``: obstacle 1 is gone). A
 *situation* is a set of events. Both are frozensets, so situations hash and compare by content.
 
+An :class:`Atom` is an *ordered* event: a predicate sign applied to arguments in positions
+(``on(A, B)`` is not ``on(B, A)``), as the columns of the paper's causal matrices are sequences.
+It is a frozenset of its names too, so every use of events keeps working, but it equals only an
+atom with the same predicate and arguments in the same order.
+
 Examples
 --------
 >>> start = situation(("A1", "place X4"), ("A2", "place X5"))
@@ -11,6 +16,8 @@ Examples
 True
 >>> format_situation(start)
 'A1, "place X4" | A2, "place X5"'
+>>> Atom("on", "A", "B") == Atom("on", "B", "A"), format_event(Atom("on", "A", "B"))
+(False, 'on(A, B)')
 """
 
 from __future__ import annotations
@@ -22,6 +29,64 @@ Event = frozenset[str]
 Situation = frozenset[Event]
 
 _BARE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+class Atom(frozenset):  # type: ignore[type-arg]
+    """An ordered event: ``predicate(arguments...)``, compared by predicate and argument order.
+
+    As a frozenset it holds the predicate and the argument names, so code that asks which signs
+    an event mentions sees them; equality and hashing use the sequence instead.
+
+    Examples
+    --------
+    >>> fact = Atom("on", "A", "B")
+    >>> fact.predicate, fact.arguments, "A" in fact
+    ('on', ('A', 'B'), True)
+    >>> fact == frozenset({"on", "A", "B"}), len({fact, Atom("on", "A", "B")})
+    (False, 1)
+    """
+
+    __slots__ = ("predicate", "arguments", "_hash")
+
+    predicate: str
+    arguments: tuple[str, ...]
+
+    def __new__(cls, predicate: str, *arguments: str) -> Atom:
+        made = super().__new__(cls, (predicate, *arguments))
+        made.predicate = predicate
+        made.arguments = tuple(arguments)
+        made._hash = hash((predicate, made.arguments))
+        return made
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is Atom
+            and self.predicate == other.predicate
+            and self.arguments == other.arguments
+        )
+
+    def __ne__(self, other: object) -> bool:
+        return not self.__eq__(other)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __reduce__(self) -> tuple[type, tuple[str, ...]]:
+        return (Atom, (self.predicate, *self.arguments))
+
+    def __repr__(self) -> str:
+        return f"Atom({', '.join(repr(n) for n in (self.predicate, *self.arguments))})"
+
+    def names(self) -> tuple[str, ...]:
+        """The predicate then the arguments, in order (a sort key that keeps positions)."""
+        return (self.predicate, *self.arguments)
+
+
+def event_key(fact: Event) -> tuple[str, ...]:
+    """A deterministic sort key for any event: positions kept for atoms, sorted names else."""
+    if type(fact) is Atom:
+        return ("(",) + fact.names()
+    return tuple(sorted(fact))
 
 
 def event(*names: str) -> Event:
@@ -45,7 +110,9 @@ def quote_name(name: str) -> str:
 
 
 def format_event(fact: Event) -> str:
-    """``A1, "place X4"``: the names sorted, so the text is deterministic."""
+    """``A1, "place X4"``: the names sorted, so the text is deterministic; ``on(A, B)`` for an atom."""
+    if type(fact) is Atom:
+        return f"{quote_name(fact.predicate)}({', '.join(quote_name(a) for a in fact.arguments)})"
     return ", ".join(quote_name(name) for name in sorted(fact))
 
 

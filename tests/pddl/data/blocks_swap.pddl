@@ -1,0 +1,5 @@
+; b on a; put a on b (on(a, b) is not on(b, a))
+(define (problem swap) (:domain blocks)
+  (:objects a b - block)
+  (:init (clear b) (on b a) (ontable a) (handempty))
+  (:goal (on a b)))

@@ -1,0 +1,5 @@
+(define (problem lamps) (:domain rooms)
+  (:objects r1 r2 - room l1 l2 - lamp)
+  (:init (at r1) (door r1 main) (door main r1) (door main r2) (door r2 main)
+         (in l1 r1) (in l2 r2) (broken l2))
+  (:goal (and (lit l1) (lit l2) (at r1))))
