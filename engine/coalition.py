@@ -47,6 +47,7 @@ Examples
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
@@ -149,6 +150,10 @@ class _Agent:
     requests: tuple[_Request, ...] = ()
     failure: str = ""
     runs: int = 0
+    # requests to others for what the agent can do itself: left out (the A-step's own meaning
+    # first) until planning without them fails
+    own_first: frozenset[ActionKey] = frozenset()
+    asks_freely: bool = False
 
     def goal(self) -> frozenset[Event]:
         events = set(self.own_goal)
@@ -204,6 +209,7 @@ class _Run:
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
                 excluded=dict.fromkeys(nowhere, ""),
+                own_first=_asks_for_own(kb, graph, spec.name, world.agent_names),
             )
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
@@ -233,6 +239,12 @@ class _Run:
         )
         for _ in range(self.replan_limit):
             result = self._pma(agent, record)
+            if not result.found and agent.own_first and not agent.asks_freely:
+                agent.asks_freely = True
+                self.trace.add("failure", f"{agent.name} cannot do it all itself ({result.reason}): it may ask "
+                                          "others for what it could do", parent=record, agent=agent.name,
+                               reason=result.reason)
+                result = self._pma(agent, record)
             if not result.found:
                 reasons = [result.reason, *dict.fromkeys(r for r in agent.excluded.values() if r)]
                 agent.failure = "; ".join(r for r in reasons if r)
@@ -250,8 +262,9 @@ class _Run:
 
     def _pma_run(self, agent: _Agent, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1
+        excluded = frozenset(agent.excluded) if agent.asks_freely else frozenset(agent.excluded) | agent.own_first
         result = agent.planner.plan(
-            start, goal, extra_conditions=agent.extra, excluded=frozenset(agent.excluded), trace=self.trace,
+            start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
             parent=record, iteration=agent.runs,
         )
         self.pma_calls += 1
@@ -312,7 +325,8 @@ class _Run:
                 activation_path=[level.label for level in levels],
             )
             if planned.mode == "message":
-                helper = planned.helper or action.actor
+                action = self._soonest_helper(agent, action, planned.helper or action.actor)
+                helper = action.actor
                 effect = tuple(sorted((e for e in action.add if helper not in e), key=sorted)) or tuple(
                     sorted(action.add, key=sorted))
                 requests.append(_Request(agent.name, helper, action, effect, self._why(agent, effect),
@@ -970,21 +984,53 @@ class _Run:
 
     def _alternatives(self, request: _Request) -> int:
         """How many other members the sender could still ask for the same action and bindings."""
-        sender = self.agents[request.sender]
-        actor = next(v for v, value in request.action.bindings if value == request.helper)
-        bindings = dict(request.action.bindings)
-        count = 0
+        return len(self._capable(self.agents[request.sender], request.action)) - 1
+
+    def _capable(self, sender: _Agent, action: GroundAction) -> list[str]:
+        """The members (``action``'s actor first, then in declaration order) the sender may ask for
+        ``action`` with the actor rebound to them: capable, with the ``where`` constraints holding
+        for the bindings, and not excluded for it."""
+        actor = next(v for v, value in action.bindings if value == action.actor)
+        bindings = dict(action.bindings)
+        found = [action.actor]
         for member in sender.kb.members:
-            if member.name in (request.helper, request.sender):
+            if member.name in (action.actor, sender.name):
                 continue
-            key = _rebound(request.action, {actor: member.name})
-            if key in sender.excluded:
+            if _rebound(action, {actor: member.name}) in sender.excluded:
                 continue
-            if any(c.action == request.action.action and all(
+            if any(c.action == action.action and all(
                     c2.variable in bindings and sender.graph.has_type(bindings[c2.variable], c2.type, agent=sender.name)
                     for c2 in c.constraints) for c in member.capabilities):
-                count += 1
-        return count
+                found.append(member.name)
+        return found
+
+    def _soonest_helper(self, sender: _Agent, action: GroundAction, helper: str) -> GroundAction:
+        """``action`` asked of the capable member that can achieve it soonest.
+
+        Estimated from the grid: a member whose free region (obstacles as they stand at the start)
+        touches the places the action names comes first, then the nearer one (straight distance to
+        those places), then declaration order. So a member shut in behind another obstacle is not
+        asked while a free one with the same capability stands idle.
+        """
+        if helper != action.actor:
+            action = _with_actor(action, helper)
+        members = self._capable(sender, action)
+        if len(members) == 1:
+            return action
+        places = [target_of(sender.kb, v) for _, v in action.bindings
+                  if v not in self.names and v in sender.kb and sender.kb.sign(v).geometry() is not None]
+        if not places:
+            return action
+
+        def estimate(member: str) -> tuple[int, float, int]:
+            pose = self.world.agent(member).position
+            region = self.ops.component(pose, None, ())
+            reaches = region is not None and any(self.ops.touches_component(region, t) for t in places)
+            distance = min(math.dist(pose, (t.x, t.y)) for t in places)
+            return (0 if reaches else 1, round(distance, 9), self.order[member])
+
+        best = min(members, key=estimate)
+        return action if best == action.actor else _with_actor(action, best)
 
     # ---- the common plan -------------------------------------------------------------------
 
@@ -999,6 +1045,50 @@ def _rebound(action: GroundAction, values: Mapping[str, str]) -> ActionKey:
     """The key of ``action`` with some variables bound to other signs (the same move from
     another place, the same request to another member)."""
     return (action.action, tuple((v, values.get(v, value)) for v, value in action.bindings))
+
+
+def _with_actor(action: GroundAction, member: str) -> GroundAction:
+    """The same requested action with another member as its actor (its events renamed)."""
+    old = action.actor
+
+    def renamed(events: frozenset[Event]) -> frozenset[Event]:
+        return frozenset(frozenset(member if n == old else n for n in e) if old in e else e for e in events)
+
+    bindings = tuple((v, member if value == old else value) for v, value in action.bindings)
+    return replace(action, bindings=bindings, actor=member, pre=renamed(action.pre), add=renamed(action.add))
+
+
+def _asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, members: Iterable[str]) -> frozenset[ActionKey]:
+    """Partial keys of the requests ``agent`` would make for actions it can perform itself: the
+    action with another member as actor and the variables its own meaning constrains bound to
+    values that satisfy them (every binding when the meaning constrains nothing)."""
+    others = [m for m in members if m != agent]
+    keys: set[ActionKey] = set()
+    for sign in kb.signs:
+        for significance in sign.significance:
+            meanings = [m for m in kb.own_meanings(significance.action) if m.matrix is None]
+            if not meanings or not others:
+                continue
+            actor = next((p.name for p in significance.parameters
+                          if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)),
+                         None)
+            if actor is None:
+                continue
+            for meaning in meanings:
+                constrained = [(c.variable, c.type) for c in meaning.constraints if c.variable != actor]
+                constrained += [(p.name, p.type) for p in meaning.parameters
+                                if p.type is not None and p.name != actor]
+                variables = sorted({v for v, _ in constrained})
+                domains = []
+                for variable in variables:
+                    types = [t for v, t in constrained if v == variable]
+                    candidates = set(graph.instances_of(types[0], agent=agent))
+                    domains.append(sorted(n for n in candidates
+                                          if all(graph.has_type(n, t, agent=agent) for t in types)))
+                for values in itertools.product(*domains):
+                    for other in others:
+                        keys.add((significance.action, ((actor, other), *zip(variables, values))))
+    return frozenset(keys)
 
 
 def _source_variables(action: GroundAction) -> list[str]:

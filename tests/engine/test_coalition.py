@@ -60,47 +60,63 @@ def test_chain_of_help_and_determinism() -> None:
     assert json.dumps(first.to_dict()) == json.dumps(second.to_dict())
 
 
-def test_a_removal_planned_by_two_members_is_done_once_by_the_one_asked() -> None:
-    # In this task A4 plans to destroy "obstacle 10" itself while A10, asked by eight members,
-    # plans it too: A10 keeps it, A4 asks A10 instead (merged), and nobody destroys it twice.
+def _removers(result: object, obstacle: str) -> list[str]:
+    """Every skill step that removes ``obstacle``, by its agent (a list: twice is visible)."""
+    return [agent for agent, steps in result.steps.items()  # type: ignore[attr-defined]
+            for step in steps if step.kind == "skill" and step.arg("o") == obstacle]
+
+
+def _awaited(result: object, agent: str) -> set[str]:
+    """The obstacles ``agent``'s plan waits for."""
+    return {step.arg("o") for step in result.steps[agent] if step.kind == "wait"}  # type: ignore[attr-defined]
+
+
+def test_a_removal_many_members_need_is_done_once_by_the_one_asked() -> None:
+    # Eight members need "obstacle 10" gone: exactly one skill step removes it, and every accepted
+    # request for it went to the member that removes it.
     result = plan_coalition(signlang.load_text(generate_task(TaskSpec(10, 14, 3, (160, 160), 884)), "dup.sign"))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
-    assert sorted(result.destroyed) == sorted(set(result.destroyed))
-    merged = [(m.sender, m.receiver) for m in result.messages
-              if dict(m.args)["o"] == "obstacle 10" and m.accepted and m.answer.startswith("merged")]
-    assert ("A4", "A10") in merged
-    removers = [agent for agent, steps in result.steps.items()
-                if any(step.kind == "skill" and dict(step.args)["o"] == "obstacle 10" for step in steps)]
-    assert removers == ["A10"]
+    removals = [step.arg("o") for steps in result.steps.values() for step in steps if step.kind == "skill"]
+    assert sorted(removals) == sorted(set(removals))
+    [remover] = _removers(result, "obstacle 10")
+    asked = [m for m in result.messages if m.accepted and dict(m.args)["o"] == "obstacle 10"]
+    assert len({m.sender for m in asked}) >= 2
+    for message in asked:
+        assert message.receiver == remover or "obstacle 10" in _awaited(result, message.receiver)
 
 
 def test_a_member_asked_for_several_removals_serves_them_all() -> None:
     result = plan_coalition(signlang.load_text(generate_task(TaskSpec(6, 10, 2, (80, 80), 1)), "many.sign"))
-    asked = {dict(m.args)["o"] for m in result.messages if m.accepted and m.receiver == "A3"}
-    done = {dict(step.args)["o"] for step in result.steps["A3"] if step.kind == "skill"}
-    assert len(asked) >= 3 and asked <= done
+    assert result.success, result.reason
+    served = 0
+    for agent, steps in result.steps.items():
+        asked = {dict(m.args)["o"] for m in result.messages if m.accepted and m.receiver == agent}
+        done = {step.arg("o") for step in steps if step.kind == "skill"}
+        # what it does not do itself it waits for, from the member that does
+        assert asked <= done | _awaited(result, agent), agent
+        served = max(served, len(asked))
+    assert served >= 2
 
 
-def test_a_request_that_would_make_two_members_wait_for_each_other_is_refused_at_once() -> None:
-    # A2 is shut in and asks A3 to open its door; A3 is shut in too and waits for A2 to open its
-    # own: A3 refuses (naming the cycle), and A2 asks A5, which is free.
+def test_a_shut_in_member_is_not_asked_while_a_free_one_can_help() -> None:
+    # A2 is shut in and needs its door opened; A3 could destroy it but is shut in too (and would
+    # wait for A2): the free A5 is asked, at once, and nothing is withdrawn.
     result = plan_coalition(signlang.load_text(generate_task(TaskSpec(5, 8, 2, (60, 60), 1)), "cycle.sign"))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     door = [m for m in result.messages if m.sender == "A2" and dict(m.args)["o"] == "obstacle 2"]
-    assert [(m.receiver, m.accepted) for m in door] == [("A3", False), ("A5", True)]
-    assert "would wait for help that waits for it (A2 -> A3 -> A2)" in door[0].answer
+    assert [(m.receiver, m.accepted) for m in door] == [("A5", True)]
     assert not any(m.answer.startswith("withdrawn") for m in result.messages)
 
 
 def test_a_member_that_once_took_a_removal_from_the_keeper_can_still_ask_it() -> None:
-    # A3 accepted A11's request for "obstacle 11" (so it may not pass that removal on), A11 then
-    # planned the removal itself for ten members; A3, no longer asked, must leave it to A11 and ask
-    # it rather than keep its own removal: nobody destroys an obstacle twice.
+    # Ten members need "obstacle 11" gone: it is removed once, and whoever removes it is the
+    # member every accepted request for it went to.
     result = plan_coalition(signlang.load_text(generate_task(TaskSpec(11, 15, 2, (100, 100), 8011)), "keep.sign"))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
-    removers = [agent for agent, steps in result.steps.items()
-                if any(step.kind == "skill" and dict(step.args)["o"] == "obstacle 11" for step in steps)]
-    assert removers == ["A11"]
+    [remover] = _removers(result, "obstacle 11")
+    for message in result.messages:
+        if message.accepted and dict(message.args)["o"] == "obstacle 11":
+            assert message.receiver == remover or "obstacle 11" in _awaited(result, message.receiver)
