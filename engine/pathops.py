@@ -39,6 +39,7 @@ import shapely
 
 from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
+from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon, Significance, Variable
@@ -292,6 +293,7 @@ class PathOperators:
         self.double_outline = double_outline
         self._base: Grid | None = None
         self._grids: OrderedDict[frozenset[int], Grid] = OrderedDict()
+        self._planners: OrderedDict[frozenset[int], GridPlanner] = OrderedDict()
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
         self._labels: OrderedDict[frozenset[int], Any] = OrderedDict()
         self._pockets: tuple[Any, dict[int, int]] | None = None
@@ -315,6 +317,20 @@ class PathOperators:
         else:
             self._grids.move_to_end(key)
         return grid
+
+    def planner(self, removed: Iterable[int] = ()) -> GridPlanner:
+        """The grid planner of an obstacle state: search state and connectivity kept across the
+        queries of the state, derived from the planner with every obstacle standing."""
+        key = frozenset(removed)
+        planner = self._planners.get(key)
+        if planner is None:
+            planner = GridPlanner.for_grid(self.grid(key), self.planner() if key else None)
+            self._planners[key] = planner
+            if len(self._planners) > GRID_STATES:
+                self._planners.pop(next(k for k in self._planners if k))  # the base stays
+        else:
+            self._planners.move_to_end(key)
+        return planner
 
     def labels(self, removed: Iterable[int] = ()) -> Any:
         """The free 4-connected regions of the grid with ``removed`` gone (cached per state)."""
@@ -470,6 +486,7 @@ class PathOperators:
         grid = self.grid(removed)
         options = settings.options()
         options["destroyable_types"] = destroyable_types
+        options["planner"] = self.planner(removed)
         if target.kind == "region":
             polygon = shapely.Polygon(target.vertices)
             world_path = plan_to_region(grid, start, polygon, **options)

@@ -50,6 +50,7 @@ _EXPORTS: dict[str, str] = {
     "theta_star": "grid.theta",
     "lian": "grid.lian",
     "plan_with_protocol": "grid.protocol",
+    "GridPlanner": "grid.query",
     "smallest_feasible_alpha": "grid.protocol",
     # validation, blocking obstacles, world-level planning
     "validate_path": "grid.validate",

@@ -89,6 +89,82 @@ def _edge_kernel(size: int, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndar
     return _number(parent, np.ones(size, np.bool_), 0)
 
 
+@njit(cache=True)
+def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray, width: int,
+                       height: int) -> np.ndarray:
+    """Update 4-connected free-cell labels in place after the cells ``freed`` became free.
+
+    ``labels`` (flat) holds component ids, 0 for blocked cells; the component of a free cell is
+    ``alias[labels[c]]`` (``alias`` is resolved: ``alias[alias[i]] == alias[i]``).  Each freed cell
+    gets a fresh id and is joined with its free 4-neighbours; the returned alias (longer by
+    ``len(freed)``) says which components merged.  The work is proportional to the freed cells and
+    the number of components, not to the grid.
+    """
+    n_old = alias.shape[0]
+    parent = np.empty(n_old + freed.shape[0], np.int64)
+    for i in range(n_old):
+        parent[i] = alias[i]
+    for k in range(freed.shape[0]):
+        parent[n_old + k] = n_old + k
+        labels[freed[k]] = n_old + k
+    for k in range(freed.shape[0]):
+        c = freed[k]
+        x = c % width
+        y = c // width
+        for j in range(4):
+            nx = x + (1 if j == 0 else -1 if j == 1 else 0)
+            ny = y + (1 if j == 2 else -1 if j == 3 else 0)
+            if nx < 0 or ny < 0 or nx >= width or ny >= height:
+                continue
+            other = labels[ny * width + nx]
+            if other > 0:
+                _join(parent, n_old + k, other)
+    for i in range(parent.shape[0]):
+        parent[i] = _root(parent, i)
+    return parent
+
+
+@njit(cache=True)
+def flood_labels_kernel(blocked: np.ndarray, labels: np.ndarray, seed: int, next_id: int) -> int:
+    """Label 4-connected free components by flood fill, in place; returns the next unused id.
+
+    ``labels`` (flat) is 0 where no component is known yet.  With ``seed >= 0`` only the component
+    of that free cell is labelled (if it is not already): the work is proportional to that
+    component.  With ``seed < 0`` every unlabelled free cell's component is, in raster order.
+    """
+    h, w = blocked.shape
+    flat = blocked.ravel()
+    lo = seed if seed >= 0 else 0
+    hi = seed + 1 if seed >= 0 else h * w
+    stack = np.empty(0, np.int32)
+    for s in range(lo, hi):
+        if flat[s] or labels[s] != 0:
+            continue
+        if stack.shape[0] == 0:
+            stack = np.empty(h * w, np.int32)  # untouched pages cost nothing
+        label = next_id
+        next_id += 1
+        labels[s] = label
+        stack[0] = s
+        top = 1
+        while top > 0:
+            top -= 1
+            c = stack[top]
+            x = c % w
+            y = c // w
+            for j in range(4):
+                nx = x + (1 if j == 0 else -1 if j == 1 else 0)
+                ny = y + (1 if j == 2 else -1 if j == 3 else 0)
+                if nx < 0 or ny < 0 or nx >= w or ny >= h:
+                    continue
+                m = ny * w + nx
+                if not flat[m] and labels[m] == 0:
+                    labels[m] = label
+                    stack[top] = m
+                    top += 1
+    return next_id
+
+
 def label_cells(mask: Any, *, diagonal: bool = False) -> tuple[np.ndarray, int]:
     """Connected components of the True cells of a 2-d mask.
 

@@ -9,7 +9,8 @@ attached directly from any state within Δ of it whose turn into it is within α
 
 Options: eLIAN's variable Δ (halve Δ when no successor of a state fits the turn limit and line
 of sight, grow it back after ``GROW_AFTER`` steps), post-smoothing (drop vertices when line of sight and both adjacent turns
-allow), a step limit and a clearance radius (swept disc line of sight).
+allow), a step limit, a clearance radius (swept disc line of sight) and eLIAN's start heading
+(the first section turns at most α from it).
 """
 
 from __future__ import annotations
@@ -22,8 +23,7 @@ import numpy as np
 from grid._jit import njit
 from grid.los import los_kernel
 from grid.result import PathResult
-from grid.search import (EXHAUSTED, FOUND, STEP_LIMIT, check_los, check_step_limit, clock, failure,
-                         finish, heap_pop, heap_push, make_problem, pre_search)
+from grid.search import EXHAUSTED, FOUND, STEP_LIMIT, heap_pop, heap_push
 
 GROW_AFTER = 2  # variable Δ: successful steps at a reduced Δ before it grows back (eLIAN's k)
 
@@ -82,49 +82,36 @@ def _grow(a: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _grow_nodes(ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray, nlvl: np.ndarray, ncnt: np.ndarray,
-                ng: np.ndarray):
-    return _grow(ncell), _grow(npar), _grow(ndirv), _grow(nlvl), _grow(ncnt), _grow(ng)
-
-
-@njit(cache=True)
 def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
     d = math.sqrt((x - hx) * (x - hx) + (y - hy) * (y - hy)) - hrad
     return w * d if d > 0.0 else 0.0
 
 
 @njit(cache=True)
-def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int, ty: int, hx: int,
+def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, tx: int, ty: int, hx: int,
                 hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
-                lvl_r: np.ndarray, cos_alpha: float, hweight: float, los_mode: int, clearance: float,
-                grow_after: int, step_limit: int):
-    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated)``.
+                lvl_r: np.ndarray, norms: np.ndarray, cos_alpha: float, hweight: float, los_mode: int,
+                clearance: float, grow_after: int, step_limit: int, has_heading: bool, hdx: float,
+                hdy: float, stamp: np.ndarray, slot: np.ndarray, pool: np.ndarray, hf: np.ndarray,
+                hg: np.ndarray, hv: np.ndarray, ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray,
+                nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray):
+    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated)`` and the growable
+    buffers ``(pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng)`` for the next query.
 
-    State table: ``slot[cell]`` is 0 or 1 + the index of the cell's block of ``ndir`` entries in
-    ``pool``; an entry is 0 (unseen), ``node + 1`` (open) or ``-(node + 1)`` (closed).  Blocks are
-    allocated when a cell is first reached, so memory and page faults follow the search, not the map.
+    Goal cells are those with ``goal[c] == gen``.  State table: ``slot[cell]``, read only when
+    ``stamp[cell] == 2 * gen`` (see :class:`grid.search.Scratch`), is 1 + the index of the cell's
+    block of ``ndir`` entries in ``pool``; an entry is 0 (unseen), ``node + 1`` (open) or
+    ``-(node + 1)`` (closed).  Blocks are taken (and cleared) when a cell is first reached, so the
+    work follows the search, not the map.  With ``has_heading`` the start is entered along
+    ``(hdx, hdy)`` (a unit vector): its sections, like every other, turn at most α from it.
     """
     h, w = blocked.shape
+    seen = 2 * gen
     ndir = offs.shape[0]
-    slot = np.zeros(h * w, np.int32)
-    pool = np.zeros(256 * ndir, np.int32)
     blocks = 0
     nlev = lvl_lo.shape[0]
-    norms = np.empty(ndir, np.float64)
-    for j in range(ndir):
-        norms[j] = math.sqrt(offs[j, 0] * offs[j, 0] + offs[j, 1] * offs[j, 1])
-    cap = 1024
     # Node data in compact parallel arrays (22 bytes a node): cell, parent, incoming direction,
     # Δ level and steps taken at that level, plus g.
-    ncell = np.empty(cap, np.int32)
-    npar = np.empty(cap, np.int32)
-    ndirv = np.empty(cap, np.int32)
-    nlvl = np.empty(cap, np.int8)
-    ncnt = np.empty(cap, np.int8)
-    ng = np.empty(cap, np.float64)
-    hf = np.empty(1024, np.float64)
-    hg = np.empty(1024, np.float64)
-    hv = np.empty(1024, np.int64)
     ncell[0] = sy * w + sx
     npar[0] = -1
     ndirv[0] = -1
@@ -151,9 +138,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
             if pool[key] != n + 1:
                 continue
             pool[key] = -(n + 1)
-        x = c % w
-        y = c // w
-        if mask[y, x]:
+        if goal[c] == gen:
             found = n
             status = FOUND
             break
@@ -163,15 +148,22 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
             status = STEP_LIMIT
             break
         expansions += 1
+        x = c % w
+        y = c // w
         g = ng[n]
         lvl = nlvl[n]
+        constrained = d >= 0 or has_heading
         if d >= 0:
-            ix = offs[d, 0]
-            iy = offs[d, 1]
+            ix = float(offs[d, 0])
+            iy = float(offs[d, 1])
             inorm = norms[d]
+        elif has_heading:
+            ix = hdx
+            iy = hdy
+            inorm = 1.0
         else:
-            ix = 0
-            iy = 0
+            ix = 0.0
+            iy = 0.0
             inorm = 0.0
         while True:
             feasible = False
@@ -182,10 +174,10 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                 ny = y + oy
                 if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
                     continue
-                if d >= 0 and (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
+                if constrained and (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
                     continue
                 nc = ny * w + nx
-                b = slot[nc]
+                b = slot[nc] if stamp[nc] == seen else 0
                 t = pool[(b - 1) * ndir + j] if b > 0 else 0
                 if t < 0:
                     feasible = True  # reached from this very cell before, so the segment is clear
@@ -201,14 +193,21 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                     m = t - 1
                 else:
                     if nodes == ncell.shape[0]:
-                        ncell, npar, ndirv, nlvl, ncnt, ng = _grow_nodes(ncell, npar, ndirv, nlvl, ncnt, ng)
+                        ncell = _grow(ncell)
+                        npar = _grow(npar)
+                        ndirv = _grow(ndirv)
+                        nlvl = _grow(nlvl)
+                        ncnt = _grow(ncnt)
+                        ng = _grow(ng)
                     if b == 0:
                         if (blocks + 1) * ndir > pool.shape[0]:
-                            bigger = np.zeros(2 * pool.shape[0], np.int32)
-                            bigger[: pool.shape[0]] = pool
+                            bigger = np.empty(max(2 * pool.shape[0], 256 * ndir), np.int32)
+                            bigger[: blocks * ndir] = pool[: blocks * ndir]
                             pool = bigger
+                        pool[blocks * ndir:(blocks + 1) * ndir] = 0
                         blocks += 1
                         b = blocks
+                        stamp[nc] = seen
                         slot[nc] = b
                     m = nodes
                     nodes += 1
@@ -238,10 +237,15 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
         gdy = ty - y
         gd = math.sqrt(gdx * gdx + gdy * gdy)
         if target_free and gd > 0.0 and gd <= lvl_r[lvl] + 1e-9:
-            ok = d < 0 or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
+            ok = (not constrained) or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
             if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
                 if nodes == ncell.shape[0]:
-                    ncell, npar, ndirv, nlvl, ncnt, ng = _grow_nodes(ncell, npar, ndirv, nlvl, ncnt, ng)
+                    ncell = _grow(ncell)
+                    npar = _grow(npar)
+                    ndirv = _grow(ndirv)
+                    nlvl = _grow(nlvl)
+                    ncnt = _grow(ncnt)
+                    ng = _grow(ng)
                 m = nodes
                 nodes += 1
                 ncell[m] = ty * w + tx
@@ -254,23 +258,25 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, tx: int
                 size += 1
                 generated += 1
     if found < 0:
-        return status, np.zeros((0, 2), np.int64), expansions, generated
-    count = 0
-    m = found
-    while m >= 0:
-        count += 1
-        m = npar[m]
-    cells = np.empty((count, 2), np.int64)
-    m = found
-    for i in range(count - 1, -1, -1):
-        cells[i, 0] = ncell[m] % w
-        cells[i, 1] = ncell[m] // w
-        m = npar[m]
-    return status, cells, expansions, generated
+        cells = np.zeros((0, 2), np.int64)
+    else:
+        count = 0
+        m = found
+        while m >= 0:
+            count += 1
+            m = npar[m]
+        cells = np.empty((count, 2), np.int64)
+        m = found
+        for i in range(count - 1, -1, -1):
+            cells[i, 0] = ncell[m] % w
+            cells[i, 1] = ncell[m] // w
+            m = npar[m]
+    return status, cells, expansions, generated, pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng
 
 
 @njit(cache=True)
-def _turn_ok(ax: int, ay: int, bx: int, by: int, cx: int, cy: int, cos_alpha: float) -> bool:
+def _turn_ok(ax: float, ay: float, bx: int, by: int, cx: int, cy: int, cos_alpha: float) -> bool:
+    # the turn at b between the directions b - a and c - b; with a = b - heading, from a heading
     ux = bx - ax
     uy = by - ay
     vx = cx - bx
@@ -282,9 +288,10 @@ def _turn_ok(ax: int, ay: int, bx: int, by: int, cx: int, cy: int, cos_alpha: fl
 
 @njit(cache=True)
 def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_mode: int,
-                  clearance: float) -> np.ndarray:
+                  clearance: float, has_heading: bool, hdx: float, hdy: float) -> np.ndarray:
     """Greedy post-smoothing: from each kept vertex jump to the farthest later vertex that has line
-    of sight and keeps the turn at both ends within α (the original next step always qualifies)."""
+    of sight and keeps the turn at both ends within α (from the start heading too, when given; the
+    original next step always qualifies)."""
     k = path.shape[0]
     keep = np.empty(k, np.int64)
     keep[0] = 0
@@ -297,6 +304,9 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
                 p = keep[nk - 2]
                 if not _turn_ok(path[p, 0], path[p, 1], path[i, 0], path[i, 1], path[j, 0], path[j, 1], cos_alpha):
                     continue
+            elif has_heading and not _turn_ok(path[0, 0] - hdx, path[0, 1] - hdy, path[0, 0], path[0, 1],
+                                              path[j, 0], path[j, 1], cos_alpha):
+                continue
             if j < k - 1 and not _turn_ok(path[i, 0], path[i, 1], path[j, 0], path[j, 1], path[j + 1, 0],
                                           path[j + 1, 1], cos_alpha):
                 continue
@@ -313,16 +323,21 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
     return out
 
 
-def _run_kernel(grid: np.ndarray, start: tuple[int, int], mask: np.ndarray, target: tuple[int, int],
-                center: tuple[int, int], radius: float, levels: list[int], cos_alpha: float, hweight: float,
-                mode: int, clearance: float, limit: int) -> tuple[int, np.ndarray, int, int]:
+def circle_table(levels: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The successor offsets of every Δ level, concatenated, with each level's ``[lo, hi)`` range,
+    its radius and every offset's length: ``(offs, lo, hi, radii, norms)``.
+
+    Examples
+    --------
+    >>> offs, lo, hi, radii, norms = circle_table([2, 1])
+    >>> lo.tolist(), hi.tolist(), radii.tolist()
+    ([0, 12], [12, 20], [2.0, 1.0])
+    """
     circles = [midpoint_circle(v) for v in levels]
     offs = np.ascontiguousarray(np.concatenate(circles), dtype=np.int64)
     bounds = np.cumsum([0] + [len(c) for c in circles]).astype(np.int64)
-    return lian_kernel(grid, int(start[0]), int(start[1]), mask, int(target[0]), int(target[1]), int(center[0]),
-                       int(center[1]), float(radius), offs, bounds[:-1].copy(), bounds[1:].copy(),
-                       np.array(levels, dtype=np.float64), float(cos_alpha), float(hweight), int(mode),
-                       float(clearance), GROW_AFTER, int(limit))
+    norms = np.sqrt((offs.astype(np.float64) ** 2).sum(axis=1))
+    return offs, bounds[:-1].copy(), bounds[1:].copy(), np.array(levels, dtype=np.float64), norms
 
 
 def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0) -> tuple[float, int, float, float]:
@@ -359,7 +374,8 @@ def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0
 def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5,
          hweight: float = 2.0, goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False,
          smoothing: bool = False, step_limit: int | None = None, clearance: float = 0.0,
-         goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+         goal_offset: tuple[float, float] = (0.0, 0.0),
+         start_heading: float | tuple[float, float] | None = None) -> PathResult:
     """Angle-constrained path: every turn between consecutive sections is at most ``alpha``.
 
     Parameters
@@ -389,6 +405,11 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
         Radius (cells) of a disc that must fit along every section.
     goal_offset : (float, float)
         The true goal-area centre relative to the goal cell's centre, in cells.
+    start_heading : float or (float, float), optional
+        The direction the agent faces at the start, as eLIAN's start direction: degrees from the
+        +x axis towards +y (cell coordinates: x = column, y = row), or a non-zero vector
+        ``(dx, dy)``.  The first section then turns at most ``alpha`` from it, and that turn
+        counts in ``max_turn_deg``.  None (default): the first section may go anywhere.
 
     Returns
     -------
@@ -401,42 +422,12 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     >>> r = lian(np.zeros((20, 20), bool), (0, 0), (15, 12), alpha=30)
     >>> r.found, r.path[-1], r.max_turn_deg <= 30
     (True, (15, 12), True)
+    >>> lian(np.zeros((20, 20), bool), (0, 0), (15, 0), alpha=30, start_heading=90).max_turn_deg <= 30
+    True
     """
-    a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
-    limit = check_step_limit(step_limit)
-    mode = check_los(los)
-    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
-    if problem.grid.size >= 2**31:
-        raise ValueError(f"blocked: a {problem.grid.shape} grid is too large for LIAN's 32-bit cell indices")
-    early = pre_search(problem, "lian")
-    if early is not None:
-        return early
-    assert problem.mask is not None and problem.target is not None
-    levels = delta_levels(dlt, bool(variable_delta))
-    cos_alpha = math.cos(math.radians(a))
-    if not lian_kernel.signatures:
-        # Load (or compile) the kernel outside the timed region, with the argument types used below
-        # (a read-only grid is another signature: warming up a writable one would load two).
-        tiny = np.zeros((1, 2), dtype=np.bool_)
-        free = ~tiny
-        tiny.setflags(write=problem.grid.flags.writeable)
-        _run_kernel(tiny, (0, 0), free, (1, 0), (1, 0), 0.0, [1], 0.5, 1.0, 0, 0.0, -1)
-    if smoothing and not smooth_kernel.signatures:
-        tiny = np.zeros((1, 2), dtype=np.bool_)
-        tiny.setflags(write=problem.grid.flags.writeable)
-        smooth_kernel(tiny, np.zeros((2, 2), np.int64), 0.5, 0, 0.0)
-    t0 = clock()
-    status, cells, expansions, generated = _run_kernel(
-        problem.grid, problem.start, problem.mask, problem.target.center, problem.goal.center,
-        problem.goal.reach, levels, cos_alpha, wgt, mode, r, limit)
-    if status == FOUND and smoothing:
-        cells = smooth_kernel(problem.grid, cells, cos_alpha, mode, r)
-    elapsed = clock() - t0
-    if status == FOUND:
-        return finish(problem, "lian", cells, expansions, generated, elapsed, mode, r, a)
-    if status == STEP_LIMIT:
-        return failure("step_limit", "lian", f"step limit of {limit} expansions reached", expansions,
-                       generated, elapsed)
-    return failure("blocked", "lian",
-                   f"no path with turns <= {a:g} deg and sections of {dlt} cells", expansions, generated,
-                   elapsed)
+    from grid.query import GridPlanner  # the planner object builds on this module
+
+    return GridPlanner(blocked, copy=False).lian(
+        start, goal, alpha=alpha, delta=delta, hweight=hweight, goal_radius=goal_radius, los=los,
+        variable_delta=variable_delta, smoothing=smoothing, step_limit=step_limit, clearance=clearance,
+        goal_offset=goal_offset, start_heading=start_heading)

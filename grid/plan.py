@@ -18,7 +18,7 @@ import shapely
 
 from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
-from grid.protocol import plan_with_protocol
+from grid.query import GridPlanner
 from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
 from grid.validate import validate_path
@@ -140,6 +140,7 @@ def plan_path(
     los: str = "exact",
     destroyable_types: Iterable[str] | None = None,
     kept_obstacles: Iterable[int] = (),
+    planner: GridPlanner | None = None,
     **planner_options: Any,
 ) -> WorldPath:
     """Plan from a world point to a goal area (centre, radius in world units) on ``grid``.
@@ -160,9 +161,12 @@ def plan_path(
         For the blocking report (None: every typed obstacle counts as destroyable).
     kept_obstacles : iterable of int
         Obstacle ids the blocking report must not remove (see :func:`grid.blocking.blocking_obstacles`).
+    planner : GridPlanner, optional
+        A planner bound to ``grid.blocked`` (:meth:`grid.query.GridPlanner.for_grid`), reused across
+        calls on the same obstacle state; None makes one for this call.
     **planner_options
-        ``variable_delta``, ``smoothing``, ``step_limit`` of
-        :func:`grid.protocol.plan_with_protocol`.
+        ``variable_delta``, ``smoothing``, ``step_limit``, ``start_heading`` of
+        :meth:`grid.query.GridPlanner.plan`.
 
     Returns
     -------
@@ -207,8 +211,10 @@ def plan_path(
     # centre (where the agent stops) lies inside the circle given in world units.
     cx, cy = workspace.center_of(goal)
     offset = tuple(min(0.5, max(-0.5, (v - c) / workspace.resolution)) for v, c in ((gx, cx), (gy, cy)))
-    result = plan_with_protocol(
-        grid.blocked, start, goal, goal_radius=radius_cells, alpha=alpha, delta=delta,
+    if planner is None:
+        planner = GridPlanner(grid.blocked)  # read-only: no copy
+    result = planner.plan(
+        start, goal, goal_radius=radius_cells, alpha=alpha, delta=delta,
         hweight=hweight, algorithm=algorithm, los=los, goal_offset=offset, **planner_options,
     )
     points, length = _finish(grid, result, los)
@@ -256,6 +262,7 @@ def plan_to_region(
     polygon: shapely.Geometry,
     *,
     max_candidates: int = 8,
+    planner: GridPlanner | None = None,
     **options: Any,
 ) -> WorldPath:
     """Plan to a place given as a polygon (e.g. where an obstacle stands, to destroy it).
@@ -281,6 +288,8 @@ def plan_to_region(
         The place (world units).
     max_candidates : int
         Bound on the planner runs.
+    planner : GridPlanner, optional
+        As for :func:`plan_path`; also answers which candidates are connected to the start.
     **options
         As for :func:`plan_path` (``goal_radius`` is not accepted: the region is the goal).
 
@@ -311,8 +320,9 @@ def plan_to_region(
         point = polygon.representative_point()
         return _failure("no_free_goal_cell", algorithm,
                         f"no free cell lies in or next to the region around ({point.x:g}, {point.y:g})")
-    labels, _ = label_cells(~grid.blocked)
-    connected = labels[cells[:, 1], cells[:, 0]] == labels[start[1], start[0]]
+    if planner is None:
+        planner = GridPlanner(grid.blocked)  # read-only: no copy
+    connected = planner.connected(start, cells)
     kept: tuple[int, ...] = ()
     if connected.any():
         pool = cells[connected]
@@ -326,7 +336,8 @@ def plan_to_region(
     first: WorldPath | None = None
     for index in order[:max_candidates]:
         cell = (int(pool[index, 0]), int(pool[index, 1]))
-        attempt = plan_path(grid, start_xy, workspace.center_of(cell), kept_obstacles=kept, **options)
+        attempt = plan_path(grid, start_xy, workspace.center_of(cell), kept_obstacles=kept, planner=planner,
+                            **options)
         if first is None:
             first = attempt
         if attempt.found:

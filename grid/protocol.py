@@ -7,29 +7,29 @@
 * Both find one: the LIAN path, status ``ok``.
 
 The answers are the paper's; the order of work is cheaper: Theta* fails exactly when the goal area
-lies outside the start's free region, which a flood fill decides first, so LIAN runs next and
-Theta* only to confirm an ``angle`` failure.
+lies outside the start's free region, which the connectivity labels of the free cells decide first
+(computed once per grid by :class:`grid.query.GridPlanner`), so LIAN runs next and Theta* only to
+confirm an ``angle`` failure.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
-from grid.astar import astar
-from grid.lian import check_lian_params, lian
+from grid.lian import check_lian_params
+from grid.query import ALGORITHMS, GridPlanner
 from grid.result import PathResult
-from grid.search import check_los, check_step_limit, unreachable
-from grid.theta import theta_star
-
-ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
 
 
 def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
                        alpha: float = 30.0, delta: int = 5, hweight: float = 2.0, algorithm: str = "auto",
                        los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
-                       step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+                       step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0),
+                       start_heading: float | tuple[float, float] | None = None) -> PathResult:
     """Plan one path with the paper's protocol (``algorithm="auto"``) or a single planner.
+
+    One query on a planner made for the call; :meth:`grid.query.GridPlanner.plan` answers many
+    queries on one grid without setting it up again.
 
     Parameters
     ----------
@@ -37,20 +37,21 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
         True = untraversable, indexed ``[y, x]``.
     start, goal : (x, y)
         Start cell and goal-area centre.
-    goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit, goal_offset
-        As in :func:`grid.lian.lian` (``step_limit`` applies to each search).
+    goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit, goal_offset, start_heading
+        As in :func:`grid.lian.lian` (``step_limit`` applies to each search, ``start_heading`` to
+        LIAN only).
     algorithm : {"auto", "astar", "theta", "lian"}
         ``auto`` is the protocol; the others run that planner alone.
 
     Returns
     -------
     PathResult
-        For ``auto``: the LIAN result when it succeeds; ``blocked`` (found by a flood fill:
-        Theta* is complete, so this is exactly when it fails), ``invalid_start`` or
-        ``no_free_goal_cell`` without searching; otherwise a not-found result with status
-        ``angle`` once Theta* confirms a path exists (or ``step_limit`` if either search ran out
-        of steps).  After an angle failure, ``time_s``, ``expansions`` and ``generated`` add up
-        both searches.
+        For ``auto``: the LIAN result when it succeeds; ``blocked`` (found from the connectivity
+        labels of the free cells: Theta* is complete, so this is exactly when it fails),
+        ``invalid_start`` or ``no_free_goal_cell`` without searching; otherwise a not-found result
+        with status ``angle`` once Theta* confirms a path exists (or ``step_limit`` if either
+        search ran out of steps).  After an angle failure, ``time_s``, ``expansions`` and
+        ``generated`` add up both searches.
 
     Examples
     --------
@@ -61,43 +62,13 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
     >>> g[8, 4] = False   # a gap in the wall, too tight to turn through within 10 degrees
     >>> plan_with_protocol(g, (0, 0), (8, 8), alpha=10, delta=2).status
     'angle'
+    >>> plan_with_protocol(np.zeros((9, 9), bool), (0, 4), (8, 4), alpha=30, start_heading=180).status
+    'angle'
     """
-    if algorithm not in ALGORITHMS:
-        raise ValueError(f"algorithm: expected one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
-    check_lian_params(alpha, delta, hweight)
-    check_los(los)
-    check_step_limit(step_limit)
-    if algorithm == "astar":
-        return astar(blocked, start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)
-    if algorithm == "theta":
-        return theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
-                          goal_offset=goal_offset)
-    lian_kwargs: dict[str, Any] = dict(alpha=alpha, delta=delta, hweight=hweight, goal_radius=goal_radius,
-                                       los=los, variable_delta=variable_delta, smoothing=smoothing,
-                                       step_limit=step_limit, goal_offset=goal_offset)
-    if algorithm == "lian":
-        return lian(blocked, start, goal, **lian_kwargs)
-    # Theta* is complete: it fails exactly when the goal area lies outside the start's free region,
-    # which a flood fill tells at once; it runs only to confirm an angle failure (and measure it).
-    known = unreachable(blocked, start, goal, goal_radius, goal_offset, "theta")
-    if known is not None:
-        if known.status == "blocked":
-            return replace(known, message="no path even without the angle limit: obstacles block the goal area")
-        return known
-    constrained = lian(blocked, start, goal, **lian_kwargs)
-    if constrained.found or constrained.status == "step_limit":
-        return constrained
-    any_angle = theta_star(blocked, start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
-                           goal_offset=goal_offset)
-    total = dict(time_s=any_angle.time_s + constrained.time_s,
-                 expansions=any_angle.expansions + constrained.expansions,
-                 generated=any_angle.generated + constrained.generated)
-    if not any_angle.found:
-        return replace(any_angle, **total)
-    return replace(constrained, status="angle", **total,
-                   message=(f"the angle constraint is too strict: Theta* found a path of length "
-                            f"{any_angle.length:.3f} but LIAN found none with alpha={float(alpha):g} deg, "
-                            f"delta={int(delta)}"))
+    return GridPlanner(blocked, copy=False).plan(
+        start, goal, goal_radius=goal_radius, alpha=alpha, delta=delta, hweight=hweight, algorithm=algorithm,
+        los=los, variable_delta=variable_delta, smoothing=smoothing, step_limit=step_limit,
+        goal_offset=goal_offset, start_heading=start_heading)
 
 
 def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
@@ -120,8 +91,10 @@ def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius:
     if not (tolerance > 0.0):
         raise ValueError(f"tolerance: expected a number > 0, got {tolerance!r}")
 
+    planner = GridPlanner(blocked, copy=False)
+
     def feasible(a: float) -> bool:
-        return lian(blocked, start, goal, alpha=a, delta=delta, hweight=hweight, goal_radius=goal_radius,
+        return planner.lian(start, goal, alpha=a, delta=delta, hweight=hweight, goal_radius=goal_radius,
                     los=los, variable_delta=variable_delta, step_limit=step_limit).found
 
     if not feasible(180.0):

@@ -1,8 +1,12 @@
-"""Search core shared by the grid planners: numba binary heap, input checks, goal preparation,
-path statistics and the validation every returned path goes through.
+"""Search core shared by the grid planners: numba binary heap, the reusable search state, input
+checks, goal preparation, path statistics and the validation every returned path goes through.
 
 The heap holds ``(f, g, item)`` entries ordered by f ascending, then g descending (deeper first),
 then item ascending, which makes every search deterministic.
+
+Search state is not allocated per query: a :class:`Scratch` holds per-cell arrays for one grid
+shape, valid for the current query only where a cell's *stamp* says so (generation stamping), so a
+query touches only the cells its search reaches. :class:`grid.query.GridPlanner` keeps one.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
-from grid.goal import GoalArea, consistent_goal, goal_cells
+from grid.goal import GoalArea, area_cells, consistent_goal
 from grid.los import LOS_MODES, as_cell, as_grid, los_kernel
 from grid.result import PathResult
 
@@ -23,6 +27,9 @@ from grid.result import PathResult
 FOUND = 0
 EXHAUSTED = 1
 STEP_LIMIT = 2
+
+# Stamps are int32 and a query uses two values (2 * gen: seen, 2 * gen + 1: closed).
+_MAX_GEN = 2**30 - 2
 
 
 @njit(cache=True)
@@ -121,15 +128,66 @@ def path_valid_kernel(blocked: np.ndarray, path: np.ndarray, mode: int, r: float
     return k
 
 
+class Scratch:
+    """Per-cell search state of one grid shape, allocated once and reused by every query.
+
+    ``stamp[c]`` tells whether the other per-cell entries of cell ``c`` belong to the current query:
+    ``2 * gen`` (seen) or ``2 * gen + 1`` (closed) for the query of generation ``gen``; anything
+    smaller is stale and reads as unseen, so nothing is reset between queries.  ``goal[c] == gen``
+    marks the current query's goal cells.  ``g`` and ``cell`` (the parent for A*/Theta*, the state
+    block for LIAN) are read only where the stamp is current.  The arrays are zero-filled by the
+    operating system on first touch, so memory follows the cells the searches reach.  The heap,
+    LIAN's state pool and node arrays grow as needed and are kept for the next query.
+
+    One query at a time: a scratch is not re-entrant (use one planner per thread).
+
+    Examples
+    --------
+    >>> s = Scratch((4, 5))
+    >>> s.next_gen(), s.next_gen(), s.stamp.shape
+    (1, 2, (20,))
+    """
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        n = int(shape[0]) * int(shape[1])
+        if n >= 2**31:
+            raise ValueError(f"blocked: a {tuple(shape)} grid is too large for 32-bit cell indices")
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.stamp = np.zeros(n, np.int32)
+        self.goal = np.zeros(n, np.int32)
+        self.g = np.zeros(n, np.float64)
+        self.cell = np.zeros(n, np.int32)
+        self.heap = (np.empty(1024, np.float64), np.empty(1024, np.float64), np.empty(1024, np.int64))
+        self.pool = np.empty(0, np.int32)  # LIAN state blocks (sized on first use)
+        self.nodes = (np.empty(1024, np.int32), np.empty(1024, np.int32), np.empty(1024, np.int32),
+                      np.empty(1024, np.int8), np.empty(1024, np.int8), np.empty(1024, np.float64))
+        self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
+        self.gen = 0
+
+    def next_gen(self) -> int:
+        """Start a query: a fresh generation (stamps wrap after ~10^9 queries: then reset once)."""
+        if self.gen >= _MAX_GEN:
+            self.stamp[:] = 0
+            self.goal[:] = 0
+            self.gen = 0
+        self.gen += 1
+        return self.gen
+
+
 @dataclass(frozen=True)
 class Problem:
-    """A validated query: grid, endpoints, goal area (after the consistency check) and goal mask."""
+    """A validated query: grid, endpoints, goal area (after the consistency check) and the flat
+    indices (``y * W + x``) of the free goal cells, row-major (empty when there is none)."""
 
     grid: np.ndarray
     start: tuple[int, int]
     goal: GoalArea
     target: GoalArea | None
-    mask: np.ndarray | None
+    cells: np.ndarray
+
+    def in_goal(self, cell: tuple[int, int]) -> bool:
+        """Whether ``cell`` is one of the free goal cells (cost proportional to the goal area)."""
+        return bool(np.any(self.cells == cell[1] * self.grid.shape[1] + cell[0]))
 
 
 def check_step_limit(step_limit: Any) -> int:
@@ -148,29 +206,107 @@ def check_los(los: Any) -> int:
     return LOS_MODES[los]
 
 
+def read_only(grid: np.ndarray) -> np.ndarray:
+    """A read-only view of a validated grid (no copy): the kernels are compiled for read-only grids
+    only, so that one specialisation serves every caller.
+
+    Examples
+    --------
+    >>> read_only(np.zeros((2, 2), bool)).flags.writeable
+    False
+    """
+    if not grid.flags.writeable:
+        return grid
+    view = grid.view()
+    view.setflags(write=False)
+    return view
+
+
+def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any,
+               goal_offset: Any = (0.0, 0.0)) -> Problem:
+    """:func:`make_problem` on a grid validated already (cost proportional to the goal area)."""
+    s = as_cell(start, "start")
+    area = GoalArea(as_cell(goal, "goal"), goal_radius, goal_offset)
+    if area.radius == 0.0:
+        # the area is the centre cell alone (what consistent_goal and area_cells say, without
+        # building the area's box)
+        h, w = grid.shape
+        cx, cy = area.center
+        if 0 <= cx < w and 0 <= cy < h and not grid[cy, cx]:
+            return Problem(grid, s, area, area, np.array([cy * w + cx], dtype=np.int64))
+        return Problem(grid, s, area, None, np.zeros(0, np.int64))
+    target = consistent_goal(grid, area)
+    if target is None:
+        return Problem(grid, s, area, None, np.zeros(0, np.int64))
+    xs, ys, _ = area_cells(grid.shape, area)
+    free = ~grid[ys, xs]
+    return Problem(grid, s, area, target, ys[free] * grid.shape[1] + xs[free])
+
+
 def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any,
                  goal_offset: Any = (0.0, 0.0)) -> Problem:
     """Validate the common arguments and run the goal-area consistency check.
 
-    ``target`` is None when no free goal cell exists; ``mask`` is None as well then.
+    ``target`` is None when no free goal cell exists; ``cells`` is empty then.
 
     Examples
     --------
     >>> import numpy as np
     >>> p = make_problem(np.zeros((2, 3), bool), (0, 0), (2, 1), 0)
-    >>> p.target.center, int(p.mask.sum())
-    ((2, 1), 1)
+    >>> p.target.center, p.cells.tolist()
+    ((2, 1), [5])
     """
-    grid = as_grid(blocked)
-    s = as_cell(start, "start")
-    area = GoalArea(as_cell(goal, "goal"), goal_radius, goal_offset)
-    target = consistent_goal(grid, area)
-    mask = None
-    if target is not None:
-        cells = goal_cells(grid, area)
-        mask = np.zeros(grid.shape, dtype=np.bool_)
-        mask[cells[:, 1], cells[:, 0]] = True
-    return Problem(grid, s, area, target, mask)
+    return problem_on(read_only(as_grid(blocked)), start, goal, goal_radius, goal_offset)
+
+
+def heading_vector(start_heading: Any) -> tuple[float, float] | None:
+    """A start heading as a unit vector ``(dx, dy)`` in cell coordinates (x = column, y = row).
+
+    ``start_heading`` is None (no heading), an angle in degrees measured from the +x axis towards
+    +y, or a non-zero vector ``(dx, dy)``.
+
+    Examples
+    --------
+    >>> heading_vector(90.0)
+    (0.0, 1.0)
+    >>> heading_vector((3, -4))
+    (0.6, -0.8)
+    """
+    if start_heading is None:
+        return None
+    if isinstance(start_heading, (bool, np.bool_)):
+        raise ValueError(f"start_heading: expected degrees or a vector (dx, dy), got {start_heading!r}")
+    if isinstance(start_heading, (int, float, np.integer, np.floating)):
+        angle = float(start_heading)
+        if not math.isfinite(angle):
+            raise ValueError(f"start_heading: expected a finite number of degrees, got {start_heading!r}")
+        rad = math.radians(angle)
+        dx, dy = math.cos(rad), math.sin(rad)
+        # exact axes for the right angles, so that 90 degrees is (0, 1) and not (6e-17, 1)
+        return (round(dx, 15) + 0.0, round(dy, 15) + 0.0)
+    try:
+        dx, dy = (float(v) for v in start_heading)
+    except (TypeError, ValueError):
+        raise ValueError(f"start_heading: expected degrees or a vector (dx, dy), got {start_heading!r}") from None
+    norm = math.hypot(dx, dy)
+    if not (math.isfinite(norm) and norm > 0.0):
+        raise ValueError(f"start_heading: expected a finite non-zero vector (dx, dy), got {start_heading!r}")
+    return (dx / norm, dy / norm)
+
+
+def heading_turn(heading: tuple[float, float] | None, path: tuple[tuple[int, int], ...]) -> float | None:
+    """The turn (degrees) from ``heading`` into the first section of ``path``; None without one.
+
+    Examples
+    --------
+    >>> round(heading_turn((1.0, 0.0), ((0, 0), (0, 3))), 6)
+    90.0
+    """
+    if heading is None or len(path) < 2:
+        return None
+    vx, vy = path[1][0] - path[0][0], path[1][1] - path[0][1]
+    cos = (heading[0] * vx + heading[1] * vy) / math.hypot(vx, vy)
+    return math.degrees(math.acos(min(1.0, max(-1.0, cos))))
 
 
 def turn_angles(path: tuple[tuple[int, int], ...]) -> np.ndarray:
@@ -224,20 +360,23 @@ def pre_search(problem: Problem, algorithm: str) -> PathResult | None:
         return failure("invalid_start", algorithm, f"start {problem.start} is outside the {w}x{h} grid")
     if grid[y, x]:
         return failure("invalid_start", algorithm, f"start {problem.start} is on a blocked cell")
-    if problem.target is None or problem.mask is None:
+    if problem.target is None:
         return failure("no_free_goal_cell", algorithm,
                        f"no free cell within radius {problem.goal.radius:g} of goal {problem.goal.center}")
-    if problem.mask[y, x]:
+    if problem.in_goal(problem.start):
         return finish(problem, algorithm, np.array([[x, y]], dtype=np.int64), 0, 0, 0.0, 0, 0.0, None)
     return None
 
 
 def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int, generated: int,
-           time_s: float, los_mode: int, clearance: float, alpha: float | None) -> PathResult:
+           time_s: float, los_mode: int, clearance: float, alpha: float | None,
+           heading: tuple[float, float] | None = None) -> PathResult:
     """Validate a found path and wrap it into a result.
 
-    A path that fails validation (a segment without line of sight, a turn over ``alpha``, wrong
-    endpoints) is never returned: the result is then ``found=False`` with the reason in ``message``.
+    A path that fails validation (a segment without line of sight, a turn over ``alpha`` — from
+    ``heading`` into the first section too, when given —, wrong endpoints) is never returned: the
+    result is then ``found=False`` with the reason in ``message``.  With a heading, the turn from it
+    counts in ``max_turn_deg`` and ``total_turn_deg``.  The cost is proportional to the path.
     """
     path = tuple((int(c[0]), int(c[1])) for c in cells)
     bad = path_valid_kernel(problem.grid, np.ascontiguousarray(cells, dtype=np.int64), los_mode, clearance)
@@ -246,9 +385,12 @@ def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int,
         problem_msg = "a path cell is blocked or off the grid" if bad < 0 else f"segment {bad} has no line of sight"
     elif path[0] != problem.start:
         problem_msg = "the path does not start at the start cell"
-    elif problem.mask is None or not problem.mask[path[-1][1], path[-1][0]]:
+    elif not problem.in_goal(path[-1]):
         problem_msg = "the path does not end in the goal area"
     turns = turn_angles(path)
+    first = heading_turn(heading, path)
+    if first is not None:
+        turns = np.concatenate(([first], turns))
     if not problem_msg and alpha is not None and turns.size and turns.max() > alpha + 1e-7:
         problem_msg = f"a turn of {turns.max():.3f} deg exceeds alpha"
     if problem_msg:
@@ -289,23 +431,21 @@ def _cell_h(x: int, y: int, hx: int, hy: int, hrad: float, octile: bool) -> floa
 
 
 @njit(cache=True)
-def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, hx: int, hy: int,
-                       hrad: float, any_angle: bool, los_mode: int, step_limit: int, dx: np.ndarray,
-                       dy: np.ndarray):
+def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, hx: int, hy: int,
+                       hrad: float, any_angle: bool, los_mode: int, step_limit: int, stamp: np.ndarray,
+                       g: np.ndarray, parent: np.ndarray, hf: np.ndarray, hg: np.ndarray, hv: np.ndarray):
     """8-connected A* (``any_angle=False``) or Basic Theta* (``any_angle=True``) over cells.
 
-    Returns ``(status, cells (k, 2), expansions, generated)``.
+    The goal cells are those with ``goal[c] == gen``; per-cell state lives in the scratch arrays
+    ``stamp``, ``g``, ``parent`` (see :class:`Scratch`).  Returns ``(status, cells (k, 2),
+    expansions, generated, hf, hg, hv)``, the heap arrays possibly grown.
     """
     h, w = blocked.shape
-    n = h * w
+    seen = 2 * gen
+    done = seen + 1
     octile = (not any_angle) and hrad == 0.0
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    hf = np.empty(1024, np.float64)
-    hg = np.empty(1024, np.float64)
-    hv = np.empty(1024, np.int64)
     s = sy * w + sx
+    stamp[s] = seen
     g[s] = 0.0
     parent[s] = s
     hf, hg, hv = heap_push(hf, hg, hv, 0, _cell_h(sx, sy, hx, hy, hrad, octile), 0.0, s)
@@ -317,31 +457,31 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, 
     while size > 0:
         fc, gc, c = heap_pop(hf, hg, hv, size)
         size -= 1
-        if closed[c] or gc != g[c]:
+        if stamp[c] == done or gc != g[c]:
             continue
-        x = c % w
-        y = c // w
-        if mask[y, x]:
+        if goal[c] == gen:
             found = c
             status = FOUND
             break
         if step_limit >= 0 and expansions >= step_limit:
             status = STEP_LIMIT
             break
-        closed[c] = True
+        stamp[c] = done
         expansions += 1
+        x = c % w
+        y = c // w
         p = parent[c]
         px = p % w
         py = p // w
         for k in range(8):
-            nx = x + dx[k]
-            ny = y + dy[k]
+            nx = x + _DX[k]
+            ny = y + _DY[k]
             if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
                 continue
             if k >= 4 and (blocked[y, nx] or blocked[ny, x]):
                 continue  # no corner cutting
             m = ny * w + nx
-            if closed[m]:
+            if stamp[m] == done:
                 continue
             if any_angle and p != c and los_kernel(blocked, px, py, nx, ny, los_mode, 0.0):
                 ddx = nx - px
@@ -351,14 +491,15 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, 
             else:
                 cand = g[c] + (1.0 if k < 4 else math.sqrt(2.0))
                 par = c
-            if cand < g[m]:
+            if stamp[m] != seen or cand < g[m]:
+                stamp[m] = seen
                 g[m] = cand
                 parent[m] = par
                 hf, hg, hv = heap_push(hf, hg, hv, size, cand + _cell_h(nx, ny, hx, hy, hrad, octile), cand, m)
                 size += 1
                 generated += 1
     if found < 0:
-        return status, np.zeros((0, 2), np.int64), expansions, generated
+        return status, np.zeros((0, 2), np.int64), expansions, generated, hf, hg, hv
     count = 1
     c = found
     while parent[c] != c:
@@ -370,48 +511,13 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray, 
         cells[i, 0] = c % w
         cells[i, 1] = c // w
         c = parent[c]
-    return status, cells, expansions, generated
-
-
-@njit(cache=True)
-def reaches_kernel(blocked: np.ndarray, sx: int, sy: int, mask: np.ndarray) -> bool:
-    """Whether a cell of ``mask`` is 4-connected to the start through free cells.
-
-    The searches move to the 8 neighbours without cutting corners, and a diagonal step is allowed
-    only when both cells beside it are free: their reachable cells are exactly the start's
-    4-connected region. A flood fill answers "blocked" far cheaper than exhausting a search.
-    """
-    h, w = blocked.shape
-    seen = np.zeros(h * w, np.bool_)
-    stack = np.empty(h * w, np.int64)
-    top = 0
-    stack[top] = sy * w + sx
-    top += 1
-    seen[sy * w + sx] = True
-    while top > 0:
-        top -= 1
-        c = stack[top]
-        x = c % w
-        y = c // w
-        if mask[y, x]:
-            return True
-        for k in range(4):
-            nx = x + (1 if k == 0 else -1 if k == 1 else 0)
-            ny = y + (1 if k == 2 else -1 if k == 3 else 0)
-            if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
-                continue
-            m = ny * w + nx
-            if not seen[m]:
-                seen[m] = True
-                stack[top] = m
-                top += 1
-    return False
+    return status, cells, expansions, generated, hf, hg, hv
 
 
 def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0),
                 algorithm: str = "theta") -> PathResult | None:
     """The not-found result of any grid search when it is known without searching: a bad start, no
-    free goal cell, or a goal area outside the start's free region (a flood fill); else None.
+    free goal cell, or a goal area outside the start's free region (connectivity labels); else None.
 
     Examples
     --------
@@ -422,53 +528,20 @@ def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goa
     >>> unreachable(np.zeros((5, 5), bool), (0, 0), (4, 4)) is None
     True
     """
-    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
-    early = pre_search(problem, algorithm)
-    if early is not None:
-        return None if early.found else early
-    return _flood_blocked(problem, algorithm)
+    from grid.query import GridPlanner  # the planner object builds on this module
 
-
-def _flood_blocked(problem: Problem, algorithm: str) -> PathResult | None:
-    """The ``blocked`` result when the flood fill reaches no goal cell, else None."""
-    assert problem.mask is not None
-    t0 = clock()
-    if reaches_kernel(problem.grid, problem.start[0], problem.start[1], problem.mask):
-        return None
-    return failure("blocked", algorithm, "no path: the goal area is not reachable from the start", 0, 0,
-                   clock() - t0)
+    return GridPlanner(blocked, copy=False).unreachable(start, goal, goal_radius=goal_radius,
+                                                        goal_offset=goal_offset, algorithm=algorithm)
 
 
 def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_angle: bool, los: str,
                     step_limit: Any, algorithm: str, goal_offset: Any = (0.0, 0.0)) -> PathResult:
-    """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`."""
-    limit = check_step_limit(step_limit)
-    mode = check_los(los)
-    problem = make_problem(blocked, start, goal, goal_radius, goal_offset)
-    early = pre_search(problem, algorithm)
-    if early is not None:
-        return early
-    assert problem.mask is not None
-    if not cell_search_kernel.signatures:
-        # Load (or compile) the kernel outside the timed region, with the argument types used below
-        # (a read-only grid is another signature: warming up a writable one would load two).
-        tiny = np.zeros((1, 2), dtype=np.bool_)
-        free = ~tiny
-        tiny.setflags(write=problem.grid.flags.writeable)
-        cell_search_kernel(tiny, 0, 0, free, 1, 0, 0.0, any_angle, 0, -1, _DX, _DY)
-        reaches_kernel(tiny, 0, 0, free)
-    t0 = clock()  # the flood fill counts in the search's time
-    blocked_result = _flood_blocked(problem, algorithm)
-    if blocked_result is not None:
-        return blocked_result
-    status, cells, expansions, generated = cell_search_kernel(
-        problem.grid, problem.start[0], problem.start[1], problem.mask, problem.goal.center[0],
-        problem.goal.center[1], float(problem.goal.reach), bool(any_angle), mode if any_angle else 0, limit, _DX, _DY)
-    elapsed = clock() - t0
-    if status == FOUND:
-        return finish(problem, algorithm, cells, expansions, generated, elapsed, mode if any_angle else 0, 0.0, None)
-    if status == STEP_LIMIT:
-        return failure("step_limit", algorithm, f"step limit of {limit} expansions reached", expansions,
-                       generated, elapsed)
-    return failure("blocked", algorithm, "no path: the goal area is not reachable from the start",
-                   expansions, generated, elapsed)
+    """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`: one query on a
+    planner made for this call (see :class:`grid.query.GridPlanner` for many queries on one grid)."""
+    from grid.query import GridPlanner
+
+    planner = GridPlanner(blocked, copy=False)
+    if any_angle:
+        return planner.theta_star(start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
+                                  goal_offset=goal_offset)
+    return planner.astar(start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)

@@ -1,0 +1,428 @@
+"""Many path queries on one grid: :class:`GridPlanner`, a planner object bound to a grid.
+
+The functional planners (:func:`grid.astar.astar`, :func:`grid.theta.theta_star`,
+:func:`grid.lian.lian`, :func:`grid.protocol.plan_with_protocol`) validate the grid and set up
+their search state on every call.  A :class:`GridPlanner` does that once:
+
+* **once per grid** (at construction): the grid is validated and kept read-only (copied only when
+  the caller's array is writable, so that later edits of it cannot reach the planner), and the
+  search scratch (:class:`grid.search.Scratch`: per-cell stamp, goal stamp, g and parent/slot
+  arrays) is allocated, zero pages from the operating system that are touched only where searches
+  go;
+* **once per obstacle state** (on first need): the 4-connected labels of the free cells, which
+  answer ``blocked`` for every later query; :meth:`GridPlanner.without` derives the planner of the
+  grid with some cells freed (obstacles removed) and updates the labels from the freed cells
+  instead of labelling again;
+* **per query**: the goal cells (proportional to the goal area), the search itself (proportional
+  to the cells it reaches, through generation stamps: nothing is reset between queries) and the
+  validation of the returned path (proportional to the path).
+
+Results are the same as the functional API's (which delegates to a planner made for the call).
+A planner is not re-entrant: use one per thread; planners derived with :meth:`GridPlanner.without`
+share their scratch.
+
+Examples
+--------
+>>> import numpy as np
+>>> wall = np.zeros((9, 9), bool); wall[:, 4] = True
+>>> planner = GridPlanner(wall)
+>>> planner.plan((0, 0), (8, 8)).status
+'blocked'
+>>> opened = planner.without(np.where(np.arange(9)[:, None] == 8, False, wall), [8 * 9 + 4])
+>>> opened.theta_star((0, 0), (8, 8)).found, opened.plan((0, 0), (8, 8), alpha=10, delta=2).status
+(True, 'angle')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from grid.label import flood_labels_kernel, merge_freed_kernel
+from grid.lian import GROW_AFTER, check_lian_params, circle_table, delta_levels, lian_kernel, smooth_kernel
+from grid.los import LOS_MODES, as_cell, as_grid
+from grid.result import PathResult
+from grid.search import (FOUND, STEP_LIMIT, Problem, Scratch, cell_search_kernel, check_los, check_step_limit,
+                         clock, failure, finish, heading_vector, pre_search, problem_on, read_only)
+
+if TYPE_CHECKING:  # only for the annotations: grid.raster imports shapely
+    from grid.raster import Grid
+
+ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
+_EXACT = LOS_MODES["exact"]
+_UNREACHABLE = "no path: the goal area is not reachable from the start"
+
+
+def _tiny_grid() -> np.ndarray:
+    tiny = np.zeros((1, 2), dtype=np.bool_)
+    tiny.setflags(write=False)
+    return tiny
+
+
+def _warm_cell_search() -> None:
+    """Load (or compile) the A*/Theta* kernel outside the timed region, with the argument types of
+    a real query (grids are always read-only, so there is one specialisation)."""
+    if cell_search_kernel.signatures:
+        return
+    sc = Scratch((1, 2))
+    gen = sc.next_gen()
+    sc.goal[1] = gen
+    cell_search_kernel(_tiny_grid(), 0, 0, sc.goal, gen, 1, 0, 0.0, True, 0, -1, sc.stamp, sc.g, sc.cell,
+                       *sc.heap)
+
+
+def _warm_lian(smoothing: bool) -> None:
+    """As :func:`_warm_cell_search`, for LIAN (and its smoothing)."""
+    if not lian_kernel.signatures:
+        sc = Scratch((1, 2))
+        gen = sc.next_gen()
+        sc.goal[1] = gen
+        offs, lo, hi, radii, norms = circle_table([1])
+        lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, 1, 0, 1, 0, 0.0, offs, lo, hi, radii, norms, 0.5, 1.0, 0,
+                    0.0, GROW_AFTER, -1, False, 0.0, 0.0, sc.stamp, sc.cell, sc.pool, *sc.heap, *sc.nodes)
+    if smoothing and not smooth_kernel.signatures:
+        smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
+
+
+class GridPlanner:
+    """A*, Theta*, LIAN and the paper's protocol on one grid, for many queries.
+
+    Parameters
+    ----------
+    blocked : array_like of bool, shape (H, W)
+        True = untraversable, indexed ``[y, x]``; validated once.
+    copy : bool
+        Copy a writable array (default) so that the planner never sees later edits; False keeps a
+        read-only view instead (for a caller that will not modify it while the planner lives).
+        A read-only array is never copied.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> planner = GridPlanner(np.zeros((20, 20), bool))
+    >>> [planner.theta_star((0, 0), (x, 19)).length for x in (0, 19)] == [19.0, 19 * 2 ** 0.5]
+    True
+    >>> planner.lian((0, 0), (15, 0), alpha=30, start_heading=90).max_turn_deg <= 30
+    True
+    """
+
+    def __init__(self, blocked: Any, *, copy: bool = True) -> None:
+        grid = as_grid(blocked)
+        if copy and grid.flags.writeable:
+            grid = grid.copy()
+        self._grid = read_only(grid)
+        self._scratch = Scratch(self._grid.shape)
+        self._labels: np.ndarray | None = None  # flat component ids, 0 = blocked or not labelled yet
+        self._alias: np.ndarray | None = None  # component id -> merged component id
+        self._complete = False  # every free cell labelled
+        self._removed: frozenset[int] | None = None  # obstacle ids, for planners of a grid.raster.Grid
+
+    # ---- the grid and its connectivity --------------------------------------------------------
+
+    @property
+    def blocked(self) -> np.ndarray:
+        """The grid (read-only)."""
+        return self._grid
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(H, W)``."""
+        return self._grid.shape  # type: ignore[return-value]
+
+    def _component(self, flat: int) -> int:
+        """The component id of the free cell ``flat``, labelling its component on first need."""
+        if self._labels is None or self._alias is None:
+            self._labels = np.zeros(self._grid.size, np.int32)
+            self._alias = np.zeros(1, np.int64)
+            self._complete = False
+        if self._labels[flat] == 0:
+            count = self._alias.shape[0]
+            after = flood_labels_kernel(self._grid, self._labels, flat, count)
+            self._alias = np.concatenate((self._alias, np.arange(count, after, dtype=np.int64)))
+        return int(self._alias[self._labels[flat]])
+
+    def label_all(self) -> None:
+        """Label every free component now (else each is labelled when a query first starts in it):
+        what :meth:`without` needs to update the labels instead of starting again."""
+        if self._complete:
+            return
+        if self._labels is None or self._alias is None:
+            self._labels = np.zeros(self._grid.size, np.int32)
+            self._alias = np.zeros(1, np.int64)
+        count = self._alias.shape[0]
+        after = flood_labels_kernel(self._grid, self._labels, -1, count)
+        self._alias = np.concatenate((self._alias, np.arange(count, after, dtype=np.int64)))
+        self._complete = True
+
+    def connected(self, start: Any, cells: Any) -> np.ndarray:
+        """For each cell ``(x, y)`` of ``cells``, whether it lies in the start's free 4-connected
+        region: exactly the cells A* and Theta* can reach (they never cut a corner).
+
+        Labels are computed once per obstacle state; each call costs ``len(cells)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> wall = np.zeros((3, 3), bool); wall[:, 1] = True
+        >>> GridPlanner(wall).connected((0, 0), [(0, 2), (2, 2)]).tolist()
+        [True, False]
+        """
+        sx, sy = as_cell(start, "start")
+        h, w = self.shape
+        xy = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        if not (0 <= sx < w and 0 <= sy < h) or self._grid[sy, sx]:
+            return np.zeros(len(xy), dtype=bool)
+        mine = self._component(sy * w + sx)
+        labels, alias = self._labels, self._alias
+        assert labels is not None and alias is not None
+        inside = (xy[:, 0] >= 0) & (xy[:, 0] < w) & (xy[:, 1] >= 0) & (xy[:, 1] < h)
+        out = np.zeros(len(xy), dtype=bool)
+        flat = xy[inside, 1] * w + xy[inside, 0]
+        out[inside] = alias[labels[flat]] == mine
+        return out
+
+    def _reaches(self, problem: Problem) -> bool:
+        # Goal cells of components not labelled yet read 0, which is no component: the start's
+        # component is fully labelled by then, so they are not in it.
+        sx, sy = problem.start
+        mine = self._component(sy * self.shape[1] + sx)
+        assert self._labels is not None and self._alias is not None
+        return bool(np.any(self._alias[self._labels[problem.cells]] == mine))
+
+    def without(self, blocked: Any, freed: Any) -> GridPlanner:
+        """The planner of this grid with the cells ``freed`` made free (obstacles removed).
+
+        Parameters
+        ----------
+        blocked : array_like of bool, shape (H, W)
+            The new grid; it must differ from this planner's grid only in ``freed`` (blocked here,
+            free there): that is not checked, as it would cost a pass over the grid.
+        freed : array_like of int
+            Flat indices ``y * W + x`` of the freed cells.
+
+        Returns
+        -------
+        GridPlanner
+            Sharing this planner's scratch.  When this planner has labelled every component
+            (:meth:`label_all`), the new one's labels are updated from the freed cells (a copy of
+            the label array and work proportional to the freed cells), not computed again;
+            otherwise it labels components as its queries need them.
+        """
+        grid = read_only(as_grid(blocked))
+        if grid.shape != self.shape:
+            raise ValueError(f"blocked: shape {grid.shape} differs from the planner's grid {self.shape}")
+        cells = np.unique(np.asarray(freed, dtype=np.int64).reshape(-1))
+        if cells.size and (cells[0] < 0 or cells[-1] >= grid.size):
+            raise ValueError(f"freed: cell indices must lie in 0..{grid.size - 1}")
+        flat_new = grid.reshape(-1)
+        if np.any(flat_new[cells]):
+            raise ValueError("freed: some of these cells are blocked in the new grid")
+        new = GridPlanner.__new__(GridPlanner)
+        new._grid = grid
+        new._scratch = self._scratch
+        new._labels = None
+        new._alias = None
+        new._complete = False
+        new._removed = None
+        if self._complete and self._labels is not None and self._alias is not None:
+            cells = cells[self._grid.reshape(-1)[cells]]  # cells free already keep their labels
+            labels = self._labels.copy()
+            new._alias = merge_freed_kernel(labels, self._alias, cells, self.shape[1], self.shape[0])
+            new._labels = labels
+            new._complete = True
+        return new
+
+    @classmethod
+    def for_grid(cls, grid: Grid, base: GridPlanner | None = None) -> GridPlanner:
+        """The planner of a :class:`grid.raster.Grid`, derived from ``base`` when it can be.
+
+        ``base`` is a planner returned by this method for a grid of the same workspace with fewer
+        obstacles removed (typically the grid with every obstacle standing): the new planner then
+        shares its scratch and updates its labels from the cells the extra removals freed.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from grid.raster import rasterize
+        >>> from grid.workspace import Obstacle, Workspace
+        >>> ws = Workspace((0, 0, 9, 3), obstacles=(Obstacle(0, shapely.box(4, 0, 5, 3), "ot1", "rock"),))
+        >>> base = GridPlanner.for_grid(rasterize(ws))
+        >>> base.plan((0, 1), (8, 1)).status
+        'blocked'
+        >>> GridPlanner.for_grid(rasterize(ws).without([0]), base).plan((0, 1), (8, 1)).status
+        'ok'
+        """
+        removed = frozenset(grid.removed)
+        if base is None or base._removed is None or not base._removed <= removed or base.shape != grid.shape:
+            planner = cls(grid.blocked)
+        elif base._removed == removed:
+            return base
+        else:
+            base.label_all()  # once for the base, then every derived state merges
+            ids = sorted(removed - base._removed)
+            cells = np.concatenate([grid.obstacle_cells[i] for i in ids])
+            cells = cells[~grid.blocked.reshape(-1)[cells]]
+            planner = base.without(grid.blocked, cells)
+        planner._removed = removed
+        return planner
+
+    # ---- queries ------------------------------------------------------------------------------
+
+    def _problem(self, start: Any, goal: Any, goal_radius: Any, goal_offset: Any) -> Problem:
+        return problem_on(self._grid, start, goal, goal_radius, goal_offset)
+
+    def _begin(self, problem: Problem) -> int:
+        """A fresh generation with the problem's goal cells stamped."""
+        gen = self._scratch.next_gen()
+        self._scratch.goal[problem.cells] = gen
+        return gen
+
+    def unreachable(self, start: Any, goal: Any, *, goal_radius: float = 0.0,
+                    goal_offset: tuple[float, float] = (0.0, 0.0), algorithm: str = "theta") -> PathResult | None:
+        """The not-found result known without searching (bad start, no free goal cell, a goal area
+        outside the start's free region), else None; see :func:`grid.search.unreachable`."""
+        problem = self._problem(start, goal, goal_radius, goal_offset)
+        early = pre_search(problem, algorithm)
+        if early is not None:
+            return None if early.found else early
+        t0 = clock()
+        if self._reaches(problem):
+            return None
+        return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
+
+    def _cell_search(self, problem: Problem, any_angle: bool, mode: int, limit: int, algorithm: str) -> PathResult:
+        early = pre_search(problem, algorithm)
+        if early is not None:
+            return early
+        _warm_cell_search()
+        t0 = clock()  # the connectivity check counts in the search's time
+        if not self._reaches(problem):
+            return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
+        sc = self._scratch
+        gen = self._begin(problem)
+        assert problem.target is not None
+        center = problem.goal.center
+        status, cells, expansions, generated, *heap = cell_search_kernel(
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, center[0], center[1],
+            float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
+        sc.heap = tuple(heap)  # type: ignore[assignment]
+        elapsed = clock() - t0
+        if status == FOUND:
+            return finish(problem, algorithm, cells, expansions, generated, elapsed, mode, 0.0, None)
+        if status == STEP_LIMIT:
+            return failure("step_limit", algorithm, f"step limit of {limit} expansions reached", expansions,
+                           generated, elapsed)
+        return failure("blocked", algorithm, _UNREACHABLE, expansions, generated, elapsed)
+
+    def astar(self, start: Any, goal: Any, *, goal_radius: float = 0.0, step_limit: int | None = None,
+              goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+        """:func:`grid.astar.astar` on this grid."""
+        limit = check_step_limit(step_limit)
+        return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), False, _EXACT, limit, "astar")
+
+    def theta_star(self, start: Any, goal: Any, *, goal_radius: float = 0.0, los: str = "exact",
+                   step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+        """:func:`grid.theta.theta_star` on this grid."""
+        limit = check_step_limit(step_limit)
+        mode = check_los(los)
+        return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), True, mode, limit, "theta")
+
+    def _lian(self, problem: Problem, alpha: float, delta: int, hweight: float, clearance: float, mode: int,
+              variable_delta: bool, smoothing: bool, limit: int, heading: tuple[float, float] | None) -> PathResult:
+        early = pre_search(problem, "lian")
+        if early is not None:
+            return early
+        assert problem.target is not None
+        _warm_lian(smoothing)
+        levels = tuple(delta_levels(delta, variable_delta))
+        sc = self._scratch
+        table = sc.circles.get(levels)
+        if table is None:
+            table = sc.circles[levels] = circle_table(list(levels))
+        cos_alpha = math.cos(math.radians(alpha))
+        hdx, hdy = heading if heading is not None else (0.0, 0.0)
+        t0 = clock()
+        gen = self._begin(problem)
+        target, center = problem.target.center, problem.goal.center
+        offs, lo, hi, radii, norms = table
+        status, cells, expansions, generated, sc.pool, *rest = lian_kernel(
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, target[0], target[1], center[0],
+            center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha, float(hweight), mode,
+            float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy), sc.stamp, sc.cell,
+            sc.pool, *sc.heap, *sc.nodes)
+        sc.heap = tuple(rest[:3])  # type: ignore[assignment]
+        sc.nodes = tuple(rest[3:])  # type: ignore[assignment]
+        if status == FOUND and smoothing:
+            cells = smooth_kernel(self._grid, cells, cos_alpha, mode, float(clearance), heading is not None,
+                                  float(hdx), float(hdy))
+        elapsed = clock() - t0
+        if status == FOUND:
+            return finish(problem, "lian", cells, expansions, generated, elapsed, mode, clearance, alpha, heading)
+        if status == STEP_LIMIT:
+            return failure("step_limit", "lian", f"step limit of {limit} expansions reached", expansions,
+                           generated, elapsed)
+        return failure("blocked", "lian", f"no path with turns <= {alpha:g} deg and sections of {delta} cells",
+                       expansions, generated, elapsed)
+
+    def lian(self, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5, hweight: float = 2.0,
+             goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
+             step_limit: int | None = None, clearance: float = 0.0, goal_offset: tuple[float, float] = (0.0, 0.0),
+             start_heading: float | tuple[float, float] | None = None) -> PathResult:
+        """:func:`grid.lian.lian` on this grid (same parameters, ``start_heading`` included)."""
+        a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
+        limit = check_step_limit(step_limit)
+        mode = check_los(los)
+        heading = heading_vector(start_heading)
+        problem = self._problem(start, goal, goal_radius, goal_offset)
+        return self._lian(problem, a, dlt, wgt, r, mode, bool(variable_delta), bool(smoothing), limit, heading)
+
+    def plan(self, start: Any, goal: Any, *, goal_radius: float = 0.0, alpha: float = 30.0, delta: int = 5,
+             hweight: float = 2.0, algorithm: str = "auto", los: str = "exact", variable_delta: bool = False,
+             smoothing: bool = False, step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0),
+             start_heading: float | tuple[float, float] | None = None) -> PathResult:
+        """:func:`grid.protocol.plan_with_protocol` on this grid (``start_heading`` applies to
+        LIAN, so also to ``auto``; A* and Theta* ignore it)."""
+        if algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm: expected one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
+        a, dlt, wgt, _ = check_lian_params(alpha, delta, hweight)
+        mode = check_los(los)
+        limit = check_step_limit(step_limit)
+        heading = heading_vector(start_heading)
+        problem = self._problem(start, goal, goal_radius, goal_offset)
+        if algorithm == "astar":
+            return self._cell_search(problem, False, _EXACT, limit, "astar")
+        if algorithm == "theta":
+            return self._cell_search(problem, True, mode, limit, "theta")
+        if algorithm == "lian":
+            return self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit, heading)
+        # Theta* is complete: it fails exactly when the goal area lies outside the start's free
+        # region, which the labels tell at once; it runs only to confirm an angle failure.
+        early = pre_search(problem, "theta")
+        if early is not None and not early.found:
+            return early
+        if early is None:
+            t0 = clock()
+            if not self._reaches(problem):
+                return failure("blocked", "theta", "no path even without the angle limit: obstacles block the goal area",
+                               0, 0, clock() - t0)
+        constrained = self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit,
+                                 heading)
+        if constrained.found or constrained.status == "step_limit":
+            return constrained
+        any_angle = self._cell_search(problem, True, mode, limit, "theta")
+        total = dict(time_s=any_angle.time_s + constrained.time_s,
+                     expansions=any_angle.expansions + constrained.expansions,
+                     generated=any_angle.generated + constrained.generated)
+        if not any_angle.found:
+            return replace(any_angle, **total)
+        facing = f", start heading ({heading[0]:.3g}, {heading[1]:.3g})" if heading is not None else ""
+        return replace(constrained, status="angle", **total,
+                       message=(f"the angle constraint is too strict: Theta* found a path of length "
+                                f"{any_angle.length:.3f} but LIAN found none with alpha={a:g} deg, "
+                                f"delta={dlt}{facing}"))
+
+
+__all__ = ["ALGORITHMS", "GridPlanner"]
