@@ -1,0 +1,156 @@
+"""The Dask executor of ``signworld batch``: the same runs, spread over a Dask cluster.
+
+Imported only for ``--executor dask[:ADDRESS]`` (it needs ``distributed``, the ``signworld[dask]``
+extra). Without an address an embedded :class:`distributed.LocalCluster` is started (one
+single-threaded worker per core); with one, the client connects to that scheduler, and the
+workers need signworld installed. Every job is submitted with ``pure=False``: Dask would otherwise
+take two identical submissions (the same task and configuration run twice) for one and return the
+first result again, faking the timings.
+
+A worker has threads, so it does not fork runs itself: each worker keeps warm host processes
+(``python -m engine.batch_run``, one per task running at once), and the host forks one child per
+run with the limits, as the local executors do (:mod:`engine.batch_run`).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
+
+from engine.batch_run import empty_row, send_job
+from engine.batch_spec import Job
+
+PLUGIN = "signworld-batch-hosts"
+
+
+class _Host:
+    """One warm host process on a worker, serving one run at a time."""
+
+    def __init__(self) -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "engine.batch_run"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+        )
+
+    def run(self, job: Job) -> dict[str, Any] | None:
+        """The row, or None when the host died (it is not reused then)."""
+        assert self.process.stdin is not None and self.process.stdout is not None
+        try:
+            send_job(self.process.stdin, job)
+            line = self.process.stdout.readline()
+        except (BrokenPipeError, OSError):
+            return None
+        return json.loads(line) if line else None
+
+    def close(self) -> None:
+        # SIGTERM: the host kills its running child (see engine.batch_run.host_main) and leaves
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+
+
+class HostPool(WorkerPlugin):
+    """A worker plugin that owns the worker's host processes (started when first needed)."""
+
+    name = PLUGIN
+
+    def __init__(self) -> None:
+        self._free: list[_Host] = []
+        self._all: list[_Host] = []
+        self._lock = threading.Lock()
+
+    def setup(self, worker: Any) -> None:
+        self._free, self._all, self._lock = [], [], threading.Lock()
+
+    def teardown(self, worker: Any) -> None:
+        with self._lock:
+            hosts, self._all, self._free = self._all, [], []
+        for host in hosts:
+            host.close()
+
+    def run(self, job: Job) -> dict[str, Any]:
+        with self._lock:
+            host = self._free.pop() if self._free else None
+        if host is None:
+            host = _Host()
+            with self._lock:
+                self._all.append(host)
+        row = host.run(job)
+        if row is None:
+            with self._lock:
+                self._all.remove(host)
+            host.close()
+            row = empty_row(job)
+            row.update(outcome="crash", exit_code=None, reason="the worker's host process died")
+            return row
+        with self._lock:
+            self._free.append(host)
+        return row
+
+
+def run_on_worker(job: Job) -> dict[str, Any]:
+    """The task Dask runs: ``job`` on one of this worker's hosts."""
+    started = time.perf_counter()
+    row = get_worker().plugins[PLUGIN].run(job)
+    row["worker_wall"] = round(time.perf_counter() - started, 6)
+    return row
+
+
+def start_client(address: str | None) -> tuple[Client, LocalCluster | None]:
+    """A client of the scheduler at ``address``, or of a new LocalCluster when None."""
+    if address is not None:
+        return Client(address, timeout="20s"), None
+    # The workers are started with Ctrl-C ignored (a disposition their interpreters keep): the
+    # batch process alone handles it, and closes the cluster.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    return Client(cluster), cluster
+
+
+def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> Iterator[dict[str, Any] | None]:
+    """The rows of ``jobs`` as they finish on the cluster; None every ``tick`` seconds without one."""
+    client, cluster = start_client(address)
+    futures: list[Any] = []
+    try:
+        client.register_plugin(HostPool(), name=PLUGIN)
+        futures = [client.submit(run_on_worker, job, pure=False) for job in jobs]
+        job_of = {future.key: job for future, job in zip(futures, jobs)}
+        pending = as_completed(futures)
+        while not pending.is_empty():
+            if not pending.has_ready():
+                time.sleep(tick)
+                yield None
+                continue
+            for future in pending.next_batch(block=False):
+                try:
+                    yield future.result()
+                except Exception as error:  # the worker itself failed (lost, killed): one row says so
+                    row = empty_row(job_of[future.key])
+                    row.update(outcome="crash", reason=f"the Dask task failed: {type(error).__name__}: {error}")
+                    yield row
+    finally:
+        if futures:
+            client.cancel(futures)
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+__all__ = ["HostPool", "dask_rows", "run_on_worker", "start_client"]

@@ -1,0 +1,6 @@
+; a on b; the goal: b on a (four actions)
+(define (problem swap)
+  (:domain tiny-blocks)
+  (:objects a b)
+  (:init (on a b) (ontable b) (clear a) (handempty))
+  (:goal (and (on b a))))
