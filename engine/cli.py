@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "engine.cmd_explain",
     "engine.cmd_generate",
     "engine.cmd_repl",
+    "engine.cmd_batch",
 )
 
 EXIT_OK = 0
