@@ -51,6 +51,13 @@ def test_a_no_plan_header() -> None:
     assert expectation.reason == (("A1",), ('door "2"',), ("cycle", "cyclic"))
 
 
+def test_refused_is_checked_only_when_given() -> None:
+    silent = parse_header("# expect: plan\n# destroyed: none\n# messages: none\n")
+    assert silent.refused is None and silent.refused_match([("A1", "A2")])
+    strict = parse_header("# expect: plan\n# destroyed: none\n# messages: none\n# refused: A1 -> A2\n")
+    assert strict.refused_match([("A1", "A2")]) and not strict.refused_match([])
+
+
 def test_none_means_nothing_destroyed_and_no_message() -> None:
     expectation = parse_header("# expect: plan\n# destroyed: none\n# messages: none\n")
     assert expectation.destroyed == () and expectation.messages == () and expectation.exit_code == 0
@@ -66,6 +73,8 @@ def test_none_means_nothing_destroyed_and_no_message() -> None:
         ("# expect: plan\n# destroyed: none\n# messages: none\n# reason: x\n", "w.sign:4: error: reason: not allowed"),
         ("# expect: no plan exists (exit 2)\n", "reason: missing"),
         ("# expect: no plan exists (exit 2)\n# reason: x\n# destroyed: none\n", "destroyed: not allowed"),
+        ("# expect: no plan exists (exit 2)\n# reason: x\n# refused: none\n", "refused: not allowed"),
+        ("# expect: plan\n# destroyed: none\n# messages: none\n# refused: A1\n", "refused: cannot read 'A1'"),
         ("# expect: no plan exists (exit 2)\n# reason: a, | b\n", "reason: needs"),
         ("# expect: plan\n# expect: plan\n", "w.sign:2: error: expect: given twice (first on line 1)"),
         ("# expect: plan\n# destroyed: a b\n# messages: none\n", "cannot read 'a b'"),

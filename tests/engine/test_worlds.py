@@ -2,9 +2,10 @@
 
 Each ``.sign`` file states in its header (``tests/support/expectations.py``) whether a plan exists,
 the exact set of obstacles a correct plan destroys (and, where it matters, by whom), the accepted
-requests as a multiset of ``sender -> receiver``, or the texts a failure reason must name. The
-expectations were worked out from each world's geometry and capabilities, not from the planner's
-output: a plan with a needless destroy or a needless message fails here.
+requests as a multiset of ``sender -> receiver`` (and, where asking the wrong member is the mistake
+to catch, the refused ones), or the texts a failure reason must name. The expectations were worked
+out from each world's geometry and capabilities, not from the planner's output: a plan with a
+needless destroy or a needless message fails here.
 """
 
 from __future__ import annotations
@@ -93,6 +94,8 @@ def test_messages(planned: Planned) -> None:
         pytest.skip("no plan: the messages of a failed run are not judged")
     accepted = sorted((message.sender, message.receiver) for message in result.messages if message.accepted)
     assert expectation.messages_match(accepted), f"accepted requests: {accepted}"
+    refused = sorted((message.sender, message.receiver) for message in result.messages if not message.accepted)
+    assert expectation.refused_match(refused), f"refused requests: {refused}"
 
 
 @pytest.mark.parametrize("path", WORLDS, ids=_id)

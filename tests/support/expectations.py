@@ -6,11 +6,14 @@ and the prose::
     # expect: plan                                  or: # expect: no plan exists (exit 2)
     # destroyed: "obstacle 1" by A2, "obstacle 2"   the exact set of obstacles destroyed; none
     # messages: A1 -> A2                            accepted requests, sender -> receiver; none
+    # refused: none                                 optional: the refused requests, likewise
     # reason: A1, A2, cycle | cyclic                what the failure reason must contain
 
 ``destroyed`` and ``messages`` are required for a plan and not allowed without one; ``reason`` is
 required without a plan and not allowed with one. ``by AGENT`` after an obstacle says who must
-destroy it. ``messages`` is a multiset: ``A1 -> A2, A1 -> A2`` is two requests.
+destroy it. ``messages`` is a multiset: ``A1 -> A2, A1 -> A2`` is two requests. ``refused``, when
+given (only with a plan), is checked the same way against the requests that were refused: a world
+where asking the wrong member first is a mistake says ``refused: none``.
 
 Every item is one or more alternatives separated by ``|``. In ``destroyed`` and ``messages`` exactly
 one alternative of each item happens (``rubble | boulder``: one of the two gaps is opened, not
@@ -18,7 +21,7 @@ both; ``A1 -> A3 | A2 -> A3``: one of the two asks); in ``reason`` the failure r
 one alternative of each item (case-insensitive). Names are bare words or double-quoted strings, as
 in ``.sign`` text.
 
-Only the leading block of ``#`` lines is read; lines whose key is not one of these four are prose.
+Only the leading block of ``#`` lines is read; lines whose key is not one of these five are prose.
 
 Examples
 --------
@@ -39,7 +42,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-KEYS = ("expect", "destroyed", "messages", "reason")
+KEYS = ("expect", "destroyed", "messages", "refused", "reason")
 PLAN = "plan"
 NO_PLAN = "no plan exists (exit 2)"
 
@@ -68,6 +71,8 @@ class Expectation:
         One entry per item: its alternatives as (obstacle, the agent that must destroy it or None).
     messages : tuple of tuple of (sender, receiver)
         One entry per accepted request: its alternatives.
+    refused : tuple of tuple of (sender, receiver), or None
+        The same for the refused requests; None when the header does not say.
     reason : tuple of tuple of str
         For a failure: each entry's alternatives; the reason must contain one of each entry's.
     """
@@ -75,6 +80,7 @@ class Expectation:
     solvable: bool
     destroyed: tuple[Group, ...] = ()
     messages: tuple[tuple[tuple[str, str], ...], ...] = ()
+    refused: tuple[tuple[tuple[str, str], ...], ...] | None = None
     reason: tuple[tuple[str, ...], ...] = ()
 
     @property
@@ -109,8 +115,23 @@ class Expectation:
         >>> e.messages_match([("A2", "A3")]), e.messages_match([("A1", "A3"), ("A2", "A3")])
         (True, False)
         """
-        actual = sorted(messages)
-        return any(sorted(choice) == actual for choice in itertools.product(*self.messages))
+        return _multiset_matches(self.messages, messages)
+
+    def refused_match(self, messages: Iterable[tuple[str, str]]) -> bool:
+        """Whether the refused requests fit the header (always True when it does not say).
+
+        Examples
+        --------
+        >>> e = parse_header("# expect: plan\\n# destroyed: none\\n# messages: none\\n# refused: none\\n")
+        >>> e.refused_match([]), e.refused_match([("A1", "A2")])
+        (True, False)
+        """
+        return self.refused is None or _multiset_matches(self.refused, messages)
+
+
+def _multiset_matches(expected: tuple[tuple[tuple[str, str], ...], ...], actual: Iterable[tuple[str, str]]) -> bool:
+    ordered = sorted(actual)
+    return any(sorted(choice) == ordered for choice in itertools.product(*expected))
 
 
 def _unquote(name: str) -> str:
@@ -197,7 +218,9 @@ def parse_header(text: str, source: str = "<header>") -> Expectation:
     if outcome not in (PLAN, NO_PLAN):
         raise fail("expect", f"{outcome!r} is neither {PLAN!r} nor {NO_PLAN!r}")
     solvable = outcome == PLAN
-    needed, forbidden = (("destroyed", "messages"), ("reason",)) if solvable else (("reason",), ("destroyed", "messages"))
+    needed, forbidden = (
+        (("destroyed", "messages"), ("reason",)) if solvable else (("reason",), ("destroyed", "messages", "refused"))
+    )
     for key in needed:
         if key not in found:
             raise fail(key, f"missing (required when the header expects {outcome!r})")
@@ -228,12 +251,15 @@ def parse_header(text: str, source: str = "<header>") -> Expectation:
     twice = sorted({name for name in names if names.count(name) > 1})
     if twice:
         raise fail("destroyed", f"{twice[0]!r} listed twice")
-    messages = parse("messages", _MESSAGE, "'SENDER -> RECEIVER'")
-    return Expectation(
-        True,
-        tuple(tuple(item) for item in destroyed),
-        tuple(tuple((sender, receiver) for sender, receiver in item if receiver is not None) for item in messages),
-    )
+    requests = {
+        key: tuple(
+            tuple((sender, receiver) for sender, receiver in item if receiver is not None)
+            for item in parse(key, _MESSAGE, "'SENDER -> RECEIVER'")
+        )
+        for key in ("messages", "refused")
+        if key in found
+    }
+    return Expectation(True, tuple(tuple(item) for item in destroyed), requests["messages"], requests.get("refused"))
 
 
 def read_expectation(path: Path) -> Expectation:
