@@ -28,7 +28,7 @@ from typing import Any
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
 from engine.batch_run import empty_row, send_job
-from engine.batch_spec import Job
+from engine.batch_spec import Job, SpecError
 
 PLUGIN = "signworld-batch-hosts"
 
@@ -67,10 +67,10 @@ class HostPool(WorkerPlugin):
 
     name = PLUGIN
 
-    def __init__(self) -> None:
-        self._free: list[_Host] = []
-        self._all: list[_Host] = []
-        self._lock = threading.Lock()
+    # the state is made on the worker (setup): the plugin travels pickled, and a lock cannot
+    _free: list[_Host]
+    _all: list[_Host]
+    _lock: threading.Lock
 
     def setup(self, worker: Any) -> None:
         self._free, self._all, self._lock = [], [], threading.Lock()
@@ -112,7 +112,10 @@ def run_on_worker(job: Job) -> dict[str, Any]:
 def start_client(address: str | None) -> tuple[Client, LocalCluster | None]:
     """A client of the scheduler at ``address``, or of a new LocalCluster when None."""
     if address is not None:
-        return Client(address, timeout="20s"), None
+        try:
+            return Client(address, timeout="20s"), None
+        except (OSError, TimeoutError, ValueError) as error:
+            raise SpecError(f"--executor: cannot reach the Dask scheduler at {address}: {error}") from None
     # The workers are started with Ctrl-C ignored (a disposition their interpreters keep): the
     # batch process alone handles it, and closes the cluster.
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)

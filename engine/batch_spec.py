@@ -428,6 +428,14 @@ def _check_pddl_params(reader: _Reader, tasks: Iterable[Task], configs: Iterable
                                   "PDDL tasks take only 'search' (signworld plan --search)")
 
 
+def _unique(tasks: Iterable[Task]) -> tuple[Task, ...]:
+    """The first task of each id, in order (overlapping globs name a file once)."""
+    first: dict[str, Task] = {}
+    for task in tasks:
+        first.setdefault(task.id, task)
+    return tuple(first.values())
+
+
 def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     """Validate a spec's TOML text; ``path`` names it in messages, globs are relative to ``base``
     (default: the folder of ``path``).
@@ -449,12 +457,18 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     except tomllib.TOMLDecodeError as error:
         message = str(error)
         where = _TOML_POSITION.search(message)
-        if where is None:
-            raise SpecError(f"{path}: error: {message}") from None
-        line, column = where.groups()
-        raise SpecError(f"{path}:{line}:{column}: error: {message[:where.start()]}") from None
+        if where is not None:
+            line, column = where.groups()
+            raise SpecError(f"{path}:{line}:{column}: error: {message[:where.start()]}") from None
+        if message.endswith(" (at end of document)"):
+            lines = text.split("\n")
+            raise SpecError(f"{path}:{len(lines)}:{len(lines[-1]) + 1}: error: "
+                            f"{message.removesuffix(' (at end of document)')} at the end of the file") from None
+        raise SpecError(f"{path}: error: {message}") from None
     reader = _Reader(path, base if base is not None else Path(path).parent)
     reader.table(data, "", ("baseline", "limits", "config", *_TASK_READERS))
+    limits = _limits(reader, data)
+    configs = _configs(reader, data)
     tasks: list[Task] = []
     for kind in data:  # in the spec's order (TOML tables keep it)
         read = _TASK_READERS.get(kind)
@@ -462,14 +476,12 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
             tasks.extend(read(reader, table, f"{kind}[{index + 1}]"))
     if not tasks:
         raise reader.fail("tasks", "the spec names no task ([[sign]], [[pddl]], [[scen]] or [[generate]])")
-    configs = _configs(reader, data)
     _check_pddl_params(reader, tasks, configs)
     baseline = data.get("baseline", configs[0].name)
     if baseline not in (c.name for c in configs):
         raise reader.fail("baseline", f"{_shown(baseline)} is not a configuration "
                           f"(the configurations are {', '.join(c.name for c in configs)})")
-    unique = list({task.id: task for task in reversed(tasks)}.values())[::-1]  # first of each id
-    return Spec(tuple(unique), tuple(configs), _limits(reader, data), baseline, path)
+    return Spec(_unique(tasks), tuple(configs), limits, baseline, path)
 
 
 def load_spec(path: str) -> Spec:
@@ -518,8 +530,7 @@ def files_spec(files: Sequence[str], domain: str | None = None) -> Spec:
             tasks.extend(_scen_tasks(reader, {"files": name}, "FILE"))
         else:
             raise SpecError(f"signworld batch: error: FILE: {name}: expected .toml, .sign, .pddl or .scen")
-    unique = list({task.id: task for task in reversed(tasks)}.values())[::-1]
-    return Spec(tuple(unique), (Config("default"),))
+    return Spec(_unique(tasks), (Config("default"),))
 
 
 __all__ = ["Config", "Job", "Limits", "Spec", "SpecError", "Task", "TASK_KINDS", "files_spec",
