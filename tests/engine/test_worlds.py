@@ -61,6 +61,13 @@ def test_the_suite_is_large_enough() -> None:
     assert len([path for path in WORLDS if path.parent.name == "worlds"]) >= 17
 
 
+@pytest.mark.parametrize("path", WORLDS, ids=_id)
+def test_the_first_line_names_the_file(path: Path) -> None:
+    # A world copied to make another keeps its old title unless this catches it.
+    first = path.read_text(encoding="utf-8").splitlines()[0]
+    assert first.startswith(f"# {path.relative_to(ROOT).as_posix()} - ")
+
+
 def test_outcome(planned: Planned) -> None:
     result, expectation = planned.result, planned.expectation
     if expectation.solvable:
