@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import signlang
 from engine.coalition import plan_coalition
 from engine.generate import TaskSpec, generate_task
 from engine.result import CoalitionResult, PlanStep
-from engine.simulate import ground_effects, initial_situation, simulate
+from engine.simulate import first_conflict, ground_effects, initial_situation, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 EXAMPLE = EXAMPLES / "relocation.sign"
@@ -158,3 +159,54 @@ def test_ground_effects_substitute_the_bindings(planned: CoalitionResult) -> Non
     assert frozenset({"obstacle 1", "place X6"}) in pre
     assert frozenset({"obstacle 1", "empty"}) in add
     assert frozenset({"A2", "place X6"}) in pre & add
+
+
+# ---- robot-robot conflicts ------------------------------------------------------------------
+
+WORLDS = Path(__file__).resolve().parent / "worlds_schedule"
+
+
+def test_a_head_on_meeting_in_a_corridor_is_a_conflict_with_pair_place_and_time() -> None:
+    world = signlang.load([WORLDS / "corridor.sign"])
+    result = plan_coalition(world)
+    assert simulate(world, result, conflicts=False).ok
+    report = simulate(world, result, conflicts=True)
+    assert not report.ok and len(report.conflicts) == 1
+    conflict = report.conflicts[0]
+    assert (conflict.first, conflict.second) == ("A1", "A2")
+    # both move at speed 1 towards each other along y = 4.5: discs touch when 0.8 apart
+    assert conflict.place[1] == pytest.approx(4.5) and 0.0 < conflict.time < 20.0
+    assert conflict.describe() in report.problems
+    assert report.to_dict()["conflicts"][0]["agents"] == ["A1", "A2"]
+
+
+def test_robots_standing_in_the_goal_area_conflict() -> None:
+    world = signlang.load([WORLDS / "tight_goal.sign"])
+    report = simulate(world, plan_coalition(world), conflicts=True)
+    assert report.conflicts and all(c.distance < 0.8 for c in report.conflicts)
+
+
+def test_a_meeting_between_sample_times_is_found_exactly() -> None:
+    # closest approach 2.12 at t = 0.515; sampled every 0.1 s they are never closer than 2.9
+    a = [(0.0, 1.0, (0.0, 0.0), (100.0, 0.0))]
+    b = [(0.03, 1.03, (50.0, -50.0), (50.0, 50.0))]
+    hit = first_conflict((0.0, 0.0), a, (50.0, -50.0), b, 2.5)
+    assert hit is not None and 0.4 < hit[0] < 0.52 and hit[3] == pytest.approx(math.sqrt(4.5))
+    assert first_conflict((0.0, 0.0), a, (50.0, -50.0), b, 2.0) is None
+
+
+def test_a_robot_before_its_first_move_and_after_its_last_one_is_an_obstacle() -> None:
+    passing = [(0.0, 10.0, (0.0, 0.0), (10.0, 0.0))]
+    # B stands at (5, 0) until it leaves at t = 20: A passes it at t = 5
+    later = [(20.0, 25.0, (5.0, 0.0), (5.0, 5.0))]
+    hit = first_conflict((0.0, 0.0), passing, (5.0, 0.0), later, 0.8)
+    assert hit is not None and hit[0] == pytest.approx(4.2)
+    # B arrived at (5, 0) at t = 1 and stays there: A, passing at t = 5, meets it
+    arrived = [(0.0, 1.0, (5.0, 5.0), (5.0, 0.0))]
+    hit = first_conflict((0.0, 0.0), passing, (5.0, 5.0), arrived, 0.8)
+    assert hit is not None and hit[0] == pytest.approx(4.2)
+    # while one waits (stands) between two moves
+    waiting = [(0.0, 1.0, (5.0, 5.0), (5.0, 0.0)), (8.0, 9.0, (5.0, 0.0), (5.0, -5.0))]
+    hit = first_conflict((0.0, 0.0), passing, (5.0, 5.0), waiting, 0.8)
+    assert hit is not None and hit[0] == pytest.approx(4.2)
+    assert first_conflict((0.0, 0.0), passing, (5.0, 5.0), [(0.0, 1.0, (5.0, 5.0), (6.0, 5.0))], 0.8) is None

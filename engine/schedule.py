@@ -1,0 +1,411 @@
+"""Conflict-free common plans: goal spots and safe-interval timing for every move.
+
+:func:`engine.coalition.plan_coalition` plans each member's moves against the obstacles only: two
+robots may meet in a doorway or stop on the same point of the goal area. :func:`schedule` takes such
+a common plan and returns one in which no two robots' discs (the workspace's agent radius) ever
+overlap, keeping every dependency of the plan.
+
+**Goal spots.** The paper's goal area is shared, its cells are not. Every robot whose last move ends
+in a circle of its goal gets a spot of its own there: free cell centres inside the circle, at least
+two radii apart and away from robots that stand still elsewhere, packed from the rim inwards; the
+robots take them in the order they arrive (their last move's end in the common plan), each the
+free spot farthest from where its path enters the area, so that the first ones in go deepest and
+do not stand in the way of the later ones. A robot alone in its area keeps the end of its path.
+
+**Timing: prioritised planning on the shared timeline** (in the spirit of AA-SIPP, Yakovlev &
+Andreychuk, ICAPS 2017; :mod:`grid.sipp`). Steps are taken in the common plan's order (a
+topological order of its DAG, by start time, then the agents' rank, then step order): that order
+is the priority. The rank is the declaration order; when a robot cannot move because another
+stands in its way, the one in the way is ranked first and the plan is scheduled again (each order
+at most once). A step starts once its agent's previous step and everything it depends
+on (the message it waits for, the destroy it needs) have ended. Skills, messages and waits keep
+their durations. A move is planned against the timed paths of the moves planned before it and the
+places where every robot stands (its start until it first moves, its last pose after its last
+planned step): first along its own path, waiting at vertices where needed (the path keeps its
+shape and turn limits); when that cannot be made safe, or when the move now ends at a goal spot,
+along a Theta* path to the spot, retimed the same way. When that path cannot be made safe, or only
+by waiting, an any-angle SIPP search on the grid of the obstacles standing then looks for a way
+that arrives at least :data:`IMPROVE` seconds sooner: it may step aside (into a niche) to let
+another robot pass, or go round. Grid paths join cell centres with line of sight; unlike the
+retimed paths they do not keep the robot's turn limit.
+Every robot's last pose is safe forever with respect to the robots planned before it, and every
+robot planned later avoids it, so the result is conflict-free by construction; the simulator checks
+it independently.
+
+When a move cannot be planned within the bounds (``max_expansions`` per search) the result fails,
+naming the robot and the robot that most often stood in its way.
+
+Examples
+--------
+>>> import signlang
+>>> from engine.coalition import plan_coalition
+>>> result = schedule(world := signlang.load(["examples/relocation.sign"]), plan_coalition(world))  # doctest: +SKIP
+>>> result.success, result.simulation.conflicts  # doctest: +SKIP
+(True, ())
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+import networkx as nx
+
+from engine.result import CoalitionResult, PlanStep
+from engine.simulate import agent_speed, simulate
+from engine.worldgrid import workspace_of
+from grid.plan import plan_path
+from grid.raster import Grid, rasterize
+from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
+from grid.workspace import Workspace
+from kb import Circle, World
+
+Pose = tuple[float, float]
+# planned centres keep this much more than two radii apart, so that the simulator's exact check,
+# which allows touching discs, never fails on rounding
+MARGIN = 1e-3
+MAX_EXPANSIONS = 20000
+# seconds a path on the grid must save over waiting along the move's own path to be taken instead
+IMPROVE = 1.0
+
+
+class ScheduleError(ValueError):
+    """No conflict-free plan within the bounds; the message names the two robots."""
+
+    def __init__(self, message: str, agents: tuple[str, str | None]) -> None:
+        super().__init__(message)
+        self.agents = agents
+
+
+@dataclass(frozen=True)
+class _Area:
+    place: str
+    circle: Circle
+
+
+def _goal_areas(world: World) -> dict[str, list[_Area]]:
+    """The circles of each member's goal events."""
+    names = set(world.agent_names)
+    areas: dict[str, list[_Area]] = {}
+    for fact in sorted(world.goal, key=sorted):
+        members = sorted(n for n in fact if n in names)
+        for place in sorted(n for n in fact if n not in names):
+            sign = world.by_name.get(place)
+            geometry = sign.geometry() if sign is not None else None
+            if isinstance(geometry, Circle):
+                for member in members:
+                    areas.setdefault(member, []).append(_Area(place, geometry))
+    return areas
+
+
+def _inside(area: _Area, xy: Pose) -> bool:
+    c = area.circle
+    return math.dist(xy, (c.x, c.y)) <= c.radius + 1e-6
+
+
+def _entry(path: tuple[Pose, ...], area: _Area) -> Pose:
+    """The last point of ``path`` before it enters ``area`` for good (its start when all inside)."""
+    entry = path[0]
+    for point in path:
+        if not _inside(area, point):
+            entry = point
+    return entry
+
+
+def goal_spots(world: World, result: CoalitionResult, clearance: float | None = None) -> dict[str, Pose]:
+    """A spot of its own for every robot whose last move ends in a circle of its goal.
+
+    Returns agent -> spot (a free cell centre inside the circle, spots at least ``clearance`` apart,
+    two radii plus :data:`MARGIN` by default, and as far from robots that stand elsewhere).
+
+    Raises
+    ------
+    ScheduleError
+        When a goal area has fewer such spots than robots to stand in it.
+    """
+    workspace = workspace_of(world)
+    if clearance is None:
+        clearance = 2.0 * workspace.agent_radius + MARGIN
+    areas = _goal_areas(world)
+    final_grid = rasterize(workspace).without(_obstacle_ids(workspace, result.destroyed))
+    last_moves = {name: next((s for s in reversed(result.steps.get(name, ())) if s.kind == "move" and s.path), None)
+                  for name in world.agent_names}
+    groups: dict[str, list[tuple[float, int, str, Pose]]] = {}
+    fixed: list[Pose] = []
+    by_place: dict[str, _Area] = {}
+    for order, name in enumerate(world.agent_names):
+        move = last_moves[name]
+        end = move.path[-1] if move is not None else world.agent(name).position
+        area = next((a for a in areas.get(name, ()) if _inside(a, end)), None)
+        if move is None or area is None:
+            fixed.append(end)
+            continue
+        by_place[area.place] = area
+        groups.setdefault(area.place, []).append((move.end, order, name, _entry(move.path, area)))
+    spots: dict[str, Pose] = {}
+    for place in sorted(groups):
+        area, robots = by_place[place], sorted(groups[place])
+        room = _pack(workspace, final_grid, area, clearance, fixed)
+        if len(room) < len(robots):
+            raise ScheduleError(f"the goal area {place!r} has room for {len(room)} robot(s) at least {clearance:.3f} "
+                                f"apart, but {len(robots)} must stand in it", (robots[0][2], None))
+        if len(robots) == 1:
+            # alone in the area: the end of its own path is its spot
+            _, _, name, _ = robots[0]
+            end = last_moves[name].path[-1]  # type: ignore[union-attr]
+            spots[name] = min(room, key=lambda p: (math.dist(p, end), p[1], p[0]))
+            continue
+        for _, _, name, entry in robots:
+            spot = max(room, key=lambda p: (math.dist(p, entry), -p[1], -p[0]))
+            room.remove(spot)
+            spots[name] = spot
+    return spots
+
+
+def _pack(workspace: Workspace, grid: Grid, area: _Area, clearance: float, fixed: list[Pose]) -> list[Pose]:
+    """Free cell centres inside ``area``, greedily packed from the rim in, ``clearance`` apart."""
+    c = area.circle
+    res = workspace.resolution
+    x0, y0, x1, y1 = workspace.bounds
+    cells = []
+    for cy in range(max(0, math.floor((c.y - c.radius - y0) / res)), min(workspace.height, math.ceil((c.y + c.radius - y0) / res) + 1)):
+        for cx in range(max(0, math.floor((c.x - c.radius - x0) / res)), min(workspace.width, math.ceil((c.x + c.radius - x0) / res) + 1)):
+            centre = workspace.center_of((cx, cy))
+            if not grid.blocked[cy, cx] and _inside(area, centre) and all(math.dist(centre, f) >= clearance for f in fixed):
+                cells.append(centre)
+    cells.sort(key=lambda p: (-math.dist(p, (c.x, c.y)), p[1], p[0]))
+    chosen: list[Pose] = []
+    for centre in cells:
+        if all(math.dist(centre, other) >= clearance for other in chosen):
+            chosen.append(centre)
+    return chosen
+
+
+def _obstacle_ids(workspace: Workspace, names: tuple[str, ...] | list[str]) -> frozenset[int]:
+    wanted = set(names)
+    return frozenset(o.id for o in workspace.obstacles if o.name is not None and o.name in wanted)
+
+
+class _Timeline:
+    """Each robot's planned pieces so far; the last one stands at its pose forever."""
+
+    def __init__(self, world: World, clearance: float) -> None:
+        self.reservations = Reservations(clearance)
+        self.pieces: dict[str, list[Piece]] = {}
+        self.pose: dict[str, Pose] = {}
+        self.since: dict[str, float] = {}
+        for spec in world.agents:
+            self.pose[spec.name] = spec.position
+            self.since[spec.name] = 0.0
+            self.pieces[spec.name] = []
+            self._publish(spec.name)
+
+    def _publish(self, name: str) -> None:
+        pose = self.pose[name]
+        self.reservations.set(name, [*self.pieces[name], (self.since[name], math.inf, pose, pose)])
+
+    def commit(self, name: str, timed: tuple[tuple[Pose, float], ...]) -> None:
+        pose, since = self.pose[name], self.since[name]
+        start = timed[0][1]
+        if start > since:
+            self.pieces[name].append((since, start, pose, pose))
+        self.pieces[name].extend((t0, t1, p0, p1) for (p0, t0), (p1, t1) in zip(timed, timed[1:]))
+        self.pose[name], self.since[name] = timed[-1][0], timed[-1][1]
+        self._publish(name)
+
+
+def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX_EXPANSIONS) -> CoalitionResult:
+    """The same common plan without robot–robot conflicts (see the module documentation).
+
+    Parameters
+    ----------
+    world : World
+        The input world.
+    result : CoalitionResult
+        A common plan as :func:`engine.coalition.plan_coalition` returns it. A failed one is returned
+        as it is.
+    max_expansions : int
+        Bound of each safe-interval search.
+
+    Returns
+    -------
+    CoalitionResult
+        Moves with new paths and point times (waits in place are repeated points), every step
+        re-timed, ``simulation`` the simulator's report with conflict checking. On failure
+        ``success`` is False and ``reason`` names the two robots.
+    """
+    if not result.success or world.workspace is None:
+        return result
+    ranks = list(world.agent_names)
+    tried: set[tuple[str, ...]] = set()
+    while True:
+        tried.add(tuple(ranks))
+        try:
+            steps = _scheduled_steps(world, result, max_expansions, {name: i for i, name in enumerate(ranks)})
+            break
+        except ScheduleError as error:
+            moved, blocker = error.agents
+            if blocker is not None and blocker in ranks:
+                # the robot in the way goes first next time, if that order is new
+                ranks = [blocker] + [name for name in ranks if name != blocker]
+            if blocker is None or tuple(ranks) in tried:
+                return replace(result, success=False, reason=f"no conflict-free plan: {error}")
+    scheduled = replace(result, steps=steps, destroyed=_destroy_order(result.destroyed, steps))
+    report = simulate(world, scheduled, conflicts=True)
+    reason = "" if report.ok else "the simulation rejects the scheduled plan: " + "; ".join(report.problems[:5])
+    return replace(scheduled, success=report.ok, reason=reason, simulation=report)
+
+
+def _destroy_order(destroyed: tuple[str, ...], steps: Mapping[str, tuple[PlanStep, ...]]) -> tuple[str, ...]:
+    ends = {}
+    for step in (s for agent_steps in steps.values() for s in agent_steps if s.kind == "skill"):
+        for _, value in step.args:
+            if value in destroyed:
+                ends.setdefault(value, step.end)
+    return tuple(sorted(destroyed, key=lambda name: (ends.get(name, math.inf), destroyed.index(name))))
+
+
+def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int, order: Mapping[str, int]
+                     ) -> dict[str, tuple[PlanStep, ...]]:
+    workspace = workspace_of(world)
+    clearance = 2.0 * workspace.agent_radius + MARGIN
+    spots = goal_spots(world, result, clearance)
+    timeline = _Timeline(world, clearance)
+    base = rasterize(workspace)
+    grids: dict[frozenset[int], Grid] = {frozenset(): base}
+    by_id = {step.id: step for step in result.all_steps()}
+    position = {step.id: (name, index) for name, steps in result.steps.items() for index, step in enumerate(steps)}
+    last_move = {name: max((i for i, s in enumerate(steps) if s.kind == "move" and s.path), default=None)
+                 for name, steps in result.steps.items()}
+
+    graph = nx.DiGraph(result.plan_graph)
+    graph.add_nodes_from(by_id)
+    for steps in result.steps.values():
+        nx.add_path(graph, [s.id for s in steps])
+
+    def key(node: object) -> tuple[float, float, int, int, str]:
+        step = by_id.get(str(node))
+        if step is None:
+            before = [by_id[str(p)].start for p in graph.predecessors(node) if str(p) in by_id]
+            return (max(before, default=0.0), 0.0, -1, 0, str(node))
+        return (step.start, 0.0, order.get(step.agent, len(order)), position[step.id][1], step.id)
+
+    ends: dict[str, float] = {}
+    removals: list[tuple[float, int]] = []
+    agent_end = {name: 0.0 for name in world.agent_names}
+    new: dict[str, PlanStep] = {}
+    for node in nx.lexicographical_topological_sort(graph, key=key):
+        ready = max((ends[str(p)] for p in graph.predecessors(node)), default=0.0)
+        step = by_id.get(str(node))
+        if step is None:
+            ends[str(node)] = ready
+            continue
+        ready = max(ready, agent_end[step.agent])
+        if step.kind == "move" and step.path:
+            removed = frozenset(i for t, i in removals if t <= ready + 1e-9)
+            grid = grids.get(removed)
+            if grid is None:
+                grid = grids[removed] = base.without(removed)
+            goal = spots.get(step.agent) if position[step.id][1] == last_move[step.agent] else None
+            timed = _plan_move(world, workspace, grid, timeline, step, goal, ready, max_expansions)
+            timeline.commit(step.agent, timed)
+            path = tuple(p for p, _ in timed)
+            times = tuple(t for _, t in timed)
+            length = sum(math.dist(a, b) for a, b in zip(path, path[1:]))
+            new[step.id] = replace(step, path=path, times=times, length=length, start=times[0], end=times[-1])
+        else:
+            new[step.id] = replace(step, start=ready, end=ready + (step.end - step.start))
+            if step.kind == "skill":
+                names = [value for _, value in step.args if value in result.destroyed]
+                removals.extend((new[step.id].end, i) for i in _obstacle_ids(workspace, names))
+        ends[step.id] = new[step.id].end
+        agent_end[step.agent] = new[step.id].end
+    return {name: tuple(new[s.id] for s in steps) for name, steps in result.steps.items()}
+
+
+def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
+               goal: Pose | None, ready: float, max_expansions: int) -> tuple[tuple[Pose, float], ...]:
+    """Timed points of the move: its own path retimed, a Theta* path to its goal spot retimed, or
+    an any-angle SIPP path on the grid, whichever is found first."""
+    speed = agent_speed(world, step.agent)
+    reservations = timeline.reservations
+    start = step.path[0]
+    target = goal if goal is not None else step.path[-1]
+    depart = _first_safe(reservations, step.agent, start, ready)
+    tried: list[TimedPath] = []
+    if depart is not None:
+        if goal is None or math.dist(goal, step.path[-1]) < 1e-9:
+            tried.append(retime(reservations, step.agent, _distinct(step.path), depart, speed, max_expansions))
+        else:
+            # to the spot with the step's own planner (its turn limit), else with Theta*
+            for options in (_planner_options(step.operator), {"algorithm": "theta"}):
+                static = plan_path(grid, start, goal, **options)
+                if static.found and static.points and math.dist(static.points[-1], goal) < 1e-6:
+                    tried.append(retime(reservations, step.agent, _distinct((start, *static.points[1:])), depart,
+                                        speed, max_expansions))
+                    break
+        if tried and tried[-1].found:
+            timed = tried[-1].points
+            # it had to wait: a way around (a niche, a wider passage) may arrive a second sooner
+            alone = sum(math.dist(p, q) for (p, _), (q, _) in zip(timed, timed[1:])) / speed
+            if timed[-1][1] - depart - alone <= IMPROVE:
+                return timed
+            better = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of,
+                               workspace.cell_of(*start), workspace.cell_of(*target), depart, speed, max_expansions,
+                               bound=timed[-1][1] - IMPROVE)
+            return better.points if better.found else timed
+        found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
+                          workspace.cell_of(*target), depart, speed, max_expansions)
+        if found.found:
+            return found.points
+        tried.append(found)
+    blocker = next((t.blocker for t in reversed(tried) if t.blocker is not None), None)
+    if blocker is None:
+        blocker = min((name for name in world.agent_names if name != step.agent),
+                      key=lambda n: math.dist(timeline.pose[n], start), default=None)
+    reason = tried[-1].reason if tried else f"its start is never safe after {ready:.3f} s"
+    raise ScheduleError(f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
+                        f"meeting {blocker}: {reason}", (step.agent, blocker))
+
+
+_OPERATOR = re.compile(r"path (\w+)(?:\((.*)\))?$")
+
+
+def _planner_options(operator: str) -> dict[str, Any]:
+    """``plan_path`` options of a step's operator label (``path lian(alpha=30, delta=4)``).
+
+    Examples
+    --------
+    >>> _planner_options("path lian(alpha=30, delta=4)")
+    {'algorithm': 'lian', 'alpha': 30.0, 'delta': 4}
+    """
+    match = _OPERATOR.match(operator)
+    if match is None:
+        return {"algorithm": "theta"}
+    options: dict[str, Any] = {"algorithm": match.group(1)}
+    for item in filter(None, (part.strip() for part in (match.group(2) or "").split(","))):
+        name, _, value = item.partition("=")
+        if name.strip() in ("alpha", "hweight"):
+            options[name.strip()] = float(value)
+        elif name.strip() == "delta":
+            options["delta"] = int(float(value))
+    return options
+
+
+def _distinct(path: tuple[Pose, ...]) -> tuple[Pose, ...]:
+    return tuple(p for i, p in enumerate(path) if i == 0 or p != path[i - 1])
+
+
+def _first_safe(reservations: Reservations, agent: str, point: Pose, ready: float) -> float | None:
+    """The first time from ``ready`` at which the robot may be at ``point`` (it waits where it is
+    until then: the place it stands is kept free for it)."""
+    for lo, hi in reservations.safe(point, agent):
+        if hi > ready:
+            return max(lo, ready)
+    return None
+
+
+__all__ = ["IMPROVE", "MARGIN", "MAX_EXPANSIONS", "ScheduleError", "goal_spots", "schedule"]

@@ -1,0 +1,401 @@
+"""Safe-interval path planning (SIPP) for one disc robot among the timed paths of others.
+
+Prioritised multi-robot planning in the spirit of AA-SIPP (Yakovlev & Andreychuk, "Any-angle
+pathfinding for multiple agents based on SIPP algorithm", ICAPS 2017): the robots already planned
+are *dynamic obstacles* given as timed straight pieces (:class:`Reservations`); the robot being
+planned searches over (point, safe interval) states, where a safe interval is a maximal time span in
+which no other robot's disc comes closer than ``clearance`` (two radii) to the point. It may wait at
+a point as long as the point's interval lasts, and it moves along straight segments at constant
+speed, each checked exactly against the others (the squared distance between two linearly moving
+points is a quadratic in time).
+
+Two searches share the machinery:
+
+* :func:`retime`: the robot follows a given geometric path (vertex to vertex) and only chooses when
+  to wait at its vertices: the path keeps its shape (and its turn limits);
+* :func:`sipp_grid`: a search on the 8-connected grid of free cells, any-angle as AA-SIPP: a successor
+  is reached straight from the current state's parent when the segment has line of sight
+  (:func:`grid.los.line_of_sight`) and is safe, else from the current state.
+
+Both end at a point whose last safe interval is unbounded (the robot stays there afterwards) and
+return the timed points, a repeated point being a wait. Times are in seconds, points in world units.
+
+Examples
+--------
+>>> res = Reservations(1.0)
+>>> res.set(1, [(0.0, 10.0, (5.0, 0.0), (5.0, 10.0)), (10.0, math.inf, (5.0, 10.0), (5.0, 10.0))])
+>>> [(round(t0, 3), round(t1, 3)) for t0, t1 in res.unsafe((5.0, 5.0), owner=0)]
+[(4.0, 6.0)]
+>>> timed = retime(res, 0, [(0.0, 5.0), (10.0, 5.0)], 0.0, 1.0).points
+>>> [(p, round(t, 3)) for p, t in timed]
+[((0.0, 5.0), 0.0), ((0.0, 5.0), 1.419), ((10.0, 5.0), 11.419)]
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections import Counter
+from collections.abc import Callable, Hashable, Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grid.los import line_of_sight
+
+Pose = tuple[float, float]
+Piece = tuple[float, float, Pose, Pose]  # t0, t1, from, to (from == to: standing; t1 may be inf)
+
+_TOL = 1e-9
+# longest piece kept in one bucket entry; longer ones are split so that buckets stay local
+_SPLIT = 4.0
+
+
+def _split(piece: Piece, length: float) -> list[Piece]:
+    t0, t1, a, b = piece
+    d = math.dist(a, b)
+    if d <= length or not math.isfinite(t1):
+        return [piece]
+    n = math.ceil(d / length)
+    out = []
+    for k in range(n):
+        f0, f1 = k / n, (k + 1) / n
+        out.append((t0 + f0 * (t1 - t0), t0 + f1 * (t1 - t0),
+                    (a[0] + f0 * (b[0] - a[0]), a[1] + f0 * (b[1] - a[1])),
+                    (a[0] + f1 * (b[0] - a[0]), a[1] + f1 * (b[1] - a[1]))))
+    return out
+
+
+def _close_window(px: float, py: float, vx: float, vy: float, c2: float, lo: float, hi: float
+                  ) -> tuple[float, float] | None:
+    """Times ``s`` in ``[lo, hi]`` with ``|(px, py) + s (vx, vy)|² < c2``, as an interval (or None)."""
+    a = vx * vx + vy * vy
+    b = 2.0 * (px * vx + py * vy)
+    c = px * px + py * py - c2
+    if a <= 1e-15:
+        return (lo, hi) if c < -_TOL else None
+    disc = b * b - 4.0 * a * c
+    if disc <= 0.0:
+        return None
+    root = math.sqrt(disc)
+    s0, s1 = (-b - root) / (2.0 * a), (-b + root) / (2.0 * a)
+    s0, s1 = max(s0, lo), min(s1, hi)
+    return (s0, s1) if s1 - s0 > _TOL else None
+
+
+@dataclass
+class Reservations:
+    """The timed pieces of the robots already planned, bucketed in space.
+
+    ``clearance`` is the smallest allowed distance between two robots' centres (two radii, plus a
+    margin). Each owner's pieces should cover its whole timeline: standing pieces between moves and
+    an unbounded standing piece at the end.
+    """
+
+    clearance: float
+    bucket: float = 4.0
+    _pieces: dict[Hashable, list[Piece]] = field(default_factory=dict)
+    _buckets: dict[tuple[int, int], list[tuple[Hashable, Piece]]] = field(default_factory=dict)
+
+    def _keys(self, piece: Piece) -> Iterable[tuple[int, int]]:
+        _, _, a, b = piece
+        c, s = self.clearance, self.bucket
+        x0, x1 = math.floor((min(a[0], b[0]) - c) / s), math.floor((max(a[0], b[0]) + c) / s)
+        y0, y1 = math.floor((min(a[1], b[1]) - c) / s), math.floor((max(a[1], b[1]) + c) / s)
+        return ((x, y) for x in range(x0, x1 + 1) for y in range(y0, y1 + 1))
+
+    def set(self, owner: Hashable, pieces: Iterable[Piece]) -> None:
+        """Replace ``owner``'s pieces."""
+        old = self._pieces.pop(owner, [])
+        if old:
+            for key in {k for p in old for k in self._keys(p)}:
+                entries = self._buckets.get(key)
+                if entries is not None:
+                    self._buckets[key] = [e for e in entries if e[0] != owner]
+        kept = [q for p in pieces for q in _split(p, _SPLIT)]
+        self._pieces[owner] = kept
+        for piece in kept:
+            for key in self._keys(piece):
+                self._buckets.setdefault(key, []).append((owner, piece))
+
+    def pieces(self, owner: Hashable) -> list[Piece]:
+        return list(self._pieces.get(owner, ()))
+
+    def _near(self, x: float, y: float) -> list[tuple[Hashable, Piece]]:
+        return self._buckets.get((math.floor(x / self.bucket), math.floor(y / self.bucket)), [])
+
+    def unsafe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
+        """Merged time intervals in which another owner's centre is closer than ``clearance`` to ``point``."""
+        x, y = point
+        c2 = self.clearance * self.clearance
+        spans = []
+        for who, (t0, t1, a, b) in self._near(x, y):
+            if who == owner:
+                continue
+            if math.isfinite(t1) and t1 > t0:
+                vx, vy = (b[0] - a[0]) / (t1 - t0), (b[1] - a[1]) / (t1 - t0)
+            else:
+                vx = vy = 0.0
+            window = _close_window(a[0] - x, a[1] - y, vx, vy, c2, 0.0, t1 - t0)
+            if window is not None:
+                spans.append((t0 + window[0], t0 + window[1]))
+                if blame is not None:
+                    blame[who] += 1
+        spans.sort()
+        merged: list[tuple[float, float]] = []
+        for lo, hi in spans:
+            if merged and lo <= merged[-1][1] + _TOL:
+                if hi > merged[-1][1]:
+                    merged[-1] = (merged[-1][0], hi)
+            else:
+                merged.append((lo, hi))
+        return merged
+
+    def safe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
+        """The complement of :meth:`unsafe` on ``[0, inf)``: the point's safe intervals, in order."""
+        out, t = [], 0.0
+        for lo, hi in self.unsafe(point, owner, blame):
+            if hi <= t:
+                continue
+            if lo > t + _TOL:
+                out.append((t, lo))
+            t = max(t, hi)
+        if math.isfinite(t):
+            out.append((t, math.inf))
+        return out
+
+    def motion_conflict(self, a: Pose, b: Pose, t0: float, t1: float, owner: Hashable
+                        ) -> tuple[Hashable, float] | None:
+        """The first other owner met moving straight from ``a`` at ``t0`` to ``b`` at ``t1``, with a
+        delay worth trying (the robot then reaches the point of the meeting when the piece the
+        other was on is over); None when the motion is safe."""
+        c2 = self.clearance * self.clearance
+        seen: set[int] = set()
+        vx = (b[0] - a[0]) / (t1 - t0) if t1 > t0 else 0.0
+        vy = (b[1] - a[1]) / (t1 - t0) if t1 > t0 else 0.0
+        first: tuple[float, Hashable, float] | None = None
+        for key in {k for q in _split((t0, t1, a, b), self.bucket) for k in self._keys(q)}:
+            for who, piece in self._buckets.get(key, ()):
+                if who == owner or id(piece) in seen:
+                    continue
+                seen.add(id(piece))
+                p0, p1, pa, pb = piece
+                lo, hi = max(t0, p0), min(t1, p1)
+                if hi < lo:
+                    continue
+                if math.isfinite(p1) and p1 > p0:
+                    wx, wy = (pb[0] - pa[0]) / (p1 - p0), (pb[1] - pa[1]) / (p1 - p0)
+                else:
+                    wx = wy = 0.0
+                # relative position at lo, relative velocity
+                mx, my = a[0] + vx * (lo - t0), a[1] + vy * (lo - t0)
+                ox, oy = pa[0] + wx * (lo - p0), pa[1] + wy * (lo - p0)
+                window = _close_window(mx - ox, my - oy, vx - wx, vy - wy, c2, 0.0, hi - lo)
+                if window is not None and (first is None or lo + window[0] < first[0]):
+                    first = (lo + window[0], who, p1 - (lo + window[0]))
+        if first is None:
+            return None
+        return first[1], first[2]
+
+
+@dataclass(frozen=True)
+class TimedPath:
+    """The result of a search: timed points (a repeated point is a wait) or the reason it failed.
+
+    ``blocker`` is the other robot that most often made a point unsafe during a failed search.
+    """
+
+    points: tuple[tuple[Pose, float], ...]
+    reason: str = ""
+    blocker: Hashable | None = None
+    expansions: int = 0
+
+    @property
+    def found(self) -> bool:
+        return bool(self.points)
+
+
+def _interval_at(intervals: Sequence[tuple[float, float]], t: float) -> int | None:
+    for k, (lo, hi) in enumerate(intervals):
+        if lo - _TOL <= t <= hi + _TOL:
+            return k
+    return None
+
+
+def _departure(res: Reservations, owner: Hashable, a: Pose, b: Pose, ready: float, leave_by: float,
+               interval: tuple[float, float], duration: float, blame: Counter, tries: int = 32) -> float | None:
+    """The earliest departure from ``a`` (no earlier than ``ready``, no later than ``leave_by``)
+    that arrives at ``b`` within ``interval`` and meets nobody on the way."""
+    lo, hi = interval
+    depart = max(ready, lo - duration)
+    failed: float | None = None
+    for _ in range(tries):
+        if depart > leave_by + _TOL or depart + duration > hi - _TOL:
+            return None
+        hit = res.motion_conflict(a, b, depart, depart + duration, owner)
+        if hit is None:
+            break
+        blame[hit[0]] += 1
+        # be where they would have met only once the piece the other robot was on is over
+        if not math.isfinite(hit[1]):
+            return None
+        failed, depart = depart, depart + max(hit[1], 1e-3)
+    else:
+        return None
+    if failed is not None:
+        # that jump may overshoot: bisect between the last conflicting and the safe departure
+        bad, good = failed, depart
+        for _ in range(8):
+            middle = 0.5 * (bad + good)
+            if res.motion_conflict(a, b, middle, middle + duration, owner) is None:
+                good = middle
+            else:
+                bad = middle
+        depart = good
+    return depart
+
+
+def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: float, goal: Hashable,
+            point: Callable[[Hashable], Pose], successors: Callable[[Hashable], Iterable[Hashable]],
+            speed: float, max_expansions: int, visible: Callable[[Hashable, Hashable], bool] | None,
+            bound: float = math.inf) -> TimedPath:
+    blame: Counter = Counter()
+    intervals: dict[Hashable, list[tuple[float, float]]] = {}
+
+    def safe(node: Hashable) -> list[tuple[float, float]]:
+        found = intervals.get(node)
+        if found is None:
+            found = intervals[node] = res.safe(point(node), owner, blame)
+        return found
+
+    def blocker() -> Hashable | None:
+        return min(blame, key=lambda w: (-blame[w], str(w))) if blame else None
+
+    first = _interval_at(safe(start), start_time)
+    if first is None:
+        return TimedPath((), f"its start {point(start)} is not safe at {start_time:.3f} s", blocker())
+    goal_xy = point(goal)
+
+    def h(node: Hashable) -> float:
+        return math.dist(point(node), goal_xy) / speed
+
+    # state: (node, interval index); parent: state -> (parent state, departure time from it)
+    best: dict[tuple[Hashable, int], float] = {(start, first): start_time}
+    parent: dict[tuple[Hashable, int], tuple[tuple[Hashable, int], float] | None] = {(start, first): None}
+    heap: list[tuple[float, float, int, tuple[Hashable, int]]] = [(start_time + h(start), start_time, 0, (start, first))]
+    counter = 1
+    expansions = 0
+    while heap:
+        _, g, _, state = heapq.heappop(heap)
+        if g > best.get(state, math.inf) + _TOL:
+            continue
+        node, k = state
+        if node == goal and not math.isfinite(safe(node)[k][1]):
+            return TimedPath(_unwind(state, best, parent, point), expansions=expansions)
+        expansions += 1
+        if expansions > max_expansions:
+            return TimedPath((), f"no safe path within {max_expansions} expansions", blocker(), expansions)
+        leave_by = safe(node)[k][1]
+        back = parent[state]
+        for nxt in successors(node):
+            here, there = point(node), point(nxt)
+            duration = math.dist(here, there) / speed
+            for j, window in enumerate(safe(nxt)):
+                if window[1] <= g + duration:
+                    continue
+                if window[0] - duration > leave_by:
+                    break
+                arrival = None
+                via = state
+                # any-angle: straight from the parent when it sees the successor and it is safe
+                if back is not None and visible is not None and back[0][0] != nxt and visible(back[0][0], nxt):
+                    pstate, pdepart = back
+                    pnode = pstate[0]
+                    pdur = math.dist(point(pnode), there) / speed
+                    pleave = safe(pnode)[pstate[1]][1]
+                    depart = _departure(res, owner, point(pnode), there, pdepart, pleave, window, pdur, blame)
+                    if depart is not None:
+                        arrival, via, leave = depart + pdur, pstate, depart
+                if arrival is None:
+                    depart = _departure(res, owner, here, there, g, leave_by, window, duration, blame)
+                    if depart is None:
+                        continue
+                    arrival, via, leave = depart + duration, state, depart
+                key = (nxt, j)
+                if arrival + h(nxt) >= bound:
+                    continue
+                if arrival < best.get(key, math.inf) - _TOL:
+                    best[key] = arrival
+                    parent[key] = (via, leave)
+                    heapq.heappush(heap, (arrival + h(nxt), arrival, counter, key))
+                    counter += 1
+    if math.isfinite(bound):
+        return TimedPath((), f"no safe path arriving before {bound:.3f} s", blocker(), expansions)
+    return TimedPath((), "no safe path: the others' paths and standing places close every way", blocker(),
+                     expansions)
+
+
+def _unwind(state: tuple[Hashable, int], best: dict, parent: dict, point: Callable[[Hashable], Pose]
+            ) -> tuple[tuple[Pose, float], ...]:
+    """The timed points from the start to ``state``: each state's arrival (``best``, set together
+    with its parent link), and its departure when the robot stood there first."""
+    out: list[tuple[Pose, float]] = [(point(state[0]), best[state])]
+    link = parent[state]
+    while link is not None:
+        previous, departure = link
+        p = point(previous[0])
+        out.append((p, departure))
+        if departure - best[previous] > _TOL:
+            out.append((p, best[previous]))
+        link = parent[previous]
+    out.reverse()
+    return tuple(out)
+
+
+def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time: float, speed: float,
+           max_expansions: int = 20000) -> TimedPath:
+    """Times for following ``path`` (vertex to vertex) that meet no reserved robot, waiting at
+    vertices where needed, arriving as early as possible at a last vertex that stays safe.
+
+    A vertex visited twice counts as two states (the path may cross itself).
+    """
+    nodes = list(range(len(path)))
+    if not nodes:
+        return TimedPath((), "an empty path")
+    return _search(res, owner, 0, start_time, nodes[-1], lambda i: path[i],  # type: ignore[arg-type,return-value]
+                   lambda i: (i + 1,) if i + 1 < len(path) else (), speed, max_expansions, None)
+
+
+_NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def sipp_grid(res: Reservations, owner: Hashable, blocked: np.ndarray, center: Callable[[tuple[int, int]], Pose],
+              start: tuple[int, int], goal: tuple[int, int], start_time: float, speed: float,
+              max_expansions: int = 20000, bound: float = math.inf) -> TimedPath:
+    """Any-angle SIPP on the free cells of ``blocked`` (``[y, x]``) from cell ``start`` to ``goal``.
+
+    ``center`` maps a cell to its world centre. With ``bound``, only paths arriving before it are
+    searched (states whose arrival plus the straight-line estimate reach it are pruned). Moves join cell centres; every move, including the
+    any-angle shortcuts from a state's parent, has exact line of sight on ``blocked``.
+    """
+    height, width = blocked.shape
+
+    def successors(cell: tuple[int, int]) -> Iterable[tuple[int, int]]:
+        x, y = cell
+        for dx, dy in _NEIGHBOURS:
+            nx_, ny_ = x + dx, y + dy
+            if 0 <= nx_ < width and 0 <= ny_ < height and not blocked[ny_, nx_] and \
+                    (dx == 0 or dy == 0 or line_of_sight(blocked, cell, (nx_, ny_))):
+                yield (nx_, ny_)
+
+    def visible(a: tuple[int, int], b: tuple[int, int]) -> bool:
+        return line_of_sight(blocked, a, b)
+
+    for name, cell in (("start", start), ("goal", goal)):
+        if not (0 <= cell[0] < width and 0 <= cell[1] < height) or blocked[cell[1], cell[0]]:
+            return TimedPath((), f"its {name} cell {cell} is not free")
+    return _search(res, owner, start, start_time, goal, center, successors, speed, max_expansions,  # type: ignore[arg-type]
+                   visible, bound)  # type: ignore[arg-type]
+
+
+__all__ = ["Piece", "Reservations", "TimedPath", "retime", "sipp_grid"]
