@@ -278,7 +278,7 @@ def run_batch(spec: Spec, out: Path, *, executor: str = "process", resume: bool 
     try:
         rows = job_rows(spec, todo, executor) if todo else iter(())
         if show:
-            bar.start()
+            bar.start()  # stopped only if started: stopping a bar never shown prints an empty line
         counts = {"solved": 0, "failed": 0}
         task = bar.add_task("batch", total=len(todo), **counts)
         for row in rows:
@@ -296,7 +296,8 @@ def run_batch(spec: Spec, out: Path, *, executor: str = "process", resume: bool 
             if rows is not None and hasattr(rows, "close"):
                 rows.close()  # kills the runs still going, closes a cluster
         finally:
-            bar.stop()
+            if show:
+                bar.stop()
             store.close([job.key for job in jobs])
     keys = {job.key for job in jobs}
     return BatchOutcome(tuple(row for row in store.rows if (row["task"], row["config"]) in keys),

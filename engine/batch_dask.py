@@ -19,7 +19,6 @@ import logging
 import os
 import signal
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
@@ -27,7 +26,7 @@ from typing import Any
 
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
-from engine.batch_run import empty_row, send_job
+from engine.batch_run import empty_row, host_command, send_job
 from engine.batch_spec import Job, SpecError
 
 PLUGIN = "signworld-batch-hosts"
@@ -36,11 +35,9 @@ PLUGIN = "signworld-batch-hosts"
 class _Host:
     """One warm host process on a worker, serving one run at a time."""
 
-    def __init__(self) -> None:
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "engine.batch_run"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-        )
+    def __init__(self, command: list[str]) -> None:
+        self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                        stderr=subprocess.DEVNULL)
 
     def run(self, job: Job) -> dict[str, Any] | None:
         """The row, or None when the host died (it is not reused then)."""
@@ -63,7 +60,11 @@ class _Host:
 
 
 class HostPool(WorkerPlugin):
-    """A worker plugin that owns the worker's host processes (started when first needed)."""
+    """A worker plugin that owns the worker's host processes.
+
+    One host per worker thread starts with the worker (warming up for the sweep's task kinds
+    while the cluster comes up); more are started should more runs come at once.
+    """
 
     name = PLUGIN
 
@@ -72,8 +73,13 @@ class HostPool(WorkerPlugin):
     _all: list[_Host]
     _lock: threading.Lock
 
+    def __init__(self, kinds: Sequence[str] = (), algorithms: Sequence[str] = ()) -> None:
+        self.command = host_command(kinds, algorithms)
+
     def setup(self, worker: Any) -> None:
-        self._free, self._all, self._lock = [], [], threading.Lock()
+        self._lock = threading.Lock()
+        self._all = [_Host(self.command) for _ in range(max(1, worker.state.nthreads))]
+        self._free = list(self._all)
 
     def teardown(self, worker: Any) -> None:
         with self._lock:
@@ -85,7 +91,7 @@ class HostPool(WorkerPlugin):
         with self._lock:
             host = self._free.pop() if self._free else None
         if host is None:
-            host = _Host()
+            host = _Host(self.command)
             with self._lock:
                 self._all.append(host)
         row = host.run(job)
@@ -109,19 +115,24 @@ def run_on_worker(job: Job) -> dict[str, Any]:
     return row
 
 
-def start_client(address: str | None) -> tuple[Client, LocalCluster | None]:
-    """A client of the scheduler at ``address``, or of a new LocalCluster when None."""
+def start_client(address: str | None, hosts: HostPool | None = None) -> tuple[Client, LocalCluster | None]:
+    """A client of the scheduler at ``address``, or of a new LocalCluster when None; the workers
+    get the ``hosts`` plugin (a LocalCluster's as they start)."""
     if address is not None:
         try:
-            return Client(address, timeout="20s"), None
+            client = Client(address, timeout="20s")
         except (OSError, TimeoutError, ValueError) as error:
             raise SpecError(f"--executor: cannot reach the Dask scheduler at {address}: {error}") from None
+        if hosts is not None:
+            client.register_plugin(hosts, name=PLUGIN)
+        return client, None
     # The workers are started with Ctrl-C ignored (a disposition their interpreters keep): the
     # batch process alone handles it, and closes the cluster.
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0)
+                               dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0,
+                               plugins=set() if hosts is None else {hosts})
     finally:
         signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
@@ -129,10 +140,11 @@ def start_client(address: str | None) -> tuple[Client, LocalCluster | None]:
 
 def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> Iterator[dict[str, Any] | None]:
     """The rows of ``jobs`` as they finish on the cluster; None every ``tick`` seconds without one."""
-    client, cluster = start_client(address)
+    kinds = sorted({job.task.kind for job in jobs})
+    algorithms = sorted({value for job in jobs for name, value in job.config.path if name == "algo"})
+    client, cluster = start_client(address, HostPool(kinds, algorithms))
     futures: list[Any] = []
     try:
-        client.register_plugin(HostPool(), name=PLUGIN)
         futures = [client.submit(run_on_worker, job, pure=False) for job in jobs]
         job_of = {future.key: job for future, job in zip(futures, jobs)}
         pending = as_completed(futures)

@@ -35,7 +35,7 @@ from typing import Any
 from engine.batch_spec import Job
 
 COLUMNS = (
-    "task", "config", "kind", "outcome", "exit_code", "time_wall", "time_planning", "expansions",
+    "task", "config", "kind", "outcome", "exit_code", "time_wall", "time_planning", "time_cpu", "expansions",
     "plan_length", "makespan", "messages", "destroyed", "path_length", "reference_length",
     "validation", "memory_mb", "reason",
 )
@@ -334,6 +334,8 @@ class Child:
 
     def _finish(self, row: dict[str, Any], usage: Any) -> dict[str, Any]:
         row["time_wall"] = _rounded(time.perf_counter() - self.started)
+        # CPU time of the run: on a shared machine, what the run cost apart from waiting for a core
+        row["time_cpu"] = _rounded(usage.ru_utime + usage.ru_stime)
         row["memory_mb"] = _rounded(usage.ru_maxrss / 1024, 1)  # KiB on Linux
         return row
 
@@ -438,11 +440,24 @@ def _read_exactly(stream: Any, size: int) -> bytes | None:
     return data if data is not None and len(data) == size else None
 
 
-def host_main(stdin: Any = None, stdout: Any = None) -> int:
+def host_command(kinds: Iterable[str], algorithms: Iterable[str] = ()) -> list[str]:
+    """The command line of a host process that warms up for ``kinds`` before serving jobs.
+
+    Examples
+    --------
+    >>> host_command(["path", "generate"], ["lian"])[1:]
+    ['-m', 'engine.batch_run', 'generate,path', 'lian']
+    """
+    return [sys.executable, "-m", "engine.batch_run", ",".join(sorted(kinds)), ",".join(sorted(algorithms))]
+
+
+def host_main(argv: Sequence[str] = (), stdin: Any = None, stdout: Any = None) -> int:
     """Serve jobs read from ``stdin`` (length-prefixed pickles) with one row a line on ``stdout``.
 
     A Dask worker has threads, so it does not fork; its host, a plain single-threaded process,
-    does, and keeps the planners warm between runs. The host ends at the end of its input.
+    does, and keeps the planners warm between runs. ``argv``: the task kinds and path algorithms
+    to warm up for at once (comma-separated), as :func:`host_command` writes them; other kinds
+    are warmed up by their first job. The host ends at the end of its input.
     """
     source = stdin if stdin is not None else sys.stdin.buffer
     sink = stdout if stdout is not None else os.fdopen(os.dup(1), "wb")
@@ -451,7 +466,9 @@ def host_main(stdin: Any = None, stdout: Any = None) -> int:
     signal.signal(signal.SIGTERM, lambda number, frame: sys.exit(0))
     os.dup2(2, 1)  # only rows go to the worker: anything else printed goes to stderr
     sys.stdout = sys.stderr
-    warmed: set[str] = set()
+    kinds = [kind for kind in (argv[0].split(",") if argv else ()) if kind]
+    warm_up(kinds, [name for name in (argv[1].split(",") if len(argv) > 1 else ()) if name])
+    warmed: set[str] = set(kinds)
     while True:
         header = _read_exactly(source, _LENGTH.size)
         if header is None:
@@ -481,4 +498,4 @@ def row_text(row: Mapping[str, Any]) -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(host_main())
+    sys.exit(host_main(sys.argv[1:]))
