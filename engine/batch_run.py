@@ -284,12 +284,33 @@ def mapped_bytes() -> int | None:
         return None
 
 
-def _child(job: Job, read_fd: int, write_fd: int) -> None:
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent(parent: int) -> None:
+    """Ask Linux to kill this process when its parent dies, however the parent ends (ended by
+    ``os._exit`` on Ctrl-C, killed): a run never outlives its sweep. Elsewhere a no-op (the CPU
+    limit is the backstop there)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request: nobody would kill us
+        os._exit(0)
+
+
+def _child(job: Job, read_fd: int, write_fd: int, parent: int) -> None:
     """The forked child: limits, the run, the row to the pipe; it never returns."""
     payload = b""
     try:
         os.close(read_fd)
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the batch process handles Ctrl-C and kills us
+        _die_with_parent(parent)
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)  # nothing a run prints may garble the progress bar
         os.dup2(devnull, 2)
@@ -375,9 +396,10 @@ def start(job: Job) -> Child:
     read_fd, write_fd = os.pipe()
     started = time.perf_counter()
     deadline = time.monotonic() + job.limits.time
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:
-        _child(job, read_fd, write_fd)
+        _child(job, read_fd, write_fd, parent)
     os.close(write_fd)
     return Child(job, pid, read_fd, started, deadline)
 

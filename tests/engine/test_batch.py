@@ -305,6 +305,23 @@ def test_time_limit_option_and_ctrl_c(tmp_path: Path) -> None:
     assert 1 <= len(rows) < 4
     assert all(row["outcome"] in ("solved", "unsolved") for row in rows)
     assert len(csv_rows(interrupted)) == len(rows)
+    assert not _processes_naming(str(interrupted))  # the run that was going has gone too
+
+
+def _processes_naming(text: str, wait: float = 5.0) -> list[int]:
+    """The processes whose command line holds ``text``, once those ending have ended."""
+    deadline = time.monotonic() + wait
+    while True:
+        found = []
+        for entry in Path("/proc").iterdir():
+            try:
+                if entry.name.isdigit() and text in (entry / "cmdline").read_bytes().decode(errors="replace"):
+                    found.append(int(entry.name))
+            except OSError:
+                continue
+        if not found or time.monotonic() > deadline:
+            return found
+        time.sleep(0.1)
 
 
 def _plan_reads_pddl() -> bool:
