@@ -45,10 +45,19 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
     parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE")
     parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
+    parser.add_argument("--search", choices=("complete", "satisficing", "greedy"), default=None,
+                        help="override every agent's search parameter (a PDDL task: satisficing)")
+    parser.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                        help="override every agent's timeout parameter (seconds per PMA search)")
     parser.set_defaults(func=run)
 
 
 def _check_arguments(args: argparse.Namespace) -> None:
+    if args.timeout is not None and not args.timeout >= 0:
+        raise UsageError(f"--timeout: expected a number of seconds >= 0, got {args.timeout}")
+    if any(f.lower().endswith(".pddl") for f in args.files) and (
+            len(args.files) != 2 or not all(f.lower().endswith(".pddl") for f in args.files)):
+        raise UsageError("FILE: a PDDL task is planned as DOMAIN.pddl PROBLEM.pddl")
     if args.trace_depth is not None and args.trace_depth < 0:
         raise UsageError(f"--trace-depth: expected an integer >= 0, got {args.trace_depth}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
@@ -73,11 +82,21 @@ def run(args: argparse.Namespace) -> int:
     import signlang
     from engine.coalition import plan_coalition
 
+    from engine.symbolic import with_parameters
+
     try:
-        world = signlang.load(args.files)
+        if args.files[0].lower().endswith(".pddl"):
+            from signlang.pddl import load_pddl
+
+            world = load_pddl(args.files[0], args.files[1])
+        else:
+            world = signlang.load(args.files)
     except signlang.SignError as error:
         print(error.render(), file=sys.stderr)
         return EXIT_BAD_INPUT
+    world = with_parameters(world, search=args.search, timeout=args.timeout)
+    if world.workspace is None and len(world.agents) == 1:
+        return _run_symbolic(args, world)
     if args.agent is not None and args.agent not in world.agent_names:
         raise UsageError(f"--agent: no agent {args.agent!r} (the agents are {', '.join(world.agent_names)})")
     if world.workspace is None:
@@ -112,6 +131,38 @@ def run(args: argparse.Namespace) -> int:
         if args.trace:
             console.print(TraceTree(result.trace, depth=args.trace_depth, agent=args.agent))
         console.print(PlanReport(result))
+    if not result.success:
+        print(f"signworld plan: no plan: {result.reason}", file=sys.stderr)
+        return EXIT_NO_PLAN
+    return EXIT_OK
+
+
+def _run_symbolic(args: argparse.Namespace, world: Any) -> int:
+    """A world without workspace (a PDDL task): the one agent's PMA plans it, the plan is checked."""
+    from engine.symbolic import plan_symbolic
+
+    try:
+        result = plan_symbolic(world)
+    except ValueError as error:
+        print(f"{', '.join(args.files)}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.trace_json is not None:
+        buffer = io.StringIO()
+        result.trace.write_jsonl(buffer)
+        _write("--trace-json", args.trace_json, buffer.getvalue())
+    if args.picture is not None:
+        raise UsageError("--picture: a world without workspace has nothing to draw")
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
+    else:
+        if args.trace:
+            from rich.console import Console
+
+            from engine.viewer import TraceTree
+
+            Console(highlight=False).print(TraceTree(result.trace, depth=args.trace_depth,
+                                                     agent=args.agent))
+        print(result.report())
     if not result.success:
         print(f"signworld plan: no plan: {result.reason}", file=sys.stderr)
         return EXIT_NO_PLAN

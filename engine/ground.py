@@ -43,6 +43,7 @@ from functools import cached_property
 from typing import Protocol
 
 from kb import (
+    Atom,
     Constraint,
     Event,
     KnowledgeBase,
@@ -97,6 +98,8 @@ class GroundAction:
     performs it (the first parameter bound to an agent; the planning agent when none is).
     ``prevail`` are conditions that must hold but are not consumed (those added by
     :meth:`with_conditions`, e.g. "obstacle 1 is gone" for a move through its place).
+    Ordered events (:class:`kb.Atom`) follow the STRIPS reading: ``removes`` are the explicit
+    deletes, ``absent`` the events that must not hold (see :mod:`engine.reachability`).
     """
 
     action: str
@@ -105,11 +108,17 @@ class GroundAction:
     pre: frozenset[Event]
     add: frozenset[Event]
     prevail: frozenset[Event] = frozenset()
+    absent: frozenset[Event] = frozenset()
+    removes: frozenset[Event] = frozenset()
 
     @cached_property
     def delete(self) -> frozenset[Event]:
-        """What the action consumes: conditions it does not restate as effects (nor prevail)."""
-        return self.pre - self.add - self.prevail
+        """What the action consumes: set-style conditions it does not restate as effects (nor
+        prevail), and the explicit deletes."""
+        consumed = self.pre - self.add - self.prevail
+        if self.removes or any(type(e) is Atom for e in consumed):
+            consumed = frozenset(e for e in consumed if type(e) is not Atom) | self.removes
+        return consumed
 
     @cached_property
     def key(self) -> tuple[str, tuple[tuple[str, str], ...]]:

@@ -13,7 +13,7 @@ Examples
 >>> CognitiveParameters(search="sideways")
 Traceback (most recent call last):
 ...
-ValueError: cognitive parameter search: 'sideways' is not one of 'complete', 'greedy'
+ValueError: cognitive parameter search: 'sideways' is not one of 'complete', 'satisficing', 'greedy'
 """
 
 from __future__ import annotations
@@ -25,10 +25,11 @@ from typing import Any
 
 from kb import AgentSpec
 
-SEARCH_MODES = ("complete", "greedy")
+SEARCH_MODES = ("complete", "satisficing", "greedy")
 
 _MEANINGS: Mapping[str, str] = {
-    "search": "behaviour search: 'complete' (shortest plan, backtracking into every candidate) "
+    "search": "behaviour search: 'complete' (shortest plan, backtracking into every candidate), "
+    "'satisficing' (best first on the estimate alone: a plan fast, not always a shortest one) "
     "or 'greedy' (the paper's rule: only the candidates of maximal coverage, depth first)",
     "max_depth": "longest plan searched, in actions",
     "max_expansions": "regressed goals the planner may expand before it gives up",
@@ -37,6 +38,7 @@ _MEANINGS: Mapping[str, str] = {
     "may_ask": "whether the agent may ask coalition members for help (communication meanings)",
     "recognition_threshold": "activation in (0, 1] at which recognition actualises a sign",
     "speed": "how fast the agent moves, in workspace units per second (> 0): the plan's timeline",
+    "timeout": "seconds one behaviour search may take before it gives up (>= 0; 0: no limit)",
 }
 
 
@@ -62,10 +64,12 @@ class CognitiveParameters:
     may_ask: bool = True
     recognition_threshold: float = 1.0
     speed: float = 1.0
+    timeout: float = 0.0
 
     def __post_init__(self) -> None:
         if self.search not in SEARCH_MODES:
-            raise _fail("search", f"{self.search!r} is not one of 'complete', 'greedy'")
+            raise _fail("search", f"{self.search!r} is not one of "
+                                  + ", ".join(repr(m) for m in SEARCH_MODES))
         for name in ("max_depth", "max_expansions"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -82,6 +86,8 @@ class CognitiveParameters:
             raise _fail("recognition_threshold", f"{threshold!r} is not a number in (0, 1]")
         if not _is_number(self.speed) or not float(self.speed) > 0.0:
             raise _fail("speed", f"{self.speed!r} is not a number > 0")
+        if not _is_number(self.timeout) or float(self.timeout) < 0.0:
+            raise _fail("timeout", f"{self.timeout!r} is not a number >= 0")
 
     @classmethod
     def describe(cls) -> tuple[tuple[str, str, str], ...]:
@@ -118,7 +124,7 @@ def _coerce(name: str, value: Any) -> Any:
         if isinstance(value, tuple):
             return tuple(float(v) if _is_number(v) else v for v in value)
         return value
-    if name in ("recognition_threshold", "speed") and _is_number(value):
+    if name in ("recognition_threshold", "speed", "timeout") and _is_number(value):
         return float(value)
     if name == "may_ask" and isinstance(value, str) and value in ("true", "false"):
         return value == "true"

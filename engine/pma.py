@@ -22,6 +22,10 @@ Two searches are available (:class:`engine.params.CognitiveParameters.search`):
     plan it finds is a shortest one. Regressed goals are pruned only when no plan can pass
     through them: an event no action achieves, or (an invariant found in the significances)
     the planning agent in two places at once.
+``satisficing``
+    the same search ordered by the estimate alone (greedy best first): a plan sooner, not
+    always a shortest one. Ordered worlds (PDDL tasks) are searched by
+    :mod:`engine.regression` in every mode.
 ``greedy``
     the paper's rule: depth first, trying only the candidates of maximal coverage (ties), with
     backtracking among those ties. It can miss plans the complete search finds.
@@ -70,6 +74,7 @@ from engine.ground import (
 
 )
 from engine.params import CognitiveParameters
+from engine.reachability import is_ordered
 from engine.trace import Trace
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
@@ -120,8 +125,8 @@ def apply(state: Situation, action: GroundAction) -> Situation:
 
 
 def applicable(state: Situation, action: GroundAction) -> bool:
-    """Whether every condition of ``action`` holds in ``state``."""
-    return action.pre <= state
+    """Whether every condition of ``action`` holds in ``state`` (and no absence is violated)."""
+    return action.pre <= state and not (action.absent and action.absent & state)
 
 
 # ---- the search --------------------------------------------------------------------------
@@ -409,9 +414,9 @@ class _Search:
                 estimate = max(estimate, h - 1)
                 best[regressed] = depth
                 nodes[regressed] = _Node(regressed, node, candidate, depth)
-                heapq.heappush(
-                    frontier, (depth + estimate, estimate, next(order), regressed, depth)
-                )
+                # satisficing: best first on the estimate alone (a plan fast, maybe longer)
+                first = estimate if self.params.search == "satisficing" else depth + estimate
+                heapq.heappush(frontier, (first, estimate, next(order), regressed, depth))
         if cut_by_depth:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
         return None, self._exhausted_reason()
@@ -606,6 +611,12 @@ class Planner:
     ) -> None:
         self.kb = kb
         self.params = params
+        # ordered (STRIPS-like) worlds: grounding by reachability, HSPr-style regression
+        self._regression = None
+        if is_ordered(kb):
+            from engine.regression import RegressionPlanner  # it builds on this module
+
+            self._regression = RegressionPlanner(kb, params=params, types=types)
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
         # the feedback of the previous run and its lookup tables: runs in a row mostly share it
@@ -633,6 +644,10 @@ class Planner:
         iteration: int = 1,
     ) -> PMAResult:
         """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`)."""
+        if self._regression is not None:
+            return self._regression.plan(start, goal, extra_conditions=extra_conditions,
+                                         excluded=excluded, trace=trace, parent=parent,
+                                         iteration=iteration)
         with collector_paused():
             return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration)
 

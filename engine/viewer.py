@@ -41,7 +41,8 @@ from kb.model import (
     Significance,
     Variable,
 )
-from kb.situations import quote_name
+from kb.situations import Atom, format_event, quote_name
+from kb.model import Pattern
 from engine.trace import Trace, TraceRecord
 
 if TYPE_CHECKING:
@@ -86,6 +87,8 @@ def format_feature(feature: Feature) -> str:
 
 
 def format_column(column: Column) -> str:
+    if isinstance(column, Pattern):
+        return f"{quote_name(column.predicate)}({', '.join(format_feature(f) for f in column.arguments)})"
     return ", ".join(format_feature(feature) for feature in column)
 
 
@@ -160,7 +163,11 @@ def format_event_data(raw: Any) -> str:
     --------
     >>> format_event_data(["place X1", "A1"])
     'A1, "place X1"'
+    >>> format_event_data({"atom": ["on", "a", "b"]})
+    'on(a, b)'
     """
+    if isinstance(raw, dict) and "atom" in raw:  # an ordered event keeps its positions
+        return format_event(Atom(*(str(name) for name in raw["atom"])))
     return ", ".join(quote_name(name) for name in sorted(_event_of(raw)))
 
 

@@ -501,8 +501,19 @@ def _ground(reader: _Reader, domain: Domain, objects: dict[str, str], literal: L
                                   f"not {len(literal.arguments)}")
     for argument in literal.arguments:
         if argument not in objects:
-            raise reader.error(where, f"undeclared object {argument}")
+            raise reader.error(_token(where, argument) or where, f"undeclared object {argument}")
     return literal.predicate, literal.arguments
+
+
+def _token(item: _Item, text: str) -> _Sym | None:
+    """The first token spelled ``text`` inside ``item`` (to point at it)."""
+    if isinstance(item, _Sym):
+        return item if item.text == text else None
+    for inner in item.items:
+        found = _token(inner, text)
+        if found is not None:
+            return found
+    return None
 
 
 # ---- the sign world --------------------------------------------------------------------------

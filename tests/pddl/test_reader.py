@@ -94,7 +94,7 @@ def test_unsupported_or_wrong_input_is_a_located_error(domain: str, expected: st
 
 def test_problem_errors_are_located() -> None:
     assert _error(_domain(), PROBLEM.replace("(on a b)", "(on a z)")) == (
-        "problem.pddl:1:81: error: undeclared object z")
+        "problem.pddl:1:87: error: undeclared object z")
     assert _error(_domain(), PROBLEM.replace("(:init", "(:init (= (f a) 1)")).startswith(
         "problem.pddl:1:63: error: unsupported requirement :fluents")
     assert _error(_domain(), PROBLEM.replace("(:domain d)", "(:domain e)")) == (

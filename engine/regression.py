@@ -1,0 +1,413 @@
+"""Heuristic regression search over ordered worlds, in the spirit of HSPr (Bonet & Geffner 2001).
+
+The PMA's P-step regresses a goal ``G`` over an action whose effects achieve part of it and
+delete none of it: ``G' = (G - add) | pre``, until ``G'`` holds at the start. This module runs
+that search for worlds with ordered significances (:func:`engine.reachability.is_ordered`):
+
+* the actions are grounded by reachability from the start (:mod:`engine.reachability`);
+* fact costs are computed once, forward from the start (:mod:`engine.heuristic`), and a regressed
+  goal is estimated from them: the sum of ``h_add`` for the satisficing search, the largest
+  ``h^2`` pair cost (admissible) for the complete one;
+* regressed goals that cannot be reached are pruned: an atom with infinite cost (a static fact
+  that is false, an atom nothing achieves) or two atoms that are mutex by ``h^2``; an action is
+  also not regressed over when one of its effects is mutex with what the goal keeps.
+
+Search modes (:attr:`engine.params.CognitiveParameters.search`):
+
+``complete``
+    A* on plan length with the ``h^2`` estimate: the plan found is a shortest one;
+``satisficing``
+    greedy best-first on ``h_add`` (ties: fewer actions so far, then generation order);
+``greedy``
+    the paper's rule: depth first over the candidates of maximal coverage of the goal only, with
+    backtracking among them (ties ordered by ``h_add``); it can miss plans.
+
+Examples
+--------
+>>> from signlang.pddl import world_from_text
+>>> domain = '''(define (domain d) (:predicates (at ?x) (road ?x ?y))
+...   (:action go :parameters (?x ?y) :precondition (and (at ?x) (road ?x ?y))
+...    :effect (and (at ?y) (not (at ?x)))))'''
+>>> problem = '''(define (problem p) (:domain d) (:objects a b c)
+...   (:init (at a) (road a b) (road b c)) (:goal (at c)))'''
+>>> world = world_from_text(domain, problem)
+>>> kb = world.knowledge_base("planner")
+>>> result = RegressionPlanner(kb).plan(frozenset(world.facts), frozenset(world.goal))
+>>> [step.action.label() for step in result.steps]
+['go(a, b)', 'go(b, c)']
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
+from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries, type_queries
+from engine.heuristic import INFINITE, StripsTask, compile_task, fact_costs, mutexes, pair_costs
+from engine.params import CognitiveParameters
+from engine.pma import PlannedStep, PMAResult
+from engine.reachability import ground_reachable, schemas
+from engine.trace import Trace
+
+ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+_CLOCK_EVERY = 256  # expansions between two looks at the clock
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """What one start situation gives: the ground actions, the integer task and its costs."""
+
+    actions: tuple[GroundAction, ...]
+    numbers: Mapping[Event, int]
+    task: StripsTask
+    add_costs: tuple[float, ...]
+    pairs: np.ndarray | None
+    mutex: tuple[frozenset[int], ...]
+    adds: tuple[tuple[frozenset[int], ...], ...]  # per atom: the distinct effects of its achievers
+
+
+class _Timeout(Exception):
+    pass
+
+
+class RegressionPlanner:
+    """The regression planner of one agent over an ordered world, reused across runs.
+
+    ``plan`` has the signature of :meth:`engine.pma.Planner.plan` and returns a
+    :class:`engine.pma.PMAResult`; grounding and fact costs are kept for the last start.
+    """
+
+    def __init__(self, kb: KnowledgeBase, *, params: CognitiveParameters = CognitiveParameters(),
+                 types: TypeQueries | None = None) -> None:
+        self.kb = kb
+        self.params = params
+        self.schemas = schemas(kb, types if types is not None else type_queries(kb))
+        self._prepared: tuple[tuple, Prepared] | None = None
+
+    # -- preparation -------------------------------------------------------------------------
+
+    def prepare(self, start: Situation, goal: Situation,
+                extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
+                ) -> Prepared:
+        """Ground from ``start``, number the atoms, compute the fact costs (memoised)."""
+        key = (start, goal, tuple(sorted((k, tuple(sorted(v, key=event_key)))
+                                         for k, v in extra.items())), excluded)
+        if self._prepared is not None and self._prepared[0] == key:
+            return self._prepared[1]
+        reached = ground_reachable(self.kb, start, schema_list=self.schemas)
+        actions = list(reached.actions)
+        if extra or excluded:
+            extra_patterns = KeyPatterns((k, frozenset(v)) for k, v in extra.items())
+            excluded_patterns = KeyPatterns((k, frozenset()) for k in excluded)
+            adjusted = []
+            for action in actions:
+                if excluded_patterns.lookup(action.key) is not None:
+                    continue
+                more = extra_patterns.lookup(action.key)
+                adjusted.append(action.with_conditions(more) if more else action)
+            actions = adjusted
+        events = set(start) | set(goal)
+        for action in actions:
+            events |= action.pre | action.add | action.absent | action.removes
+        ordered = sorted(events, key=event_key)
+        numbers = {e: i for i, e in enumerate(ordered)}
+
+        def ids(facts: frozenset[Event]) -> frozenset[int]:
+            return frozenset(numbers[e] for e in facts)
+
+        task, _ = compile_task(
+            len(ordered), ids(start), ids(goal),
+            [(ids(a.pre), ids(a.absent), ids(a.add), ids(a.delete)) for a in actions],
+        )
+        add_costs = tuple(fact_costs(task, "add"))
+        pairs = pair_costs(task)
+        adds = tuple(tuple(dict.fromkeys(task.actions[n][1] for n in achievers))
+                     for achievers in task.achievers)
+        prepared = Prepared(tuple(actions), numbers, task, add_costs, pairs, mutexes(pairs), adds)
+        self._prepared = (key, prepared)
+        return prepared
+
+    # -- the run -----------------------------------------------------------------------------
+
+    def plan(
+        self,
+        start: Situation,
+        goal: Situation,
+        *,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]] | None = None,
+        excluded: frozenset[ActionKey] = frozenset(),
+        trace: Trace | None = None,
+        parent: int | None = None,
+        iteration: int = 1,
+    ) -> PMAResult:
+        """One run from ``start`` to ``goal`` (see :func:`engine.pma.pma` for the arguments)."""
+        params = self.params
+        pma_id = None
+        if trace is not None:
+            pma_id = trace.add(
+                "pma", f"{self.kb.agent} plans (PMA run {iteration}, {params.search} search, "
+                       "regression with fact costs from the start)",
+                parent=parent, agent=self.kb.agent, iteration=iteration,
+                start=_situation_data(start), goal=_situation_data(goal),
+            )
+        prepared = self.prepare(start, goal, extra_conditions or {}, frozenset(excluded))
+        search = _Search(prepared, params)
+        try:
+            path, reason = search.run()
+        except _Timeout:
+            path, reason = None, f"gave up after {params.timeout:g} s (timeout)"
+        if path is None:
+            if trace is not None:
+                trace.add("failure", reason, parent=pma_id, agent=self.kb.agent, reason=reason,
+                          expansions=search.expansions, generated=search.generated)
+            return PMAResult(False, (), reason, search.expansions, pma_id)
+        events = {i: e for e, i in prepared.numbers.items()}
+        steps = []
+        goal_ids = prepared.task.goal
+        for number, (action_number, regressed) in enumerate(path, start=1):
+            action = prepared.actions[action_number]
+            serves = frozenset(events[i] for i in goal_ids if i in events) & action.add
+            p_id = None
+            if trace is not None:
+                p_id = trace.add(
+                    "p_step", f"regressed over {action.label()}: "
+                              f"{len(regressed - prepared.task.init)} atom(s) still to achieve",
+                    parent=pma_id, agent=self.kb.agent, action=action.action,
+                    args=dict(action.bindings), iteration=number,
+                    goal=_situation_data(events[i] for i in regressed if i in events),
+                )
+            meaning = self.schemas_meaning(action.action)
+            steps.append(PlannedStep(action, OWN, meaning, None, serves, p_id))
+            goal_ids = regressed
+        steps.reverse()
+        reason = (f"{self.kb.agent} has a plan of {len(steps)} step(s) "
+                  f"({search.expansions} regressed goals expanded)")
+        return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
+
+    def schemas_meaning(self, action: str) -> Meaning:
+        for schema in self.schemas:
+            if schema.action == action:
+                return schema.meaning
+        raise KeyError(action)
+
+
+class _Search:
+    """One regression search over a prepared task."""
+
+    def __init__(self, prepared: Prepared, params: CognitiveParameters) -> None:
+        self.p = prepared
+        self.task = prepared.task
+        self.params = params
+        self.expansions = 0
+        self.generated = 0
+        self.deadline = (time.monotonic() + params.timeout) if params.timeout else math.inf
+
+    def _tick(self) -> None:
+        self.expansions += 1
+        if self.expansions % _CLOCK_EVERY == 0 and time.monotonic() > self.deadline:
+            raise _Timeout
+
+    def h_add(self, goal: frozenset[int]) -> float:
+        costs = self.p.add_costs
+        return sum(costs[i] for i in goal if i not in self.task.init)
+
+    def h_pairs(self, goal: frozenset[int]) -> float:
+        pairs = self.p.pairs
+        assert pairs is not None
+        index = np.fromiter(goal, dtype=np.intp, count=len(goal))
+        value = int(pairs[np.ix_(index, index)].max())
+        return math.inf if value >= INFINITE else value
+
+    def h_optimal(self, goal: frozenset[int]) -> float:
+        """An admissible estimate: the larger of ``h^2`` and a count of distinct achievers.
+
+        The atoms still to achieve are grouped so that no action adds atoms of two groups; each
+        group needs at least its size over the most of its atoms one action adds, in actions
+        that add nothing of the other groups, so the counts add up.
+        """
+        pairs = self.h_pairs(goal)
+        if math.isinf(pairs):
+            return pairs
+        open_atoms = goal - self.task.init
+        if len(open_atoms) <= pairs:
+            return pairs  # the count can never exceed the number of open atoms
+        group = {a: a for a in open_atoms}
+
+        def root(a: int) -> int:
+            while group[a] != a:
+                group[a] = group[group[a]]
+                a = group[a]
+            return a
+
+        most: dict[int, int] = {}
+        adds = self.p.adds
+        for atom in open_atoms:
+            top = 0
+            for add in adds[atom]:
+                gained = add & open_atoms
+                top = max(top, len(gained))
+                for other in gained:
+                    x, y = root(atom), root(other)
+                    if x != y:
+                        group[max(x, y)] = min(x, y)
+            most[atom] = top
+        sizes: dict[int, list[int]] = {}
+        for atom in open_atoms:
+            sizes.setdefault(root(atom), []).append(most[atom])
+        count = sum(-(-len(tops) // max(tops)) for tops in sizes.values())
+        return max(pairs, count)
+
+    def successors(self, goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+        """Valid, consistent regressions of ``goal`` in action order: ``(action, regressed)``."""
+        task, mutex = self.task, self.p.mutex
+        relevant: set[int] = set()
+        for atom in goal:
+            relevant.update(task.achievers[atom])
+        result = []
+        for number in sorted(relevant):
+            pre, add, delete = task.actions[number]
+            if delete & goal:
+                continue  # the P-step: it would destroy what the goal still needs
+            kept = goal - add
+            if any(mutex[a] & kept for a in add):
+                continue  # after the action, its effects and what the goal keeps hold together
+            regressed = kept | pre
+            if any(mutex[a] & regressed for a in pre):
+                continue
+            result.append((number, regressed))
+        return result
+
+    def run(self) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+        goal = self.task.goal
+        if goal <= self.task.init:
+            return [], ""
+        if math.isinf(self.h_add(goal)):
+            dead = [i for i in goal if math.isinf(self.p.add_costs[i])]
+            name = min((e for e, i in self.p.numbers.items() if i in dead), key=event_key)
+            return None, f"no plan: nothing reachable from the start achieves {format_event(name)}"
+        if self.params.search == "greedy":
+            return self.greedy(goal)
+        return self.best_first(goal, optimal=self.params.search == "complete")
+
+    def best_first(self, root: frozenset[int], *, optimal: bool
+                   ) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+        estimate = self.h_optimal if optimal else self.h_add
+        init = self.task.init
+        best: dict[frozenset[int], int] = {root: 0}
+        parent: dict[frozenset[int], tuple[frozenset[int], int]] = {}
+        order = itertools.count()
+        h0 = estimate(root)
+        if math.isinf(h0):
+            return None, "no plan: the goal holds two atoms that are never true together"
+        frontier: list[tuple[float, float, int, frozenset[int], int]] = [(h0, 0, 0, root, 0)]
+        max_depth, budget = self.params.max_depth, self.params.max_expansions
+        cut = False
+        while frontier:
+            priority, h, _, goal, depth = heapq.heappop(frontier)
+            if best[goal] != depth:
+                continue
+            if goal <= init:
+                return self._path(parent, goal), ""
+            if depth >= max_depth:
+                cut = True
+                continue
+            if self.expansions >= budget:
+                return None, f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
+            self._tick()
+            child_depth = depth + 1
+            for number, regressed in self.successors(goal):
+                self.generated += 1
+                if best.get(regressed, child_depth + 1) <= child_depth:
+                    continue
+                value = estimate(regressed)
+                if math.isinf(value):
+                    continue
+                best[regressed] = child_depth
+                parent[regressed] = (goal, number)
+                if not optimal and regressed <= init:
+                    return self._path(parent, regressed), ""
+                if optimal:
+                    value = max(value, h - 1)  # pathmax
+                    key = (child_depth + value, value)
+                else:
+                    key = (value, child_depth)
+                heapq.heappush(frontier, (key[0], key[1], next(order), regressed, child_depth))
+        if cut:
+            return None, f"no plan of at most {max_depth} actions (max_depth)"
+        return None, "no plan: every consistent regression of the goal was tried"
+
+    def greedy(self, root: frozenset[int]) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+        """The paper's rule: depth first, maximal coverage only, backtracking among the ties."""
+        init = self.task.init
+        visited = {root}
+        stack: list[tuple[frozenset[int], list[tuple[int, frozenset[int]]]]] = []
+        path: list[tuple[int, frozenset[int]]] = []
+
+        def options(goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+            found = self.successors(goal)
+            if not found:
+                return []
+            cover = [len(self.task.actions[n][1] & goal) for n, _ in found]
+            top = max(cover)
+            tied = [item for item, c in zip(found, cover) if c == top]
+            tied.sort(key=lambda item: self.h_add(item[1]))
+            return [item for item in reversed(tied) if not math.isinf(self.h_add(item[1]))]
+
+        self._tick()
+        stack.append((root, options(root)))
+        limited = False
+        while stack:
+            goal, todo = stack[-1]
+            if not todo:
+                stack.pop()
+                if path:
+                    path.pop()
+                continue
+            number, regressed = todo.pop()
+            self.generated += 1
+            if regressed in visited:
+                continue
+            visited.add(regressed)
+            path.append((number, regressed))
+            if regressed <= init:
+                return list(path), ""
+            if len(path) >= self.params.max_depth:
+                limited = True
+                path.pop()
+                continue
+            if self.expansions >= self.params.max_expansions:
+                return None, f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
+            self._tick()
+            stack.append((regressed, options(regressed)))
+        if limited:
+            return None, f"no plan of at most {self.params.max_depth} actions (max_depth, greedy)"
+        return None, "the greedy search (maximal coverage only) found no plan"
+
+    @staticmethod
+    def _path(parent: Mapping[frozenset[int], tuple[frozenset[int], int]],
+              goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+        """``(action, regressed goal)`` from the root goal down to ``goal``."""
+        result = []
+        while goal in parent:
+            previous, number = parent[goal]
+            result.append((number, goal))
+            goal = previous
+        result.reverse()
+        return result
+
+
+def _situation_data(state: Iterable[Event]) -> list[Any]:
+    """Events as the trace keeps them: sorted names; an atom as ``{"atom": [predicate, args…]}``."""
+    rows: list[Any] = [{"atom": list(e.names())} if type(e) is Atom else sorted(e) for e in state]
+    return sorted(rows, key=lambda row: ["("] + row["atom"] if isinstance(row, dict) else row)
+
+
+__all__ = ["Prepared", "RegressionPlanner"]

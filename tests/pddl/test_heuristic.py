@@ -1,0 +1,61 @@
+"""Fact costs and h^2 mutexes of the integer task, on hand-made tasks and on the blocks data."""
+
+from __future__ import annotations
+
+from pathlib import Path as _Path
+
+DATA = _Path(__file__).with_name("data")
+from engine.heuristic import StripsTask, compile_task, fact_costs, mutexes, pair_costs
+from engine.regression import RegressionPlanner
+from kb import Atom
+from signlang.pddl import load_pddl
+
+
+def _chain() -> StripsTask:
+    # 0 -a-> 1 (deleting 0), 1 -b-> 2, and 3 needs 0 and 2 together: never
+    f = frozenset
+    return StripsTask(4, f({0}), f({3}), (
+        (f({0}), f({1}), f({0})),
+        (f({1}), f({2}), f()),
+        (f({0, 2}), f({3}), f()),
+    ))
+
+
+def test_h_add_and_h_max_differ_on_joint_conditions() -> None:
+    f = frozenset
+    task = StripsTask(3, f(), f({2}), ((f(), f({0}), f()), (f(), f({1}), f()), (f({0, 1}), f({2}), f())))
+    assert fact_costs(task, "add") == [1, 1, 3]
+    assert fact_costs(task, "max") == [1, 1, 2]
+
+
+def test_h_max_is_blind_to_the_mutex_h2_sees() -> None:
+    task = _chain()
+    assert fact_costs(task, "max")[3] == 3  # h_max thinks 3 is reachable
+    pairs = pair_costs(task)
+    assert pairs[3, 3] >= 2**28 and 2 in mutexes(pairs)[0]
+
+
+def test_negative_conditions_compile_to_complements() -> None:
+    f = frozenset
+    task, negated = compile_task(2, f({0}), f({1}), [
+        (f(), f({0}), f({1}), f()),      # needs 0 absent
+        (f({0}), f(), f(), f({0})),      # deletes 0
+    ])
+    assert negated == {0: 2} and 2 not in task.init
+    assert task.actions[1][1] == {2} and fact_costs(task, "add")[1] == 2
+
+
+def test_blocks_mutexes_hand_and_towers() -> None:
+    world = load_pddl(DATA / "blocks_domain.pddl", DATA / "blocks_reverse3.pddl")
+    planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
+    prepared = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+    n = prepared.numbers
+
+    def mutex(a: Atom, b: Atom) -> bool:
+        return n[b] in prepared.mutex[n[a]]
+
+    assert mutex(Atom("holding", "a"), Atom("handempty"))
+    assert mutex(Atom("holding", "a"), Atom("holding", "b"))
+    assert mutex(Atom("on", "a", "b"), Atom("on", "a", "c"))
+    assert mutex(Atom("on", "a", "b"), Atom("clear", "b"))
+    assert not mutex(Atom("on", "a", "b"), Atom("on", "b", "c"))
