@@ -147,12 +147,13 @@ def _pddl_row(job: Job, row: dict[str, Any]) -> None:
     steps = [step for agent in data.get("agents", {}).values() for step in agent.get("steps", ())]
     row.update(
         outcome=SOLVED if code == 0 else "unsolved",
-        expansions=data.get("stats", {}).get("pma_expansions"),
+        # a coalition's object counts in "stats"; a symbolic world's planner says "expansions"
+        expansions=data.get("stats", {}).get("pma_expansions", data.get("expansions")),
         plan_length=len(plan) if isinstance(plan, list) else sum(
             1 for step in steps if step.get("kind") in ("move", "skill")),
         makespan=data.get("makespan"),
-        messages=len(data.get("messages", ())),
-        destroyed=len(data.get("destroyed", ())),
+        messages=len(data["messages"]) if "messages" in data else None,
+        destroyed=len(data["destroyed"]) if "destroyed" in data else None,
         reason=data.get("reason", "") or _first_line(err.getvalue()),
         stats=data.get("stats", {}),
     )
@@ -268,6 +269,11 @@ def warm_up(kinds: Iterable[str], algorithms: Iterable[str] = ()) -> None:
                     validate_path(grid, found.result.path)
         if "pddl" in kinds:
             import engine.cmd_plan  # noqa: F401
+            from signlang.pddl import read_domain
+
+            # builds the PDDL parser once, here, rather than in every run
+            read_domain("(define (domain warm) (:requirements :strips) (:predicates (p))"
+                        " (:action a :parameters () :precondition (p) :effect (not (p))))", "warm.pddl")
     except Exception:  # noqa: BLE001 - see the docstring
         pass
 
