@@ -2,7 +2,8 @@
 
 Each sub-command lives in ``engine/cmd_<name>.py`` and exposes ``register(subparsers)``, which adds
 its parser and sets ``func`` (``args -> exit code``). Exit codes: 0 ok, 1 the input is wrong
-(bad arguments, invalid ``.sign`` file), 2 no plan exists.
+(bad arguments, invalid ``.sign`` file, out of memory), 2 no plan exists, 130 interrupted (Ctrl-C,
+one line on stderr), 141 the reader of the output went away (``| head``; no message).
 """
 
 from __future__ import annotations
@@ -11,9 +12,12 @@ import argparse
 import atexit
 import importlib
 import os
+import re
 import sys
+import threading
 from collections.abc import Sequence
-from typing import NoReturn
+from importlib.metadata import PackageNotFoundError, version
+from typing import Any, NoReturn
 
 COMMAND_MODULES: tuple[str, ...] = (
     "engine.cmd_check",
@@ -29,6 +33,13 @@ COMMAND_MODULES: tuple[str, ...] = (
 EXIT_OK = 0
 EXIT_BAD_INPUT = 1
 EXIT_NO_PLAN = 2
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away (``| head``)
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a process ended by Ctrl-C
+
+# A number, or a comma-separated list of numbers, starting with '-' is an option's value
+# ("--start -1,0"), not an option: argparse alone accepts only "-1" and "-1.5".
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+NEGATIVE_NUMBERS = re.compile(rf"^-{_NUMBER}(?:,\s*-?{_NUMBER})*$")
 
 
 class UsageError(Exception):
@@ -36,7 +47,12 @@ class UsageError(Exception):
 
 
 class ArgumentParser(argparse.ArgumentParser):
-    """argparse with exit code 1 (bad input) instead of argparse's 2, which means "no plan" here."""
+    """argparse with exit code 1 (bad input) instead of argparse's 2, which means "no plan" here,
+    and negative numbers (``-1,0``) read as values."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE_NUMBERS  # argparse's hook for this very question
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.print_usage(sys.stderr)
@@ -48,6 +64,7 @@ def build_parser() -> ArgumentParser:
         prog="signworld",
         description="Behaviour and path planning for a coalition of cognitive robots.",
     )
+    parser.add_argument("--version", action="version", version=f"signworld {_version()}")
     subparsers = parser.add_subparsers(
         dest="command", metavar="COMMAND", parser_class=ArgumentParser
     )
@@ -55,6 +72,35 @@ def build_parser() -> ArgumentParser:
     for module_name in COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)
     return parser
+
+
+def _version() -> str:
+    try:
+        return version("signworld")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown"
+
+
+def is_interrupt(error: BaseException) -> bool:
+    """Ctrl-C, also when it arrived inside a compiled (numba) kernel.
+
+    numba's dispatcher returns from the kernel with the interrupt pending and Python reports a
+    ``SystemError`` ("returned a result with an exception set") caused by the KeyboardInterrupt.
+
+    Examples
+    --------
+    >>> is_interrupt(KeyboardInterrupt()), is_interrupt(ValueError())
+    (True, False)
+    """
+    seen = 0
+    while error is not None and seen < 8:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        if not isinstance(error, SystemError):
+            return False
+        error = error.__cause__ or error.__context__  # type: ignore[assignment]
+        seen += 1
+    return False
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -72,13 +118,74 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _run(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if argv is None and args.command not in IN_MAIN_THREAD:
+        return _run_interruptible(args)
+    return _dispatch(args)
+
+
+# The shell reads the terminal and handles Ctrl-C itself, per command; batch handles it too
+# (it stops its runs, keeps their rows and prints the summary).
+IN_MAIN_THREAD = frozenset({"repl", "batch"})
+
+
+def _run_interruptible(args: argparse.Namespace) -> int:
+    """Run the command in a worker thread while the main thread waits for Ctrl-C.
+
+    Python runs a signal handler only between bytecodes of the main thread, so an interrupt
+    that arrives while a compiled kernel searches a large grid would wait for the kernel (a
+    minute, on a 1500 x 1500 maze). The kernels release the GIL, the main thread notices the
+    interrupt at once, prints one line and ends the process (:func:`exit_now`), worker and all.
+    """
+    outcome: list[int] = []
+    failure: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            outcome.append(_dispatch(args))
+        except BaseException as error:  # noqa: BLE001 - handed to the main thread
+            failure.append(error)
+
+    worker = threading.Thread(target=work, name=f"signworld {args.command}", daemon=True)
+    try:
+        worker.start()
+        while worker.is_alive():
+            worker.join(0.05)
+    except KeyboardInterrupt:
+        print(f"signworld {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if failure:
+        raise failure[0]
+    return outcome[0]
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args))
     except UsageError as error:
         print(f"signworld {args.command}: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        return 130
+    except BrokenPipeError:
+        # the reader (``| head``) has all it wanted: no message, and no second failure when
+        # the interpreter flushes stdout at exit
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+    except MemoryError:
+        print(f"signworld {args.command}: error: out of memory", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BaseException as error:  # KeyboardInterrupt, or a SystemError wrapping one
+        if not is_interrupt(error):
+            raise
+        print(f"signworld {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _silence_stdout() -> None:
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass  # stdout is not a real file (tests): nothing will be flushed to a pipe
 
 
 def exit_now(code: int) -> NoReturn:
@@ -92,8 +199,13 @@ def exit_now(code: int) -> NoReturn:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
+        except BrokenPipeError:
+            # the reader went away before the buffered output was written: as if it had gone
+            # while the command ran (see _dispatch), no message
+            if stream is sys.stdout and code == EXIT_OK:
+                code = EXIT_BROKEN_PIPE
         except (OSError, ValueError, AttributeError):
-            pass  # closed or broken pipe: nothing more can be written anyway
+            pass  # closed: nothing more can be written anyway
     os._exit(code)
 
 

@@ -58,13 +58,20 @@ def summary(files: list[str], world: Any) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from signlang import SignError, load
+    from signlang.diagnostics import Diagnostic
 
+    warnings: list[Diagnostic] = []
     try:
-        world = load(args.files)
+        world = load(args.files, warnings=warnings)
     except SignError as error:
         print(error.render(), file=sys.stderr)
-        count = len(error.diagnostics)
+        count = error.total
         print(f"signworld check: {count} error{'' if count == 1 else 's'}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    for warning in warnings:
+        print(warning.render(), file=sys.stderr)
     print(summary(list(args.files), world))
+    if warnings:
+        count = len(warnings)
+        print(f"signworld check: {count} warning{'' if count == 1 else 's'}", file=sys.stderr)
     return EXIT_OK

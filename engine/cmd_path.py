@@ -102,7 +102,7 @@ def _load_grid(path: Path, destroyable: bool) -> Grid:
     from grid.raster import rasterize
 
     if not path.is_file():
-        raise UsageError(f"MAP: no such file: {path}")
+        raise UsageError(f"MAP: {'not a regular file' if path.exists() else 'no such file'}: {path}")
     suffix = path.suffix.lower()
     try:
         if suffix == ".map":
@@ -141,6 +141,8 @@ def _check_point(grid: Grid, point: tuple[float, float], option: str, shown: str
         cell = workspace.cell_of(*point)
         if grid.blocked[cell[1], cell[0]]:
             names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
+            if not names:  # blocked only by the agent's radius around an obstacle or a wall
+                raise UsageError(f"{option}: {shown} is closer to an obstacle than the agent's radius")
             raise UsageError(f"{option}: {shown} is inside an obstacle ({names})")
 
 
@@ -198,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         grid = _load_grid(path, args.destroyable)
     except _Reported as error:
-        print(f"signworld path: error: {error}" if is_map else str(error), file=sys.stderr)
+        print(str(error), file=sys.stderr)  # FILE:LINE:COL: error: ..., for .map and .sign alike
         return EXIT_BAD_INPUT
     if is_map:
         # cell (x, y) of a map is the unit square [x, x + 1] x [y, y + 1]: plan between centres
@@ -209,8 +211,15 @@ def run(args: argparse.Namespace) -> int:
         where = f"the {workspace.width}x{workspace.height} map (x in 0..{workspace.width - 1}, y in 0..{workspace.height - 1})"
     else:
         where = f"the workspace bounds {workspace.bounds!r}"
+    diagonal = math.hypot(*grid.shape)
+    if args.algo in ("auto", "lian") and args.delta > diagonal:
+        # checked before the search: LIAN's circle of radius delta would cost time and memory
+        # for cells that all lie outside the grid
+        raise UsageError(f"--delta: {args.delta} is longer than the grid's diagonal ({diagonal:.1f} cells)")
     _check_point(grid, start, "--start", args.start, where, must_be_free=True)
-    _check_point(grid, goal, "--goal", args.goal, where, must_be_free=False)
+    # a goal cell inside an obstacle is a wrong query, as a start there is; a goal area only
+    # needs one free cell (plan_path says when it has none)
+    _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
 
     try:
@@ -220,6 +229,8 @@ def run(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise UsageError(str(error)) from None
+    if world_path.status == "no_free_goal_cell":
+        raise UsageError(f"--goal: {world_path.result.message}")
     data = _output(world_path, is_map)
     if args.picture is not None:
         from engine.picture import save_path_picture

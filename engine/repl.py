@@ -41,6 +41,7 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
+from engine.cli import is_interrupt
 from engine.trace import Trace
 from engine.viewer import (
     PlanReport,
@@ -242,8 +243,17 @@ class Repl:
         except (KeyError, ValueError) as error:
             message = error.args[0] if error.args else str(error)
             self._error(str(message))
-        except Exception as error:  # noqa: BLE001 - a shell outlives a failing command
-            self._error(f"internal error in {name}: {type(error).__name__}: {error}")
+        except MemoryError:
+            self._error(f"{name}: out of memory")
+        except BaseException as error:  # noqa: BLE001 - a shell outlives a failing command
+            if is_interrupt(error):
+                # Ctrl-C ends the command, not the shell: the world and the last result stay
+                # (commands assign them only once they are complete).
+                self.errors.print(Text("interrupted", style="bold red"))
+            elif isinstance(error, Exception):
+                self._error(f"internal error in {name}: {type(error).__name__}: {error}")
+            else:
+                raise  # SystemExit and the like
         return not self._quit
 
     def _error(self, message: str) -> None:
@@ -252,7 +262,15 @@ class Repl:
 
     def run_lines(self, lines: Iterable[str]) -> int:
         """Run commands from lines (non-interactive); 1 when a command failed, else 0."""
-        for line in lines:
+        iterator = iter(lines)
+        while True:
+            try:
+                line = next(iterator)
+            except StopIteration:
+                break
+            except KeyboardInterrupt:  # while waiting for the next line: the shell goes on
+                self.errors.print(Text("interrupted", style="bold red"))
+                continue
             if not self.execute(line):
                 break
         return 1 if self.failures else 0

@@ -51,6 +51,17 @@ if TYPE_CHECKING:
 # ---- plain-text formatting shared with explain and the REPL ------------------------------------
 
 
+def _plural(count: int, word: str, plural: str | None = None) -> str:
+    """``1 record``, ``2 records``, ``0 records``.
+
+    Examples
+    --------
+    >>> _plural(1, "record"), _plural(3, "match", "matches")
+    ('1 record', '3 matches')
+    """
+    return f"{count} {word if count == 1 else plural or word + 's'}"
+
+
 def _number(value: float) -> str:
     """Integers without a trailing ``.0``, other numbers with at most three decimals."""
     as_float = float(value)
@@ -423,7 +434,8 @@ class TraceTree:
     trace
         The run's trace.
     depth
-        Number of levels shown (1: the top records only); None shows everything.
+        Number of levels shown (1: the top records only, 0: only how many there are); None
+        shows everything.
     agent
         Keep only this agent's records, the messages it sent or received, and the records above
         them.
@@ -453,8 +465,8 @@ class TraceTree:
         collapse: int = 4,
         limit: int = 8,
     ) -> None:
-        if depth is not None and depth < 1:
-            raise ValueError(f"depth must be at least 1, got {depth}")
+        if depth is not None and depth < 0:
+            raise ValueError(f"depth must be at least 0, got {depth}")
         if root is not None and not 0 <= root < len(trace):
             raise ValueError(f"the trace has no record {root} (ids 0–{len(trace) - 1})")
         self.trace = trace
@@ -538,7 +550,7 @@ class TraceTree:
             text.append(line, style="red" if record.kind == "failure" else "")
         return text
 
-    def _count_below(self, record_id: int) -> int:
+    def _count_below(self, record_id: int | None) -> int:
         total = 0
         stack = [record_id]
         while stack:
@@ -551,8 +563,8 @@ class TraceTree:
         children = self._children(record_id)
         if self.depth is not None and level > self.depth:
             if children:
-                hidden = self._count_below(record_id) if record_id is not None else len(children)
-                node.add(Text(f"… {hidden} records below (raise the depth to see them)", style="dim"))
+                hidden = self._count_below(record_id)
+                node.add(Text(f"… {_plural(hidden, 'record')} below (raise the depth to see them)", style="dim"))
             return
         for group in self._groups(children):
             if isinstance(group, Text):

@@ -104,7 +104,9 @@ def njit(*args: Any, **kwargs: Any) -> Any:
         return njit()(args[0])
 
     def decorate(func: Callable[..., Any]) -> Any:
-        options = dict(kwargs)
+        # The kernels touch no Python object; releasing the GIL lets the command line's main
+        # thread act on Ctrl-C while a long search runs (engine.cli._run_interruptible).
+        options = {"nogil": True, **kwargs}
         in_package = str(getattr(func, "__module__", "")).startswith("grid.")
         if not (in_package and os.path.isfile(func.__code__.co_filename)):
             options["cache"] = False

@@ -31,27 +31,44 @@ _BLOCKED = frozenset("@OTW")
 MAP_TYPE = "map"
 
 
+MAP_TYPES = frozenset({"octile"})  # the only type MovingAI's benchmark maps use
+
+
 class MapFormatError(ValueError):
-    """A map, scenario or task file is malformed; the message starts with ``path:line:``.
+    """A map, scenario or task file is malformed: ``path:line:column: error: message``, the form
+    of the ``.sign`` diagnostics (1-based line and column).
 
     Examples
     --------
     >>> str(MapFormatError("a.map", 3, "bad header"))
-    'a.map:3: bad header'
+    'a.map:3:1: error: bad header'
+    >>> MapFormatError("a.map", 6, "unknown terrain", column=4).column
+    4
     """
 
-    def __init__(self, path: PathLike, line: int, message: str) -> None:
-        super().__init__(f"{os.fspath(path)}:{line}: {message}")
+    def __init__(self, path: PathLike, line: int, message: str, *, column: int = 1) -> None:
+        super().__init__(f"{os.fspath(path)}:{line}:{column}: error: {message}")
         self.path = os.fspath(path)
         self.line = line
+        self.column = column
+        self.message = message
 
 
 def _read_lines(path: PathLike) -> list[str]:
     try:
-        with open(path, encoding="utf-8") as handle:
-            return handle.read().splitlines()
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except IsADirectoryError:
+        raise OSError(f"{os.fspath(path)} is a directory") from None
+    try:
+        return data.decode("utf-8").splitlines()
     except UnicodeDecodeError as error:
-        raise MapFormatError(path, 1, f"not a text file ({error.reason})") from None
+        before = data[: error.start]
+        line = before.count(b"\n") + 1
+        column = len(before) - (before.rfind(b"\n") + 1) + 1
+        raise MapFormatError(
+            path, line, f"not UTF-8 text (byte 0x{data[error.start]:02x})", column=column
+        ) from None
 
 
 def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
@@ -73,6 +90,13 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
         if key == "map":
             break
         if key == "type":
+            if len(words) != 2 or words[1].lower() not in MAP_TYPES:
+                raise MapFormatError(
+                    path, number,
+                    f"unknown map type {' '.join(words[1:])!r} (expected 'type octile')" if len(words) > 1
+                    else "the type line names no type (expected 'type octile')",
+                    column=line.index(words[1], line.index(words[0]) + len(words[0])) + 1 if len(words) > 1 else 1,
+                )
             continue
         if key in ("height", "width"):
             if len(words) != 2 or not words[1].isdigit() or int(words[1]) == 0:
@@ -94,12 +118,19 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
     blocked_codes = np.frombuffer("".join(sorted(_BLOCKED)).encode("ascii"), dtype=np.uint8)
     for y, row in enumerate(rows):
         line_number = number + 1 + y
-        if len(row) != width:
-            raise MapFormatError(path, line_number, f"row {y} has {len(row)} characters, expected {width}")
         bad = set(row) - allowed
         if bad:
             col = min(row.index(ch) for ch in bad)
-            raise MapFormatError(path, line_number, f"column {col + 1}: unknown terrain character {row[col]!r}")
+            raise MapFormatError(
+                path, line_number,
+                f"unknown terrain character {row[col]!r} (known: {''.join(sorted(allowed))})",
+                column=col + 1,
+            )
+        if len(row) != width:
+            raise MapFormatError(
+                path, line_number, f"row {y} has {len(row)} characters, expected {width}",
+                column=min(len(row), width) + 1,
+            )
         blocked[y] = np.isin(np.frombuffer(row.encode("ascii"), dtype=np.uint8), blocked_codes)
     for extra, line in enumerate(lines[number + height :], start=number + height + 1):
         if line.strip():

@@ -48,6 +48,9 @@ ROLE_DEFAULTS: dict[str, str] = {
     "agent_sign": "agent",
 }
 RESERVED = "I"
+# The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
+# search state); past this many cells a plan needs gigabytes, so check refuses the world first.
+MAX_GRID_CELLS = 4096 * 4096
 
 
 class _Anything(frozenset):
@@ -99,6 +102,7 @@ class Analyzer:
         self.modules = modules
         self.diagnostics: list[Diagnostic] = []
         self.references: list[Diagnostic] = []
+        self.warnings: list[Diagnostic] = []  # reported only when the world loads
         self.common: dict[str, _Decl] = {}
         self.specific: dict[str, dict[str, _Decl]] = {}
         self.agents: list[tuple[str, ast.AgentDecl]] = []
@@ -108,6 +112,8 @@ class Analyzer:
         self._polygons: list[tuple[str, ast.PolygonG]] = []
         self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
         self._box: tuple[float, float, float, float] | None = None
+        self._resolution = math.nan  # the workspace's, once checked: grid-size dependent checks
+        self._goal_names: list[tuple[str, ast.Name]] = []
         self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
         # One kb object per distinct link, variable and parameter: they are immutable values, so
         # the world can share them (fewer objects to make, keep and free).
@@ -119,6 +125,10 @@ class Analyzer:
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
         diagnostic = Diagnostic(filename, node.line, node.column, message)
         (self.references if reference else self.diagnostics).append(diagnostic)
+
+    def warn(self, filename: str, node: ast.Node | None, message: str) -> None:
+        line, column = (node.line, node.column) if node is not None else (0, 0)
+        self.warnings.append(Diagnostic(filename, line, column, message, "warning"))
 
     def _where(self, decl: _Decl) -> str:
         return f"{decl.filename}:{decl.node.line}:{decl.node.column}"
@@ -373,7 +383,39 @@ class Analyzer:
             self.error(filename, node, "workspace needs bounds: add `bounds (x0, y0) (x1, y1)`")
         if not bounds_ok:
             return None
+        if _finite(resolution) and resolution > 0:
+            self.check_grid_size(filename, seen.get("Resolution") or seen["Bounds"], resolution)
         return kb.WorkspaceSpec(self.bounds() or (0, 0, 0, 0), resolution, radius, tuple(walls))
+
+    def grid_shape(self) -> tuple[float, float] | None:
+        """Columns and rows of the workspace grid (as :class:`grid.Workspace` counts them), as
+        floats so that absurd bounds cannot overflow; None without valid bounds or resolution."""
+        box, resolution = self._box, self._resolution
+        if box is None or not (_finite(resolution) and resolution > 0):
+            return None
+        x0, y0, x1, y1 = box
+
+        def count(extent: float) -> float:
+            cells = extent / resolution  # inf, not an exception, when it overflows
+            return float(max(1, math.ceil(cells - 1e-9))) if math.isfinite(cells) else math.inf
+
+        return count(x1 - x0), count(y1 - y0)
+
+    def check_grid_size(self, filename: str, node: ast.Node, resolution: float) -> None:
+        self._resolution = resolution
+        shape = self.grid_shape()
+        if shape is None:
+            return
+        columns, rows = shape
+        cells = columns * rows
+        if cells > MAX_GRID_CELLS:
+            size = f"{columns:.0f} x {rows:.0f}" if math.isfinite(cells) else "too many"
+            self.error(
+                filename, node,
+                f"the workspace grid would have {size} cells, more than the limit of "
+                f"{MAX_GRID_CELLS:,} (4096 x 4096): use a coarser resolution or smaller bounds",
+            )
+            self._resolution = math.nan  # no further checks against a grid that is never built
 
     def check_columns(
         self, filename: str, columns: ast.Columns, agent: str | None,
@@ -504,8 +546,18 @@ class Analyzer:
                 self.error(filename, arg, f"alpha must be in (0, 180] degrees, got {_value_text(value)}")
             elif arg.name == "delta" and not (number and float(value).is_integer() and value >= 1):
                 self.error(filename, arg, f"delta must be an integer >= 1, got {_value_text(value)}")
-            elif arg.name == "hweight" and not (number and math.isfinite(value) and value >= 0):
-                self.error(filename, arg, f"hweight must be a number >= 0, got {_value_text(value)}")
+            elif arg.name == "hweight" and not (number and _finite(value) and value >= 1):
+                self.error(filename, arg, f"hweight must be a number >= 1, got {_value_text(value)}")
+            elif arg.name == "delta":
+                shape = self.grid_shape()
+                # a section longer than the grid's diagonal never fits: LIAN would only spend
+                # time and memory on a circle of candidate cells that lie outside the grid
+                if shape is not None and math.isfinite(shape[0] * shape[1]) and value > math.hypot(*shape):
+                    self.error(
+                        filename, arg,
+                        f"delta {_value_text(value)} is longer than the workspace grid's diagonal "
+                        f"({math.hypot(*shape):.1f} cells)",
+                    )
 
     def check_meaning(self, filename: str, node: ast.MeaningDecl, agent: str) -> kb.Meaning | None:
         sig_vars = self.action_variables(filename, node.action, agent, "meaning")
@@ -531,6 +583,7 @@ class Analyzer:
                 operator = kb.Operator("path", item.planner, tuple((a.name, a.value) for a in item.args))
             elif isinstance(item, ast.SkillOp):
                 operators += 1
+                self.check_skill(filename, item, node.action.value, agent)
                 operator = kb.Operator("skill", item.name.value, tuple((a.name, a.value) for a in item.args))
             elif isinstance(item, ast.MessageOp):
                 operators += 1
@@ -613,6 +666,8 @@ class Analyzer:
                 if isinstance(feature, ast.Name):
                     if self.resolve(filename, feature, None, f"the {what} names an "):
                         names.append(feature.value)
+                        if what == "goal":
+                            self._goal_names.append((filename, feature))
                 else:
                     self.error(filename, feature, f"a {what} names signs only")
             agents = [n for n in names if n in agent_names]
@@ -684,9 +739,13 @@ class Analyzer:
                 workspace.obstacles + self.obstacles(common),
             )
             self.check_starts(starts, workspace)
+            self.check_goal_places(workspace, common)
         self.check_polygons()
         if self.diagnostics or self.references:
             return None
+        self.check_traps(common, workspace, has_goal=any(
+            isinstance(statement, ast.Goal) for _, statement in self._statements()
+        ))
         return kb.World(
             signs=tuple(common.values()),
             agents=tuple(agents),
@@ -759,6 +818,150 @@ class Analyzer:
         )
         return spec, at
 
+    def check_goal_places(self, workspace: kb.WorkspaceSpec, common: dict[str, kb.Sign]) -> None:
+        """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
+        overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
+        shapes = [
+            (o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3
+        ]
+        shapes = [(o, shape) for o, shape in shapes if shape.is_valid]  # invalid ones are reported
+        union = shapely.union_all([shape for _, shape in shapes]) if shapes else None
+        for filename, feature in dict.fromkeys(self._goal_names):
+            sign = common.get(feature.value)
+            geometry = sign.geometry() if sign is not None else None
+            if geometry is None:
+                continue
+            if isinstance(geometry, kb.Circle) and geometry.radius == 0:
+                self.warn(
+                    filename, feature,
+                    f"the goal place {_q(feature.value)} is a circle of radius 0: an agent must stop "
+                    f"exactly at its centre; give the goal area a radius",
+                )
+            if union is None:
+                continue
+            if isinstance(geometry, kb.Point) or (isinstance(geometry, kb.Circle) and geometry.radius == 0):
+                shape: shapely.Geometry = shapely.Point(geometry.x, geometry.y)
+                inside = union.contains(shape)
+            elif isinstance(geometry, kb.Circle):
+                shape = shapely.Point(geometry.x, geometry.y).buffer(geometry.radius)
+                inside = shape.within(union)
+            else:
+                shape = shapely.Polygon(geometry.vertices)
+                inside = shape.is_valid and shape.within(union)
+            if inside:
+                hit = next((o for o, s in shapes if s.intersects(shape)), None)
+                what = f"obstacle {_q(hit.name)}" if hit is not None and hit.name else "a wall"
+                self.error(filename, feature, f"the goal place {_q(feature.value)} lies inside {what}: no agent can reach it")
+
+    def check_skill(self, filename: str, op: ast.SkillOp, action: str, agent: str) -> None:
+        """A skill performs its meaning's action; one named after nothing is most likely a typo."""
+        name = op.name.value
+        if name == action or self.known(name, agent):
+            return
+        actions = [n for n, (_, node) in ((k[1], v) for k, v in self._sign_nodes.items())
+                   if any(isinstance(i, ast.SignificanceDecl) for i in node.items)]
+        close = difflib.get_close_matches(name, [action, *actions], n=1)
+        hint = f" (did you mean {_q(close[0])}?)" if close else ""
+        self.warn(
+            filename, op.name,
+            f"skill {_q(name)} names no action or sign of the world{hint}; the meaning of "
+            f"{_q(action)} runs it as {_q(action)}'s significance says",
+        )
+
+    def check_traps(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec | None, *, has_goal: bool) -> None:
+        """Warnings: things the language allows that are almost never meant (docs/signlang.md)."""
+        if not has_goal and self.modules:
+            self.warn(self.modules[0].filename, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
+        self.check_obstacle_like(common)
+        if workspace is not None:
+            self.check_removals(common, workspace)
+
+    def _is_a(self, name: str, kind: str) -> bool:
+        return name == kind or kind in self.ancestors(name)
+
+    def _isa_reaches(self, name: str, target: str) -> bool:
+        """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
+        type by its declaration, not because an obstacle's image names one)."""
+        seen, stack = set(), [name]
+        while stack:
+            current = stack.pop()
+            if current == target:
+                return True
+            if current in seen:
+                continue
+            seen.add(current)
+            found = self._sign_nodes.get((None, current))
+            if found is not None:
+                stack.extend(n.value for n in found[1].isa)
+        return False
+
+    def check_obstacle_like(self, common: dict[str, kb.Sign]) -> None:
+        """A sign whose image is an obstacle's (a polygon, or a place with one, and a type) but
+        whose hierarchy does not reach the obstacle role: no obstacle is made of it, silently."""
+        obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
+        types = self.reaching(type_sign)
+        obstacles = self.reaching(obstacle_sign)
+        for (agent, name), (filename, node) in self._sign_nodes.items():
+            if agent is not None or name in obstacles or name == obstacle_sign:
+                continue
+            for item in node.items:
+                if not isinstance(item, ast.Image):
+                    continue
+                features = [f for column in item.columns for f in column]  # "place" | type
+                kind = next((f.value for f in features if isinstance(f, ast.Name) and f.value in types
+                             and self._isa_reaches(f.value, type_sign)), None)
+                where = any(
+                    isinstance(f, ast.PolygonG)
+                    or (isinstance(f, ast.Name) and f.value in common and _own_polygon(common[f.value]))
+                    for f in features
+                )
+                if kind is None or not where:
+                    continue
+                role = (f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
+                        if obstacle_sign in self.common else
+                        f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
+                        f"role in the workspace (`obstacle_sign NAME`)")
+                self.warn(
+                    filename, node.name,
+                    f"sign {_q(name)} has an obstacle's image (a place and the type {_q(kind)}) but is "
+                    f"not an obstacle, so the workspace has no obstacle there: {role}",
+                )
+                break
+
+    def check_removals(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec) -> None:
+        """An obstacle that a removing significance (``?o, ?p => ?o, empty``) could take but can
+        never match, because the obstacle's image names no sign for the place variable."""
+        removals = []  # (action, obstacle type, place variable types)
+        for sign in common.values():
+            for significance in sign.significance:
+                removal = _removal_shape(significance)
+                if removal is not None:
+                    removals.append((sign.name, *removal))
+        if not removals:
+            return
+        nodes = {name: (filename, node) for (agent, name), (filename, node) in self._sign_nodes.items() if agent is None}
+        for obstacle in workspace.obstacles:
+            if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
+                continue
+            links = common[obstacle.name].image_links()
+            fitting = [r for r in removals if r[1] is None or self._is_a(obstacle.name, r[1])]
+            if not fitting:
+                continue
+            missing = []
+            for action, _, place_types in fitting:
+                lacking = [t for t in place_types if t is not None and not any(self._is_a(link, t) for link in links)]
+                if not lacking:
+                    break
+                missing.append((action, lacking[0]))
+            else:
+                filename, node = nodes[obstacle.name]
+                action, place_type = missing[0]
+                self.warn(
+                    filename, node.name,
+                    f"obstacle {_q(obstacle.name)} can never be removed: {_q(action)} needs its "
+                    f"{_q(place_type)}, but its image names none (write it as `{{ \"PLACE\" | TYPE }}`)",
+                )
+
     def check_polygons(self) -> None:
         """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
         shapes = _shapes([feature.vertices for _, feature in self._polygons])
@@ -797,6 +1000,26 @@ class Analyzer:
                 what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
                 where = f"({_fmt_number(xy[0])}, {_fmt_number(xy[1])})"
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
+
+
+def _removal_shape(significance: kb.Significance) -> tuple[str | None, tuple[str | None, ...]] | None:
+    """(obstacle variable type, place variable types) when the significance removes what one of
+    its variables names: a condition column with the variable that the effects drop, and an
+    effect column with the variable and constant signs only (``?o, empty``); else None.
+    Mirrors how the engine finds removals (engine.pathops), without its type filter."""
+    typed = {p.name: p.type for p in significance.parameters}
+    matrix = significance.matrix
+    for name, kind in typed.items():
+        target = kb.Variable(name)
+        after = [c for c in matrix.effects if target in c]
+        if not any(len(c) > 1 and all(isinstance(f, kb.SignLink) for f in c if f != target) for c in after):
+            continue
+        before = [c for c in matrix.conditions if target in c]
+        if not before or any(c in matrix.effects for c in before):
+            continue
+        places = tuple(typed.get(f.name) for f in before[0] if isinstance(f, kb.Variable) and f != target)
+        return kind, places
+    return None
 
 
 def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:

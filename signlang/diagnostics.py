@@ -12,18 +12,31 @@ sign x
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True, order=True)
 class Diagnostic:
-    """One problem at a 1-based line and column of a file (line 0: the file as a whole)."""
+    """One problem at a 1-based line and column of a file (line 0: the file as a whole).
+
+    ``severity`` is ``"error"`` (the world is not loaded) or ``"warning"`` (it is, but probably
+    not as meant); ``source`` is the source line, filled in for warnings, which outlive the run
+    that read the file.
+
+    Examples
+    --------
+    >>> print(Diagnostic("w.sign", 2, 1, "no goal", "warning", source="sign a").render())
+    w.sign:2:1: warning: no goal
+    sign a
+    ^
+    """
 
     filename: str
     line: int
     column: int
     message: str
     severity: str = "error"
+    source: str | None = field(default=None, compare=False, repr=False)
 
     def header(self) -> str:
         if self.line <= 0:
@@ -40,6 +53,8 @@ class Diagnostic:
         ab?d
           ^
         """
+        if source_line is None:
+            source_line = self.source
         if source_line is None or self.line <= 0:
             return self.header()
         line = source_line.rstrip("\r\n").expandtabs(1)
@@ -60,9 +75,12 @@ class SignError(Exception):
     """
 
     def __init__(
-        self, diagnostics: Iterable[Diagnostic], sources: Mapping[str, str] | None = None
+        self, diagnostics: Iterable[Diagnostic], sources: Mapping[str, str] | None = None,
+        *, total: int | None = None,
     ) -> None:
         self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
+        #: how many problems were found; more than ``len(diagnostics)`` when the list was capped
+        self.total = len(self.diagnostics) if total is None else total
         self._lines: dict[str, Sequence[str]] = {
             # Lines end at "\n" only, as for the lexer (str.splitlines also splits at \f, \x1c…).
             name: text.split("\n") for name, text in (sources or {}).items()

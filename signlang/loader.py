@@ -14,7 +14,11 @@ Point(x=1.0, y=2.0)
 
 from __future__ import annotations
 
+import dataclasses
+import errno
+import itertools
 import os
+import stat
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -23,7 +27,9 @@ from signlang import ast
 from kb.gcpause import collector_paused
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError
-from signlang.parser import parse
+from signlang.parser import MAX_SYNTAX_ERRORS, parse
+
+MAX_ERRORS = MAX_SYNTAX_ERRORS  # per file and for every kind, as the parser caps syntax errors
 
 
 def decode(data: bytes, filename: str) -> str:
@@ -47,6 +53,40 @@ def decode(data: bytes, filename: str) -> str:
         ) from None
 
 
+class _NotRegular(OSError):
+    """A device, a pipe or a socket: reading it may never end (``/dev/zero``) or block."""
+
+
+def _read_regular(path: Path) -> bytes:
+    """The bytes of a regular file; :class:`_NotRegular` for anything else, before reading.
+
+    The file is opened without blocking (a FIFO would wait for a writer) and checked on the
+    open descriptor, so a file swapped for a device between a check and the read cannot slip in.
+    """
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        status = os.fstat(descriptor)
+        if stat.S_ISDIR(status.st_mode):
+            raise IsADirectoryError(errno.EISDIR, "is a directory", str(path))
+        if not stat.S_ISREG(status.st_mode):
+            raise _NotRegular("not a regular file")
+        with os.fdopen(descriptor, "rb", closefd=False) as handle:
+            return handle.read()
+    finally:
+        os.close(descriptor)
+
+
+def normalize_newlines(text: str) -> str:
+    r"""CR LF and a lone CR (old Mac files) end lines as LF does; lines and columns stay the same.
+
+    Examples
+    --------
+    >>> normalize_newlines("a\rb\r\nc")
+    'a\nb\nc'
+    """
+    return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
+
+
 class _Reader:
     """Collects the modules of a run, depth first through includes."""
 
@@ -67,12 +107,15 @@ class _Reader:
         if resolved in self.seen:
             return
         try:
-            data = path.read_bytes()
+            data = _read_regular(path)
         except FileNotFoundError:
             self._missing(display, at, "no such file")
             return
         except IsADirectoryError:
             self._missing(display, at, "is a directory")
+            return
+        except _NotRegular as error:
+            self._missing(display, at, str(error))
             return
         except OSError as error:
             self._missing(display, at, error.strerror or str(error))
@@ -92,6 +135,7 @@ class _Reader:
             self.other.append(Diagnostic(at.filename, at.line, at.column, f"cannot include {display!r}: {why}"))
 
     def read_text(self, text: str, display: str, base: Path, stack: tuple[Path, ...]) -> None:
+        text = normalize_newlines(text)
         self.sources[display] = text
         try:
             module = parse(text, display, layout=False)  # comments matter to fmt only
@@ -117,7 +161,7 @@ class _Reader:
             self.modules.append(ast.Module(tuple(statements), filename=module.filename))
 
 
-def _finish(reader: _Reader) -> kb.World:
+def _finish(reader: _Reader, warnings: list[Diagnostic] | None) -> kb.World:
     analyzer = Analyzer(reader.modules)
     world = analyzer.run()
     diagnostics = reader.syntax + reader.other + analyzer.diagnostics
@@ -126,12 +170,38 @@ def _finish(reader: _Reader) -> kb.World:
     if diagnostics or world is None:
         order = {name: index for index, name in enumerate(reader.sources)}
         diagnostics = sorted(set(diagnostics), key=lambda d: (order.get(d.filename, -1), d.line, d.column, d.message))
-        raise SignError(diagnostics, reader.sources)
+        raise SignError(_capped(diagnostics), reader.sources, total=len(diagnostics))
+    if warnings is not None:
+        lines = {name: text.split("\n") for name, text in reader.sources.items()}
+        for warning in sorted(analyzer.warnings):
+            rows = lines.get(warning.filename, [])
+            source = rows[warning.line - 1] if 1 <= warning.line <= len(rows) else None
+            warnings.append(dataclasses.replace(warning, source=source))
     return world
 
 
-def load(paths: Sequence[str | os.PathLike[str]]) -> kb.World:
+def _capped(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
+    """At most :data:`MAX_ERRORS` diagnostics per file, whatever their kind, then one line that
+    says how many more there are (a file with 20,000 undefined names shows 50 of them)."""
+    shown: list[Diagnostic] = []
+    for filename, group in itertools.groupby(diagnostics, key=lambda d: d.filename):
+        items = list(group)
+        shown.extend(items[:MAX_ERRORS])
+        if len(items) > MAX_ERRORS:
+            first = items[MAX_ERRORS]
+            more = len(items) - MAX_ERRORS
+            shown.append(Diagnostic(
+                filename, first.line, first.column,
+                f"too many errors; stopped after {MAX_ERRORS} ({more:,} more not shown)",
+            ))
+    return shown
+
+
+def load(paths: Sequence[str | os.PathLike[str]], *, warnings: list[Diagnostic] | None = None) -> kb.World:
     """Load one world from one or more ``.sign`` files (and the files they include).
+
+    ``warnings``, when given, receives the warnings of a successful load (things that are
+    allowed but rarely meant, see docs/signlang.md, *Warnings*), with their source lines.
 
     Raises
     ------
@@ -150,13 +220,14 @@ def load(paths: Sequence[str | os.PathLike[str]]) -> kb.World:
         reader = _Reader()
         for path in paths:
             reader.read_path(Path(path), str(path), (), None)
-        world = _finish(reader)
+        world = _finish(reader, warnings)
         del reader  # see load_text
     return world
 
 
-def load_text(text: str, filename: str = "<string>") -> kb.World:
-    """Load one world from ``.sign`` text; includes are relative to ``filename``'s folder.
+def load_text(text: str, filename: str = "<string>", *, warnings: list[Diagnostic] | None = None) -> kb.World:
+    """Load one world from ``.sign`` text; includes are relative to ``filename``'s folder;
+    ``warnings`` as for :func:`load`.
 
     Examples
     --------
@@ -168,11 +239,11 @@ def load_text(text: str, filename: str = "<string>") -> kb.World:
         base = Path(filename).parent if filename != "<string>" else Path.cwd()
         stack = (Path(filename).resolve(),) if filename != "<string>" else ()
         reader.read_text(text, filename, base, stack)
-        world = _finish(reader)
+        world = _finish(reader, warnings)
         # The syntax trees go while the collector still sleeps: its first pass after waking
         # scans every object made in the block, and they would only be freed after it.
         del reader
     return world
 
 
-__all__ = ["decode", "load", "load_text"]
+__all__ = ["decode", "load", "load_text", "normalize_newlines"]

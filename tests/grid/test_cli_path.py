@@ -109,7 +109,7 @@ def test_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "bad.map"
     bad.write_text("type octile\nheight 2\nwidth 2\nmap\n..\n.?\n")
     code, _, err = run(["path", str(bad), "--start", "0,0", "--goal", "1,1"], capsys)
-    assert code == 1 and f"{bad}:6: column 2: unknown terrain" in err
+    assert code == 1 and f"{bad}:6:2: error: unknown terrain" in err
     other = tmp_path / "grid.txt"
     other.write_text("..")
     code, _, err = run(["path", str(other), "--start", "0,0", "--goal", "1,1"], capsys)

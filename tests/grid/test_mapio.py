@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +56,7 @@ def test_parse_orientation_and_terrain() -> None:
 def test_errors_carry_path_and_line(text: str, line: int, fragment: str) -> None:
     with pytest.raises(MapFormatError, match=fragment) as info:
         parse_map(text, "bad.map")
-    assert str(info.value).startswith(f"bad.map:{line}: ")
+    assert re.match(rf"bad\.map:{line}:\d+: error: ", str(info.value))
     assert info.value.line == line
 
 
@@ -104,7 +105,7 @@ def test_scen_round_trip(tmp_path: Path) -> None:
     assert [(e.bucket, e.start, e.goal) for e in back] == [(0, (0, 1), (7, 8)), (3, (2, 2), (3, 3))]
     assert back[0].optimal == pytest.approx(9.899)
     path.write_text("version 1\n0\ta.map\t8\t9\t0\t1\t7\n")
-    with pytest.raises(MapFormatError, match=r"a\.scen:2: expected 9 fields"):
+    with pytest.raises(MapFormatError, match=r"a\.scen:2:1: error: expected 9 fields"):
         read_scen(path)
 
 
@@ -158,4 +159,4 @@ def test_lian_xml_errors(tmp_path: Path, old: str, new: str, line: int, fragment
     path.write_text(LIAN.replace(old, new))
     with pytest.raises(MapFormatError, match=fragment) as info:
         read_lian_xml(path)
-    assert str(info.value).startswith(f"{path}:{line}: ")
+    assert str(info.value).startswith(f"{path}:{line}:1: error: ")

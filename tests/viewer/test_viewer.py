@@ -111,7 +111,7 @@ def test_root_shows_one_subtree(trace: Trace) -> None:
     assert "PMA" not in text
 
 
-@pytest.mark.parametrize("kwargs", [{"depth": 0}, {"root": 999}, {"root": -1}])
+@pytest.mark.parametrize("kwargs", [{"depth": -1}, {"root": 999}, {"root": -1}])
 def test_bad_arguments_are_refused(trace: Trace, kwargs: dict) -> None:
     with pytest.raises(ValueError):
         TraceTree(trace, **kwargs)

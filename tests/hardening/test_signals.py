@@ -1,0 +1,76 @@
+"""Ctrl-C: the command line exits 130 with one line; the shell says ``interrupted`` and keeps
+its world. SIGINT is sent to a real process in the middle of a long plan or path search."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grid.mapio import write_map
+
+STARTED = 4.0  # seconds: the child has set up its Ctrl-C handling and is working
+ANSWERED = 30.0  # seconds to wait for the exit; a search left to finish takes minutes
+
+
+@pytest.fixture(scope="module")
+def maze(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 1500 x 1500 serpentine whose LIAN search with a 20 degree limit runs for minutes."""
+    blocked = np.zeros((1500, 1500), dtype=bool)
+    for row in range(50, 1450, 100):
+        blocked[row, :-20] = True
+        blocked[row + 50, 20:] = True
+    path = tmp_path_factory.mktemp("maze") / "maze.map"
+    write_map(path, blocked)
+    return path
+
+
+@pytest.fixture(scope="module")
+def large_world(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from engine.generate import TaskSpec, generate_task
+
+    path = tmp_path_factory.mktemp("world") / "large.sign"
+    path.write_text(generate_task(TaskSpec(agents=20, obstacles=50, types=2, size=(256, 256), seed=0)))
+    return path
+
+
+def _interrupt(process: subprocess.Popen[str], stdin: str | None = None) -> tuple[int, str, str]:
+    time.sleep(STARTED)
+    assert process.poll() is None, "the command ended before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    try:
+        out, err = process.communicate(stdin, timeout=ANSWERED)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        pytest.fail("the interrupt was not answered")
+    return process.returncode, out, err
+
+
+def test_path_search_in_a_compiled_kernel(maze: Path, spawn) -> None:
+    process = spawn(["path", str(maze), "--start", "0,0", "--goal", "1499,1499", "--algo", "lian",
+                     "--alpha", "20", "--delta", "3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    code, out, err = _interrupt(process)
+    assert (code, out, err) == (130, "", "signworld path: interrupted\n")
+
+
+def test_plan(large_world: Path, spawn) -> None:
+    process = spawn(["plan", str(large_world)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    code, out, err = _interrupt(process)
+    assert (code, out, err) == (130, "", "signworld plan: interrupted\n")
+
+
+def test_shell_keeps_its_world(large_world: Path, spawn) -> None:
+    process = spawn(["repl", "--script"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert process.stdin is not None
+    process.stdin.write(f"load {large_world}\nrun\n")
+    process.stdin.flush()
+    code, out, err = _interrupt(process, "agents\nquit\n")
+    assert "Traceback" not in err and "internal error" not in err, err
+    assert err.count("interrupted") == 1
+    assert "loaded" in out and "A20" in out.split("loaded", 1)[1]  # `agents` still sees the world
+    assert code == 0
