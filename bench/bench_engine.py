@@ -8,8 +8,9 @@ interpreter start included).
 Targets (issue 4): case study end to end < 2 s; 5 agents / 10 obstacles on 100x100 < 1 s median;
 20 agents / 50 obstacles on 256x256 < 10 s.
 
-Each generated task runs in a fresh process with a time budget (``--timeout``), so one slow task
-cannot stall the run; a task over budget is reported as such.
+The curve is the sweep ``bench/specs/engine_curve.toml``, run by ``signworld batch`` (serial: each
+task in its own process forked from a warm one, with a time budget, ``--timeout``), so one slow
+task cannot stall the run; a task over budget is reported as such.
 
 Usage::
 
@@ -20,50 +21,44 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import multiprocessing
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from engine.batch import run_batch
+from engine.batch_spec import Spec, generated_id, load_spec
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "relocation.sign"
+CURVE = ROOT / "bench" / "specs" / "engine_curve.toml"
 
-# (agents, obstacles, size)
-CURVE = ((2, 5, 60), (5, 10, 100), (10, 30, 160), (20, 50, 256), (50, 100, 256))
+# (agents, obstacles, size): seconds
 TARGETS = {(5, 10, 100): 1.0, (20, 50, 256): 10.0}
 
 
-def _measure(agents: int, obstacles: int, size: int, seed: int, repeat: int) -> dict[str, Any]:
-    sys.path.insert(0, str(ROOT))
-    import signlang
-    from engine.coalition import plan_coalition
-    from engine.generate import TaskSpec, generate_task
-
-    plan_coalition(signlang.load([EXAMPLE]))  # compiled kernels and imports warm
-    world = signlang.load_text(generate_task(TaskSpec(agents, obstacles, 2, (size, size), seed)), "bench.sign")
-    times = []
-    result = None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = plan_coalition(world)
-        times.append(time.perf_counter() - start)
-    assert result is not None
-    return {"median": statistics.median(times), "success": result.success, "reason": result.reason,
-            "messages": len(result.messages), **result.stats}
+def _curve(quick: bool, seed: int, timeout: float) -> Spec:
+    spec = load_spec(str(CURVE))
+    tasks = []
+    for task in spec.tasks[:3] if quick else spec.tasks:
+        assert task.generate is not None
+        generate = replace(task.generate, seed=seed)
+        tasks.append(replace(task, id=generated_id(generate), generate=generate))
+    return replace(spec, tasks=tuple(tasks), limits=replace(spec.limits, time=timeout))
 
 
-def _in_process(args: tuple[int, int, int, int, int], timeout: float) -> dict[str, Any] | None:
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(1) as pool:
-        job = pool.apply_async(_measure, args)
-        try:
-            return job.get(timeout=timeout)
-        except multiprocessing.TimeoutError:
-            pool.terminate()
-            return None
+def _rows(spec: Spec, repeat: int) -> list[list[dict[str, Any]]]:
+    """Each task's rows: every task once, then the small ones (agents x obstacles <= 100) again."""
+    rounds = []
+    for index in range(repeat):
+        tasks = tuple(t for t in spec.tasks if index == 0 or t.generate.agents * t.generate.obstacles <= 100)
+        with tempfile.TemporaryDirectory(prefix="bench_engine_") as folder:
+            rounds.append(run_batch(replace(spec, tasks=tasks), Path(folder) / "out", executor="serial").rows)
+    return [[row for rows in rounds for row in rows if row["task"] == task.id] for task in spec.tasks]
 
 
 def _case_study(repeat: int) -> list[float]:
@@ -86,22 +81,24 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1, help="generator seed, default 1")
     args = parser.parse_args()
 
-    curve = CURVE[:3] if args.quick else CURVE
+    spec = _curve(args.quick, args.seed, args.timeout)
     print(f"{'agents':>6} {'obst':>5} {'size':>5} {'median s':>9} {'path calls':>10} {'cache hits':>10} "
           f"{'PMA runs':>8} {'expanded':>9} {'msgs':>5}  result")
-    for agents, obstacles, size in curve:
-        repeat = args.repeat if agents * obstacles <= 100 else 1
-        row = _in_process((agents, obstacles, size, args.seed, repeat), args.timeout)
-        head = f"{agents:>6} {obstacles:>5} {size:>5}"
-        if row is None:
-            print(f"{head} {'> ' + format(args.timeout, 'g'):>9}  over the time budget")
+    for task, rows in zip(spec.tasks, _rows(spec, args.repeat)):
+        generate = task.generate
+        assert generate is not None
+        head = f"{generate.agents:>6} {generate.obstacles:>5} {generate.size[0]:>5}"
+        if rows[0]["time_planning"] is None:  # over the time budget, or worse
+            print(f"{head}  {rows[0]['outcome']}: {rows[0]['reason']}")
             continue
-        target = TARGETS.get((agents, obstacles, size))
-        verdict = "ok" if row["success"] else "FAILED: " + row["reason"][:100]
+        median = statistics.median(row["time_planning"] for row in rows)
+        row, stats = rows[0], rows[0].get("stats", {})
+        target = TARGETS.get((generate.agents, generate.obstacles, generate.size[0]))
+        verdict = "ok" if row["outcome"] == "solved" else "FAILED: " + (row["reason"] or "")[:100]
         if target is not None:
-            verdict += f"  (target < {target:g} s: ratio {row['median'] / target:.1f})"
-        print(f"{head} {row['median']:>9.2f} {row['path_calls']:>10} {row['path_cache_hits']:>10} "
-              f"{row['pma_calls']:>8} {row['pma_expansions']:>9} {row['messages']:>5}  {verdict}", flush=True)
+            verdict += f"  (target < {target:g} s: ratio {median / target:.1f})"
+        print(f"{head} {median:>9.2f} {stats['path_calls']:>10} {stats['path_cache_hits']:>10} "
+              f"{stats['pma_calls']:>8} {row['expansions']:>9} {row['messages']:>5}  {verdict}", flush=True)
 
     times = _case_study(args.repeat)
     median = statistics.median(times)
