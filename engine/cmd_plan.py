@@ -77,11 +77,7 @@ def _write(option: str, path: str, text: str) -> None:
 def run(args: argparse.Namespace) -> int:
     """Plan, simulate and report (see the module documentation for the exit codes)."""
     _check_arguments(args)
-    from rich.console import Console
-
     import signlang
-    from engine.coalition import plan_coalition
-
     from engine.symbolic import with_parameters
 
     try:
@@ -90,7 +86,10 @@ def run(args: argparse.Namespace) -> int:
 
             world = load_pddl(args.files[0], args.files[1])
         else:
-            world = signlang.load(args.files)
+            warnings: list[signlang.Diagnostic] = []
+            world = signlang.load(args.files, warnings=warnings)
+            for warning in warnings:  # see docs/signlang.md, Warnings
+                print(warning.render(), file=sys.stderr)
     except signlang.SignError as error:
         print(error.render(), file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -102,6 +101,11 @@ def run(args: argparse.Namespace) -> int:
     if world.workspace is None:
         print(f"{args.files[0]}: error: the world declares no workspace, nothing to plan in", file=sys.stderr)
         return EXIT_BAD_INPUT
+    # imported only now: a symbolic world (a PDDL task) needs neither, and they take a while
+    from rich.console import Console
+
+    from engine.coalition import plan_coalition
+
     try:
         result = plan_coalition(world)
     except ValueError as error:

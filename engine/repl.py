@@ -352,8 +352,8 @@ class Repl:
         self.console.print(table)
 
     def cmd_load(self, rest: str) -> None:
+        from signlang.diagnostics import Diagnostic, SignError
         from signlang.loader import load
-        from signlang.diagnostics import SignError
 
         try:
             paths = shlex.split(rest)
@@ -361,14 +361,17 @@ class Repl:
             raise CommandError(f"load: {error}") from None
         if not paths:
             raise CommandError("load needs a file: load FILE...")
+        warnings: list[Diagnostic] = []
         try:
-            world = load(paths)
+            world = load(paths, warnings=warnings)
         except SignError as error:
             self.errors.print(error.render(), markup=False, highlight=False, soft_wrap=True)
             kept = f"kept the world of {', '.join(self.paths)}" if self.world else "no world loaded"
             raise CommandError(f"{', '.join(paths)} not loaded ({kept})") from None
         except OSError as error:
             raise CommandError(f"{error.filename or paths[0]}: {error.strerror or error}") from None
+        for warning in warnings:
+            self.errors.print(warning.render(), markup=False, highlight=False, soft_wrap=True)
         self.world = world
         self.paths = tuple(paths)
         self.result = None

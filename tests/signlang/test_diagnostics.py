@@ -229,3 +229,82 @@ def test_form_feed_and_unicode_separators_do_not_shift_source_lines() -> None:
     with pytest.raises(SignError) as caught:
         load_text('sign "a\u2028b"\f\nsign c : nowhere', "w.sign")
     assert caught.value.render().splitlines()[1] == "sign c : nowhere"
+
+
+# ---- warnings: what the language allows but is almost never meant (issue 9) ----------------
+
+TRAPS = BASE + """sign empty
+sign destroy { significance (?a: agent, ?o: obstacle, ?p: place) { ?a, ?p | ?o, ?p => ?a, ?p | ?o, empty } }
+sign "place D" : place { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) } }
+sign "place G" : place { image { circle(15, 15, 2) } }
+"""
+TRAP_AGENT = ('agent A1 : agent { at "place X1" meaning move { path theta } '
+              "meaning destroy (?o: obstacle) where ?o : ot1 { skill destroy } }\n")
+GOAL = 'goal { A1, "place G" }\n'
+
+
+def _warnings(text: str) -> list[Diagnostic]:
+    found: list[Diagnostic] = []
+    load_text(text, "w.sign", warnings=found)
+    return found
+
+
+def test_a_sound_world_has_no_warning() -> None:
+    assert _warnings(TRAPS + 'sign "door" : obstacle { image { "place D" | ot1 } }\n' + TRAP_AGENT + GOAL) == []
+
+
+@pytest.mark.parametrize(
+    ("extra", "line", "column", "message"),
+    [
+        ('sign "door" { image { "place D" | ot1 } }\n', 15, 6,
+         'sign "door" has an obstacle\'s image (a place and the type "ot1") but is not an obstacle'),
+        ('sign "door" : obstacle { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) | ot1 } }\n', 15, 6,
+         'obstacle "door" can never be removed: "destroy" needs its "place", but its image names none'),
+    ],
+    ids=["obstacle image, no obstacle role", "destroy can never apply"],
+)
+def test_sign_traps(extra: str, line: int, column: int, message: str) -> None:
+    (warning,) = _warnings(TRAPS + extra + TRAP_AGENT + GOAL)
+    assert (warning.severity, warning.line, warning.column) == ("warning", line, column)
+    assert warning.message.startswith(message)
+    assert warning.render().startswith(f"w.sign:{line}:{column}: warning: ")
+    assert warning.source is not None  # rendered with its source line after the load
+
+
+def test_unknown_skill_name() -> None:
+    agent = TRAP_AGENT.replace("skill destroy", "skill destory")
+    (warning,) = _warnings(TRAPS + agent + GOAL)
+    assert (warning.line, warning.column) == (15, 116)
+    assert warning.message.startswith('skill "destory" names no action or sign of the world (did you mean "destroy"?)')
+
+
+def test_goal_circle_of_radius_zero() -> None:
+    (warning,) = _warnings(TRAPS.replace("circle(15, 15, 2)", "circle(15, 15, 0)") + TRAP_AGENT + GOAL)
+    assert (warning.line, warning.column) == (16, 12)
+    assert "is a circle of radius 0" in warning.message
+
+
+def test_world_without_a_goal() -> None:
+    (warning,) = _warnings(TRAPS + TRAP_AGENT)
+    assert (warning.line, warning.message) == (0, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
+    assert warning.render() == "w.sign: warning: the world has no goal: there is nothing to plan (add `goal { ... }`)"
+
+
+def test_warnings_do_not_stop_the_load_and_errors_come_alone() -> None:
+    world = load_text(TRAPS + TRAP_AGENT)  # no list given: warnings are simply not collected
+    assert world.agent_names == ("A1",)
+    found: list[Diagnostic] = []
+    with pytest.raises(SignError):
+        load_text(TRAPS + TRAP_AGENT + "sign x : nowhere\n", "w.sign", warnings=found)
+    assert found == []
+
+
+def test_check_prints_warnings_and_exits_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from engine.cli import main
+
+    path = tmp_path / "w.sign"
+    path.write_text(TRAPS + TRAP_AGENT)
+    assert main(["check", str(path)]) == 0
+    out, err = capsys.readouterr()
+    assert out == f"{path}: 15 signs, 1 agent, 0 obstacles\n"
+    assert err == f"{path}: warning: the world has no goal: there is nothing to plan (add `goal {{ ... }}`)\nsignworld check: 1 warning\n"
