@@ -21,13 +21,15 @@ at most once). A step starts once its agent's previous step and everything it de
 on (the message it waits for, the destroy it needs) have ended. Skills, messages and waits keep
 their durations. A move is planned against the timed paths of the moves planned before it and the
 places where every robot stands (its start until it first moves, its last pose after its last
-planned step): first along its own path, waiting at vertices where needed (the path keeps its
-shape and turn limits); when that cannot be made safe, or when the move now ends at a goal spot,
-along a Theta* path to the spot, retimed the same way. When that path cannot be made safe, or only
-by waiting, an any-angle SIPP search on the grid of the obstacles standing then looks for a way
-that arrives at least :data:`IMPROVE` seconds sooner: it may step aside (into a niche) to let
-another robot pass, or go round. Grid paths join cell centres with line of sight; unlike the
-retimed paths they do not keep the robot's turn limit.
+planned step). Its geometric path is, in this order: its own path (it keeps its shape and turn
+limits); with a goal spot, the path its own planner finds to the spot (Theta* when that fails);
+a Theta* path round the robots that stand still for now. The first that can be timed safely is
+taken: the robot follows it vertex to vertex (every cell centre the path passes exactly through
+is a vertex), waits at vertices as long as needed, and may step aside into a free cell next to a
+vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When none can, an any-angle
+SIPP search on the grid of the obstacles standing then (:func:`grid.sipp.sipp_grid`) plans the
+move. Grid paths and side steps join cell centres with line of sight; they do not keep the
+robot's turn limit (a side step turns in place).
 Every robot's last pose is safe forever with respect to the robots planned before it, and every
 robot planned later avoids it, so the result is conflict-free by construction; the simulator checks
 it independently.
@@ -48,18 +50,21 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
 import networkx as nx
+import numpy as np
 
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, simulate
 from engine.worldgrid import workspace_of
 from grid.plan import plan_path
+from grid.los import line_of_sight
 from grid.raster import Grid, rasterize
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
+from grid.theta import theta_star
 from grid.workspace import Workspace
 from kb import Circle, World
 
@@ -68,8 +73,6 @@ Pose = tuple[float, float]
 # which allows touching discs, never fails on rounding
 MARGIN = 1e-3
 MAX_EXPANSIONS = 20000
-# seconds a path on the grid must save over waiting along the move's own path to be taken instead
-IMPROVE = 1.0
 
 
 class ScheduleError(ValueError):
@@ -328,47 +331,114 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
 
 def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
                goal: Pose | None, ready: float, max_expansions: int) -> tuple[tuple[Pose, float], ...]:
-    """Timed points of the move: its own path retimed, a Theta* path to its goal spot retimed, or
-    an any-angle SIPP path on the grid, whichever is found first."""
+    """Timed points of the move: the first geometric path that can be timed safely (its own path,
+    or with a goal spot its own planner's path to it, then a Theta* path around the robots that
+    stand still), possibly bettered by a nearby grid path that waits less; else an any-angle SIPP
+    path on the grid."""
     speed = agent_speed(world, step.agent)
     reservations = timeline.reservations
     start = step.path[0]
     target = goal if goal is not None else step.path[-1]
     depart = _first_safe(reservations, step.agent, start, ready)
+    if depart is None:
+        raise ScheduleError(f"{step.agent} ({step.id}) can never leave ({start[0]:.2f}, {start[1]:.2f}) after "
+                            f"{ready:.3f} s", (step.agent, _nearest(world, timeline, step.agent, start)))
     tried: list[TimedPath] = []
-    if depart is not None:
-        if goal is None or math.dist(goal, step.path[-1]) < 1e-9:
-            tried.append(retime(reservations, step.agent, _distinct(step.path), depart, speed, max_expansions))
-        else:
-            # to the spot with the step's own planner (its turn limit), else with Theta*
-            for options in (_planner_options(step.operator), {"algorithm": "theta"}):
-                static = plan_path(grid, start, goal, **options)
-                if static.found and static.points and math.dist(static.points[-1], goal) < 1e-6:
-                    tried.append(retime(reservations, step.agent, _distinct((start, *static.points[1:])), depart,
-                                        speed, max_expansions))
-                    break
-        if tried and tried[-1].found:
-            timed = tried[-1].points
-            # it had to wait: a way around (a niche, a wider passage) may arrive a second sooner
-            alone = sum(math.dist(p, q) for (p, _), (q, _) in zip(timed, timed[1:])) / speed
-            if timed[-1][1] - depart - alone <= IMPROVE:
-                return timed
-            better = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of,
-                               workspace.cell_of(*start), workspace.cell_of(*target), depart, speed, max_expansions,
-                               bound=timed[-1][1] - IMPROVE)
-            return better.points if better.found else timed
-        found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
-                          workspace.cell_of(*target), depart, speed, max_expansions)
-        if found.found:
-            return found.points
-        tried.append(found)
+    for path in _geometric_paths(workspace, grid, timeline, step, goal, target):
+        nodes = _through_centres(workspace, path)
+        tried.append(retime(reservations, step.agent, nodes, depart, speed, max_expansions,
+                            sides=_sides(workspace, grid, nodes)))
+        if tried[-1].found:
+            return tried[-1].points
+    found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
+                      workspace.cell_of(*target), depart, speed, max_expansions)
+    if found.found:
+        return found.points
+    tried.append(found)
     blocker = next((t.blocker for t in reversed(tried) if t.blocker is not None), None)
     if blocker is None:
-        blocker = min((name for name in world.agent_names if name != step.agent),
-                      key=lambda n: math.dist(timeline.pose[n], start), default=None)
-    reason = tried[-1].reason if tried else f"its start is never safe after {ready:.3f} s"
+        blocker = _nearest(world, timeline, step.agent, start)
     raise ScheduleError(f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
-                        f"meeting {blocker}: {reason}", (step.agent, blocker))
+                        f"meeting {blocker}: {found.reason}", (step.agent, blocker))
+
+
+def _through_centres(workspace: Workspace, path: tuple[Pose, ...]) -> tuple[Pose, ...]:
+    """``path`` with the cell centres its segments pass exactly through added as vertices (every cell
+    of a straight or diagonal segment), so that the robot may wait there."""
+    res = workspace.resolution
+    out = [path[0]]
+    for a, b in zip(path, path[1:]):
+        dx, dy = round((b[0] - a[0]) / res), round((b[1] - a[1]) / res)
+        steps = math.gcd(abs(dx), abs(dy))
+        out.extend((a[0] + (b[0] - a[0]) * k / steps, a[1] + (b[1] - a[1]) * k / steps) for k in range(1, steps))
+        out.append(b)
+    return tuple(out)
+
+
+def _sides(workspace: Workspace, grid: Grid, path: tuple[Pose, ...]) -> list[list[Pose]]:
+    """For each vertex of ``path``, the free neighbouring cell centres off the path that it sees:
+    where the robot may step aside."""
+    on_path = {workspace.cell_of(*p) for p in path}
+    blocked = grid.blocked
+    height, width = blocked.shape
+    out = []
+    for point in path:
+        x, y = workspace.cell_of(*point)
+        here = []
+        for dx, dy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
+            cell = (x + dx, y + dy)
+            if 0 <= cell[0] < width and 0 <= cell[1] < height and cell not in on_path and \
+                    not blocked[cell[1], cell[0]] and line_of_sight(blocked, (x, y), cell):
+                here.append(workspace.center_of(cell))
+        out.append(here)
+    return out
+
+
+def _nearest(world: World, timeline: _Timeline, agent: str, point: Pose) -> str | None:
+    return min((n for n in world.agent_names if n != agent), key=lambda n: math.dist(timeline.pose[n], point),
+               default=None)
+
+
+def _geometric_paths(workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, goal: Pose | None,
+                     target: Pose) -> Iterator[tuple[Pose, ...]]:
+    """Candidate paths of the move, best first, each computed only when the previous ones could
+    not be timed safely."""
+    start = step.path[0]
+    if goal is None or math.dist(goal, step.path[-1]) < 1e-9:
+        yield _distinct(step.path)
+    else:
+        # to the spot with the step's own planner (its turn limit), else with Theta*
+        for options in (_planner_options(step.operator), {"algorithm": "theta"}):
+            static = plan_path(grid, start, goal, **options)
+            if static.found and static.points and math.dist(static.points[-1], goal) < 1e-6:
+                yield _distinct((start, *static.points[1:]))
+                break
+    # round the robots that stand still for now: the cells whose square comes too close to one,
+    # except next to the target (a goal spot may be next to another robot's)
+    blocked = np.array(grid.blocked)
+    goal_cell = workspace.cell_of(*target)
+    res = workspace.resolution
+    reach = timeline.reservations.clearance / res
+    span = math.ceil(reach) + 1
+    for name, pose in timeline.pose.items():
+        if name == step.agent:
+            continue
+        cx, cy = workspace.cell_of(*pose)
+        for y in range(max(0, cy - span), min(blocked.shape[0], cy + span + 1)):
+            for x in range(max(0, cx - span), min(blocked.shape[1], cx + span + 1)):
+                if max(abs(x - goal_cell[0]), abs(y - goal_cell[1])) <= 1:
+                    continue
+                centre = workspace.center_of((x, y))
+                dx = max(abs(pose[0] - centre[0]) / res - 0.5, 0.0)
+                dy = max(abs(pose[1] - centre[1]) / res - 0.5, 0.0)
+                if math.hypot(dx, dy) < reach:
+                    blocked[y, x] = True
+    start_cell = workspace.cell_of(*start)
+    if blocked[start_cell[1], start_cell[0]]:
+        return
+    found = theta_star(blocked, start_cell, goal_cell)
+    if found.found:
+        yield _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
 
 
 _OPERATOR = re.compile(r"path (\w+)(?:\((.*)\))?$")
@@ -408,4 +478,4 @@ def _first_safe(reservations: Reservations, agent: str, point: Pose, ready: floa
     return None
 
 
-__all__ = ["IMPROVE", "MARGIN", "MAX_EXPANSIONS", "ScheduleError", "goal_spots", "schedule"]
+__all__ = ["MARGIN", "MAX_EXPANSIONS", "ScheduleError", "goal_spots", "schedule"]

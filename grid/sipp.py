@@ -15,7 +15,7 @@ Two searches share the machinery:
   to wait at its vertices: the path keeps its shape (and its turn limits);
 * :func:`sipp_grid`: a search on the 8-connected grid of free cells, any-angle as AA-SIPP: a successor
   is reached straight from the current state's parent when the segment has line of sight
-  (:func:`grid.los.line_of_sight`) and is safe, else from the current state.
+  (:func:`grid.los.line_of_sight`, its exact kernel) and is safe, else from the current state.
 
 Both end at a point whose last safe interval is unbounded (the robot stays there afterwards) and
 return the timed points, a repeated point being a wait. Times are in seconds, points in world units.
@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grid.los import line_of_sight
+from grid.los import los_kernel
 
 Pose = tuple[float, float]
 Piece = tuple[float, float, Pose, Pose]  # t0, t1, from, to (from == to: standing; t1 may be inf)
@@ -83,6 +83,10 @@ def _close_window(px: float, py: float, vx: float, vy: float, c2: float, lo: flo
     return (s0, s1) if s1 - s0 > _TOL else None
 
 
+# a reserved piece as kept in the buckets: owner, t0, t1, start x, y, velocity x, y, serial
+_Entry = tuple[Hashable, float, float, float, float, float, float, int]
+
+
 @dataclass
 class Reservations:
     """The timed pieces of the robots already planned, bucketed in space.
@@ -95,14 +99,15 @@ class Reservations:
     clearance: float
     bucket: float = 4.0
     _pieces: dict[Hashable, list[Piece]] = field(default_factory=dict)
-    _buckets: dict[tuple[int, int], list[tuple[Hashable, Piece]]] = field(default_factory=dict)
+    _buckets: dict[tuple[int, int], list[_Entry]] = field(default_factory=dict)
+    _serial: int = 0
 
-    def _keys(self, piece: Piece) -> Iterable[tuple[int, int]]:
+    def _keys(self, piece: Piece) -> list[tuple[int, int]]:
         _, _, a, b = piece
         c, s = self.clearance, self.bucket
         x0, x1 = math.floor((min(a[0], b[0]) - c) / s), math.floor((max(a[0], b[0]) + c) / s)
         y0, y1 = math.floor((min(a[1], b[1]) - c) / s), math.floor((max(a[1], b[1]) + c) / s)
-        return ((x, y) for x in range(x0, x1 + 1) for y in range(y0, y1 + 1))
+        return [(x, y) for x in range(x0, x1 + 1) for y in range(y0, y1 + 1)]
 
     def set(self, owner: Hashable, pieces: Iterable[Piece]) -> None:
         """Replace ``owner``'s pieces."""
@@ -115,28 +120,29 @@ class Reservations:
         kept = [q for p in pieces for q in _split(p, _SPLIT)]
         self._pieces[owner] = kept
         for piece in kept:
+            t0, t1, a, b = piece
+            if math.isfinite(t1) and t1 > t0:
+                vx, vy = (b[0] - a[0]) / (t1 - t0), (b[1] - a[1]) / (t1 - t0)
+            else:
+                vx = vy = 0.0
+            self._serial += 1
+            entry = (owner, t0, t1, a[0], a[1], vx, vy, self._serial)
             for key in self._keys(piece):
-                self._buckets.setdefault(key, []).append((owner, piece))
+                self._buckets.setdefault(key, []).append(entry)
 
     def pieces(self, owner: Hashable) -> list[Piece]:
         return list(self._pieces.get(owner, ()))
-
-    def _near(self, x: float, y: float) -> list[tuple[Hashable, Piece]]:
-        return self._buckets.get((math.floor(x / self.bucket), math.floor(y / self.bucket)), [])
 
     def unsafe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
         """Merged time intervals in which another owner's centre is closer than ``clearance`` to ``point``."""
         x, y = point
         c2 = self.clearance * self.clearance
         spans = []
-        for who, (t0, t1, a, b) in self._near(x, y):
+        entries = self._buckets.get((math.floor(x / self.bucket), math.floor(y / self.bucket)), ())
+        for who, t0, t1, ax, ay, vx, vy, _ in entries:
             if who == owner:
                 continue
-            if math.isfinite(t1) and t1 > t0:
-                vx, vy = (b[0] - a[0]) / (t1 - t0), (b[1] - a[1]) / (t1 - t0)
-            else:
-                vx = vy = 0.0
-            window = _close_window(a[0] - x, a[1] - y, vx, vy, c2, 0.0, t1 - t0)
+            window = _close_window(ax - x, ay - y, vx, vy, c2, 0.0, t1 - t0)
             if window is not None:
                 spans.append((t0 + window[0], t0 + window[1]))
                 if blame is not None:
@@ -170,27 +176,24 @@ class Reservations:
         delay worth trying (the robot then reaches the point of the meeting when the piece the
         other was on is over); None when the motion is safe."""
         c2 = self.clearance * self.clearance
-        seen: set[int] = set()
         vx = (b[0] - a[0]) / (t1 - t0) if t1 > t0 else 0.0
         vy = (b[1] - a[1]) / (t1 - t0) if t1 > t0 else 0.0
         first: tuple[float, Hashable, float] | None = None
-        for key in {k for q in _split((t0, t1, a, b), self.bucket) for k in self._keys(q)}:
-            for who, piece in self._buckets.get(key, ()):
-                if who == owner or id(piece) in seen:
+        keys = self._keys((t0, t1, a, b))
+        seen: set[int] | None = set() if len(keys) > 1 else None
+        for key in keys:
+            for who, p0, p1, px, py, wx, wy, serial in self._buckets.get(key, ()):
+                if who == owner or p1 < t0 or p0 > t1:
                     continue
-                seen.add(id(piece))
-                p0, p1, pa, pb = piece
+                if seen is not None:
+                    if serial in seen:
+                        continue
+                    seen.add(serial)
                 lo, hi = max(t0, p0), min(t1, p1)
-                if hi < lo:
-                    continue
-                if math.isfinite(p1) and p1 > p0:
-                    wx, wy = (pb[0] - pa[0]) / (p1 - p0), (pb[1] - pa[1]) / (p1 - p0)
-                else:
-                    wx = wy = 0.0
                 # relative position at lo, relative velocity
-                mx, my = a[0] + vx * (lo - t0), a[1] + vy * (lo - t0)
-                ox, oy = pa[0] + wx * (lo - p0), pa[1] + wy * (lo - p0)
-                window = _close_window(mx - ox, my - oy, vx - wx, vy - wy, c2, 0.0, hi - lo)
+                dx = a[0] + vx * (lo - t0) - px - wx * (lo - p0)
+                dy = a[1] + vy * (lo - t0) - py - wy * (lo - p0)
+                window = _close_window(dx, dy, vx - wx, vy - wy, c2, 0.0, hi - lo)
                 if window is not None and (first is None or lo + window[0] < first[0]):
                     first = (lo + window[0], who, p1 - (lo + window[0]))
         if first is None:
@@ -353,17 +356,33 @@ def _unwind(state: tuple[Hashable, int], best: dict, parent: dict, point: Callab
 
 
 def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time: float, speed: float,
-           max_expansions: int = 20000) -> TimedPath:
+           max_expansions: int = 20000, sides: Sequence[Sequence[Pose]] | None = None) -> TimedPath:
     """Times for following ``path`` (vertex to vertex) that meet no reserved robot, waiting at
     vertices where needed, arriving as early as possible at a last vertex that stays safe.
 
-    A vertex visited twice counts as two states (the path may cross itself).
+    ``sides[i]``, when given, are points next to vertex ``i`` the robot may step aside to (and
+    come back from) to let another robot pass; the caller guarantees the straight moves between
+    them and the vertex are free of obstacles. A vertex visited twice counts as two states (the
+    path may cross itself).
     """
-    nodes = list(range(len(path)))
-    if not nodes:
+    if not path:
         return TimedPath((), "an empty path")
-    return _search(res, owner, 0, start_time, nodes[-1], lambda i: path[i],  # type: ignore[arg-type,return-value]
-                   lambda i: (i + 1,) if i + 1 < len(path) else (), speed, max_expansions, None)
+    last = len(path) - 1
+
+    def point(node: tuple[int, int]) -> Pose:
+        return path[node[0]] if node[1] < 0 else sides[node[0]][node[1]]  # type: ignore[index]
+
+    def successors(node: tuple[int, int]) -> Iterable[tuple[int, int]]:
+        i, k = node
+        if k >= 0:
+            return ((i, -1),)
+        ahead = [(i + 1, -1)] if i < last else []
+        if sides is not None:
+            ahead.extend((i, j) for j in range(len(sides[i])))
+        return ahead
+
+    return _search(res, owner, (0, -1), start_time, (last, -1), point, successors,  # type: ignore[arg-type]
+                   speed, max_expansions, None)
 
 
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
@@ -379,20 +398,21 @@ def sipp_grid(res: Reservations, owner: Hashable, blocked: np.ndarray, center: C
     any-angle shortcuts from a state's parent, has exact line of sight on ``blocked``.
     """
     height, width = blocked.shape
+    grid = np.ascontiguousarray(blocked, dtype=np.bool_)
 
     def successors(cell: tuple[int, int]) -> Iterable[tuple[int, int]]:
         x, y = cell
         for dx, dy in _NEIGHBOURS:
             nx_, ny_ = x + dx, y + dy
-            if 0 <= nx_ < width and 0 <= ny_ < height and not blocked[ny_, nx_] and \
-                    (dx == 0 or dy == 0 or line_of_sight(blocked, cell, (nx_, ny_))):
+            if 0 <= nx_ < width and 0 <= ny_ < height and not grid[ny_, nx_] and \
+                    (dx == 0 or dy == 0 or los_kernel(grid, x, y, nx_, ny_, 0, 0.0)):
                 yield (nx_, ny_)
 
     def visible(a: tuple[int, int], b: tuple[int, int]) -> bool:
-        return line_of_sight(blocked, a, b)
+        return bool(los_kernel(grid, a[0], a[1], b[0], b[1], 0, 0.0))
 
     for name, cell in (("start", start), ("goal", goal)):
-        if not (0 <= cell[0] < width and 0 <= cell[1] < height) or blocked[cell[1], cell[0]]:
+        if not (0 <= cell[0] < width and 0 <= cell[1] < height) or grid[cell[1], cell[0]]:
             return TimedPath((), f"its {name} cell {cell} is not free")
     return _search(res, owner, start, start_time, goal, center, successors, speed, max_expansions,  # type: ignore[arg-type]
                    visible, bound)  # type: ignore[arg-type]
