@@ -61,6 +61,8 @@ def register(subparsers: Any) -> None:
                              "blocking report (a .sign world's obstacles have their own types)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--picture", metavar="OUT", help="also draw the query into OUT (.png or .svg)")
+    parser.add_argument("--dpi", type=int, default=100, metavar="N",
+                        help="resolution of a PNG picture, 30..600 (default 100)")
     parser.set_defaults(func=run)
 
 
@@ -88,6 +90,8 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise UsageError(f"--delta: expected an integer >= 1, got {args.delta}")
     if not (math.isfinite(args.hweight) and args.hweight >= 1):
         raise UsageError(f"--hweight: expected a number >= 1, got {args.hweight:g}")
+    if not 30 <= args.dpi <= 600:
+        raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
         raise UsageError(f"--picture: {args.picture}: use a .png or .svg file name")
 
@@ -236,7 +240,8 @@ def run(args: argparse.Namespace) -> int:
         from engine.picture import save_path_picture
 
         try:
-            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius)
+            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius,
+                              y_down=is_map, dpi=args.dpi, source=path.name)
         except OSError as error:
             raise UsageError(f"--picture: cannot write {args.picture}: {error.strerror or error}") from None
     if args.json:

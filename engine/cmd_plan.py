@@ -45,6 +45,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
     parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE")
     parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
+    parser.add_argument("--dpi", type=int, default=100, metavar="N",
+                        help="resolution of a PNG picture, 30..600 (default 100)")
     parser.add_argument("--search", choices=("complete", "satisficing", "greedy"), default=None,
                         help="override every agent's search parameter (a PDDL task: satisficing)")
     parser.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
@@ -60,6 +62,8 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise UsageError("FILE: a PDDL task is planned as DOMAIN.pddl PROBLEM.pddl")
     if args.trace_depth is not None and args.trace_depth < 0:
         raise UsageError(f"--trace-depth: expected an integer >= 0, got {args.trace_depth}")
+    if not 30 <= args.dpi <= 600:
+        raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
         raise UsageError(f"--picture: {args.picture} must end in .png or .svg")
     for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture)):
@@ -122,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
         from engine.picture import save_plan_picture
 
         try:
-            save_plan_picture(result, args.picture)
+            save_plan_picture(result, args.picture, dpi=args.dpi)
         except (OSError, ValueError) as error:
             raise UsageError(f"--picture: cannot draw {args.picture}: {error}") from None
 

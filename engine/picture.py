@@ -1,22 +1,30 @@
 """Pictures of a coalition plan and of one path query (matplotlib, headless, deterministic).
 
-A plan picture shows the workspace bounds, walls (dark), typed obstacles coloured by type (the
-destroyed ones dashed), the goal area, each agent's path in its own colour with its start and end
-marked, and where messages were sent. A path picture shows the occupancy grid, the path, start and
-goal, and the obstacles that blocked the query.
+A plan picture shows the workspace with its axes in workspace units, walls (dark), typed
+obstacles coloured by type (the destroyed ones pale and dashed), the goal area, each agent's path
+in its own colour with its start (circle) and end (square) and the number of each step where the
+step ends, and a diamond where messages were sent. A path picture shows the occupancy grid, the
+path, start and goal, and the obstacles that blocked the query; for a MovingAI ``.map`` the axes
+are the column and the row, row 0 at the top as the file (and MovingAI's own pictures) read.
 
-The figure has a fixed size and dpi; SVG output has a fixed hash salt, text kept as text and no
-date, PNG output no software/date metadata, so the same input gives the same bytes. Files are
-written through a temporary file and renamed, so a failure never leaves half a picture.
+Every picture has a legend beside the workspace and a title that says what happened. Labels are
+placed by :class:`LabelPlacer`: each tries positions around its anchor, nearest first, and takes
+the first that covers no path, no marker and no other label, joined to its anchor by a thin
+leader line when it had to move away.
+
+The same input gives the same bytes: fixed sizes, a fixed SVG hash salt, text kept as text, no
+dates, no software metadata in PNG. Files are written through a temporary file and renamed, so a
+failure never leaves half a picture, and get the mode the umask gives a new file.
 
 Examples
 --------
 >>> picture_size((0, 0, 60, 40))
-(800, 533)
+(1040, 533)
 """
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from collections.abc import Iterator, Sequence
@@ -29,21 +37,28 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Patch
 from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.transforms import Bbox
 
 from kb.model import Circle, Point, Polygon, World
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult, PlanStep
 
-WIDTH_PX = 800
+WIDTH_PX = 800  # the workspace panel at the default dpi
+LEGEND_PX = 240  # the legend panel to its right
 DPI = 100
+MIN_DPI, MAX_DPI = 30, 600
 MIN_HEIGHT_PX, MAX_HEIGHT_PX = 200, 1600
 SUFFIXES = (".png", ".svg")
 
 WALL_COLOUR = "#2f2f2f"
 GOAL_COLOUR = "#4caf50"
+MESSAGE_COLOUR = "#ffd600"
+BLOCKING_COLOUR = "#d32f2f"
 # Colour-blind-friendly palettes (Okabe-Ito for agents, tab10 tail for obstacle types).
 AGENT_COLOURS = ("#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#f0e442")
 TYPE_COLOURS = ("#8c564b", "#9467bd", "#bcbd22", "#17becf", "#7f7f7f", "#e377c2")
@@ -56,20 +71,45 @@ _RC = {
     "axes.titlesize": 9.0,
 }
 
+# Label offsets in points, nearest ring first; within a ring the upper right first (the common
+# reading position), then around the anchor.
+_RINGS = (7.0, 14.0, 24.0, 38.0, 56.0)
+_DIRECTIONS = tuple(
+    (math.cos(math.radians(angle)), math.sin(math.radians(angle)))
+    for angle in (45, 0, 90, 135, 315, 180, 270, 225, 22.5, 67.5, 112.5, 157.5, 202.5, 247.5, 292.5, 337.5)
+)
 
-def picture_size(bounds: Sequence[float]) -> tuple[int, int]:
+
+def picture_size(bounds: Sequence[float], dpi: int = DPI) -> tuple[int, int]:
     """Pixel size (width, height) of a picture of a workspace with these bounds.
 
-    The width is fixed; the height follows the workspace's aspect ratio, within limits.
+    The workspace panel has a fixed width and the legend panel beside it too; the height follows
+    the workspace's aspect ratio, within limits. Both scale with ``dpi``.
 
     Examples
     --------
     >>> picture_size((0, 0, 512, 512))
-    (800, 800)
+    (1040, 800)
+    >>> picture_size((0, 0, 512, 512), dpi=200)
+    (2080, 1600)
     """
     xmin, ymin, xmax, ymax = (float(v) for v in bounds)
     height = round(WIDTH_PX * (ymax - ymin) / (xmax - xmin))
-    return WIDTH_PX, int(min(max(height, MIN_HEIGHT_PX), MAX_HEIGHT_PX))
+    height = int(min(max(height, MIN_HEIGHT_PX), MAX_HEIGHT_PX))
+    return round((WIDTH_PX + LEGEND_PX) * dpi / DPI), round(height * dpi / DPI)
+
+
+def check_dpi(dpi: int) -> int:
+    """``dpi`` when it is an integer in [30, 600], else ValueError (the message names the rule).
+
+    Examples
+    --------
+    >>> check_dpi(300)
+    300
+    """
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not MIN_DPI <= dpi <= MAX_DPI:
+        raise ValueError(f"dpi must be an integer in [{MIN_DPI}, {MAX_DPI}], got {dpi!r}")
+    return dpi
 
 
 def _check_suffix(path: Path) -> str:
@@ -80,18 +120,26 @@ def _check_suffix(path: Path) -> str:
 
 
 @contextmanager
-def _figure(bounds: Sequence[float]) -> Iterator[tuple[Figure, Axes]]:
-    width, height = picture_size(bounds)
+def _figure(bounds: Sequence[float], dpi: int = DPI) -> Iterator[tuple[Figure, Axes]]:
+    width, height = picture_size(bounds)  # at the default dpi: the layout does not depend on dpi
     with matplotlib.rc_context(_RC):
-        figure = Figure(figsize=(width / DPI, height / DPI), dpi=DPI)
+        figure = Figure(figsize=(width / DPI, height / DPI), dpi=dpi)
         FigureCanvasAgg(figure)
-        axes = figure.add_axes((0.06, 0.07, 0.9, 0.86))
+        panel = WIDTH_PX / width
+        axes = figure.add_axes((0.07 * panel, 0.1, 0.9 * panel, 0.8))
         xmin, ymin, xmax, ymax = (float(v) for v in bounds)
         axes.set_xlim(xmin, xmax)
         axes.set_ylim(ymin, ymax)
         axes.set_aspect("equal", adjustable="box")
         axes.tick_params(labelsize=7)
         yield figure, axes
+
+
+def _umask() -> int:
+    # os.umask can only be read by setting it; put it straight back
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _save(figure: Figure, path: Path) -> None:
@@ -106,27 +154,173 @@ def _save(figure: Figure, path: Path) -> None:
     try:
         with os.fdopen(handle, "wb") as stream:
             with matplotlib.rc_context(_RC):
-                figure.savefig(stream, format=fmt, dpi=DPI, metadata=metadata)
+                figure.savefig(stream, format=fmt, dpi=figure.dpi, metadata=metadata)
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; a picture is a normal file
         os.replace(temporary, path)
     except BaseException:
         os.unlink(temporary)
         raise
 
 
-def _legend(axes: Axes) -> None:
-    # Above the plot, right-aligned: it never hides the workspace (goals often sit in a corner).
-    handles, labels = axes.get_legend_handles_labels()
-    axes.legend(handles, labels, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=max(1, len(labels)),
-                fontsize=7, frameon=False, borderaxespad=0.2, handlelength=1.5)
+def _title(axes: Axes, text: str, detail: str = "") -> None:
+    """A bold first line (what happened) and, when given, a second with the figures."""
+    short = text if len(text) <= 90 else text[:87] + "…"
+    axes.set_title(short, loc="left", fontsize=9, fontweight="bold", pad=16 if detail else 6)
+    if detail:
+        axes.text(0.0, 1.01, detail if len(detail) <= 120 else detail[:117] + "…",
+                  transform=axes.transAxes, fontsize=7.5, ha="left", va="bottom", color="#333333")
 
 
-def _title(axes: Axes, text: str) -> None:
-    axes.set_title(text if len(text) <= 70 else text[:67] + "…", loc="left", fontsize=9)
+def _legend(axes: Axes, handles: Sequence[Any]) -> None:
+    """The legend beside the workspace, in the panel kept free for it: it never hides anything."""
+    if not handles:
+        return
+    axes.legend(handles=list(handles), loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
+                frameon=False, borderaxespad=0.0, handlelength=2.0, title="legend", title_fontsize=7.5,
+                alignment="left")
 
 
 def _type_colours(types: Sequence[str | None]) -> dict[str, str]:
     named = sorted({t for t in types if t is not None})
     return {t: TYPE_COLOURS[i % len(TYPE_COLOURS)] for i, t in enumerate(named)}
+
+
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
+
+
+# ---- label placement --------------------------------------------------------------------------
+
+
+def _segments_hit(segments: np.ndarray, box: Bbox) -> bool:
+    """Whether any segment ``[[x0, y0, x1, y1], ...]`` (display units) crosses the box.
+
+    Liang-Barsky clipping of every segment at once: a segment meets the box iff the parameter
+    interval left after clipping against the four sides is not empty.
+    """
+    if not len(segments):
+        return False
+    x0, y0, x1, y1 = segments.T
+    dx, dy = x1 - x0, y1 - y0
+    low = np.zeros(len(segments))
+    high = np.ones(len(segments))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for p, q in ((-dx, x0 - box.x0), (dx, box.x1 - x0), (-dy, y0 - box.y0), (dy, box.y1 - y0)):
+            parallel = p == 0
+            outside = parallel & (q < 0)
+            ratio = np.where(parallel, 0.0, q / np.where(parallel, 1.0, p))
+            entering = ~parallel & (p < 0)
+            leaving = ~parallel & (p > 0)
+            low = np.where(entering, np.maximum(low, ratio), low)
+            high = np.where(leaving, np.minimum(high, ratio), high)
+            high = np.where(outside, -1.0, high)
+    return bool(np.any(low <= high))
+
+
+class LabelPlacer:
+    """Places text labels so that they never cover a path, a marker or another label.
+
+    Paths and markers are registered first (:meth:`avoid_path`, :meth:`avoid_point`); then each
+    :meth:`place` tries offsets around its anchor, nearest first, and keeps the first free one,
+    with a leader line to the anchor when the label had to move away. When no position is free
+    the label goes where it covers the least (still with its leader line).
+
+    Examples
+    --------
+    >>> with _figure((0, 0, 10, 10)) as (figure, axes):
+    ...     placer = LabelPlacer(figure, axes)
+    ...     placer.avoid_path([(0, 5), (10, 5)])
+    ...     text = placer.place("a label", (5, 5))
+    ...     placer.covers_path(text)
+    False
+    """
+
+    def __init__(self, figure: Figure, axes: Axes) -> None:
+        self.figure = figure
+        self.axes = axes
+        self.renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
+        self._segments: list[np.ndarray] = []
+        self._boxes: list[Bbox] = []
+        self._stacked: np.ndarray | None = None
+
+    def avoid_path(self, points: Sequence[tuple[float, float]]) -> None:
+        """A polyline in data coordinates that no label may cover."""
+        if len(points) < 2:
+            if points:
+                self.avoid_point(points[0])
+            return
+        display = self.axes.transData.transform(np.asarray(points, dtype=float))
+        self._segments.append(np.hstack([display[:-1], display[1:]]))
+        self._stacked = None
+
+    def avoid_point(self, point: tuple[float, float], size_pt: float = 9.0) -> None:
+        """A marker (of ``size_pt`` points across) in data coordinates that no label may cover."""
+        x, y = self.axes.transData.transform((float(point[0]), float(point[1])))
+        half = size_pt * self.figure.dpi / 72.0 / 2
+        self._boxes.append(Bbox.from_extents(x - half, y - half, x + half, y + half))
+
+    def _segment_array(self) -> np.ndarray:
+        if self._stacked is None:
+            self._stacked = np.vstack(self._segments) if self._segments else np.empty((0, 4))
+        return self._stacked
+
+    def covers_path(self, text: Any) -> bool:
+        """Whether a placed label covers a registered path (for tests and for the fallback)."""
+        return _segments_hit(self._segment_array(), text.get_window_extent(self.renderer))
+
+    def _cost(self, box: Bbox, frame: Bbox) -> int:
+        cost = 0 if frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1) else 4
+        cost += 8 * _segments_hit(self._segment_array(), box)
+        cost += 2 * sum(box.overlaps(other) for other in self._boxes)
+        return cost
+
+    def place(self, label: str, anchor: tuple[float, float], *, colour: str = "black", fontsize: float = 7.0,
+              box: dict[str, Any] | None = None, near: bool = False, zorder: float = 8) -> Any:
+        """Draw ``label`` near ``anchor`` (data coordinates) at the first free position.
+
+        ``near`` keeps to the two nearest rings (step numbers: they must stay by their point).
+        """
+        frame = self.axes.get_window_extent(self.renderer)
+        best: tuple[int, Any, Bbox] | None = None
+        rings = _RINGS[:2] if near else _RINGS
+        for radius in rings:
+            for ux, uy in _DIRECTIONS:
+                dx, dy = radius * ux, radius * uy
+                text = self.axes.annotate(
+                    label, (float(anchor[0]), float(anchor[1])), xytext=(dx, dy), textcoords="offset points",
+                    ha="left" if dx > 1 else "right" if dx < -1 else "center",
+                    va="bottom" if dy > 1 else "top" if dy < -1 else "center",
+                    fontsize=fontsize, color=colour, zorder=zorder, bbox=box,
+                    annotation_clip=False,
+                )
+                extent = text.get_window_extent(self.renderer).padded(1.5)
+                cost = self._cost(extent, frame)
+                if cost == 0:
+                    if best is not None:
+                        best[1].remove()
+                    return self._keep(text, extent, radius, colour)
+                if best is None or cost < best[0]:
+                    if best is not None:
+                        best[1].remove()
+                    best = (cost, text, extent)
+                else:
+                    text.remove()
+        assert best is not None
+        return self._keep(best[1], best[2], rings[-1], colour)
+
+    def _keep(self, text: Any, extent: Bbox, radius: float, colour: str) -> Any:
+        self._boxes.append(extent)
+        if radius > _RINGS[0]:
+            leader = self.axes.annotate(
+                "", text.xy, xytext=text.xyann, textcoords="offset points", annotation_clip=False,
+                arrowprops={"arrowstyle": "-", "color": colour, "linewidth": 0.6, "shrinkA": 0, "shrinkB": 2},
+                zorder=text.get_zorder() - 0.5,
+            )
+            leader.set_alpha(0.8)
+        return text
+
+
+# ---- the plan ---------------------------------------------------------------------------------
 
 
 def _draw_geometry(axes: Axes, geometry: Point | Circle | Polygon, **style: Any) -> None:
@@ -139,11 +333,14 @@ def _draw_geometry(axes: Axes, geometry: Point | Circle | Polygon, **style: Any)
         axes.add_patch(PolygonPatch(np.asarray(geometry.vertices, dtype=float), closed=True, **style))
 
 
-def _centre(geometry: Point | Circle | Polygon) -> tuple[float, float]:
-    if isinstance(geometry, (Point, Circle)):
+def _anchor(geometry: Point | Circle | Polygon) -> tuple[float, float]:
+    """Where a label about the geometry points: its top (a circle's, a polygon's top vertex)."""
+    if isinstance(geometry, Point):
         return geometry.x, geometry.y
-    xs, ys = zip(*geometry.vertices)
-    return float(np.mean(xs)), float(np.mean(ys))
+    if isinstance(geometry, Circle):
+        return geometry.x, geometry.y + geometry.radius
+    top = max(geometry.vertices, key=lambda v: (v[1], -v[0]))
+    return float(top[0]), float(top[1])
 
 
 def goal_places(world: World) -> tuple[str, ...]:
@@ -180,30 +377,62 @@ def _agent_points(steps: Sequence[PlanStep]) -> list[tuple[float, float]]:
     return points
 
 
-def draw_plan(axes: Axes, result: CoalitionResult) -> None:
+def _step_places(steps: Sequence[PlanStep], start: tuple[float, float]) -> list[tuple[str, tuple[float, float]]]:
+    """(step number, where the agent is when the step ends) for every move and skill step."""
+    places = []
+    here = (float(start[0]), float(start[1]))
+    for step in steps:
+        if step.path:
+            here = (float(step.path[-1][0]), float(step.path[-1][1]))
+        if step.kind in ("move", "skill"):
+            places.append((step.id.rsplit(".", 1)[-1], here))
+    return places
+
+
+def plan_title(result: CoalitionResult) -> tuple[str, str]:
+    """The picture's title: what happened, then the figures.
+
+    Examples
+    --------
+    ``('plan found for 2 agents', '9 steps, 1 message, 2 obstacles destroyed, makespan 52.3')``
+    """
+    agents = len(result.world.agent_names)
+    head = f"plan found for {_plural(agents, 'agent')}" if result.success else f"no plan: {result.reason}"
+    steps = sum(1 for steps in result.steps.values() for s in steps if s.kind in ("move", "skill"))
+    figures = [_plural(steps, "step"), _plural(len(result.messages), "message"),
+               f"{_plural(len(result.destroyed), 'obstacle')} destroyed"]
+    if result.simulation is not None and result.success:
+        figures.append(f"makespan {result.makespan:.1f}")
+    return head, ", ".join(figures)
+
+
+def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
     """Draw the coalition plan of ``result`` onto ``axes`` (see :func:`save_plan_picture`)."""
     world = result.world
     spec = world.workspace
     assert spec is not None
     destroyed = set(result.destroyed)
     colours = _type_colours([o.type for o in spec.obstacles])
+    axes.set_xlabel("x (workspace units)")
+    axes.set_ylabel("y (workspace units)")
+    handles: list[Any] = []
+    labels: list[tuple[str, tuple[float, float], dict[str, Any]]] = []  # placed after every path
 
-    for name in goal_places(world):
+    goals = goal_places(world)
+    for name in goals:
         geometry = world.by_name[name].geometry()
         assert geometry is not None
         _draw_geometry(axes, geometry, facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.25,
                        linewidth=1.0, zorder=1)
-        x, y = _centre(geometry)
-        if isinstance(geometry, Circle):
-            y += geometry.radius
-        elif isinstance(geometry, Polygon):
-            y = max(v[1] for v in geometry.vertices)
-        axes.annotate(f"goal: {name}", (x, y), xytext=(0, 3), textcoords="offset points",
-                      ha="center", va="bottom", fontsize=7, color="#1b5e20", zorder=6)
+        labels.append((f"goal: {name}", _anchor(geometry), {"colour": "#1b5e20"}))
+    if goals:
+        handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
 
+    walls = False
     for obstacle in spec.obstacles:
         vertices = np.asarray(obstacle.polygon.vertices, dtype=float)
         if obstacle.type is None:
+            walls = True
             axes.add_patch(PolygonPatch(vertices, closed=True, facecolor=WALL_COLOUR,
                                         edgecolor=WALL_COLOUR, linewidth=0.5, zorder=3))
             continue
@@ -214,53 +443,81 @@ def draw_plan(axes: Axes, result: CoalitionResult) -> None:
             alpha=0.25 if gone else 0.75, linestyle="--" if gone else "-", hatch="//" if not gone else None,
             zorder=3,
         ))
-        label = (obstacle.name or obstacle.type) + (" (destroyed)" if gone else "")
-        xs, ys = vertices[:, 0], vertices[:, 1]
-        axes.annotate(label, (float(xs.max()), float(ys.max())), xytext=(3, 2),
-                      textcoords="offset points", fontsize=6.5, color=colour, zorder=6)
+        top = max(obstacle.polygon.vertices, key=lambda v: (v[1], v[0]))
+        name = (obstacle.name or obstacle.type) + (" (destroyed)" if gone else "")  # legible in grey print too
+        labels.append((name, (float(top[0]), float(top[1])), {"colour": colour}))
+    if walls:
+        handles.append(Patch(facecolor=WALL_COLOUR, edgecolor=WALL_COLOUR, label="wall"))
+    for kind, colour in colours.items():
+        handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.75, hatch="//", label=f"obstacle of type {kind}"))
+    if destroyed:
+        handles.append(Patch(facecolor="#bbbbbb", edgecolor="#666666", alpha=0.5, linestyle="--",
+                             label="destroyed obstacle"))
 
+    placer = LabelPlacer(figure, axes)
+    numbers: list[tuple[str, tuple[float, float], str]] = []
     for index, agent in enumerate(world.agent_names):
         colour = AGENT_COLOURS[index % len(AGENT_COLOURS)]
         start = world.agent(agent).position
-        points = _agent_points(result.steps.get(agent, ())) or [(float(start[0]), float(start[1]))]
+        steps = result.steps.get(agent, ())
+        points = _agent_points(steps) or [(float(start[0]), float(start[1]))]
         xs, ys = zip(*points)
-        axes.plot(xs, ys, color=colour, linewidth=1.6, marker=".", markersize=4, zorder=4, label=agent)
+        axes.plot(xs, ys, color=colour, linewidth=1.6, zorder=4)
+        placer.avoid_path(points)
         axes.plot([start[0]], [start[1]], marker="o", markersize=8, color=colour,
                   markeredgecolor="white", linestyle="none", zorder=5)
         end = result.final_position(agent)
         axes.plot([end[0]], [end[1]], marker="s", markersize=7, color=colour,
                   markeredgecolor="black", linestyle="none", zorder=5)
-        axes.annotate(f"{agent} start", (start[0], start[1]), xytext=(5, -9),
-                      textcoords="offset points", fontsize=7, color=colour, zorder=6)
+        placer.avoid_point(start)
+        placer.avoid_point(end)
+        labels.append((f"{agent} start", (float(start[0]), float(start[1])), {"colour": colour}))
+        numbers.extend((number, where, colour) for number, where in _step_places(steps, start))
+        handles.append(Line2D([], [], color=colour, linewidth=1.6, label=f"{agent}'s path"))
+    if world.agent_names:
+        handles.append(Line2D([], [], marker="o", color="#777777", markeredgecolor="white", markersize=7,
+                              linestyle="none", label="start"))
+        handles.append(Line2D([], [], marker="s", color="#777777", markeredgecolor="black", markersize=6,
+                              linestyle="none", label="end"))
+        handles.append(Line2D([], [], marker="$1$", color="#444444", markersize=6, linestyle="none",
+                              label="step number (where it ends)"))
 
-    # Messages sent from the same place share one marker; their labels stack upwards.
+    # Messages sent from the same place share one marker and one label.
     groups: dict[tuple[float, float], dict[tuple[str, str, str], list[int]]] = {}
     for message in result.messages:
         where = _message_position(result, message.id, message.sender)
-        key = (message.sender, message.receiver, message.action)
+        objects = ", ".join(value for _, value in message.args if value not in world.agent_names)
+        key = (message.sender, message.receiver, f"{message.action}({objects})")
         groups.setdefault(where, {}).setdefault(key, []).append(message.id)
     for (x, y), by_request in groups.items():
-        axes.plot([x], [y], marker="D", markersize=6, color="#ffd600", markeredgecolor="black",
+        axes.plot([x], [y], marker="D", markersize=6, color=MESSAGE_COLOUR, markeredgecolor="black",
                   linestyle="none", zorder=7)
-        for row, ((sender, receiver, action), ids) in enumerate(by_request.items()):
-            names = ", ".join(f"m{i}" for i in ids)
-            axes.annotate(f"{names}: {sender}→{receiver} {action}", (x, y), xytext=(6, 6 + 13 * row),
-                          textcoords="offset points", fontsize=7, zorder=7,
-                          bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"})
+        placer.avoid_point((x, y))
+    if groups:
+        handles.append(Line2D([], [], marker="D", color=MESSAGE_COLOUR, markeredgecolor="black", markersize=6,
+                              linestyle="none", label="message sent (where the sender is)"))
 
-    if world.agent_names:
-        _legend(axes)
-    outcome = "plan found" if result.success else f"no plan: {result.reason}"
-    _title(axes, outcome)
+    # Step numbers first (they must stay by their point), then the names, then the messages.
+    for number, where, colour in numbers:
+        placer.place(number, where, colour=colour, fontsize=6.5, near=True)
+    for text, anchor, style in labels:
+        placer.place(text, anchor, **style)
+    for (x, y), by_request in groups.items():
+        lines = [f"{', '.join(f'm{i}' for i in ids)}: {sender} asks {receiver}: {action}"
+                 for (sender, receiver, action), ids in by_request.items()]
+        placer.place("\n".join(lines), (x, y), box={"boxstyle": "round,pad=0.25", "facecolor": "#fffde7",
+                                                    "edgecolor": "#999999", "linewidth": 0.6})
+    _legend(axes, handles)
+    _title(axes, *plan_title(result))
 
 
-def save_plan_picture(result: CoalitionResult, path: str | os.PathLike[str]) -> None:
+def save_plan_picture(result: CoalitionResult, path: str | os.PathLike[str], *, dpi: int = DPI) -> None:
     """Draw the coalition plan into ``path`` (PNG or SVG, chosen by the suffix).
 
     Raises
     ------
     ValueError
-        For another suffix, or when the world declares no workspace.
+        For another suffix, a dpi outside [30, 600], or a world without a workspace.
 
     Examples
     --------
@@ -268,12 +525,30 @@ def save_plan_picture(result: CoalitionResult, path: str | os.PathLike[str]) -> 
     """
     target = Path(path)
     _check_suffix(target)
+    check_dpi(dpi)
     spec = result.world.workspace
     if spec is None:
         raise ValueError("the world declares no workspace to draw")
-    with _figure(spec.bounds) as (figure, axes):
-        draw_plan(axes, result)
+    with _figure(spec.bounds, dpi) as (figure, axes):
+        draw_plan(figure, axes, result)
         _save(figure, target)
+
+
+# ---- one path query ---------------------------------------------------------------------------
+
+
+def path_title(world_path: Any, unit: str) -> tuple[str, str]:
+    """What the query found, then its figures (``unit``: ``"cells"`` or ``"units"``)."""
+    result = getattr(world_path, "result", None)
+    if result is None:
+        return "path", ""
+    if not result.found:
+        return f"no path ({result.status})", result.message
+    return (
+        f"{result.algorithm} path found",
+        f"length {float(world_path.length):.2f} {unit}, {_plural(int(result.sections), 'section')}, "
+        f"max turn {result.max_turn_deg:.1f}°, {result.expansions:,} expansions",
+    )
 
 
 def save_path_picture(
@@ -285,6 +560,8 @@ def save_path_picture(
     goal: tuple[float, float],
     goal_radius: float = 0.0,
     y_down: bool = False,
+    dpi: int = DPI,
+    source: str = "",
 ) -> None:
     """Draw one path query: the occupancy grid, the path, start, goal and blocking obstacles.
 
@@ -299,7 +576,12 @@ def save_path_picture(
     start, goal, goal_radius
         The query, in world coordinates.
     y_down
-        Draw row 0 at the top, as a MovingAI map file reads (default: y grows upwards).
+        A MovingAI map: row 0 at the top as the file reads, the axes in columns and rows of cells
+        (default: y grows upwards, the axes in workspace units).
+    dpi
+        Resolution of a PNG (the layout does not change).
+    source
+        The input's file name, for the title.
 
     Examples
     --------
@@ -307,13 +589,22 @@ def save_path_picture(
     """
     target = Path(path)
     _check_suffix(target)
+    check_dpi(dpi)
     workspace = grid.workspace
     xmin, ymin, _, _ = workspace.bounds
     res = workspace.resolution
     height, width = grid.blocked.shape
     extent = (xmin, xmin + width * res, ymin, ymin + height * res)
-    with _figure(workspace.bounds) as (figure, axes):
-        # Inflated cells light grey, cells of a present obstacle's true geometry dark.
+    with _figure(workspace.bounds, dpi) as (figure, axes):
+        if y_down:
+            axes.invert_yaxis()
+            axes.set_xlabel("x = column (cells)")
+            axes.set_ylabel("y = row (cells, row 0 at the top)")
+        else:
+            axes.set_xlabel("x (workspace units)")
+            axes.set_ylabel("y (workspace units)")
+        handles: list[Any] = [Patch(facecolor="white", edgecolor="#999999", label="free cell"),
+                              Patch(facecolor="#bfbfbf", edgecolor="#999999", label="blocked cell")]
         shade = np.where(np.asarray(grid.blocked), 0.75, 1.0)
         axes.imshow(shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower", extent=extent,
                     interpolation="nearest", zorder=0)
@@ -329,42 +620,48 @@ def save_path_picture(
                     facecolor=colours[obstacle.type], alpha=0.3 if gone else 0.7,
                     linestyle="--" if gone else "-", edgecolor=colours[obstacle.type], zorder=2,
                 ))
+        for kind, colour in colours.items():
+            handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.7, label=f"obstacle of type {kind}"))
+        placer = LabelPlacer(figure, axes)
+        points = [(float(x), float(y)) for x, y in (getattr(world_path, "points", ()) or ())]
+        if points:
+            xs, ys = zip(*points)
+            axes.plot(xs, ys, color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3, zorder=4)
+            placer.avoid_path(points)
+            handles.append(Line2D([], [], color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3,
+                                  label="path"))
+        if goal_radius > 0:
+            axes.add_patch(CirclePatch(goal, goal_radius, facecolor=GOAL_COLOUR, alpha=0.3,
+                                       edgecolor=GOAL_COLOUR, zorder=1))
+            handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
+        axes.plot([start[0]], [start[1]], marker="o", markersize=8, color=AGENT_COLOURS[1],
+                  markeredgecolor="white", linestyle="none", zorder=5)
+        axes.plot([goal[0]], [goal[1]], marker="*", markersize=11, color=GOAL_COLOUR,
+                  markeredgecolor="black", linestyle="none", zorder=5)
+        placer.avoid_point(start)
+        placer.avoid_point(goal, 11)
+        handles.append(Line2D([], [], marker="o", color=AGENT_COLOURS[1], markeredgecolor="white", markersize=7,
+                              linestyle="none", label="start"))
+        handles.append(Line2D([], [], marker="*", color=GOAL_COLOUR, markeredgecolor="black", markersize=9,
+                              linestyle="none", label="goal"))
         blocking = getattr(world_path, "blocking", None)
-        if blocking is not None:
+        if blocking is not None and blocking.obstacles:
             for obstacle in blocking.obstacles:
                 centres = np.asarray([workspace.center_of(tuple(cell)) for cell in obstacle.cells])
                 if len(centres):
                     axes.plot(centres[:, 0], centres[:, 1], linestyle="none", marker="s",
-                              markersize=max(1.0, 300.0 / max(width, height)), color="#d32f2f",
+                              markersize=max(1.0, 300.0 / max(width, height)), color=BLOCKING_COLOUR,
                               alpha=0.6, zorder=3)
+            for obstacle in blocking.obstacles:
                 label = obstacle.name or f"obstacle #{obstacle.id}"
-                axes.annotate(f"blocked by {label}", obstacle.centroid, xytext=(4, 4),
-                              textcoords="offset points", fontsize=7, color="#b71c1c", zorder=6)
-        points = list(getattr(world_path, "points", ()) or ())
-        if points:
-            xs, ys = zip(*points)
-            axes.plot(xs, ys, color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3,
-                      zorder=4, label="path")
-        if goal_radius > 0:
-            axes.add_patch(CirclePatch(goal, goal_radius, facecolor=GOAL_COLOUR, alpha=0.3,
-                                       edgecolor=GOAL_COLOUR, zorder=1))
-        axes.plot([start[0]], [start[1]], marker="o", markersize=8, color=AGENT_COLOURS[1],
-                  markeredgecolor="white", linestyle="none", zorder=5, label="start")
-        axes.plot([goal[0]], [goal[1]], marker="*", markersize=11, color=GOAL_COLOUR,
-                  markeredgecolor="black", linestyle="none", zorder=5, label="goal")
-        _legend(axes)
-        result = getattr(world_path, "result", None)
-        title = "path"
-        if result is not None:
-            title = f"{result.algorithm}: {result.status}"
-            if result.found:
-                title += f", length {float(world_path.length):.2f}, max turn {result.max_turn_deg:.1f}°"
-            elif result.message:
-                title += f": {result.message}"
-        _title(axes, title)
-        if y_down:
-            axes.invert_yaxis()
+                placer.place(f"blocked by {label}", tuple(obstacle.centroid), colour="#b71c1c")
+            handles.append(Line2D([], [], marker="s", color=BLOCKING_COLOUR, alpha=0.6, markersize=5,
+                                  linestyle="none", label="cells of a blocking obstacle"))
+        _legend(axes, handles)
+        head, detail = path_title(world_path, "cells" if y_down else "units")
+        _title(axes, f"{source}: {head}" if source else head, detail)
         _save(figure, target)
 
 
-__all__ = ["goal_places", "draw_plan", "picture_size", "save_path_picture", "save_plan_picture"]
+__all__ = ["LabelPlacer", "check_dpi", "draw_plan", "goal_places", "path_title", "picture_size", "plan_title",
+           "save_path_picture", "save_plan_picture"]

@@ -30,7 +30,7 @@ def svg_root(path: Path) -> ET.Element:
 def test_plan_png_has_the_expected_size_and_no_version_metadata(result, tmp_path: Path) -> None:
     out = tmp_path / "plan.png"
     save_plan_picture(result, out)
-    assert png_size(out) == picture_size(result.world.workspace.bounds) == (800, 533)
+    assert png_size(out) == picture_size(result.world.workspace.bounds) == (1040, 533)
     data = out.read_bytes()
     assert b"Matplotlib" not in data and b"Software" not in data
 
@@ -39,11 +39,15 @@ def test_plan_svg_is_valid_and_shows_agents_obstacles_and_messages(result, tmp_p
     out = tmp_path / "plan.svg"
     save_plan_picture(result, out)
     root = svg_root(out)
-    assert root.get("width") == "576pt" and root.get("height") == "383.76pt"
+    assert root.get("width") == "748.8pt" and root.get("height") == "383.76pt"
     text = " ".join(t.text or "" for t in root.iter(f"{SVG}text"))
-    for label in ("A1", "A2", "obstacle 1 (destroyed)", "obstacle 2", "goal: place X1", "m1: A1→A2 destroy",
-                  "plan found"):
+    for label in ("A1 start", "A2 start", "obstacle 1", "obstacle 2", "goal: place X1",
+                  "m1: A1 asks A2: destroy(obstacle 1", "plan found for 2 agents",
+                  "x (workspace units)", "y (workspace units)"):
         assert label in text
+    for entry in ("wall", "obstacle of type ot1", "destroyed obstacle", "goal area", "A1's path", "start", "end",
+                  "message sent", "step number"):
+        assert entry in text, entry
     # The destroyed obstacle is dashed, the other one not.
     assert "stroke-dasharray" in out.read_text()
 
@@ -81,9 +85,10 @@ def test_goal_places_are_the_goal_signs_with_geometry(world) -> None:
 
 
 def test_picture_size_follows_the_aspect_ratio_within_limits() -> None:
-    assert picture_size((0, 0, 100, 50)) == (800, 400)
-    assert picture_size((0, 0, 1000, 1)) == (800, 200)
-    assert picture_size((0, 0, 1, 1000)) == (800, 1600)
+    assert picture_size((0, 0, 100, 50)) == (1040, 400)
+    assert picture_size((0, 0, 1000, 1)) == (1040, 200)
+    assert picture_size((0, 0, 1, 1000)) == (1040, 1600)
+    assert picture_size((0, 0, 100, 50), dpi=300) == (3120, 1200)
 
 
 def test_path_picture_of_a_blocked_query(world, tmp_path: Path) -> None:
@@ -97,7 +102,7 @@ def test_path_picture_of_a_blocked_query(world, tmp_path: Path) -> None:
     svg, png = tmp_path / "path.svg", tmp_path / "path.png"
     save_path_picture(grid, blocked, svg, start=(5.0, 8.0), goal=(52.0, 20.0), goal_radius=3.0)
     save_path_picture(grid, blocked, png, start=(5.0, 8.0), goal=(52.0, 20.0), goal_radius=3.0)
-    assert png_size(png) == (800, 533)
+    assert png_size(png) == (1040, 533)
     text = " ".join(t.text or "" for t in svg_root(svg).iter(f"{SVG}text"))
     assert "blocked by obstacle 1" in text and "blocked" in text
     again = tmp_path / "again.svg"
@@ -130,3 +135,81 @@ def test_path_picture_can_put_row_zero_on_top(world, tmp_path: Path) -> None:
     save_path_picture(grid, found, up, start=(5.0, 8.0), goal=(52.0, 20.0))
     save_path_picture(grid, found, down, start=(5.0, 8.0), goal=(52.0, 20.0), y_down=True)
     assert png_size(up) == png_size(down) and up.read_bytes() != down.read_bytes()
+
+
+def test_dpi_scales_the_png_and_is_checked(result, tmp_path: Path) -> None:
+    out = tmp_path / "plan.png"
+    save_plan_picture(result, out, dpi=200)
+    assert png_size(out) == picture_size(result.world.workspace.bounds, dpi=200) == (2080, 1066)
+    with pytest.raises(ValueError, match="dpi must be an integer in"):
+        save_plan_picture(result, out, dpi=5)
+
+
+def test_picture_files_get_the_umask_mode(result, tmp_path: Path) -> None:
+    import os
+
+    old = os.umask(0o027)
+    try:
+        save_plan_picture(result, tmp_path / "plan.svg")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "plan.svg").stat().st_mode & 0o777 == 0o640
+
+
+def test_labels_never_cover_a_path(result) -> None:
+    import numpy as np
+
+    from engine.picture import _figure, _segments_hit, draw_plan
+
+    with _figure(result.world.workspace.bounds) as (figure, axes):
+        draw_plan(figure, axes, result)
+        renderer = figure.canvas.get_renderer()
+        segments = []
+        for line in axes.get_lines():
+            xy = line.get_xydata()
+            if line.get_linestyle() != "None" and len(xy) > 1:
+                display = axes.transData.transform(xy)
+                segments.append(np.hstack([display[:-1], display[1:]]))
+        paths = np.vstack(segments)
+        labels = [t for t in axes.texts if t.get_text()]
+        assert len(labels) >= 6
+        for text in labels:
+            assert not _segments_hit(paths, text.get_window_extent(renderer)), text.get_text()
+
+
+def test_segment_box_test() -> None:
+    import numpy as np
+    from matplotlib.transforms import Bbox
+
+    from engine.picture import _segments_hit
+
+    box = Bbox.from_extents(0, 0, 10, 10)
+    assert _segments_hit(np.array([[-5.0, 5, 15, 5]]), box)  # crosses
+    assert _segments_hit(np.array([[2.0, 2, 3, 3]]), box)  # inside
+    assert not _segments_hit(np.array([[-5.0, 11, 15, 11]]), box)  # above
+    assert not _segments_hit(np.array([[11.0, -5, 20, 5]]), box)  # beside, diagonal
+    assert not _segments_hit(np.empty((0, 4)), box)
+
+
+def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> None:
+    import numpy as np
+    from matplotlib.image import imread
+
+    import engine.cli as cli
+    from grid.mapio import write_map
+
+    blocked = np.zeros((40, 60), dtype=bool)
+    blocked[0:4, :] = True  # the first four map lines are a wall
+    write_map(tmp_path / "m.map", blocked)
+    out = tmp_path / "m.png"
+    code = cli.main(["path", str(tmp_path / "m.map"), "--start", "1,10", "--goal", "50,30", "--picture", str(out)])
+    assert code == 0
+    pixels = imread(out)[..., :3].mean(axis=2)
+    # the grey of blocked cells (0.75) fills the top of the drawing area, not its bottom
+    column = pixels[:, pixels.shape[1] // 3]
+    grey = np.flatnonzero(np.abs(column - 0.75) < 0.02)
+    assert len(grey) and grey.max() < pixels.shape[0] / 2
+    svg = tmp_path / "m.svg"
+    assert cli.main(["path", str(tmp_path / "m.map"), "--start", "1,10", "--goal", "50,30", "--picture", str(svg)]) == 0
+    text = svg.read_text()
+    assert "x = column (cells)" in text and "row 0 at the top" in text and "m.map: " in text
