@@ -55,7 +55,6 @@ from kb import (
     Variable,
     World,
 )
-from kb.graph import SignGraph
 from kb.situations import quote_name
 
 Binding = dict[str, str]
@@ -82,6 +81,8 @@ def type_queries(source: KnowledgeBase | World) -> TypeQueries:
     >>> type_queries(kb).instances_of("place")
     ('X1',)
     """
+    from kb.graph import SignGraph  # networkx takes a while: only when types are asked
+
     if isinstance(source, KnowledgeBase):
         return SignGraph.of_kb(source)
     return SignGraph.of_world(source)

@@ -74,7 +74,7 @@ from engine.ground import (
 
 )
 from engine.params import CognitiveParameters
-from engine.reachability import is_ordered
+from engine.reachability import IsaTypes, is_ordered
 from engine.trace import Trace
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
@@ -616,6 +616,7 @@ class Planner:
         if is_ordered(kb):
             from engine.regression import RegressionPlanner  # it builds on this module
 
+            types = types if types is not None else IsaTypes(kb)  # no sign graph needed
             self._regression = RegressionPlanner(kb, params=params, types=types)
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()

@@ -35,7 +35,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from kb import Atom, Equality, Event, KnowledgeBase, Literal, Meaning, Pattern, SignLink, Variable
-from engine.ground import GroundAction, TypeQueries, type_queries
+from engine.ground import GroundAction, TypeQueries
 
 # an argument of a pattern: the index of a variable of the schema, or a constant sign name
 _Arg = int | str
@@ -109,7 +109,7 @@ def schemas(kb: KnowledgeBase, types: TypeQueries | None = None) -> tuple[Schema
     ValueError
         When an ordered significance also has set-style columns or geometry arguments.
     """
-    queries = types if types is not None else type_queries(kb)
+    queries = types if types is not None else IsaTypes(kb)
     type_signs = {t for sign in kb.signs for t in sign.isa}
     excluded = type_signs | {s.name for s in kb.signs if s.significance} | {kb.agent}
     excluded |= {m.name for m in kb.members}
@@ -153,6 +153,31 @@ def schemas(kb: KnowledgeBase, types: TypeQueries | None = None) -> tuple[Schema
                 )
             )
     return tuple(found)
+
+
+class IsaTypes:
+    """Type queries from the image links alone (``isa`` and image features, transitively): what
+    :class:`kb.graph.SignGraph` answers, without building the graph."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        links = {sign.name: sign.image_links() for sign in kb.signs}
+        self._instances: dict[str, list[str]] = {}
+        for name in sorted(links):
+            seen = {name}
+            todo = [name]
+            while todo:
+                for parent in links.get(todo.pop(), ()):
+                    if parent not in seen:
+                        seen.add(parent)
+                        todo.append(parent)
+            for type_name in seen:
+                self._instances.setdefault(type_name, []).append(name)
+
+    def has_type(self, name: str, type_name: str) -> bool:
+        return name in self._instances.get(type_name, ())
+
+    def instances_of(self, type_name: str) -> tuple[str, ...]:
+        return tuple(self._instances.get(type_name, ()))
 
 
 class _Facts:
@@ -333,4 +358,4 @@ def _complete(schema: Schema, number: int, values: list[str | None],
         del join  # a recursive closure is a reference cycle: break it
 
 
-__all__ = ["ReachableTask", "Schema", "ground_reachable", "is_ordered", "schemas"]
+__all__ = ["IsaTypes", "ReachableTask", "Schema", "ground_reachable", "is_ordered", "schemas"]

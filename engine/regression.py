@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
-from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries, type_queries
+from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries
 from engine.heuristic import INFINITE, StripsTask, compile_task, fact_costs, mutexes, pair_costs
 from engine.params import CognitiveParameters
 from engine.pma import PlannedStep, PMAResult
@@ -89,7 +89,7 @@ class RegressionPlanner:
                  types: TypeQueries | None = None) -> None:
         self.kb = kb
         self.params = params
-        self.schemas = schemas(kb, types if types is not None else type_queries(kb))
+        self.schemas = schemas(kb, types)
         self._prepared: tuple[tuple, Prepared] | None = None
 
     # -- preparation -------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 Examples
 --------
+>>> from signlang import load_text
 >>> world = load_text('''
 ... sign agent
 ... sign place
@@ -13,9 +14,22 @@ Examples
 ((5.0, 8.0), [['A1', 'place X1']])
 """
 
+from typing import Any
+
 from signlang.diagnostics import Diagnostic, SignError
 from signlang.fmt import fmt, fmt_text
-from signlang.loader import load, load_text
 from signlang.parser import parse
+
+# the loader (and the checker's geometry) is imported on first use: a PDDL task does not need it
+_LAZY = {"load": "signlang.loader", "load_text": "signlang.loader"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'signlang' has no attribute {name!r}")
+
 
 __all__ = ["Diagnostic", "SignError", "fmt", "fmt_text", "load", "load_text", "parse"]
