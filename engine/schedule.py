@@ -229,7 +229,7 @@ def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX
         The input world.
     result : CoalitionResult
         A common plan as :func:`engine.coalition.plan_coalition` returns it. A failed one is returned
-        as it is.
+        as it is, unless robot–robot conflicts are its only problems.
     max_expansions : int
         Bound of each safe-interval search.
 
@@ -240,7 +240,7 @@ def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX
         re-timed, ``simulation`` the simulator's report with conflict checking. On failure
         ``success`` is False and ``reason`` names the two robots.
     """
-    if not result.success or world.workspace is None:
+    if world.workspace is None or not (result.success or _only_conflicts(result)):
         return result
     ranks = list(world.agent_names)
     tried: set[tuple[str, ...]] = set()
@@ -260,6 +260,13 @@ def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX
     report = simulate(world, scheduled, conflicts=True)
     reason = "" if report.ok else "the simulation rejects the scheduled plan: " + "; ".join(report.problems[:5])
     return replace(scheduled, success=report.ok, reason=reason, simulation=report)
+
+
+def _only_conflicts(result: CoalitionResult) -> bool:
+    """Whether the plan failed only because robots collide (what scheduling resolves)."""
+    report = result.simulation
+    return report is not None and bool(report.conflicts) and set(report.problems) == {
+        c.describe() for c in report.conflicts}
 
 
 def _destroy_order(destroyed: tuple[str, ...], steps: Mapping[str, tuple[PlanStep, ...]]) -> tuple[str, ...]:

@@ -34,7 +34,9 @@ member's final pose is in the place (inside a circle, on a point's cell, next to
 other event holds when it is in the final situation (true from the start and never deleted, or
 produced and not deleted since).
 
-**Robot–robot conflicts** (``conflicts=True``, the default): every robot is a disc of the
+**Robot–robot conflicts** (``conflicts=True``; :func:`engine.schedule.schedule` always checks them,
+and its report is the one a scheduled plan carries; the default stays off while
+:func:`engine.coalition.plan_coalition` simulates plans that are not scheduled yet): every robot is a disc of the
 workspace's agent radius that stands at its start until its first move, moves along its paths at
 the times of their points, stands during waits and skills, and stands at its final pose after its
 last step. Two discs overlapping at some time is a conflict; it is found exactly, per pair of
@@ -618,7 +620,7 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = False) 
     result : CoalitionResult
         The steps with their start and end times, the messages.
     conflicts : bool
-        Also check that no two robots' discs overlap at any time (on by default).
+        Also check that no two robots' discs overlap at any time (see the module documentation).
 
     Returns
     -------

@@ -4,6 +4,7 @@ every robot has its own spot in the goal area, dependencies hold and the simulat
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -187,3 +188,14 @@ def test_the_examples_schedule_conflict_free(name: str) -> None:
     planned = plan_coalition(world)
     if planned.success:
         _check(world, schedule(world, planned))
+
+
+def test_a_plan_rejected_only_for_its_conflicts_is_scheduled() -> None:
+    world = signlang.load([WORLDS / "doorway.sign"])
+    planned = plan_coalition(world)
+    report = simulate(world, planned, conflicts=True)
+    rejected = replace(planned, success=False, reason="conflicts", simulation=report)
+    _check(world, schedule(world, rejected))
+    # any other problem is not for the scheduler to solve
+    other = replace(rejected, simulation=replace(report, problems=report.problems + ("A1.1 is wrong",)))
+    assert schedule(world, other) is other
