@@ -1,15 +1,27 @@
 """Benchmark of the grid planners on the MovingAI instances in ``../shared/bench``.
 
-For every map and planner: solved count (beside the reference C++'s), median and max search time
-(the planner's own ``time_s``, map already loaded, JIT warmed), median expansions, median length
-ratio to Theta* on the same task, and the ratio of the median time to the reference figure of
-``REFERENCE.md``; plus ``pathfinding``'s A* median when that package is importable.  ``--memory``
-adds the peak memory of the heaviest LIAN query of each map, measured in a fresh child process.
+Every query goes through :class:`grid.query.GridPlanner`, one planner per map (the labels of the
+free cells are computed by the warm-up query, outside the figures).
+
+* **Long queries** (the 20 tasks of each map): solved count (beside the reference C++'s), median
+  and max search time (the planner's own ``time_s``, map loaded, JIT warm), median expansions,
+  median length ratio to Theta* on the same task, and the ratio of the median time to the
+  reference's interleaved median (``REFERENCE.md``, "measured interleaved" table).
+* **Short queries** (``--short N``, default 200 per map): goals 8-16 cells from a start, on each
+  512² map and on its 1024² tiling (2 x 2 copies), divided by the reference's short-query figures
+  (``REFERENCE.md``: Theta* 0.039 ms, A* 0.034 ms, LIAN α 30 Δ 5 0.014 ms); wall time per call
+  (the Python call included) beside the search time.
+* **Many calls** (``--many N``, default 1,000): the paper's protocol on one grid through one
+  planner, against the functional API (a planner per call) on the same queries, interleaved.
+
+``pathfinding``'s A* median is added when that package is importable.  ``--memory`` adds the peak
+memory of the heaviest LIAN query of each map, measured in a fresh child process.
 
 Usage::
 
     python bench/bench_grid.py [--maps random,maze] [--planners astar,theta,lian30,lian45]
-                               [--tasks N] [--with-w1] [--memory] [--bench-dir DIR]
+                               [--tasks N] [--short N] [--many N] [--with-w1] [--memory]
+                               [--bench-dir DIR]
 """
 
 from __future__ import annotations
@@ -31,46 +43,50 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from grid.astar import astar
-from grid.lian import lian
 from grid.mapio import read_map
+from grid.protocol import plan_with_protocol
+from grid.query import GridPlanner
 from grid.result import PathResult
-from grid.theta import theta_star
 
 MAPS: dict[str, str] = {"random": "random512_blocks25", "maze": "maze512_p16w4"}
 
-# (solved, median time s, median expansions, length / Theta*) of the reference C++ planners,
-# copied from ../shared/bench/REFERENCE.md (measured on a 2-core machine of the same class).
-REFERENCE: dict[tuple[str, str], tuple[int, float, int, float]] = {
-    ("random", "theta"): (20, 0.038, 10664, 1.000),
-    ("random", "astar"): (20, 0.033, 20537, 1.048),
-    ("random", "lian45"): (20, 0.00025, 196, 1.042),
-    ("random", "lian30"): (20, 0.00031, 240, 1.041),
-    ("random", "lian30w1"): (20, 1.89, 69116, 1.002),
-    ("maze", "theta"): (20, 0.094, 38460, 1.000),
-    ("maze", "astar"): (20, 0.104, 41097, 1.041),
-    ("maze", "lian45"): (20, 0.69, 72166, 1.056),
-    ("maze", "lian30"): (17, 0.14, 45899, 1.092),
-    ("maze", "lian30w1"): (17, 0.92, 302951, 1.022),
+# (solved, median expansions, length / Theta*) of the reference C++ planners and their median time
+# (s) from the interleaved run, all copied from ../shared/bench/REFERENCE.md.
+REFERENCE: dict[tuple[str, str], tuple[int, int, float, float]] = {
+    ("random", "theta"): (20, 10664, 1.000, 0.0223),
+    ("random", "astar"): (20, 20537, 1.048, 0.0211),
+    ("random", "lian45"): (20, 196, 1.042, 0.00025),
+    ("random", "lian30"): (20, 240, 1.041, 0.000266),
+    ("random", "lian30w1"): (20, 69116, 1.002, 0.338),
+    ("maze", "theta"): (20, 38460, 1.000, 0.0592),
+    ("maze", "astar"): (20, 41097, 1.041, 0.0399),
+    ("maze", "lian45"): (20, 72166, 1.056, 0.181),
+    ("maze", "lian30"): (17, 45899, 1.092, 0.0728),
+    ("maze", "lian30w1"): (17, 302951, 1.022, 1.66),
+}
+REFERENCE_SOURCE = "REFERENCE.md, interleaved medians"
+
+# Targets of issue 15, as a largest ratio to the reference median: Theta* 0.85x everywhere, LIAN
+# alpha 45 on the maze 0.2x, LIAN on random512 1x.
+TARGET_RATIOS: dict[tuple[str, str], float] = {
+    ("random", "theta"): 0.85, ("maze", "theta"): 0.85, ("maze", "lian45"): 0.2,
+    ("random", "lian30"): 1.0, ("random", "lian45"): 1.0,
 }
 
-# Targets of the issue: Theta* at most 2x the reference, LIAN (weight 2) 5 ms on random and no
-# slower than the reference on the maze.
-TARGETS: dict[tuple[str, str], float] = {
-    ("random", "theta"): 0.077, ("maze", "theta"): 0.19,
-    ("random", "lian30"): 0.005, ("random", "lian45"): 0.005,
-    ("maze", "lian30"): 0.14, ("maze", "lian45"): 0.69,
-}
+# Short queries: the reference's figures (REFERENCE.md, goal 12 cells away, both maps) and the
+# issue's targets on 512² (doubled on 1024²), in seconds.
+SHORT_REFERENCE: dict[str, float] = {"theta": 0.039e-3, "astar": 0.034e-3, "lian30": 0.014e-3}
+SHORT_TARGET: dict[str, float] = {"theta": 0.1e-3, "astar": 0.1e-3, "lian30": 0.05e-3}
 
 Cell = tuple[int, int]
-Planner = Callable[[np.ndarray, Cell, Cell], PathResult]
+Planner = Callable[[GridPlanner, Cell, Cell], PathResult]
 
 PLANNERS: dict[str, Planner] = {
-    "astar": lambda g, s, t: astar(g, s, t),
-    "theta": lambda g, s, t: theta_star(g, s, t),
-    "lian30": lambda g, s, t: lian(g, s, t, alpha=30.0, delta=5, hweight=2.0),
-    "lian45": lambda g, s, t: lian(g, s, t, alpha=45.0, delta=5, hweight=2.0),
-    "lian30w1": lambda g, s, t: lian(g, s, t, alpha=30.0, delta=5, hweight=1.0),
+    "astar": lambda p, s, t: p.astar(s, t),
+    "theta": lambda p, s, t: p.theta_star(s, t),
+    "lian30": lambda p, s, t: p.lian(s, t, alpha=30.0, delta=5, hweight=2.0),
+    "lian45": lambda p, s, t: p.lian(s, t, alpha=45.0, delta=5, hweight=2.0),
+    "lian30w1": lambda p, s, t: p.lian(s, t, alpha=30.0, delta=5, hweight=1.0),
 }
 
 
@@ -96,14 +112,17 @@ def read_tasks(path: Path, limit: int | None) -> list[tuple[Cell, Cell]]:
     return tasks if limit is None else tasks[:limit]
 
 
-def warm(grid: np.ndarray, planner: Planner) -> None:
-    """Run a short real search so every kernel is compiled (or loaded from the cache) before timing."""
-    free = np.argwhere(~grid)
+def warm(grid: GridPlanner, planner: Planner) -> None:
+    """Run a short real search so every kernel is compiled (or loaded from the cache) and the
+    planner's connectivity labels exist before timing."""
+    free = np.argwhere(~grid.blocked)
     (y0, x0), (y1, x1) = free[0], free[min(len(free) - 1, 40)]
     planner(grid, (int(x0), int(y0)), (int(x1), int(y1)))
+    grid.label_all()
 
 
-def run_planner(grid: np.ndarray, tasks: list[tuple[Cell, Cell]], planner: Planner, repeat: int = 1) -> list[PathResult]:
+def run_planner(grid: GridPlanner, tasks: list[tuple[Cell, Cell]], planner: Planner,
+                repeat: int = 1) -> list[PathResult]:
     """One result per task; with ``repeat > 1`` the fastest of the repeated (identical) searches,
     which filters out the noise of other processes on a shared machine."""
     warm(grid, planner)
@@ -111,6 +130,37 @@ def run_planner(grid: np.ndarray, tasks: list[tuple[Cell, Cell]], planner: Plann
     for s, t in tasks:
         results.append(min((planner(grid, s, t) for _ in range(repeat)), key=lambda r: r.time_s))
     return results
+
+
+def short_tasks(blocked: np.ndarray, count: int, seed: int = 15) -> list[tuple[Cell, Cell]]:
+    """``count`` deterministic (start, goal) pairs of free cells 8 to 16 cells apart (Euclidean),
+    in the same 4-connected free region (so that every planner has something to find)."""
+    rng = np.random.default_rng(seed)
+    planner = GridPlanner(blocked)
+    h, w = blocked.shape
+    free = np.argwhere(~blocked)
+    tasks: list[tuple[Cell, Cell]] = []
+    while len(tasks) < count:
+        y, x = free[rng.integers(len(free))]
+        angle, dist = rng.uniform(0, 2 * np.pi), rng.uniform(8, 16)
+        gx, gy = int(round(x + dist * np.cos(angle))), int(round(y + dist * np.sin(angle)))
+        if not (0 <= gx < w and 0 <= gy < h) or blocked[gy, gx] or not 8 <= np.hypot(gx - x, gy - y) <= 16:
+            continue
+        if planner.connected((int(x), int(y)), [(gx, gy)])[0]:
+            tasks.append(((int(x), int(y)), (gx, gy)))
+    return tasks
+
+
+def timed_calls(call: Callable[[Cell, Cell], PathResult], tasks: list[tuple[Cell, Cell]]) -> tuple[list[float], list[float], int]:
+    """Search times, wall times per call and the number of paths found."""
+    search, wall, found = [], [], 0
+    for s, t in tasks:
+        t0 = time.perf_counter()
+        result = call(s, t)
+        wall.append(time.perf_counter() - t0)
+        search.append(result.time_s)
+        found += result.found
+    return search, wall, found
 
 
 def summarise(map_key: str, name: str, results: list[PathResult], theta: list[PathResult] | None) -> Row:
@@ -153,7 +203,7 @@ def _rss_kib(field: str) -> int:
 
 def memory_probe(map_path: str, planner: str, start: Cell, goal: Cell) -> dict[str, Any]:
     """In this (fresh) process: peak RSS growth of one query, after the map is loaded and the JIT warm."""
-    grid = read_map(map_path)
+    grid = GridPlanner(read_map(map_path))
     warm(grid, PLANNERS[planner])
     # Reset the peak-RSS counter so that map parsing and compilation do not count.
     with open("/proc/self/clear_refs", "w") as handle:
@@ -176,11 +226,14 @@ def fmt_time(seconds: float) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # ../shared/bench relative to the project (this file is bench/bench_grid.py in it)
     default_dir = Path(os.environ.get("SIGNWORLD_BENCH_DIR", Path(__file__).resolve().parents[2] / "shared" / "bench"))
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", default="random,maze", help="comma list of: " + ", ".join(MAPS))
     parser.add_argument("--planners", default="astar,theta,lian30,lian45", help="comma list of: " + ", ".join(PLANNERS))
     parser.add_argument("--tasks", type=int, default=None, help="use only the first N tasks of each map")
+    parser.add_argument("--short", type=int, default=200, help="short queries per map (0: none)")
+    parser.add_argument("--many", type=int, default=1000, help="queries of the many-calls row (0: none)")
     parser.add_argument("--with-w1", action="store_true", help="add LIAN alpha 30 hweight 1 (slow)")
     parser.add_argument("--repeat", type=int, default=1, help="time each task N times and keep the fastest")
     parser.add_argument("--memory", action="store_true", help="peak memory of the heaviest LIAN query per map")
@@ -201,34 +254,47 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"{label}: unknown {', '.join(unknown)} (choose from {', '.join(known)})")
     if args.tasks is not None and args.tasks < 1:
         parser.error("--tasks: expected an integer >= 1")
-    if args.repeat < 1:
-        parser.error("--repeat: expected an integer >= 1")
+    for option in ("repeat",):
+        if getattr(args, option) < 1:
+            parser.error(f"--{option}: expected an integer >= 1")
+    for option in ("short", "many"):
+        if getattr(args, option) < 0:
+            parser.error(f"--{option}: expected an integer >= 0")
     load_before = os.getloadavg()[0]
 
     console = Console(width=max(Console().width, 150))
-    table = Table(title="signworld grid planners vs reference C++ (search time, map loaded, JIT warm)")
+    table = Table(title="long queries: signworld grid planners vs reference C++ (search time, map loaded, JIT warm)")
     for col in ("map", "planner", "solved (ref)", "median", "max", "med. exp. (ref)", "len/Theta* (ref)",
-                "median / ref", "target"):
+                f"ref median ({REFERENCE_SOURCE})", "median / ref", "target"):
         table.add_column(col, justify="right" if col not in ("map", "planner") else "left")
+    short = Table(title=f"short queries: {args.short} per map, goal 8-16 cells away (medians)")
+    for col in ("map", "planner", "found", "search", "wall per call", "ref (REFERENCE.md short queries)",
+                "search / ref", "target"):
+        short.add_column(col, justify="right" if col not in ("map", "planner") else "left")
     notes: list[str] = []
+    grids: dict[str, np.ndarray] = {}
     for map_key in maps:
         map_path = args.bench_dir / f"{MAPS[map_key]}.map"
-        grid = read_map(map_path)
+        blocked = read_map(map_path)
+        grids[map_key] = blocked
+        grid = GridPlanner(blocked)
         tasks = read_tasks(args.bench_dir / f"{MAPS[map_key]}.tasks.csv", args.tasks)
         theta = run_planner(grid, tasks, PLANNERS["theta"], args.repeat)
         for name in planners:
             results = theta if name == "theta" else run_planner(grid, tasks, PLANNERS[name], args.repeat)
             row = summarise(map_key, name, results, theta)
             ref = REFERENCE.get((map_key, name))
-            target = TARGETS.get((map_key, name))
+            target = TARGET_RATIOS.get((map_key, name))
+            ratio = row.median_s / ref[3] if ref else None
             table.add_row(
                 map_key, name,
                 f"{row.solved}/{row.tasks}" + (f" ({ref[0]})" if ref else ""),
                 fmt_time(row.median_s), fmt_time(row.max_s),
-                f"{row.median_expansions:,.0f}" + (f" ({ref[2]:,})" if ref else ""),
-                (f"{row.length_ratio:.3f}" if row.length_ratio is not None else "-") + (f" ({ref[3]:.3f})" if ref else ""),
-                f"{row.median_s / ref[1]:.2f}x" if ref else "-",
-                ("ok " if row.median_s <= target else "MISSED ") + fmt_time(target) if target else "-",
+                f"{row.median_expansions:,.0f}" + (f" ({ref[1]:,})" if ref else ""),
+                (f"{row.length_ratio:.3f}" if row.length_ratio is not None else "-") + (f" ({ref[2]:.3f})" if ref else ""),
+                fmt_time(ref[3]) if ref else "-",
+                f"{ratio:.2f}x" if ratio is not None else "-",
+                (("ok" if ratio <= target else "MISSED") + f" <= {target:g}x") if target and ratio is not None else "-",
             )
             if args.memory and name.startswith("lian"):
                 worst = max(range(len(tasks)), key=lambda i: results[i].expansions)
@@ -237,14 +303,56 @@ def main(argv: list[str] | None = None) -> int:
                              f"found={mem['found']}): +{mem['query_mb']:.1f} MB peak for the query "
                              f"(process peak {mem['process_peak_mb']:.1f} MB)")
         if "astar" in planners:
-            pf = pathfinding_median(grid, tasks)
+            pf = pathfinding_median(blocked, tasks)
             if pf is None:
                 notes.append(f"{map_key}: pathfinding is not installed; no same-run comparison")
             else:
                 ours = statistics.median(r.time_s for r in run_planner(grid, tasks, PLANNERS["astar"]))  # same conditions as pathfinding (one run each)
                 notes.append(f"{map_key}: pathfinding A* median {fmt_time(pf[0])} (+{fmt_time(pf[1])} grid build); "
                              f"ours {fmt_time(ours)} = {pf[0] / ours:.1f}x faster")
+    if args.short:
+        for map_key, blocked in grids.items():
+            for size, shown in ((1, f"{map_key} 512²"), (2, f"{map_key} 1024²")):
+                tiled = np.tile(blocked, (size, size))
+                tasks = short_tasks(tiled, args.short)
+                grid = GridPlanner(tiled)
+                for name in ("astar", "theta", "lian30"):
+                    warm(grid, PLANNERS[name])
+                    search, wall, found = timed_calls(lambda s, t: PLANNERS[name](grid, s, t), tasks)
+                    med = statistics.median(search)
+                    ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * size
+                    short.add_row(shown, name, f"{found}/{len(tasks)}", fmt_time(med), fmt_time(statistics.median(wall)),
+                                  fmt_time(ref), f"{med / ref:.2f}x",
+                                  ("ok" if med <= target else "MISSED") + f" <= {fmt_time(target)}")
     console.print(table)
+    if args.short:
+        console.print(short)
+    if args.many and grids:
+        map_key, blocked = next(iter(grids.items()))
+        free = np.argwhere(~blocked)
+        rng = np.random.default_rng(1000)
+        picks = rng.integers(len(free), size=(args.many, 2))
+        queries = [((int(free[a][1]), int(free[a][0])), (int(free[b][1]), int(free[b][0]))) for a, b in picks]
+        queries = [(s, (min(max(t[0], s[0] - 40), s[0] + 40), min(max(t[1], s[1] - 40), s[1] + 40)))
+                   for s, t in queries]  # goals within 40 cells: the coalition's typical move
+        grid = GridPlanner(blocked)
+        warm(grid, lambda p, s, t: p.plan(s, t))
+        one: list[float] = []
+        each: list[float] = []
+        statuses = 0
+        for s, t in queries:  # interleaved, query by query
+            t0 = time.perf_counter()
+            a = grid.plan(s, t)
+            t1 = time.perf_counter()
+            b = plan_with_protocol(blocked, s, t)
+            t2 = time.perf_counter()
+            one.append(t1 - t0)
+            each.append(t2 - t1)
+            statuses += a.status == b.status and a.path == b.path
+        console.print(f"many calls: {len(queries)} protocol queries on {map_key}512 (goal within 40 cells): "
+                      f"one GridPlanner {sum(one):.3f} s in all (median {fmt_time(statistics.median(one))} a call), "
+                      f"the functional API {sum(each):.3f} s (median {fmt_time(statistics.median(each))}); "
+                      f"{sum(each) / sum(one):.1f}x; identical answers {statuses}/{len(queries)}")
     console.print(f"load average (1 min) {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
                   f"{os.cpu_count()} CPUs; repeat={args.repeat}")
     for note in notes:

@@ -8,9 +8,9 @@ is expanded once (the closed list is keyed on cell and parent), f = g + hweight 
 attached directly from any state within Δ of it whose turn into it is within α.
 
 Options: eLIAN's variable Δ (halve Δ when no successor of a state fits the turn limit and line
-of sight, grow it back after ``GROW_AFTER`` steps), post-smoothing (drop vertices when line of sight and both adjacent turns
-allow), a step limit, a clearance radius (swept disc line of sight) and eLIAN's start heading
-(the first section turns at most α from it).
+of sight, grow it back after ``GROW_AFTER`` steps), post-smoothing (drop vertices when line of
+sight and both adjacent turns allow), a step limit, a clearance radius (swept disc line of sight)
+and eLIAN's start heading (the first section turns at most α from it).
 """
 
 from __future__ import annotations
@@ -88,25 +88,29 @@ def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
 
 
 @njit(cache=True)
-def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, tx: int, ty: int, hx: int,
+def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray, tx: int,
+                ty: int, hx: int,
                 hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
                 lvl_r: np.ndarray, norms: np.ndarray, cos_alpha: float, hweight: float, los_mode: int,
                 clearance: float, grow_after: int, step_limit: int, has_heading: bool, hdx: float,
-                hdy: float, stamp: np.ndarray, slot: np.ndarray, pool: np.ndarray, hf: np.ndarray,
+                hdy: float, start_ok: np.ndarray, slot: np.ndarray, base: int, pool: np.ndarray, hf: np.ndarray,
                 hg: np.ndarray, hv: np.ndarray, ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray,
                 nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray):
-    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated)`` and the growable
-    buffers ``(pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng)`` for the next query.
+    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated, blocks)`` and the
+    growable buffers ``(pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng)`` for the next query.
 
-    Goal cells are those with ``goal[c] == gen``.  State table: ``slot[cell]``, read only when
-    ``stamp[cell] == 2 * gen`` (see :class:`grid.search.Scratch`), is 1 + the index of the cell's
-    block of ``ndir`` entries in ``pool``; an entry is 0 (unseen), ``node + 1`` (open) or
+    Goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``, which
+    is tested first (no memory access for most states).  State table: ``slot[cell] - base`` is
+    1 + the index of the cell's block of ``ndir`` entries in ``pool`` when the cell was reached in
+    this query; block numbers keep growing from query to query (``base`` is the total of the
+    earlier ones, see :class:`grid.search.Scratch`), so a stale entry reads ``<= 0``, unseen, and
+    one int32 read answers both questions.  A pool entry is 0 (unseen), ``node + 1`` (open) or
     ``-(node + 1)`` (closed).  Blocks are taken (and cleared) when a cell is first reached, so the
     work follows the search, not the map.  With ``has_heading`` the start is entered along
-    ``(hdx, hdy)`` (a unit vector): its sections, like every other, turn at most α from it.
+    ``(hdx, hdy)`` (a unit vector): its sections, like every other, turn at most α from it;
+    ``start_ok[j]`` says whether offset ``j`` does (:func:`heading_filter`).
     """
     h, w = blocked.shape
-    seen = 2 * gen
     ndir = offs.shape[0]
     blocks = 0
     nlev = lvl_lo.shape[0]
@@ -134,11 +138,13 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
         d = ndirv[n]
         c = ncell[n]
         if d >= 0:
-            key = (slot[c] - 1) * ndir + d
+            key = (slot[c] - base - 1) * ndir + d
             if pool[key] != n + 1:
                 continue
             pool[key] = -(n + 1)
-        if goal[c] == gen:
+        x = c % w
+        y = c // w
+        if box[0] <= x <= box[2] and box[1] <= y <= box[3] and goal[c] == gen:
             found = n
             status = FOUND
             break
@@ -148,23 +154,19 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
             status = STEP_LIMIT
             break
         expansions += 1
-        x = c % w
-        y = c // w
         g = ng[n]
         lvl = nlvl[n]
-        constrained = d >= 0 or has_heading
+        # integer incoming direction for the hot test; the start's heading (floats) is tested
+        # through the precomputed ``start_ok`` instead
         if d >= 0:
-            ix = float(offs[d, 0])
-            iy = float(offs[d, 1])
+            ix = offs[d, 0]
+            iy = offs[d, 1]
             inorm = norms[d]
-        elif has_heading:
-            ix = hdx
-            iy = hdy
-            inorm = 1.0
         else:
-            ix = 0.0
-            iy = 0.0
+            ix = 0
+            iy = 0
             inorm = 0.0
+        heading_here = d < 0 and has_heading
         while True:
             feasible = False
             for j in range(lvl_lo[lvl], lvl_hi[lvl]):
@@ -174,10 +176,15 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                 ny = y + oy
                 if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
                     continue
-                if constrained and (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
+                if d >= 0:
+                    if (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
+                        continue
+                elif heading_here and not start_ok[j]:
                     continue
                 nc = ny * w + nx
-                b = slot[nc] if stamp[nc] == seen else 0
+                b = slot[nc] - base
+                if b < 0:
+                    b = 0
                 t = pool[(b - 1) * ndir + j] if b > 0 else 0
                 if t < 0:
                     feasible = True  # reached from this very cell before, so the segment is clear
@@ -204,11 +211,11 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                             bigger = np.empty(max(2 * pool.shape[0], 256 * ndir), np.int32)
                             bigger[: blocks * ndir] = pool[: blocks * ndir]
                             pool = bigger
-                        pool[blocks * ndir:(blocks + 1) * ndir] = 0
+                        for q in range(blocks * ndir, (blocks + 1) * ndir):
+                            pool[q] = 0
                         blocks += 1
                         b = blocks
-                        stamp[nc] = seen
-                        slot[nc] = b
+                        slot[nc] = base + b
                     m = nodes
                     nodes += 1
                     ncell[m] = nc
@@ -237,7 +244,12 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
         gdy = ty - y
         gd = math.sqrt(gdx * gdx + gdy * gdy)
         if target_free and gd > 0.0 and gd <= lvl_r[lvl] + 1e-9:
-            ok = (not constrained) or (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
+            if d >= 0:
+                ok = (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
+            elif heading_here:
+                ok = (hdx * gdx + hdy * gdy) >= cos_alpha * gd - 1e-9
+            else:
+                ok = True
             if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
                 if nodes == ncell.shape[0]:
                     ncell = _grow(ncell)
@@ -271,7 +283,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
             cells[i, 0] = ncell[m] % w
             cells[i, 1] = ncell[m] // w
             m = npar[m]
-    return status, cells, expansions, generated, pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng
+    return status, cells, expansions, generated, blocks, pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng
 
 
 @njit(cache=True)
@@ -300,6 +312,8 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
     while i < k - 1:
         nxt = i + 1
         for j in range(k - 1, i + 1, -1):
+            if path[j, 0] == path[i, 0] and path[j, 1] == path[i, 1]:
+                continue  # a LIAN path may pass a cell twice (other headings): no empty sections
             if nk >= 2:
                 p = keep[nk - 2]
                 if not _turn_ok(path[p, 0], path[p, 1], path[i, 0], path[i, 1], path[j, 0], path[j, 1], cos_alpha):
@@ -321,6 +335,22 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
         out[t, 0] = path[keep[t], 0]
         out[t, 1] = path[keep[t], 1]
     return out
+
+
+def heading_filter(offs: np.ndarray, norms: np.ndarray, cos_alpha: float,
+                   heading: tuple[float, float] | None) -> np.ndarray:
+    """For each successor offset, whether a first section along it turns at most α from the start
+    heading (all True without one), with the kernel's tolerance.
+
+    Examples
+    --------
+    >>> offs, _, _, _, norms = circle_table([1])
+    >>> heading_filter(offs, norms, 0.7, (1.0, 0.0)).astype(int).tolist()
+    [1, 1, 0, 0, 0, 0, 0, 1]
+    """
+    if heading is None:
+        return np.ones(len(offs), dtype=np.bool_)
+    return (heading[0] * offs[:, 0] + heading[1] * offs[:, 1]) >= cos_alpha * norms - 1e-9
 
 
 def circle_table(levels: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

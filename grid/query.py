@@ -42,7 +42,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from grid.label import flood_labels_kernel, merge_freed_kernel
-from grid.lian import GROW_AFTER, check_lian_params, circle_table, delta_levels, lian_kernel, smooth_kernel
+from grid.lian import (GROW_AFTER, check_lian_params, circle_table, delta_levels, heading_filter, lian_kernel,
+                       smooth_kernel)
 from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
 from grid.search import (FOUND, STEP_LIMIT, Problem, Scratch, cell_search_kernel, check_los, check_step_limit,
@@ -70,8 +71,8 @@ def _warm_cell_search() -> None:
     sc = Scratch((1, 2))
     gen = sc.next_gen()
     sc.goal[1] = gen
-    cell_search_kernel(_tiny_grid(), 0, 0, sc.goal, gen, 1, 0, 0.0, True, 0, -1, sc.stamp, sc.g, sc.cell,
-                       *sc.heap)
+    cell_search_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 0.0, True, 0, -1,
+                       sc.stamp, sc.g, sc.cell, *sc.heap)
 
 
 def _warm_lian(smoothing: bool) -> None:
@@ -81,8 +82,9 @@ def _warm_lian(smoothing: bool) -> None:
         gen = sc.next_gen()
         sc.goal[1] = gen
         offs, lo, hi, radii, norms = circle_table([1])
-        lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, 1, 0, 1, 0, 0.0, offs, lo, hi, radii, norms, 0.5, 1.0, 0,
-                    0.0, GROW_AFTER, -1, False, 0.0, 0.0, sc.stamp, sc.cell, sc.pool, *sc.heap, *sc.nodes)
+        lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 1, 0, 0.0, offs, lo, hi, radii,
+                    norms, 0.5, 1.0, 0, 0.0, GROW_AFTER, -1, False, 0.0, 0.0, np.ones(len(offs), np.bool_), sc.slot,
+                    0, sc.pool, *sc.heap, *sc.nodes)
     if smoothing and not smooth_kernel.signatures:
         smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
 
@@ -306,7 +308,7 @@ class GridPlanner:
         assert problem.target is not None
         center = problem.goal.center
         status, cells, expansions, generated, *heap = cell_search_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, center[0], center[1],
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box(), center[0], center[1],
             float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
         sc.heap = tuple(heap)  # type: ignore[assignment]
         elapsed = clock() - t0
@@ -348,11 +350,13 @@ class GridPlanner:
         gen = self._begin(problem)
         target, center = problem.target.center, problem.goal.center
         offs, lo, hi, radii, norms = table
-        status, cells, expansions, generated, sc.pool, *rest = lian_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, target[0], target[1], center[0],
-            center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha, float(hweight), mode,
-            float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy), sc.stamp, sc.cell,
-            sc.pool, *sc.heap, *sc.nodes)
+        base = sc.lian_base()
+        status, cells, expansions, generated, blocks, sc.pool, *rest = lian_kernel(
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box(), target[0], target[1],
+            center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha, float(hweight),
+            mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy),
+            heading_filter(offs, norms, cos_alpha, heading), sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
+        sc.slot_base = base + blocks
         sc.heap = tuple(rest[:3])  # type: ignore[assignment]
         sc.nodes = tuple(rest[3:])  # type: ignore[assignment]
         if status == FOUND and smoothing:
@@ -406,8 +410,9 @@ class GridPlanner:
         if early is None:
             t0 = clock()
             if not self._reaches(problem):
-                return failure("blocked", "theta", "no path even without the angle limit: obstacles block the goal area",
-                               0, 0, clock() - t0)
+                return failure("blocked", "theta",
+                               "no path even without the angle limit: obstacles block the goal area", 0, 0,
+                               clock() - t0)
         constrained = self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit,
                                  heading)
         if constrained.found or constrained.status == "step_limit":

@@ -134,8 +134,10 @@ class Scratch:
     ``stamp[c]`` tells whether the other per-cell entries of cell ``c`` belong to the current query:
     ``2 * gen`` (seen) or ``2 * gen + 1`` (closed) for the query of generation ``gen``; anything
     smaller is stale and reads as unseen, so nothing is reset between queries.  ``goal[c] == gen``
-    marks the current query's goal cells.  ``g`` and ``cell`` (the parent for A*/Theta*, the state
-    block for LIAN) are read only where the stamp is current.  The arrays are zero-filled by the
+    marks the current query's goal cells.  ``g`` and ``cell`` (the parent) of A*/Theta* are read
+    only where the stamp is current.  LIAN's ``slot`` (made on its first query) holds a cell's
+    state block numbered from ``slot_base``, the number of blocks all earlier queries used: an
+    entry not above the base is stale (see :meth:`lian_base`).  The arrays are zero-filled by the
     operating system on first touch, so memory follows the cells the searches reach.  The heap,
     LIAN's state pool and node arrays grow as needed and are kept for the next query.
 
@@ -157,12 +159,29 @@ class Scratch:
         self.goal = np.zeros(n, np.int32)
         self.g = np.zeros(n, np.float64)
         self.cell = np.zeros(n, np.int32)
+        self._slot: np.ndarray | None = None
+        self.slot_base = 0
         self.heap = (np.empty(1024, np.float64), np.empty(1024, np.float64), np.empty(1024, np.int64))
         self.pool = np.empty(0, np.int32)  # LIAN state blocks (sized on first use)
         self.nodes = (np.empty(1024, np.int32), np.empty(1024, np.int32), np.empty(1024, np.int32),
                       np.empty(1024, np.int8), np.empty(1024, np.int8), np.empty(1024, np.float64))
         self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
         self.gen = 0
+
+    @property
+    def slot(self) -> np.ndarray:
+        """LIAN's per-cell state block, int32 (allocated on first use)."""
+        if self._slot is None:
+            self._slot = np.zeros(self.stamp.shape[0], np.int32)
+        return self._slot
+
+    def lian_base(self) -> int:
+        """The block base of the next LIAN query: a query numbers at most one block per cell, so
+        the base is reset (with the slots) only when that could overflow int32."""
+        if self.slot_base + self.stamp.shape[0] >= 2**31 - 1:
+            self.slot.fill(0)
+            self.slot_base = 0
+        return self.slot_base
 
     def next_gen(self) -> int:
         """Start a query: a fresh generation (stamps wrap after ~10^9 queries: then reset once)."""
@@ -184,6 +203,13 @@ class Problem:
     goal: GoalArea
     target: GoalArea | None
     cells: np.ndarray
+
+    def box(self) -> np.ndarray:
+        """``(x0, y0, x1, y1)``: the bounding box of the goal cells (int64; empty: x0 > x1)."""
+        if self.cells.size == 0:
+            return np.array([1, 1, 0, 0], dtype=np.int64)
+        ys, xs = np.divmod(self.cells, self.grid.shape[1])
+        return np.array([xs.min(), ys.min(), xs.max(), ys.max()], dtype=np.int64)
 
     def in_goal(self, cell: tuple[int, int]) -> bool:
         """Whether ``cell`` is one of the free goal cells (cost proportional to the goal area)."""
@@ -387,6 +413,8 @@ def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int,
         problem_msg = "the path does not start at the start cell"
     elif not problem.in_goal(path[-1]):
         problem_msg = "the path does not end in the goal area"
+    elif any(p == q for p, q in zip(path, path[1:])):
+        problem_msg = "the path repeats a vertex (an empty section)"
     turns = turn_angles(path)
     first = heading_turn(heading, path)
     if first is not None:
@@ -431,12 +459,14 @@ def _cell_h(x: int, y: int, hx: int, hy: int, hrad: float, octile: bool) -> floa
 
 
 @njit(cache=True)
-def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, hx: int, hy: int,
+def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray,
+                       hx: int, hy: int,
                        hrad: float, any_angle: bool, los_mode: int, step_limit: int, stamp: np.ndarray,
                        g: np.ndarray, parent: np.ndarray, hf: np.ndarray, hg: np.ndarray, hv: np.ndarray):
     """8-connected A* (``any_angle=False``) or Basic Theta* (``any_angle=True``) over cells.
 
-    The goal cells are those with ``goal[c] == gen``; per-cell state lives in the scratch arrays
+    The goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``
+    (tested first, which spares the memory access for most cells); per-cell state lives in the scratch arrays
     ``stamp``, ``g``, ``parent`` (see :class:`Scratch`).  Returns ``(status, cells (k, 2),
     expansions, generated, hf, hg, hv)``, the heap arrays possibly grown.
     """
@@ -459,7 +489,9 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
         size -= 1
         if stamp[c] == done or gc != g[c]:
             continue
-        if goal[c] == gen:
+        x = c % w
+        y = c // w
+        if box[0] <= x <= box[2] and box[1] <= y <= box[3] and goal[c] == gen:
             found = c
             status = FOUND
             break
@@ -468,8 +500,6 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
             break
         stamp[c] = done
         expansions += 1
-        x = c % w
-        y = c // w
         p = parent[c]
         px = p % w
         py = p // w
