@@ -46,6 +46,7 @@ from lark import Lark, Token
 
 import kb
 from signlang.diagnostics import Diagnostic, SignError
+from signlang.parser import cache_file
 
 GRAMMAR_PATH = Path(__file__).with_name("pddl.lark")
 SUPPORTED_REQUIREMENTS = frozenset({":strips", ":typing", ":negative-preconditions", ":equality"})
@@ -98,9 +99,43 @@ class _List:
 _Item = _Sym | _List
 
 
+class _Build(lark.Transformer):  # type: ignore[type-arg]
+    """Builds the s-expressions while parsing (no parse tree): tokens lower-cased."""
+
+    def list(self, children: list[Token | _List]) -> _List:
+        opening = children[0]
+        assert isinstance(opening, Token)
+        return _List(tuple(_item(c) for c in children[1:-1]), opening.line or 0,
+                     opening.column or 0)
+
+    def start(self, children: list[Token | _List]) -> tuple[_Sym | _List, ...]:
+        return tuple(_item(c) for c in children)
+
+
+def _item(child: Token | _List) -> _Sym | _List:
+    if isinstance(child, Token):
+        return _Sym(child.type, str(child).lower(), child.line or 0, child.column or 0)
+    return child
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark(GRAMMAR_PATH.read_text(encoding="utf-8"), parser="lalr", lexer="contextual")
+    # Built once per process; the analysed grammar is cached as the .sign one is (see
+    # signlang.parser.cache_file): loading it is much quicker than analysing it again.
+    grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
+    options: dict[str, object] = dict(parser="lalr", lexer="basic", transformer=_Build())
+    target = cache_file("pddl\0" + grammar)
+    if target is None:
+        return Lark(grammar, **options)
+    if target.exists():
+        return Lark(grammar, cache=str(target), **options)
+    partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
+    parser = Lark(grammar, cache=str(partial), **options)
+    try:
+        os.replace(partial, target)
+    except OSError:
+        partial.unlink(missing_ok=True)
+    return parser
 
 
 class _Reader:
@@ -123,15 +158,7 @@ class _Reader:
                 message = f"unexpected character {text[error.pos_in_stream]!r}" if isinstance(
                     error, lark.exceptions.UnexpectedCharacters) else "syntax error"
             raise self.error_at(line, column, message) from None
-        self.items = tuple(self._convert(child) for child in tree.children)
-
-    def _convert(self, node: lark.Tree | Token) -> _Item:
-        if isinstance(node, Token):
-            return _Sym(node.type, str(node).lower(), node.line or 0, node.column or 0)
-        opening = node.children[0]
-        assert isinstance(opening, Token)
-        inner = node.children[1:-1]
-        return _List(tuple(self._convert(c) for c in inner), opening.line or 0, opening.column or 0)
+        self.items: tuple[_Item, ...] = tree
 
     def error_at(self, line: int, column: int, message: str) -> SignError:
         return SignError([Diagnostic(self.filename, line, column, message)],
