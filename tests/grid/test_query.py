@@ -180,3 +180,16 @@ def test_heading_vector_units() -> None:
     assert heading_vector(-90) == (0.0, -1.0)
     assert heading_vector((0, 2)) == (0.0, 1.0)
     assert heading_vector(None) is None
+
+
+def test_smoothing_a_path_that_passes_a_cell_twice_leaves_no_empty_section() -> None:
+    # found by the heading property: this LIAN path loops back through (5, 1), and smoothing once
+    # jumped from one visit to the other (a section of length 0, turn NaN)
+    grid = random_grid(859, 0.265625, (16, 16))
+    cells = free_cells(grid)
+    s, t = (cells[int(i)] for i in np.random.default_rng(859).choice(len(cells), 2, replace=False))
+    plain = lian(grid, s, t, alpha=45, delta=1, start_heading=0.0)
+    assert plain.found and len(set(plain.path)) < len(plain.path)
+    smooth = lian(grid, s, t, alpha=45, delta=1, start_heading=0.0, smoothing=True)
+    assert smooth.found and all(a != b for a, b in zip(smooth.path, smooth.path[1:]))
+    assert smooth.max_turn_deg <= 45 + 1e-9
