@@ -61,7 +61,7 @@ from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, simulate
 from engine.worldgrid import workspace_of
 from grid.plan import plan_path
-from grid.los import line_of_sight
+from grid.los import los_kernel
 from grid.raster import Grid, rasterize
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.theta import theta_star
@@ -118,11 +118,13 @@ def _entry(path: tuple[Pose, ...], area: _Area) -> Pose:
     return entry
 
 
-def goal_spots(world: World, result: CoalitionResult, clearance: float | None = None) -> dict[str, Pose]:
+def goal_spots(world: World, result: CoalitionResult, clearance: float | None = None,
+               base: Grid | None = None) -> dict[str, Pose]:
     """A spot of its own for every robot whose last move ends in a circle of its goal.
 
     Returns agent -> spot (a free cell centre inside the circle, spots at least ``clearance`` apart,
     two radii plus :data:`MARGIN` by default, and as far from robots that stand elsewhere).
+    ``base`` is the workspace's grid when the caller has it.
 
     Raises
     ------
@@ -133,7 +135,7 @@ def goal_spots(world: World, result: CoalitionResult, clearance: float | None = 
     if clearance is None:
         clearance = 2.0 * workspace.agent_radius + MARGIN
     areas = _goal_areas(world)
-    final_grid = rasterize(workspace).without(_obstacle_ids(workspace, result.destroyed))
+    final_grid = (base if base is not None else rasterize(workspace)).without(_obstacle_ids(workspace, result.destroyed))
     last_moves = {name: next((s for s in reversed(result.steps.get(name, ())) if s.kind == "move" and s.path), None)
                   for name in world.agent_names}
     groups: dict[str, list[tuple[float, int, str, Pose]]] = {}
@@ -282,9 +284,9 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
                      ) -> dict[str, tuple[PlanStep, ...]]:
     workspace = workspace_of(world)
     clearance = 2.0 * workspace.agent_radius + MARGIN
-    spots = goal_spots(world, result, clearance)
-    timeline = _Timeline(world, clearance)
     base = rasterize(workspace)
+    spots = goal_spots(world, result, clearance, base)
+    timeline = _Timeline(world, clearance)
     grids: dict[frozenset[int], Grid] = {frozenset(): base}
     by_id = {step.id: step for step in result.all_steps()}
     position = {step.id: (name, index) for name, steps in result.steps.items() for index, step in enumerate(steps)}
@@ -353,10 +355,17 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
     tried: list[TimedPath] = []
     for path in _geometric_paths(workspace, grid, timeline, step, goal, target):
         nodes = _through_centres(workspace, path)
-        tried.append(retime(reservations, step.agent, nodes, depart, speed, max_expansions,
-                            sides=_sides(workspace, grid, nodes)))
-        if tried[-1].found:
-            return tried[-1].points
+        plain = retime(reservations, step.agent, nodes, depart, speed, max_expansions)
+        alone = sum(math.dist(a, b) for a, b in zip(nodes, nodes[1:])) / speed
+        if plain.found and plain.points[-1][1] <= depart + alone + 1e-6:
+            return plain.points
+        # it waits, or cannot go at all: stepping aside may help (searched only when it does)
+        aside = retime(reservations, step.agent, nodes, depart, speed, max_expansions,
+                       sides=_sides(workspace, grid, nodes),
+                       bound=plain.points[-1][1] - 1e-6 if plain.found else math.inf)
+        if aside.found or plain.found:
+            return aside.points if aside.found else plain.points
+        tried.append(aside)
     found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
                       workspace.cell_of(*target), depart, speed, max_expansions)
     if found.found:
@@ -386,17 +395,17 @@ def _sides(workspace: Workspace, grid: Grid, path: tuple[Pose, ...]) -> list[lis
     """For each vertex of ``path``, the free neighbouring cell centres off the path that it sees:
     where the robot may step aside."""
     on_path = {workspace.cell_of(*p) for p in path}
-    blocked = grid.blocked
+    blocked = np.ascontiguousarray(grid.blocked, dtype=np.bool_)
     height, width = blocked.shape
     out = []
     for point in path:
         x, y = workspace.cell_of(*point)
         here = []
         for dx, dy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
-            cell = (x + dx, y + dy)
-            if 0 <= cell[0] < width and 0 <= cell[1] < height and cell not in on_path and \
-                    not blocked[cell[1], cell[0]] and line_of_sight(blocked, (x, y), cell):
-                here.append(workspace.center_of(cell))
+            cx, cy = x + dx, y + dy
+            if 0 <= cx < width and 0 <= cy < height and (cx, cy) not in on_path and not blocked[cy, cx] and \
+                    (dx == 0 or dy == 0 or los_kernel(blocked, x, y, cx, cy, 0, 0.0)):
+                here.append(workspace.center_of((cx, cy)))
         out.append(here)
     return out
 

@@ -356,13 +356,15 @@ def _unwind(state: tuple[Hashable, int], best: dict, parent: dict, point: Callab
 
 
 def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time: float, speed: float,
-           max_expansions: int = 20000, sides: Sequence[Sequence[Pose]] | None = None) -> TimedPath:
+           max_expansions: int = 20000, sides: Sequence[Sequence[Pose]] | None = None,
+           bound: float = math.inf) -> TimedPath:
     """Times for following ``path`` (vertex to vertex) that meet no reserved robot, waiting at
     vertices where needed, arriving as early as possible at a last vertex that stays safe.
 
     ``sides[i]``, when given, are points next to vertex ``i`` the robot may step aside to (and
     come back from) to let another robot pass; the caller guarantees the straight moves between
-    them and the vertex are free of obstacles. A vertex visited twice counts as two states (the
+    them and the vertex are free of obstacles. With ``bound``, only timings arriving before it
+    are searched. A vertex visited twice counts as two states (the
     path may cross itself).
     """
     if not path:
@@ -382,7 +384,7 @@ def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time:
         return ahead
 
     return _search(res, owner, (0, -1), start_time, (last, -1), point, successors,  # type: ignore[arg-type]
-                   speed, max_expansions, None)
+                   speed, max_expansions, None, bound)
 
 
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
