@@ -45,8 +45,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
     parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE")
     parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
+    parser.add_argument("--animate", metavar="OUT",
+                        help="write an animated replay of the common plan into OUT (.gif, .mp4 with ffmpeg, .html)")
     parser.add_argument("--dpi", type=int, default=100, metavar="N",
-                        help="resolution of a PNG picture, 30..600 (default 100)")
+                        help="resolution of a PNG picture and of the replay's frames, 30..600 (default 100)")
     parser.add_argument("--search", choices=("complete", "satisficing", "greedy"), default=None,
                         help="override every agent's search parameter (a PDDL task: satisficing)")
     parser.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
@@ -66,7 +68,10 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
         raise UsageError(f"--picture: {args.picture} must end in .png or .svg")
-    for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture)):
+    if args.animate is not None and Path(args.animate).suffix.lower() not in (".gif", ".mp4", ".html"):
+        raise UsageError(f"--animate: {args.animate} must end in .gif, .mp4 or .html")
+    for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture),
+                           ("--animate", args.animate)):
         if target is not None and not Path(target).resolve().parent.is_dir():
             raise UsageError(f"{option}: the folder of {target} does not exist")
 
@@ -129,6 +134,13 @@ def run(args: argparse.Namespace) -> int:
             save_plan_picture(result, args.picture, dpi=args.dpi)
         except (OSError, ValueError) as error:
             raise UsageError(f"--picture: cannot draw {args.picture}: {error}") from None
+    if args.animate is not None:
+        from engine.animate import save_plan_animation
+
+        try:
+            save_plan_animation(result, args.animate, dpi=args.dpi)
+        except (OSError, ValueError) as error:
+            raise UsageError(f"--animate: cannot write {args.animate}: {error}") from None
 
     if args.json:
         sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
