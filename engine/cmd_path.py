@@ -49,13 +49,18 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--goal-radius", type=float, default=0.0, metavar="R",
                         help="radius of the goal area (default 0: the goal cell itself)")
     parser.add_argument("--algo", choices=ALGORITHMS, default="auto",
-                        help="planner; auto = the paper's protocol: Theta* first, then LIAN (default)")
+                        help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
+                             "classifies its failures the same way (angle when only the turn limit fails)")
     parser.add_argument("--alpha", type=float, default=30.0, metavar="DEG",
                         help="LIAN turn limit in degrees, in (0, 180] (default 30)")
     parser.add_argument("--delta", type=int, default=5, metavar="N",
                         help="LIAN section length in cells, >= 1 (default 5)")
     parser.add_argument("--hweight", type=float, default=2.0, metavar="W",
                         help="LIAN heuristic weight, >= 1 (default 2)")
+    parser.add_argument("--start-heading", type=float, default=None, metavar="DEG",
+                        help="LIAN: the direction faced at the start, degrees from the +x axis towards +y in "
+                             "MAP's coordinates (a .map's y grows downwards); the first section turns at most "
+                             "--alpha from it (default: any first direction)")
     parser.add_argument("--destroyable", action="store_true",
                         help="a .map's obstacles (8-connected components) count as destroyable for the "
                              "blocking report (a .sign world's obstacles have their own types)")
@@ -90,6 +95,10 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise UsageError(f"--delta: expected an integer >= 1, got {args.delta}")
     if not (math.isfinite(args.hweight) and args.hweight >= 1):
         raise UsageError(f"--hweight: expected a number >= 1, got {args.hweight:g}")
+    if args.start_heading is not None and not math.isfinite(args.start_heading):
+        raise UsageError(f"--start-heading: expected a finite number of degrees, got {args.start_heading:g}")
+    if args.start_heading is not None and args.algo not in ("auto", "lian"):
+        raise UsageError(f"--start-heading: only LIAN turns under a limit (--algo lian or auto), not {args.algo}")
     if not 30 <= args.dpi <= 600:
         raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
@@ -226,10 +235,13 @@ def run(args: argparse.Namespace) -> int:
     _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
 
+    # LIAN alone cannot tell an obstacle from a too tight turn: the protocol runs LIAN and, only
+    # when it fails, Theta* to tell them apart, so `--algo lian` answers `angle` rather than `blocked`
+    algorithm = "auto" if args.algo == "lian" else args.algo
     try:
         world_path = plan_path(
-            grid, start, goal, goal_radius=args.goal_radius, algorithm=args.algo, alpha=args.alpha,
-            delta=args.delta, hweight=args.hweight,
+            grid, start, goal, goal_radius=args.goal_radius, algorithm=algorithm, alpha=args.alpha,
+            delta=args.delta, hweight=args.hweight, start_heading=args.start_heading,
         )
     except ValueError as error:
         raise UsageError(str(error)) from None

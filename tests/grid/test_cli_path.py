@@ -75,6 +75,38 @@ def test_human_summary(walled_map: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert code == 2 and "no path (blocked)" in out and "blocked by obstacle #1 (map)" in out
 
 
+@pytest.fixture()
+def gap_map(tmp_path: Path) -> Path:
+    """A wall with a one-cell gap at the bottom: a path exists, but not with tight turns."""
+    blocked = np.zeros((9, 9), dtype=bool)
+    blocked[:8, 4] = True
+    path = tmp_path / "gap.map"
+    write_map(path, blocked)
+    return path
+
+
+def test_lian_says_angle_when_only_the_turn_limit_fails(gap_map: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["path", str(gap_map), "--start", "0,0", "--goal", "8,8", "--delta", "2", "--json"]
+    for algo in ("lian", "auto"):
+        code, out, _ = run([*argv, "--algo", algo, "--alpha", "10"], capsys)
+        data = json.loads(out)
+        assert code == 2 and data["status"] == "angle" and "blocking" not in data
+    code, out, _ = run([*argv, "--algo", "lian", "--alpha", "90"], capsys)
+    assert code == 0 and json.loads(out)["algorithm"] == "lian"
+
+
+def test_start_heading(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    corridor = np.ones((5, 30), dtype=bool)
+    corridor[1:4, :] = False
+    path = tmp_path / "corridor.map"
+    write_map(path, corridor)
+    argv = ["path", str(path), "--start", "2,2", "--goal", "27,2", "--algo", "lian", "--delta", "3", "--json"]
+    code, out, _ = run([*argv, "--start-heading", "0"], capsys)
+    assert code == 0 and json.loads(out)["max_turn_deg"] <= 30
+    code, out, _ = run([*argv, "--start-heading", "180"], capsys)  # facing the wall behind it
+    assert code == 2 and json.loads(out)["status"] == "angle"
+
+
 @pytest.mark.parametrize(
     ("extra", "fragment"),
     [
@@ -91,6 +123,8 @@ def test_human_summary(walled_map: Path, capsys: pytest.CaptureFixture[str]) -> 
         (["--start", "1,3", "--goal", "3,6", "--picture", "x.gif"], "--picture"),
         (["--start", "1,3", "--goal", "3,6", "--algo", "bfs"], "--algo"),
         (["--start", "1,3"], "--goal"),
+        (["--start", "1,3", "--goal", "3,6", "--start-heading", "nan"], "--start-heading"),
+        (["--start", "1,3", "--goal", "3,6", "--start-heading", "90", "--algo", "theta"], "--start-heading"),
     ],
 )
 def test_bad_arguments(walled_map: Path, capsys: pytest.CaptureFixture[str], extra: list[str], fragment: str) -> None:
