@@ -500,32 +500,61 @@ def trajectories(world: World, result: CoalitionResult) -> dict[str, list[tuple[
     return out
 
 
-def _motion(start: Pose, pieces: Sequence[tuple[float, float, Pose, Pose]]) -> list[tuple[float, float, Pose, Pose]]:
-    """Pieces covering ``[-inf, inf]`` without gaps: standing pieces fill the gaps."""
-    out: list[tuple[float, float, Pose, Pose]] = []
+# a piece of a robot's motion prepared for the pair checks: t0, t1, position at t0, velocity,
+# and the box it sweeps
+_Track = tuple[float, float, float, float, float, float, float, float, float, float]
+
+
+def _track(start: Pose, pieces: Sequence[tuple[float, float, Pose, Pose]]) -> list[_Track]:
+    """The motion as pieces covering ``[0, inf)`` without gaps (standing pieces fill them)."""
+    out: list[_Track] = []
+
+    def add(t0: float, t1: float, p0: Pose, p1: Pose) -> None:
+        moving = p0 != p1 and math.isfinite(t1) and t1 > t0
+        vx, vy = ((p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0)) if moving else (0.0, 0.0)
+        out.append((t0, t1, p0[0], p0[1], vx, vy, min(p0[0], p1[0]), min(p0[1], p1[1]),
+                    max(p0[0], p1[0]), max(p0[1], p1[1])))
+
     t, here = min(0.0, pieces[0][0]) if pieces else 0.0, start
     for t0, t1, p0, p1 in pieces:
         if t0 > t:
-            out.append((t, t0, here, here))
-        out.append((t0, t1, p0, p1))
+            add(t, t0, here, here)
+        add(t0, t1, p0, p1)
         t, here = t1, p1
-    out.append((t, math.inf, here, here))
+    add(t, math.inf, here, here)
     return out
 
 
-def _at(piece: tuple[float, float, Pose, Pose], t: float) -> Pose:
-    t0, t1, p0, p1 = piece
-    if p0 == p1 or not math.isfinite(t0) or not math.isfinite(t1) or t1 <= t0:
-        return p0
-    f = (t - t0) / (t1 - t0)
-    return (p0[0] + f * (p1[0] - p0[0]), p0[1] + f * (p1[1] - p0[1]))
-
-
-def _velocity(piece: tuple[float, float, Pose, Pose]) -> Pose:
-    t0, t1, p0, p1 = piece
-    if p0 == p1 or not math.isfinite(t0) or not math.isfinite(t1) or t1 <= t0:
-        return (0.0, 0.0)
-    return ((p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0))
+def _first_meeting(a: Sequence[_Track], b: Sequence[_Track], clearance: float) -> tuple[float, Pose, Pose, float] | None:
+    limit = clearance * clearance - 1e-9
+    i = j = 0
+    while i < len(a) and j < len(b):
+        ta0, ta1, ax, ay, avx, avy, axmin, aymin, axmax, aymax = a[i]
+        tb0, tb1, bx, by, bvx, bvy, bxmin, bymin, bxmax, bymax = b[j]
+        lo, hi = max(ta0, tb0), min(ta1, tb1)
+        # pieces whose swept boxes stay apart cannot meet
+        if hi >= lo and axmin - clearance < bxmax and bxmin - clearance < axmax and \
+                aymin - clearance < bymax and bymin - clearance < aymax:
+            # relative position d(s) = d0 + v s for t = lo + s on [lo, hi]
+            pax, pay = ax + avx * (lo - ta0), ay + avy * (lo - ta0)
+            pbx, pby = bx + bvx * (lo - tb0), by + bvy * (lo - tb0)
+            dx, dy, vx, vy = pax - pbx, pay - pby, avx - bvx, avy - bvy
+            qa, qb, qc = vx * vx + vy * vy, 2.0 * (dx * vx + dy * vy), dx * dx + dy * dy
+            closest = 0.0 if qa <= 1e-15 else min(max(-qb / (2.0 * qa), 0.0), hi - lo)
+            if qa * closest * closest + qb * closest + qc < limit:
+                if qc < limit:
+                    hit = 0.0
+                else:
+                    # the first root of qa s² + qb s + qc = clearance²
+                    disc = max(qb * qb - 4.0 * qa * (qc - limit), 0.0)
+                    hit = max((-qb - math.sqrt(disc)) / (2.0 * qa), 0.0)
+                nearest = math.sqrt(max(qa * closest * closest + qb * closest + qc, 0.0))
+                return (lo + hit, (pax + avx * hit, pay + avy * hit), (pbx + bvx * hit, pby + bvy * hit), nearest)
+        if ta1 <= tb1:
+            i += 1
+        else:
+            j += 1
+    return None
 
 
 def first_conflict(a_start: Pose, a_pieces: Sequence[tuple[float, float, Pose, Pose]], b_start: Pose,
@@ -547,34 +576,7 @@ def first_conflict(a_start: Pose, a_pieces: Sequence[tuple[float, float, Pose, P
     ...                      (10.0, 0.0), [(0.0, 10.0, (10.0, 0.0), (0.0, 0.0))], 1.0)[0], 6)
     4.5
     """
-    limit = clearance * clearance - 1e-9
-    a, b = _motion(a_start, a_pieces), _motion(b_start, b_pieces)
-    i = j = 0
-    while i < len(a) and j < len(b):
-        lo, hi = max(a[i][0], b[j][0]), min(a[i][1], b[j][1])
-        if hi >= lo:
-            # relative position d(s) = d0 + v s for t = lo + s on [lo, hi]
-            pa, pb = _at(a[i], lo), _at(b[j], lo)
-            va, vb = _velocity(a[i]), _velocity(b[j])
-            dx, dy = pa[0] - pb[0], pa[1] - pb[1]
-            vx, vy = va[0] - vb[0], va[1] - vb[1]
-            qa, qb, qc = vx * vx + vy * vy, 2.0 * (dx * vx + dy * vy), dx * dx + dy * dy
-            closest = 0.0 if qa <= 1e-15 else min(max(-qb / (2.0 * qa), 0.0), hi - lo)
-            if qa * closest * closest + qb * closest + qc < limit:
-                if qc < limit:
-                    hit = 0.0
-                else:
-                    # the first root of qa s² + qb s + qc = clearance²
-                    disc = max(qb * qb - 4.0 * qa * (qc - limit), 0.0)
-                    hit = max((-qb - math.sqrt(disc)) / (2.0 * qa), 0.0)
-                where_a, where_b = _at(a[i], lo + hit), _at(b[j], lo + hit)
-                nearest = math.sqrt(max(qa * closest * closest + qb * closest + qc, 0.0))
-                return lo + hit, where_a, where_b, nearest
-        if a[i][1] <= b[j][1]:
-            i += 1
-        else:
-            j += 1
-    return None
+    return _first_meeting(_track(a_start, a_pieces), _track(b_start, b_pieces), clearance)
 
 
 def find_conflicts(world: World, result: CoalitionResult, radius: float | None = None,
@@ -589,11 +591,9 @@ def find_conflicts(world: World, result: CoalitionResult, radius: float | None =
         return ()
     motions = pieces if pieces is not None else trajectories(world, result)
     specs = world.agents
-    boxes = {}
-    for spec in specs:
-        xs = [spec.position[0]] + [p[k][0] for p in motions.get(spec.name, ()) for k in (2, 3)]
-        ys = [spec.position[1]] + [p[k][1] for p in motions.get(spec.name, ()) for k in (2, 3)]
-        boxes[spec.name] = (min(xs), min(ys), max(xs), max(ys))
+    tracks = {spec.name: _track(spec.position, motions.get(spec.name, ())) for spec in specs}
+    boxes = {name: (min(p[6] for p in track), min(p[7] for p in track), max(p[8] for p in track),
+                    max(p[9] for p in track)) for name, track in tracks.items()}
     found: list[Conflict] = []
     reach = 2.0 * radius
     for index, first in enumerate(specs):
@@ -602,8 +602,7 @@ def find_conflicts(world: World, result: CoalitionResult, radius: float | None =
             # robots whose whole trajectories stay apart cannot meet
             if ba[0] - reach >= bb[2] or bb[0] - reach >= ba[2] or ba[1] - reach >= bb[3] or bb[1] - reach >= ba[3]:
                 continue
-            hit = first_conflict(first.position, motions.get(first.name, ()), second.position,
-                                 motions.get(second.name, ()), reach)
+            hit = _first_meeting(tracks[first.name], tracks[second.name], reach)
             if hit is not None:
                 t, pa, pb, distance = hit
                 found.append(Conflict(first.name, second.name, t, ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2), distance))
