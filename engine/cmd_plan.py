@@ -43,7 +43,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--trace-depth", type=int, default=None, metavar="N",
                         help="cut the trace tree below depth N (with --trace)")
     parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
-    parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE")
+    parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE ('-': stdout)")
+    parser.add_argument("--width", type=int, default=None, metavar="N",
+                        help="lay the report out in N columns (default: the terminal's width; unwrapped when piped)")
     parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
     parser.add_argument("--animate", metavar="OUT",
                         help="write an animated replay of the common plan into OUT (.gif, .mp4 with ffmpeg, .html)")
@@ -66,17 +68,25 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise UsageError(f"--trace-depth: expected an integer >= 0, got {args.trace_depth}")
     if not 30 <= args.dpi <= 600:
         raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
+    if args.width is not None and args.width < 20:
+        raise UsageError(f"--width: expected an integer >= 20, got {args.width}")
+    for option, given in (("--trace-depth", args.trace_depth is not None), ("--agent", args.agent is not None)):
+        if given and not args.trace:
+            print(f"signworld plan: warning: {option} has no effect without --trace", file=sys.stderr)
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
         raise UsageError(f"--picture: {args.picture} must end in .png or .svg")
     if args.animate is not None and Path(args.animate).suffix.lower() not in (".gif", ".mp4", ".html"):
         raise UsageError(f"--animate: {args.animate} must end in .gif, .mp4 or .html")
     for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture),
                            ("--animate", args.animate)):
-        if target is not None and not Path(target).resolve().parent.is_dir():
+        if target is not None and target != "-" and not Path(target).resolve().parent.is_dir():
             raise UsageError(f"{option}: the folder of {target} does not exist")
 
 
 def _write(option: str, path: str, text: str) -> None:
+    if path == "-":  # the usual spelling of standard output
+        sys.stdout.write(text)
+        return
     try:
         Path(path).write_text(text, encoding="utf-8")
     except OSError as error:
@@ -145,14 +155,16 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
     else:
-        from engine.viewer import PlanReport, TraceTree
+        from engine.viewer import PlanReport, TraceTree, report_console
 
-        console = Console(highlight=False)
+        console = report_console(args.width)
         if args.trace:
             console.print(TraceTree(result.trace, depth=args.trace_depth, agent=args.agent))
         console.print(PlanReport(result))
     if not result.success:
-        print(f"signworld plan: no plan: {result.reason}", file=sys.stderr)
+        # the report's first line gives the reason; JSON readers get it once on stderr
+        print(f"signworld plan: no plan: {result.reason}" if args.json else "signworld plan: no plan (exit 2)",
+              file=sys.stderr)
         return EXIT_NO_PLAN
     return EXIT_OK
 

@@ -18,6 +18,7 @@ True
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -316,7 +317,7 @@ def _details(record: TraceRecord, limit: int) -> list[str]:
             call = format_call(str(candidate.get("action", "?")), candidate.get("args", ()))
             lines.append(f"{mark} {call}  covers {candidate.get('coverage', '?')}")
         if len(candidates) > len(shown):
-            lines.append(f"… {len(candidates) - len(shown)} more candidates")
+            lines.append(f"… {_plural(len(candidates) - len(shown), 'more candidate')}")
         if chosen is None and candidates:
             lines.append("no candidate chosen")
         elif not candidates:
@@ -539,11 +540,16 @@ class TraceTree:
     def _label(self, record: TraceRecord) -> Text:
         tag, style = KIND_LABELS.get(record.kind, (record.kind, "bold"))
         text = Text()
+        summary = record.summary
+        first, _, rest = summary.partition(" ")
+        if first.lower().rstrip(":") == tag.lower():
+            # "round 1: ..." needs no "round" tag before it: its first word is styled instead
+            tag, summary = first, rest
         text.append(tag, style=style)
         if record.agent and record.kind not in ("agent",):
             text.append(f" [{record.agent}]", style="magenta")
         text.append(" ")
-        text.append(record.summary)
+        text.append(summary)
         text.append(f"  #{record.id}", style="dim")
         for line in _details(record, self.limit):
             text.append("\n  ")
@@ -672,20 +678,32 @@ class PlanReport:
     def _agent_table(self, agent: str, steps: Sequence[Any]) -> Table:
         # Four columns so the table stays readable in an 80-column terminal: the operator and the
         # path figures go under the action, the goal events it serves are in the "why" sentence.
-        table = Table(title=f"{agent}: {len(steps)} steps", title_justify="left", expand=False)
+        table = Table(title=f"{agent}: {_plural(len(steps), 'step')}", title_justify="left", expand=False)
         table.add_column("step", no_wrap=True)
         table.add_column("time", justify="right", no_wrap=True)
         table.add_column("action", overflow="fold", ratio=3)
         table.add_column("why", overflow="fold", ratio=2)
+        messages = {m.id: m for m in self.result.messages}
+        agents = set(self.result.world.agent_names)
         for step in steps:
             operator = step.operator
-            if step.message_id is not None:
-                operator += f" m{step.message_id}"
+            call = f"{step.action}({format_args(step.args)})"
+            message = messages.get(step.message_id) if step.message_id is not None else None
+            if step.kind in ("message", "wait") and message is not None:
+                # "ask A2: destroy(obstacle 2, place Y3)" / "wait for m0": who does what, then how
+                helper = message.receiver
+                request = f"{message.action}({format_args((k, v) for k, v in message.args if v not in agents)})"
+                if step.kind == "message":
+                    call, operator = f"ask {helper}: {request}", f"message m{step.message_id}"
+                else:
+                    call, operator = f"wait for m{step.message_id}", f"until {helper}: {request}"
+            elif step.message_id is not None:
+                operator += f" (asked in m{step.message_id})"
             if step.kind == "move" and step.path:
                 operator += f" · {step.length:.2f}"
                 if step.max_turn_deg:
                     operator += f" ∠{step.max_turn_deg:.0f}°"
-            action = Text(f"{step.action}({format_args(step.args)})")
+            action = Text(call)
             action.append(f"\n{operator}", style="dim")
             when = f"{step.start:.1f}" if step.end == step.start else f"{step.start:.1f}–{step.end:.1f}"
             table.add_row(step.id, when, action, step.reason)
@@ -816,6 +834,25 @@ class SignView:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.tree()
+
+
+PIPE_WIDTH = 10_000  # "no wrapping" for output that is not a terminal (rich needs some width)
+
+
+def report_console(width: int | None = None, *, file: Any = None) -> Console:
+    """The console reports are printed on: ``width`` columns when given, else the terminal's
+    width, and no wrapping at all when the output is piped (rich would wrap at 80 columns).
+
+    Examples
+    --------
+    >>> import io
+    >>> report_console(file=io.StringIO()).width
+    10000
+    """
+    stream = file if file is not None else sys.stdout
+    if width is None and not (hasattr(stream, "isatty") and stream.isatty()):
+        width = PIPE_WIDTH
+    return Console(highlight=False, width=width, file=file)
 
 
 def render_text(renderable: Any, width: int = 100) -> str:

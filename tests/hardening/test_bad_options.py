@@ -66,3 +66,17 @@ def test_bad_options(world: Path, run, expect, capsys: pytest.CaptureFixture[str
         code, err = int(exit_.code or 0), capsys.readouterr().err
     expect(code, err, 1, fragment)
     assert len([line for line in err.splitlines() if "error" in line]) == 1
+
+
+def test_trace_options_without_trace_warn_and_dash_is_stdout(world: Path, run) -> None:
+    import json
+
+    code, out, err = run(["plan", str(world), "--agent", "A1", "--trace-depth", "2", "--trace-json", "-",
+                          "--width", "100"])
+    assert code == 0, err
+    assert "signworld plan: warning: --trace-depth has no effect without --trace" in err
+    assert "signworld plan: warning: --agent has no effect without --trace" in err
+    first = out.splitlines()[0]
+    assert json.loads(first)["id"] == 0  # the trace's JSON lines come first, then the report
+    assert "✔ plan found" in out
+    assert max(len(line) for line in out.splitlines() if "│" in line) <= 100

@@ -201,3 +201,33 @@ def test_formatting_helpers() -> None:
     assert cells_by_obstacle(["o"], [[1, 2], [3, 4]]) == {"o": [(1, 2), (3, 4)]}
     assert cells_by_obstacle(["o", "p"], [[1, 2], [3, 4]]) == {}
     assert cells_by_obstacle(["o"], {"o": [[1, 2]]}) == {"o": [(1, 2)]}
+
+
+def test_message_and_wait_steps_read_as_requests(result) -> None:
+    text = text_of(PlanReport(result))
+    assert 'ask A2: destroy("obstacle 1"' in text and "message m1" in text
+    assert "wait for m1" in text and "until A2: destroy(" in text
+    assert "A1: 3 steps" in text or "A1: 2 steps" in text or "A1: 1 step\n" in text
+
+
+def test_a_kind_that_starts_the_summary_is_not_repeated() -> None:
+    trace = Trace()
+    trace.add("round", "round 1: every member plans", number=1)
+    text = render_text(TraceTree(trace))
+    assert "round 1: every member plans" in text and "round round" not in text
+
+
+def test_one_more_candidate_is_singular() -> None:
+    from engine.viewer import _plural
+
+    assert _plural(1, "more candidate") == "1 more candidate"
+    assert _plural(2, "more candidate") == "2 more candidates"
+
+
+def test_piped_reports_are_not_wrapped_at_80_columns() -> None:
+    import io
+
+    from engine.viewer import PIPE_WIDTH, report_console
+
+    assert report_console(file=io.StringIO()).width == PIPE_WIDTH
+    assert report_console(120, file=io.StringIO()).width == 120
