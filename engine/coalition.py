@@ -74,7 +74,7 @@ from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
-from kb import Circle, KnowledgeBase, Point, Polygon, Variable, World
+from kb import Circle, KnowledgeBase, Point, Polygon, Significance, Variable, World
 from kb.gcpause import collector_paused
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
@@ -150,10 +150,11 @@ class _Agent:
     requests: tuple[_Request, ...] = ()
     failure: str = ""
     runs: int = 0
-    # requests to others for what the agent can do itself: left out (the A-step's own meaning
-    # first) until planning without them fails
-    own_first: frozenset[ActionKey] = frozenset()
-    asks_freely: bool = False
+    # The A-step's own meaning first: requests are left out in tiers, each dropped only when
+    # planning without it fails: first every request, then those for what the agent can do itself.
+    ask_tiers: tuple[frozenset[ActionKey], ...] = ()
+    # obstacle ids other members remove anyway: a blocked move prefers them to new removals
+    prefer: frozenset[int] = frozenset()
 
     def goal(self) -> frozenset[Event]:
         events = set(self.own_goal)
@@ -209,7 +210,7 @@ class _Run:
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
                 excluded=dict.fromkeys(nowhere, ""),
-                own_first=_asks_for_own(kb, graph, spec.name, world.agent_names),
+                ask_tiers=_ask_tiers(kb, graph, spec.name, world.agent_names),
             )
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
@@ -218,6 +219,7 @@ class _Run:
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
         self._opens: dict[tuple[object, ...], bool] = {}
+        self._reused: set[tuple[str, ActionKey]] = set()
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -239,10 +241,11 @@ class _Run:
         )
         for _ in range(self.replan_limit):
             result = self._pma(agent, record)
-            if not result.found and agent.own_first and not agent.asks_freely:
-                agent.asks_freely = True
-                self.trace.add("failure", f"{agent.name} cannot do it all itself ({result.reason}): it may ask "
-                                          "others for what it could do", parent=record, agent=agent.name,
+            while not result.found and agent.ask_tiers:
+                allowed = "what it cannot do" if len(agent.ask_tiers) > 1 else "what it could also do itself"
+                agent.ask_tiers = agent.ask_tiers[1:]
+                self.trace.add("failure", f"{agent.name} finds no plan on its own ({result.reason}): it may ask "
+                                          f"others for {allowed}", parent=record, agent=agent.name,
                                reason=result.reason)
                 result = self._pma(agent, record)
             if not result.found:
@@ -262,7 +265,7 @@ class _Run:
 
     def _pma_run(self, agent: _Agent, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1
-        excluded = frozenset(agent.excluded) if agent.asks_freely else frozenset(agent.excluded) | agent.own_first
+        excluded = frozenset(agent.excluded).union(*agent.ask_tiers[:1])
         result = agent.planner.plan(
             start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
             parent=record, iteration=agent.runs,
@@ -363,6 +366,8 @@ class _Run:
                 executed.append(_Executed(planned, "move", outcome.settings.label(), outcome, place))
                 pose = outcome.points[-1]
                 continue
+            if outcome.status == "blocked" and agent.prefer:
+                outcome = self._prefer_removed_anyway(agent, outcome, pose, removed_ids, target)
             self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record)
             revised = True
             if outcome.status == "blocked" and action.key not in agent.excluded:
@@ -379,6 +384,30 @@ class _Run:
         if revised:
             return None
         return tuple(executed), tuple(requests)
+
+    def _prefer_removed_anyway(self, agent: _Agent, outcome: PathOutcome, pose: tuple[float, float],
+                               removed_ids: frozenset[int], target: Target) -> PathOutcome:
+        """A blocked move's blocking set replaced by the smallest set of obstacles other members
+        remove anyway that opens the way too (when one of at most three does): no new removal."""
+        anyway = sorted(agent.prefer - removed_ids)
+        opened = self.ops.component(pose, None, removed_ids | frozenset(anyway))
+        if opened is None or not self.ops.touches_component(opened, target):
+            return outcome
+        for size in range(1, min(3, len(anyway)) + 1):
+            for subset in itertools.combinations(anyway, size):
+                region = self.ops.component(pose, None, removed_ids | frozenset(subset))
+                if region is not None and self.ops.touches_component(region, target):
+                    return replace(outcome, blocking=tuple(self._seen(i) for i in subset))
+        return outcome
+
+    def _seen(self, obstacle_id: int) -> BlockingObstacle:
+        """A workspace obstacle as a path operator reports it: its cells and their centres."""
+        grid = self.ops.grid()
+        width = grid.blocked.shape[1]
+        obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
+        cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
+        return BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
+                                tuple(self.workspace.center_of(c) for c in cells))
 
     def _target_place(self, agent: _Agent, action: GroundAction) -> str | None:
         """Where a move takes its actor: the new event with the actor and a place."""
@@ -523,13 +552,7 @@ class _Run:
         """Recognise a workspace obstacle from its cells as the agent would see it; when it is a sign
         some action removes, its facts join the agent's beliefs. Returns the sign and its "gone"
         event, or None."""
-        grid = self.ops.grid()
-        width = grid.blocked.shape[1]
-        obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
-        cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
-        seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
-                                tuple(self.workspace.center_of(c) for c in cells))
-        sign = self._recognise(agent, seen, parent)
+        sign = self._recognise(agent, self._seen(obstacle_id), parent)
         if sign is None:
             return None
         removal = removal_for(agent.kb, agent.graph, sign)
@@ -951,6 +974,69 @@ class _Run:
                         sender.plan = None
         return changed
 
+    def reuse_removals(self, parent: int | None) -> bool:
+        """A member that removes an obstacle only for itself tries to do without: with that
+        removal excluded it re-plans, and keeps the new plan only if it removes nothing new and
+        every new request is for an effect its receiver achieves anyway (the ways others open
+        are enough). The first member in declaration order that succeeds changes its plan; True
+        then (its requests are queued, and the next call tries the others)."""
+        removers: dict[str, set[str]] = {}
+        for name, agent in self.agents.items():
+            for step in agent.plan or ():
+                if step.kind == "skill":
+                    for obstacle in step.removes:
+                        removers.setdefault(obstacle, set()).add(name)
+        for name in self.world.agent_names:
+            agent = self.agents[name]
+            if agent.plan is None:
+                continue
+            asked = {obstacle for m in self.messages if m.accepted and m.request.helper == name
+                     for obstacle in self._gone(agent, m.request.effect)}
+            mine = {o for step in agent.plan if step.kind == "skill" for o in step.removes}
+            for step in agent.plan:
+                if step.kind != "skill" or not step.removes or step.removes & asked:
+                    continue
+                if not any(removers[o] != {name} or len(removers) > 1 for o in step.removes):
+                    continue
+                if (name, step.planned.action.key) in self._reused:
+                    continue
+                self._reused.add((name, step.planned.action.key))
+                if self._do_without(agent, step, mine, parent):
+                    return True
+        return False
+
+    def _do_without(self, agent: _Agent, step: _Executed, mine: set[str], parent: int | None) -> bool:
+        action = step.planned.action
+        actor = next(v for v, value in action.bindings if value == agent.name)
+        saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested), agent.ask_tiers,
+                 dict(agent.extra))
+        # the path feedback generalised so far named the blocking sets of the old plan's ways:
+        # it is gathered anew, preferring what the others remove anyway
+        agent.extra = {}
+        pocketed = {entry for entry in self._pocketed if entry[0] == agent.name}
+        self._pocketed -= pocketed
+        reason = f"{agent.name} can use the ways the others open instead of removing {', '.join(sorted(step.removes))}"
+        for member in self.world.agent_names:
+            agent.excluded.setdefault(_rebound(action, {actor: member}), reason)
+        old_requests = {r.key for r in agent.requests}
+        agent.prefer = self.ops.ids_of(o for name, other in self.agents.items() if name != agent.name
+                                       for s in other.plan or () if s.kind == "skill" for o in s.removes)
+        planned = self.plan_agent(agent, parent)
+        agent.prefer = frozenset()
+        if planned:
+            removes = {o for s in agent.plan or () if s.kind == "skill" for o in s.removes}
+            new = [r for r in agent.requests if r.key not in old_requests]
+            if removes <= mine - step.removes and all(
+                    all(e in self.agents[r.helper].beliefs or self.agents[r.helper].achieves(e) for e in r.effect)
+                    for r in new):
+                self.trace.add("failure", reason, parent=parent, agent=agent.name, reason=reason)
+                self.send_requests(agent, parent)
+                return True
+        agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers, agent.extra = saved
+        self._pocketed |= pocketed
+        agent.failure = ""
+        return False
+
     def withdraw(self, cycle: list[str], ids: list[int], parent: int | None) -> bool:
         """Break cyclic waits: withdraw the newest message on the cycle and let both re-plan.
 
@@ -1058,20 +1144,39 @@ def _with_actor(action: GroundAction, member: str) -> GroundAction:
     return replace(action, bindings=bindings, actor=member, pre=renamed(action.pre), add=renamed(action.add))
 
 
-def _asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, members: Iterable[str]) -> frozenset[ActionKey]:
+def _ask_tiers(kb: KnowledgeBase, graph: SignGraph, agent: str,
+               members: Iterable[str]) -> tuple[frozenset[ActionKey], ...]:
+    """The requests ``agent`` leaves out while it can plan without them, as partial keys: every
+    request to another member, then the requests for what it can do itself (see
+    :func:`_asks_for_own`). Empty tiers are dropped."""
+    others = [m for m in members if m != agent]
+    every: set[ActionKey] = set()
+    for sign in kb.signs:
+        for significance in sign.significance:
+            actor = _actor_variable(significance, graph, agent, others)
+            if actor is not None:
+                every.update((significance.action, ((actor, other),)) for other in others)
+    own = _asks_for_own(kb, graph, agent, others)
+    return tuple(tier for tier in (frozenset(every), own) if tier)
+
+
+def _actor_variable(significance: Significance, graph: SignGraph, agent: str, others: Iterable[str]) -> str | None:
+    """The variable that names the actor: the first parameter of a type some other member has."""
+    return next((p.name for p in significance.parameters
+                 if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)), None)
+
+
+def _asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, others: list[str]) -> frozenset[ActionKey]:
     """Partial keys of the requests ``agent`` would make for actions it can perform itself: the
     action with another member as actor and the variables its own meaning constrains bound to
     values that satisfy them (every binding when the meaning constrains nothing)."""
-    others = [m for m in members if m != agent]
     keys: set[ActionKey] = set()
     for sign in kb.signs:
         for significance in sign.significance:
             meanings = [m for m in kb.own_meanings(significance.action) if m.matrix is None]
             if not meanings or not others:
                 continue
-            actor = next((p.name for p in significance.parameters
-                          if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)),
-                         None)
+            actor = _actor_variable(significance, graph, agent, others)
             if actor is None:
                 continue
             for meaning in meanings:
@@ -1202,7 +1307,7 @@ def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
                     run.deliver(groups[receiver], record)
             if not run.queue:
                 run.cancel_obsolete(record)
-        if not overflow and sharing > 0 and run.share_removals(record):
+        if not overflow and sharing > 0 and (run.share_removals(record) or run.reuse_removals(record)):
             sharing -= 1
             continue
         common = _common_plan(run)
