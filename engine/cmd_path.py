@@ -61,6 +61,8 @@ def register(subparsers: Any) -> None:
                              "blocking report (a .sign world's obstacles have their own types)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--picture", metavar="OUT", help="also draw the query into OUT (.png or .svg)")
+    parser.add_argument("--dpi", type=int, default=100, metavar="N",
+                        help="resolution of a PNG picture, 30..600 (default 100)")
     parser.set_defaults(func=run)
 
 
@@ -88,6 +90,8 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise UsageError(f"--delta: expected an integer >= 1, got {args.delta}")
     if not (math.isfinite(args.hweight) and args.hweight >= 1):
         raise UsageError(f"--hweight: expected a number >= 1, got {args.hweight:g}")
+    if not 30 <= args.dpi <= 600:
+        raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
     if args.picture is not None and Path(args.picture).suffix.lower() not in PICTURE_SUFFIXES:
         raise UsageError(f"--picture: {args.picture}: use a .png or .svg file name")
 
@@ -102,7 +106,7 @@ def _load_grid(path: Path, destroyable: bool) -> Grid:
     from grid.raster import rasterize
 
     if not path.is_file():
-        raise UsageError(f"MAP: no such file: {path}")
+        raise UsageError(f"MAP: {'not a regular file' if path.exists() else 'no such file'}: {path}")
     suffix = path.suffix.lower()
     try:
         if suffix == ".map":
@@ -141,6 +145,8 @@ def _check_point(grid: Grid, point: tuple[float, float], option: str, shown: str
         cell = workspace.cell_of(*point)
         if grid.blocked[cell[1], cell[0]]:
             names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
+            if not names:  # blocked only by the agent's radius around an obstacle or a wall
+                raise UsageError(f"{option}: {shown} is closer to an obstacle than the agent's radius")
             raise UsageError(f"{option}: {shown} is inside an obstacle ({names})")
 
 
@@ -198,7 +204,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         grid = _load_grid(path, args.destroyable)
     except _Reported as error:
-        print(f"signworld path: error: {error}" if is_map else str(error), file=sys.stderr)
+        print(str(error), file=sys.stderr)  # FILE:LINE:COL: error: ..., for .map and .sign alike
         return EXIT_BAD_INPUT
     if is_map:
         # cell (x, y) of a map is the unit square [x, x + 1] x [y, y + 1]: plan between centres
@@ -209,8 +215,15 @@ def run(args: argparse.Namespace) -> int:
         where = f"the {workspace.width}x{workspace.height} map (x in 0..{workspace.width - 1}, y in 0..{workspace.height - 1})"
     else:
         where = f"the workspace bounds {workspace.bounds!r}"
+    diagonal = math.hypot(*grid.shape)
+    if args.algo in ("auto", "lian") and args.delta > diagonal:
+        # checked before the search: LIAN's circle of radius delta would cost time and memory
+        # for cells that all lie outside the grid
+        raise UsageError(f"--delta: {args.delta} is longer than the grid's diagonal ({diagonal:.1f} cells)")
     _check_point(grid, start, "--start", args.start, where, must_be_free=True)
-    _check_point(grid, goal, "--goal", args.goal, where, must_be_free=False)
+    # a goal cell inside an obstacle is a wrong query, as a start there is; a goal area only
+    # needs one free cell (plan_path says when it has none)
+    _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
 
     try:
@@ -220,12 +233,15 @@ def run(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise UsageError(str(error)) from None
+    if world_path.status == "no_free_goal_cell":
+        raise UsageError(f"--goal: {world_path.result.message}")
     data = _output(world_path, is_map)
     if args.picture is not None:
         from engine.picture import save_path_picture
 
         try:
-            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius)
+            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius,
+                              y_down=is_map, dpi=args.dpi, source=path.name)
         except OSError as error:
             raise UsageError(f"--picture: cannot write {args.picture}: {error.strerror or error}") from None
     if args.json:
