@@ -46,6 +46,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from collections.abc import Iterable, Mapping
@@ -80,6 +81,9 @@ from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+
+# regressed goals a PMA run may expand looking for a plan without requests (see _Agent.ask_tiers)
+OWN_PLAN_BUDGET = 100
 
 
 def _events_text(events: Iterable[Event]) -> str:
@@ -128,6 +132,7 @@ class _MessageState:
     accepted: bool | None = None
     answer: str = ""
     trace_id: int | None = None
+    merged: bool = False
 
 
 @dataclass
@@ -266,7 +271,13 @@ class _Run:
     def _pma_run(self, agent: _Agent, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1
         excluded = frozenset(agent.excluded).union(*agent.ask_tiers[:1])
-        result = agent.planner.plan(
+        planner = agent.planner
+        if agent.ask_tiers:
+            # an own plan is looked for within a small budget: beyond it, asking is the way (a
+            # search that must fail to prove no own plan exists can cost 100x a plan with help)
+            planner = copy.copy(planner)
+            planner.params = replace(agent.params, max_expansions=min(OWN_PLAN_BUDGET, agent.params.max_expansions))
+        result = planner.plan(
             start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
             parent=record, iteration=agent.runs,
         )
@@ -636,6 +647,12 @@ class _Run:
             return
         variable, conditions = own[0], agent.extra[action.key]
         labels, label = component
+        # feedback found with obstacles already (mentally) removed holds for starts that are in
+        # the pose's region without those removals too: others only share that state by chance
+        base = self.ops.component(pose, None, ()) if removed_ids else component
+        if base is None:
+            return
+        base_labels, base_label = base
         target_var = next((v for v, value in action.bindings if value == target.place and v != variable), None)
         side = self.ops.touched(target, removed_ids) - {label}
         starts = [dict(action.bindings)[variable]]
@@ -649,14 +666,16 @@ class _Run:
                 continue
             place = self._place_target(name, geometry)
             touched = self.ops.touched(place, removed_ids)
+            # (a target next to several free regions, e.g. between two obstacles, says nothing
+            # about which of them the blocking set opens: its feedback stays its own)
             if target_var is not None and name != target.place and touched and label not in touched \
-                    and touched <= side:
+                    and len(side) == 1 and touched <= side:
                 ends.append(name)
             if isinstance(geometry, (Point, Circle)):
                 x, y = self.workspace.cell_of(geometry.x, geometry.y)
-                if labels[y, x] != label:
+                if labels[y, x] != label or base_labels[y, x] != base_label:
                     continue
-            elif label not in touched:
+            elif label not in touched or (removed_ids and base_label not in self.ops.touched(place, ())):
                 # a polygon place is reached from next to it: from this region if it borders it
                 continue
             elif self._opens_way(geometry, pose, removed_ids, target):
@@ -779,8 +798,8 @@ class _Run:
             cycle = self._cyclic_waits(messages)
             if cycle is None:
                 return True, None
-            receiver.failure = (f"{receiver.name} would wait for help that waits for it "
-                                f"({' -> '.join([*cycle, cycle[0]])})")
+            receiver.failure = (f"cyclic dependency: {receiver.name} would wait for help that waits for it "
+                                f"(cycle {' -> '.join([*cycle, cycle[0]])})")
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
         return False, cycle
 
@@ -825,9 +844,21 @@ class _Run:
         return list(dict.fromkeys(node[0] for node, _ in cycle))
 
     def _accept_all(self, receiver: _Agent, messages: list[_MessageState]) -> None:
+        """Answer requests the receiver re-planned for; a later one asking for the same effect
+        as an earlier one of the group only waits for it (merged)."""
+        served: set[tuple[Event, ...]] = set()
         for message in messages:
+            if message.request.effect in served:
+                self._merge(message, receiver)
+                continue
+            served.add(message.request.effect)
             self._answer(message, True, f"{receiver.name} re-planned to achieve "
                                         f"{_events_text(message.request.effect)}", receiver.name)
+
+    def _merge(self, message: _MessageState, receiver: _Agent) -> None:
+        message.merged = True
+        self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(message.request.effect)}",
+                     receiver.name)
 
     def deliver(self, group: list[_MessageState], parent: int | None) -> None:
         """Deliver the messages of one round to one receiver, in id order.
@@ -850,8 +881,7 @@ class _Run:
                              receiver.name)
                 refused.append(message)
             elif all(e in receiver.beliefs or receiver.achieves(e) for e in request.effect):
-                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(request.effect)}",
-                             receiver.name)
+                self._merge(message, receiver)
             else:
                 todo.append(message)
         if len(todo) > 1:
@@ -870,8 +900,7 @@ class _Run:
         for message in todo:
             effect = message.request.effect
             if all(e in receiver.beliefs or receiver.achieves(e) for e in effect):
-                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(effect)}",
-                             receiver.name)
+                self._merge(message, receiver)
             elif self._take(receiver, [message], message.trace_id)[0]:
                 self._accept_all(receiver, [message])
             else:
@@ -1437,7 +1466,7 @@ def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionR
         Message(
             id=m.id, sender=m.request.sender, receiver=m.request.helper, action=m.request.action.action,
             args=m.request.action.bindings, effect=m.request.effect, reason=m.request.reason,
-            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id,
+            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id, merged=bool(m.accepted and m.merged),
         )
         for m in run.messages
     )

@@ -205,6 +205,9 @@ class Message:
     accepted: bool
     answer: str
     trace_id: int | None = None
+    # accepted because the receiver achieves the effect for its own sake (or for an earlier
+    # request): the sender only waits for it; no work was asked of the receiver
+    merged: bool = False
 
     def label(self) -> str:
         """``destroy(A2, "obstacle 1", "place X6")``.
@@ -227,6 +230,7 @@ class Message:
             "reason": self.reason,
             "accepted": self.accepted,
             "answer": self.answer,
+            "merged": self.merged,
             "trace": self.trace_id,
         }
 

@@ -99,7 +99,10 @@ def test_messages(planned: Planned) -> None:
     result, expectation = planned.result, planned.expectation
     if not expectation.solvable:
         pytest.skip("no plan: the messages of a failed run are not judged")
-    accepted = sorted((message.sender, message.receiver) for message in result.messages if message.accepted)
+    # a merged request asks no work of its receiver (it achieves the effect anyway): the sender
+    # only waits for it, so it is not one of the requests a header counts
+    accepted = sorted((message.sender, message.receiver) for message in result.messages
+                      if message.accepted and not message.merged)
     assert expectation.messages_match(accepted), f"accepted requests: {accepted}"
     refused = sorted((message.sender, message.receiver) for message in result.messages if not message.accepted)
     assert expectation.refused_match(refused), f"refused requests: {refused}"
