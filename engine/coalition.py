@@ -46,6 +46,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 from collections.abc import Iterable, Mapping
@@ -74,12 +75,15 @@ from engine.result import CoalitionResult, Message, PlanStep
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
-from kb import Circle, KnowledgeBase, Point, Polygon, Variable, World
+from kb import Circle, KnowledgeBase, Point, Polygon, Significance, Variable, World
 from kb.gcpause import collector_paused
 from kb.graph import SignGraph
 from kb.situations import Event, format_event, quote_name
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+
+# regressed goals a PMA run may expand looking for a plan without requests (see _Agent.ask_tiers)
+OWN_PLAN_BUDGET = 100
 
 
 def _events_text(events: Iterable[Event]) -> str:
@@ -128,6 +132,7 @@ class _MessageState:
     accepted: bool | None = None
     answer: str = ""
     trace_id: int | None = None
+    merged: bool = False
 
 
 @dataclass
@@ -150,10 +155,11 @@ class _Agent:
     requests: tuple[_Request, ...] = ()
     failure: str = ""
     runs: int = 0
-    # requests to others for what the agent can do itself: left out (the A-step's own meaning
-    # first) until planning without them fails
-    own_first: frozenset[ActionKey] = frozenset()
-    asks_freely: bool = False
+    # The A-step's own meaning first: requests are left out in tiers, each dropped only when
+    # planning without it fails: first every request, then those for what the agent can do itself.
+    ask_tiers: tuple[frozenset[ActionKey], ...] = ()
+    # obstacle ids other members remove anyway: a blocked move prefers them to new removals
+    prefer: frozenset[int] = frozenset()
 
     def goal(self) -> frozenset[Event]:
         events = set(self.own_goal)
@@ -209,7 +215,7 @@ class _Run:
                 beliefs=set(self.observed),
                 own_goal=self._own_goal(spec.name),
                 excluded=dict.fromkeys(nowhere, ""),
-                own_first=_asks_for_own(kb, graph, spec.name, world.agent_names),
+                ask_tiers=_ask_tiers(kb, graph, spec.name, world.agent_names),
             )
         self.destroyable = {name: destroyable_types(a.kb, a.graph, self.workspace) for name, a in self.agents.items()}
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
@@ -218,6 +224,7 @@ class _Run:
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
         self._opens: dict[tuple[object, ...], bool] = {}
+        self._reused: set[tuple[str, ActionKey]] = set()
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
@@ -239,10 +246,11 @@ class _Run:
         )
         for _ in range(self.replan_limit):
             result = self._pma(agent, record)
-            if not result.found and agent.own_first and not agent.asks_freely:
-                agent.asks_freely = True
-                self.trace.add("failure", f"{agent.name} cannot do it all itself ({result.reason}): it may ask "
-                                          "others for what it could do", parent=record, agent=agent.name,
+            while not result.found and agent.ask_tiers:
+                allowed = "what it cannot do" if len(agent.ask_tiers) > 1 else "what it could also do itself"
+                agent.ask_tiers = agent.ask_tiers[1:]
+                self.trace.add("failure", f"{agent.name} finds no plan on its own ({result.reason}): it may ask "
+                                          f"others for {allowed}", parent=record, agent=agent.name,
                                reason=result.reason)
                 result = self._pma(agent, record)
             if not result.found:
@@ -262,8 +270,14 @@ class _Run:
 
     def _pma_run(self, agent: _Agent, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1
-        excluded = frozenset(agent.excluded) if agent.asks_freely else frozenset(agent.excluded) | agent.own_first
-        result = agent.planner.plan(
+        excluded = frozenset(agent.excluded).union(*agent.ask_tiers[:1])
+        planner = agent.planner
+        if agent.ask_tiers:
+            # an own plan is looked for within a small budget: beyond it, asking is the way (a
+            # search that must fail to prove no own plan exists can cost 100x a plan with help)
+            planner = copy.copy(planner)
+            planner.params = replace(agent.params, max_expansions=min(OWN_PLAN_BUDGET, agent.params.max_expansions))
+        result = planner.plan(
             start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
             parent=record, iteration=agent.runs,
         )
@@ -363,6 +377,8 @@ class _Run:
                 executed.append(_Executed(planned, "move", outcome.settings.label(), outcome, place))
                 pose = outcome.points[-1]
                 continue
+            if outcome.status == "blocked" and agent.prefer:
+                outcome = self._prefer_removed_anyway(agent, outcome, pose, removed_ids, target)
             self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record)
             revised = True
             if outcome.status == "blocked" and action.key not in agent.excluded:
@@ -379,6 +395,30 @@ class _Run:
         if revised:
             return None
         return tuple(executed), tuple(requests)
+
+    def _prefer_removed_anyway(self, agent: _Agent, outcome: PathOutcome, pose: tuple[float, float],
+                               removed_ids: frozenset[int], target: Target) -> PathOutcome:
+        """A blocked move's blocking set replaced by the smallest set of obstacles other members
+        remove anyway that opens the way too (when one of at most three does): no new removal."""
+        anyway = sorted(agent.prefer - removed_ids)
+        opened = self.ops.component(pose, None, removed_ids | frozenset(anyway))
+        if opened is None or not self.ops.touches_component(opened, target):
+            return outcome
+        for size in range(1, min(3, len(anyway)) + 1):
+            for subset in itertools.combinations(anyway, size):
+                region = self.ops.component(pose, None, removed_ids | frozenset(subset))
+                if region is not None and self.ops.touches_component(region, target):
+                    return replace(outcome, blocking=tuple(self._seen(i) for i in subset))
+        return outcome
+
+    def _seen(self, obstacle_id: int) -> BlockingObstacle:
+        """A workspace obstacle as a path operator reports it: its cells and their centres."""
+        grid = self.ops.grid()
+        width = grid.blocked.shape[1]
+        obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
+        cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
+        return BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
+                                tuple(self.workspace.center_of(c) for c in cells))
 
     def _target_place(self, agent: _Agent, action: GroundAction) -> str | None:
         """Where a move takes its actor: the new event with the actor and a place."""
@@ -523,13 +563,7 @@ class _Run:
         """Recognise a workspace obstacle from its cells as the agent would see it; when it is a sign
         some action removes, its facts join the agent's beliefs. Returns the sign and its "gone"
         event, or None."""
-        grid = self.ops.grid()
-        width = grid.blocked.shape[1]
-        obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
-        cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
-        seen = BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
-                                tuple(self.workspace.center_of(c) for c in cells))
-        sign = self._recognise(agent, seen, parent)
+        sign = self._recognise(agent, self._seen(obstacle_id), parent)
         if sign is None:
             return None
         removal = removal_for(agent.kb, agent.graph, sign)
@@ -613,6 +647,12 @@ class _Run:
             return
         variable, conditions = own[0], agent.extra[action.key]
         labels, label = component
+        # feedback found with obstacles already (mentally) removed holds for starts that are in
+        # the pose's region without those removals too: others only share that state by chance
+        base = self.ops.component(pose, None, ()) if removed_ids else component
+        if base is None:
+            return
+        base_labels, base_label = base
         target_var = next((v for v, value in action.bindings if value == target.place and v != variable), None)
         side = self.ops.touched(target, removed_ids) - {label}
         starts = [dict(action.bindings)[variable]]
@@ -626,14 +666,16 @@ class _Run:
                 continue
             place = self._place_target(name, geometry)
             touched = self.ops.touched(place, removed_ids)
+            # (a target next to several free regions, e.g. between two obstacles, says nothing
+            # about which of them the blocking set opens: its feedback stays its own)
             if target_var is not None and name != target.place and touched and label not in touched \
-                    and touched <= side:
+                    and len(side) == 1 and touched <= side:
                 ends.append(name)
             if isinstance(geometry, (Point, Circle)):
                 x, y = self.workspace.cell_of(geometry.x, geometry.y)
-                if labels[y, x] != label:
+                if labels[y, x] != label or base_labels[y, x] != base_label:
                     continue
-            elif label not in touched:
+            elif label not in touched or (removed_ids and base_label not in self.ops.touched(place, ())):
                 # a polygon place is reached from next to it: from this region if it borders it
                 continue
             elif self._opens_way(geometry, pose, removed_ids, target):
@@ -756,8 +798,8 @@ class _Run:
             cycle = self._cyclic_waits(messages)
             if cycle is None:
                 return True, None
-            receiver.failure = (f"{receiver.name} would wait for help that waits for it "
-                                f"({' -> '.join([*cycle, cycle[0]])})")
+            receiver.failure = (f"cyclic dependency: {receiver.name} would wait for help that waits for it "
+                                f"(cycle {' -> '.join([*cycle, cycle[0]])})")
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
         return False, cycle
 
@@ -802,9 +844,21 @@ class _Run:
         return list(dict.fromkeys(node[0] for node, _ in cycle))
 
     def _accept_all(self, receiver: _Agent, messages: list[_MessageState]) -> None:
+        """Answer requests the receiver re-planned for; a later one asking for the same effect
+        as an earlier one of the group only waits for it (merged)."""
+        served: set[tuple[Event, ...]] = set()
         for message in messages:
+            if message.request.effect in served:
+                self._merge(message, receiver)
+                continue
+            served.add(message.request.effect)
             self._answer(message, True, f"{receiver.name} re-planned to achieve "
                                         f"{_events_text(message.request.effect)}", receiver.name)
+
+    def _merge(self, message: _MessageState, receiver: _Agent) -> None:
+        message.merged = True
+        self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(message.request.effect)}",
+                     receiver.name)
 
     def deliver(self, group: list[_MessageState], parent: int | None) -> None:
         """Deliver the messages of one round to one receiver, in id order.
@@ -827,8 +881,7 @@ class _Run:
                              receiver.name)
                 refused.append(message)
             elif all(e in receiver.beliefs or receiver.achieves(e) for e in request.effect):
-                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(request.effect)}",
-                             receiver.name)
+                self._merge(message, receiver)
             else:
                 todo.append(message)
         if len(todo) > 1:
@@ -847,8 +900,7 @@ class _Run:
         for message in todo:
             effect = message.request.effect
             if all(e in receiver.beliefs or receiver.achieves(e) for e in effect):
-                self._answer(message, True, f"merged: {receiver.name} already plans {_events_text(effect)}",
-                             receiver.name)
+                self._merge(message, receiver)
             elif self._take(receiver, [message], message.trace_id)[0]:
                 self._accept_all(receiver, [message])
             else:
@@ -950,6 +1002,69 @@ class _Run:
                     else:
                         sender.plan = None
         return changed
+
+    def reuse_removals(self, parent: int | None) -> bool:
+        """A member that removes an obstacle only for itself tries to do without: with that
+        removal excluded it re-plans, and keeps the new plan only if it removes nothing new and
+        every new request is for an effect its receiver achieves anyway (the ways others open
+        are enough). The first member in declaration order that succeeds changes its plan; True
+        then (its requests are queued, and the next call tries the others)."""
+        removers: dict[str, set[str]] = {}
+        for name, agent in self.agents.items():
+            for step in agent.plan or ():
+                if step.kind == "skill":
+                    for obstacle in step.removes:
+                        removers.setdefault(obstacle, set()).add(name)
+        for name in self.world.agent_names:
+            agent = self.agents[name]
+            if agent.plan is None:
+                continue
+            asked = {obstacle for m in self.messages if m.accepted and m.request.helper == name
+                     for obstacle in self._gone(agent, m.request.effect)}
+            mine = {o for step in agent.plan if step.kind == "skill" for o in step.removes}
+            for step in agent.plan:
+                if step.kind != "skill" or not step.removes or step.removes & asked:
+                    continue
+                if not any(removers[o] != {name} or len(removers) > 1 for o in step.removes):
+                    continue
+                if (name, step.planned.action.key) in self._reused:
+                    continue
+                self._reused.add((name, step.planned.action.key))
+                if self._do_without(agent, step, mine, parent):
+                    return True
+        return False
+
+    def _do_without(self, agent: _Agent, step: _Executed, mine: set[str], parent: int | None) -> bool:
+        action = step.planned.action
+        actor = next(v for v, value in action.bindings if value == agent.name)
+        saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested), agent.ask_tiers,
+                 dict(agent.extra))
+        # the path feedback generalised so far named the blocking sets of the old plan's ways:
+        # it is gathered anew, preferring what the others remove anyway
+        agent.extra = {}
+        pocketed = {entry for entry in self._pocketed if entry[0] == agent.name}
+        self._pocketed -= pocketed
+        reason = f"{agent.name} can use the ways the others open instead of removing {', '.join(sorted(step.removes))}"
+        for member in self.world.agent_names:
+            agent.excluded.setdefault(_rebound(action, {actor: member}), reason)
+        old_requests = {r.key for r in agent.requests}
+        agent.prefer = self.ops.ids_of(o for name, other in self.agents.items() if name != agent.name
+                                       for s in other.plan or () if s.kind == "skill" for o in s.removes)
+        planned = self.plan_agent(agent, parent)
+        agent.prefer = frozenset()
+        if planned:
+            removes = {o for s in agent.plan or () if s.kind == "skill" for o in s.removes}
+            new = [r for r in agent.requests if r.key not in old_requests]
+            if removes <= mine - step.removes and all(
+                    all(e in self.agents[r.helper].beliefs or self.agents[r.helper].achieves(e) for e in r.effect)
+                    for r in new):
+                self.trace.add("failure", reason, parent=parent, agent=agent.name, reason=reason)
+                self.send_requests(agent, parent)
+                return True
+        agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers, agent.extra = saved
+        self._pocketed |= pocketed
+        agent.failure = ""
+        return False
 
     def withdraw(self, cycle: list[str], ids: list[int], parent: int | None) -> bool:
         """Break cyclic waits: withdraw the newest message on the cycle and let both re-plan.
@@ -1058,20 +1173,39 @@ def _with_actor(action: GroundAction, member: str) -> GroundAction:
     return replace(action, bindings=bindings, actor=member, pre=renamed(action.pre), add=renamed(action.add))
 
 
-def _asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, members: Iterable[str]) -> frozenset[ActionKey]:
+def _ask_tiers(kb: KnowledgeBase, graph: SignGraph, agent: str,
+               members: Iterable[str]) -> tuple[frozenset[ActionKey], ...]:
+    """The requests ``agent`` leaves out while it can plan without them, as partial keys: every
+    request to another member, then the requests for what it can do itself (see
+    :func:`_asks_for_own`). Empty tiers are dropped."""
+    others = [m for m in members if m != agent]
+    every: set[ActionKey] = set()
+    for sign in kb.signs:
+        for significance in sign.significance:
+            actor = _actor_variable(significance, graph, agent, others)
+            if actor is not None:
+                every.update((significance.action, ((actor, other),)) for other in others)
+    own = _asks_for_own(kb, graph, agent, others)
+    return tuple(tier for tier in (frozenset(every), own) if tier)
+
+
+def _actor_variable(significance: Significance, graph: SignGraph, agent: str, others: Iterable[str]) -> str | None:
+    """The variable that names the actor: the first parameter of a type some other member has."""
+    return next((p.name for p in significance.parameters
+                 if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)), None)
+
+
+def _asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, others: list[str]) -> frozenset[ActionKey]:
     """Partial keys of the requests ``agent`` would make for actions it can perform itself: the
     action with another member as actor and the variables its own meaning constrains bound to
     values that satisfy them (every binding when the meaning constrains nothing)."""
-    others = [m for m in members if m != agent]
     keys: set[ActionKey] = set()
     for sign in kb.signs:
         for significance in sign.significance:
             meanings = [m for m in kb.own_meanings(significance.action) if m.matrix is None]
             if not meanings or not others:
                 continue
-            actor = next((p.name for p in significance.parameters
-                          if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)),
-                         None)
+            actor = _actor_variable(significance, graph, agent, others)
             if actor is None:
                 continue
             for meaning in meanings:
@@ -1202,7 +1336,7 @@ def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
                     run.deliver(groups[receiver], record)
             if not run.queue:
                 run.cancel_obsolete(record)
-        if not overflow and sharing > 0 and run.share_removals(record):
+        if not overflow and sharing > 0 and (run.share_removals(record) or run.reuse_removals(record)):
             sharing -= 1
             continue
         common = _common_plan(run)
@@ -1332,7 +1466,7 @@ def _assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionR
         Message(
             id=m.id, sender=m.request.sender, receiver=m.request.helper, action=m.request.action.action,
             args=m.request.action.bindings, effect=m.request.effect, reason=m.request.reason,
-            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id,
+            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id, merged=bool(m.accepted and m.merged),
         )
         for m in run.messages
     )
