@@ -94,13 +94,56 @@ def test_fmt_of_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "cannot read file" in capsys.readouterr().err
 
 
-def test_fmt_check_sees_crlf_line_endings(tmp_path: Path) -> None:
+@pytest.mark.parametrize("ending", [b"\n", b"\r\n", b"\r"])
+def test_fmt_write_keeps_line_endings(tmp_path: Path, ending: bytes) -> None:
     path = tmp_path / "w.sign"
-    path.write_bytes(b"sign a\r\nsign b\r\n")
+    path.write_bytes(b"sign   a" + ending + b"sign b :a" + ending)
     assert run("fmt", "--check", path) == 1
     assert run("fmt", "--write", path) == 0
-    assert path.read_bytes() == b"sign a\nsign b\n"
+    assert path.read_bytes() == b"sign a" + ending + b"sign b : a" + ending
     assert run("fmt", "--check", path) == 0
+
+
+def test_fmt_write_goes_through_a_symbolic_link(tmp_path: Path) -> None:
+    target = tmp_path / "real.sign"
+    target.write_text("sign   a\n")
+    target.chmod(0o640)
+    link = tmp_path / "link.sign"
+    link.symlink_to(target)
+    assert run("fmt", "--write", link) == 0
+    assert link.is_symlink() and target.read_text() == "sign a\n"
+    assert target.stat().st_mode & 0o777 == 0o640
+
+
+def test_fmt_reads_standard_input(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import io
+    import sys
+
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"sign   a\r\n")))
+    assert run("fmt", "-") == 0
+    assert capsys.readouterr().out == "sign a\r\n"
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"sign   a\n")))
+    assert run("fmt", "--check", "-") == 1
+    assert capsys.readouterr().err == "<stdin>: not in canonical form\n"
+
+
+def test_fmt_write_refuses_standard_input() -> None:
+    from engine.cli import UsageError
+
+    with pytest.raises(UsageError, match="--write: standard input"):
+        run("fmt", "--write", "-")
+
+
+def test_fmt_diff(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    good, bad = tmp_path / "good.sign", tmp_path / "bad.sign"
+    good.write_text("sign a\n")
+    bad.write_text("sign   a\n")
+    assert run("fmt", "--diff", good) == 0 and capsys.readouterr().out == ""
+    assert run("fmt", "--diff", bad) == 1
+    assert capsys.readouterr().out == (
+        f"--- {bad} (original)\n+++ {bad} (formatted)\n@@ -1 +1 @@\n-sign   a\n+sign a\n"
+    )
+    assert bad.read_text() == "sign   a\n"  # --diff writes nothing
 
 
 @pytest.mark.parametrize(
