@@ -144,6 +144,22 @@ def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
     return features
 
 
+def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
+    """The choice closest to a mistyped ``name``, if one is close enough.
+
+    Examples
+    --------
+    >>> did_you_mean("agnets", ["agents", "beliefs"]), did_you_mean("zz", ["agents"])
+    ('agents', None)
+    """
+    import difflib
+
+    pool = list(choices)
+    folded = {c.lower(): c for c in pool}
+    close = difflib.get_close_matches(name.lower(), list(folded), n=1, cutoff=0.6)
+    return folded[close[0]] if close else None
+
+
 def start_situation(world: World) -> Situation:
     """What every agent believes at the start: each member at its start place, plus the facts.
 
@@ -234,8 +250,8 @@ class Repl:
         command = self.commands.get(name)
         try:
             if command is None:
-                close = [c for c in self.commands if c.startswith(name[:2])]
-                hint = f" (did you mean {', '.join(close)}?)" if close else ""
+                close = did_you_mean(name, list(self.commands) + ["exit"])
+                hint = f" (did you mean {close}?)" if close else ""
                 raise CommandError(f"unknown command {name!r}{hint}; type help for the list")
             command.run(rest.strip())
         except CommandError as error:
@@ -317,7 +333,9 @@ class Repl:
         if not name:
             raise CommandError(f"name an agent: {', '.join(world.agent_names) or 'the world has none'}")
         if name not in world.agent_names:
-            raise CommandError(f"no agent {name!r}; the agents are {', '.join(world.agent_names) or 'none'}")
+            close = did_you_mean(name, world.agent_names)
+            hint = f" (did you mean {close}?)" if close else ""
+            raise CommandError(f"no agent {name!r}{hint}; the agents are {', '.join(world.agent_names) or 'none'}")
         return name
 
     def sign_names(self) -> list[str]:
@@ -376,10 +394,11 @@ class Repl:
         self.paths = tuple(paths)
         self.result = None
         self.trace = None
+        from engine.cmd_check import summary
+
+        # the counts and words of `signworld check`, then who is in the world
         self.console.print(
-            f"loaded {', '.join(paths)}: {len(world.signs)} signs, "
-            f"agents {', '.join(world.agent_names) or '(none)'}",
-            markup=False,
+            f"loaded {summary(paths, world)} ({', '.join(world.agent_names) or 'no agents'})", markup=False,
         )
 
     def cmd_signs(self, rest: str) -> None:
@@ -421,8 +440,11 @@ class Repl:
                     self.console.print(SignView(sign))
                     found = True
         if not found:
-            close = [n for n in self.sign_names() if name.lower() in n.lower()][:8]
-            hint = f"; similar: {', '.join(close)}" if close else ""
+            names = self.sign_names()
+            best = did_you_mean(name, names)
+            close = [n for n in names if name.lower() in n.lower() and n != best][:8]
+            hint = f" (did you mean {quote_name(best)}?)" if best else ""
+            hint += f"; similar: {', '.join(close)}" if close else ""
             raise CommandError(f"no sign {name!r}{hint}")
 
     def cmd_agents(self, rest: str) -> None:
@@ -655,6 +677,26 @@ class _Completer(Completer):
             return valid_ids(repl.result)
         return []
 
+    def _files(self, fragment: str, suffixes: tuple[str, ...]) -> Iterator[Completion]:
+        """Folders and files (with one of ``suffixes``) whose path starts with ``fragment``."""
+        folder, _, prefix = fragment.rpartition("/")
+        base = Path(os.path.expanduser(folder + "/")) if "/" in fragment else Path(".")
+        try:
+            entries = sorted(os.scandir(base), key=lambda e: e.name)
+        except OSError:
+            return
+        for entry in entries:
+            if not entry.name.startswith(prefix) or (entry.name.startswith(".") and not prefix.startswith(".")):
+                continue
+            try:
+                is_dir = entry.is_dir()
+            except OSError:
+                continue
+            if not is_dir and suffixes and not entry.name.lower().endswith(suffixes):
+                continue
+            shown = entry.name + ("/" if is_dir else "")
+            yield Completion(shown, start_position=-len(prefix), display=shown)
+
     def get_completions(self, document: Document, complete_event: CompleteEvent) -> Iterator[Completion]:
         text = document.text_before_cursor.lstrip()
         if " " not in text:
@@ -667,6 +709,10 @@ class _Completer(Completer):
         if command is None or not command.completes:
             return
         kinds = command.completes.split()
+        if kinds == ["file"]:  # the last word: load takes several files, picture one
+            suffixes = (".sign",) if command.name == "load" else (".png", ".svg")
+            yield from self._files(rest.rsplit(" ", 1)[-1], suffixes)
+            return
         if len(kinds) > 1:  # "agent sign": the first word is an agent, the rest a sign name
             first, space, tail = rest.partition(" ")
             if not space:
@@ -697,5 +743,5 @@ def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:
     return repl.run_lines(sys.stdin)
 
 
-__all__ = ["Command", "CommandError", "Repl", "agent_goal", "history_path", "main", "parse_features",
-           "start_situation"]
+__all__ = ["Command", "CommandError", "Repl", "agent_goal", "did_you_mean", "history_path", "main",
+           "parse_features", "start_situation"]

@@ -182,7 +182,7 @@ def test_cli_repl_reads_commands_from_stdin(tmp_path: Path) -> None:
     done = run_cli(["repl", str(EXAMPLE)], script, tmp_path)
     out, err = done.stdout, done.stderr
     assert "Traceback" not in out + err
-    assert "loaded" in out and "agents A1, A2" in out
+    assert "loaded" in out and "22 signs, 2 agents, 7 obstacles (A1, A2)" in out
     assert '"place X1"' in out
     assert "unknown command 'bogus'" in err
     assert f"{bad}:2:" in err  # the loader's diagnostics, then the old world is kept
@@ -260,3 +260,48 @@ def test_an_unexpected_failure_does_not_end_the_shell(shell: Shell, monkeypatch:
     assert "error: internal error in agents: RuntimeError: boom" in shell.run("agents")
     assert shell.keep_going
     assert '"place X1"' in shell.run("signs place")
+
+
+def test_completion_of_file_names(shell: Shell, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "worlds").mkdir()
+    (tmp_path / "worlds" / "a.sign").write_text("sign a\n")
+    (tmp_path / "worlds" / "b.txt").write_text("")
+    (tmp_path / "worlds" / "p.png").write_bytes(b"")
+    (tmp_path / ".hidden.sign").write_text("")
+    monkeypatch.chdir(tmp_path)
+    assert completions(shell, "load ") == ["worlds/"]
+    assert completions(shell, "load wor") == ["worlds/"]
+    assert completions(shell, "load worlds/") == ["a.sign"]
+    assert completions(shell, "load x.sign worlds/a") == ["a.sign"]  # the last of several files
+    assert completions(shell, "picture worlds/") == ["p.png"]
+    assert completions(shell, f"load {tmp_path}/worlds/") == ["a.sign"]
+    assert completions(shell, "load nowhere/") == []
+
+
+def test_did_you_mean_on_unknown_names(shell: Shell) -> None:
+    assert "did you mean agents?" in shell.run("agnets")
+    assert "no agent 'A3'" in shell.run("beliefs A3")
+    assert "(did you mean A1?)" in shell.run("beliefs a1")
+    assert 'did you mean "place X1"?' in shell.run('show "place X11"')
+
+
+def test_an_interrupt_ends_the_command_not_the_shell(shell: Shell, monkeypatch: pytest.MonkeyPatch) -> None:
+    from dataclasses import replace
+
+    world = shell.repl.world
+
+    def interrupted(rest: str) -> None:
+        raise KeyboardInterrupt
+
+    def interrupted_in_a_kernel(rest: str) -> None:
+        # what numba's dispatcher raises when Ctrl-C arrives while a kernel runs
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as error:
+            raise SystemError("CPUDispatcher(<function lian>) returned a result with an exception set") from error
+
+    for broken in (interrupted, interrupted_in_a_kernel):
+        shell.repl.commands["run"] = replace(shell.repl.commands["run"], run=broken)
+        text = shell.run("run")
+        assert "interrupted" in text and "internal error" not in text and "SystemError" not in text
+        assert shell.keep_going and shell.repl.world is world
