@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "engine.cmd_explain",
     "engine.cmd_generate",
     "engine.cmd_repl",
+    "engine.cmd_convert",
     "engine.cmd_batch",
 )
 

@@ -79,7 +79,34 @@ class PolygonG(Node):
 
 
 Feature = Union[Name, Var, Num, Text, PointG, CircleG, PolygonG]
-Columns = tuple[tuple[Feature, ...], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Ordered(Node):
+    """An ordered event ``predicate(arguments…)``: ``on(?x, ?y)`` is not ``on(?y, ?x)``."""
+
+    predicate: Name
+    arguments: tuple[Feature, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Negated(Node):
+    """``not COLUMN``: a condition that must not hold, or an effect that deletes the event."""
+
+    inner: tuple[Feature, ...] | Ordered
+
+
+@dataclass(frozen=True, slots=True)
+class Equality(Node):
+    """``?x = FEATURE`` or, ``negated``, ``?x != FEATURE``: a condition on the bindings."""
+
+    left: Var
+    right: Feature
+    negated: bool = False
+
+
+Column = Union[tuple[Feature, ...], Ordered, Negated, Equality]
+Columns = tuple[Column, ...]
 
 
 # ---- signs ---------------------------------------------------------------------------------------
@@ -324,8 +351,9 @@ def maker(cls: type[_N]) -> Callable[..., _N]:
 
 
 __all__ = [
-    "AgentDecl", "AgentItem", "AgentRadius", "Arg", "At", "Bounds", "Can", "CircleG", "Columns",
-    "Comment", "Constraint", "DoStep", "Fact", "Feature", "Goal", "Image", "Include",
+    "AgentDecl", "AgentItem", "AgentRadius", "Arg", "At", "Bounds", "Can", "CircleG", "Column",
+    "Columns", "Comment", "Constraint", "DoStep", "Equality", "Fact", "Feature", "Goal", "Image",
+    "Include", "Negated", "Ordered",
     "MatrixOverride", "MeaningDecl", "MeaningItem", "MessageOp", "Module", "Name", "Node", "Num",
     "Number", "Operator", "Param", "PathOp", "PointG", "PolygonG", "Resolution", "Role", "SignDecl",
     "SignItem", "SignificanceDecl", "Setting", "SkillOp", "Statement", "Text", "Value", "Var",

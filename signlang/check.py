@@ -428,6 +428,20 @@ class Analyzer:
         sign_links, known_variables = self._sign_links, self._variables
         for column in columns:
             features: list[kb.Feature] = []
+            ordered = None
+            if isinstance(column, (ast.Negated, ast.Equality)):
+                self.error(filename, column, "`not` and `=`/`!=` stand only in the matrix of a "
+                                             "significance or meaning")
+                continue
+            if isinstance(column, ast.Ordered):
+                ordered = column
+                if variables is None:
+                    self.error(filename, column, "an ordered event stands in a significance, a "
+                                                 "meaning, a fact or a goal, not in an image")
+                name = column.predicate.value
+                if name not in common and name not in own:
+                    self.resolve(filename, column.predicate, agent)
+                column = column.arguments
             for feature in column:
                 if isinstance(feature, ast.Name):
                     name = feature.value
@@ -449,9 +463,49 @@ class Analyzer:
                     features.append(variable)
                 else:
                     self.check_geometry(filename, feature)
+                    if ordered is not None:
+                        self.error(filename, feature, "an ordered event's arguments are signs or variables")
                     features.append(_feature(feature))
-            built.append(tuple(features))
+            if ordered is not None:
+                built.append(kb.Pattern(ordered.predicate.value, tuple(features)))
+            else:
+                built.append(tuple(features))
         return tuple(built)
+
+    def check_matrix(
+        self, filename: str, conditions: ast.Columns, effects: ast.Columns, agent: str | None,
+        variables: set[str] | frozenset[str],
+    ) -> kb.CausalMatrix:
+        """A procedural matrix: ``not`` conditions are absences, ``not`` effects deletes, and
+        ``?x = ?y`` / ``?x != ?y`` conditions equalities (docs/signlang.md, Ordered events)."""
+        def split(columns: ast.Columns) -> tuple[list[ast.Column], list[ast.Column], list[ast.Equality]]:
+            kept, negated, equal = [], [], []
+            for column in columns:
+                if isinstance(column, ast.Negated):
+                    negated.append(column.inner)
+                elif isinstance(column, ast.Equality):
+                    equal.append(column)
+                else:
+                    kept.append(column)
+            return kept, negated, equal
+
+        pre, absent, equalities = split(conditions)
+        add, deletes, wrong = split(effects)
+        for column in wrong:
+            self.error(filename, column, "an effect cannot be an equality (`=`/`!=` are conditions)")
+        built_equalities = []
+        for equality in equalities:
+            left, right = self.check_columns(filename, ((equality.left, equality.right),), agent,
+                                             variables)[0]
+            built_equalities.append(kb.Equality(left, right, equality.negated))
+        return kb.CausalMatrix(
+            self.check_columns(filename, tuple(pre), agent, variables),
+            self.check_columns(filename, tuple(add), agent, variables),
+            procedural=True,
+            absent=self.check_columns(filename, tuple(absent), agent, variables),
+            deletes=self.check_columns(filename, tuple(deletes), agent, variables),
+            equalities=tuple(built_equalities),
+        )
 
     def check_params(
         self, filename: str, params: Iterable[ast.Param], agent: str | None
@@ -483,11 +537,7 @@ class Analyzer:
             else:
                 params = self.check_params(filename, item.params, agent)
                 names = {p.name for p in params}
-                matrix = kb.CausalMatrix(
-                    self.check_columns(filename, item.conditions, agent, names),
-                    self.check_columns(filename, item.effects, agent, names),
-                    procedural=True,
-                )
+                matrix = self.check_matrix(filename, item.conditions, item.effects, agent, names)
                 significances.append(kb.Significance(node.name.value, params, matrix))
         return kb.Sign(
             node.name.value, tuple([n.value for n in node.isa]), tuple(images), tuple(significances)
@@ -593,11 +643,7 @@ class Analyzer:
             elif matrix is not None:
                 self.error(filename, item, "a meaning has at most one matrix")
             else:
-                matrix = kb.CausalMatrix(
-                    self.check_columns(filename, item.conditions, agent, variables),
-                    self.check_columns(filename, item.effects, agent, variables),
-                    procedural=True,
-                )
+                matrix = self.check_matrix(filename, item.conditions, item.effects, agent, variables)
         if operators > 1:
             self.error(filename, node, "a meaning has one operator (path, skill or message), found several")
         elif operators and steps:
@@ -662,6 +708,19 @@ class Analyzer:
         events: list[kb.Event] = []
         for column in columns:
             names = []
+            if isinstance(column, (ast.Negated, ast.Equality)):
+                self.error(filename, column, f"a {what} states events that hold: no `not`, `=` or `!=`")
+                continue
+            if isinstance(column, ast.Ordered):
+                arguments = []
+                for feature in (column.predicate, *column.arguments):
+                    if not isinstance(feature, ast.Name):
+                        self.error(filename, feature, f"a {what} names signs only")
+                    elif self.resolve(filename, feature, None, f"the {what} names an "):
+                        arguments.append(feature.value)
+                if len(arguments) == 1 + len(column.arguments):
+                    events.append(kb.Atom(*arguments))
+                continue
             for feature in column:
                 if isinstance(feature, ast.Name):
                     if self.resolve(filename, feature, None, f"the {what} names an "):
@@ -796,6 +855,13 @@ class Analyzer:
                     base.name, base.isa, base.image, base.significance, base.meanings + (meaning,)
                 )
         at_items = [i for i in decl.items if isinstance(i, ast.At)]
+        if not at_items and self.workspace is None:
+            # a purely symbolic world (a PDDL task): the agent is nowhere, its facts say it all
+            if not capabilities:
+                capabilities = [kb.Capability(m.action, m.constraints) for m in meanings]
+            spec = kb.AgentSpec(agent, "", (0.0, 0.0), tuple(dict.fromkeys(capabilities)),
+                                tuple((s.name, s.value) for s in settings.values()))
+            return spec, decl
         if not at_items:
             self.error(filename, decl.name, f"agent {_q(agent)} has no start: add `at PLACE` or `at point(x, y)`")
             return None

@@ -32,7 +32,7 @@ from signlang.parser import parse
 
 INDENT = "  "
 # Keywords that may stand where a feature (a sign name) is expected, so such names need quotes.
-_FEATURE_KEYWORDS = frozenset({"point", "circle", "polygon"})
+_FEATURE_KEYWORDS = frozenset({"point", "circle", "polygon", "not"})
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -105,8 +105,25 @@ def _feature_text(feature: ast.Feature) -> str:
     return "polygon(" + ", ".join(_pair(p) for p in feature.vertices) + ")"
 
 
+def _column_text(column: ast.Column) -> str:
+    if isinstance(column, tuple):
+        return ", ".join(_feature_text(f) for f in column)
+    if isinstance(column, ast.Ordered):
+        arguments = ", ".join(_feature_text(f) for f in column.arguments)
+        return f"{name_text(column.predicate.value)}({arguments})"
+    if isinstance(column, ast.Negated):
+        return "not " + _column_text(column.inner)
+    return f"{_feature_text(column.left)} {'!=' if column.negated else '='} {_feature_text(column.right)}"
+
+
 def _columns_text(columns: ast.Columns) -> str:
-    return " | ".join(", ".join(_feature_text(f) for f in column) for column in columns)
+    return " | ".join(_column_text(column) for column in columns)
+
+
+def _column_line(column: ast.Column) -> int:
+    if isinstance(column, tuple):
+        return column[0].line if column else 0
+    return column.line
 
 
 def _proc(conditions: ast.Columns, effects: ast.Columns) -> str:
@@ -198,8 +215,8 @@ class _Printer:
 def _first_line(node: ast.SignificanceDecl) -> int:
     """The source line where a significance's matrix starts (its own line when unknown)."""
     for columns in (node.conditions, node.effects):
-        if columns and columns[0] and columns[0][0].line:
-            return columns[0][0].line
+        if columns and _column_line(columns[0]):
+            return _column_line(columns[0])
     return node.arrow_line or node.line
 
 

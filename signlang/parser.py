@@ -87,6 +87,7 @@ def _value(value: Any) -> ast.Value:
 
 # Positional constructors of the nodes made most often (see ast.maker).
 _NAME, _VAR, _NUM, _TEXT = (ast.maker(c) for c in (ast.Name, ast.Var, ast.Num, ast.Text))
+_ORDERED, _NEGATED, _EQUALITY = (ast.maker(c) for c in (ast.Ordered, ast.Negated, ast.Equality))
 _POINT, _CIRCLE, _POLYGON = (ast.maker(c) for c in (ast.PointG, ast.CircleG, ast.PolygonG))
 _SIGN, _IMAGE, _PARAM = (ast.maker(c) for c in (ast.SignDecl, ast.Image, ast.Param))
 _SIGNIFICANCE = ast.maker(ast.SignificanceDecl)
@@ -184,7 +185,24 @@ class ToAst(Transformer):
         return (c[0].value, c[1].value)
 
     # Rules whose node is just their children, as a tuple: the type itself is the callback.
-    column = matrix = start = staticmethod(tuple)
+    plain = matrix = start = staticmethod(tuple)
+
+    def ordered(self, c: list[Any]) -> ast.Ordered:
+        name = c[0]
+        arguments = tuple([f for f in c[1:] if f is not None])
+        return _ORDERED(name, arguments, name.line, name.column, name.line)
+
+    def negated(self, c: list[Any]) -> ast.Negated:
+        kw, column = c
+        return _NEGATED(column, kw.line, kw.column, kw.line)
+
+    def equal(self, c: list[Any]) -> ast.Equality:
+        left, right = c
+        return _EQUALITY(left, right, False, left.line, left.column, left.line)
+
+    def unequal(self, c: list[Any]) -> ast.Equality:
+        left, right = c
+        return _EQUALITY(left, right, True, left.line, left.column, left.line)
 
     def proc(self, c: list[Any]) -> tuple[ast.Columns, ast.Columns]:
         proc = _Proc((c[0] or (), c[2] or ()))

@@ -607,7 +607,9 @@ def build_world(domain: Domain, problem: Problem, *, filename: str = "problem.pd
         old = signs.get(action.name, kb.Sign(action.name))
         signs[action.name] = kb.Sign(old.name, old.isa, old.image, (_significance(action),),
                                      (meaning,))
-    spec = kb.AgentSpec(agent, "", (0.0, 0.0), parameters=PDDL_PARAMETERS)
+    # what the others would know it can do: every action (as the .sign loader derives it)
+    capabilities = tuple(kb.Capability(action.name) for action in domain.actions)
+    spec = kb.AgentSpec(agent, "", (0.0, 0.0), capabilities, PDDL_PARAMETERS)
     return kb.World(
         signs=tuple(signs.values()),
         agents=(spec,),
@@ -646,5 +648,109 @@ def load_pddl(domain_path: str | os.PathLike[str], problem_path: str | os.PathLi
                            problem_file=str(problem_path))
 
 
+# ---- the equivalent .sign text ----------------------------------------------------------------
+
+
+def _feature_text(feature: kb.Feature) -> str:
+    from signlang.fmt import name_text
+
+    if isinstance(feature, kb.Variable):
+        return f"?{feature.name}"
+    if isinstance(feature, kb.SignLink):
+        return name_text(feature.name)
+    raise ValueError(f"a PDDL world has no {type(feature).__name__} feature")
+
+
+def _column_text(column: kb.Column) -> str:
+    from signlang.fmt import name_text
+
+    if isinstance(column, kb.Pattern):
+        arguments = ", ".join(_feature_text(f) for f in column.arguments)
+        return f"{name_text(column.predicate)}({arguments})"
+    return ", ".join(_feature_text(f) for f in column)
+
+
+def _event_text(fact: kb.Event) -> str:
+    from signlang.fmt import name_text
+
+    if isinstance(fact, kb.Atom):
+        return f"{name_text(fact.predicate)}({', '.join(name_text(a) for a in fact.arguments)})"
+    return ", ".join(name_text(n) for n in sorted(fact))
+
+
+def sign_text(world: kb.World, *, source: str = "") -> str:
+    """The ``.sign`` text of a world read from PDDL (:func:`build_world`), canonical layout.
+
+    Loading the text gives the same world: the same signs, significances, meanings, agent
+    parameters, facts and goal.
+
+    Examples
+    --------
+    >>> world = world_from_text(
+    ...     "(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :effect (p ?x)))",
+    ...     "(define (problem q) (:domain d) (:objects o) (:goal (p o)))")
+    >>> print(sign_text(world))
+    sign object
+    sign o : object
+    sign p
+    <BLANKLINE>
+    sign a {
+      significance (?x: object) {
+        => p(?x)
+      }
+    }
+    <BLANKLINE>
+    agent planner {
+      param search = "satisficing"
+      param max_depth = 100000
+      param max_expansions = 100000000
+      meaning a { skill a }
+    }
+    <BLANKLINE>
+    goal { p(o) }
+    <BLANKLINE>
+    """
+    from signlang.fmt import fmt_text, name_text, value_text
+
+    lines = [f"# {source}"] if source else []
+    for sign in world.signs:
+        head = f"sign {name_text(sign.name)}"
+        if sign.isa:
+            head += " : " + ", ".join(name_text(n) for n in sign.isa)
+        if not sign.significance:
+            lines.append(head)
+            continue
+        for significance in sign.significance:
+            parameters = ", ".join(
+                f"?{p.name}" + (f": {name_text(p.type)}" if p.type else "")
+                for p in significance.parameters
+            )
+            matrix = significance.matrix
+            conditions = [_column_text(c) for c in matrix.conditions]
+            conditions += [f"not {_column_text(c)}" for c in matrix.absent]
+            conditions += [
+                f"{_feature_text(e.left)} {'!=' if e.negated else '='} {_feature_text(e.right)}"
+                for e in matrix.equalities
+            ]
+            effects = [_column_text(c) for c in matrix.effects]
+            effects += [f"not {_column_text(c)}" for c in matrix.deletes]
+            lines.append(f"{head} {{ significance ({parameters}) {{ "
+                         f"{' | '.join(conditions)} => {' | '.join(effects)} }} }}")
+    for spec in world.agents:
+        lines.append(f"agent {name_text(spec.name)} {{")
+        lines += [f"  param {name} = {value_text(value)}" for name, value in spec.parameters]
+        for sign in world.signs:
+            for meaning in sign.meanings_of(spec.name):
+                assert meaning.operator is not None
+                lines.append(f"  meaning {name_text(meaning.action)} {{ "
+                             f"{meaning.operator.kind} {name_text(meaning.operator.name)} }}")
+        lines.append("}")
+    if world.facts:
+        lines.append("fact { " + " | ".join(_event_text(e) for e in world.facts) + " }")
+    if world.goal:
+        lines.append("goal { " + " | ".join(_event_text(e) for e in world.goal) + " }")
+    return fmt_text("\n".join(lines) + "\n")
+
+
 __all__ = ["Action", "Domain", "Literal", "Problem", "build_world", "load_pddl", "read_domain",
-           "read_problem", "world_from_text"]
+           "read_problem", "sign_text", "world_from_text"]

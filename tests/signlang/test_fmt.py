@@ -15,6 +15,7 @@ KEYWORDS = (
     "sign", "agent", "workspace", "goal", "fact", "include", "image", "significance", "meaning",
     "at", "param", "can", "where", "path", "skill", "message", "do", "matrix", "point", "circle",
     "polygon", "true", "false", "bounds", "wall", "resolution", "agent_radius", "obstacle_sign",
+    "not",
 )
 identifiers = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,6}", fullmatch=True)
 free_text = st.text(
@@ -38,7 +39,15 @@ features = st.one_of(
     st.builds(ast.CircleG, numbers, numbers, numbers),
     polygons,
 )
-columns = st.lists(st.lists(features, min_size=1, max_size=3).map(tuple), min_size=1, max_size=3).map(tuple)
+plain_columns = st.lists(features, min_size=1, max_size=3).map(tuple)
+ordered_columns = st.builds(ast.Ordered, names, st.lists(features, max_size=3).map(tuple))
+one_column = st.one_of(
+    plain_columns,
+    ordered_columns,
+    st.builds(ast.Negated, st.one_of(plain_columns, ordered_columns)),
+    st.builds(ast.Equality, st.builds(ast.Var, identifiers), features, st.booleans()),
+)
+columns = st.lists(one_column, min_size=1, max_size=3).map(tuple)
 maybe_columns = st.one_of(st.just(()), columns)
 params = st.lists(st.builds(ast.Param, identifiers, st.one_of(st.none(), names)), max_size=3).map(tuple)
 constraints = st.lists(st.builds(ast.Constraint, identifiers, names), max_size=2).map(tuple)

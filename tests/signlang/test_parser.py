@@ -137,3 +137,27 @@ def test_maker_makes_the_same_frozen_node() -> None:
     assert (significance.arrow_line, significance.line, significance.column, significance.end_line) == (7, 1, 2, 8)
     with pytest.raises(dataclasses.FrozenInstanceError):
         made.value = 3  # type: ignore[misc]
+
+
+def test_ordered_events_negations_and_equalities() -> None:
+    module = parse("sign s { significance (?x, ?y) {\n"
+                   "  on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => handempty() } }")
+    matrix = module.statements[0].items[0]
+    x, y = ast.Var("x"), ast.Var("y")
+    assert matrix.conditions == (
+        ast.Ordered(ast.Name("on"), (x, y)),
+        ast.Negated(ast.Ordered(ast.Name("clear"), (y,))),
+        ast.Negated((x, ast.Name("b"))),
+        ast.Equality(x, y, negated=True),
+        ast.Equality(x, ast.Name("c")),
+    )
+    assert matrix.effects == (ast.Ordered(ast.Name("handempty"), ()),)
+    assert (matrix.conditions[1].line, matrix.conditions[1].column) == (2, 16)
+    assert ast.Ordered(ast.Name("on"), (x, y)) != ast.Ordered(ast.Name("on"), (y, x))
+
+
+def test_not_is_a_keyword_only_where_a_column_starts() -> None:
+    module = parse('sign "not"\nsign x : "not" { image { a, not } }')
+    assert module.statements[1].isa == (ast.Name("not"),)
+    with pytest.raises(SignError):
+        parse("sign x { image { not } }")
