@@ -55,7 +55,7 @@ from dataclasses import dataclass, field, replace
 import networkx as nx
 import shapely
 
-from engine.ground import GroundAction
+from engine.ground import GroundAction, key_matches
 from engine.params import CognitiveParameters, parameters_of
 from engine.pathops import (
     BlockingObstacle,
@@ -974,7 +974,7 @@ class _Run:
                 actor = next((v for v, value in action.bindings if value == name), None)
                 if actor is None:
                     continue
-                saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested))
+                saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested), agent.ask_tiers)
                 reason = f"{keeper} removes {quote_name(obstacle)} already"
                 for other in self.world.agent_names:
                     if other != keeper:
@@ -986,8 +986,15 @@ class _Run:
                 ask_keeper = _rebound(action, {actor: keeper})
                 if agent.excluded.get(ask_keeper) == "":
                     del agent.excluded[ask_keeper]
+                # and the A-step's own-meaning-first tiers allow exactly that request: planning
+                # without any request is over for it, asking for the rest of what it can do is not
+                if agent.ask_tiers:
+                    others = [n for n in self.world.agent_names if n != name]
+                    own = frozenset(k for k in _asks_for_own(agent.kb, agent.graph, name, others)
+                                    if not key_matches(k, ask_keeper))
+                    agent.ask_tiers = (own,) if own else ()
                 if not self.plan_agent(agent, parent):
-                    agent.plan, agent.requests, agent.excluded, agent.requested = saved
+                    agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers = saved
                     agent.failure = ""
                     continue
                 self.send_requests(agent, parent)
