@@ -14,22 +14,40 @@ Examples
 ((5.0, 8.0), [['A1', 'place X1']])
 """
 
+import sys
+import types
 from typing import Any
 
 from signlang.diagnostics import Diagnostic, SignError
-from signlang.fmt import fmt, fmt_text
-from signlang.parser import parse
 
-# the loader (and the checker's geometry) is imported on first use: a PDDL task does not need it
-_LAZY = {"load": "signlang.loader", "load_text": "signlang.loader"}
+# Imported on first use, so that reading a PDDL task (signlang.pddl) pays neither for the .sign
+# parser nor for the checker. ``fmt`` and ``parse`` are functions of this package that share
+# their names with modules of it: importing those modules must not replace the functions.
+_LAZY = {"fmt": "signlang.fmt", "fmt_text": "signlang.fmt", "parse": "signlang.parser",
+         "load": "signlang.loader", "load_text": "signlang.loader"}
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'signlang' has no attribute {name!r}")
+
+
+class _Package(types.ModuleType):
+    """The package module: a submodule import never hides the function of the same name."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            self.__dict__.pop(name, None)  # looked up through __getattr__ again: the function
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 __all__ = ["Diagnostic", "SignError", "fmt", "fmt_text", "load", "load_text", "parse"]

@@ -14,10 +14,8 @@ Examples
 
 from __future__ import annotations
 
-import hashlib
 import os
 import re
-import sys
 from functools import lru_cache
 from pathlib import Path
 from collections.abc import Iterator
@@ -33,6 +31,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from signlang import ast
 from kb.gcpause import collector_paused
+from signlang.cache import cache_file
 from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
@@ -452,33 +451,6 @@ class SignLexer(Lexer):
             column = pos - line_start + 1
             yield Token(kind, value, pos, line, column, line, column + stop - pos, stop)
             pos = stop
-
-
-def cache_file(grammar: str) -> Path | None:
-    """Where the analysed grammar is cached: ``signworld/lark/`` in the user cache directory.
-
-    ``$SIGNWORLD_CACHE_DIR`` when set, else ``$XDG_CACHE_HOME/signworld``, else
-    ``~/.cache/signworld``; the name carries a digest of the grammar and the lark version, so an
-    edited grammar never meets a stale table. None when the directory cannot be created.
-
-    Examples
-    --------
-    >>> cache_file("start: NAME").suffix
-    '.pickle'
-    """
-    explicit = os.environ.get("SIGNWORLD_CACHE_DIR")
-    if explicit:
-        base = Path(explicit)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        base = (Path(xdg) if xdg else Path.home() / ".cache") / "signworld"
-    digest = hashlib.sha1(f"{grammar}\0{lark.__version__}\0{sys.version_info[:2]}".encode()).hexdigest()
-    folder = base / "lark"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return None
-    return folder / f"signlang-{digest[:16]}.pickle"
 
 
 @lru_cache(maxsize=1)
