@@ -1037,9 +1037,21 @@ class _Run:
                 if (name, step.planned.action.key) in self._reused:
                     continue
                 self._reused.add((name, step.planned.action.key))
+                if not self._reachable_without(agent, step.removes, removers):
+                    continue
                 if self._do_without(agent, step, mine, parent):
                     return True
         return False
+
+    def _reachable_without(self, agent: _Agent, dropped: frozenset[str], removers: Mapping[str, set[str]]) -> bool:
+        """Whether every place the agent's plan moves to stays in its free region when every
+        obstacle some plan removes is gone but ``dropped``: the cheap test before re-planning."""
+        removed = self.ops.ids_of(set(removers) - dropped)
+        region = self.ops.component(self.world.agent(agent.name).position, None, removed)
+        if region is None:
+            return False
+        return all(self.ops.touches_component(region, self._place_target(s.place, agent.kb.sign(s.place).geometry()))
+                   for s in agent.plan or () if s.kind == "move" and s.place is not None)
 
     def _do_without(self, agent: _Agent, step: _Executed, mine: set[str], parent: int | None) -> bool:
         action = step.planned.action
