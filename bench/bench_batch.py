@@ -7,12 +7,12 @@ Two measurements, each A/B in the same run, interleaved when ``--rounds`` > 1:
   is the sum of the single-task times), then with ``process:2``. Target (issue 14): the
   ``process:2`` sweep takes at most 1.2 x (sum of single-task times) / 2.
 * **LocalCluster start-up.** A short sweep on ``dask`` (an embedded LocalCluster) against the same
-  sweep on ``process:2``; the difference is what the cluster adds (its start, the workers' warm
-  host processes, its shut-down). Target: at most 2 s. Skipped without ``distributed``.
+  sweep on ``process:2``: how much later the first row comes (the cluster's start, its workers'
+  warm host processes). Target: at most 2 s. Skipped without ``distributed``.
 
-Each sweep's time includes warming the batch process up (printed apart). The machine's load is
-printed too: on a 2-core machine shared with other work, ``process:2`` cannot get two cores and
-the ratio says more about the load than about the executor.
+Each sweep's time includes warming the batch process up (printed apart). The machine's load and
+the CPU time of the runs are printed too: on a 2-core machine shared with other work,
+``process:2`` cannot get two cores, and the ratio says more about the load than the executor.
 
 Usage::
 
@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from engine.batch import run_batch
+from engine.batch import job_rows, run_batch
 from engine.batch_spec import Spec, parse_spec
 from engine.batch_run import warm_up
 
@@ -52,6 +52,10 @@ def _sweep(spec: Spec, executor: str) -> tuple[float, list[dict[str, Any]]]:
     if outcome.interrupted or len(outcome.rows) != len(spec.tasks):
         raise SystemExit(f"the {executor} sweep did not finish")
     return elapsed, list(outcome.rows)
+
+
+def _cpu(rows: list[dict[str, Any]]) -> float:
+    return sum(row["time_cpu"] or 0.0 for row in rows)
 
 
 def _load() -> str:
@@ -77,7 +81,10 @@ def main() -> None:
         serial, rows = _sweep(spec, "serial")
         single = sum(row["time_wall"] for row in rows)
         planning = sum(row["time_planning"] or 0.0 for row in rows)
+        before = os.times()
         pool, pool_rows = _sweep(spec, "process:2")
+        after = os.times()
+        own = (after.user - before.user) + (after.system - before.system)
         solved = sum(row["outcome"] == "solved" for row in pool_rows)
         serial_times.append(serial)
         pool_times.append(pool)
@@ -85,7 +92,8 @@ def main() -> None:
         ratios.append(pool / (single / 2))
         print(f"  round: serial sweep {serial:.1f} s (sum of single-task wall times {single:.1f} s, of planning "
               f"times {planning:.1f} s); process:2 sweep {pool:.1f} s, {solved}/{len(pool_rows)} solved; "
-              f"ratio {pool / (single / 2):.2f}; {_load()}", flush=True)
+              f"ratio {pool / (single / 2):.2f}; CPU of the runs: serial {_cpu(rows):.1f} s, process:2 "
+              f"{_cpu(pool_rows):.1f} s, of the batch process itself {own:.2f} s; {_load()}", flush=True)
     ratio = statistics.median(ratios)
     print(f"process:2, {args.tasks} tasks of 5 agents: median sweep {statistics.median(pool_times):.1f} s against "
           f"(sum of single-task times) / 2 = {statistics.median(sums) / 2:.1f} s: ratio {ratio:.2f} "
@@ -99,27 +107,34 @@ def main() -> None:
     if importlib.util.find_spec("distributed") is None:
         print("LocalCluster: skipped (distributed is not installed: pip install 'signworld[dask]')")
         return
-    from engine.batch_dask import start_client
-
     small = _spec(args.dask_tasks)
-    differences, starts = [], []
+    added, firsts = [], {}
     for _ in range(args.rounds):
-        pool, _ = _sweep(small, "process:2")
-        dask, _ = _sweep(small, "dask")
-        begin = time.perf_counter()
-        client, cluster = start_client(None)
-        up = time.perf_counter() - begin
-        client.close()
-        if cluster is not None:
-            cluster.close()
-        differences.append(dask - pool)
-        starts.append(up)
-        print(f"  round: {args.dask_tasks} tasks: process:2 {pool:.1f} s, dask (LocalCluster) {dask:.1f} s; "
-              f"LocalCluster + client up in {up:.2f} s; {_load()}", flush=True)
-    added = statistics.median(differences)
-    print(f"LocalCluster: adds {added:.1f} s to a {args.dask_tasks}-task sweep (cluster up {statistics.median(starts):.2f} s, "
-          f"the rest: warm host processes on the workers, shut-down) (target <= {TARGET_DASK_STARTUP:g} s: "
-          f"{'met' if added <= TARGET_DASK_STARTUP else 'NOT met'})")
+        timings = {executor: _timeline(small, executor) for executor in ("process:2", "dask")}
+        for executor, timing in timings.items():
+            firsts.setdefault(executor, []).append(timing)
+        added.append(timings["dask"][0] - timings["process:2"][0])
+        print("  round: " + "; ".join(f"{executor}: first row after {first:.1f} s, all after {total:.1f} s, "
+                                      f"closed after {closed:.1f} s" for executor, (first, total, closed)
+                                      in timings.items()) + f"; {_load()}", flush=True)
+    startup = statistics.median(added)
+    print(f"LocalCluster: its first row comes {startup:.1f} s later than process:2's (the cluster's start and "
+          f"its workers' warm host processes; target <= {TARGET_DASK_STARTUP:g} s: "
+          f"{'met' if startup <= TARGET_DASK_STARTUP else 'NOT met'})")
+
+
+def _timeline(spec: Spec, executor: str) -> tuple[float, float, float]:
+    """Seconds from the start to the first row, to the last row, and to the executor closed."""
+    started = time.perf_counter()
+    rows = job_rows(spec, spec.jobs(), executor)
+    first = last = None
+    for row in rows:
+        if row is not None:
+            last = time.perf_counter() - started
+            first = last if first is None else first
+    rows.close()
+    assert first is not None and last is not None
+    return first, last, time.perf_counter() - started
 
 
 if __name__ == "__main__":

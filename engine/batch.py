@@ -109,6 +109,8 @@ class ResultStore:
         if not resume and (jsonl.exists() or table.exists()):
             raise SpecError(f"--out: {folder} holds results already; add --resume to continue the "
                             "sweep, or choose another folder")
+        if resume and table.exists() and not jsonl.exists():
+            raise SpecError(f"--resume: {folder} has {CSV} but no {JSONL}, which the rows are read from")
         try:
             folder.mkdir(parents=True, exist_ok=True)
         except OSError as error:
@@ -208,6 +210,8 @@ def job_rows(spec: Spec, jobs: Sequence[Job], executor: str) -> Iterator[dict[st
         except ImportError:
             raise SpecError("--executor: dask needs the distributed package "
                             "(pip install 'signworld[dask]')") from None
+        if address is None:
+            _prepare_local(spec)  # the embedded cluster's hosts are forked from this process
         return dask_rows(jobs, address, TICK)
     _prepare_local(spec)
     return _local_rows(jobs, workers)

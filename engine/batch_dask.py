@@ -1,15 +1,21 @@
 """The Dask executor of ``signworld batch``: the same runs, spread over a Dask cluster.
 
 Imported only for ``--executor dask[:ADDRESS]`` (it needs ``distributed``, the ``signworld[dask]``
-extra). Without an address an embedded :class:`distributed.LocalCluster` is started (one
-single-threaded worker per core); with one, the client connects to that scheduler, and the
-workers need signworld installed. Every job is submitted with ``pure=False``: Dask would otherwise
-take two identical submissions (the same task and configuration run twice) for one and return the
-first result again, faking the timings.
+extra). Every job is submitted with ``pure=False``: Dask would otherwise take two identical
+submissions (the same task and configuration run twice) for one and hand the first result back,
+faking the timings.
 
-A worker has threads, so it does not fork runs itself: each worker keeps warm host processes
-(``python -m engine.batch_run``, one per task running at once), and the host forks one child per
-run with the limits, as the local executors do (:mod:`engine.batch_run`).
+A Dask worker has threads, so it never forks a run itself: runs are forked, with their limits,
+by single-threaded *host* processes (:func:`engine.batch_run.host_main`), one per worker thread,
+which the worker's plugin hands the jobs to.
+
+* ``dask:ADDRESS`` connects to a running scheduler; each worker spawns its hosts
+  (``python -m engine.batch_run``, warmed up for the sweep's task kinds) when the plugin is
+  registered. The workers need signworld installed, and the spec's files at the same paths.
+* ``dask`` starts an embedded :class:`distributed.LocalCluster` of one single-threaded worker per
+  core. Its workers live in the batch process (``processes=False``: the runs are processes
+  anyway, the workers only wait for them), and their hosts are forked from the batch process
+  before the cluster starts, already warm: the cluster costs its own start only.
 """
 
 from __future__ import annotations
@@ -21,90 +27,168 @@ import signal
 import subprocess
 import threading
 import time
+import warnings
 from collections.abc import Iterator, Sequence
-from typing import Any
+from typing import IO, Any
 
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
-from engine.batch_run import empty_row, host_command, send_job
+from engine.batch_run import die_with_parent, empty_row, host_command, host_main, send_job
 from engine.batch_spec import Job, SpecError
 
 PLUGIN = "signworld-batch-hosts"
 
 
 class _Host:
-    """One warm host process on a worker, serving one run at a time."""
+    """One host process serving one run at a time through a pair of pipes."""
 
-    def __init__(self, command: list[str]) -> None:
-        self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                        stderr=subprocess.DEVNULL)
+    def __init__(self, jobs: IO[bytes], rows: IO[bytes], process: subprocess.Popen[bytes] | None = None,
+                 pid: int | None = None) -> None:
+        self.jobs, self.rows, self.process, self.pid = jobs, rows, process, pid
+
+    @classmethod
+    def spawn(cls, command: list[str]) -> _Host:
+        process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                   stderr=subprocess.DEVNULL)
+        assert process.stdin is not None and process.stdout is not None
+        return cls(process.stdin, process.stdout, process=process)
+
+    @classmethod
+    def fork(cls, others: Sequence[_Host]) -> _Host:
+        """A host forked from this (warm, single-threaded) process."""
+        jobs_read, jobs_write = os.pipe()
+        rows_read, rows_write = os.pipe()
+        parent = os.getpid()
+        pid = os.fork()
+        if pid == 0:
+            try:
+                os.close(jobs_write)
+                os.close(rows_read)
+                for other in others:  # or the other hosts would never see the end of their input
+                    other.jobs.close()
+                    other.rows.close()
+                die_with_parent(parent)
+                host_main((), os.fdopen(jobs_read, "rb"), os.fdopen(rows_write, "wb"))
+            finally:
+                os._exit(0)
+        os.close(jobs_read)
+        os.close(rows_write)
+        return cls(os.fdopen(jobs_write, "wb"), os.fdopen(rows_read, "rb"), pid=pid)
 
     def run(self, job: Job) -> dict[str, Any] | None:
         """The row, or None when the host died (it is not reused then)."""
-        assert self.process.stdin is not None and self.process.stdout is not None
         try:
-            send_job(self.process.stdin, job)
-            line = self.process.stdout.readline()
-        except (BrokenPipeError, OSError):
+            send_job(self.jobs, job)
+            line = self.rows.readline()
+        except (OSError, ValueError):
             return None
         return json.loads(line) if line else None
 
     def close(self) -> None:
-        # SIGTERM: the host kills its running child (see engine.batch_run.host_main) and leaves
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
+        """End the host; SIGTERM makes it kill its running child first (see ``host_main``)."""
+        for stream in (self.jobs, self.rows):
+            try:
+                stream.close()
+            except OSError:
+                pass
+        if self.process is not None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        elif self.pid is not None:
+            try:
+                os.kill(self.pid, signal.SIGTERM)
+                os.waitpid(self.pid, 0)
+            except (ProcessLookupError, ChildProcessError):
+                pass
 
 
-class HostPool(WorkerPlugin):
-    """A worker plugin that owns the worker's host processes.
+class _Pool:
+    """Hosts, each taken by one run at a time."""
 
-    One host per worker thread starts with the worker (warming up for the sweep's task kinds
-    while the cluster comes up); more are started should more runs come at once.
-    """
-
-    name = PLUGIN
-
-    # the state is made on the worker (setup): the plugin travels pickled, and a lock cannot
     _free: list[_Host]
     _all: list[_Host]
-    _lock: threading.Lock
+    _ready: threading.Condition
 
-    def __init__(self, kinds: Sequence[str] = (), algorithms: Sequence[str] = ()) -> None:
-        self.command = host_command(kinds, algorithms)
+    def _take(self) -> _Host | None:
+        """A free host, a new one, or None when there is none left to run on."""
+        raise NotImplementedError
 
-    def setup(self, worker: Any) -> None:
-        self._lock = threading.Lock()
-        self._all = [_Host(self.command) for _ in range(max(1, worker.state.nthreads))]
-        self._free = list(self._all)
+    def run(self, job: Job) -> dict[str, Any]:
+        host = self._take()
+        row = host.run(job) if host is not None else None
+        if row is None:
+            if host is not None:
+                with self._ready:
+                    self._all.remove(host)
+                    self._ready.notify_all()
+                host.close()
+            row = empty_row(job)
+            row.update(outcome="crash", reason="the worker's host process died")
+            return row
+        with self._ready:
+            self._free.append(host)
+            self._ready.notify()
+        return row
 
-    def teardown(self, worker: Any) -> None:
-        with self._lock:
+    def close(self) -> None:
+        with self._ready:
             hosts, self._all, self._free = self._all, [], []
+            self._ready.notify_all()
         for host in hosts:
             host.close()
 
-    def run(self, job: Job) -> dict[str, Any]:
-        with self._lock:
-            host = self._free.pop() if self._free else None
-        if host is None:
-            host = _Host(self.command)
-            with self._lock:
-                self._all.append(host)
-        row = host.run(job)
-        if row is None:
-            with self._lock:
-                self._all.remove(host)
-            host.close()
-            row = empty_row(job)
-            row.update(outcome="crash", exit_code=None, reason="the worker's host process died")
-            return row
-        with self._lock:
-            self._free.append(host)
-        return row
+
+class HostPool(_Pool, WorkerPlugin):
+    """The plugin of a remote cluster's workers: each spawns its own hosts (one per thread, at
+    once, warming up for the sweep's task kinds; more should more runs come at once)."""
+
+    name = PLUGIN
+
+    def __init__(self, kinds: Sequence[str] = (), algorithms: Sequence[str] = ()) -> None:
+        # the state is made on the worker (setup): the plugin travels pickled, and a lock cannot
+        self.command = host_command(kinds, algorithms)
+
+    def _take(self) -> _Host | None:
+        with self._ready:
+            if self._free:
+                return self._free.pop()
+        host = _Host.spawn(self.command)
+        with self._ready:
+            self._all.append(host)
+        return host
+
+    def setup(self, worker: Any) -> None:
+        self._ready = threading.Condition()
+        self._all = [_Host.spawn(self.command) for _ in range(max(1, worker.state.nthreads))]
+        self._free = list(self._all)
+
+    def teardown(self, worker: Any) -> None:
+        self.close()
+
+
+class LocalHosts(_Pool, WorkerPlugin):
+    """The plugin of an embedded LocalCluster's in-process workers: hosts forked from the batch
+    process before the cluster starts, shared by its workers, closed by the batch process."""
+
+    name = PLUGIN
+
+    def __init__(self, count: int) -> None:
+        self._ready = threading.Condition()
+        self._all = []
+        for _ in range(count):
+            self._all.append(_Host.fork(self._all))
+        self._free = list(self._all)
+
+    def _take(self) -> _Host | None:
+        # no new host can be forked now (the process has the cluster's threads): wait for one
+        with self._ready:
+            while not self._free and self._all:
+                self._ready.wait()
+            return self._free.pop() if self._free else None
 
 
 def run_on_worker(job: Job) -> dict[str, Any]:
@@ -115,36 +199,41 @@ def run_on_worker(job: Job) -> dict[str, Any]:
     return row
 
 
-def start_client(address: str | None, hosts: HostPool | None = None) -> tuple[Client, LocalCluster | None]:
-    """A client of the scheduler at ``address``, or of a new LocalCluster when None; the workers
-    get the ``hosts`` plugin (a LocalCluster's as they start)."""
+def start_client(address: str | None, plugin: WorkerPlugin) -> tuple[Client, LocalCluster | None]:
+    """A client of the scheduler at ``address`` (its workers get ``plugin``), or of a new in-process
+    LocalCluster of one single-threaded worker per core when None."""
     if address is not None:
         try:
             client = Client(address, timeout="20s")
         except (OSError, TimeoutError, ValueError) as error:
             raise SpecError(f"--executor: cannot reach the Dask scheduler at {address}: {error}") from None
-        if hosts is not None:
-            client.register_plugin(hosts, name=PLUGIN)
+        client.register_plugin(plugin, name=PLUGIN)
         return client, None
-    # The workers are started with Ctrl-C ignored (a disposition their interpreters keep): the
-    # batch process alone handles it, and closes the cluster.
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
+    with warnings.catch_warnings():
+        # "port 8787 is in use": the embedded cluster serves no dashboard (dashboard_address=None)
+        warnings.simplefilter("ignore", UserWarning)
+        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=False,
                                dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0,
-                               plugins=set() if hosts is None else {hosts})
-    finally:
-        signal.signal(signal.SIGINT, previous)
+                               plugins={plugin})
     return Client(cluster), cluster
 
 
 def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> Iterator[dict[str, Any] | None]:
-    """The rows of ``jobs`` as they finish on the cluster; None every ``tick`` seconds without one."""
-    kinds = sorted({job.task.kind for job in jobs})
-    algorithms = sorted({value for job in jobs for name, value in job.config.path if name == "algo"})
-    client, cluster = start_client(address, HostPool(kinds, algorithms))
+    """The rows of ``jobs`` as they finish on the cluster; None every ``tick`` seconds without one.
+
+    Without an address the caller has warmed this process up: the hosts are forked from it.
+    """
+    if address is None:
+        plugin: _Pool = LocalHosts(os.cpu_count() or 1)
+    else:
+        kinds = sorted({job.task.kind for job in jobs})
+        algorithms = sorted({value for job in jobs for name, value in job.config.path if name == "algo"})
+        plugin = HostPool(kinds, algorithms)
+    client: Client | None = None
+    cluster: LocalCluster | None = None
     futures: list[Any] = []
     try:
+        client, cluster = start_client(address, plugin)
         futures = [client.submit(run_on_worker, job, pure=False) for job in jobs]
         job_of = {future.key: job for future, job in zip(futures, jobs)}
         pending = as_completed(futures)
@@ -161,11 +250,14 @@ def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> I
                     row.update(outcome="crash", reason=f"the Dask task failed: {type(error).__name__}: {error}")
                     yield row
     finally:
-        if futures:
-            client.cancel(futures)
-        client.close()
+        if client is not None:
+            if futures:
+                client.cancel(futures)
+            client.close()
         if cluster is not None:
             cluster.close()
+        if isinstance(plugin, LocalHosts):
+            plugin.close()
 
 
-__all__ = ["HostPool", "dask_rows", "run_on_worker", "start_client"]
+__all__ = ["HostPool", "LocalHosts", "dask_rows", "run_on_worker", "start_client"]

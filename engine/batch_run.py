@@ -293,7 +293,7 @@ def mapped_bytes() -> int | None:
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
-def _die_with_parent(parent: int) -> None:
+def die_with_parent(parent: int) -> None:
     """Ask Linux to kill this process when its parent dies, however the parent ends (ended by
     ``os._exit`` on Ctrl-C, killed): a run never outlives its sweep. Elsewhere a no-op (the CPU
     limit is the backstop there)."""
@@ -316,7 +316,7 @@ def _child(job: Job, read_fd: int, write_fd: int, parent: int) -> None:
     try:
         os.close(read_fd)
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the batch process handles Ctrl-C and kills us
-        _die_with_parent(parent)
+        die_with_parent(parent)
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)  # nothing a run prints may garble the progress bar
         os.dup2(devnull, 2)

@@ -380,8 +380,12 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     for name in ("alpha", "hweight", "goal_radius"):
         options[name] = reader.number(options[name], f"{key}.{name}", positive=False)
     options["delta"] = reader.integer(options["delta"], f"{key}.delta")
-    try:  # the rules of `signworld path`'s options
-        _check_numbers(argparse.Namespace(picture=None, **options))
+    # the rules of `signworld path`'s options, on its own defaults for every option not set here
+    from engine.cli import build_parser
+
+    namespace = build_parser().parse_args(["path", "batch.map", "--start", "0,0", "--goal", "0,0"])
+    try:
+        _check_numbers(argparse.Namespace(**{**vars(namespace), **options}))
     except UsageError as error:
         option, _, message = str(error).partition(": ")
         raise reader.fail(f"{key}.{option.lstrip('-').replace('-', '_')}", message) from None
@@ -489,7 +493,7 @@ def load_spec(path: str) -> Spec:
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as error:
-        raise SpecError(f"SPEC: cannot read {path}: {error.strerror or error}") from None
+        raise SpecError(f"signworld batch: error: SPEC: cannot read {path}: {error.strerror or error}") from None
     except UnicodeDecodeError as error:
         raise SpecError(f"{path}:1:1: error: not a UTF-8 text file ({error.reason})") from None
     return parse_spec(text, path)

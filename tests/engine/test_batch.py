@@ -356,8 +356,8 @@ def test_a_sweep_on_a_local_dask_cluster(tmp_path: Path) -> None:
     rows = [row for row in dask_rows([*jobs, jobs[0]], None) if row is not None]
     assert sorted(row["task"] for row in rows) == ["t1", "t1", "t2"]
     for row in rows:
-        assert (row["outcome"], row["validation"]) == ("solved", "ok")
-        assert row["worker_wall"] >= row["time_wall"] > 0
+        assert (row["outcome"], row["validation"]) == ("solved", "ok"), row
+        assert row["worker_wall"] >= row["time_wall"] > 0, row
     first = [row for row in rows if row["task"] == "t1"]
     assert first[0]["time_wall"] != first[1]["time_wall"]  # two runs, not one result returned twice
     assert first[0]["makespan"] == first[1]["makespan"]
