@@ -87,6 +87,13 @@ def _header() -> str:
     return ",".join(COLUMNS) + "\n"
 
 
+def _has_rows(path: Path, header_lines: int) -> bool:
+    if not path.is_file():
+        return False
+    with open(path, encoding="utf-8", errors="replace") as handle:
+        return sum(1 for _ in zip(range(header_lines + 1), handle)) > header_lines
+
+
 class ResultStore:
     """``results.jsonl`` and ``results.csv`` in a folder, appended to one whole row at a time.
 
@@ -106,7 +113,7 @@ class ResultStore:
         jsonl, table = folder / JSONL, folder / CSV
         if folder.exists() and not folder.is_dir():
             raise SpecError(f"--out: {folder} is not a folder")
-        if not resume and (jsonl.exists() or table.exists()):
+        if not resume and (_has_rows(jsonl, 0) or _has_rows(table, 1)):  # an empty start may go again
             raise SpecError(f"--out: {folder} holds results already; add --resume to continue the "
                             "sweep, or choose another folder")
         if resume and table.exists() and not jsonl.exists():

@@ -253,6 +253,11 @@ def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> I
         if client is not None:
             if futures:
                 client.cancel(futures)
+            if cluster is None:  # a shared cluster: its workers' hosts go with the sweep
+                try:
+                    client.unregister_worker_plugin(PLUGIN)
+                except Exception:  # noqa: BLE001 - a worker lost meanwhile: nothing left to stop
+                    pass
             client.close()
         if cluster is not None:
             cluster.close()
