@@ -159,8 +159,17 @@ def _run_interruptible(args: argparse.Namespace) -> int:
     return outcome[0]
 
 
+# Commands that run the grid planners: on a terminal, the first run after an install shows the
+# one-time compilation of the planners with a progress line (grid.warmup) instead of a silence.
+GRID_COMMANDS = frozenset({"plan", "path", "explain", "batch"})
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     try:
+        if args.command in GRID_COMMANDS and sys.stderr.isatty():
+            from grid.warmup import prepare_for_terminal
+
+            prepare_for_terminal()
         return int(args.func(args))
     except UsageError as error:
         print(f"signworld {args.command}: error: {error}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Connected components without scipy: a numba union-find over cells or over an edge list.
+"""Connected components without scipy: a numba flood fill over cells, a union-find over an edge list.
 
 Importing scipy costs about 0.3 s, more than a whole case-study plan; these kernels give the same
 numbering as ``scipy.ndimage.label`` (components in raster order of their first cell) and as
@@ -20,6 +20,10 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
+
+# 4-neighbours first, then the diagonals
+_DX = np.array([1, -1, 0, 0, 1, -1, 1, -1], dtype=np.int64)
+_DY = np.array([0, 0, 1, -1, 1, 1, -1, -1], dtype=np.int64)
 
 
 @njit(cache=True)
@@ -59,29 +63,6 @@ def _number(parent: np.ndarray, member: np.ndarray, first: int) -> tuple[np.ndar
 
 
 @njit(cache=True)
-def _label_kernel(mask: np.ndarray, diagonal: bool) -> tuple[np.ndarray, int]:
-    h, w = mask.shape
-    parent = np.arange(h * w)
-    flat = mask.ravel()
-    for y in range(h):
-        for x in range(w):
-            if not mask[y, x]:
-                continue
-            i = y * w + x
-            if x > 0 and mask[y, x - 1]:
-                _join(parent, i, i - 1)
-            if y > 0:
-                if mask[y - 1, x]:
-                    _join(parent, i, i - w)
-                if diagonal:
-                    if x > 0 and mask[y - 1, x - 1]:
-                        _join(parent, i, i - w - 1)
-                    if x + 1 < w and mask[y - 1, x + 1]:
-                        _join(parent, i, i - w + 1)
-    return _number(parent, flat, 1)
-
-
-@njit(cache=True)
 def _edge_kernel(size: int, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, int]:
     parent = np.arange(size)
     for k in range(rows.shape[0]):
@@ -116,7 +97,7 @@ def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray,
             ny = y + (1 if j == 2 else -1 if j == 3 else 0)
             if nx < 0 or ny < 0 or nx >= width or ny >= height:
                 continue
-            other = labels[ny * width + nx]
+            other = np.int64(labels[ny * width + nx])  # one variant of _join
             if other > 0:
                 _join(parent, n_old + k, other)
     for i in range(parent.shape[0]):
@@ -125,23 +106,28 @@ def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray,
 
 
 @njit(cache=True)
-def flood_labels_kernel(blocked: np.ndarray, labels: np.ndarray, seed: int, next_id: int) -> int:
-    """Label 4-connected free components by flood fill, in place; returns the next unused id.
+def flood_labels_kernel(cells: np.ndarray, member: bool, labels: np.ndarray, seed: int, next_id: int,
+                        diagonal: bool) -> int:
+    """Label connected components by flood fill, in place; returns the next unused id.
 
-    ``labels`` (flat) is 0 where no component is known yet.  With ``seed >= 0`` only the component
-    of that free cell is labelled (if it is not already): the work is proportional to that
-    component.  With ``seed < 0`` every unlabelled free cell's component is, in raster order.
+    The cells to label are those with ``cells[y, x] == member`` (``member=False`` labels the free
+    cells of a ``blocked`` grid without inverting it); ``labels`` (flat, int64) is 0 where no
+    component is known yet.  With ``seed >= 0`` only the component of that cell is labelled (if it
+    is not already), so the work is proportional to that component.  With ``seed < 0`` every
+    unlabelled cell's component is, numbered in raster order of its first cell.  4-connected, or
+    8-connected with ``diagonal``.
     """
-    h, w = blocked.shape
-    flat = blocked.ravel()
+    h, w = cells.shape
+    flat = cells.ravel()
     lo = seed if seed >= 0 else 0
     hi = seed + 1 if seed >= 0 else h * w
-    stack = np.empty(0, np.int32)
+    steps = 8 if diagonal else 4
+    stack = np.empty(0, np.int64)
     for s in range(lo, hi):
-        if flat[s] or labels[s] != 0:
+        if flat[s] != member or labels[s] != 0:
             continue
         if stack.shape[0] == 0:
-            stack = np.empty(h * w, np.int32)  # untouched pages cost nothing
+            stack = np.empty(h * w, np.int64)  # untouched pages cost nothing
         label = next_id
         next_id += 1
         labels[s] = label
@@ -152,13 +138,13 @@ def flood_labels_kernel(blocked: np.ndarray, labels: np.ndarray, seed: int, next
             c = stack[top]
             x = c % w
             y = c // w
-            for j in range(4):
-                nx = x + (1 if j == 0 else -1 if j == 1 else 0)
-                ny = y + (1 if j == 2 else -1 if j == 3 else 0)
+            for j in range(steps):
+                nx = x + _DX[j]
+                ny = y + _DY[j]
                 if nx < 0 or ny < 0 or nx >= w or ny >= h:
                     continue
                 m = ny * w + nx
-                if not flat[m] and labels[m] == 0:
+                if flat[m] == member and labels[m] == 0:
                     labels[m] = label
                     stack[top] = m
                     top += 1
@@ -191,7 +177,11 @@ def label_cells(mask: Any, *, diagonal: bool = False) -> tuple[np.ndarray, int]:
     array = np.ascontiguousarray(mask, dtype=np.bool_)
     if array.ndim != 2:
         raise ValueError(f"mask: expected a 2-d array, got shape {array.shape}")
-    labels, count = _label_kernel(array, bool(diagonal))
+    if array.flags.writeable:  # the kernel is compiled for read-only grids only (one variant)
+        array = array.view()
+        array.setflags(write=False)
+    labels = np.zeros(array.size, np.int64)
+    count = flood_labels_kernel(array, True, labels, -1, 1, bool(diagonal)) - 1
     return labels.reshape(array.shape), int(count)
 
 

@@ -122,9 +122,11 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
     nlvl[0] = 0
     ncnt[0] = 0
     ng[0] = 0.0
-    nodes = 1
-    hf, hg, hv = heap_push(hf, hg, hv, 0, _h(sx, sy, hx, hy, hrad, hweight), 0.0, 0)
-    size = 1
+    nodes = np.int64(1)
+    # no literal arguments to compiled helpers: numba would compile a variant per literal value
+    size = np.int64(0)
+    hf, hg, hv = heap_push(hf, hg, hv, size, _h(sx, sy, hx, hy, hrad, hweight), ng[0], size)
+    size += 1
     expansions = 0
     generated = 1
     found = -1
@@ -287,7 +289,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
 
 
 @njit(cache=True)
-def _turn_ok(ax: float, ay: float, bx: int, by: int, cx: int, cy: int, cos_alpha: float) -> bool:
+def _turn_ok(ax: float, ay: float, bx: float, by: float, cx: float, cy: float, cos_alpha: float) -> bool:
     # the turn at b between the directions b - a and c - b; with a = b - heading, from a heading
     ux = bx - ax
     uy = by - ay
@@ -305,6 +307,7 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
     of sight and keeps the turn at both ends within α (from the start heading too, when given; the
     original next step always qualifies)."""
     k = path.shape[0]
+    fp = path.astype(np.float64)  # one variant of _turn_ok, the heading's floats included
     keep = np.empty(k, np.int64)
     keep[0] = 0
     nk = 1
@@ -316,13 +319,13 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
                 continue  # a LIAN path may pass a cell twice (other headings): no empty sections
             if nk >= 2:
                 p = keep[nk - 2]
-                if not _turn_ok(path[p, 0], path[p, 1], path[i, 0], path[i, 1], path[j, 0], path[j, 1], cos_alpha):
+                if not _turn_ok(fp[p, 0], fp[p, 1], fp[i, 0], fp[i, 1], fp[j, 0], fp[j, 1], cos_alpha):
                     continue
-            elif has_heading and not _turn_ok(path[0, 0] - hdx, path[0, 1] - hdy, path[0, 0], path[0, 1],
-                                              path[j, 0], path[j, 1], cos_alpha):
+            elif has_heading and not _turn_ok(fp[0, 0] - hdx, fp[0, 1] - hdy, fp[0, 0], fp[0, 1], fp[j, 0],
+                                              fp[j, 1], cos_alpha):
                 continue
-            if j < k - 1 and not _turn_ok(path[i, 0], path[i, 1], path[j, 0], path[j, 1], path[j + 1, 0],
-                                          path[j + 1, 1], cos_alpha):
+            if j < k - 1 and not _turn_ok(fp[i, 0], fp[i, 1], fp[j, 0], fp[j, 1], fp[j + 1, 0], fp[j + 1, 1],
+                                          cos_alpha):
                 continue
             if los_kernel(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1], los_mode, clearance):
                 nxt = j

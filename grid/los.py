@@ -205,12 +205,13 @@ def los_kernel(blocked: np.ndarray, x0: int, y0: int, x1: int, y1: int, mode: in
 
 
 def as_grid(blocked: Any, name: str = "blocked") -> np.ndarray:
-    """Validate a grid and return it as a C-contiguous bool array ``[H, W]``.
+    """Validate a grid and return it as a read-only C-contiguous bool array ``[H, W]`` (a view
+    when no conversion is needed: the kernels are compiled for read-only grids only, one variant).
 
     Examples
     --------
-    >>> as_grid([[0, 1]]).dtype
-    dtype('bool')
+    >>> as_grid([[0, 1]]).dtype, as_grid([[0, 1]]).flags.writeable
+    (dtype('bool'), False)
     """
     arr = np.asarray(blocked)
     if arr.ndim != 2:
@@ -219,7 +220,11 @@ def as_grid(blocked: Any, name: str = "blocked") -> np.ndarray:
         raise ValueError(f"{name}: the grid is empty (shape {arr.shape})")
     if arr.dtype != np.bool_ and not np.issubdtype(arr.dtype, np.integer):
         raise ValueError(f"{name}: expected a bool (or 0/1 integer) array, got dtype {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.bool_)
+    grid = np.ascontiguousarray(arr, dtype=np.bool_)
+    if grid.flags.writeable:
+        grid = grid.view()
+        grid.setflags(write=False)
+    return grid
 
 
 def as_cell(value: Any, name: str) -> tuple[int, int]:

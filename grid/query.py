@@ -112,10 +112,10 @@ class GridPlanner:
     """
 
     def __init__(self, blocked: Any, *, copy: bool = True) -> None:
-        grid = as_grid(blocked)
-        if copy and grid.flags.writeable:
-            grid = grid.copy()
-        self._grid = read_only(grid)
+        grid = as_grid(blocked)  # a read-only view of the caller's array when no conversion was needed
+        if copy and isinstance(blocked, np.ndarray) and blocked.flags.writeable and np.may_share_memory(grid, blocked):
+            grid = read_only(grid.copy())
+        self._grid = grid
         self._scratch = Scratch(self._grid.shape)
         self._labels: np.ndarray | None = None  # flat component ids, 0 = blocked or not labelled yet
         self._alias: np.ndarray | None = None  # component id -> merged component id
@@ -137,12 +137,12 @@ class GridPlanner:
     def _component(self, flat: int) -> int:
         """The component id of the free cell ``flat``, labelling its component on first need."""
         if self._labels is None or self._alias is None:
-            self._labels = np.zeros(self._grid.size, np.int32)
+            self._labels = np.zeros(self._grid.size, np.int64)
             self._alias = np.zeros(1, np.int64)
             self._complete = False
         if self._labels[flat] == 0:
             count = self._alias.shape[0]
-            after = flood_labels_kernel(self._grid, self._labels, flat, count)
+            after = flood_labels_kernel(self._grid, False, self._labels, flat, count, False)
             self._alias = np.concatenate((self._alias, np.arange(count, after, dtype=np.int64)))
         return int(self._alias[self._labels[flat]])
 
@@ -152,10 +152,10 @@ class GridPlanner:
         if self._complete:
             return
         if self._labels is None or self._alias is None:
-            self._labels = np.zeros(self._grid.size, np.int32)
+            self._labels = np.zeros(self._grid.size, np.int64)
             self._alias = np.zeros(1, np.int64)
         count = self._alias.shape[0]
-        after = flood_labels_kernel(self._grid, self._labels, -1, count)
+        after = flood_labels_kernel(self._grid, False, self._labels, -1, count, False)
         self._alias = np.concatenate((self._alias, np.arange(count, after, dtype=np.int64)))
         self._complete = True
 

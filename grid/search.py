@@ -478,8 +478,10 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
     stamp[s] = seen
     g[s] = 0.0
     parent[s] = s
-    hf, hg, hv = heap_push(hf, hg, hv, 0, _cell_h(sx, sy, hx, hy, hrad, octile), 0.0, s)
-    size = 1
+    # no literal arguments to compiled helpers: numba would compile a variant per literal value
+    size = np.int64(0)
+    hf, hg, hv = heap_push(hf, hg, hv, size, _cell_h(sx, sy, hx, hy, hrad, octile), g[s], s)
+    size += 1
     expansions = 0
     generated = 1
     found = -1

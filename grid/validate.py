@@ -17,8 +17,8 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 
-from grid.los import line_of_sight
 from grid.raster import Grid
+from grid.search import path_valid_kernel, read_only
 from grid.workspace import Cell
 
 _TOLERANCE = 1e-9
@@ -91,10 +91,18 @@ def validate_path(
     if errors:
         return errors
     if check_grid:
-        for index in range(len(cells) - 1):
-            a, b = cells[index], cells[index + 1]
-            if not line_of_sight(grid.blocked, a, b):
-                errors.append(f"segment {index} {a} -> {b}: no line of sight on the grid")
+        # the planners' own exact test (grid.los.line_of_sight), one compiled call per failing
+        # segment rather than one per segment
+        blocked = read_only(grid.blocked)
+        points = np.array(cells, dtype=np.int64).reshape(-1, 2)
+        index = 0
+        while index < len(cells) - 1:
+            bad = path_valid_kernel(blocked, points[index:], 0, 0.0)
+            if bad >= len(cells) - index:
+                break
+            a, b = cells[index + bad], cells[index + bad + 1]
+            errors.append(f"segment {index + bad} {a} -> {b}: no line of sight on the grid")
+            index += bad + 1
     if check_geometry:
         errors.extend(_geometry_errors(grid, cells))
     return errors

@@ -1,0 +1,38 @@
+"""grid.warmup: every kernel ready in one call, and no output unless a terminal waits for a compilation."""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+
+from grid.warmup import STEPS, cold_steps, prepare, prepare_for_terminal
+
+
+class FakeTerminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_prepare_reports_every_step_and_leaves_nothing_to_compile() -> None:
+    seen: list[tuple[int, int, str]] = []
+    prepare(lambda k, n, name: seen.append((k, n, name)), parallel=False)
+    assert [name for _, _, name in seen] == [name for name, _, _ in STEPS]
+    assert [k for k, _, _ in seen] == list(range(len(STEPS)))
+    assert cold_steps() == []
+    assert all(k.signatures for _, kernels, _ in STEPS for k in kernels)
+
+
+def test_a_command_needs_one_specialisation_of_each_kernel() -> None:
+    # in a process of its own: tests elsewhere call kernels directly with other argument types
+    code = ("from grid.warmup import STEPS, prepare; prepare(parallel=False); "
+            "print(sorted({len(k.signatures) for _, ks, _ in STEPS for k in ks}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[1]"
+
+
+def test_nothing_is_printed_with_a_warm_cache_or_without_a_terminal() -> None:
+    prepare(parallel=False)
+    for stream in (FakeTerminal(), io.StringIO()):
+        prepare_for_terminal(stream)
+        assert stream.getvalue() == ""
