@@ -238,44 +238,55 @@ def execute(job: Job) -> dict[str, Any]:
     return row
 
 
+def _warm_plans(algorithms: Iterable[str]) -> None:
+    import signlang
+    from engine.coalition import plan_coalition
+    from engine.generate import TaskSpec, generate_task
+
+    # two agents, one pocket: Theta*, LIAN, the blocking search and recognition all run
+    plan_coalition(signlang.load_text(generate_task(TaskSpec(2, 3, 2, (30, 30), 0)), "warm.sign"))
+
+
+def _warm_paths(algorithms: Iterable[str]) -> None:
+    import numpy as np
+
+    import engine.cmd_path  # noqa: F401  (imported by every path row)
+    from grid.mapio import grid_from_blocked
+    from grid.plan import plan_path
+    from grid.validate import validate_path
+
+    blocked = np.zeros((12, 12), dtype=bool)
+    blocked[2:10, 5] = True
+    grid = grid_from_blocked(blocked)
+    for algorithm in sorted({"auto", *algorithms}):
+        found = plan_path(grid, (1.5, 5.5), (10.5, 5.5), algorithm=algorithm)
+        if found.found:
+            validate_path(grid, found.result.path)
+
+
+def _warm_pddl(algorithms: Iterable[str]) -> None:
+    import engine.cmd_plan  # noqa: F401
+    from signlang.pddl import read_domain
+
+    # builds the PDDL parser once, here, rather than in every run
+    read_domain("(define (domain warm) (:requirements :strips) (:predicates (p))"
+                " (:action a :parameters () :precondition (p) :effect (not (p))))", "warm.pddl")
+
+
+_WARM_UPS = {"sign": _warm_plans, "generate": _warm_plans, "path": _warm_paths, "pddl": _warm_pddl}
+
+
 def warm_up(kinds: Iterable[str], algorithms: Iterable[str] = ()) -> None:
     """Import and compile what runs of ``kinds`` need, so that forked children start warm.
 
     A failure here is ignored: the runs themselves then report it, row by row.
     """
-    kinds = set(kinds)
-    try:
-        if kinds & {"sign", "generate"}:
-            import signlang
-            from engine.coalition import plan_coalition
-            from engine.generate import TaskSpec, generate_task
-
-            # two agents, one pocket: Theta*, LIAN, the blocking search and recognition all run
-            plan_coalition(signlang.load_text(generate_task(TaskSpec(2, 3, 2, (30, 30), 0)), "warm.sign"))
-        if "path" in kinds:
-            import numpy as np
-
-            import engine.cmd_path  # noqa: F401  (imported by every path row)
-            from grid.mapio import grid_from_blocked
-            from grid.plan import plan_path
-            from grid.validate import validate_path
-
-            blocked = np.zeros((12, 12), dtype=bool)
-            blocked[2:10, 5] = True
-            grid = grid_from_blocked(blocked)
-            for algorithm in {"auto", *algorithms}:
-                found = plan_path(grid, (1.5, 5.5), (10.5, 5.5), algorithm=algorithm)
-                if found.found:
-                    validate_path(grid, found.result.path)
-        if "pddl" in kinds:
-            import engine.cmd_plan  # noqa: F401
-            from signlang.pddl import read_domain
-
-            # builds the PDDL parser once, here, rather than in every run
-            read_domain("(define (domain warm) (:requirements :strips) (:predicates (p))"
-                        " (:action a :parameters () :precondition (p) :effect (not (p))))", "warm.pddl")
-    except Exception:  # noqa: BLE001 - see the docstring
-        pass
+    algorithms = list(algorithms)
+    for warm in dict.fromkeys(_WARM_UPS[kind] for kind in sorted(kinds) if kind in _WARM_UPS):
+        try:
+            warm(algorithms)
+        except Exception:  # noqa: BLE001 - see the docstring
+            continue
 
 
 # ---- the child process ----------------------------------------------------------------------
