@@ -125,6 +125,15 @@ def test_the_test_sweep_spec() -> None:
     assert len(spec.jobs()) == 2 * (4 + 4)
 
 
+@pytest.mark.parametrize("name", ["engine_curve", "search_modes", "pddl_suites"])
+def test_the_bench_specs_are_valid(name: str) -> None:
+    path = ROOT / "bench" / "specs" / f"{name}.toml"
+    if name == "pddl_suites" and not (ROOT.parent / "shared" / "pddl").is_dir():
+        pytest.skip("the shared PDDL suites are not beside the project")
+    spec = load_spec(str(path))
+    assert spec.tasks and spec.baseline in [config.name for config in spec.configs]
+
+
 def test_files_spec() -> None:
     spec = files_spec(["examples/relocation.sign", str(DATA / "door.scen")])
     assert spec.tasks[0].id == "examples/relocation.sign"
