@@ -27,6 +27,7 @@ frozenset({1, 2})
 from __future__ import annotations
 
 import heapq
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -176,6 +177,143 @@ def pair_costs(task: StripsTask) -> np.ndarray:
     return table
 
 
+class LandmarkCut:
+    """LM-cut (Helmert & Domshlak 2009): an admissible estimate of the actions needed from the
+    start to make a set of atoms true, much closer to the truth than ``h_max``.
+
+    Repeatedly: ``h_max`` with the current action costs; the actions that lead from the part of
+    the justification graph reached from the start into the zone from which the goal is reached
+    at no cost form a disjunctive landmark (every plan uses one of them); their least cost is
+    added to the estimate and taken off each of them. Unit costs to begin with.
+
+    Examples
+    --------
+    >>> f = frozenset
+    >>> task = StripsTask(4, f({0}), f({3}), ((f({0}), f({1}), f()), (f({0}), f({2}), f()),
+    ...                                      (f({1, 2}), f({3}), f())))
+    >>> LandmarkCut(task)(f({3})), fact_costs(task, "max")[3]
+    (3, 2)
+    """
+
+    def __init__(self, task: StripsTask) -> None:
+        self.size = task.size
+        self.init = tuple(sorted(task.init))
+        self.init_set = task.init
+        self.pre = [tuple(sorted(pre)) for pre, _, _ in task.actions]
+        self.add = [tuple(sorted(add)) for _, add, _ in task.actions]
+        self.achievers = task.achievers
+
+    def __call__(self, goal: frozenset[int]) -> float:
+        init = self.init_set
+        if goal <= init:
+            return 0
+        # only the actions that can contribute to the goal (backward relevance) take part
+        relevant_atoms = set(goal)
+        stack = list(goal)
+        chosen: list[int] = []
+        seen: set[int] = set()
+        while stack:
+            atom = stack.pop()
+            if atom in init:
+                continue
+            for number in self.achievers[atom]:
+                if number not in seen:
+                    seen.add(number)
+                    chosen.append(number)
+                    for p in self.pre[number]:
+                        if p not in relevant_atoms:
+                            relevant_atoms.add(p)
+                            stack.append(p)
+        pre = [self.pre[n] for n in chosen]
+        add = [self.add[n] for n in chosen]
+        users: dict[int, list[int]] = {}
+        free = []
+        for local, conditions in enumerate(pre):
+            if not conditions:
+                free.append(local)
+            for atom in conditions:
+                users.setdefault(atom, []).append(local)
+        achievers: dict[int, list[int]] = {}
+        for local, effects in enumerate(add):
+            for atom in effects:
+                achievers.setdefault(atom, []).append(local)
+        cost = [1] * len(chosen)
+        target = tuple(sorted(goal))
+        starts = [a for a in self.init if a in relevant_atoms]
+        total = 0
+        while True:
+            value, pcf, level = _hmax(pre, add, users, free, cost, starts, target)
+            if math.isinf(value):
+                return math.inf
+            if value == 0:
+                return total
+            # the goal zone: atoms from which the goal is reached through zero-cost actions
+            goal_pcf = max(target, key=lambda g: level[g])  # the artificial goal action's
+            zone = {goal_pcf}
+            stack = [goal_pcf]
+            while stack:
+                atom = stack.pop()
+                for local in achievers.get(atom, ()):
+                    condition = pcf[local]
+                    if cost[local] == 0 and condition is not None and condition not in zone:
+                        zone.add(condition)
+                        stack.append(condition)
+            # forward from the start over the justification graph, stopping at the zone
+            reached = set(starts)
+            frontier = list(starts) + [-1 - local for local in free]
+            cut: list[int] = []
+            while frontier:
+                item = frontier.pop()
+                if item < 0:
+                    candidates = (-1 - item,)
+                else:
+                    candidates = [n for n in users.get(item, ()) if pcf[n] == item]
+                for local in candidates:
+                    effects = add[local]
+                    if any(q in zone for q in effects):
+                        cut.append(local)
+                    for q in effects:
+                        if q not in reached and q not in zone:
+                            reached.add(q)
+                            frontier.append(q)
+            if not cut:
+                return math.inf  # cannot happen for a finite h_max; never a wrong estimate
+            least = min(cost[n] for n in cut)
+            total += least
+            for local in set(cut):
+                cost[local] -= least
+
+
+def _hmax(pre: list[tuple[int, ...]], add: list[tuple[int, ...]], users: dict[int, list[int]],
+          free: list[int], cost: list[int], starts: list[int], target: tuple[int, ...]
+          ) -> tuple[float, list[int | None], dict[int, float]]:
+    """``h_max`` of ``target`` with ``cost`` over the given actions; each action's precondition
+    choice (the condition settled last; None when it has none or is never enabled)."""
+    level: dict[int, float] = {}
+    waiting = [len(p) for p in pre]
+    pcf: list[int | None] = [None] * len(pre)
+    queue: list[tuple[float, int]] = [(0, atom) for atom in starts]
+    for local in free:
+        for atom in add[local]:
+            queue.append((cost[local], atom))
+    heapq.heapify(queue)
+    while queue:
+        value, atom = heapq.heappop(queue)
+        if atom in level:
+            continue
+        level[atom] = value
+        for local in users.get(atom, ()):
+            waiting[local] -= 1
+            if waiting[local] == 0:
+                pcf[local] = atom  # settled last: the costliest condition
+                offered = value + cost[local]
+                for effect in add[local]:
+                    if effect not in level:
+                        heapq.heappush(queue, (offered, effect))
+    value = max((level.get(g, math.inf) for g in target), default=0)
+    return value, pcf, level
+
+
 def mutexes(pairs: np.ndarray) -> tuple[frozenset[int], ...]:
     """For every atom reachable alone, the atoms it can never hold together with."""
     reachable = pairs.diagonal() < INFINITE
@@ -189,4 +327,4 @@ def mutexes(pairs: np.ndarray) -> tuple[frozenset[int], ...]:
     return tuple(result)
 
 
-__all__ = ["INFINITE", "StripsTask", "compile_task", "fact_costs", "mutexes", "pair_costs"]
+__all__ = ["INFINITE", "LandmarkCut", "StripsTask", "compile_task", "fact_costs", "mutexes", "pair_costs"]

@@ -51,14 +51,14 @@ import numpy as np
 
 from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
 from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries
-from engine.heuristic import INFINITE, StripsTask, compile_task, fact_costs, mutexes, pair_costs
+from engine.heuristic import INFINITE, LandmarkCut, StripsTask, compile_task, fact_costs, mutexes, pair_costs
 from engine.params import CognitiveParameters
 from engine.pma import PlannedStep, PMAResult
 from engine.reachability import ground_reachable, schemas
 from engine.trace import Trace
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
-_CLOCK_EVERY = 256  # expansions between two looks at the clock
+_CLOCK_EVERY = 16  # expansions between two looks at the clock
 
 
 @dataclass(frozen=True)
@@ -209,6 +209,8 @@ class _Search:
         self.expansions = 0
         self.generated = 0
         self.deadline = (time.monotonic() + params.timeout) if params.timeout else math.inf
+        # the complete search estimates with LM-cut (and h^2); the others need no landmarks
+        self.landmarks = LandmarkCut(prepared.task) if params.search == "complete" else None
 
     def _tick(self) -> None:
         self.expansions += 1
@@ -226,8 +228,8 @@ class _Search:
         value = int(pairs[np.ix_(index, index)].max())
         return math.inf if value >= INFINITE else value
 
-    def h_optimal(self, goal: frozenset[int]) -> float:
-        """An admissible estimate: the larger of ``h^2`` and a count of distinct achievers.
+    def h_cheap(self, goal: frozenset[int]) -> float:
+        """A cheap admissible estimate: the larger of ``h^2`` and a count of distinct achievers.
 
         The atoms still to achieve are grouped so that no action adds atoms of two groups; each
         group needs at least its size over the most of its atoms one action adds, in actions
@@ -299,7 +301,14 @@ class _Search:
 
     def best_first(self, root: frozenset[int], *, optimal: bool
                    ) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
-        estimate = self.h_optimal if optimal else self.h_add
+        """A* (``optimal``) or greedy best first over regressed goals.
+
+        A* evaluates LM-cut lazily: a goal is queued with its cheap estimate (``h^2`` and the
+        achiever count) and, when it comes first, queued again with the larger LM-cut value;
+        estimates stay admissible, so the first goal that holds at the start when it comes first
+        ends a shortest plan.
+        """
+        estimate = self.h_cheap if optimal else self.h_add
         init = self.task.init
         best: dict[frozenset[int], int] = {root: 0}
         parent: dict[frozenset[int], tuple[frozenset[int], int]] = {}
@@ -310,12 +319,22 @@ class _Search:
         frontier: list[tuple[float, float, int, frozenset[int], int]] = [(h0, 0, 0, root, 0)]
         max_depth, budget = self.params.max_depth, self.params.max_expansions
         cut = False
+        refined: set[frozenset[int]] = set()
         while frontier:
             priority, h, _, goal, depth = heapq.heappop(frontier)
             if best[goal] != depth:
                 continue
             if goal <= init:
                 return self._path(parent, goal), ""
+            if optimal and self.landmarks is not None and goal not in refined:
+                refined.add(goal)
+                better = self.landmarks(goal)
+                if math.isinf(better):
+                    continue
+                if better > h:
+                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth))
+                    continue
+                h = better
             if depth >= max_depth:
                 cut = True
                 continue

@@ -59,3 +59,18 @@ def test_blocks_mutexes_hand_and_towers() -> None:
     assert mutex(Atom("on", "a", "b"), Atom("on", "a", "c"))
     assert mutex(Atom("on", "a", "b"), Atom("clear", "b"))
     assert not mutex(Atom("on", "a", "b"), Atom("on", "b", "c"))
+
+
+def test_landmark_cut_lies_between_h_max_and_the_optimal_cost() -> None:
+    from engine.heuristic import LandmarkCut
+
+    # h_max, LM-cut by hand (the relaxed plans), optimal plan length
+    cases = (("blocks", "reverse3", 4, 5, 6), ("blocks", "swap", 3, 3, 4), ("rooms", "lamps", 3, 5, 7))
+    for domain, problem, h_max_expected, lm_cut, optimal in cases:
+        world = load_pddl(DATA / f"{domain}_domain.pddl", DATA / f"{domain}_{problem}.pddl")
+        planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
+        prepared = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+        task = prepared.task
+        h_max = max(fact_costs(task, "max")[g] for g in task.goal)
+        value = LandmarkCut(task)(task.goal)
+        assert (h_max, value) == (h_max_expected, lm_cut) and value <= optimal
