@@ -168,7 +168,8 @@ def start_situation(world: World) -> Situation:
     >>> start_situation(World(()))
     frozenset()
     """
-    events = {frozenset((spec.name, spec.start)) for spec in world.agents}
+    # an agent of a world without workspace starts nowhere: its facts say where things are
+    events = {frozenset((spec.name, spec.start)) for spec in world.agents if spec.start}
     events.update(world.facts)
     return frozenset(events)
 
@@ -179,8 +180,10 @@ def agent_goal(world: World, agent: str) -> Situation:
     return own or frozenset(world.goal)
 
 
-def _situation_json(state: Iterable[Event]) -> list[list[str]]:
-    return sorted(sorted(fact) for fact in state)
+def _situation_json(state: Iterable[Event]) -> list[Any]:
+    """Events as JSON data: sorted names; an ordered event as ``{"atom": [predicate, args…]}``."""
+    rows: list[Any] = [{"atom": list(f.names())} if type(f) is Atom else sorted(f) for f in state]
+    return sorted(rows, key=lambda row: ["("] + row["atom"] if isinstance(row, dict) else row)
 
 
 # ---- the shell -------------------------------------------------------------------------------
