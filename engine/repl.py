@@ -52,7 +52,7 @@ from engine.viewer import (
     format_situation_data,
 )
 from kb.model import Literal, Point, Polygon, SignLink, World
-from kb.situations import Event, Situation, format_situation, quote_name
+from kb.situations import Atom, Event, Situation, format_situation, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
