@@ -891,7 +891,7 @@ class Analyzer:
             (o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3
         ]
         shapes = [(o, shape) for o, shape in shapes if shape.is_valid]  # invalid ones are reported
-        union = shapely.union_all([shape for _, shape in shapes]) if shapes else None
+        tree = shapely.STRtree([shape for _, shape in shapes]) if shapes else None
         for filename, feature in dict.fromkeys(self._goal_names):
             sign = common.get(feature.value)
             geometry = sign.geometry() if sign is not None else None
@@ -903,19 +903,23 @@ class Analyzer:
                     f"the goal place {_q(feature.value)} is a circle of radius 0: an agent must stop "
                     f"exactly at its centre; give the goal area a radius",
                 )
-            if union is None:
+            if tree is None:
                 continue
             if isinstance(geometry, kb.Point) or (isinstance(geometry, kb.Circle) and geometry.radius == 0):
                 shape: shapely.Geometry = shapely.Point(geometry.x, geometry.y)
-                inside = union.contains(shape)
             elif isinstance(geometry, kb.Circle):
                 shape = shapely.Point(geometry.x, geometry.y).buffer(geometry.radius)
-                inside = shape.within(union)
             else:
                 shape = shapely.Polygon(geometry.vertices)
-                inside = shape.is_valid and shape.within(union)
+                if not shape.is_valid:
+                    continue  # reported by check_polygons
+            # only the obstacles whose boxes meet the goal can cover it: no union of them all
+            near = [shapes[i] for i in sorted(tree.query(shape))]
+            union = shapely.union_all([s for _, s in near]) if near else None
+            inside = union is not None and (union.contains(shape) if isinstance(shape, shapely.Point)
+                                            else shape.within(union))
             if inside:
-                hit = next((o for o, s in shapes if s.intersects(shape)), None)
+                hit = next((o for o, s in near if s.intersects(shape)), None)
                 what = f"obstacle {_q(hit.name)}" if hit is not None and hit.name else "a wall"
                 self.error(filename, feature, f"the goal place {_q(feature.value)} lies inside {what}: no agent can reach it")
 
@@ -997,10 +1001,12 @@ class Analyzer:
     def check_removals(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec) -> None:
         """An obstacle that a removing significance (``?o, ?p => ?o, empty``) could take but can
         never match, because the obstacle's image names no sign for the place variable."""
+        obstacle_sign = self.roles["obstacle_sign"]
+        obstacle_types = self.reaching(obstacle_sign) | {obstacle_sign}
         removals = []  # (action, obstacle type, place variable types)
         for sign in common.values():
             for significance in sign.significance:
-                removal = _removal_shape(significance)
+                removal = _removal_shape(significance, obstacle_types)
                 if removal is not None:
                     removals.append((sign.name, *removal))
         if not removals:
@@ -1010,7 +1016,7 @@ class Analyzer:
             if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
                 continue
             links = common[obstacle.name].image_links()
-            fitting = [r for r in removals if r[1] is None or self._is_a(obstacle.name, r[1])]
+            fitting = [r for r in removals if self._is_a(obstacle.name, r[1])]
             if not fitting:
                 continue
             missing = []
@@ -1068,14 +1074,18 @@ class Analyzer:
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
 
 
-def _removal_shape(significance: kb.Significance) -> tuple[str | None, tuple[str | None, ...]] | None:
+def _removal_shape(
+    significance: kb.Significance, obstacle_types: set[str] | frozenset[str]
+) -> tuple[str, tuple[str | None, ...]] | None:
     """(obstacle variable type, place variable types) when the significance removes what one of
-    its variables names: a condition column with the variable that the effects drop, and an
-    effect column with the variable and constant signs only (``?o, empty``); else None.
-    Mirrors how the engine finds removals (engine.pathops), without its type filter."""
+    its obstacle-typed variables names: a condition column with the variable that the effects
+    drop, and an effect column with the variable and constant signs only (``?o, empty``); else
+    None. Mirrors how the engine finds removals (engine.pathops)."""
     typed = {p.name: p.type for p in significance.parameters}
     matrix = significance.matrix
     for name, kind in typed.items():
+        if kind is None or kind not in obstacle_types:
+            continue
         target = kb.Variable(name)
         after = [c for c in matrix.effects if target in c]
         if not any(len(c) > 1 and all(isinstance(f, kb.SignLink) for f in c if f != target) for c in after):
