@@ -1,19 +1,27 @@
-"""Benchmark of the start-up of the ``signworld`` command: the case study end to end.
+"""Benchmark of the start-up of the ``signworld`` command (issue 15's targets).
 
-Runs ``signworld plan examples/relocation.sign`` (the installed script, from a temporary working
-directory) N times as a subprocess and prints the median, minimum and maximum wall time, then one
-``python -X importtime`` run of the same command: the heaviest top-level imports (cumulative) and
-whether scipy was imported at all.  Target (issue 4): median under 2 s including interpreter
-start.  The first run also fills the caches (numba kernels, lark tables) when they are cold, so it
-is run once before measuring.
+Runs, as subprocesses of the installed script from a temporary working directory, N times each:
 
-Usage: ``python bench/bench_startup.py [--runs 7] [--file examples/relocation.sign] [--top 15]``
+* ``signworld plan examples/relocation.sign`` (the case study end to end), target <= 0.5 s warm;
+* ``signworld path`` on a 512² benchmark map (``../shared/bench``, found relative to the project),
+  target <= 0.4 s warm;
+
+and prints median, minimum and maximum wall time, then one ``python -X importtime`` run of each:
+the heaviest top-level imports and whether scipy, matplotlib or prompt_toolkit were imported at
+all (none of them should be: the commands neither ask, draw nor prompt).  ``--cold`` also times
+the first run after an install: the same ``plan`` with an empty kernel cache (a temporary
+``NUMBA_CACHE_DIR``), target <= 15 s, reporting wall and CPU time (user + sys, children included),
+since on a shared machine the wall time mostly measures the other processes.  The caches are
+filled by one run before the warm figures.
+
+Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold]``
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -41,21 +49,27 @@ def signworld_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "engine.cli"]
 
 
-def time_runs(command: list[str], runs: int, cwd: str) -> list[float]:
-    """Wall seconds of ``runs`` runs of ``command`` (output discarded); raises if one fails."""
+def time_runs(command: list[str], runs: int, cwd: str, env: dict[str, str] | None = None,
+              cpu: list[float] | None = None) -> list[float]:
+    """Wall seconds of ``runs`` runs of ``command`` (output discarded); raises if one fails.
+    With ``cpu``, each run's CPU seconds (user + sys, its children included) are appended."""
     times = []
     for _ in range(runs):
+        before = cpu_of_children()
         t0 = time.perf_counter()
-        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                              env=env)
         times.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append(cpu_of_children() - before)
         if done.returncode not in (0, 2):
             raise RuntimeError(f"{' '.join(command)} failed ({done.returncode}): {done.stderr.strip()}")
     return times
 
 
-def import_breakdown(file: str, cwd: str) -> list[tuple[int, int, str]]:
+def import_breakdown(arguments: list[str], cwd: str) -> list[tuple[int, int, str]]:
     """``(cumulative us, self us, module)`` of every import of one run, from ``-X importtime``."""
-    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "engine.cli", "plan", file], cwd=cwd,
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "engine.cli", *arguments], cwd=cwd,
                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     rows = []
     for line in done.stderr.splitlines():
@@ -68,37 +82,53 @@ def import_breakdown(file: str, cwd: str) -> list[tuple[int, int, str]]:
     return rows
 
 
+def report_imports(rows: list[tuple[int, int, str]], top: int) -> None:
+    top_level = [r for r in rows if not r[2].startswith(" ")]
+    total = sum(r[0] for r in top_level)
+    print(f"  imports: {total / 1e6:.3f} s in total (one -X importtime run); heaviest top-level imports:")
+    for cumulative, _, name in sorted(top_level, reverse=True)[:top]:
+        print(f"    {cumulative / 1e6:8.3f} s  {name.strip()}")
+    # an import that failed on purpose (grid._jit hides scipy from numba) costs a few microseconds
+    for package in ("scipy", "matplotlib", "prompt_toolkit"):
+        spent = sum(own for _, own, name in rows if name.strip().split(".")[0] == package)
+        print(f"  {package}: " + (f"imported ({spent / 1e3:.0f} ms self time)" if spent >= 1000 else "not imported"))
+
+
+def cpu_of_children() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=7)
-    parser.add_argument("--file", default=str(ROOT / "examples" / "relocation.sign"))
-    parser.add_argument("--top", type=int, default=15)
+    parser.add_argument("--top", type=int, default=12)
+    parser.add_argument("--cold", action="store_true", help="also time a run with an empty kernel cache")
+    parser.add_argument("--bench-dir", type=Path, default=ROOT.parent / "shared" / "bench")
     args = parser.parse_args()
-    file = str(Path(args.file).resolve())
-    command = signworld_command() + ["plan", file]
+    plan = ["plan", str(ROOT / "examples" / "relocation.sign")]
+    path = ["path", str(args.bench_dir / "random512_blocks25.map"), "--start", "10,10", "--goal", "500,500"]
+    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
     with tempfile.TemporaryDirectory() as cwd:
-        time_runs(command, 1, cwd)  # warm the caches
-        times = time_runs(command, max(1, args.runs), cwd)
-        rows = import_breakdown(file, cwd)
-    print(f"command: {' '.join(command)}")
-    print(f"runs: {len(times)}  median {statistics.median(times):.3f} s  min {min(times):.3f} s  "
-          f"max {max(times):.3f} s  (target < 2 s)")
+        for arguments, target in ((plan, 0.5), (path, 0.4)):
+            command = signworld_command() + arguments
+            time_runs(command, 1, cwd)  # warm the caches
+            cpu: list[float] = []
+            times = time_runs(command, max(1, args.runs), cwd, cpu=cpu)
+            print(f"{' '.join(['signworld', *arguments])}")
+            print(f"  runs: {len(times)}  median {statistics.median(times):.3f} s  min {min(times):.3f} s  "
+                  f"max {max(times):.3f} s  (target <= {target} s warm); CPU median {statistics.median(cpu):.3f} s")
+            report_imports(import_breakdown(arguments, cwd), args.top)
+        if args.cold:
+            with tempfile.TemporaryDirectory() as cache:
+                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+                before = cpu_of_children()
+                (wall,) = time_runs(signworld_command() + plan, 1, cwd, env)
+                cpu = cpu_of_children() - before
+                print(f"first run with an empty kernel cache: wall {wall:.1f} s, CPU {cpu:.1f} s "
+                      f"(user + sys, children included; target <= 15 s)")
     if os.environ.get("PYTHONDONTWRITEBYTECODE"):
         print("note: PYTHONDONTWRITEBYTECODE is set, so every project module is compiled on each run")
-    top_level = [r for r in rows if not r[2].startswith(" ")]
-    total = sum(r[0] for r in top_level)
-    print(f"imports: {total / 1e6:.3f} s in total (one -X importtime run); heaviest top-level imports:")
-    for cumulative, _, name in sorted(top_level, reverse=True)[: args.top]:
-        print(f"  {cumulative / 1e6:8.3f} s  {name.strip()}")
-    # scipy costs 0.2-0.4 s to import: name its subpackages that took time (>= 1 ms of their own)
-    spent: dict[str, int] = {}
-    for _, own, name in rows:
-        if name.strip().startswith("scipy.") and not name.strip().startswith("scipy._"):
-            part = ".".join(name.strip().split(".")[:2])
-            spent[part] = spent.get(part, 0) + own
-    scipy_parts = sorted(part for part, us in spent.items() if us >= 1000)
-    scipy_ms = sum(r[1] for r in rows if r[2].strip().split(".")[0] == "scipy") / 1e3
-    print(f"scipy: {', '.join(scipy_parts) if scipy_parts else 'not imported'} ({scipy_ms:.0f} ms self time)")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,6 @@ import re
 import sys
 import threading
 from collections.abc import Sequence
-from importlib.metadata import PackageNotFoundError, version
 from typing import Any, NoReturn
 
 COMMAND_MODULES: tuple[str, ...] = (
@@ -65,7 +64,7 @@ def build_parser() -> ArgumentParser:
         prog="signworld",
         description="Behaviour and path planning for a coalition of cognitive robots.",
     )
-    parser.add_argument("--version", action="version", version=f"signworld {_version()}")
+    parser.add_argument("--version", action=_VersionAction)
     subparsers = parser.add_subparsers(
         dest="command", metavar="COMMAND", parser_class=ArgumentParser
     )
@@ -76,10 +75,26 @@ def build_parser() -> ArgumentParser:
 
 
 def _version() -> str:
+    # importlib.metadata costs ~50 ms to import: only --version pays it
+    from importlib.metadata import PackageNotFoundError, version
+
     try:
         return version("signworld")
     except PackageNotFoundError:  # run from a source tree that was never installed
         return "unknown"
+
+
+class _VersionAction(argparse.Action):
+    """argparse's ``version`` action, with the version looked up only when asked for."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS,
+                 default: str = argparse.SUPPRESS, help: str = "show the version and exit") -> None:
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        print(f"signworld {_version()}")
+        parser.exit()
 
 
 def is_interrupt(error: BaseException) -> bool:

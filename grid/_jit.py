@@ -68,7 +68,29 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 import sys  # noqa: E402
 from typing import Any, Callable  # noqa: E402
 
-import numba  # noqa: E402  (the environment above has to be set first)
+
+
+def _import_numba() -> Any:
+    """``import numba`` without its import of scipy, which only checks scipy's version.
+
+    scipy costs 25-50 ms to import and the grid kernels use nothing of it; the check is skipped
+    by making ``import scipy`` fail while numba loads (the entry is removed right after, so
+    later imports of scipy work).  Not done when scipy is loaded already or when
+    ``SIGNWORLD_NUMBA_BLAS`` is set (programs that compile linear algebra with numba).
+    """
+    if "scipy" in sys.modules or os.environ.get("SIGNWORLD_NUMBA_BLAS"):
+        import numba as loaded
+
+        return loaded
+    sys.modules["scipy"] = None  # type: ignore[assignment]  # `import` of a None entry raises ImportError
+    try:
+        import numba as loaded
+    finally:
+        del sys.modules["scipy"]
+    return loaded
+
+
+numba = _import_numba()  # the environment above has to be set first
 
 
 def _skip_blas_probe() -> None:
