@@ -9,7 +9,11 @@ signs in < 2 s and < 200 MB. A second table breaks ``load_text`` into its phases
 syntax tree), ``check + build`` (one pass of :class:`signlang.check.Analyzer`: names, rules, the ``kb.World``), and ``rest``
 (end to end minus both: reading includes, freeing the trees, the collector's first pass after the load).
 
-Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3]``
+With ``--file-mb 50`` a third table runs ``signworld check`` and ``signworld fmt`` as processes on a
+generated file of that size: wall seconds, lines per second, peak resident memory and its ratio
+to the file size (targets: >= 30,000 lines/s, < 10x the file).
+
+Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3] [--file-mb 50]``
 """
 
 from __future__ import annotations
@@ -137,10 +141,54 @@ def phases(text: str, repeat: int) -> tuple[float, float]:
     return statistics.median(parsing), statistics.median(checking)
 
 
+def signs_for_megabytes(megabytes: float) -> int:
+    """About how many signs :func:`generate` needs for a text of ``megabytes`` (10^6 bytes)."""
+    sample = generate(6_000)
+    return max(100, int(6_000 * megabytes * 1e6 / len(sample)))
+
+
+def commands(megabytes: float, repeat: int) -> None:
+    """``signworld check`` and ``signworld fmt`` as processes on a generated file of about
+    ``megabytes``: median wall seconds, lines per second and the peak resident memory of each
+    run against the file size (each run is its own process, so ru_maxrss is that run's peak)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    text = generate(signs_for_megabytes(megabytes))
+    lines = text.count("\n")
+    with tempfile.TemporaryDirectory() as folder:
+        path = os.path.join(folder, "big.sign")
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        size = os.path.getsize(path)
+        print(f"\n{size / 1e6:.1f} MB, {lines} lines: signworld COMMAND as a process (median of {repeat})")
+        print(f"{'command':>8} {'wall s':>8} {'lines/s':>9} {'peak MB':>8} {'peak / file':>11}")
+        for command in ("check", "fmt"):
+            times, peaks = [], []
+            for _ in range(repeat):
+                script = (
+                    "import resource, subprocess, sys, time; started = time.perf_counter(); "
+                    f"subprocess.run([sys.executable, '-m', 'engine.cli', {command!r}, {path!r}], "
+                    "stdout=subprocess.DEVNULL, check=True); "
+                    "print(time.perf_counter() - started, "
+                    "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+                )
+                out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+                seconds, peak_kb = out.stdout.split()
+                times.append(float(seconds))
+                peaks.append(int(peak_kb) * 1024)
+            seconds, peak = statistics.median(times), max(peaks)
+            print(f"{command:>8} {seconds:>8.2f} {lines / seconds:>9.0f} {peak / 1e6:>8.0f} {peak / size:>11.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1000,10000,50000", help="comma-separated sign counts")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per size (median)")
+    parser.add_argument("--file-mb", type=float, default=0.0, metavar="MB",
+                        help="also run `signworld check` and `signworld fmt` on a generated file of MB megabytes")
     args = parser.parse_args()
     load_text("sign warm_up", "warm.sign")  # builds the LALR parser once, as any process does
     print(
@@ -166,6 +214,8 @@ def main() -> None:
             f"{count:>8} {parsing:>8.3f} {lines / parsing:>9.0f} {checking:>14.3f} "
             f"{lines / checking:>9.0f} {max(cpu - parsing - checking, 0.0):>7.3f}"
         )
+    if args.file_mb > 0:
+        commands(args.file_mb, args.repeat)
 
 
 if __name__ == "__main__":
