@@ -74,3 +74,51 @@ def test_shell_keeps_its_world(large_world: Path, spawn) -> None:
     assert err.count("interrupted") == 1
     assert "loaded" in out and "A20" in out.split("loaded", 1)[1]  # `agents` still sees the world
     assert code == 0
+
+
+def _failing(error: BaseException):
+    def func(args) -> int:
+        raise error
+
+    return func
+
+
+def _interrupt_in_a_kernel() -> SystemError:
+    """What numba's dispatcher raises when Ctrl-C arrives while a compiled kernel runs."""
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as interrupt:
+            raise SystemError("CPUDispatcher(<function lian>) returned a result with an exception set") from interrupt
+    except SystemError as error:
+        return error
+
+
+@pytest.mark.parametrize(
+    ("error", "code", "message"),
+    [
+        (KeyboardInterrupt(), 130, "signworld check: interrupted\n"),
+        (_interrupt_in_a_kernel(), 130, "signworld check: interrupted\n"),
+        (MemoryError(), 1, "signworld check: error: out of memory\n"),
+    ],
+    ids=["interrupt", "interrupt in a kernel", "out of memory"],
+)
+def test_one_line_and_the_documented_code(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+                                          error: BaseException, code: int, message: str) -> None:
+    import engine.cmd_check
+    from engine.cli import main
+
+    monkeypatch.setattr(engine.cmd_check, "run", _failing(error))
+    assert main(["check", "w.sign"]) == code
+    captured = capsys.readouterr()
+    assert (captured.out, captured.err) == ("", message)
+
+
+def test_other_system_errors_are_not_taken_for_interrupts(monkeypatch: pytest.MonkeyPatch) -> None:
+    import engine.cmd_check
+    from engine.cli import is_interrupt, main
+
+    assert not is_interrupt(SystemError("something else"))
+    monkeypatch.setattr(engine.cmd_check, "run", _failing(SystemError("something else")))
+    with pytest.raises(SystemError):
+        main(["check", "w.sign"])
