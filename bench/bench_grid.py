@@ -7,10 +7,12 @@ free cells are computed by the warm-up query, outside the figures).
   and max search time (the planner's own ``time_s``, map loaded, JIT warm), median expansions,
   median length ratio to Theta* on the same task, and the ratio of the median time to the
   reference's interleaved median (``REFERENCE.md``, "measured interleaved" table).
-* **Short queries** (``--short N``, default 200 per map): goals 8-16 cells from a start, on each
-  512² map and on its 1024² tiling (2 x 2 copies), divided by the reference's short-query figures
-  (``REFERENCE.md``: Theta* 0.039 ms, A* 0.034 ms, LIAN α 30 Δ 5 0.014 ms); wall time per call
-  (the Python call included) beside the search time.
+* **Short queries** (``--short N``, default 200 per map): goals 8-16 cells from a random free
+  start in its region, on each 512² map and on its 1024² tiling (2 x 2 copies), plus the 20
+  queries REFERENCE.md measured (12 cells straight from each task's start, or 9, 9 diagonally),
+  all divided by the reference's short-query figures (``REFERENCE.md``: Theta* 0.039 ms, A*
+  0.034 ms, LIAN α 30 Δ 5 0.014 ms); wall time per call (the Python call included) beside the
+  search time.
 * **Many calls** (``--many N``, default 1,000): the paper's protocol on one grid through one
   planner, against the functional API (a planner per call) on the same queries, interleaved.
 
@@ -149,6 +151,20 @@ def short_tasks(blocked: np.ndarray, count: int, seed: int = 15) -> list[tuple[C
         if planner.connected((int(x), int(y)), [(gx, gy)])[0]:
             tasks.append(((int(x), int(y)), (gx, gy)))
     return tasks
+
+
+def reference_short_tasks(blocked: np.ndarray, tasks: list[tuple[Cell, Cell]]) -> list[tuple[Cell, Cell]]:
+    """The short queries of REFERENCE.md: from each task's start, the goal 12 cells straight away
+    (+x, -x, +y, -y, the first free one) or else 9, 9 diagonally."""
+    h, w = blocked.shape
+    out = []
+    for (sx, sy), _ in tasks:
+        for dx, dy in ((12, 0), (-12, 0), (0, 12), (0, -12), (9, 9), (-9, 9), (9, -9), (-9, -9)):
+            gx, gy = sx + dx, sy + dy
+            if 0 <= gx < w and 0 <= gy < h and not blocked[gy, gx]:
+                out.append(((sx, sy), (gx, gy)))
+                break
+    return out
 
 
 def timed_calls(call: Callable[[Cell, Cell], PathResult], tasks: list[tuple[Cell, Cell]]) -> tuple[list[float], list[float], int]:
@@ -312,15 +328,16 @@ def main(argv: list[str] | None = None) -> int:
                              f"ours {fmt_time(ours)} = {pf[0] / ours:.1f}x faster")
     if args.short:
         for map_key, blocked in grids.items():
-            for size, shown in ((1, f"{map_key} 512²"), (2, f"{map_key} 1024²")):
-                tiled = np.tile(blocked, (size, size))
-                tasks = short_tasks(tiled, args.short)
+            long_tasks = read_tasks(args.bench_dir / f"{MAPS[map_key]}.tasks.csv", None)
+            for size, shown in ((1, f"{map_key} 512²"), (2, f"{map_key} 1024²"), (0, f"{map_key} 512², ref. set")):
+                tiled = np.tile(blocked, (max(1, size), max(1, size)))
+                tasks = short_tasks(tiled, args.short) if size else reference_short_tasks(blocked, long_tasks)
                 grid = GridPlanner(tiled)
                 for name in ("astar", "theta", "lian30"):
                     warm(grid, PLANNERS[name])
                     search, wall, found = timed_calls(lambda s, t: PLANNERS[name](grid, s, t), tasks)
                     med = statistics.median(search)
-                    ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * size
+                    ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * max(1, size)
                     short.add_row(shown, name, f"{found}/{len(tasks)}", fmt_time(med), fmt_time(statistics.median(wall)),
                                   fmt_time(ref), f"{med / ref:.2f}x",
                                   ("ok" if med <= target else "MISSED") + f" <= {fmt_time(target)}")

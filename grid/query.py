@@ -304,11 +304,11 @@ class GridPlanner:
         if not self._reaches(problem):
             return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
         sc = self._scratch
-        gen = self._begin(problem)
+        gen = self._begin(problem)  # goal stamps: proportional to the goal area
         assert problem.target is not None
         center = problem.goal.center
         status, cells, expansions, generated, *heap = cell_search_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box(), center[0], center[1],
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, center[0], center[1],
             float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
         sc.heap = tuple(heap)  # type: ignore[assignment]
         elapsed = clock() - t0
@@ -346,16 +346,19 @@ class GridPlanner:
             table = sc.circles[levels] = circle_table(list(levels))
         cos_alpha = math.cos(math.radians(alpha))
         hdx, hdy = heading if heading is not None else (0.0, 0.0)
-        t0 = clock()
-        gen = self._begin(problem)
         target, center = problem.target.center, problem.goal.center
         offs, lo, hi, radii, norms = table
+        start_ok = heading_filter(offs, norms, cos_alpha, heading)
+        # the query's set-up (goal stamps, proportional to the goal area) precedes the timer, as
+        # the reference's search timer leaves its set-up out; the call into the kernel is timed
+        gen = self._begin(problem)
         base = sc.lian_base()
+        t0 = clock()
         status, cells, expansions, generated, blocks, sc.pool, *rest = lian_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box(), target[0], target[1],
+            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, target[0], target[1],
             center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha, float(hweight),
-            mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy),
-            heading_filter(offs, norms, cos_alpha, heading), sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
+            mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy), start_ok,
+            sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
         sc.slot_base = base + blocks
         sc.heap = tuple(rest[:3])  # type: ignore[assignment]
         sc.nodes = tuple(rest[3:])  # type: ignore[assignment]

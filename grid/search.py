@@ -28,6 +28,9 @@ FOUND = 0
 EXHAUSTED = 1
 STEP_LIMIT = 2
 
+_NO_BOX = np.array([1, 1, 0, 0], dtype=np.int64)
+_NO_BOX.setflags(write=False)
+
 # Stamps are int32 and a query uses two values (2 * gen: seen, 2 * gen + 1: closed).
 _MAX_GEN = 2**30 - 2
 
@@ -203,13 +206,7 @@ class Problem:
     goal: GoalArea
     target: GoalArea | None
     cells: np.ndarray
-
-    def box(self) -> np.ndarray:
-        """``(x0, y0, x1, y1)``: the bounding box of the goal cells (int64; empty: x0 > x1)."""
-        if self.cells.size == 0:
-            return np.array([1, 1, 0, 0], dtype=np.int64)
-        ys, xs = np.divmod(self.cells, self.grid.shape[1])
-        return np.array([xs.min(), ys.min(), xs.max(), ys.max()], dtype=np.int64)
+    box: np.ndarray  # (x0, y0, x1, y1) of the goal cells, int64; x0 > x1 when there is none
 
     def in_goal(self, cell: tuple[int, int]) -> bool:
         """Whether ``cell`` is one of the free goal cells (cost proportional to the goal area)."""
@@ -259,14 +256,17 @@ def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any,
         h, w = grid.shape
         cx, cy = area.center
         if 0 <= cx < w and 0 <= cy < h and not grid[cy, cx]:
-            return Problem(grid, s, area, area, np.array([cy * w + cx], dtype=np.int64))
-        return Problem(grid, s, area, None, np.zeros(0, np.int64))
+            return Problem(grid, s, area, area, np.array([cy * w + cx], dtype=np.int64),
+                           np.array([cx, cy, cx, cy], dtype=np.int64))
+        return Problem(grid, s, area, None, np.zeros(0, np.int64), _NO_BOX)
     target = consistent_goal(grid, area)
     if target is None:
-        return Problem(grid, s, area, None, np.zeros(0, np.int64))
+        return Problem(grid, s, area, None, np.zeros(0, np.int64), _NO_BOX)
     xs, ys, _ = area_cells(grid.shape, area)
     free = ~grid[ys, xs]
-    return Problem(grid, s, area, target, ys[free] * grid.shape[1] + xs[free])
+    xs, ys = xs[free], ys[free]
+    box = np.array([xs.min(), ys.min(), xs.max(), ys.max()], dtype=np.int64)
+    return Problem(grid, s, area, target, ys * grid.shape[1] + xs, box)
 
 
 def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any,
