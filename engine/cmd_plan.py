@@ -163,8 +163,8 @@ def run(args: argparse.Namespace) -> int:
         console.print(PlanReport(result))
     if not result.success:
         # the report's first line gives the reason; JSON readers get it once on stderr
-        print(f"signworld plan: no plan: {result.reason}" if args.json else "signworld plan: no plan (exit 2)",
-              file=sys.stderr)
+        print(f"signworld plan: no plan: {result.reason}" if args.json
+              else "signworld plan: no plan (the report's first line says why)", file=sys.stderr)
         return EXIT_NO_PLAN
     return EXIT_OK
 

@@ -396,12 +396,14 @@ def plan_title(result: CoalitionResult) -> tuple[str, str]:
     --------
     ``('plan found for 2 agents', '9 steps, 1 message, 2 obstacles destroyed, makespan 52.3')``
     """
-    agents = len(result.world.agent_names)
-    head = f"plan found for {_plural(agents, 'agent')}" if result.success else f"no plan: {result.reason}"
+    agents = _plural(len(result.world.agent_names), "agent")
+    if not result.success:  # the reason is the second line: it is long, the first says what happened
+        return f"no plan for {agents}", result.reason
+    head = f"plan found for {agents}"
     steps = sum(1 for steps in result.steps.values() for s in steps if s.kind in ("move", "skill"))
     figures = [_plural(steps, "step"), _plural(len(result.messages), "message"),
                f"{_plural(len(result.destroyed), 'obstacle')} destroyed"]
-    if result.simulation is not None and result.success:
+    if result.simulation is not None:
         figures.append(f"makespan {result.makespan:.1f}")
     return head, ", ".join(figures)
 

@@ -213,3 +213,16 @@ def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> No
     assert cli.main(["path", str(tmp_path / "m.map"), "--start", "1,10", "--goal", "50,30", "--picture", str(svg)]) == 0
     text = svg.read_text()
     assert "x = column (cells)" in text and "row 0 at the top" in text and "m.map: " in text
+
+
+def test_title_says_what_happened(result) -> None:
+    from dataclasses import replace
+
+    from engine.picture import plan_title
+
+    head, figures = plan_title(result)
+    assert head == "plan found for 2 agents"
+    assert figures.startswith(f"{sum(1 for s in result.all_steps() if s.kind in ('move', 'skill'))} steps, ")
+    assert "1 message" in figures and "1 obstacle destroyed" in figures and "makespan" in figures
+    failed = replace(result, success=False, reason="A1 cannot reach place X1")
+    assert plan_title(failed) == ("no plan for 2 agents", "A1 cannot reach place X1")
