@@ -15,9 +15,10 @@ do not stand in the way of the later ones. A robot alone in its area keeps the e
 **Timing: prioritised planning on the shared timeline** (in the spirit of AA-SIPP, Yakovlev &
 Andreychuk, ICAPS 2017; :mod:`grid.sipp`). Steps are taken in the common plan's order (a
 topological order of its DAG, by start time, then the agents' rank, then step order): that order
-is the priority. The rank is the declaration order; when a robot cannot move because another
-stands in its way, the one in the way is ranked first and the plan is scheduled again (each order
-at most once). A step starts once its agent's previous step and everything it depends
+is the priority. The rank is the declaration order. When a robot cannot move because another
+stands in its way and that one moves on later, the move waits until that later move has ended
+(unless that move depends on this one); when the one in the way never moves again, it is ranked
+first and the plan is scheduled again (each order at most once). A step starts once its agent's previous step and everything it depends
 on (the message it waits for, the destroy it needs) have ended. Skills, messages and waits keep
 their durations. A move is planned against the timed paths of the moves planned before it and the
 places where every robot stands (its start until it first moves, its last pose after its last
@@ -48,6 +49,7 @@ Examples
 
 from __future__ import annotations
 
+import heapq
 import math
 import re
 from collections.abc import Iterator, Mapping
@@ -58,7 +60,7 @@ import networkx as nx
 import numpy as np
 
 from engine.result import CoalitionResult, PlanStep
-from engine.simulate import agent_speed, simulate
+from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
 from grid.plan import plan_path
 from grid.los import los_kernel
@@ -72,15 +74,17 @@ Pose = tuple[float, float]
 # planned centres keep this much more than two radii apart, so that the simulator's exact check,
 # which allows touching discs, never fails on rounding
 MARGIN = 1e-3
-MAX_EXPANSIONS = 20000
+MAX_EXPANSIONS = 5000
 
 
 class ScheduleError(ValueError):
-    """No conflict-free plan within the bounds; the message names the two robots."""
+    """No conflict-free plan within the bounds; the message names the two robots (``taken``: the
+    second stands where the first must end its move)."""
 
-    def __init__(self, message: str, agents: tuple[str, str | None]) -> None:
+    def __init__(self, message: str, agents: tuple[str, str | None], taken: bool = False) -> None:
         super().__init__(message)
         self.agents = agents
+        self.taken = taken
 
 
 @dataclass(frozen=True)
@@ -309,20 +313,44 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
     removals: list[tuple[float, int]] = []
     agent_end = {name: 0.0 for name in world.agent_names}
     new: dict[str, PlanStep] = {}
-    for node in nx.lexicographical_topological_sort(graph, key=key):
+    # Kahn's algorithm by key, so that a move can be put back behind another robot's next move
+    waiting = {node: graph.in_degree(node) for node in graph}
+    heap = [(key(node), str(node)) for node, count in waiting.items() if count == 0]
+    heapq.heapify(heap)
+    while heap:
+        _, node = heapq.heappop(heap)
         ready = max((ends[str(p)] for p in graph.predecessors(node)), default=0.0)
-        step = by_id.get(str(node))
+        step = by_id.get(node)
+        if step is not None:
+            ready = max(ready, agent_end[step.agent])
         if step is None:
-            ends[str(node)] = ready
-            continue
-        ready = max(ready, agent_end[step.agent])
-        if step.kind == "move" and step.path:
+            ends[node] = ready
+        elif step.kind == "move" and step.path:
             removed = frozenset(i for t, i in removals if t <= ready + 1e-9)
             grid = grids.get(removed)
             if grid is None:
                 grid = grids[removed] = base.without(removed)
             goal = spots.get(step.agent) if position[step.id][1] == last_move[step.agent] else None
-            timed = _plan_move(world, workspace, grid, timeline, step, goal, ready, max_expansions)
+            try:
+                timed = _plan_move(world, workspace, grid, timeline, step, goal, ready, max_expansions)
+            except ScheduleError as error:
+                # another free spot of the same place, when the robot in the way stands on its end
+                timed = None
+                if goal is None and error.taken:
+                    for other in _other_ends(world, workspace, grid, timeline, step):
+                        try:
+                            timed = _plan_move(world, workspace, grid, timeline, step, other, ready, max_expansions)
+                            break
+                        except ScheduleError:
+                            continue
+                if timed is None:
+                    later = _leaving_move(result, error.agents[1], new)
+                    if later is None or nx.has_path(graph, node, later):
+                        raise
+                    # the robot in the way leaves later: this move waits until that move has ended
+                    graph.add_edge(later, node)
+                    waiting[node] = 1
+                    continue
             timeline.commit(step.agent, timed)
             path = tuple(p for p, _ in timed)
             times = tuple(t for _, t in timed)
@@ -333,9 +361,46 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
             if step.kind == "skill":
                 names = [value for _, value in step.args if value in result.destroyed]
                 removals.extend((new[step.id].end, i) for i in _obstacle_ids(workspace, names))
-        ends[step.id] = new[step.id].end
-        agent_end[step.agent] = new[step.id].end
+        if step is not None:
+            ends[step.id] = new[step.id].end
+            agent_end[step.agent] = new[step.id].end
+        for successor in graph.successors(node):
+            waiting[successor] -= 1
+            if waiting[successor] == 0:
+                heapq.heappush(heap, (key(successor), str(successor)))
     return {name: tuple(new[s.id] for s in steps) for name, steps in result.steps.items()}
+
+
+def _other_ends(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
+                limit: int = 6) -> list[Pose]:
+    """Other free cell centres that reach the move's target place as its end does (in a circle,
+    next to a polygon; a point has none), nearest first, where nobody stands for good."""
+    pre, add = ground_effects(world, step)
+    places = sorted(name for fact in add - pre if step.agent in fact for name in fact
+                    if name != step.agent and world.by_name.get(name) is not None
+                    and world.by_name[name].geometry() is not None)
+    if not places:
+        return []
+    end = step.path[-1]
+    cx, cy = workspace.cell_of(*end)
+    span = 4
+    found = []
+    for y in range(max(0, cy - span), min(workspace.height, cy + span + 1)):
+        for x in range(max(0, cx - span), min(workspace.width, cx + span + 1)):
+            centre = workspace.center_of((x, y))
+            if (x, y) == (cx, cy) or grid.blocked[y, x] or timeline.reservations.standing(centre, step.agent):
+                continue
+            if all(place_reached(world, workspace, place, centre) for place in places):
+                found.append((math.dist(centre, end), centre[1], centre[0], centre))
+    return [entry[3] for entry in sorted(found)[:limit]]
+
+
+def _leaving_move(result: CoalitionResult, agent: str | None, done: Mapping[str, PlanStep]) -> str | None:
+    """The id of ``agent``'s next move not planned yet (the one that takes it away), or None."""
+    if agent is None:
+        return None
+    return next((s.id for s in result.steps.get(agent, ()) if s.id not in done and s.kind == "move" and s.path),
+                None)
 
 
 def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
@@ -346,14 +411,20 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
     path on the grid."""
     speed = agent_speed(world, step.agent)
     reservations = timeline.reservations
-    start = step.path[0]
+    # an earlier move of the robot may have ended elsewhere than planned (another free end)
+    here = workspace.cell_of(*timeline.pose[step.agent])
+    start = step.path[0] if here == workspace.cell_of(*step.path[0]) else workspace.center_of(here)
     target = goal if goal is not None else step.path[-1]
     depart = _first_safe(reservations, step.agent, start, ready)
     if depart is None:
         raise ScheduleError(f"{step.agent} ({step.id}) can never leave ({start[0]:.2f}, {start[1]:.2f}) after "
                             f"{ready:.3f} s", (step.agent, _nearest(world, timeline, step.agent, start)))
+    taken = reservations.standing(target, step.agent)
+    if taken:
+        raise ScheduleError(f"{step.agent} ({step.id}) cannot end its move at ({target[0]:.2f}, {target[1]:.2f}): "
+                            f"{taken[0]} stands there", (step.agent, str(taken[0])), taken=True)
     tried: list[TimedPath] = []
-    for path in _geometric_paths(workspace, grid, timeline, step, goal, target):
+    for path in _geometric_paths(workspace, grid, timeline, step, start, target):
         nodes = _through_centres(workspace, path)
         plain = retime(reservations, step.agent, nodes, depart, speed, max_expansions)
         alone = sum(math.dist(a, b) for a, b in zip(nodes, nodes[1:])) / speed
@@ -415,18 +486,17 @@ def _nearest(world: World, timeline: _Timeline, agent: str, point: Pose) -> str 
                default=None)
 
 
-def _geometric_paths(workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, goal: Pose | None,
+def _geometric_paths(workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose,
                      target: Pose) -> Iterator[tuple[Pose, ...]]:
-    """Candidate paths of the move, best first, each computed only when the previous ones could
-    not be timed safely."""
-    start = step.path[0]
-    if goal is None or math.dist(goal, step.path[-1]) < 1e-9:
+    """Candidate paths of the move from ``start`` to ``target``, best first, each computed only
+    when the previous ones could not be timed safely."""
+    if math.dist(start, step.path[0]) < 1e-9 and math.dist(target, step.path[-1]) < 1e-9:
         yield _distinct(step.path)
     else:
-        # to the spot with the step's own planner (its turn limit), else with Theta*
+        # from where it is to where it goes with the step's own planner (its turn limit), else Theta*
         for options in (_planner_options(step.operator), {"algorithm": "theta"}):
-            static = plan_path(grid, start, goal, **options)
-            if static.found and static.points and math.dist(static.points[-1], goal) < 1e-6:
+            static = plan_path(grid, start, target, **options)
+            if static.found and static.points and math.dist(static.points[-1], target) < 1e-6:
                 yield _distinct((start, *static.points[1:]))
                 break
     # round the robots that stand still for now: the cells whose square comes too close to one,

@@ -184,7 +184,8 @@ def ground_effects(world: World, step: PlanStep) -> tuple[frozenset[Event], froz
     return options[0].pre, options[0].add
 
 
-def _place_reached(world: World, workspace: Workspace, place: str, xy: Pose) -> bool:
+def place_reached(world: World, workspace: Workspace, place: str, xy: Pose) -> bool:
+    """Whether a robot at ``xy`` is in (a circle, a point's cell) or next to (a polygon) ``place``."""
     sign = world.by_name.get(place)
     geometry = sign.geometry() if sign is not None else None
     res = workspace.resolution
@@ -471,7 +472,7 @@ class _Machine:
             if agents and places and all(_has_geometry(self.world, p) for p in places):
                 for agent in agents:
                     for place in places:
-                        if not _place_reached(self.world, self.workspace, place, poses[agent]):
+                        if not place_reached(self.world, self.workspace, place, poses[agent]):
                             in_goal[agent] = False
                             x, y = poses[agent]
                             problems.append(f"{agent} ends at ({x:.2f}, {y:.2f}), outside its goal area "
@@ -665,4 +666,4 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = False) 
 
 
 __all__ = ["GroundStep", "SKILL_SECONDS", "agent_speed", "find_conflicts", "first_conflict", "ground_effects",
-           "initial_situation", "simulate", "trajectories"]
+           "initial_situation", "place_reached", "simulate", "trajectories"]

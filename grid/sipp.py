@@ -157,6 +157,14 @@ class Reservations:
                 merged.append((lo, hi))
         return merged
 
+    def standing(self, point: Pose, owner: Hashable) -> list[Hashable]:
+        """The other owners that end standing closer than ``clearance`` to ``point`` for good."""
+        x, y = point
+        c2 = self.clearance * self.clearance
+        entries = self._buckets.get((math.floor(x / self.bucket), math.floor(y / self.bucket)), ())
+        return sorted({who for who, _, t1, ax, ay, _, _, _ in entries
+                       if who != owner and not math.isfinite(t1) and (ax - x) ** 2 + (ay - y) ** 2 < c2}, key=str)
+
     def safe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
         """The complement of :meth:`unsafe` on ``[0, inf)``: the point's safe intervals, in order."""
         out, t = [], 0.0

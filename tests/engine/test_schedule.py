@@ -199,3 +199,11 @@ def test_a_plan_rejected_only_for_its_conflicts_is_scheduled() -> None:
     # any other problem is not for the scheduler to solve
     other = replace(rejected, simulation=replace(report, problems=report.problems + ("A1.1 is wrong",)))
     assert schedule(world, other) is other
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (WORLDS.parent / "worlds").glob("*.sign")))
+def test_every_world_of_the_suite_that_plans_schedules_conflict_free(name: str) -> None:
+    world = signlang.load([WORLDS.parent / "worlds" / name])
+    planned = plan_coalition(world)
+    if planned.success:
+        _check(world, schedule(world, planned))
