@@ -15,28 +15,33 @@ do not stand in the way of the later ones. A robot alone in its area keeps the e
 **Timing: prioritised planning on the shared timeline** (in the spirit of AA-SIPP, Yakovlev &
 Andreychuk, ICAPS 2017; :mod:`grid.sipp`). Steps are taken in the common plan's order (a
 topological order of its DAG, by start time, then the agents' rank, then step order): that order
-is the priority. The rank is the declaration order. When a robot cannot move because another
-stands in its way and that one moves on later, the move waits until that later move has ended
-(unless that move depends on this one); when the one in the way never moves again, it is ranked
-first and the plan is scheduled again (each order at most once). A step starts once its agent's previous step and everything it depends
-on (the message it waits for, the destroy it needs) have ended. Skills, messages and waits keep
-their durations. A move is planned against the timed paths of the moves planned before it and the
-places where every robot stands (its start until it first moves, its last pose after its last
-planned step). Its geometric path is, in this order: its own path (it keeps its shape and turn
-limits); with a goal spot, the path its own planner finds to the spot (Theta* when that fails);
-a Theta* path round the robots that stand still for now. The first that can be timed safely is
-taken: the robot follows it vertex to vertex (every cell centre the path passes exactly through
-is a vertex), waits at vertices as long as needed, and may step aside into a free cell next to a
-vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When none can, an any-angle
-SIPP search on the grid of the obstacles standing then (:func:`grid.sipp.sipp_grid`) plans the
-move. Grid paths and side steps join cell centres with line of sight; they do not keep the
-robot's turn limit (a side step turns in place).
-Every robot's last pose is safe forever with respect to the robots planned before it, and every
-robot planned later avoids it, so the result is conflict-free by construction; the simulator checks
-it independently.
+is the priority. A step starts once its agent's previous step and everything it depends on (the
+message it waits for, the destroy it needs) have ended. Skills, messages and waits keep their
+durations.
 
-When a move cannot be planned within the bounds (``max_expansions`` per search) the result fails,
-naming the robot and the robot that most often stood in its way.
+A move is planned against the timed paths of the moves planned before it and the places where
+every robot stands (its start until it first moves, its last pose after its last planned step).
+Its geometric path is, in this order: its own path (it keeps its shape and turn limits); when the
+move now starts or ends elsewhere (a goal spot, another free end), the path its own planner finds
+(Theta* when that fails); a Theta* path round the robots that stand still for now. The first that
+can be timed safely is taken: the robot follows it vertex to vertex (every cell centre the path
+passes exactly through is a vertex), waits at vertices as long as needed, and may step aside into
+a free cell next to a vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When
+none can, an any-angle SIPP search on the grid of the obstacles standing then
+(:func:`grid.sipp.sipp_grid`) plans the move. Grid paths and side steps join cell centres with line
+of sight; they do not keep the robot's turn limit (a side step turns in place).
+
+Every robot's last pose is safe forever with respect to the robots planned before it, and every
+robot planned later avoids it, so the result is conflict-free by construction; the simulator
+checks it independently.
+
+**When a robot is in the way.** If another robot stands for good where a move must end, the move
+takes another free end that reaches the same place (a circle, the surroundings of a polygon). If
+the robot in the way moves on later, the move waits until that later move has ended (unless that
+move depends on this one). If it never moves again, it is ranked first (the rank is otherwise the
+declaration order) and the plan is scheduled again, each order at most once. Otherwise the result
+fails, naming the robot and the robot in its way (the one standing there, or the one that most
+often made its search wait), within the bound of ``max_expansions`` per search.
 
 Examples
 --------
