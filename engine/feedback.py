@@ -123,7 +123,7 @@ class PathFeedback(_RunBase):
                     f"{'blocks' if len(named) == 1 else 'block'} the way and no member can remove "
                     f"{'that type' if len(types) == 1 else 'those types'}")
             else:
-                agent.excluded[action.key] = (f"{agent.name} cannot reach {where} even if every destroyable obstacle "
+                agent.excluded[action.key] = (f"{agent.name} is walled in: it cannot reach {where} even if every destroyable obstacle "
                                               "were removed")
             self._exclude_unreachable(agent, action, place, pose)
             return
