@@ -145,7 +145,7 @@ def short_tasks(blocked: np.ndarray, count: int, seed: int = 15) -> list[tuple[C
     while len(tasks) < count:
         y, x = free[rng.integers(len(free))]
         angle, dist = rng.uniform(0, 2 * np.pi), rng.uniform(8, 16)
-        gx, gy = int(round(x + dist * np.cos(angle))), int(round(y + dist * np.sin(angle)))
+        gx, gy = round(x + dist * np.cos(angle)), round(y + dist * np.sin(angle))
         if not (0 <= gx < w and 0 <= gy < h) or blocked[gy, gx] or not 8 <= np.hypot(gx - x, gy - y) <= 16:
             continue
         if planner.connected((int(x), int(y)), [(gx, gy)])[0]:
@@ -335,7 +335,8 @@ def main(argv: list[str] | None = None) -> int:
                 grid = GridPlanner(tiled)
                 for name in ("astar", "theta", "lian30"):
                     warm(grid, PLANNERS[name])
-                    search, wall, found = timed_calls(lambda s, t: PLANNERS[name](grid, s, t), tasks)
+                    search, wall, found = timed_calls(
+                        lambda s, t, name=name, grid=grid: PLANNERS[name](grid, s, t), tasks)
                     med = statistics.median(search)
                     ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * max(1, size)
                     short.add_row(shown, name, f"{found}/{len(tasks)}", fmt_time(med), fmt_time(statistics.median(wall)),

@@ -119,7 +119,7 @@ def flood_labels_kernel(cells: np.ndarray, member: bool, labels: np.ndarray, see
     """
     h, w = cells.shape
     flat = cells.ravel()
-    lo = seed if seed >= 0 else 0
+    lo = max(seed, 0)
     hi = seed + 1 if seed >= 0 else h * w
     steps = 8 if diagonal else 4
     stack = np.empty(0, np.int64)

@@ -107,3 +107,6 @@ def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius:
         else:
             lo = mid
     return hi
+
+
+__all__ = ["ALGORITHMS", "plan_with_protocol", "smallest_feasible_alpha"]

@@ -42,12 +42,33 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from grid.label import flood_labels_kernel, merge_freed_kernel
-from grid.lian import (GROW_AFTER, check_lian_params, circle_table, delta_levels, heading_filter, lian_kernel,
-                       smooth_kernel)
+from grid.lian import (
+    GROW_AFTER,
+    check_lian_params,
+    circle_table,
+    delta_levels,
+    heading_filter,
+    lian_kernel,
+    smooth_kernel,
+)
 from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
-from grid.search import (FOUND, STEP_LIMIT, Problem, Scratch, cell_search_kernel, check_los, check_step_limit,
-                         clock, failure, finish, heading_vector, pre_search, problem_on, read_only)
+from grid.search import (
+    FOUND,
+    STEP_LIMIT,
+    Problem,
+    Scratch,
+    cell_search_kernel,
+    check_los,
+    check_step_limit,
+    clock,
+    failure,
+    finish,
+    heading_vector,
+    pre_search,
+    problem_on,
+    read_only,
+)
 
 if TYPE_CHECKING:  # only for the annotations: grid.raster imports shapely
     from grid.raster import Grid
@@ -421,9 +442,9 @@ class GridPlanner:
         if constrained.found or constrained.status == "step_limit":
             return constrained
         any_angle = self._cell_search(problem, True, mode, limit, "theta")
-        total = dict(time_s=any_angle.time_s + constrained.time_s,
-                     expansions=any_angle.expansions + constrained.expansions,
-                     generated=any_angle.generated + constrained.generated)
+        total = {"time_s": any_angle.time_s + constrained.time_s,
+                 "expansions": any_angle.expansions + constrained.expansions,
+                 "generated": any_angle.generated + constrained.generated}
         if not any_angle.found:
             return replace(any_angle, **total)
         facing = f", start heading ({heading[0]:.3g}, {heading[1]:.3g})" if heading is not None else ""

@@ -11,6 +11,7 @@ query touches only the cells its search reaches. :class:`grid.query.GridPlanner`
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -413,7 +414,7 @@ def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int,
         problem_msg = "the path does not start at the start cell"
     elif not problem.in_goal(path[-1]):
         problem_msg = "the path does not end in the goal area"
-    elif any(p == q for p, q in zip(path, path[1:])):
+    elif any(p == q for p, q in itertools.pairwise(path)):
         problem_msg = "the path repeats a vertex (an empty section)"
     turns = turn_angles(path)
     first = heading_turn(heading, path)
