@@ -928,8 +928,8 @@ class Analyzer:
         name = op.name.value
         if name == action or self.known(name, agent):
             return
-        actions = [n for n, (_, node) in ((k[1], v) for k, v in self._sign_nodes.items())
-                   if any(isinstance(i, ast.SignificanceDecl) for i in node.items)]
+        actions = [name for (_, name), (_, node) in self._sign_nodes.items()
+                   if any(isinstance(item, ast.SignificanceDecl) for item in node.items)]
         close = difflib.get_close_matches(name, [action, *actions], n=1)
         hint = f" (did you mean {_q(close[0])}?)" if close else ""
         self.warn(
