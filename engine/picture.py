@@ -259,6 +259,12 @@ class LabelPlacer:
         half = size_pt * self.figure.dpi / 72.0 / 2
         self._boxes.append(Bbox.from_extents(x - half, y - half, x + half, y + half))
 
+    def avoid_box(self, low: tuple[float, float], high: tuple[float, float]) -> None:
+        """A rectangle in data coordinates (corners ``low`` and ``high``) that no label may cover."""
+        corners = self.axes.transData.transform(np.asarray([low, high], dtype=float))
+        (x0, y0), (x1, y1) = corners.min(axis=0), corners.max(axis=0)
+        self._boxes.append(Bbox.from_extents(x0, y0, x1, y1))
+
     def _segment_array(self) -> np.ndarray:
         if self._stacked is None:
             self._stacked = np.vstack(self._segments) if self._segments else np.empty((0, 4))
@@ -654,6 +660,8 @@ def save_path_picture(
                     axes.plot(centres[:, 0], centres[:, 1], linestyle="none", marker="s",
                               markersize=max(1.0, 300.0 / max(width, height)), color=BLOCKING_COLOUR,
                               alpha=0.6, zorder=3)
+                    half = res / 2
+                    placer.avoid_box(tuple(centres.min(axis=0) - half), tuple(centres.max(axis=0) + half))
             for obstacle in blocking.obstacles:
                 label = obstacle.name or f"obstacle #{obstacle.id}"
                 placer.place(f"blocked by {label}", tuple(obstacle.centroid), colour="#b71c1c")
