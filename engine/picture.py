@@ -241,6 +241,8 @@ class LabelPlacer:
         self.renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
         self._segments: list[np.ndarray] = []
         self._boxes: list[Bbox] = []
+        self._box_rows: list[tuple[float, float, float, float]] = []
+        self._box_stack = np.empty((0, 4))
         self._stacked: np.ndarray | None = None
 
     def avoid_path(self, points: Sequence[tuple[float, float]]) -> None:
@@ -274,10 +276,19 @@ class LabelPlacer:
         """Whether a placed label covers a registered path (for tests and for the fallback)."""
         return _segments_hit(self._segment_array(), text.get_window_extent(self.renderer))
 
+    def _box_array(self) -> np.ndarray:
+        if len(self._box_rows) != len(self._boxes):
+            self._box_rows = [(b.x0, b.y0, b.x1, b.y1) for b in self._boxes]
+            self._box_stack = np.asarray(self._box_rows, dtype=float).reshape(-1, 4)
+        return self._box_stack
+
     def _cost(self, box: Bbox, frame: Bbox) -> int:
         cost = 0 if frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1) else 4
         cost += 8 * _segments_hit(self._segment_array(), box)
-        cost += 2 * sum(box.overlaps(other) for other in self._boxes)
+        boxes = self._box_array()
+        if len(boxes):
+            overlapping = (boxes[:, 0] < box.x1) & (box.x0 < boxes[:, 2]) & (boxes[:, 1] < box.y1) & (box.y0 < boxes[:, 3])
+            cost += 2 * int(np.count_nonzero(overlapping))
         return cost
 
     def place(self, label: str, anchor: tuple[float, float], *, colour: str = "black", fontsize: float = 7.0,
@@ -285,34 +296,43 @@ class LabelPlacer:
         """Draw ``label`` near ``anchor`` (data coordinates) at the first free position.
 
         ``near`` keeps to the two nearest rings (step numbers: they must stay by their point).
+        The label is measured once; each candidate position is then a shifted box, so only the
+        chosen one becomes an artist.
         """
         frame = self.axes.get_window_extent(self.renderer)
-        best: tuple[int, Any, Bbox] | None = None
+        xy = (float(anchor[0]), float(anchor[1]))
+        probe = self.axes.annotate(label, xy, xytext=(0, 0), textcoords="offset points", ha="left",
+                                   va="bottom", fontsize=fontsize, bbox=box, annotation_clip=False)
+        size = probe.get_window_extent(self.renderer).padded(1.5)
+        probe.remove()
+        width, height = size.width, size.height
+        ax, ay = self.axes.transData.transform(xy)
+        scale = self.figure.dpi / 72.0
+        best: tuple[int, float, float, float, Bbox] | None = None
         rings = _RINGS[:2] if near else _RINGS
         for radius in rings:
             for ux, uy in _DIRECTIONS:
                 dx, dy = radius * ux, radius * uy
-                text = self.axes.annotate(
-                    label, (float(anchor[0]), float(anchor[1])), xytext=(dx, dy), textcoords="offset points",
-                    ha="left" if dx > 1 else "right" if dx < -1 else "center",
-                    va="bottom" if dy > 1 else "top" if dy < -1 else "center",
-                    fontsize=fontsize, color=colour, zorder=zorder, bbox=box,
-                    annotation_clip=False,
-                )
-                extent = text.get_window_extent(self.renderer).padded(1.5)
+                # the box the annotation below would have: aligned on the side facing the anchor
+                x0 = ax + dx * scale - (0.0 if dx > 1 else width if dx < -1 else width / 2)
+                y0 = ay + dy * scale - (0.0 if dy > 1 else height if dy < -1 else height / 2)
+                extent = Bbox.from_extents(x0, y0, x0 + width, y0 + height)
                 cost = self._cost(extent, frame)
-                if cost == 0:
-                    if best is not None:
-                        best[1].remove()
-                    return self._keep(text, extent, radius, colour)
                 if best is None or cost < best[0]:
-                    if best is not None:
-                        best[1].remove()
-                    best = (cost, text, extent)
-                else:
-                    text.remove()
+                    best = (cost, radius, dx, dy, extent)
+                if cost == 0:
+                    break
+            if best is not None and best[0] == 0:
+                break
         assert best is not None
-        return self._keep(best[1], best[2], rings[-1], colour)
+        _, radius, dx, dy, extent = best
+        text = self.axes.annotate(
+            label, xy, xytext=(dx, dy), textcoords="offset points",
+            ha="left" if dx > 1 else "right" if dx < -1 else "center",
+            va="bottom" if dy > 1 else "top" if dy < -1 else "center",
+            fontsize=fontsize, color=colour, zorder=zorder, bbox=box, annotation_clip=False,
+        )
+        return self._keep(text, extent, radius, colour)
 
     def _keep(self, text: Any, extent: Bbox, radius: float, colour: str) -> Any:
         self._boxes.append(extent)
