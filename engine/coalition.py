@@ -47,6 +47,7 @@ Examples
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Iterable
 from dataclasses import replace
 
@@ -230,6 +231,9 @@ class _Run(PathFeedback, MessageProtocol):
                 parent: int) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
         """Execute the plan mentally; None when path feedback changed what the agent knows."""
         pose = self.world.agent(agent.name).position
+        # where the agent faces: it carries from one move to the next, and is free again only
+        # after a stop (a skill or a wait) by an agent that can turn in place
+        heading: float | None = None
         removed: set[str] = set()
         executed: list[Executed] = []
         requests: list[Request] = []
@@ -255,6 +259,8 @@ class _Run(PathFeedback, MessageProtocol):
                                          self._known_about(agent, effect, helper)))
                 executed.append(Executed(planned, "wait", "wait"))
                 removed |= self._gone(agent, effect)
+                if agent.params.turn_in_place:
+                    heading = None
                 continue
             operators = [level.operator for level in levels if level.operator is not None]
             paths = [op for op in operators if op.kind == "path"]
@@ -263,6 +269,8 @@ class _Run(PathFeedback, MessageProtocol):
                 gone = self._removed_by(action)
                 removed |= gone
                 executed.append(Executed(planned, "skill", label, removes=frozenset(gone)))
+                if agent.params.turn_in_place:
+                    heading = None
                 continue
             place = self._target_place(agent, action)
             if place is None:
@@ -276,7 +284,7 @@ class _Run(PathFeedback, MessageProtocol):
             settings = PlannerSettings.from_operator(paths[0])
             removed_ids = self.ops.ids_of(removed)
             outcome = self.ops.plan(pose, target, settings, removed=removed_ids, ladder=agent.params.angle_ladder,
-                                    destroyable_types=self.destroyable[agent.name])
+                                    destroyable_types=self.destroyable[agent.name], start_heading=heading)
             op_record = self.trace.add(
                 "operator", f"{outcome.settings.label()} to {quote_name(place)}: {outcome.status}",
                 parent=record, agent=agent.name, **outcome.trace_data(),
@@ -284,6 +292,7 @@ class _Run(PathFeedback, MessageProtocol):
             if outcome.ok:
                 executed.append(Executed(planned, "move", outcome.settings.label(), outcome, place))
                 pose = outcome.points[-1]
+                heading = _final_heading(outcome.points, heading)
                 continue
             if outcome.status == "blocked" and agent.prefer:
                 outcome = self._prefer_removed_anyway(agent, outcome, pose, removed_ids, target)
@@ -294,10 +303,11 @@ class _Run(PathFeedback, MessageProtocol):
                 # so that one S-step gathers the feedback of every later move too
                 opened = removed_ids | {b.id for b in outcome.blocking}
                 retry = self.ops.plan(pose, target, settings, removed=opened, ladder=agent.params.angle_ladder,
-                                      destroyable_types=self.destroyable[agent.name])
+                                      destroyable_types=self.destroyable[agent.name], start_heading=heading)
                 if retry.ok:
                     removed |= {b.name for b in outcome.blocking if b.name is not None}
                     pose = retry.points[-1]
+                    heading = _final_heading(retry.points, heading)
                     continue
             return None
         if revised:
@@ -343,6 +353,14 @@ class _Run(PathFeedback, MessageProtocol):
         if causes:
             return "; ".join(dict.fromkeys(causes))
         return f"{agent.name} needs {events_text(effect)} for its goal"
+
+
+def _final_heading(points: tuple[tuple[float, float], ...], before: float | None) -> float | None:
+    """The direction (degrees) of a path's last section; ``before`` when the path does not move."""
+    for (x0, y0), (x1, y1) in zip(reversed(points[:-1]), reversed(points[1:])):
+        if (x0, y0) != (x1, y1):
+            return math.degrees(math.atan2(y1 - y0, x1 - x0))
+    return before
 
 
 def _failure_text(search_reason: str, exclusions: Iterable[str]) -> str:

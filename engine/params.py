@@ -39,6 +39,10 @@ _MEANINGS: Mapping[str, str] = {
     "recognition_threshold": "activation in (0, 1] at which recognition actualises a sign",
     "speed": "how fast the agent moves, in workspace units per second (> 0): the plan's timeline",
     "timeout": "seconds one behaviour search may take before it gives up (>= 0; 0: no limit)",
+    "turn_in_place": "whether the agent can turn on the spot once stopped (after a skill or a wait): "
+    "true for differential-drive robots, the common case; false for car-like ones, whose heading then "
+    "carries across every move. Between two moves in a row the heading always carries: the first "
+    "section of a move may turn at most its alpha from where the previous move ended",
 }
 
 
@@ -65,6 +69,7 @@ class CognitiveParameters:
     recognition_threshold: float = 1.0
     speed: float = 1.0
     timeout: float = 0.0
+    turn_in_place: bool = True
 
     def __post_init__(self) -> None:
         if self.search not in SEARCH_MODES:
@@ -74,8 +79,9 @@ class CognitiveParameters:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise _fail(name, f"{value!r} is not a positive integer")
-        if not isinstance(self.may_ask, bool):
-            raise _fail("may_ask", f"{self.may_ask!r} is not true or false")
+        for name in ("may_ask", "turn_in_place"):
+            if not isinstance(getattr(self, name), bool):
+                raise _fail(name, f"{getattr(self, name)!r} is not true or false")
         if not isinstance(self.angle_ladder, tuple):
             raise _fail("angle_ladder", f"{self.angle_ladder!r} is not a tuple of angles")
         for angle in self.angle_ladder:
@@ -126,7 +132,7 @@ def _coerce(name: str, value: Any) -> Any:
         return value
     if name in ("recognition_threshold", "speed", "timeout") and _is_number(value):
         return float(value)
-    if name == "may_ask" and isinstance(value, str) and value in ("true", "false"):
+    if name in ("may_ask", "turn_in_place") and isinstance(value, str) and value in ("true", "false"):
         return value == "true"
     return value
 

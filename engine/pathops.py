@@ -448,26 +448,31 @@ class PathOperators:
         removed: Iterable[int] = (),
         ladder: Sequence[float] = (),
         destroyable_types: frozenset[str] | None = None,
+        start_heading: float | None = None,
     ) -> PathOutcome:
         """Plan from ``start`` to ``target``; on ``angle`` relax along ``ladder``.
 
         Only ladder angles larger than the operator's own are tried, in increasing order.
         ``destroyable_types`` restricts the blocking report to obstacles of those types; when the
-        target stays out of reach without them the status is ``unreachable``.
+        target stays out of reach without them the status is ``unreachable``. ``start_heading``
+        (degrees) is where the agent faces: the first section of an angle-limited path turns at
+        most alpha from it (None: the agent may start in any direction).
         """
         removed_key = frozenset(removed)
+        heading = None if start_heading is None or not settings.has_angle_limit else round(float(start_heading), 6)
         key = (removed_key, round(start[0], 9), round(start[1], 9), target, settings, tuple(ladder),
-               destroyable_types)
+               destroyable_types, heading)
         cached = self._cache.get(key)
         if cached is not None:
             self.cache_hits += 1
             return cached
-        outcome = self._run(start, target, settings, removed_key, destroyable_types)
+        outcome = self._run(start, target, settings, removed_key, destroyable_types, heading)
         tried = [float(settings.alpha)] if settings.has_angle_limit else []
         if outcome.status == "angle":
             for alpha in sorted(a for a in set(ladder) if a > settings.alpha):
                 tried.append(float(alpha))
-                outcome = self._run(start, target, settings.with_alpha(alpha), removed_key, destroyable_types)
+                outcome = self._run(start, target, settings.with_alpha(alpha), removed_key, destroyable_types,
+                                    heading)
                 if outcome.status != "angle":
                     break
         outcome = replace(outcome, tried_alphas=tuple(tried))
@@ -481,11 +486,14 @@ class PathOperators:
         settings: PlannerSettings,
         removed: frozenset[int],
         destroyable_types: frozenset[str] | None,
+        start_heading: float | None = None,
     ) -> PathOutcome:
         self.calls += 1
         grid = self.grid(removed)
         options = settings.options()
         options["destroyable_types"] = destroyable_types
+        if start_heading is not None:
+            options["start_heading"] = start_heading
         options["planner"] = self.planner(removed)
         if target.kind == "region":
             polygon = shapely.Polygon(target.vertices)
