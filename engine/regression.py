@@ -72,6 +72,8 @@ class Prepared:
     pairs: np.ndarray | None
     mutex: tuple[frozenset[int], ...]
     adds: tuple[tuple[frozenset[int], ...], ...]  # per atom: the distinct effects of its achievers
+    add_mutex: tuple[frozenset[int], ...]  # per action: the atoms mutex with one of its effects
+    pre_mutex: tuple[frozenset[int], ...]  # per action: the atoms mutex with one of its conditions
 
 
 class _Timeout(Exception):
@@ -131,7 +133,16 @@ class RegressionPlanner:
         pairs = pair_costs(task)
         adds = tuple(tuple(dict.fromkeys(task.actions[n][1] for n in achievers))
                      for achievers in task.achievers)
-        prepared = Prepared(tuple(actions), numbers, task, add_costs, pairs, mutexes(pairs), adds)
+        mutex = mutexes(pairs)
+
+        def union(atoms: frozenset[int]) -> frozenset[int]:
+            return frozenset().union(*(mutex[a] for a in atoms))
+
+        prepared = Prepared(
+            tuple(actions), numbers, task, add_costs, pairs, mutex, adds,
+            tuple(union(add) for _, add, _ in task.actions),
+            tuple(union(pre) for pre, _, _ in task.actions),
+        )
         self._prepared = (key, prepared)
         return prepared
 
@@ -269,20 +280,20 @@ class _Search:
 
     def successors(self, goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
         """Valid, consistent regressions of ``goal`` in action order: ``(action, regressed)``."""
-        task, mutex = self.task, self.p.mutex
+        task, after, before = self.task, self.p.add_mutex, self.p.pre_mutex
         relevant: set[int] = set()
         for atom in goal:
             relevant.update(task.achievers[atom])
         result = []
         for number in sorted(relevant):
             pre, add, delete = task.actions[number]
-            if delete & goal:
+            if not delete.isdisjoint(goal):
                 continue  # the P-step: it would destroy what the goal still needs
             kept = goal - add
-            if any(mutex[a] & kept for a in add):
+            if not after[number].isdisjoint(kept):
                 continue  # after the action, its effects and what the goal keeps hold together
             regressed = kept | pre
-            if any(mutex[a] & regressed for a in pre):
+            if not before[number].isdisjoint(regressed):
                 continue
             result.append((number, regressed))
         return result
@@ -316,12 +327,15 @@ class _Search:
         h0 = estimate(root)
         if math.isinf(h0):
             return None, "no plan: the goal holds two atoms that are never true together"
-        frontier: list[tuple[float, float, int, frozenset[int], int]] = [(h0, 0, 0, root, 0)]
+        # (priority, tie-break, generation order, goal, actions so far, estimate)
+        frontier: list[tuple[float, float, int, frozenset[int], int, float]] = [
+            (h0, h0 if optimal else 0, 0, root, 0, h0)
+        ]
         max_depth, budget = self.params.max_depth, self.params.max_expansions
         cut = False
         refined: set[frozenset[int]] = set()
         while frontier:
-            priority, h, _, goal, depth = heapq.heappop(frontier)
+            _, _, _, goal, depth, h = heapq.heappop(frontier)
             if best[goal] != depth:
                 continue
             if goal <= init:
@@ -332,7 +346,8 @@ class _Search:
                 if math.isinf(better):
                     continue
                 if better > h:
-                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth))
+                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth,
+                                              better))
                     continue
                 h = better
             if depth >= max_depth:
@@ -346,7 +361,11 @@ class _Search:
                 self.generated += 1
                 if best.get(regressed, child_depth + 1) <= child_depth:
                     continue
-                value = estimate(regressed)
+                if optimal:
+                    value = estimate(regressed)
+                else:
+                    # h_add is a sum: only the atoms that come and go change it
+                    value = h + self.h_add(regressed - goal) - self.h_add(goal - regressed)
                 if math.isinf(value):
                     continue
                 best[regressed] = child_depth
@@ -358,7 +377,7 @@ class _Search:
                     key = (child_depth + value, value)
                 else:
                     key = (value, child_depth)
-                heapq.heappush(frontier, (key[0], key[1], next(order), regressed, child_depth))
+                heapq.heappush(frontier, (*key, next(order), regressed, child_depth, value))
         if cut:
             return None, f"no plan of at most {max_depth} actions (max_depth)"
         return None, "no plan: every consistent regression of the goal was tried"
