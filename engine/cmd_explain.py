@@ -24,6 +24,11 @@ def _run(args: argparse.Namespace) -> int:
         print(f"signworld explain: error: {error.filename or args.files[0]}: {error.strerror or error}",
               file=sys.stderr)
         return EXIT_BAD_INPUT
+    if world.workspace is None:
+        # a purely symbolic world (a PDDL task) is planned without the coalition: its trace says why
+        print(f"signworld explain: error: {args.files[0]}: the world declares no workspace; "
+              "see why each step was chosen with `signworld plan FILE --trace`", file=sys.stderr)
+        return EXIT_BAD_INPUT
     result = plan_coalition(world)
     try:
         text = explain_step(result, args.step)
