@@ -159,8 +159,29 @@ def _pddl_row(job: Job, row: dict[str, Any]) -> None:
     )
     if simulation is not None:
         row["validation"] = "ok" if simulation.get("ok") else "failed: " + "; ".join(simulation.get("problems", [])[:3])
+    elif code or not isinstance(plan, list):
+        row["validation"] = "no plan"
     else:
-        row["validation"] = "no plan" if code else "not simulated"
+        row["validation"] = _validate_pddl(domain, problem, plan)
+        if row["validation"].startswith("failed"):
+            row["outcome"] = "invalid"
+
+
+def _validate_pddl(domain: str, problem: str, plan: list[str]) -> str:
+    """A PDDL plan has no workspace to be simulated in: unified-planning's sequential plan
+    validator (the test extra's independent checker) judges it when it is installed."""
+    try:
+        from unified_planning.io import PDDLReader
+        from unified_planning.shortcuts import PlanValidator, get_environment
+    except ImportError:
+        return "not validated (unified-planning is not installed)"
+    get_environment().credits_stream = None
+    reader = PDDLReader()
+    task = reader.parse_problem(domain, problem)
+    with PlanValidator(name="sequential_plan_validator") as validator:
+        result = validator.validate(task, reader.parse_plan_string(task, "\n".join(plan) + "\n"))
+    status = result.status.name
+    return "ok" if status == "VALID" else f"failed: unified-planning says {status.lower()}"
 
 
 def _path_row(job: Job, row: dict[str, Any]) -> None:
@@ -271,6 +292,13 @@ def _warm_pddl(algorithms: Iterable[str]) -> None:
     # builds the PDDL parser once, here, rather than in every run
     read_domain("(define (domain warm) (:requirements :strips) (:predicates (p))"
                 " (:action a :parameters () :precondition (p) :effect (not (p))))", "warm.pddl")
+    try:  # the validator's import and engine factory cost seconds: once, here
+        from unified_planning.shortcuts import PlanValidator, get_environment
+    except ImportError:
+        return
+    get_environment().credits_stream = None
+    with PlanValidator(name="sequential_plan_validator"):
+        pass
 
 
 _WARM_UPS = {"sign": _warm_plans, "generate": _warm_plans, "path": _warm_paths, "pddl": _warm_pddl}

@@ -193,11 +193,12 @@ class _Reader:
         return list(dict.fromkeys(found))
 
     def task_id(self, path: Path) -> str:
-        """The path relative to the spec's folder (``--resume`` matches rows by it)."""
+        """The path relative to the spec's folder, or absolute outside it (``--resume`` matches
+        rows by it)."""
         try:
             return path.resolve().relative_to(self.base.resolve()).as_posix()
         except ValueError:
-            return os.path.relpath(path.resolve(), self.base.resolve()).replace(os.sep, "/")
+            return path.resolve().as_posix()
 
 
 def _shown(value: Any) -> str:

@@ -352,6 +352,10 @@ def test_pddl_problems_through_signworld_plan(tmp_path: Path) -> None:
     (row,) = jsonl_rows(out)
     assert (row["kind"], row["outcome"], row["exit_code"]) == ("pddl", "solved", 0)
     assert row["plan_length"] == 4  # unstack a b, put-down a, pick-up b, stack b a
+    if importlib.util.find_spec("unified_planning") is not None:
+        assert row["validation"] == "ok"
+    else:
+        assert row["validation"].startswith("not validated")
 
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
