@@ -134,7 +134,27 @@ class _Run(PathFeedback, MessageProtocol):
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
         self._opens: dict[tuple[object, ...], bool] = {}
+        for agent in self.agents.values():
+            if agent.ask_tiers and not self._may_do_alone(agent):
+                agent.ask_tiers = agent.ask_tiers[1:]
         self._reused: set[tuple[str, ActionKey]] = set()
+
+    def _may_do_alone(self, agent: Member) -> bool:
+        """False when the agent surely needs a request: the places of its own goal lie outside
+        its free region even with every obstacle it can remove itself gone (the signs its own
+        meanings may act on, read off its requests-for-what-it-can-do tier). Then planning
+        without any request is not tried."""
+        own = {value for _, bindings in agent.ask_tiers[-1] for _, value in bindings} - self.names \
+            if len(agent.ask_tiers) == 2 else set()
+        region = self.ops.component(self.world.agent(agent.name).position, None, self.ops.ids_of(own))
+        if region is None:
+            return True
+        for fact in agent.own_goal:
+            for name in sorted(fact - self.names):
+                geometry = agent.kb.sign(name).geometry() if name in agent.kb else None
+                if geometry is not None and not self.ops.touches_component(region, self._place_target(name, geometry)):
+                    return False
+        return True
 
     def _own_goal(self, agent: str) -> frozenset[Event]:
         mine = set()
