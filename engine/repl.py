@@ -24,11 +24,15 @@ False
 
 from __future__ import annotations
 
+import copy
+import ctypes
 import fnmatch
+import io
 import os
 import re
 import shlex
 import sys
+import threading
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,6 +148,12 @@ def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
     return features
 
 
+def _raise_in(thread: threading.Thread, error: type[BaseException]) -> None:
+    """Have ``thread`` raise ``error`` at its next Python bytecode (CPython's async exception)."""
+    if thread.ident is not None:
+        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread.ident), ctypes.py_object(error))
+
+
 def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     """The choice closest to a mistyped ``name``, if one is close enough.
 
@@ -256,7 +266,7 @@ class Repl:
                 close = did_you_mean(name, list(self.commands) + ["exit"])
                 hint = f" (did you mean {close}?)" if close else ""
                 raise CommandError(f"unknown command {name!r}{hint}; type help for the list")
-            command.run(rest.strip())
+            self._run_stoppable(command, rest.strip())
         except CommandError as error:
             self._error(str(error))
         except (KeyError, ValueError) as error:
@@ -274,6 +284,46 @@ class Repl:
             else:
                 raise  # SystemExit and the like
         return not self._quit
+
+    # the state a command may change; copied back from its session only when it completes
+    _STATE = ("world", "paths", "result", "trace", "failures", "_quit")
+
+    def _run_stoppable(self, command: Command, rest: str) -> None:
+        """Run a command in a worker thread, so that Ctrl-C is answered at once.
+
+        Python handles a signal only in the main thread and between bytecodes; a compiled
+        path search (which releases the GIL) can run for a minute without either. The command
+        runs on a shallow copy of the session; the main thread waits for it. When it completes,
+        its state becomes the session's. On Ctrl-C the copy's output is silenced, the worker
+        gets a KeyboardInterrupt at its next bytecode (when the kernel returns) and the
+        session keeps its world and last result.
+        """
+        session = copy.copy(self)
+        run = command.run
+        if getattr(run, "__self__", None) is self:  # a bound cmd_* method: bind it to the copy
+            run = run.__func__.__get__(session)  # type: ignore[attr-defined]
+        failure: list[BaseException] = []
+
+        def work() -> None:
+            try:
+                run(rest)
+            except BaseException as error:  # noqa: BLE001 - handed to the main thread
+                failure.append(error)
+
+        worker = threading.Thread(target=work, name=f"repl {command.name}", daemon=True)
+        worker.start()
+        try:
+            while worker.is_alive():
+                worker.join(0.05)
+        except KeyboardInterrupt:
+            quiet = Console(file=io.StringIO())
+            session.console = session.errors = quiet
+            _raise_in(worker, KeyboardInterrupt)
+            raise
+        if failure:
+            raise failure[0]
+        for name in self._STATE:
+            setattr(self, name, getattr(session, name))
 
     def _error(self, message: str) -> None:
         self.failures += 1

@@ -38,6 +38,28 @@ def large_world(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+@pytest.fixture(scope="module")
+def maze_world(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The serpentine as a .sign world: A1's LIAN (20 degrees) searches it for minutes."""
+    walls = []
+    for row in range(50, 1450, 100):
+        walls.append(f"  wall polygon((0, {row}), (1480, {row}), (1480, {row + 1}), (0, {row + 1}))")
+        walls.append(f"  wall polygon((20, {row + 50}), (1500, {row + 50}), (1500, {row + 51}), (20, {row + 51}))")
+    text = "workspace {\n  bounds (0, 0) (1500, 1500)\n" + "\n".join(walls) + "\n}\n" + """sign agent
+sign place
+sign move { significance (?a: agent, ?from: place, ?to: place) { ?a, ?from => ?a, ?to } }
+sign "place G" : place { image { point(1499, 1499) } }
+agent A1 : agent {
+  at point(1, 1)
+  meaning move { path lian(alpha = 20, delta = 3) }
+}
+goal { A1, "place G" }
+"""
+    path = tmp_path_factory.mktemp("maze") / "maze.sign"
+    path.write_text(text)
+    return path
+
+
 def _interrupt(process: subprocess.Popen[str], stdin: str | None = None) -> tuple[int, str, str]:
     time.sleep(STARTED)
     assert process.poll() is None, "the command ended before it could be interrupted"
@@ -122,3 +144,18 @@ def test_other_system_errors_are_not_taken_for_interrupts(monkeypatch: pytest.Mo
     monkeypatch.setattr(engine.cmd_check, "run", _failing(SystemError("something else")))
     with pytest.raises(SystemError):
         main(["check", "w.sign"])
+
+
+def test_shell_answers_ctrl_c_inside_a_compiled_search(maze_world: Path, spawn) -> None:
+    process = spawn(["repl", "--script", str(maze_world)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                    stderr=subprocess.PIPE)
+    assert process.stdin is not None and process.stdout is not None
+    assert process.stdout.readline().startswith("loaded ")
+    process.stdin.write('path A1 "place G"\n')
+    process.stdin.flush()
+    code, out, err = _interrupt(process, "agents\nquit\n")
+    assert "Traceback" not in err and "SystemError" not in err and "internal error" not in err, err
+    assert err.count("interrupted") == 1
+    assert "A1 start" in out  # `agents` ran after the interrupt, on the same world
+    assert "A1 →" not in out  # the interrupted search printed nothing
+    assert code == 0
