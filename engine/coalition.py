@@ -316,7 +316,7 @@ class _Run(PathFeedback, MessageProtocol):
                 continue
             if outcome.status == "blocked" and agent.prefer:
                 outcome = self._prefer_removed_anyway(agent, outcome, pose, removed_ids, target)
-            self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record)
+            self._feedback(agent, action, outcome, place, target, pose, removed_ids, op_record, heading)
             revised = True
             if outcome.status == "blocked" and action.key not in agent.excluded:
                 # go on as if the blocking obstacles were gone (the next plan makes sure they are),

@@ -41,6 +41,11 @@ else:
     _RunBase = object
 
 
+# bounds of the search for obstacles whose removal widens a corner too tight to turn through
+WIDEN_NEAREST = 6
+WIDEN_MAX = 2
+
+
 class PathFeedback(_RunBase):
     """The path-feedback part of a coalition run (see the module docstring)."""
 
@@ -78,7 +83,8 @@ class PathFeedback(_RunBase):
         return None
 
     def _feedback(self, agent: Member, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
-                  pose: tuple[float, float], removed_ids: frozenset[int], parent: int) -> None:
+                  pose: tuple[float, float], removed_ids: frozenset[int], parent: int,
+                  heading: float | None = None) -> None:
         where = quote_name(place)
         if outcome.status == "blocked":
             learned = False
@@ -128,11 +134,52 @@ class PathFeedback(_RunBase):
             self._exclude_unreachable(agent, action, place, pose)
             return
         if outcome.status == "angle":
+            if self._widen(agent, action, outcome, place, target, pose, removed_ids, parent, heading):
+                return
             tried = ", ".join(f"{a:g}" for a in outcome.tried_alphas)
             agent.excluded[action.key] = (f"{agent.name} cannot make the turns to reach {where}: no path within "
                                           f"the angle limit (tried alpha {tried} deg)")
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
+
+    def _widen(self, agent: Member, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
+               pose: tuple[float, float], removed_ids: frozenset[int], parent: int, heading: float | None) -> bool:
+        """An ``angle`` failure fed back like ``blocked``: the smallest set of at most
+        :data:`WIDEN_MAX` destroyable obstacles, among the :data:`WIDEN_NEAREST` nearest to the
+        straight line from the pose to the target, whose removal lets the angle-limited path exist
+        becomes a condition of the move (a tight corner widened). Not a minimum set in general:
+        the search is bounded to those candidates (a minimum set under a turn limit would need a
+        search over the obstacle subsets with LIAN in the loop). False when none is found."""
+        allowed = self.destroyable[agent.name]
+        line = shapely.LineString([pose, (target.x, target.y)])
+        candidates = sorted(
+            (o.polygon.distance(line), o.id) for o in self.workspace.obstacles
+            if o.type is not None and o.id not in removed_ids and (allowed is None or o.type in allowed))[:WIDEN_NEAREST]
+        ids = [i for _, i in candidates]
+        for size in range(1, min(WIDEN_MAX, len(ids)) + 1):
+            for subset in itertools.combinations(ids, size):
+                trial = self.ops.plan(pose, target, outcome.settings, removed=removed_ids | frozenset(subset),
+                                      ladder=agent.params.angle_ladder, destroyable_types=allowed,
+                                      start_heading=heading)
+                if not trial.ok:
+                    continue
+                gone = set()
+                for obstacle_id in subset:
+                    sign = self._recognise(agent, self._seen(obstacle_id), parent)
+                    removal = removal_for(agent.kb, agent.graph, sign) if sign is not None else None
+                    if sign is None or removal is None:
+                        break
+                    agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
+                    gone.add(gone_event(removal, sign))
+                    agent.causes.setdefault(gone_event(removal, sign), f"{agent.name} cannot make the turns to "
+                                            f"{quote_name(place)} while {quote_name(sign)} stands")
+                else:
+                    known = agent.extra.get(action.key, frozenset())
+                    if frozenset(gone) <= known:
+                        return False  # already asked for, and still too tight: give up on this move
+                    agent.require(action.key, frozenset(gone))
+                    return True
+        return False
 
     def _place_target(self, name: str, geometry: Point | Circle | Polygon) -> Target:
         """The move target of a place sign (cached: building a polygon's target costs a centroid)."""
