@@ -52,6 +52,7 @@ from collections.abc import Iterable
 from dataclasses import replace
 
 from engine.common_plan import assemble, common_plan
+from engine.schedule import schedule
 from engine.feedback import PathFeedback
 from engine.ground import GroundAction
 from engine.members import (
@@ -406,7 +407,7 @@ def _gathered(reasons: list[str]) -> list[str]:
     return [f"{head}{', '.join(places)}{tail}" if places else head for (head, tail), places in groups.items()]
 
 
-def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResult:
+def plan_coalition(world: World, *, trace: Trace | None = None, conflict_free: bool = True) -> CoalitionResult:
     """Plan the coalition's behaviour for ``world`` and simulate the common plan.
 
     Parameters
@@ -415,6 +416,11 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
         The loaded ``.sign`` model (agents, workspace, goal).
     trace : Trace, optional
         Where the records go (a new one when None).
+    conflict_free : bool
+        Schedule the common plan so that no two robots' discs ever overlap (own goal spots,
+        safe-interval timing: :func:`engine.schedule.schedule`), and simulate it with robot-robot
+        conflicts checked. False keeps the plan as the members planned it, checked against the
+        obstacles only.
 
     Returns
     -------
@@ -435,8 +441,18 @@ def plan_coalition(world: World, *, trace: Trace | None = None) -> CoalitionResu
     >>> result.success, result.destroyed  # doctest: +SKIP
     (True, ('obstacle 2', 'obstacle 1'))
     """
+    trace = trace if trace is not None else Trace()
     with collector_paused():
-        return _plan_coalition(world, trace if trace is not None else Trace())
+        result = _plan_coalition(world, trace)
+        if not conflict_free or not result.success:
+            return result
+        scheduled = schedule(world, result)
+        report = scheduled.simulation
+        trace.add("simulation", "the conflict-free schedule passes the simulation" if scheduled.success else
+                  f"no conflict-free schedule: {scheduled.reason}", ok=scheduled.success,
+                  problems=list(report.problems) if report is not None else [],
+                  makespan=round(report.makespan, 6) if report is not None else 0.0)
+        return scheduled
 
 
 def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:

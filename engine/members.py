@@ -245,3 +245,29 @@ class AgentTypes:
 
     def image_ancestors(self, name: str) -> frozenset[str]:
         return self.graph.image_ancestors(name, agent=self.agent)
+
+
+ROOT_CAUSE_CHARS = 400
+
+
+def root_cause(failure: str) -> str:
+    """The first cause of a failure text, for an answer or a refusal that quotes it: members that
+    refuse each other in turn would otherwise quote each other's whole reasons, nested without
+    bound. Causes are separated by ``"; "`` outside parentheses; the first is kept, at most
+    :data:`ROOT_CAUSE_CHARS` long.
+
+    Examples
+    --------
+    >>> root_cause('A2 refused to destroy(A2) (A2 is walled in; tried twice); no plan')
+    'A2 refused to destroy(A2) (A2 is walled in; tried twice)'
+    """
+    depth = 0
+    for index, char in enumerate(failure):
+        if char == "(":
+            depth += 1
+        elif char == ")":
+            depth -= 1
+        elif depth == 0 and failure.startswith("; ", index):
+            failure = failure[:index]
+            break
+    return failure if len(failure) <= ROOT_CAUSE_CHARS else failure[:ROOT_CAUSE_CHARS - 1] + "…"

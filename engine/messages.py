@@ -23,6 +23,7 @@ import networkx as nx
 
 from engine.ground import GroundAction, key_matches
 from engine.members import (
+    root_cause,
     Executed,
     Member,
     MessageState,
@@ -175,7 +176,7 @@ class MessageProtocol(_RunBase):
                 # the sender re-planned meanwhile and no longer needs it
                 self._answer(message, False, f"cancelled: {sender.name} no longer needs it", sender.name)
             elif receiver.plan is None:
-                self._answer(message, False, f"{receiver.name} has no plan of its own: {receiver.failure}",
+                self._answer(message, False, f"{receiver.name} has no plan of its own: {root_cause(receiver.failure)}",
                              receiver.name)
                 refused.append(message)
             elif all(e in receiver.beliefs or receiver.achieves(e) for e in request.effect):
@@ -202,14 +203,15 @@ class MessageProtocol(_RunBase):
             elif self._take(receiver, [message], message.trace_id)[0]:
                 self._accept_all(receiver, [message])
             else:
-                self._answer(message, False, receiver.failure, receiver.name)
+                self._answer(message, False, root_cause(receiver.failure), receiver.name)
                 receiver.failure = ""
                 refused.append(message)
         self.send_requests(receiver, parent)
         for message in refused:
             request = message.request
             sender = self.agents[request.sender]
-            sender.excluded[request.action.key] = f"{receiver.name} refused to {request.action.label()} ({message.answer})"
+            sender.excluded[request.action.key] = (f"{receiver.name} refused to {request.action.label()} "
+                                                   f"({root_cause(message.answer)})")
             if self.plan_agent(sender, message.trace_id):
                 self.send_requests(sender, message.trace_id)
             else:
