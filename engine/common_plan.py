@@ -171,7 +171,8 @@ def assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionRe
     if failure:
         trace.add("failure", failure, parent=root, reason=failure)
         return result
-    report = simulate(world, result)
+    # the members' own plan, against the obstacles: robot-robot conflicts are the schedule's to solve
+    report = simulate(world, result, conflicts=False)
     trace.add("simulation", "the common plan passes the simulation" if report.ok else
               f"the simulation finds {len(report.problems)} problem(s)", parent=root, ok=report.ok,
               problems=list(report.problems), makespan=round(report.makespan, 6))

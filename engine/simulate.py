@@ -34,9 +34,9 @@ member's final pose is in the place (inside a circle, on a point's cell, next to
 other event holds when it is in the final situation (true from the start and never deleted, or
 produced and not deleted since).
 
-**Robot–robot conflicts** (``conflicts=True``; :func:`engine.schedule.schedule` always checks them,
-and its report is the one a scheduled plan carries; the default stays off while
-:func:`engine.coalition.plan_coalition` simulates plans that are not scheduled yet): every robot is a disc of the
+**Robot–robot conflicts** (``conflicts=True``, the default; :func:`engine.coalition.plan_coalition`
+checks the members' own plan without them, then the conflict-free schedule of
+:func:`engine.schedule.schedule` with them, and that report is the one its result carries): every robot is a disc of the
 workspace's agent radius that stands at its start until its first move, moves along its paths at
 the times of their points, stands during waits and skills, and stands at its final pose after its
 last step. Two discs overlapping at some time is a conflict; it is found exactly, per pair of
@@ -610,7 +610,7 @@ def find_conflicts(world: World, result: CoalitionResult, radius: float | None =
     return tuple(found)
 
 
-def simulate(world: World, result: CoalitionResult, *, conflicts: bool = False) -> SimulationReport:
+def simulate(world: World, result: CoalitionResult, *, conflicts: bool = True) -> SimulationReport:
     """Execute ``result``'s common plan on its timeline in ``world``'s workspace and check it.
 
     Parameters
@@ -620,7 +620,9 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = False) 
     result : CoalitionResult
         The steps with their start and end times, the messages.
     conflicts : bool
-        Also check that no two robots' discs overlap at any time (see the module documentation).
+        Also check that no two robots' discs overlap at any time (see the module documentation);
+        on by default. :func:`engine.coalition.plan_coalition` checks the plan as its members made
+        it with this off (the obstacles only), then schedules it and checks the schedule with it on.
 
     Returns
     -------

@@ -25,7 +25,7 @@ WORLDS = Path(__file__).resolve().parent / "worlds_schedule"
 
 def _planned(text: str) -> tuple[World, CoalitionResult]:
     world = signlang.load_text(text, "world.sign")
-    result = plan_coalition(world)
+    result = plan_coalition(world, conflict_free=False)
     assert result.success, result.reason
     return world, schedule(world, result)
 
@@ -113,7 +113,7 @@ def test_a_goal_area_just_big_enough_for_all_robots() -> None:
 def test_a_goal_area_too_small_fails_saying_so() -> None:
     text = (WORLDS / "tight_goal.sign").read_text().replace("circle(16.5, 8.5, 1)", "circle(16.5, 8.5, 0.5)")
     world = signlang.load_text(text, "world.sign")
-    result = schedule(world, plan_coalition(world))
+    result = schedule(world, plan_coalition(world, conflict_free=False))
     assert not result.success
     assert "has room for 1 robot(s)" in result.reason and "5 must stand in it" in result.reason
 
@@ -130,7 +130,7 @@ def test_a_robot_standing_in_the_only_way_forever_is_named_with_the_one_it_block
     text = (WORLDS / "corridor.sign").read_text().replace("point(27.5, 4.5)", "point(12.5, 4.5)")
     text = text.replace('A2, "left room"', 'A2, "right start"')
     world = signlang.load_text(text, "world.sign")
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     assert planned.success and planned.steps["A2"] == ()
     result = schedule(world, planned)
     assert not result.success and result.reason.startswith("no conflict-free plan: A1 (A1.1)")
@@ -139,7 +139,7 @@ def test_a_robot_standing_in_the_only_way_forever_is_named_with_the_one_it_block
 
 def test_dependencies_still_hold_in_the_case_study() -> None:
     world = signlang.load([Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"])
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     result = schedule(world, planned)
     _check(world, result)
     for name, steps in result.steps.items():
@@ -168,7 +168,7 @@ def test_the_json_gives_each_path_point_its_time() -> None:
 def test_scheduled_random_coalitions_are_conflict_free(agents: int, obstacles: int, seed: int) -> None:
     spec = TaskSpec(agents=agents, obstacles=obstacles, types=2, size=(50, 50), seed=seed)
     world = signlang.load_text(generate_task(spec), "generated.sign")
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     if not planned.success:
         return
     spots = goal_spots(world, planned)
@@ -185,14 +185,14 @@ def test_scheduled_random_coalitions_are_conflict_free(agents: int, obstacles: i
 @pytest.mark.parametrize("name", ["chain_of_help.sign", "four_agents.sign", "decomposition.sign"])
 def test_the_examples_schedule_conflict_free(name: str) -> None:
     world = signlang.load([Path(__file__).resolve().parents[2] / "examples" / name])
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     if planned.success:
         _check(world, schedule(world, planned))
 
 
 def test_a_plan_rejected_only_for_its_conflicts_is_scheduled() -> None:
     world = signlang.load([WORLDS / "doorway.sign"])
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     report = simulate(world, planned, conflicts=True)
     rejected = replace(planned, success=False, reason="conflicts", simulation=report)
     _check(world, schedule(world, rejected))
@@ -204,6 +204,6 @@ def test_a_plan_rejected_only_for_its_conflicts_is_scheduled() -> None:
 @pytest.mark.parametrize("name", sorted(p.name for p in (WORLDS.parent / "worlds").glob("*.sign")))
 def test_every_world_of_the_suite_that_plans_schedules_conflict_free(name: str) -> None:
     world = signlang.load([WORLDS.parent / "worlds" / name])
-    planned = plan_coalition(world)
+    planned = plan_coalition(world, conflict_free=False)
     if planned.success:
         _check(world, schedule(world, planned))

@@ -20,7 +20,7 @@ EXAMPLE = EXAMPLES / "relocation.sign"
 
 @pytest.fixture(scope="module")
 def planned() -> CoalitionResult:
-    result = plan_coalition(signlang.load([EXAMPLE]))
+    result = plan_coalition(signlang.load([EXAMPLE]), conflict_free=False)
     assert result.success, result.reason
     return result
 
@@ -43,7 +43,7 @@ def test_the_planned_result_passes(planned: CoalitionResult) -> None:
 
 @pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.sign")))
 def test_every_plan_of_the_examples_passes(name: str) -> None:
-    result = plan_coalition(signlang.load([EXAMPLES / name]))
+    result = plan_coalition(signlang.load([EXAMPLES / name]), conflict_free=False)
     if result.success:
         report = simulate(result.world, result, conflicts=False)
         assert report.ok, report.problems
@@ -52,7 +52,7 @@ def test_every_plan_of_the_examples_passes(name: str) -> None:
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_every_plan_of_generated_tasks_passes(seed: int) -> None:
     world = signlang.load_text(generate_task(TaskSpec(agents=3, obstacles=5, types=2, size=(60, 60), seed=seed)))
-    result = plan_coalition(world)
+    result = plan_coalition(world, conflict_free=False)
     assert result.success, result.reason
     assert simulate(world, result, conflicts=False).ok
 
@@ -168,7 +168,7 @@ WORLDS = Path(__file__).resolve().parent / "worlds_schedule"
 
 def test_a_head_on_meeting_in_a_corridor_is_a_conflict_with_pair_place_and_time() -> None:
     world = signlang.load([WORLDS / "corridor.sign"])
-    result = plan_coalition(world)
+    result = plan_coalition(world, conflict_free=False)
     assert simulate(world, result, conflicts=False).ok
     report = simulate(world, result, conflicts=True)
     assert not report.ok and len(report.conflicts) == 1
@@ -182,7 +182,7 @@ def test_a_head_on_meeting_in_a_corridor_is_a_conflict_with_pair_place_and_time(
 
 def test_robots_standing_in_the_goal_area_conflict() -> None:
     world = signlang.load([WORLDS / "tight_goal.sign"])
-    report = simulate(world, plan_coalition(world), conflicts=True)
+    report = simulate(world, plan_coalition(world, conflict_free=False), conflicts=True)
     assert report.conflicts and all(c.distance < 0.8 for c in report.conflicts)
 
 
