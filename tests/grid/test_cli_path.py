@@ -13,7 +13,8 @@ import pytest
 import engine.cli as cli
 from grid.mapio import write_map
 
-BENCH = Path("/work/shared/bench")
+# the shared benchmark maps lie beside the project (../shared/bench), as the benches find them
+BENCH = Path(__file__).resolve().parents[3] / "shared" / "bench"
 
 
 @pytest.fixture(autouse=True)

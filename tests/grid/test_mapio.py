@@ -28,7 +28,8 @@ from grid.mapio import (
 )
 from grid.raster import rasterize
 
-BENCH = Path("/work/shared/bench")
+# the shared benchmark maps lie beside the project (../shared/bench), as the benches find them
+BENCH = Path(__file__).resolve().parents[3] / "shared" / "bench"
 
 
 def test_parse_orientation_and_terrain() -> None:
