@@ -35,6 +35,7 @@ from engine.members import (
     with_actor,
 )
 from engine.pathops import (
+    Target,
     target_of,
 )
 from kb.situations import Event, quote_name
@@ -265,7 +266,8 @@ class MessageProtocol(_RunBase):
                 removal = steps[(obstacle, name)].add
                 return [mid for mid, effect in agent.requested if removal & set(effect)]
 
-            keeper = min(names, key=lambda n: (-len(asked_for(n)), self.order[n]))
+            places = self._places_of(self.agents[names[0]], steps[(obstacle, names[0])])
+            keeper = min(names, key=lambda n: (-len(asked_for(n)), *self._soonest(n, places)))
             for name in names:
                 if name == keeper:
                     continue
@@ -451,20 +453,26 @@ class MessageProtocol(_RunBase):
         members = self._capable(sender, action)
         if len(members) == 1:
             return action
-        places = [target_of(sender.kb, v) for _, v in action.bindings
-                  if v not in self.names and v in sender.kb and sender.kb.sign(v).geometry() is not None]
+        places = self._places_of(sender, action)
         if not places:
             return action
 
-        def estimate(member: str) -> tuple[int, float, int]:
-            pose = self.world.agent(member).position
-            region = self.ops.component(pose, None, ())
-            reaches = region is not None and any(self.ops.touches_component(region, t) for t in places)
-            distance = min(math.dist(pose, (t.x, t.y)) for t in places)
-            return (0 if reaches else 1, round(distance, 9), self.order[member])
-
-        best = min(members, key=estimate)
+        best = min(members, key=lambda member: self._soonest(member, places))
         return action if best == action.actor else with_actor(action, best)
+
+    def _places_of(self, kb_of: Member, action: GroundAction) -> list[Target]:
+        """The targets of the places ``action`` names (its bindings with a geometry)."""
+        return [target_of(kb_of.kb, v) for _, v in action.bindings
+                if v not in self.names and v in kb_of.kb and kb_of.kb.sign(v).geometry() is not None]
+
+    def _soonest(self, member: str, places: list[Target]) -> tuple[int, float, int]:
+        """How soon ``member`` can act at ``places``, as a sort key: whether its free region at the
+        start touches one of them, the straight distance, its declaration order."""
+        pose = self.world.agent(member).position
+        region = self.ops.component(pose, None, ())
+        reaches = region is not None and any(self.ops.touches_component(region, t) for t in places)
+        distance = min((math.dist(pose, (t.x, t.y)) for t in places), default=0.0)
+        return (0 if reaches else 1, round(distance, 9), self.order[member])
 
     def message_for(self, request: Request) -> MessageState:
         for message in reversed(self.messages):
