@@ -53,6 +53,7 @@ from dataclasses import replace
 
 from engine.common_plan import assemble, common_plan
 from engine.schedule import schedule
+from engine.simulate import SKILL_SECONDS
 from engine.feedback import PathFeedback
 from engine.ground import GroundAction
 from engine.members import (
@@ -170,11 +171,32 @@ class _Run(PathFeedback, MessageProtocol):
     # ---- planning one agent ----------------------------------------------------------------
 
     def plan_agent(self, agent: Member, parent: int | None) -> bool:
-        """PMA + S-step until the plan survives its path operators; False with ``failure`` set."""
+        """PMA + S-step until the plan survives its path operators; False with ``failure`` set.
+
+        With ``ask_when_faster``, an agent that found a plan of its own also plans with requests
+        allowed and takes that plan when its estimated makespan (:meth:`_eta`) is shorter."""
         record = self.trace.add(
             "agent", f"{agent.name} plans for {events_text(agent.goal())}", parent=parent,
             agent=agent.name, start=situation_data(agent.beliefs), goal=situation_data(agent.goal()),
         )
+        found = self._plan_with_feedback(agent, record)
+        if found is not None and agent.ask_tiers and agent.params.ask_when_faster:
+            tiers, agent.ask_tiers = agent.ask_tiers, ()
+            helped = self._plan_with_feedback(agent, record)
+            agent.ask_tiers = tiers
+            if helped is not None and helped[1] and self._eta(agent, helped) < self._eta(agent, found) - 1e-9:
+                reason = (f"asking is faster: about {self._eta(agent, helped):.1f} s with help against "
+                          f"{self._eta(agent, found):.1f} s alone")
+                self.trace.add("a_step", f"{agent.name}: {reason}", parent=record, agent=agent.name,
+                               meaning="message", reason=reason)
+                found = helped
+        if found is None:
+            return False
+        agent.plan, agent.requests = found
+        agent.failure = ""
+        return True
+
+    def _plan_with_feedback(self, agent: Member, record: int) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
         for _ in range(self.replan_limit):
             result = self._pma(agent, record)
             while not result.found and agent.ask_tiers:
@@ -188,15 +210,34 @@ class _Run(PathFeedback, MessageProtocol):
                 agent.failure = _failure_text(result.reason, agent.excluded.values())
                 self.trace.add("failure", f"{agent.name} finds no plan: {agent.failure}", parent=record,
                                agent=agent.name, reason=agent.failure)
-                return False
+                return None
             outcome = self._s_step(agent, result.steps, result.trace_id if result.trace_id is not None else record)
             if outcome is not None:
-                agent.plan, agent.requests = outcome
-                agent.failure = ""
-                return True
+                return outcome
         agent.failure = f"{agent.name} gave up after {self.replan_limit} re-plans after path feedback"
         self.trace.add("failure", agent.failure, parent=record, agent=agent.name, reason=agent.failure)
-        return False
+        return None
+
+    def _eta(self, agent: Member, found: tuple[tuple[Executed, ...], tuple[Request, ...]]) -> float:
+        """When the agent's plan ends, estimated: its moves at its speed, a second per skill, and
+        each wait until the asked member could have acted (straight-line travel at its speed to the
+        place the action names, then the skill)."""
+        plan, requests = found
+        waits = iter(requests)
+        clock = 0.0
+        for step in plan:
+            if step.kind == "move" and step.outcome is not None:
+                clock += step.outcome.length / agent.params.speed
+            elif step.kind == "skill":
+                clock += SKILL_SECONDS
+            elif step.kind == "wait":
+                request = next(waits)
+                helper = self.agents[request.helper]
+                places = self._places_of(agent, request.action)
+                pose = self.world.agent(request.helper).position
+                travel = min((math.dist(pose, (t.x, t.y)) for t in places), default=0.0)
+                clock = max(clock, travel / helper.params.speed + SKILL_SECONDS)
+        return clock
 
     def _pma_run(self, agent: Member, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1

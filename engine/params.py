@@ -43,6 +43,9 @@ _MEANINGS: Mapping[str, str] = {
     "true for differential-drive robots, the common case; false for car-like ones, whose heading then "
     "carries across every move. Between two moves in a row the heading always carries: the first "
     "section of a move may turn at most its alpha from where the previous move ended",
+    "ask_when_faster": "whether an agent that has a plan of its own also plans with requests and takes "
+    "that plan when its estimated makespan is shorter (each wait lasting until the asked member could "
+    "have acted: its straight-line travel at its speed plus the skill); off: the own meaning first",
 }
 
 
@@ -70,6 +73,7 @@ class CognitiveParameters:
     speed: float = 1.0
     timeout: float = 0.0
     turn_in_place: bool = True
+    ask_when_faster: bool = False
 
     def __post_init__(self) -> None:
         if self.search not in SEARCH_MODES:
@@ -79,7 +83,7 @@ class CognitiveParameters:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise _fail(name, f"{value!r} is not a positive integer")
-        for name in ("may_ask", "turn_in_place"):
+        for name in ("may_ask", "turn_in_place", "ask_when_faster"):
             if not isinstance(getattr(self, name), bool):
                 raise _fail(name, f"{getattr(self, name)!r} is not true or false")
         if not isinstance(self.angle_ladder, tuple):
@@ -132,7 +136,7 @@ def _coerce(name: str, value: Any) -> Any:
         return value
     if name in ("recognition_threshold", "speed", "timeout") and _is_number(value):
         return float(value)
-    if name in ("may_ask", "turn_in_place") and isinstance(value, str) and value in ("true", "false"):
+    if name in ("may_ask", "turn_in_place", "ask_when_faster") and isinstance(value, str) and value in ("true", "false"):
         return value == "true"
     return value
 

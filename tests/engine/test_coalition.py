@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -120,3 +121,18 @@ def test_a_member_that_once_took_a_removal_from_the_keeper_can_still_ask_it() ->
     for message in result.messages:
         if message.accepted and dict(message.args)["o"] == "obstacle 11":
             assert message.receiver == remover or "obstacle 11" in _awaited(result, message.receiver)
+
+
+def test_an_agent_that_may_ask_when_faster_asks_for_the_short_way() -> None:
+    # The world of tests/engine/worlds/ask_when_faster_off.sign, where A1 opens the long way itself;
+    # with ask_when_faster it asks A2, who stands at the short way's gate, and the plan is shorter.
+    path = Path(__file__).resolve().parent / "worlds" / "ask_when_faster_off.sign"
+    text = path.read_text(encoding="utf-8")
+    faster = text.replace("{ skill destroy }\n}\n\nagent A2", "{ skill destroy }\n  param ask_when_faster = true\n}\n\nagent A2", 1)
+    assert faster != text
+    own = plan_coalition(signlang.load_text(text, "own.sign"))
+    helped = plan_coalition(signlang.load_text(faster, "faster.sign"))
+    assert own.success and helped.success, (own.reason, helped.reason)
+    assert own.destroyed == ("rock",) and helped.destroyed == ("steel gate",)
+    assert [(m.sender, m.receiver) for m in helped.messages if m.accepted] == [("A1", "A2")]
+    assert helped.makespan < own.makespan
