@@ -28,7 +28,7 @@ import subprocess
 import threading
 import time
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import IO, Any
 
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
@@ -112,10 +112,8 @@ class _Pool:
     _free: list[_Host]
     _all: list[_Host]
     _ready: threading.Condition
-
-    def _take(self) -> _Host | None:
-        """A free host, a new one, or None when there is none left to run on."""
-        raise NotImplementedError
+    # each pool says how it finds a host: a free one, a new one, or None when none is left
+    _take: Callable[[], _Host | None]
 
     def run(self, job: Job) -> dict[str, Any]:
         host = self._take()
