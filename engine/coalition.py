@@ -133,6 +133,7 @@ class _Run(PathFeedback, MessageProtocol):
         self.replan_limit = 2 * len(self.workspace.obstacles) + 8
         self._targets: dict[tuple[str, object], Target] = {}
         self._under: dict[Polygon, frozenset[int]] = {}
+        self._recognised: dict[tuple[str, int], str | None] = {}
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
         self._opens: dict[tuple[object, ...], bool] = {}

@@ -73,14 +73,20 @@ class PathFeedback(_RunBase):
         return BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
                                 tuple(self.workspace.center_of(c) for c in cells))
 
-    def _recognise(self, agent: Member, blocking: object, parent: int) -> str | None:
-        recognition = recognize_obstacle(agent.recognizer, blocking.points, blocking.type,  # type: ignore[attr-defined]
+    def _recognise(self, agent: Member, blocking: BlockingObstacle, parent: int) -> str | None:
+        """The obstacle sign the agent recognises bottom-up from an obstacle's cells and type (one
+        that some action removes), or None. Recognised once per agent and obstacle in a run: the
+        same cells give the same signs, so later failures reuse it and the trace records it once."""
+        key = (agent.name, blocking.id)
+        if key in self._recognised:
+            return self._recognised[key]
+        recognition = recognize_obstacle(agent.recognizer, blocking.points, blocking.type,
                                          threshold=agent.params.recognition_threshold)
         record_recognition(self.trace, recognition, parent=parent, agent=agent.name)
-        for name in recognition.names():
-            if removal_for(agent.kb, agent.graph, name) is not None:
-                return name
-        return None
+        sign = next((name for name in recognition.names() if removal_for(agent.kb, agent.graph, name) is not None),
+                    None)
+        self._recognised[key] = sign
+        return sign
 
     def _feedback(self, agent: Member, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
                   pose: tuple[float, float], removed_ids: frozenset[int], parent: int,
