@@ -64,6 +64,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from engine.params import parameters_of
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
@@ -210,6 +211,8 @@ class _Timeline:
         self.reservations = Reservations(clearance)
         self.pieces: dict[str, list[Piece]] = {}
         self.pose: dict[str, Pose] = {}
+        # where each robot faces after its last move (None: free, it has not moved or it turned in place)
+        self.heading: dict[str, float | None] = {}
         self.since: dict[str, float] = {}
         for spec in world.agents:
             self.pose[spec.name] = spec.position
@@ -228,6 +231,10 @@ class _Timeline:
             self.pieces[name].append((since, start, pose, pose))
         self.pieces[name].extend((t0, t1, p0, p1) for (p0, t0), (p1, t1) in zip(timed, timed[1:]))
         self.pose[name], self.since[name] = timed[-1][0], timed[-1][1]
+        sections = [(a, b) for (a, _), (b, _) in zip(timed, timed[1:]) if a != b]
+        if sections:
+            (x0, y0), (x1, y1) = sections[-1]
+            self.heading[name] = math.degrees(math.atan2(y1 - y0, x1 - x0))
         self._publish(name)
 
 
@@ -363,6 +370,8 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
             new[step.id] = replace(step, path=path, times=times, length=length, start=times[0], end=times[-1])
         else:
             new[step.id] = replace(step, start=ready, end=ready + (step.end - step.start))
+            if step.kind in ("skill", "wait") and parameters_of(world.agent(step.agent)).turn_in_place:
+                timeline.heading[step.agent] = None
             if step.kind == "skill":
                 names = [value for _, value in step.args if value in result.destroyed]
                 removals.extend((new[step.id].end, i) for i in _obstacle_ids(workspace, names))
@@ -498,8 +507,13 @@ def _geometric_paths(workspace: Workspace, grid: Grid, timeline: _Timeline, step
     if math.dist(start, step.path[0]) < 1e-9 and math.dist(target, step.path[-1]) < 1e-9:
         yield _distinct(step.path)
     else:
-        # from where it is to where it goes with the step's own planner (its turn limit), else Theta*
-        for options in (_planner_options(step.operator), {"algorithm": "theta"}):
+        # from where it is to where it goes with the step's own planner (its turn limit, from the
+        # heading its previous move left it with), else Theta*
+        own = _planner_options(step.operator)
+        heading = timeline.heading.get(step.agent)
+        if heading is not None and own.get("algorithm") in ("lian", "auto"):
+            own["start_heading"] = heading
+        for options in (own, {"algorithm": "theta"}):
             static = plan_path(grid, start, target, **options)
             if static.found and static.points and math.dist(static.points[-1], target) < 1e-6:
                 yield _distinct((start, *static.points[1:]))

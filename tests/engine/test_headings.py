@@ -7,9 +7,12 @@ import re
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import signlang
 from engine.coalition import plan_coalition
+from engine.generate import TaskSpec, generate_task
 from engine.result import PlanStep
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,6 +64,28 @@ def test_a_robot_that_cannot_turn_in_place_keeps_its_heading_across_stops(name: 
     result = plan_coalition(signlang.load_text(car, name))
     if not result.success:
         assert result.reason
+        return
+    for agent, steps in result.steps.items():
+        moves = [s for s in steps if s.kind == "move" and _sections(s.path)]
+        for before, after in zip(moves, moves[1:]):
+            limit = ALPHA.search(after.operator)
+            if limit is None:
+                continue
+            turn = _turn(_direction(*_sections(before.path)[-1]), _direction(*_sections(after.path)[0]))
+            assert turn <= float(limit.group(1)) + 1e-6, f"{agent} turns {turn:.1f} deg at {after.id}"
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(agents=st.integers(2, 4), obstacles=st.integers(1, 4), seed=st.integers(0, 10_000))
+def test_every_turn_of_a_robot_that_cannot_turn_in_place_respects_alpha(agents: int, obstacles: int, seed: int) -> None:
+    # Random coalitions whose robots cannot turn in place: in the members' plan, every move of an
+    # angle-limited robot starts within alpha of where its previous move ended, stops included.
+    # (The conflict-free schedule keeps it for the paths it keeps or re-plans with the robot's own
+    # planner; its fallbacks - Theta*, grid SIPP, side steps - do not: see engine.schedule.)
+    text = generate_task(TaskSpec(agents, obstacles, 2, (40, 40), seed))
+    car = re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
+    result = plan_coalition(signlang.load_text(car, "random.sign"), conflict_free=False)
+    if not result.success:
         return
     for agent, steps in result.steps.items():
         moves = [s for s in steps if s.kind == "move" and _sections(s.path)]
