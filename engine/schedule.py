@@ -29,7 +29,10 @@ passes exactly through is a vertex), waits at vertices as long as needed, and ma
 a free cell next to a vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When
 none can, an any-angle SIPP search on the grid of the obstacles standing then
 (:func:`grid.sipp.sipp_grid`) plans the move. Grid paths and side steps join cell centres with line
-of sight; they do not keep the robot's turn limit (a side step turns in place).
+of sight. A robot with a turn limit (a LIAN operator) drives only candidates whose every turn, the
+first one from the heading its previous move left it with included, keeps the limit, and steps
+aside only if it can turn in place; when no candidate keeps it, the schedule fails naming the robot
+in its way.
 
 Every robot's last pose is safe forever with respect to the robots planned before it, and every
 robot planned later avoids it, so the result is conflict-free by construction; the simulator
@@ -438,7 +441,11 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
         raise ScheduleError(f"{step.agent} ({step.id}) cannot end its move at ({target[0]:.2f}, {target[1]:.2f}): "
                             f"{taken[0]} stands there", (step.agent, str(taken[0])), taken=True)
     tried: list[TimedPath] = []
+    limit = _planner_options(step.operator).get("alpha") if "lian" in step.operator else None
+    heading = timeline.heading.get(step.agent)
     for path in _geometric_paths(workspace, grid, timeline, step, start, target):
+        if limit is not None and not _keeps_turns(path, heading, float(limit)):
+            continue  # a robot with a turn limit drives only paths that keep it
         nodes = _through_centres(workspace, path)
         plain = retime(reservations, step.agent, nodes, depart, speed, max_expansions)
         alone = sum(math.dist(a, b) for a, b in zip(nodes, nodes[1:])) / speed
@@ -446,14 +453,14 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
             return plain.points
         # it waits, or cannot go at all: stepping aside may help (searched only when it does)
         aside = retime(reservations, step.agent, nodes, depart, speed, max_expansions,
-                       sides=_sides(workspace, grid, nodes),
+                       sides=_sides(workspace, grid, nodes) if limit is None or _turns_in_place(world, step) else None,
                        bound=plain.points[-1][1] - 1e-6 if plain.found else math.inf)
         if aside.found or plain.found:
             return aside.points if aside.found else plain.points
         tried.append(aside)
     found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
                       workspace.cell_of(*target), depart, speed, max_expansions)
-    if found.found:
+    if found.found and (limit is None or _keeps_turns(tuple(p for p, _ in found.points), heading, float(limit))):
         return found.points
     tried.append(found)
     blocker = next((t.blocker for t in reversed(tried) if t.blocker is not None), None)
@@ -461,6 +468,20 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
         blocker = _nearest(world, timeline, step.agent, start)
     raise ScheduleError(f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
                         f"meeting {blocker}: {found.reason}", (step.agent, blocker))
+
+
+def _keeps_turns(path: tuple[Pose, ...], heading: float | None, limit: float) -> bool:
+    """Whether every turn of ``path`` (and its first section from ``heading``) is at most ``limit``
+    degrees."""
+    directions = [math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) for a, b in zip(path, path[1:]) if a != b]
+    if heading is not None:
+        directions.insert(0, heading)
+    return all(abs((after - before + 180.0) % 360.0 - 180.0) <= limit + 1e-6
+               for before, after in zip(directions, directions[1:]))
+
+
+def _turns_in_place(world: World, step: PlanStep) -> bool:
+    return parameters_of(world.agent(step.agent)).turn_in_place
 
 
 def _through_centres(workspace: Workspace, path: tuple[Pose, ...]) -> tuple[Pose, ...]:

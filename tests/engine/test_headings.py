@@ -78,13 +78,12 @@ def test_a_robot_that_cannot_turn_in_place_keeps_its_heading_across_stops(name: 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(agents=st.integers(2, 4), obstacles=st.integers(1, 4), seed=st.integers(0, 10_000))
 def test_every_turn_of_a_robot_that_cannot_turn_in_place_respects_alpha(agents: int, obstacles: int, seed: int) -> None:
-    # Random coalitions whose robots cannot turn in place: in the members' plan, every move of an
-    # angle-limited robot starts within alpha of where its previous move ended, stops included.
-    # (The conflict-free schedule keeps it for the paths it keeps or re-plans with the robot's own
-    # planner; its fallbacks - Theta*, grid SIPP, side steps - do not: see engine.schedule.)
+    # Random coalitions whose robots cannot turn in place: in the produced (conflict-free) plan,
+    # every move of an angle-limited robot starts within alpha of where its previous move ended,
+    # stops included, or the coalition says it found no plan.
     text = generate_task(TaskSpec(agents, obstacles, 2, (40, 40), seed))
     car = re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
-    result = plan_coalition(signlang.load_text(car, "random.sign"), conflict_free=False)
+    result = plan_coalition(signlang.load_text(car, "random.sign"))
     if not result.success:
         return
     for agent, steps in result.steps.items():
