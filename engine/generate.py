@@ -25,6 +25,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import random
 from dataclasses import dataclass
 
@@ -178,7 +179,9 @@ def generate_task(spec: TaskSpec) -> str:
     # the goal's centre is a cell centre, so the grid's goal area is centred on it
     goal_x = (barrier_x + 2 + width) // 2 + 0.5
     goal_y = height // 2 + 0.5
-    goal_r = 3
+    # room for every robot on a spot of its own (cell centres one unit apart, at least two agent
+    # radii): about 1.5 cells per robot; 3 for up to 18 robots, as before
+    goal_r = max(3, math.ceil(math.sqrt(1.5 * spec.agents / math.pi)))
     goal_box = (goal_x - goal_r, goal_y - goal_r, goal_x + goal_r, goal_y + goal_r)
 
     # agents: pocketed ones at their pocket's centre, free ones on a seeded lattice

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import re
+
 import pytest
 
 import signlang
@@ -70,3 +73,12 @@ def test_impossible_specs_name_the_option(spec: TaskSpec, option: str) -> None:
             generate_task(spec)
         else:
             check_spec(spec)
+
+
+def test_the_goal_area_of_a_large_coalition_has_a_spot_for_every_robot() -> None:
+    # 50 robots used to share a goal circle of radius 3 (about 29 spots): no conflict-free plan
+    # could exist. The circle now grows with the coalition, and small coalitions keep radius 3.
+    for agents, least in ((5, 3.0), (18, 3.0), (50, math.sqrt(1.5 * 50 / math.pi))):
+        text = generate_task(TaskSpec(agents, 5, 2, (128, 128), 1))
+        radius = float(re.search(r'"place goal" : place \{ image \{ circle\([^,]+, [^,]+, ([0-9.]+)\)', text).group(1))
+        assert radius >= least and (agents > 18 or radius == 3.0), (agents, radius)
