@@ -83,7 +83,9 @@ Pose = tuple[float, float]
 # planned centres keep this much more than two radii apart, so that the simulator's exact check,
 # which allows touching discs, never fails on rounding
 MARGIN = 1e-3
-MAX_EXPANSIONS = 5000
+# a robot held to its turn limit may need many safe-interval expansions to wait its way through
+# a crowd (50 robots on 256²: 5000 were too few, 50000 schedule it in about 11 s)
+MAX_EXPANSIONS = 50_000
 
 
 class ScheduleError(ValueError):
