@@ -59,20 +59,13 @@ def test_a_robot_that_cannot_turn_in_place_keeps_its_heading_across_stops(name: 
     # With turn_in_place false, every move starts within alpha of where the previous move ended,
     # skills and waits in between included; or the coalition finds no plan and says why.
     text = (ROOT / "tests" / "engine" / "worlds" / name).read_text(encoding="utf-8")
-    car = re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
+    car = _car_like(text)
     assert car != text
     result = plan_coalition(signlang.load_text(car, name))
     if not result.success:
         assert result.reason
         return
-    for agent, steps in result.steps.items():
-        moves = [s for s in steps if s.kind == "move" and _sections(s.path)]
-        for before, after in zip(moves, moves[1:]):
-            limit = ALPHA.search(after.operator)
-            if limit is None:
-                continue
-            turn = _turn(_direction(*_sections(before.path)[-1]), _direction(*_sections(after.path)[0]))
-            assert turn <= float(limit.group(1)) + 1e-6, f"{agent} turns {turn:.1f} deg at {after.id}"
+    _assert_every_move_starts_within_alpha(result)
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -82,11 +75,21 @@ def test_every_turn_of_a_robot_that_cannot_turn_in_place_respects_alpha(agents: 
     # every move of an angle-limited robot starts within alpha of where its previous move ended,
     # stops included, or the coalition says it found no plan.
     text = generate_task(TaskSpec(agents, obstacles, 2, (40, 40), seed))
-    car = re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
+    car = _car_like(text)
     result = plan_coalition(signlang.load_text(car, "random.sign"))
     if not result.success:
         return
-    for agent, steps in result.steps.items():
+    _assert_every_move_starts_within_alpha(result)
+
+
+def _car_like(text: str) -> str:
+    """The world with every robot unable to turn in place."""
+    return re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
+
+
+def _assert_every_move_starts_within_alpha(result: object) -> None:
+    """Every move of an angle-limited robot starts within alpha of where its previous move ended."""
+    for agent, steps in result.steps.items():  # type: ignore[attr-defined]
         moves = [s for s in steps if s.kind == "move" and _sections(s.path)]
         for before, after in zip(moves, moves[1:]):
             limit = ALPHA.search(after.operator)
