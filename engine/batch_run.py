@@ -442,7 +442,12 @@ def start(job: Job) -> Child:
     started = time.perf_counter()
     deadline = time.monotonic() + job.limits.time
     parent = os.getpid()
+    # Ctrl-C held back across the fork: one arriving while the interpreter runs its at-fork
+    # handlers would be swallowed there ("Exception ignored in _releaseLock") and the sweep would
+    # go on; held, it is delivered right after, in ordinary code
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     pid = os.fork()
+    signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     if pid == 0:
         _child(job, read_fd, write_fd, parent)
     os.close(write_fd)
