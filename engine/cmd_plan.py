@@ -120,9 +120,7 @@ def run(args: argparse.Namespace) -> int:
     if world.workspace is None:
         print(f"{args.files[0]}: error: the world declares no workspace, nothing to plan in", file=sys.stderr)
         return EXIT_BAD_INPUT
-    # imported only now: a symbolic world (a PDDL task) needs neither, and they take a while
-    from rich.console import Console
-
+    # imported only now: a symbolic world (a PDDL task) does not need it, and it takes a while
     from engine.coalition import plan_coalition
 
     try:
@@ -133,10 +131,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
 
     # everything is computed before anything is written, so nothing is written half-way
-    if args.trace_json is not None:
-        buffer = io.StringIO()
-        result.trace.write_jsonl(buffer)
-        _write("--trace-json", args.trace_json, buffer.getvalue())
+    _write_trace(args, result.trace)
     if args.picture is not None:
         from engine.picture import save_plan_picture
 
@@ -169,6 +164,14 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _write_trace(args: argparse.Namespace, trace: Any) -> None:
+    """``--trace-json``: the trace as JSON lines, written whole (``-`` is standard output)."""
+    if args.trace_json is not None:
+        buffer = io.StringIO()
+        trace.write_jsonl(buffer)
+        _write("--trace-json", args.trace_json, buffer.getvalue())
+
+
 def _run_symbolic(args: argparse.Namespace, world: Any) -> int:
     """A world without workspace (a PDDL task): the one agent's PMA plans it, the plan is checked."""
     from engine.symbolic import plan_symbolic
@@ -178,10 +181,7 @@ def _run_symbolic(args: argparse.Namespace, world: Any) -> int:
     except ValueError as error:
         print(f"{', '.join(args.files)}: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if args.trace_json is not None:
-        buffer = io.StringIO()
-        result.trace.write_jsonl(buffer)
-        _write("--trace-json", args.trace_json, buffer.getvalue())
+    _write_trace(args, result.trace)
     if args.picture is not None:
         raise UsageError("--picture: a world without workspace has nothing to draw")
     if args.json:
