@@ -41,4 +41,26 @@ def cache_file(grammar: str) -> Path | None:
     return folder / f"signlang-{digest[:16]}.pickle"
 
 
-__all__ = ["cache_file"]
+def cached_lark(grammar: str, key: str, **options: object) -> lark.Lark:
+    """``Lark(grammar, **options)``, its analysis loaded from :func:`cache_file` (``key``) when it
+    is there, else made and stored for the next process.
+
+    The analysis (LALR tables, strict collision check) takes ~0.2 s; loading it ~0.01 s. A
+    damaged file makes lark rebuild (and rewrite) it. A new file is written under a private name,
+    then renamed: a concurrent reader never sees half a file.
+    """
+    target = cache_file(key)
+    if target is None:
+        return lark.Lark(grammar, **options)
+    if target.exists():
+        return lark.Lark(grammar, cache=str(target), **options)
+    partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
+    parser = lark.Lark(grammar, cache=str(partial), **options)
+    try:
+        os.replace(partial, target)
+    except OSError:
+        partial.unlink(missing_ok=True)
+    return parser
+
+
+__all__ = ["cache_file", "cached_lark"]

@@ -14,14 +14,12 @@ Examples
 
 from __future__ import annotations
 
-import os
 import re
 from functools import lru_cache
 from pathlib import Path
 from collections.abc import Iterator
 from typing import Any
 
-import lark
 from lark import Lark, Token, Transformer
 from lark.lexer import Lexer
 from lark.parse_tree_builder import ChildFilter, ExpandSingleChild
@@ -31,7 +29,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from signlang import ast
 from kb.gcpause import collector_paused
-from signlang.cache import cache_file
+from signlang.cache import cached_lark
 from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
@@ -463,21 +461,7 @@ def _parser() -> Lark:
         parser="lalr", lexer=SignLexer, transformer=ToAst(visit_tokens=False),
         maybe_placeholders=True, strict=True,
     )
-    target = cache_file(grammar)
-    if target is None:
-        return Lark(grammar, **options)
-    if target.exists():
-        # The analysis (LALR tables, strict collision check) takes ~0.2 s; loading it ~0.01 s.
-        # A damaged file makes lark rebuild (and rewrite) it.
-        return Lark(grammar, cache=str(target), **options)
-    # Written under a private name, then renamed: a concurrent reader never sees half a file.
-    partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
-    parser = Lark(grammar, cache=str(partial), **options)
-    try:
-        os.replace(partial, target)
-    except OSError:
-        partial.unlink(missing_ok=True)
-    return parser
+    return cached_lark(grammar, grammar, **options)
 
 
 @lru_cache(maxsize=1)

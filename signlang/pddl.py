@@ -46,7 +46,7 @@ from lark import Lark, Token
 
 import kb
 from signlang.diagnostics import Diagnostic, SignError
-from signlang.cache import cache_file
+from signlang.cache import cached_lark
 
 GRAMMAR_PATH = Path(__file__).with_name("pddl.lark")
 SUPPORTED_REQUIREMENTS = frozenset({":strips", ":typing", ":negative-preconditions", ":equality"})
@@ -121,21 +121,10 @@ def _item(child: Token | _List) -> _Sym | _List:
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
     # Built once per process; the analysed grammar is cached as the .sign one is (see
-    # signlang.cache.cache_file): loading it is much quicker than analysing it again.
+    # signlang.cache.cached_lark): loading it is much quicker than analysing it again.
     grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
     options: dict[str, object] = dict(parser="lalr", lexer="basic", transformer=_Build())
-    target = cache_file("pddl\0" + grammar)
-    if target is None:
-        return Lark(grammar, **options)
-    if target.exists():
-        return Lark(grammar, cache=str(target), **options)
-    partial = target.with_name(f"{target.name}.{os.getpid()}.tmp")
-    parser = Lark(grammar, cache=str(partial), **options)
-    try:
-        os.replace(partial, target)
-    except OSError:
-        partial.unlink(missing_ok=True)
-    return parser
+    return cached_lark(grammar, "pddl\0" + grammar, **options)
 
 
 class _Reader:
