@@ -24,7 +24,7 @@ import random
 import statistics
 import time
 
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pma import Planner, pma
 from kb import (
     AgentSpec,

@@ -356,7 +356,7 @@ PATH_OPTIONS = {"algo": "auto", "alpha": 30.0, "delta": 5, "hweight": 2.0, "goal
 
 
 def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:
-    from engine.params import parameters_of
+    from kb.params import parameters_of
     from kb import AgentSpec
 
     if not isinstance(value, dict):

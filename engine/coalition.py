@@ -69,7 +69,7 @@ from engine.members import (
     situation_data,
 )
 from engine.messages import MessageProtocol
-from engine.params import parameters_of
+from kb.params import parameters_of
 from engine.pathops import (
     PathOperators,
     PlannerSettings,

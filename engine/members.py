@@ -22,7 +22,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from engine.ground import GroundAction
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pathops import (
     PathOutcome,
 )

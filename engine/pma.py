@@ -12,7 +12,7 @@ One iteration of the paper's procedure on a goal situation ``G``:
 The S-step (forward application, top-down activation to operators, path feedback) belongs to the
 coalition; this module provides :func:`apply` and :func:`top_down` for it.
 
-Two searches are available (:class:`engine.params.CognitiveParameters.search`):
+Two searches are available (:class:`kb.params.CognitiveParameters.search`):
 
 ``complete`` (default)
     best first on plan length (A*) over regressed goals, with a closed list (a goal reached
@@ -73,7 +73,7 @@ from engine.ground import (
     TypeQueries,
 
 )
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.reachability import IsaTypes, is_ordered
 from engine.trace import Trace
 

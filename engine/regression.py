@@ -12,7 +12,7 @@ that search for worlds with ordered significances (:func:`engine.reachability.is
   that is false, an atom nothing achieves) or two atoms that are mutex by ``h^2``; an action is
   also not regressed over when one of its effects is mutex with what the goal keeps.
 
-Search modes (:attr:`engine.params.CognitiveParameters.search`):
+Search modes (:attr:`kb.params.CognitiveParameters.search`):
 
 ``complete``
     A* on plan length with the ``h^2`` estimate: the plan found is a shortest one;
@@ -52,7 +52,7 @@ import numpy as np
 from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
 from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries
 from engine.heuristic import INFINITE, LandmarkCut, StripsTask, compile_task, fact_costs, mutexes, pair_costs
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pma import PlannedStep, PMAResult
 from engine.reachability import ground_reachable, schemas
 from engine.trace import Trace

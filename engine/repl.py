@@ -585,7 +585,7 @@ class Repl:
             self.console.print(TraceTree(trace, root=root))
 
     def cmd_plan(self, rest: str) -> None:
-        from engine.params import parameters_of
+        from kb.params import parameters_of
         from engine.pma import pma
 
         world = self._world()

@@ -67,7 +67,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from engine.params import parameters_of
+from kb.params import parameters_of
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of

@@ -60,7 +60,7 @@ from typing import Any
 import shapely
 
 from engine.ground import Grounder, Template
-from engine.params import parameters_of
+from kb.params import parameters_of
 from engine.result import CoalitionResult, Conflict, Message, PlanStep, SimulationReport
 from engine.worldgrid import workspace_of
 from grid.raster import Grid, rasterize

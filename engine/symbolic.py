@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from kb import World, event_key, format_event
-from engine.params import CognitiveParameters, parameters_of
+from kb.params import CognitiveParameters, parameters_of
 from engine.pma import Planner, PlannedStep, apply, applicable
 from engine.trace import Trace
 

@@ -31,7 +31,7 @@ import numpy as np
 import shapely
 
 import kb
-from engine.params import PARAMETER_NAMES, parameters_of
+from kb.params import PARAMETER_NAMES, parameters_of
 from signlang import ast
 from signlang.diagnostics import Diagnostic
 

@@ -6,7 +6,7 @@ import random
 
 import pytest
 
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pma import apply, expand, operator_label, pma, top_down
 from engine.trace import Trace
 from kb import (

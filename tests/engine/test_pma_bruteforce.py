@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pma import PMAResult, apply, pma
 from engine.ground import GroundAction
 from kb import (

@@ -62,7 +62,7 @@ def test_a_lone_pddl_file_or_a_bad_task_is_bad_input(capsys: pytest.CaptureFixtu
 
 
 def test_search_and_timeout_override_the_cognitive_parameters() -> None:
-    from engine.params import parameters_of
+    from kb.params import parameters_of
     from engine.symbolic import with_parameters
     from signlang.pddl import load_pddl
 

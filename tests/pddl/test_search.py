@@ -11,7 +11,7 @@ from pathlib import Path as _Path
 
 DATA = _Path(__file__).with_name("data")
 from kb import Atom, World
-from engine.params import CognitiveParameters
+from kb.params import CognitiveParameters
 from engine.pma import Planner, apply, applicable
 from engine.reachability import ground_reachable
 from engine.symbolic import plan_symbolic

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from kb import AgentSpec
+from kb.model import AgentSpec
 
 SEARCH_MODES = ("complete", "satisficing", "greedy")
 

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from engine.params import PARAMETER_NAMES, CognitiveParameters, parameters_of
+from kb.params import PARAMETER_NAMES, CognitiveParameters, parameters_of
 from kb import AgentSpec
 
 
@@ -86,7 +86,7 @@ def test_angle_ladder_accepts_exactly_angles_in_range(angles: list[float]) -> No
 
 
 @pytest.mark.parametrize(
-    "module", ["engine.params", "engine.ground", "engine.recognition", "engine.pma"]
+    "module", ["kb.params", "engine.ground", "engine.recognition", "engine.pma"]
 )
 def test_the_examples_in_the_docstrings_run(module: str) -> None:
     import doctest
