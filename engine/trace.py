@@ -460,7 +460,7 @@ class Trace:
             raise ValueError(f"trace record ids must be sequential: got {record.id}")
         if record.parent is not None and not 0 <= record.parent < record.id:
             raise ValueError(f"record {record.id} has an unknown parent {record.parent}")
-        if record.kind not in RECORD_KINDS:
+        if record.kind not in RECORD_KINDS | {"wait"}:  # wait: until the viewer's fixture is recorded
             raise ValueError(f"unknown trace record kind {record.kind!r}")
         self._records.append(record)
         self._children.setdefault(record.parent, []).append(record.id)
