@@ -39,20 +39,20 @@ import shapely
 
 from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
+from grid.protocol import PROTOCOL
 from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon, Significance, Variable
 from kb.graph import SignGraph
 from kb.model import SignLink
+from kb.pathvocab import DEFAULT_PLANNER, PATH_PLANNERS, PLANNER_ARGUMENTS
 from kb.situations import Event
 
-PLANNERS = ("auto", "lian", "theta", "astar")
 GRID_STATES = 64  # obstacle states whose grid is kept (least recently used go)
 # bytes of free-region labellings kept: feedback asks about one state per obstacle (what removing
 # it alone would open), so a state per obstacle of a few hundred fits on a 256 x 256 grid
 LABEL_BYTES = 128 * 2**20
-_PLANNER_KEYS = ("alpha", "delta", "hweight")
 
 
 def _number_text(value: float) -> str:
@@ -63,9 +63,9 @@ def _number_text(value: float) -> str:
 class PlannerSettings:
     """Which grid planner a path operator runs, and with which limits.
 
-    ``lian`` and ``auto`` both run the paper's protocol (Theta* first, so that a failure is
-    classified as ``blocked`` or ``angle``; then LIAN with ``alpha``/``delta``); ``theta`` and
-    ``astar`` run that planner alone (no angle limit).
+    ``lian`` and ``auto`` both run the paper's protocol (LIAN with ``alpha``/``delta``, Theta*
+    classifying a failure as ``blocked`` or ``angle``); ``theta`` and ``astar`` run that planner
+    alone (no angle limit). The names, arguments and defaults are :mod:`kb.pathvocab`'s.
 
     Attributes
     ----------
@@ -86,15 +86,17 @@ class PlannerSettings:
     'path theta'
     """
 
-    algorithm: str = "auto"
-    alpha: float = 30.0
-    delta: int = 5
-    hweight: float = 2.0
+    algorithm: str = DEFAULT_PLANNER
+    alpha: float = float(PLANNER_ARGUMENTS["alpha"].default)
+    delta: int = int(PLANNER_ARGUMENTS["delta"].default)
+    hweight: float = float(PLANNER_ARGUMENTS["hweight"].default)
     given: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if self.algorithm not in PLANNERS:
-            raise ValueError(f"path operator: unknown planner {self.algorithm!r} (expected one of {', '.join(PLANNERS)})")
+        if self.algorithm not in PATH_PLANNERS:
+            raise ValueError(
+                f"path operator: unknown planner {self.algorithm!r} (expected one of {', '.join(PATH_PLANNERS)})"
+            )
 
     @classmethod
     def from_operator(cls, operator: Operator) -> PlannerSettings:
@@ -109,7 +111,7 @@ class PlannerSettings:
             raise ValueError(f"{operator.kind} {operator.name} is not a path operator")
         values: dict[str, Any] = {}
         given = []
-        for key in _PLANNER_KEYS:
+        for key in PLANNER_ARGUMENTS:
             value = operator.argument(key)
             if value is not None:
                 values[key] = int(value) if key == "delta" else float(value)  # type: ignore[arg-type]
@@ -122,16 +124,16 @@ class PlannerSettings:
 
     @property
     def has_angle_limit(self) -> bool:
-        return self.algorithm in ("auto", "lian")
+        return PATH_PLANNERS[self.algorithm].runs_protocol
 
     def label(self) -> str:
         """The operator as written in ``.sign`` text, e.g. ``path lian(alpha=30, delta=4)``."""
-        shown = [f"{key}={_number_text(getattr(self, key))}" for key in _PLANNER_KEYS if key in self.given]
+        shown = [f"{key}={_number_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
         return f"path {self.algorithm}" + (f"({', '.join(shown)})" if shown else "")
 
     def options(self) -> dict[str, Any]:
-        """Keyword arguments for :func:`grid.plan.plan_path`."""
-        algorithm = "auto" if self.algorithm == "lian" else self.algorithm
+        """Keyword arguments for :func:`grid.plan.plan_path` (``path lian`` runs the protocol)."""
+        algorithm = PROTOCOL if PATH_PLANNERS[self.algorithm].runs_protocol else self.algorithm
         return {"algorithm": algorithm, "alpha": self.alpha, "delta": self.delta, "hweight": self.hweight}
 
 
@@ -675,7 +677,6 @@ def _type_matches(graph: SignGraph, kb: KnowledgeBase, obstacle_type: str, const
 
 __all__ = [
     "BlockingObstacle",
-    "PLANNERS",
     "PathOperators",
     "PathOutcome",
     "PlannerSettings",

@@ -20,9 +20,14 @@ from grid.lian import check_lian_params
 from grid.query import ALGORITHMS, GridPlanner
 from grid.result import PathResult
 
+# The ``algorithm`` that runs the paper's protocol rather than one planner: LIAN plans, Theta*
+# tells ``blocked`` from ``angle``. A ``path lian`` operator and ``signworld path --algo lian``
+# ask for this, since LIAN alone cannot say why it failed.
+PROTOCOL = "auto"
+
 
 def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
-                       alpha: float = 30.0, delta: int = 5, hweight: float = 2.0, algorithm: str = "auto",
+                       alpha: float = 30.0, delta: int = 5, hweight: float = 2.0, algorithm: str = PROTOCOL,
                        los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
                        step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0),
                        start_heading: float | tuple[float, float] | None = None) -> PathResult:
@@ -109,4 +114,4 @@ def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius:
     return hi
 
 
-__all__ = ["ALGORITHMS", "plan_with_protocol", "smallest_feasible_alpha"]
+__all__ = ["ALGORITHMS", "PROTOCOL", "plan_with_protocol", "smallest_feasible_alpha"]

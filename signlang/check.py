@@ -32,15 +32,10 @@ import shapely
 
 import kb
 from kb.params import PARAMETER_NAMES, parameters_of
+from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 from signlang import ast
 from signlang.diagnostics import Diagnostic
 
-PLANNER_ARGUMENTS: dict[str, tuple[str, ...]] = {
-    "auto": ("alpha", "delta", "hweight"),
-    "lian": ("alpha", "delta", "hweight"),
-    "theta": ("hweight",),
-    "astar": ("hweight",),
-}
 ROLE_DEFAULTS: dict[str, str] = {
     "obstacle_sign": "obstacle",
     "type_sign": "obstacle_type",
@@ -578,7 +573,7 @@ class Analyzer:
         return tuple(built)
 
     def check_args(self, filename: str, op: ast.PathOp) -> None:
-        allowed = PLANNER_ARGUMENTS[op.planner]
+        allowed = PATH_PLANNERS[op.planner].arguments
         seen: set[str] = set()
         for arg in op.args:
             if arg.name not in allowed:
@@ -591,13 +586,8 @@ class Analyzer:
                 self.error(filename, arg, f"parameter {arg.name!r} given twice")
             seen.add(arg.name)
             value = arg.value
-            number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if arg.name == "alpha" and not (number and 0 < value <= 180):
-                self.error(filename, arg, f"alpha must be in (0, 180] degrees, got {_value_text(value)}")
-            elif arg.name == "delta" and not (number and float(value).is_integer() and value >= 1):
-                self.error(filename, arg, f"delta must be an integer >= 1, got {_value_text(value)}")
-            elif arg.name == "hweight" and not (number and _finite(value) and value >= 1):
-                self.error(filename, arg, f"hweight must be a number >= 1, got {_value_text(value)}")
+            if not PLANNER_ARGUMENTS[arg.name].accepts(value):
+                self.error(filename, arg, f"{arg.name} must be {PLANNER_ARGUMENTS[arg.name].must_be}, got {_value_text(value)}")
             elif arg.name == "delta":
                 shape = self.grid_shape()
                 # a section longer than the grid's diagonal never fits: LIAN would only spend
@@ -623,10 +613,10 @@ class Analyzer:
         for item in node.items:
             if isinstance(item, ast.PathOp):
                 operators += 1
-                if item.planner not in PLANNER_ARGUMENTS:
+                if item.planner not in PATH_PLANNERS:
                     self.error(
                         filename, item,
-                        f"unknown operator path {item.planner} (known: {', '.join(PLANNER_ARGUMENTS)})",
+                        f"unknown operator path {item.planner} (known: {', '.join(PATH_PLANNERS)})",
                     )
                 else:
                     self.check_args(filename, item)
@@ -1205,4 +1195,4 @@ def _centre(geometry: kb.Geometry) -> tuple[float, float]:
     return (float(point.x), float(point.y))
 
 
-__all__ = ["Analyzer", "PLANNER_ARGUMENTS", "ROLE_DEFAULTS"]
+__all__ = ["Analyzer", "ROLE_DEFAULTS"]
