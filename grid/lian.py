@@ -77,7 +77,8 @@ def delta_levels(delta: int, variable: bool) -> list[int]:
 @njit(cache=True)
 def _grow(a: np.ndarray) -> np.ndarray:
     b = np.empty(2 * a.shape[0], a.dtype)
-    b[: a.shape[0]] = a
+    for k in range(a.shape[0]):  # a loop: see grid.search.heap_push
+        b[k] = a[k]
     return b
 
 
@@ -211,7 +212,8 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                     if b == 0:
                         if (blocks + 1) * ndir > pool.shape[0]:
                             bigger = np.empty(max(2 * pool.shape[0], 256 * ndir), np.int32)
-                            bigger[: blocks * ndir] = pool[: blocks * ndir]
+                            for q in range(blocks * ndir):
+                                bigger[q] = pool[q]
                             pool = bigger
                         for q in range(blocks * ndir, (blocks + 1) * ndir):
                             pool[q] = 0

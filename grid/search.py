@@ -61,9 +61,12 @@ def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, 
         nf = np.empty(2 * n, np.float64)
         ng = np.empty(2 * n, np.float64)
         nv = np.empty(2 * n, np.int64)
-        nf[:n] = hf
-        ng[:n] = hg
-        nv[:n] = hv
+        # element loops, not slice assignments: numba compiles a slice assignment's shape-mismatch
+        # error message (string formatting), about a second of the first compilation each
+        for k in range(n):
+            nf[k] = hf[k]
+            ng[k] = hg[k]
+            nv[k] = hv[k]
         hf, hg, hv = nf, ng, nv
     i = n
     while i > 0:
