@@ -118,7 +118,7 @@ def _coalition_row(job: Job, row: dict[str, Any]) -> None:
 
 def _pddl_row(job: Job, row: dict[str, Any]) -> None:
     """Through ``signworld plan DOMAIN PROBLEM --json`` itself: PDDL has one entry point."""
-    from engine.cli import main
+    from engine.cli.main import main
 
     domain, problem = job.task.files
     argv = ["plan", domain, problem, "--json"]
@@ -186,8 +186,8 @@ def _validate_pddl(domain: str, problem: str, plan: list[str]) -> str:
 
 def _path_row(job: Job, row: dict[str, Any]) -> None:
     """What ``signworld path MAP --start --goal --json`` computes, then the exact path check."""
-    from engine.cli import UsageError
-    from engine.cmd_path import _check_point, _output
+    from engine.cli.main import UsageError
+    from engine.cli.path import _check_point, _output
     from grid.mapio import MapFormatError, read_map_grid
     from grid.plan import plan_path
     from grid.validate import validate_path
@@ -271,7 +271,7 @@ def _warm_plans(algorithms: Iterable[str]) -> None:
 def _warm_paths(algorithms: Iterable[str]) -> None:
     import numpy as np
 
-    import engine.cmd_path  # noqa: F401  (imported by every path row)
+    import engine.cli.path  # noqa: F401  (imported by every path row)
     from grid.mapio import grid_from_blocked
     from grid.plan import plan_path
     from grid.validate import validate_path
@@ -286,7 +286,7 @@ def _warm_paths(algorithms: Iterable[str]) -> None:
 
 
 def _warm_pddl(algorithms: Iterable[str]) -> None:
-    import engine.cmd_plan  # noqa: F401
+    import engine.cli.plan  # noqa: F401
     from signlang.pddl import read_domain
 
     # builds the PDDL parser once, here, rather than in every run

@@ -371,8 +371,8 @@ def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...
 
 
 def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:
-    from engine.cli import UsageError
-    from engine.cmd_path import ALGORITHMS, _check_numbers
+    from engine.cli.main import UsageError
+    from engine.cli.path import ALGORITHMS, _check_numbers
 
     table = reader.table(value, key, tuple(PATH_OPTIONS))
     options = {**PATH_OPTIONS, **table}
@@ -382,7 +382,7 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
         options[name] = reader.number(options[name], f"{key}.{name}", positive=False)
     options["delta"] = reader.integer(options["delta"], f"{key}.delta")
     # the rules of `signworld path`'s options, on its own defaults for every option not set here
-    from engine.cli import build_parser
+    from engine.cli.main import build_parser
 
     namespace = build_parser().parse_args(["path", "batch.map", "--start", "0,0", "--goal", "0,0"])
     try:

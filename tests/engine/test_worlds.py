@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 import signlang
-from engine.cli import main
+from engine.cli.main import main
 from engine.coalition import plan_coalition
 from engine.result import CoalitionResult
 from expectations import Expectation, read_expectation

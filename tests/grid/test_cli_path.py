@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import engine.cli as cli
+import engine.cli.main as cli
 from grid.mapio import write_map
 
 # the shared benchmark maps lie beside the project (../shared/bench), as the benches find them
@@ -20,7 +20,7 @@ BENCH = Path(__file__).resolve().parents[3] / "shared" / "bench"
 @pytest.fixture(autouse=True)
 def only_path_command(monkeypatch: pytest.MonkeyPatch) -> None:
     # the dispatcher imports every sub-command; this file tests `path` alone
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("engine.cmd_path",))
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("engine.cli.path",))
 
 
 @pytest.fixture()
@@ -152,7 +152,7 @@ def test_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_picture(walled_map: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    pytest.importorskip("engine.picture")
+    pytest.importorskip("engine.ui.picture")
     out_file = tmp_path / "query.png"
     code, _, _ = run(["path", str(walled_map), "--start", "1,3", "--goal", "3,6", "--picture", str(out_file)], capsys)
     assert code == 0 and out_file.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -160,7 +160,7 @@ def test_picture(walled_map: Path, tmp_path: Path, capsys: pytest.CaptureFixture
 
 def test_subprocess_on_the_benchmark_map() -> None:
     program = (
-        "import sys, engine.cli as c; c.COMMAND_MODULES = ('engine.cmd_path',); sys.exit(c.main(sys.argv[1:]))"
+        "import sys, engine.cli.main as c; c.COMMAND_MODULES = ('engine.cli.path',); sys.exit(c.main(sys.argv[1:]))"
     )
     argv = [sys.executable, "-c", program, "path", str(BENCH / "random512_blocks25.map"),
             "--start", "42,123", "--goal", "378,119", "--algo", "theta", "--json"]

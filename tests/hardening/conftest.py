@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-import engine.cli as cli
+import engine.cli.main as cli
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

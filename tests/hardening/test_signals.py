@@ -127,21 +127,21 @@ def _interrupt_in_a_kernel() -> SystemError:
 )
 def test_one_line_and_the_documented_code(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
                                           error: BaseException, code: int, message: str) -> None:
-    import engine.cmd_check
-    from engine.cli import main
+    import engine.cli.check
+    from engine.cli.main import main
 
-    monkeypatch.setattr(engine.cmd_check, "run", _failing(error))
+    monkeypatch.setattr(engine.cli.check, "run", _failing(error))
     assert main(["check", "w.sign"]) == code
     captured = capsys.readouterr()
     assert (captured.out, captured.err) == ("", message)
 
 
 def test_other_system_errors_are_not_taken_for_interrupts(monkeypatch: pytest.MonkeyPatch) -> None:
-    import engine.cmd_check
-    from engine.cli import is_interrupt, main
+    import engine.cli.check
+    from engine.cli.main import is_interrupt, main
 
     assert not is_interrupt(SystemError("something else"))
-    monkeypatch.setattr(engine.cmd_check, "run", _failing(SystemError("something else")))
+    monkeypatch.setattr(engine.cli.check, "run", _failing(SystemError("something else")))
     with pytest.raises(SystemError):
         main(["check", "w.sign"])
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from engine.cli import main
+from engine.cli.main import main
 
 DATA = Path(__file__).with_name("data")
 DOMAIN = str(DATA / "blocks_domain.pddl")

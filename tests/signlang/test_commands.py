@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-import engine.cmd_check as cmd_check
-import engine.cmd_fmt as cmd_fmt
-from engine.cli import ArgumentParser
+import engine.cli.check as cmd_check
+import engine.cli.fmt as cmd_fmt
+from engine.cli.main import ArgumentParser
 
 ROOT = Path(__file__).resolve().parents[2]
 RELOCATION = ROOT / "examples" / "relocation.sign"
@@ -128,7 +128,7 @@ def test_fmt_reads_standard_input(monkeypatch: pytest.MonkeyPatch, capsys: pytes
 
 
 def test_fmt_write_refuses_standard_input() -> None:
-    from engine.cli import UsageError
+    from engine.cli.main import UsageError
 
     with pytest.raises(UsageError, match="--write: standard input"):
         run("fmt", "--write", "-")

@@ -9,7 +9,7 @@ import pytest
 
 MODULES = [
     "signlang", "signlang.ast", "signlang.check", "signlang.diagnostics", "signlang.fmt",
-    "signlang.loader", "signlang.parser", "engine.cmd_check", "engine.cmd_fmt",
+    "signlang.loader", "signlang.parser", "engine.cli.check", "engine.cli.fmt",
 ]
 
 

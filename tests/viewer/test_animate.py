@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from engine.animate import (
+from engine.ui.animate import (
     HOLD_FRAMES,
     MAX_FRAMES,
     MIN_FRAMES,
@@ -19,7 +19,7 @@ from engine.animate import (
     save_plan_animation,
     track_of,
 )
-from engine.picture import _figure
+from engine.ui.picture import _figure
 from engine.result import PlanStep
 
 
@@ -69,12 +69,12 @@ def test_obstacles_vanish_when_destroyed_and_messages_flash(result) -> None:
 
 @pytest.mark.parametrize("suffix", [".gif", ".html"])
 def test_same_plan_same_bytes(result, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, suffix: str) -> None:
-    import engine.animate
+    import engine.ui.animate
 
     # fewer frames: the property does not depend on their number, the test's time does
-    monkeypatch.setattr(engine.animate, "MIN_FRAMES", 6)
-    monkeypatch.setattr(engine.animate, "MAX_FRAMES", 12)
-    monkeypatch.setattr(engine.animate, "HOLD_FRAMES", 2)
+    monkeypatch.setattr(engine.ui.animate, "MIN_FRAMES", 6)
+    monkeypatch.setattr(engine.ui.animate, "MAX_FRAMES", 12)
+    monkeypatch.setattr(engine.ui.animate, "HOLD_FRAMES", 2)
     first, second = tmp_path / f"a{suffix}", tmp_path / f"b{suffix}"
     save_plan_animation(result, first, dpi=40)
     save_plan_animation(result, second, dpi=40)
@@ -86,7 +86,7 @@ def test_same_plan_same_bytes(result, tmp_path: Path, monkeypatch: pytest.Monkey
             assert image.n_frames >= 6  # Pillow merges identical consecutive frames (the hold)
     else:
         text = first.read_text()
-        assert text.count("data:image/png;base64,") == len(engine.animate.frame_times(result.makespan)) == 14
+        assert text.count("data:image/png;base64,") == len(engine.ui.animate.frame_times(result.makespan)) == 14
 
 
 def test_mp4_without_ffmpeg_is_a_clear_error(result, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

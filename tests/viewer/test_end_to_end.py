@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from engine.explain import explain_step, valid_ids
-from engine.picture import save_plan_picture
-from engine.viewer import PlanReport, TraceTree, render_text
+from engine.ui.explain import explain_step, valid_ids
+from engine.ui.picture import save_plan_picture
+from engine.ui.viewer import PlanReport, TraceTree, render_text
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "relocation.sign"

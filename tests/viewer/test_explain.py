@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from engine.explain import UnknownStep, describe_action, explain_step, valid_ids
+from engine.ui.explain import UnknownStep, describe_action, explain_step, valid_ids
 
 
 def test_requested_step_names_the_asker_the_obstacle_and_its_cells(result) -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from engine.picture import goal_places, picture_size, save_path_picture, save_plan_picture
+from engine.ui.picture import goal_places, picture_size, save_path_picture, save_plan_picture
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -159,7 +159,7 @@ def test_picture_files_get_the_umask_mode(result, tmp_path: Path) -> None:
 def test_labels_never_cover_a_path(result) -> None:
     import numpy as np
 
-    from engine.picture import _figure, _segments_hit, draw_plan
+    from engine.ui.picture import _figure, _segments_hit, draw_plan
 
     with _figure(result.world.workspace.bounds) as (figure, axes):
         draw_plan(figure, axes, result)
@@ -181,7 +181,7 @@ def test_segment_box_test() -> None:
     import numpy as np
     from matplotlib.transforms import Bbox
 
-    from engine.picture import _segments_hit
+    from engine.ui.picture import _segments_hit
 
     box = Bbox.from_extents(0, 0, 10, 10)
     assert _segments_hit(np.array([[-5.0, 5, 15, 5]]), box)  # crosses
@@ -195,7 +195,7 @@ def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> No
     import numpy as np
     from matplotlib.image import imread
 
-    import engine.cli as cli
+    import engine.cli.main as cli
     from grid.mapio import write_map
 
     blocked = np.zeros((40, 60), dtype=bool)
@@ -218,7 +218,7 @@ def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> No
 def test_title_says_what_happened(result) -> None:
     from dataclasses import replace
 
-    from engine.picture import plan_title
+    from engine.ui.picture import plan_title
 
     head, figures = plan_title(result)
     assert head == "plan found for 2 agents"

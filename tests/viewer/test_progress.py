@@ -6,7 +6,7 @@ import io
 
 from rich.console import Console
 
-from engine.progress import track
+from engine.ui.progress import track
 
 
 def test_disabled_track_yields_every_item_and_draws_nothing(capsys) -> None:

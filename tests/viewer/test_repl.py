@@ -11,13 +11,13 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from engine.repl import CommandError, Repl, history_path, parse_features
+from engine.ui.repl import CommandError, Repl, history_path, parse_features
 from kb.model import Literal, Point, Polygon, SignLink
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "relocation.sign"
 needs_engine = pytest.mark.skipif(
-    not EXAMPLE.exists() or not all((ROOT / "engine" / f).exists() for f in ("coalition.py", "cmd_plan.py")),
+    not EXAMPLE.exists() or not all((ROOT / "engine" / f).exists() for f in ("coalition.py", "cli/plan.py")),
     reason="end-to-end: needs the example world, the coalition and every CLI command",
 )
 
@@ -212,7 +212,7 @@ def completions(shell: Shell, text: str) -> list[str]:
     from prompt_toolkit.completion import CompleteEvent
     from prompt_toolkit.document import Document
 
-    from engine.repl import _Completer
+    from engine.ui.repl import _Completer
 
     found = _Completer(shell.repl).get_completions(Document(text), CompleteEvent(completion_requested=True))
     return [c.text for c in found]

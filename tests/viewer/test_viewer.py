@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from engine.trace import Trace
-from engine.viewer import (
+from engine.ui.viewer import (
     PlanReport,
     SignView,
     TraceTree,
@@ -218,7 +218,7 @@ def test_a_kind_that_starts_the_summary_is_not_repeated() -> None:
 
 
 def test_one_more_candidate_is_singular() -> None:
-    from engine.viewer import _plural
+    from engine.ui.viewer import _plural
 
     assert _plural(1, "more candidate") == "1 more candidate"
     assert _plural(2, "more candidate") == "2 more candidates"
@@ -227,7 +227,7 @@ def test_one_more_candidate_is_singular() -> None:
 def test_piped_reports_are_not_wrapped_at_80_columns() -> None:
     import io
 
-    from engine.viewer import PIPE_WIDTH, report_console
+    from engine.ui.viewer import PIPE_WIDTH, report_console
 
     assert report_console(file=io.StringIO()).width == PIPE_WIDTH
     assert report_console(120, file=io.StringIO()).width == 120

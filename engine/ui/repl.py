@@ -45,9 +45,9 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-from engine.cli import is_interrupt
+from engine.cli.main import is_interrupt
 from engine.trace import Trace
-from engine.viewer import (
+from engine.ui.viewer import (
     PlanReport,
     SignView,
     TraceTree,
@@ -447,7 +447,7 @@ class Repl:
         self.paths = tuple(paths)
         self.result = None
         self.trace = None
-        from engine.cmd_check import summary
+        from engine.cli.check import summary
 
         # the counts and words of `signworld check`, then who is in the world
         self.console.print(
@@ -644,7 +644,7 @@ class Repl:
         self.console.print(TraceTree(self.trace, root=root, depth=depth, agent=agent))
 
     def cmd_explain(self, rest: str) -> None:
-        from engine.explain import UnknownStep, explain_step
+        from engine.ui.explain import UnknownStep, explain_step
 
         if self.result is None:
             raise CommandError("no plan yet: run first")
@@ -690,7 +690,7 @@ class Repl:
             self.console.print(f"  path: {shown}{more}", markup=False)
 
     def cmd_picture(self, rest: str) -> None:
-        from engine.picture import save_plan_picture
+        from engine.ui.picture import save_plan_picture
 
         if self.result is None:
             raise CommandError("no plan yet: run first")
@@ -725,7 +725,7 @@ class _Completer(Completer):
         if kind == "step":
             if repl.result is None:
                 return []
-            from engine.explain import valid_ids
+            from engine.ui.explain import valid_ids
 
             return valid_ids(repl.result)
         return []

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
 
 PICTURE_SUFFIXES = (".png", ".svg")
 
@@ -24,7 +24,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli import build_parser
+    >>> from engine.cli.main import build_parser
     >>> build_parser().parse_args(["plan", "w.sign", "--json"]).json
     True
     """
@@ -133,14 +133,14 @@ def run(args: argparse.Namespace) -> int:
     # everything is computed before anything is written, so nothing is written half-way
     _write_trace(args, result.trace)
     if args.picture is not None:
-        from engine.picture import save_plan_picture
+        from engine.ui.picture import save_plan_picture
 
         try:
             save_plan_picture(result, args.picture, dpi=args.dpi)
         except (OSError, ValueError) as error:
             raise UsageError(f"--picture: cannot draw {args.picture}: {error}") from None
     if args.animate is not None:
-        from engine.animate import save_plan_animation
+        from engine.ui.animate import save_plan_animation
 
         try:
             save_plan_animation(result, args.animate, dpi=args.dpi)
@@ -150,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
     else:
-        from engine.viewer import PlanReport, TraceTree, report_console
+        from engine.ui.viewer import PlanReport, TraceTree, report_console
 
         console = report_console(args.width)
         if args.trace:
@@ -190,7 +190,7 @@ def _run_symbolic(args: argparse.Namespace, world: Any) -> int:
         if args.trace:
             from rich.console import Console
 
-            from engine.viewer import TraceTree
+            from engine.ui.viewer import TraceTree
 
             Console(highlight=False).print(TraceTree(result.trace, depth=args.trace_depth,
                                                      agent=args.agent))

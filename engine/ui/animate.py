@@ -1,6 +1,6 @@
 """An animated replay of the common plan on its timeline: ``plan --animate OUT.gif|OUT.mp4|OUT.html``.
 
-The workspace is drawn as in :mod:`engine.picture`; then, frame by frame along the common
+The workspace is drawn as in :mod:`engine.ui.picture`; then, frame by frame along the common
 timeline, each robot moves along its path at the times the plan gives its points (so at its own
 speed, waiting where it waits), leaving a trail; an obstacle vanishes when the skill that
 destroys it ends; a message flashes as an arrow from the sender to the receiver while it is
@@ -37,7 +37,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
 from matplotlib.patches import Polygon as PolygonPatch
 
-from engine.picture import (
+from engine.ui.picture import (
     AGENT_COLOURS,
     DPI,
     GOAL_COLOUR,

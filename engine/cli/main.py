@@ -1,6 +1,6 @@
 """The ``signworld`` command line: one entry point, one module per sub-command.
 
-Each sub-command lives in ``engine/cmd_<name>.py`` and exposes ``register(subparsers)``, which adds
+Each sub-command lives in ``engine/cli/<name>.py`` and exposes ``register(subparsers)``, which adds
 its parser and sets ``func`` (``args -> exit code``). Exit codes: 0 ok, 1 the input is wrong
 (bad arguments, invalid ``.sign`` file, out of memory), 2 no plan exists, 130 interrupted (Ctrl-C,
 one line on stderr), 141 the reader of the output went away (``| head``; no message).
@@ -19,15 +19,15 @@ from collections.abc import Sequence
 from typing import Any, NoReturn
 
 COMMAND_MODULES: tuple[str, ...] = (
-    "engine.cmd_check",
-    "engine.cmd_fmt",
-    "engine.cmd_path",
-    "engine.cmd_plan",
-    "engine.cmd_explain",
-    "engine.cmd_generate",
-    "engine.cmd_repl",
-    "engine.cmd_convert",
-    "engine.cmd_batch",
+    "engine.cli.check",
+    "engine.cli.fmt",
+    "engine.cli.path",
+    "engine.cli.plan",
+    "engine.cli.explain",
+    "engine.cli.generate",
+    "engine.cli.repl",
+    "engine.cli.convert",
+    "engine.cli.batch",
 )
 
 EXIT_OK = 0

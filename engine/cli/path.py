@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
 
 if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
     from grid.plan import WorldPath
@@ -30,7 +30,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli import build_parser
+    >>> from engine.cli.main import build_parser
     >>> build_parser().parse_args(["path", "m.map", "--start", "0,0", "--goal", "3,4"]).algo
     'auto'
     """
@@ -249,7 +249,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--goal: {world_path.result.message}")
     data = _output(world_path, is_map)
     if args.picture is not None:
-        from engine.picture import save_path_picture
+        from engine.ui.picture import save_path_picture
 
         try:
             save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius,

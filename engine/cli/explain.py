@@ -6,12 +6,12 @@ import argparse
 import json
 import sys
 
-from engine.cli import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
+from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
 
 
 def _run(args: argparse.Namespace) -> int:
     from engine.coalition import plan_coalition
-    from engine.explain import UnknownStep, explain_step
+    from engine.ui.explain import UnknownStep, explain_step
     from signlang.loader import load
     from signlang.diagnostics import SignError
 

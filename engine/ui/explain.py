@@ -24,7 +24,7 @@ from collections.abc import Iterable, Sequence
 
 from engine.result import CoalitionResult, Message, PlanStep
 from engine.trace import Trace, TraceRecord
-from engine.viewer import _pairs, cells_by_obstacle, format_cells
+from engine.ui.viewer import _pairs, cells_by_obstacle, format_cells
 
 # Variables whose name reads as a preposition in a sentence ("moves from X to Y", "destroys O at P").
 PREPOSITIONS = {"from": "from", "to": "to", "via": "via", "at": "at", "p": "at", "place": "at"}

@@ -6,7 +6,7 @@ import argparse
 
 
 def _run(args: argparse.Namespace) -> int:
-    from engine.repl import main
+    from engine.ui.repl import main
 
     interactive = None
     if args.script:
