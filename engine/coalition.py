@@ -108,9 +108,7 @@ class _Run(PathFeedback, MessageProtocol):
         self.pma_calls = 0
         self.pma_expansions = 0
         self.rounds = 0
-        observed = {frozenset((spec.name, spec.start)) for spec in world.agents}
-        observed.update(world.facts)
-        self.observed = frozenset(observed)
+        self.observed = world.start_situation()
         self.agents: dict[str, Member] = {}
         for spec in world.agents:
             kb = world.knowledge_base(spec.name)
@@ -125,7 +123,7 @@ class _Run(PathFeedback, MessageProtocol):
                 params=params,
                 planner=Planner(kb, agents=self.names, params=params, types=graph, never=nowhere),
                 beliefs=set(self.observed),
-                own_goal=self._own_goal(spec.name),
+                own_goal=world.own_goal(spec.name),
                 excluded=dict.fromkeys(nowhere, ""),
                 ask_tiers=ask_tiers_of(kb, graph, spec.name, world.agent_names),
             )
@@ -158,16 +156,6 @@ class _Run(PathFeedback, MessageProtocol):
                 if geometry is not None and not self.ops.touches_component(region, self._place_target(name, geometry)):
                     return False
         return True
-
-    def _own_goal(self, agent: str) -> frozenset[Event]:
-        mine = set()
-        first = self.world.agent_names[0] if self.world.agents else None
-        for fact in self.world.goal:
-            members = [n for n in self.world.agent_names if n in fact]
-            owner = members[0] if members else first
-            if owner == agent:
-                mine.add(fact)
-        return frozenset(mine)
 
     # ---- planning one agent ----------------------------------------------------------------
 

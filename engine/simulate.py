@@ -102,8 +102,7 @@ def initial_situation(world: World) -> frozenset[Event]:
     >>> sorted(sorted(e) for e in initial_situation(World((), agents=(AgentSpec("A1", "X", (0.0, 0.0)),))))
     [['A1', 'X']]
     """
-    events: set[Event] = {frozenset((spec.name, spec.start)) for spec in world.agents}
-    events.update(world.facts)
+    events: set[Event] = set(world.start_situation())
     if world.workspace is not None:
         for obstacle in world.workspace.obstacles:
             sign = world.by_name.get(obstacle.name) if obstacle.name is not None else None

@@ -432,6 +432,45 @@ class World:
                 return signs
         return ()
 
+    def start_situation(self) -> frozenset[Event]:
+        """What every agent believes at the start: each member at its start place, plus the facts.
+
+        An agent of a world without workspace starts nowhere (an empty start place): its facts say
+        where things are.
+
+        Examples
+        --------
+        >>> world = World((), agents=(AgentSpec("A1", "place X4", (5.0, 8.0)),), facts=(frozenset({"o1", "ot1"}),))
+        >>> sorted(sorted(event) for event in world.start_situation())
+        [['A1', 'place X4'], ['o1', 'ot1']]
+        """
+        events: set[Event] = {frozenset((spec.name, spec.start)) for spec in self.agents if spec.start}
+        events.update(self.facts)
+        return frozenset(events)
+
+    def own_goal(self, agent: str) -> frozenset[Event]:
+        """The goal events ``agent`` answers for: the agents' own goals partition the goal.
+
+        An event belongs to the first member it names, in declaration order; an event naming no
+        member (``"obstacle 1", empty``) to the first agent. So every goal event is planned by
+        exactly one member, also one naming two of them.
+
+        Examples
+        --------
+        >>> agents = tuple(AgentSpec(name, "p", (0.0, 0.0)) for name in ("A1", "A2"))
+        >>> world = World((), agents=agents, goal=(frozenset({"A2", "X1"}), frozenset({"o1", "empty"})))
+        >>> [sorted(sorted(event) for event in world.own_goal(name)) for name in ("A1", "A2")]
+        [[['empty', 'o1']], [['A2', 'X1']]]
+        """
+        names = self.agent_names
+        first = names[0] if names else None
+        mine = set()
+        for fact in self.goal:
+            members = [name for name in names if name in fact]
+            if (members[0] if members else first) == agent:
+                mine.add(fact)
+        return frozenset(mine)
+
     def knowledge_base(self, agent: str) -> KnowledgeBase:
         """The knowledge base of one agent: common signs overridden by its specific ones."""
         self.agent(agent)  # raises KeyError for an unknown agent
