@@ -50,19 +50,15 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from kb import (
-    ActionCall,
     Event,
     KnowledgeBase,
-    Literal,
     Meaning,
     Operator,
-    SignLink,
     Situation,
-    Variable,
     format_event,
 )
 from kb.gcpause import collector_paused
-from kb.situations import quote_name
+from kb.hierarchy import activation_path
 from engine.ground import (
     OWN,
     Candidate,
@@ -838,33 +834,6 @@ def _value(value: object) -> str:
     return str(value)
 
 
-def _sub_bindings(
-    kb: KnowledgeBase, call: ActionCall, bindings: Mapping[str, str]
-) -> tuple[tuple[str, str], ...]:
-    """The sub-action's parameters bound positionally to the call's arguments."""
-    values: list[str | None] = []
-    for feature in call.arguments:
-        if isinstance(feature, Variable):
-            values.append(bindings.get(feature.name))
-        elif isinstance(feature, SignLink):
-            values.append(feature.name)
-        elif isinstance(feature, Literal):
-            values.append(str(feature.value))
-        else:
-            values.append(None)
-    parameters = ()
-    if call.action in kb:
-        for significance in kb.sign(call.action).significance:
-            if significance.action == call.action:
-                parameters = significance.parameters
-                break
-    return tuple(
-        (parameter.name, value)
-        for parameter, value in zip(parameters, values)
-        if value is not None
-    )
-
-
 def expand(
     kb: KnowledgeBase,
     action: GroundAction,
@@ -898,48 +867,12 @@ def expand(
             Activated("message", message, action.action, action.bindings, 1),
         )
     queries = types if types is not None else type_queries(kb)
-    result: list[Activated] = []
-
-    def holds(candidate: Meaning, bindings: Mapping[str, str]) -> bool:
-        checks = [(p.name, p.type) for p in candidate.parameters]
-        checks += [(c.variable, c.type) for c in candidate.constraints]
-        for name, type_name in checks:
-            value = bindings.get(name)
-            if value is not None and type_name is not None and not queries.has_type(
-                value, type_name
-            ):
-                return False
-        return True
-
-    def walk(name: str, bindings: tuple[tuple[str, str], ...], chosen: Meaning,
-             depth: int, active: tuple[str, ...]) -> None:
-        if name in active:
-            raise ValueError(
-                f"{kb.agent}: the meanings of {' -> '.join((*active, name))} form a cycle"
-            )
-        result.append(Activated(f"I {name}", None, name, bindings, depth))
-        if chosen.operator is not None:
-            result.append(
-                Activated(operator_label(chosen.operator), chosen.operator, name, bindings,
-                          depth + 1)
-            )
-            return
-        bound = dict(bindings)
-        for call in chosen.steps:
-            sub = _sub_bindings(kb, call, bound)
-            options = [m for m in kb.own_meanings(call.action) if holds(m, dict(sub))]
-            if not options:
-                raise ValueError(
-                    f"{kb.agent} has no meaning of its own for {call.action}"
-                    f"({', '.join(quote_name(v) for _, v in sub)}), a part of {name}"
-                )
-            walk(call.action, sub, options[0], depth + 1, (*active, name))
-
-    try:
-        walk(action.action, action.bindings, meaning, 0, ())
-    finally:
-        del walk  # a recursive closure is a reference cycle: break it, leave nothing to the collector
-    return tuple(result)
+    return tuple(
+        Activated(operator_label(level.operator), level.operator, level.action, level.bindings, level.depth)
+        if level.operator is not None
+        else Activated(f"I {level.action}", None, level.action, level.bindings, level.depth)
+        for level in activation_path(kb, action.action, action.bindings, meaning, queries)
+    )
 
 
 def top_down(

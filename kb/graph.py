@@ -51,71 +51,29 @@ Examples
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import networkx as nx
 
+from kb.hierarchy import action_tree, operator_label
 from kb.model import (
     GEOMETRY_TYPES,
-    ActionCall,
     AgentSpec,
     CausalMatrix,
     KnowledgeBase,
     Literal,
     Meaning,
-    Operator,
     Sign,
     SignLink,
-    Value,
     Variable,
     World,
 )
-from kb.situations import quote_name
 
 Node = tuple[Any, ...]
 """A graph node: ``("sign", name)``, ``("sign", name, agent)``, ``("matrix", id)``, ``("column", id)``."""
 
 _View = dict[str, Node]
-
-
-def operator_label(operator: Operator) -> str:
-    """The operator as written in ``.sign`` text, for traces and reports.
-
-    Parameters
-    ----------
-    operator : Operator
-        A path planner call, a skill or a message.
-
-    Returns
-    -------
-    str
-        ``kind name(key=value, ...)``; the parentheses only when there are arguments.
-
-    Examples
-    --------
-    >>> operator_label(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
-    'path lian(alpha=30, delta=4)'
-    >>> operator_label(Operator("skill", "destroy"))
-    'skill destroy'
-    """
-    head = f"{operator.kind} {operator.name}" if operator.name else operator.kind
-    if not operator.arguments:
-        return head
-    arguments = ", ".join(f"{key}={_format_value(value)}" for key, value in operator.arguments)
-    return f"{head}({arguments})"
-
-
-def _format_value(value: Value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return quote_name(value)
-    if isinstance(value, tuple):
-        return "(" + ", ".join(_format_value(v) for v in value) + ")"
-    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
-        return str(int(value))  # alpha=30.0 reads as written: alpha=30
-    return repr(value)
 
 
 class SignGraph:
@@ -141,18 +99,18 @@ class SignGraph:
     """
 
     __slots__ = (
-        "_graph",
-        "_scopes",
-        "_signs",
-        "_owner",
-        "_views",
-        "_up",
-        "_down",
-        "_mentions",
-        "_members",
         "_ancestors",
+        "_down",
+        "_graph",
         "_instances",
         "_meanings",
+        "_members",
+        "_mentions",
+        "_owner",
+        "_scopes",
+        "_signs",
+        "_up",
+        "_views",
     )
 
     def __init__(
@@ -644,56 +602,8 @@ class SignGraph:
         ['path lian']
         """
         _, view = self._view(agent)
-        tree = nx.DiGraph(root=("action", action))
         meanings = self._meaning_index(agent)
-
-        def expand(name: str) -> Iterator[str]:
-            # Adds the node of ``name`` with its meanings and operators; yields its sub-actions.
-            own = meanings.get((agent, name), ())
-            node = ("action", name)
-            tree.add_node(node, kind="action", action=name, own=bool(own), defined=name in view)
-            for index, meaning in enumerate(own):
-                meaning_node = ("meaning", name, index)
-                tree.add_node(meaning_node, kind="meaning", action=name, agent=agent,
-                              index=index, meaning=meaning)
-                tree.add_edge(node, meaning_node, kind="meaning")
-                if meaning.operator is not None:
-                    operator_node = ("operator", name, index)
-                    tree.add_node(operator_node, kind="operator", operator=meaning.operator,
-                                  label=operator_label(meaning.operator))
-                    tree.add_edge(meaning_node, operator_node, kind="operator")
-                calls: dict[str, list[tuple[int, ActionCall]]] = {}
-                for position, call in enumerate(meaning.steps):
-                    calls.setdefault(call.action, []).append((position, call))
-                for sub, occurrences in calls.items():
-                    tree.add_edge(meaning_node, ("action", sub), kind="step",
-                                  positions=tuple(p for p, _ in occurrences),
-                                  calls=tuple(c for _, c in occurrences))
-                    yield sub
-
-        # Iterative depth-first search: decomposition chains may be deeper than Python's stack.
-        done: set[str] = set()
-        path = [action]
-        on_path = {action}
-        pending = [expand(action)]
-        while pending:
-            sub = next(pending[-1], None)
-            if sub is None:
-                pending.pop()
-                finished = path.pop()
-                on_path.discard(finished)
-                done.add(finished)
-                continue
-            if sub in on_path:
-                cycle = path[path.index(sub):] + [sub]
-                raise ValueError(f"{agent}'s decomposition of {action!r} is cyclic: "
-                                 + " -> ".join(repr(a) for a in cycle))
-            if sub in done:
-                continue
-            path.append(sub)
-            on_path.add(sub)
-            pending.append(expand(sub))
-        return tree
+        return action_tree(agent, action, lambda name: meanings.get((agent, name), ()), view.__contains__)
 
 
 __all__ = ["Node", "SignGraph", "operator_label"]

@@ -8,7 +8,9 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("module", ["kb.graph", "kb.serialize", "kb.model", "kb.situations", "kb.gcpause"])
+@pytest.mark.parametrize(
+    "module", ["kb.graph", "kb.hierarchy", "kb.pathvocab", "kb.params", "kb.serialize", "kb.model", "kb.situations", "kb.gcpause"]
+)
 def test_docstring_examples(module: str) -> None:
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0

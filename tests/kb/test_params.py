@@ -86,7 +86,7 @@ def test_angle_ladder_accepts_exactly_angles_in_range(angles: list[float]) -> No
 
 
 @pytest.mark.parametrize(
-    "module", ["kb.params", "engine.ground", "engine.recognition", "engine.pma"]
+    "module", ["engine.ground", "engine.recognition", "engine.pma"]
 )
 def test_the_examples_in_the_docstrings_run(module: str) -> None:
     import doctest
