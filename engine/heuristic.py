@@ -8,7 +8,13 @@ a set of atoms is then a table lookup instead of a new relaxed reachability anal
   achiever's conditions; informative, not admissible) or ``h_max`` (the max; admissible);
 * :func:`pair_costs` - ``h^2`` (Haslum & Geffner 2000): the cost of every pair of atoms, an
   admissible estimate stronger than ``h_max``; a pair that cannot be reached together (infinite
-  cost) is a *mutex*, so a regressed goal holding both is impossible and pruned.
+  cost) is a *mutex*, so a regressed goal holding both is impossible and pruned;
+* :func:`mutexes` - the same mutexes without the costs, as bitsets (plain Python integers: bit
+  ``q`` of ``mutexes(task)[p]`` is set when ``p`` and ``q`` are never true together), much
+  cheaper than the cost table;
+* :func:`relaxed_plans` - for every atom, the actions of its relaxed plan through the cheapest
+  achievers by ``h_add`` (a bitset): a goal's FF-style estimate is the number of distinct actions
+  in the union of its atoms' plans, a few integer operations per regressed goal.
 
 The task is the integer form :class:`StripsTask` (atoms numbered, one cost per action);
 negative conditions are compiled away into complementary atoms first (:func:`compile_task`).
@@ -20,20 +26,22 @@ Examples
 ...                    (frozenset({1}), frozenset({2}), frozenset())))
 >>> fact_costs(task, "add"), fact_costs(task, "max")
 ([0, 1, 2], [0, 1, 2])
->>> mutexes(pair_costs(task))[0]
-frozenset({1, 2})
+>>> bin(mutexes(task)[0])  # atom 0 is never true with atom 1 or atom 2
+'0b110'
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np  # only the h^2 cost table needs numpy: imported when it is computed
 
-INFINITE = np.iinfo(np.int32).max // 4  # h^2 entries at or above this are unreachable pairs
+INFINITE = (2**31 - 1) // 4  # h^2 entries (int32) at or above this are unreachable pairs
 
 
 @dataclass(frozen=True)
@@ -137,6 +145,8 @@ def pair_costs(task: StripsTask) -> np.ndarray:
     at most ``1 + c`` when ``q`` is also an effect, ``1 + h2(P + q)`` when the action leaves ``q``
     alone. Entries ``>= INFINITE`` are mutex pairs.
     """
+    import numpy as np
+
     n = task.size
     table = np.full((n, n), INFINITE, dtype=np.int32)
     init = np.fromiter(sorted(task.init), dtype=np.intp, count=len(task.init))
@@ -314,17 +324,103 @@ def _hmax(pre: list[tuple[int, ...]], add: list[tuple[int, ...]], users: dict[in
     return value, pcf, level
 
 
-def mutexes(pairs: np.ndarray) -> tuple[frozenset[int], ...]:
-    """For every atom reachable alone, the atoms it can never hold together with."""
-    reachable = pairs.diagonal() < INFINITE
-    result = []
-    for atom in range(pairs.shape[0]):
-        if not reachable[atom]:
-            result.append(frozenset())
+def bits(mask: int) -> Iterator[int]:
+    """The atom numbers of a bitset, lowest first.
+
+    Examples
+    --------
+    >>> list(bits(0b10110))
+    [1, 2, 4]
+    """
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+def mask_of(atoms: Iterable[int]) -> int:
+    """The bitset of some atom numbers.
+
+    Examples
+    --------
+    >>> bin(mask_of([0, 2]))
+    '0b101'
+    """
+    mask = 0
+    for atom in atoms:
+        mask |= 1 << atom
+    return mask
+
+
+def mutexes(task: StripsTask) -> tuple[int, ...]:
+    """For every atom reachable alone, the bitset of the atoms it is never true together with.
+
+    The fixpoint of :func:`pair_costs` without the costs: a set of pairs reached so far (one
+    bitset of partners per atom; bit ``p`` of row ``p``: ``p`` reached alone), grown by every
+    action whose conditions are pairwise reached, until nothing changes. An unreachable atom has
+    no partners (it is pruned by its infinite cost instead).
+    """
+    reach = [0] * task.size
+    init = mask_of(task.init)
+    for atom in task.init:
+        reach[atom] = init
+    prepared = [(tuple(pre), mask_of(pre), tuple(add), mask_of(add), ~mask_of(add | delete))
+                for pre, add, delete in task.actions]
+    alone = init  # the atoms reached alone: the diagonal
+    changed = True
+    while changed:
+        changed = False
+        for pre, pre_mask, add, add_mask, untouched in prepared:
+            others = alone
+            for atom in pre:
+                row = reach[atom]
+                if row & pre_mask != pre_mask:
+                    break
+                others &= row
+            else:
+                others = (others & untouched) | add_mask
+                for atom in add:
+                    new = others & ~reach[atom]
+                    if new:
+                        changed = True
+                        reach[atom] |= new
+                        bit = 1 << atom
+                        for partner in bits(new & ~bit):
+                            reach[partner] |= bit
+                alone |= add_mask
+    return tuple(alone & ~reach[atom] if alone >> atom & 1 else 0 for atom in range(task.size))
+
+
+def relaxed_plans(task: StripsTask, costs: Sequence[float]) -> tuple[int, ...]:
+    """For every atom, the bitset of the actions of its relaxed plan (0 at the start or never).
+
+    The plan of an atom is its cheapest achiever by ``costs`` (``h_add``; ties: the lower action
+    number) with the plans of that achiever's conditions; the achiever's conditions are cheaper
+    than the atom, so the atoms are taken cheapest first. A regressed goal's estimate is the
+    number of actions in the union of its atoms' plans: FF's count of distinct actions, with the
+    relaxed plan computed once from the start as HSPr computes its costs.
+
+    Examples
+    --------
+    >>> f = frozenset
+    >>> task = StripsTask(3, f(), f({2}), ((f(), f({0, 1}), f()), (f({0, 1}), f({2}), f())))
+    >>> [bin(m) for m in relaxed_plans(task, fact_costs(task, "add"))]  # h_add of 2 is 3, FF 2
+    ['0b1', '0b1', '0b11']
+    """
+    plans = [0] * task.size
+    for atom in sorted(range(task.size), key=lambda a: costs[a]):
+        if atom in task.init or math.isinf(costs[atom]):
             continue
-        partners = np.nonzero((pairs[atom] >= INFINITE) & reachable)[0]
-        result.append(frozenset(int(q) for q in partners))
-    return tuple(result)
+        supporter = min(task.achievers[atom],
+                        key=lambda n: (sum(costs[q] for q in task.actions[n][0]), n))
+        plan = 1 << supporter
+        for condition in task.actions[supporter][0]:
+            plan |= plans[condition]
+        plans[atom] = plan
+    return tuple(plans)
 
 
-__all__ = ["INFINITE", "LandmarkCut", "StripsTask", "compile_task", "fact_costs", "mutexes", "pair_costs"]
+__all__ = [
+    "INFINITE", "LandmarkCut", "StripsTask", "bits", "compile_task", "fact_costs", "mask_of", "mutexes",
+    "pair_costs", "relaxed_plans",
+]

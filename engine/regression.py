@@ -6,18 +6,23 @@ that search for worlds with ordered significances (:func:`engine.reachability.is
 
 * the actions are grounded by reachability from the start (:mod:`engine.reachability`);
 * fact costs are computed once, forward from the start (:mod:`engine.heuristic`), and a regressed
-  goal is estimated from them: the sum of ``h_add`` for the satisficing search, the largest
-  ``h^2`` pair cost (admissible) for the complete one;
+  goal is estimated from them: for the satisficing search, the number of distinct actions in the
+  relaxed plans (through the cheapest achievers by ``h_add``) of its atoms; for the complete one,
+  admissible estimates (``h^2``, LM-cut);
 * regressed goals that cannot be reached are pruned: an atom with infinite cost (a static fact
   that is false, an atom nothing achieves) or two atoms that are mutex by ``h^2``; an action is
   also not regressed over when one of its effects is mutex with what the goal keeps.
+
+Goals are bitsets (Python integers, bit ``i`` for atom ``i``): union, difference and the mutex
+tests are single integer operations.
 
 Search modes (:attr:`kb.params.CognitiveParameters.search`):
 
 ``complete``
     A* on plan length with the ``h^2`` estimate: the plan found is a shortest one;
 ``satisficing``
-    greedy best-first on ``h_add`` (ties: fewer actions so far, then generation order);
+    greedy best-first on the relaxed-plan count (ties: fewer actions so far, then generation
+    order);
 ``greedy``
     the paper's rule: depth first over the candidates of maximal coverage of the goal only, with
     backtracking among them (ties ordered by ``h_add``); it can miss plans.
@@ -45,17 +50,30 @@ import math
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
 from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries
-from engine.heuristic import INFINITE, LandmarkCut, StripsTask, compile_task, fact_costs, mutexes, pair_costs
-from kb.params import CognitiveParameters
+from engine.heuristic import (
+    INFINITE,
+    LandmarkCut,
+    StripsTask,
+    bits,
+    compile_task,
+    fact_costs,
+    mask_of,
+    mutexes,
+    pair_costs,
+    relaxed_plans,
+)
 from engine.pma import PlannedStep, PMAResult
 from engine.reachability import ground_reachable, schemas
 from engine.trace import Trace
+from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
+from kb.params import CognitiveParameters
+
+if TYPE_CHECKING:
+    import numpy as np
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 _CLOCK_EVERY = 16  # expansions between two looks at the clock
@@ -69,11 +87,22 @@ class Prepared:
     numbers: Mapping[Event, int]
     task: StripsTask
     add_costs: tuple[float, ...]
-    pairs: np.ndarray | None
-    mutex: tuple[frozenset[int], ...]
-    adds: tuple[tuple[frozenset[int], ...], ...]  # per atom: the distinct effects of its achievers
-    add_mutex: tuple[frozenset[int], ...]  # per action: the atoms mutex with one of its effects
-    pre_mutex: tuple[frozenset[int], ...]  # per action: the atoms mutex with one of its conditions
+    plans: tuple[int, ...]  # per atom: the actions of its relaxed plan (a bitset)
+    mutex: tuple[int, ...]  # per atom: the atoms mutex with it (a bitset)
+    # per action, bitsets: conditions, effects, deletes, the atoms mutex with an effect and with
+    # a condition
+    masks: tuple[tuple[int, int, int, int, int], ...]
+
+    @cached_property
+    def pairs(self) -> np.ndarray:
+        """``h^2`` of every pair (only the complete search needs the costs, not just mutexes)."""
+        return pair_costs(self.task)
+
+    @cached_property
+    def adds(self) -> tuple[tuple[frozenset[int], ...], ...]:
+        """Per atom: the distinct effects of its achievers."""
+        return tuple(tuple(dict.fromkeys(self.task.actions[n][1] for n in achievers))
+                     for achievers in self.task.achievers)
 
 
 class _Timeout(Exception):
@@ -130,18 +159,18 @@ class RegressionPlanner:
             [(ids(a.pre), ids(a.absent), ids(a.add), ids(a.delete)) for a in actions],
         )
         add_costs = tuple(fact_costs(task, "add"))
-        pairs = pair_costs(task)
-        adds = tuple(tuple(dict.fromkeys(task.actions[n][1] for n in achievers))
-                     for achievers in task.achievers)
-        mutex = mutexes(pairs)
+        mutex = mutexes(task)
 
-        def union(atoms: frozenset[int]) -> frozenset[int]:
-            return frozenset().union(*(mutex[a] for a in atoms))
+        def union(atoms: frozenset[int]) -> int:
+            found = 0
+            for atom in atoms:
+                found |= mutex[atom]
+            return found
 
         prepared = Prepared(
-            tuple(actions), numbers, task, add_costs, pairs, mutex, adds,
-            tuple(union(add) for _, add, _ in task.actions),
-            tuple(union(pre) for pre, _, _ in task.actions),
+            tuple(actions), numbers, task, add_costs, relaxed_plans(task, add_costs), mutex,
+            tuple((mask_of(pre), mask_of(add), mask_of(delete), union(add), union(pre))
+                  for pre, add, delete in task.actions),
         )
         self._prepared = (key, prepared)
         return prepared
@@ -211,12 +240,13 @@ class RegressionPlanner:
 
 
 class _Search:
-    """One regression search over a prepared task."""
+    """One regression search over a prepared task; goals are bitsets of atoms."""
 
     def __init__(self, prepared: Prepared, params: CognitiveParameters) -> None:
         self.p = prepared
         self.task = prepared.task
         self.params = params
+        self.init = mask_of(prepared.task.init)
         self.expansions = 0
         self.generated = 0
         self.deadline = (time.monotonic() + params.timeout) if params.timeout else math.inf
@@ -228,18 +258,29 @@ class _Search:
         if self.expansions % _CLOCK_EVERY == 0 and time.monotonic() > self.deadline:
             raise _Timeout
 
-    def h_add(self, goal: frozenset[int]) -> float:
+    def h_add(self, goal: int) -> float:
         costs = self.p.add_costs
-        return sum(costs[i] for i in goal if i not in self.task.init)
+        return sum(costs[i] for i in bits(goal & ~self.init))
 
-    def h_pairs(self, goal: frozenset[int]) -> float:
-        pairs = self.p.pairs
-        assert pairs is not None
-        index = np.fromiter(goal, dtype=np.intp, count=len(goal))
-        value = int(pairs[np.ix_(index, index)].max())
+    def h_plans(self, goal: int) -> float:
+        """The number of distinct actions in the relaxed plans of the goal's atoms (inf if one
+        is unreachable)."""
+        costs, plans = self.p.add_costs, self.p.plans
+        union = 0
+        for atom in bits(goal & ~self.init):
+            if math.isinf(costs[atom]):
+                return math.inf
+            union |= plans[atom]
+        return union.bit_count()
+
+    def h_pairs(self, goal: int) -> float:
+        import numpy as np
+
+        index = np.fromiter(bits(goal), dtype=np.intp)
+        value = int(self.p.pairs[np.ix_(index, index)].max())
         return math.inf if value >= INFINITE else value
 
-    def h_cheap(self, goal: frozenset[int]) -> float:
+    def h_cheap(self, goal: int) -> float:
         """A cheap admissible estimate: the larger of ``h^2`` and a count of distinct achievers.
 
         The atoms still to achieve are grouped so that no action adds atoms of two groups; each
@@ -249,7 +290,7 @@ class _Search:
         pairs = self.h_pairs(goal)
         if math.isinf(pairs):
             return pairs
-        open_atoms = goal - self.task.init
+        open_atoms = frozenset(bits(goal & ~self.init))
         if len(open_atoms) <= pairs:
             return pairs  # the count can never exceed the number of open atoms
         group = {a: a for a in open_atoms}
@@ -278,39 +319,39 @@ class _Search:
         count = sum(-(-len(tops) // max(tops)) for tops in sizes.values())
         return max(pairs, count)
 
-    def successors(self, goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+    def successors(self, goal: int) -> list[tuple[int, int]]:
         """Valid, consistent regressions of ``goal`` in action order: ``(action, regressed)``."""
-        task, after, before = self.task, self.p.add_mutex, self.p.pre_mutex
+        achievers, masks = self.task.achievers, self.p.masks
         relevant: set[int] = set()
-        for atom in goal:
-            relevant.update(task.achievers[atom])
+        for atom in bits(goal):
+            relevant.update(achievers[atom])
         result = []
         for number in sorted(relevant):
-            pre, add, delete = task.actions[number]
-            if not delete.isdisjoint(goal):
+            pre, add, delete, after, before = masks[number]
+            if delete & goal:
                 continue  # the P-step: it would destroy what the goal still needs
-            kept = goal - add
-            if not after[number].isdisjoint(kept):
+            kept = goal & ~add
+            if after & kept:
                 continue  # after the action, its effects and what the goal keeps hold together
             regressed = kept | pre
-            if not before[number].isdisjoint(regressed):
+            if before & regressed:
                 continue
             result.append((number, regressed))
         return result
 
     def run(self) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
-        goal = self.task.goal
-        if goal <= self.task.init:
+        goal = mask_of(self.task.goal)
+        if not goal & ~self.init:
             return [], ""
         if math.isinf(self.h_add(goal)):
-            dead = [i for i in goal if math.isinf(self.p.add_costs[i])]
+            dead = [i for i in bits(goal) if math.isinf(self.p.add_costs[i])]
             name = min((e for e, i in self.p.numbers.items() if i in dead), key=event_key)
             return None, f"no plan: nothing reachable from the start achieves {format_event(name)}"
         if self.params.search == "greedy":
             return self.greedy(goal)
         return self.best_first(goal, optimal=self.params.search == "complete")
 
-    def best_first(self, root: frozenset[int], *, optimal: bool
+    def best_first(self, root: int, *, optimal: bool
                    ) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
         """A* (``optimal``) or greedy best first over regressed goals.
 
@@ -319,30 +360,30 @@ class _Search:
         estimates stay admissible, so the first goal that holds at the start when it comes first
         ends a shortest plan.
         """
-        estimate = self.h_cheap if optimal else self.h_add
-        init = self.task.init
-        best: dict[frozenset[int], int] = {root: 0}
-        parent: dict[frozenset[int], tuple[frozenset[int], int]] = {}
+        estimate = self.h_cheap if optimal else self.h_plans
+        init = self.init
+        best: dict[int, int] = {root: 0}
+        parent: dict[int, tuple[int, int]] = {}
         order = itertools.count()
         h0 = estimate(root)
         if math.isinf(h0):
             return None, "no plan: the goal holds two atoms that are never true together"
         # (priority, tie-break, generation order, goal, actions so far, estimate)
-        frontier: list[tuple[float, float, int, frozenset[int], int, float]] = [
+        frontier: list[tuple[float, float, int, int, int, float]] = [
             (h0, h0 if optimal else 0, 0, root, 0, h0)
         ]
         max_depth, budget = self.params.max_depth, self.params.max_expansions
         cut = False
-        refined: set[frozenset[int]] = set()
+        refined: set[int] = set()
         while frontier:
             _, _, _, goal, depth, h = heapq.heappop(frontier)
             if best[goal] != depth:
                 continue
-            if goal <= init:
+            if not goal & ~init:
                 return self._path(parent, goal), ""
             if optimal and self.landmarks is not None and goal not in refined:
                 refined.add(goal)
-                better = self.landmarks(goal)
+                better = self.landmarks(frozenset(bits(goal)))
                 if math.isinf(better):
                     continue
                 if better > h:
@@ -361,16 +402,12 @@ class _Search:
                 self.generated += 1
                 if best.get(regressed, child_depth + 1) <= child_depth:
                     continue
-                if optimal:
-                    value = estimate(regressed)
-                else:
-                    # h_add is a sum: only the atoms that come and go change it
-                    value = h + self.h_add(regressed - goal) - self.h_add(goal - regressed)
+                value = estimate(regressed)
                 if math.isinf(value):
                     continue
                 best[regressed] = child_depth
                 parent[regressed] = (goal, number)
-                if not optimal and regressed <= init:
+                if not optimal and not regressed & ~init:
                     return self._path(parent, regressed), ""
                 if optimal:
                     value = max(value, h - 1)  # pathmax
@@ -382,18 +419,19 @@ class _Search:
             return None, f"no plan of at most {max_depth} actions (max_depth)"
         return None, "no plan: every consistent regression of the goal was tried"
 
-    def greedy(self, root: frozenset[int]) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+    def greedy(self, root: int) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
         """The paper's rule: depth first, maximal coverage only, backtracking among the ties."""
-        init = self.task.init
+        init = self.init
+        masks = self.p.masks
         visited = {root}
-        stack: list[tuple[frozenset[int], list[tuple[int, frozenset[int]]]]] = []
-        path: list[tuple[int, frozenset[int]]] = []
+        stack: list[tuple[int, list[tuple[int, int]]]] = []
+        path: list[tuple[int, int]] = []
 
-        def options(goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+        def options(goal: int) -> list[tuple[int, int]]:
             found = self.successors(goal)
             if not found:
                 return []
-            cover = [len(self.task.actions[n][1] & goal) for n, _ in found]
+            cover = [(masks[n][1] & goal).bit_count() for n, _ in found]
             top = max(cover)
             tied = [item for item, c in zip(found, cover) if c == top]
             tied.sort(key=lambda item: self.h_add(item[1]))
@@ -403,7 +441,7 @@ class _Search:
         stack.append((root, options(root)))
         limited = False
         while stack:
-            goal, todo = stack[-1]
+            _, todo = stack[-1]
             if not todo:
                 stack.pop()
                 if path:
@@ -415,8 +453,8 @@ class _Search:
                 continue
             visited.add(regressed)
             path.append((number, regressed))
-            if regressed <= init:
-                return list(path), ""
+            if not regressed & ~init:
+                return [(n, frozenset(bits(g))) for n, g in path], ""
             if len(path) >= self.params.max_depth:
                 limited = True
                 path.pop()
@@ -430,13 +468,12 @@ class _Search:
         return None, "the greedy search (maximal coverage only) found no plan"
 
     @staticmethod
-    def _path(parent: Mapping[frozenset[int], tuple[frozenset[int], int]],
-              goal: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
+    def _path(parent: Mapping[int, tuple[int, int]], goal: int) -> list[tuple[int, frozenset[int]]]:
         """``(action, regressed goal)`` from the root goal down to ``goal``."""
         result = []
         while goal in parent:
             previous, number = parent[goal]
-            result.append((number, goal))
+            result.append((number, frozenset(bits(goal))))
             goal = previous
         result.reverse()
         return result

@@ -5,7 +5,16 @@ from __future__ import annotations
 from pathlib import Path as _Path
 
 DATA = _Path(__file__).with_name("data")
-from engine.heuristic import StripsTask, compile_task, fact_costs, mutexes, pair_costs
+from engine.heuristic import (
+    INFINITE,
+    StripsTask,
+    bits,
+    compile_task,
+    fact_costs,
+    mutexes,
+    pair_costs,
+    relaxed_plans,
+)
 from engine.regression import RegressionPlanner
 from kb import Atom
 from signlang.pddl import load_pddl
@@ -32,7 +41,7 @@ def test_h_max_is_blind_to_the_mutex_h2_sees() -> None:
     task = _chain()
     assert fact_costs(task, "max")[3] == 3  # h_max thinks 3 is reachable
     pairs = pair_costs(task)
-    assert pairs[3, 3] >= 2**28 and 2 in mutexes(pairs)[0]
+    assert pairs[3, 3] >= 2**28 and mutexes(task)[0] >> 2 & 1
 
 
 def test_negative_conditions_compile_to_complements() -> None:
@@ -52,13 +61,36 @@ def test_blocks_mutexes_hand_and_towers() -> None:
     n = prepared.numbers
 
     def mutex(a: Atom, b: Atom) -> bool:
-        return n[b] in prepared.mutex[n[a]]
+        return bool(prepared.mutex[n[a]] >> n[b] & 1)
 
     assert mutex(Atom("holding", "a"), Atom("handempty"))
     assert mutex(Atom("holding", "a"), Atom("holding", "b"))
     assert mutex(Atom("on", "a", "b"), Atom("on", "a", "c"))
     assert mutex(Atom("on", "a", "b"), Atom("clear", "b"))
     assert not mutex(Atom("on", "a", "b"), Atom("on", "b", "c"))
+
+
+def test_mutex_bitsets_are_the_infinite_pairs_of_h2() -> None:
+    for problem in ("reverse3", "swap"):
+        world = load_pddl(DATA / "blocks_domain.pddl", DATA / f"blocks_{problem}.pddl")
+        planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
+        task = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset()).task
+        pairs, found = pair_costs(task), mutexes(task)
+        reachable = [pairs[a, a] < INFINITE for a in range(task.size)]
+        for a in range(task.size):
+            expected = {b for b in range(task.size)
+                        if reachable[a] and reachable[b] and pairs[a, b] >= INFINITE}
+            assert set(bits(found[a])) == expected
+
+
+def test_relaxed_plans_count_shared_achievers_once() -> None:
+    f = frozenset
+    # one action adds 0 and 1, another needs both for 2: h_add(2) = 3, its relaxed plan 2 actions
+    task = StripsTask(4, f(), f({2, 3}), ((f(), f({0, 1}), f()), (f({0, 1}), f({2}), f()),
+                                          (f({0}), f({3}), f())))
+    costs = fact_costs(task, "add")
+    plans = relaxed_plans(task, costs)
+    assert costs[2] == 3 and (plans[2] | plans[3]).bit_count() == 3
 
 
 def test_landmark_cut_lies_between_h_max_and_the_optimal_cost() -> None:
