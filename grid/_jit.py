@@ -65,54 +65,80 @@ def source_key() -> str:
 # Must happen before the first `import numba` anywhere in the process to take effect.
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
+import contextlib  # noqa: E402
 import sys  # noqa: E402
-from typing import Any, Callable  # noqa: E402
+from collections.abc import Callable, Iterator  # noqa: E402
+from typing import Any  # noqa: E402
 
+
+@contextlib.contextmanager
+def _hidden(module: str) -> Iterator[None]:
+    """A block in which ``import module`` fails (an entry of None in ``sys.modules``), removed
+    afterwards so that later imports work.  Nothing is hidden when the module is loaded already
+    (nothing to save) or when ``SIGNWORLD_NUMBA_BLAS`` is set (programs that compile linear
+    algebra with numba)."""
+    if module in sys.modules or os.environ.get("SIGNWORLD_NUMBA_BLAS"):
+        yield
+        return
+    sys.modules[module] = None  # type: ignore[assignment]  # `import` of a None entry raises ImportError
+    try:
+        yield
+    finally:
+        del sys.modules[module]
 
 
 def _import_numba() -> Any:
-    """``import numba`` without its import of scipy, which only checks scipy's version.
-
-    scipy costs 25-50 ms to import and the grid kernels use nothing of it; the check is skipped
-    by making ``import scipy`` fail while numba loads (the entry is removed right after, so
-    later imports of scipy work).  Not done when scipy is loaded already or when
-    ``SIGNWORLD_NUMBA_BLAS`` is set (programs that compile linear algebra with numba).
-    """
-    if "scipy" in sys.modules or os.environ.get("SIGNWORLD_NUMBA_BLAS"):
+    """``import numba`` without its import of scipy, which only checks scipy's version (scipy
+    costs 25-50 ms to import and the grid kernels use nothing of it)."""
+    with _hidden("scipy"):
         import numba as loaded
-
-        return loaded
-    sys.modules["scipy"] = None  # type: ignore[assignment]  # `import` of a None entry raises ImportError
-    try:
-        import numba as loaded
-    finally:
-        del sys.modules["scipy"]
     return loaded
 
 
 numba = _import_numba()  # the environment above has to be set first
 
 
-def _skip_blas_probe() -> None:
-    """Load numba's array-math registry without its BLAS probe, which imports ``scipy.linalg``.
+def _lighter_numba_start() -> None:
+    """Two changes to how numba sets up its CPU target, for the start-up of every command.
 
-    numba probes BLAS (``import scipy.linalg.cython_blas``, ~0.25 s) when it first sets up its
-    CPU target, only to support ``np.dot`` and ``np.linalg`` inside compiled code.  The grid
-    kernels use neither, so the probe is made to fail while the registry loads: a third of the
-    start-up of a small plan.  Skipped when scipy.linalg is loaded already (nothing to save) or
-    when ``SIGNWORLD_NUMBA_BLAS`` is set (for programs that also compile linear algebra).
+    * Before loading a kernel from the disk cache numba "refreshes" its target: it imports and
+      registers every implementation registry it has (``numba.np``, ``numba.typed``, random,
+      polynomials, ...), a third of a second, which only a compilation needs: loaded machine code
+      needs the runtime (NRT) alone.  The load is made to initialise just that; numba's compiler
+      refreshes the target itself before any compilation, so a kernel compiled later (or a
+      program's own numba code) finds everything registered.
+    * That refresh probes BLAS (``import scipy.linalg.cython_blas``, ~0.25 s) to support
+      ``np.dot`` and ``np.linalg`` in compiled code; the grid kernels use neither, so the probe is
+      made to fail while the registries load (see :func:`_hidden`).
+
+    Both are skipped, keeping numba's own behaviour, should its internals not look as expected.
     """
-    if "scipy.linalg" in sys.modules or os.environ.get("SIGNWORLD_NUMBA_BLAS"):
-        return
-    key = "scipy.linalg.cython_blas"
-    sys.modules[key] = None  # type: ignore[assignment]  # `import` of a None entry raises ImportError
     try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        del sys.modules[key]
+        from numba.core import caching, cpu
+        from numba.core.runtime import nrt
+    except ImportError:  # pragma: no cover - another numba layout
+        return
+    cache = caching.Cache
+    context = cpu.CPUContext
+    if not all(hasattr(cache, a) for a in ("load_overload", "_load_overload", "_guard_against_spurious_io_errors")) \
+            or not hasattr(context, "load_additional_registries") or not hasattr(nrt, "rtsys"):
+        return  # pragma: no cover
+    load_registries = context.load_additional_registries
+
+    def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        nrt.rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    def load_additional_registries(self: Any) -> None:
+        with _hidden("scipy.linalg.cython_blas"):
+            load_registries(self)
+
+    cache.load_overload = load_overload
+    context.load_additional_registries = load_additional_registries
 
 
-_skip_blas_probe()
+_lighter_numba_start()
 
 
 def njit(*args: Any, **kwargs: Any) -> Any:
