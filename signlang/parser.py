@@ -5,6 +5,12 @@ LALR callbacks (no parse tree is built). Syntax errors are reported with the exp
 words; after the first error the file is re-parsed statement by statement (a statement starts
 with a top-level keyword at the start of a line) so that every broken statement is reported.
 
+Two parsers give the same trees, positions and diagnostics: the fast one
+(:mod:`signlang.fastparse`, lark's tables run by a fused scanner + LALR loop; the default) and
+stock lark (its contextual lexer and LALR parser, public API only). ``parse(..., fast=False)``
+or the environment variable ``SIGNWORLD_PARSER=lark`` selects stock lark (``fast``, the
+default, selects the fast one), e.g. to rule the fast path out when a newer lark misbehaves.
+
 Examples
 --------
 >>> module = parse('sign place\\nsign "place X1" : place { image { circle(52, 20, 3) } }')
@@ -14,26 +20,30 @@ Examples
 
 from __future__ import annotations
 
+import os
 import re
+from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
-from collections.abc import Iterator
 from typing import Any
 
-from lark import Lark, Token, Transformer
-from lark.lexer import Lexer
-from lark.parse_tree_builder import ChildFilter, ExpandSingleChild
-from lark.parsers.lalr_analysis import Shift as _SHIFT
-from lark.utils import TextSlice
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark import Lark, TextSlice, Token, Transformer
+from lark.exceptions import (
+    UnexpectedCharacters,
+    UnexpectedEOF,
+    UnexpectedInput,
+    UnexpectedToken,
+)
 
-from signlang import ast
 from kb.gcpause import collector_paused
+from signlang import ast
 from signlang.cache import cached_lark
 from signlang.diagnostics import Diagnostic, SignError
+from signlang.fastparse import FastParser, SignLexer
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
 MAX_SYNTAX_ERRORS = 50  # per file: past that, more messages rarely help
+PARSER_VARIABLE = "SIGNWORLD_PARSER"  # "fast" (the default) or "lark"
 
 _ESCAPE = re.compile(r"\\(.)")
 _INTEGER = re.compile(r"[+-]?\d+\Z")
@@ -364,110 +374,76 @@ class ToAst(Transformer):
         return ast.Include(_unquote(path), **_pos(kw))
 
 
-NO_TOKEN = "_NO_TOKEN"
+class _LikeSignLexer:
+    """Post-lexer of the stock-lark parser: the terminals that are not keywords are lexed in every
+    parser state, so that lark's contextual lexer reads what :class:`SignLexer` reads.
 
-
-class SignLexer(Lexer):
-    """A contextual lexer in one compiled regular expression, built from the grammar's terminals.
-
-    Lark's contextual lexer tries one pattern set per parser state; here a single alternation
-    scans everything and a word that spells a keyword becomes that keyword only when the parser's
-    current state accepts it (so ``agent`` is a keyword in ``agent A1 {`` and a sign name in
-    ``sign agent``), which is what the contextual lexer does, several times faster.
+    Lark's contextual lexer only tries the terminals the current state accepts. Where a keyword
+    is accepted and a name is not, it would read ``signb`` as the keyword ``sign`` then the
+    name ``b``; where ``=`` is accepted and ``=>`` is not, it would read ``=>`` as ``=`` then
+    fail at ``>``. With every non-keyword terminal always tried, the longest token is read (a
+    word is read whole: ``signb`` is a name, a syntax error there), and a word is a keyword only
+    where the state accepts that keyword. Tokens pass through unchanged.
     """
 
-    __future_interface__ = 2
+    def __init__(self, always_accept: tuple[str, ...]) -> None:
+        self.always_accept = always_accept
 
-    def __init__(self, lexer_conf: Any) -> None:
-        words = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-        self.keywords: dict[str, str] = {}
-        literals: list[tuple[str, str]] = []
-        patterns: list[tuple[str, str]] = []
-        for terminal in lexer_conf.terminals:
-            if terminal.name in lexer_conf.ignore:
-                continue
-            if terminal.pattern.type == "str":
-                if words.match(terminal.pattern.value):
-                    self.keywords[terminal.pattern.value] = terminal.name
-                else:
-                    literals.append((terminal.name, re.escape(terminal.pattern.value)))
-            else:
-                patterns.append((terminal.name, terminal.pattern.to_regexp()))
-        ignored = [
-            t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore
-        ]
-        literals.sort(key=lambda item: -len(item[1]))  # "=>" before "="
-        # Atomic: a comment must not give back characters for a token to match inside it.
-        skip = f"(?>(?:{'|'.join(ignored)})*)"
-        alternatives = "|".join(f"(?P<{name}>{pattern})" for name, pattern in patterns + literals)
-        # White space and comments are folded into the token that follows them: one match per
-        # token. Only the trailing ones match ``rest``.
-        self.scanner = re.compile(f"{skip}(?:{alternatives})")
-        self.rest = re.compile(skip)
-        # For the fast parser: one match at every position, so that a scan never skips a
-        # character; where no token matches, the next character alone is NO_TOKEN (trailing
-        # white space and comments, or a syntax error).
-        assert NO_TOKEN not in lexer_conf.terminals_by_name
-        self.stream = re.compile(f"{skip}(?:{alternatives})|(?P<{NO_TOKEN}>[\\s\\S])")
+    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
+        return stream
 
-    def lex(self, lexer_state: Any, parser_state: Any) -> Iterator[Token]:
-        source = lexer_state.text
-        text = source.text if isinstance(source, TextSlice) else source
-        start = source.start if isinstance(source, TextSlice) else 0
-        end = source.end if isinstance(source, TextSlice) else len(text)
-        match = self.scanner.match
-        keywords = self.keywords
-        states = parser_state.parse_conf.parse_table.states
-        stack = parser_state.state_stack
-        line = text.count("\n", 0, start) + 1
-        line_start = text.rfind("\n", 0, start) + 1
-        pos = start
-        while pos < end:
-            found = match(text, pos, end)
-            if found is None:
-                skipped = self.rest.match(text, pos, end).end()
-                line += text.count("\n", pos, skipped)
-                line_start = text.rfind("\n", 0, skipped) + 1
-                if skipped == end:
-                    return
-                accepted = {t for t in states[stack[-1]] if t.isupper()}
-                raise UnexpectedCharacters(
-                    text, skipped, line, skipped - line_start + 1, allowed=accepted, state=parser_state
-                )
-            kind = found.lastgroup
-            pos, stop = found.span(kind)
-            if pos > found.start():
-                newlines = text.count("\n", found.start(), pos)
-                if newlines:
-                    line += newlines
-                    line_start = text.rfind("\n", 0, pos) + 1
-            value = found.group(kind)
-            if kind == "NAME":
-                keyword = keywords.get(value)
-                if keyword is not None and keyword in states[stack[-1]]:
-                    kind = keyword
-            column = pos - line_start + 1
-            yield Token(kind, value, pos, line, column, line, column + stop - pos, stop)
-            pos = stop
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def _non_keywords(grammar: str) -> tuple[str, ...]:
+    """The names of the grammar's terminals that are not keywords (every pattern, and the
+    literals that are not words: ``{``, ``=>``, ...), from a basic-lexer parser of it."""
+    basic = cached_lark(grammar, "basic\0" + grammar, parser="lalr", lexer="basic")
+    return tuple(sorted(
+        t.name for t in basic.terminals if not (t.pattern.type == "str" and _WORD.match(t.pattern.value))
+    ))
+
+
+@lru_cache(maxsize=2)
+def _lark(fast: bool) -> Lark:
+    """The lark parser: with :class:`SignLexer` for the fast path (whose tables it runs, and which
+    gives its exact syntax errors), else lark's own contextual lexer.
+
+    Built once per process. strict: terminal collisions are grammar errors. No
+    propagate_positions: every AST node takes its position from its first token, which is
+    cheaper than lark's meta (it halves throughput).
+    """
+    grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
+    options: dict[str, Any] = dict(
+        parser="lalr", transformer=ToAst(visit_tokens=False), maybe_placeholders=True, strict=True,
+    )
+    if fast:
+        return cached_lark(grammar, grammar, lexer=SignLexer, **options)
+    postlex = _LikeSignLexer(_non_keywords(grammar))
+    return cached_lark(grammar, "contextual\0" + grammar, lexer="contextual", postlex=postlex, **options)
 
 
 @lru_cache(maxsize=1)
-def _parser() -> Lark:
-    # Built once per process. strict: terminal collisions are grammar errors. No
-    # propagate_positions: every AST node takes its position from its first token, which is
-    # cheaper than lark's meta (it halves throughput).
-    grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
-    options: dict[str, Any] = dict(
-        parser="lalr", lexer=SignLexer, transformer=ToAst(visit_tokens=False),
-        maybe_placeholders=True, strict=True,
-    )
-    return cached_lark(grammar, grammar, **options)
+def _fast_parser() -> FastParser:
+    return FastParser(_lark(True), _LEAVES, ToAst)
+
+
+def _use_fast(fast: bool | None) -> bool:
+    """``fast`` as given, else from ``$SIGNWORLD_PARSER`` (``fast`` when unset or empty)."""
+    if fast is not None:
+        return fast
+    chosen = os.environ.get(PARSER_VARIABLE, "").strip().lower() or "fast"
+    if chosen not in ("fast", "lark"):
+        # Bad input like a bad file: one diagnostic, exit 1 from the commands, no traceback.
+        raise SignError([Diagnostic(f"${PARSER_VARIABLE}", 0, 0, f"must be 'fast' or 'lark', not {chosen!r}")])
+    return chosen == "fast"
 
 
 @lru_cache(maxsize=1)
 def _terminal_words() -> dict[str, str]:
     words = dict(_WORDS)
-    for terminal in _parser().terminals:
+    for terminal in _lark(True).terminals:
         if terminal.name not in words and terminal.pattern.type == "str":
             words[terminal.name] = f"'{terminal.pattern.value}'"
     return words
@@ -504,6 +480,15 @@ def _acceptable(error: UnexpectedToken) -> set[str]:
     return set(accepted) or set(error.expected)
 
 
+def _state_terminals(error: UnexpectedCharacters) -> set[str]:
+    """The terminals of the parser state where the scan stopped (both parsers say the same;
+    lark's contextual lexer would name the terminals of its own, narrower, pattern set)."""
+    parser = getattr(error, "interactive_parser", None)
+    if parser is None:
+        return set(error.allowed)
+    return {terminal for terminal in parser.choices() if terminal.isupper()}
+
+
 def _describe_token(token: Token) -> str:
     if token.type == "$END":
         return "end of file"
@@ -524,7 +509,7 @@ def _syntax_diagnostic(error: UnexpectedInput, filename: str, text: str) -> Diag
         if char in "\"'":
             message = "unterminated string (strings end on the same line)"
         else:
-            message = f"unexpected character {char!r}: expected {_describe_expected(error.allowed)}"
+            message = f"unexpected character {char!r}: expected {_describe_expected(_state_terminals(error))}"
         return Diagnostic(filename, error.line, error.column, message)
     if isinstance(error, UnexpectedToken):
         token = error.token
@@ -572,294 +557,21 @@ def _blank_lines(text: str) -> frozenset[int]:
     )
 
 
-class _Token(str):
-    """A token for the fast path: the text plus what the transformer reads (type and position)."""
-
-    __slots__ = ("type", "line", "column", "end_line")
-
-
-def _children(
-    include: list[tuple[int, bool, int]], append_none: int, expand1: bool, builder: Any
-) -> Any:
-    """A reduction that shapes its children as lark's child filter does, then builds the node.
-
-    ``include``: (index among the popped values, inline it (a ``_rule``'s list), placeholders
-    to insert before it); ``append_none`` placeholders go at the end; ``expand1``: a ``?rule``
-    with a single child is that child; ``builder`` None: the children list is the value (an
-    inlined ``_rule``). The shape is fixed per rule, so it is written out as one list display:
-    ``[None, *c[0], c[1]]``.
-    """
-    parts: list[str] = []
-    for index, inline, nones in include:
-        parts += ["None"] * nones
-        parts.append(f"*c[{index}]" if inline else f"c[{index}]")
-    parts += ["None"] * append_none
-    if builder is None:
-        result = "f"
-    elif expand1:
-        result = "f[0] if len(f) == 1 else builder(f)"
-    else:
-        result = "builder(f)"
-    namespace: dict[str, Any] = {"builder": builder}
-    exec(f"def reduce(c):\n    f = [{', '.join(parts)}]\n    return {result}\n", namespace)
-    return namespace["reduce"]
-
-
-_APPEND = object()  # reduction marker: `_rule: _rule item` appends the item to the list in place
-
-
-class _Leaf(tuple):
-    """Shift action of a token whose state only reduces it to a leaf node (``name: NAME``):
-    ``(builder, state after the reductions, actions of the state the token was shifted to,
-    callbacks of the single-child reductions that follow)``."""
-
-
-@lru_cache(maxsize=1)
-def _tables() -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
-    """Lark's LALR tables and rule callbacks, laid out for :func:`_fast_parse`.
-
-    Per state, a dict from a terminal or rule name to the next state's dict (shift, goto), to a
-    reduction ``(callback, symbols popped, values popped, rule name)``, or to a :class:`_Leaf`;
-    the dicts of the start and the end state come first.
-    Tokens that every rule filters out (anonymous punctuation such as ``(`` and ``,``) get no
-    value on the value stack, so they are never built; each reduction shapes its children
-    exactly as lark's child filter (placeholders for ``[optional]`` parts, ``_rule`` lists
-    inlined) and calls the same transformer method. A token shifted into a state whose only
-    action is one reduction of that token alone (a *default reduction*: ``name: NAME``) is
-    reduced at once, and so are the single-child reductions that follow in the same way
-    (``?feature: name``); a goto into a state that only passes its single child on
-    (``?statement: sign_def``) goes on to that rule's goto. A valid input takes these
-    reductions whatever comes next, and an invalid one is still rejected at the next token.
-    The last item is the set of terminals that get a value.
-    """
-    lark = _parser()
-    parser = lark.parser.parser.parser  # frontend -> LALR_Parser -> _Parser
-    table = parser.parse_table
-    transformer = lark.options.transformer
-    shaped: dict[Any, tuple[list[tuple[int, bool, int]], int, bool, Any]] = {}
-    pushed: set[str] = set()
-    for rule, callback in parser.callbacks.items():
-        include = [(i, False, 0) for i in range(len(rule.expansion))]
-        append_none = 0
-        if isinstance(callback, ChildFilter):
-            include = [(i, inline, nones[0] if nones else 0) for i, inline, *nones in callback.to_include]
-            append_none = getattr(callback, "append_none", 0)
-            callback = callback.node_builder
-        expand1 = isinstance(callback, ExpandSingleChild)
-        if expand1:
-            callback = callback.node_builder
-        name = rule.origin.name
-        if name.startswith("_") and not hasattr(transformer, name):
-            callback = None  # an inlined rule: its value is the list of its children
-        shaped[rule] = (include, append_none, expand1, callback)
-        pushed.update(rule.expansion[i].name for i, _, _ in include if rule.expansion[i].is_term)
-    reductions = {}
-    for rule, (include, append_none, expand1, builder) in shaped.items():
-        # Where each symbol's value is on the value stack (terminals without a value have none).
-        slots = [i for i, s in enumerate(rule.expansion) if not s.is_term or s.name in pushed]
-        where = {i: j for j, i in enumerate(slots)}
-        include = [(where[i], inline, nones) for i, inline, nones in include]
-        count = len(slots)
-        plain = include == [(j, False, 0) for j in range(count)] and not append_none
-        if plain and expand1 and count == 1:
-            callback = None  # `?rule: one_symbol`: the value stays as it is
-        elif plain and builder is not None:
-            callback = builder  # the popped values are the children
-        elif builder is None and include == [(0, True, 0), (1, False, 0)] and not append_none:
-            callback = _APPEND
-        elif plain and builder is None:
-            callback = list
-        else:
-            callback = _children(include, append_none, expand1, builder)
-        reductions[rule] = (callback, len(rule.expansion), count, str(rule.origin.name))
-    raw = table.states
-
-    def default_reduction(state: Any) -> Any:
-        """The rule of a one-symbol default reduction in ``state``, else None."""
-        actions = {arg for action, arg in raw[state].values() if action is not _SHIFT}
-        if len(actions) != 1 or len(actions) != len({id(a) for _, a in raw[state].values()}):
-            return None
-        (rule,) = actions
-        return rule if len(rule.expansion) == 1 else None
-
-    # The state stack holds each state's action dict itself: shifts and gotos name the dict of
-    # the next state, so the loop never looks a state number up.
-    states: dict[Any, dict[str, Any]] = {state: {} for state in raw}
-    for state, actions in raw.items():
-        states[state].update({
-            str(symbol): states[arg] if action is _SHIFT else reductions[arg]
-            for symbol, (action, arg) in actions.items()
-        })
-    for state, actions in raw.items():
-        for symbol, (action, target) in actions.items():
-            if action is not _SHIFT or not symbol.isupper() or str(symbol) not in pushed:
-                continue
-            rule = default_reduction(target)
-            if rule is None or not rule.expansion[0].is_term or reductions[rule][2] != 1:
-                continue
-            method = rule.alias or rule.options.template_source or rule.origin.name
-            leaf = _LEAVES.get((method, rule.expansion[0].name))
-            builder = getattr(shaped[rule][3], "__func__", None)
-            if leaf is None or builder is None or builder is not getattr(ToAst, method):
-                continue  # only ToAst's own leaf methods are known to equal their builders
-            goto = raw[state][rule.origin.name][1]
-            then = []
-            while (follow := default_reduction(goto)) is not None and not follow.expansion[0].is_term:
-                callback = reductions[follow][0]
-                if callback is _APPEND or reductions[follow][2] != 1:
-                    break
-                if callback is not None:
-                    then.append(callback)
-                goto = raw[state][follow.origin.name][1]
-            states[state][str(symbol)] = _Leaf((leaf, states[goto], states[target], tuple(then)))
-    # A goto into a state whose only action is `?rule: one_symbol` (the value stays) goes on
-    # to that rule's goto at once: the same steps, without a turn of the loop of their own.
-    for state, actions in raw.items():
-        for symbol, (action, target) in actions.items():
-            if action is not _SHIFT or symbol.isupper():
-                continue  # gotos are the shifts of rule names
-            final = target
-            while (
-                (rule := default_reduction(final)) is not None
-                and not rule.expansion[0].is_term and reductions[rule][0] is None
-            ):
-                final = raw[state][rule.origin.name][1]
-            states[state][str(symbol)] = states[final]
-    start, end = table.start_states["start"], table.end_states["start"]
-    return states[start], states[end], frozenset(pushed)
-
-
-def _fast_parse(
-    text: str, start: int = 0, end: int | None = None, line: int = 1
-) -> tuple[ast.Statement, ...] | None:
-    """The statements of ``text``, by a fused scanner + LALR loop over lark's own tables.
-
-    Same tokens (:class:`SignLexer`), same tables and callbacks as the lark parser, without the
-    per-token generator, token class and parser-state overhead. Punctuation that no rule keeps
-    is never made into a token, leaves (names, numbers, variables) are built straight from the
-    text, and positions are counted only for the tokens that are kept. Returns None at the first
-    syntax problem: the lark parser then re-parses to produce its exact error.
-    """
-    start_actions, end_actions, pushed = _tables()
-    lexer = _parser().parser.lexer
-    keywords, rest = lexer.keywords, lexer.rest.match
-    stack = [start_actions]  # the action dicts of the states
-    values: list[Any] = []
-    end = len(text) if end is None else end
-    line_start = text.rfind("\n", 0, start) + 1
-    new = str.__new__
-    count, find = text.count, text.find
-    newline = find("\n", start)  # the next line break not yet counted (tokens never span one)
-    if newline < 0:
-        newline = end
-    # The actions of the state the last token was shifted to: keywords are recognised there,
-    # as by lark's contextual lexer (a leaf's reductions have moved the stack on since).
-    lexed = start_actions
-    actions = start_actions
-    for found in lexer.stream.finditer(text, start, end):
-        kind = found.lastgroup
-        value = None
-        if kind in pushed:
-            begin = found.start(kind)
-            value = found.group(kind)
-            if kind == "NAME":
-                keyword = keywords.get(value)
-                if keyword is not None and keyword in lexed:
-                    kind = keyword
-            if begin > newline:  # the token is past the next line break: count the lines
-                line += count("\n", newline, begin)
-                line_start = text.rfind("\n", newline, begin) + 1
-                newline = find("\n", begin)
-                if newline < 0:
-                    newline = end
-        while True:
-            action = actions.get(kind)
-            if action is None:
-                if kind == NO_TOKEN and rest(text, found.start(), end).end() == end:
-                    return _end_of_input(stack, values, actions, end_actions)
-                return None
-            cls = action.__class__
-            if cls is tuple:  # reduce
-                callback, size, popped, origin = action
-                if size:
-                    del stack[-size:]
-                if callback is None:
-                    pass  # the value stays
-                elif callback is _APPEND:
-                    item = values.pop()
-                    values[-1].append(item)
-                elif popped == 1:
-                    values[-1] = callback([values[-1]])
-                elif popped:
-                    children = values[-popped:]
-                    del values[-popped:]
-                    values.append(callback(children))
-                else:
-                    values.append(callback([]))
-                actions = stack[-1][origin]
-                stack.append(actions)
-            elif cls is dict:  # shift
-                stack.append(action)
-                actions = lexed = action
-                if value is not None:
-                    token = new(_Token, value)
-                    token.type, token.line, token.end_line = kind, line, line
-                    token.column = begin - line_start + 1
-                    values.append(token)
-                break
-            else:  # shift a leaf and reduce it
-                leaf, actions, lexed, then = action
-                node = leaf(value, line, begin - line_start + 1, line)
-                if then:
-                    for callback in then:
-                        node = callback([node])
-                stack.append(actions)
-                values.append(node)
-                break
-    return _end_of_input(stack, values, actions, end_actions)
-
-
-def _end_of_input(
-    stack: list[dict[str, Any]], values: list[Any], actions: dict[str, Any],
-    end_actions: dict[str, Any],
-) -> tuple[ast.Statement, ...] | None:
-    """The reductions of :func:`_fast_parse` at the end of the input; None if it cannot end here."""
-    while True:
-        action = actions.get("$END")
-        if action is None or action.__class__ is not tuple:
-            return None
-        callback, size, popped, origin = action
-        if size:
-            del stack[-size:]
-        if callback is None:
-            pass
-        elif callback is _APPEND:
-            item = values.pop()
-            values[-1].append(item)
-        elif popped:
-            children = values[-popped:]
-            del values[-popped:]
-            values.append(callback(children))
-        else:
-            values.append(callback([]))
-        actions = stack[-1][origin]
-        stack.append(actions)
-        if actions is end_actions:
-            return values[-1]
-
-
 def _parse_statements(
-    text: str, start: int = 0, end: int | None = None, line: int = 1
+    text: str, fast: bool, start: int = 0, end: int | None = None, line: int = 1
 ) -> tuple[ast.Statement, ...]:
     """The statements of ``text[start:end]`` (``line``: the line number at ``start``)."""
-    statements = _fast_parse(text, start, end, line)
-    if statements is None:
-        # Raises the syntax error with lark's context (expected tokens, interactive parser).
-        statements = _parser().parse(TextSlice(text, start, len(text) if end is None else end))
+    if fast:
+        statements = _fast_parser().parse(text, start, end, line)
+        if statements is not None:
+            return statements
+    # Raises the syntax error with lark's context (expected tokens, interactive parser).
+    whole = start == 0 and end is None
+    statements = _lark(fast).parse(text if whole else TextSlice(text, start, len(text) if end is None else end))
     return statements
 
 
-def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagnostic]]:
+def _recover(text: str, filename: str, fast: bool) -> tuple[list[ast.Statement], list[Diagnostic]]:
     """Parse top-level statements one by one: every broken statement gives one diagnostic."""
     starts = [m.start() for m in _STATEMENT_START.finditer(text)]
     if not starts or starts[0] != 0:
@@ -872,7 +584,7 @@ def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagno
         line += text.count("\n", counted, start)
         counted = start
         try:
-            statements.extend(_parse_statements(text, start, end, line))
+            statements.extend(_parse_statements(text, fast, start, end, line))
         except UnexpectedInput as error:
             if len(diagnostics) >= MAX_SYNTAX_ERRORS:
                 diagnostics.append(Diagnostic(
@@ -893,28 +605,34 @@ def _recover(text: str, filename: str) -> tuple[list[ast.Statement], list[Diagno
     return statements, diagnostics
 
 
-def parse(text: str, filename: str = "<string>", *, layout: bool = True) -> ast.Module:
+def parse(
+    text: str, filename: str = "<string>", *, layout: bool = True, fast: bool | None = None
+) -> ast.Module:
     """Parse ``.sign`` text into a :class:`signlang.ast.Module` (syntax only, no name checks).
 
     ``layout``: also collect the comments and blank lines (``Module.comments``,
     ``Module.blank_lines``) that the pretty-printer keeps; the loader does without.
+    ``fast``: the fast parser (True) or stock lark (False), same results; None (the default)
+    reads ``$SIGNWORLD_PARSER`` (``fast`` or ``lark``; unset: ``fast``).
 
     Raises
     ------
     SignError
-        With one diagnostic per broken statement, or for a file without statements.
+        With one diagnostic per broken statement, or for a file without statements (or for
+        ``$SIGNWORLD_PARSER`` set to something else than ``fast`` or ``lark``).
 
     Examples
     --------
     >>> parse("goal { A1, \\"place X1\\" }").statements[0].columns[0][1].value
     'place X1'
     """
+    fast = _use_fast(fast)
     try:
         with collector_paused():
-            statements = _parse_statements(text)
+            statements = _parse_statements(text, fast)
     except UnexpectedInput as error:
         first = _syntax_diagnostic(error, filename, text)
-        _, diagnostics = _recover(text, filename)
+        _, diagnostics = _recover(text, filename, fast)
         if first not in diagnostics:
             diagnostics.insert(0, first)
         raise SignError(sorted(set(diagnostics)), {filename: text}) from None
@@ -931,4 +649,4 @@ def parse(text: str, filename: str = "<string>", *, layout: bool = True) -> ast.
     )
 
 
-__all__ = ["GRAMMAR_PATH", "MAX_SYNTAX_ERRORS", "parse"]
+__all__ = ["GRAMMAR_PATH", "MAX_SYNTAX_ERRORS", "PARSER_VARIABLE", "parse"]

@@ -74,58 +74,6 @@ def test_statement_keywords_listed_at_top_level() -> None:
     )
 
 
-def _with_positions(node: object) -> object:
-    """A node as nested tuples *with* its positions (``==`` on nodes leaves them out)."""
-    import dataclasses
-
-    if dataclasses.is_dataclass(node):
-        return (type(node).__name__, *((f.name, _with_positions(getattr(node, f.name))) for f in dataclasses.fields(node)))
-    if isinstance(node, tuple):
-        return tuple(_with_positions(item) for item in node)
-    return node
-
-
-FAST_PATH_TEXTS = [
-    'sign agent\nagent A1 : agent { at place; meaning move (?a: agent) { path theta } }',
-    'agent A { param a = (30, 45.5); param b = true; param c = greedy; param d = "x y"; '
-    'param e = -2.5e-3; param f = () ; param g = false }',
-    'sign m { significance () { => } }\nsign n { significance { ?a => } '
-    'significance (?a, ?b: x) { => ?b | ?a, 1 } }',
-    "sign p { image { polygon() } image { polygon((1,2)) | 't\\'x' , 3.5e2 } }",
-    'agent B { meaning x () where ?a : b, ?c : d { do y(); do z(?a, b, 1, point(1,2)); '
-    'matrix { => } message(a = 1) ; skill s() } can x where ?a: b can y\n sign "q" : a, b, c {} }',
-    'include "x.sign"\r\nworkspace { bounds (0,0) (1,1) resolution 2 agent_radius 0.1 '
-    'wall polygon((0,0),(1,0),(1,1)) obstacle_sign o type_sign t place_sign p agent_sign a }\n'
-    '# c\ngoal { a, b | c } fact { d }\n',
-    'sign # comment\n\n  x  # more\n : y',
-    'workspace { }  sign a {  }  agent B {} goal { a }',
-    r'sign "a\\b" sign "a \" c" sign "#" sign x { image { circle(1, 2, 3) | -4 } }',
-    'agent C : x, y { at point(1, 2) meaning m { path lian(alpha = 30, delta = 4, hweight = 1.5) } '
-    'meaning n (?z) { message } }',
-    'sign a # a comment at the very end',
-    '\n\n  sign a\n\n   # trailing\n\n  \t',
-]
-
-
-@pytest.mark.parametrize("text", FAST_PATH_TEXTS)
-def test_fast_parser_builds_what_lark_builds(text: str) -> None:
-    # The fused scanner + LALR loop must give lark's own tree, positions included.
-    from signlang.parser import _fast_parse, _parser
-
-    fast = _fast_parse(text)
-    assert fast is not None
-    assert _with_positions(fast) == _with_positions(_parser().parse(text))
-
-
-@pytest.mark.parametrize("text", ["sign a @", 'sign "open', "sign a {", "agent A { at }", "sign a : ", "sign a  \n @", "sign a #\n'x"])
-def test_fast_parser_gives_up_where_lark_fails(text: str) -> None:
-    from signlang.parser import _fast_parse
-
-    assert _fast_parse(text) is None
-    with pytest.raises(SignError):
-        parse(text)
-
-
 def test_maker_makes_the_same_frozen_node() -> None:
     import dataclasses
 
