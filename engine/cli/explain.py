@@ -10,26 +10,20 @@ from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
 
 
 def _run(args: argparse.Namespace) -> int:
-    from engine.coalition import plan_coalition
+    from engine.pipeline import is_symbolic, load_world, plan_world
+    from engine.result import CoalitionResult
     from engine.ui.explain import UnknownStep, explain_step
-    from signlang.loader import load
-    from signlang.diagnostics import SignError
 
-    try:
-        world = load(args.files)
-    except SignError as error:
-        print(error.render(), file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as error:
-        print(f"signworld explain: error: {error.filename or args.files[0]}: {error.strerror or error}",
-              file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if world.workspace is None:
+    loaded = load_world(args.files)
+    for warning in loaded.warnings:  # as `signworld plan` prints them
+        print(warning.render(), file=sys.stderr)
+    if is_symbolic(loaded.world):
         # a purely symbolic world (a PDDL task) is planned without the coalition: its trace says why
         print(f"signworld explain: error: {args.files[0]}: the world declares no workspace; "
               "see why each step was chosen with `signworld plan FILE --trace`", file=sys.stderr)
         return EXIT_BAD_INPUT
-    result = plan_coalition(world)
+    result = plan_world(loaded.world, args.files)
+    assert isinstance(result, CoalitionResult)  # a symbolic world was refused above
     try:
         text = explain_step(result, args.step)
     except UnknownStep as error:

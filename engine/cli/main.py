@@ -18,6 +18,8 @@ import threading
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
+from engine.pipeline import WorldError
+
 COMMAND_MODULES: tuple[str, ...] = (
     "engine.cli.check",
     "engine.cli.fmt",
@@ -188,6 +190,9 @@ def _dispatch(args: argparse.Namespace) -> int:
         return int(args.func(args))
     except UsageError as error:
         print(f"signworld {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except WorldError as error:  # the same message from every command that plans a world
+        print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         # the reader (``| head``) has all it wanted: no message, and no second failure when

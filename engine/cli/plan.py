@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+from engine.cli.main import EXIT_NO_PLAN, EXIT_OK, UsageError
 
 PICTURE_SUFFIXES = (".png", ".svg")
 
@@ -61,8 +61,9 @@ def register(subparsers: Any) -> None:
 def _check_arguments(args: argparse.Namespace) -> None:
     if args.timeout is not None and not args.timeout >= 0:
         raise UsageError(f"--timeout: expected a number of seconds >= 0, got {args.timeout}")
-    if any(f.lower().endswith(".pddl") for f in args.files) and (
-            len(args.files) != 2 or not all(f.lower().endswith(".pddl") for f in args.files)):
+    from engine.pipeline import is_pddl_task
+
+    if any(f.lower().endswith(".pddl") for f in args.files) and not is_pddl_task(args.files):
         raise UsageError("FILE: a PDDL task is planned as DOMAIN.pddl PROBLEM.pddl")
     if args.trace_depth is not None and args.trace_depth < 0:
         raise UsageError(f"--trace-depth: expected an integer >= 0, got {args.trace_depth}")
@@ -96,39 +97,18 @@ def _write(option: str, path: str, text: str) -> None:
 def run(args: argparse.Namespace) -> int:
     """Plan, simulate and report (see the module documentation for the exit codes)."""
     _check_arguments(args)
-    import signlang
-    from engine.symbolic import with_parameters
+    from engine.pipeline import is_symbolic, load_world, plan_world
+    from engine.symbolic import SymbolicResult, with_parameters
 
-    try:
-        if args.files[0].lower().endswith(".pddl"):
-            from signlang.pddl import load_pddl
-
-            world = load_pddl(args.files[0], args.files[1])
-        else:
-            warnings: list[signlang.Diagnostic] = []
-            world = signlang.load(args.files, warnings=warnings)
-            for warning in warnings:  # see docs/signlang.md, Warnings
-                print(warning.render(), file=sys.stderr)
-    except signlang.SignError as error:
-        print(error.render(), file=sys.stderr)
-        return EXIT_BAD_INPUT
-    world = with_parameters(world, search=args.search, timeout=args.timeout)
-    if world.workspace is None and len(world.agents) == 1:
-        return _run_symbolic(args, world)
-    if args.agent is not None and args.agent not in world.agent_names:
+    loaded = load_world(args.files)
+    for warning in loaded.warnings:  # see docs/signlang.md, Warnings
+        print(warning.render(), file=sys.stderr)
+    world = with_parameters(loaded.world, search=args.search, timeout=args.timeout)
+    if not is_symbolic(world) and args.agent is not None and args.agent not in world.agent_names:
         raise UsageError(f"--agent: no agent {args.agent!r} (the agents are {', '.join(world.agent_names)})")
-    if world.workspace is None:
-        print(f"{args.files[0]}: error: the world declares no workspace, nothing to plan in", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    # imported only now: a symbolic world (a PDDL task) does not need it, and it takes a while
-    from engine.coalition import plan_coalition
-
-    try:
-        result = plan_coalition(world)
-    except ValueError as error:
-        # invalid cognitive parameters and the like: the input is wrong, not the planner
-        print(f"{', '.join(args.files)}: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    result = plan_world(world, args.files)
+    if isinstance(result, SymbolicResult):
+        return _report_symbolic(args, result)
 
     # everything is computed before anything is written, so nothing is written half-way
     _write_trace(args, result.trace)
@@ -172,15 +152,8 @@ def _write_trace(args: argparse.Namespace, trace: Any) -> None:
         _write("--trace-json", args.trace_json, buffer.getvalue())
 
 
-def _run_symbolic(args: argparse.Namespace, world: Any) -> int:
-    """A world without workspace (a PDDL task): the one agent's PMA plans it, the plan is checked."""
-    from engine.symbolic import plan_symbolic
-
-    try:
-        result = plan_symbolic(world)
-    except ValueError as error:
-        print(f"{', '.join(args.files)}: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+def _report_symbolic(args: argparse.Namespace, result: Any) -> int:
+    """A world without workspace (a PDDL task): the one agent's plan, checked step by step."""
     _write_trace(args, result.trace)
     if args.picture is not None:
         raise UsageError("--picture: a world without workspace has nothing to draw")

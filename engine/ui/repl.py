@@ -46,6 +46,7 @@ from rich.table import Table
 from rich.text import Text
 
 from engine.cli.main import is_interrupt
+from engine.pipeline import WorldError, load_world, plan_world
 from engine.trace import Trace
 from engine.ui.viewer import (
     PlanReport,
@@ -60,6 +61,7 @@ from kb.situations import Atom, Event, Situation, format_situation, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
+    from engine.symbolic import SymbolicResult
 
 
 class CommandError(Exception):
@@ -215,7 +217,7 @@ class Repl:
         self.errors = errors if errors is not None else console
         self.world: World | None = None
         self.paths: tuple[str, ...] = ()
-        self.result: CoalitionResult | None = None
+        self.result: CoalitionResult | SymbolicResult | None = None
         self.trace: Trace | None = None
         self.failures = 0
         self.commands: dict[str, Command] = {}
@@ -269,6 +271,9 @@ class Repl:
             self._run_stoppable(command, rest.strip())
         except CommandError as error:
             self._error(str(error))
+        except WorldError as error:  # the message `signworld plan` prints for the same world
+            self.failures += 1
+            self.errors.print(str(error), markup=False, highlight=False, soft_wrap=True)
         except (KeyError, ValueError) as error:
             message = error.args[0] if error.args else str(error)
             self._error(str(message))
@@ -423,25 +428,20 @@ class Repl:
         self.console.print(table)
 
     def cmd_load(self, rest: str) -> None:
-        from signlang.diagnostics import Diagnostic, SignError
-        from signlang.loader import load
-
         try:
             paths = shlex.split(rest)
         except ValueError as error:
             raise CommandError(f"load: {error}") from None
         if not paths:
             raise CommandError("load needs a file: load FILE...")
-        warnings: list[Diagnostic] = []
         try:
-            world = load(paths, warnings=warnings)
-        except SignError as error:
-            self.errors.print(error.render(), markup=False, highlight=False, soft_wrap=True)
+            loaded = load_world(paths)
+        except WorldError as error:
+            self.errors.print(str(error), markup=False, highlight=False, soft_wrap=True)
             kept = f"kept the world of {', '.join(self.paths)}" if self.world else "no world loaded"
             raise CommandError(f"{', '.join(paths)} not loaded ({kept})") from None
-        except OSError as error:
-            raise CommandError(f"{error.filename or paths[0]}: {error.strerror or error}") from None
-        for warning in warnings:
+        world = loaded.world
+        for warning in loaded.warnings:
             self.errors.print(warning.render(), markup=False, highlight=False, soft_wrap=True)
         self.world = world
         self.paths = tuple(paths)
@@ -585,8 +585,8 @@ class Repl:
             self.console.print(TraceTree(trace, root=root))
 
     def cmd_plan(self, rest: str) -> None:
-        from kb.params import parameters_of
         from engine.pma import pma
+        from kb.params import parameters_of
 
         world = self._world()
         agent = self._agent(self._unquote(rest))
@@ -614,13 +614,26 @@ class Repl:
         self.console.print("(the trace command shows how it was found)", style="dim")
 
     def cmd_run(self, rest: str) -> None:
-        from engine.coalition import plan_coalition
+        from engine.symbolic import SymbolicResult
 
-        world = self._world()
-        trace = Trace()
-        self.result = plan_coalition(world, trace=trace)
-        self.trace = self.result.trace
-        self.console.print(PlanReport(self.result))
+        result = plan_world(self._world(), self.paths)
+        self.result = result
+        self.trace = result.trace
+        if isinstance(result, SymbolicResult):
+            self.console.print(result.report(), markup=False, highlight=False)
+        else:
+            self.console.print(PlanReport(result))
+
+    def _coalition_result(self) -> CoalitionResult:
+        """The last run's result, for the commands that need a coalition's steps."""
+        from engine.symbolic import SymbolicResult
+
+        if self.result is None:
+            raise CommandError("no plan yet: run first")
+        if isinstance(self.result, SymbolicResult):
+            raise CommandError("the world declares no workspace: its plan has no coalition steps to explain "
+                               "or draw; trace shows why each step was chosen")
+        return self.result
 
     def cmd_trace(self, rest: str) -> None:
         if self.trace is None:
@@ -646,12 +659,11 @@ class Repl:
     def cmd_explain(self, rest: str) -> None:
         from engine.ui.explain import UnknownStep, explain_step
 
-        if self.result is None:
-            raise CommandError("no plan yet: run first")
+        result = self._coalition_result()
         if not rest:
             raise CommandError("explain needs a step, e.g. explain A2.2 or explain m1")
         try:
-            self.console.print(explain_step(self.result, rest), markup=False, highlight=False, soft_wrap=True)
+            self.console.print(explain_step(result, rest), markup=False, highlight=False, soft_wrap=True)
         except UnknownStep as error:
             raise CommandError(str(error)) from None
 
@@ -692,14 +704,13 @@ class Repl:
     def cmd_picture(self, rest: str) -> None:
         from engine.ui.picture import save_plan_picture
 
-        if self.result is None:
-            raise CommandError("no plan yet: run first")
+        result = self._coalition_result()
         try:
             (target,) = shlex.split(rest)
         except ValueError:
             raise CommandError("picture needs one file name: picture OUT.png or picture OUT.svg") from None
         try:
-            save_plan_picture(self.result, target)
+            save_plan_picture(result, target)
         except OSError as error:
             raise CommandError(f"{target}: {error.strerror or error}") from None
         self.console.print(f"wrote {target}", markup=False, highlight=False)
@@ -723,11 +734,13 @@ class _Completer(Completer):
         if kind == "sign":
             return repl.sign_names()
         if kind == "step":
-            if repl.result is None:
+            try:
+                result = repl._coalition_result()
+            except CommandError:  # nothing to explain yet
                 return []
             from engine.ui.explain import valid_ids
 
-            return valid_ids(repl.result)
+            return valid_ids(result)
         return []
 
     def _files(self, fragment: str, suffixes: tuple[str, ...]) -> Iterator[Completion]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 import sys
@@ -80,6 +81,41 @@ def test_an_invalid_file_exits_1_with_its_diagnostic(capsys: pytest.CaptureFixtu
     assert code == 1 and "missing.sign" in err
 
 
+NO_WORKSPACE_TWO_AGENTS = """sign agent
+sign place
+sign "place X1" : place { image { point(1, 1) } }
+agent A1 : agent { at "place X1" }
+agent A2 : agent { at "place X1" }
+goal { A1, "place X1" }
+"""
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (NO_WORKSPACE_TWO_AGENTS, "bad.sign: error: the world declares no workspace, nothing to plan in"),
+        ("sign place {\n", "bad.sign:1:13: error: expected 'image', 'significance' or '}', found end of file"),
+        (None, "bad.sign: error: cannot read file: no such file"),
+    ],
+    ids=["no_workspace", "syntax_error", "missing_file"],
+)
+def test_plan_explain_and_the_shell_refuse_a_bad_world_alike(capsys: pytest.CaptureFixture[str],
+                                                              monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                              text: str | None, message: str) -> None:
+    # explain ended in a traceback or said it differently where plan printed a diagnostic
+    bad = tmp_path / "bad.sign"
+    if text is not None:
+        bad.write_text(text)
+    monkeypatch.chdir(tmp_path)
+    plan = run(capsys, "plan", "bad.sign")
+    explain = run(capsys, "explain", "bad.sign", "A1.1")
+    monkeypatch.setattr(sys, "stdin", io.StringIO("run\n"))
+    shell = run(capsys, "repl", "bad.sign", "--script")
+    for code, out, err in (plan, explain):
+        assert (code, out) == (1, "") and err.splitlines()[0] == message
+    assert shell[0] == 1 and message in shell[2].splitlines()
+
+
 def test_generate_then_plan_unsolvable_exits_2_with_the_reason(capsys: pytest.CaptureFixture[str],
                                                                tmp_path: Path) -> None:
     task = tmp_path / "task.sign"
@@ -108,3 +144,11 @@ def test_the_case_study_runs_as_a_process() -> None:
                                capture_output=True, text=True, timeout=120)
     assert completed.returncode == 0, completed.stderr
     assert json.loads(completed.stdout)["success"] is True
+
+
+def test_the_pipeline_docstring_examples_hold() -> None:
+    import doctest
+
+    import engine.pipeline
+
+    assert doctest.testmod(engine.pipeline).attempted > 0 and doctest.testmod(engine.pipeline).failed == 0
