@@ -40,7 +40,7 @@ def generate(signs: int, agents: int = 8) -> str:
     lines = [
         "workspace {",
         f"  bounds (0, 0) ({side}, {side})",
-        "  resolution 10.0",  # a 1000 x 1000 grid: within the cell limit (signlang.check.MAX_GRID_CELLS)
+        "  resolution 10.0",  # a 1000 x 1000 grid: within the cell limit (signlang.geometry_checks.MAX_GRID_CELLS)
         "  agent_radius 0.4",
         "  wall polygon((0, 0), (10, 0), (10, 1), (0, 1))",
         "}",

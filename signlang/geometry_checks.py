@@ -1,0 +1,278 @@
+"""Diagnostics about geometry and the workspace: bounds, coordinates, polygons, the grid's size,
+agents starting inside obstacles, goal places nobody can reach.
+
+Polygons are checked for validity all at once (GEOS is fast, making one shapely object at a time
+is not), and starts and goal places only against the obstacles whose boxes are near them.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+import shapely
+
+import kb
+from signlang import ast
+from signlang.check_base import CheckerBase, _finite, _fmt_number, _polygon, _q
+
+# The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
+# search state); past this many cells a plan needs gigabytes, so check refuses the world first.
+MAX_GRID_CELLS = 4096 * 4096
+
+
+class GeometryChecks(CheckerBase):
+    """The geometry checks of :class:`signlang.check.Analyzer`."""
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        if self.workspace is None:
+            return None
+        for item in self.workspace[1].items:
+            if isinstance(item, ast.Bounds):
+                (x0, y0), (x1, y1) = item.low, item.high
+                if x0 < x1 and y0 < y1:
+                    return (float(x0), float(y0), float(x1), float(y1))
+        return None
+
+    def _inside_bounds(self, xs: Iterable[float], ys: Iterable[float]) -> bool:
+        # The bounds are a box, so a shape is inside iff its extreme coordinates are.
+        box = self._box
+        if box is None:
+            return True
+        xs, ys = list(xs), list(ys)
+        return box[0] <= min(xs) and max(xs) <= box[2] and box[1] <= min(ys) and max(ys) <= box[3]
+
+    def _bounds_text(self) -> str:
+        x0, y0, x1, y1 = self._box or (0, 0, 0, 0)
+        return f"({_fmt_number(x0)}, {_fmt_number(y0)})-({_fmt_number(x1)}, {_fmt_number(y1)})"
+
+    def check_geometry(self, filename: str, feature: ast.Feature) -> None:
+        if isinstance(feature, ast.PointG):  # the most common geometry: checked without detours
+            x, y = feature.x, feature.y
+            if not (_finite(x) and _finite(y)):
+                self.error(filename, feature, "a coordinate is too large to be a finite number")
+                return
+            box = self._box
+            if box is not None and not (box[0] <= x <= box[2] and box[1] <= y <= box[3]):
+                self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+            return
+        if isinstance(feature, ast.PolygonG):
+            numbers: Iterable[float] = (c for vertex in feature.vertices for c in vertex)
+        elif isinstance(feature, ast.CircleG):
+            numbers = (feature.x, feature.y, feature.radius)
+        elif isinstance(feature, ast.PointG):
+            numbers = (feature.x, feature.y)
+        else:
+            return
+        if not all(_finite(n) for n in numbers):
+            self.error(filename, feature, "a coordinate is too large to be a finite number")
+            return
+        if isinstance(feature, ast.PolygonG):
+            if len(feature.vertices) < 3:
+                self.error(
+                    filename, feature,
+                    f"a polygon needs at least 3 vertices, found {len(feature.vertices)}",
+                )
+                return
+            # Validity is checked for all polygons at once (see check_polygons): GEOS is fast,
+            # creating one shapely object at a time is not.
+            self._polygons.append((filename, feature))
+            inside = self._inside_bounds([v[0] for v in feature.vertices], [v[1] for v in feature.vertices])
+        elif isinstance(feature, ast.CircleG):
+            if feature.radius < 0:
+                self.error(filename, feature, f"negative radius {_fmt_number(feature.radius)}")
+                return
+            r = feature.radius
+            inside = self._inside_bounds((feature.x - r, feature.x + r), (feature.y - r, feature.y + r))
+        elif isinstance(feature, ast.PointG):
+            inside = self._inside_bounds((feature.x,), (feature.y,))
+        else:
+            return
+        if not inside:
+            self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+
+    def check_workspace(self) -> kb.WorkspaceSpec | None:
+        if self.workspace is None:
+            return None
+        filename, node = self.workspace
+        seen: dict[str, ast.Node] = {}
+        resolution, radius, walls = 1.0, 0.0, []
+        bounds_ok = False
+        for item in node.items:
+            key = item.role if isinstance(item, ast.Role) else type(item).__name__
+            if not isinstance(item, ast.Wall):
+                if key in seen:
+                    first = seen[key]
+                    self.error(filename, item, f"{_setting_word(item)} given twice (first at {filename}:{first.line}:{first.column})")
+                    continue
+                seen[key] = item
+            if isinstance(item, ast.Bounds):
+                (x0, y0), (x1, y1) = item.low, item.high
+                if not (x0 < x1 and y0 < y1):
+                    self.error(filename, item, "bounds: the first corner must be below and left of the second")
+                else:
+                    bounds_ok = True
+            elif isinstance(item, ast.Resolution):
+                if not (_finite(item.value) and item.value > 0):
+                    self.error(filename, item, f"resolution must be positive, got {_fmt_number(item.value)}")
+                resolution = float(item.value)
+            elif isinstance(item, ast.AgentRadius):
+                if not _finite(item.value):
+                    self.error(filename, item, "agent_radius must be a finite number")
+                elif item.value < 0:
+                    self.error(filename, item, f"negative radius {_fmt_number(item.value)}")
+                radius = float(item.value)
+            elif isinstance(item, ast.Wall):
+                self.check_geometry(filename, item.polygon)
+                walls.append(kb.WorkspaceObstacle(_polygon(item.polygon)))
+            elif isinstance(item, ast.Role):
+                self.resolve(filename, item.name, None)
+        if "Bounds" not in seen:
+            self.error(filename, node, "workspace needs bounds: add `bounds (x0, y0) (x1, y1)`")
+        if not bounds_ok:
+            return None
+        if _finite(resolution) and resolution > 0:
+            self.check_grid_size(filename, seen.get("Resolution") or seen["Bounds"], resolution)
+        return kb.WorkspaceSpec(self.bounds() or (0, 0, 0, 0), resolution, radius, tuple(walls))
+
+    def grid_shape(self) -> tuple[float, float] | None:
+        """Columns and rows of the workspace grid (as :class:`grid.Workspace` counts them), as
+        floats so that absurd bounds cannot overflow; None without valid bounds or resolution."""
+        box, resolution = self._box, self._resolution
+        if box is None or not (_finite(resolution) and resolution > 0):
+            return None
+        x0, y0, x1, y1 = box
+
+        def count(extent: float) -> float:
+            cells = extent / resolution  # inf, not an exception, when it overflows
+            return float(max(1, math.ceil(cells - 1e-9))) if math.isfinite(cells) else math.inf
+
+        return count(x1 - x0), count(y1 - y0)
+
+    def check_grid_size(self, filename: str, node: ast.Node, resolution: float) -> None:
+        self._resolution = resolution
+        shape = self.grid_shape()
+        if shape is None:
+            return
+        columns, rows = shape
+        cells = columns * rows
+        if cells > MAX_GRID_CELLS:
+            size = f"{columns:.0f} x {rows:.0f}" if math.isfinite(cells) else "too many"
+            self.error(
+                filename, node,
+                f"the workspace grid would have {size} cells, more than the limit of "
+                f"{MAX_GRID_CELLS:,} (4096 x 4096): use a coarser resolution or smaller bounds",
+            )
+            self._resolution = math.nan  # no further checks against a grid that is never built
+
+    def check_goal_places(self, workspace: kb.WorkspaceSpec, common: dict[str, kb.Sign]) -> None:
+        """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
+        overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
+        shapes = [
+            (o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3
+        ]
+        shapes = [(o, shape) for o, shape in shapes if shape.is_valid]  # invalid ones are reported
+        tree = shapely.STRtree([shape for _, shape in shapes]) if shapes else None
+        for filename, feature in dict.fromkeys(self._goal_names):
+            sign = common.get(feature.value)
+            geometry = sign.geometry() if sign is not None else None
+            if geometry is None:
+                continue
+            if isinstance(geometry, kb.Circle) and geometry.radius == 0:
+                self.warn(
+                    filename, feature,
+                    f"the goal place {_q(feature.value)} is a circle of radius 0: an agent must stop "
+                    f"exactly at its centre; give the goal area a radius",
+                )
+            if tree is None:
+                continue
+            if isinstance(geometry, kb.Point) or (isinstance(geometry, kb.Circle) and geometry.radius == 0):
+                shape: shapely.Geometry = shapely.Point(geometry.x, geometry.y)
+            elif isinstance(geometry, kb.Circle):
+                shape = shapely.Point(geometry.x, geometry.y).buffer(geometry.radius)
+            else:
+                shape = shapely.Polygon(geometry.vertices)
+                if not shape.is_valid:
+                    continue  # reported by check_polygons
+            # only the obstacles whose boxes meet the goal can cover it: no union of them all
+            near = [shapes[i] for i in sorted(tree.query(shape))]
+            union = shapely.union_all([s for _, s in near]) if near else None
+            inside = union is not None and (union.contains(shape) if isinstance(shape, shapely.Point)
+                                            else shape.within(union))
+            if inside:
+                hit = next((o for o, s in near if s.intersects(shape)), None)
+                what = f"obstacle {_q(hit.name)}" if hit is not None and hit.name else "a wall"
+                self.error(filename, feature, f"the goal place {_q(feature.value)} lies inside {what}: no agent can reach it")
+
+    def check_polygons(self) -> None:
+        """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
+        shapes = _shapes([feature.vertices for _, feature in self._polygons])
+        for index in np.flatnonzero(~shapely.is_valid(shapes)):
+            filename, feature = self._polygons[index]
+            self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
+
+    def check_starts(
+        self, starts: Sequence[tuple[str, ast.At, str, tuple[float, float]]], workspace: kb.WorkspaceSpec
+    ) -> None:
+        """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
+        radius = workspace.agent_radius
+        obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        if not starts or not obstacles:
+            return
+        shapes = _shapes([o.polygon.vertices for o in obstacles])
+        low_x, low_y, high_x, high_y = shapely.bounds(shapes).T
+        for filename, at, agent, xy in starts:
+            x, y = xy
+            # Only obstacles whose box, grown by more than the radius, holds the start can hit
+            # (the slack covers rounding; NaN bounds stay in): the test below decides.
+            slack = 2 * max(radius, 0.0) + 1.0 + 1e-6 * (abs(x) + abs(y))
+            with np.errstate(invalid="ignore"):
+                near = np.flatnonzero(~(
+                    (x < low_x - slack) | (x > high_x + slack) | (y < low_y - slack) | (y > high_y + slack)
+                ))
+            if not len(near):
+                continue
+            candidates = shapes[near]
+            # Inside, or closer than the agent's radius: its body overlaps the obstacle.
+            with np.errstate(invalid="ignore"):  # an invalid polygon (reported) gives NaN
+                distance = shapely.distance(candidates, shapely.Point(xy))
+            hit = shapely.contains_xy(candidates, x, y) | (distance < radius)
+            if hit.any():
+                obstacle = obstacles[int(near[np.flatnonzero(hit)[0]])]
+                what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
+                where = f"({_fmt_number(xy[0])}, {_fmt_number(xy[1])})"
+                self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
+
+
+def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
+    """Shapely polygons for many vertex lists (of 3 or more vertices), created in bulk."""
+    shapes = np.empty(len(vertex_lists), dtype=object)
+    by_size: dict[int, list[int]] = {}
+    for index, vertices in enumerate(vertex_lists):
+        by_size.setdefault(len(vertices), []).append(index)
+    chain = itertools.chain.from_iterable
+    for size, indices in by_size.items():
+        # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
+        flat = chain(chain(vertex_lists[i] for i in indices))
+        coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
+        shapes[indices] = shapely.polygons(coordinates.reshape(len(indices), size, 2))
+    return shapes
+
+
+def _reason(shape: shapely.Geometry) -> str:
+    """GEOS's ``Self-intersection[8.5 5]`` as ``self-intersection at (8.5, 5)``."""
+    reason = shapely.is_valid_reason(shape)
+    text, _, where = reason.partition("[")
+    coordinates = where.rstrip("]").split()
+    if len(coordinates) == 2:
+        x, y = (_fmt_number(float(c)) for c in coordinates)
+        return f"{text.lower()} at ({x}, {y})"
+    return reason.lower()
+
+
+def _setting_word(item: ast.Node) -> str:
+    return {
+        ast.Bounds: "bounds", ast.Resolution: "resolution", ast.AgentRadius: "agent_radius"
+    }.get(type(item), getattr(item, "role", "setting"))

@@ -1,0 +1,152 @@
+"""Warnings about traps: what the language allows but an author almost never means
+(``docs/signlang.md``, *Warnings*): no goal, a skill named after nothing, a sign with an
+obstacle's image that is no obstacle, an obstacle no removing action can ever match.
+"""
+
+from __future__ import annotations
+
+import difflib
+
+import kb
+from kb.build import own_polygon
+from signlang import ast
+from signlang.check_base import CheckerBase, _q
+
+
+class TrapChecks(CheckerBase):
+    """The warnings of :class:`signlang.check.Analyzer`, given once the world is built."""
+
+    def check_skill(self, filename: str, op: ast.SkillOp, action: str, agent: str) -> None:
+        """A skill performs its meaning's action; one named after nothing is most likely a typo."""
+        name = op.name.value
+        if name == action or self.known(name, agent):
+            return
+        actions = [name for (_, name), (_, node) in self._sign_nodes.items()
+                   if any(isinstance(item, ast.SignificanceDecl) for item in node.items)]
+        close = difflib.get_close_matches(name, [action, *actions], n=1)
+        hint = f" (did you mean {_q(close[0])}?)" if close else ""
+        self.warn(
+            filename, op.name,
+            f"skill {_q(name)} names no action or sign of the world{hint}; the meaning of "
+            f"{_q(action)} runs it as {_q(action)}'s significance says",
+        )
+
+    def check_traps(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec | None, *, has_goal: bool) -> None:
+        """Warnings: things the language allows that are almost never meant (docs/signlang.md)."""
+        if not has_goal and self.modules:
+            self.warn(self.modules[0].filename, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
+        self.check_obstacle_like(common)
+        if workspace is not None:
+            self.check_removals(common, workspace)
+
+    def _is_a(self, name: str, kind: str) -> bool:
+        return name == kind or kind in self.ancestors(name)
+
+    def _isa_reaches(self, name: str, target: str) -> bool:
+        """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
+        type by its declaration, not because an obstacle's image names one)."""
+        seen, stack = set(), [name]
+        while stack:
+            current = stack.pop()
+            if current == target:
+                return True
+            if current in seen:
+                continue
+            seen.add(current)
+            found = self._sign_nodes.get((None, current))
+            if found is not None:
+                stack.extend(n.value for n in found[1].isa)
+        return False
+
+    def check_obstacle_like(self, common: dict[str, kb.Sign]) -> None:
+        """A sign whose image is an obstacle's (a polygon, or a place with one, and a type) but
+        whose hierarchy does not reach the obstacle role: no obstacle is made of it, silently."""
+        obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
+        types = self.reaching(type_sign)
+        obstacles = self.reaching(obstacle_sign)
+        for (agent, name), (filename, node) in self._sign_nodes.items():
+            if agent is not None or name in obstacles or name == obstacle_sign:
+                continue
+            for item in node.items:
+                if not isinstance(item, ast.Image):
+                    continue
+                features = [f for column in item.columns for f in column]  # "place" | type
+                kind = next((f.value for f in features if isinstance(f, ast.Name) and f.value in types
+                             and self._isa_reaches(f.value, type_sign)), None)
+                where = any(
+                    isinstance(f, ast.PolygonG)
+                    or (isinstance(f, ast.Name) and f.value in common and own_polygon(common[f.value]))
+                    for f in features
+                )
+                if kind is None or not where:
+                    continue
+                role = (f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
+                        if obstacle_sign in self.common else
+                        f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
+                        f"role in the workspace (`obstacle_sign NAME`)")
+                self.warn(
+                    filename, node.name,
+                    f"sign {_q(name)} has an obstacle's image (a place and the type {_q(kind)}) but is "
+                    f"not an obstacle, so the workspace has no obstacle there: {role}",
+                )
+                break
+
+    def check_removals(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec) -> None:
+        """An obstacle that a removing significance (``?o, ?p => ?o, empty``) could take but can
+        never match, because the obstacle's image names no sign for the place variable."""
+        obstacle_sign = self.roles["obstacle_sign"]
+        obstacle_types = self.reaching(obstacle_sign) | {obstacle_sign}
+        removals = []  # (action, obstacle type, place variable types)
+        for sign in common.values():
+            for significance in sign.significance:
+                removal = _removal_shape(significance, obstacle_types)
+                if removal is not None:
+                    removals.append((sign.name, *removal))
+        if not removals:
+            return
+        nodes = {name: (filename, node) for (agent, name), (filename, node) in self._sign_nodes.items() if agent is None}
+        for obstacle in workspace.obstacles:
+            if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
+                continue
+            links = common[obstacle.name].image_links()
+            fitting = [r for r in removals if self._is_a(obstacle.name, r[1])]
+            if not fitting:
+                continue
+            missing = []
+            for action, _, place_types in fitting:
+                lacking = [t for t in place_types if t is not None and not any(self._is_a(link, t) for link in links)]
+                if not lacking:
+                    break
+                missing.append((action, lacking[0]))
+            else:
+                filename, node = nodes[obstacle.name]
+                action, place_type = missing[0]
+                self.warn(
+                    filename, node.name,
+                    f"obstacle {_q(obstacle.name)} can never be removed: {_q(action)} needs its "
+                    f"{_q(place_type)}, but its image names none (write it as `{{ \"PLACE\" | TYPE }}`)",
+                )
+
+
+def _removal_shape(
+    significance: kb.Significance, obstacle_types: set[str] | frozenset[str]
+) -> tuple[str, tuple[str | None, ...]] | None:
+    """(obstacle variable type, place variable types) when the significance removes what one of
+    its obstacle-typed variables names: a condition column with the variable that the effects
+    drop, and an effect column with the variable and constant signs only (``?o, empty``); else
+    None. Mirrors how the engine finds removals (engine.pathops)."""
+    typed = {p.name: p.type for p in significance.parameters}
+    matrix = significance.matrix
+    for name, kind in typed.items():
+        if kind is None or kind not in obstacle_types:
+            continue
+        target = kb.Variable(name)
+        after = [c for c in matrix.effects if target in c]
+        if not any(len(c) > 1 and all(isinstance(f, kb.SignLink) for f in c if f != target) for c in after):
+            continue
+        before = [c for c in matrix.conditions if target in c]
+        if not before or any(c in matrix.effects for c in before):
+            continue
+        places = tuple(typed.get(f.name) for f in before[0] if isinstance(f, kb.Variable) and f != target)
+        return kind, places
+    return None
