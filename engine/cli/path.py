@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
     from grid.plan import WorldPath
@@ -51,12 +52,13 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--algo", choices=ALGORITHMS, default="auto",
                         help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
                              "classifies its failures the same way (angle when only the turn limit fails)")
-    parser.add_argument("--alpha", type=float, default=30.0, metavar="DEG",
-                        help="LIAN turn limit in degrees, in (0, 180] (default 30)")
-    parser.add_argument("--delta", type=int, default=5, metavar="N",
-                        help="LIAN section length in cells, >= 1 (default 5)")
-    parser.add_argument("--hweight", type=float, default=2.0, metavar="W",
-                        help="LIAN heuristic weight, >= 1 (default 2)")
+    alpha, delta, hweight = (PLANNER_ARGUMENTS[name].default for name in ("alpha", "delta", "hweight"))
+    parser.add_argument("--alpha", type=float, default=float(alpha), metavar="DEG",
+                        help=f"LIAN turn limit in degrees, in (0, 180] (default {alpha:g})")
+    parser.add_argument("--delta", type=int, default=int(delta), metavar="N",
+                        help=f"LIAN section length in cells, >= 1 (default {delta:g})")
+    parser.add_argument("--hweight", type=float, default=float(hweight), metavar="W",
+                        help=f"LIAN heuristic weight, >= 1 (default {hweight:g})")
     parser.add_argument("--start-heading", type=float, default=None, metavar="DEG",
                         help="LIAN: the direction faced at the start, degrees from the +x axis towards +y in "
                              "MAP's coordinates (a .map's y grows downwards); the first section turns at most "
@@ -89,15 +91,14 @@ def _point(text: str, option: str, integer: bool) -> tuple[float, float]:
 def _check_numbers(args: argparse.Namespace) -> None:
     if not (math.isfinite(args.goal_radius) and args.goal_radius >= 0):
         raise UsageError(f"--goal-radius: expected a number >= 0, got {args.goal_radius:g}")
-    if not (math.isfinite(args.alpha) and 0 < args.alpha <= 180):
-        raise UsageError(f"--alpha: expected degrees in (0, 180], got {args.alpha:g}")
-    if args.delta < 1:
-        raise UsageError(f"--delta: expected an integer >= 1, got {args.delta}")
-    if not (math.isfinite(args.hweight) and args.hweight >= 1):
-        raise UsageError(f"--hweight: expected a number >= 1, got {args.hweight:g}")
+    for name, argument in PLANNER_ARGUMENTS.items():
+        value = getattr(args, name)
+        if not argument.accepts(value):
+            shown = value if isinstance(value, int) else f"{value:g}"
+            raise UsageError(f"--{name}: expected {argument.expected}, got {shown}")
     if args.start_heading is not None and not math.isfinite(args.start_heading):
         raise UsageError(f"--start-heading: expected a finite number of degrees, got {args.start_heading:g}")
-    if args.start_heading is not None and args.algo not in ("auto", "lian"):
+    if args.start_heading is not None and not PATH_PLANNERS[args.algo].runs_protocol:
         raise UsageError(f"--start-heading: only LIAN turns under a limit (--algo lian or auto), not {args.algo}")
     if not 30 <= args.dpi <= 600:
         raise UsageError(f"--dpi: expected an integer in 30..600, got {args.dpi}")
@@ -225,7 +226,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         where = f"the workspace bounds {workspace.bounds!r}"
     diagonal = math.hypot(*grid.shape)
-    if args.algo in ("auto", "lian") and args.delta > diagonal:
+    if PATH_PLANNERS[args.algo].runs_protocol and args.delta > diagonal:
         # checked before the search: LIAN's circle of radius delta would cost time and memory
         # for cells that all lie outside the grid
         raise UsageError(f"--delta: {args.delta} is longer than the grid's diagonal ({diagonal:.1f} cells)")
@@ -234,10 +235,11 @@ def run(args: argparse.Namespace) -> int:
     # needs one free cell (plan_path says when it has none)
     _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
+    from grid.protocol import PROTOCOL
 
     # LIAN alone cannot tell an obstacle from a too tight turn: the protocol runs LIAN and, only
     # when it fails, Theta* to tell them apart, so `--algo lian` answers `angle` rather than `blocked`
-    algorithm = "auto" if args.algo == "lian" else args.algo
+    algorithm = PROTOCOL if PATH_PLANNERS[args.algo].runs_protocol else args.algo
     try:
         world_path = plan_path(
             grid, start, goal, goal_radius=args.goal_radius, algorithm=algorithm, alpha=args.alpha,
