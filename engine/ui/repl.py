@@ -57,7 +57,7 @@ from engine.ui.viewer import (
     format_situation_data,
 )
 from kb.model import Literal, Point, Polygon, SignLink, World
-from kb.situations import Atom, Event, Situation, format_situation, quote_name
+from kb.situations import Atom, Event, format_situation, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -170,26 +170,6 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     folded = {c.lower(): c for c in pool}
     close = difflib.get_close_matches(name.lower(), list(folded), n=1, cutoff=0.6)
     return folded[close[0]] if close else None
-
-
-def start_situation(world: World) -> Situation:
-    """What every agent believes at the start: each member at its start place, plus the facts.
-
-    Examples
-    --------
-    >>> start_situation(World(()))
-    frozenset()
-    """
-    # an agent of a world without workspace starts nowhere: its facts say where things are
-    events = {frozenset((spec.name, spec.start)) for spec in world.agents if spec.start}
-    events.update(world.facts)
-    return frozenset(events)
-
-
-def agent_goal(world: World, agent: str) -> Situation:
-    """The goal events about ``agent`` (the whole goal when none mentions it)."""
-    own = frozenset(fact for fact in world.goal if agent in fact)
-    return own or frozenset(world.goal)
 
 
 def _situation_json(state: Iterable[Event]) -> list[Any]:
@@ -521,8 +501,8 @@ class Repl:
         world = self._world()
         agent = self._agent(self._unquote(rest))
         kb = world.knowledge_base(agent)
-        start = start_situation(world)
-        goal = agent_goal(world, agent)
+        start = world.start_situation()
+        goal = world.own_goal(agent)
         lines = [
             f"{agent} believes: {format_situation(start)}",
             f"{agent} wants:    {format_situation(goal)}",
@@ -592,8 +572,8 @@ class Repl:
         agent = self._agent(self._unquote(rest))
         kb = world.knowledge_base(agent)
         trace = Trace()
-        start = start_situation(world)
-        goal = agent_goal(world, agent)
+        start = world.start_situation()
+        goal = world.own_goal(agent)
         root = trace.add("agent", f"{agent} plans alone", agent=agent,
                          start=_situation_json(start), goal=_situation_json(goal))
         result = pma(kb, start, goal, agents=frozenset(world.agent_names),
@@ -809,5 +789,4 @@ def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:
     return repl.run_lines(sys.stdin)
 
 
-__all__ = ["Command", "CommandError", "Repl", "agent_goal", "did_you_mean", "history_path", "main",
-           "parse_features", "start_situation"]
+__all__ = ["Command", "CommandError", "Repl", "did_you_mean", "history_path", "main", "parse_features"]

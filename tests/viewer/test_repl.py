@@ -77,6 +77,18 @@ def test_agents_and_beliefs(shell: Shell) -> None:
     assert "must ask for: destroy → A2" in beliefs
 
 
+def test_beliefs_and_plan_use_the_own_goal_the_coalition_plans(world) -> None:
+    # the shell gave an agent the goal events naming it, and every event when none did, where the
+    # coalition gives an event naming no member to the first agent: the shell showed goals nobody planned
+    from dataclasses import replace
+
+    shell = Shell(replace(world, goal=world.goal + (frozenset({"obstacle 1", "empty"}),)))
+    wants = {agent: next(line for line in shell.run(f"beliefs {agent}").splitlines() if "wants:" in line)
+             for agent in ("A1", "A2")}
+    assert wants == {"A1": 'A1 wants:    A1, "place X1" | empty, "obstacle 1"',
+                     "A2": 'A2 wants:    A2, "place X1"'}
+
+
 def test_errors_are_reported_and_the_shell_goes_on(shell: Shell) -> None:
     assert "error: unknown command 'frob'" in shell.run("frob")
     assert shell.keep_going
