@@ -33,13 +33,11 @@ import re
 import shlex
 import sys
 import threading
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from prompt_toolkit.completion import CompleteEvent, Completer, Completion
-from prompt_toolkit.document import Document
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
@@ -334,8 +332,11 @@ class Repl:
 
         ``input`` and ``output`` are prompt_toolkit's, for driving the shell without a terminal.
         """
+        # prompt_toolkit only for a terminal: a scripted shell never imports it
         from prompt_toolkit import PromptSession
         from prompt_toolkit.history import FileHistory, InMemoryHistory
+
+        from engine.ui.completion import ShellCompleter
 
         history: Any
         path = history_path()
@@ -345,7 +346,7 @@ class Repl:
         except OSError:
             history = InMemoryHistory()
         session: PromptSession[str] = PromptSession(
-            history=history, completer=_Completer(self), input=input, output=output
+            history=history, completer=ShellCompleter(self), input=input, output=output
         )
         self.console.print("signworld shell: type help for the commands, quit to leave")
         while True:
@@ -604,7 +605,7 @@ class Repl:
         else:
             self.console.print(PlanReport(result))
 
-    def _coalition_result(self) -> CoalitionResult:
+    def coalition_result(self) -> CoalitionResult:
         """The last run's result, for the commands that need a coalition's steps."""
         from engine.symbolic import SymbolicResult
 
@@ -639,7 +640,7 @@ class Repl:
     def cmd_explain(self, rest: str) -> None:
         from engine.ui.explain import UnknownStep, explain_step
 
-        result = self._coalition_result()
+        result = self.coalition_result()
         if not rest:
             raise CommandError("explain needs a step, e.g. explain A2.2 or explain m1")
         try:
@@ -684,7 +685,7 @@ class Repl:
     def cmd_picture(self, rest: str) -> None:
         from engine.ui.picture import save_plan_picture
 
-        result = self._coalition_result()
+        result = self.coalition_result()
         try:
             (target,) = shlex.split(rest)
         except ValueError:
@@ -697,82 +698,6 @@ class Repl:
 
     def cmd_quit(self, rest: str) -> None:
         self._quit = True
-
-
-class _Completer(Completer):
-    """Completes command names, then sign / agent names / step ids after the command."""
-
-    def __init__(self, repl: Repl) -> None:
-        self.repl = repl
-
-    def _words(self, kind: str) -> list[str]:
-        repl = self.repl
-        if kind == "command":
-            return list(repl.commands)
-        if kind == "agent":
-            return list(repl.world.agent_names) if repl.world is not None else []
-        if kind == "sign":
-            return repl.sign_names()
-        if kind == "step":
-            try:
-                result = repl._coalition_result()
-            except CommandError:  # nothing to explain yet
-                return []
-            from engine.ui.explain import valid_ids
-
-            return valid_ids(result)
-        return []
-
-    def _files(self, fragment: str, suffixes: tuple[str, ...]) -> Iterator[Completion]:
-        """Folders and files (with one of ``suffixes``) whose path starts with ``fragment``."""
-        folder, _, prefix = fragment.rpartition("/")
-        base = Path(os.path.expanduser(folder + "/")) if "/" in fragment else Path(".")
-        try:
-            entries = sorted(os.scandir(base), key=lambda e: e.name)
-        except OSError:
-            return
-        for entry in entries:
-            if not entry.name.startswith(prefix) or (entry.name.startswith(".") and not prefix.startswith(".")):
-                continue
-            try:
-                is_dir = entry.is_dir()
-            except OSError:
-                continue
-            if not is_dir and suffixes and not entry.name.lower().endswith(suffixes):
-                continue
-            shown = entry.name + ("/" if is_dir else "")
-            yield Completion(shown, start_position=-len(prefix), display=shown)
-
-    def get_completions(self, document: Document, complete_event: CompleteEvent) -> Iterator[Completion]:
-        text = document.text_before_cursor.lstrip()
-        if " " not in text:
-            for name in self.repl.commands:
-                if name.startswith(text.lower()):
-                    yield Completion(name, start_position=-len(text))
-            return
-        name, _, rest = text.partition(" ")
-        command = self.repl.commands.get(name.lower())
-        if command is None or not command.completes:
-            return
-        kinds = command.completes.split()
-        if kinds == ["file"]:  # the last word: load takes several files, picture one
-            suffixes = (".sign",) if command.name == "load" else (".png", ".svg")
-            yield from self._files(rest.rsplit(" ", 1)[-1], suffixes)
-            return
-        if len(kinds) > 1:  # "agent sign": the first word is an agent, the rest a sign name
-            first, space, tail = rest.partition(" ")
-            if not space:
-                kind, fragment = kinds[0], first
-            else:
-                kind, fragment = kinds[1], tail
-        elif kinds[0] in ("sign",) and command.name == "recognize":
-            kind, fragment = "sign", rest.rsplit(" ", 1)[-1]
-        else:
-            kind, fragment = kinds[0], rest
-        bare = fragment.lstrip('"').lower()
-        for word in self._words(kind):
-            if word.lower().startswith(bare):
-                yield Completion(word, start_position=-len(fragment))
 
 
 def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:

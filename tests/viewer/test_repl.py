@@ -224,9 +224,9 @@ def completions(shell: Shell, text: str) -> list[str]:
     from prompt_toolkit.completion import CompleteEvent
     from prompt_toolkit.document import Document
 
-    from engine.ui.repl import _Completer
+    from engine.ui.completion import ShellCompleter
 
-    found = _Completer(shell.repl).get_completions(Document(text), CompleteEvent(completion_requested=True))
+    found = ShellCompleter(shell.repl).get_completions(Document(text), CompleteEvent(completion_requested=True))
     return [c.text for c in found]
 
 
