@@ -10,10 +10,16 @@ syntax tree), ``check + build`` (one pass of :class:`signlang.check.Analyzer`: n
 (end to end minus both: reading includes, freeing the trees, the collector's first pass after the load).
 
 With ``--file-mb 50`` a third table runs ``signworld check`` and ``signworld fmt`` as processes on a
-generated file of that size: wall seconds, lines per second, peak resident memory and its ratio
-to the file size (targets: >= 30,000 lines/s, < 10x the file).
+generated file of that size (issue 12, *Large inputs*): per command the medians of wall and CPU
+seconds (user + system of the process: on a shared machine the wall time also counts the time
+other processes hold the cores), lines per second by each, the peak resident memory and its
+ratio to the file size, and each figure against its target (``x target``: >= 30,000 lines/s and
+< 10x the file; >= 1.0 meets the speed target, <= 1.0 the memory one). ``--against DIR`` runs
+the same commands with the code of another checkout too (a ``git worktree`` of an older commit),
+interleaved run by run, for an A/B in the same minutes. ``--sizes ''`` skips the first two tables.
 
-Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3] [--file-mb 50]``
+Usage: ``python bench/bench_signlang.py [--sizes 1000,10000,50000] [--repeat 3] [--file-mb 50
+[--against DIR]]``
 """
 
 from __future__ import annotations
@@ -81,7 +87,7 @@ def generate(signs: int, agents: int = 8) -> str:
             f'sign "obstacle O{index}" : obstacle {{ image {{ "door D{index}" | ot{index % types} }} }}',
             "",
             f'sign "act {index}" {{',
-            f"  significance (?a: agent, ?p: place) {{",
+            "  significance (?a: agent, ?p: place) {",
             f'    ?a, ?p => ?a, "place P{index}"',
             "  }",
             "}",
@@ -147,40 +153,99 @@ def signs_for_megabytes(megabytes: float) -> int:
     return max(100, int(6_000 * megabytes * 1e6 / len(sample)))
 
 
-def commands(megabytes: float, repeat: int) -> None:
-    """``signworld check`` and ``signworld fmt`` as processes on a generated file of about
-    ``megabytes``: median wall seconds, lines per second and the peak resident memory of each
-    run against the file size (each run is its own process, so ru_maxrss is that run's peak)."""
+LINES_PER_SECOND_TARGET = 30_000
+MEMORY_TARGET = 10.0  # peak resident memory, in file sizes
+
+
+def run_command(command: str, path: str, root: str | None) -> tuple[float, float, int]:
+    """(wall seconds, CPU seconds, peak resident bytes) of one ``signworld COMMAND PATH`` process,
+    with the code of the checkout ``root`` (None: this one). A parent process measures it, so
+    that ru_maxrss and the CPU times are that one run's."""
     import os
     import subprocess
     import sys
+
+    script = (
+        "import resource, subprocess, sys, time; started = time.perf_counter(); "
+        f"subprocess.run([sys.executable, '-m', 'engine.cli', {command!r}, {path!r}], "
+        "stdout=subprocess.DEVNULL, check=True); "
+        "usage = resource.getrusage(resource.RUSAGE_CHILDREN); "
+        "print(time.perf_counter() - started, usage.ru_utime + usage.ru_stime, usage.ru_maxrss)"
+    )
+    env = dict(os.environ)
+    if root is not None:
+        env["PYTHONPATH"] = root  # before the editable install of this checkout
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True, env=env, cwd=root,
+    )
+    wall, cpu, peak_kb = out.stdout.split()
+    return float(wall), float(cpu), int(peak_kb) * 1024
+
+
+def commands(megabytes: float, repeat: int, against: str | None = None) -> None:
+    """``signworld check`` and ``signworld fmt`` as processes on a generated file of about
+    ``megabytes``: medians of wall and CPU seconds, lines per second, the peak resident memory
+    against the file size, each against its target; with ``against``, the same for that
+    checkout's code, run for run interleaved."""
+    import os
     import tempfile
 
     text = generate(signs_for_megabytes(megabytes))
     lines = text.count("\n")
+    codes: list[tuple[str, str | None]] = [("this", None)]
+    if against is not None:
+        codes.append((os.path.basename(os.path.abspath(against)), os.path.abspath(against)))
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, "big.sign")
         with open(path, "w", encoding="utf-8") as handle:
             handle.write(text)
         size = os.path.getsize(path)
-        print(f"\n{size / 1e6:.1f} MB, {lines} lines: signworld COMMAND as a process (median of {repeat})")
-        print(f"{'command':>8} {'wall s':>8} {'lines/s':>9} {'peak MB':>8} {'peak / file':>11}")
+        print(f"\n{size / 1e6:.1f} MB, {lines} lines: signworld COMMAND as a process (median of {repeat}; "
+              f"targets >= {LINES_PER_SECOND_TARGET:,} lines/s, peak < {MEMORY_TARGET:g}x the file)")
+        print(f"{'command':>8} {'code':>10} {'wall s':>7} {'lines/s':>8} {'cpu s':>7} {'cpu lines/s':>11} "
+              f"{'x target':>8} {'peak MB':>8} {'peak/file':>9} {'x target':>8}")
         for command in ("check", "fmt"):
-            times, peaks = [], []
+            runs: dict[str, list[tuple[float, float, int]]] = {label: [] for label, _ in codes}
             for _ in range(repeat):
-                script = (
-                    "import resource, subprocess, sys, time; started = time.perf_counter(); "
-                    f"subprocess.run([sys.executable, '-m', 'engine.cli', {command!r}, {path!r}], "
-                    "stdout=subprocess.DEVNULL, check=True); "
-                    "print(time.perf_counter() - started, "
-                    "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+                for label, root in codes:
+                    runs[label].append(run_command(command, path, root))
+            for label, _ in codes:
+                wall = statistics.median(r[0] for r in runs[label])
+                cpu = statistics.median(r[1] for r in runs[label])
+                peak = statistics.median(r[2] for r in runs[label])
+                print(
+                    f"{command:>8} {label:>10} {wall:>7.1f} {lines / wall:>8.0f} {cpu:>7.1f} {lines / cpu:>11.0f} "
+                    f"{lines / cpu / LINES_PER_SECOND_TARGET:>8.2f} {peak / 1e6:>8.0f} {peak / size:>9.1f} "
+                    f"{peak / size / MEMORY_TARGET:>8.2f}"
                 )
-                out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-                seconds, peak_kb = out.stdout.split()
-                times.append(float(seconds))
-                peaks.append(int(peak_kb) * 1024)
-            seconds, peak = statistics.median(times), max(peaks)
-            print(f"{command:>8} {seconds:>8.2f} {lines / seconds:>9.0f} {peak / 1e6:>8.0f} {peak / size:>11.1f}")
+
+
+def in_process(sizes: list[int], repeat: int) -> None:
+    """The first two tables: ``load_text`` end to end, then in phases, per generated size."""
+    load_text("sign warm_up", "warm.sign")  # builds the LALR parser once, as any process does
+    print(
+        f"{'signs':>8} {'lines':>8} {'wall s':>8} {'lines/s':>9} {'cpu s':>8} {'cpu lines/s':>11} "
+        f"{'peak MB':>8} {'fmt s':>7}"
+    )
+    rows = []
+    for size in sizes:
+        text = generate(size)
+        lines = text.count("\n")
+        seconds, cpu, count, peak = measure(text, repeat)
+        started = time.perf_counter()
+        assert fmt_text(text) == text  # the generated text is canonical
+        fmt_seconds = time.perf_counter() - started
+        print(
+            f"{count:>8} {lines:>8} {seconds:>8.3f} {lines / seconds:>9.0f} {cpu:>8.3f} "
+            f"{lines / cpu:>11.0f} {peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
+        )
+        rows.append((count, lines, cpu, *phases(text, repeat)))
+    print(f"\n{'signs':>8} {'parse s':>8} {'lines/s':>9} {'check+build s':>14} {'lines/s':>9} {'rest s':>7}")
+    for count, lines, cpu, parsing, checking in rows:
+        print(
+            f"{count:>8} {parsing:>8.3f} {lines / parsing:>9.0f} {checking:>14.3f} "
+            f"{lines / checking:>9.0f} {max(cpu - parsing - checking, 0.0):>7.3f}"
+        )
 
 
 def main() -> None:
@@ -189,33 +254,14 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per size (median)")
     parser.add_argument("--file-mb", type=float, default=0.0, metavar="MB",
                         help="also run `signworld check` and `signworld fmt` on a generated file of MB megabytes")
+    parser.add_argument("--against", metavar="DIR", default=None,
+                        help="with --file-mb: also run the commands with the code of the checkout DIR, interleaved")
     args = parser.parse_args()
-    load_text("sign warm_up", "warm.sign")  # builds the LALR parser once, as any process does
-    print(
-        f"{'signs':>8} {'lines':>8} {'wall s':>8} {'lines/s':>9} {'cpu s':>8} {'cpu lines/s':>11} "
-        f"{'peak MB':>8} {'fmt s':>7}"
-    )
-    rows = []
-    for size in (int(s) for s in args.sizes.split(",")):
-        text = generate(size)
-        lines = text.count("\n")
-        seconds, cpu, count, peak = measure(text, args.repeat)
-        started = time.perf_counter()
-        assert fmt_text(text) == text  # the generated text is canonical
-        fmt_seconds = time.perf_counter() - started
-        print(
-            f"{count:>8} {lines:>8} {seconds:>8.3f} {lines / seconds:>9.0f} {cpu:>8.3f} "
-            f"{lines / cpu:>11.0f} {peak / 2**20:>8.1f} {fmt_seconds:>7.3f}"
-        )
-        rows.append((count, lines, cpu, *phases(text, args.repeat)))
-    print(f"\n{'signs':>8} {'parse s':>8} {'lines/s':>9} {'check+build s':>14} {'lines/s':>9} {'rest s':>7}")
-    for count, lines, cpu, parsing, checking in rows:
-        print(
-            f"{count:>8} {parsing:>8.3f} {lines / parsing:>9.0f} {checking:>14.3f} "
-            f"{lines / checking:>9.0f} {max(cpu - parsing - checking, 0.0):>7.3f}"
-        )
+    sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
+    if sizes:
+        in_process(sizes, args.repeat)
     if args.file_mb > 0:
-        commands(args.file_mb, args.repeat)
+        commands(args.file_mb, args.repeat, args.against)
 
 
 if __name__ == "__main__":
