@@ -46,14 +46,10 @@ Examples
 
 from __future__ import annotations
 
-import copy
 import math
 from collections.abc import Iterable
-from dataclasses import replace
 
 from engine.common_plan import assemble, common_plan
-from engine.schedule import schedule
-from engine.simulate import SKILL_SECONDS
 from engine.feedback import PathFeedback
 from engine.ground import GroundAction
 from engine.members import (
@@ -82,6 +78,8 @@ from engine.pathops import (
 from engine.pma import PlannedStep, Planner, PMAResult, apply, expand, operator_label
 from engine.recognition import Recognizer
 from engine.result import CoalitionResult
+from engine.schedule import schedule
+from engine.simulate import SKILL_SECONDS
 from engine.trace import Trace
 from engine.worldgrid import workspace_of
 from kb import Polygon, World
@@ -243,15 +241,12 @@ class _Run(PathFeedback, MessageProtocol):
     def _pma_run(self, agent: Member, start: frozenset[Event], goal: frozenset[Event], record: int) -> PMAResult:
         agent.runs += 1
         excluded = frozenset(agent.excluded).union(*agent.ask_tiers[:1])
-        planner = agent.planner
-        if agent.ask_tiers:
-            # an own plan is looked for within a small budget: beyond it, asking is the way (a
-            # search that must fail to prove no own plan exists can cost 100x a plan with help)
-            planner = copy.copy(planner)
-            planner.params = replace(agent.params, max_expansions=min(OWN_PLAN_BUDGET, agent.params.max_expansions))
-        result = planner.plan(
+        # an own plan is looked for within a small budget: beyond it, asking is the way (a
+        # search that must fail to prove no own plan exists can cost 100x a plan with help)
+        budget = OWN_PLAN_BUDGET if agent.ask_tiers else None
+        result = agent.planner.plan(
             start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
-            parent=record, iteration=agent.runs,
+            parent=record, iteration=agent.runs, max_expansions=budget,
         )
         self.pma_calls += 1
         self.pma_expansions += result.expansions

@@ -47,8 +47,20 @@ import itertools
 import math
 from collections import Counter
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from engine.ground import (
+    OWN,
+    Candidate,
+    GroundAction,
+    Grounder,
+    KeyPatterns,
+    TypeQueries,
+    type_queries,
+)
+from engine.params import CognitiveParameters
+from engine.reachability import IsaTypes, is_ordered
+from engine.trace import Trace
 from kb import (
     ActionCall,
     Event,
@@ -63,19 +75,6 @@ from kb import (
 )
 from kb.gcpause import collector_paused
 from kb.situations import quote_name
-from engine.ground import (
-    OWN,
-    Candidate,
-    GroundAction,
-    Grounder,
-    KeyPatterns,
-    type_queries,
-    TypeQueries,
-
-)
-from engine.params import CognitiveParameters
-from engine.reachability import IsaTypes, is_ordered
-from engine.trace import Trace
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 
@@ -127,6 +126,26 @@ def apply(state: Situation, action: GroundAction) -> Situation:
 def applicable(state: Situation, action: GroundAction) -> bool:
     """Whether every condition of ``action`` holds in ``state`` (and no absence is violated)."""
     return action.pre <= state and not (action.absent and action.absent & state)
+
+
+# exclusion sets whose lookup tables a planner keeps: a coalition member alternates between its
+# own exclusions with and without the requests it leaves out (see engine.members.ask_tiers_of)
+_KEPT_EXCLUSIONS = 4
+
+
+class _Lookups(KeyPatterns):
+    """Key patterns that remember their answers: a planner asks the same keys run after run."""
+
+    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]]) -> None:
+        super().__init__(patterns)
+        self._answers: dict[ActionKey, frozenset[Event] | None] = {}
+
+    def lookup(self, key: ActionKey) -> frozenset[Event] | None:
+        try:
+            return self._answers[key]
+        except KeyError:
+            found = self._answers[key] = super().lookup(key)
+            return found
 
 
 # ---- the search --------------------------------------------------------------------------
@@ -620,18 +639,23 @@ class Planner:
             self._regression = RegressionPlanner(kb, params=params, types=types)
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
-        # the feedback of the previous run and its lookup tables: runs in a row mostly share it
-        self._extra: tuple[dict[ActionKey, frozenset[Event]], KeyPatterns] = ({}, KeyPatterns(()))
-        self._excluded: tuple[frozenset[ActionKey], KeyPatterns] = (frozenset(), KeyPatterns(()))
+        # the feedback of recent runs and its lookup tables: runs in a row mostly share it (a
+        # coalition member alternates between its exclusions with and without the requests it
+        # leaves out), and a table remembers its answers
+        self._extra: tuple[dict[ActionKey, frozenset[Event]], _Lookups] = ({}, _Lookups(()))
+        self._excluded: dict[frozenset[ActionKey], _Lookups] = {}
 
     def _patterns(
         self, extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
-    ) -> tuple[KeyPatterns, KeyPatterns]:
+    ) -> tuple[_Lookups, _Lookups]:
         if extra != self._extra[0]:
-            self._extra = (dict(extra), KeyPatterns((key, frozenset(events)) for key, events in extra.items()))
-        if excluded != self._excluded[0]:
-            self._excluded = (excluded, KeyPatterns((key, frozenset()) for key in excluded))
-        return self._extra[1], self._excluded[1]
+            self._extra = (dict(extra), _Lookups((key, frozenset(events)) for key, events in extra.items()))
+        excluding = self._excluded.get(excluded)
+        if excluding is None:
+            if len(self._excluded) >= _KEPT_EXCLUSIONS:
+                del self._excluded[next(iter(self._excluded))]
+            excluding = self._excluded[excluded] = _Lookups((key, frozenset()) for key in excluded)
+        return self._extra[1], excluding
 
     def plan(
         self,
@@ -643,14 +667,19 @@ class Planner:
         trace: Trace | None = None,
         parent: int | None = None,
         iteration: int = 1,
+        max_expansions: int | None = None,
     ) -> PMAResult:
-        """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`)."""
+        """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`;
+        ``max_expansions`` lowers the parameter's budget for this run)."""
         if self._regression is not None:
             return self._regression.plan(start, goal, extra_conditions=extra_conditions,
                                          excluded=excluded, trace=trace, parent=parent,
                                          iteration=iteration)
+        params = self.params
+        if max_expansions is not None and max_expansions < params.max_expansions:
+            params = replace(params, max_expansions=max_expansions)
         with collector_paused():
-            return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration)
+            return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration, params)
 
     def _plan(
         self,
@@ -661,8 +690,9 @@ class Planner:
         trace: Trace | None,
         parent: int | None,
         iteration: int,
+        params: CognitiveParameters,
     ) -> PMAResult:
-        kb, params = self.kb, self.params
+        kb = self.kb
         search = _Search(
             self.grounder, self.places, start, params, *self._patterns(extra_conditions or {}, frozenset(excluded))
         )
