@@ -11,13 +11,13 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from engine.repl import CommandError, Repl, history_path, parse_features
+from engine.ui.repl import CommandError, Repl, history_path, parse_features
 from kb.model import Literal, Point, Polygon, SignLink
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "relocation.sign"
 needs_engine = pytest.mark.skipif(
-    not EXAMPLE.exists() or not all((ROOT / "engine" / f).exists() for f in ("coalition.py", "cmd_plan.py")),
+    not EXAMPLE.exists() or not all((ROOT / "engine" / f).exists() for f in ("coalition.py", "cli/plan.py")),
     reason="end-to-end: needs the example world, the coalition and every CLI command",
 )
 
@@ -75,6 +75,18 @@ def test_agents_and_beliefs(shell: Shell) -> None:
     assert 'A1 believes: A1, "place X4" | A2, "place X5"' in beliefs
     assert 'A1 wants:    A1, "place X1"' in beliefs
     assert "must ask for: destroy → A2" in beliefs
+
+
+def test_beliefs_and_plan_use_the_own_goal_the_coalition_plans(world) -> None:
+    # the shell gave an agent the goal events naming it, and every event when none did, where the
+    # coalition gives an event naming no member to the first agent: the shell showed goals nobody planned
+    from dataclasses import replace
+
+    shell = Shell(replace(world, goal=world.goal + (frozenset({"obstacle 1", "empty"}),)))
+    wants = {agent: next(line for line in shell.run(f"beliefs {agent}").splitlines() if "wants:" in line)
+             for agent in ("A1", "A2")}
+    assert wants == {"A1": 'A1 wants:    A1, "place X1" | empty, "obstacle 1"',
+                     "A2": 'A2 wants:    A2, "place X1"'}
 
 
 def test_errors_are_reported_and_the_shell_goes_on(shell: Shell) -> None:
@@ -212,7 +224,7 @@ def completions(shell: Shell, text: str) -> list[str]:
     from prompt_toolkit.completion import CompleteEvent
     from prompt_toolkit.document import Document
 
-    from engine.repl import _Completer
+    from engine.ui.repl import _Completer
 
     found = _Completer(shell.repl).get_completions(Document(text), CompleteEvent(completion_requested=True))
     return [c.text for c in found]

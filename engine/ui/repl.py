@@ -45,9 +45,10 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-from engine.cli import is_interrupt
+from engine.cli.main import is_interrupt
+from engine.pipeline import WorldError, load_world, plan_world
 from engine.trace import Trace
-from engine.viewer import (
+from engine.ui.viewer import (
     PlanReport,
     SignView,
     TraceTree,
@@ -56,10 +57,11 @@ from engine.viewer import (
     format_situation_data,
 )
 from kb.model import Literal, Point, Polygon, SignLink, World
-from kb.situations import Atom, Event, Situation, format_situation, quote_name
+from kb.situations import Atom, Event, format_situation, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
+    from engine.symbolic import SymbolicResult
 
 
 class CommandError(Exception):
@@ -170,26 +172,6 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     return folded[close[0]] if close else None
 
 
-def start_situation(world: World) -> Situation:
-    """What every agent believes at the start: each member at its start place, plus the facts.
-
-    Examples
-    --------
-    >>> start_situation(World(()))
-    frozenset()
-    """
-    # an agent of a world without workspace starts nowhere: its facts say where things are
-    events = {frozenset((spec.name, spec.start)) for spec in world.agents if spec.start}
-    events.update(world.facts)
-    return frozenset(events)
-
-
-def agent_goal(world: World, agent: str) -> Situation:
-    """The goal events about ``agent`` (the whole goal when none mentions it)."""
-    own = frozenset(fact for fact in world.goal if agent in fact)
-    return own or frozenset(world.goal)
-
-
 def _situation_json(state: Iterable[Event]) -> list[Any]:
     """Events as JSON data: sorted names; an ordered event as ``{"atom": [predicate, args…]}``."""
     rows: list[Any] = [{"atom": list(f.names())} if type(f) is Atom else sorted(f) for f in state]
@@ -215,7 +197,7 @@ class Repl:
         self.errors = errors if errors is not None else console
         self.world: World | None = None
         self.paths: tuple[str, ...] = ()
-        self.result: CoalitionResult | None = None
+        self.result: CoalitionResult | SymbolicResult | None = None
         self.trace: Trace | None = None
         self.failures = 0
         self.commands: dict[str, Command] = {}
@@ -269,6 +251,9 @@ class Repl:
             self._run_stoppable(command, rest.strip())
         except CommandError as error:
             self._error(str(error))
+        except WorldError as error:  # the message `signworld plan` prints for the same world
+            self.failures += 1
+            self.errors.print(str(error), markup=False, highlight=False, soft_wrap=True)
         except (KeyError, ValueError) as error:
             message = error.args[0] if error.args else str(error)
             self._error(str(message))
@@ -423,31 +408,26 @@ class Repl:
         self.console.print(table)
 
     def cmd_load(self, rest: str) -> None:
-        from signlang.diagnostics import Diagnostic, SignError
-        from signlang.loader import load
-
         try:
             paths = shlex.split(rest)
         except ValueError as error:
             raise CommandError(f"load: {error}") from None
         if not paths:
             raise CommandError("load needs a file: load FILE...")
-        warnings: list[Diagnostic] = []
         try:
-            world = load(paths, warnings=warnings)
-        except SignError as error:
-            self.errors.print(error.render(), markup=False, highlight=False, soft_wrap=True)
+            loaded = load_world(paths)
+        except WorldError as error:
+            self.errors.print(str(error), markup=False, highlight=False, soft_wrap=True)
             kept = f"kept the world of {', '.join(self.paths)}" if self.world else "no world loaded"
             raise CommandError(f"{', '.join(paths)} not loaded ({kept})") from None
-        except OSError as error:
-            raise CommandError(f"{error.filename or paths[0]}: {error.strerror or error}") from None
-        for warning in warnings:
+        world = loaded.world
+        for warning in loaded.warnings:
             self.errors.print(warning.render(), markup=False, highlight=False, soft_wrap=True)
         self.world = world
         self.paths = tuple(paths)
         self.result = None
         self.trace = None
-        from engine.cmd_check import summary
+        from engine.cli.check import summary
 
         # the counts and words of `signworld check`, then who is in the world
         self.console.print(
@@ -521,8 +501,8 @@ class Repl:
         world = self._world()
         agent = self._agent(self._unquote(rest))
         kb = world.knowledge_base(agent)
-        start = start_situation(world)
-        goal = agent_goal(world, agent)
+        start = world.start_situation()
+        goal = world.own_goal(agent)
         lines = [
             f"{agent} believes: {format_situation(start)}",
             f"{agent} wants:    {format_situation(goal)}",
@@ -585,15 +565,15 @@ class Repl:
             self.console.print(TraceTree(trace, root=root))
 
     def cmd_plan(self, rest: str) -> None:
-        from engine.params import parameters_of
         from engine.pma import pma
+        from kb.params import parameters_of
 
         world = self._world()
         agent = self._agent(self._unquote(rest))
         kb = world.knowledge_base(agent)
         trace = Trace()
-        start = start_situation(world)
-        goal = agent_goal(world, agent)
+        start = world.start_situation()
+        goal = world.own_goal(agent)
         root = trace.add("agent", f"{agent} plans alone", agent=agent,
                          start=_situation_json(start), goal=_situation_json(goal))
         result = pma(kb, start, goal, agents=frozenset(world.agent_names),
@@ -614,13 +594,26 @@ class Repl:
         self.console.print("(the trace command shows how it was found)", style="dim")
 
     def cmd_run(self, rest: str) -> None:
-        from engine.coalition import plan_coalition
+        from engine.symbolic import SymbolicResult
 
-        world = self._world()
-        trace = Trace()
-        self.result = plan_coalition(world, trace=trace)
-        self.trace = self.result.trace
-        self.console.print(PlanReport(self.result))
+        result = plan_world(self._world(), self.paths)
+        self.result = result
+        self.trace = result.trace
+        if isinstance(result, SymbolicResult):
+            self.console.print(result.report(), markup=False, highlight=False)
+        else:
+            self.console.print(PlanReport(result))
+
+    def _coalition_result(self) -> CoalitionResult:
+        """The last run's result, for the commands that need a coalition's steps."""
+        from engine.symbolic import SymbolicResult
+
+        if self.result is None:
+            raise CommandError("no plan yet: run first")
+        if isinstance(self.result, SymbolicResult):
+            raise CommandError("the world declares no workspace: its plan has no coalition steps to explain "
+                               "or draw; trace shows why each step was chosen")
+        return self.result
 
     def cmd_trace(self, rest: str) -> None:
         if self.trace is None:
@@ -644,14 +637,13 @@ class Repl:
         self.console.print(TraceTree(self.trace, root=root, depth=depth, agent=agent))
 
     def cmd_explain(self, rest: str) -> None:
-        from engine.explain import UnknownStep, explain_step
+        from engine.ui.explain import UnknownStep, explain_step
 
-        if self.result is None:
-            raise CommandError("no plan yet: run first")
+        result = self._coalition_result()
         if not rest:
             raise CommandError("explain needs a step, e.g. explain A2.2 or explain m1")
         try:
-            self.console.print(explain_step(self.result, rest), markup=False, highlight=False, soft_wrap=True)
+            self.console.print(explain_step(result, rest), markup=False, highlight=False, soft_wrap=True)
         except UnknownStep as error:
             raise CommandError(str(error)) from None
 
@@ -690,16 +682,15 @@ class Repl:
             self.console.print(f"  path: {shown}{more}", markup=False)
 
     def cmd_picture(self, rest: str) -> None:
-        from engine.picture import save_plan_picture
+        from engine.ui.picture import save_plan_picture
 
-        if self.result is None:
-            raise CommandError("no plan yet: run first")
+        result = self._coalition_result()
         try:
             (target,) = shlex.split(rest)
         except ValueError:
             raise CommandError("picture needs one file name: picture OUT.png or picture OUT.svg") from None
         try:
-            save_plan_picture(self.result, target)
+            save_plan_picture(result, target)
         except OSError as error:
             raise CommandError(f"{target}: {error.strerror or error}") from None
         self.console.print(f"wrote {target}", markup=False, highlight=False)
@@ -723,11 +714,13 @@ class _Completer(Completer):
         if kind == "sign":
             return repl.sign_names()
         if kind == "step":
-            if repl.result is None:
+            try:
+                result = repl._coalition_result()
+            except CommandError:  # nothing to explain yet
                 return []
-            from engine.explain import valid_ids
+            from engine.ui.explain import valid_ids
 
-            return valid_ids(repl.result)
+            return valid_ids(result)
         return []
 
     def _files(self, fragment: str, suffixes: tuple[str, ...]) -> Iterator[Completion]:
@@ -796,5 +789,4 @@ def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:
     return repl.run_lines(sys.stdin)
 
 
-__all__ = ["Command", "CommandError", "Repl", "agent_goal", "did_you_mean", "history_path", "main",
-           "parse_features", "start_situation"]
+__all__ = ["Command", "CommandError", "Repl", "did_you_mean", "history_path", "main", "parse_features"]
