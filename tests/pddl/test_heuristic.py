@@ -106,3 +106,25 @@ def test_landmark_cut_lies_between_h_max_and_the_optimal_cost() -> None:
         h_max = max(fact_costs(task, "max")[g] for g in task.goal)
         value = LandmarkCut(task)(task.goal)
         assert (h_max, value) == (h_max_expected, lm_cut) and value <= optimal
+
+
+def test_landmark_cut_never_overestimates_along_a_shortest_plan() -> None:
+    # the regressed goals of a shortest plan: the i-th needs exactly i actions from the start
+    from dataclasses import replace
+
+    from engine.heuristic import LandmarkCut
+    from engine.regression import _Search
+    from kb.params import CognitiveParameters
+
+    for domain, problem in (("blocks", "reverse3"), ("rooms", "lamps")):
+        world = load_pddl(DATA / f"{domain}_domain.pddl", DATA / f"{domain}_{problem}.pddl")
+        planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
+        prepared = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+        path, _ = _Search(prepared, replace(CognitiveParameters(), search="complete")).run()
+        assert path is not None
+        estimate = LandmarkCut(prepared.task)
+        goals = [prepared.task.goal] + [goal for _, goal in path]
+        for needed, goal in zip(range(len(path), -1, -1), goals):
+            assert estimate(goal) <= needed
+        h_max = max(fact_costs(prepared.task, "max")[g] for g in prepared.task.goal)
+        assert estimate(goals[0]) >= h_max
