@@ -11,100 +11,14 @@ import pytest
 
 from engine.result import CoalitionResult, Message, PlanStep, SimulationReport
 from engine.trace import Trace
-from kb.model import (
-    AgentSpec,
-    Capability,
-    CausalMatrix,
-    Circle,
-    Constraint,
-    Meaning,
-    Operator,
-    Parameter,
-    Point,
-    Polygon,
-    Sign,
-    SignLink,
-    Significance,
-    Variable,
-    World,
-    WorkspaceObstacle,
-    WorkspaceSpec,
-)
+from kb.model import World
 
-from casestudy import DESTROY, MOVE, WALLS, X6, Y3
-
-def _image(*columns: tuple) -> tuple[CausalMatrix, ...]:
-    return (CausalMatrix(tuple(tuple(c) for c in columns)),)
+from casestudy import relocation_world
 
 
 def make_world() -> World:
-    v = Variable
-    move = Sign(
-        "move",
-        significance=(
-            MOVE,
-        ),
-        meanings=(
-            Meaning("A1", "move", operator=Operator("path", "lian", (("alpha", 30), ("delta", 4)))),
-            Meaning("A2", "move", operator=Operator("path", "lian", (("alpha", 45), ("delta", 4)))),
-        ),
-    )
-    destroy = Sign(
-        "destroy",
-        significance=(
-            DESTROY,
-        ),
-        meanings=(
-            Meaning(
-                "A2",
-                "destroy",
-                parameters=(Parameter("o", "obstacle"),),
-                constraints=(Constraint("o", "ot1"),),
-                operator=Operator("skill", "destroy"),
-            ),
-        ),
-    )
-    signs = (
-        Sign("agent"),
-        Sign("place"),
-        Sign("obstacle"),
-        Sign("empty"),
-        Sign("obstacle_type"),
-        Sign("ot1", isa=("obstacle_type",)),
-        Sign("place X1", isa=("place",), image=_image((Circle(52, 20, 3),))),
-        Sign("place X4", isa=("place",), image=_image((Point(5, 8),))),
-        Sign("place X5", isa=("place",), image=_image((Point(5, 32),))),
-        Sign("place X6", isa=("place",), image=_image((X6,))),
-        Sign("place Y3", isa=("place",), image=_image((Y3,))),
-        Sign("obstacle 1", isa=("obstacle",), image=_image((SignLink("place X6"),), (SignLink("ot1"),))),
-        Sign("obstacle 2", isa=("obstacle",), image=_image((SignLink("place Y3"),), (SignLink("ot1"),))),
-        move,
-        destroy,
-        Sign("A1", isa=("agent",)),
-        Sign("A2", isa=("agent",)),
-    )
-    workspace = WorkspaceSpec(
-        bounds=(0, 0, 60, 40),
-        resolution=1.0,
-        agent_radius=0.4,
-        obstacles=tuple(WorkspaceObstacle(w) for w in WALLS)
-        + (
-            WorkspaceObstacle(X6, "ot1", "obstacle 1"),
-            WorkspaceObstacle(Y3, "ot1", "obstacle 2"),
-        ),
-    )
-    agents = (
-        AgentSpec("A1", "place X4", (5.0, 8.0), (Capability("move"),)),
-        AgentSpec(
-            "A2",
-            "place X5",
-            (5.0, 32.0),
-            (Capability("move"), Capability("destroy", (Constraint("o", "ot1"),))),
-        ),
-    )
-    specific = tuple((a.name, (Sign("I", isa=(a.name,)),)) for a in agents)
-    goal = (frozenset({"A1", "place X1"}), frozenset({"A2", "place X1"}))
-    return World(signs, agents, specific, workspace, goal)
+    """The case study as the loader builds it (tests/support/casestudy.py)."""
+    return relocation_world()
 
 
 def make_trace() -> tuple[Trace, dict[str, int]]:

@@ -187,8 +187,10 @@ def test_sign_view_shows_image_columns_significance_and_meanings(world) -> None:
     assert "column 2: ot1" in obstacle
     destroy = text_of(SignView(world.sign("destroy")))
     assert "destroy(?a: agent, ?o: obstacle, ?p: place): ?a, ?p | ?o, ?p => ?a, ?p | ?o, empty" in destroy
-    assert "A2: destroy(?o: obstacle) where ?o : ot1 → skill destroy" in destroy
-    move = text_of(SignView(world.sign("move")))
+    assert "A2:" not in destroy  # a personal meaning is on the agent's own copy of the sign only
+    own = text_of(SignView(world.knowledge_base("A2").sign("destroy")))
+    assert "A2: destroy(?o: obstacle) where ?o : ot1 → skill destroy" in own
+    move = text_of(SignView(world.knowledge_base("A1").sign("move")))
     assert "A1: move → path lian(alpha=30, delta=4)" in move
 
 
