@@ -8,6 +8,12 @@ with exactly one key naming its kind::
     {"sign": "place X6"}   {"var": "a"}   {"literal": 30}
     {"point": [5, 8]}      {"circle": [52, 20, 3]}   {"polygon": [[16, 5], [17, 5], [17, 11]]}
 
+Ordered events keep their argument positions: an atom ``on(a, b)`` is ``{"atom": ["on", "a",
+"b"]}`` (predicate first), and an ordered column ``on(?x, table)`` is ``{"pattern": ["on", {"var":
+"x"}, {"sign": "table"}]}`` (the predicate, then one feature per argument). A matrix's explicit
+``absent`` and ``deletes`` columns and its ``equalities`` (``{"left": feature, "right": feature,
+"negated": true}``) are written only when it has some, so set-style worlds read as before.
+
 The top-level object carries ``"format": "signworld-world"`` and ``"version": 1``. Reading is
 strict: an unknown or missing key, or a value of the wrong type, raises :class:`ValueError` naming
 the JSON path (``signs[3].image[0]: missing 'conditions'``). Fields that have a default in the
@@ -34,24 +40,27 @@ from kb.model import (
     Capability,
     CausalMatrix,
     Circle,
+    Column,
     Constraint,
+    Equality,
     Feature,
     Literal,
     Meaning,
     Operator,
     Parameter,
+    Pattern,
     Point,
     Polygon,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Value,
     Variable,
-    World,
     WorkspaceObstacle,
     WorkspaceSpec,
+    World,
 )
-from kb.situations import Event
+from kb.situations import Atom, Event
 
 FORMAT = "signworld-world"
 VERSION = 1
@@ -143,11 +152,28 @@ def _sign_out(sign: Sign) -> dict[str, Json]:
 
 
 def _matrix_out(matrix: CausalMatrix) -> dict[str, Json]:
-    return {
-        "conditions": [[_feature_out(f) for f in column] for column in matrix.conditions],
-        "effects": [[_feature_out(f) for f in column] for column in matrix.effects],
+    data: dict[str, Json] = {
+        "conditions": [_column_out(column) for column in matrix.conditions],
+        "effects": [_column_out(column) for column in matrix.effects],
         "procedural": matrix.procedural,
     }
+    # the STRIPS-like parts only when present: set-style worlds keep their JSON
+    if matrix.absent:
+        data["absent"] = [_column_out(column) for column in matrix.absent]
+    if matrix.deletes:
+        data["deletes"] = [_column_out(column) for column in matrix.deletes]
+    if matrix.equalities:
+        data["equalities"] = [
+            {"left": _feature_out(e.left), "right": _feature_out(e.right), "negated": e.negated}
+            for e in matrix.equalities
+        ]
+    return data
+
+
+def _column_out(column: Column) -> Json:
+    if isinstance(column, Pattern):
+        return {"pattern": [column.predicate, *(_feature_out(f) for f in column.arguments)]}
+    return [_feature_out(f) for f in column]
 
 
 def _feature_out(feature: Feature) -> dict[str, Json]:
@@ -229,7 +255,9 @@ def _workspace_out(workspace: WorkspaceSpec) -> dict[str, Json]:
     }
 
 
-def _event_out(fact: Event) -> list[str]:
+def _event_out(fact: Event) -> Json:
+    if type(fact) is Atom:
+        return {"atom": list(fact.names())}
     return sorted(fact)
 
 
@@ -375,7 +403,25 @@ _FEATURES: dict[str, Reader] = {
     "polygon": _polygon_in,
 }
 
-_column_in = _array_of(_feature_in)
+_features_in = _array_of(_feature_in)
+
+
+def _column_in(data: Json, path: Path) -> Column:
+    """A set-style column (an array of features) or an ordered one (``{"pattern": [...]}``)."""
+    if isinstance(data, dict):
+        (predicate, *arguments) = _ordered(data, "pattern", path)
+        return Pattern(_string(predicate, (path, "pattern")),
+                       tuple(_feature_in(a, ((path, "pattern"), i + 1)) for i, a in enumerate(arguments)))
+    return _features_in(data, path)
+
+
+def _ordered(data: dict[str, Json], key: str, path: Path) -> list[Json]:
+    """The non-empty array under the one key ``key`` of an ordered column or atom."""
+    obj = _object(data, path, (key,), (key,))
+    items = obj[key]
+    if not isinstance(items, list) or not items:
+        raise _fail((path, key), f"expected [predicate, arguments...], got {_describe(items)}")
+    return items
 
 
 def _value_in(data: Json, path: Path) -> Value:
@@ -397,14 +443,17 @@ def _pair_in(data: Json, path: Path) -> tuple[str, Value]:
 _pairs_in = _array_of(_pair_in)
 
 
-_matrix_in = _object_reader(CausalMatrix, {"conditions": _array_of(_column_in)},
-                           {"effects": _array_of(_column_in), "procedural": _boolean})
+_equality_in = _object_reader(Equality, {"left": _feature_in, "right": _feature_in},
+                              {"negated": _boolean})
+_matrix_in = _object_reader(CausalMatrix, {"conditions": _array_of(_column_in)}, {
+    "effects": _array_of(_column_in), "procedural": _boolean, "absent": _array_of(_column_in),
+    "deletes": _array_of(_column_in), "equalities": _array_of(_equality_in)})
 _parameter_in = _object_reader(Parameter, {"name": _string}, {"type": _optional_string})
 _constraint_in = _object_reader(Constraint, {"variable": _string, "type": _string})
 _significance_in = _object_reader(Significance, {"action": _string, "matrix": _matrix_in},
                                   {"parameters": _array_of(_parameter_in)})
 _operator_in = _object_reader(Operator, {"kind": _string, "name": _string}, {"arguments": _pairs_in})
-_call_in = _object_reader(ActionCall, {"action": _string}, {"arguments": _column_in})
+_call_in = _object_reader(ActionCall, {"action": _string}, {"arguments": _features_in})
 _meaning_in = _object_reader(Meaning, {"agent": _string, "action": _string}, {
     "parameters": _array_of(_parameter_in),
     "constraints": _array_of(_constraint_in),
@@ -431,6 +480,9 @@ _workspace_in = _object_reader(WorkspaceSpec, {"bounds": _array_of(_number, 4)},
 
 
 def _event_in(data: Json, path: Path) -> Event:
+    if isinstance(data, dict):
+        names = _ordered(data, "atom", path)
+        return Atom(*(_string(name, ((path, "atom"), i)) for i, name in enumerate(names)))
     return frozenset(_array(data, path, _string))
 
 

@@ -288,3 +288,30 @@ def test_bad_text_is_reported(text: str, message: str) -> None:
     with pytest.raises(ValueError) as error:
         loads(text)
     assert str(error.value).startswith(message)
+
+
+def test_ordered_columns_and_atoms_round_trip_with_their_positions() -> None:
+    # ordered events serialised as sorted names made on(a, b) and on(b, a) one event
+    from kb import Atom, Equality, Pattern
+
+    x, y = Variable("x"), Variable("y")
+    stack = Significance("stack", (Parameter("x", "block"), Parameter("y", "block")), CausalMatrix(
+        (Pattern("holding", (x,)), Pattern("clear", (y,))),
+        (Pattern("on", (x, y)), Pattern("clear", (x,))),
+        procedural=True,
+        absent=(Pattern("on", (y, x)),),
+        deletes=(Pattern("holding", (x,)), Pattern("clear", (y,))),
+        equalities=(Equality(x, y, negated=True),),
+    ))
+    world = World(
+        signs=(Sign("block"), Sign("a", isa=("block",)), Sign("b", isa=("block",)),
+               Sign("stack", significance=(stack,))),
+        facts=(Atom("on", "a", "b"), Atom("clear", "a"), frozenset({"a", "b"})),
+        goal=(Atom("on", "b", "a"),),
+    )
+    again = loads(dumps(world))
+    assert again == world
+    assert again.goal == (Atom("on", "b", "a"),) and again.goal[0] != Atom("on", "a", "b")
+    assert again.signs[3].significance[0].matrix.ordered
+    set_style = world_to_json(World(signs=(Sign("door", image=(CausalMatrix(((SignLink("open"),),)),)),)))
+    assert set(set_style["signs"][0]["image"][0]) == {"conditions", "effects", "procedural"}
