@@ -537,24 +537,50 @@ def _end_position(text: str) -> tuple[int, int]:
 
 
 def _comments(text: str) -> tuple[ast.Comment, ...]:
+    """The ``#`` comments of ``text``, found from the lines that hold a ``#`` only.
+
+    Strings never span a line, so whether a ``#`` is inside one is decided by scanning its own
+    line from the start; the other lines (most of a large file) are not scanned at all.
+    """
     found = []
-    line, last = 1, 0
-    for match in _COMMENT_OR_STRING.finditer(text):
-        if match.group().startswith("#"):
-            start = match.start()
-            line += text.count("\n", last, start)
-            last = start
-            line_start = text.rfind("\n", 0, start) + 1
-            trailing = bool(text[line_start:start].strip())
-            found.append(ast.Comment(line, start - line_start + 1, match.group().rstrip(), trailing))
+    line, counted = 1, 0
+    hash_at = text.find("#")
+    while hash_at >= 0:
+        line_start = text.rfind("\n", 0, hash_at) + 1
+        line_end = text.find("\n", hash_at)
+        if line_end < 0:
+            line_end = len(text)
+        for match in _COMMENT_OR_STRING.finditer(text, line_start, line_end):
+            if match.group().startswith("#"):
+                start = match.start()
+                line += text.count("\n", counted, start)
+                counted = start
+                trailing = bool(text[line_start:start].strip())
+                found.append(ast.Comment(line, start - line_start + 1, match.group().rstrip(), trailing))
+                break  # the comment runs to the end of the line
+        hash_at = text.find("#", line_end)
     return tuple(found)
 
 
+# A line break followed by a line of nothing but white space (``\s`` is ``str.isspace``).
+_BLANK_LINE_AFTER = re.compile(r"\n[^\S\n]*(?=\n|\Z)")
+
+
 def _blank_lines(text: str) -> frozenset[int]:
-    """Numbers of the lines with nothing but white space: the pretty-printer keeps paragraphs."""
-    return frozenset(
-        number for number, line in enumerate(text.split("\n"), 1) if not line.strip()
-    )
+    """Numbers of the lines with nothing but white space: the pretty-printer keeps paragraphs.
+
+    Found by a search for line breaks that start a blank line, not by splitting the text into
+    lines (a large file would be copied line by line).
+    """
+    first_end = text.find("\n")
+    numbers = [1] if not text[: first_end if first_end >= 0 else len(text)].strip() else []
+    newlines, counted = 0, 0
+    for match in _BLANK_LINE_AFTER.finditer(text):
+        start = match.start()
+        newlines += text.count("\n", counted, start)
+        counted = start
+        numbers.append(newlines + 2)  # the line after the break at `start`
+    return frozenset(numbers)
 
 
 def _parse_statements(

@@ -5,6 +5,8 @@ from __future__ import annotations
 import logging
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from lark import Lark, logger
 
 from signlang import SignError, ast, parse
@@ -109,3 +111,46 @@ def test_not_is_a_keyword_only_where_a_column_starts() -> None:
     assert module.statements[1].isa == (ast.Name("not"),)
     with pytest.raises(SignError):
         parse("sign x { image { not } }")
+
+
+# ---- layout: comments and blank lines (what the pretty-printer keeps) ----------------------------
+
+def _comments_by_whole_scan(text: str) -> tuple[ast.Comment, ...]:
+    """The comments as a scan of the whole text finds them: the oracle of the line-wise search."""
+    import re
+
+    found = []
+    for match in re.finditer(r"\"(?:[^\"\\\n]|\\.)*\"|'(?:[^'\\\n]|\\.)*'|#[^\n]*", text):
+        if match.group().startswith("#"):
+            start = match.start()
+            line_start = text.rfind("\n", 0, start) + 1
+            found.append(ast.Comment(
+                text.count("\n", 0, start) + 1, start - line_start + 1, match.group().rstrip(),
+                bool(text[line_start:start].strip()),
+            ))
+    return tuple(found)
+
+
+LAYOUT_TEXT = st.text(alphabet=st.sampled_from(list("a #\"'\\\n\t\r\u2028\u00a0x")), max_size=60)
+
+
+@given(LAYOUT_TEXT)
+def test_comments_are_found_line_by_line_as_by_a_whole_scan(text: str) -> None:
+    from signlang.parser import _comments
+
+    assert _comments(text) == _comments_by_whole_scan(text)
+
+
+@given(LAYOUT_TEXT)
+def test_blank_lines_are_the_lines_of_white_space(text: str) -> None:
+    from signlang.parser import _blank_lines
+
+    expected = {number for number, line in enumerate(text.split("\n"), 1) if not line.strip()}
+    assert _blank_lines(text) == expected
+
+
+def test_comments_inside_strings_are_not_comments() -> None:
+    module = parse('sign "a # b"  # real\n# own line\nfact { \'#\' }\n', "f")
+    assert [(c.line, c.column, c.text, c.trailing) for c in module.comments] == [
+        (1, 15, "# real", True), (2, 1, "# own line", False),
+    ]
