@@ -14,7 +14,12 @@ the first run after an install: the same ``plan`` with an empty kernel cache (a 
 since on a shared machine the wall time mostly measures the other processes.  The caches are
 filled by one run before the warm figures.
 
-Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold]``
+``--tree DIR`` (given twice: an A/B comparison) times ``python -m engine.cli`` from each source
+tree instead of the installed script (a ``git worktree`` of the commit to compare with), the runs
+of the trees interleaved so that both see the same load; compile the trees' modules first
+(``python -m compileall``) when ``PYTHONDONTWRITEBYTECODE`` is set.
+
+Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold] [--tree OLD --tree NEW]``
 """
 
 from __future__ import annotations
@@ -57,7 +62,7 @@ def time_runs(command: list[str], runs: int, cwd: str, env: dict[str, str] | Non
     for _ in range(runs):
         before = cpu_of_children()
         t0 = time.perf_counter()
-        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=False,
                               env=env)
         times.append(time.perf_counter() - t0)
         if cpu is not None:
@@ -67,10 +72,10 @@ def time_runs(command: list[str], runs: int, cwd: str, env: dict[str, str] | Non
     return times
 
 
-def import_breakdown(arguments: list[str], cwd: str) -> list[tuple[int, int, str]]:
+def import_breakdown(arguments: list[str], cwd: str, env: dict[str, str] | None = None) -> list[tuple[int, int, str]]:
     """``(cumulative us, self us, module)`` of every import of one run, from ``-X importtime``."""
     done = subprocess.run([sys.executable, "-X", "importtime", "-m", "engine.cli", *arguments], cwd=cwd,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env, check=False)
     rows = []
     for line in done.stderr.splitlines():
         if not line.startswith("import time:") or "|" not in line:
@@ -99,36 +104,56 @@ def cpu_of_children() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
+def tree_environment(tree: Path | None) -> dict[str, str] | None:
+    """The environment that makes ``python -m engine.cli`` run the sources of ``tree`` (None: as
+    installed)."""
+    return None if tree is None else dict(os.environ, PYTHONPATH=str(tree.resolve()))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=7)
     parser.add_argument("--top", type=int, default=12)
     parser.add_argument("--cold", action="store_true", help="also time a run with an empty kernel cache")
     parser.add_argument("--bench-dir", type=Path, default=ROOT.parent / "shared" / "bench")
+    parser.add_argument("--tree", type=Path, action="append", default=[], metavar="DIR",
+                        help="run `python -m engine.cli` from this source tree (twice: A/B, interleaved)")
     args = parser.parse_args()
+    trees: list[Path | None] = list(args.tree) or [None]
+    command = signworld_command() if trees == [None] else [sys.executable, "-m", "engine.cli"]
     plan = ["plan", str(ROOT / "examples" / "relocation.sign")]
     path = ["path", str(args.bench_dir / "random512_blocks25.map"), "--start", "10,10", "--goal", "500,500"]
     print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
     with tempfile.TemporaryDirectory() as cwd:
         for arguments, target in ((plan, 0.5), (path, 0.4)):
-            command = signworld_command() + arguments
-            time_runs(command, 1, cwd)  # warm the caches
-            cpu: list[float] = []
-            times = time_runs(command, max(1, args.runs), cwd, cpu=cpu)
-            print(f"{' '.join(['signworld', *arguments])}")
-            print(f"  runs: {len(times)}  median {statistics.median(times):.3f} s  min {min(times):.3f} s  "
-                  f"max {max(times):.3f} s  (target <= {target} s warm); CPU median {statistics.median(cpu):.3f} s")
-            report_imports(import_breakdown(arguments, cwd), args.top)
+            print(f"{' '.join(['signworld', *arguments])}  (target <= {target} s warm)")
+            times: dict[Path | None, list[float]] = {tree: [] for tree in trees}
+            cpu: dict[Path | None, list[float]] = {tree: [] for tree in trees}
+            for tree in trees:
+                time_runs(command + arguments, 1, cwd, tree_environment(tree))  # warm the caches
+            for _ in range(max(1, args.runs)):  # interleaved: every tree sees the same load
+                for tree in trees:
+                    times[tree] += time_runs(command + arguments, 1, cwd, tree_environment(tree), cpu=cpu[tree])
+            for tree in trees:
+                wall = times[tree]
+                print(f"  {tree or 'installed'}: runs {len(wall)}  wall median {statistics.median(wall):.3f} s  "
+                      f"min {min(wall):.3f} s  max {max(wall):.3f} s;  CPU median {statistics.median(cpu[tree]):.3f} s  "
+                      f"min {min(cpu[tree]):.3f} s")
+            for tree in trees:
+                if len(trees) > 1:
+                    print(f"  {tree}:")
+                report_imports(import_breakdown(arguments, cwd, tree_environment(tree)), args.top)
         if args.cold:
-            with tempfile.TemporaryDirectory() as cache:
-                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-                before = cpu_of_children()
-                (wall,) = time_runs(signworld_command() + plan, 1, cwd, env)
-                cpu = cpu_of_children() - before
-                print(f"first run with an empty kernel cache: wall {wall:.1f} s, CPU {cpu:.1f} s "
-                      f"(user + sys, children included; target <= 15 s)")
+            for tree in trees:
+                with tempfile.TemporaryDirectory() as cache:
+                    env = dict(tree_environment(tree) or os.environ, NUMBA_CACHE_DIR=cache)
+                    before = cpu_of_children()
+                    (wall,) = time_runs(command + plan, 1, cwd, env)
+                    spent = cpu_of_children() - before
+                    print(f"{tree or 'installed'}: first run with an empty kernel cache: wall {wall:.1f} s, CPU "
+                          f"{spent:.1f} s (user + sys, children included; target <= 15 s)")
     if os.environ.get("PYTHONDONTWRITEBYTECODE"):
-        print("note: PYTHONDONTWRITEBYTECODE is set, so every project module is compiled on each run")
+        print("note: PYTHONDONTWRITEBYTECODE is set, so every module without a compiled file is compiled on each run")
 
 
 if __name__ == "__main__":
