@@ -65,10 +65,10 @@ def source_key() -> str:
 # Must happen before the first `import numba` anywhere in the process to take effect.
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
-import contextlib  # noqa: E402
-import sys  # noqa: E402
-from collections.abc import Callable, Iterator  # noqa: E402
-from typing import Any  # noqa: E402
+import contextlib
+import sys
+from collections.abc import Callable, Iterator
+from typing import Any
 
 
 @contextlib.contextmanager
@@ -163,4 +163,4 @@ def njit(*args: Any, **kwargs: Any) -> Any:
     return decorate
 
 
-__all__ = ["njit", "cache_dir"]
+__all__ = ["cache_dir", "njit"]

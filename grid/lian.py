@@ -23,7 +23,16 @@ import numpy as np
 from grid._jit import njit
 from grid.los import los_kernel
 from grid.result import PathResult
-from grid.search import EXHAUSTED, FOUND, STEP_LIMIT, heap_pop, heap_push
+from grid.search import (
+    EXHAUSTED,
+    FOUND,
+    FULL_HEAP,
+    FULL_NODES,
+    FULL_POOL,
+    STEP_LIMIT,
+    heap_pop,
+    heap_push,
+)
 
 GROW_AFTER = 2  # variable Δ: successful steps at a reduced Δ before it grows back (eLIAN's k)
 
@@ -75,14 +84,6 @@ def delta_levels(delta: int, variable: bool) -> list[int]:
 
 
 @njit(cache=True)
-def _grow(a: np.ndarray) -> np.ndarray:
-    b = np.empty(2 * a.shape[0], a.dtype)
-    for k in range(a.shape[0]):  # a loop: see grid.search.heap_push
-        b[k] = a[k]
-    return b
-
-
-@njit(cache=True)
 def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
     d = math.sqrt((x - hx) * (x - hx) + (y - hy) * (y - hy)) - hrad
     return w * d if d > 0.0 else 0.0
@@ -96,9 +97,12 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                 clearance: float, grow_after: int, step_limit: int, has_heading: bool, hdx: float,
                 hdy: float, start_ok: np.ndarray, slot: np.ndarray, base: int, pool: np.ndarray, hf: np.ndarray,
                 hg: np.ndarray, hv: np.ndarray, ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray,
-                nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray):
-    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated, blocks)`` and the
-    growable buffers ``(pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng)`` for the next query.
+                nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray) -> tuple[int, np.ndarray, int, int, int]:
+    """The LIAN search; returns ``(status, cells (k, 2), expansions, generated, blocks)``.
+
+    Status ``FULL_HEAP``, ``FULL_NODES`` or ``FULL_POOL`` says which of the buffers (heap ``hf, hg,
+    hv``; node arrays ``ncell`` to ``ng``; state ``pool``) is full: the caller grows it and runs
+    the query again (with ``base`` past the ``blocks`` this run numbered).
 
     Goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``, which
     is tested first (no memory access for most states).  State table: ``slot[cell] - base`` is
@@ -115,6 +119,13 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
     ndir = offs.shape[0]
     blocks = 0
     nlev = lvl_lo.shape[0]
+    expansions = 0
+    generated = 1
+    none = np.zeros((0, 2), np.int64)
+    if hf.shape[0] == 0:
+        return FULL_HEAP, none, expansions, generated, blocks
+    if ncell.shape[0] == 0:
+        return FULL_NODES, none, expansions, generated, blocks
     # Node data in compact parallel arrays (22 bytes a node): cell, parent, incoming direction,
     # Δ level and steps taken at that level, plus g.
     ncell[0] = sy * w + sx
@@ -126,10 +137,8 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
     nodes = np.int64(1)
     # no literal arguments to compiled helpers: numba would compile a variant per literal value
     size = np.int64(0)
-    hf, hg, hv = heap_push(hf, hg, hv, size, _h(sx, sy, hx, hy, hrad, hweight), ng[0], size)
+    heap_push(hf, hg, hv, size, _h(sx, sy, hx, hy, hrad, hweight), ng[0], size)
     size += 1
-    expansions = 0
-    generated = 1
     found = -1
     status = EXHAUSTED
     target_free = not blocked[ty, tx]
@@ -199,22 +208,16 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                 if not los_kernel(blocked, x, y, nx, ny, los_mode, clearance):
                     continue
                 feasible = True
+                if size == hf.shape[0]:
+                    return FULL_HEAP, none, expansions, generated, blocks
                 if t > 0:
                     m = t - 1
                 else:
                     if nodes == ncell.shape[0]:
-                        ncell = _grow(ncell)
-                        npar = _grow(npar)
-                        ndirv = _grow(ndirv)
-                        nlvl = _grow(nlvl)
-                        ncnt = _grow(ncnt)
-                        ng = _grow(ng)
+                        return FULL_NODES, none, expansions, generated, blocks
                     if b == 0:
                         if (blocks + 1) * ndir > pool.shape[0]:
-                            bigger = np.empty(max(2 * pool.shape[0], 256 * ndir), np.int32)
-                            for q in range(blocks * ndir):
-                                bigger[q] = pool[q]
-                            pool = bigger
+                            return FULL_POOL, none, expansions, generated, blocks
                         for q in range(blocks * ndir, (blocks + 1) * ndir):
                             pool[q] = 0
                         blocks += 1
@@ -237,7 +240,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                         sc = 0
                 nlvl[m] = sl
                 ncnt[m] = sc
-                hf, hg, hv = heap_push(hf, hg, hv, size, cand + _h(nx, ny, hx, hy, hrad, hweight), cand, m)
+                heap_push(hf, hg, hv, size, cand + _h(nx, ny, hx, hy, hrad, hweight), cand, m)
                 size += 1
                 generated += 1
             if feasible or lvl == nlev - 1:
@@ -256,12 +259,9 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                 ok = True
             if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
                 if nodes == ncell.shape[0]:
-                    ncell = _grow(ncell)
-                    npar = _grow(npar)
-                    ndirv = _grow(ndirv)
-                    nlvl = _grow(nlvl)
-                    ncnt = _grow(ncnt)
-                    ng = _grow(ng)
+                    return FULL_NODES, none, expansions, generated, blocks
+                if size == hf.shape[0]:
+                    return FULL_HEAP, none, expansions, generated, blocks
                 m = nodes
                 nodes += 1
                 ncell[m] = ty * w + tx
@@ -270,11 +270,11 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
                 nlvl[m] = lvl
                 ncnt[m] = 0
                 ng[m] = g + gd
-                hf, hg, hv = heap_push(hf, hg, hv, size, g + gd, g + gd, m)
+                heap_push(hf, hg, hv, size, g + gd, g + gd, m)
                 size += 1
                 generated += 1
     if found < 0:
-        cells = np.zeros((0, 2), np.int64)
+        cells = none
     else:
         count = 0
         m = found
@@ -287,7 +287,7 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
             cells[i, 0] = ncell[m] % w
             cells[i, 1] = ncell[m] // w
             m = npar[m]
-    return status, cells, expansions, generated, blocks, pool, hf, hg, hv, ncell, npar, ndirv, nlvl, ncnt, ng
+    return status, cells, expansions, generated, blocks
 
 
 @njit(cache=True)

@@ -55,6 +55,7 @@ from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
 from grid.search import (
     FOUND,
+    FULL_HEAP,
     STEP_LIMIT,
     Problem,
     Scratch,
@@ -325,13 +326,16 @@ class GridPlanner:
         if not self._reaches(problem):
             return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
         sc = self._scratch
-        gen = self._begin(problem)  # goal stamps: proportional to the goal area
         assert problem.target is not None
         center = problem.goal.center
-        status, cells, expansions, generated, *heap = cell_search_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, center[0], center[1],
-            float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
-        sc.heap = tuple(heap)  # type: ignore[assignment]
+        while True:
+            gen = self._begin(problem)  # goal stamps: proportional to the goal area
+            status, cells, expansions, generated = cell_search_kernel(
+                self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, center[0], center[1],
+                float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
+            if status != FULL_HEAP:
+                break
+            sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
         elapsed = clock() - t0
         if status == FOUND:
             return finish(problem, algorithm, cells, expansions, generated, elapsed, mode, 0.0, None)
@@ -373,16 +377,18 @@ class GridPlanner:
         # the query's set-up (goal stamps, proportional to the goal area) precedes the timer, as
         # the reference's search timer leaves its set-up out; the call into the kernel is timed
         gen = self._begin(problem)
-        base = sc.lian_base()
         t0 = clock()
-        status, cells, expansions, generated, blocks, sc.pool, *rest = lian_kernel(
-            self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, target[0], target[1],
-            center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha, float(hweight),
-            mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx), float(hdy), start_ok,
-            sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
-        sc.slot_base = base + blocks
-        sc.heap = tuple(rest[:3])  # type: ignore[assignment]
-        sc.nodes = tuple(rest[3:])  # type: ignore[assignment]
+        while True:
+            base = sc.lian_base()
+            status, cells, expansions, generated, blocks = lian_kernel(
+                self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, target[0], target[1],
+                center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha,
+                float(hweight), mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx),
+                float(hdy), start_ok, sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
+            sc.slot_base = base + blocks
+            if status <= STEP_LIMIT:
+                break
+            sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
         if status == FOUND and smoothing:
             cells = smooth_kernel(self._grid, cells, cos_alpha, mode, float(clearance), heading is not None,
                                   float(hdx), float(hdy))

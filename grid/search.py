@@ -24,10 +24,18 @@ from grid.goal import GoalArea, area_cells, consistent_goal
 from grid.los import LOS_MODES, as_cell, as_grid, los_kernel
 from grid.result import PathResult
 
-# Kernel status codes.
+# Kernel status codes.  A kernel never allocates its growable buffers (heap, LIAN's state pool and
+# node arrays): when one is full it stops with the status of that buffer, and the caller grows it
+# and runs the query again from the start (the search is deterministic, so the answer is the one an
+# unbounded buffer would give; the buffers are kept, so this happens on a planner's first large
+# queries only).  Returning only the path keeps the call's fixed cost low: numba boxes every array
+# a kernel returns, about a microsecond each.
 FOUND = 0
 EXHAUSTED = 1
 STEP_LIMIT = 2
+FULL_HEAP = 3
+FULL_NODES = 4
+FULL_POOL = 5
 
 _NO_BOX = np.array([1, 1, 0, 0], dtype=np.int64)
 _NO_BOX.setflags(write=False)
@@ -46,28 +54,17 @@ def _before(f1: float, g1: float, v1: int, f2: float, g2: float, v2: int) -> boo
 
 
 @njit(cache=True)
-def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, g: float, v: int):
-    """Insert an entry into a heap of size ``n``; returns the (possibly grown) arrays.
+def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, g: float, v: int) -> None:
+    """Insert an entry into a heap of size ``n``; the arrays must have room (``n < len(hf)``).
 
     Examples
     --------
-    >>> hf, hg, hv = np.empty(1), np.empty(1), np.empty(1, np.int64)
-    >>> hf, hg, hv = heap_push(hf, hg, hv, 0, 5.0, 1.0, 7)
-    >>> hf, hg, hv = heap_push(hf, hg, hv, 1, 3.0, 0.0, 8)   # grows to 2 entries
+    >>> hf, hg, hv = np.empty(2), np.empty(2), np.empty(2, np.int64)
+    >>> heap_push(hf, hg, hv, 0, 5.0, 1.0, 7)
+    >>> heap_push(hf, hg, hv, 1, 3.0, 0.0, 8)
     >>> heap_pop(hf, hg, hv, 2)
     (3.0, 0.0, 8)
     """
-    if n == hf.shape[0]:
-        nf = np.empty(2 * n, np.float64)
-        ng = np.empty(2 * n, np.float64)
-        nv = np.empty(2 * n, np.int64)
-        # element loops, not slice assignments: numba compiles a slice assignment's shape-mismatch
-        # error message (string formatting), about a second of the first compilation each
-        for k in range(n):
-            nf[k] = hf[k]
-            ng[k] = hg[k]
-            nv[k] = hv[k]
-        hf, hg, hv = nf, ng, nv
     i = n
     while i > 0:
         p = (i - 1) >> 1
@@ -81,7 +78,6 @@ def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, 
     hf[i] = f
     hg[i] = g
     hv[i] = v
-    return hf, hg, hv
 
 
 @njit(cache=True)
@@ -146,7 +142,8 @@ class Scratch:
     state block numbered from ``slot_base``, the number of blocks all earlier queries used: an
     entry not above the base is stale (see :meth:`lian_base`).  The arrays are zero-filled by the
     operating system on first touch, so memory follows the cells the searches reach.  The heap,
-    LIAN's state pool and node arrays grow as needed and are kept for the next query.
+    LIAN's state pool and node arrays are grown by :meth:`grow` when a kernel reports one full
+    (the query then runs again) and are kept for the next query.
 
     One query at a time: a scratch is not re-entrant (use one planner per thread).
 
@@ -169,7 +166,7 @@ class Scratch:
         self._slot: np.ndarray | None = None
         self.slot_base = 0
         self.heap = (np.empty(1024, np.float64), np.empty(1024, np.float64), np.empty(1024, np.int64))
-        self.pool = np.empty(0, np.int32)  # LIAN state blocks (sized on first use)
+        self.pool = np.empty(1 << 14, np.int32)  # LIAN state blocks
         self.nodes = (np.empty(1024, np.int32), np.empty(1024, np.int32), np.empty(1024, np.int32),
                       np.empty(1024, np.int8), np.empty(1024, np.int8), np.empty(1024, np.float64))
         self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
@@ -189,6 +186,26 @@ class Scratch:
             self.slot.fill(0)
             self.slot_base = 0
         return self.slot_base
+
+    def grow(self, full: int) -> None:
+        """Make the buffer a kernel reported full (``FULL_HEAP``, ``FULL_NODES`` or ``FULL_POOL``)
+        four times larger; its contents are dropped, as the query runs again from the start.
+        Pages are touched only as the searches use them.
+
+        Examples
+        --------
+        >>> s = Scratch((4, 5)); s.grow(FULL_HEAP); len(s.heap[0])
+        4096
+        """
+        if full == FULL_HEAP:
+            n = 4 * len(self.heap[0])
+            self.heap = (np.empty(n, np.float64), np.empty(n, np.float64), np.empty(n, np.int64))
+        elif full == FULL_NODES:
+            self.nodes = tuple(np.empty(4 * len(a), a.dtype) for a in self.nodes)  # type: ignore[assignment]
+        elif full == FULL_POOL:
+            self.pool = np.empty(max(4 * len(self.pool), 1 << 14), np.int32)
+        else:
+            raise ValueError(f"full: expected a FULL_* status, got {full!r}")
 
     def next_gen(self) -> int:
         """Start a query: a fresh generation (stamps wrap after ~10^9 queries: then reset once)."""
@@ -466,13 +483,15 @@ def _cell_h(x: int, y: int, hx: int, hy: int, hrad: float, octile: bool) -> floa
 def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray,
                        hx: int, hy: int,
                        hrad: float, any_angle: bool, los_mode: int, step_limit: int, stamp: np.ndarray,
-                       g: np.ndarray, parent: np.ndarray, hf: np.ndarray, hg: np.ndarray, hv: np.ndarray):
+                       g: np.ndarray, parent: np.ndarray, hf: np.ndarray, hg: np.ndarray,
+                       hv: np.ndarray) -> tuple[int, np.ndarray, int, int]:
     """8-connected A* (``any_angle=False``) or Basic Theta* (``any_angle=True``) over cells.
 
     The goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``
     (tested first, which spares the memory access for most cells); per-cell state lives in the scratch arrays
     ``stamp``, ``g``, ``parent`` (see :class:`Scratch`).  Returns ``(status, cells (k, 2),
-    expansions, generated, hf, hg, hv)``, the heap arrays possibly grown.
+    expansions, generated)``; status ``FULL_HEAP`` when the heap ``hf, hg, hv`` is full (then run
+    the query again, with a fresh generation, on a larger one).
     """
     h, w = blocked.shape
     seen = 2 * gen
@@ -484,10 +503,13 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
     parent[s] = s
     # no literal arguments to compiled helpers: numba would compile a variant per literal value
     size = np.int64(0)
-    hf, hg, hv = heap_push(hf, hg, hv, size, _cell_h(sx, sy, hx, hy, hrad, octile), g[s], s)
-    size += 1
     expansions = 0
     generated = 1
+    none = np.zeros((0, 2), np.int64)
+    if hf.shape[0] == 0:
+        return FULL_HEAP, none, expansions, generated
+    heap_push(hf, hg, hv, size, _cell_h(sx, sy, hx, hy, hrad, octile), g[s], s)
+    size += 1
     found = -1
     status = EXHAUSTED
     while size > 0:
@@ -528,14 +550,16 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
                 cand = g[c] + (1.0 if k < 4 else math.sqrt(2.0))
                 par = c
             if stamp[m] != seen or cand < g[m]:
+                if size == hf.shape[0]:
+                    return FULL_HEAP, none, expansions, generated
                 stamp[m] = seen
                 g[m] = cand
                 parent[m] = par
-                hf, hg, hv = heap_push(hf, hg, hv, size, cand + _cell_h(nx, ny, hx, hy, hrad, octile), cand, m)
+                heap_push(hf, hg, hv, size, cand + _cell_h(nx, ny, hx, hy, hrad, octile), cand, m)
                 size += 1
                 generated += 1
     if found < 0:
-        return status, np.zeros((0, 2), np.int64), expansions, generated, hf, hg, hv
+        return status, none, expansions, generated
     count = 1
     c = found
     while parent[c] != c:
@@ -547,7 +571,7 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
         cells[i, 0] = c % w
         cells[i, 1] = c // w
         c = parent[c]
-    return status, cells, expansions, generated, hf, hg, hv
+    return status, cells, expansions, generated
 
 
 def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0),
