@@ -128,7 +128,10 @@ def test_generate_then_plan_unsolvable_exits_2_with_the_reason(capsys: pytest.Ca
     assert "no plan" in err and '"obstacle 1"' in err
 
 
-def test_generate_validates_its_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+def test_generate_validates_its_arguments(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)  # generate prints the task: nothing lands in the working directory
     code, out, err = run(capsys, "generate", "--agents", "0", "--obstacles", "1")
     assert code == 1 and "--agents" in err and out == ""
     with pytest.raises(SystemExit) as raised:

@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 import signlang
 from engine.coalition import plan_coalition
 from engine.generate import TaskSpec, generate_task
+from fresh import fresh_outputs
 
+REGRESSIONS = Path(__file__).resolve().parent / "regressions"  # past bugs, as literal worlds
 SLOW = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 specs = st.builds(
@@ -33,8 +35,8 @@ def test_every_solvable_task_is_solved_and_passes_the_simulation(spec: TaskSpec)
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     assert all(result.simulation.in_goal.values())
-    destroyed = list(result.destroyed)
-    assert len(destroyed) == len(set(destroyed))  # never destroyed twice
+    removals = [step.arg("o") for steps in result.steps.values() for step in steps if step.kind == "skill"]
+    assert sorted(removals) == sorted(set(removals))  # never destroyed twice
 
 
 @SLOW
@@ -50,15 +52,19 @@ def test_every_unsolvable_task_fails_naming_an_obstacle_nobody_can_destroy(spec:
     assert named & stuck, result.reason
 
 
-def test_chain_of_help_and_determinism() -> None:
-    text = generate_task(TaskSpec(3, 4, 2, (40, 40), 1))
-    first = plan_coalition(signlang.load_text(text, "chain.sign"))
+def test_chain_of_help() -> None:
+    first = plan_coalition(signlang.load([REGRESSIONS / "chain_of_help.sign"]))
     assert first.success, first.reason
     # A1 is released by A2, which A3 released first
     pairs = {(m.sender, m.receiver, dict(m.args)["o"]) for m in first.messages if m.accepted}
     assert ("A1", "A2", "obstacle 1") in pairs and ("A2", "A3", "obstacle 2") in pairs
-    second = plan_coalition(signlang.load_text(text, "chain.sign"))
-    assert json.dumps(first.to_dict()) == json.dumps(second.to_dict())
+
+
+def test_the_chain_of_help_plans_the_same_in_fresh_processes() -> None:
+    code = ("import json, sys, signlang; from engine.coalition import plan_coalition\n"
+            "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))")
+    first, second = fresh_outputs(code, str(REGRESSIONS / "chain_of_help.sign"))
+    assert first == second and json.loads(first)["success"]
 
 
 def _removers(result: object, obstacle: str) -> list[str]:
@@ -75,7 +81,7 @@ def _awaited(result: object, agent: str) -> set[str]:
 def test_a_removal_many_members_need_is_done_once_by_the_one_asked() -> None:
     # Eight members need "obstacle 10" gone: exactly one skill step removes it, and every accepted
     # request for it went to the member that removes it.
-    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(10, 14, 3, (160, 160), 884)), "dup.sign"))
+    result = plan_coalition(signlang.load([REGRESSIONS / "removal_many_need_done_once.sign"]))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     removals = [step.arg("o") for steps in result.steps.values() for step in steps if step.kind == "skill"]
@@ -88,7 +94,7 @@ def test_a_removal_many_members_need_is_done_once_by_the_one_asked() -> None:
 
 
 def test_a_member_asked_for_several_removals_serves_them_all() -> None:
-    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(6, 10, 2, (80, 80), 1)), "many.sign"))
+    result = plan_coalition(signlang.load([REGRESSIONS / "member_asked_several_removals.sign"]))
     assert result.success, result.reason
     served = 0
     for agent, steps in result.steps.items():
@@ -103,7 +109,7 @@ def test_a_member_asked_for_several_removals_serves_them_all() -> None:
 def test_a_shut_in_member_is_not_asked_while_a_free_one_can_help() -> None:
     # A2 is shut in and needs its door opened; A3 could destroy it but is shut in too (and would
     # wait for A2): the free A5 is asked, at once, and nothing is withdrawn.
-    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(5, 8, 2, (60, 60), 1)), "cycle.sign"))
+    result = plan_coalition(signlang.load([REGRESSIONS / "shut_in_not_asked_while_free_helps.sign"]))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     door = [m for m in result.messages if m.sender == "A2" and dict(m.args)["o"] == "obstacle 2"]
@@ -114,7 +120,7 @@ def test_a_shut_in_member_is_not_asked_while_a_free_one_can_help() -> None:
 def test_a_member_that_once_took_a_removal_from_the_keeper_can_still_ask_it() -> None:
     # Ten members need "obstacle 11" gone: it is removed once, and whoever removes it is the
     # member every accepted request for it went to.
-    result = plan_coalition(signlang.load_text(generate_task(TaskSpec(11, 15, 2, (100, 100), 8011)), "keep.sign"))
+    result = plan_coalition(signlang.load([REGRESSIONS / "keeper_removal_asked_again.sign"]))
     assert result.success, result.reason
     assert result.simulation is not None and result.simulation.ok
     [remover] = _removers(result, "obstacle 11")

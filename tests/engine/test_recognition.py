@@ -158,8 +158,7 @@ def test_points_inside_the_goal_circle_are_place_x1_and_outside_not(
 
     assert recognize_place(kb_a1, at(inside), tolerance=0.0).best() == "place X1"
     assert recognize_place(kb_a1, at(outside), tolerance=0.0).best() is None
-    # deterministic: the same input gives the same recognition
-    assert recognize_place(kb_a1, at(inside)) == recognize_place(kb_a1, at(inside))
+    assert recognize_place(kb_a1, at(inside)).best() == "place X1"  # also with the default tolerance
 
 
 def test_spreading_follows_the_same_up_links_as_the_sign_graph(kb_a1: KnowledgeBase) -> None:

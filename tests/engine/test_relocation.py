@@ -11,6 +11,7 @@ import pytest
 import signlang
 from engine.coalition import plan_coalition
 from engine.result import CoalitionResult
+from fresh import fresh_outputs
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
 GONE_1 = frozenset({"obstacle 1", "empty"})
@@ -74,8 +75,10 @@ def test_the_common_plan_is_an_acyclic_graph_with_message_edges(result: Coalitio
 def test_paths_start_where_the_agents_are_and_the_json_is_deterministic(result: CoalitionResult) -> None:
     first_move = next(s for s in result.steps["A1"] if s.kind == "move")
     assert first_move.path[0] == pytest.approx((5.5, 8.5))
-    again = plan_coalition(signlang.load([EXAMPLE]))
-    assert json.dumps(result.to_dict()) == json.dumps(again.to_dict())
+    code = ("import json, sys, signlang; from engine.coalition import plan_coalition\n"
+            "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))")
+    first, second = fresh_outputs(code, str(EXAMPLE))
+    assert first == second == json.dumps(result.to_dict()) + "\n"
     data = result.to_dict()
     assert data["success"] and data["agents"]["A1"]["in_goal"] and data["agents"]["A2"]["in_goal"]
     assert data["makespan"] > 0 and data["stats"]["path_calls"] > 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from scipy import ndimage
 from grid.blocking import blocking_obstacles
 from grid.raster import Grid, rasterize
 from grid.theta import theta_star
+
+from fresh import fresh_outputs, importing
 from grid.workspace import Obstacle, Workspace
 
 FOUR = ndimage.generate_binary_structure(2, 1)
@@ -188,8 +191,9 @@ def test_minimum_set_against_brute_force(world: tuple) -> None:
     assert math.isclose(lengths[ids], min(lengths.values()))
 
 
-def test_deterministic() -> None:
-    grid = rasterize(wall_with_doors())
-    first = blocking_obstacles(grid, (1, 4), (10, 9))
-    again = blocking_obstacles(grid, (1, 4), (10, 9))
-    assert first == again
+def test_the_blocking_report_is_the_same_in_fresh_processes() -> None:
+    code = importing(Path(__file__)) + (
+        "print(module.blocking_obstacles(module.rasterize(module.wall_with_doors()), (1, 4), (10, 9)))\n"
+    )
+    first, second = fresh_outputs(code)
+    assert first == second and first.strip()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,8 @@ from scipy import ndimage
 from grid.plan import plan_path, plan_to_region, region_cells
 from grid.raster import rasterize
 from grid.workspace import Obstacle, Workspace
+
+from fresh import fresh_outputs, importing
 
 
 def corridor_world() -> Workspace:
@@ -75,12 +78,15 @@ def test_bad_parameters_raise() -> None:
         plan_path(grid, (-9.0, 1.0), (-1.0, 1.0), algorithm="dijkstra")
 
 
-def test_every_algorithm_and_determinism() -> None:
-    grid = rasterize(corridor_world()).without([1])
-    for algorithm in ("astar", "theta", "lian", "auto"):
-        first = plan_path(grid, (-9.0, 1.0), (-1.0, 5.0), algorithm=algorithm, alpha=45)
-        again = plan_path(grid, (-9.0, 1.0), (-1.0, 5.0), algorithm=algorithm, alpha=45)
-        assert first.found and first.points == again.points and first.length == again.length
+def test_every_algorithm_finds_the_same_path_in_fresh_processes() -> None:
+    code = importing(Path(__file__)) + (
+        "grid = module.rasterize(module.corridor_world()).without([1])\n"
+        "for algorithm in ('astar', 'theta', 'lian', 'auto'):\n"
+        "    path = module.plan_path(grid, (-9.0, 1.0), (-1.0, 5.0), algorithm=algorithm, alpha=45)\n"
+        "    print(algorithm, path.found, path.points, repr(path.length))\n"
+    )
+    first, second = fresh_outputs(code)
+    assert first == second and first.count(" True ") == 4
 
 
 def test_region_is_the_free_surroundings() -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from engine.cli.main import main
+from fresh import fresh_outputs
 
 DATA = Path(__file__).with_name("data")
 DOMAIN = str(DATA / "blocks_domain.pddl")
@@ -28,12 +29,10 @@ def test_plan_report_and_no_plan_exit_code(capsys: pytest.CaptureFixture[str]) -
     assert "no plan" in capsys.readouterr().err
 
 
-def test_the_json_output_is_deterministic(capsys: pytest.CaptureFixture[str]) -> None:
-    outputs = []
-    for _ in range(2):
-        main(["plan", DOMAIN, str(DATA / "blocks_reverse3.pddl"), "--json"])
-        outputs.append(capsys.readouterr().out)
-    assert outputs[0] == outputs[1]
+def test_the_json_output_is_the_same_in_fresh_processes() -> None:
+    code = "import sys; from engine.cli.main import main; main(sys.argv[1:])"
+    first, second = fresh_outputs(code, "plan", DOMAIN, str(DATA / "blocks_reverse3.pddl"), "--json")
+    assert first == second and json.loads(first)["success"]
 
 
 @pytest.mark.parametrize(

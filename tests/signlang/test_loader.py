@@ -167,10 +167,6 @@ def test_several_paths_make_one_world(tmp_path: Path) -> None:
         load([tmp_path / "b.sign"])
 
 
-def test_load_is_deterministic() -> None:
-    assert load([RELOCATION]) == load([RELOCATION])
-
-
 def test_default_links_only_to_declared_role_signs() -> None:
     world = load_text("agent A1 { at point(1, 1) }")
     assert world.sign("A1").isa == ()

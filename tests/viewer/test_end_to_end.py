@@ -10,6 +10,7 @@ import pytest
 from engine.ui.explain import explain_step, valid_ids
 from engine.ui.picture import save_plan_picture
 from engine.ui.viewer import PlanReport, TraceTree, render_text
+from fresh import fresh_outputs
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "relocation.sign"
@@ -55,10 +56,13 @@ def test_report_and_explanations_of_the_case_study(relocation) -> None:
         assert explain_step(relocation, step_id)
 
 
-def test_picture_of_the_case_study_is_deterministic(relocation, tmp_path: Path) -> None:
+def test_picture_of_the_case_study_is_the_same_in_fresh_processes(relocation, tmp_path: Path) -> None:
     first, second = tmp_path / "a.svg", tmp_path / "b.svg"
     save_plan_picture(relocation, first)
-    save_plan_picture(relocation, second)
+    code = ("import sys, signlang; from engine.coalition import plan_coalition\n"
+            "from engine.ui.picture import save_plan_picture\n"
+            "save_plan_picture(plan_coalition(signlang.load([sys.argv[1]])), sys.argv[2])")
+    fresh_outputs(code, str(EXAMPLE), str(second), seeds=("2",))
     assert first.read_bytes() == second.read_bytes()
     svg = first.read_text()
     assert "obstacle 1 (destroyed)" in svg and "obstacle 2 (destroyed)" in svg
