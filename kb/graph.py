@@ -151,7 +151,7 @@ class SignGraph:
                 self._views[agent] = (agent, {**common, **specific[agent]})
             else:
                 self._views[agent] = (None, common)
-        self._graph: nx.DiGraph | None = None
+        self._graph: nx.DiGraph[Node] | None = None
 
     def _index_image(self, node: Node, sign: Sign) -> None:
         # The image hierarchy is indexed by name, not node, so that each view resolves the
@@ -166,7 +166,7 @@ class SignGraph:
                     self._mentions.setdefault(name, []).append((node, index, column_index))
 
     @property
-    def graph(self) -> nx.DiGraph:
+    def graph(self) -> nx.DiGraph[Node]:
         """The bipartite networkx encoding (built on first use: the queries do not need it)."""
         if self._graph is None:
             self._graph = self._build()
@@ -226,7 +226,7 @@ class SignGraph:
         scopes.extend((agent, signs) for agent, signs in world.specific)
         return cls(scopes, world.agents, world.agent_names, None)
 
-    def _build(self) -> nx.DiGraph:
+    def _build(self) -> nx.DiGraph[Node]:
         nodes: dict[Node, dict[str, Any]] = {}
         edges: list[tuple[Node, Node, dict[str, Any]]] = []
         matrix_ids = itertools.count()
@@ -302,7 +302,7 @@ class SignGraph:
                     for action, where in positions.items():
                         edges.append((matrix_node, resolve(action),
                                       {"kind": "step", "positions": tuple(where)}))
-        graph = nx.DiGraph()
+        graph: nx.DiGraph[Node] = nx.DiGraph()
         graph.add_nodes_from(nodes.items())
         graph.add_edges_from(edges)
         return graph
@@ -562,7 +562,7 @@ class SignGraph:
                     names.append(member.name)
         return {action: tuple(helpers[action]) for action in sorted(helpers)}
 
-    def action_hierarchy(self, agent: str, action: str) -> nx.DiGraph:
+    def action_hierarchy(self, agent: str, action: str) -> nx.DiGraph[Node]:
         """The action hierarchy below ``action`` for ``agent``: meanings, sub-actions, operators.
 
         Parameters

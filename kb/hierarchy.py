@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from kb.model import (
     ActionCall,
@@ -98,7 +98,7 @@ def _format_value(value: Value) -> str:
 def action_tree(
     agent: str, action: str, meanings_of: Callable[[str], tuple[Meaning, ...]],
     defined: Callable[[str], bool],
-) -> nx.DiGraph:
+) -> nx.DiGraph[tuple[Any, ...]]:
     """The whole action hierarchy below ``action`` for ``agent``.
 
     ``meanings_of(name)`` gives the agent's own meanings for an action, ``defined(name)``
@@ -118,7 +118,7 @@ def action_tree(
     """
     import networkx as nx  # networkx takes a while to import: only when a tree is asked for
 
-    tree = nx.DiGraph(root=("action", action))
+    tree: nx.DiGraph[tuple[Any, ...]] = nx.DiGraph(root=("action", action))
 
     def expand(name: str) -> Iterator[str]:
         # Adds the node of ``name`` with its meanings and operators; yields its sub-actions.

@@ -46,16 +46,17 @@ class Atom(frozenset):  # type: ignore[type-arg]
     (False, 1)
     """
 
-    __slots__ = ("predicate", "arguments", "_hash")
+    __slots__ = ("predicate", "arguments", "_hash_value")
 
     predicate: str
     arguments: tuple[str, ...]
+    _hash_value: int  # not _hash: collections.abc.Set has a _hash method
 
     def __new__(cls, predicate: str, *arguments: str) -> Atom:
         made = super().__new__(cls, (predicate, *arguments))
         made.predicate = predicate
         made.arguments = tuple(arguments)
-        made._hash = hash((predicate, made.arguments))
+        made._hash_value = hash((predicate, made.arguments))
         return made
 
     def __eq__(self, other: object) -> bool:
@@ -69,7 +70,7 @@ class Atom(frozenset):  # type: ignore[type-arg]
         return not self.__eq__(other)
 
     def __hash__(self) -> int:
-        return self._hash
+        return self._hash_value
 
     def __reduce__(self) -> tuple[type, tuple[str, ...]]:
         return (Atom, (self.predicate, *self.arguments))
