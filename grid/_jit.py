@@ -68,7 +68,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 import contextlib
 import sys
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, TypeVar, cast
 
 
 @contextlib.contextmanager
@@ -123,7 +123,7 @@ def _lighter_numba_start() -> None:
     if not all(hasattr(cache, a) for a in ("load_overload", "_load_overload", "_guard_against_spurious_io_errors")) \
             or not hasattr(context, "load_additional_registries") or not hasattr(nrt, "rtsys"):
         return  # pragma: no cover
-    load_registries = context.load_additional_registries
+    load_registries: Callable[[Any], None] = context.load_additional_registries
 
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
         nrt.rtsys.initialize(target_context)
@@ -134,33 +134,50 @@ def _lighter_numba_start() -> None:
         with _hidden("scipy.linalg.cython_blas"):
             load_registries(self)
 
-    cache.load_overload = load_overload
-    context.load_additional_registries = load_additional_registries
+    # deliberate replacements of numba's methods, for every numba user of this process (see above)
+    cache.load_overload = load_overload  # type: ignore[method-assign]
+    context.load_additional_registries = load_additional_registries  # type: ignore[method-assign]
 
 
 _lighter_numba_start()
 
 
-def njit(*args: Any, **kwargs: Any) -> Any:
-    """``numba.njit`` that caches only functions of the installed ``grid`` package.
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def njit(*, cache: bool = False) -> Callable[[F], F]:
+    """``numba.njit`` (``nogil``) that caches only functions of the installed ``grid`` package.
 
     numba keys its cache on the source file but pickles the module name: a kernel compiled while
     a file runs under another name (``python -m doctest grid/los.py``) would poison the cache of
     the normal import, so such runs compile without caching.
-    """
-    if args and callable(args[0]) and len(args) == 1 and not kwargs:
-        return njit()(args[0])
 
-    def decorate(func: Callable[..., Any]) -> Any:
+    The decorated function keeps its annotated signature for type checkers (a numba dispatcher is
+    called like the function it compiles); :func:`is_loaded` asks the dispatcher what it holds.
+    """
+
+    def decorate(func: F) -> F:
         # The kernels touch no Python object; releasing the GIL lets the command line's main
         # thread act on Ctrl-C while a long search runs (engine.cli._run_interruptible).
-        options = {"nogil": True, **kwargs}
         in_package = str(getattr(func, "__module__", "")).startswith("grid.")
-        if not (in_package and os.path.isfile(func.__code__.co_filename)):
-            options["cache"] = False
-        return numba.njit(*args, **options)(func)
+        keep = cache and in_package and os.path.isfile(func.__code__.co_filename)
+        return cast(F, numba.njit(nogil=True, cache=keep)(func))
 
     return decorate
 
 
-__all__ = ["cache_dir", "njit"]
+def is_loaded(kernel: Callable[..., Any]) -> bool:
+    """Whether a kernel made by :func:`njit` is compiled (or loaded from the cache) in this process.
+
+    Examples
+    --------
+    >>> @njit()
+    ... def thrice(x: int) -> int:
+    ...     return 3 * x
+    >>> is_loaded(thrice), thrice(2), is_loaded(thrice)
+    (False, 6, True)
+    """
+    return bool(getattr(kernel, "signatures", ()))
+
+
+__all__ = ["cache_dir", "is_loaded", "njit"]

@@ -195,7 +195,8 @@ def destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None,
 def _goal_target_cells(shape: tuple[int, int], area: GoalArea) -> np.ndarray:
     """Flat indices of the on-grid cells of the goal area (free or not), row-major."""
     xs, ys, _ = area_cells(shape, area)
-    return (ys * shape[1] + xs).astype(np.int64)
+    flat: np.ndarray = (ys * shape[1] + xs).astype(np.int64)
+    return flat
 
 
 def _build_pieces(grid: Grid, start: Cell, area: GoalArea, destroyable: np.ndarray) -> _Pieces:
@@ -589,8 +590,8 @@ def blocking_obstacles(
         if best is None or key < best:
             best = key
     assert best is not None
-    length, ids = best
-    chosen = tuple(_obstacle(grid, i) for i in ids)
+    length, best_ids = best
+    chosen = tuple(_obstacle(grid, i) for i in best_ids)
     names = ", ".join(
         (o.name or f"obstacle #{o.id}") + (f" ({o.type})" if o.type else "") for o in chosen
     )

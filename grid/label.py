@@ -27,15 +27,15 @@ _DY = np.array([0, 0, 1, -1, 1, 1, -1, -1], dtype=np.int64)
 
 
 @njit(cache=True)
-def _root(parent: np.ndarray, i: int) -> int:
+def _root(parent: np.ndarray, i: int | np.int64) -> int:
     while parent[i] != i:
         parent[i] = parent[parent[i]]  # path halving keeps the trees flat
         i = parent[i]
-    return i
+    return int(i)
 
 
 @njit(cache=True)
-def _join(parent: np.ndarray, a: int, b: int) -> None:
+def _join(parent: np.ndarray, a: int, b: int | np.int64) -> None:
     ra = _root(parent, a)
     rb = _root(parent, b)
     if ra < rb:

@@ -14,9 +14,11 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
+from typing import cast
 
 import numpy as np
 import shapely
+from shapely.geometry import MultiPolygon, Polygon
 
 from grid.label import label_cells
 from grid.raster import Grid
@@ -208,7 +210,7 @@ def label_components(blocked: np.ndarray) -> tuple[np.ndarray, int]:
     return labels.astype(np.int32) - 1, count
 
 
-def _component_polygons(labels: np.ndarray, count: int) -> list[shapely.Geometry]:
+def _component_polygons(labels: np.ndarray, count: int) -> list[Polygon | MultiPolygon]:
     """Union of the cells of each component, built from horizontal runs (far fewer boxes than cells)."""
     height, width = labels.shape
     padded = np.full((height, width + 2), -1, dtype=np.int32)
@@ -236,7 +238,9 @@ def _component_polygons(labels: np.ndarray, count: int) -> list[shapely.Geometry
     boxes = shapely.box(x0, y0, x1, y0 + 1.0)
     order = np.argsort(lab, kind="stable")
     groups = np.split(boxes[order], np.cumsum(np.bincount(lab, minlength=count))[:-1])
-    return [group[0] if len(group) == 1 else shapely.union_all(group) for group in groups]
+    # a union of boxes is polygonal
+    return [group[0] if len(group) == 1 else cast("Polygon | MultiPolygon", shapely.union_all(group))
+            for group in groups]
 
 
 def workspace_from_blocked(blocked: np.ndarray, *, destroyable: bool = False) -> tuple[Workspace, np.ndarray]:

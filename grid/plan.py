@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
@@ -210,7 +211,8 @@ def plan_path(
     # The goal area is measured from the true centre, not from its cell's centre: every goal cell's
     # centre (where the agent stops) lies inside the circle given in world units.
     cx, cy = workspace.center_of(goal)
-    offset = tuple(min(0.5, max(-0.5, (v - c) / workspace.resolution)) for v, c in ((gx, cx), (gy, cy)))
+    ox, oy = (min(0.5, max(-0.5, (v - c) / workspace.resolution)) for v, c in ((gx, cx), (gy, cy)))
+    offset = (ox, oy)
     if planner is None:
         planner = GridPlanner(grid.blocked)  # read-only: no copy
     result = planner.plan(
@@ -226,7 +228,7 @@ def plan_path(
     return WorldPath(result, points, length, blocking)
 
 
-def region_cells(grid: Grid, polygon: shapely.Geometry) -> np.ndarray:
+def region_cells(grid: Grid, polygon: BaseGeometry) -> np.ndarray:
     """Cells ``(x, y)`` from which a place given as a polygon is reached: the free cells among the
     cells the polygon would block on this grid (inflated / outlined like the grid's obstacles) and
     their 8 neighbours, row-major.
@@ -259,7 +261,7 @@ def region_cells(grid: Grid, polygon: shapely.Geometry) -> np.ndarray:
 def plan_to_region(
     grid: Grid,
     start_xy: Point,
-    polygon: shapely.Geometry,
+    polygon: BaseGeometry,
     *,
     max_candidates: int = 8,
     planner: GridPlanner | None = None,
@@ -348,7 +350,7 @@ def plan_to_region(
     return first
 
 
-def _standing_on(grid: Grid, polygon: shapely.Geometry) -> tuple[int, ...]:
+def _standing_on(grid: Grid, polygon: BaseGeometry) -> tuple[int, ...]:
     """Ids of the present obstacles that cover cells of the polygon's own footprint."""
     flat = footprint(grid.workspace, polygon, inflate=grid.inflate, double_outline=grid.double_outline)
     if len(flat) == 0:
@@ -363,4 +365,5 @@ def _reachable_once_opened(grid: Grid, start: Cell, cells: np.ndarray, destroyab
     mask = destroyable_mask(grid, destroyable_types, kept)
     opened = grid.without(i for i in grid.present if mask[i])
     labels, _ = label_cells(~opened.blocked)
-    return cells[labels[cells[:, 1], cells[:, 0]] == labels[start[1], start[0]]]
+    reached: np.ndarray = cells[labels[cells[:, 1], cells[:, 0]] == labels[start[1], start[0]]]
+    return reached

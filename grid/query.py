@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from grid._jit import is_loaded
 from grid.label import flood_labels_kernel, merge_freed_kernel
 from grid.lian import (
     GROW_AFTER,
@@ -88,7 +89,7 @@ def _tiny_grid() -> np.ndarray:
 def _warm_cell_search() -> None:
     """Load (or compile) the A*/Theta* kernel outside the timed region, with the argument types of
     a real query (grids are always read-only, so there is one specialisation)."""
-    if cell_search_kernel.signatures:
+    if is_loaded(cell_search_kernel):
         return
     sc = Scratch((1, 2))
     gen = sc.next_gen()
@@ -99,7 +100,7 @@ def _warm_cell_search() -> None:
 
 def _warm_lian(smoothing: bool) -> None:
     """As :func:`_warm_cell_search`, for LIAN (and its smoothing)."""
-    if not lian_kernel.signatures:
+    if not is_loaded(lian_kernel):
         sc = Scratch((1, 2))
         gen = sc.next_gen()
         sc.goal[1] = gen
@@ -107,7 +108,7 @@ def _warm_lian(smoothing: bool) -> None:
         lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 1, 0, 0.0, offs, lo, hi, radii,
                     norms, 0.5, 1.0, 0, 0.0, GROW_AFTER, -1, False, 0.0, 0.0, np.ones(len(offs), np.bool_), sc.slot,
                     0, sc.pool, *sc.heap, *sc.nodes)
-    if smoothing and not smooth_kernel.signatures:
+    if smoothing and not is_loaded(smooth_kernel):
         smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
 
 
@@ -154,7 +155,7 @@ class GridPlanner:
     @property
     def shape(self) -> tuple[int, int]:
         """``(H, W)``."""
-        return self._grid.shape  # type: ignore[return-value]
+        return self._grid.shape
 
     def _component(self, flat: int) -> int:
         """The component id of the free cell ``flat``, labelling its component on first need."""
@@ -448,13 +449,13 @@ class GridPlanner:
         if constrained.found or constrained.status == "step_limit":
             return constrained
         any_angle = self._cell_search(problem, True, mode, limit, "theta")
-        total = {"time_s": any_angle.time_s + constrained.time_s,
-                 "expansions": any_angle.expansions + constrained.expansions,
-                 "generated": any_angle.generated + constrained.generated}
+        time_s = any_angle.time_s + constrained.time_s
+        expansions = any_angle.expansions + constrained.expansions
+        generated = any_angle.generated + constrained.generated
         if not any_angle.found:
-            return replace(any_angle, **total)
+            return replace(any_angle, time_s=time_s, expansions=expansions, generated=generated)
         facing = f", start heading ({heading[0]:.3g}, {heading[1]:.3g})" if heading is not None else ""
-        return replace(constrained, status="angle", **total,
+        return replace(constrained, status="angle", time_s=time_s, expansions=expansions, generated=generated,
                        message=(f"the angle constraint is too strict: Theta* found a path of length "
                                 f"{any_angle.length:.3f} but LIAN found none with alpha={a:g} deg, "
                                 f"delta={dlt}{facing}"))

@@ -18,6 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from grid.workspace import Cell, Workspace
 
@@ -97,7 +98,7 @@ class Grid:
         >>> rasterize(Workspace((0, 0, 5, 2))).shape
         (2, 5)
         """
-        return self.blocked.shape  # type: ignore[return-value]
+        return self.blocked.shape
 
     @property
     def present(self) -> tuple[int, ...]:
@@ -285,7 +286,7 @@ class Grid:
         )
 
 
-def polygon_cells(workspace: Workspace, geometry: shapely.Geometry) -> np.ndarray:
+def polygon_cells(workspace: Workspace, geometry: BaseGeometry) -> np.ndarray:
     """Sorted flat indices of the cells whose open square meets the interior of ``geometry``.
 
     Examples
@@ -309,8 +310,8 @@ def polygon_cells(workspace: Workspace, geometry: shapely.Geometry) -> np.ndarra
         return np.empty(0, dtype=np.int64)
     cols = np.arange(i0, i1 + 1)
     rows = np.arange(j0, j1 + 1)
-    cx, cy = np.meshgrid(cols, rows)
-    cx, cy = cx.ravel(), cy.ravel()
+    grid_x, grid_y = np.meshgrid(cols, rows)
+    cx, cy = grid_x.ravel(), grid_y.ravel()
     shapely.prepare(geometry)
     hit = shapely.contains_xy(geometry, xmin + (cx + 0.5) * res, ymin + (cy + 0.5) * res)
     rest = np.flatnonzero(~hit)
@@ -403,7 +404,7 @@ def rasterize(workspace: Workspace, *, inflate: bool = True, double_outline: boo
     return _assemble(workspace, cells, inflate, double_outline)
 
 
-def footprint(workspace: Workspace, geometry: shapely.Geometry, *, inflate: bool = True,
+def footprint(workspace: Workspace, geometry: BaseGeometry, *, inflate: bool = True,
               double_outline: bool = False) -> np.ndarray:
     """Sorted flat indices of the cells a geometry makes untraversable, as :func:`rasterize` does.
 

@@ -37,6 +37,10 @@ FULL_HEAP = 3
 FULL_NODES = 4
 FULL_POOL = 5
 
+# A count kept as np.int64 inside the kernels (a literal 0 would make numba compile a variant
+# of the helper it is passed to per literal value).
+Index = int | np.int64
+
 _NO_BOX = np.array([1, 1, 0, 0], dtype=np.int64)
 _NO_BOX.setflags(write=False)
 
@@ -45,16 +49,16 @@ _MAX_GEN = 2**30 - 2
 
 
 @njit(cache=True)
-def _before(f1: float, g1: float, v1: int, f2: float, g2: float, v2: int) -> bool:
+def _before(f1: float, g1: float, v1: Index, f2: float, g2: float, v2: Index) -> bool:
     if f1 != f2:
         return f1 < f2
     if g1 != g2:
         return g1 > g2
-    return v1 < v2
+    return bool(v1 < v2)
 
 
 @njit(cache=True)
-def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, g: float, v: int) -> None:
+def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: Index, f: float, g: float, v: Index) -> None:
     """Insert an entry into a heap of size ``n``; the arrays must have room (``n < len(hf)``).
 
     Examples
@@ -81,7 +85,7 @@ def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int, f: float, 
 
 
 @njit(cache=True)
-def heap_pop(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: int):
+def heap_pop(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: Index) -> tuple[float, float, int]:
     """Remove the first entry of a heap of size ``n`` (> 0); returns ``(f, g, item)``.
 
     The caller decrements its size; see :func:`heap_push` for an example.
@@ -128,7 +132,7 @@ def path_valid_kernel(blocked: np.ndarray, path: np.ndarray, mode: int, r: float
     for i in range(k - 1):
         if not los_kernel(blocked, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], mode, r):
             return i
-    return k
+    return int(k)
 
 
 class Scratch:
@@ -370,7 +374,8 @@ def turn_angles(path: tuple[tuple[int, int], ...]) -> np.ndarray:
     v = np.diff(p, axis=0)
     a, b = v[:-1], v[1:]
     cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    turns: np.ndarray = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return turns
 
 
 def path_length(path: tuple[tuple[int, int], ...]) -> float:

@@ -133,7 +133,7 @@ class Reservations:
     def pieces(self, owner: Hashable) -> list[Piece]:
         return list(self._pieces.get(owner, ()))
 
-    def unsafe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
+    def unsafe(self, point: Pose, owner: Hashable, blame: Counter[Hashable] | None = None) -> list[tuple[float, float]]:
         """Merged time intervals in which another owner's centre is closer than ``clearance`` to ``point``."""
         x, y = point
         c2 = self.clearance * self.clearance
@@ -165,7 +165,7 @@ class Reservations:
         return sorted({who for who, _, t1, ax, ay, _, _, _ in entries
                        if who != owner and not math.isfinite(t1) and (ax - x) ** 2 + (ay - y) ** 2 < c2}, key=str)
 
-    def safe(self, point: Pose, owner: Hashable, blame: Counter | None = None) -> list[tuple[float, float]]:
+    def safe(self, point: Pose, owner: Hashable, blame: Counter[Hashable] | None = None) -> list[tuple[float, float]]:
         """The complement of :meth:`unsafe` on ``[0, inf)``: the point's safe intervals, in order."""
         out, t = [], 0.0
         for lo, hi in self.unsafe(point, owner, blame):
@@ -234,7 +234,7 @@ def _interval_at(intervals: Sequence[tuple[float, float]], t: float) -> int | No
 
 
 def _departure(res: Reservations, owner: Hashable, a: Pose, b: Pose, ready: float, leave_by: float,
-               interval: tuple[float, float], duration: float, blame: Counter, tries: int = 32) -> float | None:
+               interval: tuple[float, float], duration: float, blame: Counter[Hashable], tries: int = 32) -> float | None:
     """The earliest departure from ``a`` (no earlier than ``ready``, no later than ``leave_by``)
     that arrives at ``b`` within ``interval`` and meets nobody on the way."""
     lo, hi = interval
@@ -270,7 +270,7 @@ def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: flo
             point: Callable[[Hashable], Pose], successors: Callable[[Hashable], Iterable[Hashable]],
             speed: float, max_expansions: int, visible: Callable[[Hashable, Hashable], bool] | None,
             bound: float = math.inf) -> TimedPath:
-    blame: Counter = Counter()
+    blame: Counter[Hashable] = Counter()
     intervals: dict[Hashable, list[tuple[float, float]]] = {}
 
     def safe(node: Hashable) -> list[tuple[float, float]]:
@@ -346,7 +346,9 @@ def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: flo
                      expansions)
 
 
-def _unwind(state: tuple[Hashable, int], best: dict, parent: dict, point: Callable[[Hashable], Pose]
+def _unwind(state: tuple[Hashable, int], best: dict[tuple[Hashable, int], float],
+            parent: dict[tuple[Hashable, int], tuple[tuple[Hashable, int], float] | None],
+            point: Callable[[Hashable], Pose]
             ) -> tuple[tuple[Pose, float], ...]:
     """The timed points from the start to ``state``: each state's arrival (``best``, set together
     with its parent link), and its departure when the robot stood there first."""

@@ -13,6 +13,7 @@ Two independent checks, both needed because either alone can be fooled:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 import shapely
@@ -119,10 +120,11 @@ def _geometry_errors(grid: Grid, cells: list[Cell]) -> list[str]:
     tree, ids = grid.geometry_index
     if len(ids) == 0:
         return errors
+    pieces: np.ndarray
     if len(points) == 1:
-        pieces = shapely.points(points)
+        pieces = cast(np.ndarray, shapely.points(points))  # arrays in, an array out: points is (1, 2)
     else:
-        pieces = shapely.linestrings(np.stack([points[:-1], points[1:]], axis=1))
+        pieces = cast(np.ndarray, shapely.linestrings(np.stack([points[:-1], points[1:]], axis=1)))
         same = np.all(points[:-1] == points[1:], axis=1)
         pieces[same] = shapely.points(points[:-1][same])
     radius = workspace.agent_radius if grid.inflate else 0.0

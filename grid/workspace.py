@@ -116,15 +116,15 @@ class Workspace:
         polygons = np.array([o.polygon for o in self.obstacles], dtype=object)
         kinds = shapely.get_type_id(polygons)
         # 3 = Polygon, 6 = MultiPolygon
-        for index in np.flatnonzero((kinds != 3) & (kinds != 6)):
-            raise ValueError(f"obstacles: {self.obstacles[index].label} is not a polygon")
-        for index in np.flatnonzero(shapely.is_empty(polygons) | ~shapely.is_valid(polygons)):
-            reason = shapely.is_valid_reason(polygons[index])
-            raise ValueError(f"obstacles: the polygon of {self.obstacles[index].label} is invalid or empty ({reason})")
+        for bad in np.flatnonzero((kinds != 3) & (kinds != 6)):
+            raise ValueError(f"obstacles: {self.obstacles[bad].label} is not a polygon")
+        for bad in np.flatnonzero(shapely.is_empty(polygons) | ~shapely.is_valid(polygons)):
+            reason = shapely.is_valid_reason(polygons[bad])
+            raise ValueError(f"obstacles: the polygon of {self.obstacles[bad].label} is invalid or empty ({reason})")
         frame = shapely.box(xmin, ymin, xmax, ymax)
-        for index in np.flatnonzero(~shapely.covers(frame, polygons)):
+        for bad in np.flatnonzero(~shapely.covers(frame, polygons)):
             raise ValueError(
-                f"obstacles: {self.obstacles[index].label} is not inside the bounds {self.bounds!r}"
+                f"obstacles: {self.obstacles[bad].label} is not inside the bounds {self.bounds!r}"
             )
 
     @property
