@@ -61,7 +61,19 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> ArgumentParser:
+def build_parser(command: str | None = None) -> ArgumentParser:
+    """The ``signworld`` parser with every sub-command, or with ``command``'s alone.
+
+    Registering a command imports its module; a run needs only the one it names (the others cost
+    about 10 ms to import). An unknown ``command`` gets them all, so that the error lists them.
+
+    Examples
+    --------
+    >>> build_parser("fmt").parse_args(["fmt", "w.sign"]).command
+    'fmt'
+    """
+    module = f"engine.cli.{command}"
+    modules = (module,) if module in COMMAND_MODULES else COMMAND_MODULES
     parser = ArgumentParser(
         prog="signworld",
         description="Behaviour and path planning for a coalition of cognitive robots.",
@@ -71,7 +83,7 @@ def build_parser() -> ArgumentParser:
         dest="command", metavar="COMMAND", parser_class=ArgumentParser
     )
     subparsers.required = True
-    for module_name in COMMAND_MODULES:
+    for module_name in modules:
         importlib.import_module(module_name).register(subparsers)
     return parser
 
@@ -134,7 +146,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(argv: Sequence[str] | None) -> int:
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else argv
+    # the command is the first word (the options before it are --help and --version only)
+    parser = build_parser(words[0] if words and not words[0].startswith("-") else None)
     args = parser.parse_args(argv)
     if argv is None and args.command not in IN_MAIN_THREAD:
         return _run_interruptible(args)
