@@ -3,7 +3,10 @@
 ``kb`` knows nothing about files or grids: :mod:`signlang` builds these objects from ``.sign``
 text, :mod:`engine` plans with them. :mod:`kb.graph` is the networkx hypergraph view and its
 queries, :mod:`kb.serialize` the JSON round trip; their names are exported here too, imported on
-first use so that ``import kb`` stays cheap (networkx takes a while to import).
+first use so that ``import kb`` stays cheap (networkx takes a while to import). The rules that
+make a world out of declarations are :mod:`kb.build`'s, the action hierarchy
+:mod:`kb.hierarchy`'s, an agent's cognitive parameters :mod:`kb.params`' and the vocabulary of
+path operators :mod:`kb.pathvocab`'s.
 """
 
 from typing import Any
