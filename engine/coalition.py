@@ -75,7 +75,8 @@ from engine.pathops import (
     removal_for,
     target_of,
 )
-from engine.pma import PlannedStep, Planner, PMAResult, apply, expand, operator_label
+from engine.activation import expand, operator_label
+from engine.pma import PlannedStep, Planner, PMAResult, apply
 from engine.recognition import Recognizer
 from engine.result import CoalitionResult
 from engine.schedule import schedule

@@ -9,7 +9,7 @@ again through the agent's own meanings (the paper's Table 1: ``"move 1"`` = ``"m
   (:meth:`kb.graph.SignGraph.action_hierarchy`, for queries and reports);
 * :func:`activation_path` - the walk of one ground action down to its operators: at each level
   the first own meaning whose types hold for the bindings (the S-step's top-down activation,
-  :func:`engine.pma.expand`).
+  :func:`engine.activation.expand`).
 
 Examples
 --------

@@ -7,7 +7,8 @@ import random
 import pytest
 
 from kb.params import CognitiveParameters
-from engine.pma import apply, expand, operator_label, pma, top_down
+from engine.activation import expand, operator_label, top_down
+from engine.pma import apply, pma
 from engine.trace import Trace
 from kb import (
     ActionCall,

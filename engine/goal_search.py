@@ -1,0 +1,398 @@
+"""The searches of one PMA run over regressed goals (paper, section 5: M-, A- and P-steps).
+
+:class:`GoalSearch` holds what one run learns about its candidates (the grounder's candidates of
+each event after path feedback, their effect sets, where the agent must be for them) and
+searches with it: best first on plan length (``complete``, A* with an estimate that never
+overstates), on the estimate alone (``satisficing``), or the paper's greedy rule. The planner,
+its trace records and the plan's assembly are :mod:`engine.pma`'s.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from engine.ground import OWN, Candidate, Grounder, KeyPatterns
+from kb import Event, Situation, format_event
+from kb.params import CognitiveParameters
+
+ActionKey = tuple[str, tuple[tuple[str, str], ...]]
+
+
+class FeedbackLookups(KeyPatterns):
+    """Key patterns that remember their answers: a planner asks the same keys run after run."""
+
+    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]]) -> None:
+        super().__init__(patterns)
+        self._answers: dict[ActionKey, frozenset[Event] | None] = {}
+
+    def lookup(self, key: ActionKey) -> frozenset[Event] | None:
+        try:
+            return self._answers[key]
+        except KeyError:
+            found = self._answers[key] = super().lookup(key)
+            return found
+
+
+@dataclass(frozen=True)
+class SearchNode:
+    """A regressed goal reached from its parent by ``candidate``, ``depth`` actions from the goal."""
+
+    goal: Situation
+    parent: SearchNode | None
+    candidate: Candidate | None
+    depth: int
+
+
+class GoalSearch:
+    """One PMA run's search over regressed goals: the candidates after path feedback, the
+    estimate, and the complete (A*), satisficing and greedy searches; memoised per run."""
+
+    def __init__(
+        self,
+        grounder: Grounder,
+        places: frozenset[str] | None,
+        start: Situation,
+        params: CognitiveParameters,
+        extra: KeyPatterns,
+        excluded: KeyPatterns,
+    ) -> None:
+        self.kb = grounder.kb
+        self.start = start
+        self.params = params
+        self.grounder = grounder
+        self.extra = extra
+        self.excluded = excluded
+        self.expansions = 0
+        self.generated = 0
+        self.dead: Counter[Event] = Counter()
+        self._successors: dict[Situation, list[tuple[Candidate, Situation]]] = {}
+        self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
+        self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
+        self._where: dict[Event, frozenset[str] | None] = {}
+        self._arrivals: dict[str, tuple[frozenset[Event], ...]] = {}
+        self.me = self.kb.agent
+        self.places = places
+        if self.places is not None and self._placed(start) > 1:
+            self.places = None
+        self.impossible = 0
+
+    def _adjust(self, candidate: Candidate) -> Candidate | None:
+        """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
+        key = candidate.action.key
+        if self.excluded.lookup(key) is not None:
+            return None
+        extra = self.extra.lookup(key)
+        if extra:
+            action = candidate.action.with_conditions(extra)
+            return Candidate(
+                action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper
+            )
+        return candidate
+
+    def _candidates(self, fact: Event) -> list[tuple[Candidate, int]]:
+        """The grounder's candidates for one event after path feedback, memoised."""
+        cached = self._by_event.get(fact)
+        if cached is None:
+            cached = []
+            for raw, unsatisfied in self.grounder.candidates_for(fact, self.start):
+                candidate = self._adjust(raw)
+                if candidate is not None:
+                    if candidate is not raw:
+                        unsatisfied = len(candidate.action.pre - self.start)
+                    cached.append((candidate, unsatisfied))
+            self._by_event[fact] = cached
+        return cached
+
+    def _adds(self, fact: Event) -> tuple[frozenset[Event], ...]:
+        """The distinct effect sets of the usable actions that achieve ``fact`` (memoised)."""
+        cached = self._add_sets.get(fact)
+        if cached is None:
+            cached = self.grounder.effects_for(fact, self.start, self._usable)
+            self._add_sets[fact] = cached
+        return cached
+
+    def _usable(self, key: ActionKey) -> bool:
+        return self.excluded.lookup(key) is None
+
+    def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
+        """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``.
+
+        The candidates are those of the goal's events (an action covers a goal event only
+        through an effect column equal to it), after path feedback; memoised per goal.
+        """
+        cached = self._successors.get(goal)
+        if cached is not None:
+            return cached
+        found: dict[tuple, tuple[Candidate, int]] = {}
+        for fact in sorted(goal, key=sorted):
+            for item in self._candidates(fact):
+                action = item[0].action
+                found.setdefault((action.key, action.pre), item)
+        ranked = []
+        for candidate, unsatisfied in found.values():
+            action = candidate.action
+            if action.delete & goal:
+                continue  # the P-step: it would destroy what the goal still needs
+            coverage = len(action.add & goal)
+            ranked.append(
+                ((-coverage, unsatisfied, candidate.mode != OWN, action.key), candidate, coverage)
+            )
+        ranked.sort(key=lambda item: item[0])
+        result = [
+            (
+                Candidate(c.action, coverage, c.mode, c.meaning, c.helper),
+                (goal - c.action.add) | c.action.pre,
+            )
+            for _, c, coverage in ranked
+        ]
+        self._successors[goal] = result
+        return result
+
+    def estimate(self, goal: Situation) -> float:
+        """A lower bound on the actions still needed to reach ``goal`` from the start.
+
+        The events still to achieve are grouped so that no usable action adds events of two
+        groups; a group needs at least its size over the most of its events one action adds, and
+        the groups add up. Infinite when some event cannot be achieved at all.
+        """
+        open_events = goal - self.start
+        if not open_events:
+            return 0
+        group: dict[Event, Event] = {e: e for e in open_events}
+
+        def root(e: Event) -> Event:
+            while group[e] != e:
+                group[e] = group[group[e]]
+                e = group[e]
+            return e
+
+        most: dict[Event, int] = {}
+        for fact in open_events:
+            best = 0
+            for add in self._adds(fact):
+                gained = add & open_events
+                best = max(best, len(gained))
+                for other in gained:
+                    a, b = root(fact), root(other)
+                    if a != b:
+                        group[max(a, b, key=sorted)] = min(a, b, key=sorted)
+            if best == 0:
+                return math.inf
+            most[fact] = best
+        members: dict[Event, list[Event]] = {}
+        for fact in open_events:
+            members.setdefault(root(fact), []).append(fact)
+        return sum(
+            -(-len(facts) // max(most[f] for f in facts)) for facts in members.values()
+        ) + self._visits(open_events)
+
+    def _visits(self, open_events: frozenset[Event]) -> int:
+        """A lower bound on the moves that the groups of :meth:`estimate` do not count.
+
+        An event whose every achiever needs the planning agent at one of a few places, none the
+        one it starts at, needs a move there first (destroy an obstacle: be at its place). Events
+        with pairwise disjoint such place sets need distinct moves (one action puts the agent at
+        one single-valued place). Places a move to which would also add an open event are left
+        out, since the groups may count that move already.
+        """
+        if self.places is None:
+            return 0
+        sets = []
+        for fact in open_events:
+            if self.me in fact:
+                # about the agent itself (where it is): achieved by moves, which start anywhere
+                continue
+            places = self._places_for(fact)
+            if places is None:
+                continue
+            if any(self._visit_counted(p, open_events) for p in places):
+                continue
+            sets.append(places)
+        if not sets:
+            return 0
+        sets.sort(key=lambda places: (len(places), sorted(places)))
+        taken: set[str] = set()
+        count = 0
+        for places in sets:
+            if taken.isdisjoint(places):
+                taken |= places
+                count += 1
+        return count
+
+    def _places_for(self, fact: Event) -> frozenset[str] | None:
+        """Where the planning agent must be for every achiever of ``fact`` (memoised); None when
+        some achiever does not need it at a place other than its start place."""
+        if fact in self._where:
+            return self._where[fact]
+        assert self.places is not None
+        found: set[str] | None = set()
+        for candidate, _ in self._candidates(fact):
+            at = [next(iter(e - {self.me})) for e in candidate.action.pre
+                  if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places]
+            if candidate.mode != OWN or len(at) != 1 or frozenset((self.me, at[0])) in self.start:
+                found = None
+                break
+            found.add(at[0])
+        result = frozenset(found) if found else None
+        self._where[fact] = result
+        return result
+
+    def _visit_counted(self, place: str, open_events: frozenset[Event]) -> bool:
+        """Whether an action that brings the agent to ``place`` also adds an open event (an action
+        that needs the agent there already, restating it, brings it nowhere)."""
+        adds = self._arrivals.get(place)
+        if adds is None:
+            there = frozenset((self.me, place))
+            adds = tuple(dict.fromkeys(c.action.add for c, _ in self._candidates(there)
+                                       if there not in c.action.pre))
+            self._arrivals[place] = adds
+        return any(add & open_events for add in adds)
+
+    def _placed(self, goal: Situation) -> int:
+        """How many events of ``goal`` put the planning agent at one of the single-valued signs."""
+        assert self.places is not None
+        return sum(
+            1 for e in goal if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places
+        )
+
+    def contradictory(self, goal: Situation) -> bool:
+        """Whether ``goal`` needs the planning agent at two single-valued places at once."""
+        return self.places is not None and self._placed(goal) > 1
+
+    def dead_events(self, goal: Situation) -> list[Event]:
+        """Events of ``goal`` that neither hold at the start nor are achieved by a usable action."""
+        return [e for e in goal - self.start if not self._adds(e)]
+
+    def over_budget(self) -> bool:
+        return self.expansions >= self.params.max_expansions
+
+    # -- complete: best first on plan length (A* with an admissible estimate) ---------------
+
+    def best_first(self, root: SearchNode) -> tuple[SearchNode | None, str]:
+        """A* over regressed goals: cost = actions so far, estimate = :meth:`estimate`.
+
+        The estimate never overstates (and pathmax keeps ``f`` from decreasing along a path), so
+        the first regressed goal generated that holds at the start ends a shortest plan; a goal
+        reached again more cheaply is reopened. Ties prefer the goal closer to the start, then
+        the earlier one (candidates in M-step order).
+        """
+        best: dict[Situation, int] = {root.goal: 0}
+        nodes: dict[Situation, SearchNode] = {root.goal: root}
+        order = itertools.count()
+        estimate = self.estimate(root.goal)
+        frontier: list[tuple[float, float, int, Situation, int]] = [
+            (estimate, estimate, next(order), root.goal, 0)
+        ]
+        cut_by_depth = False
+        while frontier:
+            _, h, _, goal, depth = heapq.heappop(frontier)
+            if best[goal] != depth:
+                continue  # reached more cheaply since
+            node = nodes[goal]
+            if goal <= self.start:
+                return node, ""
+            if node.depth >= self.params.max_depth:
+                cut_by_depth = True
+                continue
+            if self.over_budget():
+                return None, self._budget_reason()
+            self.expansions += 1
+            depth = node.depth + 1
+            for candidate, regressed in self.successors(goal):
+                self.generated += 1
+                if best.get(regressed, depth + 1) <= depth:
+                    continue
+                if regressed <= self.start:
+                    # Optimal already: with pathmax, f never decreases along a path, so every
+                    # other plan costs at least f(goal) >= depth (the goal popped is not done).
+                    best[regressed] = depth
+                    return SearchNode(regressed, node, candidate, depth), ""
+                if self.contradictory(regressed):
+                    self.impossible += 1
+                    continue
+                estimate = self.estimate(regressed)
+                if estimate == math.inf:
+                    self.dead.update(self.dead_events(regressed))
+                    continue
+                # pathmax: a child is at most one action closer than its parent
+                estimate = max(estimate, h - 1)
+                best[regressed] = depth
+                nodes[regressed] = SearchNode(regressed, node, candidate, depth)
+                # satisficing: best first on the estimate alone (a plan fast, maybe longer)
+                first = estimate if self.params.search == "satisficing" else depth + estimate
+                heapq.heappush(frontier, (first, estimate, next(order), regressed, depth))
+        if cut_by_depth:
+            return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
+        return None, self._exhausted_reason()
+
+    # -- greedy: the paper's ties-only depth-first rule --------------------------------------
+
+    def greedy(self, root: SearchNode) -> tuple[SearchNode | None, str]:
+        on_path = {root.goal}
+        depth_limited = False
+
+        def visit(node: SearchNode) -> SearchNode | None:
+            nonlocal depth_limited
+            if self.over_budget():
+                return None
+            self.expansions += 1
+            options = self.successors(node.goal)
+            if not options:
+                return None
+            best = options[0][0].coverage
+            for candidate, regressed in options:
+                if candidate.coverage != best:
+                    break
+                self.generated += 1
+                if regressed in on_path:
+                    continue
+                child = SearchNode(regressed, node, candidate, node.depth + 1)
+                if regressed <= self.start:
+                    return child
+                if self.contradictory(regressed):
+                    self.impossible += 1
+                    continue
+                dead = self.dead_events(regressed)
+                if dead:
+                    self.dead.update(dead)
+                    continue
+                if child.depth >= self.params.max_depth:
+                    depth_limited = True
+                    continue
+                on_path.add(regressed)
+                found = visit(child)
+                on_path.discard(regressed)
+                if found is not None:
+                    return found
+            return None
+
+        found = visit(root)
+        del visit  # a recursive closure is a reference cycle: break it, leave nothing to the collector
+        if found is not None:
+            return found, ""
+        if self.over_budget():
+            return None, self._budget_reason()
+        if depth_limited:
+            return None, f"no plan of at most {self.params.max_depth} actions (max_depth, greedy)"
+        return None, "the greedy search (maximal coverage only) found no plan; " + (
+            self._exhausted_reason()
+        )
+
+    def _budget_reason(self) -> str:
+        return (
+            f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
+        )
+
+    def _exhausted_reason(self) -> str:
+        if self.dead:
+            event, _ = min(self.dead.items(), key=lambda item: (-item[1], sorted(item[0])))
+            return (
+                f"no plan: every branch needs an event that no action {self.kb.agent} can do or "
+                f"ask for achieves (most often {format_event(event)})"
+            )
+        return "no plan: every regression of the goal was tried"
