@@ -1,5 +1,6 @@
 """The fast path of the ``.sign`` parser: one regular-expression scanner fused with an LALR loop
-that runs lark's own tables and callbacks (about 2.3x stock lark on large files).
+that runs lark's own tables and callbacks (several times faster than stock lark on large files;
+the loop's steps are compiled per stack configuration, see :class:`FastParser`).
 
 :mod:`signlang.parser` builds the lark parser and the transformer; this module is the only one
 that reads lark's internals, which are not part of lark's public API and may change in any
@@ -167,7 +168,9 @@ def _children(
         result = "builder(f)"
     namespace: dict[str, Any] = {"builder": builder}
     exec(f"def reduce(c):\n    f = [{', '.join(parts)}]\n    return {result}\n", namespace)
-    return namespace["reduce"]
+    reduce = namespace["reduce"]
+    reduce.shape = (", ".join(parts), result, builder)  # for FastParser._compile to inline it
+    return reduce
 
 
 _APPEND = object()  # reduction marker: `_rule: _rule item` appends the item to the list in place
@@ -301,6 +304,24 @@ def _tables(
     return states[start], states[end], frozenset(pushed)
 
 
+class _Config:
+    """A configuration of the LALR stack: the action dicts of its states (bottom first) and of
+    the state the last token was shifted to (where keywords are recognised), with the steps
+    compiled from it so far (terminal -> (step function, next configuration)).
+
+    The grammar's only recursion is its left-recursive lists, so the stack is bounded and the
+    configurations are few (a few hundred): each step is compiled once per process.
+    """
+
+    __slots__ = ("lexed", "stack", "steps")
+
+    def __init__(self, stack: tuple[dict[str, Any], ...], lexed: dict[str, Any]) -> None:
+        self.stack = stack
+        self.lexed = lexed
+        # terminal -> (step function or None, next configuration, its steps, its lexed)
+        self.steps: dict[str, tuple[Callable[..., None] | None, _Config, dict[str, Any], dict[str, Any]]] = {}
+
+
 class FastParser:
     """The fused scanner + LALR loop over the tables of ``lark`` (built with ``lexer=SignLexer``).
 
@@ -309,6 +330,11 @@ class FastParser:
     is never made into a token, leaves (names, numbers, variables) are built straight from the
     text (``leaves``, see :func:`_tables`), and positions are counted only for the tokens that
     are kept.
+
+    The LALR loop itself runs once per configuration and terminal (:meth:`_compile`): what a
+    token does from a configuration (the reductions it triggers, then its shift) is always the
+    same, so it is written out as one straight-line function of the value stack, and a parse
+    is one call of such a step per token.
     """
 
     def __init__(self, lark: Lark, leaves: Leaves, transformer_class: type) -> None:
@@ -317,106 +343,141 @@ class FastParser:
             raise TypeError(f"FastParser needs a Lark built with lexer=SignLexer, not {type(lexer).__name__}")
         self.lexer = lexer
         self.tables = _tables(lark, leaves, transformer_class)
+        self.configs: dict[tuple[int, ...], _Config] = {}
+        self.start = self._config((self.tables[0],), self.tables[0])
+
+    def _config(self, stack: tuple[dict[str, Any], ...], lexed: dict[str, Any]) -> _Config:
+        key = (*map(id, stack), id(lexed))
+        config = self.configs.get(key)
+        if config is None:
+            config = self.configs[key] = _Config(stack, lexed)
+        return config
+
+    def _compile(self, config: _Config, kind: str) -> tuple[Any, ...] | None:
+        """The step of a ``kind`` token from ``config`` (None: a syntax error there): the
+        reductions and the shift of the LALR loop, run on the states alone, their work on the
+        value stack written out as ``step(values, value, line, column)``."""
+        pushed = self.tables[2]
+        stack = list(config.stack)
+        code: list[str] = []
+        names: dict[str, Any] = {"new": str.__new__, "Token": _Token}
+
+        def bound(value: Any) -> str:
+            name = f"f{len(names)}"
+            names[name] = value
+            return name
+
+        while True:
+            action = stack[-1].get(kind)
+            if action is None:
+                return None
+            if action.__class__ is tuple:  # reduce
+                callback, size, popped, origin = action
+                if size:
+                    del stack[-size:]
+                if callback is _APPEND:
+                    code.append("item = values.pop()")
+                    code.append("values[-1].append(item)")
+                elif callback is None:
+                    pass  # the value stays
+                elif hasattr(callback, "shape"):  # a reduction of _children: its shaping inlined
+                    parts, result, builder = callback.shape
+                    if popped:
+                        code.append(f"c = values[-{popped}:]")
+                        code.append(f"del values[-{popped}:]")
+                    code.append(f"f = [{parts}]")
+                    code.append(f"values.append({result.replace('builder', bound(builder))})")
+                elif popped == 1:
+                    code.append(f"values[-1] = {bound(callback)}([values[-1]])")
+                elif popped:
+                    code.append(f"children = values[-{popped}:]")
+                    code.append(f"del values[-{popped}:]")
+                    code.append(f"values.append({bound(callback)}(children))")
+                else:
+                    code.append(f"values.append({bound(callback)}([]))")
+                stack.append(stack[-1][origin])
+            elif action.__class__ is dict:  # shift
+                stack.append(action)
+                lexed = action
+                if kind in pushed:
+                    code.append("token = new(Token, value)")
+                    code.append(f"token.type = {kind!r}")
+                    code.append("token.line = token.end_line = line")
+                    code.append("token.column = column")
+                    code.append("values.append(token)")
+                break
+            else:  # shift a leaf and reduce it
+                leaf, actions, lexed, then = action
+                node = f"{bound(leaf)}(value, line, column, line)"
+                for callback in then:
+                    node = f"{bound(callback)}([{node}])"
+                code.append(f"values.append({node})")
+                stack.append(actions)
+                break
+        function = None  # a shift that keeps no value (punctuation) has nothing to do
+        if code:
+            body = "".join(f"    {line}\n" for line in code)
+            exec(f"def step(values, value, line, column):\n{body}", names)
+            function = names["step"]
+        target = self._config(tuple(stack), lexed)
+        step = (function, target, target.steps, lexed)
+        config.steps[kind] = step
+        return step
 
     def parse(self, text: str, start: int = 0, end: int | None = None, line: int = 1) -> Any | None:
         """The transformed tree of ``text[start:end]`` (``line``: the line number at ``start``),
         or None at the first syntax problem: the lark parser then re-parses for its exact error.
         """
-        return _fast_parse(self.tables, self.lexer, text, start, end, line)
-
-
-def _fast_parse(
-    tables: tuple[dict[str, Any], dict[str, Any], frozenset[str]], lexer: SignLexer,
-    text: str, start: int, end: int | None, line: int,
-) -> Any | None:
-    """:meth:`FastParser.parse`, with the tables and the lexer at hand as locals."""
-    start_actions, end_actions, pushed = tables
-    keywords, rest = lexer.keywords, lexer.rest.match
-    stack = [start_actions]  # the action dicts of the states
-    values: list[Any] = []
-    end = len(text) if end is None else end
-    line_start = text.rfind("\n", 0, start) + 1
-    new = str.__new__
-    count, find = text.count, text.find
-    newline = find("\n", start)  # the next line break not yet counted (tokens never span one)
-    if newline < 0:
-        newline = end
-    # The actions of the state the last token was shifted to: keywords are recognised there,
-    # as by lark's contextual lexer (a leaf's reductions have moved the stack on since).
-    lexed = start_actions
-    actions = start_actions
-    for found in lexer.stream.finditer(text, start, end):
-        kind = found.lastgroup
-        value = None
-        if kind in pushed:
-            begin = found.start(kind)
-            value = found.group(kind)
-            if kind == "NAME":
-                keyword = keywords.get(value)
-                if keyword is not None and keyword in lexed:
-                    kind = keyword
-            if begin > newline:  # the token is past the next line break: count the lines
-                line += count("\n", newline, begin)
-                line_start = text.rfind("\n", newline, begin) + 1
-                newline = find("\n", begin)
-                if newline < 0:
-                    newline = end
-        while True:
-            action = actions.get(kind)
-            if action is None:
-                if kind == NO_TOKEN and rest(text, found.start(), end).end() == end:
-                    return _end_of_input(stack, values, actions, end_actions)
-                return None
-            cls = action.__class__
-            if cls is tuple:  # reduce
-                callback, size, popped, origin = action
-                if size:
-                    del stack[-size:]
-                if callback is None:
-                    pass  # the value stays
-                elif callback is _APPEND:
-                    item = values.pop()
-                    values[-1].append(item)
-                elif popped == 1:
-                    values[-1] = callback([values[-1]])
-                elif popped:
-                    children = values[-popped:]
-                    del values[-popped:]
-                    values.append(callback(children))
-                else:
-                    values.append(callback([]))
-                actions = stack[-1][origin]
-                stack.append(actions)
-            elif cls is dict:  # shift
-                stack.append(action)
-                actions = lexed = action
-                if value is not None:
-                    token = new(_Token, value)
-                    token.type, token.line, token.end_line = kind, line, line
-                    token.column = begin - line_start + 1
-                    values.append(token)
-                break
-            else:  # shift a leaf and reduce it
-                leaf, actions, lexed, then = action
-                node = leaf(value, line, begin - line_start + 1, line)
-                if then:
-                    for callback in then:
-                        node = callback([node])
-                stack.append(actions)
-                values.append(node)
-                break
-    return _end_of_input(stack, values, actions, end_actions)
+        pushed, end_actions = self.tables[2], self.tables[1]
+        keywords, rest, compile_step = self.lexer.keywords, self.lexer.rest.match, self._compile
+        values: list[Any] = []
+        end = len(text) if end is None else end
+        line_start = text.rfind("\n", 0, start) + 1
+        count, find = text.count, text.find
+        newline = find("\n", start)  # the next line break not yet counted (tokens never span one)
+        if newline < 0:
+            newline = end
+        config = self.start
+        steps, lexed = config.steps, config.lexed
+        for found in self.lexer.stream.finditer(text, start, end):
+            kind = found.lastgroup
+            value = None
+            column = 0
+            if kind in pushed:
+                begin = found.start(kind)
+                value = found.group(kind)
+                if kind == "NAME":
+                    keyword = keywords.get(value)
+                    if keyword is not None and keyword in lexed:
+                        kind = keyword
+                if begin > newline:  # the token is past the next line break: count the lines
+                    line += count("\n", newline, begin)
+                    line_start = text.rfind("\n", newline, begin) + 1
+                    newline = find("\n", begin)
+                    if newline < 0:
+                        newline = end
+                column = begin - line_start + 1
+            step = steps.get(kind)
+            if step is None:
+                if kind == NO_TOKEN:
+                    if rest(text, found.start(), end).end() == end:
+                        break  # only white space and comments are left
+                    return None
+                step = compile_step(config, kind)
+                if step is None:
+                    return None
+            function, config, steps, lexed = step
+            if function is not None:
+                function(values, value, line, column)
+        return _end_of_input(list(config.stack), values, config.stack[-1], end_actions)
 
 
 def _end_of_input(
     stack: list[dict[str, Any]], values: list[Any], actions: dict[str, Any],
     end_actions: dict[str, Any],
 ) -> Any | None:
-    """The reductions of :func:`_fast_parse` at the end of the input; None if it cannot end here.
-
-    The reduce step is the loop's own, written out again: the loop keeps it inline because it
-    runs once per reduction, and this runs once per parse.
-    """
+    """The reductions of :meth:`FastParser.parse` at the end of the input (the ``$END``
+    actions from the state stack ``stack``); None if the input cannot end here."""
     while True:
         action = actions.get("$END")
         if action is None or action.__class__ is not tuple:
