@@ -5,9 +5,11 @@ Record ids are stable: sequential in creation order, and a run is deterministic,
 input gives the same ids. Records form a tree through ``parent``.
 
 The trace is a typed contract: each kind of record has one :class:`~typing.TypedDict` below for
-the keys of its ``data`` (all JSON-ready values), listed by kind in :data:`RECORD_TYPES`;
-:func:`check_data` refuses an unknown kind, a missing or extra key or a value of the wrong type,
-and :func:`schema_markdown` writes the schema table for the documentation.
+the keys of its ``data`` (all JSON-ready values), listed by kind in :data:`RECORD_TYPES`, and
+every record is checked against it when it enters a trace (:func:`check_data`): an unknown kind,
+a missing or extra key or a value of the wrong type raises at once, where the record is made.
+The table in ``docs/engine.md`` ("Trace records") is generated from these types by
+:func:`schema_markdown`, and a test keeps the two equal.
 
 Examples
 --------
@@ -16,7 +18,7 @@ Examples
 >>> step = trace.add("round", "round 1: every member plans", parent=run, number=1)
 >>> [r.kind for r in trace.children(run)]
 ['round']
->>> check_data("round", {"number": "2"})
+>>> trace.add("round", "round 2", parent=run, number="2")
 Traceback (most recent call last):
     ...
 engine.trace.TraceRecordError: 'number' of a record of kind 'round' must be int, got '2'
@@ -46,10 +48,14 @@ from typing import (
 # ---- the parts records are made of -------------------------------------------------------------
 
 
+class NonEmpty:
+    """``Annotated`` metadata of a key: its list has at least one item."""
+
+
 class OrderedEvent(TypedDict):
     """An event whose signs keep their order (a PDDL atom)."""
 
-    atom: Annotated[list[str], "the predicate, then its arguments"]
+    atom: Annotated[list[str], "the predicate, then its arguments", NonEmpty]
 
 
 Event = list[str] | OrderedEvent
@@ -220,6 +226,10 @@ class Key:
     type: Any
     required: bool
     doc: str
+    non_empty: bool = False
+
+    def type_text(self) -> str:
+        return type_text(self.type) + (" (not empty)" if self.non_empty else "")
 
 
 def keys_of(typed: Any) -> tuple[Key, ...]:
@@ -235,10 +245,10 @@ def keys_of(typed: Any) -> tuple[Key, ...]:
         required = get_origin(hint) is not NotRequired
         if not required:
             (hint,) = get_args(hint)
-        doc = ""
+        doc, extras = "", ()
         if get_origin(hint) is Annotated:
-            hint, doc = get_args(hint)
-        keys.append(Key(name, hint, required, doc))
+            hint, doc, *extras = get_args(hint)
+        keys.append(Key(name, hint, required, doc, NonEmpty in extras))
     return tuple(keys)
 
 
@@ -311,7 +321,14 @@ class _Schema:
     required: frozenset[str]
     allowed: frozenset[str]
     checks: Mapping[str, Check]
-    types: Mapping[str, Any]
+    types: Mapping[str, str]  # as type_text writes them
+
+
+def _compile_key(key: Key) -> Check:
+    check = _compile(key.type)
+    if key.non_empty:
+        return lambda value: check(value) and len(value) > 0
+    return check
 
 
 def _schema(typed: Any) -> _Schema:
@@ -319,8 +336,8 @@ def _schema(typed: Any) -> _Schema:
     return _Schema(
         frozenset(k.name for k in keys if k.required),
         frozenset(k.name for k in keys),
-        {k.name: _compile(k.type) for k in keys},
-        {k.name: k.type for k in keys},
+        {k.name: _compile_key(k) for k in keys},
+        {k.name: k.type_text() for k in keys},
     )
 
 
@@ -375,7 +392,7 @@ def check_data(kind: str, data: Mapping[str, Any]) -> None:
             shown = repr(value)
             shown = shown if len(shown) <= 80 else shown[:77] + "..."
             raise TraceRecordError(
-                f"{key!r} of a record of kind {kind!r} must be {type_text(schema.types[key])}, got {shown}"
+                f"{key!r} of a record of kind {kind!r} must be {schema.types[key]}, got {shown}"
             )
 
 
@@ -386,7 +403,7 @@ def _key_rows(label: str, typed: Any) -> list[str]:
     rows = []
     for key in keys_of(typed):
         name = f"`{key.name}`" + ("" if key.required else " (optional)")
-        rows.append(f"| {label} | {name} | {type_text(key.type)} | {key.doc} |")
+        rows.append(f"| {label} | {name} | {key.type_text()} | {key.doc} |")
         label = ""
     return rows
 
@@ -460,8 +477,7 @@ class Trace:
             raise ValueError(f"trace record ids must be sequential: got {record.id}")
         if record.parent is not None and not 0 <= record.parent < record.id:
             raise ValueError(f"record {record.id} has an unknown parent {record.parent}")
-        if record.kind not in RECORD_KINDS | {"wait"}:  # wait: until the viewer's fixture is recorded
-            raise ValueError(f"unknown trace record kind {record.kind!r}")
+        check_data(record.kind, record.data)
         self._records.append(record)
         self._children.setdefault(record.parent, []).append(record.id)
 
@@ -524,6 +540,7 @@ __all__ = [
     "RECORD_KINDS",
     "RECORD_TYPES",
     "Key",
+    "NonEmpty",
     "Trace",
     "TraceRecord",
     "TraceRecordError",

@@ -19,7 +19,8 @@ True
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console, ConsoleOptions, Group, RenderResult
@@ -27,6 +28,7 @@ from rich.table import Table
 from rich.text import Text
 from rich.tree import Tree
 
+from engine.trace import Trace, TraceRecord
 from kb.model import (
     CausalMatrix,
     Circle,
@@ -35,16 +37,15 @@ from kb.model import (
     Literal,
     Meaning,
     Operator,
+    Pattern,
     Point,
     Polygon,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Variable,
 )
 from kb.situations import Atom, format_event, quote_name
-from kb.model import Pattern
-from engine.trace import Trace, TraceRecord
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -267,136 +268,173 @@ def _value(value: Any) -> str:
 
 # ---- the trace tree ----------------------------------------------------------------------------
 
-KIND_LABELS: Mapping[str, tuple[str, str]] = {
-    "run": ("run", "bold"),
-    "round": ("round", "bold blue"),
-    "agent": ("agent", "bold magenta"),
-    "pma": ("PMA", "bold cyan"),
-    "m_step": ("M-step", "cyan"),
-    "a_step": ("A-step", "cyan"),
-    "p_step": ("P-step", "cyan"),
-    "s_step": ("S-step", "cyan"),
-    "operator": ("operator", "yellow"),
-    "activation": ("activation", "green"),
-    "recognition": ("recognition", "bold green"),
-    "message": ("message", "bold magenta"),
-    "wait": ("wait", "magenta"),
-    "failure": ("failure", "bold red"),
-    "simulation": ("simulation", "bold blue"),
-}
-
 # Candidates listed per M-step record (the chosen one is always among them).
 CANDIDATES_SHOWN = 4
 
-# Records that matter for understanding a run: never hidden inside a collapsed run of siblings.
-NOTABLE_KINDS = frozenset({"operator", "recognition", "message", "wait", "failure", "simulation"})
+# The lines under a record's headline from its data (typed by its kind, see engine.trace), with
+# at most ``limit`` items of a list.
+Details = Callable[[TraceRecord, int], list[str]]
+
+
+def _no_details(record: TraceRecord, limit: int) -> list[str]:
+    return []
+
+
+def _run_details(record: TraceRecord, limit: int) -> list[str]:
+    agents = record.data["agents"]
+    return ["agents: " + ", ".join(agents)] if agents else []
+
+
+def _situation_details(record: TraceRecord, limit: int) -> list[str]:
+    return [
+        "start: " + format_situation_data(record.data["start"], limit),
+        "goal:  " + format_situation_data(record.data["goal"], limit),
+    ]
+
+
+def _m_step_details(record: TraceRecord, limit: int) -> list[str]:
+    candidates, chosen = record.data["candidates"], record.data["chosen"]
+    # The chosen candidate always shows; the others up to a few, ranked as recorded.
+    shown = list(range(min(len(candidates), CANDIDATES_SHOWN)))
+    if 0 <= chosen < len(candidates) and chosen not in shown:
+        shown = shown[:-1] + [chosen]
+    lines = []
+    for index in sorted(shown):
+        candidate = candidates[index]
+        mark = "✔" if index == chosen else "·"
+        lines.append(f"{mark} {format_call(candidate['action'], candidate['args'])}  covers {candidate['coverage']}")
+    if len(candidates) > len(shown):
+        lines.append(f"… {_plural(len(candidates) - len(shown), 'more candidate')}")
+    if not candidates:
+        lines.append("no candidates")
+    return lines
+
+
+def _a_step_details(record: TraceRecord, limit: int) -> list[str]:
+    data = record.data
+    lines = []
+    if "action" in data:  # absent when a member takes a plan with requests because asking is faster
+        call = format_call(data["action"], data.get("args", {}))
+        known = call in record.summary
+        helper = data.get("helper")
+        if data["meaning"] == "message":
+            if not (known and helper and helper in record.summary):
+                lines.append(f"{call}: no own meaning, ask {helper}")
+        elif not known:
+            lines.append(f"{call}: own meaning")
+    if data["reason"]:
+        lines.append(f"why: {data['reason']}")
+    return lines
+
+
+def _p_step_details(record: TraceRecord, limit: int) -> list[str]:
+    call = format_call(record.data["action"], record.data["args"])
+    lines = [] if call in record.summary else ["regress " + call]
+    lines.append("new goal: " + format_situation_data(record.data["goal"], limit))
+    return lines
+
+
+def _s_step_details(record: TraceRecord, limit: int) -> list[str]:
+    path = record.data["activation_path"]
+    return ["activation: " + " → ".join(path)] if path else []
+
+
+def _operator_details(record: TraceRecord, limit: int) -> list[str]:
+    data = record.data
+    parts = [data["operator"], f"status {data['status']}"]
+    if data["length"]:
+        parts.append(f"length {data['length']:.2f}")
+        if data["status"] == "ok":
+            parts.append(f"max turn {data['max_turn_deg']:.1f}°")
+    parts.append(f"{data['expansions']} expansions")
+    lines = [", ".join(parts)]
+    if data["blocking"]:
+        per_obstacle = cells_by_obstacle(data["blocking"], data["cells"])
+        for name in data["blocking"]:
+            cells = per_obstacle.get(name)
+            where = f" at cells {format_cells(cells)} ({len(cells)} cells)" if cells else ""
+            lines.append(f"blocked by {quote_name(name)}{where}")
+    if data["message"] and data["status"] != "ok":
+        lines.append(data["message"])
+    return lines
+
+
+def _activation_details(record: TraceRecord, limit: int) -> list[str]:
+    data = record.data
+    return [f"{data['source']} → {quote_name(data['target'])} ({_value(data['value'])})"]
+
+
+def _recognition_details(record: TraceRecord, limit: int) -> list[str]:
+    features, actualised = record.data["features"], record.data["actualised"]
+    lines = []
+    if features:
+        more = f", … {len(features) - limit} more" if len(features) > limit else ""
+        lines.append(f"features: {', '.join(features[:limit])}{more}")
+    signs = ", ".join(f"{quote_name(a['sign'])} {_value(a['value'])}" for a in actualised)
+    lines.append("actualised: " + (signs or "nothing"))
+    return lines
+
+
+def _message_details(record: TraceRecord, limit: int) -> list[str]:
+    data = record.data
+    lines = [f"message {data['id']}: {data['from']} → {data['to']}: {format_call(data['action'], data['args'])}"]
+    if data["reason"]:
+        lines.append(f"why: {data['reason']}")
+    if data["accepted"] is not None:
+        lines.append("accepted" if data["accepted"] else "refused")
+    return lines
+
+
+def _failure_details(record: TraceRecord, limit: int) -> list[str]:
+    return [record.data["reason"]] if record.data["reason"] else []
+
+
+def _simulation_details(record: TraceRecord, limit: int) -> list[str]:
+    data = record.data
+    lines = [("ok" if data["ok"] else "FAILED") + f", makespan {_value(data['makespan'])}"]
+    lines.extend(f"problem: {problem}" for problem in data["problems"][:limit])
+    return lines
+
+
+@dataclass(frozen=True)
+class KindView:
+    """How the tree shows one kind of record.
+
+    ``tag`` and ``style`` start its headline; ``details`` gives the lines under it (in
+    ``detail_style``); a ``notable`` record is never hidden in a collapsed run of similar
+    siblings; ``shows_agent`` tags the headline with the record's agent.
+    """
+
+    tag: str
+    style: str
+    details: Details
+    notable: bool = False
+    detail_style: str = ""
+    shows_agent: bool = True
+
+
+KIND_VIEWS: Mapping[str, KindView] = {
+    "run": KindView("run", "bold", _run_details),
+    "round": KindView("round", "bold blue", _no_details),
+    "agent": KindView("agent", "bold magenta", _situation_details, shows_agent=False),
+    "pma": KindView("PMA", "bold cyan", _situation_details),
+    "m_step": KindView("M-step", "cyan", _m_step_details),
+    "a_step": KindView("A-step", "cyan", _a_step_details),
+    "p_step": KindView("P-step", "cyan", _p_step_details),
+    "s_step": KindView("S-step", "cyan", _s_step_details),
+    "operator": KindView("operator", "yellow", _operator_details, notable=True),
+    "activation": KindView("activation", "green", _activation_details),
+    "recognition": KindView("recognition", "bold green", _recognition_details, notable=True),
+    "message": KindView("message", "bold magenta", _message_details, notable=True),
+    "belief": KindView("belief", "bold", _no_details),
+    "failure": KindView("failure", "bold red", _failure_details, notable=True, detail_style="red"),
+    "simulation": KindView("simulation", "bold blue", _simulation_details, notable=True),
+}
 
 
 def _details(record: TraceRecord, limit: int) -> list[str]:
-    """Lines under a record's headline, from its data (kind by kind, see engine.trace)."""
-    data = record.data
-    kind = record.kind
-    lines: list[str] = []
-    if kind == "run" and data.get("agents"):
-        lines.append("agents: " + ", ".join(map(str, data["agents"])))
-    elif kind in ("agent", "pma"):
-        if "start" in data:
-            lines.append("start: " + format_situation_data(data["start"], limit))
-        if "goal" in data:
-            lines.append("goal:  " + format_situation_data(data["goal"], limit))
-    elif kind == "m_step":
-        candidates = list(data.get("candidates") or ())
-        chosen = data.get("chosen")
-        # The chosen candidate always shows; the others up to a few, ranked as recorded.
-        shown = list(range(min(len(candidates), CANDIDATES_SHOWN)))
-        if isinstance(chosen, int) and 0 <= chosen < len(candidates) and chosen not in shown:
-            shown = shown[:-1] + [chosen] if shown else [chosen]
-        for index in sorted(shown):
-            candidate = candidates[index]
-            mark = "✔" if index == chosen else "·"
-            call = format_call(str(candidate.get("action", "?")), candidate.get("args", ()))
-            lines.append(f"{mark} {call}  covers {candidate.get('coverage', '?')}")
-        if len(candidates) > len(shown):
-            lines.append(f"… {_plural(len(candidates) - len(shown), 'more candidate')}")
-        if chosen is None and candidates:
-            lines.append("no candidate chosen")
-        elif not candidates:
-            lines.append("no candidates")
-    elif kind == "a_step":
-        call = format_call(str(data.get("action", "?")), data.get("args", ()))
-        helper = data.get("helper")
-        known = call in record.summary
-        if data.get("meaning") == "message":
-            if not (known and helper and str(helper) in record.summary):
-                lines.append(f"{call}: no own meaning, ask {helper}")
-        elif data.get("meaning") and not known:
-            lines.append(f"{call}: own meaning")
-        if data.get("reason"):
-            lines.append(f"why: {data['reason']}")
-    elif kind == "p_step":
-        if "action" in data:
-            call = format_call(str(data["action"]), data.get("args", ()))
-            if call not in record.summary:
-                lines.append("regress " + call)
-        if "goal" in data:
-            lines.append("new goal: " + format_situation_data(data["goal"], limit))
-    elif kind == "s_step":
-        path = [str(p) for p in data.get("activation_path") or ()]
-        if path:
-            lines.append("activation: " + " → ".join(path))
-    elif kind == "operator":
-        parts = [str(data.get("operator", "operator")), f"status {data.get('status', '?')}"]
-        if data.get("length"):
-            parts.append(f"length {float(data['length']):.2f}")
-        if data.get("length") and data.get("max_turn_deg") is not None and data.get("status") == "ok":
-            parts.append(f"max turn {float(data['max_turn_deg']):.1f}°")
-        if data.get("expansions") is not None:
-            parts.append(f"{data['expansions']} expansions")
-        lines.append(", ".join(parts))
-        if data.get("blocking"):
-            per_obstacle = cells_by_obstacle(data["blocking"], data.get("cells"))
-            for name in map(str, data["blocking"]):
-                cells = per_obstacle.get(name)
-                where = f" at cells {format_cells(cells)} ({len(cells)} cells)" if cells else ""
-                lines.append(f"blocked by {quote_name(name)}{where}")
-        if data.get("message") and data.get("status") != "ok":
-            lines.append(str(data["message"]))
-    elif kind == "activation":
-        lines.append(
-            f"{data.get('source')} → {quote_name(str(data.get('target')))} ({_value(data.get('value'))})"
-        )
-    elif kind == "recognition":
-        features = [str(f) for f in data.get("features") or ()]
-        if features:
-            shown = ", ".join(features[:limit])
-            more = f", … {len(features) - limit} more" if len(features) > limit else ""
-            lines.append(f"features: {shown}{more}")
-        actualised = data.get("actualised") or ()
-        lines.append(
-            "actualised: "
-            + (
-                ", ".join(
-                    f"{quote_name(str(a.get('sign')))} {_value(a.get('value'))}" for a in actualised
-                )
-                or "nothing"
-            )
-        )
-    elif kind == "message":
-        call = format_call(str(data.get("action", "?")), data.get("args", ()))
-        lines.append(f"message {data.get('id')}: {data.get('from')} → {data.get('to')}: {call}")
-        if data.get("reason"):
-            lines.append(f"why: {data['reason']}")
-        if "accepted" in data and data["accepted"] is not None:
-            lines.append("accepted" if data["accepted"] else "refused")
-    elif kind == "wait":
-        lines.append(f"awaits {format_event_data(data.get('event', ()))} (message {data.get('message')})")
-    elif kind == "failure":
-        if data.get("reason"):
-            lines.append(str(data["reason"]))
-    elif kind == "simulation":
-        lines.append(("ok" if data.get("ok") else "FAILED") + f", makespan {_value(data.get('makespan'))}")
-        for problem in list(data.get("problems") or ())[:limit]:
-            lines.append(f"problem: {problem}")
+    """The lines under a record's headline that add something to it."""
+    lines = KIND_VIEWS[record.kind].details(record, limit)
     # A line that only repeats (part of) the headline's summary adds nothing.
     summary = record.summary.strip()
     return [line for line in lines if line and line.removeprefix("why: ").strip() not in summary]
@@ -451,7 +489,8 @@ class TraceTree:
     Examples
     --------
     >>> trace = Trace()
-    >>> _ = trace.add("s_step", "A1 moves", agent="A1", activation_path=["I move", "path lian"])
+    >>> _ = trace.add("s_step", "A1 moves", agent="A1", action="move", args={"a": "A1"},
+    ...               activation_path=["I move", "path lian"])
     >>> "I move → path lian" in render_text(TraceTree(trace))
     True
     """
@@ -519,7 +558,7 @@ class TraceTree:
     def _notability(self) -> list[bool]:
         notable = [False] * len(self.trace)
         for record in reversed(list(self.trace)):
-            if record.kind in NOTABLE_KINDS:
+            if KIND_VIEWS[record.kind].notable:
                 notable[record.id] = True
             if notable[record.id] and record.parent is not None:
                 notable[record.parent] = True
@@ -538,7 +577,8 @@ class TraceTree:
     # -- rendering
 
     def _label(self, record: TraceRecord) -> Text:
-        tag, style = KIND_LABELS.get(record.kind, (record.kind, "bold"))
+        view = KIND_VIEWS[record.kind]
+        tag, style = view.tag, view.style
         text = Text()
         summary = record.summary
         first, _, rest = summary.partition(" ")
@@ -546,14 +586,14 @@ class TraceTree:
             # "round 1: ..." needs no "round" tag before it: its first word is styled instead
             tag, summary = first, rest
         text.append(tag, style=style)
-        if record.agent and record.kind not in ("agent",):
+        if record.agent and view.shows_agent:
             text.append(f" [{record.agent}]", style="magenta")
         text.append(" ")
         text.append(summary)
         text.append(f"  #{record.id}", style="dim")
         for line in _details(record, self.limit):
             text.append("\n  ")
-            text.append(line, style="red" if record.kind == "failure" else "")
+            text.append(line, style=view.detail_style)
         return text
 
     def _count_below(self, record_id: int | None) -> int:
@@ -609,7 +649,7 @@ class TraceTree:
                     out.extend(run[:2])
                     out.append(
                         Text(
-                            f"… {len(hidden)} similar {KIND_LABELS.get(record.kind, (record.kind,))[0]}"
+                            f"… {len(hidden)} similar {KIND_VIEWS[record.kind].tag}"
                             f" records (#{hidden[0].id}–#{hidden[-1].id})",
                             style="dim",
                         )
@@ -879,7 +919,8 @@ class _NullFile:
 
 
 __all__ = [
-    "KIND_LABELS",
+    "KIND_VIEWS",
+    "KindView",
     "PlanReport",
     "SignView",
     "TraceTree",

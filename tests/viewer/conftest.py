@@ -1,10 +1,14 @@
-"""Hand-made worlds, traces and coalition results modelled on the paper's case study.
+"""Hand-made worlds and coalition results modelled on the paper's case study, and a recorded trace.
 
-They let the viewer, explainer and picture tests run without the planner: every value below is
-what the engine records for the relocation example (A1 blocked by obstacle 1, asks A2).
+The world and the result let the explainer and picture tests run without the planner: every
+value below is what the engine records for the relocation example (A1 blocked by obstacle 1, asks
+A2). The ``trace`` fixture is the trace of a real run of ``examples/relocation.sign``, recorded
+with ``signworld plan examples/relocation.sign --trace-json tests/viewer/data/relocation.trace.jsonl``.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import networkx as nx
 import pytest
@@ -21,8 +25,11 @@ def make_world() -> World:
     return relocation_world()
 
 
+RECORDED_TRACE = Path(__file__).parent / "data" / "relocation.trace.jsonl"
+
+
 def make_trace() -> tuple[Trace, dict[str, int]]:
-    """The trace of the case study; returns the trace and the ids the result refers to."""
+    """The hand-made result's trace; returns the trace and the ids the result refers to."""
     t = Trace()
     ids: dict[str, int] = {}
     run = t.add("run", "plan the coalition", agents=["A1", "A2"])
@@ -34,8 +41,8 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
     p1 = t.add("pma", "A1: PMA iteration 1", parent=a1, agent="A1", iteration=1,
                start=[["A1", "place X4"]], goal=[["A1", "place X1"]])
     move_args = {"a": "A1", "from": "place X4", "to": "place X1"}
-    t.add("m_step", "1 candidate covers the goal", parent=p1, agent="A1",
-          candidates=[{"action": "move", "args": move_args, "coverage": 1}], chosen=0)
+    t.add("m_step", "1 candidate covers the goal", parent=p1, agent="A1", iteration=1,
+          candidates=[{"action": "move", "args": move_args, "coverage": 1, "mode": "own"}], chosen=0, more=0)
     t.add("a_step", "A1 has its own meaning for move", parent=p1, agent="A1",
           action="move", args=move_args, meaning="own", helper=None, reason="own personal meaning")
     ps = t.add("p_step", "regress move", parent=p1, agent="A1", action="move", args=move_args,
@@ -45,7 +52,7 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
     op = t.add("operator", "path blocked", parent=s, agent="A1",
                operator="path lian(alpha=30, delta=4)", status="blocked", length=0.0, max_turn_deg=0.0,
                expansions=812, blocking=["obstacle 1", "obstacle 2"],
-               cells=[[[16, 5], [16, 6], [16, 10]], [[30, 16], [31, 23]]], message="")
+               cells=[[[16, 5], [16, 6], [16, 10]], [[30, 16], [31, 23]]], message="", alphas=[30.0])
     ids["operator"] = op
     rec = t.add("recognition", "blocked cells recognised", parent=op, agent="A1",
                 features=["cell(16,5)", "cell(16,6)", "ot1"],
@@ -62,10 +69,11 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
                goal=[["A1", "place X1"], ["empty", "obstacle 1"]])
     destroy_args = {"a": "A2", "o": "obstacle 1", "p": "place X6"}
     for n in range(9):  # a long run of fruitless candidate lists, to be collapsed
-        t.add("m_step", f"candidate list {n}", parent=p2, agent="A1",
-              candidates=[{"action": "move", "args": move_args, "coverage": 0}], chosen=None)
-    t.add("m_step", "destroy covers obstacle 1, empty", parent=p2, agent="A1",
-          candidates=[{"action": "destroy", "args": destroy_args, "coverage": 1}], chosen=0)
+        t.add("m_step", f"candidate list {n}", parent=p2, agent="A1", iteration=n + 1,
+              candidates=[{"action": "move", "args": move_args, "coverage": 0, "mode": "own"}], chosen=0, more=0)
+    t.add("m_step", "destroy covers obstacle 1, empty", parent=p2, agent="A1", iteration=10,
+          candidates=[{"action": "destroy", "args": destroy_args, "coverage": 1, "mode": "message"}], chosen=0,
+          more=0)
     pd = t.add("p_step", "regress destroy", parent=p2, agent="A1", action="destroy",
                args=destroy_args, goal=[["A1", "place X1"], ["A2", "place X6"]])
     ad = t.add("a_step", "A1 cannot destroy: ask A2", parent=pd, agent="A1", action="destroy",
@@ -75,8 +83,6 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
                 **{"from": "A1", "to": "A2"}, action="destroy", args=destroy_args,
                 reason='A1\'s path to "place X1" is blocked by "obstacle 1"', accepted=True)
     ids["message"] = msg
-    t.add("wait", "A1 waits for obstacle 1, empty", parent=ad, agent="A1",
-          event=["empty", "obstacle 1"], message=1)
     a2 = t.add("agent", "A2 plans with the request", parent=rnd, agent="A2",
                start=[["A2", "place X5"]], goal=[["A2", "place X1"], ["empty", "obstacle 1"]])
     q = t.add("pma", "A2: PMA iteration 1", parent=a2, agent="A2", iteration=1,
@@ -85,7 +91,7 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
                goal=[["A2", "place X6"], ["obstacle 1", "place X6"]])
     ids["a2_destroy"] = qd
     t.add("operator", "skill destroy", parent=qd, agent="A2", operator="skill destroy", status="ok",
-          length=0.0, max_turn_deg=0.0, expansions=0, blocking=[], cells=[])
+          length=0.0, max_turn_deg=0.0, expansions=0, blocking=[], cells=[], message="", alphas=[])
     t.add("failure", "A3 is unknown", parent=rnd, agent="A3", reason="nobody called A3")
     t.add("simulation", "simulation passed", parent=run, ok=True, problems=[], makespan=80.5)
     return t, ids
@@ -135,9 +141,10 @@ def world() -> World:
     return make_world()
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def trace() -> Trace:
-    return make_trace()[0]
+    with RECORDED_TRACE.open(encoding="utf-8") as stream:
+        return Trace.read_jsonl(stream)
 
 
 @pytest.fixture

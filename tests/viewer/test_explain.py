@@ -81,8 +81,8 @@ def test_recognition_record_is_used_when_the_operator_has_no_cells(result) -> No
     from engine.trace import Trace
 
     trace = Trace()
-    trace.add("operator", "blocked", agent="A1", operator="path theta", status="blocked",
-              blocking=["obstacle 1"], cells=[])
+    trace.add("operator", "blocked", agent="A1", operator="path theta", status="blocked", length=0.0,
+              max_turn_deg=0.0, expansions=0, blocking=["obstacle 1"], cells=[], message="", alphas=[])
     trace.add("recognition", "recognised", agent="A1", features=["point(16.5, 7.5)", "ot1"],
               actualised=[{"sign": "obstacle 1", "value": 0.75}])
     text = explain_step(replace(result, trace=trace), "A2.2")

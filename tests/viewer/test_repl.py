@@ -131,7 +131,7 @@ def test_trace_and_explain_browse_the_last_result(shell: Shell, result) -> None:
     assert "valid ids: A1.1, A1.2, A1.3, A2.1, A2.2, A2.3, m1" in shell.run("explain A7.1")
     assert shell.run("trace 9").startswith("recognition [A1] blocked cells recognised  #9")
     filtered = shell.run("trace depth=3 agent=A2")
-    assert filtered.startswith("trace: 34 records, agent A2")
+    assert filtered.startswith("trace: 33 records, agent A2")
     assert "A2 plans with the request" in filtered and "A1 plans" not in filtered
     assert "trace: 'x' is not a number" in shell.run("trace x")
     assert "cannot read 'colour=red'" in shell.run("trace colour=red")
