@@ -245,7 +245,7 @@ def keys_of(typed: Any) -> tuple[Key, ...]:
         required = get_origin(hint) is not NotRequired
         if not required:
             (hint,) = get_args(hint)
-        doc, extras = "", ()
+        doc, extras = "", []
         if get_origin(hint) is Annotated:
             hint, doc, *extras = get_args(hint)
         keys.append(Key(name, hint, required, doc, NonEmpty in extras))
@@ -265,7 +265,7 @@ def type_text(hint: Any) -> str:
     if hint is type(None):
         return "null"
     if is_typeddict(hint) or isinstance(hint, type):
-        return hint.__name__
+        return str(hint.__name__)
     origin, args = get_origin(hint), get_args(hint)
     if origin in (Union, types.UnionType):
         return " or ".join(type_text(a) for a in args)

@@ -18,6 +18,7 @@ True
 
 from __future__ import annotations
 
+import io
 import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -903,19 +904,9 @@ def render_text(renderable: Any, width: int = 100) -> str:
     >>> render_text(Text("hello"))
     'hello\\n'
     """
-    console = Console(record=True, width=width, file=_NullFile(), color_system=None)
+    console = Console(record=True, width=width, file=io.StringIO(), color_system=None)
     console.print(renderable)
     return console.export_text()
-
-
-class _NullFile:
-    """A write-only sink so a recording console prints nowhere."""
-
-    def write(self, text: str) -> int:
-        return len(text)
-
-    def flush(self) -> None:
-        return None
 
 
 __all__ = [
