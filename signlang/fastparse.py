@@ -51,6 +51,7 @@ from lark.parse_tree_builder import ChildFilter, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift as _SHIFT
 
 NO_TOKEN = "_NO_TOKEN"
+_CHILD = re.compile(r"\bc\[(\d+)\]")  # a child in the shape of a reduction (see _children)
 
 
 class SignLexer(Lexer):
@@ -382,10 +383,10 @@ class FastParser:
                     pass  # the value stays
                 elif hasattr(callback, "shape"):  # a reduction of _children: its shaping inlined
                     parts, result, builder = callback.shape
+                    # the children read in place: c[i] is values[i - popped]
+                    code.append("f = [" + _CHILD.sub(lambda m: f"values[{int(m.group(1)) - popped}]", parts) + "]")
                     if popped:
-                        code.append(f"c = values[-{popped}:]")
                         code.append(f"del values[-{popped}:]")
-                    code.append(f"f = [{parts}]")
                     code.append(f"values.append({result.replace('builder', bound(builder))})")
                 elif popped == 1:
                     code.append(f"values[-1] = {bound(callback)}([values[-1]])")
@@ -439,10 +440,9 @@ class FastParser:
             newline = end
         config = self.start
         steps, lexed = config.steps, config.lexed
+        value, column = None, 0  # what a step of a token without a value is given (it reads neither)
         for found in self.lexer.stream.finditer(text, start, end):
             kind = found.lastgroup
-            value = None
-            column = 0
             if kind in pushed:
                 begin = found.start(kind)
                 value = found.group(kind)

@@ -179,3 +179,21 @@ def test_fast_parser_agrees_with_stock_lark_on_mangled_inputs(text: str) -> None
     # About a quarter of the mangled texts still parse: their trees and positions must agree;
     # the others must fail with the same diagnostics.
     assert _outcome(text, fast=True) == _outcome(text, fast=False)
+
+
+def test_compiled_steps_do_not_grow_with_the_input() -> None:
+    # The fast parser compiles one step per stack configuration it meets; lists are
+    # left-recursive, so a long list reuses the configurations of a short one.
+    from signlang.parser import _fast_parser
+
+    def world(n: int) -> str:
+        vertices = ", ".join(f"({i}, {i % 7})" for i in range(n))
+        columns = " | ".join(f"a{i}, ?v, 'x', {i}" for i in range(n))
+        return (f"sign p {{ image {{ polygon({vertices}) }} }}\n"
+                f"sign s {{ significance (?v) {{ {columns} => {columns} }} }}\ngoal {{ {columns} }}\n")
+
+    parser = _fast_parser()
+    assert parser.parse(world(3)) is not None
+    known = len(parser.configs)
+    assert parser.parse(world(300)) is not None
+    assert len(parser.configs) == known
