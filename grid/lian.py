@@ -93,12 +93,16 @@ def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
 def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray, tx: int,
                 ty: int, hx: int,
                 hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
-                lvl_r: np.ndarray, norms: np.ndarray, cos_alpha: float, hweight: float, los_mode: int,
+                lvl_r: np.ndarray, norms: np.ndarray, fan: np.ndarray, fan_lo: np.ndarray, cos_alpha: float,
+                hweight: float, los_mode: int,
                 clearance: float, grow_after: int, step_limit: int, has_heading: bool, hdx: float,
                 hdy: float, start_ok: np.ndarray, slot: np.ndarray, base: int, pool: np.ndarray, hf: np.ndarray,
                 hg: np.ndarray, hv: np.ndarray, ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray,
                 nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray) -> tuple[int, np.ndarray, int, int, int]:
     """The LIAN search; returns ``(status, cells (k, 2), expansions, generated, blocks)``.
+
+    The successors of a state entered along offset ``d`` and expanded at level ``lvl`` are
+    ``fan[fan_lo[d * L + lvl]:fan_lo[d * L + lvl + 1]]`` (``L`` levels): :func:`turn_fans`.
 
     Status ``FULL_HEAP``, ``FULL_NODES`` or ``FULL_POOL`` says which of the buffers (heap ``hf, hg,
     hv``; node arrays ``ncell`` to ``ng``; state ``pool``) is full: the caller grows it and runs
@@ -181,17 +185,23 @@ def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: in
         heading_here = d < 0 and has_heading
         while True:
             feasible = False
-            for j in range(lvl_lo[lvl], lvl_hi[lvl]):
+            # the successors within the turn limit of the incoming direction (its fan), in the
+            # circle's order; every offset of the level for the start
+            if d >= 0:
+                k0 = fan_lo[d * nlev + lvl]
+                k1 = fan_lo[d * nlev + lvl + 1]
+            else:
+                k0 = lvl_lo[lvl]
+                k1 = lvl_hi[lvl]
+            for k in range(k0, k1):
+                j = fan[k] if d >= 0 else k
                 ox = offs[j, 0]
                 oy = offs[j, 1]
                 nx = x + ox
                 ny = y + oy
                 if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
                     continue
-                if d >= 0:
-                    if (ix * ox + iy * oy) < cos_alpha * inorm * norms[j] - 1e-9:
-                        continue
-                elif heading_here and not start_ok[j]:
+                if heading_here and not start_ok[j]:
                     continue
                 nc = ny * w + nx
                 b = slot[nc] - base
@@ -356,6 +366,32 @@ def heading_filter(offs: np.ndarray, norms: np.ndarray, cos_alpha: float,
     if heading is None:
         return np.ones(len(offs), dtype=np.bool_)
     return (heading[0] * offs[:, 0] + heading[1] * offs[:, 1]) >= cos_alpha * norms - 1e-9
+
+
+def turn_fans(offs: np.ndarray, lo: np.ndarray, hi: np.ndarray, norms: np.ndarray,
+              cos_alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """For every incoming offset ``d`` and level, the offsets of the level whose turn from ``d`` is
+    at most α, in the circle's order, as ``(fan, fan_lo)`` (see :func:`lian_kernel`): the search
+    then never looks at a successor the turn limit excludes.  The test is the kernel's, with the
+    same floating-point operations in the same order, so it decides exactly as the kernel would.
+
+    Examples
+    --------
+    >>> offs, lo, hi, _, norms = circle_table([1])
+    >>> fan, fan_lo = turn_fans(offs, lo, hi, norms, math.cos(math.radians(45)))
+    >>> offs[fan[fan_lo[0]:fan_lo[1]]].tolist()   # entered along +x: straight on or 45 degrees
+    [[1, 0], [1, 1], [1, -1]]
+    """
+    ndir, nlev = len(offs), len(lo)
+    dots = offs @ offs.T  # integer dot products of every pair of offsets
+    ok = dots >= cos_alpha * norms[:, None] * norms[None, :] - 1e-9
+    fan: list[int] = []
+    fan_lo = [0]
+    for d in range(ndir):
+        for level in range(nlev):
+            fan.extend(j for j in range(int(lo[level]), int(hi[level])) if ok[d, j])
+            fan_lo.append(len(fan))
+    return np.array(fan, dtype=np.int64), np.array(fan_lo, dtype=np.int64)
 
 
 def circle_table(levels: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -51,6 +51,7 @@ from grid.lian import (
     heading_filter,
     lian_kernel,
     smooth_kernel,
+    turn_fans,
 )
 from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
@@ -106,8 +107,8 @@ def _warm_lian(smoothing: bool) -> None:
         sc.goal[1] = gen
         offs, lo, hi, radii, norms = circle_table([1])
         lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 1, 0, 0.0, offs, lo, hi, radii,
-                    norms, 0.5, 1.0, 0, 0.0, GROW_AFTER, -1, False, 0.0, 0.0, np.ones(len(offs), np.bool_), sc.slot,
-                    0, sc.pool, *sc.heap, *sc.nodes)
+                    norms, *turn_fans(offs, lo, hi, norms, 0.5), 0.5, 1.0, 0, 0.0, GROW_AFTER, -1, False, 0.0, 0.0,
+                    np.ones(len(offs), np.bool_), sc.slot, 0, sc.pool, *sc.heap, *sc.nodes)
     if smoothing and not is_loaded(smooth_kernel):
         smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
 
@@ -374,6 +375,11 @@ class GridPlanner:
         hdx, hdy = heading if heading is not None else (0.0, 0.0)
         target, center = problem.target.center, problem.goal.center
         offs, lo, hi, radii, norms = table
+        fans = sc.fans.get((levels, cos_alpha))
+        if fans is None:
+            if len(sc.fans) >= 64:  # a planner asked for many turn limits: keep the memory bounded
+                sc.fans.clear()
+            fans = sc.fans[levels, cos_alpha] = turn_fans(offs, lo, hi, norms, cos_alpha)
         start_ok = heading_filter(offs, norms, cos_alpha, heading)
         # the query's set-up (goal stamps, proportional to the goal area) precedes the timer, as
         # the reference's search timer leaves its set-up out; the call into the kernel is timed
@@ -383,7 +389,7 @@ class GridPlanner:
             base = sc.lian_base()
             status, cells, expansions, generated, blocks = lian_kernel(
                 self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, target[0], target[1],
-                center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, cos_alpha,
+                center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, *fans, cos_alpha,
                 float(hweight), mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx),
                 float(hdy), start_ok, sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
             sc.slot_base = base + blocks

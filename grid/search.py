@@ -174,6 +174,8 @@ class Scratch:
         self.nodes = (np.empty(1024, np.int32), np.empty(1024, np.int32), np.empty(1024, np.int32),
                       np.empty(1024, np.int8), np.empty(1024, np.int8), np.empty(1024, np.float64))
         self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
+        # LIAN's successor fans (grid.lian.turn_fans) by (Δ levels, cos α)
+        self.fans: dict[tuple[tuple[int, ...], float], tuple[np.ndarray, np.ndarray]] = {}
         self.gen = 0
 
     @property
