@@ -49,6 +49,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from engine.activation import expand, operator_label
 from engine.common_plan import assemble, common_plan
 from engine.feedback import PathFeedback
 from engine.ground import GroundAction
@@ -65,7 +66,6 @@ from engine.members import (
     situation_data,
 )
 from engine.messages import MessageProtocol
-from kb.params import parameters_of
 from engine.pathops import (
     PathOperators,
     PlannerSettings,
@@ -75,7 +75,6 @@ from engine.pathops import (
     removal_for,
     target_of,
 )
-from engine.activation import expand, operator_label
 from engine.pma import PlannedStep, Planner, PMAResult, apply
 from engine.recognition import Recognizer
 from engine.result import CoalitionResult
@@ -86,6 +85,7 @@ from engine.worldgrid import workspace_of
 from kb import Polygon, World
 from kb.gcpause import collector_paused
 from kb.graph import SignGraph
+from kb.params import parameters_of
 from kb.situations import Event, quote_name
 
 # regressed goals a PMA run may expand looking for a plan without requests (see Member.ask_tiers)
@@ -256,7 +256,7 @@ class _Run(PathFeedback, MessageProtocol):
         segments = [e for e in dict.fromkeys(effects) if e]
         if not segments:
             return self._pma_run(agent, start, agent.goal(), record)
-        state, kept = start, frozenset()
+        state, kept = start, frozenset[Event]()
         steps: list[PlannedStep] = []
         expansions = 0
         result: PMAResult | None = None

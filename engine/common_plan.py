@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TypedDict
 
 import networkx as nx
 
@@ -20,11 +20,9 @@ from engine.ground import GroundAction
 from engine.members import Executed, Member, MessageState, events_text
 from engine.pma import PlannedStep
 from engine.result import CoalitionResult, Message, PlanStep
+from engine.run_state import RunState
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from kb.situations import Event, format_event
-
-if TYPE_CHECKING:
-    from engine.coalition import _Run
 
 
 @dataclass(frozen=True)
@@ -45,14 +43,14 @@ class _Common:
     """The common plan before timing: per-agent items, the DAG, who answers which message."""
 
     items: dict[str, list[_Item]]
-    graph: nx.DiGraph
+    graph: nx.DiGraph[str]
     answers: dict[str, int]
     failure: str
     cycle: list[str]
     cycle_messages: list[int]
 
 
-def _items_of(run: _Run, agent: Member) -> list[_Item]:
+def _items_of(run: RunState, agent: Member) -> list[_Item]:
     """The agent's steps: its messages first (sent at time 0), then its plan with a wait for each."""
     if agent.plan is None:
         return []
@@ -71,12 +69,12 @@ def _items_of(run: _Run, agent: Member) -> list[_Item]:
             for i, (kind, action, planned, executed, message) in enumerate(kinds)]
 
 
-def common_plan(run: _Run) -> _Common:
+def common_plan(run: RunState) -> _Common:
     failed = [a for a in run.agents.values() if a.plan is None]
     failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
                         for a in failed)
     items = {name: _items_of(run, agent) for name, agent in run.agents.items()}
-    graph = nx.DiGraph()
+    graph: nx.DiGraph[str] = nx.DiGraph()
     for steps in items.values():
         for index, item in enumerate(steps):
             graph.add_node(item.id, agent=item.agent, kind=item.kind)
@@ -119,15 +117,15 @@ def common_plan(run: _Run) -> _Common:
     return _Common(items, graph, answers, failure, nodes, on_cycle)
 
 
-def assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionResult:
+def assemble(run: RunState, root: int, failure: str, common: _Common) -> CoalitionResult:
     world, trace, graph = run.world, run.trace, common.graph
     failure = failure or common.failure
 
     # the timeline: a step starts when everything before it in the DAG has ended
     durations: dict[str, float] = {}
-    for name, steps in common.items.items():
+    for name, agent_items in common.items.items():
         speed = agent_speed(world, name)
-        for item in steps:
+        for item in agent_items:
             if item.kind == "move" and item.executed is not None and item.executed.outcome is not None:
                 durations[item.id] = item.executed.outcome.length / speed
             elif item.kind == "skill":
@@ -138,7 +136,7 @@ def assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionRe
             begin = max((times[p][1] for p in graph.predecessors(node)), default=0.0)
             times[node] = (begin, begin + durations.get(node, 0.0))
 
-    steps = {
+    steps: dict[str, tuple[PlanStep, ...]] = {
         name: tuple(_plan_step(run, item, *times.get(item.id, (0.0, 0.0)), common.answers.get(item.id))
                     for item in items)
         for name, items in common.items.items()
@@ -180,7 +178,7 @@ def assemble(run: _Run, root: int, failure: str, common: _Common) -> CoalitionRe
     return replace(result, success=report.ok, reason=reason, simulation=report)
 
 
-def _achiever(run: _Run, items: Mapping[str, list[_Item]], helper: str, fact: Event) -> str | None:
+def _achiever(run: RunState, items: Mapping[str, list[_Item]], helper: str, fact: Event) -> str | None:
     """The first own step that makes ``fact`` true: the helper's, else any member's (a merge)."""
     for name in [helper, *[n for n in run.world.agent_names if n != helper]]:
         for item in items.get(name, ()):
@@ -189,11 +187,21 @@ def _achiever(run: _Run, items: Mapping[str, list[_Item]], helper: str, fact: Ev
     return None
 
 
-def _plan_step(run: _Run, item: _Item, begin: float, end: float, answers: int | None) -> PlanStep:
+class _StepBase(TypedDict):
+    """The fields every step of the common plan has."""
+
+    id: str
+    agent: str
+    args: tuple[tuple[str, str], ...]
+    start: float
+    end: float
+
+
+def _plan_step(run: RunState, item: _Item, begin: float, end: float, answers: int | None) -> PlanStep:
     agent, action, planned = item.agent, item.action, item.planned
     serves = tuple(sorted(planned.serves, key=sorted)) if planned is not None else ()
     trace_id = planned.trace_id if planned is not None else None
-    common = dict(id=item.id, agent=agent, args=action.bindings, start=begin, end=end)
+    common = _StepBase(id=item.id, agent=agent, args=action.bindings, start=begin, end=end)
     if item.kind in ("message", "wait"):
         assert item.message is not None
         request = item.message.request

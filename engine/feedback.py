@@ -17,7 +17,6 @@ from __future__ import annotations
 import itertools
 from collections.abc import Mapping
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import shapely
 
@@ -32,21 +31,16 @@ from engine.pathops import (
     removal_for,
 )
 from engine.recognition import recognize_obstacle, record_recognition
+from engine.run_state import RunState
 from kb import Circle, Point, Polygon
 from kb.situations import Event, quote_name
-
-if TYPE_CHECKING:
-    from engine.coalition import _Run as _RunBase
-else:
-    _RunBase = object
-
 
 # bounds of the search for obstacles whose removal widens a corner too tight to turn through
 WIDEN_NEAREST = 6
 WIDEN_MAX = 2
 
 
-class PathFeedback(_RunBase):
+class PathFeedback(RunState):
     """The path-feedback part of a coalition run (see the module docstring)."""
 
     def _prefer_removed_anyway(self, agent: Member, outcome: PathOutcome, pose: tuple[float, float],

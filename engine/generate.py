@@ -223,7 +223,8 @@ def generate_task(spec: TaskSpec) -> str:
 
     text = _render(spec, names, starts, can, walls, obstacles, places, (goal_x, goal_y, goal_r), culprit)
     # the text is laid out as `signworld fmt` does; printing it through fmt guarantees it
-    return fmt_text(text, "<generated>")
+    formatted: str = fmt_text(text, "<generated>")
+    return formatted
 
 
 def _render(spec: TaskSpec, names: list[str], starts: dict[str, tuple[float, float]],

@@ -128,7 +128,7 @@ class GoalSearch:
         cached = self._successors.get(goal)
         if cached is not None:
             return cached
-        found: dict[tuple, tuple[Candidate, int]] = {}
+        found: dict[tuple[ActionKey, frozenset[Event]], tuple[Candidate, int]] = {}
         for fact in sorted(goal, key=sorted):
             for item in self._candidates(fact):
                 action = item[0].action
@@ -230,12 +230,12 @@ class GoalSearch:
         if fact in self._where:
             return self._where[fact]
         assert self.places is not None
-        found: set[str] | None = set()
+        found: set[str] = set()
         for candidate, _ in self._candidates(fact):
             at = [next(iter(e - {self.me})) for e in candidate.action.pre
                   if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places]
             if candidate.mode != OWN or len(at) != 1 or frozenset((self.me, at[0])) in self.start:
-                found = None
+                found.clear()
                 break
             found.add(at[0])
         result = frozenset(found) if found else None

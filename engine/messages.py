@@ -17,13 +17,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING
 
 import networkx as nx
 
 from engine.ground import GroundAction, key_matches
 from engine.members import (
-    root_cause,
     Executed,
     Member,
     MessageState,
@@ -31,6 +29,7 @@ from engine.members import (
     asks_for_own,
     events_text,
     rebound,
+    root_cause,
     situation_data,
     with_actor,
 )
@@ -38,15 +37,11 @@ from engine.pathops import (
     Target,
     target_of,
 )
+from engine.run_state import RunState
 from kb.situations import Event, quote_name
 
-if TYPE_CHECKING:
-    from engine.coalition import _Run as _RunBase
-else:
-    _RunBase = object
 
-
-class MessageProtocol(_RunBase):
+class MessageProtocol(RunState):
     """The message part of a coalition run (see the module docstring)."""
 
     def send_requests(self, agent: Member, parent: int | None) -> None:
@@ -119,7 +114,7 @@ class MessageProtocol(_RunBase):
         waits), else None. Checked when a member would accept, so that a request it can only
         serve after help from its sender is refused at once instead of withdrawn later."""
         keys = {m.request.key for m in self.messages if m.accepted} | {m.request.key for m in taken}
-        graph = nx.DiGraph()
+        graph: nx.DiGraph[tuple[str, int]] = nx.DiGraph()
         for agent in self.agents.values():
             steps = agent.plan or ()
             graph.add_nodes_from((agent.name, i) for i in range(len(steps)))
@@ -352,8 +347,13 @@ class MessageProtocol(_RunBase):
         region = self.ops.component(self.world.agent(agent.name).position, None, removed)
         if region is None:
             return False
-        return all(self.ops.touches_component(region, self._place_target(s.place, agent.kb.sign(s.place).geometry()))
-                   for s in agent.plan or () if s.kind == "move" and s.place is not None)
+        targets = []
+        for step in agent.plan or ():
+            if step.kind == "move" and step.place is not None:
+                geometry = agent.kb.sign(step.place).geometry()
+                if geometry is not None:
+                    targets.append(self._place_target(step.place, geometry))
+        return all(self.ops.touches_component(region, target) for target in targets)
 
     def _do_without(self, agent: Member, step: Executed, mine: set[str], parent: int | None) -> bool:
         action = step.planned.action

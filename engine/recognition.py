@@ -210,7 +210,8 @@ class Recognizer:
         if len(xs) == 0:
             return hits
         if self._tree is not None:
-            geometries = shapely.points(xs, ys)
+            # one point per cell (an array: shapely's stubs type a single point too)
+            geometries: np.ndarray = np.asarray(shapely.points(xs, ys))
             if tolerance > 0:
                 pairs = self._tree.query(geometries, predicate="dwithin", distance=tolerance)
             else:
@@ -360,7 +361,7 @@ class Recognizer:
                 update(parent)
                 activations.append(Activation(child, parent, values[parent]))
 
-        def rank(name: str) -> tuple:
+        def rank(name: str) -> tuple[float, float, float, float, str]:
             return (-values[name], -levels[name], -support[name], closeness.get(name, 0.0), name)
 
         ordered = sorted(actualised, key=rank)

@@ -342,7 +342,7 @@ class CoalitionResult:
     steps: Mapping[str, tuple[PlanStep, ...]]
     messages: tuple[Message, ...]
     destroyed: tuple[str, ...]
-    plan_graph: nx.DiGraph
+    plan_graph: nx.DiGraph[str]
     trace: Trace
     simulation: SimulationReport | None
     world: World

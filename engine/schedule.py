@@ -293,7 +293,7 @@ def _only_conflicts(result: CoalitionResult) -> bool:
 
 
 def _destroy_order(destroyed: tuple[str, ...], steps: Mapping[str, tuple[PlanStep, ...]]) -> tuple[str, ...]:
-    ends = {}
+    ends: dict[str, float] = {}
     for step in (s for agent_steps in steps.values() for s in agent_steps if s.kind == "skill"):
         for _, value in step.args:
             if value in destroyed:
@@ -314,12 +314,12 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
     last_move = {name: max((i for i, s in enumerate(steps) if s.kind == "move" and s.path), default=None)
                  for name, steps in result.steps.items()}
 
-    graph = nx.DiGraph(result.plan_graph)
+    graph: nx.DiGraph[str] = nx.DiGraph(result.plan_graph)
     graph.add_nodes_from(by_id)
     for steps in result.steps.values():
         nx.add_path(graph, [s.id for s in steps])
 
-    def key(node: object) -> tuple[float, float, int, int, str]:
+    def key(node: str) -> tuple[float, float, int, int, str]:
         step = by_id.get(str(node))
         if step is None:
             before = [by_id[str(p)].start for p in graph.predecessors(node) if str(p) in by_id]
@@ -368,6 +368,7 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
                     graph.add_edge(later, node)
                     waiting[node] = 1
                     continue
+            assert timed is not None  # planned in the try, or on another end of the place
             timeline.commit(step.agent, timed)
             path = tuple(p for p, _ in timed)
             times = tuple(t for _, t in timed)
@@ -465,7 +466,7 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
     if found.found and (limit is None or _keeps_turns(tuple(p for p, _ in found.points), heading, float(limit))):
         return found.points
     tried.append(found)
-    blocker = next((t.blocker for t in reversed(tried) if t.blocker is not None), None)
+    blocker = next((str(t.blocker) for t in reversed(tried) if t.blocker is not None), None)
     if blocker is None:
         blocker = _nearest(world, timeline, step.agent, start)
     raise ScheduleError(f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "

@@ -111,7 +111,7 @@ def initial_situation(world: World) -> frozenset[Event]:
             for link in sign.image_links():
                 place = world.by_name.get(link)
                 if place is not None and place.geometry() is not None:
-                    events.add(frozenset((obstacle.name, link)))
+                    events.add(frozenset((sign.name, link)))
     return frozenset(events)
 
 
