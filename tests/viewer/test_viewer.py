@@ -20,6 +20,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+import engine.ui.text
+import engine.ui.trace_tree
 import engine.ui.viewer
 from engine.result import CoalitionResult
 from engine.trace import (
@@ -355,7 +357,7 @@ def test_a_kind_that_starts_the_summary_is_not_repeated() -> None:
 
 
 def test_one_more_candidate_is_singular() -> None:
-    from engine.ui.viewer import _plural
+    from engine.ui.text import _plural
 
     assert _plural(1, "more candidate") == "1 more candidate"
     assert _plural(2, "more candidate") == "2 more candidates"
@@ -364,11 +366,12 @@ def test_one_more_candidate_is_singular() -> None:
 def test_piped_reports_are_not_wrapped_at_80_columns() -> None:
     import io
 
-    from engine.ui.viewer import PIPE_WIDTH, report_console
+    from engine.ui.text import PIPE_WIDTH, report_console
 
     assert report_console(file=io.StringIO()).width == PIPE_WIDTH
     assert report_console(120, file=io.StringIO()).width == 120
 
 
-def test_docstring_examples() -> None:
-    assert doctest.testmod(engine.ui.viewer).failed == 0
+@pytest.mark.parametrize("module", [engine.ui.text, engine.ui.trace_tree, engine.ui.viewer])
+def test_docstring_examples(module: object) -> None:
+    assert doctest.testmod(module).failed == 0

@@ -1,0 +1,298 @@
+"""Text for people: signs, features, operators, calls, events and cells written out, and a rich
+renderable rendered to plain text.
+
+Shared by the trace tree, the plan report, explanations and the REPL; nothing here prints.
+
+Examples
+--------
+>>> format_call("move", {"a": "A1", "to": "place X1"})
+'move(A1, "place X1")'
+"""
+
+from __future__ import annotations
+
+import io
+import sys
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from rich.console import Console
+
+from kb.model import (
+    CausalMatrix,
+    Circle,
+    Column,
+    Feature,
+    Literal,
+    Operator,
+    Pattern,
+    Point,
+    Polygon,
+    SignLink,
+    Variable,
+)
+from kb.situations import Atom, format_event, quote_name
+
+
+def _plural(count: int, word: str, plural: str | None = None) -> str:
+    """``1 record``, ``2 records``, ``0 records``.
+
+    Examples
+    --------
+    >>> _plural(1, "record"), _plural(3, "match", "matches")
+    ('1 record', '3 matches')
+    """
+    return f"{count} {word if count == 1 else plural or word + 's'}"
+
+
+def _number(value: float) -> str:
+    """Integers without a trailing ``.0``, other numbers with at most three decimals."""
+    as_float = float(value)
+    if as_float.is_integer():
+        return str(int(as_float))
+    return f"{as_float:.3f}".rstrip("0")
+
+
+def format_feature(feature: Feature) -> str:
+    """A feature as written in ``.sign`` text.
+
+    Examples
+    --------
+    >>> format_feature(Point(16.5, 7.0))
+    'point(16.5, 7)'
+    >>> format_feature(SignLink("place X1"))
+    '"place X1"'
+    """
+    if isinstance(feature, SignLink):
+        return quote_name(feature.name)
+    if isinstance(feature, Variable):
+        return f"?{feature.name}"
+    if isinstance(feature, Literal):
+        value = feature.value
+        return f'"{value}"' if isinstance(value, str) else _number(value)
+    if isinstance(feature, Point):
+        return f"point({_number(feature.x)}, {_number(feature.y)})"
+    if isinstance(feature, Circle):
+        return f"circle({_number(feature.x)}, {_number(feature.y)}, {_number(feature.radius)})"
+    if isinstance(feature, Polygon):
+        corners = ", ".join(f"({_number(x)},{_number(y)})" for x, y in feature.vertices)
+        return f"polygon({corners})"
+    return str(feature)
+
+
+def format_column(column: Column) -> str:
+    if isinstance(column, Pattern):
+        return f"{quote_name(column.predicate)}({', '.join(format_feature(f) for f in column.arguments)})"
+    return ", ".join(format_feature(feature) for feature in column)
+
+
+def format_matrix(matrix: CausalMatrix) -> str:
+    """Columns separated by ``|``; a procedural matrix as ``conditions => effects``.
+
+    Examples
+    --------
+    >>> m = CausalMatrix(((Variable("a"), Variable("from")),), ((Variable("a"), Variable("to")),), True)
+    >>> format_matrix(m)
+    '?a, ?from => ?a, ?to'
+    """
+    conditions = " | ".join(format_column(c) for c in matrix.conditions)
+    if not matrix.procedural:
+        return conditions
+    effects = " | ".join(format_column(c) for c in matrix.effects)
+    return f"{conditions} => {effects}".strip()
+
+
+def format_operator(operator: Operator) -> str:
+    """``path lian(alpha=30, delta=4)``, ``skill destroy``, ``message``.
+
+    Examples
+    --------
+    >>> format_operator(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
+    'path lian(alpha=30, delta=4)'
+    """
+    head = "message" if operator.kind == "message" else f"{operator.kind} {operator.name}"
+    if not operator.arguments:
+        return head
+    arguments = ", ".join(
+        f"{key}={_number(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value}"
+        for key, value in operator.arguments
+    )
+    return f"{head}({arguments})"
+
+
+def _pairs(args: Any) -> list[tuple[str, str]]:
+    """Bindings as (variable, sign) pairs from a mapping or a sequence of pairs."""
+    if isinstance(args, Mapping):
+        return [(str(k), str(v)) for k, v in args.items()]
+    pairs = []
+    for item in args or ():
+        if isinstance(item, (list, tuple)) and len(item) == 2:
+            pairs.append((str(item[0]), str(item[1])))
+        else:
+            pairs.append(("", str(item)))
+    return pairs
+
+
+def format_call(action: str, args: Any) -> str:
+    """``move(A1, "place X4", "place X1")`` from an action and its bindings.
+
+    Examples
+    --------
+    >>> format_call("move", {"a": "A1", "from": "place X4", "to": "place X1"})
+    'move(A1, "place X4", "place X1")'
+    """
+    return f"{action}({', '.join(quote_name(sign) for _, sign in _pairs(args))})"
+
+
+def _event_of(raw: Any) -> frozenset[str]:
+    if isinstance(raw, str):
+        return frozenset((raw,))
+    return frozenset(str(name) for name in raw)
+
+
+def format_event_data(raw: Any) -> str:
+    """An event given as JSON data (a list of sign names).
+
+    Examples
+    --------
+    >>> format_event_data(["place X1", "A1"])
+    'A1, "place X1"'
+    >>> format_event_data({"atom": ["on", "a", "b"]})
+    'on(a, b)'
+    """
+    if isinstance(raw, dict) and "atom" in raw:  # an ordered event keeps its positions
+        return format_event(Atom(*(str(name) for name in raw["atom"])))
+    return ", ".join(quote_name(name) for name in sorted(_event_of(raw)))
+
+
+def format_situation_data(raw: Any, limit: int | None = None) -> str:
+    """A situation given as JSON data (a list of events), at most ``limit`` events shown.
+
+    Examples
+    --------
+    >>> format_situation_data([["A1", "place X4"], ["A2", "place X5"]])
+    'A1, "place X4" | A2, "place X5"'
+    """
+    events = sorted(format_event_data(e) for e in raw or ())
+    if not events:
+        return "∅"
+    if limit is not None and len(events) > limit:
+        return " | ".join(events[:limit]) + f" | … {len(events) - limit} more"
+    return " | ".join(events)
+
+
+def _is_cell(item: Any) -> bool:
+    return (
+        isinstance(item, (list, tuple))
+        and len(item) == 2
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in item)
+    )
+
+
+def _cell_list(cells: Any) -> list[tuple[int, int]]:
+    """Cells from ``[[x, y], ...]``, per-obstacle ``[[[x, y], ...], ...]`` or ``{name: [[x, y], ...]}``."""
+    if isinstance(cells, Mapping):
+        cells = list(cells.values())
+    out: list[tuple[int, int]] = []
+    for item in cells or ():
+        if _is_cell(item):
+            out.append((int(item[0]), int(item[1])))
+        elif isinstance(item, (list, tuple)):
+            out.extend(_cell_list(item))
+    return out
+
+
+def cells_by_obstacle(blocking: Sequence[Any], cells: Any) -> dict[str, list[tuple[int, int]]]:
+    """The cells of each blocking obstacle from an ``operator`` record's data.
+
+    ``cells`` is either a dict by obstacle name or a list aligned with ``blocking`` (one list of
+    cells per obstacle); a flat list of cells belongs to the only obstacle, or to none.
+
+    Examples
+    --------
+    >>> cells_by_obstacle(["obstacle 1", "obstacle 2"], [[[16, 5], [16, 6]], [[30, 16]]])
+    {'obstacle 1': [(16, 5), (16, 6)], 'obstacle 2': [(30, 16)]}
+    """
+    names = [str(b) for b in blocking or ()]
+    if isinstance(cells, Mapping):
+        return {str(k): _cell_list(v) for k, v in cells.items()}
+    items = list(cells or ())
+    if items and all(_is_cell(item) for item in items):
+        return {names[0]: _cell_list(items)} if len(names) == 1 else {}
+    return {name: _cell_list(group) for name, group in zip(names, items)}
+
+
+def format_cells(cells: Any) -> str:
+    """The cells' bounding corners, ``(16,5)–(16,10)``, or one cell ``(3,4)``; empty string if none.
+
+    Examples
+    --------
+    >>> format_cells([[16, 5], [16, 7], [16, 10]])
+    '(16,5)–(16,10)'
+    """
+    listed = _cell_list(cells)
+    if not listed:
+        return ""
+    low = (min(x for x, _ in listed), min(y for _, y in listed))
+    high = (max(x for x, _ in listed), max(y for _, y in listed))
+    if low == high:
+        return f"({low[0]},{low[1]})"
+    return f"({low[0]},{low[1]})–({high[0]},{high[1]})"
+
+
+def _value(value: Any) -> str:
+    try:
+        return f"{float(value):.2f}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
+
+PIPE_WIDTH = 10_000  # "no wrapping" for output that is not a terminal (rich needs some width)
+
+
+def report_console(width: int | None = None, *, file: Any = None) -> Console:
+    """The console reports are printed on: ``width`` columns when given, else the terminal's
+    width, and no wrapping at all when the output is piped (rich would wrap at 80 columns).
+
+    Examples
+    --------
+    >>> import io
+    >>> report_console(file=io.StringIO()).width
+    10000
+    """
+    stream = file if file is not None else sys.stdout
+    if width is None and not (hasattr(stream, "isatty") and stream.isatty()):
+        width = PIPE_WIDTH
+    return Console(highlight=False, width=width, file=file)
+
+
+def render_text(renderable: Any, width: int = 100) -> str:
+    """A renderable as plain text (for tests, explanations and non-terminal output).
+
+    Examples
+    --------
+    >>> from rich.text import Text
+    >>> from rich.text import Text
+    >>> render_text(Text("hello"))
+    'hello\\n'
+    """
+    console = Console(record=True, width=width, file=io.StringIO(), color_system=None)
+    console.print(renderable)
+    return console.export_text()
+
+
+__all__ = [
+    "PIPE_WIDTH",
+    "cells_by_obstacle",
+    "format_call",
+    "format_cells",
+    "format_column",
+    "format_event_data",
+    "format_feature",
+    "format_matrix",
+    "format_operator",
+    "format_situation_data",
+    "render_text",
+    "report_console",
+]
