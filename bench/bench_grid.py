@@ -238,6 +238,10 @@ def measure_memory(map_path: Path, planner: str, start: Cell, goal: Cell) -> dic
 
 
 def fmt_time(seconds: float) -> str:
+    """Seconds shown with three significant figures or more, in a unit that fits (the short
+    queries take microseconds: two decimals of a millisecond would not tell them apart)."""
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} us"
     return f"{seconds * 1000:.2f} ms" if seconds < 1 else f"{seconds:.2f} s"
 
 
@@ -309,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"{row.median_expansions:,.0f}" + (f" ({ref[1]:,})" if ref else ""),
                 (f"{row.length_ratio:.3f}" if row.length_ratio is not None else "-") + (f" ({ref[2]:.3f})" if ref else ""),
                 fmt_time(ref[3]) if ref else "-",
-                f"{ratio:.2f}x" if ratio is not None else "-",
+                f"{ratio:.3f}x" if ratio is not None else "-",
                 (("ok" if ratio <= target else "MISSED") + f" <= {target:g}x") if target and ratio is not None else "-",
             )
             if args.memory and name.startswith("lian"):
@@ -340,7 +344,7 @@ def main(argv: list[str] | None = None) -> int:
                     med = statistics.median(search)
                     ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * max(1, size)
                     short.add_row(shown, name, f"{found}/{len(tasks)}", fmt_time(med), fmt_time(statistics.median(wall)),
-                                  fmt_time(ref), f"{med / ref:.2f}x",
+                                  fmt_time(ref), f"{med / ref:.3f}x",
                                   ("ok" if med <= target else "MISSED") + f" <= {fmt_time(target)}")
     console.print(table)
     if args.short:
