@@ -234,7 +234,7 @@ class _Run(PathFeedback, MessageProtocol):
         # search that must fail to prove no own plan exists can cost 100x a plan with help)
         budget = OWN_PLAN_BUDGET if agent.ask_tiers else None
         result = agent.planner.plan(
-            start, goal, extra_conditions=agent.extra, excluded=excluded, trace=self.trace,
+            start, goal, extra_conditions=agent.extra_conditions, excluded=excluded, trace=self.trace,
             parent=record, iteration=agent.runs, max_expansions=budget,
         )
         self.pma_calls += 1

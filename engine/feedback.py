@@ -104,15 +104,15 @@ class PathFeedback(RunState):
                 facts = obstacle_facts(agent.kb, agent.graph, removal, sign)
                 gone = gone_event(removal, sign)
                 gone_of[blocking.id] = gone
-                conditions = agent.extra.get(action.key, frozenset())
+                conditions = agent.extra_conditions.get(action.key, frozenset())
                 if gone not in conditions or not facts <= agent.beliefs:
                     agent.beliefs |= facts
-                    agent.extra[action.key] = conditions | {gone}
+                    agent.extra_conditions[action.key] = conditions | {gone}
                     agent.causes.setdefault(gone, f"{agent.name}'s path to {where} is blocked by {quote_name(sign)}")
                     learned = True
             if not learned:
                 agent.excluded[action.key] = f"{agent.name}'s path to {where} stays blocked by {', '.join(names)}"
-            elif action.key in agent.extra:
+            elif action.key in agent.extra_conditions:
                 self._pocket_conditions(agent, action, place, parent)
                 self._share_feedback(agent, action, pose, removed_ids, target, parent)
                 self._share_targets(agent, action, place, pose, removed_ids, gone_of)
@@ -174,10 +174,10 @@ class PathFeedback(RunState):
                     agent.causes.setdefault(gone_event(removal, sign), f"{agent.name} cannot make the turns to "
                                             f"{quote_name(place)} while {quote_name(sign)} stands")
                 else:
-                    known = agent.extra.get(action.key, frozenset())
+                    known = agent.extra_conditions.get(action.key, frozenset())
                     if frozenset(gone) <= known:
                         return False  # already asked for, and still too tight: give up on this move
-                    agent.require(action.key, frozenset(gone))
+                    agent.add_conditions(action.key, frozenset(gone))
                     return True
         return False
 
@@ -278,9 +278,9 @@ class PathFeedback(RunState):
                 continue
             agent.causes.setdefault(gone, f"{quote_name(sign)} closes the only way into or out of "
                                           f"{', '.join(quote_name(n) for n in inside)}")
-            needs = frozenset({gone})
+            conditions = frozenset({gone})
             for start, end in [*((a, b) for a in inside for b in outside), *((a, b) for a in outside for b in inside)]:
-                agent.require(rebound(action, {variable: start, target_var: end}), needs)
+                agent.add_conditions(rebound(action, {variable: start, target_var: end}), conditions)
 
     def _share_feedback(self, agent: Member, action: GroundAction, pose: tuple[float, float],
                         removed_ids: frozenset[int], target: Target, parent: int) -> None:
@@ -300,7 +300,7 @@ class PathFeedback(RunState):
         component = self.ops.component(pose, None, removed_ids)
         if len(own) != 1 or component is None:
             return
-        variable, conditions = own[0], agent.extra[action.key]
+        variable, conditions = own[0], agent.extra_conditions[action.key]
         labels, label = component
         # feedback found with obstacles already (mentally) removed holds for starts that are in
         # the pose's region without those removals too: others only share that state by chance
@@ -344,7 +344,7 @@ class PathFeedback(RunState):
             for end in ends:
                 key = rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
                 if key != action.key:
-                    agent.require(key, conditions)
+                    agent.add_conditions(key, conditions)
         for start, ids in sorted(doors.items()):
             learned = [self._learn_obstacle(agent, i, parent) for i in sorted(ids)]
             if not ids or any(item is None for item in learned):
@@ -353,7 +353,7 @@ class PathFeedback(RunState):
             for end in ends:
                 key = rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
                 if key != action.key:
-                    agent.require(key, gone)
+                    agent.add_conditions(key, gone)
 
     def _share_targets(self, agent: Member, action: GroundAction, place: str, pose: tuple[float, float],
                        removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
@@ -379,7 +379,7 @@ class PathFeedback(RunState):
             for subset in subsets:
                 region = self.ops.component(pose, None, removed_ids | subset)
                 if region is not None and self.ops.touches_component(region, target):
-                    agent.require(rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
+                    agent.add_conditions(rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
                     break
 
     def _exclude_unreachable(self, agent: Member, action: GroundAction, place: str,

@@ -58,14 +58,14 @@ class GoalSearch:
         places: frozenset[str] | None,
         start: Situation,
         params: CognitiveParameters,
-        extra: KeyPatterns,
+        extra_conditions: KeyPatterns,
         excluded: KeyPatterns,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
         self.params = params
         self.grounder = grounder
-        self.extra = extra
+        self.extra_conditions = extra_conditions
         self.excluded = excluded
         self.expansions = 0
         self.generated = 0
@@ -86,7 +86,7 @@ class GoalSearch:
         key = candidate.action.key
         if self.excluded.lookup(key) is not None:
             return None
-        extra = self.extra.lookup(key)
+        extra = self.extra_conditions.lookup(key)
         if extra:
             action = candidate.action.with_conditions(extra)
             return Candidate(

@@ -97,7 +97,7 @@ class Member:
     beliefs: set[Event]
     own_goal: frozenset[Event]
     requested: list[tuple[int, tuple[Event, ...]]] = field(default_factory=list)
-    extra: dict[ActionKey, frozenset[Event]] = field(default_factory=dict)
+    extra_conditions: dict[ActionKey, frozenset[Event]] = field(default_factory=dict)
     excluded: dict[ActionKey, str] = field(default_factory=dict)
     causes: dict[Event, str] = field(default_factory=dict)
     plan: tuple[Executed, ...] | None = None
@@ -116,10 +116,10 @@ class Member:
             events.update(effect)
         return frozenset(events)
 
-    def require(self, key: ActionKey, events: frozenset[Event]) -> None:
+    def add_conditions(self, key: ActionKey, events: frozenset[Event]) -> None:
         """Path feedback: the ground action ``key`` (or every one it matches) needs ``events``."""
-        known = self.extra.get(key)
-        self.extra[key] = events if known is None else known | events
+        known = self.extra_conditions.get(key)
+        self.extra_conditions[key] = events if known is None else known | events
 
     def achiever(self, fact: Event) -> int | None:
         """The index of the first step of its plan (not a wait) that makes ``fact`` true."""

@@ -359,10 +359,10 @@ class MessageProtocol(RunState):
         action = step.planned.action
         actor = next(v for v, value in action.bindings if value == agent.name)
         saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested), agent.ask_tiers,
-                 dict(agent.extra))
+                 dict(agent.extra_conditions))
         # the path feedback generalised so far named the blocking sets of the old plan's ways:
         # it is gathered anew, preferring what the others remove anyway
-        agent.extra = {}
+        agent.extra_conditions = {}
         pocketed = {entry for entry in self._pocketed if entry[0] == agent.name}
         self._pocketed -= pocketed
         reason = f"{agent.name} can use the ways the others open instead of removing {', '.join(sorted(step.removes))}"
@@ -382,7 +382,7 @@ class MessageProtocol(RunState):
                 self.trace.add("failure", reason, parent=parent, agent=agent.name, reason=reason)
                 self.send_requests(agent, parent)
                 return True
-        agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers, agent.extra = saved
+        agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers, agent.extra_conditions = saved
         self._pocketed |= pocketed
         agent.failure = ""
         return False

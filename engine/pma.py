@@ -228,9 +228,9 @@ class Planner:
     ...     Sign("move", significance=(move,),
     ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
     >>> planner = Planner(kb, agents={"A1"})
-    >>> needs = {("move", (("a", "A1"), ("from", "X4"))): frozenset({frozenset({"door", "open"})})}
+    >>> conditions = {("move", (("a", "A1"), ("from", "X4"))): frozenset({frozenset({"door", "open"})})}
     >>> result = planner.plan(situation(("A1", "X4")), situation(("A1", "X1")),
-    ...                       extra_conditions=needs)
+    ...                       extra_conditions=conditions)
     >>> result.found, result.reason.endswith("(most often door, open)")
     (False, True)
     """
@@ -258,20 +258,21 @@ class Planner:
         # the feedback of recent runs and its lookup tables: runs in a row mostly share it (a
         # coalition member alternates between its exclusions with and without the requests it
         # leaves out), and a table remembers its answers
-        self._extra: tuple[dict[ActionKey, frozenset[Event]], FeedbackLookups] = ({}, FeedbackLookups(()))
+        self._conditions: tuple[dict[ActionKey, frozenset[Event]], FeedbackLookups] = ({}, FeedbackLookups(()))
         self._excluded: dict[frozenset[ActionKey], FeedbackLookups] = {}
 
     def _patterns(
-        self, extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
+        self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> tuple[FeedbackLookups, FeedbackLookups]:
-        if extra != self._extra[0]:
-            self._extra = (dict(extra), FeedbackLookups((key, frozenset(events)) for key, events in extra.items()))
+        if extra_conditions != self._conditions[0]:
+            self._conditions = (dict(extra_conditions), FeedbackLookups(
+                (key, frozenset(events)) for key, events in extra_conditions.items()))
         excluding = self._excluded.get(excluded)
         if excluding is None:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:
                 del self._excluded[next(iter(self._excluded))]
             excluding = self._excluded[excluded] = FeedbackLookups((key, frozenset()) for key in excluded)
-        return self._extra[1], excluding
+        return self._conditions[1], excluding
 
     def plan(
         self,
