@@ -15,10 +15,11 @@ settings.
 
 When the planner says ``angle`` the agent relaxes its limit along its ``angle_ladder``; when it says
 ``blocked`` the grid's blocking report names the obstacles whose removal makes the target
-reachable. :func:`obstacle_feedback` turns those into sign-level facts: the obstacle sign with
-its place joins the agent's beliefs, and the "obstacle gone" event (``"obstacle 1", empty``,
-derived from the significance of the action that removes obstacles, never hard-coded) becomes a
-condition of the blocked ground move.
+reachable. :func:`obstacle_facts` and :func:`gone_event` turn those into sign-level facts (the
+path feedback of :mod:`engine.feedback` applies them): the obstacle sign with its place joins
+the agent's beliefs, and the "obstacle gone" event (``"obstacle 1", empty``, derived by
+:func:`removal_for` from the significance of the action that removes obstacles, never
+hard-coded) becomes a condition of the blocked ground move.
 
 Examples
 --------

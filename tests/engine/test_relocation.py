@@ -1,4 +1,4 @@
-"""The paper's case study end to end (examples/relocation.sign, design/signlang.md)."""
+"""The paper's case study end to end (examples/relocation.sign; the language: docs/signlang.md)."""
 
 from __future__ import annotations
 
