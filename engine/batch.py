@@ -290,7 +290,7 @@ def run_batch(spec: Spec, out: Path, *, executor: str = "process", resume: bool 
         rows = job_rows(spec, todo, executor) if todo else iter(())
         if show:
             bar.start()  # stopped only if started: stopping a bar never shown prints an empty line
-        counts = {"solved": 0, "failed": 0}
+        counts: dict[str, Any] = {"solved": 0, "failed": 0}
         task = bar.add_task("batch", total=len(todo), **counts)
         for row in rows:
             if row is not None:

@@ -29,7 +29,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
-from typing import IO, Any
+from typing import IO, Any, cast
 
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
@@ -127,6 +127,7 @@ class _Pool:
             row = empty_row(job)
             row.update(outcome="crash", reason="the worker's host process died")
             return row
+        assert host is not None  # a run without a host has no row
         with self._ready:
             self._free.append(host)
             self._ready.notify()
@@ -192,12 +193,13 @@ class LocalHosts(_Pool, WorkerPlugin):
 def run_on_worker(job: Job) -> dict[str, Any]:
     """The task Dask runs: ``job`` on one of this worker's hosts."""
     started = time.perf_counter()
-    row = get_worker().plugins[PLUGIN].run(job)
+    pool = cast(_Pool, get_worker().plugins[PLUGIN])  # the plugin this module registered
+    row = pool.run(job)
     row["worker_wall"] = round(time.perf_counter() - started, 6)
     return row
 
 
-def start_client(address: str | None, plugin: WorkerPlugin) -> tuple[Client, LocalCluster | None]:
+def start_client(address: str | None, plugin: HostPool | LocalHosts) -> tuple[Client, LocalCluster | None]:
     """A client of the scheduler at ``address`` (its workers get ``plugin``), or of a new in-process
     LocalCluster of one single-threaded worker per core when None."""
     if address is not None:
@@ -222,7 +224,7 @@ def dask_rows(jobs: Sequence[Job], address: str | None, tick: float = 0.25) -> I
     Without an address the caller has warmed this process up: the hosts are forked from it.
     """
     if address is None:
-        plugin: _Pool = LocalHosts(os.cpu_count() or 1)
+        plugin: HostPool | LocalHosts = LocalHosts(os.cpu_count() or 1)
     else:
         kinds = sorted({job.task.kind for job in jobs})
         algorithms = sorted({value for job in jobs for name, value in job.config.path if name == "algo"})

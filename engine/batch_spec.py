@@ -477,7 +477,9 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     tasks: list[Task] = []
     for kind in data:  # in the spec's order (TOML tables keep it)
         read = _TASK_READERS.get(kind)
-        for index, table in enumerate(reader.tables(data, kind) if read is not None else ()):
+        if read is None:
+            continue
+        for index, table in enumerate(reader.tables(data, kind)):
             tasks.extend(read(reader, table, f"{kind}[{index + 1}]"))
     if not tasks:
         raise reader.fail("tasks", "the spec names no task ([[sign]], [[pddl]], [[scen]] or [[generate]])")
