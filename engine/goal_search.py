@@ -80,6 +80,7 @@ class GoalSearch:
         if self.places is not None and self._placed(start) > 1:
             self.places = None
         self.impossible = 0
+        self._depth_limited = False  # the greedy search stopped at max_depth somewhere
 
     def _adjust(self, candidate: Candidate) -> Candidate | None:
         """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
@@ -333,55 +334,53 @@ class GoalSearch:
     # -- greedy: the paper's ties-only depth-first rule --------------------------------------
 
     def greedy(self, root: SearchNode) -> tuple[SearchNode | None, str]:
-        on_path = {root.goal}
-        depth_limited = False
-
-        def visit(node: SearchNode) -> SearchNode | None:
-            nonlocal depth_limited
-            if self.over_budget():
-                return None
-            self.expansions += 1
-            options = self.successors(node.goal)
-            if not options:
-                return None
-            best = options[0][0].coverage
-            for candidate, regressed in options:
-                if candidate.coverage != best:
-                    break
-                self.generated += 1
-                if regressed in on_path:
-                    continue
-                child = SearchNode(regressed, node, candidate, node.depth + 1)
-                if regressed <= self.start:
-                    return child
-                if self.contradictory(regressed):
-                    self.impossible += 1
-                    continue
-                dead = self.dead_events(regressed)
-                if dead:
-                    self.dead.update(dead)
-                    continue
-                if child.depth >= self.params.max_depth:
-                    depth_limited = True
-                    continue
-                on_path.add(regressed)
-                found = visit(child)
-                on_path.discard(regressed)
-                if found is not None:
-                    return found
-            return None
-
-        found = visit(root)
-        del visit  # a recursive closure is a reference cycle: break it, leave nothing to the collector
+        """The paper's rule: depth first through the candidates of maximal coverage only."""
+        self._depth_limited = False
+        found = self._greedy_visit(root, {root.goal})
         if found is not None:
             return found, ""
         if self.over_budget():
             return None, self._budget_reason()
-        if depth_limited:
+        if self._depth_limited:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth, greedy)"
         return None, "the greedy search (maximal coverage only) found no plan; " + (
             self._exhausted_reason()
         )
+
+    def _greedy_visit(self, node: SearchNode, on_path: set[Situation]) -> SearchNode | None:
+        """Depth first below ``node``, avoiding the goals on the current path."""
+        if self.over_budget():
+            return None
+        self.expansions += 1
+        options = self.successors(node.goal)
+        if not options:
+            return None
+        best = options[0][0].coverage
+        for candidate, regressed in options:
+            if candidate.coverage != best:
+                break
+            self.generated += 1
+            if regressed in on_path:
+                continue
+            child = SearchNode(regressed, node, candidate, node.depth + 1)
+            if regressed <= self.start:
+                return child
+            if self.contradictory(regressed):
+                self.impossible += 1
+                continue
+            dead = self.dead_events(regressed)
+            if dead:
+                self.dead.update(dead)
+                continue
+            if child.depth >= self.params.max_depth:
+                self._depth_limited = True
+                continue
+            on_path.add(regressed)
+            found = self._greedy_visit(child, on_path)
+            on_path.discard(regressed)
+            if found is not None:
+                return found
+        return None
 
     def _budget_reason(self) -> str:
         return (
