@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
+from grid.lian import circle_table, delta_levels, lian, midpoint_circle, turn_fans
 from grid.los import los_exact_kernel
-from grid.lian import delta_levels, lian, midpoint_circle
 from grid.theta import theta_star
 
 
@@ -186,3 +186,16 @@ def test_goal_area_with_blocked_centre() -> None:
     assert r.found and math.dist(end, (25, 15)) <= 5.0 and not g[end[1], end[0]]
     assert r.max_turn_deg <= 30 + 1e-9
     assert lian(g, (2, 15), (25, 15), goal_radius=2.0).status == "no_free_goal_cell"
+
+
+def test_turn_fans_hold_exactly_the_offsets_within_the_turn_limit() -> None:
+    offs, lo, hi, _, norms = circle_table([5, 2, 1])
+    for alpha in (10.0, 30.0, 45.0, 90.0, 180.0):
+        cos_alpha = math.cos(math.radians(alpha))
+        fan, fan_lo = turn_fans(offs, lo, hi, norms, cos_alpha)
+        for d in range(len(offs)):
+            for level in range(len(lo)):
+                got = fan[fan_lo[d * len(lo) + level]:fan_lo[d * len(lo) + level + 1]].tolist()
+                turn = [math.degrees(math.acos(max(-1.0, min(1.0, float(offs[d] @ offs[j]) / (norms[d] * norms[j])))))
+                        for j in range(lo[level], hi[level])]
+                assert got == [j for j, t in zip(range(lo[level], hi[level]), turn) if t <= alpha + 1e-6]

@@ -193,3 +193,25 @@ def test_smoothing_a_path_that_passes_a_cell_twice_leaves_no_empty_section() -> 
     smooth = lian(grid, s, t, alpha=45, delta=1, start_heading=0.0, smoothing=True)
     assert smooth.found and all(a != b for a, b in zip(smooth.path, smooth.path[1:]))
     assert smooth.max_turn_deg <= 45 + 1e-9
+
+
+def test_a_query_that_outgrows_the_buffers_answers_as_with_large_ones() -> None:
+    # the kernels stop when the heap, LIAN's node arrays or state pool is full; the planner grows
+    # that buffer and searches again: the answers must not depend on where that happened
+    grid = random_grid(7, 0.25, (40, 40))
+    cells = free_cells(grid)
+    start, goal = cells[0], cells[-1]
+    roomy = GridPlanner(grid)
+    for buffers in ("heap", "nodes", "pool"):
+        tight = GridPlanner(grid)
+        scratch = tight._scratch
+        if buffers == "heap":
+            scratch.heap = tuple(np.empty(1, a.dtype) for a in scratch.heap)  # type: ignore[assignment]
+        elif buffers == "nodes":
+            scratch.nodes = tuple(np.empty(1, a.dtype) for a in scratch.nodes)  # type: ignore[assignment]
+        else:
+            scratch.pool = np.empty(1, np.int32)
+        for name in ("theta_star", "astar", "lian"):
+            a, b = getattr(tight, name)(start, goal), getattr(roomy, name)(start, goal)
+            assert (a.status, a.path, a.expansions, a.generated) == (b.status, b.path, b.expansions, b.generated)
+        assert len(scratch.heap[0]) > 1 and len(scratch.nodes[0]) > 1 and len(scratch.pool) > 1
