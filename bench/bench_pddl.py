@@ -14,6 +14,11 @@ configuration: tasks solved, median and total wall time over all tasks tried (an
 counts as the limit), the median plan length, and for the optimal configurations the number of
 tasks where both found plans of different lengths.
 
+Both planners run with their bytecode cached as an installed package has it: when the
+environment forbids writing bytecode (``PYTHONDONTWRITEBYTECODE``), every process would compile
+the project's modules again (a quarter of a second), so the runs get a private
+``PYTHONPYCACHEPREFIX`` in the temporary folder instead.
+
 Run: ``python bench/bench_pddl.py [--limit 60] [--tasks 1-12] [--suites blocks,gripper]
 [--modes satisficing,complete] [--csv OUT.csv]``. Timings are noisy on a shared machine: compare
 configurations within one run only.
@@ -24,6 +29,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import shutil
 import statistics
 import subprocess
@@ -36,6 +42,16 @@ from pathlib import Path
 PROJECT = Path(__file__).resolve().parent.parent
 SHARED = PROJECT.parent / "shared" / "pddl"
 SUITES = ("blocks", "gripper", "logistics", "miconic")
+
+
+def _environment() -> dict[str, str]:
+    """The runs' environment: bytecode written, to a cache of the bench's own."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(Path(tempfile.gettempdir()) / "signworld-bench-pycache")
+    return env
+
+
+ENVIRONMENT = _environment()
 
 
 @dataclass
@@ -73,7 +89,7 @@ def run_signworld(domain: Path, task: Path, mode: str, limit: float) -> tuple[bo
     began = time.perf_counter()
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=limit + 15,
-                              cwd=tempfile.gettempdir())
+                              cwd=tempfile.gettempdir(), env=ENVIRONMENT)
     except subprocess.TimeoutExpired:
         return False, time.perf_counter() - began, []
     seconds = time.perf_counter() - began
@@ -92,7 +108,8 @@ def run_pyperplan(domain: Path, task: Path, search: str, heuristic: str,
         command = ["pyperplan", "-s", search, "-H", heuristic, str(local_domain), str(local_task)]
         began = time.perf_counter()
         try:
-            subprocess.run(command, capture_output=True, text=True, timeout=limit, cwd=scratch)
+            subprocess.run(command, capture_output=True, text=True, timeout=limit, cwd=scratch,
+                           env=ENVIRONMENT)
         except subprocess.TimeoutExpired:
             return False, limit, []
         seconds = time.perf_counter() - began
@@ -156,6 +173,12 @@ def main() -> None:
         configs += [("pyperplan-gbf-hff", False), ("pyperplan-astar-lmcut", True)]
     wanted, optimal_wanted = _range(args.tasks), _range(args.optimal_tasks)
     runs: list[Run] = []
+    # one untimed run each first: it fills the bytecode cache, as an installation would have
+    warm_domain = SHARED / "blocks" / "domain.pddl"
+    warm_task = _tasks(SHARED / "blocks", {1})[0]
+    run_signworld(warm_domain, warm_task, "satisficing", args.limit)
+    if have_pyperplan:
+        run_pyperplan(warm_domain, warm_task, "gbf", "hff", args.limit)
     for suite in args.suites.split(","):
         folder = SHARED / suite
         domain = folder / "domain.pddl"

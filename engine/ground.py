@@ -79,14 +79,9 @@ class Grounder(ActorRules):
 
     Parameters
     ----------
-    kb
-        The planning agent's knowledge base.
-    agents
-        Names of the coalition members (the planning agent is added).
-    types
-        Type queries (a :class:`kb.graph.SignGraph`); built when None.
-    may_ask
-        Whether communication meanings are allowed (the agent's ``may_ask`` parameter).
+    kb, agents, types, may_ask
+        As for :class:`engine.astep.ActorRules`: the knowledge base, the coalition members, the
+        type queries and whether the agent may ask others.
     never
         Ground-action keys, or partial ones (some of the bindings), that no plan may use: they are
         never grounded, and an event only they would state counts as not achievable, so bindings
