@@ -62,13 +62,14 @@ def source_key() -> str:
     return digest.hexdigest()[:12]
 
 
-# Must happen before the first `import numba` anywhere in the process to take effect.
+# Must happen before the first `import numba` anywhere in the process to take effect: the imports
+# below come after it on purpose.
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
-import contextlib
-import sys
-from collections.abc import Callable, Iterator
-from typing import Any, TypeVar, cast
+import contextlib  # noqa: E402
+import sys  # noqa: E402
+from collections.abc import Callable, Iterator  # noqa: E402
+from typing import Any, TypeVar, cast  # noqa: E402
 
 
 @contextlib.contextmanager

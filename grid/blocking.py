@@ -416,7 +416,7 @@ def _minimum_sets(pieces: _Pieces, lower: int, upper: int, dt: list[float], max_
                 if hit:
                     found.append(need)
                 elif len(need) < k:
-                    search(new_region, new_frontier, need)
+                    search(new_region, new_frontier, need)  # noqa: F821 (itself; deleted after the search)
 
         search(start_region, start_frontier, frozenset())
         del search  # a recursive closure is a reference cycle: break it, leave nothing to the collector

@@ -229,7 +229,7 @@ class Replay:
         """Draw the state at ``time``."""
         for patch, gone in self.obstacles:
             patch.set_visible(time < gone)
-        for (track, trail, robot), (agent, label) in zip(self.robots, self.labels.items()):
+        for (track, trail, robot), (_agent, label) in zip(self.robots, self.labels.items()):
             x, y = track.at(time)
             passed = track.trail(time)
             trail.set_data(passed[:, 0], passed[:, 1])

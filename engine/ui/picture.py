@@ -517,7 +517,7 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         objects = ", ".join(value for _, value in message.args if value not in world.agent_names)
         key = (message.sender, message.receiver, f"{message.action}({objects})")
         groups.setdefault(where, {}).setdefault(key, []).append(message.id)
-    for (x, y), by_request in groups.items():
+    for x, y in groups:
         axes.plot([x], [y], marker="D", markersize=6, color=MESSAGE_COLOUR, markeredgecolor="black",
                   linestyle="none", zorder=7)
         placer.avoid_point((x, y))

@@ -142,7 +142,7 @@ def test_dependencies_still_hold_in_the_case_study() -> None:
     planned = plan_coalition(world, conflict_free=False)
     result = schedule(world, planned)
     _check(world, result)
-    for name, steps in result.steps.items():
+    for steps in result.steps.values():
         for before, after in zip(steps, steps[1:]):
             assert before.end <= after.start + 1e-9
     for u, v in result.plan_graph.edges:

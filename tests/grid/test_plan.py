@@ -180,7 +180,7 @@ def test_package_exports_resolve() -> None:
         assert getattr(grid, name) is not None
     assert grid.plan_path is plan_path
     with pytest.raises(AttributeError):
-        getattr(grid, "no_such_name")
+        grid.no_such_name  # noqa: B018 (the attribute access is what is tested)
 
 
 def test_region_of_an_inflated_obstacle_is_the_free_ring_around_its_cells() -> None:

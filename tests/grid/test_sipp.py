@@ -85,7 +85,7 @@ def test_the_grid_search_steps_into_the_niche_to_let_the_other_pass() -> None:
     assert ((12.5, 5.5)) in {p for p, _ in second.points}
     assert _closest(first.points, second.points) >= 0.8 - 1e-3
     # every move has line of sight on the grid: neighbouring cells or free straight lines
-    for (p, _), (q, _) in zip(second.points, second.points[1:]):
+    for _, (q, _) in zip(second.points, second.points[1:]):
         assert not blocked[int(q[1]), int(q[0])]
 
 

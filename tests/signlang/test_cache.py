@@ -63,7 +63,7 @@ def test_check_runs_with_a_missing_home(tmp_path: Path) -> None:
            if key not in ("SIGNWORLD_CACHE_DIR", "XDG_CACHE_HOME", NO_CACHE_VARIABLE)}
     env["HOME"] = str(tmp_path / "no_home")
     done = subprocess.run(
-        [sys.executable, "-c", "from signlang import load; load([%r])" % str(world)],
+        [sys.executable, "-c", f"from signlang import load; load([{str(world)!r}])"],
         env=env, capture_output=True, text=True, timeout=120,
     )
     assert done.returncode == 0, done.stderr
