@@ -97,7 +97,8 @@ def _canonical(path: str) -> tuple[str, str]:
 
     Raises :class:`signlang.SignError` when the file cannot be read or formatted.
     """
-    from signlang import Diagnostic, SignError, fmt, parse
+    from signlang import Diagnostic, SignError, parse
+    from signlang.fmt import fmt  # the function (the package name fmt is also its module)
     from signlang.loader import decode, normalize_newlines
 
     name = "<stdin>" if path == STDIN else path

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -14,7 +15,7 @@ def _run(args: argparse.Namespace) -> int:
     return main(args.files, interactive=interactive)
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
+def register(subparsers: Any) -> None:
     """Add the ``repl`` sub-command."""
     parser = subparsers.add_parser(
         "repl",

@@ -46,6 +46,8 @@ from matplotlib.transforms import Bbox
 from kb.model import Circle, Point, Polygon, World
 
 if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType
+
     from engine.result import CoalitionResult, PlanStep
 
 WIDTH_PX = 800  # the workspace panel at the default dpi
@@ -63,7 +65,7 @@ BLOCKING_COLOUR = "#d32f2f"
 AGENT_COLOURS = ("#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#f0e442")
 TYPE_COLOURS = ("#8c564b", "#9467bd", "#bcbd22", "#17becf", "#7f7f7f", "#e377c2")
 
-_RC = {
+_RC: dict[RcKeyType, Any] = {
     "svg.hashsalt": "signworld",
     "svg.fonttype": "none",
     "font.size": 8.0,

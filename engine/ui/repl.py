@@ -660,8 +660,8 @@ class Repl:
             raise CommandError("path needs a place: path AGENT PLACE")
         kb = world.knowledge_base(agent)
         target = target_of(kb, place)
-        moves = [m for m in kb.own_meanings("move") if m.operator is not None and m.operator.kind == "path"]
-        settings = PlannerSettings.from_operator(moves[0].operator) if moves else PlannerSettings("auto")
+        paths = [m.operator for m in kb.own_meanings("move") if m.operator is not None and m.operator.kind == "path"]
+        settings = PlannerSettings.from_operator(paths[0]) if paths else PlannerSettings("auto")
         operators = PathOperators(workspace_of(world))
         start = world.agent(agent).position
         outcome = operators.plan(start, target, settings)
