@@ -70,11 +70,9 @@ from engine.pathops import (
     PathOperators,
     PlannerSettings,
     Target,
-    destroyable_types,
-    gone_event,
-    removal_for,
     target_of,
 )
+from engine.removal import destroyable_types, gone_event, removal_for
 from engine.pma import PlannedStep, Planner, PMAResult, apply
 from engine.recognition import Recognizer
 from engine.result import CoalitionResult

@@ -26,10 +26,8 @@ from engine.pathops import (
     BlockingObstacle,
     PathOutcome,
     Target,
-    gone_event,
-    obstacle_facts,
-    removal_for,
 )
+from engine.removal import gone_event, obstacle_facts, removal_for
 from engine.recognition import recognize_obstacle, record_recognition
 from engine.run_state import RunState
 from kb import Circle, Point, Polygon

@@ -14,12 +14,9 @@ from engine.pathops import (
     PathOperators,
     PlannerSettings,
     Target,
-    destroyable_types,
-    gone_event,
-    obstacle_facts,
-    removal_for,
     target_of,
 )
+from engine.removal import destroyable_types, gone_event, obstacle_facts, removal_for
 from engine.worldgrid import workspace_of
 from grid.workspace import Obstacle, Workspace
 from kb import Circle, Operator, Point, Polygon
