@@ -89,17 +89,9 @@ class Grounder(ActorRules):
 
     Examples
     --------
-    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
-    ...                 Significance, Variable, situation)
-    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
-    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
-    ...                              Parameter("to", "place")),
-    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
-    >>> kb = KnowledgeBase("A1", (
-    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
-    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
-    ...     Sign("move", significance=(move,),
-    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> from kb import situation
+    >>> from kb.samples import one_mover
+    >>> kb = one_mover()  # A1 at places X1 and X4, with move(a, from, to) by path theta
     >>> grounder = Grounder(kb, {"A1"})
     >>> [c.action.label() for c in grounder.ground(situation(("A1", "X1")), situation(("A1", "X4")))]
     ['move(A1, X4, X1)', 'move(A1, X1, X1)']
@@ -468,17 +460,9 @@ def ground_for_goal(
 
     Examples
     --------
-    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
-    ...                 Significance, Variable, situation)
-    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
-    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
-    ...                              Parameter("to", "place")),
-    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
-    >>> kb = KnowledgeBase("A1", (
-    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
-    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
-    ...     Sign("move", significance=(move,),
-    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> from kb import situation
+    >>> from kb.samples import one_mover
+    >>> kb = one_mover()  # A1 at places X1 and X4, with move(a, from, to) by path theta
     >>> [(act.label(), coverage) for act, coverage in
     ...  ground_for_goal(kb, None, situation(("A1", "X1")), frozenset({"A1"}))]
     [('move(A1, X1, X1)', 1), ('move(A1, X4, X1)', 1)]

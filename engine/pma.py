@@ -216,17 +216,9 @@ class Planner:
 
     Examples
     --------
-    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
-    ...                 Significance, Variable, situation)
-    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
-    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
-    ...                              Parameter("to", "place")),
-    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
-    >>> kb = KnowledgeBase("A1", (
-    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
-    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
-    ...     Sign("move", significance=(move,),
-    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> from kb import situation
+    >>> from kb.samples import one_mover
+    >>> kb = one_mover()  # A1 at places X1 and X4, with move(a, from, to) by path theta
     >>> planner = Planner(kb, agents={"A1"})
     >>> conditions = {("move", (("a", "A1"), ("from", "X4"))): frozenset({frozenset({"door", "open"})})}
     >>> result = planner.plan(situation(("A1", "X4")), situation(("A1", "X1")),
@@ -419,17 +411,9 @@ def pma(
 
     Examples
     --------
-    >>> from kb import (CausalMatrix, KnowledgeBase, Meaning, Operator, Parameter, Sign,
-    ...                 Significance, Variable, situation)
-    >>> a, fr, to = Variable("a"), Variable("from"), Variable("to")
-    >>> move = Significance("move", (Parameter("a", "agent"), Parameter("from", "place"),
-    ...                              Parameter("to", "place")),
-    ...                     CausalMatrix(((a, fr),), ((a, to),), procedural=True))
-    >>> kb = KnowledgeBase("A1", (
-    ...     Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
-    ...     Sign("X1", isa=("place",)), Sign("X4", isa=("place",)),
-    ...     Sign("move", significance=(move,),
-    ...          meanings=(Meaning("A1", "move", operator=Operator("path", "theta")),))), ())
+    >>> from kb import situation
+    >>> from kb.samples import one_mover
+    >>> kb = one_mover()  # A1 at places X1 and X4, with move(a, from, to) by path theta
     >>> result = pma(kb, situation(("A1", "X4")), situation(("A1", "X1")), agents={"A1"})
     >>> [step.action.label() for step in result.steps]
     ['move(A1, X4, X1)']

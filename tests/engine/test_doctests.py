@@ -10,7 +10,7 @@ import pytest
 
 @pytest.mark.parametrize(
     "module",
-    ["engine.pma", "engine.activation", "engine.coalition", "engine.members", "engine.removal", "engine.schedule",
+    ["engine.pma", "engine.ground", "engine.activation", "engine.coalition", "engine.members", "engine.removal", "engine.schedule",
      "engine.simulate"],
 )
 def test_docstring_examples(module: str) -> None:
