@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from functools import cached_property
-from typing import Protocol
+from typing import Any, Protocol
 
 from kb import Atom, Event, KnowledgeBase, World
 from kb.situations import quote_name
@@ -124,7 +124,7 @@ class GroundAction:
         return replace(self, pre=self.pre | extra, prevail=self.prevail | extra)
 
 
-def key_matches(pattern: tuple[str, tuple[tuple[str, str], ...]], key: tuple) -> bool:
+def key_matches(pattern: tuple[str, tuple[tuple[str, str], ...]], key: tuple[Any, ...]) -> bool:
     """Whether a ground-action ``key`` matches ``pattern``: same action, pattern bindings included.
 
     A pattern with fewer bindings stands for every ground action that agrees on them (``("move",
@@ -155,7 +155,7 @@ class KeyPatterns:
     """
 
     def __init__(self, patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]]) -> None:
-        self._groups: dict[str, dict[tuple[str, ...], dict[tuple, frozenset[Event]]]] = {}
+        self._groups: dict[str, dict[tuple[str, ...], dict[tuple[Any, ...], frozenset[Event]]]] = {}
         for (action, bindings), events in patterns:
             ordered = tuple(sorted(bindings))
             variables = tuple(v for v, _ in ordered)

@@ -203,10 +203,10 @@ class ActorRules:
 
     def _members_in(self, type_name: str | None) -> tuple[str, ...]:
         key = ("members", type_name)
-        cached = self._domains.get(key)  # type: ignore[call-overload]
+        cached = self._domains.get(key)
         if cached is None:
             cached = tuple(n for n in self.domain(type_name) if n in self.agents)
-            self._domains[key] = cached  # type: ignore[index]
+            self._domains[key] = cached
         return cached
 
     def _performs(self, template: Template, binding: Binding, actor: str) -> bool:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
+from typing import Any
 
 from engine.actions import (
     GroundAction,
@@ -58,11 +59,11 @@ class _StartMemo:
 
     present: frozenset[Event] | None  # None: computed without a start (nothing pruned)
     absent: frozenset[Event]  # the tested facts the start did not hold
-    value: tuple
-    asked: dict[tuple, bool] | None = None  # the keys a filter was asked about, and its answers
+    value: tuple[Any, ...]
+    asked: dict[tuple[Any, ...], bool] | None = None  # the keys a filter was asked about, and its answers
 
     @classmethod
-    def of(cls, start: Situation | None, tested: set[Event], value: tuple) -> _StartMemo:
+    def of(cls, start: Situation | None, tested: set[Event], value: tuple[Any, ...]) -> _StartMemo:
         if start is None:
             return cls(None, frozenset(), value)
         present = frozenset(tested).intersection(start)
@@ -223,7 +224,7 @@ class Grounder(ActorRules):
         """
         # An action covers a goal event only through an effect column equal to it, so the
         # candidates of a goal are the union of those of its events (each computed once).
-        found: dict[tuple, tuple[Candidate, int]] = {}
+        found: dict[tuple[Any, ...], tuple[Candidate, int]] = {}
         for fact in sorted(goal, key=sorted):
             for item in self.candidates_for(fact, start):
                 candidate = item[0]
@@ -251,7 +252,7 @@ class Grounder(ActorRules):
         memo = self._candidates.get(fact)
         if memo is None or not memo.valid_for(start):
             tested: set[Event] = set()
-            found: dict[tuple, Candidate] = {}
+            found: dict[tuple[Any, ...], Candidate] = {}
             for t, _, binding in self.producers(fact):
                 for candidate in self._complete(self.templates[t], dict(binding), start, tested=tested):
                     found.setdefault((candidate.action.key, candidate.action.pre), candidate)
@@ -264,7 +265,7 @@ class Grounder(ActorRules):
         self,
         fact: Event,
         start: Situation | None = None,
-        usable: Callable[[tuple], bool] | None = None,
+        usable: Callable[[tuple[Any, ...]], bool] | None = None,
     ) -> tuple[frozenset[Event], ...]:
         """The distinct effect sets of the feasible ground actions with ``fact`` among their
         effects. ``usable`` filters by ground-action key; it is also asked about partial keys
@@ -275,15 +276,15 @@ class Grounder(ActorRules):
         to the keys it was asked about."""
         memo = self._effects.get(fact)
         if memo is not None and memo.valid_for(start) and (memo.asked is None) == (usable is None) and (
-                usable is None or all(usable(key) == answer for key, answer in memo.asked.items())):
+                usable is None or all(usable(key) == answer for key, answer in (memo.asked or {}).items())):
             return memo.value
         tested: set[Event] = set()
-        asked: dict[tuple, bool] | None = None
+        asked: dict[tuple[Any, ...], bool] | None = None
         recording = None
         if usable is not None:
             asked = {}
 
-            def recording(key: tuple) -> bool:
+            def recording(key: tuple[Any, ...]) -> bool:
                 answer = asked.get(key)
                 if answer is None:
                     answer = asked[key] = usable(key)
@@ -305,7 +306,7 @@ class Grounder(ActorRules):
         binding: Binding,
         start: Situation | None,
         *,
-        usable: Callable[[tuple], bool] | None = None,
+        usable: Callable[[tuple[Any, ...]], bool] | None = None,
         one_per_effects: bool = False,
         tested: set[Event] | None = None,
     ) -> list[Candidate]:

@@ -134,7 +134,7 @@ def fact_costs(task: StripsTask, kind: str = "add") -> list[float]:
                     if not settled[effect] and offered < cost[effect]:
                         cost[effect] = offered
                         heapq.heappush(queue, (offered, effect))
-    return [int(c) if c != float("inf") else c for c in cost]  # type: ignore[misc]
+    return [int(c) if c != float("inf") else c for c in cost]
 
 
 def pair_costs(task: StripsTask) -> np.ndarray:

@@ -33,6 +33,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import cast
 
 from kb import Atom, Equality, Event, KnowledgeBase, Literal, Meaning, Pattern, SignLink, Variable
 from engine.ground import GroundAction, TypeQueries
@@ -292,23 +293,23 @@ def ground_reachable(kb: KnowledgeBase, start: Iterable[Event], *,
                     _complete(schema, number, values, rest, facts, found, new)
         first_round = False
         delta = []
-        for number, values in new:
-            for atom in _atoms(all_schemas[number].add, values):
+        for number, bound in new:
+            for atom in _atoms(all_schemas[number].add, bound):
                 if facts.add(atom):
                     delta.append(atom)
                     reached.add(atom)
     actions = []
-    for number, values in sorted(found, key=lambda key: key[0]):
+    for number, bound in sorted(found, key=lambda key: key[0]):
         schema = all_schemas[number]
         actions.append(
             GroundAction(
                 schema.action,
-                tuple(zip(schema.variables, values)),
+                tuple(zip(schema.variables, bound)),
                 kb.agent,
-                _atoms(schema.pre, values),
-                _atoms(schema.add, values),
-                absent=_atoms(schema.absent, values),
-                removes=_atoms(schema.deletes, values),
+                _atoms(schema.pre, bound),
+                _atoms(schema.add, bound),
+                absent=_atoms(schema.absent, bound),
+                removes=_atoms(schema.deletes, bound),
             )
         )
     meanings = {schema.action: schema.meaning for schema in all_schemas}
@@ -331,10 +332,10 @@ def _complete(schema: Schema, number: int, values: list[str | None],
                 for i, value in zip(free, combination):
                     values[i] = value
                 if _equalities_hold(schema, values):
-                    key = (number, tuple(values))  # type: ignore[arg-type]
+                    key = (number, cast(tuple[str, ...], tuple(values)))  # every variable bound now
                     if key not in found:
                         found[key] = None
-                        new.append(key)  # type: ignore[arg-type]
+                        new.append(key)
             for i in free:
                 values[i] = None
             return

@@ -121,7 +121,7 @@ class RegressionPlanner:
         self.kb = kb
         self.params = params
         self.schemas = schemas(kb, types)
-        self._prepared: tuple[tuple, Prepared] | None = None
+        self._prepared: tuple[tuple[Any, ...], Prepared] | None = None
 
     # -- preparation -------------------------------------------------------------------------
 

@@ -372,7 +372,8 @@ def _feature_in(data: Json, path: Path) -> Feature:
     read = _FEATURES.get(kind)
     if read is None:
         raise _fail(path, f"unknown feature kind {kind!r} (expected one of {', '.join(map(repr, _FEATURES))})")
-    return read(value, (path, kind))
+    feature: Feature = read(value, (path, kind))
+    return feature
 
 
 def _literal_in(data: Json, path: Path) -> Literal:
@@ -391,7 +392,7 @@ _vertex_in = _array_of(_number, 2)
 
 
 def _polygon_in(data: Json, path: Path) -> Polygon:
-    return Polygon(_array(data, path, _vertex_in))
+    return Polygon(tuple((x, y) for x, y in _array(data, path, _vertex_in)))  # each of length 2
 
 
 _FEATURES: dict[str, Reader] = {

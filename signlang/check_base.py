@@ -27,7 +27,7 @@ ROLE_DEFAULTS: dict[str, str] = {
 RESERVED = I_SIGN
 
 
-class _Anything(frozenset):
+class _Anything(frozenset[str]):
     """The variables of an action whose significance is unknown: every name passes (the missing
     significance is reported once, not each variable)."""
 

@@ -199,8 +199,7 @@ class GeometryChecks(CheckerBase):
             # only the obstacles whose boxes meet the goal can cover it: no union of them all
             near = [shapes[i] for i in sorted(tree.query(shape))]
             union = shapely.union_all([s for _, s in near]) if near else None
-            inside = union is not None and (union.contains(shape) if isinstance(shape, shapely.Point)
-                                            else shape.within(union))
+            inside = union is not None and bool(union.contains(shape))
             if inside:
                 hit = next((o for o, s in near if s.intersects(shape)), None)
                 what = f"obstacle {_q(hit.name)}" if hit is not None and hit.name else "a wall"

@@ -70,7 +70,8 @@ class TrapChecks(CheckerBase):
             for item in node.items:
                 if not isinstance(item, ast.Image):
                     continue
-                features = [f for column in item.columns for f in column]  # "place" | type
+                # "place" | type: set-style columns (an ordered event in an image is reported elsewhere)
+                features = [f for column in item.columns if isinstance(column, tuple) for f in column]
                 kind = next((f.value for f in features if isinstance(f, ast.Name) and f.value in types
                              and self._isa_reaches(f.value, type_sign)), None)
                 where = any(
