@@ -102,9 +102,9 @@ class Analyzer(GeometryChecks, TrapChecks):
                     )
                 else:
                     self.workspace = (filename, statement)
-                    for item in statement.items:
-                        if isinstance(item, ast.Role):
-                            self.roles[item.role] = item.name.value
+                    for part in statement.items:
+                        if isinstance(part, ast.Role):
+                            self.roles[part.role] = part.name.value
 
     # ---- pass 2: checks and build
     def check_columns(
@@ -112,7 +112,7 @@ class Analyzer(GeometryChecks, TrapChecks):
         variables: set[str] | frozenset[str] | None,
     ) -> tuple[kb.Column, ...]:
         """Resolve the features of a matrix; ``variables`` None means variables are not allowed."""
-        built = []
+        built: list[kb.Column] = []
         common = self.common
         own = self.specific.get(agent, {}) if agent is not None else {}
         sign_links, known_variables = self._sign_links, self._variables
@@ -169,7 +169,9 @@ class Analyzer(GeometryChecks, TrapChecks):
         """A procedural matrix: ``not`` conditions are absences, ``not`` effects deletes, and
         ``?x = ?y`` / ``?x != ?y`` conditions equalities (docs/signlang.md, Ordered events)."""
         def split(columns: ast.Columns) -> tuple[list[ast.Column], list[ast.Column], list[ast.Equality]]:
-            kept, negated, equal = [], [], []
+            kept: list[ast.Column] = []
+            negated: list[ast.Column] = []
+            equal: list[ast.Equality] = []
             for column in columns:
                 if isinstance(column, ast.Negated):
                     negated.append(column.inner)
@@ -287,7 +289,8 @@ class Analyzer(GeometryChecks, TrapChecks):
                 shape = self.grid_shape()
                 # a section longer than the grid's diagonal never fits: LIAN would only spend
                 # time and memory on a circle of candidate cells that lie outside the grid
-                if shape is not None and math.isfinite(shape[0] * shape[1]) and value > math.hypot(*shape):
+                if (shape is not None and isinstance(value, (int, float)) and math.isfinite(shape[0] * shape[1])
+                        and value > math.hypot(*shape)):
                     self.error(
                         filename, arg,
                         f"delta {_value_text(value)} is longer than the workspace grid's diagonal "
@@ -356,7 +359,9 @@ class Analyzer(GeometryChecks, TrapChecks):
                     f"found {len(step.arguments)}",
                 )
         arguments = self.check_columns(filename, (step.arguments,), agent, variables)
-        return kb.ActionCall(step.action.value, arguments[0] if arguments else ())
+        first = arguments[0] if arguments else ()
+        assert isinstance(first, tuple)  # the arguments are one set-style column, never an ordered event
+        return kb.ActionCall(step.action.value, first)
 
     def check_setting(self, filename: str, node: ast.Setting, agent: str) -> None:
         if node.name not in PARAMETER_NAMES:
@@ -444,7 +449,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 facts.extend(self.expand(filename, statement.columns, "fact"))
         agents: list[kb.AgentSpec] = []
         specific: dict[str, dict[str, kb.Sign]] = {}
-        starts: list[tuple[str, ast.At, str, tuple[float, float]]] = []
+        starts: list[tuple[str, ast.At | ast.AgentDecl, str, tuple[float, float]]] = []
         for filename, decl in self.agents:
             own = specific.setdefault(decl.name.value, {})
             built = self.build_agent(filename, decl, common, own)
@@ -477,7 +482,7 @@ class Analyzer(GeometryChecks, TrapChecks):
     def build_agent(
         self, filename: str, decl: ast.AgentDecl, common: dict[str, kb.Sign],
         own: dict[str, kb.Sign],
-    ) -> tuple[kb.AgentSpec, ast.At] | None:
+    ) -> tuple[kb.AgentSpec, ast.At | ast.AgentDecl] | None:
         """Check one agent block; fill ``own`` (its specific signs) and maybe ``common`` (its
         start place); the agent's spec and its ``at`` item, or None when it cannot start."""
         agent = decl.name.value

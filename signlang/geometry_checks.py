@@ -213,7 +213,7 @@ class GeometryChecks(CheckerBase):
             self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
 
     def check_starts(
-        self, starts: Sequence[tuple[str, ast.At, str, tuple[float, float]]], workspace: kb.WorkspaceSpec
+        self, starts: Sequence[tuple[str, ast.At | ast.AgentDecl, str, tuple[float, float]]], workspace: kb.WorkspaceSpec
     ) -> None:
         """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
         radius = workspace.agent_radius

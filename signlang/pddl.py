@@ -37,6 +37,7 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Iterator, Sequence
+from typing import cast
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -102,13 +103,14 @@ _Item = _Sym | _List
 class _Build(lark.Transformer):  # type: ignore[type-arg]
     """Builds the s-expressions while parsing (no parse tree): tokens lower-cased."""
 
-    def list(self, children: list[Token | _List]) -> _List:
+    # the rule is named list: within the class the builtin is spelt Sequence
+    def list(self, children: Sequence[Token | _List]) -> _List:
         opening = children[0]
         assert isinstance(opening, Token)
         return _List(tuple(_item(c) for c in children[1:-1]), opening.line or 0,
                      opening.column or 0)
 
-    def start(self, children: list[Token | _List]) -> tuple[_Sym | _List, ...]:
+    def start(self, children: Sequence[Token | _List]) -> tuple[_Sym | _List, ...]:
         return tuple(_item(c) for c in children)
 
 
@@ -144,10 +146,11 @@ class _Reader:
             elif isinstance(error, lark.exceptions.UnexpectedToken) and error.token == ")":
                 message = "unexpected ')' (no '(' to close)"
             else:
-                message = f"unexpected character {text[error.pos_in_stream]!r}" if isinstance(
+                message = f"unexpected character {text[error.pos_in_stream or 0]!r}" if isinstance(
                     error, lark.exceptions.UnexpectedCharacters) else "syntax error"
             raise self.error_at(line, column, message) from None
-        self.items: tuple[_Item, ...] = tree
+        # the transformer ran during the parse: the result is start's tuple, not a tree
+        self.items: tuple[_Item, ...] = cast(tuple[_Item, ...], tree)
 
     def error_at(self, line: int, column: int, message: str) -> SignError:
         return SignError([Diagnostic(self.filename, line, column, message)],
