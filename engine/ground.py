@@ -162,7 +162,7 @@ class Grounder(ActorRules):
             for value in choices:
                 if self.typed(template, variable, value):
                     current[variable] = value
-                    extend(i + 1, current, used | {value})
+                    extend(i + 1, current, used | {value})  # noqa: F821 (itself; deleted after use)
                     del current[variable]
 
         extend(0, dict(binding), frozenset())
@@ -348,7 +348,7 @@ class Grounder(ActorRules):
                 if start is None or self._conditions_possible(
                     template, binding, variable, start, actor, tested
                 ):
-                    found = step(i + 1) or found
+                    found = step(i + 1) or found  # noqa: F821 (itself; deleted after use)
                 del binding[variable]
                 if found and stop_early:
                     break

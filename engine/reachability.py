@@ -348,7 +348,7 @@ def _complete(schema: Schema, number: int, values: list[str | None],
             bound = _unify(args, row, values, schema.domains)
             if bound is None:
                 continue
-            join(k + 1)
+            join(k + 1)  # noqa: F821 (itself; deleted after use)
             for variable in bound:
                 values[variable] = None
         todo[k], todo[best] = todo[best], todo[k]

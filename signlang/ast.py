@@ -345,7 +345,7 @@ def maker(cls: type[_N]) -> Callable[..., _N]:
         namespace[f"set_{name}"] = getattr(cls, name).__set__  # the slot's descriptor
     body = "".join(f"    set_{name}(node, {name})\n" for name in names)
     exec(f"def make({', '.join(names)}):\n    node = new(cls)\n{body}    return node\n", namespace)
-    make = namespace["make"]
+    make: Callable[..., _N] = namespace["make"]
     make.__name__ = make.__qualname__ = f"make_{cls.__name__}"
     return make
 

@@ -112,16 +112,18 @@ class SignLexer(Lexer):
         while pos < end:
             found = match(text, pos, end)
             if found is None:
-                skipped = self.rest.match(text, pos, end).end()
+                # rest matches white space and comments, possibly none: never None
+                skipped = self.rest.match(text, pos, end).end()  # type: ignore[union-attr]
                 line += text.count("\n", pos, skipped)
                 line_start = text.rfind("\n", 0, skipped) + 1
                 if skipped == end:
                     return
                 accepted = {t for t in states[stack[-1]] if t.isupper()}
-                raise UnexpectedCharacters(
+                raise UnexpectedCharacters(  # type: ignore[no-untyped-call]
                     text, skipped, line, skipped - line_start + 1, allowed=accepted, state=parser_state
                 )
-            kind = found.lastgroup
+            # every alternative of the pattern is a named group: lastgroup is never None
+            kind: str = found.lastgroup  # type: ignore[assignment]
             pos, stop = found.span(kind)
             if pos > found.start():
                 newlines = text.count("\n", found.start(), pos)
@@ -177,7 +179,7 @@ def _children(
 _APPEND = object()  # reduction marker: `_rule: _rule item` appends the item to the list in place
 
 
-class _Leaf(tuple):
+class _Leaf(tuple[Any, ...]):
     """Shift action of a token whose state only reduces it to a leaf node (``name: NAME``):
     ``(builder, state after the reductions, actions of the state the token was shifted to,
     callbacks of the single-child reductions that follow)``."""
@@ -442,7 +444,7 @@ class FastParser:
         steps, lexed = config.steps, config.lexed
         value, column = None, 0  # what a step of a token without a value is given (it reads neither)
         for found in self.lexer.stream.finditer(text, start, end):
-            kind = found.lastgroup
+            kind: str = found.lastgroup  # type: ignore[assignment]  # every alternative is a named group
             if kind in pushed:
                 begin = found.start(kind)
                 value = found.group(kind)
@@ -460,7 +462,7 @@ class FastParser:
             step = steps.get(kind)
             if step is None:
                 if kind == NO_TOKEN:
-                    if rest(text, found.start(), end).end() == end:
+                    if rest(text, found.start(), end).end() == end:  # type: ignore[union-attr]
                         break  # only white space and comments are left
                     return None
                 step = compile_step(config, kind)

@@ -25,7 +25,7 @@ import re
 from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from lark import Lark, TextSlice, Token, Transformer
 from lark.exceptions import (
@@ -93,10 +93,20 @@ def _value(value: Any) -> ast.Value:
 
 
 # Positional constructors of the nodes made most often (see ast.maker).
-_NAME, _VAR, _NUM, _TEXT = (ast.maker(c) for c in (ast.Name, ast.Var, ast.Num, ast.Text))
-_ORDERED, _NEGATED, _EQUALITY = (ast.maker(c) for c in (ast.Ordered, ast.Negated, ast.Equality))
-_POINT, _CIRCLE, _POLYGON = (ast.maker(c) for c in (ast.PointG, ast.CircleG, ast.PolygonG))
-_SIGN, _IMAGE, _PARAM = (ast.maker(c) for c in (ast.SignDecl, ast.Image, ast.Param))
+# (one per line, so that each keeps its node type)
+_NAME = ast.maker(ast.Name)
+_VAR = ast.maker(ast.Var)
+_NUM = ast.maker(ast.Num)
+_TEXT = ast.maker(ast.Text)
+_ORDERED = ast.maker(ast.Ordered)
+_NEGATED = ast.maker(ast.Negated)
+_EQUALITY = ast.maker(ast.Equality)
+_POINT = ast.maker(ast.PointG)
+_CIRCLE = ast.maker(ast.CircleG)
+_POLYGON = ast.maker(ast.PolygonG)
+_SIGN = ast.maker(ast.SignDecl)
+_IMAGE = ast.maker(ast.Image)
+_PARAM = ast.maker(ast.Param)
 _SIGNIFICANCE = ast.maker(ast.SignificanceDecl)
 
 
@@ -127,31 +137,31 @@ _LEAVES: dict[tuple[str, str], Any] = {
 }
 
 
-class _Isa(tuple):
+class _Isa(tuple[Any, ...]):
     """Marker for the ``: a, b`` part, to tell it apart from the body among optional children."""
 
     __slots__ = ()
 
 
-class _Where(tuple):
+class _Where(tuple[Any, ...]):
     """Marker for a ``where`` clause."""
 
     __slots__ = ()
 
 
-class _Body(tuple):
+class _Body(tuple[Any, ...]):
     """A sign body: its items, then its closing brace (the last element)."""
 
     __slots__ = ()
 
 
-class _Proc(tuple):
+class _Proc(tuple[Any, ...]):
     """``(conditions, effects)`` of a matrix; ``arrow`` is the line of its ``=>``."""
 
     arrow: int
 
 
-class ToAst(Transformer):
+class ToAst(Transformer[Any, Any]):
     """LALR callbacks: each grammar rule's children (a list, anonymous tokens filtered) to its node.
 
     The methods take the children list as it is (no ``v_args`` wrappers): the callbacks run
@@ -161,7 +171,8 @@ class ToAst(Transformer):
     # ---- features (the fast parser calls the leaf builders below directly, without a token)
     def name(self, c: list[Any]) -> ast.Name:
         token = c[0]
-        return _LEAVES["name", token.type](str(token), token.line, token.column, token.line)
+        leaf: ast.Name = _LEAVES["name", token.type](str(token), token.line, token.column, token.line)
+        return leaf
 
     def variable(self, c: list[Any]) -> ast.Var:
         token = c[0]
@@ -505,7 +516,8 @@ def _describe_token(token: Token) -> str:
 
 def _syntax_diagnostic(error: UnexpectedInput, filename: str, text: str) -> Diagnostic:
     if isinstance(error, UnexpectedCharacters):
-        char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        position = error.pos_in_stream or 0
+        char = text[position] if position < len(text) else ""
         if char in "\"'":
             message = "unterminated string (strings end on the same line)"
         else:
@@ -588,13 +600,14 @@ def _parse_statements(
 ) -> tuple[ast.Statement, ...]:
     """The statements of ``text[start:end]`` (``line``: the line number at ``start``)."""
     if fast:
-        statements = _fast_parser().parse(text, start, end, line)
-        if statements is not None:
-            return statements
+        fast_statements: tuple[ast.Statement, ...] | None = _fast_parser().parse(text, start, end, line)
+        if fast_statements is not None:
+            return fast_statements
     # Raises the syntax error with lark's context (expected tokens, interactive parser).
     whole = start == 0 and end is None
+    # the transformer runs during the parse: the result is the start rule's tuple, not a tree
     statements = _lark(fast).parse(text if whole else TextSlice(text, start, len(text) if end is None else end))
-    return statements
+    return cast(tuple[ast.Statement, ...], statements)
 
 
 def _recover(text: str, filename: str, fast: bool) -> tuple[list[ast.Statement], list[Diagnostic]]:

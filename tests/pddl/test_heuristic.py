@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path as _Path
 
-DATA = _Path(__file__).with_name("data")
 from engine.heuristic import (
     INFINITE,
     StripsTask,
@@ -18,6 +17,8 @@ from engine.heuristic import (
 from engine.regression import RegressionPlanner
 from kb import Atom
 from signlang.pddl import load_pddl
+
+DATA = _Path(__file__).with_name("data")
 
 
 def _chain() -> StripsTask:

@@ -9,13 +9,14 @@ import pytest
 
 from pathlib import Path as _Path
 
-DATA = _Path(__file__).with_name("data")
 from kb import Atom, World
 from kb.params import CognitiveParameters
 from engine.pma import Planner, apply, applicable
 from engine.reachability import ground_reachable
 from engine.symbolic import plan_symbolic
 from signlang.pddl import load_pddl
+
+DATA = _Path(__file__).with_name("data")
 
 TASKS = [
     ("blocks_domain.pddl", "blocks_swap.pddl"),
