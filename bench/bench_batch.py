@@ -31,16 +31,15 @@ from pathlib import Path
 from typing import Any
 
 from engine.batch import job_rows, run_batch
-from engine.batch_spec import Spec, parse_spec
 from engine.batch_run import warm_up
+from engine.batch_spec import Spec, parse_spec
 
 TARGET_RATIO = 1.2
 TARGET_DASK_STARTUP = 2.0
 
 
 def _spec(tasks: int) -> Spec:
-    text = (f"[[generate]]\nagents = 5\nobstacles = 10\nsize = [100, 100]\n"
-            f"seeds = {{ first = 1, count = {tasks} }}\n")
+    text = f"[[generate]]\nagents = 5\nobstacles = 10\nsize = [100, 100]\nseeds = {{ first = 1, count = {tasks} }}\n"
     return parse_spec(text, "bench_batch.toml", base=Path.cwd())
 
 
@@ -90,17 +89,24 @@ def main() -> None:
         pool_times.append(pool)
         sums.append(single)
         ratios.append(pool / (single / 2))
-        print(f"  round: serial sweep {serial:.1f} s (sum of single-task wall times {single:.1f} s, of planning "
-              f"times {planning:.1f} s); process:2 sweep {pool:.1f} s, {solved}/{len(pool_rows)} solved; "
-              f"ratio {pool / (single / 2):.2f}; CPU of the runs: serial {_cpu(rows):.1f} s, process:2 "
-              f"{_cpu(pool_rows):.1f} s, of the batch process itself {own:.2f} s; {_load()}", flush=True)
+        print(
+            f"  round: serial sweep {serial:.1f} s (sum of single-task wall times {single:.1f} s, of planning "
+            f"times {planning:.1f} s); process:2 sweep {pool:.1f} s, {solved}/{len(pool_rows)} solved; "
+            f"ratio {pool / (single / 2):.2f}; CPU of the runs: serial {_cpu(rows):.1f} s, process:2 "
+            f"{_cpu(pool_rows):.1f} s, of the batch process itself {own:.2f} s; {_load()}",
+            flush=True,
+        )
     ratio = statistics.median(ratios)
-    print(f"process:2, {args.tasks} tasks of 5 agents: median sweep {statistics.median(pool_times):.1f} s against "
-          f"(sum of single-task times) / 2 = {statistics.median(sums) / 2:.1f} s: ratio {ratio:.2f} "
-          f"(target <= {TARGET_RATIO}: {'met' if ratio <= TARGET_RATIO else 'NOT met'})")
+    print(
+        f"process:2, {args.tasks} tasks of 5 agents: median sweep {statistics.median(pool_times):.1f} s against "
+        f"(sum of single-task times) / 2 = {statistics.median(sums) / 2:.1f} s: ratio {ratio:.2f} "
+        f"(target <= {TARGET_RATIO}: {'met' if ratio <= TARGET_RATIO else 'NOT met'})"
+    )
     per_task = (statistics.median(serial_times) - statistics.median(sums)) / args.tasks
-    print(f"serial: per-task overhead beyond the runs' own wall time {per_task * 1000:.1f} ms "
-          f"(forking, the pipe, the results files, the progress loop)")
+    print(
+        f"serial: per-task overhead beyond the runs' own wall time {per_task * 1000:.1f} ms "
+        f"(forking, the pipe, the results files, the progress loop)"
+    )
 
     if args.no_dask:
         return
@@ -114,13 +120,21 @@ def main() -> None:
         for executor, timing in timings.items():
             firsts.setdefault(executor, []).append(timing)
         added.append(timings["dask"][0] - timings["process:2"][0])
-        print("  round: " + "; ".join(f"{executor}: first row after {first:.1f} s, all after {total:.1f} s, "
-                                      f"closed after {closed:.1f} s" for executor, (first, total, closed)
-                                      in timings.items()) + f"; {_load()}", flush=True)
+        print(
+            "  round: "
+            + "; ".join(
+                f"{executor}: first row after {first:.1f} s, all after {total:.1f} s, closed after {closed:.1f} s"
+                for executor, (first, total, closed) in timings.items()
+            )
+            + f"; {_load()}",
+            flush=True,
+        )
     startup = statistics.median(added)
-    print(f"LocalCluster: its first row comes {startup:.1f} s later than process:2's (the cluster's start and "
-          f"its workers' warm host processes; target <= {TARGET_DASK_STARTUP:g} s: "
-          f"{'met' if startup <= TARGET_DASK_STARTUP else 'NOT met'})")
+    print(
+        f"LocalCluster: its first row comes {startup:.1f} s later than process:2's (the cluster's start and "
+        f"its workers' warm host processes; target <= {TARGET_DASK_STARTUP:g} s: "
+        f"{'met' if startup <= TARGET_DASK_STARTUP else 'NOT met'})"
+    )
 
 
 def _timeline(spec: Spec, executor: str) -> tuple[float, float, float]:

@@ -50,8 +50,10 @@ def door_boxes(center: float, half: float, width: float) -> list[shapely.Polygon
     gap = 6.0
     g0, g1 = center - gap / 2, center + gap / 2
     return [
-        shapely.box(g0, c0, g1, c0 + width), shapely.box(g0, c1, g1, c1 + width),
-        shapely.box(c0, g0, c0 + width, g1), shapely.box(c1, g0, c1 + width, g1),
+        shapely.box(g0, c0, g1, c0 + width),
+        shapely.box(g0, c1, g1, c1 + width),
+        shapely.box(c0, g0, c0 + width, g1),
+        shapely.box(c1, g0, c1 + width, g1),
     ]
 
 
@@ -83,7 +85,9 @@ def free_starts(grid: Grid, count: int, seed: int) -> list[tuple[int, int]]:
     return [(int(xs[i]), int(ys[i])) for i in pick]
 
 
-def timed(grid: Grid, starts: list[tuple[int, int]], goal: tuple[int, int], **options: object) -> tuple[list[float], list[float], list[int]]:
+def timed(
+    grid: Grid, starts: list[tuple[int, int]], goal: tuple[int, int], **options: object
+) -> tuple[list[float], list[float], list[int]]:
     times, sizes = [], []
     cpu = []
     for start in starts:

@@ -82,8 +82,10 @@ def main() -> None:
     args = parser.parse_args()
 
     spec = _curve(args.quick, args.seed, args.timeout)
-    print(f"{'agents':>6} {'obst':>5} {'size':>5} {'median s':>9} {'path calls':>10} {'cache hits':>10} "
-          f"{'PMA runs':>8} {'expanded':>9} {'msgs':>5}  result")
+    print(
+        f"{'agents':>6} {'obst':>5} {'size':>5} {'median s':>9} {'path calls':>10} {'cache hits':>10} "
+        f"{'PMA runs':>8} {'expanded':>9} {'msgs':>5}  result"
+    )
     for task, rows in zip(spec.tasks, _rows(spec, args.repeat)):
         generate = task.generate
         assert generate is not None
@@ -97,13 +99,18 @@ def main() -> None:
         verdict = "ok" if row["outcome"] == "solved" else "FAILED: " + (row["reason"] or "")[:100]
         if target is not None:
             verdict += f"  (target < {target:g} s: ratio {median / target:.1f})"
-        print(f"{head} {median:>9.2f} {stats['path_calls']:>10} {stats['path_cache_hits']:>10} "
-              f"{stats['pma_calls']:>8} {row['expansions']:>9} {row['messages']:>5}  {verdict}", flush=True)
+        print(
+            f"{head} {median:>9.2f} {stats['path_calls']:>10} {stats['path_cache_hits']:>10} "
+            f"{stats['pma_calls']:>8} {row['expansions']:>9} {row['messages']:>5}  {verdict}",
+            flush=True,
+        )
 
     times = _case_study(args.repeat)
     median = statistics.median(times)
-    print(f"case study as a process (signworld plan --json): median {median:.2f} s over {len(times)} runs "
-          f"(target < 2 s: ratio {median / 2.0:.2f})")
+    print(
+        f"case study as a process (signworld plan --json): median {median:.2f} s over {len(times)} runs "
+        f"(target < 2 s: ratio {median / 2.0:.2f})"
+    )
 
 
 if __name__ == "__main__":

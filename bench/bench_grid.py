@@ -71,8 +71,11 @@ REFERENCE_SOURCE = "REFERENCE.md, interleaved medians"
 # Targets of issue 15, as a largest ratio to the reference median: Theta* 0.85x everywhere, LIAN
 # alpha 45 on the maze 0.2x, LIAN on random512 1x.
 TARGET_RATIOS: dict[tuple[str, str], float] = {
-    ("random", "theta"): 0.85, ("maze", "theta"): 0.85, ("maze", "lian45"): 0.2,
-    ("random", "lian30"): 1.0, ("random", "lian45"): 1.0,
+    ("random", "theta"): 0.85,
+    ("maze", "theta"): 0.85,
+    ("maze", "lian45"): 0.2,
+    ("random", "lian30"): 1.0,
+    ("random", "lian45"): 1.0,
 }
 
 # Short queries: the reference's figures (REFERENCE.md, goal 12 cells away, both maps) and the
@@ -123,8 +126,9 @@ def warm(grid: GridPlanner, planner: Planner) -> None:
     grid.label_all()
 
 
-def run_planner(grid: GridPlanner, tasks: list[tuple[Cell, Cell]], planner: Planner,
-                repeat: int = 1) -> list[PathResult]:
+def run_planner(
+    grid: GridPlanner, tasks: list[tuple[Cell, Cell]], planner: Planner, repeat: int = 1
+) -> list[PathResult]:
     """One result per task; with ``repeat > 1`` the fastest of the repeated (identical) searches,
     which filters out the noise of other processes on a shared machine."""
     warm(grid, planner)
@@ -167,7 +171,9 @@ def reference_short_tasks(blocked: np.ndarray, tasks: list[tuple[Cell, Cell]]) -
     return out
 
 
-def timed_calls(call: Callable[[Cell, Cell], PathResult], tasks: list[tuple[Cell, Cell]]) -> tuple[list[float], list[float], int]:
+def timed_calls(
+    call: Callable[[Cell, Cell], PathResult], tasks: list[tuple[Cell, Cell]]
+) -> tuple[list[float], list[float], int]:
     """Search times, wall times per call and the number of paths found."""
     search, wall, found = [], [], 0
     for s, t in tasks:
@@ -184,8 +190,16 @@ def summarise(map_key: str, name: str, results: list[PathResult], theta: list[Pa
     ratios = []
     if theta is not None:
         ratios = [r.length / t.length for r, t in zip(results, theta) if r.found and t.found and t.length > 0]
-    return Row(map_key, name, sum(r.found for r in results), len(results), statistics.median(times), max(times),
-               statistics.median(r.expansions for r in results), statistics.median(ratios) if ratios else None)
+    return Row(
+        map_key,
+        name,
+        sum(r.found for r in results),
+        len(results),
+        statistics.median(times),
+        max(times),
+        statistics.median(r.expansions for r in results),
+        statistics.median(ratios) if ratios else None,
+    )
 
 
 def pathfinding_median(grid: np.ndarray, tasks: list[tuple[Cell, Cell]]) -> tuple[float, float] | None:
@@ -227,8 +241,12 @@ def memory_probe(map_path: str, planner: str, start: Cell, goal: Cell) -> dict[s
     base = _rss_kib("VmRSS")
     result = PLANNERS[planner](grid, start, goal)
     peak = _rss_kib("VmHWM")
-    return {"query_mb": (peak - base) / 1024, "process_peak_mb": peak / 1024, "expansions": result.expansions,
-            "found": result.found}
+    return {
+        "query_mb": (peak - base) / 1024,
+        "process_peak_mb": peak / 1024,
+        "expansions": result.expansions,
+        "found": result.found,
+    }
 
 
 def measure_memory(map_path: Path, planner: str, start: Cell, goal: Cell) -> dict[str, Any]:
@@ -284,12 +302,30 @@ def main(argv: list[str] | None = None) -> int:
 
     console = Console(width=max(Console().width, 150))
     table = Table(title="long queries: signworld grid planners vs reference C++ (search time, map loaded, JIT warm)")
-    for col in ("map", "planner", "solved (ref)", "median", "max", "med. exp. (ref)", "len/Theta* (ref)",
-                f"ref median ({REFERENCE_SOURCE})", "median / ref", "target"):
+    for col in (
+        "map",
+        "planner",
+        "solved (ref)",
+        "median",
+        "max",
+        "med. exp. (ref)",
+        "len/Theta* (ref)",
+        f"ref median ({REFERENCE_SOURCE})",
+        "median / ref",
+        "target",
+    ):
         table.add_column(col, justify="right" if col not in ("map", "planner") else "left")
     short = Table(title=f"short queries: {args.short} per map, goal 8-16 cells away (medians)")
-    for col in ("map", "planner", "found", "search", "wall per call", "ref (REFERENCE.md short queries)",
-                "search / ref", "target"):
+    for col in (
+        "map",
+        "planner",
+        "found",
+        "search",
+        "wall per call",
+        "ref (REFERENCE.md short queries)",
+        "search / ref",
+        "target",
+    ):
         short.add_column(col, justify="right" if col not in ("map", "planner") else "left")
     notes: list[str] = []
     grids: dict[str, np.ndarray] = {}
@@ -307,11 +343,14 @@ def main(argv: list[str] | None = None) -> int:
             target = TARGET_RATIOS.get((map_key, name))
             ratio = row.median_s / ref[3] if ref else None
             table.add_row(
-                map_key, name,
+                map_key,
+                name,
                 f"{row.solved}/{row.tasks}" + (f" ({ref[0]})" if ref else ""),
-                fmt_time(row.median_s), fmt_time(row.max_s),
+                fmt_time(row.median_s),
+                fmt_time(row.max_s),
                 f"{row.median_expansions:,.0f}" + (f" ({ref[1]:,})" if ref else ""),
-                (f"{row.length_ratio:.3f}" if row.length_ratio is not None else "-") + (f" ({ref[2]:.3f})" if ref else ""),
+                (f"{row.length_ratio:.3f}" if row.length_ratio is not None else "-")
+                + (f" ({ref[2]:.3f})" if ref else ""),
                 fmt_time(ref[3]) if ref else "-",
                 f"{ratio:.3f}x" if ratio is not None else "-",
                 (("ok" if ratio <= target else "MISSED") + f" <= {target:g}x") if target and ratio is not None else "-",
@@ -319,17 +358,23 @@ def main(argv: list[str] | None = None) -> int:
             if args.memory and name.startswith("lian"):
                 worst = max(range(len(tasks)), key=lambda i: results[i].expansions)
                 mem = measure_memory(map_path, name, *tasks[worst])
-                notes.append(f"{map_key} {name}: heaviest task #{worst} ({mem['expansions']:,} expansions, "
-                             f"found={mem['found']}): +{mem['query_mb']:.1f} MB peak for the query "
-                             f"(process peak {mem['process_peak_mb']:.1f} MB)")
+                notes.append(
+                    f"{map_key} {name}: heaviest task #{worst} ({mem['expansions']:,} expansions, "
+                    f"found={mem['found']}): +{mem['query_mb']:.1f} MB peak for the query "
+                    f"(process peak {mem['process_peak_mb']:.1f} MB)"
+                )
         if "astar" in planners:
             pf = pathfinding_median(blocked, tasks)
             if pf is None:
                 notes.append(f"{map_key}: pathfinding is not installed; no same-run comparison")
             else:
-                ours = statistics.median(r.time_s for r in run_planner(grid, tasks, PLANNERS["astar"]))  # same conditions as pathfinding (one run each)
-                notes.append(f"{map_key}: pathfinding A* median {fmt_time(pf[0])} (+{fmt_time(pf[1])} grid build); "
-                             f"ours {fmt_time(ours)} = {pf[0] / ours:.1f}x faster")
+                ours = statistics.median(
+                    r.time_s for r in run_planner(grid, tasks, PLANNERS["astar"])
+                )  # same conditions as pathfinding (one run each)
+                notes.append(
+                    f"{map_key}: pathfinding A* median {fmt_time(pf[0])} (+{fmt_time(pf[1])} grid build); "
+                    f"ours {fmt_time(ours)} = {pf[0] / ours:.1f}x faster"
+                )
     if args.short:
         for map_key, blocked in grids.items():
             long_tasks = read_tasks(args.bench_dir / f"{MAPS[map_key]}.tasks.csv", None)
@@ -340,12 +385,20 @@ def main(argv: list[str] | None = None) -> int:
                 for name in ("astar", "theta", "lian30"):
                     warm(grid, PLANNERS[name])
                     search, wall, found = timed_calls(
-                        lambda s, t, name=name, grid=grid: PLANNERS[name](grid, s, t), tasks)
+                        lambda s, t, name=name, grid=grid: PLANNERS[name](grid, s, t), tasks
+                    )
                     med = statistics.median(search)
                     ref, target = SHORT_REFERENCE[name], SHORT_TARGET[name] * max(1, size)
-                    short.add_row(shown, name, f"{found}/{len(tasks)}", fmt_time(med), fmt_time(statistics.median(wall)),
-                                  fmt_time(ref), f"{med / ref:.3f}x",
-                                  ("ok" if med <= target else "MISSED") + f" <= {fmt_time(target)}")
+                    short.add_row(
+                        shown,
+                        name,
+                        f"{found}/{len(tasks)}",
+                        fmt_time(med),
+                        fmt_time(statistics.median(wall)),
+                        fmt_time(ref),
+                        f"{med / ref:.3f}x",
+                        ("ok" if med <= target else "MISSED") + f" <= {fmt_time(target)}",
+                    )
     console.print(table)
     if args.short:
         console.print(short)
@@ -355,8 +408,9 @@ def main(argv: list[str] | None = None) -> int:
         rng = np.random.default_rng(1000)
         picks = rng.integers(len(free), size=(args.many, 2))
         queries = [((int(free[a][1]), int(free[a][0])), (int(free[b][1]), int(free[b][0]))) for a, b in picks]
-        queries = [(s, (min(max(t[0], s[0] - 40), s[0] + 40), min(max(t[1], s[1] - 40), s[1] + 40)))
-                   for s, t in queries]  # goals within 40 cells: the coalition's typical move
+        queries = [
+            (s, (min(max(t[0], s[0] - 40), s[0] + 40), min(max(t[1], s[1] - 40), s[1] + 40))) for s, t in queries
+        ]  # goals within 40 cells: the coalition's typical move
         grid = GridPlanner(blocked)
         warm(grid, lambda p, s, t: p.plan(s, t))
         one: list[float] = []
@@ -371,12 +425,16 @@ def main(argv: list[str] | None = None) -> int:
             one.append(t1 - t0)
             each.append(t2 - t1)
             statuses += a.status == b.status and a.path == b.path
-        console.print(f"many calls: {len(queries)} protocol queries on {map_key}512 (goal within 40 cells): "
-                      f"one GridPlanner {sum(one):.3f} s in all (median {fmt_time(statistics.median(one))} a call), "
-                      f"the functional API {sum(each):.3f} s (median {fmt_time(statistics.median(each))}); "
-                      f"{sum(each) / sum(one):.1f}x; identical answers {statuses}/{len(queries)}")
-    console.print(f"load average (1 min) {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
-                  f"{os.cpu_count()} CPUs; repeat={args.repeat}")
+        console.print(
+            f"many calls: {len(queries)} protocol queries on {map_key}512 (goal within 40 cells): "
+            f"one GridPlanner {sum(one):.3f} s in all (median {fmt_time(statistics.median(one))} a call), "
+            f"the functional API {sum(each):.3f} s (median {fmt_time(statistics.median(each))}); "
+            f"{sum(each) / sum(one):.1f}x; identical answers {statuses}/{len(queries)}"
+        )
+    console.print(
+        f"load average (1 min) {load_before:.2f} before, {os.getloadavg()[0]:.2f} after, "
+        f"{os.cpu_count()} CPUs; repeat={args.repeat}"
+    )
     for note in notes:
         console.print(note)
     return 0

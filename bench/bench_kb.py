@@ -41,8 +41,8 @@ from kb.model import (
     Parameter,
     Point,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Variable,
     World,
 )
@@ -56,8 +56,7 @@ def generate_world(signs: int, *, agents: int = 4, seed: int = 0) -> World:
     rng = random.Random(seed)
     common: list[Sign] = [Sign(n) for n in ("agent", "place", "obstacle", "obstacle_type", "empty")]
     types = max(2, signs // 200)
-    common += [Sign(f"ot{i}", isa=("obstacle_type",) if i < 4 else (f"ot{rng.randrange(i)}",))
-               for i in range(types)]
+    common += [Sign(f"ot{i}", isa=("obstacle_type",) if i < 4 else (f"ot{rng.randrange(i)}",)) for i in range(types)]
     actions = max(2, signs // 500)
     v = Variable
     for i in range(actions):
@@ -72,12 +71,14 @@ def generate_world(signs: int, *, agents: int = 4, seed: int = 0) -> World:
     remaining = max(0, signs - len(common))
     places = remaining // 2
     for i in range(places):
-        geometry = Point(rng.uniform(0, 500), rng.uniform(0, 500)) if i % 3 else Circle(
-            rng.uniform(0, 500), rng.uniform(0, 500), rng.uniform(1, 5))
+        geometry = (
+            Point(rng.uniform(0, 500), rng.uniform(0, 500))
+            if i % 3
+            else Circle(rng.uniform(0, 500), rng.uniform(0, 500), rng.uniform(1, 5))
+        )
         common.append(Sign(f"place {i}", isa=("place",), image=(CausalMatrix(((geometry,),)),)))
     for i in range(remaining - places):
-        image = CausalMatrix(((SignLink(f"place {rng.randrange(places)}"),),
-                              (SignLink(f"ot{rng.randrange(types)}"),)))
+        image = CausalMatrix(((SignLink(f"place {rng.randrange(places)}"),), (SignLink(f"ot{rng.randrange(types)}"),)))
         common.append(Sign(f"obstacle {i}", isa=("obstacle",), image=(image,)))
     specific = []
     agent_specs = []
@@ -91,8 +92,9 @@ def generate_world(signs: int, *, agents: int = 4, seed: int = 0) -> World:
                 meaning = Meaning(name, base.name, operator=Operator("path", "lian", (("alpha", 30),)))
             own.append(Sign(base.name, significance=base.significance, meanings=(meaning,)))
         specific.append((name, tuple(own)))
-        agent_specs.append(AgentSpec(name, "place 0", (0.0, 0.0),
-                                     capabilities=tuple(Capability(f"act {i}") for i in range(actions))))
+        agent_specs.append(
+            AgentSpec(name, "place 0", (0.0, 0.0), capabilities=tuple(Capability(f"act {i}") for i in range(actions)))
+        )
     return World(signs=tuple(common), agents=tuple(agent_specs), specific=tuple(specific))
 
 
@@ -109,8 +111,9 @@ def median_seconds(run: Callable[[T], object], repeat: int, setup: Callable[[], 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--signs", default="1000,10000,50000",
-                        help="comma-separated world sizes (default: %(default)s)")
+    parser.add_argument(
+        "--signs", default="1000,10000,50000", help="comma-separated world sizes (default: %(default)s)"
+    )
     parser.add_argument("--repeat", type=int, default=5, help="runs per measure (default: %(default)s)")
     args = parser.parse_args()
     sizes = [int(s) for s in args.signs.split(",")]

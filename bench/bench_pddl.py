@@ -84,12 +84,24 @@ def _range(text: str | None) -> set[int] | None:
 
 
 def run_signworld(domain: Path, task: Path, mode: str, limit: float) -> tuple[bool, float, list[str]]:
-    command = [sys.executable, "-m", "engine.cli", "plan", str(domain), str(task), "--json",
-               "--search", mode, "--timeout", str(limit)]
+    command = [
+        sys.executable,
+        "-m",
+        "engine.cli",
+        "plan",
+        str(domain),
+        str(task),
+        "--json",
+        "--search",
+        mode,
+        "--timeout",
+        str(limit),
+    ]
     began = time.perf_counter()
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=limit + 15,
-                              cwd=tempfile.gettempdir(), env=ENVIRONMENT)
+        done = subprocess.run(
+            command, capture_output=True, text=True, timeout=limit + 15, cwd=tempfile.gettempdir(), env=ENVIRONMENT
+        )
     except subprocess.TimeoutExpired:
         return False, time.perf_counter() - began, []
     seconds = time.perf_counter() - began
@@ -98,8 +110,7 @@ def run_signworld(domain: Path, task: Path, mode: str, limit: float) -> tuple[bo
     return True, seconds, json.loads(done.stdout)["pddl_plan"]
 
 
-def run_pyperplan(domain: Path, task: Path, search: str, heuristic: str,
-                  limit: float) -> tuple[bool, float, list[str]]:
+def run_pyperplan(domain: Path, task: Path, search: str, heuristic: str, limit: float) -> tuple[bool, float, list[str]]:
     with tempfile.TemporaryDirectory() as scratch:
         local_domain = Path(scratch) / "domain.pddl"
         local_task = Path(scratch) / task.name
@@ -108,8 +119,7 @@ def run_pyperplan(domain: Path, task: Path, search: str, heuristic: str,
         command = ["pyperplan", "-s", search, "-H", heuristic, str(local_domain), str(local_task)]
         began = time.perf_counter()
         try:
-            subprocess.run(command, capture_output=True, text=True, timeout=limit, cwd=scratch,
-                           env=ENVIRONMENT)
+            subprocess.run(command, capture_output=True, text=True, timeout=limit, cwd=scratch, env=ENVIRONMENT)
         except subprocess.TimeoutExpired:
             return False, limit, []
         seconds = time.perf_counter() - began
@@ -157,8 +167,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--limit", type=float, default=60.0, help="seconds per task (60)")
     parser.add_argument("--tasks", default=None, help="task numbers, e.g. 1-12 or 1,3,5 (all)")
-    parser.add_argument("--optimal-tasks", default="1-12",
-                        help="task numbers for the optimal configurations (1-12)")
+    parser.add_argument("--optimal-tasks", default="1-12", help="task numbers for the optimal configurations (1-12)")
     parser.add_argument("--suites", default=",".join(SUITES))
     parser.add_argument("--modes", default="satisficing,complete")
     parser.add_argument("--no-pyperplan", action="store_true")
@@ -196,26 +205,48 @@ def main() -> None:
                 valid = validate(domain, task, plan) if solved else None
                 if valid is False:
                     solved = False
-                run = Run(suite, task.stem, config, solved, min(seconds, args.limit) if solved
-                          else args.limit, len(plan) if solved else None, valid, plan)
+                run = Run(
+                    suite,
+                    task.stem,
+                    config,
+                    solved,
+                    min(seconds, args.limit) if solved else args.limit,
+                    len(plan) if solved else None,
+                    valid,
+                    plan,
+                )
                 runs.append(run)
-                print(f"{suite:9} {task.stem} {config:22} {'yes' if solved else 'no ':3} "
-                      f"{run.seconds:7.2f} s  len {run.length if run.length is not None else '-':>4}"
-                      f"{'  INVALID' if valid is False else ''}", flush=True)
+                print(
+                    f"{suite:9} {task.stem} {config:22} {'yes' if solved else 'no ':3} "
+                    f"{run.seconds:7.2f} s  len {run.length if run.length is not None else '-':>4}"
+                    f"{'  INVALID' if valid is False else ''}",
+                    flush=True,
+                )
     _table(runs, configs, args.limit)
     if args.csv:
         with open(args.csv, "w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
             writer.writerow(["suite", "task", "config", "solved", "wall_s", "plan_len", "valid"])
             for r in runs:
-                writer.writerow([r.suite, r.task, r.config, "yes" if r.solved else "no",
-                                 f"{r.seconds:.3f}", r.length or "", r.valid])
+                writer.writerow(
+                    [
+                        r.suite,
+                        r.task,
+                        r.config,
+                        "yes" if r.solved else "no",
+                        f"{r.seconds:.3f}",
+                        r.length or "",
+                        r.valid,
+                    ]
+                )
 
 
 def _table(runs: list[Run], configs: list[tuple[str, bool]], limit: float) -> None:
     print()
-    print(f"| suite | configuration | solved | median s | total s | median length | "
-          f"solved by both / same length (vs pyperplan same kind) |")
+    print(
+        "| suite | configuration | solved | median s | total s | median length | "
+        "solved by both / same length (vs pyperplan same kind) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for suite in dict.fromkeys(r.suite for r in runs):
         for config, optimal in configs:
@@ -231,17 +262,25 @@ def _table(runs: list[Run], configs: list[tuple[str, bool]], limit: float) -> No
             same = sum(1 for r in both if r.length == other[r.task].length)
             invalid = sum(1 for r in mine if r.valid is False)
             compare = f"{len(both)} / {same}" if other and not config.startswith("pyperplan") else ""
-            print(f"| {suite} | {config} | {len(solved)}/{len(mine)}"
-                  f"{f' ({invalid} invalid)' if invalid else ''} | {statistics.median(times):.2f} | "
-                  f"{sum(times):.1f} | {statistics.median(lengths) if lengths else '-'} | {compare} |")
+            print(
+                f"| {suite} | {config} | {len(solved)}/{len(mine)}"
+                f"{f' ({invalid} invalid)' if invalid else ''} | {statistics.median(times):.2f} | "
+                f"{sum(times):.1f} | {statistics.median(lengths) if lengths else '-'} | {compare} |"
+            )
     unsolved_by_me = [
-        (r.suite, r.task) for r in runs if r.config == "pyperplan-gbf-hff" and r.solved
-        and not any(m.suite == r.suite and m.task == r.task and m.config == "pma-satisficing"
-                    and m.solved for m in runs)
+        (r.suite, r.task)
+        for r in runs
+        if r.config == "pyperplan-gbf-hff"
+        and r.solved
+        and not any(
+            m.suite == r.suite and m.task == r.task and m.config == "pma-satisficing" and m.solved for m in runs
+        )
     ]
     if any(r.config == "pyperplan-gbf-hff" for r in runs):
-        print(f"\ntasks pyperplan GBFS/hFF solves and pma-satisficing does not: "
-              f"{', '.join(f'{s}/{t}' for s, t in unsolved_by_me) or 'none'}")
+        print(
+            f"\ntasks pyperplan GBFS/hFF solves and pma-satisficing does not: "
+            f"{', '.join(f'{s}/{t}' for s, t in unsolved_by_me) or 'none'}"
+        )
     print(f"(limit {limit:g} s per task; an unsolved task counts as the limit in the times)")
 
 

@@ -24,7 +24,6 @@ import random
 import statistics
 import time
 
-from kb.params import CognitiveParameters
 from engine.pma import Planner, pma
 from kb import (
     AgentSpec,
@@ -36,12 +35,13 @@ from kb import (
     Parameter,
     Point,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Variable,
     World,
     situation,
 )
+from kb.params import CognitiveParameters
 
 SIZES = ((2, 5), (5, 10), (10, 30), (20, 50), (50, 100))
 TYPES = 3
@@ -77,15 +77,17 @@ def build(agents: int, obstacles: int, seed: int) -> World:
     places = ["place goal"] + [f"place S{i}" for i in range(1, agents + 1)]
     places += [f"place F{i}" for i in range(FREE_PLACES)]
     places += [f"place D{i}" for i in range(1, obstacles + 1)]
-    signs += [
-        Sign(p, isa=("place",), image=(CausalMatrix(((Point(float(i), 0.0),),)),))
-        for i, p in enumerate(places)
-    ]
+    signs += [Sign(p, isa=("place",), image=(CausalMatrix(((Point(float(i), 0.0),),)),)) for i, p in enumerate(places)]
     destroyable = sorted({types[i % TYPES] for i in range(2, agents + 1)})
     for i in range(1, obstacles + 1):
         kind = rng.choice(destroyable)  # solvable: some member can destroy each obstacle
-        signs.append(Sign(f"obstacle {i}", isa=("obstacle",),
-                          image=(CausalMatrix(((SignLink(f"place D{i}"),), (SignLink(kind),))),)))
+        signs.append(
+            Sign(
+                f"obstacle {i}",
+                isa=("obstacle",),
+                image=(CausalMatrix(((SignLink(f"place D{i}"),), (SignLink(kind),))),),
+            )
+        )
     signs += [Sign(f"A{i}", isa=("agent",)) for i in range(1, agents + 1)]
     signs += [Sign("move", significance=(move,)), Sign("destroy", significance=(destroy,))]
     path = Operator("path", "lian", (("alpha", 30), ("delta", 4)))
@@ -93,13 +95,20 @@ def build(agents: int, obstacles: int, seed: int) -> World:
     for i in range(1, agents + 1):
         name = f"A{i}"
         kind = None if i == 1 else types[i % TYPES]
-        mine = [Sign("I", isa=(name,)),
-                Sign("move", significance=(move,), meanings=(Meaning(name, "move", operator=path),))]
+        mine = [
+            Sign("I", isa=(name,)),
+            Sign("move", significance=(move,), meanings=(Meaning(name, "move", operator=path),)),
+        ]
         capabilities = [Capability("move")]
         if kind is not None:
             where = (Constraint("o", kind),)
-            mine.append(Sign("destroy", significance=(destroy,), meanings=(
-                Meaning(name, "destroy", constraints=where, operator=Operator("skill", "destroy")),)))
+            mine.append(
+                Sign(
+                    "destroy",
+                    significance=(destroy,),
+                    meanings=(Meaning(name, "destroy", constraints=where, operator=Operator("skill", "destroy")),),
+                )
+            )
             capabilities.append(Capability("destroy", where))
         specific.append((name, tuple(mine)))
         specs.append(AgentSpec(name, f"place S{i}", (float(i), 0.0), tuple(capabilities)))
@@ -108,15 +117,21 @@ def build(agents: int, obstacles: int, seed: int) -> World:
 
 def problems(world: World, obstacles: int) -> dict[str, tuple]:
     k = min(4, obstacles)
-    start = situation(*[(spec.name, spec.start) for spec in world.agents],
-                      *[(f"obstacle {i}", f"place D{i}") for i in range(1, obstacles + 1)])
+    start = situation(
+        *[(spec.name, spec.start) for spec in world.agents],
+        *[(f"obstacle {i}", f"place D{i}") for i in range(1, obstacles + 1)],
+    )
     gone = frozenset(situation(*[(f"obstacle {i}", "empty") for i in range(1, k + 1)]))
     ask = (
-        world.knowledge_base("A1"), start, situation(("A1", "place goal")),
+        world.knowledge_base("A1"),
+        start,
+        situation(("A1", "place goal")),
         {("move", (("a", "A1"), ("from", "place S1"))): gone},
     )
     own = (
-        world.knowledge_base("A2"), start, situation(("A2", "place goal")) | gone,
+        world.knowledge_base("A2"),
+        start,
+        situation(("A2", "place goal")) | gone,
         {("move", (("a", "A2"), ("from", "place S2"), ("to", "place goal"))): gone},
     )
     return {"ask": ask, "own": own}
@@ -128,8 +143,9 @@ def main() -> None:
     args = parser.parse_args()
     params = CognitiveParameters(max_depth=16, max_expansions=200_000)
     base: dict[str, float] = {}
-    print(f"{'agents':>6} {'obst':>5} {'problem':>7} {'median s':>9} {'expansions':>10} "
-          f"{'steps':>5} {'x smallest':>10}")
+    print(
+        f"{'agents':>6} {'obst':>5} {'problem':>7} {'median s':>9} {'expansions':>10} {'steps':>5} {'x smallest':>10}"
+    )
     for agents, obstacles in SIZES:
         for name in ("ask", "own"):
             times, expansions, steps = [], [], []
@@ -137,18 +153,20 @@ def main() -> None:
                 world = build(agents, obstacles, seed)
                 kb, start, goal, extra = problems(world, obstacles)[name]
                 began = time.perf_counter()
-                result = pma(kb, start, goal, agents=frozenset(world.agent_names),
-                             params=params, extra_conditions=extra)
+                result = pma(
+                    kb, start, goal, agents=frozenset(world.agent_names), params=params, extra_conditions=extra
+                )
                 times.append(time.perf_counter() - began)
                 expansions.append(result.expansions)
                 steps.append(len(result.steps) if result.found else -1)
             median = statistics.median(times)
             base.setdefault(name, median)
-            print(f"{agents:>6} {obstacles:>5} {name:>7} {median:>9.4f} "
-                  f"{statistics.median(expansions):>10.0f} {statistics.median(steps):>5.0f} "
-                  f"{median / base[name]:>10.1f}")
-    print(f"\n{'agents':>6} {'obst':>5} {'10 re-plans one-shot s':>22} {'reused planner s':>16} "
-          f"{'ratio':>6}")
+            print(
+                f"{agents:>6} {obstacles:>5} {name:>7} {median:>9.4f} "
+                f"{statistics.median(expansions):>10.0f} {statistics.median(steps):>5.0f} "
+                f"{median / base[name]:>10.1f}"
+            )
+    print(f"\n{'agents':>6} {'obst':>5} {'10 re-plans one-shot s':>22} {'reused planner s':>16} {'ratio':>6}")
     for agents, obstacles in SIZES[1:4]:
         once, reused = replans(agents, obstacles)
         print(f"{agents:>6} {obstacles:>5} {once:>22.3f} {reused:>16.3f} {once / reused:>6.1f}")

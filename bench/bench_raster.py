@@ -65,7 +65,9 @@ def main() -> None:
         grid = rasterize(ws)
         half = range(0, 1000, 2)
         t_without, _ = median_time(lambda: grid.without(half))
-        rest = Workspace(ws.bounds, 1.0, radius, tuple(Obstacle(j, o.polygon, "ot1") for j, o in enumerate(obstacles[1::2])))
+        rest = Workspace(
+            ws.bounds, 1.0, radius, tuple(Obstacle(j, o.polygon, "ot1") for j, o in enumerate(obstacles[1::2]))
+        )
         t_again, _ = median_time(lambda: rasterize(rest))
         print(
             f"remove 500 obstacles, r={radius:g}: incremental {t_without:.3f} s, re-rasterising the rest "

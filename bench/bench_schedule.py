@@ -90,9 +90,12 @@ def _row(agents: int, obstacles: int, size: int, seed: int, repeat: int) -> None
 
         conflicts = str(len(find_conflicts(world, result)))
     a, b = statistics.median(plain), statistics.median(both)
-    print(f"{agents:>3} / {obstacles:<4} {size:>4}²  plan {a:7.2f} s   plan+schedule {b:7.2f} s   ratio {b / a:5.2f}   "
-          f"conflicts before {conflicts:>3}   scheduled ok {scheduled.success}"
-          + ("" if scheduled.success else f"  ({scheduled.reason[:120]})"), flush=True)
+    print(
+        f"{agents:>3} / {obstacles:<4} {size:>4}²  plan {a:7.2f} s   plan+schedule {b:7.2f} s   ratio {b / a:5.2f}   "
+        f"conflicts before {conflicts:>3}   scheduled ok {scheduled.success}"
+        + ("" if scheduled.success else f"  ({scheduled.reason[:120]})"),
+        flush=True,
+    )
 
 
 def _crowd(repeat: int) -> None:
@@ -114,9 +117,11 @@ def _crowd(repeat: int) -> None:
     assert result is not None
     before = len(find_conflicts(world, planned))
     p, s = statistics.median(plan_times), statistics.median(schedule_times)
-    print(f"crowd: 20 robots, 3-cell gap, 128²: plan {p:.2f} s, schedule {s:.2f} s, total {p + s:.2f} s "
-          f"(target 5 s); conflicts before {before}, after {len(result.simulation.conflicts) if result.simulation else '-'}; "
-          f"ok {result.success}; makespan {result.makespan:.1f} s" + ("" if result.success else f" ({result.reason})"))
+    print(
+        f"crowd: 20 robots, 3-cell gap, 128²: plan {p:.2f} s, schedule {s:.2f} s, total {p + s:.2f} s "
+        f"(target 5 s); conflicts before {before}, after {len(result.simulation.conflicts) if result.simulation else '-'}; "
+        f"ok {result.success}; makespan {result.makespan:.1f} s" + ("" if result.success else f" ({result.reason})")
+    )
 
 
 def main() -> None:

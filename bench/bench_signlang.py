@@ -176,7 +176,12 @@ def run_command(command: str, path: str, root: str | None) -> tuple[float, float
     if root is not None:
         env["PYTHONPATH"] = root  # before the editable install of this checkout
     out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, check=True, env=env, cwd=root,
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=root,
     )
     wall, cpu, peak_kb = out.stdout.split()
     return float(wall), float(cpu), int(peak_kb) * 1024
@@ -200,10 +205,14 @@ def commands(megabytes: float, repeat: int, against: str | None = None) -> None:
         with open(path, "w", encoding="utf-8") as handle:
             handle.write(text)
         size = os.path.getsize(path)
-        print(f"\n{size / 1e6:.1f} MB, {lines} lines: signworld COMMAND as a process (median of {repeat}; "
-              f"targets >= {LINES_PER_SECOND_TARGET:,} lines/s, peak < {MEMORY_TARGET:g}x the file)")
-        print(f"{'command':>8} {'code':>10} {'wall s':>7} {'lines/s':>8} {'cpu s':>7} {'cpu lines/s':>11} "
-              f"{'x target':>8} {'peak MB':>8} {'peak/file':>9} {'x target':>8}")
+        print(
+            f"\n{size / 1e6:.1f} MB, {lines} lines: signworld COMMAND as a process (median of {repeat}; "
+            f"targets >= {LINES_PER_SECOND_TARGET:,} lines/s, peak < {MEMORY_TARGET:g}x the file)"
+        )
+        print(
+            f"{'command':>8} {'code':>10} {'wall s':>7} {'lines/s':>8} {'cpu s':>7} {'cpu lines/s':>11} "
+            f"{'x target':>8} {'peak MB':>8} {'peak/file':>9} {'x target':>8}"
+        )
         for command in ("check", "fmt"):
             runs: dict[str, list[tuple[float, float, int]]] = {label: [] for label, _ in codes}
             for _ in range(repeat):
@@ -252,10 +261,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1000,10000,50000", help="comma-separated sign counts")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per size (median)")
-    parser.add_argument("--file-mb", type=float, default=0.0, metavar="MB",
-                        help="also run `signworld check` and `signworld fmt` on a generated file of MB megabytes")
-    parser.add_argument("--against", metavar="DIR", default=None,
-                        help="with --file-mb: also run the commands with the code of the checkout DIR, interleaved")
+    parser.add_argument(
+        "--file-mb",
+        type=float,
+        default=0.0,
+        metavar="MB",
+        help="also run `signworld check` and `signworld fmt` on a generated file of MB megabytes",
+    )
+    parser.add_argument(
+        "--against",
+        metavar="DIR",
+        default=None,
+        help="with --file-mb: also run the commands with the code of the checkout DIR, interleaved",
+    )
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
     if sizes:

@@ -54,16 +54,18 @@ def signworld_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "engine.cli"]
 
 
-def time_runs(command: list[str], runs: int, cwd: str, env: dict[str, str] | None = None,
-              cpu: list[float] | None = None) -> list[float]:
+def time_runs(
+    command: list[str], runs: int, cwd: str, env: dict[str, str] | None = None, cpu: list[float] | None = None
+) -> list[float]:
     """Wall seconds of ``runs`` runs of ``command`` (output discarded); raises if one fails.
     With ``cpu``, each run's CPU seconds (user + sys, its children included) are appended."""
     times = []
     for _ in range(runs):
         before = cpu_of_children()
         t0 = time.perf_counter()
-        done = subprocess.run(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=False,
-                              env=env)
+        done = subprocess.run(
+            command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=False, env=env
+        )
         times.append(time.perf_counter() - t0)
         if cpu is not None:
             cpu.append(cpu_of_children() - before)
@@ -74,13 +76,20 @@ def time_runs(command: list[str], runs: int, cwd: str, env: dict[str, str] | Non
 
 def import_breakdown(arguments: list[str], cwd: str, env: dict[str, str] | None = None) -> list[tuple[int, int, str]]:
     """``(cumulative us, self us, module)`` of every import of one run, from ``-X importtime``."""
-    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "engine.cli", *arguments], cwd=cwd,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env, check=False)
+    done = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "engine.cli", *arguments],
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        check=False,
+    )
     rows = []
     for line in done.stderr.splitlines():
         if not line.startswith("import time:") or "|" not in line:
             continue
-        parts = line[len("import time:"):].split("|")
+        parts = line[len("import time:") :].split("|")
         if len(parts) != 3 or not parts[0].strip().isdigit():
             continue
         rows.append((int(parts[1]), int(parts[0]), parts[2].rstrip()[1:]))  # keep the nesting indent
@@ -116,8 +125,14 @@ def main() -> None:
     parser.add_argument("--top", type=int, default=12)
     parser.add_argument("--cold", action="store_true", help="also time a run with an empty kernel cache")
     parser.add_argument("--bench-dir", type=Path, default=ROOT.parent / "shared" / "bench")
-    parser.add_argument("--tree", type=Path, action="append", default=[], metavar="DIR",
-                        help="run `python -m engine.cli` from this source tree (twice: A/B, interleaved)")
+    parser.add_argument(
+        "--tree",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="run `python -m engine.cli` from this source tree (twice: A/B, interleaved)",
+    )
     args = parser.parse_args()
     trees: list[Path | None] = list(args.tree) or [None]
     command = signworld_command() if trees == [None] else [sys.executable, "-m", "engine.cli"]
@@ -136,9 +151,11 @@ def main() -> None:
                     times[tree] += time_runs(command + arguments, 1, cwd, tree_environment(tree), cpu=cpu[tree])
             for tree in trees:
                 wall = times[tree]
-                print(f"  {tree or 'installed'}: runs {len(wall)}  wall median {statistics.median(wall):.3f} s  "
-                      f"min {min(wall):.3f} s  max {max(wall):.3f} s;  CPU median {statistics.median(cpu[tree]):.3f} s  "
-                      f"min {min(cpu[tree]):.3f} s")
+                print(
+                    f"  {tree or 'installed'}: runs {len(wall)}  wall median {statistics.median(wall):.3f} s  "
+                    f"min {min(wall):.3f} s  max {max(wall):.3f} s;  CPU median {statistics.median(cpu[tree]):.3f} s  "
+                    f"min {min(cpu[tree]):.3f} s"
+                )
             for tree in trees:
                 if len(trees) > 1:
                     print(f"  {tree}:")
@@ -150,8 +167,10 @@ def main() -> None:
                     before = cpu_of_children()
                     (wall,) = time_runs(command + plan, 1, cwd, env)
                     spent = cpu_of_children() - before
-                    print(f"{tree or 'installed'}: first run with an empty kernel cache: wall {wall:.1f} s, CPU "
-                          f"{spent:.1f} s (user + sys, children included; target <= 15 s)")
+                    print(
+                        f"{tree or 'installed'}: first run with an empty kernel cache: wall {wall:.1f} s, CPU "
+                        f"{spent:.1f} s (user + sys, children included; target <= 15 s)"
+                    )
     if os.environ.get("PYTHONDONTWRITEBYTECODE"):
         print("note: PYTHONDONTWRITEBYTECODE is set, so every module without a compiled file is compiled on each run")
 

@@ -178,5 +178,4 @@ class KeyPatterns:
         return found
 
 
-
 __all__ = ["GroundAction", "KeyPatterns", "TypeQueries", "key_matches", "type_queries"]

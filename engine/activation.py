@@ -90,9 +90,7 @@ def expand(
     )
 
 
-def top_down(
-    kb: KnowledgeBase, action: GroundAction, meaning: Meaning | None
-) -> list[tuple[str, Operator | None]]:
+def top_down(kb: KnowledgeBase, action: GroundAction, meaning: Meaning | None) -> list[tuple[str, Operator | None]]:
     """``(label, operator)`` of each level of the activation path (see :func:`expand`).
 
     Examples

@@ -66,8 +66,7 @@ class ActorRules:
                 keep=frozenset(
                     p.name
                     for p in template.parameters
-                    if p.type is None
-                    or any(self.types.has_type(a, p.type) for a in sorted(self.agents))
+                    if p.type is None or any(self.types.has_type(a, p.type) for a in sorted(self.agents))
                 ),
             )
             for template in templates_of(kb)
@@ -75,9 +74,7 @@ class ActorRules:
         self._by_action: dict[str, list[int]] = {}
         for index, template in enumerate(self.templates):
             self._by_action.setdefault(template.action, []).append(index)
-        self._helpers = {
-            action: {m.name: m for m in kb.helpers_for(action)} for action in self._by_action
-        }
+        self._helpers = {action: {m.name: m for m in kb.helpers_for(action)} for action in self._by_action}
         self._own = {action: kb.own_meanings(action) for action in self._by_action}
         self._domains: dict[object, tuple[str, ...]] = {}
         self._type_cache: dict[tuple[str, str], bool] = {}
@@ -86,9 +83,7 @@ class ActorRules:
         all_names = sorted(s.name for s in kb.signs)
         # Signs that stand for a member (the ``I`` sign: isa the agent) never fill a variable:
         # events always use the member's real name.
-        self._aliases = frozenset(
-            s.name for s in kb.signs if s.name not in self.agents and set(s.isa) & self.agents
-        )
+        self._aliases = frozenset(s.name for s in kb.signs if s.name not in self.agents and set(s.isa) & self.agents)
         self._all_names = tuple(n for n in all_names if n not in self._aliases)
 
     def domain(self, type_name: str | None) -> tuple[str, ...]:
@@ -98,9 +93,7 @@ class ActorRules:
             if type_name is None:
                 cached = self._all_names
             else:
-                cached = tuple(
-                    n for n in self.types.instances_of(type_name) if n not in self._aliases
-                )
+                cached = tuple(n for n in self.types.instances_of(type_name) if n not in self._aliases)
             self._domains[type_name] = cached
         return cached
 
@@ -153,16 +146,16 @@ class ActorRules:
         """The first own meaning whose refinements and ``where`` constraints hold."""
         meanings = self._meanings_of.get(id(template))
         if meanings is None:
-            meanings = (template.meaning,) if template.meaning is not None else tuple(
-                m for m in self._own.get(template.action, ()) if m.matrix is None
+            meanings = (
+                (template.meaning,)
+                if template.meaning is not None
+                else tuple(m for m in self._own.get(template.action, ()) if m.matrix is None)
             )
             self._meanings_of[id(template)] = meanings
         for meaning in meanings:
             if not meaning.parameters and not meaning.constraints:
                 return meaning
-            if self._holds(meaning.parameters, binding) and self._holds(
-                meaning.constraints, binding
-            ):
+            if self._holds(meaning.parameters, binding) and self._holds(meaning.constraints, binding):
                 return meaning
         return None
 

@@ -77,8 +77,9 @@ def parse_executor(text: str) -> tuple[str, int, str | None]:
 
 def _csv_line(row: Mapping[str, Any]) -> str:
     buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="\n").writerow(["" if row.get(name) is None else row.get(name)
-                                                      for name in COLUMNS])
+    csv.writer(buffer, lineterminator="\n").writerow(
+        ["" if row.get(name) is None else row.get(name) for name in COLUMNS]
+    )
     return buffer.getvalue()
 
 
@@ -113,8 +114,9 @@ class ResultStore:
         if folder.exists() and not folder.is_dir():
             raise SpecError(f"--out: {folder} is not a folder")
         if not resume and (_has_rows(jsonl, 0) or _has_rows(table, 1)):  # an empty start may go again
-            raise SpecError(f"--out: {folder} holds results already; add --resume to continue the "
-                            "sweep, or choose another folder")
+            raise SpecError(
+                f"--out: {folder} holds results already; add --resume to continue the sweep, or choose another folder"
+            )
         if resume and table.exists() and not jsonl.exists():
             raise SpecError(f"--resume: {folder} has {CSV} but no {JSONL}, which the rows are read from")
         try:
@@ -214,8 +216,7 @@ def job_rows(spec: Spec, jobs: Sequence[Job], executor: str) -> Iterator[dict[st
         try:
             from engine.batch_dask import dask_rows
         except ImportError:
-            raise SpecError("--executor: dask needs the distributed package "
-                            "(pip install 'signworld[dask]')") from None
+            raise SpecError("--executor: dask needs the distributed package (pip install 'signworld[dask]')") from None
         if address is None:
             _prepare_local(spec)  # the embedded cluster's hosts are forked from this process
         return dask_rows(jobs, address, TICK)
@@ -252,8 +253,15 @@ def _progress(console: Console) -> Progress:
     )
 
 
-def run_batch(spec: Spec, out: Path, *, executor: str = "process", resume: bool = False,
-              progress: bool | None = None, console: Console | None = None) -> BatchOutcome:
+def run_batch(
+    spec: Spec,
+    out: Path,
+    *,
+    executor: str = "process",
+    resume: bool = False,
+    progress: bool | None = None,
+    console: Console | None = None,
+) -> BatchOutcome:
     """Run every job of ``spec`` without a row in ``out`` yet; rows go to ``out`` as they finish.
 
     Parameters
@@ -310,8 +318,7 @@ def run_batch(spec: Spec, out: Path, *, executor: str = "process", resume: bool 
                 bar.stop()
             store.close([job.key for job in jobs])
     keys = {job.key for job in jobs}
-    return BatchOutcome(tuple(row for row in store.rows if (row["task"], row["config"]) in keys),
-                        ran, interrupted)
+    return BatchOutcome(tuple(row for row in store.rows if (row["task"], row["config"]) in keys), ran, interrupted)
 
 
 __all__ = ["BatchOutcome", "EXECUTORS", "ResultStore", "job_rows", "parse_executor", "run_batch"]

@@ -42,14 +42,14 @@ PLUGIN = "signworld-batch-hosts"
 class _Host:
     """One host process serving one run at a time through a pair of pipes."""
 
-    def __init__(self, jobs: IO[bytes], rows: IO[bytes], process: subprocess.Popen[bytes] | None = None,
-                 pid: int | None = None) -> None:
+    def __init__(
+        self, jobs: IO[bytes], rows: IO[bytes], process: subprocess.Popen[bytes] | None = None, pid: int | None = None
+    ) -> None:
         self.jobs, self.rows, self.process, self.pid = jobs, rows, process, pid
 
     @classmethod
     def spawn(cls, command: list[str]) -> _Host:
-        process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                   stderr=subprocess.DEVNULL)
+        process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
         assert process.stdin is not None and process.stdout is not None
         return cls(process.stdin, process.stdout, process=process)
 
@@ -212,9 +212,15 @@ def start_client(address: str | None, plugin: HostPool | LocalHosts) -> tuple[Cl
     with warnings.catch_warnings():
         # "port 8787 is in use": the embedded cluster serves no dashboard (dashboard_address=None)
         warnings.simplefilter("ignore", UserWarning)
-        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=False,
-                               dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0,
-                               plugins={plugin})
+        cluster = LocalCluster(
+            n_workers=os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+            memory_limit=0,
+            plugins={plugin},
+        )
     return Client(cluster), cluster
 
 

@@ -76,16 +76,21 @@ def summarize(rows: Sequence[Mapping[str, Any]], configs: Sequence[str], baselin
         outcomes: dict[str, int] = {}
         for row in mine:
             outcomes[row["outcome"]] = outcomes.get(row["outcome"], 0) + 1
-        summaries.append(ConfigSummary(
-            name, len(mine), len(solved), outcomes,
-            _median(r.get("time_planning") for r in solved.values()),
-            _median(r.get("time_wall") for r in solved.values()),
-            _median(r.get("expansions") for r in solved.values()),
-            _median(r.get("plan_length") for r in solved.values()),
-            _ratio(solved, base, "time_planning"),
-            _ratio(solved, base, "expansions"),
-            sum(1 for task in solved if task in base),
-        ))
+        summaries.append(
+            ConfigSummary(
+                name,
+                len(mine),
+                len(solved),
+                outcomes,
+                _median(r.get("time_planning") for r in solved.values()),
+                _median(r.get("time_wall") for r in solved.values()),
+                _median(r.get("expansions") for r in solved.values()),
+                _median(r.get("plan_length") for r in solved.values()),
+                _ratio(solved, base, "time_planning"),
+                _ratio(solved, base, "expansions"),
+                sum(1 for task in solved if task in base),
+            )
+        )
     return summaries
 
 
@@ -99,21 +104,46 @@ def _ratio_cell(value: float | None) -> str:
 
 def summary_table(summaries: Sequence[ConfigSummary], baseline: str) -> Table:
     """The rich table printed at the end of a sweep (the baseline marked with ``*``)."""
-    table = Table(title="signworld batch", box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True,
-                  caption_justify="left", caption=(
-        f"* baseline: {baseline}. plan s, expanded, length: medians over solved runs. time ×, exp. ×: "
-        "median ratio to the baseline over the tasks both solved."))
-    headers = ("configuration", "solved", "no plan", "failed", "timeout", "memout", "plan s", "expanded",
-               "length", "time ×", "exp. ×")
+    table = Table(
+        title="signworld batch",
+        box=box.SIMPLE_HEAD,
+        pad_edge=False,
+        collapse_padding=True,
+        caption_justify="left",
+        caption=(
+            f"* baseline: {baseline}. plan s, expanded, length: medians over solved runs. time ×, exp. ×: "
+            "median ratio to the baseline over the tasks both solved."
+        ),
+    )
+    headers = (
+        "configuration",
+        "solved",
+        "no plan",
+        "failed",
+        "timeout",
+        "memout",
+        "plan s",
+        "expanded",
+        "length",
+        "time ×",
+        "exp. ×",
+    )
     for header in headers:
         table.add_column(header, justify="left" if header == "configuration" else "right", no_wrap=True)
     for s in summaries:
         failed = sum(s.outcomes.get(name, 0) for name in ("error", "invalid", "crash"))
         table.add_row(
-            s.config + (" *" if s.config == baseline else ""), f"{s.solved}/{s.runs}",
-            str(s.outcomes.get("unsolved", 0)), str(failed), str(s.outcomes.get("timeout", 0)),
-            str(s.outcomes.get("memout", 0)), _cell(s.median_planning), _cell(s.median_expansions, 6),
-            _cell(s.median_length, 4), _ratio_cell(s.time_ratio), _ratio_cell(s.expansion_ratio),
+            s.config + (" *" if s.config == baseline else ""),
+            f"{s.solved}/{s.runs}",
+            str(s.outcomes.get("unsolved", 0)),
+            str(failed),
+            str(s.outcomes.get("timeout", 0)),
+            str(s.outcomes.get("memout", 0)),
+            _cell(s.median_planning),
+            _cell(s.median_expansions, 6),
+            _cell(s.median_length, 4),
+            _ratio_cell(s.time_ratio),
+            _ratio_cell(s.expansion_ratio),
         )
     return table
 
@@ -132,9 +162,11 @@ def cactus_plot(rows: Sequence[Mapping[str, Any]], configs: Sequence[str], out: 
     try:
         positive = []
         for name in configs:
-            times = sorted(float(row["time_planning"]) for row in rows
-                           if row["config"] == name and row["outcome"] == SOLVED
-                           and row.get("time_planning") is not None)
+            times = sorted(
+                float(row["time_planning"])
+                for row in rows
+                if row["config"] == name and row["outcome"] == SOLVED and row.get("time_planning") is not None
+            )
             positive += [t for t in times if t > 0]
             axes.step(times, range(1, len(times) + 1), where="post", label=f"{name} ({len(times)})")
         if positive:

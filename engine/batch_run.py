@@ -35,9 +35,24 @@ from typing import Any
 from engine.batch_spec import Job
 
 COLUMNS = (
-    "task", "config", "kind", "outcome", "exit_code", "time_wall", "time_planning", "time_cpu", "expansions",
-    "plan_length", "makespan", "messages", "destroyed", "path_length", "reference_length",
-    "validation", "memory_mb", "reason",
+    "task",
+    "config",
+    "kind",
+    "outcome",
+    "exit_code",
+    "time_wall",
+    "time_planning",
+    "time_cpu",
+    "expansions",
+    "plan_length",
+    "makespan",
+    "messages",
+    "destroyed",
+    "path_length",
+    "reference_length",
+    "validation",
+    "memory_mb",
+    "reason",
 )
 OUTCOMES = ("solved", "unsolved", "invalid", "error", "timeout", "memout", "crash")
 SOLVED = "solved"
@@ -149,8 +164,9 @@ def _pddl_row(job: Job, row: dict[str, Any]) -> None:
         outcome=SOLVED if code == 0 else "unsolved",
         # a coalition's object counts in "stats"; a symbolic world's planner says "expansions"
         expansions=data.get("stats", {}).get("pma_expansions", data.get("expansions")),
-        plan_length=len(plan) if isinstance(plan, list) else sum(
-            1 for step in steps if step.get("kind") in ("move", "skill")),
+        plan_length=len(plan)
+        if isinstance(plan, list)
+        else sum(1 for step in steps if step.get("kind") in ("move", "skill")),
         makespan=data.get("makespan"),
         messages=len(data["messages"]) if "messages" in data else None,
         destroyed=len(data["destroyed"]) if "destroyed" in data else None,
@@ -213,8 +229,16 @@ def _path_row(job: Job, row: dict[str, Any]) -> None:
         row.update(outcome="error", exit_code=1, reason=str(error))
         return
     started = time.perf_counter()
-    world_path = plan_path(grid, start, goal, goal_radius=options["goal_radius"], algorithm=options["algo"],
-                           alpha=options["alpha"], delta=options["delta"], hweight=options["hweight"])
+    world_path = plan_path(
+        grid,
+        start,
+        goal,
+        goal_radius=options["goal_radius"],
+        algorithm=options["algo"],
+        alpha=options["alpha"],
+        delta=options["delta"],
+        hweight=options["hweight"],
+    )
     row["time_planning"] = _rounded(time.perf_counter() - started)
     data = _output(world_path, is_map=True)
     row.update(expansions=data["expansions"], reason=data.get("message", "") or "")
@@ -290,8 +314,11 @@ def _warm_pddl(algorithms: Iterable[str]) -> None:
     from signlang.pddl import read_domain
 
     # builds the PDDL parser once, here, rather than in every run
-    read_domain("(define (domain warm) (:requirements :strips) (:predicates (p))"
-                " (:action a :parameters () :precondition (p) :effect (not (p))))", "warm.pddl")
+    read_domain(
+        "(define (domain warm) (:requirements :strips) (:predicates (p))"
+        " (:action a :parameters () :precondition (p) :effect (not (p))))",
+        "warm.pddl",
+    )
     try:  # the validator's import and engine factory cost seconds: once, here
         from unified_planning.shortcuts import PlanValidator, get_environment
     except ImportError:
@@ -377,7 +404,7 @@ def _child(job: Job, read_fd: int, write_fd: int, parent: int) -> None:
         try:
             view = memoryview(payload)
             while view:
-                view = view[os.write(write_fd, view):]
+                view = view[os.write(write_fd, view) :]
         finally:
             os._exit(0)
 
@@ -416,11 +443,17 @@ class Child:
             row = empty_row(self.job)
             if os.WIFSIGNALED(status):
                 number = os.WTERMSIG(status)
-                row.update(outcome="crash", exit_code=-number,
-                           reason=f"the run died of signal {number} ({signal.Signals(number).name})")
+                row.update(
+                    outcome="crash",
+                    exit_code=-number,
+                    reason=f"the run died of signal {number} ({signal.Signals(number).name})",
+                )
             else:
-                row.update(outcome="crash", exit_code=os.waitstatus_to_exitcode(status),
-                           reason="the run ended without a result")
+                row.update(
+                    outcome="crash",
+                    exit_code=os.waitstatus_to_exitcode(status),
+                    reason="the run ended without a result",
+                )
         return self._finish(row, usage)
 
     def kill(self) -> dict[str, Any]:
@@ -431,8 +464,9 @@ class Child:
             pass
         _, usage = self._reap()
         row = empty_row(self.job)
-        row.update(outcome="timeout", exit_code=-signal.SIGKILL,
-                   reason=f"over the time limit of {self.job.limits.time:g} s")
+        row.update(
+            outcome="timeout", exit_code=-signal.SIGKILL, reason=f"over the time limit of {self.job.limits.time:g} s"
+        )
         return self._finish(row, usage)
 
 
@@ -491,8 +525,10 @@ def memory_problem(limits_memory: int) -> str | None:
     """Why a memory limit cannot work here: below what this (warm) process already maps."""
     mapped = mapped_bytes()
     if mapped is not None and mapped >= limits_memory * 1024 * 1024:
-        return (f"{limits_memory} MiB is less than a warm planner process maps already "
-                f"({mapped // (1024 * 1024)} MiB of address space)")
+        return (
+            f"{limits_memory} MiB is less than a warm planner process maps already "
+            f"({mapped // (1024 * 1024)} MiB of address space)"
+        )
     return None
 
 

@@ -33,8 +33,8 @@ from typing import Any
 from engine.generate import TaskSpec, check_spec
 
 TASK_KINDS = ("sign", "pddl", "path", "generate")
-DEFAULT_TIME = 300.0     # seconds of wall time per run
-DEFAULT_MEMORY = 4096    # MiB of address space per run (a warm planner process maps ~1 GiB)
+DEFAULT_TIME = 300.0  # seconds of wall time per run
+DEFAULT_MEMORY = 4096  # MiB of address space per run (a warm planner process maps ~1 GiB)
 _TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
 
 
@@ -145,8 +145,7 @@ class _Reader:
             raise self.fail(key, f"expected a table, got {_shown(value)}")
         for name in value:
             if name not in allowed:
-                raise self.fail(f"{key}.{name}" if key else name,
-                                f"unknown key (expected one of {', '.join(allowed)})")
+                raise self.fail(f"{key}.{name}" if key else name, f"unknown key (expected one of {', '.join(allowed)})")
         return value
 
     def tables(self, data: Mapping[str, Any], key: str) -> list[dict[str, Any]]:
@@ -211,8 +210,7 @@ def _choices(reader: _Reader, value: Any, key: str, one: Callable[[Any, str], An
     items = value if isinstance(value, list) else [value]
     if not items:
         raise reader.fail(key, "expected a value or a non-empty list of values")
-    return [one(item, f"{key}[{index + 1}]" if isinstance(value, list) else key)
-            for index, item in enumerate(items)]
+    return [one(item, f"{key}[{index + 1}]" if isinstance(value, list) else key) for index, item in enumerate(items)]
 
 
 # ---- tasks -------------------------------------------------------------------------------------
@@ -222,8 +220,10 @@ def _sign_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Task]:
     reader.table(table, key, ("files",))
     if "files" not in table:
         raise reader.fail(key, "missing key 'files' (globs of .sign files)")
-    return [Task(reader.task_id(path), "sign", (str(path.resolve()),))
-            for path in reader.files(table["files"], f"{key}.files", (".sign",))]
+    return [
+        Task(reader.task_id(path), "sign", (str(path.resolve()),))
+        for path in reader.files(table["files"], f"{key}.files", (".sign",))
+    ]
 
 
 def _pddl_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Task]:
@@ -235,9 +235,11 @@ def _pddl_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Task]:
     if len(domains) != 1:
         raise reader.fail(f"{key}.domain", f"expected one domain file, the glob matches {len(domains)}")
     domain = str(domains[0].resolve())
-    return [Task(reader.task_id(path), "pddl", (domain, str(path.resolve())))
-            for path in reader.files(table["problems"], f"{key}.problems", (".pddl",))
-            if str(path.resolve()) != domain]
+    return [
+        Task(reader.task_id(path), "pddl", (domain, str(path.resolve())))
+        for path in reader.files(table["problems"], f"{key}.problems", (".pddl",))
+        if str(path.resolve()) != domain
+    ]
 
 
 def _scen_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Task]:
@@ -270,10 +272,20 @@ def _scen_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Task]:
             if given_map is None and not map_path.is_file():
                 map_path = scen.parent / Path(entry.map).name  # scenarios often name the map with a folder
             if not map_path.is_file():
-                raise reader.fail(f"{key}.files", f"{scen}: line {index + 2} names the map {entry.map!r}, "
-                                  f"not found beside it (set {key}.map)")
-            tasks.append(Task(f"{reader.task_id(scen)}#{index + 1}", "path", (str(map_path.resolve()),),
-                              start=entry.start, goal=entry.goal, reference=entry.optimal))
+                raise reader.fail(
+                    f"{key}.files",
+                    f"{scen}: line {index + 2} names the map {entry.map!r}, not found beside it (set {key}.map)",
+                )
+            tasks.append(
+                Task(
+                    f"{reader.task_id(scen)}#{index + 1}",
+                    "path",
+                    (str(map_path.resolve()),),
+                    start=entry.start,
+                    goal=entry.goal,
+                    reference=entry.optimal,
+                )
+            )
     return tasks
 
 
@@ -291,8 +303,11 @@ def _seeds(reader: _Reader, value: Any, key: str) -> list[int]:
 
 
 def _size(reader: _Reader, value: Any, key: str) -> tuple[int, int]:
-    if (not isinstance(value, list) or len(value) != 2
-            or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+    if (
+        not isinstance(value, list)
+        or len(value) != 2
+        or not all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
         raise reader.fail(key, f"expected [W, H] (two integers), got {_shown(value)}")
     return value[0], value[1]
 
@@ -319,13 +334,14 @@ def _generate_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Ta
         "types": _choices(reader, table.get("types", 2), f"{key}.types", reader.integer),
         "size": sizes,
         "seed": _seeds(reader, table.get("seeds", [0]), f"{key}.seeds"),
-        "unsolvable": _choices(reader, table.get("unsolvable", False), f"{key}.unsolvable",
-                               lambda v, k: _boolean(reader, v, k)),
+        "unsolvable": _choices(
+            reader, table.get("unsolvable", False), f"{key}.unsolvable", lambda v, k: _boolean(reader, v, k)
+        ),
     }
     tasks: list[Task] = []
     for agents, obstacles, types, size, unsolvable, seed in itertools.product(
-            ranges["agents"], ranges["obstacles"], ranges["types"], ranges["size"], ranges["unsolvable"],
-            ranges["seed"]):
+        ranges["agents"], ranges["obstacles"], ranges["types"], ranges["size"], ranges["unsolvable"], ranges["seed"]
+    ):
         spec = TaskSpec(agents, obstacles, types, size, seed, unsolvable)
         try:
             check_spec(spec)
@@ -345,8 +361,10 @@ def generated_id(spec: TaskSpec) -> str:
     >>> generated_id(TaskSpec(5, 10, 2, (100, 100), 7, True))
     'generate:agents=5,obstacles=10,types=2,size=100x100,seed=7,unsolvable'
     """
-    text = (f"generate:agents={spec.agents},obstacles={spec.obstacles},types={spec.types},"
-            f"size={spec.size[0]}x{spec.size[1]},seed={spec.seed}")
+    text = (
+        f"generate:agents={spec.agents},obstacles={spec.obstacles},types={spec.types},"
+        f"size={spec.size[0]}x{spec.size[1]},seed={spec.seed}"
+    )
     return text + (",unsolvable" if spec.unsolvable else "")
 
 
@@ -356,8 +374,8 @@ PATH_OPTIONS = {"algo": "auto", "alpha": 30.0, "delta": 5, "hweight": 2.0, "goal
 
 
 def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:
-    from kb.params import parameters_of
     from kb import AgentSpec
+    from kb.params import parameters_of
 
     if not isinstance(value, dict):
         raise reader.fail(key, f"expected a table of cognitive parameters, got {_shown(value)}")
@@ -419,7 +437,10 @@ def _limits(reader: _Reader, data: Mapping[str, Any]) -> Limits:
 
 
 _TASK_READERS: Mapping[str, Callable[[_Reader, dict[str, Any], str], list[Task]]] = {
-    "sign": _sign_tasks, "pddl": _pddl_tasks, "scen": _scen_tasks, "generate": _generate_tasks,
+    "sign": _sign_tasks,
+    "pddl": _pddl_tasks,
+    "scen": _scen_tasks,
+    "generate": _generate_tasks,
 }
 
 
@@ -429,8 +450,9 @@ def _check_pddl_params(reader: _Reader, tasks: Iterable[Task], configs: Iterable
     for index, config in enumerate(configs):
         for name, _ in config.params:
             if name != "search":
-                raise reader.fail(f"config[{index + 1}].params.{name}",
-                                  "PDDL tasks take only 'search' (signworld plan --search)")
+                raise reader.fail(
+                    f"config[{index + 1}].params.{name}", "PDDL tasks take only 'search' (signworld plan --search)"
+                )
 
 
 def _unique(tasks: Iterable[Task]) -> tuple[Task, ...]:
@@ -464,11 +486,13 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
         where = _TOML_POSITION.search(message)
         if where is not None:
             line, column = where.groups()
-            raise SpecError(f"{path}:{line}:{column}: error: {message[:where.start()]}") from None
+            raise SpecError(f"{path}:{line}:{column}: error: {message[: where.start()]}") from None
         if message.endswith(" (at end of document)"):
             lines = text.split("\n")
-            raise SpecError(f"{path}:{len(lines)}:{len(lines[-1]) + 1}: error: "
-                            f"{message.removesuffix(' (at end of document)')} at the end of the file") from None
+            raise SpecError(
+                f"{path}:{len(lines)}:{len(lines[-1]) + 1}: error: "
+                f"{message.removesuffix(' (at end of document)')} at the end of the file"
+            ) from None
         raise SpecError(f"{path}: error: {message}") from None
     reader = _Reader(path, base if base is not None else Path(path).parent)
     reader.table(data, "", ("baseline", "limits", "config", *_TASK_READERS))
@@ -486,8 +510,10 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     _check_pddl_params(reader, tasks, configs)
     baseline = data.get("baseline", configs[0].name)
     if baseline not in (c.name for c in configs):
-        raise reader.fail("baseline", f"{_shown(baseline)} is not a configuration "
-                          f"(the configurations are {', '.join(c.name for c in configs)})")
+        raise reader.fail(
+            "baseline",
+            f"{_shown(baseline)} is not a configuration (the configurations are {', '.join(c.name for c in configs)})",
+        )
     return Spec(_unique(tasks), tuple(configs), limits, baseline, path)
 
 
@@ -540,5 +566,16 @@ def files_spec(files: Sequence[str], domain: str | None = None) -> Spec:
     return Spec(_unique(tasks), (Config("default"),))
 
 
-__all__ = ["Config", "Job", "Limits", "Spec", "SpecError", "Task", "TASK_KINDS", "files_spec",
-           "generated_id", "load_spec", "parse_spec"]
+__all__ = [
+    "Config",
+    "Job",
+    "Limits",
+    "Spec",
+    "SpecError",
+    "Task",
+    "TASK_KINDS",
+    "files_spec",
+    "generated_id",
+    "load_spec",
+    "parse_spec",
+]

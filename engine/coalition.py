@@ -72,9 +72,9 @@ from engine.pathops import (
     Target,
     target_of,
 )
-from engine.removal import destroyable_types, gone_event, removal_for
 from engine.pma import PlannedStep, Planner, PMAResult, apply
 from engine.recognition import Recognizer
+from engine.removal import destroyable_types, gone_event, removal_for
 from engine.result import CoalitionResult
 from engine.schedule import schedule
 from engine.simulate import SKILL_SECONDS
@@ -142,8 +142,11 @@ class _Run(PathFeedback, MessageProtocol):
         its free region even with every obstacle it can remove itself gone (the signs its own
         meanings may act on, read off its requests-for-what-it-can-do tier). Then planning
         without any request is not tried."""
-        own = {value for _, bindings in agent.ask_tiers[-1] for _, value in bindings} - self.names \
-            if len(agent.ask_tiers) == 2 else set()
+        own = (
+            {value for _, bindings in agent.ask_tiers[-1] for _, value in bindings} - self.names
+            if len(agent.ask_tiers) == 2
+            else set()
+        )
         region = self.ops.component(self.world.agent(agent.name).position, None, self.ops.ids_of(own))
         if region is None:
             return True
@@ -162,8 +165,12 @@ class _Run(PathFeedback, MessageProtocol):
         With ``ask_when_faster``, an agent that found a plan of its own also plans with requests
         allowed and takes that plan when its estimated makespan (:meth:`_eta`) is shorter."""
         record = self.trace.add(
-            "agent", f"{agent.name} plans for {events_text(agent.goal())}", parent=parent,
-            agent=agent.name, start=situation_data(agent.beliefs), goal=situation_data(agent.goal()),
+            "agent",
+            f"{agent.name} plans for {events_text(agent.goal())}",
+            parent=parent,
+            agent=agent.name,
+            start=situation_data(agent.beliefs),
+            goal=situation_data(agent.goal()),
         )
         found = self._plan_with_feedback(agent, record)
         if found is not None and agent.ask_tiers and agent.params.ask_when_faster:
@@ -171,10 +178,18 @@ class _Run(PathFeedback, MessageProtocol):
             helped = self._plan_with_feedback(agent, record)
             agent.ask_tiers = tiers
             if helped is not None and helped[1] and self._eta(agent, helped) < self._eta(agent, found) - 1e-9:
-                reason = (f"asking is faster: about {self._eta(agent, helped):.1f} s with help against "
-                          f"{self._eta(agent, found):.1f} s alone")
-                self.trace.add("a_step", f"{agent.name}: {reason}", parent=record, agent=agent.name,
-                               meaning="message", reason=reason)
+                reason = (
+                    f"asking is faster: about {self._eta(agent, helped):.1f} s with help against "
+                    f"{self._eta(agent, found):.1f} s alone"
+                )
+                self.trace.add(
+                    "a_step",
+                    f"{agent.name}: {reason}",
+                    parent=record,
+                    agent=agent.name,
+                    meaning="message",
+                    reason=reason,
+                )
                 found = helped
         if found is None:
             return False
@@ -182,20 +197,31 @@ class _Run(PathFeedback, MessageProtocol):
         agent.failure = ""
         return True
 
-    def _plan_with_feedback(self, agent: Member, record: int) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
+    def _plan_with_feedback(
+        self, agent: Member, record: int
+    ) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
         for _ in range(self.replan_limit):
             result = self._pma(agent, record)
             while not result.found and agent.ask_tiers:
                 allowed = "what it cannot do" if len(agent.ask_tiers) > 1 else "what it could also do itself"
                 agent.ask_tiers = agent.ask_tiers[1:]
-                self.trace.add("failure", f"{agent.name} finds no plan on its own ({result.reason}): it may ask "
-                                          f"others for {allowed}", parent=record, agent=agent.name,
-                               reason=result.reason)
+                self.trace.add(
+                    "failure",
+                    f"{agent.name} finds no plan on its own ({result.reason}): it may ask others for {allowed}",
+                    parent=record,
+                    agent=agent.name,
+                    reason=result.reason,
+                )
                 result = self._pma(agent, record)
             if not result.found:
                 agent.failure = _failure_text(result.reason, agent.excluded.values())
-                self.trace.add("failure", f"{agent.name} finds no plan: {agent.failure}", parent=record,
-                               agent=agent.name, reason=agent.failure)
+                self.trace.add(
+                    "failure",
+                    f"{agent.name} finds no plan: {agent.failure}",
+                    parent=record,
+                    agent=agent.name,
+                    reason=agent.failure,
+                )
                 return None
             outcome = self._s_step(agent, result.steps, result.trace_id if result.trace_id is not None else record)
             if outcome is not None:
@@ -232,8 +258,14 @@ class _Run(PathFeedback, MessageProtocol):
         # search that must fail to prove no own plan exists can cost 100x a plan with help)
         budget = OWN_PLAN_BUDGET if agent.ask_tiers else None
         result = agent.planner.plan(
-            start, goal, extra_conditions=agent.extra_conditions, excluded=excluded, trace=self.trace,
-            parent=record, iteration=agent.runs, max_expansions=budget,
+            start,
+            goal,
+            extra_conditions=agent.extra_conditions,
+            excluded=excluded,
+            trace=self.trace,
+            parent=record,
+            iteration=agent.runs,
+            max_expansions=budget,
         )
         self.pma_calls += 1
         self.pma_expansions += result.expansions
@@ -268,12 +300,18 @@ class _Run(PathFeedback, MessageProtocol):
             for step in result.steps:
                 state = apply(state, step.action)
         assert result is not None
-        return PMAResult(True, tuple(steps), f"{agent.name} has a plan of {len(steps)} step(s), one request at a "
-                                             f"time ({expansions} regressed goals expanded)", expansions,
-                         result.trace_id)
+        return PMAResult(
+            True,
+            tuple(steps),
+            f"{agent.name} has a plan of {len(steps)} step(s), one request at a "
+            f"time ({expansions} regressed goals expanded)",
+            expansions,
+            result.trace_id,
+        )
 
-    def _s_step(self, agent: Member, steps: tuple[PlannedStep, ...],
-                parent: int) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
+    def _s_step(
+        self, agent: Member, steps: tuple[PlannedStep, ...], parent: int
+    ) -> tuple[tuple[Executed, ...], tuple[Request, ...]] | None:
         """Execute the plan mentally; None when path feedback changed what the agent knows."""
         pose = self.world.agent(agent.name).position
         # where the agent faces: it carries from one move to the next, and is free again only
@@ -291,17 +329,30 @@ class _Run(PathFeedback, MessageProtocol):
                 agent.excluded[action.key] = str(error)
                 return None
             record = self.trace.add(
-                "s_step", f"{agent.name} executes {action.label()}", parent=parent, agent=agent.name,
-                action=action.action, args=dict(action.bindings),
+                "s_step",
+                f"{agent.name} executes {action.label()}",
+                parent=parent,
+                agent=agent.name,
+                action=action.action,
+                args=dict(action.bindings),
                 activation_path=[level.label for level in levels],
             )
             if planned.mode == "message":
                 action = self._soonest_helper(agent, action, planned.helper or action.actor)
                 helper = action.actor
                 effect = tuple(sorted((e for e in action.add if helper not in e), key=sorted)) or tuple(
-                    sorted(action.add, key=sorted))
-                requests.append(Request(agent.name, helper, action, effect, self._why(agent, effect),
-                                         self._known_about(agent, effect, helper)))
+                    sorted(action.add, key=sorted)
+                )
+                requests.append(
+                    Request(
+                        agent.name,
+                        helper,
+                        action,
+                        effect,
+                        self._why(agent, effect),
+                        self._known_about(agent, effect, helper),
+                    )
+                )
                 executed.append(Executed(planned, "wait", "wait"))
                 removed |= self._gone(agent, effect)
                 if agent.params.turn_in_place:
@@ -328,11 +379,21 @@ class _Run(PathFeedback, MessageProtocol):
                 return None
             settings = PlannerSettings.from_operator(paths[0])
             removed_ids = self.ops.ids_of(removed)
-            outcome = self.ops.plan(pose, target, settings, removed=removed_ids, ladder=agent.params.angle_ladder,
-                                    destroyable_types=self.destroyable[agent.name], start_heading=heading)
+            outcome = self.ops.plan(
+                pose,
+                target,
+                settings,
+                removed=removed_ids,
+                ladder=agent.params.angle_ladder,
+                destroyable_types=self.destroyable[agent.name],
+                start_heading=heading,
+            )
             op_record = self.trace.add(
-                "operator", f"{outcome.settings.label()} to {quote_name(place)}: {outcome.status}",
-                parent=record, agent=agent.name, **outcome.trace_data(),
+                "operator",
+                f"{outcome.settings.label()} to {quote_name(place)}: {outcome.status}",
+                parent=record,
+                agent=agent.name,
+                **outcome.trace_data(),
             )
             if outcome.ok:
                 executed.append(Executed(planned, "move", outcome.settings.label(), outcome, place))
@@ -347,8 +408,15 @@ class _Run(PathFeedback, MessageProtocol):
                 # go on as if the blocking obstacles were gone (the next plan makes sure they are),
                 # so that one S-step gathers the feedback of every later move too
                 opened = removed_ids | {b.id for b in outcome.blocking}
-                retry = self.ops.plan(pose, target, settings, removed=opened, ladder=agent.params.angle_ladder,
-                                      destroyable_types=self.destroyable[agent.name], start_heading=heading)
+                retry = self.ops.plan(
+                    pose,
+                    target,
+                    settings,
+                    removed=opened,
+                    ladder=agent.params.angle_ladder,
+                    destroyable_types=self.destroyable[agent.name],
+                    start_heading=heading,
+                )
                 if retry.ok:
                     removed |= {b.name for b in outcome.blocking if b.name is not None}
                     pose = retry.points[-1]
@@ -390,8 +458,9 @@ class _Run(PathFeedback, MessageProtocol):
         without the effect itself: what a request carries to its receiver."""
         effect = frozenset(effect)
         names = {name for fact in effect for name in fact} - self.names
-        return frozenset(fact for fact in agent.beliefs
-                         if fact not in effect and fact & names and not fact & self.names)
+        return frozenset(
+            fact for fact in agent.beliefs if fact not in effect and fact & names and not fact & self.names
+        )
 
     def _why(self, agent: Member, effect: Iterable[Event]) -> str:
         causes = [agent.causes[e] for e in effect if e in agent.causes]
@@ -427,7 +496,7 @@ def _gathered(reasons: list[str]) -> list[str]:
         if first < 0 or second < 0:
             groups.setdefault((reason, ""), [])
             continue
-        groups.setdefault((reason[:first], reason[second + 1:]), []).append(reason[first:second + 1])
+        groups.setdefault((reason[:first], reason[second + 1 :]), []).append(reason[first : second + 1])
     return [f"{head}{', '.join(places)}{tail}" if places else head for (head, tail), places in groups.items()]
 
 
@@ -472,10 +541,15 @@ def plan_coalition(world: World, *, trace: Trace | None = None, conflict_free: b
             return result
         scheduled = schedule(world, result)
         report = scheduled.simulation
-        trace.add("simulation", "the conflict-free schedule passes the simulation" if scheduled.success else
-                  f"no conflict-free schedule: {scheduled.reason}", ok=scheduled.success,
-                  problems=list(report.problems) if report is not None else [],
-                  makespan=round(report.makespan, 6) if report is not None else 0.0)
+        trace.add(
+            "simulation",
+            "the conflict-free schedule passes the simulation"
+            if scheduled.success
+            else f"no conflict-free schedule: {scheduled.reason}",
+            ok=scheduled.success,
+            problems=list(report.problems) if report is not None else [],
+            makespan=round(report.makespan, 6) if report is not None else 0.0,
+        )
         return scheduled
 
 
@@ -499,8 +573,9 @@ def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
                 break
             run.rounds += 1
             batch, run.queue = run.queue, []
-            record = trace.add("round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root,
-                               number=run.rounds)
+            record = trace.add(
+                "round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root, number=run.rounds
+            )
             groups: dict[str, list[MessageState]] = {}
             for message in batch:
                 groups.setdefault(message.request.helper, []).append(message)
@@ -513,10 +588,14 @@ def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
             sharing -= 1
             continue
         common = common_plan(run)
-        if overflow or not common.cycle or len(run.messages) > limit or not run.withdraw(common.cycle, common.cycle_messages, record):
+        if (
+            overflow
+            or not common.cycle
+            or len(run.messages) > limit
+            or not run.withdraw(common.cycle, common.cycle_messages, record)
+        ):
             break
-    return assemble(run, root, "the members kept asking each other (message limit reached)" if overflow else "",
-                     common)
+    return assemble(run, root, "the members kept asking each other (message limit reached)" if overflow else "", common)
 
 
 __all__ = ["plan_coalition"]

@@ -31,7 +31,7 @@ class _Item:
 
     id: str
     agent: str
-    kind: str                             # move | skill | message | wait
+    kind: str  # move | skill | message | wait
     action: GroundAction
     planned: PlannedStep | None = None
     executed: Executed | None = None
@@ -65,14 +65,15 @@ def _items_of(run: RunState, agent: Member) -> list[_Item]:
             kinds.append(("wait", message.request.action, step.planned, None, message))
         else:
             kinds.append((step.kind, step.planned.action, step.planned, step, None))
-    return [_Item(f"{agent.name}.{i + 1}", agent.name, kind, action, planned, executed, message)
-            for i, (kind, action, planned, executed, message) in enumerate(kinds)]
+    return [
+        _Item(f"{agent.name}.{i + 1}", agent.name, kind, action, planned, executed, message)
+        for i, (kind, action, planned, executed, message) in enumerate(kinds)
+    ]
 
 
 def common_plan(run: RunState) -> _Common:
     failed = [a for a in run.agents.values() if a.plan is None]
-    failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure
-                        for a in failed)
+    failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure for a in failed)
     items = {name: _items_of(run, agent) for name, agent in run.agents.items()}
     graph: nx.DiGraph[str] = nx.DiGraph()
     for steps in items.values():
@@ -96,8 +97,10 @@ def common_plan(run: RunState) -> _Common:
                 if achiever is None:
                     if fact in run.observed:
                         continue
-                    failure = (f"message {message.id}: nobody's plan achieves {{{format_event(fact)}}} that "
-                               f"{item.agent} waits for")
+                    failure = (
+                        f"message {message.id}: nobody's plan achieves {{{format_event(fact)}}} that "
+                        f"{item.agent} waits for"
+                    )
                     break
                 graph.add_edge(f"m{message.id}", achiever)
                 graph.add_edge(achiever, item.id)
@@ -110,10 +113,13 @@ def common_plan(run: RunState) -> _Common:
             nodes = []
         if nodes:
             failure = "cyclic waits: " + " -> ".join([*nodes, nodes[0]])
-    waiting = {i.id: i.message.id for steps in items.values() for i in steps
-               if i.kind == "wait" and i.message is not None}
-    on_cycle = sorted({waiting[n] for n in nodes if n in waiting} |
-                      {int(n[1:]) for n in nodes if n.startswith("m") and n[1:].isdigit()})
+    waiting = {
+        i.id: i.message.id for steps in items.values() for i in steps if i.kind == "wait" and i.message is not None
+    }
+    on_cycle = sorted(
+        {waiting[n] for n in nodes if n in waiting}
+        | {int(n[1:]) for n in nodes if n.startswith("m") and n[1:].isdigit()}
+    )
     return _Common(items, graph, answers, failure, nodes, on_cycle)
 
 
@@ -137,21 +143,32 @@ def assemble(run: RunState, root: int, failure: str, common: _Common) -> Coaliti
             times[node] = (begin, begin + durations.get(node, 0.0))
 
     steps: dict[str, tuple[PlanStep, ...]] = {
-        name: tuple(_plan_step(run, item, *times.get(item.id, (0.0, 0.0)), common.answers.get(item.id))
-                    for item in items)
+        name: tuple(
+            _plan_step(run, item, *times.get(item.id, (0.0, 0.0)), common.answers.get(item.id)) for item in items
+        )
         for name, items in common.items.items()
     }
     messages = tuple(
         Message(
-            id=m.id, sender=m.request.sender, receiver=m.request.helper, action=m.request.action.action,
-            args=m.request.action.bindings, effect=m.request.effect, reason=m.request.reason,
-            accepted=bool(m.accepted), answer=m.answer, trace_id=m.trace_id, merged=bool(m.accepted and m.merged),
+            id=m.id,
+            sender=m.request.sender,
+            receiver=m.request.helper,
+            action=m.request.action.action,
+            args=m.request.action.bindings,
+            effect=m.request.effect,
+            reason=m.request.reason,
+            accepted=bool(m.accepted),
+            answer=m.answer,
+            trace_id=m.trace_id,
+            merged=bool(m.accepted and m.merged),
         )
         for m in run.messages
     )
     removals = sorted(
         (times.get(item.id, (0.0, 0.0))[1], run.order[item.agent], item.id, name)
-        for items in common.items.values() for item in items if item.executed is not None
+        for items in common.items.values()
+        for item in items
+        if item.executed is not None
         for name in sorted(item.executed.removes)
     )
     destroyed = tuple(dict.fromkeys(entry[3] for entry in removals))
@@ -163,17 +180,32 @@ def assemble(run: RunState, root: int, failure: str, common: _Common) -> Coaliti
         "path_cache_hits": run.ops.cache_hits,
     }
     result = CoalitionResult(
-        success=False, reason=failure, steps=steps, messages=messages, destroyed=destroyed,
-        plan_graph=graph, trace=trace, simulation=None, world=world, stats=stats,
+        success=False,
+        reason=failure,
+        steps=steps,
+        messages=messages,
+        destroyed=destroyed,
+        plan_graph=graph,
+        trace=trace,
+        simulation=None,
+        world=world,
+        stats=stats,
     )
     if failure:
         trace.add("failure", failure, parent=root, reason=failure)
         return result
     # the members' own plan, against the obstacles: robot-robot conflicts are the schedule's to solve
     report = simulate(world, result, conflicts=False)
-    trace.add("simulation", "the common plan passes the simulation" if report.ok else
-              f"the simulation finds {len(report.problems)} problem(s)", parent=root, ok=report.ok,
-              problems=list(report.problems), makespan=round(report.makespan, 6))
+    trace.add(
+        "simulation",
+        "the common plan passes the simulation"
+        if report.ok
+        else f"the simulation finds {len(report.problems)} problem(s)",
+        parent=root,
+        ok=report.ok,
+        problems=list(report.problems),
+        makespan=round(report.makespan, 6),
+    )
     reason = "" if report.ok else "the simulation rejects the plan: " + "; ".join(report.problems[:5])
     return replace(result, success=report.ok, reason=reason, simulation=report)
 
@@ -206,13 +238,29 @@ def _plan_step(run: RunState, item: _Item, begin: float, end: float, answers: in
         assert item.message is not None
         request = item.message.request
         if item.kind == "message":
-            return PlanStep(action=action.action, kind="message", operator="message",
-                            reason=request.reason,
-                            message_id=item.message.id, trace_id=item.message.trace_id, **common)
-        return PlanStep(action="wait", kind="wait", operator="wait", serves=serves,
-                        reason=(f"{agent} needs {events_text(request.effect)}, which {request.helper} achieves "
-                                f"(message {item.message.id})"),
-                        message_id=item.message.id, trace_id=trace_id, effects=request.effect, **common)
+            return PlanStep(
+                action=action.action,
+                kind="message",
+                operator="message",
+                reason=request.reason,
+                message_id=item.message.id,
+                trace_id=item.message.trace_id,
+                **common,
+            )
+        return PlanStep(
+            action="wait",
+            kind="wait",
+            operator="wait",
+            serves=serves,
+            reason=(
+                f"{agent} needs {events_text(request.effect)}, which {request.helper} achieves "
+                f"(message {item.message.id})"
+            ),
+            message_id=item.message.id,
+            trace_id=trace_id,
+            effects=request.effect,
+            **common,
+        )
     executed = item.executed
     assert executed is not None
     goal_text = events_text(serves) if serves else "what its next step needs"
@@ -220,15 +268,33 @@ def _plan_step(run: RunState, item: _Item, begin: float, end: float, answers: in
     if item.kind == "move":
         outcome = executed.outcome
         assert outcome is not None
-        return PlanStep(action=action.action, kind="move", operator=executed.operator, path=outcome.points,
-                        length=outcome.length, max_turn_deg=outcome.max_turn_deg, serves=serves,
-                        reason=f"to achieve {goal_text}",
-                        message_id=answers, trace_id=trace_id, effects=effects, **common)
+        return PlanStep(
+            action=action.action,
+            kind="move",
+            operator=executed.operator,
+            path=outcome.points,
+            length=outcome.length,
+            max_turn_deg=outcome.max_turn_deg,
+            serves=serves,
+            reason=f"to achieve {goal_text}",
+            message_id=answers,
+            trace_id=trace_id,
+            effects=effects,
+            **common,
+        )
     requested_by = ""
     if answers is not None:
         message = run.messages[answers]
         also = "also " if message.answer.startswith("merged") else ""
         requested_by = f", {also}requested by {message.request.sender} (message {answers})"
-    return PlanStep(action=action.action, kind="skill", operator=executed.operator, serves=serves,
-                    reason=f"to achieve {goal_text}{requested_by}",
-                    message_id=answers, trace_id=trace_id, effects=effects, **common)
+    return PlanStep(
+        action=action.action,
+        kind="skill",
+        operator=executed.operator,
+        serves=serves,
+        reason=f"to achieve {goal_text}{requested_by}",
+        message_id=answers,
+        trace_id=trace_id,
+        effects=effects,
+        **common,
+    )

@@ -27,8 +27,8 @@ from engine.pathops import (
     PathOutcome,
     Target,
 )
-from engine.removal import gone_event, obstacle_facts, removal_for
 from engine.recognition import recognize_obstacle, record_recognition
+from engine.removal import gone_event, obstacle_facts, removal_for
 from engine.run_state import RunState
 from kb import Circle, Point, Polygon
 from kb.situations import Event, quote_name
@@ -41,8 +41,14 @@ WIDEN_MAX = 2
 class PathFeedback(RunState):
     """The path-feedback part of a coalition run (see the module docstring)."""
 
-    def _prefer_removed_anyway(self, agent: Member, outcome: PathOutcome, pose: tuple[float, float],
-                               removed_ids: frozenset[int], target: Target) -> PathOutcome:
+    def _prefer_removed_anyway(
+        self,
+        agent: Member,
+        outcome: PathOutcome,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        target: Target,
+    ) -> PathOutcome:
         """A blocked move's blocking set replaced by the smallest set of obstacles other members
         remove anyway that opens the way too (when one of at most three does): no new removal."""
         anyway = sorted(agent.prefer - removed_ids)
@@ -62,8 +68,9 @@ class PathFeedback(RunState):
         width = grid.blocked.shape[1]
         obstacle = next(o for o in self.workspace.obstacles if o.id == obstacle_id)
         cells = tuple((int(c % width), int(c // width)) for c in sorted(grid.obstacle_cells[obstacle_id]))
-        return BlockingObstacle(obstacle_id, obstacle.name, obstacle.type, cells,
-                                tuple(self.workspace.center_of(c) for c in cells))
+        return BlockingObstacle(
+            obstacle_id, obstacle.name, obstacle.type, cells, tuple(self.workspace.center_of(c) for c in cells)
+        )
 
     def _recognise(self, agent: Member, blocking: BlockingObstacle, parent: int) -> str | None:
         """The obstacle sign the agent recognises bottom-up from an obstacle's cells and type (one
@@ -72,17 +79,28 @@ class PathFeedback(RunState):
         key = (agent.name, blocking.id)
         if key in self._recognised:
             return self._recognised[key]
-        recognition = recognize_obstacle(agent.recognizer, blocking.points, blocking.type,
-                                         threshold=agent.params.recognition_threshold)
+        recognition = recognize_obstacle(
+            agent.recognizer, blocking.points, blocking.type, threshold=agent.params.recognition_threshold
+        )
         record_recognition(self.trace, recognition, parent=parent, agent=agent.name)
-        sign = next((name for name in recognition.names() if removal_for(agent.kb, agent.graph, name) is not None),
-                    None)
+        sign = next(
+            (name for name in recognition.names() if removal_for(agent.kb, agent.graph, name) is not None), None
+        )
         self._recognised[key] = sign
         return sign
 
-    def _feedback(self, agent: Member, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
-                  pose: tuple[float, float], removed_ids: frozenset[int], parent: int,
-                  heading: float | None = None) -> None:
+    def _feedback(
+        self,
+        agent: Member,
+        action: GroundAction,
+        outcome: PathOutcome,
+        place: str,
+        target: Target,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        parent: int,
+        heading: float | None = None,
+    ) -> None:
         where = quote_name(place)
         if outcome.status == "blocked":
             learned = False
@@ -93,8 +111,10 @@ class PathFeedback(RunState):
                 label = quote_name(sign or blocking.name or f"#{blocking.id}")
                 names.append(label)
                 if sign is None:
-                    agent.excluded[action.key] = (f"{agent.name}'s path to {where} is blocked by {label}, which it "
-                                                  "does not recognise as an obstacle anyone can remove")
+                    agent.excluded[action.key] = (
+                        f"{agent.name}'s path to {where} is blocked by {label}, which it "
+                        "does not recognise as an obstacle anyone can remove"
+                    )
                     learned = True
                     continue
                 removal = removal_for(agent.kb, agent.graph, sign)
@@ -125,23 +145,38 @@ class PathFeedback(RunState):
                 agent.excluded[action.key] = (
                     f"{agent.name} cannot reach {where}: {', '.join(named)} (type {', '.join(types)}) "
                     f"{'blocks' if len(named) == 1 else 'block'} the way and no member can remove "
-                    f"{'that type' if len(types) == 1 else 'those types'}")
+                    f"{'that type' if len(types) == 1 else 'those types'}"
+                )
             else:
-                agent.excluded[action.key] = (f"{agent.name} is walled in: it cannot reach {where} even if every destroyable obstacle "
-                                              "were removed")
+                agent.excluded[action.key] = (
+                    f"{agent.name} is walled in: it cannot reach {where} even if every destroyable obstacle "
+                    "were removed"
+                )
             self._exclude_unreachable(agent, action, place, pose)
             return
         if outcome.status == "angle":
             if self._widen(agent, action, outcome, place, target, pose, removed_ids, parent, heading):
                 return
             tried = ", ".join(f"{a:g}" for a in outcome.tried_alphas)
-            agent.excluded[action.key] = (f"{agent.name} cannot make the turns to reach {where}: no path within "
-                                          f"the angle limit (tried alpha {tried} deg)")
+            agent.excluded[action.key] = (
+                f"{agent.name} cannot make the turns to reach {where}: no path within "
+                f"the angle limit (tried alpha {tried} deg)"
+            )
             return
         agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
 
-    def _widen(self, agent: Member, action: GroundAction, outcome: PathOutcome, place: str, target: Target,
-               pose: tuple[float, float], removed_ids: frozenset[int], parent: int, heading: float | None) -> bool:
+    def _widen(
+        self,
+        agent: Member,
+        action: GroundAction,
+        outcome: PathOutcome,
+        place: str,
+        target: Target,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        parent: int,
+        heading: float | None,
+    ) -> bool:
         """An ``angle`` failure fed back like ``blocked``: the smallest set of at most
         :data:`WIDEN_MAX` destroyable obstacles, among the :data:`WIDEN_NEAREST` nearest to the
         straight line from the pose to the target, whose removal lets the angle-limited path exist
@@ -151,14 +186,22 @@ class PathFeedback(RunState):
         allowed = self.destroyable[agent.name]
         line = shapely.LineString([pose, (target.x, target.y)])
         candidates = sorted(
-            (o.polygon.distance(line), o.id) for o in self.workspace.obstacles
-            if o.type is not None and o.id not in removed_ids and (allowed is None or o.type in allowed))[:WIDEN_NEAREST]
+            (o.polygon.distance(line), o.id)
+            for o in self.workspace.obstacles
+            if o.type is not None and o.id not in removed_ids and (allowed is None or o.type in allowed)
+        )[:WIDEN_NEAREST]
         ids = [i for _, i in candidates]
         for size in range(1, min(WIDEN_MAX, len(ids)) + 1):
             for subset in itertools.combinations(ids, size):
-                trial = self.ops.plan(pose, target, outcome.settings, removed=removed_ids | frozenset(subset),
-                                      ladder=agent.params.angle_ladder, destroyable_types=allowed,
-                                      start_heading=heading)
+                trial = self.ops.plan(
+                    pose,
+                    target,
+                    outcome.settings,
+                    removed=removed_ids | frozenset(subset),
+                    ladder=agent.params.angle_ladder,
+                    destroyable_types=allowed,
+                    start_heading=heading,
+                )
                 if not trial.ok:
                     continue
                 gone = set()
@@ -169,8 +212,10 @@ class PathFeedback(RunState):
                         break
                     agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
                     gone.add(gone_event(removal, sign))
-                    agent.causes.setdefault(gone_event(removal, sign), f"{agent.name} cannot make the turns to "
-                                            f"{quote_name(place)} while {quote_name(sign)} stands")
+                    agent.causes.setdefault(
+                        gone_event(removal, sign),
+                        f"{agent.name} cannot make the turns to {quote_name(place)} while {quote_name(sign)} stands",
+                    )
                 else:
                     known = agent.extra_conditions.get(action.key, frozenset())
                     if frozenset(gone) <= known:
@@ -192,13 +237,15 @@ class PathFeedback(RunState):
         there = self._under.get(geometry)
         if there is None:
             area = shapely.Polygon(geometry.vertices)
-            there = frozenset(o.id for o in self.workspace.obstacles
-                              if o.type is not None and o.polygon.intersection(area).area > 0)
+            there = frozenset(
+                o.id for o in self.workspace.obstacles if o.type is not None and o.polygon.intersection(area).area > 0
+            )
             self._under[geometry] = there
         return there
 
-    def _opens_way(self, geometry: Polygon, pose: tuple[float, float], removed_ids: frozenset[int],
-                   target: Target) -> bool:
+    def _opens_way(
+        self, geometry: Polygon, pose: tuple[float, float], removed_ids: frozenset[int], target: Target
+    ) -> bool:
         there = self._obstacles_under(geometry)
         if not there:
             return False
@@ -274,14 +321,23 @@ class PathFeedback(RunState):
             outside = [n for n, r in regions.items() if r and label not in r]
             if not inside or not outside:
                 continue
-            agent.causes.setdefault(gone, f"{quote_name(sign)} closes the only way into or out of "
-                                          f"{', '.join(quote_name(n) for n in inside)}")
+            agent.causes.setdefault(
+                gone,
+                f"{quote_name(sign)} closes the only way into or out of {', '.join(quote_name(n) for n in inside)}",
+            )
             conditions = frozenset({gone})
             for start, end in [*((a, b) for a in inside for b in outside), *((a, b) for a in outside for b in inside)]:
                 agent.add_conditions(rebound(action, {variable: start, target_var: end}), conditions)
 
-    def _share_feedback(self, agent: Member, action: GroundAction, pose: tuple[float, float],
-                        removed_ids: frozenset[int], target: Target, parent: int) -> None:
+    def _share_feedback(
+        self,
+        agent: Member,
+        action: GroundAction,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        target: Target,
+        parent: int,
+    ) -> None:
         """Give the blocked move's new conditions to the same move from every other place in the
         agent's free region, to the blocked target and to every other target on its side.
 
@@ -321,8 +377,14 @@ class PathFeedback(RunState):
             touched = self.ops.touched(place, removed_ids)
             # (a target next to several free regions, e.g. between two obstacles, says nothing
             # about which of them the blocking set opens: its feedback stays its own)
-            if target_var is not None and name != target.place and touched and label not in touched \
-                    and len(side) == 1 and touched <= side:
+            if (
+                target_var is not None
+                and name != target.place
+                and touched
+                and label not in touched
+                and len(side) == 1
+                and touched <= side
+            ):
                 ends.append(name)
             if isinstance(geometry, (Point, Circle)):
                 x, y = self.workspace.cell_of(geometry.x, geometry.y)
@@ -353,8 +415,15 @@ class PathFeedback(RunState):
                 if key != action.key:
                     agent.add_conditions(key, gone)
 
-    def _share_targets(self, agent: Member, action: GroundAction, place: str, pose: tuple[float, float],
-                       removed_ids: frozenset[int], gone_of: Mapping[int, Event]) -> None:
+    def _share_targets(
+        self,
+        agent: Member,
+        action: GroundAction,
+        place: str,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        gone_of: Mapping[int, Event],
+    ) -> None:
         """The other side of :meth:`_share_feedback`: the same move to every other place outside the
         agent's free region gets, as conditions, the smallest subset of the blocking obstacles whose
         removal lets the region reach it (an agent in a pocket needs its door gone whatever the
@@ -380,8 +449,7 @@ class PathFeedback(RunState):
                     agent.add_conditions(rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
                     break
 
-    def _exclude_unreachable(self, agent: Member, action: GroundAction, place: str,
-                             pose: tuple[float, float]) -> None:
+    def _exclude_unreachable(self, agent: Member, action: GroundAction, place: str, pose: tuple[float, float]) -> None:
         """After one ``unreachable`` move, exclude the sibling moves (same bindings but the target)
         whose targets lie outside the region the agent could reach with every obstacle it may get
         removed gone, so that PMA does not try them one by one."""
@@ -398,4 +466,6 @@ class PathFeedback(RunState):
                 continue
             if self.ops.touches_component(component, self._place_target(name, geometry)):
                 continue
-            agent.excluded.setdefault(rebound(action, {variable: name}), reason.replace(quote_name(place), quote_name(name)))
+            agent.excluded.setdefault(
+                rebound(action, {variable: name}), reason.replace(quote_name(place), quote_name(name))
+            )

@@ -90,9 +90,7 @@ class GoalSearch:
         extra = self.extra_conditions.lookup(key)
         if extra:
             action = candidate.action.with_conditions(extra)
-            return Candidate(
-                action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper
-            )
+            return Candidate(action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper)
         return candidate
 
     def _candidates(self, fact: Event) -> list[tuple[Candidate, int]]:
@@ -140,9 +138,7 @@ class GoalSearch:
             if action.delete & goal:
                 continue  # the P-step: it would destroy what the goal still needs
             coverage = len(action.add & goal)
-            ranked.append(
-                ((-coverage, unsatisfied, candidate.mode != OWN, action.key), candidate, coverage)
-            )
+            ranked.append(((-coverage, unsatisfied, candidate.mode != OWN, action.key), candidate, coverage))
         ranked.sort(key=lambda item: item[0])
         result = [
             (
@@ -188,9 +184,9 @@ class GoalSearch:
         members: dict[Event, list[Event]] = {}
         for fact in open_events:
             members.setdefault(root(fact), []).append(fact)
-        return sum(
-            -(-len(facts) // max(most[f] for f in facts)) for facts in members.values()
-        ) + self._visits(open_events)
+        return sum(-(-len(facts) // max(most[f] for f in facts)) for facts in members.values()) + self._visits(
+            open_events
+        )
 
     def _visits(self, open_events: frozenset[Event]) -> int:
         """A lower bound on the moves that the groups of :meth:`estimate` do not count.
@@ -233,8 +229,11 @@ class GoalSearch:
         assert self.places is not None
         found: set[str] = set()
         for candidate, _ in self._candidates(fact):
-            at = [next(iter(e - {self.me})) for e in candidate.action.pre
-                  if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places]
+            at = [
+                next(iter(e - {self.me}))
+                for e in candidate.action.pre
+                if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places
+            ]
             if candidate.mode != OWN or len(at) != 1 or frozenset((self.me, at[0])) in self.start:
                 found.clear()
                 break
@@ -249,17 +248,14 @@ class GoalSearch:
         adds = self._arrivals.get(place)
         if adds is None:
             there = frozenset((self.me, place))
-            adds = tuple(dict.fromkeys(c.action.add for c, _ in self._candidates(there)
-                                       if there not in c.action.pre))
+            adds = tuple(dict.fromkeys(c.action.add for c, _ in self._candidates(there) if there not in c.action.pre))
             self._arrivals[place] = adds
         return any(add & open_events for add in adds)
 
     def _placed(self, goal: Situation) -> int:
         """How many events of ``goal`` put the planning agent at one of the single-valued signs."""
         assert self.places is not None
-        return sum(
-            1 for e in goal if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places
-        )
+        return sum(1 for e in goal if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places)
 
     def contradictory(self, goal: Situation) -> bool:
         """Whether ``goal`` needs the planning agent at two single-valued places at once."""
@@ -286,9 +282,7 @@ class GoalSearch:
         nodes: dict[Situation, SearchNode] = {root.goal: root}
         order = itertools.count()
         estimate = self.estimate(root.goal)
-        frontier: list[tuple[float, float, int, Situation, int]] = [
-            (estimate, estimate, next(order), root.goal, 0)
-        ]
+        frontier: list[tuple[float, float, int, Situation, int]] = [(estimate, estimate, next(order), root.goal, 0)]
         cut_by_depth = False
         while frontier:
             _, h, _, goal, depth = heapq.heappop(frontier)
@@ -343,9 +337,7 @@ class GoalSearch:
             return None, self._budget_reason()
         if self._depth_limited:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth, greedy)"
-        return None, "the greedy search (maximal coverage only) found no plan; " + (
-            self._exhausted_reason()
-        )
+        return None, "the greedy search (maximal coverage only) found no plan; " + (self._exhausted_reason())
 
     def _greedy_visit(self, node: SearchNode, on_path: set[Situation]) -> SearchNode | None:
         """Depth first below ``node``, avoiding the goals on the current path."""
@@ -383,9 +375,7 @@ class GoalSearch:
         return None
 
     def _budget_reason(self) -> str:
-        return (
-            f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
-        )
+        return f"gave up after expanding {self.expansions} regressed goals (max_expansions)"
 
     def _exhausted_reason(self) -> str:
         if self.dead:

@@ -128,9 +128,7 @@ class Grounder(ActorRules):
 
     # -- matching effects against events ----------------------------------------------------
 
-    def _match_column(
-        self, template: Template, column: TemplateColumn, fact: Event, binding: Binding
-    ) -> list[Binding]:
+    def _match_column(self, template: Template, column: TemplateColumn, fact: Event, binding: Binding) -> list[Binding]:
         """Bindings extending ``binding`` under which ``column`` grounds to exactly ``fact``."""
         if not column.links <= fact:
             return []
@@ -201,7 +199,8 @@ class Grounder(ActorRules):
         cached = self._producers.get(fact)
         if cached is None:
             cached = self._producers[fact] = tuple(
-                (t, c, binding) for t, c, binding in self.matches(fact)
+                (t, c, binding)
+                for t, c, binding in self.matches(fact)
                 if self.templates[t].effects[c] not in self.templates[t].conditions
             )
         return cached
@@ -240,13 +239,9 @@ class Grounder(ActorRules):
                 )
             )
         ranked.sort(key=lambda item: item[0])
-        return [
-            Candidate(c.action, coverage, c.mode, c.meaning, c.helper) for _, c, coverage in ranked
-        ]
+        return [Candidate(c.action, coverage, c.mode, c.meaning, c.helper) for _, c, coverage in ranked]
 
-    def candidates_for(
-        self, fact: Event, start: Situation | None = None
-    ) -> tuple[tuple[Candidate, int], ...]:
+    def candidates_for(self, fact: Event, start: Situation | None = None) -> tuple[tuple[Candidate, int], ...]:
         """Feasible ground actions with ``fact`` among their effects, with how many of their
         conditions do not hold in ``start`` (memoised across starts; ``coverage`` is left 0)."""
         memo = self._candidates.get(fact)
@@ -275,8 +270,12 @@ class Grounder(ActorRules):
         start agrees on the unachievable facts it tested and ``usable`` gives the same answers
         to the keys it was asked about."""
         memo = self._effects.get(fact)
-        if memo is not None and memo.valid_for(start) and (memo.asked is None) == (usable is None) and (
-                usable is None or all(usable(key) == answer for key, answer in (memo.asked or {}).items())):
+        if (
+            memo is not None
+            and memo.valid_for(start)
+            and (memo.asked is None) == (usable is None)
+            and (usable is None or all(usable(key) == answer for key, answer in (memo.asked or {}).items()))
+        ):
             return memo.value
         tested: set[Event] = set()
         asked: dict[tuple[Any, ...], bool] | None = None
@@ -345,9 +344,7 @@ class Grounder(ActorRules):
             found = False
             for value in self.domain_of(template, variable):
                 binding[variable] = value
-                if start is None or self._conditions_possible(
-                    template, binding, variable, start, actor, tested
-                ):
+                if start is None or self._conditions_possible(template, binding, variable, start, actor, tested):
                     found = step(i + 1) or found  # noqa: F821 (itself; deleted after use)
                 del binding[variable]
                 if found and stop_early:
@@ -379,10 +376,7 @@ class Grounder(ActorRules):
             if value == actor:
                 needed.add(variable)
         return frozenset(
-            v
-            for index in mine
-            for v in template.conditions[index].variables
-            if v not in needed and v not in binding
+            v for index in mine for v in template.conditions[index].variables if v not in needed and v not in binding
         )
 
     def _conditions_possible(

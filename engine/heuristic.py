@@ -63,9 +63,12 @@ class StripsTask:
             object.__setattr__(self, "achievers", tuple(tuple(a) for a in table))
 
 
-def compile_task(size: int, init: frozenset[int], goal: frozenset[int],
-                 actions: Sequence[tuple[frozenset[int], frozenset[int], frozenset[int], frozenset[int]]]
-                 ) -> tuple[StripsTask, dict[int, int]]:
+def compile_task(
+    size: int,
+    init: frozenset[int],
+    goal: frozenset[int],
+    actions: Sequence[tuple[frozenset[int], frozenset[int], frozenset[int], frozenset[int]]],
+) -> tuple[StripsTask, dict[int, int]]:
     """The task with negative conditions replaced by complementary atoms.
 
     ``actions[i] = (pre, absent, add, delete)``. An atom ``p`` some action needs absent gets a
@@ -328,8 +331,9 @@ class LandmarkCut:
                             if offered < level[effect]:
                                 heapq.heappush(queue, (offered, effect))
 
-    def _hmax(self, cost: list[int], waiting_start: list[int], starts: list[int], free: list[int]
-              ) -> tuple[list[int], list[int]]:
+    def _hmax(
+        self, cost: list[int], waiting_start: list[int], starts: list[int], free: list[int]
+    ) -> tuple[list[int], list[int]]:
         """``h_max`` of every atom (-1: unreached) with costs 0 or 1 over the relevant actions
         (cost >= 0), and each action's precondition choice (its costliest condition, the
         highest-numbered among equals: the one a heap ordered by level and number settles last;
@@ -408,8 +412,10 @@ def mutexes(task: StripsTask) -> tuple[int, ...]:
     init = mask_of(task.init)
     for atom in task.init:
         reach[atom] = init
-    prepared = [(tuple(pre), mask_of(pre), tuple(add), mask_of(add), ~mask_of(add | delete))
-                for pre, add, delete in task.actions]
+    prepared = [
+        (tuple(pre), mask_of(pre), tuple(add), mask_of(add), ~mask_of(add | delete))
+        for pre, add, delete in task.actions
+    ]
     alone = init  # the atoms reached alone: the diagonal
     changed = True
     while changed:
@@ -455,8 +461,7 @@ def relaxed_plans(task: StripsTask, costs: Sequence[float]) -> tuple[int, ...]:
     for atom in sorted(range(task.size), key=lambda a: costs[a]):
         if atom in task.init or math.isinf(costs[atom]):
             continue
-        supporter = min(task.achievers[atom],
-                        key=lambda n: (sum(costs[q] for q in task.actions[n][0]), n))
+        supporter = min(task.achievers[atom], key=lambda n: (sum(costs[q] for q in task.actions[n][0]), n))
         plan = 1 << supporter
         for condition in task.actions[supporter][0]:
             plan |= plans[condition]
@@ -465,6 +470,14 @@ def relaxed_plans(task: StripsTask, costs: Sequence[float]) -> tuple[int, ...]:
 
 
 __all__ = [
-    "INFINITE", "LandmarkCut", "StripsTask", "bits", "compile_task", "fact_costs", "mask_of", "mutexes",
-    "pair_costs", "relaxed_plans",
+    "INFINITE",
+    "LandmarkCut",
+    "StripsTask",
+    "bits",
+    "compile_task",
+    "fact_costs",
+    "mask_of",
+    "mutexes",
+    "pair_costs",
+    "relaxed_plans",
 ]

@@ -39,9 +39,7 @@ def single_valued(rules: ActorRules) -> frozenset[str] | None:
                     continue
                 (before,) = set(condition.variables) - shared
                 (after,) = set(effect.variables) - shared
-                values = frozenset(rules.domain_of(template, before)) | frozenset(
-                    rules.domain_of(template, after)
-                )
+                values = frozenset(rules.domain_of(template, before)) | frozenset(rules.domain_of(template, after))
                 if values and not values & rules.agents and values not in proposals:
                     proposals.append(values)
     for values in sorted(proposals, key=lambda v: (len(v), sorted(v))):
@@ -55,8 +53,7 @@ def _may_be(rules: ActorRules, template: Template, variable: str, value: str) ->
     return type_name is None or rules.has_type(value, type_name)
 
 
-def _slot_values(rules: ActorRules, template: Template, column: TemplateColumn
-             ) -> list[frozenset[str] | None]:
+def _slot_values(rules: ActorRules, template: Template, column: TemplateColumn) -> list[frozenset[str] | None]:
     """Possible values of each slot of a column (None: any sign)."""
     slots: list[frozenset[str] | None] = [frozenset({link}) for link in sorted(column.links)]
     for variable in column.variables:
@@ -85,18 +82,14 @@ def _preserves(rules: ActorRules, values: frozenset[str]) -> bool:
 
 
 def _balanced(
-rules: ActorRules, template: Template, effect: TemplateColumn, subject: int, values: frozenset[str]
+    rules: ActorRules, template: Template, effect: TemplateColumn, subject: int, values: frozenset[str]
 ) -> bool:
     """Whether ``effect`` (its slot ``subject`` being the agent) consumes or restates a
     condition that puts the same subject at a value of ``values``."""
-    features = [("link", link) for link in sorted(effect.links)] + [
-        ("var", v) for v in effect.variables
-    ]
+    features = [("link", link) for link in sorted(effect.links)] + [("var", v) for v in effect.variables]
     who = features[subject]
     for condition in template.conditions:
-        slots = [("link", link) for link in sorted(condition.links)] + [
-            ("var", v) for v in condition.variables
-        ]
+        slots = [("link", link) for link in sorted(condition.links)] + [("var", v) for v in condition.variables]
         if len(slots) != 2 or who not in slots:
             continue
         other = slots[1 - slots.index(who)]

@@ -22,7 +22,6 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from engine.ground import GroundAction
-from kb.params import CognitiveParameters
 from engine.pathops import (
     PathOutcome,
 )
@@ -30,6 +29,7 @@ from engine.pma import PlannedStep, Planner
 from engine.recognition import Recognizer
 from kb import KnowledgeBase, Significance, Variable
 from kb.graph import SignGraph
+from kb.params import CognitiveParameters
 from kb.situations import Event, format_event
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
@@ -48,7 +48,7 @@ class Executed:
     """One step of an agent's plan after the S-step."""
 
     planned: PlannedStep
-    kind: str                      # move | skill | wait (a request)
+    kind: str  # move | skill | wait (a request)
     operator: str
     outcome: PathOutcome | None = None
     place: str | None = None
@@ -123,8 +123,10 @@ class Member:
 
     def achiever(self, fact: Event) -> int | None:
         """The index of the first step of its plan (not a wait) that makes ``fact`` true."""
-        return next((i for i, step in enumerate(self.plan or ())
-                     if step.kind != "wait" and fact in step.planned.action.add), None)
+        return next(
+            (i for i, step in enumerate(self.plan or ()) if step.kind != "wait" and fact in step.planned.action.add),
+            None,
+        )
 
     def achieves(self, fact: Event) -> bool:
         return self.achiever(fact) is not None
@@ -147,8 +149,9 @@ def with_actor(action: GroundAction, member: str) -> GroundAction:
     return replace(action, bindings=bindings, actor=member, pre=renamed(action.pre), add=renamed(action.add))
 
 
-def ask_tiers_of(kb: KnowledgeBase, graph: SignGraph, agent: str,
-               members: Iterable[str]) -> tuple[frozenset[ActionKey], ...]:
+def ask_tiers_of(
+    kb: KnowledgeBase, graph: SignGraph, agent: str, members: Iterable[str]
+) -> tuple[frozenset[ActionKey], ...]:
     """The requests ``agent`` leaves out while it can plan without them, as partial keys: every
     request to another member, then the requests for what it can do itself (see
     :func:`asks_for_own`). Empty tiers are dropped."""
@@ -165,8 +168,14 @@ def ask_tiers_of(kb: KnowledgeBase, graph: SignGraph, agent: str,
 
 def actor_variable(significance: Significance, graph: SignGraph, agent: str, others: Iterable[str]) -> str | None:
     """The variable that names the actor: the first parameter of a type some other member has."""
-    return next((p.name for p in significance.parameters
-                 if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)), None)
+    return next(
+        (
+            p.name
+            for p in significance.parameters
+            if p.type is not None and any(graph.has_type(m, p.type, agent=agent) for m in others)
+        ),
+        None,
+    )
 
 
 def asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, others: list[str]) -> frozenset[ActionKey]:
@@ -184,15 +193,15 @@ def asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, others: list[s
                 continue
             for meaning in meanings:
                 constrained = [(c.variable, c.type) for c in meaning.constraints if c.variable != actor]
-                constrained += [(p.name, p.type) for p in meaning.parameters
-                                if p.type is not None and p.name != actor]
+                constrained += [(p.name, p.type) for p in meaning.parameters if p.type is not None and p.name != actor]
                 variables = sorted({v for v, _ in constrained})
                 domains = []
                 for variable in variables:
                     types = [t for v, t in constrained if v == variable]
                     candidates = set(graph.instances_of(types[0], agent=agent))
-                    domains.append(sorted(n for n in candidates
-                                          if all(graph.has_type(n, t, agent=agent) for t in types)))
+                    domains.append(
+                        sorted(n for n in candidates if all(graph.has_type(n, t, agent=agent) for t in types))
+                    )
                 for values in itertools.product(*domains):
                     for other in others:
                         keys.add((significance.action, ((actor, other), *zip(variables, values))))
@@ -202,8 +211,11 @@ def asks_for_own(kb: KnowledgeBase, graph: SignGraph, agent: str, others: list[s
 def source_variables(action: GroundAction) -> list[str]:
     """The variables bound to where the actor is before a move: in a fact with the actor that
     the action consumes."""
-    return [v for v, value in action.bindings
-            if value != action.actor and any(value in fact and action.actor in fact for fact in action.delete)]
+    return [
+        v
+        for v, value in action.bindings
+        if value != action.actor and any(value in fact and action.actor in fact for fact in action.delete)
+    ]
 
 
 def moves_to_nowhere(kb: KnowledgeBase, graph: SignGraph, agent: str) -> tuple[ActionKey, ...]:
@@ -270,4 +282,4 @@ def root_cause(failure: str) -> str:
         elif depth == 0 and failure.startswith("; ", index):
             failure = failure[:index]
             break
-    return failure if len(failure) <= ROOT_CAUSE_CHARS else failure[:ROOT_CAUSE_CHARS - 1] + "…"
+    return failure if len(failure) <= ROOT_CAUSE_CHARS else failure[: ROOT_CAUSE_CHARS - 1] + "…"

@@ -54,9 +54,15 @@ class MessageProtocol(RunState):
             message.trace_id = self.trace.add(
                 "message",
                 f"{request.sender} asks {request.helper} to {request.action.label()}: {request.reason}",
-                parent=parent, agent=request.sender, id=message.id, **{"from": request.sender},
-                to=request.helper, action=request.action.action, args=dict(request.action.bindings),
-                reason=request.reason, accepted=None,
+                parent=parent,
+                agent=request.sender,
+                id=message.id,
+                **{"from": request.sender},
+                to=request.helper,
+                action=request.action.action,
+                args=dict(request.action.bindings),
+                reason=request.reason,
+                accepted=None,
             )
             self.messages.append(message)
             self.queue.append(message)
@@ -66,13 +72,23 @@ class MessageProtocol(RunState):
         message.accepted, message.answer = accepted, answer
         request = message.request
         self.trace.add(
-            "message", f"{agent} answers message {message.id}: {answer}", parent=message.trace_id, agent=agent,
-            id=message.id, **{"from": request.sender}, to=request.helper, action=request.action.action,
-            args=dict(request.action.bindings), reason=request.reason, accepted=accepted, answer=answer,
+            "message",
+            f"{agent} answers message {message.id}: {answer}",
+            parent=message.trace_id,
+            agent=agent,
+            id=message.id,
+            **{"from": request.sender},
+            to=request.helper,
+            action=request.action.action,
+            args=dict(request.action.bindings),
+            reason=request.reason,
+            accepted=accepted,
+            answer=answer,
         )
 
-    def _take(self, receiver: Member, messages: list[MessageState],
-              parent: int | None) -> tuple[bool, list[str] | None]:
+    def _take(
+        self, receiver: Member, messages: list[MessageState], parent: int | None
+    ) -> tuple[bool, list[str] | None]:
         """Add the requested effects to the receiver's goal and re-plan; undo it all on failure.
         Returns whether it took them and, when its plan would make members wait for each other,
         the members on that cycle."""
@@ -93,8 +109,10 @@ class MessageProtocol(RunState):
             cycle = self._cyclic_waits(messages)
             if cycle is None:
                 return True, None
-            receiver.failure = (f"cyclic dependency: {receiver.name} would wait for help that waits for it "
-                                f"(cycle {' -> '.join([*cycle, cycle[0]])})")
+            receiver.failure = (
+                f"cyclic dependency: {receiver.name} would wait for help that waits for it "
+                f"(cycle {' -> '.join([*cycle, cycle[0]])})"
+            )
         receiver.requested, receiver.plan, receiver.requests, receiver.excluded = saved
         return False, cycle
 
@@ -105,8 +123,14 @@ class MessageProtocol(RunState):
         if not new:
             return
         receiver.beliefs |= new
-        self.trace.add("belief", f"{receiver.name} learns {events_text(new)} from {request.sender}",
-                       parent=parent, agent=receiver.name, events=situation_data(new), source=request.sender)
+        self.trace.add(
+            "belief",
+            f"{receiver.name} learns {events_text(new)} from {request.sender}",
+            parent=parent,
+            agent=receiver.name,
+            events=situation_data(new),
+            source=request.sender,
+        )
 
     def _cyclic_waits(self, taken: Iterable[MessageState]) -> list[str] | None:
         """The members on a cycle of waits if the messages ``taken`` were accepted too (a wait
@@ -147,13 +171,18 @@ class MessageProtocol(RunState):
                 self._merge(message, receiver)
                 continue
             served.add(message.request.effect)
-            self._answer(message, True, f"{receiver.name} re-planned to achieve "
-                                        f"{events_text(message.request.effect)}", receiver.name)
+            self._answer(
+                message,
+                True,
+                f"{receiver.name} re-planned to achieve {events_text(message.request.effect)}",
+                receiver.name,
+            )
 
     def _merge(self, message: MessageState, receiver: Member) -> None:
         message.merged = True
-        self._answer(message, True, f"merged: {receiver.name} already plans {events_text(message.request.effect)}",
-                     receiver.name)
+        self._answer(
+            message, True, f"merged: {receiver.name} already plans {events_text(message.request.effect)}", receiver.name
+        )
 
     def deliver(self, group: list[MessageState], parent: int | None) -> None:
         """Deliver the messages of one round to one receiver, in id order.
@@ -172,8 +201,12 @@ class MessageProtocol(RunState):
                 # the sender re-planned meanwhile and no longer needs it
                 self._answer(message, False, f"cancelled: {sender.name} no longer needs it", sender.name)
             elif receiver.plan is None:
-                self._answer(message, False, f"{receiver.name} has no plan of its own: {root_cause(receiver.failure)}",
-                             receiver.name)
+                self._answer(
+                    message,
+                    False,
+                    f"{receiver.name} has no plan of its own: {root_cause(receiver.failure)}",
+                    receiver.name,
+                )
                 refused.append(message)
             elif all(e in receiver.beliefs or receiver.achieves(e) for e in request.effect):
                 self._merge(message, receiver)
@@ -206,8 +239,9 @@ class MessageProtocol(RunState):
         for message in refused:
             request = message.request
             sender = self.agents[request.sender]
-            sender.excluded[request.action.key] = (f"{receiver.name} refused to {request.action.label()} "
-                                                   f"({root_cause(message.answer)})")
+            sender.excluded[request.action.key] = (
+                f"{receiver.name} refused to {request.action.label()} ({root_cause(message.answer)})"
+            )
             if self.plan_agent(sender, message.trace_id):
                 self.send_requests(sender, message.trace_id)
             else:
@@ -222,10 +256,20 @@ class MessageProtocol(RunState):
                 continue
             message.accepted = False
             message.answer = f"cancelled: {sender.name} re-planned and no longer needs it"
-            self.trace.add("message", f"message {message.id} is cancelled", parent=parent,
-                           agent=sender.name, id=message.id, **{"from": request.sender}, to=request.helper,
-                           action=request.action.action, args=dict(request.action.bindings),
-                           reason=request.reason, accepted=False, answer=message.answer)
+            self.trace.add(
+                "message",
+                f"message {message.id} is cancelled",
+                parent=parent,
+                agent=sender.name,
+                id=message.id,
+                **{"from": request.sender},
+                to=request.helper,
+                action=request.action.action,
+                args=dict(request.action.bindings),
+                reason=request.reason,
+                accepted=False,
+                answer=message.answer,
+            )
             receiver = self.agents[request.helper]
             before = len(receiver.requested)
             receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
@@ -287,8 +331,9 @@ class MessageProtocol(RunState):
                 # without any request is over for it, asking for the rest of what it can do is not
                 if agent.ask_tiers:
                     others = [n for n in self.world.agent_names if n != name]
-                    own = frozenset(k for k in asks_for_own(agent.kb, agent.graph, name, others)
-                                    if not key_matches(k, ask_keeper))
+                    own = frozenset(
+                        k for k in asks_for_own(agent.kb, agent.graph, name, others) if not key_matches(k, ask_keeper)
+                    )
                     agent.ask_tiers = (own,) if own else ()
                 if not self.plan_agent(agent, parent):
                     agent.plan, agent.requests, agent.excluded, agent.requested, agent.ask_tiers = saved
@@ -323,8 +368,12 @@ class MessageProtocol(RunState):
             agent = self.agents[name]
             if agent.plan is None:
                 continue
-            asked = {obstacle for m in self.messages if m.accepted and m.request.helper == name
-                     for obstacle in self._gone(agent, m.request.effect)}
+            asked = {
+                obstacle
+                for m in self.messages
+                if m.accepted and m.request.helper == name
+                for obstacle in self._gone(agent, m.request.effect)
+            }
             mine = {o for step in agent.plan if step.kind == "skill" for o in step.removes}
             for step in agent.plan:
                 if step.kind != "skill" or not step.removes or step.removes & asked:
@@ -358,8 +407,14 @@ class MessageProtocol(RunState):
     def _do_without(self, agent: Member, step: Executed, mine: set[str], parent: int | None) -> bool:
         action = step.planned.action
         actor = next(v for v, value in action.bindings if value == agent.name)
-        saved = (agent.plan, agent.requests, dict(agent.excluded), list(agent.requested), agent.ask_tiers,
-                 dict(agent.extra_conditions))
+        saved = (
+            agent.plan,
+            agent.requests,
+            dict(agent.excluded),
+            list(agent.requested),
+            agent.ask_tiers,
+            dict(agent.extra_conditions),
+        )
         # the path feedback generalised so far named the blocking sets of the old plan's ways:
         # it is gathered anew, preferring what the others remove anyway
         agent.extra_conditions = {}
@@ -369,16 +424,23 @@ class MessageProtocol(RunState):
         for member in self.world.agent_names:
             agent.excluded.setdefault(rebound(action, {actor: member}), reason)
         old_requests = {r.key for r in agent.requests}
-        agent.prefer = self.ops.ids_of(o for name, other in self.agents.items() if name != agent.name
-                                       for s in other.plan or () if s.kind == "skill" for o in s.removes)
+        agent.prefer = self.ops.ids_of(
+            o
+            for name, other in self.agents.items()
+            if name != agent.name
+            for s in other.plan or ()
+            if s.kind == "skill"
+            for o in s.removes
+        )
         planned = self.plan_agent(agent, parent)
         agent.prefer = frozenset()
         if planned:
             removes = {o for s in agent.plan or () if s.kind == "skill" for o in s.removes}
             new = [r for r in agent.requests if r.key not in old_requests]
             if removes <= mine - step.removes and all(
-                    all(e in self.agents[r.helper].beliefs or self.agents[r.helper].achieves(e) for e in r.effect)
-                    for r in new):
+                all(e in self.agents[r.helper].beliefs or self.agents[r.helper].achieves(e) for e in r.effect)
+                for r in new
+            ):
                 self.trace.add("failure", reason, parent=parent, agent=agent.name, reason=reason)
                 self.send_requests(agent, parent)
                 return True
@@ -402,16 +464,28 @@ class MessageProtocol(RunState):
         receiver, sender = self.agents[request.helper], self.agents[request.sender]
         message.accepted = False
         message.answer = "withdrawn: it made the members wait for each other (" + " -> ".join([*cycle, cycle[0]]) + ")"
-        self.trace.add("message", f"message {message.id} is withdrawn: cyclic waits", parent=parent,
-                       agent=request.sender, id=message.id, **{"from": request.sender}, to=request.helper,
-                       action=request.action.action, args=dict(request.action.bindings), reason=request.reason,
-                       accepted=False, answer=message.answer)
+        self.trace.add(
+            "message",
+            f"message {message.id} is withdrawn: cyclic waits",
+            parent=parent,
+            agent=request.sender,
+            id=message.id,
+            **{"from": request.sender},
+            to=request.helper,
+            action=request.action.action,
+            args=dict(request.action.bindings),
+            reason=request.reason,
+            accepted=False,
+            answer=message.answer,
+        )
         receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
         if self.plan_agent(receiver, parent):
             self.send_requests(receiver, parent)
         else:
             receiver.plan = None
-        sender.excluded[request.action.key] = f"asking {receiver.name} to {request.action.label()} made them wait for each other"
+        sender.excluded[request.action.key] = (
+            f"asking {receiver.name} to {request.action.label()} made them wait for each other"
+        )
         if self.plan_agent(sender, parent):
             self.send_requests(sender, parent)
         else:
@@ -434,9 +508,14 @@ class MessageProtocol(RunState):
                 continue
             if rebound(action, {actor: member.name}) in sender.excluded:
                 continue
-            if any(c.action == action.action and all(
+            if any(
+                c.action == action.action
+                and all(
                     c2.variable in bindings and sender.graph.has_type(bindings[c2.variable], c2.type, agent=sender.name)
-                    for c2 in c.constraints) for c in member.capabilities):
+                    for c2 in c.constraints
+                )
+                for c in member.capabilities
+            ):
                 found.append(member.name)
         return found
 
@@ -462,8 +541,11 @@ class MessageProtocol(RunState):
 
     def _places_of(self, kb_of: Member, action: GroundAction) -> list[Target]:
         """The targets of the places ``action`` names (its bindings with a geometry)."""
-        return [target_of(kb_of.kb, v) for _, v in action.bindings
-                if v not in self.names and v in kb_of.kb and kb_of.kb.sign(v).geometry() is not None]
+        return [
+            target_of(kb_of.kb, v)
+            for _, v in action.bindings
+            if v not in self.names and v in kb_of.kb and kb_of.kb.sign(v).geometry() is not None
+        ]
 
     def _soonest(self, member: str, places: list[Target]) -> tuple[int, float, int]:
         """How soon ``member`` can act at ``places``, as a sort key: whether its free region at the

@@ -345,14 +345,18 @@ class PathOperators:
             self._labels.move_to_end(key)
         return labels
 
-    def component(self, start: tuple[float, float], destroyable: frozenset[str] | None,
-                  removed: Iterable[int] | None = None) -> Any:
+    def component(
+        self, start: tuple[float, float], destroyable: frozenset[str] | None, removed: Iterable[int] | None = None
+    ) -> Any:
         """The free region around ``start`` as ``(labels, label)`` (None when the start is not free):
         on the grid with ``removed`` gone, or, when ``removed`` is None, with every obstacle of a
         ``destroyable`` type (all typed ones for None) gone."""
         if removed is None:
-            removed = [o.id for o in self.workspace.obstacles
-                       if o.type is not None and (destroyable is None or o.type in destroyable)]
+            removed = [
+                o.id
+                for o in self.workspace.obstacles
+                if o.type is not None and (destroyable is None or o.type in destroyable)
+            ]
         labels = self.labels(removed)
         x, y = self.workspace.cell_of(*start)
         label = int(labels[y, x])
@@ -460,8 +464,16 @@ class PathOperators:
         """
         removed_key = frozenset(removed)
         heading = None if start_heading is None or not settings.has_angle_limit else round(float(start_heading), 6)
-        key = (removed_key, round(start[0], 9), round(start[1], 9), target, settings, tuple(ladder),
-               destroyable_types, heading)
+        key = (
+            removed_key,
+            round(start[0], 9),
+            round(start[1], 9),
+            target,
+            settings,
+            tuple(ladder),
+            destroyable_types,
+            heading,
+        )
         cached = self._cache.get(key)
         if cached is not None:
             self.cache_hits += 1
@@ -471,8 +483,7 @@ class PathOperators:
         if outcome.status == "angle":
             for alpha in sorted(a for a in set(ladder) if a > settings.alpha):
                 tried.append(float(alpha))
-                outcome = self._run(start, target, settings.with_alpha(alpha), removed_key, destroyable_types,
-                                    heading)
+                outcome = self._run(start, target, settings.with_alpha(alpha), removed_key, destroyable_types, heading)
                 if outcome.status != "angle":
                     break
         outcome = replace(outcome, tried_alphas=tuple(tried))
@@ -539,8 +550,9 @@ class PathOperators:
                     )
                     for b in report.obstacles
                 )
-        return PathOutcome(status=status, settings=settings, expansions=int(result.expansions),
-                           blocking=blocking, message=message)
+        return PathOutcome(
+            status=status, settings=settings, expansions=int(result.expansions), blocking=blocking, message=message
+        )
 
 
 __all__ = [

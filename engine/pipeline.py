@@ -118,5 +118,13 @@ def plan_world(world: World, files: Sequence[str]) -> CoalitionResult | Symbolic
         raise UnplannableWorld(f"{', '.join(files)}: error: {error}") from None
 
 
-__all__ = ["LoadedWorld", "UnplannableWorld", "UnreadableWorld", "WorldError", "is_pddl_task", "is_symbolic",
-           "load_world", "plan_world"]
+__all__ = [
+    "LoadedWorld",
+    "UnplannableWorld",
+    "UnreadableWorld",
+    "WorldError",
+    "is_pddl_task",
+    "is_symbolic",
+    "load_world",
+    "plan_world",
+]

@@ -147,9 +147,7 @@ def _a_reason(kb: KnowledgeBase, candidate: Candidate) -> str:
     )
 
 
-def _record_plan(
-    search: GoalSearch, trace: Trace, pma_id: int, path: list[SearchNode]
-) -> list[int]:
+def _record_plan(search: GoalSearch, trace: Trace, pma_id: int, path: list[SearchNode]) -> list[int]:
     """M-, A- and P-step records of the chosen branch; returns the P-step ids, goal side first."""
     agent = search.kb.agent
     p_ids = []
@@ -157,9 +155,7 @@ def _record_plan(
         parent = node.parent
         assert parent is not None and node.candidate is not None
         options = search.successors(parent.goal)
-        chosen = next(
-            i for i, (c, _) in enumerate(options) if c.action.key == node.candidate.action.key
-        )
+        chosen = next(i for i, (c, _) in enumerate(options) if c.action.key == node.candidate.action.key)
         listed = [c for c, _ in options[:_TRACE_CANDIDATES]]
         index = chosen
         if chosen >= _TRACE_CANDIDATES:
@@ -191,8 +187,7 @@ def _record_plan(
         p_ids.append(
             trace.add(
                 "p_step",
-                f"regressed over {step.action.label()}: "
-                f"{len(node.goal - search.start)} event(s) still to achieve",
+                f"regressed over {step.action.label()}: {len(node.goal - search.start)} event(s) still to achieve",
                 parent=m_id,
                 agent=agent,
                 action=step.action.action,
@@ -257,8 +252,10 @@ class Planner:
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> tuple[FeedbackLookups, FeedbackLookups]:
         if extra_conditions != self._conditions[0]:
-            self._conditions = (dict(extra_conditions), FeedbackLookups(
-                (key, frozenset(events)) for key, events in extra_conditions.items()))
+            self._conditions = (
+                dict(extra_conditions),
+                FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items()),
+            )
         excluding = self._excluded.get(excluded)
         if excluding is None:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:
@@ -281,9 +278,15 @@ class Planner:
         """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`;
         ``max_expansions`` lowers the parameter's budget for this run)."""
         if self._regression is not None:
-            return self._regression.plan(start, goal, extra_conditions=extra_conditions,
-                                         excluded=excluded, trace=trace, parent=parent,
-                                         iteration=iteration)
+            return self._regression.plan(
+                start,
+                goal,
+                extra_conditions=extra_conditions,
+                excluded=excluded,
+                trace=trace,
+                parent=parent,
+                iteration=iteration,
+            )
         params = self.params
         if max_expansions is not None and max_expansions < params.max_expansions:
             params = replace(params, max_expansions=max_expansions)
@@ -322,10 +325,7 @@ class Planner:
             found, reason = root, ""
         elif dead := search.dead_events(goal):
             found = None
-            reason = (
-                f"no action {kb.agent} can do or ask for achieves "
-                f"{format_event(min(dead, key=sorted))}"
-            )
+            reason = f"no action {kb.agent} can do or ask for achieves {format_event(min(dead, key=sorted))}"
         elif params.search == "greedy":
             found, reason = search.greedy(root)
         else:
@@ -333,8 +333,15 @@ class Planner:
 
         if found is None:
             if trace is not None:
-                trace.add("failure", reason, parent=pma_id, agent=kb.agent, reason=reason,
-                          expansions=search.expansions, generated=search.generated)
+                trace.add(
+                    "failure",
+                    reason,
+                    parent=pma_id,
+                    agent=kb.agent,
+                    reason=reason,
+                    expansions=search.expansions,
+                    generated=search.generated,
+                )
             return PMAResult(False, (), reason, search.expansions, pma_id)
 
         path: list[SearchNode] = []
@@ -363,10 +370,7 @@ class Planner:
                 )
             )
         steps.reverse()  # forward order
-        reason = (
-            f"{kb.agent} has a plan of {len(steps)} step(s) "
-            f"({search.expansions} regressed goals expanded)"
-        )
+        reason = f"{kb.agent} has a plan of {len(steps)} step(s) ({search.expansions} regressed goals expanded)"
         return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
 
 

@@ -35,8 +35,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import cast
 
-from kb import Atom, Equality, Event, KnowledgeBase, Literal, Meaning, Pattern, SignLink, Variable
 from engine.ground import GroundAction, TypeQueries
+from kb import Atom, Event, KnowledgeBase, Literal, Meaning, Pattern, SignLink, Variable
 
 # an argument of a pattern: the index of a variable of the schema, or a constant sign name
 _Arg = int | str
@@ -89,8 +89,9 @@ def _argument(feature: object, index: Mapping[str, int], action: str) -> _Arg:
     raise ValueError(f"action {action}: geometry cannot be an argument of an ordered event")
 
 
-def _patterns(columns: Iterable[object], index: Mapping[str, int],
-              action: str) -> tuple[tuple[str, tuple[_Arg, ...]], ...]:
+def _patterns(
+    columns: Iterable[object], index: Mapping[str, int], action: str
+) -> tuple[tuple[str, tuple[_Arg, ...]], ...]:
     result = []
     for column in columns:
         if not isinstance(column, Pattern):
@@ -146,8 +147,11 @@ def schemas(kb: KnowledgeBase, types: TypeQueries | None = None) -> tuple[Schema
                     absent=_patterns(matrix.absent, index, significance.action),
                     deletes=_patterns(matrix.deletes, index, significance.action),
                     equalities=tuple(
-                        (_argument(e.left, index, significance.action),
-                         _argument(e.right, index, significance.action), e.negated)
+                        (
+                            _argument(e.left, index, significance.action),
+                            _argument(e.right, index, significance.action),
+                            e.negated,
+                        )
                         for e in matrix.equalities
                     ),
                     meaning=meaning,
@@ -198,8 +202,7 @@ class _Facts:
             self.by_value.setdefault((atom.predicate, position, value), []).append(atom.arguments)
         return True
 
-    def matching(self, predicate: str, args: tuple[_Arg, ...],
-                 values: list[str | None]) -> list[tuple[str, ...]]:
+    def matching(self, predicate: str, args: tuple[_Arg, ...], values: list[str | None]) -> list[tuple[str, ...]]:
         """The reached argument tuples of ``predicate`` that agree with what is bound."""
         best: list[tuple[str, ...]] | None = None
         for position, arg in enumerate(args):
@@ -211,8 +214,9 @@ class _Facts:
         return self.by_predicate.get(predicate, []) if best is None else best
 
 
-def _unify(args: tuple[_Arg, ...], row: tuple[str, ...], values: list[str | None],
-           domains: tuple[frozenset[str], ...]) -> list[int] | None:
+def _unify(
+    args: tuple[_Arg, ...], row: tuple[str, ...], values: list[str | None], domains: tuple[frozenset[str], ...]
+) -> list[int] | None:
     """Bind ``values`` so that ``args`` reads ``row``; the variables newly bound, None on a clash."""
     if len(args) != len(row):
         return None
@@ -247,14 +251,16 @@ def _equalities_hold(schema: Schema, values: list[str | None]) -> bool:
 
 
 def _atoms(patterns: tuple[tuple[str, tuple[_Arg, ...]], ...], values: tuple[str, ...]) -> frozenset[Atom]:
-    return frozenset(
-        Atom(p, *(a if isinstance(a, str) else values[a] for a in args)) for p, args in patterns
-    )
+    return frozenset(Atom(p, *(a if isinstance(a, str) else values[a] for a in args)) for p, args in patterns)
 
 
-def ground_reachable(kb: KnowledgeBase, start: Iterable[Event], *,
-                     types: TypeQueries | None = None,
-                     schema_list: tuple[Schema, ...] | None = None) -> ReachableTask:
+def ground_reachable(
+    kb: KnowledgeBase,
+    start: Iterable[Event],
+    *,
+    types: TypeQueries | None = None,
+    schema_list: tuple[Schema, ...] | None = None,
+) -> ReachableTask:
     """The actions of ``kb.agent`` reachable from ``start`` in the delete relaxation.
 
     Actions come out in a deterministic order (by schema, then by the round and the order in which
@@ -285,7 +291,7 @@ def ground_reachable(kb: KnowledgeBase, start: Iterable[Event], *,
                 rows = delta_by_predicate.get(predicate)
                 if not rows:
                     continue
-                rest = schema.pre[:i] + schema.pre[i + 1:]
+                rest = schema.pre[:i] + schema.pre[i + 1 :]
                 for row in rows:
                     values: list[str | None] = [None] * len(schema.variables)
                     if _unify(args, row, values, schema.domains) is None:
@@ -316,10 +322,15 @@ def ground_reachable(kb: KnowledgeBase, start: Iterable[Event], *,
     return ReachableTask(frozenset(reached), tuple(actions), meanings)
 
 
-def _complete(schema: Schema, number: int, values: list[str | None],
-              rest: tuple[tuple[str, tuple[_Arg, ...]], ...], facts: _Facts,
-              found: dict[tuple[int, tuple[str, ...]], None],
-              new: list[tuple[int, tuple[str, ...]]]) -> None:
+def _complete(
+    schema: Schema,
+    number: int,
+    values: list[str | None],
+    rest: tuple[tuple[str, tuple[_Arg, ...]], ...],
+    facts: _Facts,
+    found: dict[tuple[int, tuple[str, ...]], None],
+    new: list[tuple[int, tuple[str, ...]]],
+) -> None:
     """Extend ``values`` over the remaining conditions (joined with the reached atoms), then over
     the typed candidates of the variables no condition binds; record every new binding."""
     todo = list(rest)
@@ -340,8 +351,9 @@ def _complete(schema: Schema, number: int, values: list[str | None],
                 values[i] = None
             return
         # the condition with the most bound arguments next: the smallest join
-        best = max(range(k, len(todo)), key=lambda j: sum(
-            1 for a in todo[j][1] if isinstance(a, str) or values[a] is not None))
+        best = max(
+            range(k, len(todo)), key=lambda j: sum(1 for a in todo[j][1] if isinstance(a, str) or values[a] is not None)
+        )
         todo[k], todo[best] = todo[best], todo[k]
         predicate, args = todo[k]
         for row in facts.matching(predicate, args, values):

@@ -42,6 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from engine.ground import TypeQueries, type_queries
+from engine.trace import Trace
 from kb import (
     Circle,
     KnowledgeBase,
@@ -51,8 +53,6 @@ from kb import (
     SignLink,
     World,
 )
-from engine.ground import TypeQueries, type_queries
-from engine.trace import Trace
 
 InputFeature = Point | SignLink | Literal | Polygon | Circle
 ColumnRef = tuple[str, int, int]  # (sign, image matrix index, column index)
@@ -188,9 +188,7 @@ class Recognizer:
                             points.append((float(feature.x), float(feature.y), 0.0))
                             self._round_refs.append(ref)
                         elif isinstance(feature, Circle):
-                            points.append(
-                                (float(feature.x), float(feature.y), float(feature.radius))
-                            )
+                            points.append((float(feature.x), float(feature.y), float(feature.radius)))
                             self._round_refs.append(ref)
         self._polygons = np.array(polygons, dtype=object)
         self._tree = shapely.STRtree(polygons) if polygons else None
@@ -345,9 +343,7 @@ class Recognizer:
         touched = sorted({ref[0] for ref in active})
         for name in touched:
             update(name)
-            sources = sorted(
-                {active[ref][2] for ref in active if ref[0] == name}
-            )
+            sources = sorted({active[ref][2] for ref in active if ref[0] == name})
             for source in sources:
                 activations.append(Activation(source, name, values[name]))
         while queue:
@@ -379,9 +375,7 @@ def _ancestors(types: TypeQueries, name: str) -> frozenset[str]:
     return frozenset(getter(name)) if getter is not None else frozenset()
 
 
-def _keep_best(
-    active: dict[ColumnRef, tuple[int, int, str]], ref: ColumnRef, candidate: tuple[int, int, str]
-) -> bool:
+def _keep_best(active: dict[ColumnRef, tuple[int, int, str]], ref: ColumnRef, candidate: tuple[int, int, str]) -> bool:
     """Store ``candidate`` for a column unless a better activation is there; True if it changed."""
     current = active.get(ref)
     if current is None or (candidate[1], candidate[0]) > (current[1], current[0]):

@@ -101,8 +101,9 @@ class Prepared:
     @cached_property
     def adds(self) -> tuple[tuple[frozenset[int], ...], ...]:
         """Per atom: the distinct effects of its achievers."""
-        return tuple(tuple(dict.fromkeys(self.task.actions[n][1] for n in achievers))
-                     for achievers in self.task.achievers)
+        return tuple(
+            tuple(dict.fromkeys(self.task.actions[n][1] for n in achievers)) for achievers in self.task.achievers
+        )
 
 
 class _Timeout(Exception):
@@ -116,8 +117,13 @@ class RegressionPlanner:
     :class:`engine.pma.PMAResult`; grounding and fact costs are kept for the last start.
     """
 
-    def __init__(self, kb: KnowledgeBase, *, params: CognitiveParameters = CognitiveParameters(),
-                 types: TypeQueries | None = None) -> None:
+    def __init__(
+        self,
+        kb: KnowledgeBase,
+        *,
+        params: CognitiveParameters = CognitiveParameters(),
+        types: TypeQueries | None = None,
+    ) -> None:
         self.kb = kb
         self.params = params
         self.schemas = schemas(kb, types)
@@ -125,12 +131,15 @@ class RegressionPlanner:
 
     # -- preparation -------------------------------------------------------------------------
 
-    def prepare(self, start: Situation, goal: Situation,
-                extra: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
-                ) -> Prepared:
+    def prepare(
+        self,
+        start: Situation,
+        goal: Situation,
+        extra: Mapping[ActionKey, frozenset[Event]],
+        excluded: frozenset[ActionKey],
+    ) -> Prepared:
         """Ground from ``start``, number the atoms, compute the fact costs (memoised)."""
-        key = (start, goal, tuple(sorted((k, tuple(sorted(v, key=event_key)))
-                                         for k, v in extra.items())), excluded)
+        key = (start, goal, tuple(sorted((k, tuple(sorted(v, key=event_key))) for k, v in extra.items())), excluded)
         if self._prepared is not None and self._prepared[0] == key:
             return self._prepared[1]
         reached = ground_reachable(self.kb, start, schema_list=self.schemas)
@@ -155,7 +164,9 @@ class RegressionPlanner:
             return frozenset(numbers[e] for e in facts)
 
         task, _ = compile_task(
-            len(ordered), ids(start), ids(goal),
+            len(ordered),
+            ids(start),
+            ids(goal),
             [(ids(a.pre), ids(a.absent), ids(a.add), ids(a.delete)) for a in actions],
         )
         add_costs = tuple(fact_costs(task, "add"))
@@ -168,9 +179,16 @@ class RegressionPlanner:
             return found
 
         prepared = Prepared(
-            tuple(actions), numbers, task, add_costs, relaxed_plans(task, add_costs), mutex,
-            tuple((mask_of(pre), mask_of(add), mask_of(delete), union(add), union(pre))
-                  for pre, add, delete in task.actions),
+            tuple(actions),
+            numbers,
+            task,
+            add_costs,
+            relaxed_plans(task, add_costs),
+            mutex,
+            tuple(
+                (mask_of(pre), mask_of(add), mask_of(delete), union(add), union(pre))
+                for pre, add, delete in task.actions
+            ),
         )
         self._prepared = (key, prepared)
         return prepared
@@ -193,10 +211,14 @@ class RegressionPlanner:
         pma_id = None
         if trace is not None:
             pma_id = trace.add(
-                "pma", f"{self.kb.agent} plans (PMA run {iteration}, {params.search} search, "
-                       "regression with fact costs from the start)",
-                parent=parent, agent=self.kb.agent, iteration=iteration,
-                start=_situation_data(start), goal=_situation_data(goal),
+                "pma",
+                f"{self.kb.agent} plans (PMA run {iteration}, {params.search} search, "
+                "regression with fact costs from the start)",
+                parent=parent,
+                agent=self.kb.agent,
+                iteration=iteration,
+                start=_situation_data(start),
+                goal=_situation_data(goal),
             )
         prepared = self.prepare(start, goal, extra_conditions or {}, frozenset(excluded))
         search = _Search(prepared, params)
@@ -206,8 +228,15 @@ class RegressionPlanner:
             path, reason = None, f"gave up after {params.timeout:g} s (timeout)"
         if path is None:
             if trace is not None:
-                trace.add("failure", reason, parent=pma_id, agent=self.kb.agent, reason=reason,
-                          expansions=search.expansions, generated=search.generated)
+                trace.add(
+                    "failure",
+                    reason,
+                    parent=pma_id,
+                    agent=self.kb.agent,
+                    reason=reason,
+                    expansions=search.expansions,
+                    generated=search.generated,
+                )
             return PMAResult(False, (), reason, search.expansions, pma_id)
         events = {i: e for e, i in prepared.numbers.items()}
         steps = []
@@ -218,18 +247,20 @@ class RegressionPlanner:
             p_id = None
             if trace is not None:
                 p_id = trace.add(
-                    "p_step", f"regressed over {action.label()}: "
-                              f"{len(regressed - prepared.task.init)} atom(s) still to achieve",
-                    parent=pma_id, agent=self.kb.agent, action=action.action,
-                    args=dict(action.bindings), iteration=number,
+                    "p_step",
+                    f"regressed over {action.label()}: {len(regressed - prepared.task.init)} atom(s) still to achieve",
+                    parent=pma_id,
+                    agent=self.kb.agent,
+                    action=action.action,
+                    args=dict(action.bindings),
+                    iteration=number,
                     goal=_situation_data(events[i] for i in regressed if i in events),
                 )
             meaning = self.schemas_meaning(action.action)
             steps.append(PlannedStep(action, OWN, meaning, None, serves, p_id))
             goal_ids = regressed
         steps.reverse()
-        reason = (f"{self.kb.agent} has a plan of {len(steps)} step(s) "
-                  f"({search.expansions} regressed goals expanded)")
+        reason = f"{self.kb.agent} has a plan of {len(steps)} step(s) ({search.expansions} regressed goals expanded)"
         return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
 
     def schemas_meaning(self, action: str) -> Meaning:
@@ -351,8 +382,7 @@ class _Search:
             return self.greedy(goal)
         return self.best_first(goal, optimal=self.params.search == "complete")
 
-    def best_first(self, root: int, *, optimal: bool
-                   ) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+    def best_first(self, root: int, *, optimal: bool) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
         """A* (``optimal``) or greedy best first over regressed goals.
 
         A* evaluates LM-cut lazily: a goal is queued with its cheap estimate (``h^2`` and the
@@ -369,9 +399,7 @@ class _Search:
         if math.isinf(h0):
             return None, "no plan: the goal holds two atoms that are never true together"
         # (priority, tie-break, generation order, goal, actions so far, estimate)
-        frontier: list[tuple[float, float, int, int, int, float]] = [
-            (h0, h0 if optimal else 0, 0, root, 0, h0)
-        ]
+        frontier: list[tuple[float, float, int, int, int, float]] = [(h0, h0 if optimal else 0, 0, root, 0, h0)]
         max_depth, budget = self.params.max_depth, self.params.max_expansions
         cut = False
         refined: set[int] = set()
@@ -387,8 +415,7 @@ class _Search:
                 if math.isinf(better):
                     continue
                 if better > h:
-                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth,
-                                              better))
+                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth, better))
                     continue
                 h = better
             if depth >= max_depth:

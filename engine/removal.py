@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from grid import Workspace
-from kb import KnowledgeBase, SignLink, Significance, Variable
+from kb import KnowledgeBase, Significance, SignLink, Variable
 from kb.graph import SignGraph
 from kb.situations import Event
 
@@ -93,9 +93,7 @@ def obstacle_facts(kb: KnowledgeBase, graph: SignGraph, removal: Removal, obstac
     the removal's place variable (``"obstacle 1"``: ``"place X6" | ot1`` gives
     ``{"obstacle 1", "place X6"}``).
     """
-    significance = next(
-        s for sign in kb.signs for s in sign.significance if s.action == removal.action
-    )
+    significance = next(s for sign in kb.signs for s in sign.significance if s.action == removal.action)
     typed = {p.name: p.type for p in significance.parameters}
     links = [name for name in kb.sign(obstacle).image_links() if name in kb]
     facts = set()

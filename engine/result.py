@@ -253,12 +253,18 @@ class Conflict:
 
     def describe(self) -> str:
         x, y = self.place
-        return (f"{self.first} and {self.second} collide at ({x:.2f}, {y:.2f}) at {self.time:.3f} s "
-                f"(centres {self.distance:.3f} apart)")
+        return (
+            f"{self.first} and {self.second} collide at ({x:.2f}, {y:.2f}) at {self.time:.3f} s "
+            f"(centres {self.distance:.3f} apart)"
+        )
 
     def to_dict(self) -> dict[str, Any]:
-        return {"agents": [self.first, self.second], "time": _number(self.time),
-                "place": [_number(self.place[0]), _number(self.place[1])], "distance": _number(self.distance)}
+        return {
+            "agents": [self.first, self.second],
+            "time": _number(self.time),
+            "place": [_number(self.place[0]), _number(self.place[1])],
+            "distance": _number(self.distance),
+        }
 
 
 @dataclass(frozen=True)

@@ -67,17 +67,17 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from kb.params import parameters_of
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
-from grid.plan import plan_path
 from grid.los import los_kernel
+from grid.plan import plan_path
 from grid.raster import Grid, rasterize
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.theta import theta_star
 from grid.workspace import Workspace
 from kb import Circle, World
+from kb.params import parameters_of
 
 Pose = tuple[float, float]
 # planned centres keep this much more than two radii apart, so that the simulator's exact check,
@@ -133,8 +133,9 @@ def _entry(path: tuple[Pose, ...], area: _Area) -> Pose:
     return entry
 
 
-def goal_spots(world: World, result: CoalitionResult, clearance: float | None = None,
-               base: Grid | None = None) -> dict[str, Pose]:
+def goal_spots(
+    world: World, result: CoalitionResult, clearance: float | None = None, base: Grid | None = None
+) -> dict[str, Pose]:
     """A spot of its own for every robot whose last move ends in a circle of its goal.
 
     Returns agent -> spot (a free cell centre inside the circle, spots at least ``clearance`` apart,
@@ -150,9 +151,13 @@ def goal_spots(world: World, result: CoalitionResult, clearance: float | None = 
     if clearance is None:
         clearance = 2.0 * workspace.agent_radius + MARGIN
     areas = _goal_areas(world)
-    final_grid = (base if base is not None else rasterize(workspace)).without(_obstacle_ids(workspace, result.destroyed))
-    last_moves = {name: next((s for s in reversed(result.steps.get(name, ())) if s.kind == "move" and s.path), None)
-                  for name in world.agent_names}
+    final_grid = (base if base is not None else rasterize(workspace)).without(
+        _obstacle_ids(workspace, result.destroyed)
+    )
+    last_moves = {
+        name: next((s for s in reversed(result.steps.get(name, ())) if s.kind == "move" and s.path), None)
+        for name in world.agent_names
+    }
     groups: dict[str, list[tuple[float, int, str, Pose]]] = {}
     fixed: list[Pose] = []
     by_place: dict[str, _Area] = {}
@@ -170,8 +175,11 @@ def goal_spots(world: World, result: CoalitionResult, clearance: float | None = 
         area, robots = by_place[place], sorted(groups[place])
         room = _pack(workspace, final_grid, area, clearance, fixed)
         if len(room) < len(robots):
-            raise ScheduleError(f"the goal area {place!r} has room for {len(room)} robot(s) at least {clearance:.3f} "
-                                f"apart, but {len(robots)} must stand in it", (robots[0][2], None))
+            raise ScheduleError(
+                f"the goal area {place!r} has room for {len(room)} robot(s) at least {clearance:.3f} "
+                f"apart, but {len(robots)} must stand in it",
+                (robots[0][2], None),
+            )
         if len(robots) == 1:
             # alone in the area: the end of its own path is its spot
             _, _, name, _ = robots[0]
@@ -191,10 +199,20 @@ def _pack(workspace: Workspace, grid: Grid, area: _Area, clearance: float, fixed
     res = workspace.resolution
     x0, y0, x1, y1 = workspace.bounds
     cells = []
-    for cy in range(max(0, math.floor((c.y - c.radius - y0) / res)), min(workspace.height, math.ceil((c.y + c.radius - y0) / res) + 1)):
-        for cx in range(max(0, math.floor((c.x - c.radius - x0) / res)), min(workspace.width, math.ceil((c.x + c.radius - x0) / res) + 1)):
+    for cy in range(
+        max(0, math.floor((c.y - c.radius - y0) / res)),
+        min(workspace.height, math.ceil((c.y + c.radius - y0) / res) + 1),
+    ):
+        for cx in range(
+            max(0, math.floor((c.x - c.radius - x0) / res)),
+            min(workspace.width, math.ceil((c.x + c.radius - x0) / res) + 1),
+        ):
             centre = workspace.center_of((cx, cy))
-            if not grid.blocked[cy, cx] and _inside(area, centre) and all(math.dist(centre, f) >= clearance for f in fixed):
+            if (
+                not grid.blocked[cy, cx]
+                and _inside(area, centre)
+                and all(math.dist(centre, f) >= clearance for f in fixed)
+            ):
                 cells.append(centre)
     cells.sort(key=lambda p: (-math.dist(p, (c.x, c.y)), p[1], p[0]))
     chosen: list[Pose] = []
@@ -288,8 +306,11 @@ def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX
 def _only_conflicts(result: CoalitionResult) -> bool:
     """Whether the plan failed only because robots collide (what scheduling resolves)."""
     report = result.simulation
-    return report is not None and bool(report.conflicts) and set(report.problems) == {
-        c.describe() for c in report.conflicts}
+    return (
+        report is not None
+        and bool(report.conflicts)
+        and set(report.problems) == {c.describe() for c in report.conflicts}
+    )
 
 
 def _destroy_order(destroyed: tuple[str, ...], steps: Mapping[str, tuple[PlanStep, ...]]) -> tuple[str, ...]:
@@ -301,8 +322,9 @@ def _destroy_order(destroyed: tuple[str, ...], steps: Mapping[str, tuple[PlanSte
     return tuple(sorted(destroyed, key=lambda name: (ends.get(name, math.inf), destroyed.index(name))))
 
 
-def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int, order: Mapping[str, int]
-                     ) -> dict[str, tuple[PlanStep, ...]]:
+def _scheduled_steps(
+    world: World, result: CoalitionResult, max_expansions: int, order: Mapping[str, int]
+) -> dict[str, tuple[PlanStep, ...]]:
     workspace = workspace_of(world)
     clearance = 2.0 * workspace.agent_radius + MARGIN
     base = rasterize(workspace)
@@ -311,8 +333,10 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
     grids: dict[frozenset[int], Grid] = {frozenset(): base}
     by_id = {step.id: step for step in result.all_steps()}
     position = {step.id: (name, index) for name, steps in result.steps.items() for index, step in enumerate(steps)}
-    last_move = {name: max((i for i, s in enumerate(steps) if s.kind == "move" and s.path), default=None)
-                 for name, steps in result.steps.items()}
+    last_move = {
+        name: max((i for i, s in enumerate(steps) if s.kind == "move" and s.path), default=None)
+        for name, steps in result.steps.items()
+    }
 
     graph: nx.DiGraph[str] = nx.DiGraph(result.plan_graph)
     graph.add_nodes_from(by_id)
@@ -391,14 +415,19 @@ def _scheduled_steps(world: World, result: CoalitionResult, max_expansions: int,
     return {name: tuple(new[s.id] for s in steps) for name, steps in result.steps.items()}
 
 
-def _other_ends(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
-                limit: int = 6) -> list[Pose]:
+def _other_ends(
+    world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, limit: int = 6
+) -> list[Pose]:
     """Other free cell centres that reach the move's target place as its end does (in a circle,
     next to a polygon; a point has none), nearest first, where nobody stands for good."""
     pre, add = ground_effects(world, step)
-    places = sorted(name for fact in add - pre if step.agent in fact for name in fact
-                    if name != step.agent and world.by_name.get(name) is not None
-                    and world.by_name[name].geometry() is not None)
+    places = sorted(
+        name
+        for fact in add - pre
+        if step.agent in fact
+        for name in fact
+        if name != step.agent and world.by_name.get(name) is not None and world.by_name[name].geometry() is not None
+    )
     if not places:
         return []
     end = step.path[-1]
@@ -419,12 +448,19 @@ def _leaving_move(result: CoalitionResult, agent: str | None, done: Mapping[str,
     """The id of ``agent``'s next move not planned yet (the one that takes it away), or None."""
     if agent is None:
         return None
-    return next((s.id for s in result.steps.get(agent, ()) if s.id not in done and s.kind == "move" and s.path),
-                None)
+    return next((s.id for s in result.steps.get(agent, ()) if s.id not in done and s.kind == "move" and s.path), None)
 
 
-def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep,
-               goal: Pose | None, ready: float, max_expansions: int) -> tuple[tuple[Pose, float], ...]:
+def _plan_move(
+    world: World,
+    workspace: Workspace,
+    grid: Grid,
+    timeline: _Timeline,
+    step: PlanStep,
+    goal: Pose | None,
+    ready: float,
+    max_expansions: int,
+) -> tuple[tuple[Pose, float], ...]:
     """Timed points of the move: the first geometric path that can be timed safely (its own path,
     or with a goal spot its own planner's path to it, then a Theta* path around the robots that
     stand still), possibly bettered by a nearby grid path that waits less; else an any-angle SIPP
@@ -437,12 +473,18 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
     target = goal if goal is not None else step.path[-1]
     depart = _first_safe(reservations, step.agent, start, ready)
     if depart is None:
-        raise ScheduleError(f"{step.agent} ({step.id}) can never leave ({start[0]:.2f}, {start[1]:.2f}) after "
-                            f"{ready:.3f} s", (step.agent, _nearest(world, timeline, step.agent, start)))
+        raise ScheduleError(
+            f"{step.agent} ({step.id}) can never leave ({start[0]:.2f}, {start[1]:.2f}) after {ready:.3f} s",
+            (step.agent, _nearest(world, timeline, step.agent, start)),
+        )
     taken = reservations.standing(target, step.agent)
     if taken:
-        raise ScheduleError(f"{step.agent} ({step.id}) cannot end its move at ({target[0]:.2f}, {target[1]:.2f}): "
-                            f"{taken[0]} stands there", (step.agent, str(taken[0])), taken=True)
+        raise ScheduleError(
+            f"{step.agent} ({step.id}) cannot end its move at ({target[0]:.2f}, {target[1]:.2f}): "
+            f"{taken[0]} stands there",
+            (step.agent, str(taken[0])),
+            taken=True,
+        )
     tried: list[TimedPath] = []
     limit = _planner_options(step.operator).get("alpha") if "lian" in step.operator else None
     heading = timeline.heading.get(step.agent)
@@ -455,22 +497,41 @@ def _plan_move(world: World, workspace: Workspace, grid: Grid, timeline: _Timeli
         if plain.found and plain.points[-1][1] <= depart + alone + 1e-6:
             return plain.points
         # it waits, or cannot go at all: stepping aside may help (searched only when it does)
-        aside = retime(reservations, step.agent, nodes, depart, speed, max_expansions,
-                       sides=_sides(workspace, grid, nodes) if limit is None or _turns_in_place(world, step) else None,
-                       bound=plain.points[-1][1] - 1e-6 if plain.found else math.inf)
+        aside = retime(
+            reservations,
+            step.agent,
+            nodes,
+            depart,
+            speed,
+            max_expansions,
+            sides=_sides(workspace, grid, nodes) if limit is None or _turns_in_place(world, step) else None,
+            bound=plain.points[-1][1] - 1e-6 if plain.found else math.inf,
+        )
         if aside.found or plain.found:
             return aside.points if aside.found else plain.points
         tried.append(aside)
-    found = sipp_grid(reservations, step.agent, grid.blocked, workspace.center_of, workspace.cell_of(*start),
-                      workspace.cell_of(*target), depart, speed, max_expansions)
+    found = sipp_grid(
+        reservations,
+        step.agent,
+        grid.blocked,
+        workspace.center_of,
+        workspace.cell_of(*start),
+        workspace.cell_of(*target),
+        depart,
+        speed,
+        max_expansions,
+    )
     if found.found and (limit is None or _keeps_turns(tuple(p for p, _ in found.points), heading, float(limit))):
         return found.points
     tried.append(found)
     blocker = next((str(t.blocker) for t in reversed(tried) if t.blocker is not None), None)
     if blocker is None:
         blocker = _nearest(world, timeline, step.agent, start)
-    raise ScheduleError(f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
-                        f"meeting {blocker}: {found.reason}", (step.agent, blocker))
+    raise ScheduleError(
+        f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
+        f"meeting {blocker}: {found.reason}",
+        (step.agent, blocker),
+    )
 
 
 def _keeps_turns(path: tuple[Pose, ...], heading: float | None, limit: float) -> bool:
@@ -479,8 +540,10 @@ def _keeps_turns(path: tuple[Pose, ...], heading: float | None, limit: float) ->
     directions = [math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) for a, b in zip(path, path[1:]) if a != b]
     if heading is not None:
         directions.insert(0, heading)
-    return all(abs((after - before + 180.0) % 360.0 - 180.0) <= limit + 1e-6
-               for before, after in zip(directions, directions[1:]))
+    return all(
+        abs((after - before + 180.0) % 360.0 - 180.0) <= limit + 1e-6
+        for before, after in zip(directions, directions[1:])
+    )
 
 
 def _turns_in_place(world: World, step: PlanStep) -> bool:
@@ -512,20 +575,27 @@ def _sides(workspace: Workspace, grid: Grid, path: tuple[Pose, ...]) -> list[lis
         here = []
         for dx, dy in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1)):
             cx, cy = x + dx, y + dy
-            if 0 <= cx < width and 0 <= cy < height and (cx, cy) not in on_path and not blocked[cy, cx] and \
-                    (dx == 0 or dy == 0 or los_kernel(blocked, x, y, cx, cy, 0, 0.0)):
+            if (
+                0 <= cx < width
+                and 0 <= cy < height
+                and (cx, cy) not in on_path
+                and not blocked[cy, cx]
+                and (dx == 0 or dy == 0 or los_kernel(blocked, x, y, cx, cy, 0, 0.0))
+            ):
                 here.append(workspace.center_of((cx, cy)))
         out.append(here)
     return out
 
 
 def _nearest(world: World, timeline: _Timeline, agent: str, point: Pose) -> str | None:
-    return min((n for n in world.agent_names if n != agent), key=lambda n: math.dist(timeline.pose[n], point),
-               default=None)
+    return min(
+        (n for n in world.agent_names if n != agent), key=lambda n: math.dist(timeline.pose[n], point), default=None
+    )
 
 
-def _geometric_paths(workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose,
-                     target: Pose) -> Iterator[tuple[Pose, ...]]:
+def _geometric_paths(
+    workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose, target: Pose
+) -> Iterator[tuple[Pose, ...]]:
     """Candidate paths of the move from ``start`` to ``target``, best first, each computed only
     when the previous ones could not be timed safely."""
     if math.dist(start, step.path[0]) < 1e-9 and math.dist(target, step.path[-1]) < 1e-9:

@@ -60,7 +60,6 @@ from typing import Any
 import shapely
 
 from engine.ground import Grounder, Template
-from kb.params import parameters_of
 from engine.result import CoalitionResult, Conflict, Message, PlanStep, SimulationReport
 from engine.worldgrid import workspace_of
 from grid.raster import Grid, rasterize
@@ -68,6 +67,7 @@ from grid.validate import validate_path
 from grid.workspace import Workspace
 from kb import Circle, Point, Polygon, World
 from kb.graph import SignGraph
+from kb.params import parameters_of
 from kb.situations import Event, format_event, quote_name
 
 _EPS = 1e-6
@@ -157,8 +157,10 @@ class _Actions:
                 continue
             if grounder.own_meaning(template, binding) is None:
                 continue
-            ground = GroundStep(frozenset(c.ground(binding) for c in template.conditions),
-                                frozenset(c.ground(binding) for c in template.effects))
+            ground = GroundStep(
+                frozenset(c.ground(binding) for c in template.conditions),
+                frozenset(c.ground(binding) for c in template.effects),
+            )
             # the performer acts by its own matrix when it has one, else by the common significance
             found.setdefault(ground, 0 if template.meaning is not None else 1)
         return sorted(found, key=found.__getitem__)
@@ -225,11 +227,11 @@ class _Agent:
     steps: tuple[PlanStep, ...]
     pose: Pose
     speed: float
-    index: int = 0                          # the next step to start
+    index: int = 0  # the next step to start
     running: PlanStep | None = None
     running_effects: GroundStep | None = None
     last_end: float = 0.0
-    failed: str | None = None               # the id of the step that failed
+    failed: str | None = None  # the id of the step that failed
     # (t0, t1, p0, p1) pieces of the executed trajectory, in time order
     pieces: list[tuple[float, float, Pose, Pose]] = field(default_factory=list)
 
@@ -264,8 +266,11 @@ class _Machine:
 
     def run(self) -> None:
         while True:
-            upcoming = [a.running.end if a.running is not None else a.steps[a.index].start
-                        for a in self.agents if a.running is not None or a.next_step() is not None]
+            upcoming = [
+                a.running.end if a.running is not None else a.steps[a.index].start
+                for a in self.agents
+                if a.running is not None or a.next_step() is not None
+            ]
             if not upcoming:
                 break
             now = min(upcoming)
@@ -309,8 +314,10 @@ class _Machine:
         if step.agent != agent.name:
             return f"{step.id} is in {agent.name}'s plan but names {step.agent} as its performer"
         if step.start < agent.last_end - _EPS:
-            return (f"{step.id} starts at {step.start:.3f} s, before {agent.name}'s previous step ends "
-                    f"({agent.last_end:.3f} s)")
+            return (
+                f"{step.id} starts at {step.start:.3f} s, before {agent.name}'s previous step ends "
+                f"({agent.last_end:.3f} s)"
+            )
         if step.end < step.start - _EPS:
             return f"{step.id} ends before it starts"
         effects: GroundStep | None = None
@@ -320,7 +327,7 @@ class _Machine:
                 return f"{step.id}: {agent.name} has no meaning of {step.action} that applies to {step.label()}"
             holding = [g for g in options if g.pre <= self.state]
             if not holding:
-                missing = sorted((format_event(e) for e in options[0].pre - self.state))
+                missing = sorted(format_event(e) for e in options[0].pre - self.state)
                 return f"{step.id} cannot start at {step.start:.3f} s: {', '.join(missing)} does not hold"
             effects = holding[0]
             why = self._check_move(agent, step) if step.kind == "move" else self._check_skill(agent, step, effects)
@@ -332,8 +339,7 @@ class _Machine:
         agent.index += 1
         if step.kind == "move":
             times = step.point_times()
-            agent.pieces.extend((t0, t1, p0, p1) for t0, t1, p0, p1
-                                in zip(times, times[1:], step.path, step.path[1:]))
+            agent.pieces.extend((t0, t1, p0, p1) for t0, t1, p0, p1 in zip(times, times[1:], step.path, step.path[1:]))
         if step.kind != "wait" and step.end <= step.start + _EPS:
             self._finish(agent)
         return None
@@ -351,8 +357,15 @@ class _Machine:
             agent.pose = step.path[-1]
         agent.running, agent.running_effects = None, None
         agent.last_end = max(agent.last_end, step.end)
-        self.timeline.append({"t0": round(step.start, 6), "t1": round(step.end, 6), "agent": agent.name,
-                              "step": step.id, "what": f"{step.kind} {step.label()}"})
+        self.timeline.append(
+            {
+                "t0": round(step.start, 6),
+                "t1": round(step.end, 6),
+                "agent": agent.name,
+                "step": step.id,
+                "what": f"{step.kind} {step.label()}",
+            }
+        )
 
     def _fail(self, agent: _Agent, step: PlanStep, why: str) -> None:
         self.problems.append(why)
@@ -360,12 +373,13 @@ class _Machine:
         agent.running, agent.running_effects = None, None
         self.not_executed[step.id] = why
         position = next(i for i, s in enumerate(agent.steps) if s.id == step.id)
-        later = agent.steps[position + 1:]
+        later = agent.steps[position + 1 :]
         for other in later:
             self.not_executed[other.id] = f"after {step.id}, which could not be executed"
         if later:
-            self.problems.append(f"{', '.join(s.id for s in later)} never executed: {agent.name} is stuck after "
-                                 f"{step.id}")
+            self.problems.append(
+                f"{', '.join(s.id for s in later)} never executed: {agent.name} is stuck after {step.id}"
+            )
 
     # -- waits ------------------------------------------------------------------------------
 
@@ -377,8 +391,9 @@ class _Machine:
         missing = [fact for fact in self._awaited(step) if fact not in self.state]
         if not missing:
             return None
-        return (f"{step.id} ends at {step.end:.3f} s but {', '.join(format_event(f) for f in missing)} does not "
-                f"hold then")
+        return (
+            f"{step.id} ends at {step.end:.3f} s but {', '.join(format_event(f) for f in missing)} does not hold then"
+        )
 
     # -- moves and skills -------------------------------------------------------------------
 
@@ -389,8 +404,10 @@ class _Machine:
         here = agent.pose
         # the agent stands in a cell; a path starts at that cell's centre
         if math.dist(here, step.path[0]) > workspace.resolution * math.sqrt(0.5) + _EPS:
-            return (f"{step.id} starts at ({step.path[0][0]:.2f}, {step.path[0][1]:.2f}) but {agent.name} is at "
-                    f"({here[0]:.2f}, {here[1]:.2f})")
+            return (
+                f"{step.id} starts at ({step.path[0][0]:.2f}, {step.path[0][1]:.2f}) but {agent.name} is at "
+                f"({here[0]:.2f}, {here[1]:.2f})"
+            )
         length = sum(math.dist(a, b) for a, b in zip(step.path, step.path[1:]))
         if abs(length - step.length) > _TIME_TOLERANCE:
             return f"{step.id} claims length {step.length:.3f} but its path is {length:.3f} long"
@@ -398,13 +415,16 @@ class _Machine:
         if abs(times[0] - step.start) > _TIME_TOLERANCE or abs(times[-1] - step.end) > _TIME_TOLERANCE:
             return f"{step.id} runs from {step.start:.3f} s to {step.end:.3f} s but its path's times do not"
         if not step.times and abs(step.start + length / agent.speed - step.end) > _TIME_TOLERANCE:
-            return (f"{step.id} takes {step.end - step.start:.3f} s; at speed {agent.speed:g} its path takes "
-                    f"{length / agent.speed:.3f} s")
+            return (
+                f"{step.id} takes {step.end - step.start:.3f} s; at speed {agent.speed:g} its path takes "
+                f"{length / agent.speed:.3f} s"
+            )
         for index, (a, b, t0, t1) in enumerate(zip(step.path, step.path[1:], times, times[1:])):
             needed = math.dist(a, b) / agent.speed
             if t1 < t0 - _EPS or (needed > 0 and abs((t1 - t0) - needed) > _TIME_TOLERANCE):
-                return (f"{step.id} segment {index} takes {t1 - t0:.3f} s; at speed {agent.speed:g} it takes "
-                        f"{needed:.3f} s")
+                return (
+                    f"{step.id} segment {index} takes {t1 - t0:.3f} s; at speed {agent.speed:g} it takes {needed:.3f} s"
+                )
         try:
             cells = [workspace.cell_of(*point) for point in step.path]
         except ValueError as error:
@@ -436,8 +456,13 @@ class _Machine:
         bindings = dict(step.args)
         if not capabilities:
             return f"{step.id}: {agent.name} cannot {step.action} at all"
-        if not any(all(c.variable in bindings and self.graph.has_type(bindings[c.variable], c.type)
-                       for c in capability.constraints) for capability in capabilities):
+        if not any(
+            all(
+                c.variable in bindings and self.graph.has_type(bindings[c.variable], c.type)
+                for c in capability.constraints
+            )
+            for capability in capabilities
+        ):
             return f"{step.id}: {agent.name} may not {step.label()} (its where constraints do not hold)"
         for name in dict.fromkeys(bindings.values()):
             obstacle = self.by_name.get(name)
@@ -454,8 +479,10 @@ class _Machine:
             reach = NEXT_TO * self.workspace.resolution + self.workspace.agent_radius
             distance = obstacle.polygon.distance(shapely.Point(agent.pose))
             if distance > reach + _EPS:
-                return (f"{step.id}: {agent.name} is {distance:.2f} away from {quote_name(name)}, too far to "
-                        f"{step.action} it")
+                return (
+                    f"{step.id}: {agent.name} is {distance:.2f} away from {quote_name(name)}, too far to "
+                    f"{step.action} it"
+                )
         return None
 
     # -- the end ----------------------------------------------------------------------------
@@ -474,8 +501,9 @@ class _Machine:
                         if not place_reached(self.world, self.workspace, place, poses[agent]):
                             in_goal[agent] = False
                             x, y = poses[agent]
-                            problems.append(f"{agent} ends at ({x:.2f}, {y:.2f}), outside its goal area "
-                                            f"{quote_name(place)}")
+                            problems.append(
+                                f"{agent} ends at ({x:.2f}, {y:.2f}), outside its goal area {quote_name(place)}"
+                            )
             elif fact not in self.state:
                 problems.append(f"the goal event {format_event(fact)} does not hold at the end")
                 for agent in agents:
@@ -512,8 +540,9 @@ def _track(start: Pose, pieces: Sequence[tuple[float, float, Pose, Pose]]) -> li
     def add(t0: float, t1: float, p0: Pose, p1: Pose) -> None:
         moving = p0 != p1 and math.isfinite(t1) and t1 > t0
         vx, vy = ((p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0)) if moving else (0.0, 0.0)
-        out.append((t0, t1, p0[0], p0[1], vx, vy, min(p0[0], p1[0]), min(p0[1], p1[1]),
-                    max(p0[0], p1[0]), max(p0[1], p1[1])))
+        out.append(
+            (t0, t1, p0[0], p0[1], vx, vy, min(p0[0], p1[0]), min(p0[1], p1[1]), max(p0[0], p1[0]), max(p0[1], p1[1]))
+        )
 
     t, here = min(0.0, pieces[0][0]) if pieces else 0.0, start
     for t0, t1, p0, p1 in pieces:
@@ -525,7 +554,9 @@ def _track(start: Pose, pieces: Sequence[tuple[float, float, Pose, Pose]]) -> li
     return out
 
 
-def _first_meeting(a: Sequence[_Track], b: Sequence[_Track], clearance: float) -> tuple[float, Pose, Pose, float] | None:
+def _first_meeting(
+    a: Sequence[_Track], b: Sequence[_Track], clearance: float
+) -> tuple[float, Pose, Pose, float] | None:
     limit = clearance * clearance - 1e-9
     i = j = 0
     while i < len(a) and j < len(b):
@@ -533,8 +564,13 @@ def _first_meeting(a: Sequence[_Track], b: Sequence[_Track], clearance: float) -
         tb0, tb1, bx, by, bvx, bvy, bxmin, bymin, bxmax, bymax = b[j]
         lo, hi = max(ta0, tb0), min(ta1, tb1)
         # pieces whose swept boxes stay apart cannot meet
-        if hi >= lo and axmin - clearance < bxmax and bxmin - clearance < axmax and \
-                aymin - clearance < bymax and bymin - clearance < aymax:
+        if (
+            hi >= lo
+            and axmin - clearance < bxmax
+            and bxmin - clearance < axmax
+            and aymin - clearance < bymax
+            and bymin - clearance < aymax
+        ):
             # relative position d(s) = d0 + v s for t = lo + s on [lo, hi]
             pax, pay = ax + avx * (lo - ta0), ay + avy * (lo - ta0)
             pbx, pby = bx + bvx * (lo - tb0), by + bvy * (lo - tb0)
@@ -557,9 +593,13 @@ def _first_meeting(a: Sequence[_Track], b: Sequence[_Track], clearance: float) -
     return None
 
 
-def first_conflict(a_start: Pose, a_pieces: Sequence[tuple[float, float, Pose, Pose]], b_start: Pose,
-                   b_pieces: Sequence[tuple[float, float, Pose, Pose]], clearance: float
-                   ) -> tuple[float, Pose, Pose, float] | None:
+def first_conflict(
+    a_start: Pose,
+    a_pieces: Sequence[tuple[float, float, Pose, Pose]],
+    b_start: Pose,
+    b_pieces: Sequence[tuple[float, float, Pose, Pose]],
+    clearance: float,
+) -> tuple[float, Pose, Pose, float] | None:
     """The first time two moving points come closer than ``clearance``, exactly.
 
     Each point stands at its start, follows its pieces ``(t0, t1, p0, p1)`` (straight, at constant
@@ -579,8 +619,12 @@ def first_conflict(a_start: Pose, a_pieces: Sequence[tuple[float, float, Pose, P
     return _first_meeting(_track(a_start, a_pieces), _track(b_start, b_pieces), clearance)
 
 
-def find_conflicts(world: World, result: CoalitionResult, radius: float | None = None,
-                   pieces: Mapping[str, Sequence[tuple[float, float, Pose, Pose]]] | None = None) -> tuple[Conflict, ...]:
+def find_conflicts(
+    world: World,
+    result: CoalitionResult,
+    radius: float | None = None,
+    pieces: Mapping[str, Sequence[tuple[float, float, Pose, Pose]]] | None = None,
+) -> tuple[Conflict, ...]:
     """The first conflict of every pair of robots (declaration order), exactly in continuous time.
 
     ``radius`` defaults to the workspace's agent radius; ``pieces`` to :func:`trajectories`.
@@ -592,12 +636,14 @@ def find_conflicts(world: World, result: CoalitionResult, radius: float | None =
     motions = pieces if pieces is not None else trajectories(world, result)
     specs = world.agents
     tracks = {spec.name: _track(spec.position, motions.get(spec.name, ())) for spec in specs}
-    boxes = {name: (min(p[6] for p in track), min(p[7] for p in track), max(p[8] for p in track),
-                    max(p[9] for p in track)) for name, track in tracks.items()}
+    boxes = {
+        name: (min(p[6] for p in track), min(p[7] for p in track), max(p[8] for p in track), max(p[9] for p in track))
+        for name, track in tracks.items()
+    }
     found: list[Conflict] = []
     reach = 2.0 * radius
     for index, first in enumerate(specs):
-        for second in specs[index + 1:]:
+        for second in specs[index + 1 :]:
             ba, bb = boxes[first.name], boxes[second.name]
             # robots whose whole trajectories stay apart cannot meet
             if ba[0] - reach >= bb[2] or bb[0] - reach >= ba[2] or ba[1] - reach >= bb[3] or bb[1] - reach >= ba[3]:
@@ -651,8 +697,9 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = True) -
         pieces = {a.name: a.pieces for a in machine.agents}
         found = find_conflicts(world, result, pieces=pieces)
         problems.extend(conflict.describe() for conflict in found)
-    not_executed = {s.id: machine.not_executed[s.id] for a in machine.agents for s in a.steps
-                    if s.id in machine.not_executed}
+    not_executed = {
+        s.id: machine.not_executed[s.id] for a in machine.agents for s in a.steps if s.id in machine.not_executed
+    }
     steps = [s for a in machine.agents for s in a.steps]
     return SimulationReport(
         ok=not problems,
@@ -666,5 +713,15 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = True) -
     )
 
 
-__all__ = ["GroundStep", "SKILL_SECONDS", "agent_speed", "find_conflicts", "first_conflict", "ground_effects",
-           "initial_situation", "place_reached", "simulate", "trajectories"]
+__all__ = [
+    "GroundStep",
+    "SKILL_SECONDS",
+    "agent_speed",
+    "find_conflicts",
+    "first_conflict",
+    "ground_effects",
+    "initial_situation",
+    "place_reached",
+    "simulate",
+    "trajectories",
+]

@@ -24,10 +24,10 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from engine.pma import PlannedStep, Planner, applicable, apply
+from engine.trace import Trace
 from kb import World, event_key, format_event
 from kb.params import CognitiveParameters, parameters_of
-from engine.pma import Planner, PlannedStep, apply, applicable
-from engine.trace import Trace
 
 
 @dataclass(frozen=True)
@@ -72,8 +72,9 @@ class SymbolicResult:
 
     def report(self) -> str:
         """The plain-text report: one line per step, then the verdict."""
-        lines = [f"{self.agent}: {len(self.steps)} step(s), {self.search} search, "
-                 f"{self.expansions} regressed goals expanded"]
+        lines = [
+            f"{self.agent}: {len(self.steps)} step(s), {self.search} search, {self.expansions} regressed goals expanded"
+        ]
         lines += [f"  {i:>3}. {step.action.label()}" for i, step in enumerate(self.steps, 1)]
         if self.success:
             lines.append(f"plan valid: {self.reason}")
@@ -110,25 +111,39 @@ def plan_symbolic(world: World, params: CognitiveParameters | None = None) -> Sy
     result = Planner(kb, agents={spec.name}, params=chosen).plan(start, goal, trace=trace)
     seconds = time.perf_counter() - began
     if not result.found:
-        return SymbolicResult(spec.name, False, result.reason, (), result.expansions, seconds,
-                              chosen.search, trace)
+        return SymbolicResult(spec.name, False, result.reason, (), result.expansions, seconds, chosen.search, trace)
     state = start
     for number, step in enumerate(result.steps, 1):
         if not applicable(state, step.action):
             missing = sorted(step.action.pre - state, key=event_key)
             blocking = sorted(step.action.absent & state, key=event_key)
-            why = (f"needs {format_event(missing[0])}" if missing
-                   else f"needs {format_event(blocking[0])} absent")
-            return SymbolicResult(spec.name, False, f"step {number} {step.action.label()} {why}",
-                                  result.steps, result.expansions, seconds, chosen.search, trace)
+            why = f"needs {format_event(missing[0])}" if missing else f"needs {format_event(blocking[0])} absent"
+            return SymbolicResult(
+                spec.name,
+                False,
+                f"step {number} {step.action.label()} {why}",
+                result.steps,
+                result.expansions,
+                seconds,
+                chosen.search,
+                trace,
+            )
         state = apply(state, step.action)
     unmet = sorted(goal - state, key=event_key)
     if unmet:
-        return SymbolicResult(spec.name, False, f"the goal {format_event(unmet[0])} does not hold "
-                              "after the plan", result.steps, result.expansions, seconds,
-                              chosen.search, trace)
-    return SymbolicResult(spec.name, True, result.reason, result.steps, result.expansions,
-                          seconds, chosen.search, trace)
+        return SymbolicResult(
+            spec.name,
+            False,
+            f"the goal {format_event(unmet[0])} does not hold after the plan",
+            result.steps,
+            result.expansions,
+            seconds,
+            chosen.search,
+            trace,
+        )
+    return SymbolicResult(
+        spec.name, True, result.reason, result.steps, result.expansions, seconds, chosen.search, trace
+    )
 
 
 __all__ = ["SymbolicResult", "plan_symbolic", "with_parameters"]

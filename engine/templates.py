@@ -105,13 +105,18 @@ class Template:
         """
         order: list[str] = []
         done = set(bound)
-        for group in ([v for v in self.variables if v in self.effect_variables and v not in bound],
-                      [v for v in self.variables if v not in self.effect_variables and v not in bound]):
+        for group in (
+            [v for v in self.variables if v in self.effect_variables and v not in bound],
+            [v for v in self.variables if v not in self.effect_variables and v not in bound],
+        ):
             while group:
 
                 def completes(variable: str) -> int:
-                    return sum(1 for column in self.conditions
-                               if variable in column.variables and set(column.variables) - {variable} <= done)
+                    return sum(
+                        1
+                        for column in self.conditions
+                        if variable in column.variables and set(column.variables) - {variable} <= done
+                    )
 
                 best = max(group, key=lambda v: (completes(v), -group.index(v)))
                 order.append(best)
@@ -166,7 +171,6 @@ def _columns(columns: Iterable[Iterable[object]], owner: str) -> tuple[TemplateC
         if column is not None:
             result.append(column)
     return tuple(result)
-
 
 
 __all__ = ["Template", "TemplateColumn", "templates_of"]

@@ -391,9 +391,7 @@ def check_data(kind: str, data: Mapping[str, Any]) -> None:
         if not schema.checks[key](value):
             shown = repr(value)
             shown = shown if len(shown) <= 80 else shown[:77] + "..."
-            raise TraceRecordError(
-                f"{key!r} of a record of kind {kind!r} must be {schema.types[key]}, got {shown}"
-            )
+            raise TraceRecordError(f"{key!r} of a record of kind {kind!r} must be {schema.types[key]}, got {shown}")
 
 
 # ---- the schema table for the docs -------------------------------------------------------------

@@ -121,8 +121,11 @@ def _lighter_numba_start() -> None:
         return
     cache = caching.Cache
     context = cpu.CPUContext
-    if not all(hasattr(cache, a) for a in ("load_overload", "_load_overload", "_guard_against_spurious_io_errors")) \
-            or not hasattr(context, "load_additional_registries") or not hasattr(nrt, "rtsys"):
+    if (
+        not all(hasattr(cache, a) for a in ("load_overload", "_load_overload", "_guard_against_spurious_io_errors"))
+        or not hasattr(context, "load_additional_registries")
+        or not hasattr(nrt, "rtsys")
+    ):
         return  # pragma: no cover
     load_registries: Callable[[Any], None] = context.load_additional_registries
 

@@ -8,8 +8,15 @@ from grid.result import PathResult
 from grid.search import run_cell_search
 
 
-def astar(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
-          step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+def astar(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    *,
+    goal_radius: float = 0.0,
+    step_limit: int | None = None,
+    goal_offset: tuple[float, float] = (0.0, 0.0),
+) -> PathResult:
     """Shortest 8-connected path; a diagonal step needs both orthogonal neighbours free.
 
     Parameters

@@ -170,8 +170,7 @@ class _Pieces:
     targets: frozenset[int]
 
 
-def destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None,
-                     kept: Iterable[int] = ()) -> np.ndarray:
+def destroyable_mask(grid: Grid, destroyable_types: Iterable[str] | None, kept: Iterable[int] = ()) -> np.ndarray:
     """Per obstacle id: whether it counts as destroyable (typed, of an allowed type, not kept).
 
     Examples
@@ -258,8 +257,7 @@ def _build_pieces(grid: Grid, start: Cell, area: GoalArea, destroyable: np.ndarr
     piece_key[compact] = key[usable]
     m = len(destroyable)
     owners = tuple(
-        frozenset() if k == 0 else frozenset((int(k) - 1,)) if k <= m else multi_sets[int(k) - 1 - m]
-        for k in piece_key
+        frozenset() if k == 0 else frozenset((int(k) - 1,)) if k <= m else multi_sets[int(k) - 1 - m] for k in piece_key
     )
     pa = piece_of[np.concatenate(diff_a)]
     pb = piece_of[np.concatenate(diff_b)]
@@ -476,9 +474,12 @@ def _length_lower_bound(grid: Grid, removed: frozenset[int], start: Cell, goal: 
         return max(to_start[i] + to_goal[i] for i in ids) - 2 * half_diagonal - radius
     outlines = {i: _outline(grid.obstacle_cells[i], grid.shape) for i in ids}
     between = {
-        (a, b): 0.0 if np.intersect1d(grid.obstacle_cells[a], grid.obstacle_cells[b]).size
+        (a, b): 0.0
+        if np.intersect1d(grid.obstacle_cells[a], grid.obstacle_cells[b]).size
         else _min_distance(outlines[a], outlines[b])
-        for a in ids for b in ids if a < b
+        for a in ids
+        for b in ids
+        if a < b
     }
     best = _INF
     for order in itertools.permutations(ids):
@@ -567,7 +568,9 @@ def blocking_obstacles(
     res = grid.workspace.resolution
     if not _reachable_all(pieces):
         return BlockingReport(
-            False, (), None,
+            False,
+            (),
+            None,
             "the goal area is unreachable even if every destroyable obstacle were removed",
         )
     upper_set = _upper_bound(pieces)
@@ -582,8 +585,7 @@ def blocking_obstacles(
     for evaluated, (bound, ids) in enumerate(bounds):
         if evaluated >= max(1, max_evaluations) or (best is not None and bound > best[0] + 1e-9):
             break
-        result = theta_star(grid.without(ids).blocked, (sx, sy), (gx, gy), goal_radius=radius,
-                            goal_offset=area.offset)
+        result = theta_star(grid.without(ids).blocked, (sx, sy), (gx, gy), goal_radius=radius, goal_offset=area.offset)
         if not result.found:
             raise RuntimeError(f"blocking: removing {ids} should open the goal but Theta* found no path")
         key = (result.length, tuple(ids))
@@ -592,9 +594,7 @@ def blocking_obstacles(
     assert best is not None
     length, best_ids = best
     chosen = tuple(_obstacle(grid, i) for i in best_ids)
-    names = ", ".join(
-        (o.name or f"obstacle #{o.id}") + (f" ({o.type})" if o.type else "") for o in chosen
-    )
+    names = ", ".join((o.name or f"obstacle #{o.id}") + (f" ({o.type})" if o.type else "") for o in chosen)
     plural = "obstacle" if len(chosen) == 1 else "obstacles"
     message = f"the goal area becomes reachable once {len(chosen)} {plural} {'is' if len(chosen) == 1 else 'are'} removed: {names}"
     return BlockingReport(True, chosen, length * res, message)

@@ -71,8 +71,7 @@ def _edge_kernel(size: int, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndar
 
 
 @njit(cache=True)
-def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray, width: int,
-                       height: int) -> np.ndarray:
+def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray, width: int, height: int) -> np.ndarray:
     """Update 4-connected free-cell labels in place after the cells ``freed`` became free.
 
     ``labels`` (flat) holds component ids, 0 for blocked cells; the component of a free cell is
@@ -106,8 +105,9 @@ def merge_freed_kernel(labels: np.ndarray, alias: np.ndarray, freed: np.ndarray,
 
 
 @njit(cache=True)
-def flood_labels_kernel(cells: np.ndarray, member: bool, labels: np.ndarray, seed: int, next_id: int,
-                        diagonal: bool) -> int:
+def flood_labels_kernel(
+    cells: np.ndarray, member: bool, labels: np.ndarray, seed: int, next_id: int, diagonal: bool
+) -> int:
     """Label connected components by flood fill, in place; returns the next unused id.
 
     The cells to label are those with ``cells[y, x] == member`` (``member=False`` labels the free

@@ -90,15 +90,48 @@ def _h(x: int, y: int, hx: int, hy: int, hrad: float, w: float) -> float:
 
 
 @njit(cache=True)
-def lian_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray, tx: int,
-                ty: int, hx: int,
-                hy: int, hrad: float, offs: np.ndarray, lvl_lo: np.ndarray, lvl_hi: np.ndarray,
-                lvl_r: np.ndarray, norms: np.ndarray, fan: np.ndarray, fan_lo: np.ndarray, cos_alpha: float,
-                hweight: float, los_mode: int,
-                clearance: float, grow_after: int, step_limit: int, has_heading: bool, hdx: float,
-                hdy: float, start_ok: np.ndarray, slot: np.ndarray, base: int, pool: np.ndarray, hf: np.ndarray,
-                hg: np.ndarray, hv: np.ndarray, ncell: np.ndarray, npar: np.ndarray, ndirv: np.ndarray,
-                nlvl: np.ndarray, ncnt: np.ndarray, ng: np.ndarray) -> tuple[int, np.ndarray, int, int, int]:
+def lian_kernel(
+    blocked: np.ndarray,
+    sx: int,
+    sy: int,
+    goal: np.ndarray,
+    gen: int,
+    box: np.ndarray,
+    tx: int,
+    ty: int,
+    hx: int,
+    hy: int,
+    hrad: float,
+    offs: np.ndarray,
+    lvl_lo: np.ndarray,
+    lvl_hi: np.ndarray,
+    lvl_r: np.ndarray,
+    norms: np.ndarray,
+    fan: np.ndarray,
+    fan_lo: np.ndarray,
+    cos_alpha: float,
+    hweight: float,
+    los_mode: int,
+    clearance: float,
+    grow_after: int,
+    step_limit: int,
+    has_heading: bool,
+    hdx: float,
+    hdy: float,
+    start_ok: np.ndarray,
+    slot: np.ndarray,
+    base: int,
+    pool: np.ndarray,
+    hf: np.ndarray,
+    hg: np.ndarray,
+    hv: np.ndarray,
+    ncell: np.ndarray,
+    npar: np.ndarray,
+    ndirv: np.ndarray,
+    nlvl: np.ndarray,
+    ncnt: np.ndarray,
+    ng: np.ndarray,
+) -> tuple[int, np.ndarray, int, int, int]:
     """The LIAN search; returns ``(status, cells (k, 2), expansions, generated, blocks)``.
 
     The successors of a state entered along offset ``d`` and expanded at level ``lvl`` are
@@ -313,8 +346,16 @@ def _turn_ok(ax: float, ay: float, bx: float, by: float, cx: float, cy: float, c
 
 
 @njit(cache=True)
-def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_mode: int,
-                  clearance: float, has_heading: bool, hdx: float, hdy: float) -> np.ndarray:
+def smooth_kernel(
+    blocked: np.ndarray,
+    path: np.ndarray,
+    cos_alpha: float,
+    los_mode: int,
+    clearance: float,
+    has_heading: bool,
+    hdx: float,
+    hdy: float,
+) -> np.ndarray:
     """Greedy post-smoothing: from each kept vertex jump to the farthest later vertex that has line
     of sight and keeps the turn at both ends within α (from the start heading too, when given; the
     original next step always qualifies)."""
@@ -333,11 +374,13 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
                 p = keep[nk - 2]
                 if not _turn_ok(fp[p, 0], fp[p, 1], fp[i, 0], fp[i, 1], fp[j, 0], fp[j, 1], cos_alpha):
                     continue
-            elif has_heading and not _turn_ok(fp[0, 0] - hdx, fp[0, 1] - hdy, fp[0, 0], fp[0, 1], fp[j, 0],
-                                              fp[j, 1], cos_alpha):
+            elif has_heading and not _turn_ok(
+                fp[0, 0] - hdx, fp[0, 1] - hdy, fp[0, 0], fp[0, 1], fp[j, 0], fp[j, 1], cos_alpha
+            ):
                 continue
-            if j < k - 1 and not _turn_ok(fp[i, 0], fp[i, 1], fp[j, 0], fp[j, 1], fp[j + 1, 0], fp[j + 1, 1],
-                                          cos_alpha):
+            if j < k - 1 and not _turn_ok(
+                fp[i, 0], fp[i, 1], fp[j, 0], fp[j, 1], fp[j + 1, 0], fp[j + 1, 1], cos_alpha
+            ):
                 continue
             if los_kernel(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1], los_mode, clearance):
                 nxt = j
@@ -352,8 +395,9 @@ def smooth_kernel(blocked: np.ndarray, path: np.ndarray, cos_alpha: float, los_m
     return out
 
 
-def heading_filter(offs: np.ndarray, norms: np.ndarray, cos_alpha: float,
-                   heading: tuple[float, float] | None) -> np.ndarray:
+def heading_filter(
+    offs: np.ndarray, norms: np.ndarray, cos_alpha: float, heading: tuple[float, float] | None
+) -> np.ndarray:
     """For each successor offset, whether a first section along it turns at most α from the start
     heading (all True without one), with the kernel's tolerance.
 
@@ -368,8 +412,9 @@ def heading_filter(offs: np.ndarray, norms: np.ndarray, cos_alpha: float,
     return (heading[0] * offs[:, 0] + heading[1] * offs[:, 1]) >= cos_alpha * norms - 1e-9
 
 
-def turn_fans(offs: np.ndarray, lo: np.ndarray, hi: np.ndarray, norms: np.ndarray,
-              cos_alpha: float) -> tuple[np.ndarray, np.ndarray]:
+def turn_fans(
+    offs: np.ndarray, lo: np.ndarray, hi: np.ndarray, norms: np.ndarray, cos_alpha: float
+) -> tuple[np.ndarray, np.ndarray]:
     """For every incoming offset ``d`` and level, the offsets of the level whose turn from ``d`` is
     at most α, in the circle's order, as ``(fan, fan_lo)`` (see :func:`lian_kernel`): the search
     then never looks at a successor the turn limit excludes.  The test is the kernel's, with the
@@ -442,11 +487,23 @@ def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0
     return a, int(delta), wgt, r
 
 
-def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5,
-         hweight: float = 2.0, goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False,
-         smoothing: bool = False, step_limit: int | None = None, clearance: float = 0.0,
-         goal_offset: tuple[float, float] = (0.0, 0.0),
-         start_heading: float | tuple[float, float] | None = None) -> PathResult:
+def lian(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    *,
+    alpha: float = 30.0,
+    delta: int = 5,
+    hweight: float = 2.0,
+    goal_radius: float = 0.0,
+    los: str = "exact",
+    variable_delta: bool = False,
+    smoothing: bool = False,
+    step_limit: int | None = None,
+    clearance: float = 0.0,
+    goal_offset: tuple[float, float] = (0.0, 0.0),
+    start_heading: float | tuple[float, float] | None = None,
+) -> PathResult:
     """Angle-constrained path: every turn between consecutive sections is at most ``alpha``.
 
     Parameters
@@ -499,6 +556,17 @@ def lian(blocked: Any, start: Any, goal: Any, *, alpha: float = 30.0, delta: int
     from grid.query import GridPlanner  # the planner object builds on this module
 
     return GridPlanner(blocked, copy=False).lian(
-        start, goal, alpha=alpha, delta=delta, hweight=hweight, goal_radius=goal_radius, los=los,
-        variable_delta=variable_delta, smoothing=smoothing, step_limit=step_limit, clearance=clearance,
-        goal_offset=goal_offset, start_heading=start_heading)
+        start,
+        goal,
+        alpha=alpha,
+        delta=delta,
+        hweight=hweight,
+        goal_radius=goal_radius,
+        los=los,
+        variable_delta=variable_delta,
+        smoothing=smoothing,
+        step_limit=step_limit,
+        clearance=clearance,
+        goal_offset=goal_offset,
+        start_heading=start_heading,
+    )

@@ -68,9 +68,7 @@ def _read_lines(path: PathLike) -> list[str]:
         before = data[: error.start]
         line = before.count(b"\n") + 1
         column = len(before) - (before.rfind(b"\n") + 1) + 1
-        raise MapFormatError(
-            path, line, f"not UTF-8 text (byte 0x{data[error.start]:02x})", column=column
-        ) from None
+        raise MapFormatError(path, line, f"not UTF-8 text (byte 0x{data[error.start]:02x})", column=column) from None
 
 
 def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
@@ -94,15 +92,19 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
         if key == "type":
             if len(words) != 2 or words[1].lower() not in MAP_TYPES:
                 raise MapFormatError(
-                    path, number,
-                    f"unknown map type {' '.join(words[1:])!r} (expected 'type octile')" if len(words) > 1
+                    path,
+                    number,
+                    f"unknown map type {' '.join(words[1:])!r} (expected 'type octile')"
+                    if len(words) > 1
                     else "the type line names no type (expected 'type octile')",
                     column=line.index(words[1], line.index(words[0]) + len(words[0])) + 1 if len(words) > 1 else 1,
                 )
             continue
         if key in ("height", "width"):
             if len(words) != 2 or not words[1].isdigit() or int(words[1]) == 0:
-                raise MapFormatError(path, number, f"expected '{key} N' with N a positive integer, got {line.strip()!r}")
+                raise MapFormatError(
+                    path, number, f"expected '{key} N' with N a positive integer, got {line.strip()!r}"
+                )
             header[key] = int(words[1])
             continue
         raise MapFormatError(path, number, f"unexpected header line {line.strip()!r} (expected type/height/width/map)")
@@ -124,13 +126,16 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
         if bad:
             col = min(row.index(ch) for ch in bad)
             raise MapFormatError(
-                path, line_number,
+                path,
+                line_number,
                 f"unknown terrain character {row[col]!r} (known: {''.join(sorted(allowed))})",
                 column=col + 1,
             )
         if len(row) != width:
             raise MapFormatError(
-                path, line_number, f"row {y} has {len(row)} characters, expected {width}",
+                path,
+                line_number,
+                f"row {y} has {len(row)} characters, expected {width}",
                 column=min(len(row), width) + 1,
             )
         blocked[y] = np.isin(np.frombuffer(row.encode("ascii"), dtype=np.uint8), blocked_codes)
@@ -239,8 +244,9 @@ def _component_polygons(labels: np.ndarray, count: int) -> list[Polygon | MultiP
     order = np.argsort(lab, kind="stable")
     groups = np.split(boxes[order], np.cumsum(np.bincount(lab, minlength=count))[:-1])
     # a union of boxes is polygonal
-    return [group[0] if len(group) == 1 else cast("Polygon | MultiPolygon", shapely.union_all(group))
-            for group in groups]
+    return [
+        group[0] if len(group) == 1 else cast("Polygon | MultiPolygon", shapely.union_all(group)) for group in groups
+    ]
 
 
 def workspace_from_blocked(blocked: np.ndarray, *, destroyable: bool = False) -> tuple[Workspace, np.ndarray]:
@@ -364,7 +370,9 @@ def read_scen(path: PathLike) -> tuple[ScenarioEntry, ...]:
         words = line.split("\t") if "\t" in line else line.split()
         words = [w.strip() for w in words]
         if len(words) != 9:
-            raise MapFormatError(path, number, f"expected 9 fields (bucket map w h sx sy gx gy optimal), got {len(words)}")
+            raise MapFormatError(
+                path, number, f"expected 9 fields (bucket map w h sx sy gx gy optimal), got {len(words)}"
+            )
         try:
             bucket, width, height, sx, sy, gx, gy = (int(words[i]) for i in (0, 2, 3, 4, 5, 6, 7))
             optimal = float(words[8])
@@ -478,7 +486,9 @@ def read_lian_xml(path: PathLike) -> LianTask:
     rows = grid_element.findall("row")
     row_lines = _tag_lines(text, "row")
     if len(rows) != height:
-        raise MapFormatError(path, (_tag_lines(text, "grid") or [map_line])[0], f"expected {height} <row> elements, found {len(rows)}")
+        raise MapFormatError(
+            path, (_tag_lines(text, "grid") or [map_line])[0], f"expected {height} <row> elements, found {len(rows)}"
+        )
     blocked = np.zeros((height, width), dtype=bool)
     for y, row in enumerate(rows):
         line = row_lines[y] if y < len(row_lines) else map_line

@@ -106,13 +106,17 @@ def _start_problem(grid: Grid, start_xy: Point, algorithm: str) -> WorldPath | C
     workspace = grid.workspace
     x, y = float(start_xy[0]), float(start_xy[1])
     if not (math.isfinite(x) and math.isfinite(y)) or not workspace.contains_point(x, y):
-        return _failure("invalid_start", algorithm,
-                        f"start ({x:g}, {y:g}) lies outside the workspace {workspace.bounds!r}")
+        return _failure(
+            "invalid_start", algorithm, f"start ({x:g}, {y:g}) lies outside the workspace {workspace.bounds!r}"
+        )
     cell = workspace.cell_of(x, y)
     if grid.blocked[cell[1], cell[0]]:
         names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
-        return _failure("invalid_start", algorithm,
-                        f"start ({x:g}, {y:g}) is inside an obstacle (cell {cell} is blocked by {names})")
+        return _failure(
+            "invalid_start",
+            algorithm,
+            f"start ({x:g}, {y:g}) is inside an obstacle (cell {cell} is blocked by {names})",
+        )
     return cell
 
 
@@ -203,8 +207,9 @@ def plan_path(
     workspace = grid.workspace
     gx, gy = float(goal_xy[0]), float(goal_xy[1])
     if not (math.isfinite(gx) and math.isfinite(gy)) or not workspace.contains_point(gx, gy):
-        return _failure("no_free_goal_cell", algorithm,
-                        f"goal ({gx:g}, {gy:g}) lies outside the workspace {workspace.bounds!r}")
+        return _failure(
+            "no_free_goal_cell", algorithm, f"goal ({gx:g}, {gy:g}) lies outside the workspace {workspace.bounds!r}"
+        )
     goal = workspace.cell_of(gx, gy)
     radius_cells = radius / workspace.resolution
     # The goal area is measured from the true centre, not from its cell's centre: every goal cell's
@@ -215,15 +220,29 @@ def plan_path(
     if planner is None:
         planner = GridPlanner(grid.blocked)  # read-only: no copy
     result = planner.plan(
-        start, goal, goal_radius=radius_cells, alpha=alpha, delta=delta,
-        hweight=hweight, algorithm=algorithm, los=los, goal_offset=offset, **planner_options,
+        start,
+        goal,
+        goal_radius=radius_cells,
+        alpha=alpha,
+        delta=delta,
+        hweight=hweight,
+        algorithm=algorithm,
+        los=los,
+        goal_offset=offset,
+        **planner_options,
     )
     points, length = _finish(grid, result, los)
     blocking = None
     if result.status == "blocked":
-        blocking = blocking_obstacles(grid, start, goal, goal_radius=radius_cells,
-                                      destroyable_types=destroyable_types, goal_offset=offset,
-                                      kept=kept_obstacles)
+        blocking = blocking_obstacles(
+            grid,
+            start,
+            goal,
+            goal_radius=radius_cells,
+            destroyable_types=destroyable_types,
+            goal_offset=offset,
+            kept=kept_obstacles,
+        )
     return WorldPath(result, points, length, blocking)
 
 
@@ -319,8 +338,11 @@ def plan_to_region(
     cells = region_cells(grid, polygon)
     if len(cells) == 0:
         point = polygon.representative_point()
-        return _failure("no_free_goal_cell", algorithm,
-                        f"no free cell lies in or next to the region around ({point.x:g}, {point.y:g})")
+        return _failure(
+            "no_free_goal_cell",
+            algorithm,
+            f"no free cell lies in or next to the region around ({point.x:g}, {point.y:g})",
+        )
     if planner is None:
         planner = GridPlanner(grid.blocked)  # read-only: no copy
     connected = planner.connected(start, cells)
@@ -337,8 +359,7 @@ def plan_to_region(
     first: WorldPath | None = None
     for index in order[:max_candidates]:
         cell = (int(pool[index, 0]), int(pool[index, 1]))
-        attempt = plan_path(grid, start_xy, workspace.center_of(cell), kept_obstacles=kept, planner=planner,
-                            **options)
+        attempt = plan_path(grid, start_xy, workspace.center_of(cell), kept_obstacles=kept, planner=planner, **options)
         if first is None:
             first = attempt
         if attempt.found:
@@ -358,8 +379,9 @@ def _standing_on(grid: Grid, polygon: BaseGeometry) -> tuple[int, ...]:
     return tuple(sorted({int(i) for i in ids}))
 
 
-def _reachable_once_opened(grid: Grid, start: Cell, cells: np.ndarray, destroyable_types: Any,
-                           kept: tuple[int, ...]) -> np.ndarray:
+def _reachable_once_opened(
+    grid: Grid, start: Cell, cells: np.ndarray, destroyable_types: Any, kept: tuple[int, ...]
+) -> np.ndarray:
     """The ``cells`` connected to ``start`` once every destroyable obstacle but ``kept`` is gone."""
     mask = destroyable_mask(grid, destroyable_types, kept)
     opened = grid.without(i for i in grid.present if mask[i])

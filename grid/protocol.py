@@ -26,11 +26,23 @@ from grid.result import PathResult
 PROTOCOL = "auto"
 
 
-def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
-                       alpha: float = 30.0, delta: int = 5, hweight: float = 2.0, algorithm: str = PROTOCOL,
-                       los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
-                       step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0),
-                       start_heading: float | tuple[float, float] | None = None) -> PathResult:
+def plan_with_protocol(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    *,
+    goal_radius: float = 0.0,
+    alpha: float = 30.0,
+    delta: int = 5,
+    hweight: float = 2.0,
+    algorithm: str = PROTOCOL,
+    los: str = "exact",
+    variable_delta: bool = False,
+    smoothing: bool = False,
+    step_limit: int | None = None,
+    goal_offset: tuple[float, float] = (0.0, 0.0),
+    start_heading: float | tuple[float, float] | None = None,
+) -> PathResult:
     """Plan one path with the paper's protocol (``algorithm="auto"``) or a single planner.
 
     One query on a planner made for the call; :meth:`grid.query.GridPlanner.plan` answers many
@@ -71,15 +83,35 @@ def plan_with_protocol(blocked: Any, start: Any, goal: Any, *, goal_radius: floa
     'angle'
     """
     return GridPlanner(blocked, copy=False).plan(
-        start, goal, goal_radius=goal_radius, alpha=alpha, delta=delta, hweight=hweight, algorithm=algorithm,
-        los=los, variable_delta=variable_delta, smoothing=smoothing, step_limit=step_limit,
-        goal_offset=goal_offset, start_heading=start_heading)
+        start,
+        goal,
+        goal_radius=goal_radius,
+        alpha=alpha,
+        delta=delta,
+        hweight=hweight,
+        algorithm=algorithm,
+        los=los,
+        variable_delta=variable_delta,
+        smoothing=smoothing,
+        step_limit=step_limit,
+        goal_offset=goal_offset,
+        start_heading=start_heading,
+    )
 
 
-def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0,
-                            delta: int = 5, hweight: float = 2.0, los: str = "exact",
-                            variable_delta: bool = False, step_limit: int | None = None,
-                            tolerance: float = 1.0) -> float | None:
+def smallest_feasible_alpha(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    *,
+    goal_radius: float = 0.0,
+    delta: int = 5,
+    hweight: float = 2.0,
+    los: str = "exact",
+    variable_delta: bool = False,
+    step_limit: int | None = None,
+    tolerance: float = 1.0,
+) -> float | None:
     """Smallest turn limit (degrees, within ``tolerance``) for which LIAN finds a path, by bisection.
 
     LIAN's pruning makes feasibility only nearly monotone in α, so the answer is the bisection's
@@ -99,8 +131,17 @@ def smallest_feasible_alpha(blocked: Any, start: Any, goal: Any, *, goal_radius:
     planner = GridPlanner(blocked, copy=False)
 
     def feasible(a: float) -> bool:
-        return planner.lian(start, goal, alpha=a, delta=delta, hweight=hweight, goal_radius=goal_radius,
-                    los=los, variable_delta=variable_delta, step_limit=step_limit).found
+        return planner.lian(
+            start,
+            goal,
+            alpha=a,
+            delta=delta,
+            hweight=hweight,
+            goal_radius=goal_radius,
+            los=los,
+            variable_delta=variable_delta,
+            step_limit=step_limit,
+        ).found
 
     if not feasible(180.0):
         return None

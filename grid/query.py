@@ -95,8 +95,24 @@ def _warm_cell_search() -> None:
     sc = Scratch((1, 2))
     gen = sc.next_gen()
     sc.goal[1] = gen
-    cell_search_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 0.0, True, 0, -1,
-                       sc.stamp, sc.g, sc.cell, *sc.heap)
+    cell_search_kernel(
+        _tiny_grid(),
+        0,
+        0,
+        sc.goal,
+        gen,
+        np.array([1, 0, 1, 0]),
+        1,
+        0,
+        0.0,
+        True,
+        0,
+        -1,
+        sc.stamp,
+        sc.g,
+        sc.cell,
+        *sc.heap,
+    )
 
 
 def _warm_lian(smoothing: bool) -> None:
@@ -106,9 +122,40 @@ def _warm_lian(smoothing: bool) -> None:
         gen = sc.next_gen()
         sc.goal[1] = gen
         offs, lo, hi, radii, norms = circle_table([1])
-        lian_kernel(_tiny_grid(), 0, 0, sc.goal, gen, np.array([1, 0, 1, 0]), 1, 0, 1, 0, 0.0, offs, lo, hi, radii,
-                    norms, *turn_fans(offs, lo, hi, norms, 0.5), 0.5, 1.0, 0, 0.0, GROW_AFTER, -1, False, 0.0, 0.0,
-                    np.ones(len(offs), np.bool_), sc.slot, 0, sc.pool, *sc.heap, *sc.nodes)
+        lian_kernel(
+            _tiny_grid(),
+            0,
+            0,
+            sc.goal,
+            gen,
+            np.array([1, 0, 1, 0]),
+            1,
+            0,
+            1,
+            0,
+            0.0,
+            offs,
+            lo,
+            hi,
+            radii,
+            norms,
+            *turn_fans(offs, lo, hi, norms, 0.5),
+            0.5,
+            1.0,
+            0,
+            0.0,
+            GROW_AFTER,
+            -1,
+            False,
+            0.0,
+            0.0,
+            np.ones(len(offs), np.bool_),
+            sc.slot,
+            0,
+            sc.pool,
+            *sc.heap,
+            *sc.nodes,
+        )
     if smoothing and not is_loaded(smooth_kernel):
         smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
 
@@ -306,8 +353,15 @@ class GridPlanner:
         self._scratch.goal[problem.cells] = gen
         return gen
 
-    def unreachable(self, start: Any, goal: Any, *, goal_radius: float = 0.0,
-                    goal_offset: tuple[float, float] = (0.0, 0.0), algorithm: str = "theta") -> PathResult | None:
+    def unreachable(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        goal_radius: float = 0.0,
+        goal_offset: tuple[float, float] = (0.0, 0.0),
+        algorithm: str = "theta",
+    ) -> PathResult | None:
         """The not-found result known without searching (bad start, no free goal cell, a goal area
         outside the start's free region), else None; see :func:`grid.search.unreachable`."""
         problem = self._problem(start, goal, goal_radius, goal_offset)
@@ -333,8 +387,23 @@ class GridPlanner:
         while True:
             gen = self._begin(problem)  # goal stamps: proportional to the goal area
             status, cells, expansions, generated = cell_search_kernel(
-                self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, center[0], center[1],
-                float(problem.goal.reach), bool(any_angle), mode, limit, sc.stamp, sc.g, sc.cell, *sc.heap)
+                self._grid,
+                problem.start[0],
+                problem.start[1],
+                sc.goal,
+                gen,
+                problem.box,
+                center[0],
+                center[1],
+                float(problem.goal.reach),
+                bool(any_angle),
+                mode,
+                limit,
+                sc.stamp,
+                sc.g,
+                sc.cell,
+                *sc.heap,
+            )
             if status != FULL_HEAP:
                 break
             sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
@@ -342,25 +411,52 @@ class GridPlanner:
         if status == FOUND:
             return finish(problem, algorithm, cells, expansions, generated, elapsed, mode, 0.0, None)
         if status == STEP_LIMIT:
-            return failure("step_limit", algorithm, f"step limit of {limit} expansions reached", expansions,
-                           generated, elapsed)
+            return failure(
+                "step_limit", algorithm, f"step limit of {limit} expansions reached", expansions, generated, elapsed
+            )
         return failure("blocked", algorithm, _UNREACHABLE, expansions, generated, elapsed)
 
-    def astar(self, start: Any, goal: Any, *, goal_radius: float = 0.0, step_limit: int | None = None,
-              goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+    def astar(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        goal_radius: float = 0.0,
+        step_limit: int | None = None,
+        goal_offset: tuple[float, float] = (0.0, 0.0),
+    ) -> PathResult:
         """:func:`grid.astar.astar` on this grid."""
         limit = check_step_limit(step_limit)
         return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), False, _EXACT, limit, "astar")
 
-    def theta_star(self, start: Any, goal: Any, *, goal_radius: float = 0.0, los: str = "exact",
-                   step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+    def theta_star(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        goal_radius: float = 0.0,
+        los: str = "exact",
+        step_limit: int | None = None,
+        goal_offset: tuple[float, float] = (0.0, 0.0),
+    ) -> PathResult:
         """:func:`grid.theta.theta_star` on this grid."""
         limit = check_step_limit(step_limit)
         mode = check_los(los)
         return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), True, mode, limit, "theta")
 
-    def _lian(self, problem: Problem, alpha: float, delta: int, hweight: float, clearance: float, mode: int,
-              variable_delta: bool, smoothing: bool, limit: int, heading: tuple[float, float] | None) -> PathResult:
+    def _lian(
+        self,
+        problem: Problem,
+        alpha: float,
+        delta: int,
+        hweight: float,
+        clearance: float,
+        mode: int,
+        variable_delta: bool,
+        smoothing: bool,
+        limit: int,
+        heading: tuple[float, float] | None,
+    ) -> PathResult:
         early = pre_search(problem, "lian")
         if early is not None:
             return early
@@ -388,30 +484,80 @@ class GridPlanner:
         while True:
             base = sc.lian_base()
             status, cells, expansions, generated, blocks = lian_kernel(
-                self._grid, problem.start[0], problem.start[1], sc.goal, gen, problem.box, target[0], target[1],
-                center[0], center[1], float(problem.goal.reach), offs, lo, hi, radii, norms, *fans, cos_alpha,
-                float(hweight), mode, float(clearance), GROW_AFTER, limit, heading is not None, float(hdx),
-                float(hdy), start_ok, sc.slot, base, sc.pool, *sc.heap, *sc.nodes)
+                self._grid,
+                problem.start[0],
+                problem.start[1],
+                sc.goal,
+                gen,
+                problem.box,
+                target[0],
+                target[1],
+                center[0],
+                center[1],
+                float(problem.goal.reach),
+                offs,
+                lo,
+                hi,
+                radii,
+                norms,
+                *fans,
+                cos_alpha,
+                float(hweight),
+                mode,
+                float(clearance),
+                GROW_AFTER,
+                limit,
+                heading is not None,
+                float(hdx),
+                float(hdy),
+                start_ok,
+                sc.slot,
+                base,
+                sc.pool,
+                *sc.heap,
+                *sc.nodes,
+            )
             sc.slot_base = base + blocks
             if status <= STEP_LIMIT:
                 break
             sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
         if status == FOUND and smoothing:
-            cells = smooth_kernel(self._grid, cells, cos_alpha, mode, float(clearance), heading is not None,
-                                  float(hdx), float(hdy))
+            cells = smooth_kernel(
+                self._grid, cells, cos_alpha, mode, float(clearance), heading is not None, float(hdx), float(hdy)
+            )
         elapsed = clock() - t0
         if status == FOUND:
             return finish(problem, "lian", cells, expansions, generated, elapsed, mode, clearance, alpha, heading)
         if status == STEP_LIMIT:
-            return failure("step_limit", "lian", f"step limit of {limit} expansions reached", expansions,
-                           generated, elapsed)
-        return failure("blocked", "lian", f"no path with turns <= {alpha:g} deg and sections of {delta} cells",
-                       expansions, generated, elapsed)
+            return failure(
+                "step_limit", "lian", f"step limit of {limit} expansions reached", expansions, generated, elapsed
+            )
+        return failure(
+            "blocked",
+            "lian",
+            f"no path with turns <= {alpha:g} deg and sections of {delta} cells",
+            expansions,
+            generated,
+            elapsed,
+        )
 
-    def lian(self, start: Any, goal: Any, *, alpha: float = 30.0, delta: int = 5, hweight: float = 2.0,
-             goal_radius: float = 0.0, los: str = "exact", variable_delta: bool = False, smoothing: bool = False,
-             step_limit: int | None = None, clearance: float = 0.0, goal_offset: tuple[float, float] = (0.0, 0.0),
-             start_heading: float | tuple[float, float] | None = None) -> PathResult:
+    def lian(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        alpha: float = 30.0,
+        delta: int = 5,
+        hweight: float = 2.0,
+        goal_radius: float = 0.0,
+        los: str = "exact",
+        variable_delta: bool = False,
+        smoothing: bool = False,
+        step_limit: int | None = None,
+        clearance: float = 0.0,
+        goal_offset: tuple[float, float] = (0.0, 0.0),
+        start_heading: float | tuple[float, float] | None = None,
+    ) -> PathResult:
         """:func:`grid.lian.lian` on this grid (same parameters, ``start_heading`` included)."""
         a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
         limit = check_step_limit(step_limit)
@@ -420,10 +566,23 @@ class GridPlanner:
         problem = self._problem(start, goal, goal_radius, goal_offset)
         return self._lian(problem, a, dlt, wgt, r, mode, bool(variable_delta), bool(smoothing), limit, heading)
 
-    def plan(self, start: Any, goal: Any, *, goal_radius: float = 0.0, alpha: float = 30.0, delta: int = 5,
-             hweight: float = 2.0, algorithm: str = "auto", los: str = "exact", variable_delta: bool = False,
-             smoothing: bool = False, step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0),
-             start_heading: float | tuple[float, float] | None = None) -> PathResult:
+    def plan(
+        self,
+        start: Any,
+        goal: Any,
+        *,
+        goal_radius: float = 0.0,
+        alpha: float = 30.0,
+        delta: int = 5,
+        hweight: float = 2.0,
+        algorithm: str = "auto",
+        los: str = "exact",
+        variable_delta: bool = False,
+        smoothing: bool = False,
+        step_limit: int | None = None,
+        goal_offset: tuple[float, float] = (0.0, 0.0),
+        start_heading: float | tuple[float, float] | None = None,
+    ) -> PathResult:
         """:func:`grid.protocol.plan_with_protocol` on this grid (``start_heading`` applies to
         LIAN, so also to ``auto``; A* and Theta* ignore it)."""
         if algorithm not in ALGORITHMS:
@@ -447,11 +606,15 @@ class GridPlanner:
         if early is None:
             t0 = clock()
             if not self._reaches(problem):
-                return failure("blocked", "theta",
-                               "no path even without the angle limit: obstacles block the goal area", 0, 0,
-                               clock() - t0)
-        constrained = self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit,
-                                 heading)
+                return failure(
+                    "blocked",
+                    "theta",
+                    "no path even without the angle limit: obstacles block the goal area",
+                    0,
+                    0,
+                    clock() - t0,
+                )
+        constrained = self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit, heading)
         if constrained.found or constrained.status == "step_limit":
             return constrained
         any_angle = self._cell_search(problem, True, mode, limit, "theta")
@@ -461,10 +624,18 @@ class GridPlanner:
         if not any_angle.found:
             return replace(any_angle, time_s=time_s, expansions=expansions, generated=generated)
         facing = f", start heading ({heading[0]:.3g}, {heading[1]:.3g})" if heading is not None else ""
-        return replace(constrained, status="angle", time_s=time_s, expansions=expansions, generated=generated,
-                       message=(f"the angle constraint is too strict: Theta* found a path of length "
-                                f"{any_angle.length:.3f} but LIAN found none with alpha={a:g} deg, "
-                                f"delta={dlt}{facing}"))
+        return replace(
+            constrained,
+            status="angle",
+            time_s=time_s,
+            expansions=expansions,
+            generated=generated,
+            message=(
+                f"the angle constraint is too strict: Theta* found a path of length "
+                f"{any_angle.length:.3f} but LIAN found none with alpha={a:g} deg, "
+                f"delta={dlt}{facing}"
+            ),
+        )
 
 
 __all__ = ["ALGORITHMS", "GridPlanner"]

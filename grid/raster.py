@@ -404,8 +404,9 @@ def rasterize(workspace: Workspace, *, inflate: bool = True, double_outline: boo
     return _assemble(workspace, cells, inflate, double_outline)
 
 
-def footprint(workspace: Workspace, geometry: BaseGeometry, *, inflate: bool = True,
-              double_outline: bool = False) -> np.ndarray:
+def footprint(
+    workspace: Workspace, geometry: BaseGeometry, *, inflate: bool = True, double_outline: bool = False
+) -> np.ndarray:
     """Sorted flat indices of the cells a geometry makes untraversable, as :func:`rasterize` does.
 
     Examples

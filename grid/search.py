@@ -171,8 +171,14 @@ class Scratch:
         self.slot_base = 0
         self.heap = (np.empty(1024, np.float64), np.empty(1024, np.float64), np.empty(1024, np.int64))
         self.pool = np.empty(1 << 14, np.int32)  # LIAN state blocks
-        self.nodes = (np.empty(1024, np.int32), np.empty(1024, np.int32), np.empty(1024, np.int32),
-                      np.empty(1024, np.int8), np.empty(1024, np.int8), np.empty(1024, np.float64))
+        self.nodes = (
+            np.empty(1024, np.int32),
+            np.empty(1024, np.int32),
+            np.empty(1024, np.int32),
+            np.empty(1024, np.int8),
+            np.empty(1024, np.int8),
+            np.empty(1024, np.float64),
+        )
         self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
         # LIAN's successor fans (grid.lian.turn_fans) by (Δ levels, cos α)
         self.fans: dict[tuple[tuple[int, ...], float], tuple[np.ndarray, np.ndarray]] = {}
@@ -272,8 +278,7 @@ def read_only(grid: np.ndarray) -> np.ndarray:
     return view
 
 
-def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any,
-               goal_offset: Any = (0.0, 0.0)) -> Problem:
+def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any, goal_offset: Any = (0.0, 0.0)) -> Problem:
     """:func:`make_problem` on a grid validated already (cost proportional to the goal area)."""
     s = as_cell(start, "start")
     area = GoalArea(as_cell(goal, "goal"), goal_radius, goal_offset)
@@ -283,8 +288,9 @@ def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any,
         h, w = grid.shape
         cx, cy = area.center
         if 0 <= cx < w and 0 <= cy < h and not grid[cy, cx]:
-            return Problem(grid, s, area, area, np.array([cy * w + cx], dtype=np.int64),
-                           np.array([cx, cy, cx, cy], dtype=np.int64))
+            return Problem(
+                grid, s, area, area, np.array([cy * w + cx], dtype=np.int64), np.array([cx, cy, cx, cy], dtype=np.int64)
+            )
         return Problem(grid, s, area, None, np.zeros(0, np.int64), _NO_BOX)
     target = consistent_goal(grid, area)
     if target is None:
@@ -296,8 +302,7 @@ def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any,
     return Problem(grid, s, area, target, ys * grid.shape[1] + xs, box)
 
 
-def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any,
-                 goal_offset: Any = (0.0, 0.0)) -> Problem:
+def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any, goal_offset: Any = (0.0, 0.0)) -> Problem:
     """Validate the common arguments and run the goal-area consistency check.
 
     ``target`` is None when no free goal cell exists; ``cells`` is empty then.
@@ -393,8 +398,9 @@ def path_length(path: tuple[tuple[int, int], ...]) -> float:
     return float(np.linalg.norm(np.diff(np.asarray(path, dtype=np.float64), axis=0), axis=1).sum())
 
 
-def failure(status: str, algorithm: str, message: str, expansions: int = 0, generated: int = 0,
-            time_s: float = 0.0) -> PathResult:
+def failure(
+    status: str, algorithm: str, message: str, expansions: int = 0, generated: int = 0, time_s: float = 0.0
+) -> PathResult:
     """A not-found result.
 
     Examples
@@ -415,16 +421,28 @@ def pre_search(problem: Problem, algorithm: str) -> PathResult | None:
     if grid[y, x]:
         return failure("invalid_start", algorithm, f"start {problem.start} is on a blocked cell")
     if problem.target is None:
-        return failure("no_free_goal_cell", algorithm,
-                       f"no free cell within radius {problem.goal.radius:g} of goal {problem.goal.center}")
+        return failure(
+            "no_free_goal_cell",
+            algorithm,
+            f"no free cell within radius {problem.goal.radius:g} of goal {problem.goal.center}",
+        )
     if problem.in_goal(problem.start):
         return finish(problem, algorithm, np.array([[x, y]], dtype=np.int64), 0, 0, 0.0, 0, 0.0, None)
     return None
 
 
-def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int, generated: int,
-           time_s: float, los_mode: int, clearance: float, alpha: float | None,
-           heading: tuple[float, float] | None = None) -> PathResult:
+def finish(
+    problem: Problem,
+    algorithm: str,
+    cells: np.ndarray,
+    expansions: int,
+    generated: int,
+    time_s: float,
+    los_mode: int,
+    clearance: float,
+    alpha: float | None,
+    heading: tuple[float, float] | None = None,
+) -> PathResult:
     """Validate a found path and wrap it into a result.
 
     A path that fails validation (a segment without line of sight, a turn over ``alpha`` — from
@@ -450,8 +468,14 @@ def finish(problem: Problem, algorithm: str, cells: np.ndarray, expansions: int,
     if not problem_msg and alpha is not None and turns.size and turns.max() > alpha + 1e-7:
         problem_msg = f"a turn of {turns.max():.3f} deg exceeds alpha"
     if problem_msg:
-        return failure("blocked", algorithm, f"internal error, path rejected by validation: {problem_msg}",
-                       expansions, generated, time_s)
+        return failure(
+            "blocked",
+            algorithm,
+            f"internal error, path rejected by validation: {problem_msg}",
+            expansions,
+            generated,
+            time_s,
+        )
     return PathResult(
         found=True,
         status="ok",
@@ -487,11 +511,26 @@ def _cell_h(x: int, y: int, hx: int, hy: int, hrad: float, octile: bool) -> floa
 
 
 @njit(cache=True)
-def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, gen: int, box: np.ndarray,
-                       hx: int, hy: int,
-                       hrad: float, any_angle: bool, los_mode: int, step_limit: int, stamp: np.ndarray,
-                       g: np.ndarray, parent: np.ndarray, hf: np.ndarray, hg: np.ndarray,
-                       hv: np.ndarray) -> tuple[int, np.ndarray, int, int]:
+def cell_search_kernel(
+    blocked: np.ndarray,
+    sx: int,
+    sy: int,
+    goal: np.ndarray,
+    gen: int,
+    box: np.ndarray,
+    hx: int,
+    hy: int,
+    hrad: float,
+    any_angle: bool,
+    los_mode: int,
+    step_limit: int,
+    stamp: np.ndarray,
+    g: np.ndarray,
+    parent: np.ndarray,
+    hf: np.ndarray,
+    hg: np.ndarray,
+    hv: np.ndarray,
+) -> tuple[int, np.ndarray, int, int]:
     """8-connected A* (``any_angle=False``) or Basic Theta* (``any_angle=True``) over cells.
 
     The goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``
@@ -581,8 +620,9 @@ def cell_search_kernel(blocked: np.ndarray, sx: int, sy: int, goal: np.ndarray, 
     return status, cells, expansions, generated
 
 
-def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0),
-                algorithm: str = "theta") -> PathResult | None:
+def unreachable(
+    blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0), algorithm: str = "theta"
+) -> PathResult | None:
     """The not-found result of any grid search when it is known without searching: a bad start, no
     free goal cell, or a goal area outside the start's free region (connectivity labels); else None.
 
@@ -597,18 +637,29 @@ def unreachable(blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goa
     """
     from grid.query import GridPlanner  # the planner object builds on this module
 
-    return GridPlanner(blocked, copy=False).unreachable(start, goal, goal_radius=goal_radius,
-                                                        goal_offset=goal_offset, algorithm=algorithm)
+    return GridPlanner(blocked, copy=False).unreachable(
+        start, goal, goal_radius=goal_radius, goal_offset=goal_offset, algorithm=algorithm
+    )
 
 
-def run_cell_search(blocked: Any, start: Any, goal: Any, goal_radius: Any, any_angle: bool, los: str,
-                    step_limit: Any, algorithm: str, goal_offset: Any = (0.0, 0.0)) -> PathResult:
+def run_cell_search(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    goal_radius: Any,
+    any_angle: bool,
+    los: str,
+    step_limit: Any,
+    algorithm: str,
+    goal_offset: Any = (0.0, 0.0),
+) -> PathResult:
     """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`: one query on a
     planner made for this call (see :class:`grid.query.GridPlanner` for many queries on one grid)."""
     from grid.query import GridPlanner
 
     planner = GridPlanner(blocked, copy=False)
     if any_angle:
-        return planner.theta_star(start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit,
-                                  goal_offset=goal_offset)
+        return planner.theta_star(
+            start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit, goal_offset=goal_offset
+        )
     return planner.astar(start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)

@@ -60,14 +60,20 @@ def _split(piece: Piece, length: float) -> list[Piece]:
     out = []
     for k in range(n):
         f0, f1 = k / n, (k + 1) / n
-        out.append((t0 + f0 * (t1 - t0), t0 + f1 * (t1 - t0),
-                    (a[0] + f0 * (b[0] - a[0]), a[1] + f0 * (b[1] - a[1])),
-                    (a[0] + f1 * (b[0] - a[0]), a[1] + f1 * (b[1] - a[1]))))
+        out.append(
+            (
+                t0 + f0 * (t1 - t0),
+                t0 + f1 * (t1 - t0),
+                (a[0] + f0 * (b[0] - a[0]), a[1] + f0 * (b[1] - a[1])),
+                (a[0] + f1 * (b[0] - a[0]), a[1] + f1 * (b[1] - a[1])),
+            )
+        )
     return out
 
 
-def _close_window(px: float, py: float, vx: float, vy: float, c2: float, lo: float, hi: float
-                  ) -> tuple[float, float] | None:
+def _close_window(
+    px: float, py: float, vx: float, vy: float, c2: float, lo: float, hi: float
+) -> tuple[float, float] | None:
     """Times ``s`` in ``[lo, hi]`` with ``|(px, py) + s (vx, vy)|² < c2``, as an interval (or None)."""
     a = vx * vx + vy * vy
     b = 2.0 * (px * vx + py * vy)
@@ -162,8 +168,14 @@ class Reservations:
         x, y = point
         c2 = self.clearance * self.clearance
         entries = self._buckets.get((math.floor(x / self.bucket), math.floor(y / self.bucket)), ())
-        return sorted({who for who, _, t1, ax, ay, _, _, _ in entries
-                       if who != owner and not math.isfinite(t1) and (ax - x) ** 2 + (ay - y) ** 2 < c2}, key=str)
+        return sorted(
+            {
+                who
+                for who, _, t1, ax, ay, _, _, _ in entries
+                if who != owner and not math.isfinite(t1) and (ax - x) ** 2 + (ay - y) ** 2 < c2
+            },
+            key=str,
+        )
 
     def safe(self, point: Pose, owner: Hashable, blame: Counter[Hashable] | None = None) -> list[tuple[float, float]]:
         """The complement of :meth:`unsafe` on ``[0, inf)``: the point's safe intervals, in order."""
@@ -178,8 +190,7 @@ class Reservations:
             out.append((t, math.inf))
         return out
 
-    def motion_conflict(self, a: Pose, b: Pose, t0: float, t1: float, owner: Hashable
-                        ) -> tuple[Hashable, float] | None:
+    def motion_conflict(self, a: Pose, b: Pose, t0: float, t1: float, owner: Hashable) -> tuple[Hashable, float] | None:
         """The first other owner met moving straight from ``a`` at ``t0`` to ``b`` at ``t1``, with a
         delay worth trying (the robot then reaches the point of the meeting when the piece the
         other was on is over); None when the motion is safe."""
@@ -233,8 +244,18 @@ def _interval_at(intervals: Sequence[tuple[float, float]], t: float) -> int | No
     return None
 
 
-def _departure(res: Reservations, owner: Hashable, a: Pose, b: Pose, ready: float, leave_by: float,
-               interval: tuple[float, float], duration: float, blame: Counter[Hashable], tries: int = 32) -> float | None:
+def _departure(
+    res: Reservations,
+    owner: Hashable,
+    a: Pose,
+    b: Pose,
+    ready: float,
+    leave_by: float,
+    interval: tuple[float, float],
+    duration: float,
+    blame: Counter[Hashable],
+    tries: int = 32,
+) -> float | None:
     """The earliest departure from ``a`` (no earlier than ``ready``, no later than ``leave_by``)
     that arrives at ``b`` within ``interval`` and meets nobody on the way."""
     lo, hi = interval
@@ -266,10 +287,19 @@ def _departure(res: Reservations, owner: Hashable, a: Pose, b: Pose, ready: floa
     return depart
 
 
-def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: float, goal: Hashable,
-            point: Callable[[Hashable], Pose], successors: Callable[[Hashable], Iterable[Hashable]],
-            speed: float, max_expansions: int, visible: Callable[[Hashable, Hashable], bool] | None,
-            bound: float = math.inf) -> TimedPath:
+def _search(
+    res: Reservations,
+    owner: Hashable,
+    start: Hashable,
+    start_time: float,
+    goal: Hashable,
+    point: Callable[[Hashable], Pose],
+    successors: Callable[[Hashable], Iterable[Hashable]],
+    speed: float,
+    max_expansions: int,
+    visible: Callable[[Hashable, Hashable], bool] | None,
+    bound: float = math.inf,
+) -> TimedPath:
     blame: Counter[Hashable] = Counter()
     intervals: dict[Hashable, list[tuple[float, float]]] = {}
 
@@ -293,7 +323,9 @@ def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: flo
     # state: (node, interval index); parent: state -> (parent state, departure time from it)
     best: dict[tuple[Hashable, int], float] = {(start, first): start_time}
     parent: dict[tuple[Hashable, int], tuple[tuple[Hashable, int], float] | None] = {(start, first): None}
-    heap: list[tuple[float, float, int, tuple[Hashable, int]]] = [(start_time + h(start), start_time, 0, (start, first))]
+    heap: list[tuple[float, float, int, tuple[Hashable, int]]] = [
+        (start_time + h(start), start_time, 0, (start, first))
+    ]
     counter = 1
     expansions = 0
     while heap:
@@ -342,14 +374,15 @@ def _search(res: Reservations, owner: Hashable, start: Hashable, start_time: flo
                     counter += 1
     if math.isfinite(bound):
         return TimedPath((), f"no safe path arriving before {bound:.3f} s", blocker(), expansions)
-    return TimedPath((), "no safe path: the others' paths and standing places close every way", blocker(),
-                     expansions)
+    return TimedPath((), "no safe path: the others' paths and standing places close every way", blocker(), expansions)
 
 
-def _unwind(state: tuple[Hashable, int], best: dict[tuple[Hashable, int], float],
-            parent: dict[tuple[Hashable, int], tuple[tuple[Hashable, int], float] | None],
-            point: Callable[[Hashable], Pose]
-            ) -> tuple[tuple[Pose, float], ...]:
+def _unwind(
+    state: tuple[Hashable, int],
+    best: dict[tuple[Hashable, int], float],
+    parent: dict[tuple[Hashable, int], tuple[tuple[Hashable, int], float] | None],
+    point: Callable[[Hashable], Pose],
+) -> tuple[tuple[Pose, float], ...]:
     """The timed points from the start to ``state``: each state's arrival (``best``, set together
     with its parent link), and its departure when the robot stood there first."""
     out: list[tuple[Pose, float]] = [(point(state[0]), best[state])]
@@ -365,9 +398,16 @@ def _unwind(state: tuple[Hashable, int], best: dict[tuple[Hashable, int], float]
     return tuple(out)
 
 
-def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time: float, speed: float,
-           max_expansions: int = 20000, sides: Sequence[Sequence[Pose]] | None = None,
-           bound: float = math.inf) -> TimedPath:
+def retime(
+    res: Reservations,
+    owner: Hashable,
+    path: Sequence[Pose],
+    start_time: float,
+    speed: float,
+    max_expansions: int = 20000,
+    sides: Sequence[Sequence[Pose]] | None = None,
+    bound: float = math.inf,
+) -> TimedPath:
     """Times for following ``path`` (vertex to vertex) that meet no reserved robot, waiting at
     vertices where needed, arriving as early as possible at a last vertex that stays safe.
 
@@ -393,16 +433,36 @@ def retime(res: Reservations, owner: Hashable, path: Sequence[Pose], start_time:
             ahead.extend((i, j) for j in range(len(sides[i])))
         return ahead
 
-    return _search(res, owner, (0, -1), start_time, (last, -1), point, successors,  # type: ignore[arg-type]
-                   speed, max_expansions, None, bound)
+    return _search(
+        res,
+        owner,
+        (0, -1),
+        start_time,
+        (last, -1),
+        point,  # type: ignore[arg-type]
+        successors,  # type: ignore[arg-type]
+        speed,
+        max_expansions,
+        None,
+        bound,
+    )
 
 
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
 
-def sipp_grid(res: Reservations, owner: Hashable, blocked: np.ndarray, center: Callable[[tuple[int, int]], Pose],
-              start: tuple[int, int], goal: tuple[int, int], start_time: float, speed: float,
-              max_expansions: int = 20000, bound: float = math.inf) -> TimedPath:
+def sipp_grid(
+    res: Reservations,
+    owner: Hashable,
+    blocked: np.ndarray,
+    center: Callable[[tuple[int, int]], Pose],
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    start_time: float,
+    speed: float,
+    max_expansions: int = 20000,
+    bound: float = math.inf,
+) -> TimedPath:
     """Any-angle SIPP on the free cells of ``blocked`` (``[y, x]``) from cell ``start`` to ``goal``.
 
     ``center`` maps a cell to its world centre. With ``bound``, only paths arriving before it are
@@ -416,8 +476,12 @@ def sipp_grid(res: Reservations, owner: Hashable, blocked: np.ndarray, center: C
         x, y = cell
         for dx, dy in _NEIGHBOURS:
             nx_, ny_ = x + dx, y + dy
-            if 0 <= nx_ < width and 0 <= ny_ < height and not grid[ny_, nx_] and \
-                    (dx == 0 or dy == 0 or los_kernel(grid, x, y, nx_, ny_, 0, 0.0)):
+            if (
+                0 <= nx_ < width
+                and 0 <= ny_ < height
+                and not grid[ny_, nx_]
+                and (dx == 0 or dy == 0 or los_kernel(grid, x, y, nx_, ny_, 0, 0.0))
+            ):
                 yield (nx_, ny_)
 
     def visible(a: tuple[int, int], b: tuple[int, int]) -> bool:
@@ -426,8 +490,19 @@ def sipp_grid(res: Reservations, owner: Hashable, blocked: np.ndarray, center: C
     for name, cell in (("start", start), ("goal", goal)):
         if not (0 <= cell[0] < width and 0 <= cell[1] < height) or grid[cell[1], cell[0]]:
             return TimedPath((), f"its {name} cell {cell} is not free")
-    return _search(res, owner, start, start_time, goal, center, successors, speed, max_expansions,  # type: ignore[arg-type]
-                   visible, bound)  # type: ignore[arg-type]
+    return _search(
+        res,
+        owner,
+        start,
+        start_time,
+        goal,
+        center,  # type: ignore[arg-type]
+        successors,  # type: ignore[arg-type]
+        speed,
+        max_expansions,
+        visible,  # type: ignore[arg-type]
+        bound,
+    )
 
 
 __all__ = ["Piece", "Reservations", "TimedPath", "retime", "sipp_grid"]

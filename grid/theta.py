@@ -8,8 +8,16 @@ from grid.result import PathResult
 from grid.search import run_cell_search
 
 
-def theta_star(blocked: Any, start: Any, goal: Any, *, goal_radius: float = 0.0, los: str = "exact",
-               step_limit: int | None = None, goal_offset: tuple[float, float] = (0.0, 0.0)) -> PathResult:
+def theta_star(
+    blocked: Any,
+    start: Any,
+    goal: Any,
+    *,
+    goal_radius: float = 0.0,
+    los: str = "exact",
+    step_limit: int | None = None,
+    goal_offset: tuple[float, float] = (0.0, 0.0),
+) -> PathResult:
     """Any-angle path; sound and complete with respect to the 8-connected no-corner-cutting grid.
 
     Parameters

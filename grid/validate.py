@@ -143,8 +143,7 @@ def _geometry_errors(grid: Grid, cells: list[Cell]) -> list[str]:
         if radius > 0:
             distance = shapely.distance(pieces[segment], obstacle.polygon)
             errors.append(
-                f"segment {segment} {a} -> {b}: passes {distance:.6g} from {obstacle.label} "
-                f"(agent radius {radius:g})"
+                f"segment {segment} {a} -> {b}: passes {distance:.6g} from {obstacle.label} (agent radius {radius:g})"
             )
         else:
             errors.append(f"segment {segment} {a} -> {b}: enters {obstacle.label}")

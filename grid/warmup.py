@@ -60,9 +60,14 @@ STEPS: tuple[tuple[str, tuple[Any, ...], Callable[[], object]], ...] = (
     ("LIAN", (lian_kernel,), lambda: _warm_lian(False)),
     ("LIAN smoothing", (smooth_kernel,), lambda: _warm_lian(True)),
     ("connectivity", (flood_labels_kernel, merge_freed_kernel), _labels),
-    ("blocking obstacles", (_edge_kernel, _min_distance),
-     lambda: (_edge_kernel(2, np.zeros(1, np.int64), np.ones(1, np.int64)),
-              _min_distance(np.zeros((1, 2), np.int64), np.ones((1, 2), np.int64)))),
+    (
+        "blocking obstacles",
+        (_edge_kernel, _min_distance),
+        lambda: (
+            _edge_kernel(2, np.zeros(1, np.int64), np.ones(1, np.int64)),
+            _min_distance(np.zeros((1, 2), np.int64), np.ones((1, 2), np.int64)),
+        ),
+    ),
     ("line of sight", (los_kernel,), lambda: line_of_sight(_grid(), (0, 0), (1, 1))),
 )
 
@@ -115,8 +120,9 @@ def prepare(report: Report | None = None, *, parallel: bool = True) -> float:
     cold = set(cold_steps())
     helper = None
     if parallel and (os.cpu_count() or 1) > 1 and cold & set(HELPER_STEPS) and cold - set(HELPER_STEPS):
-        helper = subprocess.Popen([sys.executable, "-m", "grid.warmup", *HELPER_STEPS],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        helper = subprocess.Popen(
+            [sys.executable, "-m", "grid.warmup", *HELPER_STEPS], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
         names = [n for n in names if n not in HELPER_STEPS]
     done = _run_steps(names, report, 0, len(STEPS))
     if helper is not None:
@@ -147,8 +153,11 @@ def prepare_for_terminal(stream: TextIO | None = None) -> None:
         out.flush()
 
     seconds = prepare(show)
-    out.write(f"\rsignworld: compiled the grid planners in {seconds:.1f} s (kept in the cache for later runs)"
-              + " " * width + "\n")
+    out.write(
+        f"\rsignworld: compiled the grid planners in {seconds:.1f} s (kept in the cache for later runs)"
+        + " " * width
+        + "\n"
+    )
     out.flush()
 
 

@@ -123,9 +123,7 @@ class Workspace:
             raise ValueError(f"obstacles: the polygon of {self.obstacles[bad].label} is invalid or empty ({reason})")
         frame = shapely.box(xmin, ymin, xmax, ymax)
         for bad in np.flatnonzero(~shapely.covers(frame, polygons)):
-            raise ValueError(
-                f"obstacles: {self.obstacles[bad].label} is not inside the bounds {self.bounds!r}"
-            )
+            raise ValueError(f"obstacles: {self.obstacles[bad].label} is not inside the bounds {self.bounds!r}")
 
     @property
     def width(self) -> int:

@@ -31,13 +31,13 @@ from kb.model import (
     Point,
     Polygon,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Value,
     Variable,
-    World,
     WorkspaceObstacle,
     WorkspaceSpec,
+    World,
 )
 from kb.situations import (
     Atom,

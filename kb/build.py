@@ -77,7 +77,10 @@ def capabilities(declared: Sequence[Capability], meanings: Iterable[Meaning]) ->
 
 
 def agent_signs(
-    agent: str, meanings: Sequence[Meaning], common: Mapping[str, Sign], specific: Sequence[Sign] = (),
+    agent: str,
+    meanings: Sequence[Meaning],
+    common: Mapping[str, Sign],
+    specific: Sequence[Sign] = (),
 ) -> tuple[tuple[Sign, ...], tuple[Capability, ...]]:
     """An agent's specific signs (``I``, its own signs, its copies of the action signs carrying its
     meanings) and its capabilities when it has no ``can`` lines.
@@ -167,7 +170,9 @@ def own_polygon(sign: Sign) -> Polygon | None:
 
 
 def workspace_obstacles(
-    common: Mapping[str, Sign], obstacle_sign: str, type_sign: str,
+    common: Mapping[str, Sign],
+    obstacle_sign: str,
+    type_sign: str,
     reaches: Callable[[str], set[str]] | None = None,
 ) -> tuple[WorkspaceObstacle, ...]:
     """The workspace obstacles the obstacle signs among ``common`` make, in declaration order.
@@ -186,8 +191,10 @@ def workspace_obstacles(
     [('obstacle 1', 'ot1', True)]
     """
     if reaches is None:
+
         def reaches(target: str) -> set[str]:
             return reaching(common.values(), target)
+
     obstacles, types = reaches(obstacle_sign), reaches(type_sign)
     found = []
     for name, sign in common.items():

@@ -238,29 +238,34 @@ class SignGraph:
                 node = view.get(name)
                 if node is None:
                     node = ("sign", name)
-                    nodes.setdefault(node, {"kind": "sign", "name": name, "scope": None,
-                                            "defined": False, "sign": None})
+                    nodes.setdefault(
+                        node, {"kind": "sign", "name": name, "scope": None, "defined": False, "sign": None}
+                    )
                 return node
 
-            def add_matrix(owner: Node, sign: Sign, matrix: CausalMatrix | None,
-                           attributes: dict[str, Any]) -> Node:
+            def add_matrix(owner: Node, sign: Sign, matrix: CausalMatrix | None, attributes: dict[str, Any]) -> Node:
                 matrix_node: Node = ("matrix", next(matrix_ids))
-                nodes[matrix_node] = {"kind": "matrix", "owner": sign.name, "scope": scope,
-                                      "procedural": matrix.procedural if matrix else False,
-                                      "agent": None, **attributes}
-                edges.append((owner, matrix_node, {"kind": "component",
-                                                   "component": attributes["component"]}))
+                nodes[matrix_node] = {
+                    "kind": "matrix",
+                    "owner": sign.name,
+                    "scope": scope,
+                    "procedural": matrix.procedural if matrix else False,
+                    "agent": None,
+                    **attributes,
+                }
+                edges.append((owner, matrix_node, {"kind": "component", "component": attributes["component"]}))
                 if matrix is None:
                     return matrix_node
                 conditions = len(matrix.conditions)
                 for index, column in enumerate(matrix.columns):
                     column_node: Node = ("column", next(column_ids))
                     nodes[column_node] = {
-                        "kind": "column", "matrix": matrix_node[1], "index": index,
+                        "kind": "column",
+                        "matrix": matrix_node[1],
+                        "index": index,
                         "role": "condition" if index < conditions else "effect",
                         "features": column,
-                        "literals": tuple(f for f in column
-                                          if isinstance(f, (Literal, *GEOMETRY_TYPES))),
+                        "literals": tuple(f for f in column if isinstance(f, (Literal, *GEOMETRY_TYPES))),
                         "variables": tuple(f.name for f in column if isinstance(f, Variable)),
                     }
                     edges.append((matrix_node, column_node, {"kind": "column"}))
@@ -274,34 +279,53 @@ class SignGraph:
                     if type_name is not None:
                         variables.setdefault(type_name, []).append(variable)
                 for type_name, names in variables.items():
-                    edges.append((matrix_node, resolve(type_name),
-                                  {"kind": "type", "variables": tuple(names)}))
+                    edges.append((matrix_node, resolve(type_name), {"kind": "type", "variables": tuple(names)}))
 
             for sign in signs:
                 node = view[sign.name]
-                nodes[node] = {"kind": "sign", "name": sign.name, "scope": scope,
-                               "defined": True, "sign": sign}
+                nodes[node] = {"kind": "sign", "name": sign.name, "scope": scope, "defined": True, "sign": sign}
                 for name in dict.fromkeys(sign.isa):
                     edges.append((node, resolve(name), {"kind": "isa"}))
                 for index, matrix in enumerate(sign.image):
                     add_matrix(node, sign, matrix, {"component": "image", "index": index})
                 for index, significance in enumerate(sign.significance):
-                    matrix_node = add_matrix(node, sign, significance.matrix, {
-                        "component": "significance", "index": index,
-                        "action": significance.action, "significance": significance})
+                    matrix_node = add_matrix(
+                        node,
+                        sign,
+                        significance.matrix,
+                        {
+                            "component": "significance",
+                            "index": index,
+                            "action": significance.action,
+                            "significance": significance,
+                        },
+                    )
                     add_types(matrix_node, ((p.name, p.type) for p in significance.parameters))
                 for index, meaning in enumerate(sign.meanings):
-                    matrix_node = add_matrix(node, sign, meaning.matrix, {
-                        "component": "meaning", "index": index, "agent": meaning.agent,
-                        "action": meaning.action, "meaning": meaning})
-                    add_types(matrix_node, [*((p.name, p.type) for p in meaning.parameters),
-                                            *((c.variable, c.type) for c in meaning.constraints)])
+                    matrix_node = add_matrix(
+                        node,
+                        sign,
+                        meaning.matrix,
+                        {
+                            "component": "meaning",
+                            "index": index,
+                            "agent": meaning.agent,
+                            "action": meaning.action,
+                            "meaning": meaning,
+                        },
+                    )
+                    add_types(
+                        matrix_node,
+                        [
+                            *((p.name, p.type) for p in meaning.parameters),
+                            *((c.variable, c.type) for c in meaning.constraints),
+                        ],
+                    )
                     positions: dict[str, list[int]] = {}
                     for position, call in enumerate(meaning.steps):
                         positions.setdefault(call.action, []).append(position)
                     for action, where in positions.items():
-                        edges.append((matrix_node, resolve(action),
-                                      {"kind": "step", "positions": tuple(where)}))
+                        edges.append((matrix_node, resolve(action), {"kind": "step", "positions": tuple(where)}))
         graph: nx.DiGraph[Node] = nx.DiGraph()
         graph.add_nodes_from(nodes.items())
         graph.add_edges_from(edges)
@@ -465,11 +489,13 @@ class SignGraph:
         (('o1', 0, 0),)
         """
         _, view = self._view(agent)
-        return tuple(sorted(
-            (node[1], matrix, column)
-            for node, matrix, column in self._mentions.get(name, ())
-            if view.get(node[1]) == node
-        ))
+        return tuple(
+            sorted(
+                (node[1], matrix, column)
+                for node, matrix, column in self._mentions.get(name, ())
+                if view.get(node[1]) == node
+            )
+        )
 
     # ---- action hierarchy ---------------------------------------------------------------------
 

@@ -96,7 +96,9 @@ def _format_value(value: Value) -> str:
 
 
 def action_tree(
-    agent: str, action: str, meanings_of: Callable[[str], tuple[Meaning, ...]],
+    agent: str,
+    action: str,
+    meanings_of: Callable[[str], tuple[Meaning, ...]],
     defined: Callable[[str], bool],
 ) -> nx.DiGraph[tuple[Any, ...]]:
     """The whole action hierarchy below ``action`` for ``agent``.
@@ -127,21 +129,25 @@ def action_tree(
         tree.add_node(node, kind="action", action=name, own=bool(own), defined=defined(name))
         for index, meaning in enumerate(own):
             meaning_node = ("meaning", name, index)
-            tree.add_node(meaning_node, kind="meaning", action=name, agent=agent,
-                          index=index, meaning=meaning)
+            tree.add_node(meaning_node, kind="meaning", action=name, agent=agent, index=index, meaning=meaning)
             tree.add_edge(node, meaning_node, kind="meaning")
             if meaning.operator is not None:
                 operator_node = ("operator", name, index)
-                tree.add_node(operator_node, kind="operator", operator=meaning.operator,
-                              label=operator_label(meaning.operator))
+                tree.add_node(
+                    operator_node, kind="operator", operator=meaning.operator, label=operator_label(meaning.operator)
+                )
                 tree.add_edge(meaning_node, operator_node, kind="operator")
             calls: dict[str, list[tuple[int, ActionCall]]] = {}
             for position, call in enumerate(meaning.steps):
                 calls.setdefault(call.action, []).append((position, call))
             for sub, occurrences in calls.items():
-                tree.add_edge(meaning_node, ("action", sub), kind="step",
-                              positions=tuple(p for p, _ in occurrences),
-                              calls=tuple(c for _, c in occurrences))
+                tree.add_edge(
+                    meaning_node,
+                    ("action", sub),
+                    kind="step",
+                    positions=tuple(p for p, _ in occurrences),
+                    calls=tuple(c for _, c in occurrences),
+                )
                 yield sub
 
     # Iterative depth-first search: decomposition chains may be deeper than Python's stack.
@@ -158,9 +164,8 @@ def action_tree(
             done.add(finished)
             continue
         if sub in on_path:
-            cycle = path[path.index(sub):] + [sub]
-            raise ValueError(f"{agent}'s decomposition of {action!r} is cyclic: "
-                             + " -> ".join(repr(a) for a in cycle))
+            cycle = path[path.index(sub) :] + [sub]
+            raise ValueError(f"{agent}'s decomposition of {action!r} is cyclic: " + " -> ".join(repr(a) for a in cycle))
         if sub in done:
             continue
         path.append(sub)
@@ -207,11 +212,7 @@ def sub_bindings(kb: KnowledgeBase, call: ActionCall, bindings: Mapping[str, str
             if significance.action == call.action:
                 parameters = significance.parameters
                 break
-    return tuple(
-        (parameter.name, value)
-        for parameter, value in zip(parameters, values)
-        if value is not None
-    )
+    return tuple((parameter.name, value) for parameter, value in zip(parameters, values) if value is not None)
 
 
 def meaning_holds(meaning: Meaning, bindings: Mapping[str, str], types: HasType) -> bool:
@@ -226,7 +227,11 @@ def meaning_holds(meaning: Meaning, bindings: Mapping[str, str], types: HasType)
 
 
 def activation_path(
-    kb: KnowledgeBase, action: str, bindings: Bindings, meaning: Meaning, types: HasType,
+    kb: KnowledgeBase,
+    action: str,
+    bindings: Bindings,
+    meaning: Meaning,
+    types: HasType,
 ) -> tuple[Level, ...]:
     """The levels from ``action`` performed through ``meaning`` down to operators, pre-order.
 
@@ -244,8 +249,16 @@ def activation_path(
     return tuple(result)
 
 
-def _walk(kb: KnowledgeBase, types: HasType, result: list[Level], name: str, bound: Bindings,
-          chosen: Meaning, depth: int, active: tuple[str, ...]) -> None:
+def _walk(
+    kb: KnowledgeBase,
+    types: HasType,
+    result: list[Level],
+    name: str,
+    bound: Bindings,
+    chosen: Meaning,
+    depth: int,
+    active: tuple[str, ...],
+) -> None:
     # A module function, not a closure: a recursive closure is a reference cycle that only the
     # cyclic collector frees.
     if name in active:

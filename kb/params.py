@@ -77,8 +77,7 @@ class CognitiveParameters:
 
     def __post_init__(self) -> None:
         if self.search not in SEARCH_MODES:
-            raise _fail("search", f"{self.search!r} is not one of "
-                                  + ", ".join(repr(m) for m in SEARCH_MODES))
+            raise _fail("search", f"{self.search!r} is not one of " + ", ".join(repr(m) for m in SEARCH_MODES))
         for name in ("max_depth", "max_expansions"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -109,17 +108,11 @@ class CognitiveParameters:
         ('search', "'complete'")
         """
         defaults = cls()
-        return tuple(
-            (f.name, repr(getattr(defaults, f.name)), _MEANINGS[f.name]) for f in fields(cls)
-        )
+        return tuple((f.name, repr(getattr(defaults, f.name)), _MEANINGS[f.name]) for f in fields(cls))
 
 
 def _is_number(value: Any) -> bool:
-    return (
-        isinstance(value, (int, float))
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(float(value))
 
 
 def _coerce(name: str, value: Any) -> Any:
@@ -136,7 +129,11 @@ def _coerce(name: str, value: Any) -> Any:
         return value
     if name in ("recognition_threshold", "speed", "timeout") and _is_number(value):
         return float(value)
-    if name in ("may_ask", "turn_in_place", "ask_when_faster") and isinstance(value, str) and value in ("true", "false"):
+    if (
+        name in ("may_ask", "turn_in_place", "ask_when_faster")
+        and isinstance(value, str)
+        and value in ("true", "false")
+    ):
         return value == "true"
     return value
 
@@ -167,8 +164,7 @@ def parameters_of(agent: AgentSpec, *, strict: bool = False) -> CognitiveParamet
             values[name] = _coerce(name, value)
         elif strict:
             raise ValueError(
-                f"agent {agent.name}: unknown cognitive parameter {name!r} "
-                f"(known: {', '.join(PARAMETER_NAMES)})"
+                f"agent {agent.name}: unknown cognitive parameter {name!r} (known: {', '.join(PARAMETER_NAMES)})"
             )
     try:
         return CognitiveParameters(**values)

@@ -80,14 +80,11 @@ PLANNER_ARGUMENTS: Mapping[str, PlannerArgument] = {
     argument.name: argument
     for argument in (
         # LIAN's largest turn between consecutive sections, degrees
-        PlannerArgument("alpha", 30.0, False, 0.0, 180.0, True,
-                        "in (0, 180] degrees", "degrees in (0, 180]"),
+        PlannerArgument("alpha", 30.0, False, 0.0, 180.0, True, "in (0, 180] degrees", "degrees in (0, 180]"),
         # LIAN's section length, cells
-        PlannerArgument("delta", 5, True, 1.0, math.inf, False,
-                        "an integer >= 1", "an integer >= 1"),
+        PlannerArgument("delta", 5, True, 1.0, math.inf, False, "an integer >= 1", "an integer >= 1"),
         # the weight of the heuristic in the search's priority
-        PlannerArgument("hweight", 2.0, False, 1.0, math.inf, False,
-                        "a number >= 1", "a number >= 1"),
+        PlannerArgument("hweight", 2.0, False, 1.0, math.inf, False, "a number >= 1", "a number >= 1"),
     )
 }
 

@@ -96,10 +96,7 @@ def world_to_json(world: World) -> dict[str, Json]:
         "version": VERSION,
         "signs": [_sign_out(sign) for sign in world.signs],
         "agents": [_agent_out(agent) for agent in world.agents],
-        "specific": [
-            {"agent": agent, "signs": [_sign_out(sign) for sign in signs]}
-            for agent, signs in world.specific
-        ],
+        "specific": [{"agent": agent, "signs": [_sign_out(sign) for sign in signs]} for agent, signs in world.specific],
         "workspace": None if world.workspace is None else _workspace_out(world.workspace),
         "goal": [_event_out(fact) for fact in world.goal],
         "facts": [_event_out(fact) for fact in world.facts],
@@ -133,8 +130,9 @@ def dumps(world: World, *, indent: int | None = None) -> str:
     True
     """
     separators = (",", ": ") if indent is not None else (", ", ": ")
-    return json.dumps(world_to_json(world), sort_keys=True, indent=indent,
-                      separators=separators, allow_nan=False, ensure_ascii=False)
+    return json.dumps(
+        world_to_json(world), sort_keys=True, indent=indent, separators=separators, allow_nan=False, ensure_ascii=False
+    )
 
 
 def _sign_out(sign: Sign) -> dict[str, Json]:
@@ -143,8 +141,11 @@ def _sign_out(sign: Sign) -> dict[str, Json]:
         "isa": list(sign.isa),
         "image": [_matrix_out(matrix) for matrix in sign.image],
         "significance": [
-            {"action": s.action, "parameters": [_parameter_out(p) for p in s.parameters],
-             "matrix": _matrix_out(s.matrix)}
+            {
+                "action": s.action,
+                "parameters": [_parameter_out(p) for p in s.parameters],
+                "matrix": _matrix_out(s.matrix),
+            }
             for s in sign.significance
         ],
         "meanings": [_meaning_out(meaning) for meaning in sign.meanings],
@@ -219,12 +220,11 @@ def _meaning_out(meaning: Meaning) -> dict[str, Json]:
         "action": meaning.action,
         "parameters": [_parameter_out(p) for p in meaning.parameters],
         "constraints": [_constraint_out(c) for c in meaning.constraints],
-        "operator": None if operator is None else {
-            "kind": operator.kind, "name": operator.name,
-            "arguments": _pairs_out(operator.arguments)},
+        "operator": None
+        if operator is None
+        else {"kind": operator.kind, "name": operator.name, "arguments": _pairs_out(operator.arguments)},
         "steps": [
-            {"action": call.action, "arguments": [_feature_out(f) for f in call.arguments]}
-            for call in meaning.steps
+            {"action": call.action, "arguments": [_feature_out(f) for f in call.arguments]} for call in meaning.steps
         ],
         "matrix": None if meaning.matrix is None else _matrix_out(meaning.matrix),
     }
@@ -236,8 +236,7 @@ def _agent_out(agent: AgentSpec) -> dict[str, Json]:
         "start": agent.start,
         "position": list(agent.position),
         "capabilities": [
-            {"action": c.action, "constraints": [_constraint_out(k) for k in c.constraints]}
-            for c in agent.capabilities
+            {"action": c.action, "constraints": [_constraint_out(k) for k in c.constraints]} for c in agent.capabilities
         ],
         "parameters": _pairs_out(agent.parameters),
     }
@@ -249,8 +248,7 @@ def _workspace_out(workspace: WorkspaceSpec) -> dict[str, Json]:
         "resolution": workspace.resolution,
         "agent_radius": workspace.agent_radius,
         "obstacles": [
-            {"polygon": _vertices_out(o.polygon), "type": o.type, "name": o.name}
-            for o in workspace.obstacles
+            {"polygon": _vertices_out(o.polygon), "type": o.type, "name": o.name} for o in workspace.obstacles
         ],
     }
 
@@ -284,8 +282,15 @@ def _fail(path: Path, message: str) -> ValueError:
 
 
 def _describe(value: Json) -> str:
-    kind = {dict: "an object", list: "an array", str: "a string", bool: "a boolean",
-            type(None): "null", int: "an integer", float: "a number"}.get(type(value), "a value")
+    kind = {
+        dict: "an object",
+        list: "an array",
+        str: "a string",
+        bool: "a boolean",
+        type(None): "null",
+        int: "an integer",
+        float: "a number",
+    }.get(type(value), "a value")
     text = json.dumps(value, ensure_ascii=False, default=repr)
     return f"{kind} {text if len(text) <= 40 else text[:37] + '...'}"
 
@@ -305,8 +310,9 @@ def _object(data: Json, path: Path, required: Sequence[str], allowed: Sequence[s
 Reader = Callable[[Json, Path], Any]
 
 
-def _object_reader(factory: Callable[..., T], required: Mapping[str, Reader],
-                   optional: Mapping[str, Reader] | None = None) -> Callable[[Json, Path], T]:
+def _object_reader(
+    factory: Callable[..., T], required: Mapping[str, Reader], optional: Mapping[str, Reader] | None = None
+) -> Callable[[Json, Path], T]:
     """A reader of a JSON object into ``factory(**fields)``; absent optional keys get the
     model's defaults, because only the keys present are passed."""
     readers = {**required, **(optional or {})}
@@ -366,8 +372,10 @@ def _optional(read: Callable[[Json, Path], T]) -> Callable[[Json, Path], T | Non
 
 def _feature_in(data: Json, path: Path) -> Feature:
     if not isinstance(data, dict) or len(data) != 1:
-        raise _fail(path, "expected a feature: an object with one key of "
-                          f"{', '.join(map(repr, _FEATURES))}, got {_describe(data)}")
+        raise _fail(
+            path,
+            f"expected a feature: an object with one key of {', '.join(map(repr, _FEATURES))}, got {_describe(data)}",
+        )
     ((kind, value),) = data.items()
     read = _FEATURES.get(kind)
     if read is None:
@@ -411,8 +419,10 @@ def _column_in(data: Json, path: Path) -> Column:
     """A set-style column (an array of features) or an ordered one (``{"pattern": [...]}``)."""
     if isinstance(data, dict):
         (predicate, *arguments) = _ordered(data, "pattern", path)
-        return Pattern(_string(predicate, (path, "pattern")),
-                       tuple(_feature_in(a, ((path, "pattern"), i + 1)) for i, a in enumerate(arguments)))
+        return Pattern(
+            _string(predicate, (path, "pattern")),
+            tuple(_feature_in(a, ((path, "pattern"), i + 1)) for i, a in enumerate(arguments)),
+        )
     return _features_in(data, path)
 
 
@@ -444,40 +454,61 @@ def _pair_in(data: Json, path: Path) -> tuple[str, Value]:
 _pairs_in = _array_of(_pair_in)
 
 
-_equality_in = _object_reader(Equality, {"left": _feature_in, "right": _feature_in},
-                              {"negated": _boolean})
-_matrix_in = _object_reader(CausalMatrix, {"conditions": _array_of(_column_in)}, {
-    "effects": _array_of(_column_in), "procedural": _boolean, "absent": _array_of(_column_in),
-    "deletes": _array_of(_column_in), "equalities": _array_of(_equality_in)})
+_equality_in = _object_reader(Equality, {"left": _feature_in, "right": _feature_in}, {"negated": _boolean})
+_matrix_in = _object_reader(
+    CausalMatrix,
+    {"conditions": _array_of(_column_in)},
+    {
+        "effects": _array_of(_column_in),
+        "procedural": _boolean,
+        "absent": _array_of(_column_in),
+        "deletes": _array_of(_column_in),
+        "equalities": _array_of(_equality_in),
+    },
+)
 _parameter_in = _object_reader(Parameter, {"name": _string}, {"type": _optional_string})
 _constraint_in = _object_reader(Constraint, {"variable": _string, "type": _string})
-_significance_in = _object_reader(Significance, {"action": _string, "matrix": _matrix_in},
-                                  {"parameters": _array_of(_parameter_in)})
+_significance_in = _object_reader(
+    Significance, {"action": _string, "matrix": _matrix_in}, {"parameters": _array_of(_parameter_in)}
+)
 _operator_in = _object_reader(Operator, {"kind": _string, "name": _string}, {"arguments": _pairs_in})
 _call_in = _object_reader(ActionCall, {"action": _string}, {"arguments": _features_in})
-_meaning_in = _object_reader(Meaning, {"agent": _string, "action": _string}, {
-    "parameters": _array_of(_parameter_in),
-    "constraints": _array_of(_constraint_in),
-    "operator": _optional(_operator_in),
-    "steps": _array_of(_call_in),
-    "matrix": _optional(_matrix_in),
-})
-_sign_in = _object_reader(Sign, {"name": _string}, {
-    "isa": _array_of(_string),
-    "image": _array_of(_matrix_in),
-    "significance": _array_of(_significance_in),
-    "meanings": _array_of(_meaning_in),
-})
-_capability_in = _object_reader(Capability, {"action": _string},
-                                {"constraints": _array_of(_constraint_in)})
-_agent_in = _object_reader(AgentSpec, {"name": _string, "start": _string, "position": _vertex_in},
-                           {"capabilities": _array_of(_capability_in), "parameters": _pairs_in})
-_specific_in = _object_reader(lambda agent, signs: (agent, signs),
-                              {"agent": _string, "signs": _array_of(_sign_in)})
-_obstacle_in = _object_reader(WorkspaceObstacle, {"polygon": _polygon_in},
-                              {"type": _optional_string, "name": _optional_string})
-_workspace_in = _object_reader(WorkspaceSpec, {"bounds": _array_of(_number, 4)}, {
-    "resolution": _number, "agent_radius": _number, "obstacles": _array_of(_obstacle_in)})
+_meaning_in = _object_reader(
+    Meaning,
+    {"agent": _string, "action": _string},
+    {
+        "parameters": _array_of(_parameter_in),
+        "constraints": _array_of(_constraint_in),
+        "operator": _optional(_operator_in),
+        "steps": _array_of(_call_in),
+        "matrix": _optional(_matrix_in),
+    },
+)
+_sign_in = _object_reader(
+    Sign,
+    {"name": _string},
+    {
+        "isa": _array_of(_string),
+        "image": _array_of(_matrix_in),
+        "significance": _array_of(_significance_in),
+        "meanings": _array_of(_meaning_in),
+    },
+)
+_capability_in = _object_reader(Capability, {"action": _string}, {"constraints": _array_of(_constraint_in)})
+_agent_in = _object_reader(
+    AgentSpec,
+    {"name": _string, "start": _string, "position": _vertex_in},
+    {"capabilities": _array_of(_capability_in), "parameters": _pairs_in},
+)
+_specific_in = _object_reader(lambda agent, signs: (agent, signs), {"agent": _string, "signs": _array_of(_sign_in)})
+_obstacle_in = _object_reader(
+    WorkspaceObstacle, {"polygon": _polygon_in}, {"type": _optional_string, "name": _optional_string}
+)
+_workspace_in = _object_reader(
+    WorkspaceSpec,
+    {"bounds": _array_of(_number, 4)},
+    {"resolution": _number, "agent_radius": _number, "obstacles": _array_of(_obstacle_in)},
+)
 
 
 def _event_in(data: Json, path: Path) -> Event:
@@ -503,14 +534,17 @@ def _world(format: str, version: int, **fields: Any) -> World:  # noqa: A002 (th
     return World(**fields)
 
 
-_world_in = _object_reader(_world, {"format": _format_in, "version": _version_in,
-                                    "signs": _array_of(_sign_in)}, {
-    "agents": _array_of(_agent_in),
-    "specific": _array_of(_specific_in),
-    "workspace": _optional(_workspace_in),
-    "goal": _array_of(_event_in),
-    "facts": _array_of(_event_in),
-})
+_world_in = _object_reader(
+    _world,
+    {"format": _format_in, "version": _version_in, "signs": _array_of(_sign_in)},
+    {
+        "agents": _array_of(_agent_in),
+        "specific": _array_of(_specific_in),
+        "workspace": _optional(_workspace_in),
+        "goal": _array_of(_event_in),
+        "facts": _array_of(_event_in),
+    },
+)
 
 
 def world_from_json(data: Json) -> World:

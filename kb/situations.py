@@ -60,11 +60,7 @@ class Atom(frozenset):  # type: ignore[type-arg]
         return made
 
     def __eq__(self, other: object) -> bool:
-        return (
-            type(other) is Atom
-            and self.predicate == other.predicate
-            and self.arguments == other.arguments
-        )
+        return type(other) is Atom and self.predicate == other.predicate and self.arguments == other.arguments
 
     def __ne__(self, other: object) -> bool:
         return not self.__eq__(other)

@@ -23,8 +23,13 @@ from signlang.diagnostics import Diagnostic, SignError
 # Imported on first use, so that reading a PDDL task (signlang.pddl) pays neither for the .sign
 # parser nor for the checker. ``fmt`` and ``parse`` are functions of this package that share
 # their names with modules of it: importing those modules must not replace the functions.
-_LAZY = {"fmt": "signlang.fmt", "fmt_text": "signlang.fmt", "parse": "signlang.parser",
-         "load": "signlang.loader", "load_text": "signlang.loader"}
+_LAZY = {
+    "fmt": "signlang.fmt",
+    "fmt_text": "signlang.fmt",
+    "parse": "signlang.parser",
+    "load": "signlang.loader",
+    "load_text": "signlang.loader",
+}
 
 
 def __getattr__(name: str) -> Any:

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import lark
 
-
 NO_CACHE_VARIABLE = "SIGNWORLD_NO_CACHE"
 
 

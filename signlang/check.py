@@ -67,7 +67,8 @@ class Analyzer(GeometryChecks, TrapChecks):
             previous = self._any_specific.get(name.value)
         if previous is not None:
             self.error(
-                filename, name,
+                filename,
+                name,
                 f"sign {_q(name.value)} defined twice (first at {self._where(previous)})",
             )
             return
@@ -97,7 +98,8 @@ class Analyzer(GeometryChecks, TrapChecks):
                 if self.workspace is not None:
                     first_file, first = self.workspace
                     self.error(
-                        filename, statement,
+                        filename,
+                        statement,
                         f"workspace defined twice (first at {first_file}:{first.line}:{first.column})",
                     )
                 else:
@@ -108,7 +110,10 @@ class Analyzer(GeometryChecks, TrapChecks):
 
     # ---- pass 2: checks and build
     def check_columns(
-        self, filename: str, columns: ast.Columns, agent: str | None,
+        self,
+        filename: str,
+        columns: ast.Columns,
+        agent: str | None,
         variables: set[str] | frozenset[str] | None,
     ) -> tuple[kb.Column, ...]:
         """Resolve the features of a matrix; ``variables`` None means variables are not allowed."""
@@ -120,14 +125,16 @@ class Analyzer(GeometryChecks, TrapChecks):
             features: list[kb.Feature] = []
             ordered = None
             if isinstance(column, (ast.Negated, ast.Equality)):
-                self.error(filename, column, "`not` and `=`/`!=` stand only in the matrix of a "
-                                             "significance or meaning")
+                self.error(filename, column, "`not` and `=`/`!=` stand only in the matrix of a significance or meaning")
                 continue
             if isinstance(column, ast.Ordered):
                 ordered = column
                 if variables is None:
-                    self.error(filename, column, "an ordered event stands in a significance, a "
-                                                 "meaning, a fact or a goal, not in an image")
+                    self.error(
+                        filename,
+                        column,
+                        "an ordered event stands in a significance, a meaning, a fact or a goal, not in an image",
+                    )
                 name = column.predicate.value
                 if name not in common and name not in own:
                     self.resolve(filename, column.predicate, agent)
@@ -163,11 +170,16 @@ class Analyzer(GeometryChecks, TrapChecks):
         return tuple(built)
 
     def check_matrix(
-        self, filename: str, conditions: ast.Columns, effects: ast.Columns, agent: str | None,
+        self,
+        filename: str,
+        conditions: ast.Columns,
+        effects: ast.Columns,
+        agent: str | None,
         variables: set[str] | frozenset[str],
     ) -> kb.CausalMatrix:
         """A procedural matrix: ``not`` conditions are absences, ``not`` effects deletes, and
         ``?x = ?y`` / ``?x != ?y`` conditions equalities (docs/signlang.md, Ordered events)."""
+
         def split(columns: ast.Columns) -> tuple[list[ast.Column], list[ast.Column], list[ast.Equality]]:
             kept: list[ast.Column] = []
             negated: list[ast.Column] = []
@@ -187,8 +199,7 @@ class Analyzer(GeometryChecks, TrapChecks):
             self.error(filename, column, "an effect cannot be an equality (`=`/`!=` are conditions)")
         built_equalities = []
         for equality in equalities:
-            left, right = self.check_columns(filename, ((equality.left, equality.right),), agent,
-                                             variables)[0]
+            left, right = self.check_columns(filename, ((equality.left, equality.right),), agent, variables)[0]
             built_equalities.append(kb.Equality(left, right, equality.negated))
         return kb.CausalMatrix(
             self.check_columns(filename, tuple(pre), agent, variables),
@@ -199,9 +210,7 @@ class Analyzer(GeometryChecks, TrapChecks):
             equalities=tuple(built_equalities),
         )
 
-    def check_params(
-        self, filename: str, params: Iterable[ast.Param], agent: str | None
-    ) -> tuple[kb.Parameter, ...]:
+    def check_params(self, filename: str, params: Iterable[ast.Param], agent: str | None) -> tuple[kb.Parameter, ...]:
         seen: set[str] = set()
         built = []
         for param in params:
@@ -231,9 +240,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 names = {p.name for p in params}
                 matrix = self.check_matrix(filename, item.conditions, item.effects, agent, names)
                 significances.append(kb.Significance(node.name.value, params, matrix))
-        return kb.Sign(
-            node.name.value, tuple([n.value for n in node.isa]), tuple(images), tuple(significances)
-        )
+        return kb.Sign(node.name.value, tuple([n.value for n in node.isa]), tuple(images), tuple(significances))
 
     def significance_of(self, action: str, agent: str | None) -> ast.SignificanceDecl | None:
         node = self.sign_node(action, agent)
@@ -241,16 +248,15 @@ class Analyzer(GeometryChecks, TrapChecks):
             return None
         return next((i for i in node.items if isinstance(i, ast.SignificanceDecl)), None)
 
-    def action_variables(
-        self, filename: str, action: ast.Name, agent: str | None, what: str
-    ) -> set[str] | None:
+    def action_variables(self, filename: str, action: ast.Name, agent: str | None, what: str) -> set[str] | None:
         """The significance's variables of ``action``, or None (with a diagnostic) if it has none."""
         if not self.resolve(filename, action, agent):
             return None
         significance = self.significance_of(action.value, agent)
         if significance is None:
             self.error(
-                filename, action,
+                filename,
+                action,
                 f"{what} for {_q(action.value)}, which has no significance",
                 reference=True,
             )
@@ -258,7 +264,10 @@ class Analyzer(GeometryChecks, TrapChecks):
         return {p.name for p in significance.params}
 
     def check_constraints(
-        self, filename: str, constraints: Iterable[ast.Constraint], agent: str,
+        self,
+        filename: str,
+        constraints: Iterable[ast.Constraint],
+        agent: str,
         variables: set[str] | frozenset[str] | None,
     ) -> tuple[kb.Constraint, ...]:
         built = []
@@ -275,7 +284,8 @@ class Analyzer(GeometryChecks, TrapChecks):
         for arg in op.args:
             if arg.name not in allowed:
                 self.error(
-                    filename, arg,
+                    filename,
+                    arg,
                     f"unknown parameter {arg.name!r} of path {op.planner} (known: {', '.join(allowed)})",
                 )
                 continue
@@ -284,15 +294,22 @@ class Analyzer(GeometryChecks, TrapChecks):
             seen.add(arg.name)
             value = arg.value
             if not PLANNER_ARGUMENTS[arg.name].accepts(value):
-                self.error(filename, arg, f"{arg.name} must be {PLANNER_ARGUMENTS[arg.name].must_be}, got {_value_text(value)}")
+                self.error(
+                    filename, arg, f"{arg.name} must be {PLANNER_ARGUMENTS[arg.name].must_be}, got {_value_text(value)}"
+                )
             elif arg.name == "delta":
                 shape = self.grid_shape()
                 # a section longer than the grid's diagonal never fits: LIAN would only spend
                 # time and memory on a circle of candidate cells that lie outside the grid
-                if (shape is not None and isinstance(value, (int, float)) and math.isfinite(shape[0] * shape[1])
-                        and value > math.hypot(*shape)):
+                if (
+                    shape is not None
+                    and isinstance(value, (int, float))
+                    and math.isfinite(shape[0] * shape[1])
+                    and value > math.hypot(*shape)
+                ):
                     self.error(
-                        filename, arg,
+                        filename,
+                        arg,
                         f"delta {_value_text(value)} is longer than the workspace grid's diagonal "
                         f"({math.hypot(*shape):.1f} cells)",
                     )
@@ -313,7 +330,8 @@ class Analyzer(GeometryChecks, TrapChecks):
                 operators += 1
                 if item.planner not in PATH_PLANNERS:
                     self.error(
-                        filename, item,
+                        filename,
+                        item,
                         f"unknown operator path {item.planner} (known: {', '.join(PATH_PLANNERS)})",
                     )
                 else:
@@ -341,8 +359,13 @@ class Analyzer(GeometryChecks, TrapChecks):
         if sig_vars is None or operators > 1 or (operators and steps) or not (operators or steps):
             return None
         return kb.Meaning(
-            agent, node.action.value, params, constraints,
-            operator if not steps else None, tuple(steps), matrix,
+            agent,
+            node.action.value,
+            params,
+            constraints,
+            operator if not steps else None,
+            tuple(steps),
+            matrix,
         )
 
     def check_step(
@@ -354,9 +377,9 @@ class Analyzer(GeometryChecks, TrapChecks):
             arity = len(significance.params) if significance else 0
             if len(step.arguments) != arity:
                 self.error(
-                    filename, step,
-                    f"{_q(step.action.value)} takes {arity} argument{'s' * (arity != 1)}, "
-                    f"found {len(step.arguments)}",
+                    filename,
+                    step,
+                    f"{_q(step.action.value)} takes {arity} argument{'s' * (arity != 1)}, found {len(step.arguments)}",
                 )
         arguments = self.check_columns(filename, (step.arguments,), agent, variables)
         first = arguments[0] if arguments else ()
@@ -366,7 +389,8 @@ class Analyzer(GeometryChecks, TrapChecks):
     def check_setting(self, filename: str, node: ast.Setting, agent: str) -> None:
         if node.name not in PARAMETER_NAMES:
             self.error(
-                filename, node,
+                filename,
+                node,
                 f"unknown cognitive parameter {node.name!r} (known: {', '.join(PARAMETER_NAMES)})",
             )
             return
@@ -389,7 +413,9 @@ class Analyzer(GeometryChecks, TrapChecks):
         sign = common.get(at.place.value)
         geometry = sign.geometry() if sign else None
         if geometry is None:
-            self.error(filename, at.place, f"place {_q(at.place.value)} has no geometry (point, circle or polygon) to start at")
+            self.error(
+                filename, at.place, f"place {_q(at.place.value)} has no geometry (point, circle or polygon) to start at"
+            )
             return None
         return at.place.value, start_position(geometry)
 
@@ -459,7 +485,9 @@ class Analyzer(GeometryChecks, TrapChecks):
                 starts.append((filename, at, spec.name, spec.position))
         if workspace is not None:
             workspace = kb.WorkspaceSpec(
-                workspace.bounds, workspace.resolution, workspace.agent_radius,
+                workspace.bounds,
+                workspace.resolution,
+                workspace.agent_radius,
                 workspace.obstacles + self.obstacles(common),
             )
             self.check_starts(starts, workspace)
@@ -467,9 +495,9 @@ class Analyzer(GeometryChecks, TrapChecks):
         self.check_polygons()
         if self.diagnostics or self.references:
             return None
-        self.check_traps(common, workspace, has_goal=any(
-            isinstance(statement, ast.Goal) for _, statement in self._statements()
-        ))
+        self.check_traps(
+            common, workspace, has_goal=any(isinstance(statement, ast.Goal) for _, statement in self._statements())
+        )
         return kb.World(
             signs=tuple(common.values()),
             agents=tuple(agents),
@@ -480,7 +508,10 @@ class Analyzer(GeometryChecks, TrapChecks):
         )
 
     def build_agent(
-        self, filename: str, decl: ast.AgentDecl, common: dict[str, kb.Sign],
+        self,
+        filename: str,
+        decl: ast.AgentDecl,
+        common: dict[str, kb.Sign],
         own: dict[str, kb.Sign],
     ) -> tuple[kb.AgentSpec, ast.At | ast.AgentDecl] | None:
         """Check one agent block; fill ``own`` (its specific signs) and maybe ``common`` (its
@@ -506,7 +537,8 @@ class Analyzer(GeometryChecks, TrapChecks):
                 first = settings.get(item.name)
                 if first is not None:
                     self.error(
-                        filename, item,
+                        filename,
+                        item,
                         f"parameter {item.name!r} set twice (first at {filename}:{first.line}:{first.column})",
                     )
                     continue
@@ -516,8 +548,9 @@ class Analyzer(GeometryChecks, TrapChecks):
         at_items = [i for i in decl.items if isinstance(i, ast.At)]
         if not at_items and self.workspace is None:
             # a purely symbolic world (a PDDL task): the agent is nowhere, its facts say it all
-            spec = kb.AgentSpec(agent, "", (0.0, 0.0), capabilities(can, meanings),
-                                tuple((s.name, s.value) for s in settings.values()))
+            spec = kb.AgentSpec(
+                agent, "", (0.0, 0.0), capabilities(can, meanings), tuple((s.name, s.value) for s in settings.values())
+            )
             return spec, decl
         if not at_items:
             self.error(filename, decl.name, f"agent {_q(agent)} has no start: add `at PLACE` or `at point(x, y)`")
@@ -533,10 +566,14 @@ class Analyzer(GeometryChecks, TrapChecks):
             place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in self.common else ()
             common.setdefault(place, start_place(agent, xy, place_isa))
         spec = kb.AgentSpec(
-            agent, place, xy, capabilities(can, meanings),
+            agent,
+            place,
+            xy,
+            capabilities(can, meanings),
             tuple((s.name, s.value) for s in settings.values()),
         )
         return spec, at
+
 
 def _value_text(value: ast.Value) -> str:
     if isinstance(value, bool):

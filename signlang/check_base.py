@@ -78,7 +78,6 @@ class CheckerBase:
         self._variables: dict[str, kb.Variable] = {}
         self._parameters: dict[tuple[str, str | None], kb.Parameter] = {}
 
-
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
         diagnostic = Diagnostic(filename, node.line, node.column, message)
         (self.references if reference else self.diagnostics).append(diagnostic)
@@ -96,9 +95,11 @@ class CheckerBase:
                 yield module.filename, statement
 
     def known(self, name: str, agent: str | None) -> bool:
-        return name in self.common or (
-            agent is not None and name in self.specific.get(agent, {})
-        ) or (agent is not None and name == RESERVED)
+        return (
+            name in self.common
+            or (agent is not None and name in self.specific.get(agent, {}))
+            or (agent is not None and name == RESERVED)
+        )
 
     def resolve(self, filename: str, name: ast.Name, agent: str | None, context: str = "") -> bool:
         if self.known(name.value, agent):

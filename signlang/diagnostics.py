@@ -75,15 +75,19 @@ class SignError(Exception):
     """
 
     def __init__(
-        self, diagnostics: Iterable[Diagnostic], sources: Mapping[str, str] | None = None,
-        *, total: int | None = None,
+        self,
+        diagnostics: Iterable[Diagnostic],
+        sources: Mapping[str, str] | None = None,
+        *,
+        total: int | None = None,
     ) -> None:
         self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
         #: how many problems were found; more than ``len(diagnostics)`` when the list was capped
         self.total = len(self.diagnostics) if total is None else total
         self._lines: dict[str, Sequence[str]] = {
             # Lines end at "\n" only, as for the lexer (str.splitlines also splits at \f, \x1c…).
-            name: text.split("\n") for name, text in (sources or {}).items()
+            name: text.split("\n")
+            for name, text in (sources or {}).items()
         }
         super().__init__(self.render())
 

@@ -80,9 +80,7 @@ class SignLexer(Lexer):
                     literals.append((terminal.name, re.escape(terminal.pattern.value)))
             else:
                 patterns.append((terminal.name, terminal.pattern.to_regexp()))
-        ignored = [
-            t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore
-        ]
+        ignored = [t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore]
         literals.sort(key=lambda item: -len(item[1]))  # "=>" before "="
         # Atomic: a comment must not give back characters for a token to match inside it.
         skip = f"(?>(?:{'|'.join(ignored)})*)"
@@ -140,16 +138,13 @@ class SignLexer(Lexer):
             pos = stop
 
 
-
 class _Token(str):
     """A token for the fast path: the text plus what the transformer reads (type and position)."""
 
     __slots__ = ("column", "end_line", "line", "type")
 
 
-def _children(
-    include: list[tuple[int, bool, int]], append_none: int, expand1: bool, builder: Any
-) -> Any:
+def _children(include: list[tuple[int, bool, int]], append_none: int, expand1: bool, builder: Any) -> Any:
     """A reduction that shapes its children as lark's child filter does, then builds the node.
 
     ``include``: (index among the popped values, inline it (a ``_rule``'s list), placeholders
@@ -264,10 +259,12 @@ def _tables(
     # the next state, so the loop never looks a state number up.
     states: dict[Any, dict[str, Any]] = {state: {} for state in raw}
     for state, actions in raw.items():
-        states[state].update({
-            str(symbol): states[arg] if action is _SHIFT else reductions[arg]
-            for symbol, (action, arg) in actions.items()
-        })
+        states[state].update(
+            {
+                str(symbol): states[arg] if action is _SHIFT else reductions[arg]
+                for symbol, (action, arg) in actions.items()
+            }
+        )
     for state, actions in raw.items():
         for symbol, (action, target) in actions.items():
             if action is not _SHIFT or not symbol.isupper() or str(symbol) not in pushed:
@@ -299,7 +296,8 @@ def _tables(
             final = target
             while (
                 (rule := default_reduction(final)) is not None
-                and not rule.expansion[0].is_term and reductions[rule][0] is None
+                and not rule.expansion[0].is_term
+                and reductions[rule][0] is None
             ):
                 final = actions[rule.origin.name][1]
             states[state][str(symbol)] = states[final]
@@ -475,7 +473,9 @@ class FastParser:
 
 
 def _end_of_input(
-    stack: list[dict[str, Any]], values: list[Any], actions: dict[str, Any],
+    stack: list[dict[str, Any]],
+    values: list[Any],
+    actions: dict[str, Any],
     end_actions: dict[str, Any],
 ) -> Any | None:
     """The reductions of :meth:`FastParser.parse` at the end of the input (the ``$END``

@@ -21,9 +21,8 @@ sign move {
 
 from __future__ import annotations
 
-import math
-
 import bisect
+import math
 import re
 
 from kb.situations import quote_name
@@ -133,9 +132,7 @@ def _proc(conditions: ast.Columns, effects: ast.Columns) -> str:
 def _params(params: tuple[ast.Param, ...]) -> str:
     if not params:
         return ""
-    inner = ", ".join(
-        f"?{p.name}: {name_text(p.type.value)}" if p.type else f"?{p.name}" for p in params
-    )
+    inner = ", ".join(f"?{p.name}: {name_text(p.type.value)}" if p.type else f"?{p.name}" for p in params)
     return f" ({inner})"
 
 

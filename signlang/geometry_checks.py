@@ -72,7 +72,8 @@ class GeometryChecks(CheckerBase):
         if isinstance(feature, ast.PolygonG):
             if len(feature.vertices) < 3:
                 self.error(
-                    filename, feature,
+                    filename,
+                    feature,
                     f"a polygon needs at least 3 vertices, found {len(feature.vertices)}",
                 )
                 return
@@ -105,7 +106,11 @@ class GeometryChecks(CheckerBase):
             if not isinstance(item, ast.Wall):
                 if key in seen:
                     first = seen[key]
-                    self.error(filename, item, f"{_setting_word(item)} given twice (first at {filename}:{first.line}:{first.column})")
+                    self.error(
+                        filename,
+                        item,
+                        f"{_setting_word(item)} given twice (first at {filename}:{first.line}:{first.column})",
+                    )
                     continue
                 seen[key] = item
             if isinstance(item, ast.Bounds):
@@ -161,7 +166,8 @@ class GeometryChecks(CheckerBase):
         if cells > MAX_GRID_CELLS:
             size = f"{columns:.0f} x {rows:.0f}" if math.isfinite(cells) else "too many"
             self.error(
-                filename, node,
+                filename,
+                node,
                 f"the workspace grid would have {size} cells, more than the limit of "
                 f"{MAX_GRID_CELLS:,} (4096 x 4096): use a coarser resolution or smaller bounds",
             )
@@ -170,9 +176,7 @@ class GeometryChecks(CheckerBase):
     def check_goal_places(self, workspace: kb.WorkspaceSpec, common: dict[str, kb.Sign]) -> None:
         """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
         overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
-        shapes = [
-            (o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3
-        ]
+        shapes = [(o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
         shapes = [(o, shape) for o, shape in shapes if shape.is_valid]  # invalid ones are reported
         tree = shapely.STRtree([shape for _, shape in shapes]) if shapes else None
         for filename, feature in dict.fromkeys(self._goal_names):
@@ -182,7 +186,8 @@ class GeometryChecks(CheckerBase):
                 continue
             if isinstance(geometry, kb.Circle) and geometry.radius == 0:
                 self.warn(
-                    filename, feature,
+                    filename,
+                    feature,
                     f"the goal place {_q(feature.value)} is a circle of radius 0: an agent must stop "
                     f"exactly at its centre; give the goal area a radius",
                 )
@@ -203,7 +208,9 @@ class GeometryChecks(CheckerBase):
             if inside:
                 hit = next((o for o, s in near if s.intersects(shape)), None)
                 what = f"obstacle {_q(hit.name)}" if hit is not None and hit.name else "a wall"
-                self.error(filename, feature, f"the goal place {_q(feature.value)} lies inside {what}: no agent can reach it")
+                self.error(
+                    filename, feature, f"the goal place {_q(feature.value)} lies inside {what}: no agent can reach it"
+                )
 
     def check_polygons(self) -> None:
         """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
@@ -213,7 +220,9 @@ class GeometryChecks(CheckerBase):
             self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
 
     def check_starts(
-        self, starts: Sequence[tuple[str, ast.At | ast.AgentDecl, str, tuple[float, float]]], workspace: kb.WorkspaceSpec
+        self,
+        starts: Sequence[tuple[str, ast.At | ast.AgentDecl, str, tuple[float, float]]],
+        workspace: kb.WorkspaceSpec,
     ) -> None:
         """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
         radius = workspace.agent_radius
@@ -228,9 +237,9 @@ class GeometryChecks(CheckerBase):
             # (the slack covers rounding; NaN bounds stay in): the test below decides.
             slack = 2 * max(radius, 0.0) + 1.0 + 1e-6 * (abs(x) + abs(y))
             with np.errstate(invalid="ignore"):
-                near = np.flatnonzero(~(
-                    (x < low_x - slack) | (x > high_x + slack) | (y < low_y - slack) | (y > high_y + slack)
-                ))
+                near = np.flatnonzero(
+                    ~((x < low_x - slack) | (x > high_x + slack) | (y < low_y - slack) | (y > high_y + slack))
+                )
             if not len(near):
                 continue
             candidates = shapes[near]
@@ -272,6 +281,6 @@ def _reason(shape: shapely.Geometry) -> str:
 
 
 def _setting_word(item: ast.Node) -> str:
-    return {
-        ast.Bounds: "bounds", ast.Resolution: "resolution", ast.AgentRadius: "agent_radius"
-    }.get(type(item), getattr(item, "role", "setting"))
+    return {ast.Bounds: "bounds", ast.Resolution: "resolution", ast.AgentRadius: "agent_radius"}.get(
+        type(item), getattr(item, "role", "setting")
+    )

@@ -23,8 +23,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import kb
-from signlang import ast
 from kb.gcpause import collector_paused
+from signlang import ast
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError
 from signlang.parser import MAX_SYNTAX_ERRORS, parse
@@ -100,7 +100,7 @@ class _Reader:
     def read_path(self, path: Path, display: str, stack: tuple[Path, ...], at: Diagnostic | None) -> None:
         resolved = path.resolve()
         if resolved in stack:
-            chain = " -> ".join([*(p.name for p in stack[stack.index(resolved):]), resolved.name])
+            chain = " -> ".join([*(p.name for p in stack[stack.index(resolved) :]), resolved.name])
             assert at is not None  # a top-level path cannot be on the include stack
             self.other.append(Diagnostic(at.filename, at.line, at.column, f"include cycle: {chain}"))
             return
@@ -150,7 +150,9 @@ class _Reader:
                 kept = []
                 at = Diagnostic(display, statement.line, statement.column, "")
                 target = base / statement.path
-                shown = os.path.normpath(Path(display).parent / statement.path) if display != "<string>" else statement.path
+                shown = (
+                    os.path.normpath(Path(display).parent / statement.path) if display != "<string>" else statement.path
+                )
                 self.read_path(target, shown, stack, at)
             else:
                 kept.append(statement)
@@ -190,10 +192,14 @@ def _capped(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
         if len(items) > MAX_ERRORS:
             first = items[MAX_ERRORS]
             more = len(items) - MAX_ERRORS
-            shown.append(Diagnostic(
-                filename, first.line, first.column,
-                f"too many errors; stopped after {MAX_ERRORS} ({more:,} more not shown)",
-            ))
+            shown.append(
+                Diagnostic(
+                    filename,
+                    first.line,
+                    first.column,
+                    f"too many errors; stopped after {MAX_ERRORS} ({more:,} more not shown)",
+                )
+            )
     return shown
 
 

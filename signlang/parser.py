@@ -247,9 +247,7 @@ class ToAst(Transformer[Any, Any]):
         conditions, effects = c[-2]
         arrow = getattr(c[-2], "arrow", 0)
         kw, end = c[0], c[-1]
-        return _SIGNIFICANCE(
-            params, conditions, effects, arrow, kw.line or 0, kw.column or 0, end.line or 0
-        )
+        return _SIGNIFICANCE(params, conditions, effects, arrow, kw.line or 0, kw.column or 0, end.line or 0)
 
     def sign_def(self, c: list[Any]) -> ast.SignDecl:
         kw, name = c[0], c[1]
@@ -262,9 +260,7 @@ class ToAst(Transformer[Any, Any]):
             else:
                 items, end = part[:-1], part[-1]
         line = kw.line or 0
-        return _SIGN(
-            name, isa, items, line, kw.column or 0, (end.line if end is not None else line) or 0
-        )
+        return _SIGN(name, isa, items, line, kw.column or 0, (end.line if end is not None else line) or 0)
 
     # ---- workspace
     def workspace(self, c: list[Any]) -> ast.Workspace:
@@ -411,9 +407,9 @@ def _non_keywords(grammar: str) -> tuple[str, ...]:
     """The names of the grammar's terminals that are not keywords (every pattern, and the
     literals that are not words: ``{``, ``=>``, ...), from a basic-lexer parser of it."""
     basic = cached_lark(grammar, "basic\0" + grammar, parser="lalr", lexer="basic")
-    return tuple(sorted(
-        t.name for t in basic.terminals if not (t.pattern.type == "str" and _WORD.match(t.pattern.value))
-    ))
+    return tuple(
+        sorted(t.name for t in basic.terminals if not (t.pattern.type == "str" and _WORD.match(t.pattern.value)))
+    )
 
 
 @lru_cache(maxsize=2)
@@ -427,7 +423,10 @@ def _lark(fast: bool) -> Lark:
     """
     grammar = GRAMMAR_PATH.read_text(encoding="utf-8")
     options: dict[str, Any] = dict(
-        parser="lalr", transformer=ToAst(visit_tokens=False), maybe_placeholders=True, strict=True,
+        parser="lalr",
+        transformer=ToAst(visit_tokens=False),
+        maybe_placeholders=True,
+        strict=True,
     )
     if fast:
         return cached_lark(grammar, grammar, lexer=SignLexer, **options)
@@ -530,12 +529,12 @@ def _syntax_diagnostic(error: UnexpectedInput, filename: str, text: str) -> Diag
             line, column = _end_position(text)
         else:
             line, column = token.line, token.column
-        return Diagnostic(
-            filename, line, column, f"expected {expected}, found {_describe_token(token)}"
-        )
+        return Diagnostic(filename, line, column, f"expected {expected}, found {_describe_token(token)}")
     if isinstance(error, UnexpectedEOF):
         line, column = _end_position(text)
-        return Diagnostic(filename, line, column, f"expected {_describe_expected(set(error.expected))}, found end of file")
+        return Diagnostic(
+            filename, line, column, f"expected {_describe_expected(set(error.expected))}, found end of file"
+        )
     line = getattr(error, "line", 1) or 1
     column = getattr(error, "column", 1) or 1
     return Diagnostic(filename, line, column, str(error))
@@ -626,9 +625,9 @@ def _recover(text: str, filename: str, fast: bool) -> tuple[list[ast.Statement],
             statements.extend(_parse_statements(text, fast, start, end, line))
         except UnexpectedInput as error:
             if len(diagnostics) >= MAX_SYNTAX_ERRORS:
-                diagnostics.append(Diagnostic(
-                    filename, line, 1, f"too many syntax errors; stopped after {MAX_SYNTAX_ERRORS}"
-                ))
+                diagnostics.append(
+                    Diagnostic(filename, line, 1, f"too many syntax errors; stopped after {MAX_SYNTAX_ERRORS}")
+                )
                 break
             diagnostic = _syntax_diagnostic(error, filename, text)
             if isinstance(error, UnexpectedToken) and error.token.type == "$END" and end < len(text):
@@ -637,16 +636,16 @@ def _recover(text: str, filename: str, fast: bool) -> tuple[list[ast.Statement],
                 word = _STATEMENT_START.match(text, end)
                 found = f"'{word.group()}'" if word else "a new statement"
                 diagnostic = Diagnostic(
-                    filename, line, 1,
+                    filename,
+                    line,
+                    1,
                     f"expected {_describe_expected(_acceptable(error))}, found {found}",
                 )
             diagnostics.append(diagnostic)
     return statements, diagnostics
 
 
-def parse(
-    text: str, filename: str = "<string>", *, layout: bool = True, fast: bool | None = None
-) -> ast.Module:
+def parse(text: str, filename: str = "<string>", *, layout: bool = True, fast: bool | None = None) -> ast.Module:
     """Parse ``.sign`` text into a :class:`signlang.ast.Module` (syntax only, no name checks).
 
     ``layout``: also collect the comments and blank lines (``Module.comments``,
@@ -683,8 +682,12 @@ def parse(
     if not layout:
         return ast.Module(statements, filename=filename, line=1, column=1)
     return ast.Module(
-        statements, filename=filename, comments=_comments(text), blank_lines=_blank_lines(text),
-        line=1, column=1,
+        statements,
+        filename=filename,
+        comments=_comments(text),
+        blank_lines=_blank_lines(text),
+        line=1,
+        column=1,
     )
 
 

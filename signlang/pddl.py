@@ -37,17 +37,17 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Iterator, Sequence
-from typing import cast
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import cast
 
 import lark
 from lark import Lark, Token
 
 import kb
-from signlang.diagnostics import Diagnostic, SignError
 from signlang.cache import cached_lark
+from signlang.diagnostics import Diagnostic, SignError
 
 GRAMMAR_PATH = Path(__file__).with_name("pddl.lark")
 SUPPORTED_REQUIREMENTS = frozenset({":strips", ":typing", ":negative-preconditions", ":equality"})
@@ -107,8 +107,7 @@ class _Build(lark.Transformer):  # type: ignore[type-arg]
     def list(self, children: Sequence[Token | _List]) -> _List:
         opening = children[0]
         assert isinstance(opening, Token)
-        return _List(tuple(_item(c) for c in children[1:-1]), opening.line or 0,
-                     opening.column or 0)
+        return _List(tuple(_item(c) for c in children[1:-1]), opening.line or 0, opening.column or 0)
 
     def start(self, children: Sequence[Token | _List]) -> tuple[_Sym | _List, ...]:
         return tuple(_item(c) for c in children)
@@ -140,21 +139,22 @@ class _Reader:
         except lark.exceptions.UnexpectedInput as error:
             line, column = getattr(error, "line", 0) or 0, getattr(error, "column", 0) or 0
             token = getattr(error, "token", None)
-            if isinstance(error, lark.exceptions.UnexpectedEOF) or (
-                    token is not None and token.type == "$END"):
+            if isinstance(error, lark.exceptions.UnexpectedEOF) or (token is not None and token.type == "$END"):
                 message = "unexpected end of file (an unclosed '(')"
             elif isinstance(error, lark.exceptions.UnexpectedToken) and error.token == ")":
                 message = "unexpected ')' (no '(' to close)"
             else:
-                message = f"unexpected character {text[error.pos_in_stream or 0]!r}" if isinstance(
-                    error, lark.exceptions.UnexpectedCharacters) else "syntax error"
+                message = (
+                    f"unexpected character {text[error.pos_in_stream or 0]!r}"
+                    if isinstance(error, lark.exceptions.UnexpectedCharacters)
+                    else "syntax error"
+                )
             raise self.error_at(line, column, message) from None
         # the transformer ran during the parse: the result is start's tuple, not a tree
         self.items: tuple[_Item, ...] = cast(tuple[_Item, ...], tree)
 
     def error_at(self, line: int, column: int, message: str) -> SignError:
-        return SignError([Diagnostic(self.filename, line, column, message)],
-                         {self.filename: self.text})
+        return SignError([Diagnostic(self.filename, line, column, message)], {self.filename: self.text})
 
     def error(self, item: _Item, message: str) -> SignError:
         return self.error_at(item.line, item.column, message)
@@ -210,8 +210,12 @@ class _Reader:
         name = self.symbol(header.items[1], f"the {kind} name")
         sections = []
         for section in define.items[2:]:
-            if not isinstance(section, _List) or not section.items or not isinstance(
-                    section.items[0], _Sym) or section.items[0].kind != "KEYWORD":
+            if (
+                not isinstance(section, _List)
+                or not section.items
+                or not isinstance(section.items[0], _Sym)
+                or section.items[0].kind != "KEYWORD"
+            ):
                 raise self.error(section, "expected a section such as (:action ...)")
             sections.append(section)
         return name, iter(sections)
@@ -350,8 +354,7 @@ def _known_type(reader: _Reader, domain: Domain, item: _Sym, type_name: str) -> 
 
 
 def _action(reader: _Reader, domain: Domain, section: _List) -> Action:
-    name = reader.symbol(section.items[1] if len(section.items) > 1 else section,
-                         "the action name")
+    name = reader.symbol(section.items[1] if len(section.items) > 1 else section, "the action name")
     parameters: list[tuple[str, str]] = []
     preconditions: list[Literal] = []
     effects: list[Literal] = []
@@ -372,8 +375,11 @@ def _action(reader: _Reader, domain: Domain, section: _List) -> Action:
         elif key.text == ":effect":
             effects.extend(_formula(reader, value, effect=True))
         else:
-            raise reader.unsupported(key, key.text) if key.text in (
-                ":duration", ":condition") else reader.error(key, f"unknown action part {key.text}")
+            raise (
+                reader.unsupported(key, key.text)
+                if key.text in (":duration", ":condition")
+                else reader.error(key, f"unknown action part {key.text}")
+            )
     names = {variable for variable, _ in parameters}
     if len(names) != len(parameters):
         raise reader.error(section, f"action {name}: a parameter is declared twice")
@@ -388,8 +394,7 @@ def _action(reader: _Reader, domain: Domain, section: _List) -> Action:
             if arity is None:
                 raise reader.error(item, f"undeclared predicate {literal.predicate}")
             if arity != len(literal.arguments):
-                raise reader.error(item, f"{literal.predicate} takes {arity} argument(s), "
-                                         f"not {len(literal.arguments)}")
+                raise reader.error(item, f"{literal.predicate} takes {arity} argument(s), not {len(literal.arguments)}")
     return Action(name, tuple(parameters), tuple(preconditions), tuple(effects))
 
 
@@ -473,11 +478,9 @@ def read_problem(text: str, domain: Domain, filename: str = "problem.pddl") -> P
         keyword = section.items[0]
         assert isinstance(keyword, _Sym)
         if keyword.text == ":domain":
-            domain_name = reader.symbol(section.items[1] if len(section.items) > 1 else keyword,
-                                        "the domain name")
+            domain_name = reader.symbol(section.items[1] if len(section.items) > 1 else keyword, "the domain name")
             if domain_name != domain.name:
-                raise reader.error(section.items[1], f"the problem is for domain {domain_name}, "
-                                                     f"not {domain.name}")
+                raise reader.error(section.items[1], f"the problem is for domain {domain_name}, not {domain.name}")
         elif keyword.text == ":requirements":
             _requirements(reader, section)
         elif keyword.text == ":objects":
@@ -488,8 +491,11 @@ def read_problem(text: str, domain: Domain, filename: str = "problem.pddl") -> P
             for fact in section.items[1:]:
                 if not isinstance(fact, _List) or not fact.items:
                     raise reader.error(fact, "expected a fact such as (on a b)")
-                if reader.head(fact) in ("=", "not") or isinstance(fact.items[0], _Sym) and \
-                        fact.items[0].kind == "EQUALS":
+                if (
+                    reader.head(fact) in ("=", "not")
+                    or isinstance(fact.items[0], _Sym)
+                    and fact.items[0].kind == "EQUALS"
+                ):
                     raise reader.unsupported(fact, ":fluents (or negation in :init)")
                 init.append(_ground(reader, domain, objects, _atom(reader, fact, True), fact))
         elif keyword.text == ":goal":
@@ -497,8 +503,7 @@ def read_problem(text: str, domain: Domain, filename: str = "problem.pddl") -> P
                 raise reader.error(section, "expected (:goal FORMULA)")
             for literal in _formula(reader, section.items[1], effect=False):
                 if not literal.positive or literal.predicate == "=":
-                    raise reader.error(section.items[1],
-                                       "unsupported requirement: negative or equality goals")
+                    raise reader.error(section.items[1], "unsupported requirement: negative or equality goals")
                 goal.append(_ground(reader, domain, objects, literal, section.items[1]))
         elif keyword.text in (":metric", ":constraints", ":timed-initial-literals"):
             raise reader.unsupported(keyword, keyword.text)
@@ -506,18 +511,17 @@ def read_problem(text: str, domain: Domain, filename: str = "problem.pddl") -> P
             raise reader.error(keyword, f"unknown problem section {keyword.text}")
     if not domain_name:
         raise reader.error_at(0, 0, "the problem names no (:domain ...)")
-    return Problem(name, domain_name, objects, tuple(dict.fromkeys(init)),
-                   tuple(dict.fromkeys(goal)))
+    return Problem(name, domain_name, objects, tuple(dict.fromkeys(init)), tuple(dict.fromkeys(goal)))
 
 
-def _ground(reader: _Reader, domain: Domain, objects: dict[str, str], literal: Literal,
-            where: _Item) -> tuple[str, tuple[str, ...]]:
+def _ground(
+    reader: _Reader, domain: Domain, objects: dict[str, str], literal: Literal, where: _Item
+) -> tuple[str, tuple[str, ...]]:
     arity = domain.predicates.get(literal.predicate)
     if arity is None:
         raise reader.error(where, f"undeclared predicate {literal.predicate}")
     if arity != len(literal.arguments):
-        raise reader.error(where, f"{literal.predicate} takes {arity} argument(s), "
-                                  f"not {len(literal.arguments)}")
+        raise reader.error(where, f"{literal.predicate} takes {arity} argument(s), not {len(literal.arguments)}")
     for argument in literal.arguments:
         if argument not in objects:
             raise reader.error(_token(where, argument) or where, f"undeclared object {argument}")
@@ -564,9 +568,9 @@ def _significance(action: Action) -> kb.Significance:
         deletes=tuple(dict.fromkeys(_pattern(lit) for lit in eff if not lit.positive)),
         equalities=tuple(
             dict.fromkeys(
-                kb.Equality(_argument(lit.arguments[0]), _argument(lit.arguments[1]),
-                            not lit.positive)
-                for lit in action.preconditions if lit.predicate == "="
+                kb.Equality(_argument(lit.arguments[0]), _argument(lit.arguments[1]), not lit.positive)
+                for lit in action.preconditions
+                if lit.predicate == "="
             )
         ),
     )
@@ -585,8 +589,7 @@ def build_world(domain: Domain, problem: Problem, *, filename: str = "problem.pd
         agent = f"{AGENT_NAME}_{counter}"
     clash = set(problem.objects) & (set(domain.types) | {ROOT_TYPE})
     if clash:
-        raise SignError([Diagnostic(filename, 0, 0,
-                                    f"{min(clash)} is both an object and a type")])
+        raise SignError([Diagnostic(filename, 0, 0, f"{min(clash)} is both an object and a type")])
     signs: dict[str, kb.Sign] = {ROOT_TYPE: kb.Sign(ROOT_TYPE)}
     for type_name, parent in sorted(domain.types.items()):
         signs[type_name] = kb.Sign(type_name, isa=(parent,))
@@ -597,8 +600,7 @@ def build_world(domain: Domain, problem: Problem, *, filename: str = "problem.pd
     for action in domain.actions:
         meaning = kb.Meaning(agent, action.name, operator=kb.Operator("skill", action.name))
         old = signs.get(action.name, kb.Sign(action.name))
-        signs[action.name] = kb.Sign(old.name, old.isa, old.image, (_significance(action),),
-                                     (meaning,))
+        signs[action.name] = kb.Sign(old.name, old.isa, old.image, (_significance(action),), (meaning,))
     # what the others would know it can do: every action (as the .sign loader derives it)
     capabilities = tuple(kb.Capability(action.name) for action in domain.actions)
     spec = kb.AgentSpec(agent, "", (0.0, 0.0), capabilities, PDDL_PARAMETERS)
@@ -610,8 +612,9 @@ def build_world(domain: Domain, problem: Problem, *, filename: str = "problem.pd
     )
 
 
-def world_from_text(domain_text: str, problem_text: str, *, domain_file: str = "domain.pddl",
-                    problem_file: str = "problem.pddl") -> kb.World:
+def world_from_text(
+    domain_text: str, problem_text: str, *, domain_file: str = "domain.pddl", problem_file: str = "problem.pddl"
+) -> kb.World:
     """The sign world of PDDL domain and problem texts (see the module example)."""
     domain = read_domain(domain_text, domain_file)
     problem = read_problem(problem_text, domain, problem_file)
@@ -636,8 +639,7 @@ def load_pddl(domain_path: str | os.PathLike[str], problem_path: str | os.PathLi
         except (OSError, UnicodeDecodeError) as error:
             reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
             raise SignError([Diagnostic(str(path), 0, 0, f"cannot read the file: {reason}")]) from None
-    return world_from_text(texts[0], texts[1], domain_file=str(domain_path),
-                           problem_file=str(problem_path))
+    return world_from_text(texts[0], texts[1], domain_file=str(domain_path), problem_file=str(problem_path))
 
 
 # ---- the equivalent .sign text ----------------------------------------------------------------
@@ -714,8 +716,7 @@ def sign_text(world: kb.World, *, source: str = "") -> str:
             continue
         for significance in sign.significance:
             parameters = ", ".join(
-                f"?{p.name}" + (f": {name_text(p.type)}" if p.type else "")
-                for p in significance.parameters
+                f"?{p.name}" + (f": {name_text(p.type)}" if p.type else "") for p in significance.parameters
             )
             matrix = significance.matrix
             conditions = [_column_text(c) for c in matrix.conditions]
@@ -726,16 +727,19 @@ def sign_text(world: kb.World, *, source: str = "") -> str:
             ]
             effects = [_column_text(c) for c in matrix.effects]
             effects += [f"not {_column_text(c)}" for c in matrix.deletes]
-            lines.append(f"{head} {{ significance ({parameters}) {{ "
-                         f"{' | '.join(conditions)} => {' | '.join(effects)} }} }}")
+            lines.append(
+                f"{head} {{ significance ({parameters}) {{ {' | '.join(conditions)} => {' | '.join(effects)} }} }}"
+            )
     for spec in world.agents:
         lines.append(f"agent {name_text(spec.name)} {{")
         lines += [f"  param {name} = {value_text(value)}" for name, value in spec.parameters]
         for sign in world.signs:
             for meaning in sign.meanings_of(spec.name):
                 assert meaning.operator is not None
-                lines.append(f"  meaning {name_text(meaning.action)} {{ "
-                             f"{meaning.operator.kind} {name_text(meaning.operator.name)} }}")
+                lines.append(
+                    f"  meaning {name_text(meaning.action)} {{ "
+                    f"{meaning.operator.kind} {name_text(meaning.operator.name)} }}"
+                )
         lines.append("}")
     if world.facts:
         lines.append("fact { " + " | ".join(_event_text(e) for e in world.facts) + " }")
@@ -744,5 +748,15 @@ def sign_text(world: kb.World, *, source: str = "") -> str:
     return fmt_text("\n".join(lines) + "\n")
 
 
-__all__ = ["Action", "Domain", "Literal", "Problem", "build_world", "load_pddl", "read_domain",
-           "read_problem", "sign_text", "world_from_text"]
+__all__ = [
+    "Action",
+    "Domain",
+    "Literal",
+    "Problem",
+    "build_world",
+    "load_pddl",
+    "read_domain",
+    "read_problem",
+    "sign_text",
+    "world_from_text",
+]

@@ -21,12 +21,16 @@ class TrapChecks(CheckerBase):
         name = op.name.value
         if name == action or self.known(name, agent):
             return
-        actions = [name for (_, name), (_, node) in self._sign_nodes.items()
-                   if any(isinstance(item, ast.SignificanceDecl) for item in node.items)]
+        actions = [
+            name
+            for (_, name), (_, node) in self._sign_nodes.items()
+            if any(isinstance(item, ast.SignificanceDecl) for item in node.items)
+        ]
         close = difflib.get_close_matches(name, [action, *actions], n=1)
         hint = f" (did you mean {_q(close[0])}?)" if close else ""
         self.warn(
-            filename, op.name,
+            filename,
+            op.name,
             f"skill {_q(name)} names no action or sign of the world{hint}; the meaning of "
             f"{_q(action)} runs it as {_q(action)}'s significance says",
         )
@@ -34,7 +38,9 @@ class TrapChecks(CheckerBase):
     def check_traps(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec | None, *, has_goal: bool) -> None:
         """Warnings: things the language allows that are almost never meant (docs/signlang.md)."""
         if not has_goal and self.modules:
-            self.warn(self.modules[0].filename, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
+            self.warn(
+                self.modules[0].filename, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)"
+            )
         self.check_obstacle_like(common)
         if workspace is not None:
             self.check_removals(common, workspace)
@@ -72,8 +78,14 @@ class TrapChecks(CheckerBase):
                     continue
                 # "place" | type: set-style columns (an ordered event in an image is reported elsewhere)
                 features = [f for column in item.columns if isinstance(column, tuple) for f in column]
-                kind = next((f.value for f in features if isinstance(f, ast.Name) and f.value in types
-                             and self._isa_reaches(f.value, type_sign)), None)
+                kind = next(
+                    (
+                        f.value
+                        for f in features
+                        if isinstance(f, ast.Name) and f.value in types and self._isa_reaches(f.value, type_sign)
+                    ),
+                    None,
+                )
                 where = any(
                     isinstance(f, ast.PolygonG)
                     or (isinstance(f, ast.Name) and f.value in common and own_polygon(common[f.value]))
@@ -81,12 +93,15 @@ class TrapChecks(CheckerBase):
                 )
                 if kind is None or not where:
                     continue
-                role = (f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
-                        if obstacle_sign in self.common else
-                        f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
-                        f"role in the workspace (`obstacle_sign NAME`)")
+                role = (
+                    f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
+                    if obstacle_sign in self.common
+                    else f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
+                    f"role in the workspace (`obstacle_sign NAME`)"
+                )
                 self.warn(
-                    filename, node.name,
+                    filename,
+                    node.name,
                     f"sign {_q(name)} has an obstacle's image (a place and the type {_q(kind)}) but is "
                     f"not an obstacle, so the workspace has no obstacle there: {role}",
                 )
@@ -105,7 +120,9 @@ class TrapChecks(CheckerBase):
                     removals.append((sign.name, *removal))
         if not removals:
             return
-        nodes = {name: (filename, node) for (agent, name), (filename, node) in self._sign_nodes.items() if agent is None}
+        nodes = {
+            name: (filename, node) for (agent, name), (filename, node) in self._sign_nodes.items() if agent is None
+        }
         for obstacle in workspace.obstacles:
             if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
                 continue
@@ -123,9 +140,10 @@ class TrapChecks(CheckerBase):
                 filename, node = nodes[obstacle.name]
                 action, place_type = missing[0]
                 self.warn(
-                    filename, node.name,
+                    filename,
+                    node.name,
                     f"obstacle {_q(obstacle.name)} can never be removed: {_q(action)} needs its "
-                    f"{_q(place_type)}, but its image names none (write it as `{{ \"PLACE\" | TYPE }}`)",
+                    f'{_q(place_type)}, but its image names none (write it as `{{ "PLACE" | TYPE }}`)',
                 )
 
 

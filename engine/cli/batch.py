@@ -39,16 +39,23 @@ def register(subparsers: Any) -> None:
             "1: bad input, 130: interrupted (finished rows kept)."
         ),
     )
-    parser.add_argument("inputs", nargs="+", metavar="SPEC|FILE",
-                        help="one .toml spec, or task files (.sign, .scen, .pddl problems)")
+    parser.add_argument(
+        "inputs", nargs="+", metavar="SPEC|FILE", help="one .toml spec, or task files (.sign, .scen, .pddl problems)"
+    )
     parser.add_argument("--domain", metavar="D.pddl", help="the PDDL domain of the .pddl problem files")
     parser.add_argument("--out", metavar="DIR", required=True, help="the results folder (created if needed)")
     parser.add_argument("--resume", action="store_true", help="keep DIR's rows and run only the jobs without one")
-    parser.add_argument("--executor", default="process", metavar="KIND",
-                        help="serial, process[:N] (a local pool, N = cores by default) or "
-                             "dask[:ADDRESS] (a LocalCluster, or the scheduler at ADDRESS)")
+    parser.add_argument(
+        "--executor",
+        default="process",
+        metavar="KIND",
+        help="serial, process[:N] (a local pool, N = cores by default) or "
+        "dask[:ADDRESS] (a LocalCluster, or the scheduler at ADDRESS)",
+    )
     parser.add_argument("--time-limit", type=float, metavar="S", help="wall-time seconds per run (spec: limits.time)")
-    parser.add_argument("--memory-limit", type=int, metavar="MIB", help="address space per run in MiB (spec: limits.memory)")
+    parser.add_argument(
+        "--memory-limit", type=int, metavar="MIB", help="address space per run in MiB (spec: limits.memory)"
+    )
     parser.add_argument("--plot", metavar="OUT.png", help="draw a cactus plot (solved vs time) per configuration")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar even on a terminal")
     parser.set_defaults(func=run)
@@ -87,12 +94,22 @@ def run(args: argparse.Namespace) -> int:
         else:
             spec = files_spec(args.inputs, args.domain)
         if args.time_limit is not None or args.memory_limit is not None:
-            limits = replace(spec.limits, **{key: value for key, value in
-                                             (("time", args.time_limit), ("memory", args.memory_limit))
-                                             if value is not None})
+            limits = replace(
+                spec.limits,
+                **{
+                    key: value
+                    for key, value in (("time", args.time_limit), ("memory", args.memory_limit))
+                    if value is not None
+                },
+            )
             spec = replace(spec, limits=limits)
-        outcome = run_batch(spec, Path(args.out), executor=args.executor, resume=args.resume,
-                            progress=False if args.no_progress else None)
+        outcome = run_batch(
+            spec,
+            Path(args.out),
+            executor=args.executor,
+            resume=args.resume,
+            progress=False if args.no_progress else None,
+        )
     except SpecError as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -110,7 +127,10 @@ def run(args: argparse.Namespace) -> int:
         except OSError as error:
             raise UsageError(f"--plot: cannot write {args.plot}: {error.strerror or error}") from None
     if outcome.interrupted:
-        print(f"signworld batch: interrupted; the {len(outcome.rows)} finished runs are kept in {args.out} "
-              "(--resume continues)", file=sys.stderr)
+        print(
+            f"signworld batch: interrupted; the {len(outcome.rows)} finished runs are kept in {args.out} "
+            "(--resume continues)",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     return EXIT_OK

@@ -50,10 +50,7 @@ def summary(files: list[str], world: Any) -> str:
     def plural(count: int, word: str) -> str:
         return f"{count} {word}{'' if count == 1 else 's'}"
 
-    return (
-        f"{', '.join(files)}: {plural(signs, 'sign')}, {plural(agents, 'agent')}, "
-        f"{plural(obstacles, 'obstacle')}"
-    )
+    return f"{', '.join(files)}: {plural(signs, 'sign')}, {plural(agents, 'agent')}, {plural(obstacles, 'obstacle')}"
 
 
 def run(args: argparse.Namespace) -> int:

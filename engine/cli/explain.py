@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 import json
 import sys
+from typing import Any
 
 from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
 
@@ -20,8 +20,11 @@ def _run(args: argparse.Namespace) -> int:
         print(warning.render(), file=sys.stderr)
     if is_symbolic(loaded.world):
         # a purely symbolic world (a PDDL task) is planned without the coalition: its trace says why
-        print(f"signworld explain: error: {args.files[0]}: the world declares no workspace; "
-              "see why each step was chosen with `signworld plan FILE --trace`", file=sys.stderr)
+        print(
+            f"signworld explain: error: {args.files[0]}: the world declares no workspace; "
+            "see why each step was chosen with `signworld plan FILE --trace`",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     result = plan_world(loaded.world, args.files)
     assert isinstance(result, CoalitionResult)  # a symbolic world was refused above
@@ -34,8 +37,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"signworld explain: error: STEP: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     if args.json:
-        json.dump({"step": args.step, "success": result.success, "explanation": text.splitlines()},
-                  sys.stdout, ensure_ascii=False, indent=2)
+        json.dump(
+            {"step": args.step, "success": result.success, "explanation": text.splitlines()},
+            sys.stdout,
+            ensure_ascii=False,
+            indent=2,
+        )
         sys.stdout.write("\n")
     else:
         print(text)

@@ -61,8 +61,13 @@ def write_atomically(path: Path, text: str) -> None:
     """
     mode = path.stat().st_mode & 0o7777 if path.exists() else 0o644
     handle = tempfile.NamedTemporaryFile(
-        "w", encoding="utf-8", dir=path.parent, prefix=f".{path.name}.", suffix=".tmp",
-        delete=False, newline="\n",
+        "w",
+        encoding="utf-8",
+        dir=path.parent,
+        prefix=f".{path.name}.",
+        suffix=".tmp",
+        delete=False,
+        newline="\n",
     )
     try:
         with handle:
@@ -121,9 +126,14 @@ def _diff(path: str, text: str, out: str) -> str:
     import difflib
 
     name = "<stdin>" if path == STDIN else path
-    return "".join(difflib.unified_diff(
-        text.splitlines(keepends=True), out.splitlines(keepends=True), f"{name} (original)", f"{name} (formatted)",
-    ))
+    return "".join(
+        difflib.unified_diff(
+            text.splitlines(keepends=True),
+            out.splitlines(keepends=True),
+            f"{name} (original)",
+            f"{name} (formatted)",
+        )
+    )
 
 
 def run(args: argparse.Namespace) -> int:

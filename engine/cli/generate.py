@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 
-
 def _size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.split(","))

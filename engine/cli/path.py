@@ -47,29 +47,62 @@ def register(subparsers: Any) -> None:
     parser.add_argument("map", metavar="MAP", help="a MovingAI .map file or a .sign world")
     parser.add_argument("--start", required=True, metavar="X,Y", help="start point")
     parser.add_argument("--goal", required=True, metavar="X,Y", help="centre of the goal area")
-    parser.add_argument("--goal-radius", type=float, default=0.0, metavar="R",
-                        help="radius of the goal area (default 0: the goal cell itself)")
-    parser.add_argument("--algo", choices=ALGORITHMS, default="auto",
-                        help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
-                             "classifies its failures the same way (angle when only the turn limit fails)")
+    parser.add_argument(
+        "--goal-radius",
+        type=float,
+        default=0.0,
+        metavar="R",
+        help="radius of the goal area (default 0: the goal cell itself)",
+    )
+    parser.add_argument(
+        "--algo",
+        choices=ALGORITHMS,
+        default="auto",
+        help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
+        "classifies its failures the same way (angle when only the turn limit fails)",
+    )
     alpha, delta, hweight = (PLANNER_ARGUMENTS[name].default for name in ("alpha", "delta", "hweight"))
-    parser.add_argument("--alpha", type=float, default=float(alpha), metavar="DEG",
-                        help=f"LIAN turn limit in degrees, in (0, 180] (default {alpha:g})")
-    parser.add_argument("--delta", type=int, default=int(delta), metavar="N",
-                        help=f"LIAN section length in cells, >= 1 (default {delta:g})")
-    parser.add_argument("--hweight", type=float, default=float(hweight), metavar="W",
-                        help=f"LIAN heuristic weight, >= 1 (default {hweight:g})")
-    parser.add_argument("--start-heading", type=float, default=None, metavar="DEG",
-                        help="LIAN: the direction faced at the start, degrees from the +x axis towards +y in "
-                             "MAP's coordinates (a .map's y grows downwards); the first section turns at most "
-                             "--alpha from it (default: any first direction)")
-    parser.add_argument("--destroyable", action="store_true",
-                        help="a .map's obstacles (8-connected components) count as destroyable for the "
-                             "blocking report (a .sign world's obstacles have their own types)")
+    parser.add_argument(
+        "--alpha",
+        type=float,
+        default=float(alpha),
+        metavar="DEG",
+        help=f"LIAN turn limit in degrees, in (0, 180] (default {alpha:g})",
+    )
+    parser.add_argument(
+        "--delta",
+        type=int,
+        default=int(delta),
+        metavar="N",
+        help=f"LIAN section length in cells, >= 1 (default {delta:g})",
+    )
+    parser.add_argument(
+        "--hweight",
+        type=float,
+        default=float(hweight),
+        metavar="W",
+        help=f"LIAN heuristic weight, >= 1 (default {hweight:g})",
+    )
+    parser.add_argument(
+        "--start-heading",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="LIAN: the direction faced at the start, degrees from the +x axis towards +y in "
+        "MAP's coordinates (a .map's y grows downwards); the first section turns at most "
+        "--alpha from it (default: any first direction)",
+    )
+    parser.add_argument(
+        "--destroyable",
+        action="store_true",
+        help="a .map's obstacles (8-connected components) count as destroyable for the "
+        "blocking report (a .sign world's obstacles have their own types)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--picture", metavar="OUT", help="also draw the query into OUT (.png or .svg)")
-    parser.add_argument("--dpi", type=int, default=100, metavar="N",
-                        help="resolution of a PNG picture, 30..600 (default 100)")
+    parser.add_argument(
+        "--dpi", type=int, default=100, metavar="N", help="resolution of a PNG picture, 30..600 (default 100)"
+    )
     parser.set_defaults(func=run)
 
 
@@ -145,8 +178,9 @@ def _load_grid(path: Path, destroyable: bool) -> Grid:
     raise UsageError(f"MAP: {path}: expected a .map or .sign file")
 
 
-def _check_point(grid: Grid, point: tuple[float, float], option: str, shown: str, where: str,
-                 must_be_free: bool) -> None:
+def _check_point(
+    grid: Grid, point: tuple[float, float], option: str, shown: str, where: str, must_be_free: bool
+) -> None:
     """``shown`` is the point as the user wrote it (a map's cell, not the centre planned from)."""
     workspace = grid.workspace
     if not workspace.contains_point(*point):
@@ -242,8 +276,15 @@ def run(args: argparse.Namespace) -> int:
     algorithm = PROTOCOL if PATH_PLANNERS[args.algo].runs_protocol else args.algo
     try:
         world_path = plan_path(
-            grid, start, goal, goal_radius=args.goal_radius, algorithm=algorithm, alpha=args.alpha,
-            delta=args.delta, hweight=args.hweight, start_heading=args.start_heading,
+            grid,
+            start,
+            goal,
+            goal_radius=args.goal_radius,
+            algorithm=algorithm,
+            alpha=args.alpha,
+            delta=args.delta,
+            hweight=args.hweight,
+            start_heading=args.start_heading,
         )
     except ValueError as error:
         raise UsageError(str(error)) from None
@@ -254,8 +295,17 @@ def run(args: argparse.Namespace) -> int:
         from engine.ui.picture import save_path_picture
 
         try:
-            save_path_picture(grid, world_path, args.picture, start=start, goal=goal, goal_radius=args.goal_radius,
-                              y_down=is_map, dpi=args.dpi, source=path.name)
+            save_path_picture(
+                grid,
+                world_path,
+                args.picture,
+                start=start,
+                goal=goal,
+                goal_radius=args.goal_radius,
+                y_down=is_map,
+                dpi=args.dpi,
+                source=path.name,
+            )
         except OSError as error:
             raise UsageError(f"--picture: cannot write {args.picture}: {error.strerror or error}") from None
     if args.json:

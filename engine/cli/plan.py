@@ -40,21 +40,44 @@ def register(subparsers: Any) -> None:
     parser.add_argument("files", nargs="+", metavar="FILE", help=".sign files making one world")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
     parser.add_argument("--trace", action="store_true", help="also print the trace tree")
-    parser.add_argument("--trace-depth", type=int, default=None, metavar="N",
-                        help="cut the trace tree below depth N (with --trace)")
+    parser.add_argument(
+        "--trace-depth", type=int, default=None, metavar="N", help="cut the trace tree below depth N (with --trace)"
+    )
     parser.add_argument("--agent", metavar="NAME", help="show only NAME's part of the trace (with --trace)")
     parser.add_argument("--trace-json", metavar="FILE", help="write the trace as JSON lines to FILE ('-': stdout)")
-    parser.add_argument("--width", type=int, default=None, metavar="N",
-                        help="lay the report out in N columns (default: the terminal's width; unwrapped when piped)")
+    parser.add_argument(
+        "--width",
+        type=int,
+        default=None,
+        metavar="N",
+        help="lay the report out in N columns (default: the terminal's width; unwrapped when piped)",
+    )
     parser.add_argument("--picture", metavar="OUT", help="draw the plan into OUT (.png or .svg)")
-    parser.add_argument("--animate", metavar="OUT",
-                        help="write an animated replay of the common plan into OUT (.gif, .mp4 with ffmpeg, .html)")
-    parser.add_argument("--dpi", type=int, default=100, metavar="N",
-                        help="resolution of a PNG picture and of the replay's frames, 30..600 (default 100)")
-    parser.add_argument("--search", choices=("complete", "satisficing", "greedy"), default=None,
-                        help="override every agent's search parameter (a PDDL task: satisficing)")
-    parser.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                        help="override every agent's timeout parameter (seconds per PMA search)")
+    parser.add_argument(
+        "--animate",
+        metavar="OUT",
+        help="write an animated replay of the common plan into OUT (.gif, .mp4 with ffmpeg, .html)",
+    )
+    parser.add_argument(
+        "--dpi",
+        type=int,
+        default=100,
+        metavar="N",
+        help="resolution of a PNG picture and of the replay's frames, 30..600 (default 100)",
+    )
+    parser.add_argument(
+        "--search",
+        choices=("complete", "satisficing", "greedy"),
+        default=None,
+        help="override every agent's search parameter (a PDDL task: satisficing)",
+    )
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="override every agent's timeout parameter (seconds per PMA search)",
+    )
     parser.set_defaults(func=run)
 
 
@@ -78,8 +101,7 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise UsageError(f"--picture: {args.picture} must end in .png or .svg")
     if args.animate is not None and Path(args.animate).suffix.lower() not in (".gif", ".mp4", ".html"):
         raise UsageError(f"--animate: {args.animate} must end in .gif, .mp4 or .html")
-    for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture),
-                           ("--animate", args.animate)):
+    for option, target in (("--trace-json", args.trace_json), ("--picture", args.picture), ("--animate", args.animate)):
         if target is not None and target != "-" and not Path(target).resolve().parent.is_dir():
             raise UsageError(f"{option}: the folder of {target} does not exist")
 
@@ -138,8 +160,12 @@ def run(args: argparse.Namespace) -> int:
         console.print(PlanReport(result))
     if not result.success:
         # the report's first line gives the reason; JSON readers get it once on stderr
-        print(f"signworld plan: no plan: {result.reason}" if args.json
-              else "signworld plan: no plan (the report's first line says why)", file=sys.stderr)
+        print(
+            f"signworld plan: no plan: {result.reason}"
+            if args.json
+            else "signworld plan: no plan (the report's first line says why)",
+            file=sys.stderr,
+        )
         return EXIT_NO_PLAN
     return EXIT_OK
 
@@ -165,8 +191,7 @@ def _report_symbolic(args: argparse.Namespace, result: Any) -> int:
 
             from engine.ui.viewer import TraceTree
 
-            Console(highlight=False).print(TraceTree(result.trace, depth=args.trace_depth,
-                                                     agent=args.agent))
+            Console(highlight=False).print(TraceTree(result.trace, depth=args.trace_depth, agent=args.agent))
         print(result.report())
     if not result.success:
         print(f"signworld plan: no plan: {result.reason}", file=sys.stderr)

@@ -166,8 +166,9 @@ class Replay:
         for name in goal_places(world):
             geometry = world.by_name[name].geometry()
             assert geometry is not None
-            _draw_geometry(axes, geometry, facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.25,
-                           linewidth=1.0, zorder=1)
+            _draw_geometry(
+                axes, geometry, facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.25, linewidth=1.0, zorder=1
+            )
         if goal_places(world):
             handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
         colours = _type_colours([o.type for o in spec.obstacles])
@@ -178,16 +179,36 @@ class Replay:
         for obstacle in spec.obstacles:
             vertices = np.asarray(obstacle.polygon.vertices, dtype=float)
             if obstacle.type is None:
-                axes.add_patch(PolygonPatch(vertices, closed=True, facecolor=WALL_COLOUR, edgecolor=WALL_COLOUR,
-                                            linewidth=0.5, zorder=3))
+                axes.add_patch(
+                    PolygonPatch(
+                        vertices, closed=True, facecolor=WALL_COLOUR, edgecolor=WALL_COLOUR, linewidth=0.5, zorder=3
+                    )
+                )
                 continue
             colour = colours[obstacle.type]
-            patch = axes.add_patch(PolygonPatch(vertices, closed=True, facecolor=colour, edgecolor=colour,
-                                                alpha=0.75, hatch="//", linewidth=1.2, zorder=3))
+            patch = axes.add_patch(
+                PolygonPatch(
+                    vertices,
+                    closed=True,
+                    facecolor=colour,
+                    edgecolor=colour,
+                    alpha=0.75,
+                    hatch="//",
+                    linewidth=1.2,
+                    zorder=3,
+                )
+            )
             self.obstacles.append((patch, gone.get(obstacle.name or "", math.inf)))
         for kind, colour in colours.items():
-            handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.75, hatch="//",
-                                 label=f"obstacle of type {kind} (vanishes when destroyed)"))
+            handles.append(
+                Patch(
+                    facecolor=colour,
+                    edgecolor=colour,
+                    alpha=0.75,
+                    hatch="//",
+                    label=f"obstacle of type {kind} (vanishes when destroyed)",
+                )
+            )
         self.robots: list[tuple[Track, Any, Any]] = []
         self.tracks: dict[str, Track] = {}
         for index, agent in enumerate(world.agent_names):
@@ -195,32 +216,81 @@ class Replay:
             track = track_of(result.steps.get(agent, ()), world.agent(agent).position)
             self.tracks[agent] = track
             (trail,) = axes.plot([], [], color=colour, linewidth=1.4, alpha=0.7, zorder=4)
-            (robot,) = axes.plot([], [], marker="o", markersize=8, color=colour, markeredgecolor="black",
-                                 linestyle="none", zorder=6)
+            (robot,) = axes.plot(
+                [], [], marker="o", markersize=8, color=colour, markeredgecolor="black", linestyle="none", zorder=6
+            )
             self.robots.append((track, trail, robot))
-            handles.append(Line2D([], [], marker="o", color=colour, markeredgecolor="black", markersize=7,
-                                  linestyle="none", label=f"{agent} (its trail behind it)"))
-        self.labels = {agent: axes.text(0, 0, agent, fontsize=6.5, ha="left", va="bottom", zorder=7,
-                                        color=AGENT_COLOURS[i % len(AGENT_COLOURS)])
-                       for i, agent in enumerate(world.agent_names)}
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    marker="o",
+                    color=colour,
+                    markeredgecolor="black",
+                    markersize=7,
+                    linestyle="none",
+                    label=f"{agent} (its trail behind it)",
+                )
+            )
+        self.labels = {
+            agent: axes.text(
+                0, 0, agent, fontsize=6.5, ha="left", va="bottom", zorder=7, color=AGENT_COLOURS[i % len(AGENT_COLOURS)]
+            )
+            for i, agent in enumerate(world.agent_names)
+        }
         shown = message_times(result, self.span)
         self.messages: list[tuple[Any, Any, Any, str, str, float, float]] = []
         for message in result.messages:
             begin, end = shown.get(message.id, (math.nan, math.nan))
-            arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12, color="#c49000",
-                                    linewidth=2.0, zorder=8, visible=False)
+            arrow = FancyArrowPatch(
+                (0, 0),
+                (0, 0),
+                arrowstyle="-|>",
+                mutation_scale=12,
+                color="#c49000",
+                linewidth=2.0,
+                zorder=8,
+                visible=False,
+            )
             axes.add_patch(arrow)
-            note = axes.text(0, 0, "", fontsize=7, zorder=9, visible=False, ha="center", va="bottom",
-                             bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"})
+            note = axes.text(
+                0,
+                0,
+                "",
+                fontsize=7,
+                zorder=9,
+                visible=False,
+                ha="center",
+                va="bottom",
+                bbox={"boxstyle": "round,pad=0.2", "facecolor": "#fffde7", "edgecolor": "#999999"},
+            )
             objects = ", ".join(v for _, v in message.args if v not in world.agent_names)
             text = f"m{message.id}: {message.sender} asks {message.receiver}: {message.action}({objects})"
             self.messages.append((arrow, note, text, message.sender, message.receiver, begin, end))
         if result.messages:
-            handles.append(Line2D([], [], color=MESSAGE_COLOUR, marker=">", markeredgecolor="#c49000",
-                                  linewidth=2.0, label="message, sender → receiver"))
-        self.clock = axes.text(0.99, 0.99, "", transform=axes.transAxes, ha="right", va="top", fontsize=8,
-                               family="DejaVu Sans Mono", zorder=10,
-                               bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "#999999"})
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    color=MESSAGE_COLOUR,
+                    marker=">",
+                    markeredgecolor="#c49000",
+                    linewidth=2.0,
+                    label="message, sender → receiver",
+                )
+            )
+        self.clock = axes.text(
+            0.99,
+            0.99,
+            "",
+            transform=axes.transAxes,
+            ha="right",
+            va="top",
+            fontsize=8,
+            family="DejaVu Sans Mono",
+            zorder=10,
+            bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "#999999"},
+        )
         _legend(axes, handles)
         outcome = "plan found" if result.success else f"no plan: {result.reason}"
         axes.set_title(f"replay of the common plan ({outcome})", loc="left", fontsize=9, fontweight="bold")
@@ -285,8 +355,9 @@ show(0); play();
 """
 
 
-def save_plan_animation(result: CoalitionResult, path: str | os.PathLike[str], *, dpi: int = DPI,
-                        fps: int = FPS) -> None:
+def save_plan_animation(
+    result: CoalitionResult, path: str | os.PathLike[str], *, dpi: int = DPI, fps: int = FPS
+) -> None:
     """Write the replay of ``result`` into ``path`` (``.gif``, ``.mp4`` or ``.html``).
 
     Raises
@@ -339,5 +410,13 @@ def save_plan_animation(result: CoalitionResult, path: str | os.PathLike[str], *
         raise
 
 
-__all__ = ["Replay", "SUFFIXES", "Track", "destruction_times", "frame_times", "message_times",
-           "save_plan_animation", "track_of"]
+__all__ = [
+    "Replay",
+    "SUFFIXES",
+    "Track",
+    "destruction_times",
+    "frame_times",
+    "message_times",
+    "save_plan_animation",
+    "track_of",
+]

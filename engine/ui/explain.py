@@ -75,9 +75,7 @@ def _events_text(facts: Iterable[Iterable[str]]) -> str:
     return "; ".join(_event_text(fact) for fact in facts)
 
 
-def describe_action(
-    agent: str, action: str, args: Sequence[tuple[str, str]], *, infinitive: bool = False
-) -> str:
+def describe_action(agent: str, action: str, args: Sequence[tuple[str, str]], *, infinitive: bool = False) -> str:
     """``A1 moves from place X4 to place X1`` for an actor and a bound action.
 
     With ``infinitive`` the actor is left out and the verb is not conjugated (``destroy
@@ -242,9 +240,7 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
             lines.append(f"Why{because or ': it cannot do this itself'}{extra}.")
             lines.append(f"{message.receiver} {answer}" + (f": {plain(message.answer)}." if message.answer else "."))
         else:
-            lines.append(
-                f"It waits for {message.receiver}, whom it asked in message {message.id}{because}{extra}."
-            )
+            lines.append(f"It waits for {message.receiver}, whom it asked in message {message.id}{because}{extra}.")
     if step.serves:
         lines.append(f"It serves the goal event{'s' if len(step.serves) > 1 else ''} {_events_text(step.serves)}.")
     elif step.effects and step.kind != "wait":
@@ -258,8 +254,7 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
         lines.append(regressions)
     if step.kind == "move" and step.path:
         lines.append(
-            f"Its path has {len(step.path)} points, length {step.length:.2f}, "
-            f"sharpest turn {step.max_turn_deg:.1f}°."
+            f"Its path has {len(step.path)} points, length {step.length:.2f}, sharpest turn {step.max_turn_deg:.1f}°."
         )
     return "\n".join(lines)
 

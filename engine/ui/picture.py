@@ -169,17 +169,34 @@ def _title(axes: Axes, text: str, detail: str = "") -> None:
     short = text if len(text) <= 90 else text[:87] + "…"
     axes.set_title(short, loc="left", fontsize=9, fontweight="bold", pad=16 if detail else 6)
     if detail:
-        axes.text(0.0, 1.01, detail if len(detail) <= 120 else detail[:117] + "…",
-                  transform=axes.transAxes, fontsize=7.5, ha="left", va="bottom", color="#333333")
+        axes.text(
+            0.0,
+            1.01,
+            detail if len(detail) <= 120 else detail[:117] + "…",
+            transform=axes.transAxes,
+            fontsize=7.5,
+            ha="left",
+            va="bottom",
+            color="#333333",
+        )
 
 
 def _legend(axes: Axes, handles: Sequence[Any]) -> None:
     """The legend beside the workspace, in the panel kept free for it: it never hides anything."""
     if not handles:
         return
-    axes.legend(handles=list(handles), loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
-                frameon=False, borderaxespad=0.0, handlelength=2.0, title="legend", title_fontsize=7.5,
-                alignment="left")
+    axes.legend(
+        handles=list(handles),
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        fontsize=7,
+        frameon=False,
+        borderaxespad=0.0,
+        handlelength=2.0,
+        title="legend",
+        title_fontsize=7.5,
+        alignment="left",
+    )
 
 
 def _type_colours(types: Sequence[str | None]) -> dict[str, str]:
@@ -289,12 +306,23 @@ class LabelPlacer:
         cost += 8 * _segments_hit(self._segment_array(), box)
         boxes = self._box_array()
         if len(boxes):
-            overlapping = (boxes[:, 0] < box.x1) & (box.x0 < boxes[:, 2]) & (boxes[:, 1] < box.y1) & (box.y0 < boxes[:, 3])
+            overlapping = (
+                (boxes[:, 0] < box.x1) & (box.x0 < boxes[:, 2]) & (boxes[:, 1] < box.y1) & (box.y0 < boxes[:, 3])
+            )
             cost += 2 * int(np.count_nonzero(overlapping))
         return cost
 
-    def place(self, label: str, anchor: tuple[float, float], *, colour: str = "black", fontsize: float = 7.0,
-              box: dict[str, Any] | None = None, near: bool = False, zorder: float = 8) -> Any:
+    def place(
+        self,
+        label: str,
+        anchor: tuple[float, float],
+        *,
+        colour: str = "black",
+        fontsize: float = 7.0,
+        box: dict[str, Any] | None = None,
+        near: bool = False,
+        zorder: float = 8,
+    ) -> Any:
         """Draw ``label`` near ``anchor`` (data coordinates) at the first free position.
 
         ``near`` keeps to the two nearest rings (step numbers: they must stay by their point).
@@ -303,8 +331,17 @@ class LabelPlacer:
         """
         frame = self.axes.get_window_extent(self.renderer)
         xy = (float(anchor[0]), float(anchor[1]))
-        probe = self.axes.annotate(label, xy, xytext=(0, 0), textcoords="offset points", ha="left",
-                                   va="bottom", fontsize=fontsize, bbox=box, annotation_clip=False)
+        probe = self.axes.annotate(
+            label,
+            xy,
+            xytext=(0, 0),
+            textcoords="offset points",
+            ha="left",
+            va="bottom",
+            fontsize=fontsize,
+            bbox=box,
+            annotation_clip=False,
+        )
         size = probe.get_window_extent(self.renderer).padded(1.5)
         probe.remove()
         width, height = size.width, size.height
@@ -329,10 +366,17 @@ class LabelPlacer:
         assert best is not None
         _, radius, dx, dy, extent = best
         text = self.axes.annotate(
-            label, xy, xytext=(dx, dy), textcoords="offset points",
+            label,
+            xy,
+            xytext=(dx, dy),
+            textcoords="offset points",
             ha="left" if dx > 1 else "right" if dx < -1 else "center",
             va="bottom" if dy > 1 else "top" if dy < -1 else "center",
-            fontsize=fontsize, color=colour, zorder=zorder, bbox=box, annotation_clip=False,
+            fontsize=fontsize,
+            color=colour,
+            zorder=zorder,
+            bbox=box,
+            annotation_clip=False,
         )
         return self._keep(text, extent, radius, colour)
 
@@ -340,7 +384,11 @@ class LabelPlacer:
         self._boxes.append(extent)
         if radius > _RINGS[0]:
             leader = self.axes.annotate(
-                "", text.xy, xytext=text.xyann, textcoords="offset points", annotation_clip=False,
+                "",
+                text.xy,
+                xytext=text.xyann,
+                textcoords="offset points",
+                annotation_clip=False,
                 arrowprops={"arrowstyle": "-", "color": colour, "linewidth": 0.6, "shrinkA": 0, "shrinkB": 2},
                 zorder=text.get_zorder() - 0.5,
             )
@@ -353,8 +401,15 @@ class LabelPlacer:
 
 def _draw_geometry(axes: Axes, geometry: Point | Circle | Polygon, **style: Any) -> None:
     if isinstance(geometry, Point):
-        axes.plot([geometry.x], [geometry.y], marker="*", markersize=10, linestyle="none",
-                  color=style.get("edgecolor", GOAL_COLOUR), zorder=style.get("zorder", 2))
+        axes.plot(
+            [geometry.x],
+            [geometry.y],
+            marker="*",
+            markersize=10,
+            linestyle="none",
+            color=style.get("edgecolor", GOAL_COLOUR),
+            zorder=style.get("zorder", 2),
+        )
     elif isinstance(geometry, Circle):
         axes.add_patch(CirclePatch((geometry.x, geometry.y), geometry.radius, **style))
     else:
@@ -380,9 +435,7 @@ def goal_places(world: World) -> tuple[str, ...]:
     ()
     """
     names = {name for fact in world.goal for name in fact}
-    return tuple(
-        sorted(n for n in names if n in world.by_name and world.by_name[n].geometry() is not None)
-    )
+    return tuple(sorted(n for n in names if n in world.by_name and world.by_name[n].geometry() is not None))
 
 
 def _message_position(result: CoalitionResult, message_id: int, sender: str) -> tuple[float, float]:
@@ -429,8 +482,11 @@ def plan_title(result: CoalitionResult) -> tuple[str, str]:
         return f"no plan for {agents}", result.reason
     head = f"plan found for {agents}"
     steps = sum(1 for steps in result.steps.values() for s in steps if s.kind in ("move", "skill"))
-    figures = [_plural(steps, "step"), _plural(len(result.messages), "message"),
-               f"{_plural(len(result.destroyed), 'obstacle')} destroyed"]
+    figures = [
+        _plural(steps, "step"),
+        _plural(len(result.messages), "message"),
+        f"{_plural(len(result.destroyed), 'obstacle')} destroyed",
+    ]
     if result.simulation is not None:
         figures.append(f"makespan {result.makespan:.1f}")
     return head, ", ".join(figures)
@@ -452,8 +508,9 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
     for name in goals:
         geometry = world.by_name[name].geometry()
         assert geometry is not None
-        _draw_geometry(axes, geometry, facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.25,
-                       linewidth=1.0, zorder=1)
+        _draw_geometry(
+            axes, geometry, facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.25, linewidth=1.0, zorder=1
+        )
         labels.append((f"goal: {name}", _anchor(geometry), {"colour": "#1b5e20"}))
     if goals:
         handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
@@ -463,26 +520,40 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         vertices = np.asarray(obstacle.polygon.vertices, dtype=float)
         if obstacle.type is None:
             walls = True
-            axes.add_patch(PolygonPatch(vertices, closed=True, facecolor=WALL_COLOUR,
-                                        edgecolor=WALL_COLOUR, linewidth=0.5, zorder=3))
+            axes.add_patch(
+                PolygonPatch(
+                    vertices, closed=True, facecolor=WALL_COLOUR, edgecolor=WALL_COLOUR, linewidth=0.5, zorder=3
+                )
+            )
             continue
         colour = colours[obstacle.type]
         gone = obstacle.name in destroyed
-        axes.add_patch(PolygonPatch(
-            vertices, closed=True, facecolor=colour, edgecolor=colour, linewidth=1.2,
-            alpha=0.25 if gone else 0.75, linestyle="--" if gone else "-", hatch="//" if not gone else None,
-            zorder=3,
-        ))
+        axes.add_patch(
+            PolygonPatch(
+                vertices,
+                closed=True,
+                facecolor=colour,
+                edgecolor=colour,
+                linewidth=1.2,
+                alpha=0.25 if gone else 0.75,
+                linestyle="--" if gone else "-",
+                hatch="//" if not gone else None,
+                zorder=3,
+            )
+        )
         top = max(obstacle.polygon.vertices, key=lambda v: (v[1], v[0]))
         name = (obstacle.name or obstacle.type) + (" (destroyed)" if gone else "")  # legible in grey print too
         labels.append((name, (float(top[0]), float(top[1])), {"colour": colour}))
     if walls:
         handles.append(Patch(facecolor=WALL_COLOUR, edgecolor=WALL_COLOUR, label="wall"))
     for kind, colour in colours.items():
-        handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.75, hatch="//", label=f"obstacle of type {kind}"))
+        handles.append(
+            Patch(facecolor=colour, edgecolor=colour, alpha=0.75, hatch="//", label=f"obstacle of type {kind}")
+        )
     if destroyed:
-        handles.append(Patch(facecolor="#bbbbbb", edgecolor="#666666", alpha=0.5, linestyle="--",
-                             label="destroyed obstacle"))
+        handles.append(
+            Patch(facecolor="#bbbbbb", edgecolor="#666666", alpha=0.5, linestyle="--", label="destroyed obstacle")
+        )
 
     placer = LabelPlacer(figure, axes)
     numbers: list[tuple[str, tuple[float, float], str]] = []
@@ -494,23 +565,68 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         xs, ys = zip(*points)
         axes.plot(xs, ys, color=colour, linewidth=1.6, zorder=4)
         placer.avoid_path(points)
-        axes.plot([start[0]], [start[1]], marker="o", markersize=8, color=colour,
-                  markeredgecolor="white", linestyle="none", zorder=5)
+        axes.plot(
+            [start[0]],
+            [start[1]],
+            marker="o",
+            markersize=8,
+            color=colour,
+            markeredgecolor="white",
+            linestyle="none",
+            zorder=5,
+        )
         end = result.final_position(agent)
-        axes.plot([end[0]], [end[1]], marker="s", markersize=7, color=colour,
-                  markeredgecolor="black", linestyle="none", zorder=5)
+        axes.plot(
+            [end[0]],
+            [end[1]],
+            marker="s",
+            markersize=7,
+            color=colour,
+            markeredgecolor="black",
+            linestyle="none",
+            zorder=5,
+        )
         placer.avoid_point(start)
         placer.avoid_point(end)
         labels.append((f"{agent} start", (float(start[0]), float(start[1])), {"colour": colour}))
         numbers.extend((number, where, colour) for number, where in _step_places(steps, start))
         handles.append(Line2D([], [], color=colour, linewidth=1.6, label=f"{agent}'s path"))
     if world.agent_names:
-        handles.append(Line2D([], [], marker="o", color="#777777", markeredgecolor="white", markersize=7,
-                              linestyle="none", label="start"))
-        handles.append(Line2D([], [], marker="s", color="#777777", markeredgecolor="black", markersize=6,
-                              linestyle="none", label="end"))
-        handles.append(Line2D([], [], marker="$1$", color="#444444", markersize=6, linestyle="none",
-                              label="step number (where it ends)"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="o",
+                color="#777777",
+                markeredgecolor="white",
+                markersize=7,
+                linestyle="none",
+                label="start",
+            )
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="s",
+                color="#777777",
+                markeredgecolor="black",
+                markersize=6,
+                linestyle="none",
+                label="end",
+            )
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="$1$",
+                color="#444444",
+                markersize=6,
+                linestyle="none",
+                label="step number (where it ends)",
+            )
+        )
 
     # Messages sent from the same place share one marker and one label.
     groups: dict[tuple[float, float], dict[tuple[str, str, str], list[int]]] = {}
@@ -520,12 +636,30 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         key = (message.sender, message.receiver, f"{message.action}({objects})")
         groups.setdefault(where, {}).setdefault(key, []).append(message.id)
     for x, y in groups:
-        axes.plot([x], [y], marker="D", markersize=6, color=MESSAGE_COLOUR, markeredgecolor="black",
-                  linestyle="none", zorder=7)
+        axes.plot(
+            [x],
+            [y],
+            marker="D",
+            markersize=6,
+            color=MESSAGE_COLOUR,
+            markeredgecolor="black",
+            linestyle="none",
+            zorder=7,
+        )
         placer.avoid_point((x, y))
     if groups:
-        handles.append(Line2D([], [], marker="D", color=MESSAGE_COLOUR, markeredgecolor="black", markersize=6,
-                              linestyle="none", label="message sent (where the sender is)"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="D",
+                color=MESSAGE_COLOUR,
+                markeredgecolor="black",
+                markersize=6,
+                linestyle="none",
+                label="message sent (where the sender is)",
+            )
+        )
 
     # Step numbers first (they must stay by their point), then the names, then the messages.
     for number, where, colour in numbers:
@@ -533,10 +667,15 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
     for text, anchor, style in labels:
         placer.place(text, anchor, **style)
     for (x, y), by_request in groups.items():
-        lines = [f"{', '.join(f'm{i}' for i in ids)}: {sender} asks {receiver}: {action}"
-                 for (sender, receiver, action), ids in by_request.items()]
-        placer.place("\n".join(lines), (x, y), box={"boxstyle": "round,pad=0.25", "facecolor": "#fffde7",
-                                                    "edgecolor": "#999999", "linewidth": 0.6})
+        lines = [
+            f"{', '.join(f'm{i}' for i in ids)}: {sender} asks {receiver}: {action}"
+            for (sender, receiver, action), ids in by_request.items()
+        ]
+        placer.place(
+            "\n".join(lines),
+            (x, y),
+            box={"boxstyle": "round,pad=0.25", "facecolor": "#fffde7", "edgecolor": "#999999", "linewidth": 0.6},
+        )
     _legend(axes, handles)
     _title(axes, *plan_title(result))
 
@@ -633,11 +772,14 @@ def save_path_picture(
         else:
             axes.set_xlabel("x (workspace units)")
             axes.set_ylabel("y (workspace units)")
-        handles: list[Any] = [Patch(facecolor="white", edgecolor="#999999", label="free cell"),
-                              Patch(facecolor="#bfbfbf", edgecolor="#999999", label="blocked cell")]
+        handles: list[Any] = [
+            Patch(facecolor="white", edgecolor="#999999", label="free cell"),
+            Patch(facecolor="#bfbfbf", edgecolor="#999999", label="blocked cell"),
+        ]
         shade = np.where(np.asarray(grid.blocked), 0.75, 1.0)
-        axes.imshow(shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower", extent=extent,
-                    interpolation="nearest", zorder=0)
+        axes.imshow(
+            shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower", extent=extent, interpolation="nearest", zorder=0
+        )
         colours = _type_colours([o.type for o in workspace.obstacles])
         removed = set(getattr(grid, "removed", ()))
         for obstacle in workspace.obstacles:
@@ -645,11 +787,17 @@ def save_path_picture(
                 continue
             gone = obstacle.id in removed
             for polygon in getattr(obstacle.polygon, "geoms", (obstacle.polygon,)):
-                axes.add_patch(PolygonPatch(
-                    np.asarray(polygon.exterior.coords, dtype=float), closed=True,
-                    facecolor=colours[obstacle.type], alpha=0.3 if gone else 0.7,
-                    linestyle="--" if gone else "-", edgecolor=colours[obstacle.type], zorder=2,
-                ))
+                axes.add_patch(
+                    PolygonPatch(
+                        np.asarray(polygon.exterior.coords, dtype=float),
+                        closed=True,
+                        facecolor=colours[obstacle.type],
+                        alpha=0.3 if gone else 0.7,
+                        linestyle="--" if gone else "-",
+                        edgecolor=colours[obstacle.type],
+                        zorder=2,
+                    )
+                )
         for kind, colour in colours.items():
             handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.7, label=f"obstacle of type {kind}"))
         placer = LabelPlacer(figure, axes)
@@ -658,42 +806,106 @@ def save_path_picture(
             xs, ys = zip(*points)
             axes.plot(xs, ys, color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3, zorder=4)
             placer.avoid_path(points)
-            handles.append(Line2D([], [], color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3,
-                                  label="path"))
+            handles.append(
+                Line2D([], [], color=AGENT_COLOURS[0], linewidth=1.6, marker=".", markersize=3, label="path")
+            )
         if goal_radius > 0:
-            axes.add_patch(CirclePatch(goal, goal_radius, facecolor=GOAL_COLOUR, alpha=0.3,
-                                       edgecolor=GOAL_COLOUR, zorder=1))
+            axes.add_patch(
+                CirclePatch(goal, goal_radius, facecolor=GOAL_COLOUR, alpha=0.3, edgecolor=GOAL_COLOUR, zorder=1)
+            )
             handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
-        axes.plot([start[0]], [start[1]], marker="o", markersize=8, color=AGENT_COLOURS[1],
-                  markeredgecolor="white", linestyle="none", zorder=5)
-        axes.plot([goal[0]], [goal[1]], marker="*", markersize=11, color=GOAL_COLOUR,
-                  markeredgecolor="black", linestyle="none", zorder=5)
+        axes.plot(
+            [start[0]],
+            [start[1]],
+            marker="o",
+            markersize=8,
+            color=AGENT_COLOURS[1],
+            markeredgecolor="white",
+            linestyle="none",
+            zorder=5,
+        )
+        axes.plot(
+            [goal[0]],
+            [goal[1]],
+            marker="*",
+            markersize=11,
+            color=GOAL_COLOUR,
+            markeredgecolor="black",
+            linestyle="none",
+            zorder=5,
+        )
         placer.avoid_point(start)
         placer.avoid_point(goal, 11)
-        handles.append(Line2D([], [], marker="o", color=AGENT_COLOURS[1], markeredgecolor="white", markersize=7,
-                              linestyle="none", label="start"))
-        handles.append(Line2D([], [], marker="*", color=GOAL_COLOUR, markeredgecolor="black", markersize=9,
-                              linestyle="none", label="goal"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="o",
+                color=AGENT_COLOURS[1],
+                markeredgecolor="white",
+                markersize=7,
+                linestyle="none",
+                label="start",
+            )
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                marker="*",
+                color=GOAL_COLOUR,
+                markeredgecolor="black",
+                markersize=9,
+                linestyle="none",
+                label="goal",
+            )
+        )
         blocking = getattr(world_path, "blocking", None)
         if blocking is not None and blocking.obstacles:
             for obstacle in blocking.obstacles:
                 centres = np.asarray([workspace.center_of(tuple(cell)) for cell in obstacle.cells])
                 if len(centres):
-                    axes.plot(centres[:, 0], centres[:, 1], linestyle="none", marker="s",
-                              markersize=max(1.0, 300.0 / max(width, height)), color=BLOCKING_COLOUR,
-                              alpha=0.6, zorder=3)
+                    axes.plot(
+                        centres[:, 0],
+                        centres[:, 1],
+                        linestyle="none",
+                        marker="s",
+                        markersize=max(1.0, 300.0 / max(width, height)),
+                        color=BLOCKING_COLOUR,
+                        alpha=0.6,
+                        zorder=3,
+                    )
                     half = res / 2
                     placer.avoid_box(tuple(centres.min(axis=0) - half), tuple(centres.max(axis=0) + half))
             for obstacle in blocking.obstacles:
                 label = obstacle.name or f"obstacle #{obstacle.id}"
                 placer.place(f"blocked by {label}", tuple(obstacle.centroid), colour="#b71c1c")
-            handles.append(Line2D([], [], marker="s", color=BLOCKING_COLOUR, alpha=0.6, markersize=5,
-                                  linestyle="none", label="cells of a blocking obstacle"))
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    marker="s",
+                    color=BLOCKING_COLOUR,
+                    alpha=0.6,
+                    markersize=5,
+                    linestyle="none",
+                    label="cells of a blocking obstacle",
+                )
+            )
         _legend(axes, handles)
         head, detail = path_title(world_path, "cells" if y_down else "units")
         _title(axes, f"{source}: {head}" if source else head, detail)
         _save(figure, target)
 
 
-__all__ = ["LabelPlacer", "check_dpi", "draw_plan", "goal_places", "path_title", "picture_size", "plan_title",
-           "save_path_picture", "save_plan_picture"]
+__all__ = [
+    "LabelPlacer",
+    "check_dpi",
+    "draw_plan",
+    "goal_places",
+    "path_title",
+    "picture_size",
+    "plan_title",
+    "save_path_picture",
+    "save_plan_picture",
+]

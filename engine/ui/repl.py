@@ -137,7 +137,7 @@ def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
             value = float(number)
             features.append(Literal(int(value) if value.is_integer() and "." not in number else value))
         elif match := _BARE.match(rest):
-            if rest[match.end():].lstrip().startswith("("):
+            if rest[match.end() :].lstrip().startswith("("):
                 raise CommandError(f"cannot read the feature at {rest[:30]!r}: use point(x, y) or polygon((x,y), ...)")
             features.append(SignLink(match.group(0)))
         else:
@@ -201,29 +201,72 @@ class Repl:
         self.commands: dict[str, Command] = {}
         for command in (
             Command("help", "help [COMMAND]", "list the commands, or explain one", self.cmd_help, "command"),
-            Command("load", "load FILE...", "load a world from .sign files (replaces the current one)",
-                    self.cmd_load, "file"),
-            Command("signs", "signs [PATTERN]", "list the common signs (PATTERN: text or a glob like 'place*')",
-                    self.cmd_signs),
-            Command("show", "show SIGN", "a sign's image, significance and personal meanings, with columns",
-                    self.cmd_show, "sign"),
-            Command("agents", "agents", "the coalition members, where they start, what they can do",
-                    self.cmd_agents),
-            Command("beliefs", "beliefs AGENT", "what an agent believes and wants, and whom it can ask",
-                    self.cmd_beliefs, "agent"),
-            Command("recognize", "recognize FEATURES [threshold=T] [as AGENT]",
-                    "bottom-up recognition, e.g. recognize point(16.5, 7.5) ot1", self.cmd_recognize, "sign"),
-            Command("plan", "plan AGENT", "one agent's PMA plan for its part of the goal (no coalition)",
-                    self.cmd_plan, "agent"),
+            Command(
+                "load",
+                "load FILE...",
+                "load a world from .sign files (replaces the current one)",
+                self.cmd_load,
+                "file",
+            ),
+            Command(
+                "signs",
+                "signs [PATTERN]",
+                "list the common signs (PATTERN: text or a glob like 'place*')",
+                self.cmd_signs,
+            ),
+            Command(
+                "show",
+                "show SIGN",
+                "a sign's image, significance and personal meanings, with columns",
+                self.cmd_show,
+                "sign",
+            ),
+            Command("agents", "agents", "the coalition members, where they start, what they can do", self.cmd_agents),
+            Command(
+                "beliefs",
+                "beliefs AGENT",
+                "what an agent believes and wants, and whom it can ask",
+                self.cmd_beliefs,
+                "agent",
+            ),
+            Command(
+                "recognize",
+                "recognize FEATURES [threshold=T] [as AGENT]",
+                "bottom-up recognition, e.g. recognize point(16.5, 7.5) ot1",
+                self.cmd_recognize,
+                "sign",
+            ),
+            Command(
+                "plan",
+                "plan AGENT",
+                "one agent's PMA plan for its part of the goal (no coalition)",
+                self.cmd_plan,
+                "agent",
+            ),
             Command("run", "run", "plan the whole coalition, simulate, report", self.cmd_run),
-            Command("trace", "trace [ID] [depth=N] [agent=NAME]",
-                    "the trace of the last run or plan, or one record's subtree", self.cmd_trace),
-            Command("explain", "explain STEP", "why a step (A2.2) or message (m1) of the last run is there",
-                    self.cmd_explain, "step"),
-            Command("path", "path AGENT PLACE", "one path query from the agent's start to a place",
-                    self.cmd_path, "agent sign"),
-            Command("picture", "picture OUT.png|OUT.svg", "draw the last run's plan into a file",
-                    self.cmd_picture, "file"),
+            Command(
+                "trace",
+                "trace [ID] [depth=N] [agent=NAME]",
+                "the trace of the last run or plan, or one record's subtree",
+                self.cmd_trace,
+            ),
+            Command(
+                "explain",
+                "explain STEP",
+                "why a step (A2.2) or message (m1) of the last run is there",
+                self.cmd_explain,
+                "step",
+            ),
+            Command(
+                "path",
+                "path AGENT PLACE",
+                "one path query from the agent's start to a place",
+                self.cmd_path,
+                "agent sign",
+            ),
+            Command(
+                "picture", "picture OUT.png|OUT.svg", "draw the last run's plan into a file", self.cmd_picture, "file"
+            ),
             Command("quit", "quit", "leave the shell (also: exit, end of input)", self.cmd_quit),
         ):
             self.commands[command.name] = command
@@ -432,7 +475,8 @@ class Repl:
 
         # the counts and words of `signworld check`, then who is in the world
         self.console.print(
-            f"loaded {summary(paths, world)} ({', '.join(world.agent_names) or 'no agents'})", markup=False,
+            f"loaded {summary(paths, world)} ({', '.join(world.agent_names) or 'no agents'})",
+            markup=False,
         )
 
     def cmd_signs(self, rest: str) -> None:
@@ -486,8 +530,7 @@ class Repl:
         table = Table("agent", "starts at", "position", "can", "parameters")
         for spec in world.agents:
             can = ", ".join(
-                c.action + "".join(f" where ?{k.variable} : {k.type}" for k in c.constraints)
-                for c in spec.capabilities
+                c.action + "".join(f" where ?{k.variable} : {k.type}" for k in c.constraints) for c in spec.capabilities
             )
             table.add_row(
                 spec.name,
@@ -513,8 +556,10 @@ class Repl:
         own: list[str] = []
         for sign in sorted(kb.signs, key=lambda s: s.name):
             for meaning in sign.meanings_of(agent):
-                how = format_operator(meaning.operator) if meaning.operator is not None else (
-                    " then ".join(call.action for call in meaning.steps)
+                how = (
+                    format_operator(meaning.operator)
+                    if meaning.operator is not None
+                    else (" then ".join(call.action for call in meaning.steps))
                 )
                 own.append(f"{meaning.action} → {how}")
         lines.append("can do itself: " + ("; ".join(own) or "nothing"))
@@ -544,7 +589,7 @@ class Repl:
             threshold = float(match.group(1))
             if not 0.0 < threshold <= 1.0:
                 raise CommandError(f"threshold must be in (0, 1], got {match.group(1)}")
-            rest = rest[: match.start()] + rest[match.end():]
+            rest = rest[: match.start()] + rest[match.end() :]
         features = parse_features(rest)
         source: Any = world.knowledge_base(agent) if agent else world
         recognition = recognize(source, features, threshold=threshold)
@@ -556,12 +601,21 @@ class Repl:
                 table.add_row(escape(quote_name(name)), f"{value:.2f}")
             self.console.print(table)
         trace = Trace()
-        root = trace.add("recognition", "recognition from the REPL",
-                         features=[format_feature(f) for f in features],
-                         actualised=[{"sign": n, "value": v} for n, v in recognition.actualised])
+        root = trace.add(
+            "recognition",
+            "recognition from the REPL",
+            features=[format_feature(f) for f in features],
+            actualised=[{"sign": n, "value": v} for n, v in recognition.actualised],
+        )
         for activation in recognition.activations:
-            trace.add("activation", f"{activation.source} activates {activation.target}", parent=root,
-                      source=activation.source, target=activation.target, value=activation.value)
+            trace.add(
+                "activation",
+                f"{activation.source} activates {activation.target}",
+                parent=root,
+                source=activation.source,
+                target=activation.target,
+                value=activation.value,
+            )
         if recognition.activations:
             self.console.print(TraceTree(trace, root=root))
 
@@ -575,22 +629,40 @@ class Repl:
         trace = Trace()
         start = world.start_situation()
         goal = world.own_goal(agent)
-        root = trace.add("agent", f"{agent} plans alone", agent=agent,
-                         start=_situation_json(start), goal=_situation_json(goal))
-        result = pma(kb, start, goal, agents=frozenset(world.agent_names),
-                     params=parameters_of(world.agent(agent)), trace=trace, parent=root)
+        root = trace.add(
+            "agent", f"{agent} plans alone", agent=agent, start=_situation_json(start), goal=_situation_json(goal)
+        )
+        result = pma(
+            kb,
+            start,
+            goal,
+            agents=frozenset(world.agent_names),
+            params=parameters_of(world.agent(agent)),
+            trace=trace,
+            parent=root,
+        )
         self.trace = trace
         if not result.found:
             self.console.print(Text(f"no plan for {agent}: {result.reason}", style="red"))
         else:
-            table = Table("#", "action", "how", "serves", title=f"{agent}'s plan ({result.expansions} expansions)",
-                          title_justify="left")
+            table = Table(
+                "#",
+                "action",
+                "how",
+                "serves",
+                title=f"{agent}'s plan ({result.expansions} expansions)",
+                title_justify="left",
+            )
             for index, step in enumerate(result.steps, 1):
                 how = "own meaning" if step.mode == "own" else f"ask {step.helper}"
                 if step.mode == "own" and step.meaning is not None and step.meaning.operator is not None:
                     how = format_operator(step.meaning.operator)
-                table.add_row(str(index), escape(step.action.label()), escape(how),
-                              escape(format_situation_data(_situation_json(step.serves))))
+                table.add_row(
+                    str(index),
+                    escape(step.action.label()),
+                    escape(how),
+                    escape(format_situation_data(_situation_json(step.serves))),
+                )
             self.console.print(table)
         self.console.print("(the trace command shows how it was found)", style="dim")
 
@@ -612,8 +684,10 @@ class Repl:
         if self.result is None:
             raise CommandError("no plan yet: run first")
         if isinstance(self.result, SymbolicResult):
-            raise CommandError("the world declares no workspace: its plan has no coalition steps to explain "
-                               "or draw; trace shows why each step was chosen")
+            raise CommandError(
+                "the world declares no workspace: its plan has no coalition steps to explain "
+                "or draw; trace shows why each step was chosen"
+            )
         return self.result
 
     def cmd_trace(self, rest: str) -> None:
@@ -668,15 +742,19 @@ class Repl:
         line = Text(f"{agent} → {quote_name(place)} with {settings.label()}: ")
         line.append(outcome.status, style="green" if outcome.ok else "red")
         if outcome.ok:
-            line.append(f", length {outcome.length:.2f}, {len(outcome.points)} points, "
-                        f"max turn {outcome.max_turn_deg:.1f}°, {outcome.expansions} expansions")
+            line.append(
+                f", length {outcome.length:.2f}, {len(outcome.points)} points, "
+                f"max turn {outcome.max_turn_deg:.1f}°, {outcome.expansions} expansions"
+            )
         self.console.print(line)
         if outcome.message and not outcome.ok:
             self.console.print(f"  {outcome.message}", markup=False)
         for obstacle in outcome.blocking:
             label = obstacle.name or f"obstacle #{obstacle.id}"
-            self.console.print(f"  blocked by {quote_name(label)} ({obstacle.type or 'wall'}, "
-                               f"{len(obstacle.cells)} cells)", markup=False)
+            self.console.print(
+                f"  blocked by {quote_name(label)} ({obstacle.type or 'wall'}, {len(obstacle.cells)} cells)",
+                markup=False,
+            )
         if outcome.ok:
             shown = ", ".join(f"({x:g}, {y:g})" for x, y in outcome.points[:12])
             more = f", … {len(outcome.points) - 12} more" if len(outcome.points) > 12 else ""

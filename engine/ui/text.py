@@ -247,7 +247,6 @@ def _value(value: Any) -> str:
         return str(value)
 
 
-
 PIPE_WIDTH = 10_000  # "no wrapping" for output that is not a terminal (rich needs some width)
 
 

@@ -321,9 +321,7 @@ class TraceTree:
             if involves[record.id] is False:
                 continue
             parent = record.parent
-            own_context[record.id] = involves[record.id] is True or (
-                parent is not None and own_context[parent]
-            )
+            own_context[record.id] = involves[record.id] is True or (parent is not None and own_context[parent])
             visible[record.id] = own_context[record.id] or own_below[record.id]
         return visible, own_below
 
@@ -433,10 +431,7 @@ class TraceTree:
         return out
 
     def _activation_group(self, records: list[TraceRecord]) -> Text:
-        edges = [
-            (str(r.data.get("source")), str(r.data.get("target")), r.data.get("value"))
-            for r in records
-        ]
+        edges = [(str(r.data.get("source")), str(r.data.get("target")), r.data.get("value")) for r in records]
         text = Text()
         text.append("activation", style="green")
         ids = f"#{records[0].id}" + (f"–#{records[-1].id}" if len(records) > 1 else "")
@@ -467,7 +462,6 @@ class TraceTree:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.tree()
-
 
 
 __all__ = ["CANDIDATES_SHOWN", "KIND_VIEWS", "KindView", "TraceTree"]

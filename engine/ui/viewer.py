@@ -102,8 +102,7 @@ class PlanReport:
                 f"{message.action}({format_args(message.args)})",
                 " | ".join(format_event_data(e) for e in message.effect),
                 message.reason,
-                ("accepted" if message.accepted else "refused")
-                + (f": {message.answer}" if message.answer else ""),
+                ("accepted" if message.accepted else "refused") + (f": {message.answer}" if message.answer else ""),
             )
         return table
 
@@ -159,9 +158,11 @@ def format_meaning(meaning: Meaning) -> str:
     """``A2: destroy(?o: obstacle) where ?o : ot1 -> skill destroy``."""
     text = f"{meaning.agent}: {meaning.action}"
     if meaning.parameters:
-        text += "(" + ", ".join(
-            f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in meaning.parameters
-        ) + ")"
+        text += (
+            "("
+            + ", ".join(f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in meaning.parameters)
+            + ")"
+        )
     for constraint in meaning.constraints:
         text += f" where ?{constraint.variable} : {quote_name(constraint.type)}"
     if meaning.operator is not None:
@@ -217,7 +218,6 @@ class SignView:
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield self.tree()
-
 
 
 # Re-exported: the shell, the explanations and the command line import these from here.

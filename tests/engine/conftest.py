@@ -8,10 +8,9 @@ tests do not depend on ``signlang``: A1 starts in a pocket whose door is "obstac
 from __future__ import annotations
 
 import pytest
+from casestudy import DESTROY, MOVE, relocation_start, relocation_world
 
 from kb import KnowledgeBase, Significance, Situation, World
-
-from casestudy import DESTROY, MOVE, relocation_start, relocation_world
 
 __all__ = ["relocation_start", "relocation_world"]  # tests/engine/test_pma.py loads them from here
 

@@ -34,8 +34,14 @@ MiB = 1024 * 1024
 
 
 def batch(*args: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "engine.cli", "batch", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=timeout, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "engine.cli", "batch", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
 
 
 def jsonl_rows(folder: Path) -> list[dict[str, Any]]:
@@ -62,28 +68,42 @@ def test_toml_syntax_errors_are_located() -> None:
     assert str(error.value).startswith("s.toml:3:10: error: Invalid value")
 
 
-@pytest.mark.parametrize(("text", "message"), [
-    ("[[sign]]\nfile = 'x'\n", "s.toml: error: sign[1].file: unknown key (expected one of files)"),
-    ("[[sign]]\nfiles = 'none/*.sign'\n", "s.toml: error: sign[1].files: 'none/*.sign' matches no file"),
-    ("[[generate]]\nagents = [2, 'x']\nobstacles = 1\n", "generate[1].agents[2]: expected an integer, got 'x'"),
-    ("[[generate]]\nagents = 0\nobstacles = 1\n", "generate[1].agents: expected an integer >= 1, got 0"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\nseeds = { first = 1 }\n", "generate[1].seeds: missing key 'count'"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\nsize = [10, 10]\n", "generate[1].size: the workspace must be at least"),
-    ("[generate]\nagents = 1\n", "generate: write [[generate]] (an array of tables), not [generate]"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\nparams = { search = 'sideways' }\n",
-     "config[1].params: cognitive parameter search: 'sideways' is not one of"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\nparams = { depth = 3 }\n",
-     "config[1].params: unknown cognitive parameter 'depth'"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\npath = { alpha = 200 }\n",
-     "config[1].path.alpha: expected degrees in (0, 180], got 200"),
-    ("[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'a'\n[[config]]\nname = 'a'\n",
-     "config[2].name: 'a' is already the name of another configuration"),
-    ("baseline = 'b'\n[[generate]]\nagents = 1\nobstacles = 1\n", "baseline: 'b' is not a configuration"),
-    ("[limits]\ntime = -1\n[[generate]]\nagents = 1\nobstacles = 1\n", "limits.time: expected a number > 0"),
-    ("[limits]\nmem = 1\n", "limits.mem: unknown key"),
-    ("jobs = 3\n", "jobs: unknown key"),
-    ("", "tasks: the spec names no task"),
-])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[[sign]]\nfile = 'x'\n", "s.toml: error: sign[1].file: unknown key (expected one of files)"),
+        ("[[sign]]\nfiles = 'none/*.sign'\n", "s.toml: error: sign[1].files: 'none/*.sign' matches no file"),
+        ("[[generate]]\nagents = [2, 'x']\nobstacles = 1\n", "generate[1].agents[2]: expected an integer, got 'x'"),
+        ("[[generate]]\nagents = 0\nobstacles = 1\n", "generate[1].agents: expected an integer >= 1, got 0"),
+        ("[[generate]]\nagents = 1\nobstacles = 1\nseeds = { first = 1 }\n", "generate[1].seeds: missing key 'count'"),
+        (
+            "[[generate]]\nagents = 1\nobstacles = 1\nsize = [10, 10]\n",
+            "generate[1].size: the workspace must be at least",
+        ),
+        ("[generate]\nagents = 1\n", "generate: write [[generate]] (an array of tables), not [generate]"),
+        (
+            "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\nparams = { search = 'sideways' }\n",
+            "config[1].params: cognitive parameter search: 'sideways' is not one of",
+        ),
+        (
+            "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\nparams = { depth = 3 }\n",
+            "config[1].params: unknown cognitive parameter 'depth'",
+        ),
+        (
+            "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\npath = { alpha = 200 }\n",
+            "config[1].path.alpha: expected degrees in (0, 180], got 200",
+        ),
+        (
+            "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'a'\n[[config]]\nname = 'a'\n",
+            "config[2].name: 'a' is already the name of another configuration",
+        ),
+        ("baseline = 'b'\n[[generate]]\nagents = 1\nobstacles = 1\n", "baseline: 'b' is not a configuration"),
+        ("[limits]\ntime = -1\n[[generate]]\nagents = 1\nobstacles = 1\n", "limits.time: expected a number > 0"),
+        ("[limits]\nmem = 1\n", "limits.mem: unknown key"),
+        ("jobs = 3\n", "jobs: unknown key"),
+        ("", "tasks: the spec names no task"),
+    ],
+)
 def test_spec_errors_name_the_key(text: str, message: str) -> None:
     with pytest.raises(SpecError) as error:
         parse_spec(text, "s.toml", base=DATA)
@@ -92,8 +112,10 @@ def test_spec_errors_name_the_key(text: str, message: str) -> None:
 
 
 def test_pddl_tasks_take_only_the_search_parameter() -> None:
-    text = ("[[pddl]]\ndomain = 'blocks_domain.pddl'\nproblems = '*.pddl'\n"
-            "[[config]]\nname = 'c'\nparams = { max_depth = 3 }\n")
+    text = (
+        "[[pddl]]\ndomain = 'blocks_domain.pddl'\nproblems = '*.pddl'\n"
+        "[[config]]\nname = 'c'\nparams = { max_depth = 3 }\n"
+    )
     with pytest.raises(SpecError, match=r"config\[1\]\.params\.max_depth: PDDL tasks take only 'search'"):
         parse_spec(text, "s.toml", base=DATA)
     spec = parse_spec(text.replace("max_depth = 3", "search = 'greedy'"), "s.toml", base=DATA)
@@ -106,7 +128,9 @@ def test_generate_ranges_expand_in_spec_order() -> None:
         "[[scen]]\nfiles = 'door.scen'\nfirst = 2\n"
         "[[generate]]\nagents = [1, 2]\nobstacles = 3\nsize = [[30, 30], [40, 40]]\nseeds = { first = 5, count = 2 }\n"
         "[[generate]]\nagents = 1\nobstacles = 3\nsize = [30, 30]\nseeds = [5]\n",  # a duplicate task
-        "s.toml", base=DATA)
+        "s.toml",
+        base=DATA,
+    )
     ids = [task.id for task in spec.tasks]
     assert ids[:2] == ["door.scen#1", "door.scen#2"]
     assert len(ids) == 2 + 2 * 2 * 2  # the duplicate is one task
@@ -234,14 +258,22 @@ def test_direct_files_on_a_process_pool_then_resume(tmp_path: Path) -> None:
         assert (row["outcome"], row["exit_code"], row["validation"]) == ("solved", 0, "ok")
         assert row["time_wall"] >= row["time_planning"] > 0
     # the row holds what `signworld plan --json` computes
-    plan = json.loads(subprocess.run([sys.executable, "-m", "engine.cli", "plan", files[0], "--json"],
-                                     cwd=ROOT, capture_output=True, text=True, check=True).stdout)
+    plan = json.loads(
+        subprocess.run(
+            [sys.executable, "-m", "engine.cli", "plan", files[0], "--json"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+    )
     assert rows[0]["makespan"] == plan["makespan"]
     assert rows[0]["messages"] == len(plan["messages"])
     assert rows[0]["destroyed"] == len(plan["destroyed"])
     assert rows[0]["expansions"] == plan["stats"]["pma_expansions"]
-    assert rows[0]["plan_length"] == sum(1 for agent in plan["agents"].values() for step in agent["steps"]
-                                         if step["kind"] in ("move", "skill"))
+    assert rows[0]["plan_length"] == sum(
+        1 for agent in plan["agents"].values() for step in agent["steps"] if step["kind"] in ("move", "skill")
+    )
     assert "default *" in done.stdout and "2/2" in done.stdout
 
     again = batch(*files, "--out", str(out))
@@ -266,9 +298,30 @@ def test_a_spec_sweep_with_paths_limits_and_a_plot(tmp_path: Path) -> None:
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "complete *" in done.stdout and "* baseline: complete" in done.stdout
     # the path rows hold what `signworld path --json` computes, validated
-    query = subprocess.run([sys.executable, "-m", "engine.cli", "path", str(DATA / "door.map"), "--start", "2,14",
-                            "--goal", "22,4", "--algo", "lian", "--alpha", "45", "--delta", "3", "--json"],
-                           cwd=ROOT, capture_output=True, text=True, check=True)
+    query = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "engine.cli",
+            "path",
+            str(DATA / "door.map"),
+            "--start",
+            "2,14",
+            "--goal",
+            "22,4",
+            "--algo",
+            "lian",
+            "--alpha",
+            "45",
+            "--delta",
+            "3",
+            "--json",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     expected = json.loads(query.stdout)
     row = rows[("door.scen#2", "greedy")]
     assert (row["outcome"], row["validation"], row["kind"]) == ("solved", "ok", "path")
@@ -296,9 +349,13 @@ def test_time_limit_option_and_ctrl_c(tmp_path: Path) -> None:
 
     # Ctrl-C: the finished rows stay, whole; exit 130
     interrupted = tmp_path / "i"
-    process = subprocess.Popen([sys.executable, "-m", "engine.cli", "batch", str(spec), "--executor", "serial",
-                                "--out", str(interrupted)], cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "engine.cli", "batch", str(spec), "--executor", "serial", "--out", str(interrupted)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         jsonl = interrupted / "results.jsonl"
@@ -358,8 +415,9 @@ def test_pddl_problems_through_signworld_plan(tmp_path: Path) -> None:
         assert row["validation"].startswith("not validated")
 
 
-@pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
-                    reason="distributed is not installed (the signworld[dask] extra)")
+@pytest.mark.skipif(
+    importlib.util.find_spec("distributed") is None, reason="distributed is not installed (the signworld[dask] extra)"
+)
 def test_a_sweep_on_a_local_dask_cluster(tmp_path: Path) -> None:
     from engine.batch_dask import dask_rows
 

@@ -43,8 +43,9 @@ def test_plan_json_has_the_promised_fields_and_is_byte_identical(capsys: pytest.
 
 def test_plan_report_and_trace(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     trace_file = tmp_path / "trace.jsonl"
-    code, out, _ = run(capsys, "plan", EXAMPLE, "--trace", "--trace-depth", "2", "--agent", "A1",
-                       "--trace-json", str(trace_file))
+    code, out, _ = run(
+        capsys, "plan", EXAMPLE, "--trace", "--trace-depth", "2", "--agent", "A1", "--trace-json", str(trace_file)
+    )
     assert code == 0
     assert "A1" in out and "obstacle 1" in out
     records = [json.loads(line) for line in trace_file.read_text().splitlines()]
@@ -66,8 +67,9 @@ def test_plan_picture(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Non
         (["--trace-json", "/no/such/folder/t.jsonl"], "--trace-json"),
     ],
 )
-def test_bad_arguments_exit_1_naming_the_option(capsys: pytest.CaptureFixture[str], argv: list[str],
-                                                 fragment: str) -> None:
+def test_bad_arguments_exit_1_naming_the_option(
+    capsys: pytest.CaptureFixture[str], argv: list[str], fragment: str
+) -> None:
     code, out, err = run(capsys, "plan", EXAMPLE, *argv)
     assert code == 1 and fragment in err and out == ""
 
@@ -99,9 +101,9 @@ goal { A1, "place X1" }
     ],
     ids=["no_workspace", "syntax_error", "missing_file"],
 )
-def test_plan_explain_and_the_shell_refuse_a_bad_world_alike(capsys: pytest.CaptureFixture[str],
-                                                              monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
-                                                              text: str | None, message: str) -> None:
+def test_plan_explain_and_the_shell_refuse_a_bad_world_alike(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path: Path, text: str | None, message: str
+) -> None:
     # explain ended in a traceback or said it differently where plan printed a diagnostic
     bad = tmp_path / "bad.sign"
     if text is not None:
@@ -116,11 +118,27 @@ def test_plan_explain_and_the_shell_refuse_a_bad_world_alike(capsys: pytest.Capt
     assert shell[0] == 1 and message in shell[2].splitlines()
 
 
-def test_generate_then_plan_unsolvable_exits_2_with_the_reason(capsys: pytest.CaptureFixture[str],
-                                                               tmp_path: Path) -> None:
+def test_generate_then_plan_unsolvable_exits_2_with_the_reason(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     task = tmp_path / "task.sign"
-    code, _, _ = run(capsys, "generate", "--agents", "2", "--obstacles", "2", "--types", "2", "--size",
-                     "40,40", "--seed", "4", "--unsolvable", "-o", str(task))
+    code, _, _ = run(
+        capsys,
+        "generate",
+        "--agents",
+        "2",
+        "--obstacles",
+        "2",
+        "--types",
+        "2",
+        "--size",
+        "40,40",
+        "--seed",
+        "4",
+        "--unsolvable",
+        "-o",
+        str(task),
+    )
     assert code == 0 and task.exists()
     code, out, err = run(capsys, "plan", str(task), "--json")
     assert code == 2
@@ -143,8 +161,13 @@ def test_generate_validates_its_arguments(
 
 
 def test_the_case_study_runs_as_a_process() -> None:
-    completed = subprocess.run([sys.executable, "-m", "engine.cli", "plan", EXAMPLE, "--json"], cwd=ROOT,
-                               capture_output=True, text=True, timeout=120)
+    completed = subprocess.run(
+        [sys.executable, "-m", "engine.cli", "plan", EXAMPLE, "--json"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert completed.returncode == 0, completed.stderr
     assert json.loads(completed.stdout)["success"] is True
 

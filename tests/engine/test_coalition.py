@@ -6,13 +6,13 @@ import json
 import re
 from pathlib import Path
 
+from fresh import fresh_outputs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import signlang
 from engine.coalition import plan_coalition
 from engine.generate import TaskSpec, generate_task
-from fresh import fresh_outputs
 
 REGRESSIONS = Path(__file__).resolve().parent / "regressions"  # past bugs, as literal worlds
 SLOW = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -61,16 +61,22 @@ def test_chain_of_help() -> None:
 
 
 def test_the_chain_of_help_plans_the_same_in_fresh_processes() -> None:
-    code = ("import json, sys, signlang; from engine.coalition import plan_coalition\n"
-            "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))")
+    code = (
+        "import json, sys, signlang; from engine.coalition import plan_coalition\n"
+        "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))"
+    )
     first, second = fresh_outputs(code, str(REGRESSIONS / "chain_of_help.sign"))
     assert first == second and json.loads(first)["success"]
 
 
 def _removers(result: object, obstacle: str) -> list[str]:
     """Every skill step that removes ``obstacle``, by its agent (a list: twice is visible)."""
-    return [agent for agent, steps in result.steps.items()  # type: ignore[attr-defined]
-            for step in steps if step.kind == "skill" and step.arg("o") == obstacle]
+    return [
+        agent
+        for agent, steps in result.steps.items()  # type: ignore[attr-defined]
+        for step in steps
+        if step.kind == "skill" and step.arg("o") == obstacle
+    ]
 
 
 def _awaited(result: object, agent: str) -> set[str]:
@@ -134,7 +140,9 @@ def test_an_agent_that_may_ask_when_faster_asks_for_the_short_way() -> None:
     # with ask_when_faster it asks A2, who stands at the short way's gate, and the plan is shorter.
     path = Path(__file__).resolve().parent / "worlds" / "ask_when_faster_off.sign"
     text = path.read_text(encoding="utf-8")
-    faster = text.replace("{ skill destroy }\n}\n\nagent A2", "{ skill destroy }\n  param ask_when_faster = true\n}\n\nagent A2", 1)
+    faster = text.replace(
+        "{ skill destroy }\n}\n\nagent A2", "{ skill destroy }\n  param ask_when_faster = true\n}\n\nagent A2", 1
+    )
     assert faster != text
     own = plan_coalition(signlang.load_text(text, "own.sign"))
     helped = plan_coalition(signlang.load_text(faster, "faster.sign"))

@@ -10,8 +10,16 @@ import pytest
 
 @pytest.mark.parametrize(
     "module",
-    ["engine.pma", "engine.ground", "engine.activation", "engine.coalition", "engine.members", "engine.removal", "engine.schedule",
-     "engine.simulate"],
+    [
+        "engine.pma",
+        "engine.ground",
+        "engine.activation",
+        "engine.coalition",
+        "engine.members",
+        "engine.removal",
+        "engine.schedule",
+        "engine.simulate",
+    ],
 )
 def test_docstring_examples(module: str) -> None:
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)

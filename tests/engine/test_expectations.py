@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import doctest
 
-import pytest
-
 import expectations
+import pytest
 from expectations import Expectation, HeaderError, parse_header
 
 

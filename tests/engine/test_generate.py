@@ -38,8 +38,9 @@ def test_same_seed_same_text_other_seed_other_text() -> None:
 
 def test_unsolvable_tasks_have_a_type_nobody_can_destroy() -> None:
     world = signlang.load_text(generate_task(TaskSpec(3, 4, 2, (40, 40), 3, unsolvable=True)))
-    usable = {c.type for a in world.agents for cap in a.capabilities if cap.action == "destroy"
-              for c in cap.constraints}
+    usable = {
+        c.type for a in world.agents for cap in a.capabilities if cap.action == "destroy" for c in cap.constraints
+    }
     assert "ot2" not in usable
     door = next(o for o in world.workspace.obstacles if o.name == "obstacle 1")
     assert door.type == "ot2"
@@ -47,10 +48,12 @@ def test_unsolvable_tasks_have_a_type_nobody_can_destroy() -> None:
 
 def test_solvable_tasks_give_every_blocking_type_to_someone() -> None:
     world = signlang.load_text(generate_task(TaskSpec(4, 6, 3, (60, 60), 5)))
-    usable = {c.type for a in world.agents for cap in a.capabilities if cap.action == "destroy"
-              for c in cap.constraints}
-    doors_and_gaps = [o for o in world.workspace.obstacles if o.name and o.type and
-                      any(p in o.name for p in ("obstacle",))][:4]
+    usable = {
+        c.type for a in world.agents for cap in a.capabilities if cap.action == "destroy" for c in cap.constraints
+    }
+    doors_and_gaps = [
+        o for o in world.workspace.obstacles if o.name and o.type and any(p in o.name for p in ("obstacle",))
+    ][:4]
     assert all(o.type in usable for o in doors_and_gaps[:3])
     assert not any(c.action == "destroy" for c in world.agent("A1").capabilities)
 

@@ -12,9 +12,9 @@ from engine.ground import (
     OWN,
     GroundAction,
     Grounder,
-    type_queries,
     ground_for_goal,
     key_matches,
+    type_queries,
 )
 from kb import (
     AgentSpec,
@@ -61,8 +61,7 @@ def test_move_to_the_goal_binds_actor_and_target_from_the_goal(kb_a1: KnowledgeB
 
 
 def test_the_best_candidate_makes_its_conditions_true(kb_a1: KnowledgeBase, start) -> None:
-    found = ground_for_goal(kb_a1, None, situation(("A1", "place X1")), AGENTS,
-                            start=start)
+    found = ground_for_goal(kb_a1, None, situation(("A1", "place X1")), AGENTS, start=start)
     assert found[0][0].label() == 'move(A1, "place X4", "place X1")'
 
 
@@ -76,9 +75,7 @@ def test_a1_cannot_move_a2_without_asking(kb_a1: KnowledgeBase) -> None:
     assert ground_for_goal(kb_a1, None, goal, AGENTS, may_ask=False) == []
 
 
-def test_destroy_is_asked_of_a2_with_the_obstacle_place_from_the_start(
-    kb_a1: KnowledgeBase, start
-) -> None:
+def test_destroy_is_asked_of_a2_with_the_obstacle_place_from_the_start(kb_a1: KnowledgeBase, start) -> None:
     grounder = Grounder(kb_a1, AGENTS)
     found = grounder.ground(situation(("obstacle 1", "empty")), start)
     assert [c.action.label() for c in found] == ['destroy(A2, "obstacle 1", "place X6")']
@@ -103,8 +100,7 @@ def _with_ot2(world: World) -> World:
     """The case study plus "obstacle 3" of type ot2, which nobody can destroy."""
     extra = (
         Sign("ot2", isa=("obstacle_type",)),
-        Sign("obstacle 3", isa=("obstacle",),
-             image=(CausalMatrix(((SignLink("place X5"),), (SignLink("ot2"),))),)),
+        Sign("obstacle 3", isa=("obstacle",), image=(CausalMatrix(((SignLink("place X5"),), (SignLink("ot2"),))),)),
     )
     return replace(world, signs=world.signs + extra)
 
@@ -124,14 +120,20 @@ def test_an_own_meaning_with_its_own_matrix_is_grounded_for_its_agent_only(
     move_significance,
 ) -> None:
     jump = Meaning(
-        "A1", "move",
+        "A1",
+        "move",
         operator=Operator("path", "theta"),
-        matrix=CausalMatrix(((Variable("a"), SignLink("pad")),),
-                            ((Variable("a"), Variable("to")),), procedural=True),
+        matrix=CausalMatrix(((Variable("a"), SignLink("pad")),), ((Variable("a"), Variable("to")),), procedural=True),
     )
-    signs = (Sign("agent"), Sign("place"), Sign("pad"), Sign("A1", isa=("agent",)),
-             Sign("X1", isa=("place",)), Sign("X2", isa=("place",)),
-             Sign("move", significance=(move_significance,), meanings=(jump,)))
+    signs = (
+        Sign("agent"),
+        Sign("place"),
+        Sign("pad"),
+        Sign("A1", isa=("agent",)),
+        Sign("X1", isa=("place",)),
+        Sign("X2", isa=("place",)),
+        Sign("move", significance=(move_significance,), meanings=(jump,)),
+    )
     kb = KnowledgeBase("A1", signs, (AgentSpec("A1", "X2", (0.0, 0.0)),))
     found = Grounder(kb, {"A1"}).ground(situation(("A1", "X1")))
     assert [c.action.pre for c in found] == [situation(("A1", "pad"))]
@@ -146,12 +148,19 @@ def test_columns_match_events_exactly_and_respect_types(kb_a1: KnowledgeBase) ->
 
 
 def test_the_owner_link_of_a_significance_is_not_part_of_events(move_significance) -> None:
-    linked = replace(move_significance, matrix=CausalMatrix(
-        ((Variable("a"), Variable("from"), SignLink("move")),),
-        ((Variable("a"), Variable("to")),), procedural=True))
-    signs = (Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)), Sign("X1", isa=("place",)),
-             Sign("move", significance=(linked,), meanings=(Meaning("A1", "move",
-                                                                    operator=Operator("path", "auto")),)))
+    linked = replace(
+        move_significance,
+        matrix=CausalMatrix(
+            ((Variable("a"), Variable("from"), SignLink("move")),), ((Variable("a"), Variable("to")),), procedural=True
+        ),
+    )
+    signs = (
+        Sign("agent"),
+        Sign("place"),
+        Sign("A1", isa=("agent",)),
+        Sign("X1", isa=("place",)),
+        Sign("move", significance=(linked,), meanings=(Meaning("A1", "move", operator=Operator("path", "auto")),)),
+    )
     kb = KnowledgeBase("A1", signs, ())
     (candidate,) = Grounder(kb, {"A1"}).ground(situation(("A1", "X1")))
     assert candidate.action.pre == situation(("A1", "X1"))
@@ -170,8 +179,13 @@ def test_grounding_is_independent_of_sign_order(relocation: World, start) -> Non
 
 
 def test_ground_action_basics() -> None:
-    move = GroundAction("move", (("a", "A1"), ("from", "place X4"), ("to", "place X1")), "A1",
-                        situation(("A1", "place X4")), situation(("A1", "place X1")))
+    move = GroundAction(
+        "move",
+        (("a", "A1"), ("from", "place X4"), ("to", "place X1")),
+        "A1",
+        situation(("A1", "place X4")),
+        situation(("A1", "place X1")),
+    )
     assert move.label() == 'move(A1, "place X4", "place X1")'
     assert move.key == ("move", move.bindings)
     assert move.delete == situation(("A1", "place X4"))

@@ -67,8 +67,9 @@ def test_blocked_paths_report_obstacles_and_feedback_derives_the_gone_event(worl
     assert obstacle_facts(kb, graph, removal, "obstacle 1") == {frozenset({"obstacle 1", "place X6"})}
     assert destroyable_types(kb, graph, ops.workspace) == frozenset({"ot1"})
     # with both obstacles gone the same query succeeds, on an incrementally updated grid
-    cleared = ops.plan((5.0, 8.0), target_of(kb, "place X1"), settings_,
-                       removed=ops.ids_of(["obstacle 1", "obstacle 2"]))
+    cleared = ops.plan(
+        (5.0, 8.0), target_of(kb, "place X1"), settings_, removed=ops.ids_of(["obstacle 1", "obstacle 2"])
+    )
     assert cleared.ok and cleared.points[0] == (5.5, 8.5)
     assert Target("X1", "circle", 52.0, 20.0, 3.0).contains(cleared.points[-1], 1e-9)
 
@@ -119,16 +120,21 @@ def test_target_containment_matches_geometry(x: float, y: float, r: float, px: f
 def test_pockets_are_regions_with_one_typed_way_out() -> None:
     # a room in the south-west corner: walls east and north, a door in the north wall; the room
     # next to it (east) has two doors, so it is no pocket
-    ws = Workspace((0, 0, 20, 12), 1.0, 0.0, (
-        Obstacle(0, shapely.box(6, 0, 7, 6)),            # wall east of room 1
-        Obstacle(1, shapely.box(0, 6, 3, 7)),            # wall north of room 1, west part
-        Obstacle(2, shapely.box(3, 6, 5, 7), "ot1", "door"),
-        Obstacle(3, shapely.box(5, 6, 7, 7)),            # wall north, east part
-        Obstacle(4, shapely.box(12, 0, 13, 3), "ot1", "door a"),
-        Obstacle(5, shapely.box(12, 3, 13, 6)),
-        Obstacle(6, shapely.box(7, 6, 12, 7), "ot2", "door b"),
-        Obstacle(7, shapely.box(12, 6, 13, 7)),
-    ))
+    ws = Workspace(
+        (0, 0, 20, 12),
+        1.0,
+        0.0,
+        (
+            Obstacle(0, shapely.box(6, 0, 7, 6)),  # wall east of room 1
+            Obstacle(1, shapely.box(0, 6, 3, 7)),  # wall north of room 1, west part
+            Obstacle(2, shapely.box(3, 6, 5, 7), "ot1", "door"),
+            Obstacle(3, shapely.box(5, 6, 7, 7)),  # wall north, east part
+            Obstacle(4, shapely.box(12, 0, 13, 3), "ot1", "door a"),
+            Obstacle(5, shapely.box(12, 3, 13, 6)),
+            Obstacle(6, shapely.box(7, 6, 12, 7), "ot2", "door b"),
+            Obstacle(7, shapely.box(12, 6, 13, 7)),
+        ),
+    )
     ops = PathOperators(ws)
     labels, single = ops.pockets()
     room = int(labels[2, 2])

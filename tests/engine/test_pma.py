@@ -6,7 +6,6 @@ import random
 
 import pytest
 
-from kb.params import CognitiveParameters
 from engine.activation import expand, operator_label, top_down
 from engine.pma import apply, pma
 from engine.trace import Trace
@@ -18,14 +17,15 @@ from kb import (
     Operator,
     Parameter,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Situation,
     Variable,
     World,
     event,
     situation,
 )
+from kb.params import CognitiveParameters
 
 AGENTS = frozenset({"A1", "A2"})
 GONE_1 = event("obstacle 1", "empty")
@@ -58,11 +58,9 @@ def test_a1_asks_a2_to_destroy_the_door_after_path_feedback(kb_a1, start) -> Non
     """The paper's walkthrough: the blocked move needs "obstacle 1", empty; A1 cannot destroy."""
     goal = situation(("A1", "place X1"))
     trace = Trace()
-    result = pma(kb_a1, start, goal, agents=AGENTS,
-                 extra_conditions={OUT_OF_X4: frozenset({GONE_1})}, trace=trace)
+    result = pma(kb_a1, start, goal, agents=AGENTS, extra_conditions={OUT_OF_X4: frozenset({GONE_1})}, trace=trace)
     assert result.found, result.reason
-    assert labels(result) == ['destroy(A2, "obstacle 1", "place X6")',
-                              'move(A1, "place X4", "place X1")']
+    assert labels(result) == ['destroy(A2, "obstacle 1", "place X6")', 'move(A1, "place X4", "place X1")']
     destroy, move = result.steps
     assert (destroy.mode, destroy.helper, destroy.meaning) == ("message", "A2", None)
     assert destroy.serves == frozenset({GONE_1})
@@ -79,26 +77,30 @@ def test_a1_asks_a2_to_destroy_the_door_after_path_feedback(kb_a1, start) -> Non
         assert chosen["coverage"] >= 1
     a_destroy = [a for a in trace.of_kind("a_step") if a.data["action"] == "destroy"]
     assert a_destroy[0].data["meaning"] == "message" and a_destroy[0].data["helper"] == "A2"
-    assert [s.trace_id for s in result.steps] == [
-        p.id for p in reversed(trace.of_kind("p_step"))
-    ]
+    assert [s.trace_id for s in result.steps] == [p.id for p in reversed(trace.of_kind("p_step"))]
     assert all(trace[s.trace_id].kind == "p_step" for s in result.steps)
 
 
 def test_both_obstacles_are_requested_when_both_block(kb_a1, start) -> None:
     needs = frozenset({GONE_1, GONE_2})
-    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS,
-                 extra_conditions={OUT_OF_X4: needs})
+    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS, extra_conditions={OUT_OF_X4: needs})
     assert result.found
-    assert sorted(labels(result)[:2]) == ['destroy(A2, "obstacle 1", "place X6")',
-                                          'destroy(A2, "obstacle 2", "place Y3")']
+    assert sorted(labels(result)[:2]) == [
+        'destroy(A2, "obstacle 1", "place X6")',
+        'destroy(A2, "obstacle 2", "place Y3")',
+    ]
     assert labels(result)[2] == 'move(A1, "place X4", "place X1")'
 
 
 def test_without_asking_a1_cannot_get_out_and_says_why(kb_a1, start) -> None:
-    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS,
-                 params=CognitiveParameters(may_ask=False),
-                 extra_conditions={OUT_OF_X4: frozenset({GONE_1})})
+    result = pma(
+        kb_a1,
+        start,
+        situation(("A1", "place X1")),
+        agents=AGENTS,
+        params=CognitiveParameters(may_ask=False),
+        extra_conditions={OUT_OF_X4: frozenset({GONE_1})},
+    )
     assert not result.found and result.steps == ()
     assert 'empty, "obstacle 1"' in result.reason
 
@@ -114,12 +116,12 @@ def test_a2_plans_its_own_destroy_and_moves(kb_a2, start) -> None:
 
 def test_excluded_actions_are_never_used(kb_a1, start) -> None:
     direct = ("move", (("a", "A1"), ("from", "place X4"), ("to", "place X1")))
-    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS,
-                 excluded=frozenset({direct}))
+    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS, excluded=frozenset({direct}))
     assert result.found and len(result.steps) == 2
     assert all(step.action.key != direct for step in result.steps)
-    everything = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS,
-                     excluded=frozenset({("move", (("a", "A1"),))}))
+    everything = pma(
+        kb_a1, start, situation(("A1", "place X1")), agents=AGENTS, excluded=frozenset({("move", (("a", "A1"),))})
+    )
     assert not everything.found
 
 
@@ -148,14 +150,14 @@ def test_results_are_deterministic_and_independent_of_sign_order(kb_a1, start) -
 # ---- constructed tasks -----------------------------------------------------------------------
 
 
-def _task(actions: dict[str, tuple[list[list[object]], list[list[object]]]],
-          constants: tuple[str, ...]) -> KnowledgeBase:
+def _task(
+    actions: dict[str, tuple[list[list[object]], list[list[object]]]], constants: tuple[str, ...]
+) -> KnowledgeBase:
     """One agent A1 (parameter ?a: agent) and actions with the given columns, all its own."""
     signs = [Sign("agent"), Sign("A1", isa=("agent",)), Sign("I", isa=("A1",))]
     signs += [Sign(name) for name in constants]
     for name, (conditions, effects) in actions.items():
-        matrix = CausalMatrix(tuple(tuple(c) for c in conditions),
-                              tuple(tuple(c) for c in effects), procedural=True)
+        matrix = CausalMatrix(tuple(tuple(c) for c in conditions), tuple(tuple(c) for c in effects), procedural=True)
         significance = Significance(name, (Parameter("a", "agent"),), matrix)
         meaning = Meaning("A1", name, operator=Operator("skill", name))
         signs.append(Sign(name, significance=(significance,), meanings=(meaning,)))
@@ -186,8 +188,7 @@ def test_greedy_misses_a_plan_the_complete_search_finds() -> None:
     complete = pma(kb, start, goal, agents=frozenset({"A1"}))
     assert complete.found and sorted(labels(complete)) == ["small1(A1)", "small2(A1)"]
     assert goal <= replay(start, complete)
-    greedy = pma(kb, start, goal, agents=frozenset({"A1"}),
-                 params=CognitiveParameters(search="greedy"))
+    greedy = pma(kb, start, goal, agents=frozenset({"A1"}), params=CognitiveParameters(search="greedy"))
     assert not greedy.found and "greedy" in greedy.reason
 
 
@@ -195,16 +196,12 @@ def test_greedy_finds_plans_along_maximal_coverage() -> None:
     kb = _trap_task()
     start = situation(("A1", "home"))
     goal = situation(("A1", "g1"))
-    greedy = pma(kb, start, goal, agents=frozenset({"A1"}),
-                 params=CognitiveParameters(search="greedy"))
+    greedy = pma(kb, start, goal, agents=frozenset({"A1"}), params=CognitiveParameters(search="greedy"))
     assert greedy.found and labels(greedy) == ["small1(A1)"]
 
 
 def _chain_task(length: int) -> KnowledgeBase:
-    steps = {
-        f"step{i}": ([[A, SignLink(f"s{i}")]], [[A, SignLink(f"s{i + 1}")]])
-        for i in range(length)
-    }
+    steps = {f"step{i}": ([[A, SignLink(f"s{i}")]], [[A, SignLink(f"s{i + 1}")]]) for i in range(length)}
     return _task(steps, tuple(f"s{i}" for i in range(length + 1)))
 
 
@@ -213,23 +210,34 @@ def test_max_depth_bounds_the_plan_length() -> None:
     start, goal = situation(("A1", "s0")), situation(("A1", "s4"))
     assert len(pma(kb, start, goal, agents=frozenset({"A1"})).steps) == 4
     for search in ("complete", "greedy"):
-        short = pma(kb, start, goal, agents=frozenset({"A1"}),
-                    params=CognitiveParameters(max_depth=3, search=search))
+        short = pma(kb, start, goal, agents=frozenset({"A1"}), params=CognitiveParameters(max_depth=3, search=search))
         assert not short.found and "max_depth" in short.reason
 
 
 def test_max_expansions_bounds_the_work() -> None:
     kb = _chain_task(6)
-    result = pma(kb, situation(("A1", "s0")), situation(("A1", "s6")), agents=frozenset({"A1"}),
-                 params=CognitiveParameters(max_expansions=3))
+    result = pma(
+        kb,
+        situation(("A1", "s0")),
+        situation(("A1", "s6")),
+        agents=frozenset({"A1"}),
+        params=CognitiveParameters(max_expansions=3),
+    )
     assert not result.found and result.expansions == 3 and "max_expansions" in result.reason
 
 
 def test_a_failure_is_recorded_in_the_trace() -> None:
     kb = _chain_task(2)
     trace = Trace()
-    result = pma(kb, situation(("A1", "s1")), situation(("A1", "s0")), agents=frozenset({"A1"}),
-                 trace=trace, parent=None, iteration=3)
+    result = pma(
+        kb,
+        situation(("A1", "s1")),
+        situation(("A1", "s0")),
+        agents=frozenset({"A1"}),
+        trace=trace,
+        parent=None,
+        iteration=3,
+    )
     assert not result.found
     (root,) = trace.of_kind("pma")
     assert root.data["iteration"] == 3
@@ -243,21 +251,29 @@ def test_a_failure_is_recorded_in_the_trace() -> None:
 def _decomposed_kb() -> KnowledgeBase:
     """The paper's Table 1: "move 1" is "move 3" then "move 3" (via a middle place)."""
     params = (Parameter("a", "agent"), Parameter("from", "place"), Parameter("to", "place"))
-    matrix = CausalMatrix(((Variable("a"), Variable("from")),),
-                          ((Variable("a"), Variable("to")),), procedural=True)
+    matrix = CausalMatrix(((Variable("a"), Variable("from")),), ((Variable("a"), Variable("to")),), procedural=True)
     move1 = Significance("move 1", params, matrix)
     move3 = Significance("move 3", params, matrix)
     path = Operator("path", "theta", (("hweight", 1.5),))
     meaning3 = Meaning("A1", "move 3", operator=path)
-    meaning1 = Meaning("A1", "move 1", steps=(
-        ActionCall("move 3", (Variable("a"), Variable("from"), SignLink("middle"))),
-        ActionCall("move 3", (Variable("a"), SignLink("middle"), Variable("to"))),
-    ))
-    signs = (Sign("agent"), Sign("place"), Sign("A1", isa=("agent",)),
-             Sign("middle", isa=("place",)), Sign("X1", isa=("place",)),
-             Sign("X4", isa=("place",)),
-             Sign("move 1", significance=(move1,), meanings=(meaning1,)),
-             Sign("move 3", significance=(move3,), meanings=(meaning3,)))
+    meaning1 = Meaning(
+        "A1",
+        "move 1",
+        steps=(
+            ActionCall("move 3", (Variable("a"), Variable("from"), SignLink("middle"))),
+            ActionCall("move 3", (Variable("a"), SignLink("middle"), Variable("to"))),
+        ),
+    )
+    signs = (
+        Sign("agent"),
+        Sign("place"),
+        Sign("A1", isa=("agent",)),
+        Sign("middle", isa=("place",)),
+        Sign("X1", isa=("place",)),
+        Sign("X4", isa=("place",)),
+        Sign("move 1", significance=(move1,), meanings=(meaning1,)),
+        Sign("move 3", significance=(move3,), meanings=(meaning3,)),
+    )
     return KnowledgeBase("A1", signs, ())
 
 
@@ -266,8 +282,13 @@ def test_top_down_walks_a_decomposition_down_to_its_operators() -> None:
     (step,) = pma(kb, situation(("A1", "X4")), situation(("A1", "X1")), agents={"A1"}).steps
     assert step.action.label() == "move 1(A1, X4, X1)"
     path = top_down(kb, step.action, step.meaning)
-    assert [label for label, _ in path] == ["I move 1", "I move 3", "path theta(hweight=1.5)",
-                                            "I move 3", "path theta(hweight=1.5)"]
+    assert [label for label, _ in path] == [
+        "I move 1",
+        "I move 3",
+        "path theta(hweight=1.5)",
+        "I move 3",
+        "path theta(hweight=1.5)",
+    ]
     levels = expand(kb, step.action, step.meaning)
     operators = [level for level in levels if level.operator is not None]
     assert [dict(level.bindings) for level in operators] == [
@@ -278,36 +299,33 @@ def test_top_down_walks_a_decomposition_down_to_its_operators() -> None:
 
 
 def test_top_down_of_a_message_ends_in_the_message_operator(kb_a1, start) -> None:
-    result = pma(kb_a1, start, situation(("A1", "place X1")), agents=AGENTS,
-                 extra_conditions={OUT_OF_X4: frozenset({GONE_1})})
+    result = pma(
+        kb_a1, start, situation(("A1", "place X1")), agents=AGENTS, extra_conditions={OUT_OF_X4: frozenset({GONE_1})}
+    )
     destroy = result.steps[0]
     path = top_down(kb_a1, destroy.action, destroy.meaning)
     assert [label for label, _ in path] == ["A2 destroy", "message"]
     assert path[-1][1] is not None and path[-1][1].kind == "message"
     move = result.steps[1]
     assert [label for label, _ in top_down(kb_a1, move.action, move.meaning)] == [
-        "I move", "path lian(alpha=30, delta=4)"]
+        "I move",
+        "path lian(alpha=30, delta=4)",
+    ]
 
 
 def test_cyclic_decompositions_are_reported() -> None:
     kb = _decomposed_kb()
-    loop = Meaning("A1", "move 3", steps=(ActionCall("move 1", (Variable("a"), Variable("from"),
-                                                                 Variable("to"))),))
-    signs = tuple(
-        Sign(s.name, s.isa, s.image, s.significance, (loop,)) if s.name == "move 3" else s
-        for s in kb.signs
-    )
+    loop = Meaning("A1", "move 3", steps=(ActionCall("move 1", (Variable("a"), Variable("from"), Variable("to"))),))
+    signs = tuple(Sign(s.name, s.isa, s.image, s.significance, (loop,)) if s.name == "move 3" else s for s in kb.signs)
     cyclic = KnowledgeBase("A1", signs, ())
-    (step,) = pma(cyclic, situation(("A1", "X4")), situation(("A1", "X1")),
-                  agents={"A1"}).steps
+    (step,) = pma(cyclic, situation(("A1", "X4")), situation(("A1", "X1")), agents={"A1"}).steps
     with pytest.raises(ValueError, match="cycle"):
         top_down(cyclic, step.action, step.meaning)
 
 
 def test_operator_labels() -> None:
     assert operator_label(Operator("skill", "destroy")) == "skill destroy"
-    assert operator_label(Operator("path", "lian", (("alpha", 30.0), ("delta", 4)))) == (
-        "path lian(alpha=30, delta=4)")
+    assert operator_label(Operator("path", "lian", (("alpha", 30.0), ("delta", 4)))) == ("path lian(alpha=30, delta=4)")
 
 
 def test_the_loaded_example_plans_like_the_fixture(relocation: World, start) -> None:
@@ -335,7 +353,8 @@ def test_a_planner_reused_across_runs_gives_the_same_plans(kb_a1, start) -> None
     extras = [{}, {OUT_OF_X4: frozenset({GONE_1})}, {OUT_OF_X4: frozenset({GONE_1, GONE_2})}]
     for extra in extras + extras[::-1]:
         assert planner.plan(start, goal, extra_conditions=extra) == pma(
-            kb_a1, start, goal, agents=AGENTS, extra_conditions=extra)
+            kb_a1, start, goal, agents=AGENTS, extra_conditions=extra
+        )
     moved = start - situation(("A1", "place X4")) | situation(("A1", "place X5"))
     assert labels(planner.plan(moved, goal)) == ['move(A1, "place X5", "place X1")']
 
@@ -352,15 +371,17 @@ def test_no_invariant_when_an_action_adds_a_position_without_consuming_one() -> 
     from engine.ground import Grounder
 
     kb = _task({"beam": ([[A, SignLink("pad")]], [[A, SignLink("X1")]])}, ("pad", "X1"))
-    place = Significance("go", (Parameter("a", "agent"), Parameter("p", "place"),
-                                Parameter("q", "place")),
-                         CausalMatrix(((A, Variable("p")),), ((A, Variable("q")),),
-                                      procedural=True))
-    signs = kb.signs + (Sign("place"), Sign("X2", isa=("place",)),
-                        Sign("go", significance=(place,),
-                             meanings=(Meaning("A1", "go", operator=Operator("path", "auto")),)))
-    with_go = KnowledgeBase("A1", tuple(s for s in signs if s.name != "X1")
-                            + (Sign("X1", isa=("place",)),), ())
+    place = Significance(
+        "go",
+        (Parameter("a", "agent"), Parameter("p", "place"), Parameter("q", "place")),
+        CausalMatrix(((A, Variable("p")),), ((A, Variable("q")),), procedural=True),
+    )
+    signs = kb.signs + (
+        Sign("place"),
+        Sign("X2", isa=("place",)),
+        Sign("go", significance=(place,), meanings=(Meaning("A1", "go", operator=Operator("path", "auto")),)),
+    )
+    with_go = KnowledgeBase("A1", tuple(s for s in signs if s.name != "X1") + (Sign("X1", isa=("place",)),), ())
     assert Grounder(with_go, {"A1"}).single_valued() is None  # "beam" puts A1 at X1 from a pad
     without_beam = KnowledgeBase("A1", tuple(s for s in with_go.signs if s.name != "beam"), ())
     assert Grounder(without_beam, {"A1"}).single_valued() == frozenset({"X1", "X2"})
@@ -400,7 +421,13 @@ def test_plans_and_traces_do_not_depend_on_hash_seeds() -> None:
         # the conftest imports tests/support/casestudy.py, as pytest's `pythonpath` setting allows
         paths = os.pathsep.join((str(root), str(root / "tests" / "support")))
         env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=paths)
-        done = subprocess.run([sys.executable, "-c", _TRACE_SCRIPT, str(fixtures)], env=env,
-                              capture_output=True, text=True, check=True, cwd=root)
+        done = subprocess.run(
+            [sys.executable, "-c", _TRACE_SCRIPT, str(fixtures)],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=root,
+        )
         outputs.append(done.stdout)
     assert outputs[0] == outputs[1] and '"kind": "p_step"' in outputs[0]

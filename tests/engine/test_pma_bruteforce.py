@@ -15,9 +15,8 @@ from collections.abc import Sequence
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from kb.params import CognitiveParameters
-from engine.pma import PMAResult, apply, pma
 from engine.ground import GroundAction
+from engine.pma import PMAResult, apply, pma
 from kb import (
     AgentSpec,
     Capability,
@@ -28,11 +27,12 @@ from kb import (
     Operator,
     Parameter,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Situation,
     Variable,
 )
+from kb.params import CognitiveParameters
 
 DEPTH = 4
 STATE_LIMIT = 20_000
@@ -46,26 +46,25 @@ class Task:
         self.places = tuple(f"P{i}" for i in range(places))
         self.obstacles = tuple(f"O{i}" for i in range(obstacles))
         self.domains = {"agent": ("A1",), "place": self.places, "obstacle": self.obstacles}
-        signs = [Sign("agent"), Sign("place"), Sign("obstacle"),
-                 Sign("A1", isa=("agent",)), Sign("I", isa=("A1",))]
+        signs = [Sign("agent"), Sign("place"), Sign("obstacle"), Sign("A1", isa=("agent",)), Sign("I", isa=("A1",))]
         signs += [Sign(name) for name in CONSTANTS]
         signs += [Sign(p, isa=("place",)) for p in self.places]
         signs += [Sign(o, isa=("obstacle",)) for o in self.obstacles]
         self.actions = actions
         for name, types, conditions, effects in actions:
-            parameters = (Parameter("a", "agent"),) + tuple(
-                Parameter(f"v{i}", t) for i, t in enumerate(types)
-            )
+            parameters = (Parameter("a", "agent"),) + tuple(Parameter(f"v{i}", t) for i, t in enumerate(types))
             matrix = CausalMatrix(
                 tuple(tuple(self._feature(f) for f in c) for c in conditions),
                 tuple(tuple(self._feature(f) for f in c) for c in effects),
                 procedural=True,
             )
-            signs.append(Sign(
-                name,
-                significance=(Significance(name, parameters, matrix),),
-                meanings=(Meaning("A1", name, operator=Operator("skill", name)),),
-            ))
+            signs.append(
+                Sign(
+                    name,
+                    significance=(Significance(name, parameters, matrix),),
+                    meanings=(Meaning("A1", name, operator=Operator("skill", name)),),
+                )
+            )
         self.kb = KnowledgeBase("A1", tuple(signs), ())
 
     @staticmethod
@@ -121,8 +120,7 @@ def tasks(draw: st.DrawFn) -> tuple[Task, Situation, Situation]:
     actions = []
     roads = draw(st.booleans())
     if roads:  # walking along roads between places makes longer plans common
-        actions.append(("go", ("place", "place"), [["?a", "?v0"], ["?v0", "?v1"]],
-                        [["?a", "?v1"], ["?v0", "?v1"]]))
+        actions.append(("go", ("place", "place"), [["?a", "?v0"], ["?v0", "?v1"]], [["?a", "?v1"], ["?v0", "?v1"]]))
     for index in range(draw(st.integers(1, 3))):
         # with roads, other actions do not take places (they would teleport the agent)
         kinds = ([] if roads else ["place"]) + (["obstacle"] if obstacles else [])
@@ -149,9 +147,7 @@ def tasks(draw: st.DrawFn) -> tuple[Task, Situation, Situation]:
         if others:
             start |= frozenset(draw(st.lists(st.sampled_from(others), max_size=2)))
     else:
-        start = frozenset(
-            draw(st.lists(st.sampled_from(conditions_pool), min_size=1, max_size=5))
-        )
+        start = frozenset(draw(st.lists(st.sampled_from(conditions_pool), min_size=1, max_size=5)))
     how = draw(st.sampled_from(["walk", "random"] + (["place"] * 2 if roads else [])))
     if how == "place":
         # somewhere along the roads, plus maybe another effect
@@ -209,8 +205,9 @@ def test_pma_finds_a_plan_iff_breadth_first_search_does(case) -> None:
 @given(tasks())
 def test_greedy_plans_are_valid_and_never_shorter(case) -> None:
     task, start, goal = case
-    greedy = pma(task.kb, start, goal, agents=frozenset({"A1"}),
-                 params=CognitiveParameters(search="greedy", max_depth=DEPTH))
+    greedy = pma(
+        task.kb, start, goal, agents=frozenset({"A1"}), params=CognitiveParameters(search="greedy", max_depth=DEPTH)
+    )
     if greedy.found:
         assert goal <= replay(start, greedy)
         complete = pma(task.kb, start, goal, agents=frozenset({"A1"}), params=PARAMS)

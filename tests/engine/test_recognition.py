@@ -12,10 +12,10 @@ from engine.ground import type_queries
 from engine.recognition import (
     Recognition,
     Recognizer,
-    record_recognition,
     recognize,
     recognize_obstacle,
     recognize_place,
+    record_recognition,
 )
 from engine.trace import Trace
 from kb import CausalMatrix, KnowledgeBase, Literal, Point, Polygon, Sign, SignLink, World
@@ -53,8 +53,7 @@ def test_the_activation_chain_is_recorded(kb_a1: KnowledgeBase) -> None:
     assert trace[root].data["actualised"][0] == {"sign": "obstacle 1", "value": 1.0}
     children = trace.children(root)
     assert len(children) == len(recognition.activations)
-    assert all(c.kind == "activation" and set(c.data) == {"source", "target", "value"}
-               for c in children)
+    assert all(c.kind == "activation" and set(c.data) == {"source", "target", "value"} for c in children)
 
 
 def test_without_the_type_only_half_of_the_obstacle_is_seen(kb_a1: KnowledgeBase) -> None:
@@ -85,11 +84,15 @@ def test_where_am_i(kb_a1: KnowledgeBase) -> None:
 
 def test_literals_and_areas_activate_signs() -> None:
     zone = Polygon(((0, 0), (4, 0), (4, 4), (0, 4)))
-    kb = KnowledgeBase("A1", (
-        Sign("red", image=(CausalMatrix(((Literal("red"),),)),)),
-        Sign("zone", image=(CausalMatrix(((zone,),)),)),
-        Sign("red zone", image=(CausalMatrix(((SignLink("zone"),), (SignLink("red"),))),)),
-    ), ())
+    kb = KnowledgeBase(
+        "A1",
+        (
+            Sign("red", image=(CausalMatrix(((Literal("red"),),)),)),
+            Sign("zone", image=(CausalMatrix(((zone,),)),)),
+            Sign("red zone", image=(CausalMatrix(((SignLink("zone"),), (SignLink("red"),))),)),
+        ),
+        (),
+    )
     assert recognize(kb, [Literal("red")]).names() == ("red",)
     touching = Polygon(((3, 3), (6, 3), (6, 6)))
     assert recognize(kb, [touching, Literal("red")]).best() == "red zone"
@@ -99,24 +102,33 @@ def test_literals_and_areas_activate_signs() -> None:
 
 
 def test_a_column_needs_only_one_of_its_features() -> None:
-    kb = KnowledgeBase("A1", (
-        Sign("a"), Sign("b"),
-        Sign("either", image=(CausalMatrix(((SignLink("a"), SignLink("b")),)),)),
-        Sign("both", image=(CausalMatrix(((SignLink("a"),), (SignLink("b"),))),)),
-    ), ())
+    kb = KnowledgeBase(
+        "A1",
+        (
+            Sign("a"),
+            Sign("b"),
+            Sign("either", image=(CausalMatrix(((SignLink("a"), SignLink("b")),)),)),
+            Sign("both", image=(CausalMatrix(((SignLink("a"),), (SignLink("b"),))),)),
+        ),
+        (),
+    )
     seen = recognize(kb, [SignLink("b")])
     assert seen.value("either") == 1.0 and seen.value("both") == 0.5
     assert "either" in seen.names() and "both" not in seen.names()
 
 
 def test_activation_spreads_through_several_levels_and_cycles_end() -> None:
-    kb = KnowledgeBase("A1", (
-        Sign("low"),
-        Sign("mid", image=(CausalMatrix(((SignLink("low"),),)),)),
-        Sign("high", image=(CausalMatrix(((SignLink("mid"),),)),)),
-        Sign("loop1", image=(CausalMatrix(((SignLink("loop2"),), (SignLink("high"),))),)),
-        Sign("loop2", image=(CausalMatrix(((SignLink("loop1"),), (SignLink("high"),))),)),
-    ), ())
+    kb = KnowledgeBase(
+        "A1",
+        (
+            Sign("low"),
+            Sign("mid", image=(CausalMatrix(((SignLink("low"),),)),)),
+            Sign("high", image=(CausalMatrix(((SignLink("mid"),),)),)),
+            Sign("loop1", image=(CausalMatrix(((SignLink("loop2"),), (SignLink("high"),))),)),
+            Sign("loop2", image=(CausalMatrix(((SignLink("loop1"),), (SignLink("high"),))),)),
+        ),
+        (),
+    )
     seen = recognize(kb, [SignLink("low")])
     assert seen.names()[:2] == ("high", "mid")  # higher in the hierarchy first
     assert dict(seen.levels)["high"] == 2
@@ -143,8 +155,9 @@ def test_a_world_can_be_recognised_from_too(relocation: World) -> None:
     assert recognize_obstacle(recognizer, GAP_CELLS, "ot1").best() == "obstacle 2"
 
 
-@settings(max_examples=80, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])  # the kb is read-only
+@settings(
+    max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)  # the kb is read-only
 @given(
     st.floats(min_value=0, max_value=2 * math.pi),
     st.floats(min_value=0, max_value=2.95),

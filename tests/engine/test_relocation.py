@@ -7,11 +7,11 @@ from pathlib import Path
 
 import networkx as nx
 import pytest
+from fresh import fresh_outputs
 
 import signlang
 from engine.coalition import plan_coalition
 from engine.result import CoalitionResult
-from fresh import fresh_outputs
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
 GONE_1 = frozenset({"obstacle 1", "empty"})
@@ -75,8 +75,10 @@ def test_the_common_plan_is_an_acyclic_graph_with_message_edges(result: Coalitio
 def test_paths_start_where_the_agents_are_and_the_json_is_deterministic(result: CoalitionResult) -> None:
     first_move = next(s for s in result.steps["A1"] if s.kind == "move")
     assert first_move.path[0] == pytest.approx((5.5, 8.5))
-    code = ("import json, sys, signlang; from engine.coalition import plan_coalition\n"
-            "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))")
+    code = (
+        "import json, sys, signlang; from engine.coalition import plan_coalition\n"
+        "print(json.dumps(plan_coalition(signlang.load([sys.argv[1]])).to_dict()))"
+    )
     first, second = fresh_outputs(code, str(EXAMPLE))
     assert first == second == json.dumps(result.to_dict()) + "\n"
     data = result.to_dict()
@@ -86,8 +88,18 @@ def test_paths_start_where_the_agents_are_and_the_json_is_deterministic(result: 
 
 def test_the_trace_records_feedback_recognition_and_messages(result: CoalitionResult) -> None:
     kinds = {record.kind for record in result.trace}
-    assert {"run", "round", "agent", "pma", "s_step", "operator", "recognition", "activation", "message",
-            "simulation"} <= kinds
+    assert {
+        "run",
+        "round",
+        "agent",
+        "pma",
+        "s_step",
+        "operator",
+        "recognition",
+        "activation",
+        "message",
+        "simulation",
+    } <= kinds
     blocked = [r for r in result.trace.of_kind("operator") if r.data["status"] == "blocked"]
     assert blocked and any("obstacle 1" in r.data["blocking"] for r in blocked)
     recognised = {a["sign"] for r in result.trace.of_kind("recognition") for a in r.data["actualised"]}

@@ -55,7 +55,7 @@ def _closest_pair(world: World, result: CoalitionResult, step: float = 0.01) -> 
     best = (math.inf, "", "", 0.0)
     names = world.agent_names
     for i, a in enumerate(names):
-        for b in names[i + 1:]:
+        for b in names[i + 1 :]:
             d = np.hypot(where[a][0] - where[b][0], where[a][1] - where[b][1])
             k = int(np.argmin(d))
             if d[k] < best[0]:
@@ -73,7 +73,7 @@ def _check(world: World, result: CoalitionResult) -> None:
     finals = {name: result.final_position(name) for name in world.agent_names}
     names = world.agent_names
     for i, a in enumerate(names):
-        for b in names[i + 1:]:
+        for b in names[i + 1 :]:
             assert math.dist(finals[a], finals[b]) >= 2 * radius
 
 
@@ -175,8 +175,12 @@ def test_scheduled_random_coalitions_are_conflict_free(agents: int, obstacles: i
     result = schedule(world, planned)
     _check(world, result)
     assert len(set(spots.values())) == len(spots)
-    goal_circles = [world.by_name[n].geometry() for fact in world.goal for n in fact
-                    if n in world.by_name and isinstance(world.by_name[n].geometry(), Circle)]
+    goal_circles = [
+        world.by_name[n].geometry()
+        for fact in world.goal
+        for n in fact
+        if n in world.by_name and isinstance(world.by_name[n].geometry(), Circle)
+    ]
     for name, spot in spots.items():
         assert result.final_position(name) == spot
         assert any(math.dist(spot, (c.x, c.y)) <= c.radius + 1e-9 for c in goal_circles)

@@ -25,12 +25,31 @@ MOVE = {"a": "A1", "from": "place X4", "to": "place X1"}
 def build() -> Trace:
     trace = Trace()
     run = trace.add("run", "plan the coalition", agents=["A1", "A2"])
-    agent = trace.add("agent", "A1 plans", parent=run, agent="A1", start=[["A1", "place X4"]],
-                      goal=[["A1", "place X1"]])
-    trace.add("m_step", "move covers 1 goal event", parent=agent, agent="A1", iteration=1,
-              candidates=[{"action": "move", "args": MOVE, "coverage": 1, "mode": "own"}], chosen=0, more=0)
-    trace.add("message", "A1 asks A2", parent=agent, agent="A1", id=1, **{"from": "A1", "to": "A2"},
-              action="destroy", args={"o": "obstacle 1"}, reason="blocked", accepted=None)
+    agent = trace.add(
+        "agent", "A1 plans", parent=run, agent="A1", start=[["A1", "place X4"]], goal=[["A1", "place X1"]]
+    )
+    trace.add(
+        "m_step",
+        "move covers 1 goal event",
+        parent=agent,
+        agent="A1",
+        iteration=1,
+        candidates=[{"action": "move", "args": MOVE, "coverage": 1, "mode": "own"}],
+        chosen=0,
+        more=0,
+    )
+    trace.add(
+        "message",
+        "A1 asks A2",
+        parent=agent,
+        agent="A1",
+        id=1,
+        **{"from": "A1", "to": "A2"},
+        action="destroy",
+        args={"o": "obstacle 1"},
+        reason="blocked",
+        accepted=None,
+    )
     return trace
 
 
@@ -89,13 +108,19 @@ def test_a_record_that_fits_its_type_passes() -> None:
         ("round", {"number": 1.0}, "'number' of a record of kind 'round' must be int, got 1.0"),
         ("run", {"agents": ("A1", "A2")}, "must be list\\[str\\]"),  # a tuple would read back as a list
         ("run", {"agents": ["A1", 2]}, "must be list\\[str\\]"),
-        ("a_step", {"meaning": "borrowed", "reason": "x"}, "must be \"own\" or \"message\""),
-        ("message", {"id": 1, "from": "A1", "to": "A2", "action": "destroy", "args": {"o": 1},
-                     "reason": "r", "accepted": None}, "'args' .* must be Bindings"),
+        ("a_step", {"meaning": "borrowed", "reason": "x"}, 'must be "own" or "message"'),
+        (
+            "message",
+            {"id": 1, "from": "A1", "to": "A2", "action": "destroy", "args": {"o": 1}, "reason": "r", "accepted": None},
+            "'args' .* must be Bindings",
+        ),
         ("agent", {"start": [{"atom": []}], "goal": []}, "'start' .* must be Situation"),  # an atom names its predicate
         ("recognition", {"features": [], "actualised": [{"sign": "ot1"}]}, "must be list\\[Actualised\\]"),
-        ("recognition", {"features": [], "actualised": [{"sign": "ot1", "value": 1.0, "x": 0}]},
-         "must be list\\[Actualised\\]"),
+        (
+            "recognition",
+            {"features": [], "actualised": [{"sign": "ot1", "value": 1.0, "x": 0}]},
+            "must be list\\[Actualised\\]",
+        ),
     ],
 )
 def test_a_record_that_does_not_fit_its_type_is_refused(kind: str, data: dict, message: str) -> None:

@@ -15,12 +15,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from expectations import Expectation, read_expectation
 
 import signlang
 from engine.cli.main import main
 from engine.coalition import plan_coalition
 from engine.result import CoalitionResult
-from expectations import Expectation, read_expectation
 
 ROOT = Path(__file__).resolve().parents[2]
 WORLDS = sorted((ROOT / "examples").glob("*.sign")) + sorted((Path(__file__).parent / "worlds").glob("*.sign"))
@@ -101,8 +101,9 @@ def test_messages(planned: Planned) -> None:
         pytest.skip("no plan: the messages of a failed run are not judged")
     # a merged request asks no work of its receiver (it achieves the effect anyway): the sender
     # only waits for it, so it is not one of the requests a header counts
-    accepted = sorted((message.sender, message.receiver) for message in result.messages
-                      if message.accepted and not message.merged)
+    accepted = sorted(
+        (message.sender, message.receiver) for message in result.messages if message.accepted and not message.merged
+    )
     assert expectation.messages_match(accepted), f"accepted requests: {accepted}"
     refused = sorted((message.sender, message.receiver) for message in result.messages if not message.accepted)
     assert expectation.refused_match(refused), f"refused requests: {refused}"

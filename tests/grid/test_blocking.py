@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
+from fresh import fresh_outputs, importing
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
@@ -16,8 +17,6 @@ from scipy import ndimage
 from grid.blocking import blocking_obstacles
 from grid.raster import Grid, rasterize
 from grid.theta import theta_star
-
-from fresh import fresh_outputs, importing
 from grid.workspace import Obstacle, Workspace
 
 FOUR = ndimage.generate_binary_structure(2, 1)
@@ -161,7 +160,9 @@ def test_minimum_set_against_brute_force(world: tuple) -> None:
         return
     report = blocking_obstacles(grid, start, goal, goal_radius=radius, destroyable_types=types, max_evaluations=100)
     obstacles = grid.workspace.obstacles
-    candidates = [i for i in grid.present if obstacles[i].type is not None and (types is None or obstacles[i].type in types)]
+    candidates = [
+        i for i in grid.present if obstacles[i].type is not None and (types is None or obstacles[i].type in types)
+    ]
     for chosen in report.obstacles:
         assert chosen.id in candidates  # walls and non-destroyable types never appear
     works = {

@@ -162,8 +162,20 @@ def test_subprocess_on_the_benchmark_map() -> None:
     program = (
         "import sys, engine.cli.main as c; c.COMMAND_MODULES = ('engine.cli.path',); sys.exit(c.main(sys.argv[1:]))"
     )
-    argv = [sys.executable, "-c", program, "path", str(BENCH / "random512_blocks25.map"),
-            "--start", "42,123", "--goal", "378,119", "--algo", "theta", "--json"]
+    argv = [
+        sys.executable,
+        "-c",
+        program,
+        "path",
+        str(BENCH / "random512_blocks25.map"),
+        "--start",
+        "42,123",
+        "--goal",
+        "378,119",
+        "--algo",
+        "theta",
+        "--json",
+    ]
     done = subprocess.run(argv, capture_output=True, text=True, timeout=120, check=False)
     assert done.returncode == 0, done.stderr
     data = json.loads(done.stdout)
@@ -175,11 +187,15 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "relocation.sign"
 
 def test_sign_world_case_study(capsys: pytest.CaptureFixture[str]) -> None:
     # the paper's case: A1 (at X4) is shut in by obstacle 1, and obstacle 2 closes the barrier
-    code, out, _ = run(["path", str(EXAMPLE), "--start", "5,8", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys)
+    code, out, _ = run(
+        ["path", str(EXAMPLE), "--start", "5,8", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys
+    )
     data = json.loads(out)
     assert code == 2 and data["status"] == "blocked"
     assert [o["name"] for o in data["blocking"]["obstacles"]] == ["obstacle 1", "obstacle 2"]
-    code, out, _ = run(["path", str(EXAMPLE), "--start", "5,32", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys)
+    code, out, _ = run(
+        ["path", str(EXAMPLE), "--start", "5,32", "--goal", "52,20", "--goal-radius", "3", "--json"], capsys
+    )
     assert code == 2 and [o["name"] for o in json.loads(out)["blocking"]["obstacles"]] == ["obstacle 2"]
     code, out, _ = run(["path", str(EXAMPLE), "--start", "5,8", "--goal", "10,12.5", "--json"], capsys)
     data = json.loads(out)

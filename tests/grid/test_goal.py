@@ -20,7 +20,7 @@ def test_goal_cells_radius_zero_is_the_centre() -> None:
 def test_goal_cells_circle_is_inclusive_and_clipped() -> None:
     g = np.zeros((3, 3), bool)
     cells = goal_cells(g, GoalArea((0, 0), 1.0)).tolist()
-    assert cells == [[0, 0], [1, 0], [0, 1]]   # (1, 1) is at sqrt(2) > 1; negatives are off the grid
+    assert cells == [[0, 0], [1, 0], [0, 1]]  # (1, 1) is at sqrt(2) > 1; negatives are off the grid
     assert len(goal_cells(g, GoalArea((1, 1), 1.5))) == 9
 
 
@@ -32,19 +32,19 @@ def test_consistent_goal_keeps_a_free_centre() -> None:
 
 def test_consistent_goal_rings_and_ties() -> None:
     g = np.zeros((7, 7), bool)
-    g[2:5, 2:5] = True           # the 8-neighbourhood of (3, 3) is blocked
+    g[2:5, 2:5] = True  # the 8-neighbourhood of (3, 3) is blocked
     out = consistent_goal(g, GoalArea((3, 3), 3.0))
     # Ring 2 has free cells at Euclidean distance 2 (e.g. (3, 1)); among those, (y, x) order decides.
     assert out == GoalArea((3, 1), 3.0)
     g2 = np.ones((7, 7), bool)
-    g2[1, 1] = False             # ring 2 corner at sqrt(8)
-    g2[6, 3] = False             # ring 3, Euclidean 3 (nearer in Euclid, but farther ring)
+    g2[1, 1] = False  # ring 2 corner at sqrt(8)
+    g2[6, 3] = False  # ring 3, Euclidean 3 (nearer in Euclid, but farther ring)
     assert consistent_goal(g2, GoalArea((3, 3), 3.0)) == GoalArea((1, 1), 3.0)
 
 
 def test_consistent_goal_only_inside_the_area() -> None:
     g = np.ones((5, 5), bool)
-    g[1, 1] = False   # diagonal neighbour of (2, 2), at sqrt(2)
+    g[1, 1] = False  # diagonal neighbour of (2, 2), at sqrt(2)
     assert consistent_goal(g, GoalArea((2, 2), 1.0)) is None
     assert consistent_goal(g, GoalArea((2, 2), 1.5)) == GoalArea((1, 1), 1.5)
     assert consistent_goal(g, GoalArea((2, 2))) is None
@@ -57,8 +57,13 @@ def test_centre_outside_the_grid() -> None:
 
 
 @settings(max_examples=50, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), density=st.floats(0.0, 1.0), r=st.floats(0.0, 4.0),
-       cx=st.integers(-2, 9), cy=st.integers(-2, 9))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    density=st.floats(0.0, 1.0),
+    r=st.floats(0.0, 4.0),
+    cx=st.integers(-2, 9),
+    cy=st.integers(-2, 9),
+)
 def test_consistent_goal_properties(seed: int, density: float, r: float, cx: int, cy: int) -> None:
     g = np.random.default_rng(seed).random((8, 8)) < density
     area = GoalArea((cx, cy), r)

@@ -26,9 +26,11 @@ def test_cell_labels_equal_scipy_ndimage(mask: np.ndarray, diagonal: bool) -> No
 
 
 @settings(max_examples=80, deadline=None)
-@given(st.integers(1, 30).flatmap(
-    lambda n: st.tuples(st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=40))
-))
+@given(
+    st.integers(1, 30).flatmap(
+        lambda n: st.tuples(st.just(n), st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=40))
+    )
+)
 def test_edge_components_equal_scipy_csgraph(case: tuple[int, list[tuple[int, int]]]) -> None:
     size, edges = case
     rows = [a for a, _ in edges]

@@ -36,7 +36,7 @@ def any_angle_optimum(blocked: np.ndarray, s: tuple[int, int], t: tuple[int, int
     cells = [(int(x), int(y)) for y, x in np.argwhere(~blocked)]
     graph = nx.Graph()
     for i, a in enumerate(cells):
-        for b in cells[i + 1:]:
+        for b in cells[i + 1 :]:
             if los_exact_kernel(blocked, a[0], a[1], b[0], b[1]):
                 graph.add_edge(a, b, weight=math.dist(a, b))
     return nx.dijkstra_path_length(graph, s, t)
@@ -103,7 +103,7 @@ def test_smoothing_keeps_validity_and_does_not_lengthen() -> None:
 def test_corner_squeeze_only_with_bresenham() -> None:
     g = np.ones((9, 9), bool)
     for i in range(9):
-        g[i, i] = False   # a diagonal chain: exact LoS forbids squeezing between corners
+        g[i, i] = False  # a diagonal chain: exact LoS forbids squeezing between corners
     assert lian(g, (0, 0), (8, 8), delta=3, alpha=30).status == "blocked"
     assert lian(g, (0, 0), (8, 8), delta=3, alpha=30, los="bresenham").found
 
@@ -151,8 +151,14 @@ def test_bad_arguments(kwargs: dict, word: str) -> None:
 
 
 @settings(max_examples=80, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), density=st.floats(0.0, 0.3), alpha=st.sampled_from([30.0, 60.0, 90.0, 180.0]),
-       delta=st.integers(1, 4), variable=st.booleans(), smoothing=st.booleans())
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    density=st.floats(0.0, 0.3),
+    alpha=st.sampled_from([30.0, 60.0, 90.0, 180.0]),
+    delta=st.integers(1, 4),
+    variable=st.booleans(),
+    smoothing=st.booleans(),
+)
 def test_random_grids(seed: int, density: float, alpha: float, delta: int, variable: bool, smoothing: bool) -> None:
     rng = np.random.default_rng(seed)
     g = rng.random((12, 12)) < density
@@ -180,7 +186,7 @@ def test_random_grids(seed: int, density: float, alpha: float, delta: int, varia
 
 def test_goal_area_with_blocked_centre() -> None:
     g = np.zeros((30, 30), bool)
-    g[12:19, 22:29] = True       # the centre (25, 15) and its neighbourhood are blocked
+    g[12:19, 22:29] = True  # the centre (25, 15) and its neighbourhood are blocked
     r = lian(g, (2, 15), (25, 15), alpha=30, delta=4, goal_radius=5.0)
     end = r.path[-1]
     assert r.found and math.dist(end, (25, 15)) <= 5.0 and not g[end[1], end[0]]
@@ -195,7 +201,9 @@ def test_turn_fans_hold_exactly_the_offsets_within_the_turn_limit() -> None:
         fan, fan_lo = turn_fans(offs, lo, hi, norms, cos_alpha)
         for d in range(len(offs)):
             for level in range(len(lo)):
-                got = fan[fan_lo[d * len(lo) + level]:fan_lo[d * len(lo) + level + 1]].tolist()
-                turn = [math.degrees(math.acos(max(-1.0, min(1.0, float(offs[d] @ offs[j]) / (norms[d] * norms[j])))))
-                        for j in range(lo[level], hi[level])]
+                got = fan[fan_lo[d * len(lo) + level] : fan_lo[d * len(lo) + level + 1]].tolist()
+                turn = [
+                    math.degrees(math.acos(max(-1.0, min(1.0, float(offs[d] @ offs[j]) / (norms[d] * norms[j])))))
+                    for j in range(lo[level], hi[level])
+                ]
                 assert got == [j for j, t in zip(range(lo[level], hi[level]), turn) if t <= alpha + 1e-6]

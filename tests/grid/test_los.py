@@ -36,7 +36,7 @@ def test_diagonal_step_is_the_no_corner_cutting_rule() -> None:
 
 def test_corner_squeeze_exact_vs_bresenham() -> None:
     g = np.zeros((4, 4), bool)
-    g[1, 2] = g[2, 1] = True   # two blocked cells touching at a corner on the diagonal
+    g[1, 2] = g[2, 1] = True  # two blocked cells touching at a corner on the diagonal
     assert not line_of_sight(g, (0, 0), (3, 3))
     assert line_of_sight_bresenham(g, (0, 0), (3, 3))
 
@@ -92,15 +92,15 @@ def test_bresenham_cells_free_when_exact_holds(seed: int, density: float) -> Non
     for _ in range(6):
         a = (int(rng.integers(8)), int(rng.integers(8)))
         b = (int(rng.integers(8)), int(rng.integers(8)))
-        if line_of_sight(g, a, b):   # exact is strictly stronger than the Bresenham test
+        if line_of_sight(g, a, b):  # exact is strictly stronger than the Bresenham test
             assert line_of_sight_bresenham(g, a, b)
 
 
 def test_clearance_corridor() -> None:
     g = np.ones((5, 9), bool)
-    g[2, :] = False   # a corridor one cell wide: walls 0.5 from the centre line
+    g[2, :] = False  # a corridor one cell wide: walls 0.5 from the centre line
     assert line_of_sight(g, (0, 2), (8, 2))
-    assert line_of_sight(g, (0, 2), (8, 2), clearance=0.5)   # tangent contact is allowed
+    assert line_of_sight(g, (0, 2), (8, 2), clearance=0.5)  # tangent contact is allowed
     assert not line_of_sight(g, (0, 2), (8, 2), clearance=0.51)
 
 

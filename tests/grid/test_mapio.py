@@ -98,7 +98,10 @@ def test_bench_map_is_fast_enough_to_load_and_consistent() -> None:
 
 
 def test_scen_round_trip(tmp_path: Path) -> None:
-    entries = [ScenarioEntry(0, "a.map", 8, 9, (0, 1), (7, 8), 9.899), ScenarioEntry(3, "a.map", 8, 9, (2, 2), (3, 3), 1.414)]
+    entries = [
+        ScenarioEntry(0, "a.map", 8, 9, (0, 1), (7, 8), 9.899),
+        ScenarioEntry(3, "a.map", 8, 9, (2, 2), (3, 3), 1.414),
+    ]
     path = tmp_path / "a.scen"
     write_scen(path, entries)
     assert path.read_text().splitlines()[0] == "version 1"

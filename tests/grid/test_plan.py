@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
+from fresh import fresh_outputs, importing
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
@@ -15,8 +16,6 @@ from scipy import ndimage
 from grid.plan import plan_path, plan_to_region, region_cells
 from grid.raster import rasterize
 from grid.workspace import Obstacle, Workspace
-
-from fresh import fresh_outputs, importing
 
 
 def corridor_world() -> Workspace:
@@ -130,7 +129,9 @@ def test_plan_to_region_unreachable_reports_blocking() -> None:
     st.sampled_from(["theta", "auto", "astar"]),
 )
 def test_found_iff_connected(boxes: list, start: tuple, goal: tuple, algorithm: str) -> None:
-    obstacles = tuple(Obstacle(i, shapely.box(x, y, min(x + w, 12), min(y + h, 12)), "ot1") for i, (x, y, w, h) in enumerate(boxes))
+    obstacles = tuple(
+        Obstacle(i, shapely.box(x, y, min(x + w, 12), min(y + h, 12)), "ot1") for i, (x, y, w, h) in enumerate(boxes)
+    )
     ws = Workspace((0, 0, 12, 12), obstacles=obstacles)
     grid = rasterize(ws)
     out = plan_path(grid, ws.center_of(start), ws.center_of(goal), algorithm=algorithm, alpha=180)
@@ -157,7 +158,9 @@ def test_found_iff_connected(boxes: list, start: tuple, goal: tuple, algorithm: 
     st.sampled_from(["lian", "auto", "theta"]),
     st.integers(0, 10_000),
 )
-def test_returned_paths_keep_clear_of_true_polygons(shapes: list, radius: float, res: float, algorithm: str, seed: int) -> None:
+def test_returned_paths_keep_clear_of_true_polygons(
+    shapes: list, radius: float, res: float, algorithm: str, seed: int
+) -> None:
     obstacles = tuple(
         Obstacle(i, shapely.Polygon([(x, y), (x + s, y + 0.3 * s), (x + 0.2 * s, y + s)]), "ot1")
         for i, (x, y, s) in enumerate(shapes)
@@ -201,11 +204,13 @@ def test_region_of_an_inflated_obstacle_is_the_free_ring_around_its_cells() -> N
 
 @settings(max_examples=40, deadline=None)
 @given(
-    st.floats(0.0, 12.0), st.floats(0.0, 8.0), st.floats(0.0, 3.0), st.sampled_from([0.5, 1.0]),
+    st.floats(0.0, 12.0),
+    st.floats(0.0, 8.0),
+    st.floats(0.0, 3.0),
+    st.sampled_from([0.5, 1.0]),
     st.sampled_from(["theta", "astar", "auto"]),
 )
-def test_circle_goal_is_exact_in_world_units(gx: float, gy: float, radius: float, res: float,
-                                             algorithm: str) -> None:
+def test_circle_goal_is_exact_in_world_units(gx: float, gy: float, radius: float, res: float, algorithm: str) -> None:
     obstacle = Obstacle(0, shapely.box(5, 0, 6, 6), None, "wall")
     ws = Workspace((0.0, 0.0, 12.0, 8.0), resolution=res, obstacles=(obstacle,))
     grid = rasterize(ws)
@@ -213,10 +218,15 @@ def test_circle_goal_is_exact_in_world_units(gx: float, gy: float, radius: float
     goal_cell = ws.cell_of(gx, gy)
     # the goal cells: free cells whose centre lies in the true circle (radius 0: the goal's cell)
     expected = {
-        (x, y) for y in range(height) for x in range(width)
+        (x, y)
+        for y in range(height)
+        for x in range(width)
         if not grid.blocked[y, x]
-        and ((x, y) == goal_cell if radius == 0
-             else np.hypot(*(np.subtract(ws.center_of((x, y)), (gx, gy)))) <= radius + 1e-9)
+        and (
+            (x, y) == goal_cell
+            if radius == 0
+            else np.hypot(*(np.subtract(ws.center_of((x, y)), (gx, gy)))) <= radius + 1e-9
+        )
     }
     out = plan_path(grid, (0.25, 7.75), (gx, gy), goal_radius=radius, algorithm=algorithm)
     if not expected:

@@ -160,7 +160,7 @@ def test_random_grids(seed: int, density: float, radius: float) -> None:
     if best is None:
         assert a.status == th.status == "blocked"
         return
-    assert a.length == pytest.approx(best, abs=1e-9)       # A* is optimal on the 8-connected grid
+    assert a.length == pytest.approx(best, abs=1e-9)  # A* is optimal on the 8-connected grid
     assert th.length <= a.length + 1e-9
     for r in (a, th):
         assert r.path[0] == s and r.path[-1] in goals

@@ -66,8 +66,13 @@ def test_single_algorithms_and_step_limit() -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "word"),
-    [({"algorithm": "dijkstra"}, "algorithm"), ({"alpha": 0}, "alpha"), ({"delta": 0}, "delta"),
-     ({"los": "x"}, "los"), ({"step_limit": 0}, "step_limit")],
+    [
+        ({"algorithm": "dijkstra"}, "algorithm"),
+        ({"alpha": 0}, "alpha"),
+        ({"delta": 0}, "delta"),
+        ({"los": "x"}, "los"),
+        ({"step_limit": 0}, "step_limit"),
+    ],
 )
 def test_bad_arguments(kwargs: dict, word: str) -> None:
     with pytest.raises(ValueError, match=word):

@@ -30,14 +30,25 @@ def free_cells(grid: np.ndarray) -> list[tuple[int, int]]:
 
 def same(a, b) -> bool:  # type: ignore[no-untyped-def]
     """Equal results apart from the timing."""
-    return (a.status, a.path, a.expansions, a.generated, a.message) == (b.status, b.path, b.expansions,
-                                                                         b.generated, b.message)
+    return (a.status, a.path, a.expansions, a.generated, a.message) == (
+        b.status,
+        b.path,
+        b.expansions,
+        b.generated,
+        b.message,
+    )
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 10_000), st.floats(0.0, 0.45), st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 10**6),
-                                                                          st.sampled_from([0.0, 0.0, 1.5, 3.0])),
-                                                                min_size=2, max_size=8))
+@given(
+    st.integers(0, 10_000),
+    st.floats(0.0, 0.45),
+    st.lists(
+        st.tuples(st.integers(0, 10**6), st.integers(0, 10**6), st.sampled_from([0.0, 0.0, 1.5, 3.0])),
+        min_size=2,
+        max_size=8,
+    ),
+)
 def test_many_queries_on_one_planner_equal_fresh_calls(seed: int, density: float, queries) -> None:  # type: ignore[no-untyped-def]
     grid = random_grid(seed, density)
     cells = free_cells(grid)
@@ -48,14 +59,17 @@ def test_many_queries_on_one_planner_equal_fresh_calls(seed: int, density: float
         s, t = cells[i % len(cells)], cells[j % len(cells)]
         # interleaved planners and settings: stale stamps of one query must never leak into the next
         assert same(planner.astar(s, t, goal_radius=radius), GridPlanner(grid).astar(s, t, goal_radius=radius))
-        assert same(planner.theta_star(s, t, goal_radius=radius),
-                    GridPlanner(grid).theta_star(s, t, goal_radius=radius))
+        assert same(
+            planner.theta_star(s, t, goal_radius=radius), GridPlanner(grid).theta_star(s, t, goal_radius=radius)
+        )
         for delta in (1, 3):
             mine = planner.lian(s, t, alpha=45, delta=delta, goal_radius=radius, variable_delta=delta == 3)
             fresh = lian(grid, s, t, alpha=45, delta=delta, goal_radius=radius, variable_delta=delta == 3)
             assert same(mine, fresh)
-        assert same(planner.plan(s, t, alpha=20, delta=2, goal_radius=radius),
-                    plan_with_protocol(grid, s, t, alpha=20, delta=2, goal_radius=radius))
+        assert same(
+            planner.plan(s, t, alpha=20, delta=2, goal_radius=radius),
+            plan_with_protocol(grid, s, t, alpha=20, delta=2, goal_radius=radius),
+        )
 
 
 def test_writable_input_is_copied_and_read_only_input_is_not() -> None:
@@ -71,7 +85,9 @@ def test_writable_input_is_copied_and_read_only_input_is_not() -> None:
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.floats(0.2, 0.6), st.floats(0.05, 0.9), st.booleans())
-def test_labels_after_removals_equal_labelling_again(seed: int, density: float, share: float, label_first: bool) -> None:
+def test_labels_after_removals_equal_labelling_again(
+    seed: int, density: float, share: float, label_first: bool
+) -> None:
     rng = np.random.default_rng(seed)
     before = rng.random((12, 15)) < density
     freed = np.flatnonzero(before.reshape(-1) & (rng.random(before.size) < share))
@@ -125,11 +141,18 @@ def all_turns(path: tuple[tuple[int, int], ...]) -> list[float]:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 10_000), st.floats(0.0, 0.3), st.floats(-360.0, 360.0), st.sampled_from([20.0, 30.0, 45.0, 90.0]),
-       st.integers(1, 4), st.booleans(), st.booleans())
-def test_the_first_section_turns_at_most_alpha_from_the_start_heading(seed: int, density: float, heading: float,
-                                                                      alpha: float, delta: int, smoothing: bool,
-                                                                      as_vector: bool) -> None:
+@given(
+    st.integers(0, 10_000),
+    st.floats(0.0, 0.3),
+    st.floats(-360.0, 360.0),
+    st.sampled_from([20.0, 30.0, 45.0, 90.0]),
+    st.integers(1, 4),
+    st.booleans(),
+    st.booleans(),
+)
+def test_the_first_section_turns_at_most_alpha_from_the_start_heading(
+    seed: int, density: float, heading: float, alpha: float, delta: int, smoothing: bool, as_vector: bool
+) -> None:
     grid = random_grid(seed, density, (16, 16))
     cells = free_cells(grid)
     if len(cells) < 2:

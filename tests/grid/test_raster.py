@@ -124,7 +124,9 @@ def test_removal_equals_rasterising_the_rest(shapes: list, data: st.DataObject, 
 
 
 def test_from_owner() -> None:
-    ws = Workspace((0, 0, 3, 2), obstacles=(Obstacle(0, shapely.box(0, 0, 1, 1)), Obstacle(1, shapely.box(2, 1, 3, 2), "map")))
+    ws = Workspace(
+        (0, 0, 3, 2), obstacles=(Obstacle(0, shapely.box(0, 0, 1, 1)), Obstacle(1, shapely.box(2, 1, 3, 2), "map"))
+    )
     grid = Grid.from_owner(ws, np.array([[0, -1, -1], [-1, -1, 1]]))
     assert grid.cells_of(1) == ((2, 1),)
     assert grid.without([1]).blocked.sum() == 1

@@ -105,9 +105,15 @@ def test_a_bound_prunes_paths_that_arrive_too_late() -> None:
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.tuples(st.integers(0, 11), st.integers(0, 11), st.integers(0, 11), st.integers(0, 11)),
-                min_size=2, max_size=5, unique_by=(lambda t: (t[0], t[1]), lambda t: (t[2], t[3]))),
-       st.integers(0, 2**31 - 1))
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 11), st.integers(0, 11), st.integers(0, 11), st.integers(0, 11)),
+        min_size=2,
+        max_size=5,
+        unique_by=(lambda t: (t[0], t[1]), lambda t: (t[2], t[3])),
+    ),
+    st.integers(0, 2**31 - 1),
+)
 def test_prioritised_grid_plans_never_bring_two_robots_too_close(tasks: list, seed: int) -> None:
     rng = np.random.default_rng(seed)
     blocked = rng.random((12, 12)) < 0.15

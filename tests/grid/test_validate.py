@@ -14,7 +14,9 @@ from grid.workspace import Obstacle, Workspace
 
 
 def square_world(radius: float = 0.0) -> Workspace:
-    return Workspace((0, 0, 6, 6), agent_radius=radius, obstacles=(Obstacle(0, shapely.box(2, 2, 4, 4), "ot1", "block"),))
+    return Workspace(
+        (0, 0, 6, 6), agent_radius=radius, obstacles=(Obstacle(0, shapely.box(2, 2, 4, 4), "ot1", "block"),)
+    )
 
 
 def test_valid_and_invalid_paths() -> None:
@@ -57,7 +59,8 @@ def test_radius_is_checked_against_true_polygons() -> None:
 )
 def test_theta_paths_validate_against_geometry(boxes: list, radius: float, start: tuple, goal: tuple) -> None:
     obstacles = tuple(
-        Obstacle(i, shapely.box(x + 0.3, y + 0.2, min(x + w, 15.7), min(y + h, 15.9)), "ot1") for i, (x, y, w, h) in enumerate(boxes)
+        Obstacle(i, shapely.box(x + 0.3, y + 0.2, min(x + w, 15.7), min(y + h, 15.9)), "ot1")
+        for i, (x, y, w, h) in enumerate(boxes)
     )
     grid = rasterize(Workspace((0, 0, 16, 16), agent_radius=radius, obstacles=obstacles))
     if grid.blocked[start[1], start[0]]:

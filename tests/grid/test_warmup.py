@@ -25,8 +25,10 @@ def test_prepare_reports_every_step_and_leaves_nothing_to_compile() -> None:
 
 def test_a_command_needs_one_specialisation_of_each_kernel() -> None:
     # in a process of its own: tests elsewhere call kernels directly with other argument types
-    code = ("from grid.warmup import STEPS, prepare; prepare(parallel=False); "
-            "print(sorted({len(k.signatures) for _, ks, _ in STEPS for k in ks}))")
+    code = (
+        "from grid.warmup import STEPS, prepare; prepare(parallel=False); "
+        "print(sorted({len(k.signatures) for _, ks, _ in STEPS for k in ks}))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[1]"
 

@@ -36,7 +36,10 @@ def test_partial_last_cell() -> None:
         (dict(bounds=(0, 0, 1, 1), agent_radius=-0.1), "agent_radius"),
         (dict(bounds=(0, 0, 4, 4), obstacles=(Obstacle(1, shapely.box(0, 0, 1, 1)),)), "obstacles"),
         (dict(bounds=(0, 0, 4, 4), obstacles=(Obstacle(0, shapely.box(3, 3, 5, 5)),)), "obstacles"),
-        (dict(bounds=(0, 0, 4, 4), obstacles=(Obstacle(0, shapely.Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])),)), "obstacles"),
+        (
+            dict(bounds=(0, 0, 4, 4), obstacles=(Obstacle(0, shapely.Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])),)),
+            "obstacles",
+        ),
         (dict(bounds=(0, 0, 4, 4), obstacles=(Obstacle(0, shapely.Point(1, 1)),)), "obstacles"),
     ],
 )
@@ -51,7 +54,10 @@ def test_outside_point_is_an_error() -> None:
 
 
 def test_obstacle_lookup() -> None:
-    ws = Workspace((0, 0, 4, 4), obstacles=(Obstacle(0, shapely.box(0, 0, 1, 1), "ot1", "rock"), Obstacle(1, shapely.box(2, 2, 3, 3))))
+    ws = Workspace(
+        (0, 0, 4, 4),
+        obstacles=(Obstacle(0, shapely.box(0, 0, 1, 1), "ot1", "rock"), Obstacle(1, shapely.box(2, 2, 3, 3))),
+    )
     assert ws.obstacle_by_name("rock").id == 0
     assert ws.obstacles[1].is_wall and ws.obstacles[1].label == "obstacle #1"
     with pytest.raises(KeyError):
@@ -60,8 +66,13 @@ def test_obstacle_lookup() -> None:
 
 @settings(max_examples=60, deadline=None)
 @given(
-    st.floats(-50, 50), st.floats(-50, 50), st.floats(0.5, 40), st.floats(0.5, 40),
-    st.sampled_from([0.25, 0.5, 1.0, 2.0]), st.floats(0, 1), st.floats(0, 1),
+    st.floats(-50, 50),
+    st.floats(-50, 50),
+    st.floats(0.5, 40),
+    st.floats(0.5, 40),
+    st.sampled_from([0.25, 0.5, 1.0, 2.0]),
+    st.floats(0, 1),
+    st.floats(0, 1),
 )
 def test_point_lies_in_its_cell(x0: float, y0: float, w: float, h: float, res: float, u: float, v: float) -> None:
     ws = Workspace((x0, y0, x0 + w, y0 + h), resolution=res)

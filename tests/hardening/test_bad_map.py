@@ -70,7 +70,9 @@ def test_goal_area_wholly_inside_obstacles(good_map: Path, run, expect) -> None:
 
 
 def test_delta_longer_than_the_grid(good_map: Path, run, expect) -> None:
-    code, _, err = run(["path", str(good_map), "--start", "0,0", "--goal", "5,3", "--algo", "lian", "--delta", "100000"])
+    code, _, err = run(
+        ["path", str(good_map), "--start", "0,0", "--goal", "5,3", "--algo", "lian", "--delta", "100000"]
+    )
     expect(code, err, 1, "--delta: 100000 is longer than the grid's diagonal (7.2 cells)")
 
 

@@ -18,28 +18,59 @@ from signlang.loader import MAX_ERRORS
 EDITS = [
     ("syntax", ("sign empty", "sign empty {"), None, "error: "),
     ("undefined name", ('at "place X4"', 'at "place X44"'), '"place X44"', 'undefined sign "place X44"'),
-    ("two vertices", ("polygon((30, 0), (32, 0), (32, 16), (30, 16))", "polygon((30, 0), (32, 0))"),
-     "polygon((30, 0), (32", "at least 3 vertices"),
-    ("self-intersection", ("polygon((30, 0), (32, 0), (32, 16), (30, 16))",
-                           "polygon((30, 0), (32, 16), (32, 0), (30, 16))"), "polygon((30, 0), (32", "self-intersection"),
+    (
+        "two vertices",
+        ("polygon((30, 0), (32, 0), (32, 16), (30, 16))", "polygon((30, 0), (32, 0))"),
+        "polygon((30, 0), (32",
+        "at least 3 vertices",
+    ),
+    (
+        "self-intersection",
+        ("polygon((30, 0), (32, 0), (32, 16), (30, 16))", "polygon((30, 0), (32, 16), (32, 0), (30, 16))"),
+        "polygon((30, 0), (32",
+        "self-intersection",
+    ),
     ("outside the bounds", ("point(5, 32)", "point(5, 320)"), "point(5, 320)", "outside the workspace bounds"),
     ("negative radius", ("circle(52, 20, 3)", "circle(52, 20, -3)"), "circle(52, 20, -3)", "negative radius"),
     ("too fine a grid", ("resolution 1.0", "resolution 0.0001"), "resolution ", "more than the limit of 16,777,216"),
-    ("too large bounds", ("bounds (0, 0) (60, 40)", "bounds (0, 0) (1e9, 1e9)"), "resolution ", "workspace grid would have"),
-    ("delta over the diagonal", ("alpha = 30, delta = 4", "alpha = 30, delta = 400"), "delta = 400",
-     "longer than the workspace grid's diagonal (72.1 cells)"),
-    ("hweight below 1", ("alpha = 30, delta = 4", "alpha = 30, delta = 4, hweight = 0.5"), "hweight = 0.5",
-     "hweight must be a number >= 1, got 0.5"),
-    ("start inside an obstacle", ('at "place X4"', "at point(16.5, 8)"), "at point(16.5, 8)", 'starts inside obstacle "obstacle 1"'),
-    ("goal inside an obstacle", ("circle(52, 20, 3)", "point(31, 20)"), "goal {",
-     'the goal place "place X1" lies inside obstacle "obstacle 2"'),
+    (
+        "too large bounds",
+        ("bounds (0, 0) (60, 40)", "bounds (0, 0) (1e9, 1e9)"),
+        "resolution ",
+        "workspace grid would have",
+    ),
+    (
+        "delta over the diagonal",
+        ("alpha = 30, delta = 4", "alpha = 30, delta = 400"),
+        "delta = 400",
+        "longer than the workspace grid's diagonal (72.1 cells)",
+    ),
+    (
+        "hweight below 1",
+        ("alpha = 30, delta = 4", "alpha = 30, delta = 4, hweight = 0.5"),
+        "hweight = 0.5",
+        "hweight must be a number >= 1, got 0.5",
+    ),
+    (
+        "start inside an obstacle",
+        ('at "place X4"', "at point(16.5, 8)"),
+        "at point(16.5, 8)",
+        'starts inside obstacle "obstacle 1"',
+    ),
+    (
+        "goal inside an obstacle",
+        ("circle(52, 20, 3)", "point(31, 20)"),
+        "goal {",
+        'the goal place "place X1" lies inside obstacle "obstacle 2"',
+    ),
     ("goal inside a wall", ("circle(52, 20, 3)", "circle(31, 5, 0.5)"), "goal {", "lies inside a wall"),
 ]
 
 
 @pytest.mark.parametrize(("name", "edit", "where", "fragment"), EDITS, ids=[e[0] for e in EDITS])
-def test_check_reports_one_located_error(tmp_path: Path, relocation: str, run, expect, name: str,
-                                         edit: tuple[str, str], where: str | None, fragment: str) -> None:
+def test_check_reports_one_located_error(
+    tmp_path: Path, relocation: str, run, expect, name: str, edit: tuple[str, str], where: str | None, fragment: str
+) -> None:
     old, new = edit
     assert old in relocation
     text = relocation.replace(old, new, 1)
@@ -53,7 +84,9 @@ def test_check_reports_one_located_error(tmp_path: Path, relocation: str, run, e
     assert out == ""
 
 
-@pytest.mark.parametrize("edit", [("resolution 1.0", "resolution 0.0001"), ("alpha = 30, delta = 4", "alpha = 30, delta = 400")])
+@pytest.mark.parametrize(
+    "edit", [("resolution 1.0", "resolution 0.0001"), ("alpha = 30, delta = 4", "alpha = 30, delta = 400")]
+)
 def test_plan_refuses_before_work_starts(tmp_path: Path, relocation: str, run, expect, edit: tuple[str, str]) -> None:
     path = tmp_path / "w.sign"
     path.write_text(relocation.replace(*edit, 1), encoding="utf-8")
@@ -106,7 +139,7 @@ def test_cr_only_diagnostics_have_the_right_line(tmp_path: Path, run, expect) ->
 
 def test_bad_encoding_is_located(tmp_path: Path, run, expect) -> None:
     path = tmp_path / "w.sign"
-    path.write_bytes("sign a\nsign \"caf\xe9\"\n".encode("latin-1"))
+    path.write_bytes('sign a\nsign "caf\xe9"\n'.encode("latin-1"))
     code, _, err = run(["check", str(path)])
     expect(code, err, 1, f"{path}:2:10: error: file is not UTF-8 text (byte 0xe9)")
 

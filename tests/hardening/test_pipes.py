@@ -29,8 +29,7 @@ def open_map(tmp_path_factory: pytest.TempPathFactory) -> Path:
     ids=["path", "path --json", "explain", "check", "fmt"],
 )
 def test_reader_gone(open_map: Path, spawn, argv: list[str]) -> None:
-    process = spawn([a.replace("{map}", str(open_map)) for a in argv],
-                    stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = spawn([a.replace("{map}", str(open_map)) for a in argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     assert process.stdout is not None and process.stderr is not None
     process.stdout.close()  # the reader leaves before the command writes anything
     err = process.stderr.read()

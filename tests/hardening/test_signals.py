@@ -45,7 +45,11 @@ def maze_world(tmp_path_factory: pytest.TempPathFactory) -> Path:
     for row in range(50, 1450, 100):
         walls.append(f"  wall polygon((0, {row}), (1480, {row}), (1480, {row + 1}), (0, {row + 1}))")
         walls.append(f"  wall polygon((20, {row + 50}), (1500, {row + 50}), (1500, {row + 51}), (20, {row + 51}))")
-    text = "workspace {\n  bounds (0, 0) (1500, 1500)\n" + "\n".join(walls) + "\n}\n" + """sign agent
+    text = (
+        "workspace {\n  bounds (0, 0) (1500, 1500)\n"
+        + "\n".join(walls)
+        + "\n}\n"
+        + """sign agent
 sign place
 sign move { significance (?a: agent, ?from: place, ?to: place) { ?a, ?from => ?a, ?to } }
 sign "place G" : place { image { point(1499, 1499) } }
@@ -55,6 +59,7 @@ agent A1 : agent {
 }
 goal { A1, "place G" }
 """
+    )
     path = tmp_path_factory.mktemp("maze") / "maze.sign"
     path.write_text(text)
     return path
@@ -74,8 +79,11 @@ def _interrupt(process: subprocess.Popen[str], stdin: str | None = None) -> tupl
 
 
 def test_path_search_in_a_compiled_kernel(maze: Path, spawn) -> None:
-    process = spawn(["path", str(maze), "--start", "0,0", "--goal", "1499,1499", "--algo", "lian",
-                     "--alpha", "20", "--delta", "3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process = spawn(
+        ["path", str(maze), "--start", "0,0", "--goal", "1499,1499", "--algo", "lian", "--alpha", "20", "--delta", "3"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     code, out, err = _interrupt(process)
     assert (code, out, err) == (130, "", "signworld path: interrupted\n")
 
@@ -125,8 +133,9 @@ def _interrupt_in_a_kernel() -> SystemError:
     ],
     ids=["interrupt", "interrupt in a kernel", "out of memory"],
 )
-def test_one_line_and_the_documented_code(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
-                                          error: BaseException, code: int, message: str) -> None:
+def test_one_line_and_the_documented_code(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], error: BaseException, code: int, message: str
+) -> None:
     import engine.cli.check
     from engine.cli.main import main
 
@@ -147,8 +156,9 @@ def test_other_system_errors_are_not_taken_for_interrupts(monkeypatch: pytest.Mo
 
 
 def test_shell_answers_ctrl_c_inside_a_compiled_search(maze_world: Path, spawn) -> None:
-    process = spawn(["repl", "--script", str(maze_world)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                    stderr=subprocess.PIPE)
+    process = spawn(
+        ["repl", "--script", str(maze_world)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
     assert process.stdin is not None and process.stdout is not None
     assert process.stdout.readline().startswith("loaded ")
     process.stdin.write('path A1 "place G"\n')

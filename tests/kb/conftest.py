@@ -8,10 +8,9 @@ a world the loader produces; ``with_move_1`` adds A1's ``"move 1"`` = ``"move 3"
 from __future__ import annotations
 
 import pytest
+from casestudy import relocation_world, with_move_1
 
 from kb.model import World
-
-from casestudy import relocation_world, with_move_1
 
 
 @pytest.fixture(scope="session")

@@ -17,15 +17,21 @@ def test_the_hand_built_case_study_is_the_loaded_example() -> None:
 
 def test_the_start_situation_is_the_members_places_and_the_obstacles_places() -> None:
     world = relocation_world()
-    obstacles = {frozenset((o.name, link)) for o in world.workspace.obstacles if o.name
-                 for link in world.sign(o.name).image_links() if world.sign(link).geometry() is not None}
+    obstacles = {
+        frozenset((o.name, link))
+        for o in world.workspace.obstacles
+        if o.name
+        for link in world.sign(o.name).image_links()
+        if world.sign(link).geometry() is not None
+    }
     assert relocation_start() == world.start_situation() | obstacles
 
 
 def test_the_own_goals_of_the_case_study_are_each_agent_at_the_goal_area() -> None:
     world = relocation_world()
     assert [sorted(map(sorted, world.own_goal(a))) for a in world.agent_names] == [
-        [["A1", "place X1"]], [["A2", "place X1"]]
+        [["A1", "place X1"]],
+        [["A2", "place X1"]],
     ]
 
 

@@ -9,7 +9,18 @@ import pytest
 
 
 @pytest.mark.parametrize(
-    "module", ["kb.graph", "kb.hierarchy", "kb.pathvocab", "kb.params", "kb.samples", "kb.serialize", "kb.model", "kb.situations", "kb.gcpause"]
+    "module",
+    [
+        "kb.graph",
+        "kb.hierarchy",
+        "kb.pathvocab",
+        "kb.params",
+        "kb.samples",
+        "kb.serialize",
+        "kb.model",
+        "kb.situations",
+        "kb.gcpause",
+    ],
 )
 def test_docstring_examples(module: str) -> None:
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)

@@ -42,8 +42,17 @@ def test_image_matrix_of_an_obstacle_is_encoded_as_matrix_columns_and_links(a1: 
     matrices = [m for m in g.successors(sign) if m[0] == "matrix"]
     assert len(matrices) == 1
     (matrix,) = matrices
-    assert g.nodes[matrix].items() >= {"kind": "matrix", "owner": "obstacle 1", "component": "image",
-                                       "index": 0, "agent": None, "procedural": False}.items()
+    assert (
+        g.nodes[matrix].items()
+        >= {
+            "kind": "matrix",
+            "owner": "obstacle 1",
+            "component": "image",
+            "index": 0,
+            "agent": None,
+            "procedural": False,
+        }.items()
+    )
     columns = sorted(g.successors(matrix), key=lambda c: g.nodes[c]["index"])
     assert [list(g.successors(c)) for c in columns] == [[("sign", "place X6")], [("sign", "ot1")]]
     assert all(g.nodes[c]["role"] == "condition" for c in columns)
@@ -62,11 +71,9 @@ def test_geometry_is_an_attribute_of_its_column(a1: SignGraph) -> None:
 
 def test_procedural_matrix_splits_columns_into_conditions_and_effects(a1: SignGraph) -> None:
     g = a1.graph
-    (matrix,) = [m for m in g.successors(("sign", "destroy"))
-                 if g.nodes[m].get("component") == "significance"]
+    (matrix,) = [m for m in g.successors(("sign", "destroy")) if g.nodes[m].get("component") == "significance"]
     assert g.nodes[matrix]["procedural"] and g.nodes[matrix]["action"] == "destroy"
-    columns = sorted((c for c in g.successors(matrix) if c[0] == "column"),
-                     key=lambda c: g.nodes[c]["index"])
+    columns = sorted((c for c in g.successors(matrix) if c[0] == "column"), key=lambda c: g.nodes[c]["index"])
     assert [g.nodes[c]["role"] for c in columns] == ["condition", "condition", "effect", "effect"]
     assert [g.nodes[c]["variables"] for c in columns] == [("a", "p"), ("o", "p"), ("a", "p"), ("o",)]
     assert list(g.successors(columns[3])) == [("sign", "empty")]
@@ -76,8 +83,7 @@ def test_procedural_matrix_splits_columns_into_conditions_and_effects(a1: SignGr
 
 def test_meaning_matrices_carry_their_agent_and_decomposition_steps(a1: SignGraph) -> None:
     g = a1.graph
-    (meaning,) = [m for m in g.successors(("sign", "move 1"))
-                  if g.nodes[m].get("component") == "meaning"]
+    (meaning,) = [m for m in g.successors(("sign", "move 1")) if g.nodes[m].get("component") == "meaning"]
     assert g.nodes[meaning]["agent"] == "A1"
     assert g.edges[meaning, ("sign", "move 3")] == {"kind": "step", "positions": (0, 1)}
 
@@ -121,8 +127,15 @@ def test_instances_of_are_sorted_and_exclude_the_type(a1: SignGraph) -> None:
     assert a1.instances_of("ot1") == ("obstacle 1", "obstacle 2")
     assert a1.instances_of("obstacle") == ("obstacle 1", "obstacle 2")
     # An image feature is an image link: an obstacle's place makes it an instance of place.
-    assert a1.instances_of("place") == ("obstacle 1", "obstacle 2", "place X1", "place X4",
-                                        "place X5", "place X6", "place Y3")
+    assert a1.instances_of("place") == (
+        "obstacle 1",
+        "obstacle 2",
+        "place X1",
+        "place X4",
+        "place X5",
+        "place X6",
+        "place Y3",
+    )
     assert a1.instances_of("empty") == ()
 
 
@@ -185,8 +198,13 @@ def test_queries_agree_with_plain_reachability_in_any_query_order(signs: tuple[S
     for name in order:
         expected = sorted(s for s in defined if s != name and name in nx.descendants(oracle, s))
         assert graph.instances_of(name) == tuple(expected)
-        mentions = sorted((s.name, m, c) for s in signs for m, matrix in enumerate(s.image)
-                          for c, column in enumerate(matrix.columns) if SignLink(name) in column)
+        mentions = sorted(
+            (s.name, m, c)
+            for s in signs
+            for m, matrix in enumerate(s.image)
+            for c, column in enumerate(matrix.columns)
+            if SignLink(name) in column
+        )
         assert graph.mentioned_by(name) == tuple(mentions)
 
 
@@ -195,10 +213,14 @@ def test_queries_agree_with_plain_reachability_in_any_query_order(signs: tuple[S
 
 @settings(max_examples=100, deadline=None, database=None)
 @given(linked_signs(), linked_signs(), linked_signs())
-def test_every_world_view_equals_its_knowledge_base_graph(common: tuple[Sign, ...], own1: tuple[Sign, ...],
-                                                          own2: tuple[Sign, ...]) -> None:
-    world = World(signs=common, agents=(AgentSpec("B1", "x", (0, 0)), AgentSpec("B2", "x", (0, 0))),
-                  specific=(("B1", own1), ("B2", own2)))
+def test_every_world_view_equals_its_knowledge_base_graph(
+    common: tuple[Sign, ...], own1: tuple[Sign, ...], own2: tuple[Sign, ...]
+) -> None:
+    world = World(
+        signs=common,
+        agents=(AgentSpec("B1", "x", (0, 0)), AgentSpec("B2", "x", (0, 0))),
+        specific=(("B1", own1), ("B2", own2)),
+    )
     graph = SignGraph.of_world(world)
     for agent in ("B1", "B2"):
         alone = SignGraph.of_kb(world.knowledge_base(agent))
@@ -291,7 +313,10 @@ def test_action_hierarchy_of_an_operator_meaning(a2: SignGraph) -> None:
     tree = a2.action_hierarchy("A2", "destroy")
     assert tree.graph["root"] == ("action", "destroy")
     assert list(nx.topological_sort(tree)) == [
-        ("action", "destroy"), ("meaning", "destroy", 0), ("operator", "destroy", 0)]
+        ("action", "destroy"),
+        ("meaning", "destroy", 0),
+        ("operator", "destroy", 0),
+    ]
     assert tree.nodes[("operator", "destroy", 0)]["label"] == "skill destroy"
     assert tree.nodes[("action", "destroy")]["own"] is True
 
@@ -344,8 +369,11 @@ def test_shared_sub_actions_are_not_cycles() -> None:
 def test_decomposition_cycles_are_reported(decompositions: dict[str, list[str]], message: str) -> None:
     signs = []
     for name, subs in decompositions.items():
-        meaning = (Meaning("A1", name, steps=tuple(ActionCall(s) for s in subs)) if subs
-                   else Meaning("A1", name, operator=Operator("skill", "wait")))
+        meaning = (
+            Meaning("A1", name, steps=tuple(ActionCall(s) for s in subs))
+            if subs
+            else Meaning("A1", name, operator=Operator("skill", "wait"))
+        )
         signs.append(Sign(name, meanings=(meaning,)))
     graph = SignGraph.of_kb(KnowledgeBase("A1", tuple(signs), ()))
     with pytest.raises(ValueError) as error:
@@ -371,8 +399,10 @@ def test_long_decomposition_chains_need_no_recursion() -> None:
         (Operator("path", "theta"), "path theta"),
         (Operator("skill", "destroy"), "skill destroy"),
         (Operator("message", ""), "message"),
-        (Operator("path", "lian", (("alpha", 22.5), ("smooth", True), ("ladder", (30, 45.0)))),
-         "path lian(alpha=22.5, smooth=true, ladder=(30, 45))"),
+        (
+            Operator("path", "lian", (("alpha", 22.5), ("smooth", True), ("ladder", (30, 45.0)))),
+            "path lian(alpha=22.5, smooth=true, ladder=(30, 45))",
+        ),
         (Operator("path", "lian", (("alpha", 30.0), ("delta", 1e-7))), "path lian(alpha=30, delta=1e-07)"),
         (Operator("skill", "say", (("text", "hello world"),)), 'skill say(text="hello world")'),
     ],

@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kb.params import PARAMETER_NAMES, CognitiveParameters, parameters_of
 from kb import AgentSpec
+from kb.params import PARAMETER_NAMES, CognitiveParameters, parameters_of
 
 
 def agent(*settings: tuple[str, object]) -> AgentSpec:
@@ -61,9 +61,7 @@ def test_parameters_of_reads_and_coerces_settings() -> None:
             ("recognition_threshold", 1),
         )
     )
-    assert params == CognitiveParameters(
-        search="greedy", max_depth=4, angle_ladder=(45.0,), may_ask=False
-    )
+    assert params == CognitiveParameters(search="greedy", max_depth=4, angle_ladder=(45.0,), may_ask=False)
     assert parameters_of(agent(("angle_ladder", (40, 60)))).angle_ladder == (40.0, 60.0)
 
 
@@ -85,9 +83,7 @@ def test_angle_ladder_accepts_exactly_angles_in_range(angles: list[float]) -> No
             CognitiveParameters(angle_ladder=tuple(angles))
 
 
-@pytest.mark.parametrize(
-    "module", ["engine.ground", "engine.recognition", "engine.pma"]
-)
+@pytest.mark.parametrize("module", ["engine.ground", "engine.recognition", "engine.pma"])
 def test_the_examples_in_the_docstrings_run(module: str) -> None:
     import doctest
     import importlib

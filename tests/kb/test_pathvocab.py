@@ -12,11 +12,23 @@ from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 @pytest.mark.parametrize(
     ("name", "value", "valid"),
     [
-        ("alpha", 180, True), ("alpha", 180.5, False), ("alpha", 0, False), ("alpha", 1e-9, True),
-        ("alpha", math.nan, False), ("alpha", 10**400, False), ("alpha", True, False),
-        ("delta", 4.0, True), ("delta", 4.5, False), ("delta", 0, False), ("delta", math.inf, False),
-        ("delta", 10**400, True), ("delta", -(10**400), False),
-        ("hweight", 1, True), ("hweight", 0.99, False), ("hweight", math.inf, False), ("hweight", "2", False),
+        ("alpha", 180, True),
+        ("alpha", 180.5, False),
+        ("alpha", 0, False),
+        ("alpha", 1e-9, True),
+        ("alpha", math.nan, False),
+        ("alpha", 10**400, False),
+        ("alpha", True, False),
+        ("delta", 4.0, True),
+        ("delta", 4.5, False),
+        ("delta", 0, False),
+        ("delta", math.inf, False),
+        ("delta", 10**400, True),
+        ("delta", -(10**400), False),
+        ("hweight", 1, True),
+        ("hweight", 0.99, False),
+        ("hweight", math.inf, False),
+        ("hweight", "2", False),
     ],
 )
 def test_an_argument_accepts_exactly_its_range(name: str, value: object, valid: bool) -> None:

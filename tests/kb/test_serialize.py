@@ -25,19 +25,19 @@ from kb.model import (
     Point,
     Polygon,
     Sign,
-    SignLink,
     Significance,
+    SignLink,
     Variable,
-    World,
     WorkspaceObstacle,
     WorkspaceSpec,
+    World,
 )
 from kb.serialize import dumps, loads, world_from_json, world_to_json
 
 # ---- a strategy for every dataclass of kb.model ---------------------------------------------
 
 names = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=6)
-numbers = st.one_of(st.integers(-10**12, 10**12), st.floats(allow_nan=False, allow_infinity=False))
+numbers = st.one_of(st.integers(-(10**12), 10**12), st.floats(allow_nan=False, allow_infinity=False))
 pair = st.tuples(numbers, numbers)
 values = st.one_of(st.booleans(), numbers, names, st.lists(numbers, max_size=3).map(tuple))
 
@@ -97,8 +97,9 @@ workspaces = st.builds(
     st.tuples(numbers, numbers, numbers, numbers),
     numbers,
     numbers,
-    small_tuples(st.builds(WorkspaceObstacle, st.builds(Polygon, small_tuples(pair, 5)),
-                           st.none() | names, st.none() | names)),
+    small_tuples(
+        st.builds(WorkspaceObstacle, st.builds(Polygon, small_tuples(pair, 5)), st.none() | names, st.none() | names)
+    ),
 )
 events = st.frozensets(names, max_size=3)
 worlds = st.builds(
@@ -217,39 +218,69 @@ _DELETE = object()
 
 ERRORS = [
     (("signs", 11, "image", 0, "conditions"), _DELETE, "signs[11].image[0]: missing 'conditions'"),
-    (("signs", 0, "colour"), "red", "signs[0]: unknown key 'colour' (expected 'name', 'isa', 'image', "
-                                     "'significance', 'meanings')"),
+    (
+        ("signs", 0, "colour"),
+        "red",
+        "signs[0]: unknown key 'colour' (expected 'name', 'isa', 'image', 'significance', 'meanings')",
+    ),
     (("signs", 3, "name"), 3, "signs[3].name: expected a string, got an integer 3"),
-    (("signs", 6, "image", 0, "conditions", 0, 0), {"circle": [52, 20]},
-     "signs[6].image[0].conditions[0][0].circle: expected 3 items, got 2"),
-    (("signs", 6, "image", 0, "conditions", 0, 0), {"sphere": [1]},
-     "signs[6].image[0].conditions[0][0]: unknown feature kind 'sphere' (expected one of 'sign', "
-     "'var', 'literal', 'point', 'circle', 'polygon')"),
-    (("signs", 6, "image", 0, "conditions", 0, 0), {"point": [1, 2], "sign": "x"},
-     "signs[6].image[0].conditions[0][0]: expected a feature: an object with one key of 'sign', "
-     "'var', 'literal', 'point', 'circle', 'polygon', got an object"),
-    (("signs", 7, "image", 0, "conditions", 0, 0, "point", 1), "8",
-     "signs[7].image[0].conditions[0][0].point[1]: expected a number, got a string \"8\""),
-    (("signs", 7, "image", 0, "conditions", 0, 0, "point", 1), True,
-     "signs[7].image[0].conditions[0][0].point[1]: expected a number, got a boolean true"),
-    (("signs", 13, "significance", 0, "matrix", "procedural"), "yes",
-     "signs[13].significance[0].matrix.procedural: expected true or false, got a string \"yes\""),
-    (("specific", 1, "signs", 2, "meanings", 0, "operator"), None,
-     "specific[1].signs[2].meanings[0]: meaning of 'destroy' for 'A2' needs exactly one of an "
-     "operator and a list of sub-actions"),
-    (("specific", 0, "signs", 2, "meanings", 0, "steps", 1, "arguments"), {"sign": "x"},
-     "specific[0].signs[2].meanings[0].steps[1].arguments: expected an array, got an object"),
-    (("agents", 1, "parameters", 0), ["max_depth"],
-     "agents[1].parameters[0]: expected a [key, value] pair, got an array [\"max_depth\"]"),
-    (("agents", 1, "parameters", 0, 1), {"x": 1},
-     "agents[1].parameters[0][1]: expected a number, string, boolean or array of numbers, got an object"),
-    (("agents", 0, "position"), [5.0],
-     "agents[0].position: expected 2 items, got 1"),
-    (("workspace", "bounds"), [0, 0, 60],
-     "workspace.bounds: expected 4 items, got 3"),
-    (("workspace", "obstacles", 5, "type"), 1,
-     "workspace.obstacles[5].type: expected a string, got an integer 1"),
-    (("goal", 0), "A1", "goal[0]: expected an array, got a string \"A1\""),
+    (
+        ("signs", 6, "image", 0, "conditions", 0, 0),
+        {"circle": [52, 20]},
+        "signs[6].image[0].conditions[0][0].circle: expected 3 items, got 2",
+    ),
+    (
+        ("signs", 6, "image", 0, "conditions", 0, 0),
+        {"sphere": [1]},
+        "signs[6].image[0].conditions[0][0]: unknown feature kind 'sphere' (expected one of 'sign', "
+        "'var', 'literal', 'point', 'circle', 'polygon')",
+    ),
+    (
+        ("signs", 6, "image", 0, "conditions", 0, 0),
+        {"point": [1, 2], "sign": "x"},
+        "signs[6].image[0].conditions[0][0]: expected a feature: an object with one key of 'sign', "
+        "'var', 'literal', 'point', 'circle', 'polygon', got an object",
+    ),
+    (
+        ("signs", 7, "image", 0, "conditions", 0, 0, "point", 1),
+        "8",
+        'signs[7].image[0].conditions[0][0].point[1]: expected a number, got a string "8"',
+    ),
+    (
+        ("signs", 7, "image", 0, "conditions", 0, 0, "point", 1),
+        True,
+        "signs[7].image[0].conditions[0][0].point[1]: expected a number, got a boolean true",
+    ),
+    (
+        ("signs", 13, "significance", 0, "matrix", "procedural"),
+        "yes",
+        'signs[13].significance[0].matrix.procedural: expected true or false, got a string "yes"',
+    ),
+    (
+        ("specific", 1, "signs", 2, "meanings", 0, "operator"),
+        None,
+        "specific[1].signs[2].meanings[0]: meaning of 'destroy' for 'A2' needs exactly one of an "
+        "operator and a list of sub-actions",
+    ),
+    (
+        ("specific", 0, "signs", 2, "meanings", 0, "steps", 1, "arguments"),
+        {"sign": "x"},
+        "specific[0].signs[2].meanings[0].steps[1].arguments: expected an array, got an object",
+    ),
+    (
+        ("agents", 1, "parameters", 0),
+        ["max_depth"],
+        'agents[1].parameters[0]: expected a [key, value] pair, got an array ["max_depth"]',
+    ),
+    (
+        ("agents", 1, "parameters", 0, 1),
+        {"x": 1},
+        "agents[1].parameters[0][1]: expected a number, string, boolean or array of numbers, got an object",
+    ),
+    (("agents", 0, "position"), [5.0], "agents[0].position: expected 2 items, got 1"),
+    (("workspace", "bounds"), [0, 0, 60], "workspace.bounds: expected 4 items, got 3"),
+    (("workspace", "obstacles", 5, "type"), 1, "workspace.obstacles[5].type: expected a string, got an integer 1"),
+    (("goal", 0), "A1", 'goal[0]: expected an array, got a string "A1"'),
     (("goal", 0, 1), None, "goal[0][1]: expected a string, got null"),
     (("format",), "other", "format: expected 'signworld-world', got a string \"other\""),
     (("version",), 2, "version: unsupported version an integer 2 (this reader knows 1)"),
@@ -259,7 +290,9 @@ ERRORS = [
 
 
 @pytest.mark.parametrize(("path", "value", "message"), ERRORS, ids=[m.split(":")[0] for _, _, m in ERRORS])
-def test_bad_data_is_reported_with_its_json_path(base: dict[str, Any], path: tuple[Any, ...], value: Any, message: str) -> None:
+def test_bad_data_is_reported_with_its_json_path(
+    base: dict[str, Any], path: tuple[Any, ...], value: Any, message: str
+) -> None:
     with pytest.raises(ValueError) as error:
         world_from_json(_set(base, path, value))
     assert str(error.value).startswith(message)
@@ -276,10 +309,15 @@ def test_the_error_paths_point_at_the_signs_the_table_expects(world: World) -> N
     ("text", "message"),
     [
         ('{"format": "signworld-world", "version": 1,\n "signs": [}', "line 2 column 12: invalid JSON"),
-        ('{"format": "signworld-world", "version": 1, "signs": [], "signs": []}',
-         "invalid JSON: duplicate key 'signs' in an object"),
-        ('{"format": "signworld-world", "version": 1, "signs": [{"name": "s", "image": '
-         '[{"conditions": [[{"literal": NaN}]]}]}]}', "invalid JSON: NaN is not a number"),
+        (
+            '{"format": "signworld-world", "version": 1, "signs": [], "signs": []}',
+            "invalid JSON: duplicate key 'signs' in an object",
+        ),
+        (
+            '{"format": "signworld-world", "version": 1, "signs": [{"name": "s", "image": '
+            '[{"conditions": [[{"literal": NaN}]]}]}]}',
+            "invalid JSON: NaN is not a number",
+        ),
         ("[]", "top level: expected an object, got an array []"),
         ("", "line 1 column 1: invalid JSON"),
     ],
@@ -295,17 +333,25 @@ def test_ordered_columns_and_atoms_round_trip_with_their_positions() -> None:
     from kb import Atom, Equality, Pattern
 
     x, y = Variable("x"), Variable("y")
-    stack = Significance("stack", (Parameter("x", "block"), Parameter("y", "block")), CausalMatrix(
-        (Pattern("holding", (x,)), Pattern("clear", (y,))),
-        (Pattern("on", (x, y)), Pattern("clear", (x,))),
-        procedural=True,
-        absent=(Pattern("on", (y, x)),),
-        deletes=(Pattern("holding", (x,)), Pattern("clear", (y,))),
-        equalities=(Equality(x, y, negated=True),),
-    ))
+    stack = Significance(
+        "stack",
+        (Parameter("x", "block"), Parameter("y", "block")),
+        CausalMatrix(
+            (Pattern("holding", (x,)), Pattern("clear", (y,))),
+            (Pattern("on", (x, y)), Pattern("clear", (x,))),
+            procedural=True,
+            absent=(Pattern("on", (y, x)),),
+            deletes=(Pattern("holding", (x,)), Pattern("clear", (y,))),
+            equalities=(Equality(x, y, negated=True),),
+        ),
+    )
     world = World(
-        signs=(Sign("block"), Sign("a", isa=("block",)), Sign("b", isa=("block",)),
-               Sign("stack", significance=(stack,))),
+        signs=(
+            Sign("block"),
+            Sign("a", isa=("block",)),
+            Sign("b", isa=("block",)),
+            Sign("stack", significance=(stack,)),
+        ),
         facts=(Atom("on", "a", "b"), Atom("clear", "a"), frozenset({"a", "b"})),
         goal=(Atom("on", "b", "a"),),
     )

@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
+from fresh import fresh_outputs
 
 from engine.cli.main import main
-from fresh import fresh_outputs
 
 DATA = Path(__file__).with_name("data")
 DOMAIN = str(DATA / "blocks_domain.pddl")
@@ -42,16 +42,14 @@ def test_the_json_output_is_the_same_in_fresh_processes() -> None:
         (["--search", "sideways"], "invalid choice"),
     ],
 )
-def test_bad_options_exit_1(arguments: list[str], message: str,
-                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_options_exit_1(arguments: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) if "sideways" in arguments else _nothing():
         code = main(["plan", DOMAIN, str(DATA / "blocks_swap.pddl"), *arguments])
         assert code == 1
     assert message in capsys.readouterr().err
 
 
-def test_a_lone_pddl_file_or_a_bad_task_is_bad_input(capsys: pytest.CaptureFixture[str],
-                                                     tmp_path: Path) -> None:
+def test_a_lone_pddl_file_or_a_bad_task_is_bad_input(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["plan", DOMAIN]) == 1
     assert "DOMAIN.pddl PROBLEM.pddl" in capsys.readouterr().err
     broken = tmp_path / "p.pddl"
@@ -61,8 +59,8 @@ def test_a_lone_pddl_file_or_a_bad_task_is_bad_input(capsys: pytest.CaptureFixtu
 
 
 def test_search_and_timeout_override_the_cognitive_parameters() -> None:
-    from kb.params import parameters_of
     from engine.symbolic import with_parameters
+    from kb.params import parameters_of
     from signlang.pddl import load_pddl
 
     world = load_pddl(DOMAIN, DATA / "blocks_swap.pddl")

@@ -48,8 +48,18 @@ def test_convert_to_stdout_and_bad_input(capsys: pytest.CaptureFixture[str], tmp
     assert "on(b, a)" in text and "not clear(?y)" in text and "?x != ?y" in text
     assert main(["convert", str(DATA / "blocks_domain.pddl"), str(tmp_path / "none.pddl")]) == 1
     assert "cannot read the file" in capsys.readouterr().err
-    assert main(["convert", str(DATA / "blocks_domain.pddl"), str(DATA / "blocks_swap.pddl"),
-                 "-o", str(tmp_path / "no" / "w.sign")]) == 1
+    assert (
+        main(
+            [
+                "convert",
+                str(DATA / "blocks_domain.pddl"),
+                str(DATA / "blocks_swap.pddl"),
+                "-o",
+                str(tmp_path / "no" / "w.sign"),
+            ]
+        )
+        == 1
+    )
     assert "--output: the folder" in capsys.readouterr().err
 
 

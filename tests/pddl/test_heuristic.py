@@ -24,11 +24,16 @@ DATA = _Path(__file__).with_name("data")
 def _chain() -> StripsTask:
     # 0 -a-> 1 (deleting 0), 1 -b-> 2, and 3 needs 0 and 2 together: never
     f = frozenset
-    return StripsTask(4, f({0}), f({3}), (
-        (f({0}), f({1}), f({0})),
-        (f({1}), f({2}), f()),
-        (f({0, 2}), f({3}), f()),
-    ))
+    return StripsTask(
+        4,
+        f({0}),
+        f({3}),
+        (
+            (f({0}), f({1}), f({0})),
+            (f({1}), f({2}), f()),
+            (f({0, 2}), f({3}), f()),
+        ),
+    )
 
 
 def test_h_add_and_h_max_differ_on_joint_conditions() -> None:
@@ -47,10 +52,15 @@ def test_h_max_is_blind_to_the_mutex_h2_sees() -> None:
 
 def test_negative_conditions_compile_to_complements() -> None:
     f = frozenset
-    task, negated = compile_task(2, f({0}), f({1}), [
-        (f(), f({0}), f({1}), f()),      # needs 0 absent
-        (f({0}), f(), f(), f({0})),      # deletes 0
-    ])
+    task, negated = compile_task(
+        2,
+        f({0}),
+        f({1}),
+        [
+            (f(), f({0}), f({1}), f()),  # needs 0 absent
+            (f({0}), f(), f(), f({0})),  # deletes 0
+        ],
+    )
     assert negated == {0: 2} and 2 not in task.init
     assert task.actions[1][1] == {2} and fact_costs(task, "add")[1] == 2
 
@@ -79,16 +89,14 @@ def test_mutex_bitsets_are_the_infinite_pairs_of_h2() -> None:
         pairs, found = pair_costs(task), mutexes(task)
         reachable = [pairs[a, a] < INFINITE for a in range(task.size)]
         for a in range(task.size):
-            expected = {b for b in range(task.size)
-                        if reachable[a] and reachable[b] and pairs[a, b] >= INFINITE}
+            expected = {b for b in range(task.size) if reachable[a] and reachable[b] and pairs[a, b] >= INFINITE}
             assert set(bits(found[a])) == expected
 
 
 def test_relaxed_plans_count_shared_achievers_once() -> None:
     f = frozenset
     # one action adds 0 and 1, another needs both for 2: h_add(2) = 3, its relaxed plan 2 actions
-    task = StripsTask(4, f(), f({2, 3}), ((f(), f({0, 1}), f()), (f({0, 1}), f({2}), f()),
-                                          (f({0}), f({3}), f())))
+    task = StripsTask(4, f(), f({2, 3}), ((f(), f({0, 1}), f()), (f({0, 1}), f({2}), f()), (f({0}), f({3}), f())))
     costs = fact_costs(task, "add")
     plans = relaxed_plans(task, costs)
     assert costs[2] == 3 and (plans[2] | plans[3]).bit_count() == 3

@@ -21,8 +21,9 @@ DOMAIN = """(define (domain d) (:requirements {requirements})
 PROBLEM = "(define (problem p) (:domain d) (:objects a b - block) (:init (clear b)) (:goal (on a b)))"
 
 
-def _domain(requirements: str = ":strips :typing", pre: str = "(clear ?y)",
-            eff: str = "(and (on ?x ?y) (not (clear ?y)))") -> str:
+def _domain(
+    requirements: str = ":strips :typing", pre: str = "(clear ?y)", eff: str = "(and (on ?x ?y) (not (clear ?y)))"
+) -> str:
     return DOMAIN.format(requirements=requirements, pre=pre, eff=eff)
 
 
@@ -70,22 +71,35 @@ def test_variables_become_sign_identifiers() -> None:
 @pytest.mark.parametrize(
     ("domain", "expected"),
     [
-        (_domain(":strips :conditional-effects"), "domain.pddl:1:43: error: unsupported requirement :conditional-effects"),
+        (
+            _domain(":strips :conditional-effects"),
+            "domain.pddl:1:43: error: unsupported requirement :conditional-effects",
+        ),
         (_domain(":strips :fluents"), "domain.pddl:1:43: error: unsupported requirement :fluents"),
-        (_domain(pre="(or (clear ?x) (clear ?y))"),
-         "domain.pddl:5:20: error: unsupported requirement :disjunctive-preconditions (or)"),
-        (_domain(eff="(when (clear ?x) (on ?x ?y))"),
-         "domain.pddl:6:14: error: unsupported requirement :conditional-effects (when)"),
-        (_domain(pre="(forall (?z - block) (clear ?z))"),
-         "domain.pddl:5:20: error: unsupported requirement :universal-preconditions (forall)"),
+        (
+            _domain(pre="(or (clear ?x) (clear ?y))"),
+            "domain.pddl:5:20: error: unsupported requirement :disjunctive-preconditions (or)",
+        ),
+        (
+            _domain(eff="(when (clear ?x) (on ?x ?y))"),
+            "domain.pddl:6:14: error: unsupported requirement :conditional-effects (when)",
+        ),
+        (
+            _domain(pre="(forall (?z - block) (clear ?z))"),
+            "domain.pddl:5:20: error: unsupported requirement :universal-preconditions (forall)",
+        ),
         (_domain(pre="(clear ?z)"), "domain.pddl:5:26: error: action put: undeclared variable ?z"),
         (_domain(pre="(clearer ?y)"), "domain.pddl:5:19: error: undeclared predicate clearer"),
         (_domain(pre="(clear ?x ?y)"), "domain.pddl:5:19: error: clear takes 1 argument(s), not 2"),
         (_domain(pre="(clear ?y"), "domain.pddl:6:47: error: unexpected end of file (an unclosed '(')"),
-        (_domain().replace("(:types block)", "(:types block - (either a b))"),
-         "domain.pddl:2:19: error: unsupported requirement either (union types)"),
-        (_domain().replace("(:action", "(:durative-action"),
-         "domain.pddl:4:4: error: unsupported requirement :durative-action"),
+        (
+            _domain().replace("(:types block)", "(:types block - (either a b))"),
+            "domain.pddl:2:19: error: unsupported requirement either (union types)",
+        ),
+        (
+            _domain().replace("(:action", "(:durative-action"),
+            "domain.pddl:4:4: error: unsupported requirement :durative-action",
+        ),
     ],
 )
 def test_unsupported_or_wrong_input_is_a_located_error(domain: str, expected: str) -> None:
@@ -94,8 +108,11 @@ def test_unsupported_or_wrong_input_is_a_located_error(domain: str, expected: st
 
 def test_problem_errors_are_located() -> None:
     assert _error(_domain(), PROBLEM.replace("(on a b)", "(on a z)")) == (
-        "problem.pddl:1:87: error: undeclared object z")
+        "problem.pddl:1:87: error: undeclared object z"
+    )
     assert _error(_domain(), PROBLEM.replace("(:init", "(:init (= (f a) 1)")).startswith(
-        "problem.pddl:1:63: error: unsupported requirement :fluents")
+        "problem.pddl:1:63: error: unsupported requirement :fluents"
+    )
     assert _error(_domain(), PROBLEM.replace("(:domain d)", "(:domain e)")) == (
-        "problem.pddl:1:30: error: the problem is for domain e, not d")
+        "problem.pddl:1:30: error: the problem is for domain e, not d"
+    )

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 from collections import deque
 from pathlib import Path
+from pathlib import Path as _Path
 
 import pytest
 
-from pathlib import Path as _Path
-
-from kb import Atom, World
-from kb.params import CognitiveParameters
-from engine.pma import Planner, apply, applicable
+from engine.pma import Planner, applicable, apply
 from engine.reachability import ground_reachable
 from engine.symbolic import plan_symbolic
+from kb import Atom, World
+from kb.params import CognitiveParameters
 from signlang.pddl import load_pddl
 
 DATA = _Path(__file__).with_name("data")
@@ -68,14 +67,12 @@ def test_every_mode_finds_a_plan_the_validator_accepts(
 
 
 def test_ordered_events_keep_their_positions() -> None:
-    result = plan_symbolic(_world("blocks_domain.pddl", "blocks_swap.pddl"),
-                           CognitiveParameters(search="complete"))
+    result = plan_symbolic(_world("blocks_domain.pddl", "blocks_swap.pddl"), CognitiveParameters(search="complete"))
     assert result.pddl_plan() == ["(unstack b a)", "(put-down b)", "(pick-up a)", "(stack a b)"]
 
 
 def test_negative_conditions_and_explicit_deletes_are_respected() -> None:
-    result = plan_symbolic(_world("rooms_domain.pddl", "rooms_lamps.pddl"),
-                           CognitiveParameters(search="complete"))
+    result = plan_symbolic(_world("rooms_domain.pddl", "rooms_lamps.pddl"), CognitiveParameters(search="complete"))
     calls = result.pddl_plan()
     assert calls.index("(repair l2)") < calls.index("(switch-on l2 r2)")
     go = next(s.action for s in result.steps if s.action.action == "go")

@@ -59,12 +59,18 @@ def test_check_runs_with_a_missing_home(tmp_path: Path) -> None:
     # A fresh process (no parser built yet) with nowhere to cache: the grammar is analysed anyway.
     world = tmp_path / "w.sign"
     world.write_text("sign agent\nagent A1 { at point(0, 0) }\ngoal { A1 }\n")
-    env = {key: value for key, value in os.environ.items()
-           if key not in ("SIGNWORLD_CACHE_DIR", "XDG_CACHE_HOME", NO_CACHE_VARIABLE)}
+    env = {
+        key: value
+        for key, value in os.environ.items()
+        if key not in ("SIGNWORLD_CACHE_DIR", "XDG_CACHE_HOME", NO_CACHE_VARIABLE)
+    }
     env["HOME"] = str(tmp_path / "no_home")
     done = subprocess.run(
         [sys.executable, "-c", f"from signlang import load; load([{str(world)!r}])"],
-        env=env, capture_output=True, text=True, timeout=120,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""

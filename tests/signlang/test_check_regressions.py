@@ -12,8 +12,10 @@ import signlang
 def test_an_ordered_event_in_an_image_is_a_diagnostic(tmp_path: Path) -> None:
     # the image-link walk that finds obstacles iterated the ordered event: TypeError
     path = tmp_path / "w.sign"
-    path.write_text('workspace { bounds (0, 0) (40, 30) }\nsign place\nsign obstacle\n'
-                    'sign "place X4" : place { image { placepoint(5, 5) } }\n')
+    path.write_text(
+        "workspace { bounds (0, 0) (40, 30) }\nsign place\nsign obstacle\n"
+        'sign "place X4" : place { image { placepoint(5, 5) } }\n'
+    )
     with pytest.raises(signlang.SignError) as raised:
         signlang.load([str(path)])
     messages = [d.message for d in raised.value.diagnostics]

@@ -35,10 +35,10 @@ def test_check_reports_diagnostics_on_stderr(tmp_path: Path, capsys: pytest.Capt
     captured = capsys.readouterr()
     assert captured.out == ""
     assert captured.err.splitlines() == [
-        f"{bad}:1:10: error: undefined sign \"b\"",
+        f'{bad}:1:10: error: undefined sign "b"',
         "sign a : b",
         "         ^",
-        f"{bad}:2:6: error: sign \"a\" defined twice (first at {bad}:1:6)",
+        f'{bad}:2:6: error: sign "a" defined twice (first at {bad}:1:6)',
         "sign a",
         "     ^",
         "signworld check: 2 errors",
@@ -159,7 +159,8 @@ def test_the_program_exits_with_its_code_and_all_output(argv: list[str], code: i
     import subprocess
     import sys
 
-    done = subprocess.run([sys.executable, "-m", "engine.cli", *argv], capture_output=True, text=True, cwd=ROOT,
-                          timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "engine.cli", *argv], capture_output=True, text=True, cwd=ROOT, timeout=120
+    )
     assert done.returncode == code
     assert text in getattr(done, stream)

@@ -27,74 +27,180 @@ CASES = [
     ("syntax: missing place", AGENT + "  at\n}", 13, 1, "expected a sign name or 'point', found '}'"),
     ("syntax: bad character", "sign a @", 11, 8, "unexpected character '@'"),
     ("syntax: unterminated string", 'sign "abc', 11, 6, "unterminated string"),
-    ("syntax: missing brace at end", "sign a { image { a }", 11, 21,
-     "expected 'image', 'significance' or '}', found end of file"),
+    (
+        "syntax: missing brace at end",
+        "sign a { image { a }",
+        11,
+        21,
+        "expected 'image', 'significance' or '}', found end of file",
+    ),
     ("undefined sign", "sign b : nowhere", 11, 10, 'undefined sign "nowhere"'),
-    ("undefined sign, close match", 'sign b { image { "place X2" } }', 11, 18,
-     'undefined sign "place X2" (did you mean "place X1"?)'),
+    (
+        "undefined sign, close match",
+        'sign b { image { "place X2" } }',
+        11,
+        18,
+        'undefined sign "place X2" (did you mean "place X1"?)',
+    ),
     ("duplicate sign", "sign place", 11, 6, 'sign "place" defined twice (first at w.sign:5:6)'),
     ("duplicate agent sign", AGENT + "}\nsign A1", 13, 6, 'sign "A1" defined twice (first at w.sign:11:7)'),
     ("reserved I", "sign I", 11, 6, "sign I is reserved"),
-    ("undeclared variable", "sign m2 { significance (?a: agent) { ?a, ?b => ?a } }", 11, 42,
-     "undeclared variable ?b"),
-    ("variable in an image", "sign m2 { image { ?a } }", 11, 19,
-     "variable ?a outside a significance or meaning"),
-    ("undeclared variable in a sub-action", AGENT + " meaning move { do move(?a, ?x, ?to) } }", 12, 29,
-     "undeclared variable ?x"),
-    ("undeclared where variable", AGENT + " meaning move where ?o : ot1 { path theta } }", 12, 21,
-     "undeclared variable ?o"),
-    ("meaning without significance", AGENT + " meaning place { path theta } }", 12, 10,
-     'meaning for "place", which has no significance'),
-    ("meaning of an undefined action", AGENT + " meaning fly { path theta } }", 12, 10,
-     'undefined sign "fly"'),
-    ("meaning without operator", AGENT + " meaning move { } }", 12, 2,
-     "a meaning needs an operator (path, skill or message) or sub-actions (do ...)"),
-    ("meaning with two operators", AGENT + " meaning move { path theta; skill go } }", 12, 2,
-     "a meaning has one operator (path, skill or message), found several"),
-    ("sub-action arity", AGENT + " meaning move { do move(?a, ?to) } }", 12, 17,
-     '"move" takes 3 arguments, found 2'),
-    ("unknown operator", AGENT + " meaning move { path dijkstra } }", 12, 17,
-     "unknown operator path dijkstra (known: auto, lian, theta, astar)"),
-    ("unknown operator parameter", AGENT + " meaning move { path lian(beta = 3) } }", 12, 27,
-     "unknown parameter 'beta' of path lian (known: alpha, delta, hweight)"),
-    ("alpha 0", AGENT + " meaning move { path lian(alpha = 0) } }", 12, 27,
-     "alpha must be in (0, 180] degrees, got 0"),
-    ("alpha above 180", AGENT + " meaning move { path lian(alpha = 180.5) } }", 12, 27,
-     "alpha must be in (0, 180] degrees, got 180.5"),
-    ("delta below 1", AGENT + " meaning move { path lian(alpha = 30, delta = 0) } }", 12, 39,
-     "delta must be an integer >= 1, got 0"),
-    ("delta not an integer", AGENT + " meaning move { path lian(delta = 2.5) } }", 12, 27,
-     "delta must be an integer >= 1, got 2.5"),
-    ("negative circle radius", 'sign "place X2" : place { image { circle(5, 5, -1) } }', 11, 35,
-     "negative radius -1"),
-    ("unknown cognitive parameter", AGENT + " param colour = 3 }", 12, 2,
-     "unknown cognitive parameter 'colour'"),
-    ("bad cognitive parameter", AGENT + " param max_depth = 0 }", 12, 2,
-     "bad parameter max_depth: 0 is not a positive integer"),
-    ("bad angle ladder", AGENT + " param angle_ladder = (30, 200) }", 12, 2,
-     "bad parameter angle_ladder: 200.0 is not an angle in (0, 180]"),
-    ("parameter set twice", AGENT + " param max_depth = 3\n param max_depth = 4 }", 13, 2,
-     "parameter 'max_depth' set twice (first at w.sign:12:2)"),
-    ("self-intersecting polygon", 'sign o : obstacle { image { polygon((0,0),(4,4),(4,0),(0,4)) | ot1 } }',
-     11, 29, "invalid polygon: self-intersection at (2, 2)"),
-    ("polygon with 2 vertices", "sign o : obstacle { image { polygon((0,0),(4,4)) | ot1 } }", 11, 29,
-     "a polygon needs at least 3 vertices, found 2"),
-    ("geometry out of bounds", 'sign "place X9" : place { image { point(30, 5) } }', 11, 35,
-     "geometry outside the workspace bounds (0, 0)-(20, 20)"),
-    ("agent inside an obstacle sign",
-     "sign o : obstacle { image { polygon((1,1),(3,1),(3,3),(1,3)) | ot1 } }\n" + AGENT + "}",
-     12, 20, 'agent "A1" starts inside obstacle "o" at (2, 2)'),
-    ("agent without a start", "agent A1 : agent { }", 11, 7,
-     'agent "A1" has no start: add `at PLACE` or `at point(x, y)`'),
-    ("agent at a place without geometry", "agent A1 : agent { at place }", 11, 23,
-     'place "place" has no geometry (point, circle or polygon) to start at'),
-    ("goal names an unknown sign", AGENT + '}\ngoal { A1, "place X7" }', 13, 12,
-     'the goal names an undefined sign "place X7" (did you mean "place X1"?)'),
+    ("undeclared variable", "sign m2 { significance (?a: agent) { ?a, ?b => ?a } }", 11, 42, "undeclared variable ?b"),
+    ("variable in an image", "sign m2 { image { ?a } }", 11, 19, "variable ?a outside a significance or meaning"),
+    (
+        "undeclared variable in a sub-action",
+        AGENT + " meaning move { do move(?a, ?x, ?to) } }",
+        12,
+        29,
+        "undeclared variable ?x",
+    ),
+    (
+        "undeclared where variable",
+        AGENT + " meaning move where ?o : ot1 { path theta } }",
+        12,
+        21,
+        "undeclared variable ?o",
+    ),
+    (
+        "meaning without significance",
+        AGENT + " meaning place { path theta } }",
+        12,
+        10,
+        'meaning for "place", which has no significance',
+    ),
+    ("meaning of an undefined action", AGENT + " meaning fly { path theta } }", 12, 10, 'undefined sign "fly"'),
+    (
+        "meaning without operator",
+        AGENT + " meaning move { } }",
+        12,
+        2,
+        "a meaning needs an operator (path, skill or message) or sub-actions (do ...)",
+    ),
+    (
+        "meaning with two operators",
+        AGENT + " meaning move { path theta; skill go } }",
+        12,
+        2,
+        "a meaning has one operator (path, skill or message), found several",
+    ),
+    ("sub-action arity", AGENT + " meaning move { do move(?a, ?to) } }", 12, 17, '"move" takes 3 arguments, found 2'),
+    (
+        "unknown operator",
+        AGENT + " meaning move { path dijkstra } }",
+        12,
+        17,
+        "unknown operator path dijkstra (known: auto, lian, theta, astar)",
+    ),
+    (
+        "unknown operator parameter",
+        AGENT + " meaning move { path lian(beta = 3) } }",
+        12,
+        27,
+        "unknown parameter 'beta' of path lian (known: alpha, delta, hweight)",
+    ),
+    ("alpha 0", AGENT + " meaning move { path lian(alpha = 0) } }", 12, 27, "alpha must be in (0, 180] degrees, got 0"),
+    (
+        "alpha above 180",
+        AGENT + " meaning move { path lian(alpha = 180.5) } }",
+        12,
+        27,
+        "alpha must be in (0, 180] degrees, got 180.5",
+    ),
+    (
+        "delta below 1",
+        AGENT + " meaning move { path lian(alpha = 30, delta = 0) } }",
+        12,
+        39,
+        "delta must be an integer >= 1, got 0",
+    ),
+    (
+        "delta not an integer",
+        AGENT + " meaning move { path lian(delta = 2.5) } }",
+        12,
+        27,
+        "delta must be an integer >= 1, got 2.5",
+    ),
+    ("negative circle radius", 'sign "place X2" : place { image { circle(5, 5, -1) } }', 11, 35, "negative radius -1"),
+    ("unknown cognitive parameter", AGENT + " param colour = 3 }", 12, 2, "unknown cognitive parameter 'colour'"),
+    (
+        "bad cognitive parameter",
+        AGENT + " param max_depth = 0 }",
+        12,
+        2,
+        "bad parameter max_depth: 0 is not a positive integer",
+    ),
+    (
+        "bad angle ladder",
+        AGENT + " param angle_ladder = (30, 200) }",
+        12,
+        2,
+        "bad parameter angle_ladder: 200.0 is not an angle in (0, 180]",
+    ),
+    (
+        "parameter set twice",
+        AGENT + " param max_depth = 3\n param max_depth = 4 }",
+        13,
+        2,
+        "parameter 'max_depth' set twice (first at w.sign:12:2)",
+    ),
+    (
+        "self-intersecting polygon",
+        "sign o : obstacle { image { polygon((0,0),(4,4),(4,0),(0,4)) | ot1 } }",
+        11,
+        29,
+        "invalid polygon: self-intersection at (2, 2)",
+    ),
+    (
+        "polygon with 2 vertices",
+        "sign o : obstacle { image { polygon((0,0),(4,4)) | ot1 } }",
+        11,
+        29,
+        "a polygon needs at least 3 vertices, found 2",
+    ),
+    (
+        "geometry out of bounds",
+        'sign "place X9" : place { image { point(30, 5) } }',
+        11,
+        35,
+        "geometry outside the workspace bounds (0, 0)-(20, 20)",
+    ),
+    (
+        "agent inside an obstacle sign",
+        "sign o : obstacle { image { polygon((1,1),(3,1),(3,3),(1,3)) | ot1 } }\n" + AGENT + "}",
+        12,
+        20,
+        'agent "A1" starts inside obstacle "o" at (2, 2)',
+    ),
+    (
+        "agent without a start",
+        "agent A1 : agent { }",
+        11,
+        7,
+        'agent "A1" has no start: add `at PLACE` or `at point(x, y)`',
+    ),
+    (
+        "agent at a place without geometry",
+        "agent A1 : agent { at place }",
+        11,
+        23,
+        'place "place" has no geometry (point, circle or polygon) to start at',
+    ),
+    (
+        "goal names an unknown sign",
+        AGENT + '}\ngoal { A1, "place X7" }',
+        13,
+        12,
+        'the goal names an undefined sign "place X7" (did you mean "place X1"?)',
+    ),
     ("goal with a variable", AGENT + "}\ngoal { A1, ?x }", 13, 12, "a goal names signs only"),
-    ("goal names I", AGENT + "}\ngoal { I }", 13, 8,
-     "the goal names an undefined sign \"I\" (I exists only inside an agent's block"),
-    ("workspace twice", "workspace { bounds (0, 0) (1, 1) }", 11, 1,
-     "workspace defined twice (first at w.sign:1:1)"),
+    (
+        "goal names I",
+        AGENT + "}\ngoal { I }",
+        13,
+        8,
+        'the goal names an undefined sign "I" (I exists only inside an agent\'s block',
+    ),
+    ("workspace twice", "workspace { bounds (0, 0) (1, 1) }", 11, 1, "workspace defined twice (first at w.sign:1:1)"),
 ]
 
 
@@ -124,9 +230,7 @@ def test_workspace_needs_bounds_and_valid_numbers() -> None:
 def test_rendering_is_header_source_line_and_caret() -> None:
     with pytest.raises(SignError) as caught:
         load_text(BASE + "sign b : nowhere", "w.sign")
-    assert caught.value.render() == (
-        'w.sign:11:10: error: undefined sign "nowhere"\nsign b : nowhere\n         ^'
-    )
+    assert caught.value.render() == ('w.sign:11:10: error: undefined sign "nowhere"\nsign b : nowhere\n         ^')
     assert str(caught.value) == caught.value.render()
 
 
@@ -182,7 +286,7 @@ def test_include_cycle(tmp_path: Path) -> None:
 
 def test_file_that_is_not_utf8(tmp_path: Path) -> None:
     path = tmp_path / "bad.sign"
-    path.write_bytes(b"sign a\nsign \"b\xff\"\n")
+    path.write_bytes(b'sign a\nsign "b\xff"\n')
     with pytest.raises(SignError) as caught:
         load([path])
     (d,) = caught.value.diagnostics
@@ -212,13 +316,16 @@ def test_diagnostic_render_without_source() -> None:
     assert Diagnostic("f", 3, 4, "m").render() == "f:3:4: error: m"
 
 
-@pytest.mark.parametrize("text, message", [
-    ('sign "place X2" : place { image { point(1e400, 5) } }', "a coordinate is too large"),
-    ("sign \"place X2\" : place { image { point(" + "9" * 400 + ", 5) } }", "a coordinate is too large"),
-    (AGENT + " param angle_ladder = (" + "9" * 400 + ") }", "bad parameter"),
-    (AGENT + " meaning move { path lian(alpha = 1e400) } }", "alpha must be in (0, 180] degrees, got inf"),
-    ("workspace { bounds (0, 0) (1, 1) agent_radius 1e999 }", "workspace defined twice"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('sign "place X2" : place { image { point(1e400, 5) } }', "a coordinate is too large"),
+        ('sign "place X2" : place { image { point(' + "9" * 400 + ", 5) } }", "a coordinate is too large"),
+        (AGENT + " param angle_ladder = (" + "9" * 400 + ") }", "bad parameter"),
+        (AGENT + " meaning move { path lian(alpha = 1e400) } }", "alpha must be in (0, 180] degrees, got inf"),
+        ("workspace { bounds (0, 0) (1, 1) agent_radius 1e999 }", "workspace defined twice"),
+    ],
+)
 def test_huge_numbers_are_diagnostics_not_tracebacks(text: str, message: str) -> None:
     with pytest.raises(SignError) as caught:
         load_text(BASE + text, "w.sign")
@@ -233,13 +340,18 @@ def test_form_feed_and_unicode_separators_do_not_shift_source_lines() -> None:
 
 # ---- warnings: what the language allows but is almost never meant (issue 9) ----------------
 
-TRAPS = BASE + """sign empty
+TRAPS = (
+    BASE
+    + """sign empty
 sign destroy { significance (?a: agent, ?o: obstacle, ?p: place) { ?a, ?p | ?o, ?p => ?a, ?p | ?o, empty } }
 sign "place D" : place { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) } }
 sign "place G" : place { image { circle(15, 15, 2) } }
 """
-TRAP_AGENT = ('agent A1 : agent { at "place X1" meaning move { path theta } '
-              "meaning destroy (?o: obstacle) where ?o : ot1 { skill destroy } }\n")
+)
+TRAP_AGENT = (
+    'agent A1 : agent { at "place X1" meaning move { path theta } '
+    "meaning destroy (?o: obstacle) where ?o : ot1 { skill destroy } }\n"
+)
 GOAL = 'goal { A1, "place G" }\n'
 
 
@@ -256,10 +368,18 @@ def test_a_sound_world_has_no_warning() -> None:
 @pytest.mark.parametrize(
     ("extra", "line", "column", "message"),
     [
-        ('sign "door" { image { "place D" | ot1 } }\n', 15, 6,
-         'sign "door" has an obstacle\'s image (a place and the type "ot1") but is not an obstacle'),
-        ('sign "door" : obstacle { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) | ot1 } }\n', 15, 6,
-         'obstacle "door" can never be removed: "destroy" needs its "place", but its image names none'),
+        (
+            'sign "door" { image { "place D" | ot1 } }\n',
+            15,
+            6,
+            'sign "door" has an obstacle\'s image (a place and the type "ot1") but is not an obstacle',
+        ),
+        (
+            'sign "door" : obstacle { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) | ot1 } }\n',
+            15,
+            6,
+            'obstacle "door" can never be removed: "destroy" needs its "place", but its image names none',
+        ),
     ],
     ids=["obstacle image, no obstacle role", "destroy can never apply"],
 )
@@ -286,7 +406,10 @@ def test_goal_circle_of_radius_zero() -> None:
 
 def test_world_without_a_goal() -> None:
     (warning,) = _warnings(TRAPS + TRAP_AGENT)
-    assert (warning.line, warning.message) == (0, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
+    assert (warning.line, warning.message) == (
+        0,
+        "the world has no goal: there is nothing to plan (add `goal { ... }`)",
+    )
     assert warning.render() == "w.sign: warning: the world has no goal: there is nothing to plan (add `goal { ... }`)"
 
 
@@ -307,4 +430,7 @@ def test_check_prints_warnings_and_exits_0(tmp_path: Path, capsys: pytest.Captur
     assert main(["check", str(path)]) == 0
     out, err = capsys.readouterr()
     assert out == f"{path}: 15 signs, 1 agent, 0 obstacles\n"
-    assert err == f"{path}: warning: the world has no goal: there is nothing to plan (add `goal {{ ... }}`)\nsignworld check: 1 warning\n"
+    assert (
+        err
+        == f"{path}: warning: the world has no goal: there is nothing to plan (add `goal {{ ... }}`)\nsignworld check: 1 warning\n"
+    )

@@ -8,8 +8,15 @@ import importlib
 import pytest
 
 MODULES = [
-    "signlang", "signlang.ast", "signlang.check", "signlang.diagnostics", "signlang.fmt",
-    "signlang.loader", "signlang.parser", "engine.cli.check", "engine.cli.fmt",
+    "signlang",
+    "signlang.ast",
+    "signlang.check",
+    "signlang.diagnostics",
+    "signlang.fmt",
+    "signlang.loader",
+    "signlang.parser",
+    "engine.cli.check",
+    "engine.cli.fmt",
 ]
 
 

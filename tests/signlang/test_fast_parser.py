@@ -19,7 +19,10 @@ ROOT = Path(__file__).resolve().parents[2]
 def _with_positions(node: object) -> object:
     """A node as nested tuples *with* its positions (``==`` on nodes leaves them out)."""
     if dataclasses.is_dataclass(node):
-        return (type(node).__name__, *((f.name, _with_positions(getattr(node, f.name))) for f in dataclasses.fields(node)))
+        return (
+            type(node).__name__,
+            *((f.name, _with_positions(getattr(node, f.name))) for f in dataclasses.fields(node)),
+        )
     if isinstance(node, frozenset):
         return tuple(sorted(node))
     if isinstance(node, tuple):
@@ -36,25 +39,24 @@ def _outcome(text: str, fast: bool) -> tuple[str, object]:
 
 
 FAST_PATH_TEXTS = [
-    'sign agent\nagent A1 : agent { at place; meaning move (?a: agent) { path theta } }',
+    "sign agent\nagent A1 : agent { at place; meaning move (?a: agent) { path theta } }",
     'agent A { param a = (30, 45.5); param b = true; param c = greedy; param d = "x y"; '
-    'param e = -2.5e-3; param f = () ; param g = false }',
-    'sign m { significance () { => } }\nsign n { significance { ?a => } '
-    'significance (?a, ?b: x) { => ?b | ?a, 1 } }',
+    "param e = -2.5e-3; param f = () ; param g = false }",
+    "sign m { significance () { => } }\nsign n { significance { ?a => } significance (?a, ?b: x) { => ?b | ?a, 1 } }",
     "sign p { image { polygon() } image { polygon((1,2)) | 't\\'x' , 3.5e2 } }",
-    'agent B { meaning x () where ?a : b, ?c : d { do y(); do z(?a, b, 1, point(1,2)); '
+    "agent B { meaning x () where ?a : b, ?c : d { do y(); do z(?a, b, 1, point(1,2)); "
     'matrix { => } message(a = 1) ; skill s() } can x where ?a: b can y\n sign "q" : a, b, c {} }',
     'include "x.sign"\r\nworkspace { bounds (0,0) (1,1) resolution 2 agent_radius 0.1 '
-    'wall polygon((0,0),(1,0),(1,1)) obstacle_sign o type_sign t place_sign p agent_sign a }\n'
-    '# c\ngoal { a, b | c } fact { d }\n',
-    'sign # comment\n\n  x  # more\n : y',
-    'workspace { }  sign a {  }  agent B {} goal { a }',
+    "wall polygon((0,0),(1,0),(1,1)) obstacle_sign o type_sign t place_sign p agent_sign a }\n"
+    "# c\ngoal { a, b | c } fact { d }\n",
+    "sign # comment\n\n  x  # more\n : y",
+    "workspace { }  sign a {  }  agent B {} goal { a }",
     r'sign "a\\b" sign "a \" c" sign "#" sign x { image { circle(1, 2, 3) | -4 } }',
-    'agent C : x, y { at point(1, 2) meaning m { path lian(alpha = 30, delta = 4, hweight = 1.5) } '
-    'meaning n (?z) { message } }',
-    'sign s { significance (?x, ?y) { on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => h() } }',
-    'sign a # a comment at the very end',
-    '\n\n  sign a\n\n   # trailing\n\n  \t',
+    "agent C : x, y { at point(1, 2) meaning m { path lian(alpha = 30, delta = 4, hweight = 1.5) } "
+    "meaning n (?z) { message } }",
+    "sign s { significance (?x, ?y) { on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => h() } }",
+    "sign a # a comment at the very end",
+    "\n\n  sign a\n\n   # trailing\n\n  \t",
 ]
 
 
@@ -65,8 +67,20 @@ def test_fast_parser_builds_what_lark_builds(text: str) -> None:
     assert fast == _outcome(text, fast=False)
 
 
-@pytest.mark.parametrize("text", ["sign a @", 'sign "open', "sign a {", "agent A { at }", "sign a : ",
-                                  "sign a  \n @", "sign a #\n'x", "sign a\n42\n", "sign a\nsign b @\nagent A { & }\n"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "sign a @",
+        'sign "open',
+        "sign a {",
+        "agent A { at }",
+        "sign a : ",
+        "sign a  \n @",
+        "sign a #\n'x",
+        "sign a\n42\n",
+        "sign a\nsign b @\nagent A { & }\n",
+    ],
+)
 def test_both_parsers_give_the_same_diagnostics(text: str) -> None:
     fast = _outcome(text, fast=True)
     assert fast[0] == "error"
@@ -81,6 +95,7 @@ def test_fast_parser_gives_up_at_the_first_syntax_problem() -> None:
 
 
 # ---- the keyword rule: a word is read whole ---------------------------------------------------
+
 
 @pytest.mark.parametrize("fast", [True, False])
 def test_a_keyword_glued_to_a_word_is_not_a_keyword(fast: bool) -> None:
@@ -103,6 +118,7 @@ def test_a_keyword_is_a_name_where_no_keyword_can_stand(fast: bool) -> None:
 
 
 # ---- the switch --------------------------------------------------------------------------------
+
 
 def test_the_environment_selects_stock_lark(monkeypatch: pytest.MonkeyPatch) -> None:
     import signlang.parser as parser
@@ -149,9 +165,46 @@ SEEDS = [*FAST_PATH_TEXTS, (ROOT / "examples" / "relocation.sign").read_text(enc
 # Fragments that mangle a text into near misses: keywords glued to words, punctuation that is a
 # prefix of other punctuation, half tokens, comments and line breaks in odd places.
 PIECES = [
-    "sign", "signb", "agent", "at", "image", "significance", "meaning", "where", "not", "point",
-    "{", "}", "(", ")", ",", "|", ";", ":", "=", "=>", "!=", "=>>", "!", "?", "?a", "?1", "1abc",
-    "-2.5e3", "+.5", "1e", "'t'", "'", '"q r"', '"', "#c\n", "\n", " ", "\r", "@", "\\",
+    "sign",
+    "signb",
+    "agent",
+    "at",
+    "image",
+    "significance",
+    "meaning",
+    "where",
+    "not",
+    "point",
+    "{",
+    "}",
+    "(",
+    ")",
+    ",",
+    "|",
+    ";",
+    ":",
+    "=",
+    "=>",
+    "!=",
+    "=>>",
+    "!",
+    "?",
+    "?a",
+    "?1",
+    "1abc",
+    "-2.5e3",
+    "+.5",
+    "1e",
+    "'t'",
+    "'",
+    '"q r"',
+    '"',
+    "#c\n",
+    "\n",
+    " ",
+    "\r",
+    "@",
+    "\\",
 ]
 
 
@@ -189,8 +242,10 @@ def test_compiled_steps_do_not_grow_with_the_input() -> None:
     def world(n: int) -> str:
         vertices = ", ".join(f"({i}, {i % 7})" for i in range(n))
         columns = " | ".join(f"a{i}, ?v, 'x', {i}" for i in range(n))
-        return (f"sign p {{ image {{ polygon({vertices}) }} }}\n"
-                f"sign s {{ significance (?v) {{ {columns} => {columns} }} }}\ngoal {{ {columns} }}\n")
+        return (
+            f"sign p {{ image {{ polygon({vertices}) }} }}\n"
+            f"sign s {{ significance (?v) {{ {columns} => {columns} }} }}\ngoal {{ {columns} }}\n"
+        )
 
     parser = _fast_parser()
     assert parser.parse(world(3)) is not None

@@ -12,15 +12,38 @@ from signlang import ast, fmt, fmt_text, parse
 
 # ---- strategies generating ASTs (positions left at 0) ----
 KEYWORDS = (
-    "sign", "agent", "workspace", "goal", "fact", "include", "image", "significance", "meaning",
-    "at", "param", "can", "where", "path", "skill", "message", "do", "matrix", "point", "circle",
-    "polygon", "true", "false", "bounds", "wall", "resolution", "agent_radius", "obstacle_sign",
+    "sign",
+    "agent",
+    "workspace",
+    "goal",
+    "fact",
+    "include",
+    "image",
+    "significance",
+    "meaning",
+    "at",
+    "param",
+    "can",
+    "where",
+    "path",
+    "skill",
+    "message",
+    "do",
+    "matrix",
+    "point",
+    "circle",
+    "polygon",
+    "true",
+    "false",
+    "bounds",
+    "wall",
+    "resolution",
+    "agent_radius",
+    "obstacle_sign",
     "not",
 )
 identifiers = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,6}", fullmatch=True)
-free_text = st.text(
-    alphabet=st.characters(blacklist_categories=("Cc", "Cs", "Zl", "Zp")), max_size=8
-)
+free_text = st.text(alphabet=st.characters(blacklist_categories=("Cc", "Cs", "Zl", "Zp")), max_size=8)
 sign_names = st.one_of(identifiers, st.sampled_from(KEYWORDS), free_text)
 numbers = st.one_of(
     st.integers(-10_000, 10_000),
@@ -51,16 +74,15 @@ columns = st.lists(one_column, min_size=1, max_size=3).map(tuple)
 maybe_columns = st.one_of(st.just(()), columns)
 params = st.lists(st.builds(ast.Param, identifiers, st.one_of(st.none(), names)), max_size=3).map(tuple)
 constraints = st.lists(st.builds(ast.Constraint, identifiers, names), max_size=2).map(tuple)
-values = st.one_of(
-    st.booleans(), numbers, free_text, st.lists(numbers, max_size=3).map(tuple)
-)
+values = st.one_of(st.booleans(), numbers, free_text, st.lists(numbers, max_size=3).map(tuple))
 args = st.lists(st.builds(ast.Arg, identifiers, values), max_size=3).map(tuple)
 sign_items = st.one_of(
     st.builds(ast.Image, columns),
     st.builds(ast.SignificanceDecl, params, maybe_columns, maybe_columns),
 )
-signs = st.builds(ast.SignDecl, names, st.lists(names, max_size=2).map(tuple),
-                  st.lists(sign_items, max_size=3).map(tuple))
+signs = st.builds(
+    ast.SignDecl, names, st.lists(names, max_size=2).map(tuple), st.lists(sign_items, max_size=3).map(tuple)
+)
 meaning_items = st.one_of(
     st.builds(ast.PathOp, identifiers, args),
     st.builds(ast.SkillOp, names, args),
@@ -68,8 +90,7 @@ meaning_items = st.one_of(
     st.builds(ast.DoStep, names, st.lists(features, max_size=3).map(tuple)),
     st.builds(ast.MatrixOverride, maybe_columns, maybe_columns),
 )
-meanings = st.builds(ast.MeaningDecl, names, params, constraints,
-                     st.lists(meaning_items, max_size=3).map(tuple))
+meanings = st.builds(ast.MeaningDecl, names, params, constraints, st.lists(meaning_items, max_size=3).map(tuple))
 agent_items = st.one_of(
     st.builds(ast.At, st.one_of(names, points)),
     meanings,
@@ -77,8 +98,9 @@ agent_items = st.one_of(
     st.builds(ast.Can, names, constraints),
     signs,
 )
-agents = st.builds(ast.AgentDecl, names, st.lists(names, max_size=2).map(tuple),
-                   st.lists(agent_items, max_size=4).map(tuple))
+agents = st.builds(
+    ast.AgentDecl, names, st.lists(names, max_size=2).map(tuple), st.lists(agent_items, max_size=4).map(tuple)
+)
 workspace_items = st.one_of(
     st.builds(ast.Bounds, pairs, pairs),
     st.builds(ast.Resolution, numbers),
@@ -120,7 +142,7 @@ def test_layout_is_canonical() -> None:
         "agent A1:agent{at point(1,2);param angle_ladder=(30,45.5)"
         " meaning move(?b:place)where ?b:c{path lian(alpha=30,delta=4)}"
         " meaning m{do move(?a,x);do move(?a,'y')}can move where ?b : c}"
-        "goal{A1,A2,\"place X1\"|x}fact{x}"
+        'goal{A1,A2,"place X1"|x}fact{x}'
     )
     assert fmt_text(messy) == (
         "sign a : b, c\n"

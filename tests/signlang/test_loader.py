@@ -47,7 +47,8 @@ def test_meanings_are_private_to_their_agent(world: kb.World) -> None:
 def test_capabilities_are_derived_from_meanings(world: kb.World) -> None:
     assert [h.name for h in world.knowledge_base("A1").helpers_for("destroy")] == ["A2"]
     assert world.agent("A2").capabilities == (
-        kb.Capability("move"), kb.Capability("destroy", (kb.Constraint("o", "ot1"),)),
+        kb.Capability("move"),
+        kb.Capability("destroy", (kb.Constraint("o", "ot1"),)),
     )
 
 
@@ -70,7 +71,8 @@ def test_significance_matrix(world: kb.World) -> None:
     matrix = significance.matrix
     assert matrix.procedural
     assert matrix.effects == (
-        (kb.Variable("a"), kb.Variable("p")), (kb.Variable("o"), kb.SignLink("empty")),
+        (kb.Variable("a"), kb.Variable("p")),
+        (kb.Variable("o"), kb.SignLink("empty")),
     )
 
 
@@ -87,11 +89,14 @@ sign go { significance (?a: agent, ?to: place) { ?a => ?a, ?to } }
 
 
 def test_positions_of_circles_polygons_and_points() -> None:
-    world = load_text(PRELUDE + """
+    world = load_text(
+        PRELUDE
+        + """
 agent A { at "place P" }
 agent B { at "place Q" }
 agent C : agent { at point(5, 6) }
-""")
+"""
+    )
     x, y = world.agent("A").position
     assert 1 < x < 3 and 1 < y < 3
     assert world.agent("B").position == (8.0, 8.0)
@@ -101,22 +106,27 @@ agent C : agent { at point(5, 6) }
 
 
 def test_roles_choose_obstacle_and_type_signs() -> None:
-    text = PRELUDE.replace("workspace { bounds (0, 0) (10, 10) }",
-                           "workspace {\n bounds (0, 0) (10, 10)\n obstacle_sign thing\n type_sign kind\n}")
+    text = PRELUDE.replace(
+        "workspace { bounds (0, 0) (10, 10) }",
+        "workspace {\n bounds (0, 0) (10, 10)\n obstacle_sign thing\n type_sign kind\n}",
+    )
     world = load_text(text + 'sign rock : thing { image { "place P" | k1 } }\nsign loose : thing\n')
     (rock,) = world.workspace.obstacles
     assert (rock.name, rock.type) == ("rock", "k1")
 
 
 def test_can_lines_restrict_what_others_know() -> None:
-    world = load_text(PRELUDE + """
+    world = load_text(
+        PRELUDE
+        + """
 agent A {
   at "place Q"
   meaning go { path theta }
   can go where ?to : place
 }
 agent B { at "place Q" }
-""")
+"""
+    )
     assert world.agent("A").capabilities == (kb.Capability("go", (kb.Constraint("to", "place"),)),)
     assert world.agent("B").capabilities == ()
 
@@ -135,12 +145,15 @@ def test_decomposition_binds_through_declared_locals() -> None:
 
 
 def test_specific_signs_and_literals() -> None:
-    world = load_text(PRELUDE + """
+    world = load_text(
+        PRELUDE
+        + """
 agent A {
   at "place Q"
   sign secret : thing { image { 'a text' | 3.5 } }
 }
-""")
+"""
+    )
     (secret,) = [s for s in world.specific_signs("A") if s.name == "secret"]
     assert secret.image[0].columns == ((kb.Literal("a text"),), (kb.Literal(3.5),))
     with pytest.raises(KeyError):

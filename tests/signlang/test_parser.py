@@ -32,8 +32,12 @@ def test_positions_are_kept_but_not_compared() -> None:
     assert (second.name.line, second.name.column) == (2, 8)
     image = second.items[0]
     assert (image.line, image.end_line) == (2, 2)
-    assert module == ast.Module((ast.SignDecl(ast.Name("a")), ast.SignDecl(
-        ast.Name("b c"), (ast.Name("a"),), (ast.Image(((ast.PointG(1, 2),),)),))))
+    assert module == ast.Module(
+        (
+            ast.SignDecl(ast.Name("a")),
+            ast.SignDecl(ast.Name("b c"), (ast.Name("a"),), (ast.Image(((ast.PointG(1, 2),),)),)),
+        )
+    )
 
 
 def test_keywords_double_as_sign_names() -> None:
@@ -45,7 +49,7 @@ def test_keywords_double_as_sign_names() -> None:
 
 def test_values_and_numbers() -> None:
     module = parse(
-        "agent A { param a = (30, 45.5); param b = true; param c = greedy; param d = \"x y\"; "
+        'agent A { param a = (30, 45.5); param b = true; param c = greedy; param d = "x y"; '
         "param e = -2.5e-3; param f = () }"
     )
     values = [item.value for item in module.statements[0].items]
@@ -71,8 +75,7 @@ def test_statement_keywords_listed_at_top_level() -> None:
         parse("sign a\n42\n")
     (d,) = caught.value.diagnostics
     assert d.message == (
-        "expected ':', 'agent', 'fact', 'goal', 'include', 'sign', 'workspace', '{' or end of file, "
-        "found number 42"
+        "expected ':', 'agent', 'fact', 'goal', 'include', 'sign', 'workspace', '{' or end of file, found number 42"
     )
 
 
@@ -90,8 +93,10 @@ def test_maker_makes_the_same_frozen_node() -> None:
 
 
 def test_ordered_events_negations_and_equalities() -> None:
-    module = parse("sign s { significance (?x, ?y) {\n"
-                   "  on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => handempty() } }")
+    module = parse(
+        "sign s { significance (?x, ?y) {\n"
+        "  on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => handempty() } }"
+    )
     matrix = module.statements[0].items[0]
     x, y = ast.Var("x"), ast.Var("y")
     assert matrix.conditions == (
@@ -115,6 +120,7 @@ def test_not_is_a_keyword_only_where_a_column_starts() -> None:
 
 # ---- layout: comments and blank lines (what the pretty-printer keeps) ----------------------------
 
+
 def _comments_by_whole_scan(text: str) -> tuple[ast.Comment, ...]:
     """The comments as a scan of the whole text finds them: the oracle of the line-wise search."""
     import re
@@ -124,10 +130,14 @@ def _comments_by_whole_scan(text: str) -> tuple[ast.Comment, ...]:
         if match.group().startswith("#"):
             start = match.start()
             line_start = text.rfind("\n", 0, start) + 1
-            found.append(ast.Comment(
-                text.count("\n", 0, start) + 1, start - line_start + 1, match.group().rstrip(),
-                bool(text[line_start:start].strip()),
-            ))
+            found.append(
+                ast.Comment(
+                    text.count("\n", 0, start) + 1,
+                    start - line_start + 1,
+                    match.group().rstrip(),
+                    bool(text[line_start:start].strip()),
+                )
+            )
     return tuple(found)
 
 
@@ -150,7 +160,8 @@ def test_blank_lines_are_the_lines_of_white_space(text: str) -> None:
 
 
 def test_comments_inside_strings_are_not_comments() -> None:
-    module = parse('sign "a # b"  # real\n# own line\nfact { \'#\' }\n', "f")
+    module = parse("sign \"a # b\"  # real\n# own line\nfact { '#' }\n", "f")
     assert [(c.line, c.column, c.text, c.trailing) for c in module.comments] == [
-        (1, 15, "# real", True), (2, 1, "# own line", False),
+        (1, 15, "# real", True),
+        (2, 1, "# own line", False),
     ]

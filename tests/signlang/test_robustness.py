@@ -14,12 +14,45 @@ SOURCES = [
     (EXAMPLES / name).read_text(encoding="utf-8")
     for name in ("relocation.sign", "chain_of_help.sign", "decomposition.sign")
 ]
-PIECES = st.sampled_from([
-    "", " ", "\n", "{", "}", "(", ")", ",", "|", "=>", ":", ";", "?x", '"', "'", "#", "sign ",
-    "agent ", "meaning ", "do ", "-1", "0", "1e400", "point(1, 2)", "polygon((0,0),(1,1))",
-    "place", "A1", "I", "where ?o : ot1", "path lian(alpha = 0)", "include \"x.sign\"",
-    "goal { A1 }", "\u2028", "\t", "é",
-])
+PIECES = st.sampled_from(
+    [
+        "",
+        " ",
+        "\n",
+        "{",
+        "}",
+        "(",
+        ")",
+        ",",
+        "|",
+        "=>",
+        ":",
+        ";",
+        "?x",
+        '"',
+        "'",
+        "#",
+        "sign ",
+        "agent ",
+        "meaning ",
+        "do ",
+        "-1",
+        "0",
+        "1e400",
+        "point(1, 2)",
+        "polygon((0,0),(1,1))",
+        "place",
+        "A1",
+        "I",
+        "where ?o : ot1",
+        "path lian(alpha = 0)",
+        'include "x.sign"',
+        "goal { A1 }",
+        "\u2028",
+        "\t",
+        "é",
+    ]
+)
 
 
 @st.composite

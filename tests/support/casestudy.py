@@ -166,8 +166,12 @@ def with_move_1(world: World) -> World:
     ``meaning "move 1" { do "move 3"(?a, ?from, "place X6") do "move 3"(?a, "place X6", ?to) }``,
     ``meaning "move 3" { path theta }`` would load to.
     """
-    common = (*world.signs[:-2], Sign("move 1", significance=(MOVE_1,)), Sign("move 3", significance=(MOVE_3,)),
-              *world.signs[-2:])
+    common = (
+        *world.signs[:-2],
+        Sign("move 1", significance=(MOVE_1,)),
+        Sign("move 3", significance=(MOVE_3,)),
+        *world.signs[-2:],
+    )
     by_name = {sign.name: sign for sign in common}
     a1_signs, a1_capabilities = agent_signs("A1", (A1_MOVE, A1_MOVE_1, A1_MOVE_3), by_name)
     a1, a2 = world.agents

@@ -24,8 +24,9 @@ def fresh_outputs(code: str, *args: str, seeds: tuple[str, ...] = ("1", "2")) ->
     outputs = []
     for seed in seeds:
         env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=path)
-        done = subprocess.run([sys.executable, "-c", code, *args], env=env, capture_output=True,
-                              text=True, cwd=ROOT, check=False)
+        done = subprocess.run(
+            [sys.executable, "-c", code, *args], env=env, capture_output=True, text=True, cwd=ROOT, check=False
+        )
         if done.returncode != 0:
             raise subprocess.CalledProcessError(done.returncode, done.args, done.stdout, done.stderr)
         outputs.append(done.stdout)

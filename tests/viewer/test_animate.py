@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from engine.result import PlanStep
 from engine.ui.animate import (
     HOLD_FRAMES,
     MAX_FRAMES,
@@ -20,7 +21,6 @@ from engine.ui.animate import (
     track_of,
 )
 from engine.ui.picture import _figure
-from engine.result import PlanStep
 
 
 def test_frame_times_cover_the_timeline_within_limits() -> None:

@@ -6,11 +6,11 @@ import re
 from pathlib import Path
 
 import pytest
+from fresh import fresh_outputs
 
 from engine.ui.explain import explain_step, valid_ids
 from engine.ui.picture import save_plan_picture
 from engine.ui.viewer import PlanReport, TraceTree, render_text
-from fresh import fresh_outputs
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "relocation.sign"
@@ -46,9 +46,7 @@ def test_agent_filter_and_depth_on_the_case_study(relocation) -> None:
 def test_report_and_explanations_of_the_case_study(relocation) -> None:
     report = render_text(PlanReport(relocation), width=160)
     assert report.startswith("✔ plan found")
-    destroyer = next(
-        s.id for s in relocation.steps["A2"] if s.action == "destroy" and ("o", "obstacle 1") in s.args
-    )
+    destroyer = next(s.id for s in relocation.steps["A2"] if s.action == "destroy" and ("o", "obstacle 1") in s.args)
     text = explain_step(relocation, destroyer)
     assert text.startswith(f"{destroyer}: A2 destroys obstacle 1 at place X6 (skill destroy) because A1 asked (message")
     assert "A1's path to place X1 is blocked by obstacle 1, recognised from cells (" in text
@@ -59,9 +57,11 @@ def test_report_and_explanations_of_the_case_study(relocation) -> None:
 def test_picture_of_the_case_study_is_the_same_in_fresh_processes(relocation, tmp_path: Path) -> None:
     first, second = tmp_path / "a.svg", tmp_path / "b.svg"
     save_plan_picture(relocation, first)
-    code = ("import sys, signlang; from engine.coalition import plan_coalition\n"
-            "from engine.ui.picture import save_plan_picture\n"
-            "save_plan_picture(plan_coalition(signlang.load([sys.argv[1]])), sys.argv[2])")
+    code = (
+        "import sys, signlang; from engine.coalition import plan_coalition\n"
+        "from engine.ui.picture import save_plan_picture\n"
+        "save_plan_picture(plan_coalition(signlang.load([sys.argv[1]])), sys.argv[2])"
+    )
     fresh_outputs(code, str(EXAMPLE), str(second), seeds=("2",))
     assert first.read_bytes() == second.read_bytes()
     svg = first.read_text()

@@ -15,7 +15,9 @@ def test_requested_step_names_the_asker_the_obstacle_and_its_cells(result) -> No
     assert first.startswith("A2.2: A2 destroys obstacle 1 at place X6 (skill destroy) because A1 asked (message 1)")
     assert "A1's path to place X1 was blocked by obstacle 1, recognised from cells (16,5)–(16,10)" in first
     assert "It serves the goal event obstacle 1, empty." in text
-    assert "A2's PMA (round 1, iteration 1) chose it regressing the goal through destroy(A2, obstacle 1, place X6)" in text
+    assert (
+        "A2's PMA (round 1, iteration 1) chose it regressing the goal through destroy(A2, obstacle 1, place X6)" in text
+    )
 
 
 def test_message_step_says_whom_it_asks_why_and_the_answer(result) -> None:
@@ -58,7 +60,7 @@ def test_refused_message_says_so(result) -> None:
 
 
 def test_a_merged_request_is_not_called_the_cause(result) -> None:
-    merged = replace(result.messages[0], answer="merged: A2 already plans {empty, \"obstacle 1\"}")
+    merged = replace(result.messages[0], answer='merged: A2 already plans {empty, "obstacle 1"}')
     text = explain_step(replace(result, messages=(merged,)), "A2.2")
     assert text.startswith("A2.2: A2 destroys obstacle 1 at place X6 (skill destroy); A1 asked for it too (message 1)")
     assert "because" not in text.splitlines()[0]
@@ -81,10 +83,27 @@ def test_recognition_record_is_used_when_the_operator_has_no_cells(result) -> No
     from engine.trace import Trace
 
     trace = Trace()
-    trace.add("operator", "blocked", agent="A1", operator="path theta", status="blocked", length=0.0,
-              max_turn_deg=0.0, expansions=0, blocking=["obstacle 1"], cells=[], message="", alphas=[])
-    trace.add("recognition", "recognised", agent="A1", features=["point(16.5, 7.5)", "ot1"],
-              actualised=[{"sign": "obstacle 1", "value": 0.75}])
+    trace.add(
+        "operator",
+        "blocked",
+        agent="A1",
+        operator="path theta",
+        status="blocked",
+        length=0.0,
+        max_turn_deg=0.0,
+        expansions=0,
+        blocking=["obstacle 1"],
+        cells=[],
+        message="",
+        alphas=[],
+    )
+    trace.add(
+        "recognition",
+        "recognised",
+        agent="A1",
+        features=["point(16.5, 7.5)", "ot1"],
+        actualised=[{"sign": "obstacle 1", "value": 0.75}],
+    )
     text = explain_step(replace(result, trace=trace), "A2.2")
     assert "recognised from point(16.5, 7.5), ot1 (activation 0.75)" in text
 

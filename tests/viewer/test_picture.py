@@ -41,12 +41,29 @@ def test_plan_svg_is_valid_and_shows_agents_obstacles_and_messages(result, tmp_p
     root = svg_root(out)
     assert root.get("width") == "748.8pt" and root.get("height") == "383.76pt"
     text = " ".join(t.text or "" for t in root.iter(f"{SVG}text"))
-    for label in ("A1 start", "A2 start", "obstacle 1", "obstacle 2", "goal: place X1",
-                  "m1: A1 asks A2: destroy(obstacle 1", "plan found for 2 agents",
-                  "x (workspace units)", "y (workspace units)"):
+    for label in (
+        "A1 start",
+        "A2 start",
+        "obstacle 1",
+        "obstacle 2",
+        "goal: place X1",
+        "m1: A1 asks A2: destroy(obstacle 1",
+        "plan found for 2 agents",
+        "x (workspace units)",
+        "y (workspace units)",
+    ):
         assert label in text
-    for entry in ("wall", "obstacle of type ot1", "destroyed obstacle", "goal area", "A1's path", "start", "end",
-                  "message sent", "step number"):
+    for entry in (
+        "wall",
+        "obstacle of type ot1",
+        "destroyed obstacle",
+        "goal area",
+        "A1's path",
+        "start",
+        "end",
+        "message sent",
+        "step number",
+    ):
         assert entry in text, entry
     # The destroyed obstacle is dashed, the other one not.
     assert "stroke-dasharray" in out.read_text()

@@ -46,8 +46,20 @@ def shell(world) -> Shell:
 
 def test_help_lists_every_command(shell: Shell) -> None:
     text = shell.run("help")
-    for name in ("load", "signs", "show", "agents", "beliefs", "recognize", "plan", "run", "trace",
-                 "explain", "path", "quit"):
+    for name in (
+        "load",
+        "signs",
+        "show",
+        "agents",
+        "beliefs",
+        "recognize",
+        "plan",
+        "run",
+        "trace",
+        "explain",
+        "path",
+        "quit",
+    ):
         assert name in text
     assert "trace [ID] [depth=N] [agent=NAME]" in text
     assert shell.run("help show").startswith("show SIGN: ")
@@ -83,10 +95,11 @@ def test_beliefs_and_plan_use_the_own_goal_the_coalition_plans(world) -> None:
     from dataclasses import replace
 
     shell = Shell(replace(world, goal=world.goal + (frozenset({"obstacle 1", "empty"}),)))
-    wants = {agent: next(line for line in shell.run(f"beliefs {agent}").splitlines() if "wants:" in line)
-             for agent in ("A1", "A2")}
-    assert wants == {"A1": 'A1 wants:    A1, "place X1" | empty, "obstacle 1"',
-                     "A2": 'A2 wants:    A2, "place X1"'}
+    wants = {
+        agent: next(line for line in shell.run(f"beliefs {agent}").splitlines() if "wants:" in line)
+        for agent in ("A1", "A2")
+    }
+    assert wants == {"A1": 'A1 wants:    A1, "place X1" | empty, "obstacle 1"', "A2": 'A2 wants:    A2, "place X1"'}
 
 
 def test_errors_are_reported_and_the_shell_goes_on(shell: Shell) -> None:
@@ -150,7 +163,11 @@ def test_picture_draws_the_last_result(shell: Shell, result, tmp_path: Path) -> 
 
 def test_parse_features() -> None:
     assert parse_features('point(1, 2.5), "place X6" ot1 3 0.5') == [
-        Point(1.0, 2.5), SignLink("place X6"), SignLink("ot1"), Literal(3), Literal(0.5)
+        Point(1.0, 2.5),
+        SignLink("place X6"),
+        SignLink("ot1"),
+        Literal(3),
+        Literal(0.5),
     ]
     assert parse_features("polygon((0,0), (1,0), (1,1))") == [Polygon(((0.0, 0.0), (1.0, 0.0), (1.0, 1.0)))]
     for bad in ("", "circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
@@ -171,8 +188,13 @@ def run_cli(args: list[str], stdin: str, data: Path) -> subprocess.CompletedProc
     env = dict(os.environ, COLUMNS="100", SIGNWORLD_DATA_DIR=str(data / "data"))
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
     return subprocess.run(
-        [sys.executable, "-m", "engine.cli", *args], input=stdin, capture_output=True, text=True,
-        cwd=ROOT, env=env, timeout=300,
+        [sys.executable, "-m", "engine.cli", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=300,
     )
 
 
@@ -180,17 +202,22 @@ def run_cli(args: list[str], stdin: str, data: Path) -> subprocess.CompletedProc
 def test_cli_repl_reads_commands_from_stdin(tmp_path: Path) -> None:
     bad = tmp_path / "bad.sign"
     bad.write_text('sign place\nsign "place X1" : plaice\n')
-    script = "\n".join([
-        "signs place",
-        "bogus command",
-        f"load {bad}",
-        'show "obstacle 1"',
-        "recognize point(16.5, 7.5) ot1",
-        "run",
-        "explain m1",
-        "quit",
-        "signs",  # never reached
-    ]) + "\n"
+    script = (
+        "\n".join(
+            [
+                "signs place",
+                "bogus command",
+                f"load {bad}",
+                'show "obstacle 1"',
+                "recognize point(16.5, 7.5) ot1",
+                "run",
+                "explain m1",
+                "quit",
+                "signs",  # never reached
+            ]
+        )
+        + "\n"
+    )
     done = run_cli(["repl", str(EXAMPLE)], script, tmp_path)
     out, err = done.stdout, done.stderr
     assert "Traceback" not in out + err
@@ -238,7 +265,13 @@ def test_completion_of_commands_signs_agents_and_steps(shell: Shell, result) -> 
     assert completions(shell, "beliefs ") == ["A1", "A2"]
     assert completions(shell, "path A2 place Y") == ["place Y3"]
     assert completions(shell, "path A") == ["A1", "A2"]
-    assert completions(shell, "recognize point(1, 2) o") == ["obstacle", "obstacle 1", "obstacle 2", "obstacle_type", "ot1"]
+    assert completions(shell, "recognize point(1, 2) o") == [
+        "obstacle",
+        "obstacle 1",
+        "obstacle 2",
+        "obstacle_type",
+        "ot1",
+    ]
     assert completions(shell, "explain A") == []  # nothing planned yet
     shell.repl.result = result
     assert completions(shell, "explain A2") == ["A2.1", "A2.2", "A2.3"]

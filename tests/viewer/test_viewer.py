@@ -98,9 +98,16 @@ def _pma_with_m_steps(count: int) -> Trace:
     trace = Trace()
     pma = trace.add("pma", "A1 plans", agent="A1", iteration=1, start=[], goal=[["A1", "place X1"]])
     for n in range(count):
-        trace.add("m_step", f"candidate list {n}", parent=pma, agent="A1", iteration=n + 1,
-                  candidates=[{"action": "move", "args": {"a": "A1"}, "coverage": 0, "mode": "own"}],
-                  chosen=0, more=0)
+        trace.add(
+            "m_step",
+            f"candidate list {n}",
+            parent=pma,
+            agent="A1",
+            iteration=n + 1,
+            candidates=[{"action": "move", "args": {"a": "A1"}, "coverage": 0, "mode": "own"}],
+            chosen=0,
+            more=0,
+        )
     return trace
 
 
@@ -140,8 +147,18 @@ def test_agent_filter_keeps_messages_the_agent_received() -> None:
     trace = Trace()
     run = trace.add("run", "run", agents=["A1", "A2"])
     a1 = trace.add("agent", "A1 plans", parent=run, agent="A1", start=[], goal=[])
-    trace.add("message", "A1 asks A2", parent=a1, agent="A1", id=3, **{"from": "A1", "to": "A2"},
-              action="destroy", args={"o": "obstacle 1"}, reason="blocked", accepted=True)
+    trace.add(
+        "message",
+        "A1 asks A2",
+        parent=a1,
+        agent="A1",
+        id=3,
+        **{"from": "A1", "to": "A2"},
+        action="destroy",
+        args={"o": "obstacle 1"},
+        reason="blocked",
+        accepted=True,
+    )
     trace.add("failure", "A1 searches", parent=a1, agent="A1", reason="no plan")
     text = text_of(TraceTree(trace, agent="A2"))
     assert "message 3: A1 → A2" in text
@@ -168,10 +185,26 @@ def test_an_empty_trace_renders() -> None:
 def test_an_a_step_that_asks_shows_whom_unless_its_summary_says_so() -> None:
     trace = Trace()
     args = {"a": "A2", "o": "obstacle 1"}
-    trace.add("a_step", "A1 needs obstacle 1 gone", agent="A1", action="destroy", args=args,
-              meaning="message", helper="A2", reason="A2 can destroy")
-    trace.add("a_step", "A2 is the one to perform destroy(A2, \"obstacle 1\"): A1 asks it", agent="A1",
-              action="destroy", args=args, meaning="message", helper="A2", reason="A2 can destroy")
+    trace.add(
+        "a_step",
+        "A1 needs obstacle 1 gone",
+        agent="A1",
+        action="destroy",
+        args=args,
+        meaning="message",
+        helper="A2",
+        reason="A2 can destroy",
+    )
+    trace.add(
+        "a_step",
+        'A2 is the one to perform destroy(A2, "obstacle 1"): A1 asks it',
+        agent="A1",
+        action="destroy",
+        args=args,
+        meaning="message",
+        helper="A2",
+        reason="A2 can destroy",
+    )
     lines = text_of(TraceTree(trace)).splitlines()
     assert [line.strip(" │") for line in lines if "no own meaning" in line] == [
         'destroy(A2, "obstacle 1"): no own meaning, ask A2'
@@ -214,16 +247,36 @@ SAMPLES: dict[str, dict[str, Any]] = {
     "round": {"number": 1},
     "agent": {"start": [["A1", "place X4"]], "goal": [["A1", "place X1"]]},
     "pma": {"iteration": 1, "start": [["A1", "place X4"]], "goal": [["A1", "place X1"]]},
-    "m_step": {"iteration": 1, "chosen": 0, "more": 0,
-               "candidates": [{"action": "move", "args": {"a": "A1"}, "coverage": 1, "mode": "own"}]},
+    "m_step": {
+        "iteration": 1,
+        "chosen": 0,
+        "more": 0,
+        "candidates": [{"action": "move", "args": {"a": "A1"}, "coverage": 1, "mode": "own"}],
+    },
     "a_step": {"action": "move", "args": {"a": "A1"}, "meaning": "own", "helper": None, "reason": "own"},
     "p_step": {"action": "move", "args": {"a": "A1"}, "goal": [["A1", "place X4"]]},
     "s_step": {"action": "move", "args": {"a": "A1"}, "activation_path": ["I move", "path lian"]},
-    "operator": {"operator": "path lian", "status": "blocked", "length": 0.0, "max_turn_deg": 0.0,
-                 "expansions": 3, "blocking": ["obstacle 1"], "cells": [[[1, 2]]], "message": "", "alphas": []},
+    "operator": {
+        "operator": "path lian",
+        "status": "blocked",
+        "length": 0.0,
+        "max_turn_deg": 0.0,
+        "expansions": 3,
+        "blocking": ["obstacle 1"],
+        "cells": [[[1, 2]]],
+        "message": "",
+        "alphas": [],
+    },
     "recognition": {"features": ["ot1"], "actualised": [{"sign": "obstacle 1", "value": 1.0}]},
-    "message": {"id": 0, "from": "A1", "to": "A2", "action": "destroy", "args": {"o": "obstacle 1"},
-                "reason": "blocked", "accepted": None},
+    "message": {
+        "id": 0,
+        "from": "A1",
+        "to": "A2",
+        "action": "destroy",
+        "args": {"o": "obstacle 1"},
+        "reason": "blocked",
+        "accepted": None,
+    },
     "belief": {"events": [["empty", "obstacle 1"]], "source": "A1"},
     "failure": {"reason": "no plan"},
     "simulation": {"ok": True, "problems": [], "makespan": 1.5},
@@ -240,8 +293,9 @@ def traces(draw: st.DrawFn) -> Trace:
     for index in range(draw(st.integers(1, 40))):
         parent = draw(st.none() | st.integers(0, index - 1)) if index else None
         kind = draw(st.sampled_from(sorted(SAMPLES)))
-        trace.add(kind, f"record {index}", parent=parent, agent=draw(st.sampled_from([None, "A1", "A2"])),
-                  **SAMPLES[kind])
+        trace.add(
+            kind, f"record {index}", parent=parent, agent=draw(st.sampled_from([None, "A1", "A2"])), **SAMPLES[kind]
+        )
     return trace
 
 
