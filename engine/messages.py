@@ -51,30 +51,24 @@ class MessageProtocol(RunState):
             if request.key in known:
                 continue
             message = MessageState(len(self.messages), request)
-            message.trace_id = self.trace.add(
-                "message",
+            message.trace_id = self._record(
+                message,
                 f"{request.sender} asks {request.helper} to {request.action.label()}: {request.reason}",
-                parent=parent,
-                agent=request.sender,
-                id=message.id,
-                **{"from": request.sender},
-                to=request.helper,
-                action=request.action.action,
-                args=dict(request.action.bindings),
-                reason=request.reason,
-                accepted=None,
+                parent,
+                request.sender,
             )
             self.messages.append(message)
             self.queue.append(message)
             known.add(request.key)
 
-    def _answer(self, message: MessageState, accepted: bool, answer: str, agent: str) -> None:
-        message.accepted, message.answer = accepted, answer
+    def _record(self, message: MessageState, text: str, parent: int | None, agent: str) -> int:
+        """The trace record of a message as it stands: sent (no answer yet), answered or called off."""
         request = message.request
-        self.trace.add(
+        answer = {"answer": message.answer} if message.accepted is not None else {}
+        return self.trace.add(
             "message",
-            f"{agent} answers message {message.id}: {answer}",
-            parent=message.trace_id,
+            text,
+            parent=parent,
             agent=agent,
             id=message.id,
             **{"from": request.sender},
@@ -82,9 +76,13 @@ class MessageProtocol(RunState):
             action=request.action.action,
             args=dict(request.action.bindings),
             reason=request.reason,
-            accepted=accepted,
-            answer=answer,
+            accepted=message.accepted,
+            **answer,
         )
+
+    def _answer(self, message: MessageState, accepted: bool, answer: str, agent: str) -> None:
+        message.accepted, message.answer = accepted, answer
+        self._record(message, f"{agent} answers message {message.id}: {answer}", message.trace_id, agent)
 
     def _take(
         self, receiver: Member, messages: list[MessageState], parent: int | None
@@ -256,20 +254,7 @@ class MessageProtocol(RunState):
                 continue
             message.accepted = False
             message.answer = f"cancelled: {sender.name} re-planned and no longer needs it"
-            self.trace.add(
-                "message",
-                f"message {message.id} is cancelled",
-                parent=parent,
-                agent=sender.name,
-                id=message.id,
-                **{"from": request.sender},
-                to=request.helper,
-                action=request.action.action,
-                args=dict(request.action.bindings),
-                reason=request.reason,
-                accepted=False,
-                answer=message.answer,
-            )
+            self._record(message, f"message {message.id} is cancelled", parent, sender.name)
             receiver = self.agents[request.helper]
             before = len(receiver.requested)
             receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
@@ -464,20 +449,7 @@ class MessageProtocol(RunState):
         receiver, sender = self.agents[request.helper], self.agents[request.sender]
         message.accepted = False
         message.answer = "withdrawn: it made the members wait for each other (" + " -> ".join([*cycle, cycle[0]]) + ")"
-        self.trace.add(
-            "message",
-            f"message {message.id} is withdrawn: cyclic waits",
-            parent=parent,
-            agent=request.sender,
-            id=message.id,
-            **{"from": request.sender},
-            to=request.helper,
-            action=request.action.action,
-            args=dict(request.action.bindings),
-            reason=request.reason,
-            accepted=False,
-            answer=message.answer,
-        )
+        self._record(message, f"message {message.id} is withdrawn: cyclic waits", parent, request.sender)
         receiver.requested = [(mid, effect) for mid, effect in receiver.requested if mid != message.id]
         if self.plan_agent(receiver, parent):
             self.send_requests(receiver, parent)
