@@ -86,7 +86,7 @@ def _row(agents: int, obstacles: int, size: int, seed: int, repeat: int) -> None
     assert result is not None and scheduled is not None
     conflicts = "-"
     if result.success:
-        from engine.simulate import find_conflicts
+        from engine.conflicts import find_conflicts
 
         conflicts = str(len(find_conflicts(world, result)))
     a, b = statistics.median(plain), statistics.median(both)
@@ -101,8 +101,8 @@ def _row(agents: int, obstacles: int, size: int, seed: int, repeat: int) -> None
 def _crowd(repeat: int) -> None:
     import signlang
     from engine.coalition import plan_coalition
+    from engine.conflicts import find_conflicts
     from engine.schedule import schedule
-    from engine.simulate import find_conflicts
 
     world = signlang.load_text(crowd_world(), "crowd.sign")
     plan_times, schedule_times = [], []

@@ -15,6 +15,7 @@ import pytest
         "engine.ground",
         "engine.activation",
         "engine.coalition",
+        "engine.conflicts",
         "engine.members",
         "engine.removal",
         "engine.schedule",

@@ -10,9 +10,10 @@ import pytest
 
 import signlang
 from engine.coalition import plan_coalition
+from engine.conflicts import first_conflict
 from engine.generate import TaskSpec, generate_task
 from engine.result import CoalitionResult, PlanStep
-from engine.simulate import first_conflict, ground_effects, initial_situation, simulate
+from engine.simulate import ground_effects, initial_situation, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 EXAMPLE = EXAMPLES / "relocation.sign"
