@@ -61,12 +61,13 @@ import heapq
 import math
 import re
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import networkx as nx
 import numpy as np
 
+from engine.goal_spots import MARGIN, goal_spots, obstacle_ids
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
@@ -76,13 +77,10 @@ from grid.raster import Grid, rasterize
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.theta import theta_star
 from grid.workspace import Workspace
-from kb import Circle, World
+from kb import World
 from kb.params import parameters_of
 
 Pose = tuple[float, float]
-# planned centres keep this much more than two radii apart, so that the simulator's exact check,
-# which allows touching discs, never fails on rounding
-MARGIN = 1e-3
 # a robot held to its turn limit may need many safe-interval expansions to wait its way through
 # a crowd (50 robots on 256²: 5000 were too few, 50000 schedule it in about 11 s)
 MAX_EXPANSIONS = 50_000
@@ -96,135 +94,6 @@ class ScheduleError(ValueError):
         super().__init__(message)
         self.agents = agents
         self.taken = taken
-
-
-@dataclass(frozen=True)
-class _Area:
-    place: str
-    circle: Circle
-
-
-def _goal_areas(world: World) -> dict[str, list[_Area]]:
-    """The circles of each member's goal events."""
-    names = set(world.agent_names)
-    areas: dict[str, list[_Area]] = {}
-    for fact in sorted(world.goal, key=sorted):
-        members = sorted(n for n in fact if n in names)
-        for place in sorted(n for n in fact if n not in names):
-            sign = world.by_name.get(place)
-            geometry = sign.geometry() if sign is not None else None
-            if isinstance(geometry, Circle):
-                for member in members:
-                    areas.setdefault(member, []).append(_Area(place, geometry))
-    return areas
-
-
-def _inside(area: _Area, xy: Pose) -> bool:
-    c = area.circle
-    return math.dist(xy, (c.x, c.y)) <= c.radius + 1e-6
-
-
-def _entry(path: tuple[Pose, ...], area: _Area) -> Pose:
-    """The last point of ``path`` before it enters ``area`` for good (its start when all inside)."""
-    entry = path[0]
-    for point in path:
-        if not _inside(area, point):
-            entry = point
-    return entry
-
-
-def goal_spots(
-    world: World, result: CoalitionResult, clearance: float | None = None, base: Grid | None = None
-) -> dict[str, Pose]:
-    """A spot of its own for every robot whose last move ends in a circle of its goal.
-
-    Returns agent -> spot (a free cell centre inside the circle, spots at least ``clearance`` apart,
-    two radii plus :data:`MARGIN` by default, and as far from robots that stand elsewhere).
-    ``base`` is the workspace's grid when the caller has it.
-
-    Raises
-    ------
-    ScheduleError
-        When a goal area has fewer such spots than robots to stand in it.
-    """
-    workspace = workspace_of(world)
-    if clearance is None:
-        clearance = 2.0 * workspace.agent_radius + MARGIN
-    areas = _goal_areas(world)
-    final_grid = (base if base is not None else rasterize(workspace)).without(
-        _obstacle_ids(workspace, result.destroyed)
-    )
-    last_moves = {
-        name: next((s for s in reversed(result.steps.get(name, ())) if s.kind == "move" and s.path), None)
-        for name in world.agent_names
-    }
-    groups: dict[str, list[tuple[float, int, str, Pose]]] = {}
-    fixed: list[Pose] = []
-    by_place: dict[str, _Area] = {}
-    for order, name in enumerate(world.agent_names):
-        move = last_moves[name]
-        end = move.path[-1] if move is not None else world.agent(name).position
-        area = next((a for a in areas.get(name, ()) if _inside(a, end)), None)
-        if move is None or area is None:
-            fixed.append(end)
-            continue
-        by_place[area.place] = area
-        groups.setdefault(area.place, []).append((move.end, order, name, _entry(move.path, area)))
-    spots: dict[str, Pose] = {}
-    for place in sorted(groups):
-        area, robots = by_place[place], sorted(groups[place])
-        room = _pack(workspace, final_grid, area, clearance, fixed)
-        if len(room) < len(robots):
-            raise ScheduleError(
-                f"the goal area {place!r} has room for {len(room)} robot(s) at least {clearance:.3f} "
-                f"apart, but {len(robots)} must stand in it",
-                (robots[0][2], None),
-            )
-        if len(robots) == 1:
-            # alone in the area: the end of its own path is its spot
-            _, _, name, _ = robots[0]
-            end = last_moves[name].path[-1]  # type: ignore[union-attr]
-            spots[name] = min(room, key=lambda p: (math.dist(p, end), p[1], p[0]))
-            continue
-        for _, _, name, entry in robots:
-            spot = max(room, key=lambda p: (math.dist(p, entry), -p[1], -p[0]))
-            room.remove(spot)
-            spots[name] = spot
-    return spots
-
-
-def _pack(workspace: Workspace, grid: Grid, area: _Area, clearance: float, fixed: list[Pose]) -> list[Pose]:
-    """Free cell centres inside ``area``, greedily packed from the rim in, ``clearance`` apart."""
-    c = area.circle
-    res = workspace.resolution
-    x0, y0, x1, y1 = workspace.bounds
-    cells = []
-    for cy in range(
-        max(0, math.floor((c.y - c.radius - y0) / res)),
-        min(workspace.height, math.ceil((c.y + c.radius - y0) / res) + 1),
-    ):
-        for cx in range(
-            max(0, math.floor((c.x - c.radius - x0) / res)),
-            min(workspace.width, math.ceil((c.x + c.radius - x0) / res) + 1),
-        ):
-            centre = workspace.center_of((cx, cy))
-            if (
-                not grid.blocked[cy, cx]
-                and _inside(area, centre)
-                and all(math.dist(centre, f) >= clearance for f in fixed)
-            ):
-                cells.append(centre)
-    cells.sort(key=lambda p: (-math.dist(p, (c.x, c.y)), p[1], p[0]))
-    chosen: list[Pose] = []
-    for centre in cells:
-        if all(math.dist(centre, other) >= clearance for other in chosen):
-            chosen.append(centre)
-    return chosen
-
-
-def _obstacle_ids(workspace: Workspace, names: tuple[str, ...] | list[str]) -> frozenset[int]:
-    wanted = set(names)
-    return frozenset(o.id for o in workspace.obstacles if o.name is not None and o.name in wanted)
 
 
 class _Timeline:
@@ -404,7 +273,7 @@ def _scheduled_steps(
                 timeline.heading[step.agent] = None
             if step.kind == "skill":
                 names = [value for _, value in step.args if value in result.destroyed]
-                removals.extend((new[step.id].end, i) for i in _obstacle_ids(workspace, names))
+                removals.extend((new[step.id].end, i) for i in obstacle_ids(workspace, names))
         if step is not None:
             ends[step.id] = new[step.id].end
             agent_end[step.agent] = new[step.id].end
@@ -677,4 +546,4 @@ def _first_safe(reservations: Reservations, agent: str, point: Pose, ready: floa
     return None
 
 
-__all__ = ["MARGIN", "MAX_EXPANSIONS", "ScheduleError", "goal_spots", "schedule"]
+__all__ = ["MAX_EXPANSIONS", "ScheduleError", "schedule"]

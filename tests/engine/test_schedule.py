@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 import signlang
 from engine.coalition import plan_coalition
 from engine.generate import TaskSpec, generate_task
+from engine.goal_spots import goal_spots
 from engine.result import CoalitionResult
-from engine.schedule import goal_spots, schedule
+from engine.schedule import schedule
 from engine.simulate import simulate
 from kb import Circle, World
 
