@@ -176,7 +176,8 @@ def test_picture_files_get_the_umask_mode(result, tmp_path: Path) -> None:
 def test_labels_never_cover_a_path(result) -> None:
     import numpy as np
 
-    from engine.ui.picture import _figure, _segments_hit, draw_plan
+    from engine.ui.labels import segments_hit
+    from engine.ui.picture import _figure, draw_plan
 
     with _figure(result.world.workspace.bounds) as (figure, axes):
         draw_plan(figure, axes, result)
@@ -191,21 +192,21 @@ def test_labels_never_cover_a_path(result) -> None:
         labels = [t for t in axes.texts if t.get_text()]
         assert len(labels) >= 6
         for text in labels:
-            assert not _segments_hit(paths, text.get_window_extent(renderer)), text.get_text()
+            assert not segments_hit(paths, text.get_window_extent(renderer)), text.get_text()
 
 
 def test_segment_box_test() -> None:
     import numpy as np
     from matplotlib.transforms import Bbox
 
-    from engine.ui.picture import _segments_hit
+    from engine.ui.labels import segments_hit
 
     box = Bbox.from_extents(0, 0, 10, 10)
-    assert _segments_hit(np.array([[-5.0, 5, 15, 5]]), box)  # crosses
-    assert _segments_hit(np.array([[2.0, 2, 3, 3]]), box)  # inside
-    assert not _segments_hit(np.array([[-5.0, 11, 15, 11]]), box)  # above
-    assert not _segments_hit(np.array([[11.0, -5, 20, 5]]), box)  # beside, diagonal
-    assert not _segments_hit(np.empty((0, 4)), box)
+    assert segments_hit(np.array([[-5.0, 5, 15, 5]]), box)  # crosses
+    assert segments_hit(np.array([[2.0, 2, 3, 3]]), box)  # inside
+    assert not segments_hit(np.array([[-5.0, 11, 15, 11]]), box)  # above
+    assert not segments_hit(np.array([[11.0, -5, 20, 5]]), box)  # beside, diagonal
+    assert not segments_hit(np.empty((0, 4)), box)
 
 
 def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> None:
