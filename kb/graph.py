@@ -32,6 +32,9 @@ what the engine uses) that is the agent's knowledge; in a graph of a whole world
 (:meth:`SignGraph.of_world`) the common signs, or with ``agent=`` one agent's view (its specific
 signs override common ones, exactly as :meth:`kb.model.World.knowledge_base`).
 
+Why one module of this size: the sign graph and its queries are one class over one networkx
+graph (the table above is its schema); the action hierarchy is :mod:`kb.hierarchy`'s.
+
 Examples
 --------
 >>> from kb.model import CausalMatrix, KnowledgeBase, Sign, SignLink

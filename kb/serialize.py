@@ -19,6 +19,9 @@ strict: an unknown or missing key, or a value of the wrong type, raises :class:`
 the JSON path (``signs[3].image[0]: missing 'conditions'``). Fields that have a default in the
 model may be left out.
 
+Why one module of this size: the writer and the reader of each model type stand side by side,
+so that the JSON format cannot drift between them.
+
 Examples
 --------
 >>> from kb.model import Sign, World

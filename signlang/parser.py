@@ -11,6 +11,10 @@ stock lark (its contextual lexer and LALR parser, public API only). ``parse(...,
 or the environment variable ``SIGNWORLD_PARSER=lark`` selects stock lark (``fast``, the
 default, selects the fast one), e.g. to rule the fast path out when a newer lark misbehaves.
 
+Why one module of this size: the transformer has one callback per rule of
+``signlang/grammar.lark``, kept beside the layout pass and the translation of lark's errors,
+which read the same positions.
+
 Examples
 --------
 >>> module = parse('sign place\\nsign "place X1" : place { image { circle(52, 20, 3) } }')

@@ -14,6 +14,10 @@ negative preconditions in ``absent``, the delete effects in ``deletes``, ``=`` i
 world's facts and the goal its goal. Variables are renamed to ``.sign`` identifiers (``?loc-from``
 becomes ``?loc_from``).
 
+Why one module of this size: reading PDDL is one pass over one s-expression tree; the
+requirement checks, the type hierarchy, the domain and problem readers and the translation into
+the model share the reader's positions and diagnostics.
+
 Examples
 --------
 >>> domain = '''(define (domain d) (:requirements :strips)

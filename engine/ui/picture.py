@@ -16,6 +16,9 @@ The same input gives the same bytes: fixed sizes, a fixed SVG hash salt, text ke
 dates, no software metadata in PNG. Files are written through a temporary file and renamed, so a
 failure never leaves half a picture, and get the mode the umask gives a new file.
 
+Why one module of this size: the plan picture and the path picture share the figure, its
+style, legend and saving; label placement is :mod:`engine.ui.labels`'s.
+
 Examples
 --------
 >>> picture_size((0, 0, 60, 40))

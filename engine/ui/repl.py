@@ -8,6 +8,9 @@ keeps the previous world.
 The session state (the world, the last coalition result, the last trace) lives in a
 :class:`Repl` object, never in module globals.
 
+Why one module of this size: the shell is one class with one ``cmd_*`` method per command, so
+the command table reads in one place; the helpers above it serve only the shell.
+
 Examples
 --------
 >>> import io
