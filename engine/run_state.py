@@ -9,7 +9,7 @@ each part can be read (and type-checked) on its own.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 from engine.members import Member, MessageState, Request
 from engine.pathops import PathOperators, Target
@@ -48,20 +48,9 @@ class RunState:
     _opens: dict[tuple[object, ...], bool]
     _reused: set[tuple[str, ActionKey]]
 
-    # -- what one part asks of another ----------------------------------------------------
-
-    def plan_agent(self, agent: Member, parent: int | None) -> bool:
-        """Plan ``agent`` (the coalition's PMA + S-step loop)."""
-        raise NotImplementedError
-
-    def _gone(self, agent: Member, events: Iterable[Event]) -> set[str]:
-        """The obstacles that ``events`` say are removed."""
-        raise NotImplementedError
-
-    def _place_target(self, name: str, geometry: Point | Circle | Polygon) -> Target:
-        """Where a move to the place ``name`` aims (the path feedback's)."""
-        raise NotImplementedError
-
-    def message_for(self, request: Request) -> MessageState:
-        """The message that carries ``request`` (the message protocol's)."""
-        raise NotImplementedError
+    # -- what one part asks of another (the run, or the other part, defines them) -------------
+    # declared as callables, not as methods with a body: a part calls them, never defines them
+    plan_agent: Callable[[Member, int | None], bool]  # the coalition's PMA + S-step loop
+    _gone: Callable[[Member, Iterable[Event]], set[str]]  # obstacles that events say are removed
+    _place_target: Callable[[str, Point | Circle | Polygon], Target]  # the path feedback's
+    message_for: Callable[[Request], MessageState]  # the message protocol's
