@@ -456,6 +456,14 @@ def circle_table(levels: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return offs, bounds[:-1].copy(), bounds[1:].copy(), np.array(levels, dtype=np.float64), norms
 
 
+# LIAN's parameters when a caller names none: the turn limit (degrees), the section length
+# (cells), the heuristic's weight. kb.pathvocab states the same defaults for path operators
+# (kb cannot import grid); a test keeps the two equal.
+DEFAULT_ALPHA = 30.0
+DEFAULT_DELTA = 5
+DEFAULT_HWEIGHT = 2.0
+
+
 def check_lian_params(alpha: Any, delta: Any, hweight: Any, clearance: Any = 0.0) -> tuple[float, int, float, float]:
     """Validate LIAN parameters; returns them normalised.
 
@@ -492,9 +500,9 @@ def lian(
     start: Any,
     goal: Any,
     *,
-    alpha: float = 30.0,
-    delta: int = 5,
-    hweight: float = 2.0,
+    alpha: float = DEFAULT_ALPHA,
+    delta: int = DEFAULT_DELTA,
+    hweight: float = DEFAULT_HWEIGHT,
     goal_radius: float = 0.0,
     los: str = "exact",
     variable_delta: bool = False,

@@ -18,6 +18,7 @@ from shapely.geometry.base import BaseGeometry
 
 from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
+from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
 from grid.query import GridPlanner
 from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
@@ -138,9 +139,9 @@ def plan_path(
     *,
     goal_radius: float = 0.0,
     algorithm: str = "auto",
-    alpha: float = 30.0,
-    delta: int = 5,
-    hweight: float = 2.0,
+    alpha: float = DEFAULT_ALPHA,
+    delta: int = DEFAULT_DELTA,
+    hweight: float = DEFAULT_HWEIGHT,
     los: str = "exact",
     destroyable_types: Iterable[str] | None = None,
     kept_obstacles: Iterable[int] = (),

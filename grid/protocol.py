@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from grid.lian import check_lian_params
+from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
 from grid.query import ALGORITHMS, GridPlanner
 from grid.result import PathResult
 
@@ -32,9 +32,9 @@ def plan_with_protocol(
     goal: Any,
     *,
     goal_radius: float = 0.0,
-    alpha: float = 30.0,
-    delta: int = 5,
-    hweight: float = 2.0,
+    alpha: float = DEFAULT_ALPHA,
+    delta: int = DEFAULT_DELTA,
+    hweight: float = DEFAULT_HWEIGHT,
     algorithm: str = PROTOCOL,
     los: str = "exact",
     variable_delta: bool = False,
@@ -105,8 +105,8 @@ def smallest_feasible_alpha(
     goal: Any,
     *,
     goal_radius: float = 0.0,
-    delta: int = 5,
-    hweight: float = 2.0,
+    delta: int = DEFAULT_DELTA,
+    hweight: float = DEFAULT_HWEIGHT,
     los: str = "exact",
     variable_delta: bool = False,
     step_limit: int | None = None,

@@ -145,3 +145,13 @@ def test_pockets_are_regions_with_one_typed_way_out() -> None:
     # a door's place borders both sides
     door = ops.touched_labels(labels, Target.of_geometry("d", Polygon(((3, 6), (5, 6), (5, 7), (3, 7)))))
     assert room in door and outside <= door
+
+
+def test_the_operator_vocabulary_defaults_are_the_grid_planners_defaults() -> None:
+    # kb and grid import nothing of each other, so each states LIAN's defaults: they must agree,
+    # or a path operator without arguments would plan differently from `signworld path`
+    from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
+    from kb.pathvocab import PLANNER_ARGUMENTS
+
+    defaults = {name: argument.default for name, argument in PLANNER_ARGUMENTS.items()}
+    assert defaults == {"alpha": DEFAULT_ALPHA, "delta": DEFAULT_DELTA, "hweight": DEFAULT_HWEIGHT}
