@@ -205,6 +205,22 @@ def _plural(count: int, word: str) -> str:
 # ---- the plan ---------------------------------------------------------------------------------
 
 
+def _marker(
+    axes: Axes, xy: tuple[float, float], marker: str, size: float, colour: str, edge: str, zorder: float
+) -> None:
+    """One marker at ``xy`` (a start, an end, a goal, a message) with an edge that sets it off."""
+    axes.plot(
+        [xy[0]],
+        [xy[1]],
+        marker=marker,
+        markersize=size,
+        color=colour,
+        markeredgecolor=edge,
+        linestyle="none",
+        zorder=zorder,
+    )
+
+
 def _draw_geometry(axes: Axes, geometry: Point | Circle | Polygon, **style: Any) -> None:
     if isinstance(geometry, Point):
         axes.plot(
@@ -371,27 +387,9 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         xs, ys = zip(*points)
         axes.plot(xs, ys, color=colour, linewidth=1.6, zorder=4)
         placer.avoid_path(points)
-        axes.plot(
-            [start[0]],
-            [start[1]],
-            marker="o",
-            markersize=8,
-            color=colour,
-            markeredgecolor="white",
-            linestyle="none",
-            zorder=5,
-        )
+        _marker(axes, start, "o", 8, colour, "white", 5)
         end = result.final_position(agent)
-        axes.plot(
-            [end[0]],
-            [end[1]],
-            marker="s",
-            markersize=7,
-            color=colour,
-            markeredgecolor="black",
-            linestyle="none",
-            zorder=5,
-        )
+        _marker(axes, end, "s", 7, colour, "black", 5)
         placer.avoid_point(start)
         placer.avoid_point(end)
         labels.append((f"{agent} start", (float(start[0]), float(start[1])), {"colour": colour}))
@@ -442,16 +440,7 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         key = (message.sender, message.receiver, f"{message.action}({objects})")
         groups.setdefault(where, {}).setdefault(key, []).append(message.id)
     for x, y in groups:
-        axes.plot(
-            [x],
-            [y],
-            marker="D",
-            markersize=6,
-            color=MESSAGE_COLOUR,
-            markeredgecolor="black",
-            linestyle="none",
-            zorder=7,
-        )
+        _marker(axes, (x, y), "D", 6, MESSAGE_COLOUR, "black", 7)
         placer.avoid_point((x, y))
     if groups:
         handles.append(
@@ -620,26 +609,8 @@ def save_path_picture(
                 CirclePatch(goal, goal_radius, facecolor=GOAL_COLOUR, alpha=0.3, edgecolor=GOAL_COLOUR, zorder=1)
             )
             handles.append(Patch(facecolor=GOAL_COLOUR, edgecolor=GOAL_COLOUR, alpha=0.35, label="goal area"))
-        axes.plot(
-            [start[0]],
-            [start[1]],
-            marker="o",
-            markersize=8,
-            color=AGENT_COLOURS[1],
-            markeredgecolor="white",
-            linestyle="none",
-            zorder=5,
-        )
-        axes.plot(
-            [goal[0]],
-            [goal[1]],
-            marker="*",
-            markersize=11,
-            color=GOAL_COLOUR,
-            markeredgecolor="black",
-            linestyle="none",
-            zorder=5,
-        )
+        _marker(axes, start, "o", 8, AGENT_COLOURS[1], "white", 5)
+        _marker(axes, goal, "*", 11, GOAL_COLOUR, "black", 5)
         placer.avoid_point(start)
         placer.avoid_point(goal, 11)
         handles.append(
