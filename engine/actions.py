@@ -19,9 +19,10 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
+from operator import itemgetter
 from typing import Any, Protocol
 
 from kb import Atom, Event, KnowledgeBase, World
@@ -155,12 +156,20 @@ class KeyPatterns:
     """
 
     def __init__(self, patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]]) -> None:
-        self._groups: dict[str, dict[tuple[str, ...], dict[tuple[Any, ...], frozenset[Event]]]] = {}
+        by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]] = {}
         for (action, bindings), events in patterns:
             ordered = tuple(sorted(bindings))
             variables = tuple(v for v, _ in ordered)
-            group = self._groups.setdefault(action, {}).setdefault(variables, {})
-            group[ordered] = group.get(ordered, frozenset()) | events
+            values: Any = tuple(value for _, value in ordered)
+            if len(values) == 1:
+                values = values[0]  # what a one-item itemgetter returns
+            group = by_variables.setdefault(action, {}).setdefault(variables, {})
+            group[values] = group.get(values, frozenset()) | events
+        # per action: how to read a key's values of a group's variables, and the group's patterns
+        self._groups: dict[str, tuple[tuple[Callable[[Mapping[str, str]], Any], dict[Any, frozenset[Event]]], ...]] = {
+            action: tuple((_values_of(variables), group) for variables, group in groups.items())
+            for action, groups in by_variables.items()
+        }
 
     def lookup(self, key: tuple[str, tuple[tuple[str, str], ...]]) -> frozenset[Event] | None:
         """The union of the events of every matching pattern; None when none matches."""
@@ -169,13 +178,21 @@ class KeyPatterns:
             return None
         bound = dict(key[1])
         found: frozenset[Event] | None = None
-        for variables, patterns in groups.items():
-            if not all(v in bound for v in variables):
+        for values_of, patterns in groups:
+            try:
+                events = patterns.get(values_of(bound))
+            except KeyError:  # the key binds fewer variables than the group's patterns
                 continue
-            events = patterns.get(tuple((v, bound[v]) for v in variables))
             if events is not None:
                 found = events if found is None else found | events
         return found
+
+
+def _values_of(variables: tuple[str, ...]) -> Callable[[Mapping[str, str]], Any]:
+    """The values of ``variables`` in a binding (KeyError when one is unbound), as keyed in a group."""
+    if not variables:
+        return lambda bound: ()
+    return itemgetter(*variables)
 
 
 __all__ = ["GroundAction", "KeyPatterns", "TypeQueries", "key_matches", "type_queries"]

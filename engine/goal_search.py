@@ -38,6 +38,44 @@ class FeedbackLookups(KeyPatterns):
             return found
 
 
+class RunFeedback:
+    """The path feedback a PMA run plans under: ground actions excluded, and the extra conditions of
+    the others, with the candidates adjusted by it.
+
+    A planner keeps one per feedback state across runs: the grounder's candidates of an event stay
+    the same objects while its memo holds, so each is adjusted once per feedback state, not once
+    per run.
+    """
+
+    def __init__(self, extra_conditions: KeyPatterns, excluded: KeyPatterns) -> None:
+        self.extra_conditions = extra_conditions
+        self.excluded = excluded
+        self._adjusted: dict[Event, tuple[tuple[Candidate, ...], tuple[Candidate, ...]]] = {}
+
+    def adjust(self, candidate: Candidate) -> Candidate | None:
+        """Drop an excluded ground action; add its extra conditions to any other."""
+        key = candidate.action.key
+        if self.excluded.lookup(key) is not None:
+            return None
+        extra = self.extra_conditions.lookup(key)
+        if extra:
+            action = candidate.action.with_conditions(extra)
+            return Candidate(action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper)
+        return candidate
+
+    def adjusted(self, fact: Event, raw: tuple[Candidate, ...]) -> tuple[Candidate, ...]:
+        """``raw`` (the grounder's candidates of ``fact``) after the feedback, memoised."""
+        known = self._adjusted.get(fact)
+        if known is not None and known[0] is raw:
+            return known[1]
+        found = tuple(c for c in map(self.adjust, raw) if c is not None)
+        self._adjusted[fact] = (raw, found)
+        return found
+
+    def usable(self, key: ActionKey) -> bool:
+        return self.excluded.lookup(key) is None
+
+
 @dataclass(frozen=True)
 class SearchNode:
     """A regressed goal reached from its parent by ``candidate``, ``depth`` actions from the goal."""
@@ -58,15 +96,13 @@ class GoalSearch:
         places: frozenset[str] | None,
         start: Situation,
         params: CognitiveParameters,
-        extra_conditions: KeyPatterns,
-        excluded: KeyPatterns,
+        feedback: RunFeedback,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
         self.params = params
         self.grounder = grounder
-        self.extra_conditions = extra_conditions
-        self.excluded = excluded
+        self.feedback = feedback
         self.expansions = 0
         self.generated = 0
         self.dead: Counter[Event] = Counter()
@@ -74,7 +110,8 @@ class GoalSearch:
         self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
         self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
         self._where: dict[Event, frozenset[str] | None] = {}
-        self._arrivals: dict[str, tuple[frozenset[Event], ...]] = {}
+        self._arrivals: dict[frozenset[str], frozenset[Event]] = {}
+        self._rest_sets: dict[Event, tuple[frozenset[Event], ...] | None] = {}
         self.me = self.kb.agent
         self.places = places
         if self.places is not None and self._placed(start) > 1:
@@ -82,28 +119,14 @@ class GoalSearch:
         self.impossible = 0
         self._depth_limited = False  # the greedy search stopped at max_depth somewhere
 
-    def _adjust(self, candidate: Candidate) -> Candidate | None:
-        """Path feedback: drop excluded ground actions, add the extra conditions of the others."""
-        key = candidate.action.key
-        if self.excluded.lookup(key) is not None:
-            return None
-        extra = self.extra_conditions.lookup(key)
-        if extra:
-            action = candidate.action.with_conditions(extra)
-            return Candidate(action, candidate.coverage, candidate.mode, candidate.meaning, candidate.helper)
-        return candidate
-
     def _candidates(self, fact: Event) -> list[tuple[Candidate, int]]:
-        """The grounder's candidates for one event after path feedback, memoised."""
+        """The grounder's candidates for one event after path feedback, with how many of their
+        conditions do not hold at the start; memoised."""
         cached = self._by_event.get(fact)
         if cached is None:
-            cached = []
-            for raw, unsatisfied in self.grounder.candidates_for(fact, self.start):
-                candidate = self._adjust(raw)
-                if candidate is not None:
-                    if candidate is not raw:
-                        unsatisfied = len(candidate.action.pre - self.start)
-                    cached.append((candidate, unsatisfied))
+            start = self.start
+            raw = self.grounder.candidates_of(fact, start)
+            cached = [(c, len(c.action.pre - start)) for c in self.feedback.adjusted(fact, raw)]
             self._by_event[fact] = cached
         return cached
 
@@ -111,12 +134,9 @@ class GoalSearch:
         """The distinct effect sets of the usable actions that achieve ``fact`` (memoised)."""
         cached = self._add_sets.get(fact)
         if cached is None:
-            cached = self.grounder.effects_for(fact, self.start, self._usable)
+            cached = self.grounder.effects_for(fact, self.start, self.feedback.usable)
             self._add_sets[fact] = cached
         return cached
-
-    def _usable(self, key: ActionKey) -> bool:
-        return self.excluded.lookup(key) is None
 
     def successors(self, goal: Situation) -> list[tuple[Candidate, Situation]]:
         """Valid regressions of ``goal`` in M-step order: ``(candidate, regressed goal)``.
@@ -160,6 +180,23 @@ class GoalSearch:
         open_events = goal - self.start
         if not open_events:
             return 0
+        # most[fact]: the most open events one achiever of ``fact`` adds (``fact`` included);
+        # links: the open events an achiever adds together with ``fact``
+        most: dict[Event, int] = {}
+        links: list[tuple[Event, frozenset[Event]]] = []
+        for fact in open_events:
+            rests = self._rests(fact)
+            if rests is None:
+                return math.inf
+            best = 0
+            for rest in rests:
+                gained = rest & open_events
+                if gained:
+                    best = max(best, len(gained))
+                    links.append((fact, gained))
+            most[fact] = best + 1
+        if not links:  # every open event its own group of one
+            return len(open_events) + self._visits(open_events)
         group: dict[Event, Event] = {e: e for e in open_events}
 
         def root(e: Event) -> Event:
@@ -168,25 +205,28 @@ class GoalSearch:
                 e = group[e]
             return e
 
-        most: dict[Event, int] = {}
-        for fact in open_events:
-            best = 0
-            for add in self._adds(fact):
-                gained = add & open_events
-                best = max(best, len(gained))
-                for other in gained:
-                    a, b = root(fact), root(other)
-                    if a != b:
-                        group[max(a, b, key=sorted)] = min(a, b, key=sorted)
-            if best == 0:
-                return math.inf
-            most[fact] = best
+        for fact, gained in links:
+            for other in gained:
+                a, b = root(fact), root(other)
+                if a != b:
+                    group[max(a, b, key=sorted)] = min(a, b, key=sorted)
         members: dict[Event, list[Event]] = {}
         for fact in open_events:
             members.setdefault(root(fact), []).append(fact)
         return sum(-(-len(facts) // max(most[f] for f in facts)) for facts in members.values()) + self._visits(
             open_events
         )
+
+    def _rests(self, fact: Event) -> tuple[frozenset[Event], ...] | None:
+        """What the usable achievers of ``fact`` add besides it: their distinct non-empty rests
+        (memoised); None when no usable action achieves ``fact``."""
+        try:
+            return self._rest_sets[fact]
+        except KeyError:
+            adds = self._adds(fact)
+            rests = tuple(dict.fromkeys(add - {fact} for add in adds if len(add) > 1)) if adds else None
+            self._rest_sets[fact] = rests
+            return rests
 
     def _visits(self, open_events: frozenset[Event]) -> int:
         """A lower bound on the moves that the groups of :meth:`estimate` do not count.
@@ -207,7 +247,7 @@ class GoalSearch:
             places = self._places_for(fact)
             if places is None:
                 continue
-            if any(self._visit_counted(p, open_events) for p in places):
+            if not self._arrival_adds(places).isdisjoint(open_events):
                 continue
             sets.append(places)
         if not sets:
@@ -242,15 +282,20 @@ class GoalSearch:
         self._where[fact] = result
         return result
 
-    def _visit_counted(self, place: str, open_events: frozenset[Event]) -> bool:
-        """Whether an action that brings the agent to ``place`` also adds an open event (an action
-        that needs the agent there already, restating it, brings it nowhere)."""
-        adds = self._arrivals.get(place)
+    def _arrival_adds(self, places: frozenset[str]) -> frozenset[Event]:
+        """Every event an action that brings the agent to one of ``places`` adds (memoised): a
+        visit there is counted by the groups when one of them is open. An action that needs the
+        agent there already, restating it, brings it nowhere."""
+        adds = self._arrivals.get(places)
         if adds is None:
-            there = frozenset((self.me, place))
-            adds = tuple(dict.fromkeys(c.action.add for c, _ in self._candidates(there) if there not in c.action.pre))
-            self._arrivals[place] = adds
-        return any(add & open_events for add in adds)
+            found: set[Event] = set()
+            for place in sorted(places):
+                there = frozenset((self.me, place))
+                for candidate, _ in self._candidates(there):
+                    if there not in candidate.action.pre:
+                        found |= candidate.action.add
+            adds = self._arrivals[places] = frozenset(found)
+        return adds
 
     def _placed(self, goal: Situation) -> int:
         """How many events of ``goal`` put the planning agent at one of the single-valued signs."""

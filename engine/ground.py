@@ -121,6 +121,7 @@ class Grounder(ActorRules):
         self._matches: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._producers: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._orders: dict[tuple[int, frozenset[str]], tuple[str, ...]] = {}
+        self._columns_with: dict[tuple[int, str], tuple[TemplateColumn, ...]] = {}
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
         self._candidates: dict[Event, _StartMemo] = {}
@@ -244,6 +245,11 @@ class Grounder(ActorRules):
     def candidates_for(self, fact: Event, start: Situation | None = None) -> tuple[tuple[Candidate, int], ...]:
         """Feasible ground actions with ``fact`` among their effects, with how many of their
         conditions do not hold in ``start`` (memoised across starts; ``coverage`` is left 0)."""
+        state = start if start is not None else frozenset()
+        return tuple((candidate, len(candidate.action.pre - state)) for candidate in self.candidates_of(fact, start))
+
+    def candidates_of(self, fact: Event, start: Situation | None = None) -> tuple[Candidate, ...]:
+        """:meth:`candidates_for` without the counts: the same tuple as long as the memo holds."""
         memo = self._candidates.get(fact)
         if memo is None or not memo.valid_for(start):
             tested: set[Event] = set()
@@ -253,8 +259,7 @@ class Grounder(ActorRules):
                     found.setdefault((candidate.action.key, candidate.action.pre), candidate)
             memo = _StartMemo.of(start, tested, tuple(found.values()))
             self._candidates[fact] = memo
-        state = start if start is not None else frozenset()
-        return tuple((candidate, len(candidate.action.pre - state)) for candidate in memo.value)
+        return memo.value
 
     def effects_for(
         self,
@@ -388,16 +393,27 @@ class Grounder(ActorRules):
         actor: str | None,
         tested: set[Event] | None,
     ) -> bool:
-        for column in template.conditions:
-            if variable in column.variables and column.bound_in(binding):
-                fact = column.ground(binding)
-                if actor is not None and actor != self.kb.agent and actor in fact:
-                    continue
-                if not self.achievable(fact):
-                    if tested is not None:
-                        tested.add(fact)
-                    if fact not in start:
-                        return False
+        """Whether the conditions that binding ``variable`` completes can hold: each is true at the
+        start or achievable by some action (a helper's own conditions are its business)."""
+        key = (id(template), variable)
+        columns = self._columns_with.get(key)
+        if columns is None:
+            columns = self._columns_with[key] = tuple(c for c in template.conditions if variable in c.variables)
+        helper = actor if actor is not None and actor != self.kb.agent else None
+        for column in columns:
+            if not column.bound_in(binding):
+                continue
+            fact = column.ground(binding)
+            if helper is not None and helper in fact:
+                continue
+            producers = self._producers.get(fact)
+            if producers is None:
+                producers = self.producers(fact)
+            if not producers:
+                if tested is not None:
+                    tested.add(fact)
+                if fact not in start:
+                    return False
         return True
 
     def _candidate(

@@ -47,7 +47,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
-from engine.goal_search import FeedbackLookups, GoalSearch, SearchNode
+from engine.goal_search import FeedbackLookups, GoalSearch, RunFeedback, SearchNode
 from engine.ground import (
     OWN,
     Candidate,
@@ -247,10 +247,11 @@ class Planner:
         # leaves out), and a table remembers its answers
         self._conditions: tuple[dict[ActionKey, frozenset[Event]], FeedbackLookups] = ({}, FeedbackLookups(()))
         self._excluded: dict[frozenset[ActionKey], FeedbackLookups] = {}
+        self._feedback: dict[tuple[FeedbackLookups, FeedbackLookups], RunFeedback] = {}
 
-    def _patterns(
+    def _run_feedback(
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
-    ) -> tuple[FeedbackLookups, FeedbackLookups]:
+    ) -> RunFeedback:
         if extra_conditions != self._conditions[0]:
             self._conditions = (
                 dict(extra_conditions),
@@ -261,7 +262,13 @@ class Planner:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:
                 del self._excluded[next(iter(self._excluded))]
             excluding = self._excluded[excluded] = FeedbackLookups((key, frozenset()) for key in excluded)
-        return self._conditions[1], excluding
+        pair = (self._conditions[1], excluding)
+        feedback = self._feedback.get(pair)
+        if feedback is None:
+            if len(self._feedback) >= 2 * _KEPT_EXCLUSIONS:
+                del self._feedback[next(iter(self._feedback))]
+            feedback = self._feedback[pair] = RunFeedback(*pair)
+        return feedback
 
     def plan(
         self,
@@ -306,7 +313,7 @@ class Planner:
     ) -> PMAResult:
         kb = self.kb
         search = GoalSearch(
-            self.grounder, self.places, start, params, *self._patterns(extra_conditions or {}, frozenset(excluded))
+            self.grounder, self.places, start, params, self._run_feedback(extra_conditions or {}, frozenset(excluded))
         )
         pma_id = None
         if trace is not None:

@@ -39,7 +39,10 @@ class TemplateColumn:
         return self.links.union([binding[v] for v in self.variables])
 
     def bound_in(self, binding: Mapping[str, str]) -> bool:
-        return all(v in binding for v in self.variables)
+        for v in self.variables:  # a loop, not all(): called for every candidate binding
+            if v not in binding:
+                return False
+        return True
 
 
 def _column(features: Iterable[object], owner: str) -> TemplateColumn | None:
