@@ -43,6 +43,7 @@ from grid.plan import plan_path, plan_to_region
 from grid.protocol import PROTOCOL
 from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
+from grid.regions import RemovalRegions
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon
 from kb.pathvocab import DEFAULT_PLANNER, PATH_PLANNERS, PLANNER_ARGUMENTS
@@ -296,6 +297,7 @@ class PathOperators:
         self._planners: OrderedDict[frozenset[int], GridPlanner] = OrderedDict()
         self._cache: dict[tuple[Any, ...], PathOutcome] = {}
         self._labels: OrderedDict[frozenset[int], Any] = OrderedDict()
+        self._regions: RemovalRegions | None = None  # free regions of every obstacle state
         self._pockets: tuple[Any, dict[int, int]] | None = None
         self._touched: dict[tuple[frozenset[int], Target], frozenset[int]] = {}
         self.calls = 0
@@ -337,7 +339,9 @@ class PathOperators:
         key = frozenset(removed)
         labels = self._labels.get(key)
         if labels is None:
-            labels, _ = label_cells(~self.grid(key).blocked)
+            if self._regions is None:
+                self._regions = RemovalRegions(self.grid())
+            labels = self._regions.labels(key)
             self._labels[key] = labels
             while len(self._labels) > 1 and len(self._labels) * labels.nbytes > LABEL_BYTES:
                 self._labels.pop(next(iter(self._labels)))
