@@ -322,17 +322,43 @@ class GoalSearch:
         the first regressed goal generated that holds at the start ends a shortest plan; a goal
         reached again more cheaply is reopened. Ties prefer the goal closer to the start, then
         the earlier one (candidates in M-step order).
+
+        A regressed goal is estimated when it is first popped, not when it is generated: it waits
+        under the key pathmax guarantees (its parent's estimate less one), which is never above
+        its true key, and goes back with its true key once estimated. Most goals generated are
+        never popped, and the goals expanded, their order and the plan are those of estimating
+        every goal at once; so are the counts of dead events behind the failure reason (a goal
+        found dead counts once for every time it was generated).
         """
+        satisficing = self.params.search == "satisficing"
         best: dict[Situation, int] = {root.goal: 0}
         nodes: dict[Situation, SearchNode] = {root.goal: root}
         order = itertools.count()
         estimate = self.estimate(root.goal)
-        frontier: list[tuple[float, float, int, Situation, int]] = [(estimate, estimate, next(order), root.goal, 0)]
+        # (key, estimate, tie, goal, depth, parent's estimate or None once estimated)
+        frontier: list[tuple[float, float, int, Situation, int, float | None]] = [
+            (estimate, estimate, next(order), root.goal, 0, None)
+        ]
+        waiting: dict[Situation, int] = {}  # generated, not estimated yet: how many times generated
+        dead: set[Situation] = set()
         cut_by_depth = False
         while frontier:
-            _, h, _, goal, depth = heapq.heappop(frontier)
-            if best[goal] != depth:
-                continue  # reached more cheaply since
+            first, h, tie, goal, depth, parent_h = heapq.heappop(frontier)
+            if best.get(goal) != depth:
+                continue  # reached more cheaply since (or found dead)
+            if parent_h is not None:
+                estimate = self.estimate(goal)
+                if estimate == math.inf:
+                    for _ in range(waiting.pop(goal)):
+                        self.dead.update(self.dead_events(goal))
+                    dead.add(goal)
+                    del best[goal], nodes[goal]
+                    continue
+                waiting.pop(goal, None)
+                estimate = max(estimate, parent_h - 1)  # pathmax: one action closer at most
+                first = estimate if satisficing else depth + estimate
+                heapq.heappush(frontier, (first, estimate, tie, goal, depth, None))
+                continue
             node = nodes[goal]
             if goal <= self.start:
                 return node, ""
@@ -343,9 +369,15 @@ class GoalSearch:
                 return None, self._budget_reason()
             self.expansions += 1
             depth = node.depth + 1
+            bound = max(h - 1, 0)  # the least estimate pathmax allows a child
             for candidate, regressed in self.successors(goal):
                 self.generated += 1
+                if regressed in dead:
+                    self.dead.update(self.dead_events(regressed))
+                    continue
                 if best.get(regressed, depth + 1) <= depth:
+                    if regressed in waiting:
+                        waiting[regressed] += 1  # had it been dead, this would have counted
                     continue
                 if regressed <= self.start:
                     # Optimal already: with pathmax, f never decreases along a path, so every
@@ -355,17 +387,14 @@ class GoalSearch:
                 if self.contradictory(regressed):
                     self.impossible += 1
                     continue
-                estimate = self.estimate(regressed)
-                if estimate == math.inf:
-                    self.dead.update(self.dead_events(regressed))
-                    continue
-                # pathmax: a child is at most one action closer than its parent
-                estimate = max(estimate, h - 1)
                 best[regressed] = depth
                 nodes[regressed] = SearchNode(regressed, node, candidate, depth)
+                waiting[regressed] = waiting.get(regressed, 0) + 1
+                # not done yet, so at least one more action (the estimate says so too)
+                least = max(bound, 1)
                 # satisficing: best first on the estimate alone (a plan fast, maybe longer)
-                first = estimate if self.params.search == "satisficing" else depth + estimate
-                heapq.heappush(frontier, (first, estimate, next(order), regressed, depth))
+                key = least if satisficing else depth + least
+                heapq.heappush(frontier, (key, least, next(order), regressed, depth, h))
         if cut_by_depth:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
         return None, self._exhausted_reason()
