@@ -91,6 +91,9 @@ def _close_window(
 
 # a reserved piece as kept in the buckets: owner, t0, t1, start x, y, velocity x, y, serial
 _Entry = tuple[Hashable, float, float, float, float, float, float, int]
+# a bucket with this many entries is checked with array operations (the same arithmetic, so the
+# same answers): goal areas gather the standing pieces of many robots in a few buckets
+_VECTOR_MIN = 16
 
 
 @dataclass
@@ -107,6 +110,8 @@ class Reservations:
     _pieces: dict[Hashable, list[Piece]] = field(default_factory=dict)
     _buckets: dict[tuple[int, int], list[_Entry]] = field(default_factory=dict)
     _serial: int = 0
+    _arrays: dict[tuple[int, int], tuple[np.ndarray, ...]] = field(default_factory=dict)
+    _codes: dict[Hashable, int] = field(default_factory=dict)
 
     def _keys(self, piece: Piece) -> list[tuple[int, int]]:
         _, _, a, b = piece
@@ -123,6 +128,7 @@ class Reservations:
                 entries = self._buckets.get(key)
                 if entries is not None:
                     self._buckets[key] = [e for e in entries if e[0] != owner]
+                self._arrays.pop(key, None)
         kept = [q for p in pieces for q in _split(p, _SPLIT)]
         self._pieces[owner] = kept
         for piece in kept:
@@ -135,6 +141,7 @@ class Reservations:
             entry = (owner, t0, t1, a[0], a[1], vx, vy, self._serial)
             for key in self._keys(piece):
                 self._buckets.setdefault(key, []).append(entry)
+                self._arrays.pop(key, None)
 
     def pieces(self, owner: Hashable) -> list[Piece]:
         return list(self._pieces.get(owner, ()))
@@ -201,7 +208,13 @@ class Reservations:
         keys = self._keys((t0, t1, a, b))
         seen: set[int] | None = set() if len(keys) > 1 else None
         for key in keys:
-            for who, p0, p1, px, py, wx, wy, serial in self._buckets.get(key, ()):
+            entries = self._buckets.get(key, ())
+            if len(entries) >= _VECTOR_MIN:
+                met = self._first_meeting(key, entries, owner, a, t0, t1, vx, vy, c2)
+                if met is not None and (first is None or met[0] < first[0]):
+                    first = met
+                continue
+            for who, p0, p1, px, py, wx, wy, serial in entries:
                 if who == owner or p1 < t0 or p0 > t1:
                     continue
                 if seen is not None:
@@ -218,6 +231,55 @@ class Reservations:
         if first is None:
             return None
         return first[1], first[2]
+
+    def _first_meeting(
+        self,
+        key: tuple[int, int],
+        entries: list[_Entry],
+        owner: Hashable,
+        a: Pose,
+        t0: float,
+        t1: float,
+        vx: float,
+        vy: float,
+        c2: float,
+    ) -> tuple[float, Hashable, float] | None:
+        """:meth:`motion_conflict` over one bucket with array operations: the earliest meeting
+        ``(time, other owner, time left on its piece)``, the first such entry on ties."""
+        arrays = self._arrays.get(key)
+        if arrays is None:
+            codes = np.fromiter((self._codes.setdefault(e[0], len(self._codes)) for e in entries), np.int64)
+            values = np.array([e[1:7] for e in entries], dtype=np.float64).T.copy()
+            arrays = self._arrays[key] = (codes, *values)
+        codes, all_p0, all_p1, all_px, all_py, all_wx, all_wy = arrays
+        me = self._codes.get(owner, -1)
+        near = np.flatnonzero((codes != me) & (all_p1 >= t0) & (all_p0 <= t1))
+        if not len(near):
+            return None
+        p0, p1, wx, wy = all_p0[near], all_p1[near], all_wx[near], all_wy[near]
+        lo, hi = np.maximum(t0, p0), np.minimum(t1, p1)
+        # as _close_window, element by element: relative position at lo, relative velocity
+        dx = a[0] + vx * (lo - t0) - all_px[near] - wx * (lo - p0)
+        dy = a[1] + vy * (lo - t0) - all_py[near] - wy * (lo - p0)
+        rvx, rvy = vx - wx, vy - wy
+        qa = rvx * rvx + rvy * rvy
+        qb = 2.0 * (dx * rvx + dy * rvy)
+        qc = dx * dx + dy * dy - c2
+        start = np.full(len(near), np.inf)
+        start[(qa <= 1e-15) & (qc < -_TOL)] = 0.0  # not moving apart: closer all along
+        disc = qb * qb - 4.0 * qa * qc
+        moving = np.flatnonzero((qa > 1e-15) & (disc > 0.0))
+        if len(moving):
+            root = np.sqrt(disc[moving])
+            two_a = 2.0 * qa[moving]
+            s0 = np.maximum((-qb[moving] - root) / two_a, 0.0)
+            s1 = np.minimum((-qb[moving] + root) / two_a, (hi - lo)[moving])
+            start[moving[s1 - s0 > _TOL]] = s0[s1 - s0 > _TOL]
+        met = lo + start
+        k = int(np.argmin(met))
+        if not math.isfinite(met[k]):
+            return None
+        return float(met[k]), entries[int(near[k])][0], float(p1[k] - met[k])
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import grid.sipp as sipp
 from grid.sipp import Reservations, retime, sipp_grid
 
 Timed = tuple[tuple[tuple[float, float], float], ...]
@@ -136,3 +137,43 @@ def test_prioritised_grid_plans_never_bring_two_robots_too_close(tasks: list, se
         for j in paths:
             if i < j:
                 assert _closest(paths[i], paths[j], step=0.02) >= 0.8 - 1e-3
+
+
+pieces = st.lists(
+    st.tuples(
+        st.floats(0, 20),
+        st.floats(0.1, 10),
+        st.tuples(st.floats(0, 8), st.floats(0, 8)),
+        st.tuples(st.floats(0, 8), st.floats(0, 8)),
+    ),
+    min_size=1,
+    max_size=6,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(pieces, min_size=1, max_size=8),
+    st.tuples(st.floats(0, 8), st.floats(0, 8)),
+    st.tuples(st.floats(0, 8), st.floats(0, 8)),
+    st.floats(0, 25),
+    st.floats(0.1, 10),
+)
+def test_crowded_buckets_answer_motion_conflicts_as_the_entry_loop_does(owners, a, b, t0, duration) -> None:
+    def reservations() -> Reservations:
+        res = Reservations(1.0)
+        for owner, spans in enumerate(owners):
+            timeline = [(t, t + d, p, q) for t, d, p, q in spans]
+            timeline.append((30.0, math.inf, spans[-1][3], spans[-1][3]))
+            res.set(owner + 1, timeline)
+        return res
+
+    for vector_min in (1, 10**9):  # every bucket by arrays, then every bucket by the loop
+        sipp._VECTOR_MIN = vector_min
+        try:
+            answers = [reservations().motion_conflict(a, b, t0, t0 + duration, 1 + k % 2) for k in range(2)]
+        finally:
+            sipp._VECTOR_MIN = 16
+        if vector_min == 1:
+            by_arrays = answers
+    assert by_arrays == answers
