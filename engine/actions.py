@@ -155,8 +155,23 @@ class KeyPatterns:
     (True, None)
     """
 
-    def __init__(self, patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]]) -> None:
-        by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]] = {}
+    _by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]]
+
+    def __init__(
+        self,
+        patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]],
+        base: KeyPatterns | None = None,
+    ) -> None:
+        # action -> the variables a group's patterns bind -> their values -> events; with ``base``,
+        # its patterns and these (a feedback table grows run after run: copying it is cheaper)
+        by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]] = (
+            {}
+            if base is None
+            else {
+                action: {variables: dict(group) for variables, group in groups.items()}
+                for action, groups in base._by_variables.items()
+            }
+        )
         for (action, bindings), events in patterns:
             ordered = tuple(sorted(bindings))
             variables = tuple(v for v, _ in ordered)
@@ -165,6 +180,7 @@ class KeyPatterns:
                 values = values[0]  # what a one-item itemgetter returns
             group = by_variables.setdefault(action, {}).setdefault(variables, {})
             group[values] = group.get(values, frozenset()) | events
+        self._by_variables = by_variables
         # per action: how to read a key's values of a group's variables, and the group's patterns
         self._groups: dict[str, tuple[tuple[Callable[[Mapping[str, str]], Any], dict[Any, frozenset[Event]]], ...]] = {
             action: tuple((_values_of(variables), group) for variables, group in groups.items())

@@ -26,8 +26,8 @@ ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 class FeedbackLookups(KeyPatterns):
     """Key patterns that remember their answers: a planner asks the same keys run after run."""
 
-    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]]) -> None:
-        super().__init__(patterns)
+    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]], base: KeyPatterns | None = None) -> None:
+        super().__init__(patterns, base)
         self._answers: dict[ActionKey, frozenset[Event] | None] = {}
 
     def lookup(self, key: ActionKey) -> frozenset[Event] | None:

@@ -252,11 +252,15 @@ class Planner:
     def _run_feedback(
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> RunFeedback:
-        if extra_conditions != self._conditions[0]:
-            self._conditions = (
-                dict(extra_conditions),
-                FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items()),
-            )
+        known, lookups = self._conditions
+        if extra_conditions != known:
+            if all(extra_conditions.get(key, frozenset()) >= events for key, events in known.items()):
+                # feedback only grows in general: extend the last table with what is new
+                grown = [(key, events) for key, events in extra_conditions.items() if known.get(key) != events]
+                lookups = FeedbackLookups(((key, frozenset(events)) for key, events in grown), base=lookups)
+            else:
+                lookups = FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items())
+            self._conditions = (dict(extra_conditions), lookups)
         excluding = self._excluded.get(excluded)
         if excluding is None:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:

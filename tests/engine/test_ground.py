@@ -206,3 +206,26 @@ def test_the_fixture_world_is_the_case_study(relocation: World, destroy_signific
     assert world.knowledge_base("A2").own_meanings("destroy")
     assert not world.knowledge_base("A1").own_meanings("destroy")
     assert world.agent("A2").capabilities[1].constraints == (Constraint("o", "ot1"),)
+
+
+def test_key_patterns_extended_from_a_base_answer_as_patterns_built_at_once() -> None:
+    from engine.actions import KeyPatterns
+
+    door, gone = frozenset({"door", "open"}), frozenset({"o1", "empty"})
+    first = [
+        (("move", (("a", "A1"),)), frozenset({door})),
+        (("move", (("a", "A1"), ("from", "X4"), ("to", "X1"))), frozenset({gone})),
+    ]
+    more = [(("move", (("a", "A1"), ("from", "X4"))), frozenset({gone})), (("destroy", ()), frozenset({door}))]
+    whole = KeyPatterns(first + more)
+    grown = KeyPatterns(more, base=KeyPatterns(first))
+    keys = [
+        ("move", (("a", "A1"), ("from", "X4"), ("to", "X1"))),
+        ("move", (("a", "A1"), ("from", "X2"), ("to", "X1"))),
+        ("move", (("a", "A2"), ("from", "X4"), ("to", "X1"))),
+        ("destroy", (("a", "A2"), ("o", "o1"))),
+        ("move", ()),
+    ]
+    assert [grown.lookup(k) for k in keys] == [whole.lookup(k) for k in keys]
+    assert grown.lookup(keys[0]) == {door, gone}
+    assert KeyPatterns(first).lookup(keys[1]) == {door}  # the base is not changed by extending it
