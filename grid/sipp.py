@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from grid._jit import njit
 from grid.los import los_kernel
 
 Pose = tuple[float, float]
@@ -91,9 +92,6 @@ def _close_window(
 
 # a reserved piece as kept in the buckets: owner, t0, t1, start x, y, velocity x, y, serial
 _Entry = tuple[Hashable, float, float, float, float, float, float, int]
-# a bucket with this many entries is checked with array operations (the same arithmetic, so the
-# same answers): goal areas gather the standing pieces of many robots in a few buckets
-_VECTOR_MIN = 16
 
 
 @dataclass
@@ -110,7 +108,9 @@ class Reservations:
     _pieces: dict[Hashable, list[Piece]] = field(default_factory=dict)
     _buckets: dict[tuple[int, int], list[_Entry]] = field(default_factory=dict)
     _serial: int = 0
-    _arrays: dict[tuple[int, int], tuple[np.ndarray, ...]] = field(default_factory=dict)
+    # the entries near a straight motion, as arrays (one search asks about the same motions many
+    # times, at other times): dropped whenever a robot's pieces change
+    _segments: dict[tuple[Pose, Pose], tuple[list[Hashable], tuple[np.ndarray, ...]]] = field(default_factory=dict)
     _codes: dict[Hashable, int] = field(default_factory=dict)
 
     def _keys(self, piece: Piece) -> list[tuple[int, int]]:
@@ -128,7 +128,6 @@ class Reservations:
                 entries = self._buckets.get(key)
                 if entries is not None:
                     self._buckets[key] = [e for e in entries if e[0] != owner]
-                self._arrays.pop(key, None)
         kept = [q for p in pieces for q in _split(p, _SPLIT)]
         self._pieces[owner] = kept
         for piece in kept:
@@ -141,7 +140,7 @@ class Reservations:
             entry = (owner, t0, t1, a[0], a[1], vx, vy, self._serial)
             for key in self._keys(piece):
                 self._buckets.setdefault(key, []).append(entry)
-                self._arrays.pop(key, None)
+        self._segments.clear()
 
     def pieces(self, owner: Hashable) -> list[Piece]:
         return list(self._pieces.get(owner, ()))
@@ -201,85 +200,92 @@ class Reservations:
         """The first other owner met moving straight from ``a`` at ``t0`` to ``b`` at ``t1``, with a
         delay worth trying (the robot then reaches the point of the meeting when the piece the
         other was on is over); None when the motion is safe."""
-        c2 = self.clearance * self.clearance
         vx = (b[0] - a[0]) / (t1 - t0) if t1 > t0 else 0.0
         vy = (b[1] - a[1]) / (t1 - t0) if t1 > t0 else 0.0
-        first: tuple[float, Hashable, float] | None = None
-        keys = self._keys((t0, t1, a, b))
-        seen: set[int] | None = set() if len(keys) > 1 else None
-        for key in keys:
-            entries = self._buckets.get(key, ())
-            if len(entries) >= _VECTOR_MIN:
-                met = self._first_meeting(key, entries, owner, a, t0, t1, vx, vy, c2)
-                if met is not None and (first is None or met[0] < first[0]):
-                    first = met
-                continue
-            for who, p0, p1, px, py, wx, wy, serial in entries:
-                if who == owner or p1 < t0 or p0 > t1:
-                    continue
-                if seen is not None:
-                    if serial in seen:
-                        continue
-                    seen.add(serial)
-                lo, hi = max(t0, p0), min(t1, p1)
-                # relative position at lo, relative velocity
-                dx = a[0] + vx * (lo - t0) - px - wx * (lo - p0)
-                dy = a[1] + vy * (lo - t0) - py - wy * (lo - p0)
-                window = _close_window(dx, dy, vx - wx, vy - wy, c2, 0.0, hi - lo)
-                if window is not None and (first is None or lo + window[0] < first[0]):
-                    first = (lo + window[0], who, p1 - (lo + window[0]))
-        if first is None:
+        owners, arrays = self._segment(a, b)
+        if not owners:
             return None
-        return first[1], first[2]
+        index, met = _meeting_kernel(
+            *arrays, self._codes.get(owner, -1), a[0], a[1], t0, t1, vx, vy, self.clearance * self.clearance
+        )
+        if index < 0:
+            return None
+        return owners[index], float(arrays[2][index] - met)
 
-    def _first_meeting(
-        self,
-        key: tuple[int, int],
-        entries: list[_Entry],
-        owner: Hashable,
-        a: Pose,
-        t0: float,
-        t1: float,
-        vx: float,
-        vy: float,
-        c2: float,
-    ) -> tuple[float, Hashable, float] | None:
-        """:meth:`motion_conflict` over one bucket with array operations: the earliest meeting
-        ``(time, other owner, time left on its piece)``, the first such entry on ties."""
-        arrays = self._arrays.get(key)
-        if arrays is None:
+    def _segment(self, a: Pose, b: Pose) -> tuple[list[Hashable], tuple[np.ndarray, ...]]:
+        """The entries of the buckets a motion from ``a`` to ``b`` may meet, once each, in bucket
+        order: their owners, and as arrays (owner code, t0, t1, x, y, velocity x, y)."""
+        found = self._segments.get((a, b))
+        if found is None:
+            seen: set[int] = set()
+            entries = []
+            for key in self._keys((0.0, 0.0, a, b)):
+                for entry in self._buckets.get(key, ()):
+                    if entry[7] not in seen:
+                        seen.add(entry[7])
+                        entries.append(entry)
             codes = np.fromiter((self._codes.setdefault(e[0], len(self._codes)) for e in entries), np.int64)
-            values = np.array([e[1:7] for e in entries], dtype=np.float64).T.copy()
-            arrays = self._arrays[key] = (codes, *values)
-        codes, all_p0, all_p1, all_px, all_py, all_wx, all_wy = arrays
-        me = self._codes.get(owner, -1)
-        near = np.flatnonzero((codes != me) & (all_p1 >= t0) & (all_p0 <= t1))
-        if not len(near):
-            return None
-        p0, p1, wx, wy = all_p0[near], all_p1[near], all_wx[near], all_wy[near]
-        lo, hi = np.maximum(t0, p0), np.minimum(t1, p1)
-        # as _close_window, element by element: relative position at lo, relative velocity
-        dx = a[0] + vx * (lo - t0) - all_px[near] - wx * (lo - p0)
-        dy = a[1] + vy * (lo - t0) - all_py[near] - wy * (lo - p0)
-        rvx, rvy = vx - wx, vy - wy
-        qa = rvx * rvx + rvy * rvy
-        qb = 2.0 * (dx * rvx + dy * rvy)
+            values = np.array([e[1:7] for e in entries], dtype=np.float64).reshape(-1, 6).T.copy()
+            found = self._segments[(a, b)] = ([e[0] for e in entries], (codes, *values))
+        return found
+
+
+@njit(cache=True)
+def _meeting_kernel(
+    codes: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    wxs: np.ndarray,
+    wys: np.ndarray,
+    me: int,
+    ax: float,
+    ay: float,
+    t0: float,
+    t1: float,
+    vx: float,
+    vy: float,
+    c2: float,
+) -> tuple[int, float]:
+    """The entry met first by a motion from ``(ax, ay)`` at ``t0`` with velocity ``(vx, vy)`` until
+    ``t1`` (the first such entry on ties) and when, or ``(-1, inf)``: for each entry not owned by
+    ``me``, the times its disc centre is closer than ``sqrt(c2)`` while both move (as
+    :func:`_close_window`)."""
+    first = np.inf
+    index = -1
+    for i in range(codes.shape[0]):
+        p0 = starts[i]
+        p1 = ends[i]
+        if codes[i] == me or p1 < t0 or p0 > t1:
+            continue
+        lo = max(t0, p0)
+        hi = min(t1, p1)
+        # relative position at lo, relative velocity
+        dx = ax + vx * (lo - t0) - xs[i] - wxs[i] * (lo - p0)
+        dy = ay + vy * (lo - t0) - ys[i] - wys[i] * (lo - p0)
+        rx = vx - wxs[i]
+        ry = vy - wys[i]
+        qa = rx * rx + ry * ry
+        qb = 2.0 * (dx * rx + dy * ry)
         qc = dx * dx + dy * dy - c2
-        start = np.full(len(near), np.inf)
-        start[(qa <= 1e-15) & (qc < -_TOL)] = 0.0  # not moving apart: closer all along
-        disc = qb * qb - 4.0 * qa * qc
-        moving = np.flatnonzero((qa > 1e-15) & (disc > 0.0))
-        if len(moving):
-            root = np.sqrt(disc[moving])
-            two_a = 2.0 * qa[moving]
-            s0 = np.maximum((-qb[moving] - root) / two_a, 0.0)
-            s1 = np.minimum((-qb[moving] + root) / two_a, (hi - lo)[moving])
-            start[moving[s1 - s0 > _TOL]] = s0[s1 - s0 > _TOL]
-        met = lo + start
-        k = int(np.argmin(met))
-        if not math.isfinite(met[k]):
-            return None
-        return float(met[k]), entries[int(near[k])][0], float(p1[k] - met[k])
+        if qa <= 1e-15:
+            if not qc < -_TOL:
+                continue
+            s0 = 0.0
+        else:
+            disc = qb * qb - 4.0 * qa * qc
+            if disc <= 0.0:
+                continue
+            root = math.sqrt(disc)
+            s0 = max((-qb - root) / (2.0 * qa), 0.0)
+            s1 = min((-qb + root) / (2.0 * qa), hi - lo)
+            if not s1 - s0 > _TOL:
+                continue
+        if lo + s0 < first:
+            first = lo + s0
+            index = i
+    return index, first
 
 
 @dataclass(frozen=True)

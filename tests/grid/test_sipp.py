@@ -151,7 +151,26 @@ pieces = st.lists(
 )
 
 
-@settings(max_examples=60, deadline=None)
+def _first_met_by_loop(res: Reservations, a, b, t0: float, t1: float, owner):
+    """The earliest meeting of a straight motion, entry by entry in plain Python (the reference)."""
+    c2 = res.clearance**2
+    vx, vy = (b[0] - a[0]) / (t1 - t0), (b[1] - a[1]) / (t1 - t0)
+    first, seen = None, set()
+    for key in res._keys((t0, t1, a, b)):
+        for who, p0, p1, px, py, wx, wy, serial in res._buckets.get(key, ()):
+            if who == owner or p1 < t0 or p0 > t1 or serial in seen:
+                continue
+            seen.add(serial)
+            lo, hi = max(t0, p0), min(t1, p1)
+            dx = a[0] + vx * (lo - t0) - px - wx * (lo - p0)
+            dy = a[1] + vy * (lo - t0) - py - wy * (lo - p0)
+            window = sipp._close_window(dx, dy, vx - wx, vy - wy, c2, 0.0, hi - lo)
+            if window is not None and (first is None or lo + window[0] < first[0]):
+                first = (lo + window[0], who, p1 - (lo + window[0]))
+    return None if first is None else (first[1], first[2])
+
+
+@settings(max_examples=80, deadline=None)
 @given(
     st.lists(pieces, min_size=1, max_size=8),
     st.tuples(st.floats(0, 8), st.floats(0, 8)),
@@ -159,21 +178,11 @@ pieces = st.lists(
     st.floats(0, 25),
     st.floats(0.1, 10),
 )
-def test_crowded_buckets_answer_motion_conflicts_as_the_entry_loop_does(owners, a, b, t0, duration) -> None:
-    def reservations() -> Reservations:
-        res = Reservations(1.0)
-        for owner, spans in enumerate(owners):
-            timeline = [(t, t + d, p, q) for t, d, p, q in spans]
-            timeline.append((30.0, math.inf, spans[-1][3], spans[-1][3]))
-            res.set(owner + 1, timeline)
-        return res
-
-    for vector_min in (1, 10**9):  # every bucket by arrays, then every bucket by the loop
-        sipp._VECTOR_MIN = vector_min
-        try:
-            answers = [reservations().motion_conflict(a, b, t0, t0 + duration, 1 + k % 2) for k in range(2)]
-        finally:
-            sipp._VECTOR_MIN = 16
-        if vector_min == 1:
-            by_arrays = answers
-    assert by_arrays == answers
+def test_motion_conflicts_are_the_earliest_meeting_entry_by_entry(owners, a, b, t0, duration) -> None:
+    res = Reservations(1.0)
+    for owner, spans in enumerate(owners):
+        timeline = [(t, t + d, p, q) for t, d, p, q in spans]
+        timeline.append((30.0, math.inf, spans[-1][3], spans[-1][3]))
+        res.set(owner + 1, timeline)
+    for me in (1, 2, "nobody"):
+        assert res.motion_conflict(a, b, t0, t0 + duration, me) == _first_met_by_loop(res, a, b, t0, t0 + duration, me)
