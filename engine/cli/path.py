@@ -24,6 +24,13 @@ if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep o
 
 ALGORITHMS = ("auto", "astar", "theta", "lian")
 PICTURE_SUFFIXES = (".png", ".svg")
+# the options of kb.pathvocab's planner arguments: their metavar and help text (the default and the
+# valid values come from the table)
+_PLANNER_OPTIONS = {
+    "alpha": ("DEG", "LIAN turn limit in degrees, in (0, 180]"),
+    "delta": ("N", "LIAN section length in cells, >= 1"),
+    "hweight": ("W", "LIAN heuristic weight, >= 1"),
+}
 
 
 def register(subparsers: Any) -> None:
@@ -61,28 +68,15 @@ def register(subparsers: Any) -> None:
         help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
         "classifies its failures the same way (angle when only the turn limit fails)",
     )
-    alpha, delta, hweight = (PLANNER_ARGUMENTS[name].default for name in ("alpha", "delta", "hweight"))
-    parser.add_argument(
-        "--alpha",
-        type=float,
-        default=float(alpha),
-        metavar="DEG",
-        help=f"LIAN turn limit in degrees, in (0, 180] (default {alpha:g})",
-    )
-    parser.add_argument(
-        "--delta",
-        type=int,
-        default=int(delta),
-        metavar="N",
-        help=f"LIAN section length in cells, >= 1 (default {delta:g})",
-    )
-    parser.add_argument(
-        "--hweight",
-        type=float,
-        default=float(hweight),
-        metavar="W",
-        help=f"LIAN heuristic weight, >= 1 (default {hweight:g})",
-    )
+    for name, (metavar, meaning) in _PLANNER_OPTIONS.items():
+        argument = PLANNER_ARGUMENTS[name]
+        parser.add_argument(
+            f"--{name}",
+            type=int if argument.integer else float,
+            default=int(argument.default) if argument.integer else float(argument.default),
+            metavar=metavar,
+            help=f"{meaning} (default {argument.default:g})",
+        )
     parser.add_argument(
         "--start-heading",
         type=float,
@@ -104,6 +98,23 @@ def register(subparsers: Any) -> None:
         "--dpi", type=int, default=100, metavar="N", help="resolution of a PNG picture, 30..600 (default 100)"
     )
     parser.set_defaults(func=run)
+
+
+def grid_algorithm(algo: str) -> str:
+    """The ``algorithm`` of :func:`grid.plan.plan_path` that ``--algo`` (or a batch's ``algo``) runs.
+
+    LIAN alone cannot tell an obstacle from a too tight turn: ``lian`` and ``auto`` run the paper's
+    protocol (:data:`grid.protocol.PROTOCOL`: LIAN, then Theta* only when it fails, to tell the two
+    apart), so they answer ``angle`` rather than ``blocked``; ``theta`` and ``astar`` run alone.
+
+    Examples
+    --------
+    >>> grid_algorithm("lian"), grid_algorithm("theta")
+    ('auto', 'theta')
+    """
+    from grid.protocol import PROTOCOL
+
+    return PROTOCOL if PATH_PLANNERS[algo].runs_protocol else algo
 
 
 def _point(text: str, option: str, integer: bool) -> tuple[float, float]:
@@ -269,18 +280,14 @@ def run(args: argparse.Namespace) -> int:
     # needs one free cell (plan_path says when it has none)
     _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
-    from grid.protocol import PROTOCOL
 
-    # LIAN alone cannot tell an obstacle from a too tight turn: the protocol runs LIAN and, only
-    # when it fails, Theta* to tell them apart, so `--algo lian` answers `angle` rather than `blocked`
-    algorithm = PROTOCOL if PATH_PLANNERS[args.algo].runs_protocol else args.algo
     try:
         world_path = plan_path(
             grid,
             start,
             goal,
             goal_radius=args.goal_radius,
-            algorithm=algorithm,
+            algorithm=grid_algorithm(args.algo),
             alpha=args.alpha,
             delta=args.delta,
             hweight=args.hweight,
