@@ -32,7 +32,7 @@ from contextlib import redirect_stderr, redirect_stdout
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from engine.batch_spec import Job
+from engine.batch_spec import PATH_OPTIONS, Job
 
 COLUMNS = (
     "task",
@@ -203,13 +203,12 @@ def _validate_pddl(domain: str, problem: str, plan: list[str]) -> str:
 def _path_row(job: Job, row: dict[str, Any]) -> None:
     """What ``signworld path MAP --start --goal --json`` computes, then the exact path check."""
     from engine.cli.main import UsageError
-    from engine.cli.path import _check_point, _output
+    from engine.cli.path import _check_point, _output, grid_algorithm
     from grid.mapio import MapFormatError, read_map_grid
     from grid.plan import plan_path
     from grid.validate import validate_path
 
-    options: dict[str, Any] = {"algo": "auto", "alpha": 30.0, "delta": 5, "hweight": 2.0, "goal_radius": 0.0}
-    options.update(job.config.path)
+    options = {**PATH_OPTIONS, **dict(job.config.path)}
     assert job.task.start is not None and job.task.goal is not None
     row["reference_length"] = job.task.reference
     try:
@@ -234,7 +233,7 @@ def _path_row(job: Job, row: dict[str, Any]) -> None:
         start,
         goal,
         goal_radius=options["goal_radius"],
-        algorithm=options["algo"],
+        algorithm=grid_algorithm(options["algo"]),  # `lian` runs the protocol, as `path --algo lian` does
         alpha=options["alpha"],
         delta=options["delta"],
         hweight=options["hweight"],
@@ -295,7 +294,7 @@ def _warm_plans(algorithms: Iterable[str]) -> None:
 def _warm_paths(algorithms: Iterable[str]) -> None:
     import numpy as np
 
-    import engine.cli.path  # noqa: F401  (imported by every path row)
+    from engine.cli.path import grid_algorithm  # also the import every path row needs
     from grid.mapio import grid_from_blocked
     from grid.plan import plan_path
     from grid.validate import validate_path
@@ -303,7 +302,7 @@ def _warm_paths(algorithms: Iterable[str]) -> None:
     blocked = np.zeros((12, 12), dtype=bool)
     blocked[2:10, 5] = True
     grid = grid_from_blocked(blocked)
-    for algorithm in sorted({"auto", *algorithms}):
+    for algorithm in sorted({grid_algorithm(algo) for algo in ("auto", *algorithms)}):
         found = plan_path(grid, (1.5, 5.5), (10.5, 5.5), algorithm=algorithm)
         if found.found:
             validate_path(grid, found.result.path)

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from engine.generate import TaskSpec, check_spec
+from kb.pathvocab import DEFAULT_PLANNER, PLANNER_ARGUMENTS
 
 TASK_KINDS = ("sign", "pddl", "path", "generate")
 DEFAULT_TIME = 300.0  # seconds of wall time per run
@@ -86,7 +87,8 @@ class Config:
     ``params`` override every agent's ``param`` settings of ``.sign`` and generated worlds (for a
     PDDL task only ``search`` applies, as ``signworld plan --search``); ``path`` holds the
     ``signworld path`` options (``algo``, ``alpha``, ``delta``, ``hweight``, ``goal_radius``) for
-    ``.scen`` tasks.
+    ``.scen`` tasks, meaning what they mean on that command line (``algo = "lian"`` runs the paper's
+    protocol, as ``--algo lian`` does: :func:`engine.cli.path.grid_algorithm`).
     """
 
     name: str
@@ -370,7 +372,13 @@ def generated_id(spec: TaskSpec) -> str:
 
 # ---- configurations ---------------------------------------------------------------------------
 
-PATH_OPTIONS = {"algo": "auto", "alpha": 30.0, "delta": 5, "hweight": 2.0, "goal_radius": 0.0}
+# `signworld path`'s options a configuration may set, with the command's defaults (the planner and
+# its arguments from kb.pathvocab's table)
+PATH_OPTIONS: dict[str, Any] = {
+    "algo": DEFAULT_PLANNER,
+    **{name: argument.default for name, argument in PLANNER_ARGUMENTS.items()},
+    "goal_radius": 0.0,
+}
 
 
 def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:

@@ -24,7 +24,7 @@ import pytest
 import engine.cli.main as cli
 from engine.batch import ResultStore, parse_executor
 from engine.batch_report import summarize
-from engine.batch_run import COLUMNS, mapped_bytes, run_isolated
+from engine.batch_run import COLUMNS, execute, mapped_bytes, run_isolated
 from engine.batch_spec import Config, Job, Limits, SpecError, Task, files_spec, load_spec, parse_spec
 from engine.generate import TaskSpec
 
@@ -229,6 +229,23 @@ def test_summary_ratios_use_tasks_both_solved() -> None:
 
 
 # ---- runs in their own processes ---------------------------------------------------------------
+
+
+def test_algo_lian_runs_the_protocol_as_path_algo_lian_does() -> None:
+    # a turn limit too tight for the door: LIAN alone says only that it found nothing; the
+    # protocol (what `signworld path --algo lian` runs) has Theta* say that the angle is the reason
+    task = Task("door.scen#2", "path", files=(str(DATA / "door.map"),), start=(2, 14), goal=(22, 4))
+    options = ("--algo", "lian", "--alpha", "5", "--delta", "3")
+    out = io.StringIO()
+    with redirect_stdout(out):
+        code = cli.main(["path", str(DATA / "door.map"), "--start", "2,14", "--goal", "22,4", *options, "--json"])
+    expected = json.loads(out.getvalue())
+    assert (code, expected["status"]) == (2, "angle")
+    for algo in ("lian", "auto"):
+        config = Config(algo, path=(("algo", algo), ("alpha", 5.0), ("delta", 3)))
+        row = execute(Job(task, config, Limits()))
+        assert (row["outcome"], row["exit_code"]) == ("unsolved", 2)
+        assert (row["reason"], row["expansions"]) == (expected["message"], expected["expansions"])
 
 
 def test_a_run_over_its_limits_is_a_row() -> None:
