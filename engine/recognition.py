@@ -53,6 +53,7 @@ from kb import (
     SignLink,
     World,
 )
+from kb.situations import quote_name
 
 InputFeature = Point | SignLink | Literal | Polygon | Circle
 ColumnRef = tuple[str, int, int]  # (sign, image matrix index, column index)
@@ -126,6 +127,8 @@ def describe_feature(feature: InputFeature) -> str:
     --------
     >>> describe_feature(Point(1.5, 2.0))
     'point(1.5, 2)'
+    >>> describe_feature(SignLink("place X1")), describe_feature(Literal("north"))
+    ('sign "place X1"', 'literal "north"')
     """
     if isinstance(feature, Point):
         return f"point({_fmt(feature.x)}, {_fmt(feature.y)})"
@@ -134,8 +137,11 @@ def describe_feature(feature: InputFeature) -> str:
     if isinstance(feature, Polygon):
         return "polygon(" + ", ".join(f"({_fmt(x)},{_fmt(y)})" for x, y in feature.vertices) + ")"
     if isinstance(feature, Literal):
-        return f"literal {feature.value!r}"
-    return f"sign {feature.name!r}"
+        value = feature.value
+        if isinstance(value, str):  # a string in double quotes, as .sign text and the trace write it
+            return 'literal "' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return f"literal {_fmt(value)}"
+    return f"sign {quote_name(feature.name)}"
 
 
 def _points_text(xs: np.ndarray, ys: np.ndarray) -> str:
@@ -472,7 +478,7 @@ def record_recognition(
     """Add a ``recognition`` record with one ``activation`` child per activation; its id."""
     best = recognition.best()
     text = summary or (
-        f"recognised {best!r} from {', '.join(recognition.features)}"
+        f"recognised {quote_name(best)} from {', '.join(recognition.features)}"
         if best is not None
         else f"nothing recognised from {', '.join(recognition.features)}"
     )
@@ -484,10 +490,12 @@ def record_recognition(
         features=list(recognition.features),
         actualised=[{"sign": name, "value": value} for name, value in recognition.actualised],
     )
+    signs = set(recognition.names())  # a source is one of them, "input" or a feature's summary
     for activation in recognition.activations:
+        source = quote_name(activation.source) if activation.source in signs else activation.source
         trace.add(
             "activation",
-            f"{activation.source} → {activation.target} ({activation.value:.2f})",
+            f"{source} → {quote_name(activation.target)} ({activation.value:.2f})",
             parent=record,
             agent=agent,
             source=activation.source,

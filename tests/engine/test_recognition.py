@@ -46,7 +46,7 @@ def test_the_activation_chain_is_recorded(kb_a1: KnowledgeBase) -> None:
     assert edges["place X6", "obstacle 1"] == 1.0
     assert edges["input", "ot1"] == 1.0
     assert edges["ot1", "obstacle 2"] == 0.5
-    assert recognition.features == ("6 points (16.5,5.5)–(16.5,10.5)", "sign 'ot1'")
+    assert recognition.features == ("6 points (16.5,5.5)–(16.5,10.5)", "sign ot1")
     trace = Trace()
     root = record_recognition(trace, recognition, agent="A1")
     assert trace[root].kind == "recognition" and "obstacle 1" in trace[root].summary
@@ -54,6 +54,21 @@ def test_the_activation_chain_is_recorded(kb_a1: KnowledgeBase) -> None:
     children = trace.children(root)
     assert len(children) == len(recognition.activations)
     assert all(c.kind == "activation" and set(c.data) == {"source", "target", "value"} for c in children)
+
+
+def test_recognition_records_quote_names_as_the_rest_of_the_trace(kb_a1: KnowledgeBase) -> None:
+    # they used Python's repr ('obstacle 1', sign 'ot1') where every other record writes names as
+    # .sign text does: bare identifiers, other names in double quotes
+    trace = Trace()
+    root = record_recognition(trace, recognize_obstacle(kb_a1, DOOR_CELLS, "ot1"), agent="A1")
+    assert trace[root].summary == (
+        'recognised "obstacle 1" from 6 points (16.5,5.5)–(16.5,10.5), sign ot1'
+    )
+    texts = [c.summary for c in trace.children(root)]
+    assert '6 points (16.5,5.5)–(16.5,10.5) → "place X6" (1.00)' in texts
+    assert '"place X6" → "obstacle 1" (1.00)' in texts
+    assert "input → ot1 (1.00)" in texts
+    assert "'" not in trace[root].summary + "".join(texts)
 
 
 def test_without_the_type_only_half_of_the_obstacle_is_seen(kb_a1: KnowledgeBase) -> None:

@@ -167,7 +167,7 @@ def test_agent_filter_keeps_messages_the_agent_received() -> None:
 
 def test_root_shows_one_subtree(trace: Trace) -> None:
     text = text_of(TraceTree(trace, root=9))
-    assert text.splitlines()[0].startswith("recognition [A1] recognised 'obstacle 1' from 24 points")
+    assert text.splitlines()[0].startswith('recognition [A1] recognised "obstacle 1" from 24 points')
     assert "PMA" not in text and "#8" not in text
 
 
