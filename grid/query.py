@@ -35,132 +35,37 @@ Examples
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from grid._jit import is_loaded
 from grid.label import flood_labels_kernel, merge_freed_kernel
-from grid.lian import (
-    DEFAULT_ALPHA,
-    DEFAULT_DELTA,
-    DEFAULT_HWEIGHT,
-    GROW_AFTER,
-    check_lian_params,
-    circle_table,
-    delta_levels,
-    heading_filter,
-    lian_kernel,
-    smooth_kernel,
-    turn_fans,
-)
+from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
 from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
+from grid.runner import UNREACHABLE, cell_search, lian_search, load_cell_search, load_lian
 from grid.search import (
-    FOUND,
-    FULL_HEAP,
-    STEP_LIMIT,
     Problem,
     Scratch,
-    cell_search_kernel,
     check_los,
     check_step_limit,
     clock,
     failure,
-    finish,
     heading_vector,
     pre_search,
     problem_on,
     read_only,
 )
 
+# grid.warmup loads the kernels through these names
+_warm_cell_search, _warm_lian = load_cell_search, load_lian
+
 if TYPE_CHECKING:  # only for the annotations: grid.raster imports shapely
     from grid.raster import Grid
 
 ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
 _EXACT = LOS_MODES["exact"]
-_UNREACHABLE = "no path: the goal area is not reachable from the start"
-
-
-def _tiny_grid() -> np.ndarray:
-    tiny = np.zeros((1, 2), dtype=np.bool_)
-    tiny.setflags(write=False)
-    return tiny
-
-
-def _warm_cell_search() -> None:
-    """Load (or compile) the A*/Theta* kernel outside the timed region, with the argument types of
-    a real query (grids are always read-only, so there is one specialisation)."""
-    if is_loaded(cell_search_kernel):
-        return
-    sc = Scratch((1, 2))
-    gen = sc.next_gen()
-    sc.goal[1] = gen
-    cell_search_kernel(
-        _tiny_grid(),
-        0,
-        0,
-        sc.goal,
-        gen,
-        np.array([1, 0, 1, 0]),
-        1,
-        0,
-        0.0,
-        True,
-        0,
-        -1,
-        sc.stamp,
-        sc.g,
-        sc.cell,
-        *sc.heap,
-    )
-
-
-def _warm_lian(smoothing: bool) -> None:
-    """As :func:`_warm_cell_search`, for LIAN (and its smoothing)."""
-    if not is_loaded(lian_kernel):
-        sc = Scratch((1, 2))
-        gen = sc.next_gen()
-        sc.goal[1] = gen
-        offs, lo, hi, radii, norms = circle_table([1])
-        lian_kernel(
-            _tiny_grid(),
-            0,
-            0,
-            sc.goal,
-            gen,
-            np.array([1, 0, 1, 0]),
-            1,
-            0,
-            1,
-            0,
-            0.0,
-            offs,
-            lo,
-            hi,
-            radii,
-            norms,
-            *turn_fans(offs, lo, hi, norms, 0.5),
-            0.5,
-            1.0,
-            0,
-            0.0,
-            GROW_AFTER,
-            -1,
-            False,
-            0.0,
-            0.0,
-            np.ones(len(offs), np.bool_),
-            sc.slot,
-            0,
-            sc.pool,
-            *sc.heap,
-            *sc.nodes,
-        )
-    if smoothing and not is_loaded(smooth_kernel):
-        smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
 
 
 class GridPlanner:
@@ -350,12 +255,6 @@ class GridPlanner:
     def _problem(self, start: Any, goal: Any, goal_radius: Any, goal_offset: Any) -> Problem:
         return problem_on(self._grid, start, goal, goal_radius, goal_offset)
 
-    def _begin(self, problem: Problem) -> int:
-        """A fresh generation with the problem's goal cells stamped."""
-        gen = self._scratch.next_gen()
-        self._scratch.goal[problem.cells] = gen
-        return gen
-
     def unreachable(
         self,
         start: Any,
@@ -374,50 +273,10 @@ class GridPlanner:
         t0 = clock()
         if self._reaches(problem):
             return None
-        return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
+        return failure("blocked", algorithm, UNREACHABLE, 0, 0, clock() - t0)
 
     def _cell_search(self, problem: Problem, any_angle: bool, mode: int, limit: int, algorithm: str) -> PathResult:
-        early = pre_search(problem, algorithm)
-        if early is not None:
-            return early
-        _warm_cell_search()
-        t0 = clock()  # the connectivity check counts in the search's time
-        if not self._reaches(problem):
-            return failure("blocked", algorithm, _UNREACHABLE, 0, 0, clock() - t0)
-        sc = self._scratch
-        assert problem.target is not None
-        center = problem.goal.center
-        while True:
-            gen = self._begin(problem)  # goal stamps: proportional to the goal area
-            status, cells, expansions, generated = cell_search_kernel(
-                self._grid,
-                problem.start[0],
-                problem.start[1],
-                sc.goal,
-                gen,
-                problem.box,
-                center[0],
-                center[1],
-                float(problem.goal.reach),
-                bool(any_angle),
-                mode,
-                limit,
-                sc.stamp,
-                sc.g,
-                sc.cell,
-                *sc.heap,
-            )
-            if status != FULL_HEAP:
-                break
-            sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
-        elapsed = clock() - t0
-        if status == FOUND:
-            return finish(problem, algorithm, cells, expansions, generated, elapsed, mode, 0.0, None)
-        if status == STEP_LIMIT:
-            return failure(
-                "step_limit", algorithm, f"step limit of {limit} expansions reached", expansions, generated, elapsed
-            )
-        return failure("blocked", algorithm, _UNREACHABLE, expansions, generated, elapsed)
+        return cell_search(self._grid, self._scratch, problem, any_angle, mode, limit, algorithm, self._reaches)
 
     def astar(
         self,
@@ -447,103 +306,6 @@ class GridPlanner:
         mode = check_los(los)
         return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), True, mode, limit, "theta")
 
-    def _lian(
-        self,
-        problem: Problem,
-        alpha: float,
-        delta: int,
-        hweight: float,
-        clearance: float,
-        mode: int,
-        variable_delta: bool,
-        smoothing: bool,
-        limit: int,
-        heading: tuple[float, float] | None,
-    ) -> PathResult:
-        early = pre_search(problem, "lian")
-        if early is not None:
-            return early
-        assert problem.target is not None
-        _warm_lian(smoothing)
-        levels = tuple(delta_levels(delta, variable_delta))
-        sc = self._scratch
-        table = sc.circles.get(levels)
-        if table is None:
-            table = sc.circles[levels] = circle_table(list(levels))
-        cos_alpha = math.cos(math.radians(alpha))
-        hdx, hdy = heading if heading is not None else (0.0, 0.0)
-        target, center = problem.target.center, problem.goal.center
-        offs, lo, hi, radii, norms = table
-        fans = sc.fans.get((levels, cos_alpha))
-        if fans is None:
-            if len(sc.fans) >= 64:  # a planner asked for many turn limits: keep the memory bounded
-                sc.fans.clear()
-            fans = sc.fans[levels, cos_alpha] = turn_fans(offs, lo, hi, norms, cos_alpha)
-        start_ok = heading_filter(offs, norms, cos_alpha, heading)
-        # the query's set-up (goal stamps, proportional to the goal area) precedes the timer, as
-        # the reference's search timer leaves its set-up out; the call into the kernel is timed
-        gen = self._begin(problem)
-        t0 = clock()
-        while True:
-            base = sc.lian_base()
-            status, cells, expansions, generated, blocks = lian_kernel(
-                self._grid,
-                problem.start[0],
-                problem.start[1],
-                sc.goal,
-                gen,
-                problem.box,
-                target[0],
-                target[1],
-                center[0],
-                center[1],
-                float(problem.goal.reach),
-                offs,
-                lo,
-                hi,
-                radii,
-                norms,
-                *fans,
-                cos_alpha,
-                float(hweight),
-                mode,
-                float(clearance),
-                GROW_AFTER,
-                limit,
-                heading is not None,
-                float(hdx),
-                float(hdy),
-                start_ok,
-                sc.slot,
-                base,
-                sc.pool,
-                *sc.heap,
-                *sc.nodes,
-            )
-            sc.slot_base = base + blocks
-            if status <= STEP_LIMIT:
-                break
-            sc.grow(status)  # and search again (see grid.search.FULL_HEAP)
-        if status == FOUND and smoothing:
-            cells = smooth_kernel(
-                self._grid, cells, cos_alpha, mode, float(clearance), heading is not None, float(hdx), float(hdy)
-            )
-        elapsed = clock() - t0
-        if status == FOUND:
-            return finish(problem, "lian", cells, expansions, generated, elapsed, mode, clearance, alpha, heading)
-        if status == STEP_LIMIT:
-            return failure(
-                "step_limit", "lian", f"step limit of {limit} expansions reached", expansions, generated, elapsed
-            )
-        return failure(
-            "blocked",
-            "lian",
-            f"no path with turns <= {alpha:g} deg and sections of {delta} cells",
-            expansions,
-            generated,
-            elapsed,
-        )
-
     def lian(
         self,
         start: Any,
@@ -567,7 +329,20 @@ class GridPlanner:
         mode = check_los(los)
         heading = heading_vector(start_heading)
         problem = self._problem(start, goal, goal_radius, goal_offset)
-        return self._lian(problem, a, dlt, wgt, r, mode, bool(variable_delta), bool(smoothing), limit, heading)
+        return lian_search(
+            self._grid,
+            self._scratch,
+            problem,
+            a,
+            dlt,
+            wgt,
+            r,
+            mode,
+            bool(variable_delta),
+            bool(smoothing),
+            limit,
+            heading,
+        )
 
     def plan(
         self,
@@ -599,8 +374,9 @@ class GridPlanner:
             return self._cell_search(problem, False, _EXACT, limit, "astar")
         if algorithm == "theta":
             return self._cell_search(problem, True, mode, limit, "theta")
+        lian_args = (self._grid, self._scratch, problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing))
         if algorithm == "lian":
-            return self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit, heading)
+            return lian_search(*lian_args, limit, heading)
         # Theta* is complete: it fails exactly when the goal area lies outside the start's free
         # region, which the labels tell at once; it runs only to confirm an angle failure.
         early = pre_search(problem, "theta")
@@ -617,7 +393,7 @@ class GridPlanner:
                     0,
                     clock() - t0,
                 )
-        constrained = self._lian(problem, a, dlt, wgt, 0.0, mode, bool(variable_delta), bool(smoothing), limit, heading)
+        constrained = lian_search(*lian_args, limit, heading)
         if constrained.found or constrained.status == "step_limit":
             return constrained
         any_angle = self._cell_search(problem, True, mode, limit, "theta")

@@ -1,12 +1,12 @@
-"""Search core shared by the grid planners: numba binary heap, the reusable search state, input
-checks, goal preparation, path statistics and the validation every returned path goes through.
-
-The heap holds ``(f, g, item)`` entries ordered by f ascending, then g descending (deeper first),
-then item ascending, which makes every search deterministic.
+"""Search core shared by the grid planners: the reusable search state, input checks, goal
+preparation, path statistics and the validation every returned path goes through.
 
 Search state is not allocated per query: a :class:`Scratch` holds per-cell arrays for one grid
 shape, valid for the current query only where a cell's *stamp* says so (generation stamping), so a
 query touches only the cells its search reaches. :class:`grid.query.GridPlanner` keeps one.
+
+The kernels' status codes and binary heap live in :mod:`grid.kernel`, the A*/Theta* kernel in
+:mod:`grid.cellsearch`; both are importable from here too.
 """
 
 from __future__ import annotations
@@ -20,102 +20,27 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
+from grid.cellsearch import cell_search_kernel
 from grid.goal import GoalArea, area_cells, consistent_goal
+from grid.kernel import (
+    EXHAUSTED,
+    FOUND,
+    FULL_HEAP,
+    FULL_NODES,
+    FULL_POOL,
+    STEP_LIMIT,
+    Index,
+    heap_pop,
+    heap_push,
+)
 from grid.los import LOS_MODES, as_cell, as_grid, los_kernel
 from grid.result import PathResult
-
-# Kernel status codes.  A kernel never allocates its growable buffers (heap, LIAN's state pool and
-# node arrays): when one is full it stops with the status of that buffer, and the caller grows it
-# and runs the query again from the start (the search is deterministic, so the answer is the one an
-# unbounded buffer would give; the buffers are kept, so this happens on a planner's first large
-# queries only).  Returning only the path keeps the call's fixed cost low: numba boxes every array
-# a kernel returns, about a microsecond each.
-FOUND = 0
-EXHAUSTED = 1
-STEP_LIMIT = 2
-FULL_HEAP = 3
-FULL_NODES = 4
-FULL_POOL = 5
-
-# A count kept as np.int64 inside the kernels (a literal 0 would make numba compile a variant
-# of the helper it is passed to per literal value).
-Index = int | np.int64
 
 _NO_BOX = np.array([1, 1, 0, 0], dtype=np.int64)
 _NO_BOX.setflags(write=False)
 
 # Stamps are int32 and a query uses two values (2 * gen: seen, 2 * gen + 1: closed).
 _MAX_GEN = 2**30 - 2
-
-
-@njit(cache=True)
-def _before(f1: float, g1: float, v1: Index, f2: float, g2: float, v2: Index) -> bool:
-    if f1 != f2:
-        return f1 < f2
-    if g1 != g2:
-        return g1 > g2
-    return bool(v1 < v2)
-
-
-@njit(cache=True)
-def heap_push(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: Index, f: float, g: float, v: Index) -> None:
-    """Insert an entry into a heap of size ``n``; the arrays must have room (``n < len(hf)``).
-
-    Examples
-    --------
-    >>> hf, hg, hv = np.empty(2), np.empty(2), np.empty(2, np.int64)
-    >>> heap_push(hf, hg, hv, 0, 5.0, 1.0, 7)
-    >>> heap_push(hf, hg, hv, 1, 3.0, 0.0, 8)
-    >>> heap_pop(hf, hg, hv, 2)
-    (3.0, 0.0, 8)
-    """
-    i = n
-    while i > 0:
-        p = (i - 1) >> 1
-        if _before(f, g, v, hf[p], hg[p], hv[p]):
-            hf[i] = hf[p]
-            hg[i] = hg[p]
-            hv[i] = hv[p]
-            i = p
-        else:
-            break
-    hf[i] = f
-    hg[i] = g
-    hv[i] = v
-
-
-@njit(cache=True)
-def heap_pop(hf: np.ndarray, hg: np.ndarray, hv: np.ndarray, n: Index) -> tuple[float, float, int]:
-    """Remove the first entry of a heap of size ``n`` (> 0); returns ``(f, g, item)``.
-
-    The caller decrements its size; see :func:`heap_push` for an example.
-    """
-    f0 = hf[0]
-    g0 = hg[0]
-    v0 = hv[0]
-    n -= 1
-    f = hf[n]
-    g = hg[n]
-    v = hv[n]
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        if c + 1 < n and _before(hf[c + 1], hg[c + 1], hv[c + 1], hf[c], hg[c], hv[c]):
-            c += 1
-        if _before(hf[c], hg[c], hv[c], f, g, v):
-            hf[i] = hf[c]
-            hg[i] = hg[c]
-            hv[i] = hv[c]
-            i = c
-        else:
-            break
-    if n > 0:
-        hf[i] = f
-        hg[i] = g
-        hv[i] = v
-    return f0, g0, v0
 
 
 @njit(cache=True)
@@ -218,6 +143,19 @@ class Scratch:
             self.pool = np.empty(max(4 * len(self.pool), 1 << 14), np.int32)
         else:
             raise ValueError(f"full: expected a FULL_* status, got {full!r}")
+
+    def begin(self, goal_cells: np.ndarray) -> int:
+        """Start a query whose goal cells are ``goal_cells`` (flat indices): a fresh generation
+        with them stamped (cost proportional to the goal area).
+
+        Examples
+        --------
+        >>> s = Scratch((1, 3)); gen = s.begin(np.array([2])); (s.goal == gen).tolist()
+        [False, False, True]
+        """
+        gen = self.next_gen()
+        self.goal[goal_cells] = gen
+        return gen
 
     def next_gen(self) -> int:
         """Start a query: a fresh generation (stamps wrap after ~10^9 queries: then reset once)."""
@@ -496,130 +434,6 @@ def clock() -> float:
     return time.perf_counter()
 
 
-_DX = np.array([1, 0, -1, 0, 1, -1, -1, 1], dtype=np.int64)
-_DY = np.array([0, 1, 0, -1, 1, 1, -1, -1], dtype=np.int64)
-
-
-@njit(cache=True)
-def _cell_h(x: int, y: int, hx: int, hy: int, hrad: float, octile: bool) -> float:
-    ax = abs(x - hx)
-    ay = abs(y - hy)
-    if octile:
-        return max(ax, ay) + (math.sqrt(2.0) - 1.0) * min(ax, ay)
-    d = math.sqrt(ax * ax + ay * ay) - hrad
-    return d if d > 0.0 else 0.0
-
-
-@njit(cache=True)
-def cell_search_kernel(
-    blocked: np.ndarray,
-    sx: int,
-    sy: int,
-    goal: np.ndarray,
-    gen: int,
-    box: np.ndarray,
-    hx: int,
-    hy: int,
-    hrad: float,
-    any_angle: bool,
-    los_mode: int,
-    step_limit: int,
-    stamp: np.ndarray,
-    g: np.ndarray,
-    parent: np.ndarray,
-    hf: np.ndarray,
-    hg: np.ndarray,
-    hv: np.ndarray,
-) -> tuple[int, np.ndarray, int, int]:
-    """8-connected A* (``any_angle=False``) or Basic Theta* (``any_angle=True``) over cells.
-
-    The goal cells are those with ``goal[c] == gen``, all inside ``box`` = ``(x0, y0, x1, y1)``
-    (tested first, which spares the memory access for most cells); per-cell state lives in the scratch arrays
-    ``stamp``, ``g``, ``parent`` (see :class:`Scratch`).  Returns ``(status, cells (k, 2),
-    expansions, generated)``; status ``FULL_HEAP`` when the heap ``hf, hg, hv`` is full (then run
-    the query again, with a fresh generation, on a larger one).
-    """
-    h, w = blocked.shape
-    seen = 2 * gen
-    done = seen + 1
-    octile = (not any_angle) and hrad == 0.0
-    s = sy * w + sx
-    stamp[s] = seen
-    g[s] = 0.0
-    parent[s] = s
-    # no literal arguments to compiled helpers: numba would compile a variant per literal value
-    size = np.int64(0)
-    expansions = 0
-    generated = 1
-    none = np.zeros((0, 2), np.int64)
-    if hf.shape[0] == 0:
-        return FULL_HEAP, none, expansions, generated
-    heap_push(hf, hg, hv, size, _cell_h(sx, sy, hx, hy, hrad, octile), g[s], s)
-    size += 1
-    found = -1
-    status = EXHAUSTED
-    while size > 0:
-        fc, gc, c = heap_pop(hf, hg, hv, size)
-        size -= 1
-        if stamp[c] == done or gc != g[c]:
-            continue
-        x = c % w
-        y = c // w
-        if box[0] <= x <= box[2] and box[1] <= y <= box[3] and goal[c] == gen:
-            found = c
-            status = FOUND
-            break
-        if step_limit >= 0 and expansions >= step_limit:
-            status = STEP_LIMIT
-            break
-        stamp[c] = done
-        expansions += 1
-        p = parent[c]
-        px = p % w
-        py = p // w
-        for k in range(8):
-            nx = x + _DX[k]
-            ny = y + _DY[k]
-            if nx < 0 or ny < 0 or nx >= w or ny >= h or blocked[ny, nx]:
-                continue
-            if k >= 4 and (blocked[y, nx] or blocked[ny, x]):
-                continue  # no corner cutting
-            m = ny * w + nx
-            if stamp[m] == done:
-                continue
-            if any_angle and p != c and los_kernel(blocked, px, py, nx, ny, los_mode, 0.0):
-                ddx = nx - px
-                ddy = ny - py
-                cand = g[p] + math.sqrt(ddx * ddx + ddy * ddy)
-                par = p
-            else:
-                cand = g[c] + (1.0 if k < 4 else math.sqrt(2.0))
-                par = c
-            if stamp[m] != seen or cand < g[m]:
-                if size == hf.shape[0]:
-                    return FULL_HEAP, none, expansions, generated
-                stamp[m] = seen
-                g[m] = cand
-                parent[m] = par
-                heap_push(hf, hg, hv, size, cand + _cell_h(nx, ny, hx, hy, hrad, octile), cand, m)
-                size += 1
-                generated += 1
-    if found < 0:
-        return status, none, expansions, generated
-    count = 1
-    c = found
-    while parent[c] != c:
-        c = parent[c]
-        count += 1
-    cells = np.empty((count, 2), np.int64)
-    c = found
-    for i in range(count - 1, -1, -1):
-        cells[i, 0] = c % w
-        cells[i, 1] = c // w
-        c = parent[c]
-    return status, cells, expansions, generated
-
-
 def unreachable(
     blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0), algorithm: str = "theta"
 ) -> PathResult | None:
@@ -663,3 +477,36 @@ def run_cell_search(
             start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit, goal_offset=goal_offset
         )
     return planner.astar(start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)
+
+
+# the names other modules import from here (grid.lian, grid.warmup)
+__all__ = [
+    "EXHAUSTED",
+    "FOUND",
+    "FULL_HEAP",
+    "FULL_NODES",
+    "FULL_POOL",
+    "STEP_LIMIT",
+    "Index",
+    "Problem",
+    "Scratch",
+    "cell_search_kernel",
+    "check_los",
+    "check_step_limit",
+    "clock",
+    "failure",
+    "finish",
+    "heading_turn",
+    "heading_vector",
+    "heap_pop",
+    "heap_push",
+    "make_problem",
+    "path_length",
+    "path_valid_kernel",
+    "pre_search",
+    "problem_on",
+    "read_only",
+    "run_cell_search",
+    "turn_angles",
+    "unreachable",
+]
