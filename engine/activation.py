@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from engine.ground import GroundAction, TypeQueries, type_queries
 from kb import KnowledgeBase, Meaning, Operator
-from kb.hierarchy import activation_path
+from kb.hierarchy import activation_path, operator_label  # an operator shown as .sign text writes it
 
 
 @dataclass(frozen=True)
@@ -25,28 +25,6 @@ class Activated:
     action: str
     bindings: tuple[tuple[str, str], ...]
     depth: int
-
-
-def operator_label(operator: Operator) -> str:
-    """``path lian(alpha=30, delta=4)``, ``skill destroy``: how an operator is shown.
-
-    Examples
-    --------
-    >>> operator_label(Operator("path", "lian", (("alpha", 30.0), ("delta", 4))))
-    'path lian(alpha=30, delta=4)'
-    """
-    text = f"{operator.kind} {operator.name}".strip()
-    if operator.arguments:
-        text += "(" + ", ".join(f"{k}={_value(v)}" for k, v in operator.arguments) + ")"
-    return text
-
-
-def _value(value: object) -> str:
-    if isinstance(value, float):
-        return f"{value:g}"
-    if isinstance(value, tuple):
-        return "(" + ", ".join(_value(v) for v in value) + ")"
-    return str(value)
 
 
 def expand(

@@ -83,6 +83,21 @@ def operator_label(operator: Operator) -> str:
     return f"{head}({arguments})"
 
 
+def number_label(value: float) -> str:
+    """A number of a label as ``.sign`` text writes it: a whole number without ``.0``, any other
+    the shortest text that reads back as the same float (what the file said: ``33.3333``, not a
+    rounding of it; ``1e-07``, not ``0``).
+
+    Examples
+    --------
+    >>> number_label(30.0), number_label(4), number_label(33.3333), number_label(1e-7)
+    ('30', '4', '33.3333', '1e-07')
+    """
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))  # alpha=30.0 reads as written: alpha=30
+    return repr(value)
+
+
 def _format_value(value: Value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -90,9 +105,7 @@ def _format_value(value: Value) -> str:
         return quote_name(value)
     if isinstance(value, tuple):
         return "(" + ", ".join(_format_value(v) for v in value) + ")"
-    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
-        return str(int(value))  # alpha=30.0 reads as written: alpha=30
-    return repr(value)
+    return number_label(value)
 
 
 def action_tree(
@@ -279,4 +292,13 @@ def _walk(
         _walk(kb, types, result, call.action, sub, options[0], depth + 1, (*active, name))
 
 
-__all__ = ["HasType", "Level", "action_tree", "activation_path", "meaning_holds", "operator_label", "sub_bindings"]
+__all__ = [
+    "HasType",
+    "Level",
+    "action_tree",
+    "activation_path",
+    "meaning_holds",
+    "number_label",
+    "operator_label",
+    "sub_bindings",
+]

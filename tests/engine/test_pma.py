@@ -7,6 +7,7 @@ import random
 import pytest
 
 from engine.activation import expand, operator_label, top_down
+from engine.ground import GroundAction
 from engine.pma import apply, pma
 from engine.trace import Trace
 from kb import (
@@ -25,6 +26,7 @@ from kb import (
     event,
     situation,
 )
+from kb.graph import SignGraph
 from kb.params import CognitiveParameters
 
 AGENTS = frozenset({"A1", "A2"})
@@ -326,6 +328,19 @@ def test_cyclic_decompositions_are_reported() -> None:
 def test_operator_labels() -> None:
     assert operator_label(Operator("skill", "destroy")) == "skill destroy"
     assert operator_label(Operator("path", "lian", (("alpha", 30.0), ("delta", 4)))) == ("path lian(alpha=30, delta=4)")
+
+
+def test_an_activated_operator_reads_as_the_sign_file_wrote_it() -> None:
+    # the activation's label was formatted with {:g} (12.3456789 read 12.3457) while the sign
+    # graph's showed the number as written: both are now kb.hierarchy.operator_label
+    operator = Operator("path", "lian", (("alpha", 12.3456789), ("delta", 4)))
+    meaning = Meaning("A1", "move", operator=operator)
+    kb = KnowledgeBase("A1", (Sign("move", meanings=(meaning,)),), ())
+    action = GroundAction("move", (), "A1", frozenset(), frozenset())
+    (_, activated) = expand(kb, action, meaning)
+    assert activated.label == "path lian(alpha=12.3456789, delta=4)"
+    tree = SignGraph.of_kb(kb).action_hierarchy("A1", "move")
+    assert activated.label == tree.nodes[("operator", "move", 0)]["label"]
 
 
 def test_the_loaded_example_plans_like_the_fixture(relocation: World, start) -> None:
