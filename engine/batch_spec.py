@@ -40,7 +40,7 @@ _TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
 
 
 class SpecError(ValueError):
-    """A spec or a batch argument is wrong; the message is the whole diagnostic line."""
+    """A spec or a batch argument is wrong; its text is the whole diagnostic line."""
 
 
 @dataclass(frozen=True)
@@ -133,14 +133,14 @@ class Spec:
 
 @dataclass
 class _Reader:
-    """Reads one spec's values, every message prefixed with the spec's name and the key."""
+    """Reads one spec's values, every diagnostic prefixed with the spec's name and the key."""
 
     spec: str
     base: Path
     seen: set[str] = field(default_factory=set)
 
-    def fail(self, key: str, message: str) -> SpecError:
-        return SpecError(f"{self.spec}: error: {key}: {message}")
+    def fail(self, key: str, problem: str) -> SpecError:
+        return SpecError(f"{self.spec}: error: {key}: {problem}")
 
     def table(self, value: Any, key: str, allowed: Sequence[str]) -> dict[str, Any]:
         if not isinstance(value, dict):
@@ -349,8 +349,8 @@ def _generate_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Ta
             check_spec(spec)
         except ValueError as error:
             # check_spec names the generate option (--agents: ...); here it is the spec's key
-            option, _, message = str(error).partition(": ")
-            raise reader.fail(f"{key}.{option.lstrip('-')}", message) from None
+            option, _, problem = str(error).partition(": ")
+            raise reader.fail(f"{key}.{option.lstrip('-')}", problem) from None
         tasks.append(Task(generated_id(spec), "generate", generate=spec))
     return tasks
 
@@ -414,8 +414,8 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     try:
         _check_numbers(argparse.Namespace(**{**vars(namespace), **options}))
     except UsageError as error:
-        option, _, message = str(error).partition(": ")
-        raise reader.fail(f"{key}.{option.lstrip('-').replace('-', '_')}", message) from None
+        option, _, problem = str(error).partition(": ")
+        raise reader.fail(f"{key}.{option.lstrip('-').replace('-', '_')}", problem) from None
     return tuple((name, options[name]) for name in PATH_OPTIONS if name in table)
 
 
@@ -472,7 +472,7 @@ def _unique(tasks: Iterable[Task]) -> tuple[Task, ...]:
 
 
 def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
-    """Validate a spec's TOML text; ``path`` names it in messages, globs are relative to ``base``
+    """Validate a spec's TOML text; ``path`` names it in diagnostics, globs are relative to ``base``
     (default: the folder of ``path``).
 
     Raises
@@ -490,18 +490,18 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        message = str(error)
-        where = _TOML_POSITION.search(message)
+        detail = str(error)
+        where = _TOML_POSITION.search(detail)
         if where is not None:
             line, column = where.groups()
-            raise SpecError(f"{path}:{line}:{column}: error: {message[: where.start()]}") from None
-        if message.endswith(" (at end of document)"):
+            raise SpecError(f"{path}:{line}:{column}: error: {detail[: where.start()]}") from None
+        if detail.endswith(" (at end of document)"):
             lines = text.split("\n")
             raise SpecError(
                 f"{path}:{len(lines)}:{len(lines[-1]) + 1}: error: "
-                f"{message.removesuffix(' (at end of document)')} at the end of the file"
+                f"{detail.removesuffix(' (at end of document)')} at the end of the file"
             ) from None
-        raise SpecError(f"{path}: error: {message}") from None
+        raise SpecError(f"{path}: error: {detail}") from None
     reader = _Reader(path, base if base is not None else Path(path).parent)
     reader.table(data, "", ("baseline", "limits", "config", *_TASK_READERS))
     limits = _limits(reader, data)

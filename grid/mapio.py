@@ -117,9 +117,36 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
     rows = lines[number : number + height]
     if len(rows) < height:
         raise MapFormatError(path, number + len(rows) + 1, f"expected {height} map rows, found {len(rows)}")
-    blocked = np.zeros((height, width), dtype=bool)
+    blocked = _map_rows(rows, width, number, path)
+    for extra, line in enumerate(lines[number + height :], start=number + height + 1):
+        if line.strip():
+            raise MapFormatError(path, extra, "unexpected text after the last map row")
+    return blocked
+
+
+def _terrain_table(characters: frozenset[str]) -> np.ndarray:
+    table = np.zeros(256, dtype=bool)
+    table[[ord(c) for c in characters]] = True
+    return table
+
+
+# byte -> whether it is a terrain character / a blocked one: one look-up for the whole map
+_KNOWN_CODE = _terrain_table(_FREE | _BLOCKED)
+_BLOCKED_CODE = _terrain_table(_BLOCKED)
+
+
+def _map_rows(rows: list[str], width: int, number: int, path: PathLike) -> np.ndarray:
+    """``blocked[y, x]`` of the map rows (``number`` is the line number of the ``map`` line).
+
+    A well-formed map is decoded in one look-up; otherwise the rows are checked one by one and the
+    first malformed row is reported (an unknown character before a wrong length).
+    """
+    if all(len(row) == width for row in rows) and all(row.isascii() for row in rows):
+        codes = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(len(rows), width)
+        if _KNOWN_CODE[codes].all():
+            return _BLOCKED_CODE[codes]
+    blocked = np.zeros((len(rows), width), dtype=bool)
     allowed = _FREE | _BLOCKED
-    blocked_codes = np.frombuffer("".join(sorted(_BLOCKED)).encode("ascii"), dtype=np.uint8)
     for y, row in enumerate(rows):
         line_number = number + 1 + y
         bad = set(row) - allowed
@@ -138,10 +165,7 @@ def parse_map(text: str, path: PathLike = "<string>") -> np.ndarray:
                 f"row {y} has {len(row)} characters, expected {width}",
                 column=min(len(row), width) + 1,
             )
-        blocked[y] = np.isin(np.frombuffer(row.encode("ascii"), dtype=np.uint8), blocked_codes)
-    for extra, line in enumerate(lines[number + height :], start=number + height + 1):
-        if line.strip():
-            raise MapFormatError(path, extra, "unexpected text after the last map row")
+        blocked[y] = _BLOCKED_CODE[np.frombuffer(row.encode("ascii"), dtype=np.uint8)]
     return blocked
 
 
@@ -215,34 +239,55 @@ def label_components(blocked: np.ndarray) -> tuple[np.ndarray, int]:
     return labels.astype(np.int32) - 1, count
 
 
-def _component_polygons(labels: np.ndarray, count: int) -> list[Polygon | MultiPolygon]:
-    """Union of the cells of each component, built from horizontal runs (far fewer boxes than cells)."""
+def _component_rectangles(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The blocked cells as rectangles ``(x0, y0, x1, y1)`` (float) and the component of each, in
+    order of component, then of the rectangle's first row and column.
+
+    A rectangle is a horizontal run of one label stacked over the rows where the same run repeats
+    (same columns, same label): far fewer boxes than runs (a maze's 4-cell wide walls become one
+    box per wall), which is what makes the union of a component quick.
+
+    Examples
+    --------
+    >>> boxes, owner = _component_rectangles(np.array([[0, 0, -1], [0, 0, 1]]))
+    >>> boxes.tolist(), owner.tolist()
+    ([[0.0, 0.0, 2.0, 2.0], [2.0, 1.0, 3.0, 2.0]], [0, 1])
+    """
     height, width = labels.shape
     padded = np.full((height, width + 2), -1, dtype=np.int32)
     padded[:, 1:-1] = labels
-    # a run of one label starts where the label changes; horizontal neighbours share a component
-    change = padded[:, 1:] != padded[:, :-1]
-    ys, xs = np.nonzero(change)
-    bounds_per_row = np.split(xs, np.flatnonzero(np.diff(ys)) + 1)
-    rows = ys[np.r_[0, np.flatnonzero(np.diff(ys)) + 1]] if len(ys) else np.empty(0, dtype=np.int64)
-    run_x0, run_x1, run_y, run_label = [], [], [], []
-    for y, edges in zip(rows, bounds_per_row):
-        starts, ends = edges[:-1], edges[1:]
-        lab = labels[y, starts]
-        keep = lab >= 0
-        run_x0.append(starts[keep])
-        run_x1.append(ends[keep])
-        run_y.append(np.full(int(keep.sum()), y))
-        run_label.append(lab[keep])
-    if not run_x0:
+    inside = padded[:, 1:-1] >= 0
+    # a run starts where the label differs from its left neighbour and ends where it differs from
+    # its right one; both in raster order, so the i-th start and the i-th end bound one run
+    run_y, run_x0 = np.nonzero(inside & (padded[:, 1:-1] != padded[:, :-2]))
+    _, last = np.nonzero(inside & (padded[:, 1:-1] != padded[:, 2:]))
+    run_x1 = last + 1
+    run_label = labels[run_y, run_x0]
+    # runs with the same columns and label, by row: a rectangle goes on while the rows follow on
+    order = np.lexsort((run_y, run_label, run_x1, run_x0))
+    x0, x1, y, label = run_x0[order], run_x1[order], run_y[order], run_label[order]
+    same = (x0[1:] == x0[:-1]) & (x1[1:] == x1[:-1]) & (label[1:] == label[:-1]) & (y[1:] == y[:-1] + 1)
+    first = np.flatnonzero(np.r_[True, ~same])
+    rows = np.diff(np.r_[first, len(order)])
+    boxes = np.stack([x0[first], y[first], x1[first], y[first] + rows], axis=1).astype(float)
+    owner = label[first]
+    by_component = np.lexsort((boxes[:, 0], boxes[:, 1], owner))
+    return boxes[by_component], owner[by_component]
+
+
+def _component_polygons(labels: np.ndarray, count: int) -> list[Polygon | MultiPolygon]:
+    """Union of the cells of each component, built from rectangles (see :func:`_component_rectangles`).
+
+    Examples
+    --------
+    >>> [p.area for p in _component_polygons(np.array([[0, 0, -1], [0, -1, 1]]), 2)]
+    [3.0, 1.0]
+    """
+    if count == 0:
         return []
-    x0 = np.concatenate(run_x0).astype(float)
-    x1 = np.concatenate(run_x1).astype(float)
-    y0 = np.concatenate(run_y).astype(float)
-    lab = np.concatenate(run_label)
-    boxes = shapely.box(x0, y0, x1, y0 + 1.0)
-    order = np.argsort(lab, kind="stable")
-    groups = np.split(boxes[order], np.cumsum(np.bincount(lab, minlength=count))[:-1])
+    rectangles, owner = _component_rectangles(labels)
+    boxes = shapely.box(rectangles[:, 0], rectangles[:, 1], rectangles[:, 2], rectangles[:, 3])
+    groups = np.split(boxes, np.cumsum(np.bincount(owner, minlength=count))[:-1])
     # a union of boxes is polygonal
     return [
         group[0] if len(group) == 1 else cast("Polygon | MultiPolygon", shapely.union_all(group)) for group in groups

@@ -52,6 +52,9 @@ def test_parse_orientation_and_terrain() -> None:
         ("type octile\nheight 3\nwidth 2\nmap\n..\n..\n", 7, "expected 3 map rows"),
         ("type octile\nheight 1\nwidth 2\nmap\n..\n@@\n", 6, "after the last"),
         ("type octile\nheight 1\nwidth 2\n", 3, "missing 'map'"),
+        # the first malformed row is named, also when text follows the map
+        ("type octile\nheight 2\nwidth 2\nmap\n.é\n.\n@@\n", 5, "unknown terrain character 'é'"),
+        ("type octile\nheight 2\nwidth 2\nmap\n...\n.x\n@@\n", 5, "3 characters"),
     ],
 )
 def test_errors_carry_path_and_line(text: str, line: int, fragment: str) -> None:
@@ -75,7 +78,10 @@ def test_map_round_trip_and_components(tmp_path_factory: pytest.TempPathFactory,
     # the polygons are exactly the unions of the cells, and rasterising them gives the same grid
     for obstacle in ws.obstacles:
         assert obstacle.type == "map"
-        assert obstacle.polygon.area == pytest.approx((labels == obstacle.id).sum())
+        ys, xs = np.nonzero(labels == obstacle.id)
+        cells = shapely.union_all(shapely.box(xs, ys, xs + 1, ys + 1))
+        assert obstacle.polygon.is_valid and obstacle.polygon.equals(cells)
+        assert obstacle.polygon.area == len(xs)
     again = rasterize(ws)
     assert (again.blocked == blocked).all()
     assert (again.owner == labels).all()
