@@ -16,8 +16,12 @@ filled by one run before the warm figures.
 
 ``--tree DIR`` (given twice: an A/B comparison) times ``python -m engine.cli`` from each source
 tree instead of the installed script (a ``git worktree`` of the commit to compare with), the runs
-of the trees interleaved so that both see the same load; compile the trees' modules first
-(``python -m compileall``) when ``PYTHONDONTWRITEBYTECODE`` is set.
+of the trees interleaved so that both see the same load.
+
+Every run has its bytecode cached, as an installed package has it: where the environment forbids
+writing bytecode (``PYTHONDONTWRITEBYTECODE``) each process would compile the project's modules
+again (~0.4 s of a ``plan``), so the runs write it to a private ``PYTHONPYCACHEPREFIX`` in the
+temporary folder instead (filled by the untimed first run).
 
 Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold] [--tree OLD --tree NEW]``
 """
@@ -113,10 +117,24 @@ def cpu_of_children() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def tree_environment(tree: Path | None) -> dict[str, str] | None:
+def cached_bytecode_environment() -> dict[str, str]:
+    """This process's environment with bytecode written, to a cache of the bench's own.
+
+    Examples
+    --------
+    >>> "PYTHONDONTWRITEBYTECODE" in cached_bytecode_environment()
+    False
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(Path(tempfile.gettempdir()) / "signworld-bench-pycache")
+    return env
+
+
+def tree_environment(tree: Path | None) -> dict[str, str]:
     """The environment that makes ``python -m engine.cli`` run the sources of ``tree`` (None: as
-    installed)."""
-    return None if tree is None else dict(os.environ, PYTHONPATH=str(tree.resolve()))
+    installed), bytecode cached."""
+    env = cached_bytecode_environment()
+    return env if tree is None else dict(env, PYTHONPATH=str(tree.resolve()))
 
 
 def main() -> None:
@@ -163,16 +181,14 @@ def main() -> None:
         if args.cold:
             for tree in trees:
                 with tempfile.TemporaryDirectory() as cache:
-                    env = dict(tree_environment(tree) or os.environ, NUMBA_CACHE_DIR=cache)
+                    env = dict(tree_environment(tree), NUMBA_CACHE_DIR=cache)
                     before = cpu_of_children()
-                    (wall,) = time_runs(command + plan, 1, cwd, env)
+                    (cold_wall,) = time_runs(command + plan, 1, cwd, env)
                     spent = cpu_of_children() - before
                     print(
-                        f"{tree or 'installed'}: first run with an empty kernel cache: wall {wall:.1f} s, CPU "
+                        f"{tree or 'installed'}: first run with an empty kernel cache: wall {cold_wall:.1f} s, CPU "
                         f"{spent:.1f} s (user + sys, children included; target <= 15 s)"
                     )
-    if os.environ.get("PYTHONDONTWRITEBYTECODE"):
-        print("note: PYTHONDONTWRITEBYTECODE is set, so every module without a compiled file is compiled on each run")
 
 
 if __name__ == "__main__":
