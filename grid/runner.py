@@ -138,13 +138,13 @@ def _result(
     heading: tuple[float, float] | None = None,
 ) -> PathResult:
     """The result of a kernel's ``status``: the validated path when ``FOUND``, else a failure
-    (``exhausted`` is the message of a search space searched to the end)."""
+    (``exhausted`` is the reason given when the search space is searched to the end)."""
     expansions, generated = counts
     if status == FOUND:
         return finish(problem, algorithm, cells, expansions, generated, elapsed, mode, clearance, alpha, heading)
     if status == STEP_LIMIT:
-        message = f"step limit of {limit} expansions reached"
-        return failure("step_limit", algorithm, message, expansions, generated, elapsed)
+        reason = f"step limit of {limit} expansions reached"
+        return failure("step_limit", algorithm, reason, expansions, generated, elapsed)
     return failure("blocked", algorithm, exhausted, expansions, generated, elapsed)
 
 
@@ -283,7 +283,7 @@ def lian_search(
             blocked, cells, cos_alpha, mode, float(clearance), heading is not None, float(hdx), float(hdy)
         )
     elapsed = clock() - t0
-    # the message is made only when it is needed: a short query takes microseconds
+    # the reason is made only when it is needed: a short query takes microseconds
     exhausted = f"no path with turns <= {alpha:g} deg and sections of {delta} cells" if status == EXHAUSTED else ""
     counts = (expansions, generated)
     return _result(problem, "lian", status, cells, counts, elapsed, limit, exhausted, mode, clearance, alpha, heading)

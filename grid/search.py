@@ -337,16 +337,16 @@ def path_length(path: tuple[tuple[int, int], ...]) -> float:
 
 
 def failure(
-    status: str, algorithm: str, message: str, expansions: int = 0, generated: int = 0, time_s: float = 0.0
+    status: str, algorithm: str, reason: str, expansions: int = 0, generated: int = 0, time_s: float = 0.0
 ) -> PathResult:
-    """A not-found result.
+    """A not-found result; ``reason`` becomes its ``message``.
 
     Examples
     --------
     >>> failure("blocked", "theta", "no path").found
     False
     """
-    return PathResult(False, status, (), 0.0, 0, 0.0, 0.0, expansions, generated, time_s, algorithm, message)
+    return PathResult(False, status, (), 0.0, 0, 0.0, 0.0, expansions, generated, time_s, algorithm, reason)
 
 
 def pre_search(problem: Problem, algorithm: str) -> PathResult | None:

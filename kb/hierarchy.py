@@ -123,7 +123,7 @@ def action_tree(
     Raises
     ------
     ValueError
-        The decompositions are cyclic; the message names the cycle.
+        The decompositions are cyclic; the error names the cycle.
 
     Examples
     --------
