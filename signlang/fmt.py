@@ -27,7 +27,8 @@ import re
 
 from kb.situations import quote_name
 from signlang import ast
-from signlang.parser import parse
+from signlang.diagnostics import Diagnostic, SignError
+from signlang.parser import CHUNK_CHARS, _blank_lines, _comments, parse, statement_chunks
 
 INDENT = "  "
 # Keywords that may stand where a feature (a sign name) is expected, so such names need quotes.
@@ -342,6 +343,15 @@ def _blank_between(blank: frozenset[int], first: int, last: int, near_comment: s
     return any(line in blank and line not in near_comment for line in range(first + 1, last))
 
 
+def _separated(
+    previous: ast.Statement, statement: ast.Statement, blank: frozenset[int], near_comment: set[int]
+) -> bool:
+    """Whether a blank line stands between two statements of the output."""
+    return not (
+        _one_line(previous) and _one_line(statement) and _group(previous) == _group(statement)
+    ) or _blank_between(blank, previous.end_line or previous.line, statement.line, near_comment)
+
+
 def fmt(module: ast.Module) -> str:
     """The canonical text of ``module`` (ends with a newline).
 
@@ -355,10 +365,7 @@ def fmt(module: ast.Module) -> str:
     blank = module.blank_lines
     near_comment = {c.line + d for c in module.comments if not c.trailing for d in (-1, 1)}
     for statement in module.statements:
-        if previous is not None and (
-            not (_one_line(previous) and _one_line(statement) and _group(previous) == _group(statement))
-            or _blank_between(blank, previous.end_line or previous.line, statement.line, near_comment)
-        ):
+        if previous is not None and _separated(previous, statement, blank, near_comment):
             printer.emit(0, "", 0)
         printer.item(0, statement)
         previous = statement
@@ -366,15 +373,85 @@ def fmt(module: ast.Module) -> str:
     return "\n".join(lines) + "\n"
 
 
+MODEL_CHANGED = "formatting would change the model; file left as is"
+
+
+def _formatted(text: str, filename: str, verify: bool, size: int) -> str:
+    """``fmt(parse(text, filename))``, made a few statements at a time (see :func:`fmt_verified`).
+
+    The text is parsed in slices (:func:`signlang.parser.statement_chunks`) and each run of
+    statements is printed as a module of its own, with the comments of its lines, so that only
+    one run's syntax tree is alive at a time. Two runs print as the whole module would when no
+    comment stands between them (a comment there is placed by the statement after it, which
+    may be in the next slice: such slices are printed together); the blank line between them is
+    the one :func:`fmt` would emit.
+    """
+    comments = _comments(text)
+    comment_lines = [comment.line for comment in comments]
+    blank = _blank_lines(text)
+    pieces: list[str] = []
+    taken: list[ast.Statement] = []
+    begin, used, line = 0, 0, 1  # where the next piece's source starts, its first comment, the line at `end`
+    previous: ast.Statement | None = None
+    for start, end, statements in statement_chunks(text, filename, size=size):
+        taken.extend(statements)
+        line += text.count("\n", start, end)
+        if end < len(text):
+            upto = bisect.bisect_left(comment_lines, line, used)  # the comments before the next slice
+            if not taken or (upto > used and comment_lines[upto - 1] > (taken[-1].end_line or taken[-1].line)):
+                continue
+        else:
+            upto = len(comments)
+        statements = tuple(taken)
+        out = fmt(ast.Module(statements, filename=filename, comments=comments[used:upto], blank_lines=blank))
+        piece = "\n" + out if previous is not None and _separated(previous, statements[0], blank, set()) else out
+        # The same text parses to the same statements (the line breaks around it aside): only a
+        # piece that changed is parsed again.
+        if verify and text[begin:end].strip("\n") != out.strip("\n"):
+            _verify(out, statements, upto - used, filename)
+        pieces.append(piece)
+        previous, taken, begin, used = statements[-1], [], end, upto
+    return "".join(pieces)
+
+
+def _verify(out: str, statements: tuple[ast.Statement, ...], comments: int, filename: str) -> None:
+    """:class:`SignError` unless ``out`` parses back to ``statements`` with ``comments`` comments."""
+    try:
+        again = parse(out, filename)
+    except SignError:
+        again = None
+    if again is None or again.statements != statements or len(again.comments) != comments:
+        raise SignError([Diagnostic(filename, 0, 0, MODEL_CHANGED)])
+
+
 def fmt_text(text: str, filename: str = "<string>") -> str:
     """Parse and pretty-print; raises :class:`~signlang.SignError` for text that does not parse.
+
+    The same as ``fmt(parse(text, filename))``, made a few statements at a time, so that a
+    large file never has its whole syntax tree in memory.
 
     Examples
     --------
     >>> fmt_text("sign   a :b   # the a")
     'sign a : b  # the a\\n'
     """
-    return fmt(parse(text, filename))
+    return _formatted(text, filename, False, CHUNK_CHARS)
 
 
-__all__ = ["fmt", "fmt_text", "name_text", "number_text", "value_text"]
+def fmt_verified(text: str, filename: str = "<string>") -> str:
+    """The canonical text of ``text``, checked to say the same: :func:`fmt_text`, and every
+    part of the output that differs from the input parses back to the same statements with as
+    many comments (an unchanged part is the same text, so it parses the same).
+
+    What ``signworld fmt`` writes. Raises :class:`~signlang.SignError` for text that does not
+    parse, and with the diagnostic :data:`MODEL_CHANGED` when the check fails.
+
+    Examples
+    --------
+    >>> fmt_verified("goal{A1,'x'}  # done", "w.sign")
+    "goal { A1, 'x' }  # done\\n"
+    """
+    return _formatted(text, filename, True, CHUNK_CHARS)
+
+
+__all__ = ["MODEL_CHANGED", "fmt", "fmt_text", "fmt_verified", "name_text", "number_text", "value_text"]

@@ -649,6 +649,65 @@ def _recover(text: str, filename: str, fast: bool) -> tuple[list[ast.Statement],
     return statements, diagnostics
 
 
+CHUNK_CHARS = 1 << 16  # about how much text statement_chunks parses at a time
+
+
+def _parse_slice(text: str, fast: bool, start: int, end: int, line: int) -> tuple[ast.Statement, ...] | None:
+    """The statements of ``text[start:end]``, or None when that slice is not a sequence of whole
+    statements (a syntax error, or a slice that ends inside a statement)."""
+    if fast:
+        statements: tuple[ast.Statement, ...] | None = _fast_parser().parse(text, start, end, line)
+        return statements
+    try:
+        return _parse_statements(text, False, start, end, line)
+    except UnexpectedInput:
+        return None
+
+
+def statement_chunks(
+    text: str, filename: str = "<string>", *, fast: bool | None = None, size: int = CHUNK_CHARS
+) -> Iterator[tuple[int, int, tuple[ast.Statement, ...]]]:
+    """The statements of ``text`` as :func:`parse` reads them, a slice of about ``size``
+    characters at a time: ``(start, end, statements)`` for consecutive slices ``text[start:end]``
+    that cover the text, so that a caller can use each slice's statements and let them go
+    before the next slice is parsed (a whole syntax tree is about 13 times the text).
+
+    A slice ends where a line starts with a statement keyword (``sign``, ``agent``, ...). Such
+    a line may also be inside a block (``agent A1 {`` then ``sign x`` at column 1): the slice then
+    does not parse and is grown up to the next such line, and so on, so every slice that parses
+    ends between two statements, and the slices' statements are the file's. A syntax error
+    raises the :class:`SignError` of :func:`parse` (every broken statement of the file), after
+    the slices before it were given; so does a file without statements.
+
+    Examples
+    --------
+    >>> text = "sign a\\nsign b : a\\nsign c\\n"
+    >>> [(start, end, [s.name.value for s in found]) for start, end, found in statement_chunks(text, size=8)]
+    [(0, 18, ['a', 'b']), (18, 25, ['c'])]
+    """
+    fast = _use_fast(fast)
+    start, line, length, any_statement = 0, 1, len(text), False
+    while start < length:
+        grow = size
+        while True:
+            boundary = _STATEMENT_START.search(text, start + grow) if start + grow < length else None
+            end = boundary.start() if boundary is not None else length
+            with collector_paused():
+                statements = _parse_slice(text, fast, start, end, line)
+            if statements is not None:
+                break
+            if end == length:
+                parse(text, filename, layout=False, fast=fast)  # raises the file's syntax errors
+                raise AssertionError("a slice of the text fails to parse, the whole text parses")
+            grow *= 2
+        any_statement = any_statement or bool(statements)
+        yield start, end, statements
+        line += text.count("\n", start, end)
+        start = end
+    if not any_statement:
+        parse(text, filename, layout=False, fast=fast)  # raises: an empty file
+
+
 def parse(text: str, filename: str = "<string>", *, layout: bool = True, fast: bool | None = None) -> ast.Module:
     """Parse ``.sign`` text into a :class:`signlang.ast.Module` (syntax only, no name checks).
 
@@ -695,4 +754,4 @@ def parse(text: str, filename: str = "<string>", *, layout: bool = True, fast: b
     )
 
 
-__all__ = ["GRAMMAR_PATH", "MAX_SYNTAX_ERRORS", "PARSER_VARIABLE", "parse"]
+__all__ = ["CHUNK_CHARS", "GRAMMAR_PATH", "MAX_SYNTAX_ERRORS", "PARSER_VARIABLE", "parse", "statement_chunks"]

@@ -252,3 +252,30 @@ def test_compiled_steps_do_not_grow_with_the_input() -> None:
     known = len(parser.configs)
     assert parser.parse(world(300)) is not None
     assert len(parser.configs) == known
+
+
+def _chunked_outcome(text: str, fast: bool, size: int) -> tuple[str, object]:
+    """:func:`_outcome` of the statements of ``statement_chunks``, slices checked to tile the text."""
+    from signlang.parser import statement_chunks
+
+    try:
+        slices = list(statement_chunks(text, fast=fast, size=size))
+    except SignError as error:
+        return "error", error.diagnostics
+    assert [start for start, _, _ in slices] == [0] + [end for _, end, _ in slices[:-1]]
+    assert slices[-1][1] == len(text)
+    statements = tuple(s for _, _, found in slices for s in found)
+    return "tree", _with_positions(ast.Module(statements, filename="<string>", line=1, column=1))
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mangled(), st.sampled_from([1, 6, 30]), st.booleans())
+@example("agent A {\nsign x\n}\nsign y\n", 1, True)
+def test_a_file_read_a_slice_at_a_time_is_the_file(text: str, size: int, fast: bool) -> None:
+    # The same statements and positions as one parse, or the same diagnostics (the comments
+    # and blank lines of a whole parse are left out: the slices give statements only).
+    whole = _outcome(text.replace("\r", "\n"), fast)
+    if whole[0] == "tree":
+        module = parse(text.replace("\r", "\n"), fast=fast)
+        whole = "tree", _with_positions(ast.Module(module.statements, filename="<string>", line=1, column=1))
+    assert _chunked_outcome(text.replace("\r", "\n"), fast, size) == whole

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from signlang import ast, fmt, fmt_text, parse
+from signlang import SignError, ast, fmt, fmt_text, parse
 
 # ---- strategies generating ASTs (positions left at 0) ----
 KEYWORDS = (
@@ -259,3 +260,34 @@ def test_a_literal_too_large_for_a_float_survives_the_round_trip() -> None:
     once = fmt_text(text, "big.sign")
     assert "1e999 | -1e999" in once
     assert fmt_text(once, "big.sign") == once
+
+
+@st.composite
+def laid_out(draw: st.DrawFn) -> str:
+    """A commented text, its lines unindented at random (so that a `sign` inside an agent block
+    may stand at the start of a line, like a top-level statement), blank lines added."""
+    _, text = draw(commented())
+    out = []
+    for line in text.splitlines():
+        if draw(st.booleans()) and draw(st.booleans()):
+            out.append("")
+        out.append(line.lstrip() if draw(st.booleans()) else line)
+    return "\n".join(out) + "\n"
+
+
+@settings(max_examples=150, deadline=None)
+@given(laid_out(), st.sampled_from([1, 9, 40]))
+def test_fmt_made_a_few_statements_at_a_time_is_fmt_of_the_whole_module(text: str, size: int) -> None:
+    formatter = sys.modules["signlang.fmt"]
+    whole = fmt(parse(text))
+    assert formatter._formatted(text, "t.sign", True, size) == whole
+    assert formatter.fmt_verified(text) == whole
+
+
+def test_fmt_verified_refuses_output_that_reads_as_another_model(monkeypatch: pytest.MonkeyPatch) -> None:
+    formatter = sys.modules["signlang.fmt"]
+    monkeypatch.setattr(formatter, "fmt", lambda module: "sign other\n")
+    with pytest.raises(SignError) as raised:
+        formatter.fmt_verified("sign a\n", "w.sign")
+    assert [d.message for d in raised.value.diagnostics] == [formatter.MODEL_CHANGED]
+    assert formatter.fmt_text("sign a\n") == "sign other\n"  # unchecked: what fmt printed
