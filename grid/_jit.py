@@ -88,10 +88,21 @@ def _hidden(module: str) -> Iterator[None]:
         del sys.modules[module]
 
 
+# numba's configuration file, read from the working directory by numba's import (with PyYAML)
+NUMBA_CONFIG_FILE = ".numba_config.yaml"
+
+
 def _import_numba() -> Any:
-    """``import numba`` without its import of scipy, which only checks scipy's version (scipy
-    costs 25-50 ms to import and the grid kernels use nothing of it)."""
-    with _hidden("scipy"):
+    """``import numba`` without two imports the grid kernels do not need:
+
+    * scipy, which numba imports only to check its version (25-50 ms);
+    * PyYAML (~13 ms), which numba imports only to read a :data:`NUMBA_CONFIG_FILE` in the
+      working directory: hidden only when there is no such file, so a configuration is still read.
+    """
+    with contextlib.ExitStack() as hiding:
+        hiding.enter_context(_hidden("scipy"))
+        if not os.path.isfile(NUMBA_CONFIG_FILE):
+            hiding.enter_context(_hidden("yaml"))
         import numba as loaded
     return loaded
 

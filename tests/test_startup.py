@@ -1,0 +1,80 @@
+"""What a command imports: only what it needs (issue 15), checked in fresh processes.
+
+A module a command does not use costs start-up time on every call; these tests name the
+packages that must stay out of ``signworld path`` and ``signworld plan``, and check that the
+one import hidden from numba (PyYAML) comes back when numba has a configuration file to read.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grid.mapio import write_map
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# never needed by a command that neither draws, prompts, asks scipy nor reads numba's YAML file
+UNUSED = ("scipy", "matplotlib", "prompt_toolkit", "yaml", "dask", "distributed", "unified_planning")
+
+# runs the command line in this process, then prints the top-level packages it imported
+_PROBE = """
+import json, sys
+from engine.cli.main import main
+code = main(sys.argv[1:])
+print(json.dumps({"code": code, "packages": sorted({m.split(".")[0] for m in sys.modules})}))
+"""
+
+
+def imported_packages(arguments: list[str], cwd: Path) -> set[str]:
+    """The top-level packages imported by one run of ``signworld ARGUMENTS`` in a fresh process."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run(
+        [sys.executable, "-c", _PROBE, *arguments], cwd=cwd, capture_output=True, text=True, env=env, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout.splitlines()[-1])
+    assert result["code"] == 0
+    return set(result["packages"])
+
+
+@pytest.fixture()
+def small_map(tmp_path: Path) -> Path:
+    blocked = np.zeros((30, 40), dtype=bool)
+    blocked[5:25, 20] = True
+    path = tmp_path / "wall.map"
+    write_map(path, blocked)
+    return path
+
+
+def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
+    packages = imported_packages(
+        ["path", str(small_map), "--start", "2,15", "--goal", "37,15", "--json"], small_map.parent
+    )
+    assert "numba" in packages  # the planners did run
+    assert not packages & {*UNUSED, "lark", "signlang", "networkx", "rich"}
+
+
+def test_plan_imports_no_drawing_prompting_or_scipy(tmp_path: Path) -> None:
+    world = ROOT / "examples" / "relocation.sign"
+    packages = imported_packages(["plan", str(world), "--json"], tmp_path)
+    assert {"numba", "lark"} <= packages
+    assert not packages & set(UNUSED)
+
+
+def test_numba_still_reads_its_configuration_file(tmp_path: Path) -> None:
+    # PyYAML is hidden from numba's import only when there is no file for it to read
+    (tmp_path / ".numba_config.yaml").write_text("developer_mode: 1\n")
+    probe = "import grid._jit, numba.core.config as c; print(c.DEVELOPER_MODE)"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env.pop("NUMBA_DEVELOPER_MODE", None)
+    done = subprocess.run(
+        [sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, env=env, check=True
+    )
+    assert done.stdout.strip() == "1"
