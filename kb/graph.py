@@ -55,9 +55,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
-from typing import Any
-
-import networkx as nx
+from typing import TYPE_CHECKING, Any
 
 from kb.hierarchy import action_tree, operator_label
 from kb.model import (
@@ -72,6 +70,9 @@ from kb.model import (
     Variable,
     World,
 )
+
+if TYPE_CHECKING:  # networkx takes a while to import: only the encoding (SignGraph.graph) needs it
+    import networkx as nx
 
 Node = tuple[Any, ...]
 """A graph node: ``("sign", name)``, ``("sign", name, agent)``, ``("matrix", id)``, ``("column", id)``."""
@@ -329,6 +330,8 @@ class SignGraph:
                         positions.setdefault(call.action, []).append(position)
                     for action, where in positions.items():
                         edges.append((matrix_node, resolve(action), {"kind": "step", "positions": tuple(where)}))
+        import networkx as nx
+
         graph: nx.DiGraph[Node] = nx.DiGraph()
         graph.add_nodes_from(nodes.items())
         graph.add_edges_from(edges)

@@ -78,3 +78,18 @@ def test_numba_still_reads_its_configuration_file(tmp_path: Path) -> None:
         [sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, env=env, check=True
     )
     assert done.stdout.strip() == "1"
+
+
+def test_sign_graph_queries_leave_networkx_unimported() -> None:
+    # the engine asks SignGraph's queries on every plan; only the encoding (.graph) is networkx
+    probe = """
+import sys
+from kb.graph import SignGraph
+from kb.model import KnowledgeBase, Sign
+graph = SignGraph.of_kb(KnowledgeBase("A1", (Sign("place"), Sign("X1", isa=("place",))), ()))
+print(graph.instances_of("place"), "networkx" in sys.modules)
+print(len(graph.graph), "networkx" in sys.modules)
+"""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert done.stdout.splitlines() == ["('X1',) False", "2 True"]
