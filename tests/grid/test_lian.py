@@ -11,8 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from grid.lian import circle_table, delta_levels, lian, midpoint_circle, turn_fans
+from grid.lian import circle_table, delta_levels, lian, midpoint_circle, smooth_kernel, turn_fans
 from grid.los import los_exact_kernel
+from grid.search import read_only
 from grid.theta import theta_star
 
 
@@ -100,6 +101,55 @@ def test_smoothing_keeps_validity_and_does_not_lengthen() -> None:
     assert all(not LineString([a, b]).intersects(q) for a, b in zip(smooth.path, smooth.path[1:]) for q in boxes)
 
 
+def sections(path: tuple[tuple[int, int], ...]) -> list[float]:
+    return [math.dist(a, b) for a, b in zip(path, path[1:])]
+
+
+# A LIAN path on this grid (alpha 90, delta 3) runs right, turns back and ends 4 cells from its
+# start: smoothing jumped from the start to the last turn, a section of 1.4 cells where every
+# section LIAN made is at least 3.
+LOOP_GRID = [
+    "@...@.@.........",
+    "......@@@.......",
+    "....@......@....",
+    ".........@......",
+    "..@..@........@.",
+    ".@.@.@.@.@.@....",
+    "@.....@..@@.....",
+    "@....@..@@..@...",
+    "@.@@...@.@.@.@..",
+    "@@....@..@......",
+    ".@...@@.@..@@...",
+    "@.@.@...@.......",
+    ".@..............",
+    "..@......@...@..",
+    "@.@......@..@...",
+    "..@....@.@....@.",
+]
+
+
+def test_smoothing_never_makes_a_section_shorter_than_lians_shortest() -> None:
+    g = np.array([[c == "@" for c in row] for row in LOOP_GRID])
+    raw = lian(g, (4, 13), (3, 9), alpha=90, delta=3)
+    smooth = lian(g, (4, 13), (3, 9), alpha=90, delta=3, smoothing=True)
+    assert raw.found and smooth.found and min(sections(raw.path)[:-1]) == 3.0
+    assert min(sections(smooth.path)[:-1]) >= 3.0  # the goal attachment aside, as in LIAN
+    assert smooth.length <= raw.length and smooth.max_turn_deg <= 90 + 1e-9
+
+
+def test_smoothing_returns_a_path_it_cannot_keep_valid_unchanged() -> None:
+    # a path whose first section crosses a wall: smoothing can shorten the rest, but the result
+    # would still fail line of sight, so the path comes back as it was
+    g = np.zeros((3, 12), bool)
+    g[0:2, 2] = True
+    path = np.array([(0, 0), (3, 0), (6, 0), (9, 0), (11, 0)], dtype=np.int64)
+    out = smooth_kernel(read_only(g), path, math.cos(math.radians(30)), 0, 0.0, False, 0.0, 0.0)
+    assert out.tolist() == path.tolist()
+    g[0:2, 2] = False
+    out = smooth_kernel(read_only(g), path, math.cos(math.radians(30)), 0, 0.0, False, 0.0, 0.0)
+    assert out.tolist() == [[0, 0], [11, 0]]
+
+
 def test_corner_squeeze_only_with_bresenham() -> None:
     g = np.ones((9, 9), bool)
     for i in range(9):
@@ -180,6 +230,11 @@ def test_random_grids(seed: int, density: float, alpha: float, delta: int, varia
     assert r.max_turn_deg == pytest.approx(max(turns(r.path), default=0.0), abs=1e-7)
     boxes = blocked_boxes(g)
     assert all(not LineString([a, b]).intersects(q) for a, b in zip(r.path, r.path[1:]) for q in boxes)
+    if smoothing:  # it keeps every limit of the path LIAN found, the length of its sections too
+        raw = lian(g, s, t, alpha=alpha, delta=delta, variable_delta=variable)
+        shortest = min(sections(raw.path)[:-1], default=math.inf)
+        assert r.length <= raw.length + 1e-9
+        assert all(length >= shortest - 1e-9 for length in sections(r.path)[:-1])
     again = lian(g, s, t, alpha=alpha, delta=delta, variable_delta=variable, smoothing=smoothing)
     assert (again.path, again.expansions, again.generated) == (r.path, r.expansions, r.generated)
 
