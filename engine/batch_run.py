@@ -237,6 +237,7 @@ def _path_row(job: Job, row: dict[str, Any]) -> None:
         alpha=options["alpha"],
         delta=options["delta"],
         hweight=options["hweight"],
+        smoothing=options["smoothing"],
     )
     row["time_planning"] = _rounded(time.perf_counter() - started)
     data = _output(world_path, is_map=True)

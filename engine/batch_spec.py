@@ -407,6 +407,8 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     for name in ("alpha", "hweight", "goal_radius"):
         options[name] = reader.number(options[name], f"{key}.{name}", positive=False)
     options["delta"] = reader.integer(options["delta"], f"{key}.delta")
+    if not isinstance(options["smoothing"], bool):
+        raise reader.fail(f"{key}.smoothing", f"expected true or false, got {_shown(options['smoothing'])}")
     # the rules of `signworld path`'s options, on its own defaults for every option not set here
     from engine.cli.main import build_parser
 

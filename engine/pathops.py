@@ -53,7 +53,10 @@ GRID_STATES = 64  # obstacle states whose grid is kept (least recently used go)
 LABEL_BYTES = 128 * 2**20
 
 
-def _number_text(value: float) -> str:
+def _value_text(value: float | bool) -> str:
+    """An operator argument as ``.sign`` text writes it: ``true``, ``4``, ``22.5``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     return str(int(value)) if float(value).is_integer() else f"{float(value):g}"
 
 
@@ -75,19 +78,25 @@ class PlannerSettings:
         LIAN's section length in cells (default 5).
     hweight : float
         LIAN's heuristic weight (default 2).
+    smoothing : bool
+        LIAN's post-smoothing, on by default: the path keeps every limit (turns, section length,
+        line of sight) or stays as found (:func:`grid.lian.smooth_kernel`).
     given : tuple of str
-        Which of the three the operator set explicitly (only those are shown by :meth:`label`).
+        Which arguments the operator set explicitly (only those are shown by :meth:`label`).
 
     Examples
     --------
     >>> PlannerSettings("theta").label()
     'path theta'
+    >>> PlannerSettings("lian", smoothing=False, given=("smoothing",)).label()
+    'path lian(smoothing=false)'
     """
 
     algorithm: str = DEFAULT_PLANNER
     alpha: float = float(PLANNER_ARGUMENTS["alpha"].default)
     delta: int = int(PLANNER_ARGUMENTS["delta"].default)
     hweight: float = float(PLANNER_ARGUMENTS["hweight"].default)
+    smoothing: bool = bool(PLANNER_ARGUMENTS["smoothing"].default)
     given: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -109,10 +118,13 @@ class PlannerSettings:
             raise ValueError(f"{operator.kind} {operator.name} is not a path operator")
         values: dict[str, Any] = {}
         given = []
-        for key in PLANNER_ARGUMENTS:
+        for key, argument in PLANNER_ARGUMENTS.items():
             value = operator.argument(key)
             if value is not None:
-                values[key] = int(value) if key == "delta" else float(value)  # type: ignore[arg-type]
+                if argument.switch:
+                    values[key] = bool(value)
+                else:
+                    values[key] = int(value) if argument.integer else float(value)  # type: ignore[arg-type]
                 given.append(key)
         return cls(algorithm=operator.name, given=tuple(given), **values)
 
@@ -126,13 +138,19 @@ class PlannerSettings:
 
     def label(self) -> str:
         """The operator as written in ``.sign`` text, e.g. ``path lian(alpha=30, delta=4)``."""
-        shown = [f"{key}={_number_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
+        shown = [f"{key}={_value_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
         return f"path {self.algorithm}" + (f"({', '.join(shown)})" if shown else "")
 
     def options(self) -> dict[str, Any]:
         """Keyword arguments for :func:`grid.plan.plan_path` (``path lian`` runs the protocol)."""
         algorithm = PROTOCOL if PATH_PLANNERS[self.algorithm].runs_protocol else self.algorithm
-        return {"algorithm": algorithm, "alpha": self.alpha, "delta": self.delta, "hweight": self.hweight}
+        return {
+            "algorithm": algorithm,
+            "alpha": self.alpha,
+            "delta": self.delta,
+            "hweight": self.hweight,
+            "smoothing": self.smoothing,
+        }
 
 
 @dataclass(frozen=True)

@@ -10,10 +10,16 @@ The answers are the paper's; the order of work is cheaper: Theta* fails exactly 
 lies outside the start's free region, which the connectivity labels of the free cells decide first
 (computed once per grid by :class:`grid.query.GridPlanner`), so LIAN runs next and Theta* only to
 confirm an ``angle`` failure.
+
+A LIAN path found can still be a long loop the turn limit forces (a robot that may not turn
+sharply goes round to face the other way): :func:`find_detour` says when it is, by the criterion
+of :data:`DETOUR_RATIO`.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from typing import Any
 
 from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
@@ -155,4 +161,107 @@ def smallest_feasible_alpha(
     return hi
 
 
-__all__ = ["ALGORITHMS", "PROTOCOL", "plan_with_protocol", "smallest_feasible_alpha"]
+# A LIAN path is a detour when it is more than this many times as long as Theta*'s between the same
+# cells on the same grid: obstacles cannot explain the difference (Theta* goes round them too), so
+# the turn limit does. Smaller differences are Δ's and the turn limit's usual cost (median 1.03-1.09
+# on the benchmark maps, REFERENCE.md).
+DETOUR_RATIO = 1.5
+
+
+@dataclass(frozen=True)
+class Detour:
+    """A LIAN path much longer than the any-angle path between the same cells (:func:`find_detour`).
+
+    Attributes
+    ----------
+    alpha : float
+        The turn limit the path keeps, degrees.
+    length : float
+        The LIAN path's length.
+    any_angle : float
+        Theta*'s length between the same cells, in the same unit.
+    straight : bool
+        Theta*'s path is one straight section (nothing stands between the two cells).
+
+    Examples
+    --------
+    >>> Detour(30.0, 97.94, 34.5, True).text()
+    'detour: turn limit 30°, 97.9 vs 34.5 straight'
+    >>> Detour(30.0, 97.94, 34.5, False).to_dict()["ratio"]
+    2.838841
+    """
+
+    alpha: float
+    length: float
+    any_angle: float
+    straight: bool
+
+    def text(self) -> str:
+        """One line for a report; ``straight`` or ``any-angle`` names what the length compares with."""
+        other = "straight" if self.straight else "any-angle"
+        return f"detour: turn limit {self.alpha:g}°, {self.length:.1f} vs {self.any_angle:.1f} {other}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields, ``ratio`` = length / any_angle (6 decimals, as the lengths)."""
+        return {
+            "alpha": float(self.alpha),
+            "length": round(float(self.length), 6),
+            "any_angle": round(float(self.any_angle), 6),
+            "straight": bool(self.straight),
+            "ratio": round(float(self.length / self.any_angle), 6),
+        }
+
+
+def find_detour(
+    planner: GridPlanner, result: PathResult, alpha: float, *, unit: float = 1.0, ratio: float = DETOUR_RATIO
+) -> Detour | None:
+    """The detour a LIAN path makes because of its turn limit, or None when it makes none.
+
+    A detour: ``result.length > ratio * theta``, ``theta`` the length of Theta*'s path between the
+    path's first and last cell on the planner's grid.  Theta* never beats the straight line, so it
+    runs only when the path is also more than ``ratio`` times as long as the straight distance
+    between those cells (a rare case: the test costs nothing on the others).
+
+    Parameters
+    ----------
+    planner : GridPlanner
+        On the grid ``result`` was planned on.
+    result : PathResult
+        A found path; anything else (a failure, another planner's path) has no detour.
+    alpha : float
+        The turn limit ``result`` was planned with, degrees (for the report).
+    unit : float
+        World units per cell: the lengths of the returned detour are in that unit.
+    ratio : float
+        The criterion, :data:`DETOUR_RATIO` by default.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> planner = GridPlanner(np.zeros((60, 60), bool))
+    >>> behind = planner.lian((30, 30), (22, 30), alpha=30, delta=5, start_heading=0.0)
+    >>> find_detour(planner, behind, 30).text()   # it faces +x: a loop to turn round
+    'detour: turn limit 30°, 74.7 vs 8.0 straight'
+    >>> find_detour(planner, planner.lian((30, 30), (44, 30), alpha=30), 30) is None
+    True
+    """
+    if not result.found or result.algorithm != "lian" or len(result.path) < 2:
+        return None
+    first, last = result.path[0], result.path[-1]
+    if result.length <= ratio * math.dist(first, last):
+        return None
+    any_angle = planner.theta_star(first, last)
+    if not any_angle.found or result.length <= ratio * any_angle.length:
+        return None
+    return Detour(float(alpha), result.length * unit, any_angle.length * unit, any_angle.sections == 1)
+
+
+__all__ = [
+    "ALGORITHMS",
+    "DETOUR_RATIO",
+    "PROTOCOL",
+    "Detour",
+    "find_detour",
+    "plan_with_protocol",
+    "smallest_feasible_alpha",
+]

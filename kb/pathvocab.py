@@ -1,6 +1,7 @@
 """The vocabulary of ``path`` operators: planner names, their arguments, ranges and defaults.
 
-A ``path`` operator is the lowest level of a ``move`` meaning (``path lian(alpha = 30, delta = 4)``).
+A ``path`` operator is the lowest level of a ``move`` meaning (``path lian(alpha = 30, delta = 4)``,
+``path lian(smoothing = false)``).
 This table is the one place that says which planners exist, which arguments each takes, what
 values are valid and what an argument left out means; the ``.sign`` checker, the engine's path
 operators and the ``path`` command read it.
@@ -14,7 +15,7 @@ angle limit.
 Examples
 --------
 >>> PATH_PLANNERS["lian"].arguments
-('alpha', 'delta', 'hweight')
+('alpha', 'delta', 'hweight', 'smoothing')
 >>> PLANNER_ARGUMENTS["alpha"].default, PLANNER_ARGUMENTS["alpha"].accepts(181)
 (30.0, False)
 """
@@ -34,7 +35,7 @@ class PlannerArgument:
     ----------
     name : str
         As written in ``.sign`` text and on the command line (``--alpha``).
-    default : float or int
+    default : float, int or bool
         The value when the operator leaves it out.
     integer : bool
         Only whole numbers are valid (a ``.sign`` ``4.0`` is one).
@@ -46,24 +47,31 @@ class PlannerArgument:
         The range in the words of a ``.sign`` diagnostic (``alpha must be ...``).
     expected : str
         The range in the words of a command-line error (``--alpha: expected ...``).
+    switch : bool
+        A yes/no argument: ``true`` or ``false`` (the range fields do not apply).
 
     Examples
     --------
     >>> PLANNER_ARGUMENTS["delta"].accepts(4.0), PLANNER_ARGUMENTS["delta"].accepts(4.5)
     (True, False)
+    >>> PLANNER_ARGUMENTS["smoothing"].accepts(False), PLANNER_ARGUMENTS["smoothing"].accepts(0)
+    (True, False)
     """
 
     name: str
-    default: float | int
+    default: float | int | bool
     integer: bool
     low: float
     high: float
     low_open: bool
     must_be: str
     expected: str
+    switch: bool = False
 
     def accepts(self, value: object) -> bool:
-        """Whether ``value`` (a number read from ``.sign`` text or a command line) is valid."""
+        """Whether ``value`` (a value read from ``.sign`` text or a command line) is valid."""
+        if self.switch:
+            return isinstance(value, bool)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return False
         try:
@@ -85,6 +93,9 @@ PLANNER_ARGUMENTS: Mapping[str, PlannerArgument] = {
         PlannerArgument("delta", 5, True, 1.0, math.inf, False, "an integer >= 1", "an integer >= 1"),
         # the weight of the heuristic in the search's priority
         PlannerArgument("hweight", 2.0, False, 1.0, math.inf, False, "a number >= 1", "a number >= 1"),
+        # LIAN's post-smoothing: drop vertices where line of sight, the turn limit and the section
+        # length all still hold (grid.lian.smooth_kernel keeps the path unchanged otherwise)
+        PlannerArgument("smoothing", True, False, 0.0, 0.0, False, "true or false", "true or false", switch=True),
     )
 }
 
@@ -117,8 +128,8 @@ class PathPlanner:
 PATH_PLANNERS: Mapping[str, PathPlanner] = {
     planner.name: planner
     for planner in (
-        PathPlanner("auto", ("alpha", "delta", "hweight"), True),
-        PathPlanner("lian", ("alpha", "delta", "hweight"), True),
+        PathPlanner("auto", ("alpha", "delta", "hweight", "smoothing"), True),
+        PathPlanner("lian", ("alpha", "delta", "hweight", "smoothing"), True),
         PathPlanner("theta", ("hweight",), False),
         PathPlanner("astar", ("hweight",), False),
     )

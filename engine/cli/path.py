@@ -20,6 +20,7 @@ from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
     from grid.plan import WorldPath
+    from grid.protocol import Detour
     from grid.raster import Grid
 
 ALGORITHMS = ("auto", "astar", "theta", "lian")
@@ -77,6 +78,13 @@ def register(subparsers: Any) -> None:
             metavar=metavar,
             help=f"{meaning} (default {argument.default:g})",
         )
+    parser.add_argument(
+        "--smoothing",
+        action=argparse.BooleanOptionalAction,
+        default=bool(PLANNER_ARGUMENTS["smoothing"].default),
+        help="LIAN post-smoothing, kept only where every turn, section and line of sight still "
+        "holds (default on; Theta* and A* ignore it)",
+    )
     parser.add_argument(
         "--start-heading",
         type=float,
@@ -217,13 +225,15 @@ def _output(world_path: WorldPath, is_map: bool) -> dict[str, Any]:
     return data
 
 
-def _summary(data: dict[str, Any]) -> str:
+def _summary(data: dict[str, Any], detour: Detour | None = None) -> str:
     lines = []
     if data["found"]:
         lines.append(
             f"found: {data['algorithm']} path, length {data['length']:.3f}, {data['sections']} sections, "
             f"max turn {data['max_turn_deg']:.1f} deg, total turn {data['total_turn_deg']:.1f} deg"
         )
+        if detour is not None:
+            lines.append(detour.text())
         lines.append(f"search: {data['expansions']} expansions, {data['time_s']:.4f} s")
         points = data["path"]
         shown = " ".join(f"({x:g},{y:g})" for x, y in points[:12])
@@ -280,7 +290,10 @@ def run(args: argparse.Namespace) -> int:
     # needs one free cell (plan_path says when it has none)
     _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
+    from grid.protocol import find_detour
+    from grid.query import GridPlanner
 
+    planner = GridPlanner(grid.blocked)  # also answers the detour's Theta* query
     try:
         world_path = plan_path(
             grid,
@@ -291,13 +304,18 @@ def run(args: argparse.Namespace) -> int:
             alpha=args.alpha,
             delta=args.delta,
             hweight=args.hweight,
+            smoothing=args.smoothing,
             start_heading=args.start_heading,
+            planner=planner,
         )
     except ValueError as error:
         raise UsageError(str(error)) from None
     if world_path.status == "no_free_goal_cell":
         raise UsageError(f"--goal: {world_path.result.message}")
     data = _output(world_path, is_map)
+    detour = find_detour(planner, world_path.result, args.alpha, unit=1.0 if is_map else workspace.resolution)
+    if detour is not None:
+        data["detour"] = detour.to_dict()
     if args.picture is not None:
         from engine.ui.picture import save_path_picture
 
@@ -318,5 +336,5 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(data, sort_keys=True))
     else:
-        print(_summary(data))
+        print(_summary(data, detour))
     return EXIT_OK if world_path.found else EXIT_NO_PLAN

@@ -94,6 +94,10 @@ def test_toml_syntax_errors_are_located() -> None:
             "config[1].path.alpha: expected degrees in (0, 180], got 200",
         ),
         (
+            "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'g'\npath = { smoothing = 'no' }\n",
+            "config[1].path.smoothing: expected true or false, got 'no'",
+        ),
+        (
             "[[generate]]\nagents = 1\nobstacles = 1\n[[config]]\nname = 'a'\n[[config]]\nname = 'a'\n",
             "config[2].name: 'a' is already the name of another configuration",
         ),

@@ -154,4 +154,52 @@ def test_the_operator_vocabulary_defaults_are_the_grid_planners_defaults() -> No
     from kb.pathvocab import PLANNER_ARGUMENTS
 
     defaults = {name: argument.default for name, argument in PLANNER_ARGUMENTS.items()}
-    assert defaults == {"alpha": DEFAULT_ALPHA, "delta": DEFAULT_DELTA, "hweight": DEFAULT_HWEIGHT}
+    # smoothing differs on purpose: grid's functions default to LIAN's search alone, as the
+    # reference does, and the operators and the command smooth unless told not to
+    assert defaults == {"alpha": DEFAULT_ALPHA, "delta": DEFAULT_DELTA, "hweight": DEFAULT_HWEIGHT, "smoothing": True}
+
+
+SMOOTHING_WORLD = """workspace {{ bounds (0, 0) (10, 10) }}
+sign agent
+sign place
+sign move {{ significance (?a: agent, ?to: place) {{ ?a => ?a, ?to }} }}
+agent A1 {{ at point(1, 1) meaning move {{ path lian({argument}) }} }}
+"""
+
+
+def test_smoothing_is_on_unless_the_operator_turns_it_off(tmp_path: Path) -> None:
+    assert PlannerSettings("lian").options()["smoothing"] is True
+    path = tmp_path / "w.sign"
+    path.write_text(SMOOTHING_WORLD.format(argument="alpha = 45, smoothing = false"))
+    world = signlang.load([str(path)])
+    (meaning,) = world.knowledge_base("A1").sign("move").meanings
+    settings_ = PlannerSettings.from_operator(meaning.operator)
+    assert settings_.smoothing is False and settings_.options()["smoothing"] is False
+    assert settings_.label() == "path lian(alpha=45, smoothing=false)"
+
+
+@pytest.mark.parametrize(
+    ("argument", "message"),
+    [
+        ("smoothing = 1", "smoothing must be true or false, got 1"),
+        ("smoothing = yes", "smoothing must be true or false, got 'yes'"),
+    ],
+)
+def test_smoothing_takes_true_or_false(tmp_path: Path, argument: str, message: str) -> None:
+    path = tmp_path / "w.sign"
+    path.write_text(SMOOTHING_WORLD.format(argument=argument))
+    with pytest.raises(signlang.SignError) as raised:
+        signlang.load([str(path)])
+    assert [d.message for d in raised.value.diagnostics] == [message]
+
+
+def test_smoothing_shortens_a_move_and_keeps_its_turn_limit() -> None:
+    # a wall to go round: LIAN's sections of 3 cells zig-zag, the smoothed path cuts the corners
+    wall = Obstacle(0, shapely.box(9, 0, 11, 14), "wall")
+    ops = PathOperators(Workspace((0, 0, 20, 20), obstacles=(wall,)))
+    target = Target("p", "point", 18.5, 1.5)
+    raw = ops.plan((1.5, 1.5), target, PlannerSettings("lian", 30.0, 3, smoothing=False))
+    smooth = ops.plan((1.5, 1.5), target, PlannerSettings("lian", 30.0, 3))
+    assert raw.ok and smooth.ok
+    assert smooth.length < raw.length and len(smooth.cells) < len(raw.cells)
+    assert smooth.max_turn_deg <= 30 + 1e-9

@@ -61,9 +61,7 @@ def test_recognition_records_quote_names_as_the_rest_of_the_trace(kb_a1: Knowled
     # .sign text does: bare identifiers, other names in double quotes
     trace = Trace()
     root = record_recognition(trace, recognize_obstacle(kb_a1, DOOR_CELLS, "ot1"), agent="A1")
-    assert trace[root].summary == (
-        'recognised "obstacle 1" from 6 points (16.5,5.5)–(16.5,10.5), sign ot1'
-    )
+    assert trace[root].summary == 'recognised "obstacle 1" from 6 points (16.5,5.5)–(16.5,10.5), sign ot1'
     texts = [c.summary for c in trace.children(root)]
     assert '6 points (16.5,5.5)–(16.5,10.5) → "place X6" (1.00)' in texts
     assert '"place X6" → "obstacle 1" (1.00)' in texts

@@ -209,3 +209,34 @@ def test_bad_sign_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     code, out, err = run(["path", str(bad), "--start", "1,1", "--goal", "2,2"], capsys)
     assert code == 1 and out == ""
     assert f"{bad}:" in err and "Traceback" not in err
+
+
+def test_a_loop_the_turn_limit_forces_is_reported_as_a_detour(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # facing +x with the goal 8 cells behind: a 30-degree robot drives a loop of about 74 cells
+    path = tmp_path / "open.map"
+    write_map(path, np.zeros((60, 60), dtype=bool))
+    argv = ["path", str(path), "--start", "30,30", "--goal", "22,30", "--start-heading", "0"]
+    code, out, _ = run(argv, capsys)
+    assert code == 0 and "\ndetour: turn limit 30°, 74.4 vs 8.0 straight\n" in out
+    code, out, _ = run(argv + ["--json"], capsys)
+    detour = json.loads(out)["detour"]
+    assert detour["alpha"] == 30.0 and detour["any_angle"] == 8.0 and detour["straight"] is True
+    assert detour["length"] == pytest.approx(json.loads(out)["length"]) and detour["ratio"] > 9
+    code, out, _ = run(argv[:-2] + ["--json"], capsys)  # free to start towards the goal: no detour
+    assert code == 0 and "detour" not in json.loads(out)
+
+
+def test_smoothing_is_on_by_default_and_can_be_turned_off(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "walled.map"
+    blocked = np.zeros((20, 20), dtype=bool)
+    blocked[0:14, 9:11] = True
+    write_map(path, blocked)
+    argv = ["path", str(path), "--start", "1,1", "--goal", "18,1", "--delta", "3", "--json"]
+    smooth = json.loads(run(argv, capsys)[1])
+    raw = json.loads(run(argv + ["--no-smoothing"], capsys)[1])
+    assert smooth["found"] and raw["found"]
+    assert smooth["length"] < raw["length"] and smooth["sections"] < raw["sections"]
+    assert smooth["max_turn_deg"] <= 30 + 1e-9
+    assert json.loads(run(argv + ["--smoothing"], capsys)[1])["path"] == smooth["path"]

@@ -29,6 +29,10 @@ from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
         ("hweight", 0.99, False),
         ("hweight", math.inf, False),
         ("hweight", "2", False),
+        ("smoothing", False, True),
+        ("smoothing", True, True),
+        ("smoothing", 0, False),
+        ("smoothing", "true", False),
     ],
 )
 def test_an_argument_accepts_exactly_its_range(name: str, value: object, valid: bool) -> None:

@@ -66,7 +66,7 @@ def test_tree_shows_which_obstacles_blocked_the_path_and_their_cells(trace: Trac
     assert 'blocked by "obstacle 1" at cells (15,4)–(17,11) (24 cells)' in text
     assert 'blocked by "obstacle 2" at cells (29,15)–(32,24) (40 cells)' in text
     assert "path lian(alpha=30, delta=4), status blocked, 0 expansions" in text
-    assert "path lian(alpha=45, delta=4), status ok, length 24.22, max turn 19.7°, 6" in text
+    assert "path lian(alpha=45, delta=4), status ok, length 24.04, max turn 0.0°, 6" in text
 
 
 def test_tree_shows_bottom_up_recognition_as_activation_chains(trace: Trace) -> None:
