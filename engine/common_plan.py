@@ -275,6 +275,7 @@ def _plan_step(run: RunState, item: _Item, begin: float, end: float, answers: in
             path=outcome.points,
             length=outcome.length,
             max_turn_deg=outcome.max_turn_deg,
+            detour=outcome.detour,
             serves=serves,
             reason=f"to achieve {goal_text}",
             message_id=answers,

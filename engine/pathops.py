@@ -40,9 +40,10 @@ import shapely
 
 from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
-from grid.protocol import PROTOCOL
+from grid.protocol import PROTOCOL, find_detour
 from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
+from grid.result import Detour
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon
 from kb.pathvocab import DEFAULT_PLANNER, PATH_PLANNERS, PLANNER_ARGUMENTS
@@ -250,6 +251,9 @@ class PathOutcome:
         Why it failed.
     tried_alphas : tuple of float
         Every angle limit tried, in order.
+    detour : Detour or None
+        For a LIAN path more than 1.5 times as long as Theta*'s between the same cells: the loop
+        its turn limit forces (:func:`grid.protocol.find_detour`; lengths in world units).
     """
 
     status: str
@@ -262,6 +266,7 @@ class PathOutcome:
     blocking: tuple[BlockingObstacle, ...] = ()
     message: str = ""
     tried_alphas: tuple[float, ...] = ()
+    detour: Detour | None = None
 
     @property
     def ok(self) -> bool:
@@ -539,6 +544,7 @@ class PathOperators:
             world_path = plan_path(grid, start, (target.x, target.y), goal_radius=radius, **options)
         result = world_path.result
         if result.found:
+            unit = self.workspace.resolution
             return PathOutcome(
                 status="ok",
                 settings=settings,
@@ -548,6 +554,7 @@ class PathOperators:
                 max_turn_deg=float(result.max_turn_deg),
                 expansions=int(result.expansions),
                 message=result.message,
+                detour=find_detour(options["planner"], result, settings.alpha, unit=unit),
             )
         blocking: tuple[BlockingObstacle, ...] = ()
         status = result.status

@@ -26,6 +26,7 @@ from typing import Any
 import networkx as nx
 
 from engine.trace import Trace
+from grid.result import Detour
 from kb import World
 from kb.situations import Event, quote_name
 
@@ -68,6 +69,9 @@ class PlanStep:
         World points of the path, start first (move steps only).
     length, max_turn_deg : float
         Length of the path in world units and its sharpest turn.
+    detour : Detour or None
+        A move whose path is a loop the turn limit forces (more than 1.5 times as long as the
+        any-angle path between the same cells, :func:`grid.protocol.find_detour`).
     serves : tuple of Event
         The goal events (of this agent or requested from it) that this step achieves.
     reason : str
@@ -103,6 +107,7 @@ class PlanStep:
     end: float = 0.0
     effects: tuple[Event, ...] = ()
     times: tuple[float, ...] = ()
+    detour: Detour | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in STEP_KINDS:
@@ -173,6 +178,8 @@ class PlanStep:
             data["times"] = [_number(t) for t in self.point_times()]
             data["length"] = _number(self.length)
             data["max_turn_deg"] = _number(self.max_turn_deg)
+            if self.detour is not None:
+                data["detour"] = self.detour.to_dict()
         data["start"] = _number(self.start)
         data["end"] = _number(self.end)
         data["serves"] = [_event_json(fact) for fact in self.serves]

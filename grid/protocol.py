@@ -19,12 +19,11 @@ of :data:`DETOUR_RATIO`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
 from grid.query import ALGORITHMS, GridPlanner
-from grid.result import PathResult
+from grid.result import Detour, PathResult
 
 # The ``algorithm`` that runs the paper's protocol rather than one planner: LIAN plans, Theta*
 # tells ``blocked`` from ``angle``. A ``path lian`` operator and ``signworld path --algo lian``
@@ -166,50 +165,6 @@ def smallest_feasible_alpha(
 # the turn limit does. Smaller differences are Δ's and the turn limit's usual cost (median 1.03-1.09
 # on the benchmark maps, REFERENCE.md).
 DETOUR_RATIO = 1.5
-
-
-@dataclass(frozen=True)
-class Detour:
-    """A LIAN path much longer than the any-angle path between the same cells (:func:`find_detour`).
-
-    Attributes
-    ----------
-    alpha : float
-        The turn limit the path keeps, degrees.
-    length : float
-        The LIAN path's length.
-    any_angle : float
-        Theta*'s length between the same cells, in the same unit.
-    straight : bool
-        Theta*'s path is one straight section (nothing stands between the two cells).
-
-    Examples
-    --------
-    >>> Detour(30.0, 97.94, 34.5, True).text()
-    'detour: turn limit 30°, 97.9 vs 34.5 straight'
-    >>> Detour(30.0, 97.94, 34.5, False).to_dict()["ratio"]
-    2.838841
-    """
-
-    alpha: float
-    length: float
-    any_angle: float
-    straight: bool
-
-    def text(self) -> str:
-        """One line for a report; ``straight`` or ``any-angle`` names what the length compares with."""
-        other = "straight" if self.straight else "any-angle"
-        return f"detour: turn limit {self.alpha:g}°, {self.length:.1f} vs {self.any_angle:.1f} {other}"
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready fields, ``ratio`` = length / any_angle (6 decimals, as the lengths)."""
-        return {
-            "alpha": float(self.alpha),
-            "length": round(float(self.length), 6),
-            "any_angle": round(float(self.any_angle), 6),
-            "straight": bool(self.straight),
-            "ratio": round(float(self.length / self.any_angle), 6),
-        }
 
 
 def find_detour(

@@ -1,4 +1,4 @@
-"""The result object shared by every grid planner."""
+"""The result object shared by every grid planner, and the detour a LIAN path may make."""
 
 from __future__ import annotations
 
@@ -85,4 +85,49 @@ class PathResult:
             "time_s": float(self.time_s),
             "algorithm": self.algorithm,
             "message": self.message,
+        }
+
+
+@dataclass(frozen=True)
+class Detour:
+    """A LIAN path much longer than the any-angle path between the same cells
+    (:func:`grid.protocol.find_detour` finds them).
+
+    Attributes
+    ----------
+    alpha : float
+        The turn limit the path keeps, degrees.
+    length : float
+        The LIAN path's length.
+    any_angle : float
+        Theta*'s length between the same cells, in the same unit.
+    straight : bool
+        Theta*'s path is one straight section (nothing stands between the two cells).
+
+    Examples
+    --------
+    >>> Detour(30.0, 97.94, 34.5, True).text()
+    'detour: turn limit 30°, 97.9 vs 34.5 straight'
+    >>> Detour(30.0, 97.94, 34.5, False).to_dict()["ratio"]
+    2.838841
+    """
+
+    alpha: float
+    length: float
+    any_angle: float
+    straight: bool
+
+    def text(self) -> str:
+        """One line for a report; ``straight`` or ``any-angle`` names what the length compares with."""
+        other = "straight" if self.straight else "any-angle"
+        return f"detour: turn limit {self.alpha:g}°, {self.length:.1f} vs {self.any_angle:.1f} {other}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields, ``ratio`` = length / any_angle (6 decimals, as the lengths)."""
+        return {
+            "alpha": float(self.alpha),
+            "length": round(float(self.length), 6),
+            "any_angle": round(float(self.any_angle), 6),
+            "straight": bool(self.straight),
+            "ratio": round(float(self.length / self.any_angle), 6),
         }

@@ -85,6 +85,8 @@ class PlanReport:
                 operator += f" · {step.length:.2f}"
                 if step.max_turn_deg:
                     operator += f" ∠{step.max_turn_deg:.0f}°"
+                if step.detour is not None:
+                    operator += f"\n{step.detour.text()}"
             action = Text(call)
             action.append(f"\n{operator}", style="dim")
             when = f"{step.start:.1f}" if step.end == step.start else f"{step.start:.1f}–{step.end:.1f}"

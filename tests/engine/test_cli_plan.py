@@ -178,3 +178,20 @@ def test_the_pipeline_docstring_examples_hold() -> None:
     import engine.pipeline
 
     assert doctest.testmod(engine.pipeline).attempted > 0 and doctest.testmod(engine.pipeline).failed == 0
+
+
+def test_a_move_the_turn_limit_makes_a_loop_is_reported_as_a_detour(capsys: pytest.CaptureFixture[str]) -> None:
+    world = str(ROOT / "tests" / "engine" / "worlds" / "turn_limit_detour.sign")
+    code, out, _ = run(capsys, "plan", world, "--width", "120")
+    assert code == 0
+    assert out.count("detour: turn limit 30°, 42.5 vs 9.0 straight") == 1
+    code, out, _ = run(capsys, "plan", world, "--json")
+    first, second = json.loads(out)["agents"]["A1"]["steps"]
+    assert "detour" not in first  # facing the stop from the start: a straight 25 units
+    assert second["detour"] == {
+        "alpha": 30.0,
+        "length": second["length"],
+        "any_angle": 9.0,
+        "straight": True,
+        "ratio": pytest.approx(second["length"] / 9.0, abs=1e-6),
+    }
