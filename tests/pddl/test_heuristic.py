@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import doctest
+import importlib
+import math
+import random
+from dataclasses import replace
 from pathlib import Path as _Path
+
+import pytest
+from lmcut_reference import ReferenceLandmarkCut
 
 from engine.heuristic import (
     INFINITE,
+    LandmarkCut,
     StripsTask,
     bits,
     compile_task,
@@ -14,8 +23,9 @@ from engine.heuristic import (
     pair_costs,
     relaxed_plans,
 )
-from engine.regression import RegressionPlanner
+from engine.regression import RegressionPlanner, _Search
 from kb import Atom
+from kb.params import CognitiveParameters
 from signlang.pddl import load_pddl
 
 DATA = _Path(__file__).with_name("data")
@@ -103,8 +113,6 @@ def test_relaxed_plans_count_shared_achievers_once() -> None:
 
 
 def test_landmark_cut_lies_between_h_max_and_the_optimal_cost() -> None:
-    from engine.heuristic import LandmarkCut
-
     # h_max, LM-cut by hand (the relaxed plans), optimal plan length
     cases = (("blocks", "reverse3", 4, 5, 6), ("blocks", "swap", 3, 3, 4), ("rooms", "lamps", 3, 5, 7))
     for domain, problem, h_max_expected, lm_cut, optimal in cases:
@@ -119,12 +127,6 @@ def test_landmark_cut_lies_between_h_max_and_the_optimal_cost() -> None:
 
 def test_landmark_cut_never_overestimates_along_a_shortest_plan() -> None:
     # the regressed goals of a shortest plan: the i-th needs exactly i actions from the start
-    from dataclasses import replace
-
-    from engine.heuristic import LandmarkCut
-    from engine.regression import _Search
-    from kb.params import CognitiveParameters
-
     for domain, problem in (("blocks", "reverse3"), ("rooms", "lamps")):
         world = load_pddl(DATA / f"{domain}_domain.pddl", DATA / f"{domain}_{problem}.pddl")
         planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
@@ -137,3 +139,64 @@ def test_landmark_cut_never_overestimates_along_a_shortest_plan() -> None:
             assert estimate(goal) <= needed
         h_max = max(fact_costs(prepared.task, "max")[g] for g in prepared.task.goal)
         assert estimate(goals[0]) >= h_max
+
+
+_f = frozenset
+# (atoms, start, actions as (conditions, effects, deletes), goal, LM-cut worked out by hand)
+_BY_HAND = {
+    # three single-action landmarks, one per round: {2}, then {1}, then {0}; h_max is only 2
+    "joint conditions": (4, {0}, (({0}, {1}, ()), ({0}, {2}, ()), ({1, 2}, {3}, ())), {3}, 3),
+    # two achievers of atom 1 form one disjunctive landmark {0, 1}: counted once
+    "either of two": (3, {0}, (({0}, {1}, ()), ({0}, {1}, ()), ({1}, {2}, ())), {2}, 2),
+    # one action gives both conditions of the next: 2, where h_add counts 3
+    "shared effect": (4, {0}, (({0}, {1, 2}, ()), ({1, 2}, {3}, ())), {3}, 2),
+    # the plan must undo action 0 (3 actions); deletes are ignored, and atom 0 holds at the start
+    "deletes ignored": (3, {0}, (({0}, {1}, {0}), ({1}, {0}, {1}), ({1}, {2}, ())), {0, 2}, 2),
+    # an action without conditions starts the chain
+    "no conditions": (2, set(), ((set(), {0}, ()), ({0}, {1}, ())), {1}, 2),
+    "holds at the start": (2, {0, 1}, (({0}, {1}, ()),), {0, 1}, 0),
+    "nothing achieves atom 2": (3, {0}, (({0}, {1}, ()),), {1, 2}, math.inf),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_BY_HAND))
+def test_landmark_cut_on_tiny_tasks_worked_out_by_hand(case: str) -> None:
+    size, start, actions, goal, expected = _BY_HAND[case]
+    task = StripsTask(size, _f(start), _f(goal), tuple((_f(p), _f(a), _f(d)) for p, a, d in actions))
+    assert LandmarkCut(task)(_f(goal)) == expected
+    assert ReferenceLandmarkCut(task)(_f(goal)) == expected
+
+
+def _goals_met(prepared, seed: int) -> list[frozenset[int]]:
+    """The goals a complete search estimates with LM-cut (until it ends), then random sets of atoms."""
+    met: list[frozenset[int]] = [prepared.task.goal]
+    search = _Search(prepared, replace(CognitiveParameters(), search="complete"))
+    estimate = search.landmarks
+
+    def recorded(goal: frozenset[int]) -> float:
+        met.append(goal)
+        return estimate(goal)
+
+    search.landmarks = recorded
+    search.run()
+    pick = random.Random(seed)
+    atoms = range(prepared.task.size)
+    return met + [_f(pick.sample(atoms, pick.randint(1, 6))) for _ in range(300)]
+
+
+@pytest.mark.parametrize(("domain", "problem"), [("blocks", "reverse3"), ("blocks", "swap"), ("rooms", "lamps")])
+def test_compiled_landmark_cut_gives_the_values_of_the_python_one(domain: str, problem: str) -> None:
+    world = load_pddl(DATA / f"{domain}_domain.pddl", DATA / f"{domain}_{problem}.pddl")
+    planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
+    prepared = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+    compiled, reference = LandmarkCut(prepared.task), ReferenceLandmarkCut(prepared.task)
+    goals = _goals_met(prepared, seed=len(problem))
+    values = [compiled(goal) for goal in goals]
+    assert values == [reference(goal) for goal in goals]
+    assert len(set(values)) > 3  # the goals are not all alike
+
+
+@pytest.mark.parametrize("module", ["engine.heuristic", "engine.lmcut_kernel", "engine.regression"])
+def test_docstring_examples(module: str) -> None:
+    result = doctest.testmod(importlib.import_module(module))
+    assert result.failed == 0 and result.attempted > 0
