@@ -240,3 +240,18 @@ def test_smoothing_is_on_by_default_and_can_be_turned_off(tmp_path: Path, capsys
     assert smooth["length"] < raw["length"] and smooth["sections"] < raw["sections"]
     assert smooth["max_turn_deg"] <= 30 + 1e-9
     assert json.loads(run(argv + ["--smoothing"], capsys)[1])["path"] == smooth["path"]
+
+
+def test_the_summary_counts_one_section_and_one_cell_in_the_singular(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # it printed "1 sections" for every straight path and "1 cells" for a one-cell obstacle
+    corridor = np.zeros((1, 5), dtype=bool)
+    path = tmp_path / "corridor.map"
+    write_map(path, corridor)
+    code, out, _ = run(["path", str(path), "--start", "0,0", "--goal", "4,0", "--algo", "theta"], capsys)
+    assert code == 0 and ", 1 section, " in out
+    corridor[0, 2] = True  # a rock across the corridor
+    write_map(path, corridor)
+    code, out, _ = run(["path", str(path), "--start", "0,0", "--goal", "4,0", "--destroyable"], capsys)
+    assert code == 2 and "blocked by obstacle #0 (map) at (2.0, 0.0), 1 cell\n" in out
