@@ -117,13 +117,13 @@ def _operator_details(record: TraceRecord, limit: int) -> list[str]:
         parts.append(f"length {data['length']:.2f}")
         if data["status"] == "ok":
             parts.append(f"max turn {data['max_turn_deg']:.1f}°")
-    parts.append(f"{data['expansions']} expansions")
+    parts.append(_plural(data["expansions"], "expansion"))
     lines = [", ".join(parts)]
     if data["blocking"]:
         per_obstacle = cells_by_obstacle(data["blocking"], data["cells"])
         for name in data["blocking"]:
             cells = per_obstacle.get(name)
-            where = f" at cells {format_cells(cells)} ({len(cells)} cells)" if cells else ""
+            where = f" at cells {format_cells(cells)} ({_plural(len(cells), 'cell')})" if cells else ""
             lines.append(f"blocked by {quote_name(name)}{where}")
     if data["message"] and data["status"] != "ok":
         lines.append(data["message"])
@@ -451,7 +451,7 @@ class TraceTree:
             top = Tree(self._label(self.trace[self.root]))
             self._add_children(top, self.root, 2)
             return top
-        title = f"trace: {len(self.trace)} records"
+        title = f"trace: {_plural(len(self.trace), 'record')}"
         if self.agent is not None:
             title += f", agent {self.agent}"
         top = Tree(Text(title, style="bold"))

@@ -69,6 +69,27 @@ def test_tree_shows_which_obstacles_blocked_the_path_and_their_cells(trace: Trac
     assert "path lian(alpha=45, delta=4), status ok, length 24.04, max turn 0.0°, 6" in text
 
 
+def test_an_operator_record_counts_one_expansion_and_one_cell_in_the_singular() -> None:
+    # it read "1 expansions" and "(1 cells)", and a trace of one record "trace: 1 records"
+    trace = Trace()
+    trace.add(
+        "operator",
+        "path lian to X1: blocked",
+        operator="path lian",
+        status="blocked",
+        length=0.0,
+        max_turn_deg=0.0,
+        expansions=1,
+        blocking=["rock"],
+        cells=[[[3, 4]]],
+        message="no path",
+        alphas=[30.0],
+    )
+    text = text_of(TraceTree(trace))
+    assert text.startswith("trace: 1 record\n")
+    assert "status blocked, 1 expansion\n" in text and "blocked by rock at cells (3,4) (1 cell)" in text
+
+
 def test_tree_shows_bottom_up_recognition_as_activation_chains(trace: Trace) -> None:
     text = unwrapped(TraceTree(trace))
     assert '6 points (16.5,5.5)–(16.5,10.5) → "place X6" (1.00) → "obstacle 1" (1.00)' in text
@@ -216,7 +237,7 @@ def test_an_a_step_without_an_action_shows_no_empty_call() -> None:
     trace = Trace()
     reason = "asking is faster: about 40.0 s with help against 90.0 s alone"
     trace.add("a_step", f"A1: {reason}", agent="A1", meaning="message", reason=reason)
-    assert text_of(TraceTree(trace)) == f"trace: 1 records\n└── A-step [A1] A1: {reason}  #0\n"
+    assert text_of(TraceTree(trace)) == f"trace: 1 record\n└── A-step [A1] A1: {reason}  #0\n"
 
 
 def test_every_record_kind_has_a_view() -> None:
