@@ -93,3 +93,21 @@ print(len(graph.graph), "networkx" in sys.modules)
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
     assert done.stdout.splitlines() == ["('X1',) False", "2 True"]
+
+
+@pytest.mark.parametrize(("given", "seen"), [(None, "1"), ("3", "3")])
+def test_the_program_runs_blas_in_one_thread_unless_told(given: str | None, seen: str) -> None:
+    # numpy's OpenBLAS would start a thread per core at import, for nothing the commands compute
+    probe = (
+        "import os, sys\n"
+        "from engine.cli import main\n"
+        "main._single_threaded_blas()\n"
+        "import numpy\n"
+        "print(os.environ.get(main.BLAS_THREADS_VARIABLE))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    env["PYTHONPATH"] = str(ROOT)
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert done.stdout.strip() == seen

@@ -147,10 +147,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     Called as the program (``argv`` None: the ``signworld`` script, ``python -m engine.cli``) it
     ends the process itself, see :func:`exit_now`; called with a list it returns the exit code.
     """
+    if argv is None:
+        _single_threaded_blas()
     code = _run(argv)
     if argv is None:
         exit_now(code)
     return code
+
+
+# OpenBLAS starts one thread per core when numpy is imported (~40 ms of CPU on two cores, more
+# on larger machines), for linear algebra the commands never do on matrices large enough to share
+# out; a value the user set is kept.
+BLAS_THREADS_VARIABLE = "OPENBLAS_NUM_THREADS"
+
+
+def _single_threaded_blas() -> None:
+    """Have numpy's OpenBLAS run in one thread, unless the environment says otherwise or numpy is
+    loaded already (then it is too late)."""
+    if "numpy" not in sys.modules:
+        os.environ.setdefault(BLAS_THREADS_VARIABLE, "1")
 
 
 def _run(argv: Sequence[str] | None) -> int:
