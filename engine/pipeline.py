@@ -69,15 +69,19 @@ def load_world(files: Sequence[str]) -> LoadedWorld:
         With every diagnostic of the files, or the file that cannot be read.
     """
     import signlang
+    from kb.gcpause import collector_paused
 
     warnings: list[signlang.Diagnostic] = []
     try:
-        if is_pddl_task(files):
-            from signlang.pddl import load_pddl
+        # the reader's modules are imported here, on first use: their objects all stay alive, so
+        # the collections their allocations trigger would only rescan them (as while parsing)
+        with collector_paused():
+            if is_pddl_task(files):
+                from signlang.pddl import load_pddl
 
-            world = load_pddl(files[0], files[1])
-        else:
-            world = signlang.load(files, warnings=warnings)
+                world = load_pddl(files[0], files[1])
+            else:
+                world = signlang.load(files, warnings=warnings)
     except signlang.SignError as error:
         raise UnreadableWorld(error.render()) from None
     except OSError as error:
@@ -102,15 +106,20 @@ def plan_world(world: World, files: Sequence[str]) -> CoalitionResult | Symbolic
     UnplannableWorld
         When there is nothing to plan in, or a cognitive parameter is invalid.
     """
+    from kb.gcpause import collector_paused
+
     if world.workspace is None and not is_symbolic(world):
         raise UnplannableWorld(f"{files[0]}: error: the world declares no workspace, nothing to plan in")
     try:
         if is_symbolic(world):
-            from engine.symbolic import plan_symbolic
+            with collector_paused():  # the planner's modules, imported on first use (see load_world)
+                from engine.symbolic import plan_symbolic
 
             return plan_symbolic(world)
-        # imported only now: a symbolic world does not need it, and it takes a while
-        from engine.coalition import plan_coalition
+        # imported only now: a symbolic world does not need it, and it takes a while (numba,
+        # networkx and the grid planners)
+        with collector_paused():
+            from engine.coalition import plan_coalition
 
         return plan_coalition(world)
     except ValueError as error:

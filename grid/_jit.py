@@ -67,6 +67,7 @@ def source_key() -> str:
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
 import contextlib  # noqa: E402
+import gc  # noqa: E402
 import sys  # noqa: E402
 from collections.abc import Callable, Iterator  # noqa: E402
 from typing import Any, TypeVar, cast  # noqa: E402
@@ -99,11 +100,19 @@ def _import_numba() -> Any:
     * PyYAML (~13 ms), which numba imports only to read a :data:`NUMBA_CONFIG_FILE` in the
       working directory: hidden only when there is no such file, so a configuration is still read.
     """
-    with contextlib.ExitStack() as hiding:
-        hiding.enter_context(_hidden("scipy"))
-        if not os.path.isfile(NUMBA_CONFIG_FILE):
-            hiding.enter_context(_hidden("yaml"))
-        import numba as loaded
+    collecting = gc.isenabled()
+    # numba's import makes ~100,000 objects that all stay alive: the cyclic collections they
+    # trigger would only rescan them (~10 ms); paused as kb.gcpause does, which grid cannot import
+    gc.disable()
+    try:
+        with contextlib.ExitStack() as hiding:
+            hiding.enter_context(_hidden("scipy"))
+            if not os.path.isfile(NUMBA_CONFIG_FILE):
+                hiding.enter_context(_hidden("yaml"))
+            import numba as loaded
+    finally:
+        if collecting:
+            gc.enable()
     return loaded
 
 
