@@ -96,7 +96,7 @@ CASES = [
         AGENT + " meaning move { path lian(beta = 3) } }",
         12,
         27,
-        "unknown parameter 'beta' of path lian (known: alpha, delta, hweight)",
+        "unknown parameter 'beta' of path lian (known: alpha, delta, hweight, smoothing)",
     ),
     ("alpha 0", AGENT + " meaning move { path lian(alpha = 0) } }", 12, 27, "alpha must be in (0, 180] degrees, got 0"),
     (
