@@ -12,7 +12,8 @@ apply the same ones. The diagnostics about geometry and the world's layout are
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from typing import cast
 
 import kb
 from kb.build import (
@@ -32,13 +33,13 @@ from signlang.check_base import (
     RESERVED,
     ROLE_DEFAULTS,
     _Decl,
-    _float,
     _fmt_number,
-    _polygon,
     _q,
 )
 from signlang.geometry_checks import GeometryChecks
 from signlang.traps import TrapChecks
+
+_POLYGON_BATCH = 4096  # polygons checked for validity at once (see check_polygons)
 
 
 class Analyzer(GeometryChecks, TrapChecks):
@@ -54,6 +55,16 @@ class Analyzer(GeometryChecks, TrapChecks):
     >>> analyzer.run() is None, [d.message for d in analyzer.references]
     (True, ['undefined sign "b"'])
     """
+
+    def __init__(self, modules: Sequence[ast.Module]) -> None:
+        super().__init__(modules)
+        self._first_file: str | None = None
+        self._ready = False  # the first workspace, or its absence, is known
+        self._waiting: list[tuple[str, ast.Statement]] = []  # statements added before that
+        self._workspace_spec: kb.WorkspaceSpec | None = None
+        # The common signs in statement order; an agent's is made once every name is declared.
+        self._built: dict[str, kb.Sign | None] = {}
+        self._task: list[tuple[str, ast.Goal | ast.Fact]] = []
 
     # ---- pass 1: declarations
     def _declare(self, filename: str, name: ast.Name, agent: str | None) -> None:
@@ -72,41 +83,39 @@ class Analyzer(GeometryChecks, TrapChecks):
                 f"sign {_q(name.value)} defined twice (first at {self._where(previous)})",
             )
             return
-        decl = _Decl(name.value, filename, name, agent)
+        decl = _Decl(filename, name.line, name.column, agent)
         if agent is None:
             self.common[name.value] = decl
         else:
             self.specific.setdefault(agent, {})[name.value] = decl
             self._any_specific.setdefault(name.value, decl)
 
-    def declare(self) -> None:
-        self._sign_nodes: dict[tuple[str | None, str], tuple[str, ast.SignDecl]] = {}
-        for filename, statement in self._statements():
-            if isinstance(statement, ast.SignDecl):
-                self._declare(filename, statement.name, None)
-                self._sign_nodes.setdefault((None, statement.name.value), (filename, statement))
-            elif isinstance(statement, ast.AgentDecl):
-                agent = statement.name.value
-                self._declare(filename, statement.name, None)
-                self.agents.append((filename, statement))
-                self.specific.setdefault(agent, {})
-                for item in statement.items:
-                    if isinstance(item, ast.SignDecl):
-                        self._declare(filename, item.name, agent)
-                        self._sign_nodes.setdefault((agent, item.name.value), (filename, item))
-            elif isinstance(statement, ast.Workspace):
-                if self.workspace is not None:
-                    first_file, first = self.workspace
-                    self.error(
-                        filename,
-                        statement,
-                        f"workspace defined twice (first at {first_file}:{first.line}:{first.column})",
-                    )
-                else:
-                    self.workspace = (filename, statement)
-                    for part in statement.items:
-                        if isinstance(part, ast.Role):
-                            self.roles[part.role] = part.name.value
+    def declare(self, filename: str, statement: ast.Statement) -> None:
+        """Record the names ``statement`` declares (and the first workspace)."""
+        if isinstance(statement, ast.SignDecl):
+            self._declare(filename, statement.name, None)
+        elif isinstance(statement, ast.AgentDecl):
+            agent = statement.name.value
+            self._declare(filename, statement.name, None)
+            self.agents.append((filename, statement))
+            self.specific.setdefault(agent, {})
+            for item in statement.items:
+                if isinstance(item, ast.SignDecl):
+                    self._declare(filename, item.name, agent)
+                    self._specific_nodes.setdefault((agent, item.name.value), item)
+        elif isinstance(statement, ast.Workspace):
+            if self.workspace is not None:
+                first_file, first = self.workspace
+                self.error(
+                    filename,
+                    statement,
+                    f"workspace defined twice (first at {first_file}:{first.line}:{first.column})",
+                )
+            else:
+                self.workspace = (filename, statement)
+                for part in statement.items:
+                    if isinstance(part, ast.Role):
+                        self.roles[part.role] = part.name.value
 
     # ---- pass 2: checks and build
     def check_columns(
@@ -162,7 +171,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                     self.check_geometry(filename, feature)
                     if ordered is not None:
                         self.error(filename, feature, "an ordered event's arguments are signs or variables")
-                    features.append(_feature(feature))
+                    features.append(self.feature(feature))
             if ordered is not None:
                 built.append(kb.Pattern(ordered.predicate.value, tuple(features)))
             else:
@@ -240,20 +249,14 @@ class Analyzer(GeometryChecks, TrapChecks):
                 names = {p.name for p in params}
                 matrix = self.check_matrix(filename, item.conditions, item.effects, agent, names)
                 significances.append(kb.Significance(node.name.value, params, matrix))
-        return kb.Sign(node.name.value, tuple([n.value for n in node.isa]), tuple(images), tuple(significances))
-
-    def significance_of(self, action: str, agent: str | None) -> ast.SignificanceDecl | None:
-        node = self.sign_node(action, agent)
-        if node is None:
-            return None
-        return next((i for i in node.items if isinstance(i, ast.SignificanceDecl)), None)
+        return kb.Sign(node.name.value, self.isa(node.isa), tuple(images), tuple(significances))
 
     def action_variables(self, filename: str, action: ast.Name, agent: str | None, what: str) -> set[str] | None:
         """The significance's variables of ``action``, or None (with a diagnostic) if it has none."""
         if not self.resolve(filename, action, agent):
             return None
-        significance = self.significance_of(action.value, agent)
-        if significance is None:
+        params = self.significance_params(action.value, agent)
+        if params is None:
             self.error(
                 filename,
                 action,
@@ -261,7 +264,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 reference=True,
             )
             return None
-        return {p.name for p in significance.params}
+        return set(params)
 
     def check_constraints(
         self,
@@ -373,8 +376,8 @@ class Analyzer(GeometryChecks, TrapChecks):
     ) -> kb.ActionCall:
         sub_vars = self.action_variables(filename, step.action, agent, "sub-action")
         if sub_vars is not None:
-            significance = self.significance_of(step.action.value, agent)
-            arity = len(significance.params) if significance else 0
+            params = self.significance_params(step.action.value, agent)
+            arity = len(params) if params is not None else 0
             if len(step.arguments) != arity:
                 self.error(
                     filename,
@@ -452,26 +455,78 @@ class Analyzer(GeometryChecks, TrapChecks):
         """The workspace obstacles named by obstacle signs, in declaration order."""
         return workspace_obstacles(common, self.roles["obstacle_sign"], self.roles["type_sign"], self.reaching)
 
+    def add(self, filename: str, statement: ast.Statement) -> None:
+        """Take the next statement of the world (the files in order, an included file's where its
+        ``include`` stands; includes themselves are the loader's): its names are declared, and
+        it is checked and built at once unless that needs later statements; :meth:`finish` does
+        the rest. So the syntax tree of a statement can go once it is added.
+
+        A name not declared yet is resolved by :meth:`finish` (it may be declared later), and so
+        are the agents, the goal and the facts (they read every declaration). The statements
+        before the first workspace wait for it (geometry is checked against its bounds), or for
+        :meth:`finish` when there is none.
+        """
+        if self._first_file is None:
+            self._first_file = filename
+        self.declare(filename, statement)
+        if not self._ready:
+            if self.workspace is None or self.workspace[1] is not statement:
+                self._waiting.append((filename, statement))
+                return
+            self._start_checks()
+        self._check_statement(filename, statement)
+
+    def _start_checks(self) -> None:
+        """The workspace is known (or known to be missing): check it and the waiting statements."""
+        self._ready = True
+        self._box = self.bounds()
+        self._workspace_spec = self.check_workspace()
+        waiting, self._waiting = self._waiting, []
+        for filename, statement in waiting:
+            self._check_statement(filename, statement)
+
+    def _check_statement(self, filename: str, statement: ast.Statement) -> None:
+        common = self._built
+        if isinstance(statement, ast.SignDecl):
+            sign = self.check_sign(filename, statement, None)
+            common.setdefault(sign.name, sign)
+            self._signs.setdefault(sign.name, sign)
+        elif isinstance(statement, ast.AgentDecl):
+            for parent in statement.isa:
+                self.resolve(filename, parent, None)
+            common.setdefault(statement.name.value, None)  # its sign: see finish
+        elif isinstance(statement, (ast.Goal, ast.Fact)):
+            self._task.append((filename, statement))
+        if len(self._polygons) >= _POLYGON_BATCH:
+            self.check_polygons()
+
     def run(self) -> kb.World | None:
         """Check everything; the world when there is no diagnostic, else None."""
-        self.declare()
-        self._box = self.bounds()
-        workspace = self.check_workspace()
-        common: dict[str, kb.Sign] = {}
+        for module in self.modules:
+            for statement in module.statements:
+                self.add(module.filename, statement)
+        return self.finish()
+
+    def finish(self) -> kb.World | None:
+        """Check what :meth:`add` left for the end; the world when there is no diagnostic, else None."""
+        if not self._ready:
+            self._start_checks()
+        self._streaming = False
+        for filename, unresolved, agent, context in self._unresolved:
+            self.resolve(filename, unresolved, agent, context)
+        self._unresolved = []
+        workspace = self._workspace_spec
+        for _, decl in self.agents:
+            name = decl.name.value
+            if self._built[name] is None:
+                self._built[name] = kb.Sign(name, tuple(n.value for n in decl.isa) or self.default_agent_isa())
+        common = cast(dict[str, kb.Sign], self._built)  # no None left
         goal: list[kb.Event] = []
         facts: list[kb.Event] = []
-        for filename, statement in self._statements():
-            if isinstance(statement, ast.SignDecl):
-                sign = self.check_sign(filename, statement, None)
-                common.setdefault(sign.name, sign)
-            elif isinstance(statement, ast.AgentDecl):
-                for parent in statement.isa:
-                    self.resolve(filename, parent, None)
-                isa = tuple(n.value for n in statement.isa) or self.default_agent_isa()
-                common.setdefault(statement.name.value, kb.Sign(statement.name.value, isa))
-            elif isinstance(statement, ast.Goal):
+        for filename, statement in self._task:
+            if isinstance(statement, ast.Goal):
                 goal.extend(self.expand(filename, statement.columns, "goal"))
-            elif isinstance(statement, ast.Fact):
+            else:
                 facts.extend(self.expand(filename, statement.columns, "fact"))
         agents: list[kb.AgentSpec] = []
         specific: dict[str, dict[str, kb.Sign]] = {}
@@ -495,9 +550,8 @@ class Analyzer(GeometryChecks, TrapChecks):
         self.check_polygons()
         if self.diagnostics or self.references:
             return None
-        self.check_traps(
-            common, workspace, has_goal=any(isinstance(statement, ast.Goal) for _, statement in self._statements())
-        )
+        has_goal = any(isinstance(statement, ast.Goal) for _, statement in self._task)
+        self.check_traps(common, workspace, has_goal=has_goal, first_file=self._first_file)
         return kb.World(
             signs=tuple(common.values()),
             agents=tuple(agents),
@@ -583,20 +637,6 @@ def _value_text(value: ast.Value) -> str:
     if isinstance(value, tuple):
         return "(" + ", ".join(_fmt_number(v) for v in value) + ")"
     return _fmt_number(value)
-
-
-def _feature(feature: ast.Feature) -> kb.Feature:
-    if isinstance(feature, ast.PointG):
-        return kb.Point(_float(feature.x), _float(feature.y))
-    if isinstance(feature, ast.Name):
-        return kb.SignLink(feature.value)
-    if isinstance(feature, ast.Var):
-        return kb.Variable(feature.name)
-    if isinstance(feature, (ast.Num, ast.Text)):
-        return kb.Literal(feature.value)
-    if isinstance(feature, ast.CircleG):
-        return kb.Circle(_float(feature.x), _float(feature.y), _float(feature.radius))
-    return _polygon(feature)
 
 
 __all__ = ["ROLE_DEFAULTS", "Analyzer"]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import kb
@@ -39,11 +39,12 @@ ANY_VARIABLE = _Anything()
 
 
 class _Decl(NamedTuple):
-    """Where a sign is declared, for the "defined twice" diagnostic."""
+    """Where a sign is declared (its name's position), for the "defined twice" diagnostic and
+    the warnings about the sign; a position itself, as a node is."""
 
-    name: str
     filename: str
-    node: ast.Node
+    line: int
+    column: int
     agent: str | None  # owner of a specific sign, None for a common sign
 
 
@@ -64,35 +65,73 @@ class CheckerBase:
         self.agents: list[tuple[str, ast.AgentDecl]] = []
         self.workspace: tuple[str, ast.Workspace] | None = None
         self.roles = dict(ROLE_DEFAULTS)
-        self._ancestors: dict[str, frozenset[str]] = {}
+        self._reaching_cache: dict[str, set[str]] = {}
         self._polygons: list[tuple[str, ast.PolygonG]] = []
         self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
         self._box: tuple[float, float, float, float] | None = None
         self._resolution = math.nan  # the workspace's, once checked: grid-size dependent checks
         self._goal_names: list[tuple[str, ast.Name]] = []
         self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
-        self._sign_nodes: dict[tuple[str | None, str], tuple[str, ast.SignDecl]] = {}
+        # The first common sign declaration of each name, as checked (image links, significance),
+        # and the agents' own sign declarations (their blocks are kept until they are checked).
+        self._signs: dict[str, kb.Sign] = {}
+        self._specific_nodes: dict[tuple[str, str], ast.SignDecl] = {}
+        # While statements stream in (see Analyzer.add), a name not declared yet may be declared
+        # later: it is resolved once all are in.
+        self._streaming = True
+        self._unresolved: list[tuple[str, ast.Name, str | None, str]] = []
         # One kb object per distinct link, variable and parameter: they are immutable values, so
         # the world can share them (fewer objects to make, keep and free).
         self._sign_links: dict[str, kb.SignLink] = {}
         self._variables: dict[str, kb.Variable] = {}
         self._parameters: dict[tuple[str, str | None], kb.Parameter] = {}
+        self._floats: dict[int, float] = {}
+        self._isas: dict[tuple[str, ...], tuple[str, ...]] = {}
+
+    def coordinate(self, value: float) -> float:
+        """``float(value)``, with one float per integer value: most coordinates are integers that
+        recur, and the world keeps them all."""
+        if value.__class__ is int:
+            found = self._floats.get(value)
+            if found is None:
+                found = self._floats[value] = _float(value)
+            return found
+        return _float(value)
+
+    def polygon(self, node: ast.PolygonG) -> kb.Polygon:
+        coordinate = self.coordinate
+        return kb.Polygon(tuple((coordinate(x), coordinate(y)) for x, y in node.vertices))
+
+    def feature(self, feature: ast.Feature) -> kb.Feature:
+        """The kb feature of a geometry or literal feature (names and variables: see check_columns)."""
+        if isinstance(feature, ast.PointG):
+            return kb.Point(self.coordinate(feature.x), self.coordinate(feature.y))
+        if isinstance(feature, ast.Name):
+            return kb.SignLink(feature.value)
+        if isinstance(feature, ast.Var):
+            return kb.Variable(feature.name)
+        if isinstance(feature, (ast.Num, ast.Text)):
+            return kb.Literal(feature.value)
+        if isinstance(feature, ast.CircleG):
+            coordinate = self.coordinate
+            return kb.Circle(coordinate(feature.x), coordinate(feature.y), coordinate(feature.radius))
+        return self.polygon(feature)
+
+    def isa(self, names: tuple[ast.Name, ...]) -> tuple[str, ...]:
+        """The names of ``: a, b`` links, one tuple per distinct list (the world keeps them all)."""
+        isa = tuple([n.value for n in names])
+        return self._isas.setdefault(isa, isa)
 
     def error(self, filename: str, node: ast.Node, message: str, *, reference: bool = False) -> None:
         diagnostic = Diagnostic(filename, node.line, node.column, message)
         (self.references if reference else self.diagnostics).append(diagnostic)
 
-    def warn(self, filename: str, node: ast.Node | None, message: str) -> None:
+    def warn(self, filename: str, node: ast.Node | _Decl | None, message: str) -> None:
         line, column = (node.line, node.column) if node is not None else (0, 0)
         self.warnings.append(Diagnostic(filename, line, column, message, "warning"))
 
     def _where(self, decl: _Decl) -> str:
-        return f"{decl.filename}:{decl.node.line}:{decl.node.column}"
-
-    def _statements(self) -> Iterator[tuple[str, ast.Statement]]:
-        for module in self.modules:
-            for statement in module.statements:
-                yield module.filename, statement
+        return f"{decl.filename}:{decl.line}:{decl.column}"
 
     def known(self, name: str, agent: str | None) -> bool:
         return (
@@ -104,6 +143,9 @@ class CheckerBase:
     def resolve(self, filename: str, name: ast.Name, agent: str | None, context: str = "") -> bool:
         if self.known(name.value, agent):
             return True
+        if self._streaming:
+            self._unresolved.append((filename, name, agent, context))
+            return False  # not used while streaming: only the checks of whole statements run
         message = f"{context}undefined sign {_q(name.value)}"
         if name.value == RESERVED:
             message += " (I exists only inside an agent's block; name the agent instead)"
@@ -120,54 +162,39 @@ class CheckerBase:
         role = self.roles["agent_sign"]
         return (role,) if role in self.common else ()
 
-    def sign_node(self, name: str, agent: str | None) -> ast.SignDecl | None:
-        found = self._sign_nodes.get((agent, name)) if agent else None
-        found = found or self._sign_nodes.get((None, name))
-        return found[1] if found else None
+    def significance_params(self, name: str, agent: str | None) -> tuple[str, ...] | None:
+        """The variables of the first significance of the sign ``name`` (the agent's own sign of
+        that name first), or None when it has none."""
+        node = self._specific_nodes.get((agent, name)) if agent else None
+        if node is not None:
+            found = next((i for i in node.items if isinstance(i, ast.SignificanceDecl)), None)
+            return tuple(p.name for p in found.params) if found is not None else None
+        sign = self._signs.get(name)
+        if sign is None or not sign.significance:
+            return None
+        return tuple(p.name for p in sign.significance[0].parameters)
 
-    def image_links(self, name: str, agent: str | None = None) -> tuple[str, ...]:
-        node = self.sign_node(name, agent)
-        if node is None:
+    def image_links(self, name: str) -> tuple[str, ...]:
+        sign = self._signs.get(name)
+        if sign is None:
             for _, decl in self.agents:
                 if decl.name.value == name:
                     return tuple(n.value for n in decl.isa) or self.default_agent_isa()
             return ()
-        return _node_links(node)
-
-    def ancestors(self, name: str) -> frozenset[str]:
-        """Every sign reachable from ``name`` by image links (common signs; cycles allowed)."""
-        cached = self._ancestors.get(name)
-        if cached is not None:
-            return cached
-        seen: set[str] = set()
-        stack = list(self.image_links(name))
-        while stack:
-            current = stack.pop()
-            if current in seen:
-                continue
-            seen.add(current)
-            done = self._ancestors.get(current)
-            if done is not None:
-                seen.update(done)
-            else:
-                stack.extend(self.image_links(current))
-        result = frozenset(seen)
-        self._ancestors[name] = result
-        return result
+        return _sign_links(sign)
 
     def reaching(self, target: str) -> set[str]:
-        """Every name whose image links reach ``target``, in one step or more: the names ``n``
-        with ``target in self.ancestors(n)``, found in one walk against the links."""
+        """Every name whose image links reach ``target``, in one step or more (cycles allowed),
+        found in one walk against the links."""
         if self._linked_from is None:
             linked_from: dict[str, list[str]] = {}
             # image_links(name) of every name that has links: common signs, then agents
-            for (agent, name), (_, node) in self._sign_nodes.items():
-                if agent is None:
-                    for link in _node_links(node):
-                        linked_from.setdefault(link, []).append(name)
+            for name, sign in self._signs.items():
+                for link in _sign_links(sign):
+                    linked_from.setdefault(link, []).append(name)
             for _, decl in self.agents:
                 name = decl.name.value
-                if (None, name) not in self._sign_nodes:
+                if name not in self._signs:
                     for link in self.image_links(name):
                         linked_from.setdefault(link, []).append(name)
             self._linked_from = linked_from
@@ -200,22 +227,16 @@ def _finite(value: float) -> bool:
         return False
 
 
-def _node_links(node: ast.SignDecl) -> tuple[str, ...]:
-    """The image links of a sign declaration: its ``: isa`` names, then the names in its images."""
-    links = [n.value for n in node.isa]
-    for item in node.items:
-        if isinstance(item, ast.Image):
-            for column in item.columns:
-                if isinstance(column, (ast.Ordered, ast.Negated, ast.Equality)):
-                    continue  # not in an image (reported by check_columns): no link
-                for feature in column:
-                    if isinstance(feature, ast.Name):
-                        links.append(feature.value)
+def _sign_links(sign: kb.Sign) -> tuple[str, ...]:
+    """The image links of a checked sign declaration: its ``: isa`` names, then the names in its
+    images. An ordered event in an image (reported by check_columns) links nothing, unlike in
+    :meth:`kb.Sign.image_links`: the declaration is what the author wrote, errors aside."""
+    links = list(sign.isa)
+    for matrix in sign.image:
+        for column in matrix.conditions:
+            if isinstance(column, tuple):
+                links.extend(feature.name for feature in column if isinstance(feature, kb.SignLink))
     return tuple(links)
-
-
-def _polygon(node: ast.PolygonG) -> kb.Polygon:
-    return kb.Polygon(tuple((_float(x), _float(y)) for x, y in node.vertices))
 
 
 def _float(value: float) -> float:

@@ -16,7 +16,7 @@ import shapely
 
 import kb
 from signlang import ast
-from signlang.check_base import CheckerBase, _finite, _fmt_number, _polygon, _q
+from signlang.check_base import CheckerBase, _finite, _fmt_number, _q
 
 # The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
 # search state); past this many cells a plan needs gigabytes, so check refuses the world first.
@@ -131,7 +131,7 @@ class GeometryChecks(CheckerBase):
                 radius = float(item.value)
             elif isinstance(item, ast.Wall):
                 self.check_geometry(filename, item.polygon)
-                walls.append(kb.WorkspaceObstacle(_polygon(item.polygon)))
+                walls.append(kb.WorkspaceObstacle(self.polygon(item.polygon)))
             elif isinstance(item, ast.Role):
                 self.resolve(filename, item.name, None)
         if "Bounds" not in seen:
@@ -213,10 +213,12 @@ class GeometryChecks(CheckerBase):
                 )
 
     def check_polygons(self) -> None:
-        """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry."""
-        shapes = _shapes([feature.vertices for _, feature in self._polygons])
+        """Report every self-intersecting (or otherwise invalid) polygon seen by check_geometry
+        since the last call."""
+        polygons, self._polygons = self._polygons, []
+        shapes = _shapes([feature.vertices for _, feature in polygons])
         for index in np.flatnonzero(~shapely.is_valid(shapes)):
-            filename, feature = self._polygons[index]
+            filename, feature = polygons[index]
             self.error(filename, feature, f"invalid polygon: {_reason(shapes[index])}")
 
     def check_starts(

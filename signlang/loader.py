@@ -19,7 +19,7 @@ import errno
 import itertools
 import os
 import stat
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import kb
@@ -27,7 +27,7 @@ from kb.gcpause import collector_paused
 from signlang import ast
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError
-from signlang.parser import MAX_SYNTAX_ERRORS, parse
+from signlang.parser import MAX_SYNTAX_ERRORS, parse, statement_chunks
 
 MAX_ERRORS = MAX_SYNTAX_ERRORS  # per file and for every kind, as the parser caps syntax errors
 
@@ -87,15 +87,26 @@ def normalize_newlines(text: str) -> str:
     return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
 
 
-class _Reader:
-    """Collects the modules of a run, depth first through includes."""
+class _Broken(Exception):
+    """A file of a streamed load does not parse: its statements must not count, and some of
+    them may have been checked already (see :func:`_load`)."""
 
-    def __init__(self) -> None:
+
+class _Reader:
+    """Reads the files of a run, depth first through includes: their statements go to
+    ``analyzer`` as they are parsed, a slice at a time, or, with no analyzer, are collected in
+    :attr:`modules` (split at the includes) for one :class:`Analyzer` of them all."""
+
+    def __init__(self, analyzer: Analyzer | None = None, broken: dict[str, SignError] | None = None) -> None:
+        self.analyzer = analyzer
+        # The syntax errors of a file, by its name, found by a streamed run before this one.
+        self.broken = broken if broken is not None else {}
         self.modules: list[ast.Module] = []
         self.sources: dict[str, str] = {}
         self.syntax: list[Diagnostic] = []
         self.other: list[Diagnostic] = []
         self.seen: set[Path] = set()
+        self.kept: list[ast.Statement] = []  # the statements of the module being collected
 
     def read_path(self, path: Path, display: str, stack: tuple[Path, ...], at: Diagnostic | None) -> None:
         resolved = path.resolve()
@@ -126,6 +137,7 @@ class _Reader:
         except SignError as error:
             self.syntax.extend(error.diagnostics)
             return
+        del data  # the text is all that is needed: a large file is not held twice
         self.read_text(text, display, path.parent, stack + (resolved,))
 
     def _missing(self, display: str, at: Diagnostic | None, why: str) -> None:
@@ -137,35 +149,71 @@ class _Reader:
     def read_text(self, text: str, display: str, base: Path, stack: tuple[Path, ...]) -> None:
         text = normalize_newlines(text)
         self.sources[display] = text
+        if display in self.broken:
+            self.syntax.extend(self.broken[display].diagnostics)
+            return
+        if self.analyzer is not None:
+            try:
+                for _, _, statements in statement_chunks(text, display):
+                    for statement in statements:
+                        self._take(statement, display, base, stack)
+            except SignError as error:
+                self.broken[display] = error
+                raise _Broken from None
+            return
         try:
             module = parse(text, display, layout=False)  # comments matter to fmt only
         except SignError as error:
             self.syntax.extend(error.diagnostics)
             return
-        kept: list[ast.Statement] = []
         for statement in module.statements:
-            if isinstance(statement, ast.Include):
-                # Statements before the include keep their place, the included file's follow.
-                self._flush(module, kept)
-                kept = []
-                at = Diagnostic(display, statement.line, statement.column, "")
-                target = base / statement.path
-                shown = (
-                    os.path.normpath(Path(display).parent / statement.path) if display != "<string>" else statement.path
-                )
-                self.read_path(target, shown, stack, at)
+            self._take(statement, display, base, stack)
+        self._flush(display)
+
+    def _take(self, statement: ast.Statement, display: str, base: Path, stack: tuple[Path, ...]) -> None:
+        if not isinstance(statement, ast.Include):
+            if self.analyzer is not None:
+                self.analyzer.add(display, statement)
             else:
-                kept.append(statement)
-        self._flush(module, kept)
+                self.kept.append(statement)
+            return
+        # Statements before the include keep their place, the included file's follow.
+        self._flush(display)
+        at = Diagnostic(display, statement.line, statement.column, "")
+        target = base / statement.path
+        shown = os.path.normpath(Path(display).parent / statement.path) if display != "<string>" else statement.path
+        self.read_path(target, shown, stack, at)
 
-    def _flush(self, module: ast.Module, statements: list[ast.Statement]) -> None:
-        if statements:
-            self.modules.append(ast.Module(tuple(statements), filename=module.filename))
+    def _flush(self, display: str) -> None:
+        if self.kept:
+            self.modules.append(ast.Module(tuple(self.kept), filename=display))
+            self.kept = []
 
 
-def _finish(reader: _Reader, warnings: list[Diagnostic] | None) -> kb.World:
-    analyzer = Analyzer(reader.modules)
-    world = analyzer.run()
+def _load(read: Callable[[_Reader], None], warnings: list[Diagnostic] | None) -> kb.World:
+    """Read the files with ``read`` and check them as one world.
+
+    The statements are checked as they are parsed (see :meth:`Analyzer.add`), so that no file's
+    whole syntax tree is ever held. A file that does not parse must not count at all, and the
+    statements before its error were checked already: the files are then read again and checked
+    as before streaming, all trees first (the syntax errors found are not looked for twice).
+    """
+    analyzer = Analyzer([])
+    reader = _Reader(analyzer)
+    try:
+        read(reader)
+        world = analyzer.finish()
+    except _Broken:
+        reader = _Reader(broken=reader.broken)
+        read(reader)
+        analyzer = Analyzer(reader.modules)
+        world = analyzer.run()
+    # Called with the collector paused: the reader and the analyzer go on return, before its
+    # first pass after waking would scan every object made meanwhile.
+    return _report(reader, analyzer, world, warnings)
+
+
+def _report(reader: _Reader, analyzer: Analyzer, world: kb.World | None, warnings: list[Diagnostic] | None) -> kb.World:
     diagnostics = reader.syntax + reader.other + analyzer.diagnostics
     if not reader.syntax:
         diagnostics += analyzer.references
@@ -222,13 +270,13 @@ def load(paths: Sequence[str | os.PathLike[str]], *, warnings: list[Diagnostic] 
     """
     if not paths:
         raise SignError([Diagnostic("<command line>", 0, 0, "no .sign file given")])
-    with collector_paused():
-        reader = _Reader()
+
+    def read(reader: _Reader) -> None:
         for path in paths:
             reader.read_path(Path(path), str(path), (), None)
-        world = _finish(reader, warnings)
-        del reader  # see load_text
-    return world
+
+    with collector_paused():
+        return _load(read, warnings)
 
 
 def load_text(text: str, filename: str = "<string>", *, warnings: list[Diagnostic] | None = None) -> kb.World:
@@ -240,16 +288,10 @@ def load_text(text: str, filename: str = "<string>", *, warnings: list[Diagnosti
     >>> load_text("sign agent\\nagent A1 { at point(0, 0) }").agent("A1").position
     (0.0, 0.0)
     """
+    base = Path(filename).parent if filename != "<string>" else Path.cwd()
+    stack = (Path(filename).resolve(),) if filename != "<string>" else ()
     with collector_paused():
-        reader = _Reader()
-        base = Path(filename).parent if filename != "<string>" else Path.cwd()
-        stack = (Path(filename).resolve(),) if filename != "<string>" else ()
-        reader.read_text(text, filename, base, stack)
-        world = _finish(reader, warnings)
-        # The syntax trees go while the collector still sleeps: its first pass after waking
-        # scans every object made in the block, and they would only be freed after it.
-        del reader
-    return world
+        return _load(lambda reader: reader.read_text(text, filename, base, stack), warnings)
 
 
 __all__ = ["decode", "load", "load_text", "normalize_newlines"]

@@ -21,9 +21,9 @@ class TrapChecks(CheckerBase):
         name = op.name.value
         if name == action or self.known(name, agent):
             return
-        actions = [
+        actions = [name for name, sign in self._signs.items() if sign.significance] + [
             name
-            for (_, name), (_, node) in self._sign_nodes.items()
+            for (_, name), node in self._specific_nodes.items()
             if any(isinstance(item, ast.SignificanceDecl) for item in node.items)
         ]
         close = difflib.get_close_matches(name, [action, *actions], n=1)
@@ -35,18 +35,27 @@ class TrapChecks(CheckerBase):
             f"{_q(action)} runs it as {_q(action)}'s significance says",
         )
 
-    def check_traps(self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec | None, *, has_goal: bool) -> None:
-        """Warnings: things the language allows that are almost never meant (docs/signlang.md)."""
-        if not has_goal and self.modules:
-            self.warn(
-                self.modules[0].filename, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)"
-            )
+    def check_traps(
+        self, common: dict[str, kb.Sign], workspace: kb.WorkspaceSpec | None, *, has_goal: bool, first_file: str | None
+    ) -> None:
+        """Warnings: things the language allows that are almost never meant (docs/signlang.md);
+        ``first_file``: the file of the first statement (None: there is none)."""
+        if not has_goal and first_file is not None:
+            self.warn(first_file, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
         self.check_obstacle_like(common)
         if workspace is not None:
             self.check_removals(common, workspace)
 
     def _is_a(self, name: str, kind: str) -> bool:
-        return name == kind or kind in self.ancestors(name)
+        """Whether ``name``'s image links reach ``kind`` (or it is ``kind``): asked of the few
+        kinds (the names reaching each) rather than of the many names."""
+        return name == kind or name in self._reaching(kind)
+
+    def _reaching(self, kind: str) -> set[str]:
+        found = self._reaching_cache.get(kind)
+        if found is None:
+            found = self._reaching_cache[kind] = self.reaching(kind)
+        return found
 
     def _isa_reaches(self, name: str, target: str) -> bool:
         """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
@@ -59,9 +68,9 @@ class TrapChecks(CheckerBase):
             if current in seen:
                 continue
             seen.add(current)
-            found = self._sign_nodes.get((None, current))
+            found = self._signs.get(current)
             if found is not None:
-                stack.extend(n.value for n in found[1].isa)
+                stack.extend(found.isa)
         return False
 
     def check_obstacle_like(self, common: dict[str, kb.Sign]) -> None:
@@ -70,25 +79,23 @@ class TrapChecks(CheckerBase):
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
         types = self.reaching(type_sign)
         obstacles = self.reaching(obstacle_sign)
-        for (agent, name), (filename, node) in self._sign_nodes.items():
-            if agent is not None or name in obstacles or name == obstacle_sign:
+        for name, sign in self._signs.items():
+            if name in obstacles or name == obstacle_sign:
                 continue
-            for item in node.items:
-                if not isinstance(item, ast.Image):
-                    continue
+            for image in sign.image:
                 # "place" | type: set-style columns (an ordered event in an image is reported elsewhere)
-                features = [f for column in item.columns if isinstance(column, tuple) for f in column]
+                features = [f for column in image.conditions if isinstance(column, tuple) for f in column]
                 kind = next(
                     (
-                        f.value
+                        f.name
                         for f in features
-                        if isinstance(f, ast.Name) and f.value in types and self._isa_reaches(f.value, type_sign)
+                        if isinstance(f, kb.SignLink) and f.name in types and self._isa_reaches(f.name, type_sign)
                     ),
                     None,
                 )
                 where = any(
-                    isinstance(f, ast.PolygonG)
-                    or (isinstance(f, ast.Name) and f.value in common and own_polygon(common[f.value]))
+                    isinstance(f, kb.Polygon)
+                    or (isinstance(f, kb.SignLink) and f.name in common and own_polygon(common[f.name]))
                     for f in features
                 )
                 if kind is None or not where:
@@ -99,9 +106,10 @@ class TrapChecks(CheckerBase):
                     else f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
                     f"role in the workspace (`obstacle_sign NAME`)"
                 )
+                declared = self.common[name]
                 self.warn(
-                    filename,
-                    node.name,
+                    declared.filename,
+                    declared,
                     f"sign {_q(name)} has an obstacle's image (a place and the type {_q(kind)}) but is "
                     f"not an obstacle, so the workspace has no obstacle there: {role}",
                 )
@@ -120,9 +128,6 @@ class TrapChecks(CheckerBase):
                     removals.append((sign.name, *removal))
         if not removals:
             return
-        nodes = {
-            name: (filename, node) for (agent, name), (filename, node) in self._sign_nodes.items() if agent is None
-        }
         for obstacle in workspace.obstacles:
             if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
                 continue
@@ -137,11 +142,11 @@ class TrapChecks(CheckerBase):
                     break
                 missing.append((action, lacking[0]))
             else:
-                filename, node = nodes[obstacle.name]
+                declared = self.common[obstacle.name]
                 action, place_type = missing[0]
                 self.warn(
-                    filename,
-                    node.name,
+                    declared.filename,
+                    declared,
                     f"obstacle {_q(obstacle.name)} can never be removed: {_q(action)} needs its "
                     f'{_q(place_type)}, but its image names none (write it as `{{ "PLACE" | TYPE }}`)',
                 )

@@ -187,3 +187,40 @@ def test_default_links_only_to_declared_role_signs() -> None:
     world = load_text("sign agent\nsign place\nagent A1 { at point(1, 1) }")
     assert world.sign("A1").isa == ("agent",)
     assert world.sign("A1 start").isa == ("place",)
+
+
+# ---- statements are checked as they are parsed (signlang.check.Analyzer.add) -------------------
+
+
+def test_geometry_before_the_workspace_is_checked_against_its_bounds() -> None:
+    text = 'sign place\nsign "p" : place { image { point(100, 2) } }\nworkspace { bounds (0, 0) (10, 10) }\n'
+    with pytest.raises(SignError) as raised:
+        load_text(text, "w.sign")
+    assert [(d.line, d.column, d.message) for d in raised.value.diagnostics] == [
+        (2, 28, "geometry outside the workspace bounds (0, 0)-(10, 10)")
+    ]
+
+
+def test_a_name_used_before_it_is_declared_resolves() -> None:
+    world = load_text('sign "p" : place { image { point(1, 2) } }\nagent A1 : agent { at "p" }\nsign agent\nsign place')
+    assert world.sign("p").isa == ("place",)
+    assert world.agent("A1").start == "p"
+
+
+def test_a_syntax_error_late_in_a_large_file_leaves_out_all_of_that_file(tmp_path: Path) -> None:
+    # The statements before the error were checked already when the error is read (a large
+    # file is read a slice at a time): none of them may count, as none would had the file been
+    # parsed first. Here, the bad radius of the first line is not reported.
+    from signlang.parser import CHUNK_CHARS
+
+    fillers = "".join(f"sign filler{i}\n" for i in range(CHUNK_CHARS // 10))
+    broken = tmp_path / "broken.sign"
+    broken.write_text("sign c { image { circle(1, 2, -1) } }\n" + fillers + "sign b {\n", encoding="utf-8")
+    main = tmp_path / "main.sign"
+    main.write_text('include "broken.sign"\nsign d { image { circle(1, 2, -2) } }\n', encoding="utf-8")
+    with pytest.raises(SignError) as raised:
+        load([main])
+    assert [(Path(d.filename).name, d.message) for d in raised.value.diagnostics] == [
+        ("main.sign", "negative radius -2"),
+        ("broken.sign", "expected 'image', 'significance' or '}', found end of file"),
+    ]
