@@ -9,48 +9,89 @@ make a world out of declarations are :mod:`kb.build`'s, the action hierarchy
 path operators :mod:`kb.pathvocab`'s.
 """
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from kb.model import (
-    ActionCall,
-    AgentSpec,
-    Capability,
-    CausalMatrix,
-    Circle,
-    Column,
-    Constraint,
-    Equality,
-    Feature,
-    Geometry,
-    KnowledgeBase,
-    Literal,
-    Meaning,
-    Operator,
-    Parameter,
-    Pattern,
-    Point,
-    Polygon,
-    Sign,
-    Significance,
-    SignLink,
-    Value,
-    Variable,
-    WorkspaceObstacle,
-    WorkspaceSpec,
-    World,
-)
-from kb.situations import (
-    Atom,
-    Event,
-    Situation,
-    event,
-    event_key,
-    format_event,
-    format_situation,
-    situation,
-)
+if TYPE_CHECKING:  # the names below, as the type checker sees them; loaded on first use
+    from kb.graph import SignGraph, operator_label
+    from kb.model import (
+        ActionCall,
+        AgentSpec,
+        Capability,
+        CausalMatrix,
+        Circle,
+        Column,
+        Constraint,
+        Equality,
+        Feature,
+        Geometry,
+        KnowledgeBase,
+        Literal,
+        Meaning,
+        Operator,
+        Parameter,
+        Pattern,
+        Point,
+        Polygon,
+        Sign,
+        Significance,
+        SignLink,
+        Value,
+        Variable,
+        WorkspaceObstacle,
+        WorkspaceSpec,
+        World,
+    )
+    from kb.serialize import dumps, loads, world_from_json, world_to_json
+    from kb.situations import (
+        Atom,
+        Event,
+        Situation,
+        event,
+        event_key,
+        format_event,
+        format_situation,
+        situation,
+    )
 
+# Every name is loaded on first use (PEP 562): a command that needs one module of the package
+# (``signworld path`` reads kb.pathvocab's table) does not pay for the model's ~50 dataclasses,
+# nor anyone for networkx (kb.graph) before the encoding is asked for.
 _LAZY = {
+    **dict.fromkeys(
+        (
+            "ActionCall",
+            "AgentSpec",
+            "Capability",
+            "CausalMatrix",
+            "Circle",
+            "Column",
+            "Constraint",
+            "Equality",
+            "Feature",
+            "Geometry",
+            "KnowledgeBase",
+            "Literal",
+            "Meaning",
+            "Operator",
+            "Parameter",
+            "Pattern",
+            "Point",
+            "Polygon",
+            "Sign",
+            "Significance",
+            "SignLink",
+            "Value",
+            "Variable",
+            "WorkspaceObstacle",
+            "WorkspaceSpec",
+            "World",
+        ),
+        "kb.model",
+    ),
+    **dict.fromkeys(
+        ("Atom", "Event", "Situation", "event", "event_key", "format_event", "format_situation", "situation"),
+        "kb.situations",
+    ),
     "SignGraph": "kb.graph",
     "operator_label": "kb.graph",
     "dumps": "kb.serialize",
@@ -64,7 +105,9 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # later look-ups skip this hook
+        return value
     raise AttributeError(f"module 'kb' has no attribute {name!r}")
 
 

@@ -23,17 +23,17 @@ ROOT = Path(__file__).resolve().parent.parent
 # never needed by a command that neither draws, prompts, asks scipy nor reads numba's YAML file
 UNUSED = ("scipy", "matplotlib", "prompt_toolkit", "yaml", "dask", "distributed", "unified_planning")
 
-# runs the command line in this process, then prints the top-level packages it imported
+# runs the command line in this process, then prints the modules it imported
 _PROBE = """
 import json, sys
 from engine.cli.main import main
 code = main(sys.argv[1:])
-print(json.dumps({"code": code, "packages": sorted({m.split(".")[0] for m in sys.modules})}))
+print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
 """
 
 
-def imported_packages(arguments: list[str], cwd: Path) -> set[str]:
-    """The top-level packages imported by one run of ``signworld ARGUMENTS`` in a fresh process."""
+def imported_modules(arguments: list[str], cwd: Path) -> set[str]:
+    """The modules imported by one run of ``signworld ARGUMENTS`` in a fresh process."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     done = subprocess.run(
         [sys.executable, "-c", _PROBE, *arguments], cwd=cwd, capture_output=True, text=True, env=env, check=False
@@ -41,7 +41,11 @@ def imported_packages(arguments: list[str], cwd: Path) -> set[str]:
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout.splitlines()[-1])
     assert result["code"] == 0
-    return set(result["packages"])
+    return set(result["modules"])
+
+
+def packages(modules: set[str]) -> set[str]:
+    return {name.split(".")[0] for name in modules}
 
 
 @pytest.fixture()
@@ -54,18 +58,18 @@ def small_map(tmp_path: Path) -> Path:
 
 
 def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
-    packages = imported_packages(
-        ["path", str(small_map), "--start", "2,15", "--goal", "37,15", "--json"], small_map.parent
-    )
-    assert "numba" in packages  # the planners did run
-    assert not packages & {*UNUSED, "lark", "signlang", "networkx", "rich"}
+    arguments = ["path", str(small_map), "--start", "2,15", "--goal", "37,15", "--json"]
+    modules = imported_modules(arguments, small_map.parent)
+    assert "numba" in packages(modules)  # the planners did run
+    assert not packages(modules) & {*UNUSED, "lark", "signlang", "networkx", "rich"}
+    assert "kb.model" not in modules  # the path vocabulary alone, not the sign model
 
 
 def test_plan_imports_no_drawing_prompting_or_scipy(tmp_path: Path) -> None:
     world = ROOT / "examples" / "relocation.sign"
-    packages = imported_packages(["plan", str(world), "--json"], tmp_path)
-    assert {"numba", "lark"} <= packages
-    assert not packages & set(UNUSED)
+    used = packages(imported_modules(["plan", str(world), "--json"], tmp_path))
+    assert {"numba", "lark"} <= used
+    assert not used & set(UNUSED)
 
 
 def test_numba_still_reads_its_configuration_file(tmp_path: Path) -> None:
