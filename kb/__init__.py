@@ -55,59 +55,21 @@ if TYPE_CHECKING:  # the names below, as the type checker sees them; loaded on f
 
 # Every name is loaded on first use (PEP 562): a command that needs one module of the package
 # (``signworld path`` reads kb.pathvocab's table) does not pay for the model's ~50 dataclasses,
-# nor anyone for networkx (kb.graph) before the encoding is asked for.
-_LAZY = {
-    **dict.fromkeys(
-        (
-            "ActionCall",
-            "AgentSpec",
-            "Capability",
-            "CausalMatrix",
-            "Circle",
-            "Column",
-            "Constraint",
-            "Equality",
-            "Feature",
-            "Geometry",
-            "KnowledgeBase",
-            "Literal",
-            "Meaning",
-            "Operator",
-            "Parameter",
-            "Pattern",
-            "Point",
-            "Polygon",
-            "Sign",
-            "Significance",
-            "SignLink",
-            "Value",
-            "Variable",
-            "WorkspaceObstacle",
-            "WorkspaceSpec",
-            "World",
-        ),
-        "kb.model",
-    ),
-    **dict.fromkeys(
-        ("Atom", "Event", "Situation", "event", "event_key", "format_event", "format_situation", "situation"),
-        "kb.situations",
-    ),
-    "SignGraph": "kb.graph",
-    "operator_label": "kb.graph",
-    "dumps": "kb.serialize",
-    "loads": "kb.serialize",
-    "world_from_json": "kb.serialize",
-    "world_to_json": "kb.serialize",
-}
+# nor anyone for networkx (kb.graph) before the encoding is asked for. The modules that define
+# the names, in the order they are looked in (kb.model imports kb.situations, the other two both).
+_MODULES = ("kb.model", "kb.situations", "kb.serialize", "kb.graph")
+_MISSING = object()
 
 
 def __getattr__(name: str) -> Any:
-    if name in _LAZY:
+    if name in __all__:
         import importlib
 
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value  # later look-ups skip this hook
-        return value
+        for module in _MODULES:
+            value = getattr(importlib.import_module(module), name, _MISSING)
+            if value is not _MISSING:
+                globals()[name] = value  # later look-ups skip this hook
+                return value
     raise AttributeError(f"module 'kb' has no attribute {name!r}")
 
 
