@@ -5,8 +5,9 @@ it). For every suite, task and configuration it runs one process, as a user woul
 its whole wall time (start-up included) under a per-task limit:
 
 * ``signworld plan DOMAIN TASK --json --search MODE --timeout LIMIT`` for each search mode;
-* ``pyperplan -s gbf -H hff`` and ``pyperplan -s astar -H lmcut`` when pyperplan is installed
-  (GPL: a bench-only tool, run in a scratch folder because it writes its plan beside the task).
+* ``pyperplan -s gbf -H hff`` (beside the non-optimal modes) and ``pyperplan -s astar -H lmcut``
+  (beside ``complete``) when pyperplan is installed (GPL: a bench-only tool, run in a scratch
+  folder because it writes its plan beside the task).
 
 Every plan found is checked by unified-planning's sequential plan validator (when installed; a
 plan it rejects is counted as not solved and listed). The table gives, per suite and
@@ -17,7 +18,8 @@ tasks where both found plans of different lengths.
 Both planners run with their bytecode cached as an installed package has it: when the
 environment forbids writing bytecode (``PYTHONDONTWRITEBYTECODE``), every process would compile
 the project's modules again (a quarter of a second), so the runs get a private
-``PYTHONPYCACHEPREFIX`` in the temporary folder instead.
+``PYTHONPYCACHEPREFIX`` in the temporary folder instead. One untimed run per mode first fills
+that cache and numba's cache of the compiled LM-cut the complete search loads.
 
 Run: ``python bench/bench_pddl.py [--limit 60] [--tasks 1-12] [--suites blocks,gripper]
 [--modes satisficing,complete] [--csv OUT.csv]``. Timings are noisy on a shared machine: compare
@@ -177,15 +179,23 @@ def main() -> None:
         sys.exit(f"bench_pddl: {SHARED} not found (the shared PDDL suites)")
     have_pyperplan = shutil.which("pyperplan") is not None and not args.no_pyperplan
     validate = Validator()
-    configs: list[tuple[str, bool]] = [(f"pma-{m}", m == "complete") for m in args.modes.split(",")]
+    modes = args.modes.split(",")
+    configs: list[tuple[str, bool]] = [(f"pma-{m}", m == "complete") for m in modes]
     if have_pyperplan:
-        configs += [("pyperplan-gbf-hff", False), ("pyperplan-astar-lmcut", True)]
+        # the reference of each kind asked for: GBFS/hFF beside the non-optimal modes, A*/LM-cut
+        # beside the complete one
+        if any(m != "complete" for m in modes):
+            configs.append(("pyperplan-gbf-hff", False))
+        if "complete" in modes:
+            configs.append(("pyperplan-astar-lmcut", True))
     wanted, optimal_wanted = _range(args.tasks), _range(args.optimal_tasks)
     runs: list[Run] = []
-    # one untimed run each first: it fills the bytecode cache, as an installation would have
+    # one untimed run each first: it fills the bytecode cache, as an installation would have, and
+    # numba's cache of the complete search's compiled LM-cut (compiled once per installation)
     warm_domain = SHARED / "blocks" / "domain.pddl"
     warm_task = _tasks(SHARED / "blocks", {1})[0]
-    run_signworld(warm_domain, warm_task, "satisficing", args.limit)
+    for mode in modes:
+        run_signworld(warm_domain, warm_task, mode, args.limit)
     if have_pyperplan:
         run_pyperplan(warm_domain, warm_task, "gbf", "hff", args.limit)
     for suite in args.suites.split(","):

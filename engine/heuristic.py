@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -213,18 +213,44 @@ class LandmarkCut:
     """
 
     def __init__(self, task: StripsTask) -> None:
+        import numpy as np
+
         from engine.lmcut_kernel import flatten, landmark_cut
 
         self.init = task.init
-        self._kernel = landmark_cut
-        self._arrays = flatten(task.size, sorted(task.init), [(pre, add) for pre, add, _ in task.actions])
+        self._kernel: Callable[..., int] = landmark_cut  # goal, the task's arrays, the start
+        *self._arrays, self._start = flatten(task.size, task.init, [(pre, add) for pre, add, _ in task.actions])
+        self._size = task.size
+        self._goal = np.fromiter(task.goal, dtype=np.int64, count=len(task.goal))
+        self._goal_mask = mask_of(task.goal)
 
     def __call__(self, goal: frozenset[int]) -> float:
+        """LM-cut of ``goal`` from the start."""
         import numpy as np
 
         if goal <= self.init:
             return 0
-        value = self._kernel(np.fromiter(goal, dtype=np.int64, count=len(goal)), *self._arrays)
+        value = self._kernel(np.fromiter(goal, dtype=np.int64, count=len(goal)), *self._arrays, self._start)
+        return math.inf if value < 0 else value
+
+    def from_state(self, state: int) -> float:
+        """LM-cut of the task's goal from the situation ``state`` (a bitset of atoms).
+
+        Examples
+        --------
+        >>> f = frozenset
+        >>> task = StripsTask(3, f({0}), f({2}), ((f({0}), f({1}), f({0})), (f({1}), f({2}), f())))
+        >>> estimate = LandmarkCut(task)
+        >>> estimate.from_state(0b001), estimate.from_state(0b010), estimate.from_state(0b100)
+        (2, 1, 0)
+        """
+        import numpy as np
+
+        if state & self._goal_mask == self._goal_mask:
+            return 0
+        packed = np.frombuffer(state.to_bytes((self._size + 7) // 8, "little"), dtype=np.uint8)
+        holds = np.unpackbits(packed, count=self._size, bitorder="little").view(np.bool_)
+        value = self._kernel(self._goal, *self._arrays, holds)
         return math.inf if value < 0 else value
 
 

@@ -6,9 +6,8 @@ that search for worlds with ordered significances (:func:`engine.reachability.is
 
 * the actions are grounded by reachability from the start (:mod:`engine.reachability`);
 * fact costs are computed once, forward from the start (:mod:`engine.heuristic`), and a regressed
-  goal is estimated from them: for the satisficing search, the number of distinct actions in the
-  relaxed plans (through the cheapest achievers by ``h_add``) of its atoms; for the complete one,
-  admissible estimates (``h^2``, LM-cut);
+  goal is estimated from them: the number of distinct actions in the relaxed plans (through the
+  cheapest achievers by ``h_add``) of its atoms;
 * regressed goals that cannot be reached are pruned: an atom with infinite cost (a static fact
   that is false, an atom nothing achieves) or two atoms that are mutex by ``h^2``; an action is
   also not regressed over when one of its effects is mutex with what the goal keeps.
@@ -19,7 +18,9 @@ tests are single integer operations.
 Search modes (:attr:`kb.params.CognitiveParameters.search`):
 
 ``complete``
-    A* on plan length with the ``h^2`` estimate: the plan found is a shortest one;
+    A* on plan length forward from the start, with LM-cut (admissible) from each situation: the
+    plan found is a shortest one; its P-steps are the goals regressed over it (see
+    :meth:`_Search.forward` for why this one search runs forward);
 ``satisficing``
     greedy best-first on the relaxed-plan count (ties: fewer actions so far, then generation
     order);
@@ -50,12 +51,10 @@ import math
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from engine.ground import OWN, GroundAction, KeyPatterns, TypeQueries
 from engine.heuristic import (
-    INFINITE,
     LandmarkCut,
     StripsTask,
     bits,
@@ -63,7 +62,6 @@ from engine.heuristic import (
     fact_costs,
     mask_of,
     mutexes,
-    pair_costs,
     relaxed_plans,
 )
 from engine.pma import PlannedStep, PMAResult
@@ -71,9 +69,6 @@ from engine.reachability import ground_reachable, schemas
 from engine.trace import Trace
 from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
 from kb.params import CognitiveParameters
-
-if TYPE_CHECKING:
-    import numpy as np
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 _CLOCK_EVERY = 16  # expansions between two looks at the clock
@@ -92,18 +87,6 @@ class Prepared:
     # per action, bitsets: conditions, effects, deletes, the atoms mutex with an effect and with
     # a condition
     masks: tuple[tuple[int, int, int, int, int], ...]
-
-    @cached_property
-    def pairs(self) -> np.ndarray:
-        """``h^2`` of every pair (only the complete search needs the costs, not just mutexes)."""
-        return pair_costs(self.task)
-
-    @cached_property
-    def adds(self) -> tuple[tuple[frozenset[int], ...], ...]:
-        """Per atom: the distinct effects of its achievers."""
-        return tuple(
-            tuple(dict.fromkeys(self.task.actions[n][1] for n in achievers)) for achievers in self.task.achievers
-        )
 
 
 class _Timeout(Exception):
@@ -281,7 +264,7 @@ class _Search:
         self.expansions = 0
         self.generated = 0
         self.deadline = (time.monotonic() + params.timeout) if params.timeout else math.inf
-        # the complete search estimates with LM-cut (and h^2); the others need no landmarks
+        # the complete search estimates with LM-cut; the others need no landmarks
         self.landmarks = LandmarkCut(prepared.task) if params.search == "complete" else None
 
     def _tick(self) -> None:
@@ -303,52 +286,6 @@ class _Search:
                 return math.inf
             union |= plans[atom]
         return union.bit_count()
-
-    def h_pairs(self, goal: int) -> float:
-        import numpy as np
-
-        index = np.fromiter(bits(goal), dtype=np.intp)
-        value = int(self.p.pairs[np.ix_(index, index)].max())
-        return math.inf if value >= INFINITE else value
-
-    def h_cheap(self, goal: int) -> float:
-        """A cheap admissible estimate: the larger of ``h^2`` and a count of distinct achievers.
-
-        The atoms still to achieve are grouped so that no action adds atoms of two groups; each
-        group needs at least its size over the most of its atoms one action adds, in actions
-        that add nothing of the other groups, so the counts add up.
-        """
-        pairs = self.h_pairs(goal)
-        if math.isinf(pairs):
-            return pairs
-        open_atoms = frozenset(bits(goal & ~self.init))
-        if len(open_atoms) <= pairs:
-            return pairs  # the count can never exceed the number of open atoms
-        group = {a: a for a in open_atoms}
-
-        def root(a: int) -> int:
-            while group[a] != a:
-                group[a] = group[group[a]]
-                a = group[a]
-            return a
-
-        most: dict[int, int] = {}
-        adds = self.p.adds
-        for atom in open_atoms:
-            top = 0
-            for add in adds[atom]:
-                gained = add & open_atoms
-                top = max(top, len(gained))
-                for other in gained:
-                    x, y = root(atom), root(other)
-                    if x != y:
-                        group[max(x, y)] = min(x, y)
-            most[atom] = top
-        sizes: dict[int, list[int]] = {}
-        for atom in open_atoms:
-            sizes.setdefault(root(atom), []).append(most[atom])
-        count = sum(-(-len(tops) // max(tops)) for tops in sizes.values())
-        return max(pairs, count)
 
     def successors(self, goal: int) -> list[tuple[int, int]]:
         """Valid, consistent regressions of ``goal`` in action order: ``(action, regressed)``."""
@@ -380,44 +317,104 @@ class _Search:
             return None, f"no plan: nothing reachable from the start achieves {format_event(name)}"
         if self.params.search == "greedy":
             return self.greedy(goal)
-        return self.best_first(goal, optimal=self.params.search == "complete")
+        if self.params.search == "complete":
+            return self.forward(goal)
+        return self.best_first(goal)
 
-    def best_first(self, root: int, *, optimal: bool) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
-        """A* (``optimal``) or greedy best first over regressed goals.
+    def forward(self, goal: int) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+        """A* forward from the start on plan length, estimated by LM-cut from each situation.
 
-        A* evaluates LM-cut lazily: a goal is queued with its cheap estimate (``h^2`` and the
-        achiever count) and, when it comes first, queued again with the larger LM-cut value;
-        estimates stay admissible, so the first goal that holds at the start when it comes first
-        ends a shortest plan.
+        Why not backward as the other modes: LM-cut of a regressed goal is computed from the
+        start, where it keeps every atom of the start true for good (deletes are relaxed), so a
+        plan that must come back to one (the lift to its first floor) looks a step cheaper from
+        every regressed goal, and the goals below the optimal cost grow without bound (miconic
+        task 9: over 110,000 expanded, none of them ending a plan). From a situation the same
+        estimate sees where the plan stands. Ties: the lower estimate, then generation order.
+        The plan's P-steps are the goals regressed over it, as the backward search reports them.
         """
-        estimate = self.h_cheap if optimal else self.h_plans
+        assert self.landmarks is not None
+        estimate = self.landmarks.from_state
+        masks = self.p.masks
+        start = self.init
+        h0 = estimate(start)
+        if math.isinf(h0):
+            return None, "no plan: the goal cannot be reached even with deletes ignored"
+        best: dict[int, int] = {start: 0}
+        parent: dict[int, tuple[int, int]] = {}
+        known: dict[int, float] = {start: h0}  # the estimate of every situation met
+        order = itertools.count(1)
+        # (priority, estimate, generation order, situation, actions so far)
+        frontier: list[tuple[float, float, int, int, int]] = [(h0, h0, 0, start, 0)]
+        max_depth, budget = self.params.max_depth, self.params.max_expansions
+        cut = False
+        while frontier:
+            _, h, _, state, depth = heapq.heappop(frontier)
+            if best[state] != depth:
+                continue
+            if state & goal == goal:
+                plan = []
+                while state in parent:
+                    state, number = parent[state]
+                    plan.append(number)
+                return self._regressed(goal, plan), ""
+            if depth >= max_depth:
+                cut = True
+                continue
+            if self.expansions >= budget:
+                return None, f"gave up after expanding {self.expansions} situations (max_expansions)"
+            self._tick()
+            child_depth = depth + 1
+            for number, (pre, add, delete, _, _) in enumerate(masks):
+                if pre & state != pre:
+                    continue
+                self.generated += 1
+                after = (state & ~delete) | add
+                if best.get(after, child_depth + 1) <= child_depth:
+                    continue
+                value = known.get(after)
+                if value is None:
+                    value = known[after] = estimate(after)
+                if math.isinf(value):
+                    continue
+                value = max(value, h - 1)  # pathmax
+                best[after] = child_depth
+                parent[after] = (state, number)
+                heapq.heappush(frontier, (child_depth + value, value, next(order), after, child_depth))
+        if cut:
+            return None, f"no plan of at most {max_depth} actions (max_depth)"
+        return None, "no plan: every situation reachable from the start was tried"
+
+    def _regressed(self, goal: int, backward: list[int]) -> list[tuple[int, frozenset[int]]]:
+        """``(action, goal regressed over it)`` for a plan given last action first."""
+        masks = self.p.masks
+        result = []
+        for number in backward:
+            pre, add = masks[number][0], masks[number][1]
+            goal = (goal & ~add) | pre
+            result.append((number, frozenset(bits(goal))))
+        return result
+
+    def best_first(self, root: int) -> tuple[list[tuple[int, frozenset[int]]] | None, str]:
+        """Greedy best first over regressed goals on the relaxed-plan count (ties: fewer actions
+        so far, then generation order); a goal that holds at the start ends the search when it is
+        generated."""
         init = self.init
         best: dict[int, int] = {root: 0}
         parent: dict[int, tuple[int, int]] = {}
         order = itertools.count()
-        h0 = estimate(root)
+        h0 = self.h_plans(root)
         if math.isinf(h0):
             return None, "no plan: the goal holds two atoms that are never true together"
-        # (priority, tie-break, generation order, goal, actions so far, estimate)
-        frontier: list[tuple[float, float, int, int, int, float]] = [(h0, h0 if optimal else 0, 0, root, 0, h0)]
+        # (estimate, actions so far, generation order, goal, actions so far)
+        frontier: list[tuple[float, int, int, int, int]] = [(h0, 0, 0, root, 0)]
         max_depth, budget = self.params.max_depth, self.params.max_expansions
         cut = False
-        refined: set[int] = set()
         while frontier:
-            _, _, _, goal, depth, h = heapq.heappop(frontier)
+            _, _, _, goal, depth = heapq.heappop(frontier)
             if best[goal] != depth:
                 continue
             if not goal & ~init:
                 return self._path(parent, goal), ""
-            if optimal and self.landmarks is not None and goal not in refined:
-                refined.add(goal)
-                better = self.landmarks(frozenset(bits(goal)))
-                if math.isinf(better):
-                    continue
-                if better > h:
-                    heapq.heappush(frontier, (depth + better, better, next(order), goal, depth, better))
-                    continue
-                h = better
             if depth >= max_depth:
                 cut = True
                 continue
@@ -429,19 +426,14 @@ class _Search:
                 self.generated += 1
                 if best.get(regressed, child_depth + 1) <= child_depth:
                     continue
-                value = estimate(regressed)
+                value = self.h_plans(regressed)
                 if math.isinf(value):
                     continue
                 best[regressed] = child_depth
                 parent[regressed] = (goal, number)
-                if not optimal and not regressed & ~init:
+                if not regressed & ~init:
                     return self._path(parent, regressed), ""
-                if optimal:
-                    value = max(value, h - 1)  # pathmax
-                    key = (child_depth + value, value)
-                else:
-                    key = (value, child_depth)
-                heapq.heappush(frontier, (*key, next(order), regressed, child_depth, value))
+                heapq.heappush(frontier, (value, child_depth, next(order), regressed, child_depth))
         if cut:
             return None, f"no plan of at most {max_depth} actions (max_depth)"
         return None, "no plan: every consistent regression of the goal was tried"

@@ -167,33 +167,51 @@ def test_landmark_cut_on_tiny_tasks_worked_out_by_hand(case: str) -> None:
     assert ReferenceLandmarkCut(task)(_f(goal)) == expected
 
 
-def _goals_met(prepared, seed: int) -> list[frozenset[int]]:
-    """The goals a complete search estimates with LM-cut (until it ends), then random sets of atoms."""
-    met: list[frozenset[int]] = [prepared.task.goal]
-    search = _Search(prepared, replace(CognitiveParameters(), search="complete"))
-    estimate = search.landmarks
-
-    def recorded(goal: frozenset[int]) -> float:
-        met.append(goal)
-        return estimate(goal)
-
-    search.landmarks = recorded
-    search.run()
-    pick = random.Random(seed)
-    atoms = range(prepared.task.size)
-    return met + [_f(pick.sample(atoms, pick.randint(1, 6))) for _ in range(300)]
-
-
-@pytest.mark.parametrize(("domain", "problem"), [("blocks", "reverse3"), ("blocks", "swap"), ("rooms", "lamps")])
-def test_compiled_landmark_cut_gives_the_values_of_the_python_one(domain: str, problem: str) -> None:
+def _prepared(domain: str, problem: str):
     world = load_pddl(DATA / f"{domain}_domain.pddl", DATA / f"{domain}_{problem}.pddl")
     planner = RegressionPlanner(world.knowledge_base(world.agent_names[0]))
-    prepared = planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+    return planner.prepare(frozenset(world.facts), frozenset(world.goal), {}, frozenset())
+
+
+_SMALL = [("blocks", "reverse3"), ("blocks", "swap"), ("rooms", "lamps")]
+
+
+@pytest.mark.parametrize(("domain", "problem"), _SMALL)
+def test_compiled_landmark_cut_gives_the_values_of_the_python_one_from_the_start(domain: str, problem: str) -> None:
+    # the goals regressed over a shortest plan, then random sets of atoms
+    prepared = _prepared(domain, problem)
+    path, _ = _Search(prepared, replace(CognitiveParameters(), search="complete")).run()
+    assert path
+    pick = random.Random(len(problem))
+    atoms = range(prepared.task.size)
+    goals = [prepared.task.goal, *(goal for _, goal in path)]
+    goals += [_f(pick.sample(atoms, pick.randint(1, 6))) for _ in range(300)]
     compiled, reference = LandmarkCut(prepared.task), ReferenceLandmarkCut(prepared.task)
-    goals = _goals_met(prepared, seed=len(problem))
     values = [compiled(goal) for goal in goals]
     assert values == [reference(goal) for goal in goals]
     assert len(set(values)) > 3  # the goals are not all alike
+
+
+@pytest.mark.parametrize(("domain", "problem"), _SMALL)
+def test_compiled_landmark_cut_gives_the_values_of_the_python_one_from_every_situation_met(
+    domain: str, problem: str
+) -> None:
+    # the situations the complete (forward) search estimates: the reference starts from each
+    prepared = _prepared(domain, problem)
+    task = prepared.task
+    search = _Search(prepared, replace(CognitiveParameters(), search="complete"))
+    assert search.landmarks is not None
+    estimate, met = search.landmarks.from_state, {}
+
+    def recorded(state: int) -> float:
+        met[state] = estimate(state)
+        return met[state]
+
+    search.landmarks.from_state = recorded  # type: ignore[method-assign]
+    assert search.run()[0]
+    assert len(met) >= 5 and len(set(met.values())) > 2
+    for state, value in met.items():
+        assert ReferenceLandmarkCut(replace(task, init=_f(bits(state))))(task.goal) == value
 
 
 @pytest.mark.parametrize("module", ["engine.heuristic", "engine.lmcut_kernel", "engine.regression"])
