@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import gc
 import importlib
 import os
 import re
@@ -183,6 +184,26 @@ def _run(argv: Sequence[str] | None) -> int:
 IN_MAIN_THREAD = frozenset({"repl", "batch"})
 
 
+# Commands whose process runs without the cyclic collector: nearly all they allocate are modules
+# and a world that live until the process ends, so collections would only rescan them (~35 ms of
+# a path on a 512² map; their planning parts pause it in any case). Not an animation: it renders
+# hundreds of frames through matplotlib, whose artists hold reference cycles.
+UNCOLLECTED_COMMANDS = frozenset({"plan", "path", "explain"})
+
+
+def without_collector(args: argparse.Namespace) -> bool:
+    """Whether the program may run ``args``' command with the cyclic collector off.
+
+    Examples
+    --------
+    >>> without_collector(argparse.Namespace(command="path")), without_collector(argparse.Namespace(command="fmt"))
+    (True, False)
+    >>> without_collector(argparse.Namespace(command="plan", animate="run.gif"))
+    False
+    """
+    return args.command in UNCOLLECTED_COMMANDS and not getattr(args, "animate", None)
+
+
 def _run_interruptible(args: argparse.Namespace) -> int:
     """Run the command in a worker thread while the main thread waits for Ctrl-C.
 
@@ -193,6 +214,8 @@ def _run_interruptible(args: argparse.Namespace) -> int:
     """
     outcome: list[int] = []
     failure: list[BaseException] = []
+    if without_collector(args):
+        gc.disable()  # for the rest of the process, which ends when the command does (exit_now)
 
     def work() -> None:
         try:
