@@ -32,7 +32,6 @@ from signlang.check_base import (
     ANY_VARIABLE,
     RESERVED,
     ROLE_DEFAULTS,
-    _Decl,
     _fmt_number,
     _q,
 )
@@ -83,7 +82,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 f"sign {_q(name.value)} defined twice (first at {self._where(previous)})",
             )
             return
-        decl = _Decl(filename, name.line, name.column, agent)
+        decl = self.where(filename, name)
         if agent is None:
             self.common[name.value] = decl
         else:

@@ -40,12 +40,15 @@ ANY_VARIABLE = _Anything()
 
 class _Decl(NamedTuple):
     """Where a sign is declared (its name's position), for the "defined twice" diagnostic and
-    the warnings about the sign; a position itself, as a node is."""
+    the warnings about the sign; a position itself, as a node is. The checker keeps it packed
+    into one int per sign (see :meth:`CheckerBase.where`): a large world declares many."""
 
     filename: str
     line: int
     column: int
-    agent: str | None  # owner of a specific sign, None for a common sign
+
+
+_RADIX = 1 << 40  # a packed declaration: (file index * _RADIX + line) * _RADIX + column
 
 
 class CheckerBase:
@@ -60,14 +63,16 @@ class CheckerBase:
         self.diagnostics: list[Diagnostic] = []
         self.references: list[Diagnostic] = []
         self.warnings: list[Diagnostic] = []  # reported only when the world loads
-        self.common: dict[str, _Decl] = {}
-        self.specific: dict[str, dict[str, _Decl]] = {}
+        # Declared names: common ones, each agent's own; where each is declared, packed (see where).
+        self.common: dict[str, int] = {}
+        self.specific: dict[str, dict[str, int]] = {}
+        self._files: dict[str, int] = {}
         self.agents: list[tuple[str, ast.AgentDecl]] = []
         self.workspace: tuple[str, ast.Workspace] | None = None
         self.roles = dict(ROLE_DEFAULTS)
         self._reaching_cache: dict[str, set[str]] = {}
         self._polygons: list[tuple[str, ast.PolygonG]] = []
-        self._any_specific: dict[str, _Decl] = {}  # a name -> its first agent-specific sign
+        self._any_specific: dict[str, int] = {}  # a name -> its first agent-specific sign
         self._box: tuple[float, float, float, float] | None = None
         self._resolution = math.nan  # the workspace's, once checked: grid-size dependent checks
         self._goal_names: list[tuple[str, ast.Name]] = []
@@ -130,7 +135,19 @@ class CheckerBase:
         line, column = (node.line, node.column) if node is not None else (0, 0)
         self.warnings.append(Diagnostic(filename, line, column, message, "warning"))
 
-    def _where(self, decl: _Decl) -> str:
+    def where(self, filename: str, node: ast.Node) -> int:
+        """The position of ``node`` in ``filename``, packed into one int (see :meth:`declared`)."""
+        index = self._files.setdefault(filename, len(self._files))
+        return (index * _RADIX + node.line) * _RADIX + node.column
+
+    def declared(self, where: int) -> _Decl:
+        """The position that :meth:`where` packed."""
+        rest, column = divmod(where, _RADIX)
+        index, line = divmod(rest, _RADIX)
+        return _Decl(next(name for name, i in self._files.items() if i == index), line, column)
+
+    def _where(self, where: int) -> str:
+        decl = self.declared(where)
         return f"{decl.filename}:{decl.line}:{decl.column}"
 
     def known(self, name: str, agent: str | None) -> bool:

@@ -106,7 +106,7 @@ class TrapChecks(CheckerBase):
                     else f"no sign {_q(obstacle_sign)} is declared: declare it, or name the obstacle "
                     f"role in the workspace (`obstacle_sign NAME`)"
                 )
-                declared = self.common[name]
+                declared = self.declared(self.common[name])
                 self.warn(
                     declared.filename,
                     declared,
@@ -142,7 +142,7 @@ class TrapChecks(CheckerBase):
                     break
                 missing.append((action, lacking[0]))
             else:
-                declared = self.common[obstacle.name]
+                declared = self.declared(self.common[obstacle.name])
                 action, place_type = missing[0]
                 self.warn(
                     declared.filename,
