@@ -544,7 +544,6 @@ class PathOperators:
             world_path = plan_path(grid, start, (target.x, target.y), goal_radius=radius, **options)
         result = world_path.result
         if result.found:
-            unit = self.workspace.resolution
             return PathOutcome(
                 status="ok",
                 settings=settings,
@@ -554,7 +553,7 @@ class PathOperators:
                 max_turn_deg=float(result.max_turn_deg),
                 expansions=int(result.expansions),
                 message=result.message,
-                detour=find_detour(options["planner"], result, settings.alpha, unit=unit),
+                detour=find_detour(options["planner"], result, settings.alpha, unit=self.workspace.resolution),
             )
         blocking: tuple[BlockingObstacle, ...] = ()
         status = result.status
