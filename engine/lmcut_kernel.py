@@ -3,7 +3,7 @@
 The task is flattened once into CSR arrays (``*_start[i] .. *_start[i + 1]`` delimit row ``i``):
 each action's conditions and effects (atom numbers, ascending), each atom's achievers and users
 (action numbers, ascending). :func:`landmark_cut` then runs one estimate without touching a
-Python object, a few hundred times faster than the same loops over lists.
+Python object: 10 to 70 times faster than the same loops over lists were (miconic tasks 9, 10).
 
 Kept in a module of its own so that only the complete search imports numba (through
 :mod:`grid._jit`, which sets the kernels' cache folder first), and so that numba's cache, which
@@ -99,6 +99,56 @@ def _enter(
 
 
 @_compiled
+def _choice(number: int, pre_start: np.ndarray, pre: np.ndarray, level: np.ndarray) -> int:
+    """An action's precondition choice: its costliest condition, the highest-numbered among equals."""
+    choice = pre[pre_start[number]]
+    for j in range(pre_start[number] + 1, pre_start[number + 1]):
+        if level[pre[j]] >= level[choice]:
+            choice = pre[j]
+    return int(choice)
+
+
+@_compiled
+def _push(heap: np.ndarray, size: int, key: int) -> tuple[np.ndarray, int]:
+    """Push ``key`` on the binary min-heap ``heap[:size]``, doubling the array when it is full."""
+    if size == heap.shape[0]:
+        bigger = np.empty(2 * size, dtype=np.int64)
+        bigger[:size] = heap
+        heap = bigger
+    i = size
+    heap[i] = key
+    while i > 0:
+        parent = (i - 1) >> 1
+        if heap[parent] <= key:
+            break
+        heap[i] = heap[parent]
+        i = parent
+    heap[i] = key
+    return heap, size + 1
+
+
+@_compiled
+def _pop(heap: np.ndarray, size: int) -> tuple[int, int]:
+    """The least key of ``heap[:size]``, removed; returns it and the new size."""
+    least = heap[0]
+    size -= 1
+    last = heap[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and heap[child + 1] < heap[child]:
+            child += 1
+        if last <= heap[child]:
+            break
+        heap[i] = heap[child]
+        i = child
+    heap[i] = last
+    return least, size
+
+
+@_compiled
 def landmark_cut(
     goal: np.ndarray,
     pre_start: np.ndarray,
@@ -116,9 +166,11 @@ def landmark_cut(
     precondition choice).
 
     Only the actions relevant to the goal (backward from it, not through atoms true at the start)
-    take part. Every cost is 0 or 1 (the cut's actions cost 1 and go to 0), so ``h_max`` is a
-    sweep over two buckets, this level and the next, recomputed after each cut. An action's
-    precondition choice is its costliest condition, the highest-numbered among equals.
+    take part. Every cost is 0 or 1 (the cut's actions cost 1 and go to 0). ``h_max`` is computed
+    once, breadth first; after a cut, levels can only fall, and only downstream of the cut's
+    actions: they are lowered cheapest first from a heap, an action's precondition choice chosen
+    again when its own falls. The choice is its costliest condition, the highest-numbered among
+    equals; the values are those of a full recomputation after each cut.
     """
     n_atoms = is_init.shape[0]
     n_actions = pre_start.shape[0] - 1
@@ -169,62 +221,55 @@ def landmark_cut(
     reached = np.zeros(n_atoms, dtype=np.bool_)
     in_cut = np.zeros(n_actions, dtype=np.bool_)
     cut = np.empty(n_actions, dtype=np.int64)
+    # h_max of every atom (-1: unreached) while every relevant action costs 1: a breadth-first
+    # sweep, level by level; after each cut only the levels downstream of its actions fall
+    level[:] = -1
+    pcf[:] = -1
+    for number in range(n_actions):
+        waiting[number] = pre_start[number + 1] - pre_start[number]
+    n_now = 0
+    n_later = 0
+    for i in range(n_starts):
+        now[n_now] = starts[i]
+        n_now += 1
+    for i in range(n_free):
+        number = free[i]
+        for k in range(add_start[number], add_start[number + 1]):
+            later[n_later] = add[k]
+            n_later += 1
+    depth = 0
+    while n_now > 0 or n_later > 0:
+        i = 0
+        while i < n_now:
+            atom = now[i]
+            i += 1
+            if level[atom] >= 0:
+                continue
+            level[atom] = depth
+            for k in range(user_start[atom], user_start[atom + 1]):
+                number = users[k]
+                if cost[number] < 0:
+                    continue
+                waiting[number] -= 1
+                if waiting[number] == 0:
+                    # its last condition is settled: it is enabled at this level
+                    pcf[number] = _choice(number, pre_start, pre, level)
+                    for j in range(add_start[number], add_start[number + 1]):
+                        if level[add[j]] < 0:
+                            later[n_later] = add[j]
+                            n_later += 1
+        now, later = later, now
+        n_now = n_later
+        n_later = 0
+        depth += 1
+    # each enabled action's h_max (the level of its precondition choice), kept up to date
+    enabled = np.zeros(n_actions, dtype=np.int64)
+    for number in range(n_actions):
+        if pcf[number] >= 0:
+            enabled[number] = level[pcf[number]]
+    heap = np.empty(n_atoms + add.shape[0], dtype=np.int64)  # value * n_atoms + atom
     total = 0
     while True:
-        # h_max of every atom (-1: unreached) under the current costs
-        level[:] = -1
-        pcf[:] = -1
-        for number in range(n_actions):
-            waiting[number] = pre_start[number + 1] - pre_start[number]
-        n_now = 0
-        n_later = 0
-        for i in range(n_starts):
-            now[n_now] = starts[i]
-            n_now += 1
-        for i in range(n_free):
-            number = free[i]
-            for k in range(add_start[number], add_start[number + 1]):
-                if cost[number] == 0:
-                    now[n_now] = add[k]
-                    n_now += 1
-                else:
-                    later[n_later] = add[k]
-                    n_later += 1
-        depth = 0
-        while n_now > 0 or n_later > 0:
-            i = 0
-            while i < n_now:
-                atom = now[i]
-                i += 1
-                if level[atom] >= 0:
-                    continue
-                level[atom] = depth
-                for k in range(user_start[atom], user_start[atom + 1]):
-                    number = users[k]
-                    c = cost[number]
-                    if c < 0:
-                        continue
-                    waiting[number] -= 1
-                    if waiting[number] == 0:
-                        choice = pre[pre_start[number]]
-                        for j in range(pre_start[number] + 1, pre_start[number + 1]):
-                            if level[pre[j]] >= level[choice]:
-                                choice = pre[j]
-                        pcf[number] = choice
-                        for j in range(add_start[number], add_start[number + 1]):
-                            effect = add[j]
-                            if level[effect] < 0:
-                                if c == 0:
-                                    now[n_now] = effect
-                                    n_now += 1
-                                else:
-                                    later[n_later] = effect
-                                    n_later += 1
-            now, later = later, now
-            n_now = n_later
-            n_later = 0
-            depth += 1
-
         value = -1
         goal_choice = -1
         for g in goal:
@@ -275,8 +320,35 @@ def landmark_cut(
         if n_cut == 0:
             return UNREACHABLE  # cannot happen for a finite h_max; never a wrong estimate
         total += 1  # every cost is 0 or 1 and those in the cut are 1
+        # the cut's actions now cost 0: their effects may fall to their h_max, and what
+        # depends on those through its precondition choice after them, cheapest first
+        size = 0
         for i in range(n_cut):
-            cost[cut[i]] = 0
+            number = cut[i]
+            cost[number] = 0
+            for j in range(add_start[number], add_start[number + 1]):
+                if enabled[number] < level[add[j]]:
+                    heap, size = _push(heap, size, enabled[number] * n_atoms + add[j])
+        while size > 0:
+            key, size = _pop(heap, size)
+            fallen = key // n_atoms
+            atom = key - fallen * n_atoms
+            if fallen >= level[atom]:
+                continue
+            level[atom] = fallen
+            for k in range(user_start[atom], user_start[atom + 1]):
+                number = users[k]
+                c = cost[number]
+                if c < 0 or pcf[number] != atom:
+                    continue  # irrelevant, never enabled, or its costliest condition is another
+                choice = _choice(number, pre_start, pre, level)
+                pcf[number] = choice
+                if level[choice] < enabled[number]:
+                    enabled[number] = level[choice]
+                    offered = enabled[number] + c
+                    for j in range(add_start[number], add_start[number + 1]):
+                        if offered < level[add[j]]:
+                            heap, size = _push(heap, size, offered * n_atoms + add[j])
 
 
 __all__ = ["UNREACHABLE", "flatten", "landmark_cut"]
