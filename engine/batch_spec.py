@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from engine.generate import TaskSpec, check_spec
+from kb.pathvocab import DEFAULT_PLANNER, PLANNER_ARGUMENTS
 
 TASK_KINDS = ("sign", "pddl", "path", "generate")
 DEFAULT_TIME = 300.0  # seconds of wall time per run
@@ -39,7 +40,7 @@ _TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
 
 
 class SpecError(ValueError):
-    """A spec or a batch argument is wrong; the message is the whole diagnostic line."""
+    """A spec or a batch argument is wrong; its text is the whole diagnostic line."""
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,8 @@ class Config:
     ``params`` override every agent's ``param`` settings of ``.sign`` and generated worlds (for a
     PDDL task only ``search`` applies, as ``signworld plan --search``); ``path`` holds the
     ``signworld path`` options (``algo``, ``alpha``, ``delta``, ``hweight``, ``goal_radius``) for
-    ``.scen`` tasks.
+    ``.scen`` tasks, meaning what they mean on that command line (``algo = "lian"`` runs the paper's
+    protocol, as ``--algo lian`` does: :func:`engine.cli.path.grid_algorithm`).
     """
 
     name: str
@@ -131,14 +133,14 @@ class Spec:
 
 @dataclass
 class _Reader:
-    """Reads one spec's values, every message prefixed with the spec's name and the key."""
+    """Reads one spec's values, every diagnostic prefixed with the spec's name and the key."""
 
     spec: str
     base: Path
     seen: set[str] = field(default_factory=set)
 
-    def fail(self, key: str, message: str) -> SpecError:
-        return SpecError(f"{self.spec}: error: {key}: {message}")
+    def fail(self, key: str, problem: str) -> SpecError:
+        return SpecError(f"{self.spec}: error: {key}: {problem}")
 
     def table(self, value: Any, key: str, allowed: Sequence[str]) -> dict[str, Any]:
         if not isinstance(value, dict):
@@ -347,8 +349,8 @@ def _generate_tasks(reader: _Reader, table: dict[str, Any], key: str) -> list[Ta
             check_spec(spec)
         except ValueError as error:
             # check_spec names the generate option (--agents: ...); here it is the spec's key
-            option, _, message = str(error).partition(": ")
-            raise reader.fail(f"{key}.{option.lstrip('-')}", message) from None
+            option, _, problem = str(error).partition(": ")
+            raise reader.fail(f"{key}.{option.lstrip('-')}", problem) from None
         tasks.append(Task(generated_id(spec), "generate", generate=spec))
     return tasks
 
@@ -370,7 +372,13 @@ def generated_id(spec: TaskSpec) -> str:
 
 # ---- configurations ---------------------------------------------------------------------------
 
-PATH_OPTIONS = {"algo": "auto", "alpha": 30.0, "delta": 5, "hweight": 2.0, "goal_radius": 0.0}
+# `signworld path`'s options a configuration may set, with the command's defaults (the planner and
+# its arguments from kb.pathvocab's table)
+PATH_OPTIONS: dict[str, Any] = {
+    "algo": DEFAULT_PLANNER,
+    **{name: argument.default for name, argument in PLANNER_ARGUMENTS.items()},
+    "goal_radius": 0.0,
+}
 
 
 def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:
@@ -399,6 +407,8 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     for name in ("alpha", "hweight", "goal_radius"):
         options[name] = reader.number(options[name], f"{key}.{name}", positive=False)
     options["delta"] = reader.integer(options["delta"], f"{key}.delta")
+    if not isinstance(options["smoothing"], bool):
+        raise reader.fail(f"{key}.smoothing", f"expected true or false, got {_shown(options['smoothing'])}")
     # the rules of `signworld path`'s options, on its own defaults for every option not set here
     from engine.cli.main import build_parser
 
@@ -406,8 +416,8 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     try:
         _check_numbers(argparse.Namespace(**{**vars(namespace), **options}))
     except UsageError as error:
-        option, _, message = str(error).partition(": ")
-        raise reader.fail(f"{key}.{option.lstrip('-').replace('-', '_')}", message) from None
+        option, _, problem = str(error).partition(": ")
+        raise reader.fail(f"{key}.{option.lstrip('-').replace('-', '_')}", problem) from None
     return tuple((name, options[name]) for name in PATH_OPTIONS if name in table)
 
 
@@ -464,7 +474,7 @@ def _unique(tasks: Iterable[Task]) -> tuple[Task, ...]:
 
 
 def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
-    """Validate a spec's TOML text; ``path`` names it in messages, globs are relative to ``base``
+    """Validate a spec's TOML text; ``path`` names it in diagnostics, globs are relative to ``base``
     (default: the folder of ``path``).
 
     Raises
@@ -482,18 +492,18 @@ def parse_spec(text: str, path: str, base: Path | None = None) -> Spec:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        message = str(error)
-        where = _TOML_POSITION.search(message)
+        detail = str(error)
+        where = _TOML_POSITION.search(detail)
         if where is not None:
             line, column = where.groups()
-            raise SpecError(f"{path}:{line}:{column}: error: {message[: where.start()]}") from None
-        if message.endswith(" (at end of document)"):
+            raise SpecError(f"{path}:{line}:{column}: error: {detail[: where.start()]}") from None
+        if detail.endswith(" (at end of document)"):
             lines = text.split("\n")
             raise SpecError(
                 f"{path}:{len(lines)}:{len(lines[-1]) + 1}: error: "
-                f"{message.removesuffix(' (at end of document)')} at the end of the file"
+                f"{detail.removesuffix(' (at end of document)')} at the end of the file"
             ) from None
-        raise SpecError(f"{path}: error: {message}") from None
+        raise SpecError(f"{path}: error: {detail}") from None
     reader = _Reader(path, base if base is not None else Path(path).parent)
     reader.table(data, "", ("baseline", "limits", "config", *_TASK_READERS))
     limits = _limits(reader, data)

@@ -40,10 +40,11 @@ import shapely
 
 from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
-from grid.protocol import PROTOCOL
+from grid.protocol import PROTOCOL, find_detour
 from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
 from grid.regions import RemovalRegions
+from grid.result import Detour
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon
 from kb.pathvocab import DEFAULT_PLANNER, PATH_PLANNERS, PLANNER_ARGUMENTS
@@ -54,7 +55,10 @@ GRID_STATES = 64  # obstacle states whose grid is kept (least recently used go)
 LABEL_BYTES = 128 * 2**20
 
 
-def _number_text(value: float) -> str:
+def _value_text(value: float | bool) -> str:
+    """An operator argument as ``.sign`` text writes it: ``true``, ``4``, ``22.5``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     return str(int(value)) if float(value).is_integer() else f"{float(value):g}"
 
 
@@ -76,19 +80,25 @@ class PlannerSettings:
         LIAN's section length in cells (default 5).
     hweight : float
         LIAN's heuristic weight (default 2).
+    smoothing : bool
+        LIAN's post-smoothing, on by default: the path keeps every limit (turns, section length,
+        line of sight) or stays as found (:func:`grid.lian.smooth_kernel`).
     given : tuple of str
-        Which of the three the operator set explicitly (only those are shown by :meth:`label`).
+        Which arguments the operator set explicitly (only those are shown by :meth:`label`).
 
     Examples
     --------
     >>> PlannerSettings("theta").label()
     'path theta'
+    >>> PlannerSettings("lian", smoothing=False, given=("smoothing",)).label()
+    'path lian(smoothing=false)'
     """
 
     algorithm: str = DEFAULT_PLANNER
     alpha: float = float(PLANNER_ARGUMENTS["alpha"].default)
     delta: int = int(PLANNER_ARGUMENTS["delta"].default)
     hweight: float = float(PLANNER_ARGUMENTS["hweight"].default)
+    smoothing: bool = bool(PLANNER_ARGUMENTS["smoothing"].default)
     given: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -110,10 +120,13 @@ class PlannerSettings:
             raise ValueError(f"{operator.kind} {operator.name} is not a path operator")
         values: dict[str, Any] = {}
         given = []
-        for key in PLANNER_ARGUMENTS:
+        for key, argument in PLANNER_ARGUMENTS.items():
             value = operator.argument(key)
             if value is not None:
-                values[key] = int(value) if key == "delta" else float(value)  # type: ignore[arg-type]
+                if argument.switch:
+                    values[key] = bool(value)
+                else:
+                    values[key] = int(value) if argument.integer else float(value)  # type: ignore[arg-type]
                 given.append(key)
         return cls(algorithm=operator.name, given=tuple(given), **values)
 
@@ -127,13 +140,19 @@ class PlannerSettings:
 
     def label(self) -> str:
         """The operator as written in ``.sign`` text, e.g. ``path lian(alpha=30, delta=4)``."""
-        shown = [f"{key}={_number_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
+        shown = [f"{key}={_value_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
         return f"path {self.algorithm}" + (f"({', '.join(shown)})" if shown else "")
 
     def options(self) -> dict[str, Any]:
         """Keyword arguments for :func:`grid.plan.plan_path` (``path lian`` runs the protocol)."""
         algorithm = PROTOCOL if PATH_PLANNERS[self.algorithm].runs_protocol else self.algorithm
-        return {"algorithm": algorithm, "alpha": self.alpha, "delta": self.delta, "hweight": self.hweight}
+        return {
+            "algorithm": algorithm,
+            "alpha": self.alpha,
+            "delta": self.delta,
+            "hweight": self.hweight,
+            "smoothing": self.smoothing,
+        }
 
 
 @dataclass(frozen=True)
@@ -233,6 +252,9 @@ class PathOutcome:
         Why it failed.
     tried_alphas : tuple of float
         Every angle limit tried, in order.
+    detour : Detour or None
+        For a LIAN path more than 1.5 times as long as Theta*'s between the same cells: the loop
+        its turn limit forces (:func:`grid.protocol.find_detour`; lengths in world units).
     """
 
     status: str
@@ -245,6 +267,7 @@ class PathOutcome:
     blocking: tuple[BlockingObstacle, ...] = ()
     message: str = ""
     tried_alphas: tuple[float, ...] = ()
+    detour: Detour | None = None
 
     @property
     def ok(self) -> bool:
@@ -534,6 +557,7 @@ class PathOperators:
                 max_turn_deg=float(result.max_turn_deg),
                 expansions=int(result.expansions),
                 message=result.message,
+                detour=find_detour(options["planner"], result, settings.alpha, unit=self.workspace.resolution),
             )
         blocking: tuple[BlockingObstacle, ...] = ()
         status = result.status

@@ -10,15 +10,20 @@ The answers are the paper's; the order of work is cheaper: Theta* fails exactly 
 lies outside the start's free region, which the connectivity labels of the free cells decide first
 (computed once per grid by :class:`grid.query.GridPlanner`), so LIAN runs next and Theta* only to
 confirm an ``angle`` failure.
+
+A LIAN path found can still be a long loop the turn limit forces (a robot that may not turn
+sharply goes round to face the other way): :func:`find_detour` says when it is, by the criterion
+of :data:`DETOUR_RATIO`.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
 from grid.query import ALGORITHMS, GridPlanner
-from grid.result import PathResult
+from grid.result import Detour, PathResult
 
 # The ``algorithm`` that runs the paper's protocol rather than one planner: LIAN plans, Theta*
 # tells ``blocked`` from ``angle``. A ``path lian`` operator and ``signworld path --algo lian``
@@ -155,4 +160,63 @@ def smallest_feasible_alpha(
     return hi
 
 
-__all__ = ["ALGORITHMS", "PROTOCOL", "plan_with_protocol", "smallest_feasible_alpha"]
+# A LIAN path is a detour when it is more than this many times as long as Theta*'s between the same
+# cells on the same grid: obstacles cannot explain the difference (Theta* goes round them too), so
+# the turn limit does. Smaller differences are Δ's and the turn limit's usual cost (median 1.03-1.09
+# on the benchmark maps, REFERENCE.md).
+DETOUR_RATIO = 1.5
+
+
+def find_detour(
+    planner: GridPlanner, result: PathResult, alpha: float, *, unit: float = 1.0, ratio: float = DETOUR_RATIO
+) -> Detour | None:
+    """The detour a LIAN path makes because of its turn limit, or None when it makes none.
+
+    A detour: ``result.length > ratio * theta``, ``theta`` the length of Theta*'s path between the
+    path's first and last cell on the planner's grid.  Theta* never beats the straight line, so it
+    runs only when the path is also more than ``ratio`` times as long as the straight distance
+    between those cells (a rare case: the test costs nothing on the others).
+
+    Parameters
+    ----------
+    planner : GridPlanner
+        On the grid ``result`` was planned on.
+    result : PathResult
+        A found path; anything else (a failure, another planner's path) has no detour.
+    alpha : float
+        The turn limit ``result`` was planned with, degrees (for the report).
+    unit : float
+        World units per cell: the lengths of the returned detour are in that unit.
+    ratio : float
+        The criterion, :data:`DETOUR_RATIO` by default.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> planner = GridPlanner(np.zeros((60, 60), bool))
+    >>> behind = planner.lian((30, 30), (22, 30), alpha=30, delta=5, start_heading=0.0)
+    >>> find_detour(planner, behind, 30).text()   # it faces +x: a loop to turn round
+    'detour: turn limit 30°, 74.7 vs 8.0 straight'
+    >>> find_detour(planner, planner.lian((30, 30), (44, 30), alpha=30), 30) is None
+    True
+    """
+    if not result.found or result.algorithm != "lian" or len(result.path) < 2:
+        return None
+    first, last = result.path[0], result.path[-1]
+    if result.length <= ratio * math.dist(first, last):
+        return None
+    any_angle = planner.theta_star(first, last)
+    if not any_angle.found or result.length <= ratio * any_angle.length:
+        return None
+    return Detour(float(alpha), result.length * unit, any_angle.length * unit, any_angle.sections == 1)
+
+
+__all__ = [
+    "ALGORITHMS",
+    "DETOUR_RATIO",
+    "PROTOCOL",
+    "Detour",
+    "find_detour",
+    "plan_with_protocol",
+    "smallest_feasible_alpha",
+]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import gc
 import importlib
 import os
 import re
@@ -147,10 +148,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     Called as the program (``argv`` None: the ``signworld`` script, ``python -m engine.cli``) it
     ends the process itself, see :func:`exit_now`; called with a list it returns the exit code.
     """
+    if argv is None:
+        _single_threaded_blas()
     code = _run(argv)
     if argv is None:
         exit_now(code)
     return code
+
+
+# OpenBLAS starts one thread per core when numpy is imported (~40 ms of CPU on two cores, more
+# on larger machines), for linear algebra the commands never do on matrices large enough to share
+# out; a value the user set is kept.
+BLAS_THREADS_VARIABLE = "OPENBLAS_NUM_THREADS"
+
+
+def _single_threaded_blas() -> None:
+    """Have numpy's OpenBLAS run in one thread, unless the environment says otherwise or numpy is
+    loaded already (then it is too late)."""
+    if "numpy" not in sys.modules:
+        os.environ.setdefault(BLAS_THREADS_VARIABLE, "1")
 
 
 def _run(argv: Sequence[str] | None) -> int:
@@ -168,6 +184,26 @@ def _run(argv: Sequence[str] | None) -> int:
 IN_MAIN_THREAD = frozenset({"repl", "batch"})
 
 
+# Commands whose process runs without the cyclic collector: nearly all they allocate are modules
+# and a world that live until the process ends, so collections would only rescan them (~35 ms of
+# a path on a 512² map; their planning parts pause it in any case). Not an animation: it renders
+# hundreds of frames through matplotlib, whose artists hold reference cycles.
+UNCOLLECTED_COMMANDS = frozenset({"plan", "path", "explain"})
+
+
+def without_collector(args: argparse.Namespace) -> bool:
+    """Whether the program may run ``args``' command with the cyclic collector off.
+
+    Examples
+    --------
+    >>> without_collector(argparse.Namespace(command="path")), without_collector(argparse.Namespace(command="fmt"))
+    (True, False)
+    >>> without_collector(argparse.Namespace(command="plan", animate="run.gif"))
+    False
+    """
+    return args.command in UNCOLLECTED_COMMANDS and not getattr(args, "animate", None)
+
+
 def _run_interruptible(args: argparse.Namespace) -> int:
     """Run the command in a worker thread while the main thread waits for Ctrl-C.
 
@@ -178,6 +214,8 @@ def _run_interruptible(args: argparse.Namespace) -> int:
     """
     outcome: list[int] = []
     failure: list[BaseException] = []
+    if without_collector(args):
+        gc.disable()  # for the rest of the process, which ends when the command does (exit_now)
 
     def work() -> None:
         try:

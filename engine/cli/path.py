@@ -20,10 +20,18 @@ from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
     from grid.plan import WorldPath
+    from grid.protocol import Detour
     from grid.raster import Grid
 
 ALGORITHMS = ("auto", "astar", "theta", "lian")
 PICTURE_SUFFIXES = (".png", ".svg")
+# the options of kb.pathvocab's planner arguments: their metavar and help text (the default and the
+# valid values come from the table)
+_PLANNER_OPTIONS = {
+    "alpha": ("DEG", "LIAN turn limit in degrees, in (0, 180]"),
+    "delta": ("N", "LIAN section length in cells, >= 1"),
+    "hweight": ("W", "LIAN heuristic weight, >= 1"),
+}
 
 
 def register(subparsers: Any) -> None:
@@ -61,27 +69,21 @@ def register(subparsers: Any) -> None:
         help="planner; auto = the paper's protocol: Theta* first, then LIAN (default); lian "
         "classifies its failures the same way (angle when only the turn limit fails)",
     )
-    alpha, delta, hweight = (PLANNER_ARGUMENTS[name].default for name in ("alpha", "delta", "hweight"))
+    for name, (metavar, meaning) in _PLANNER_OPTIONS.items():
+        argument = PLANNER_ARGUMENTS[name]
+        parser.add_argument(
+            f"--{name}",
+            type=int if argument.integer else float,
+            default=int(argument.default) if argument.integer else float(argument.default),
+            metavar=metavar,
+            help=f"{meaning} (default {argument.default:g})",
+        )
     parser.add_argument(
-        "--alpha",
-        type=float,
-        default=float(alpha),
-        metavar="DEG",
-        help=f"LIAN turn limit in degrees, in (0, 180] (default {alpha:g})",
-    )
-    parser.add_argument(
-        "--delta",
-        type=int,
-        default=int(delta),
-        metavar="N",
-        help=f"LIAN section length in cells, >= 1 (default {delta:g})",
-    )
-    parser.add_argument(
-        "--hweight",
-        type=float,
-        default=float(hweight),
-        metavar="W",
-        help=f"LIAN heuristic weight, >= 1 (default {hweight:g})",
+        "--smoothing",
+        action=argparse.BooleanOptionalAction,
+        default=bool(PLANNER_ARGUMENTS["smoothing"].default),
+        help="LIAN post-smoothing, kept only where every turn, section and line of sight still "
+        "holds (default on; Theta* and A* ignore it)",
     )
     parser.add_argument(
         "--start-heading",
@@ -104,6 +106,23 @@ def register(subparsers: Any) -> None:
         "--dpi", type=int, default=100, metavar="N", help="resolution of a PNG picture, 30..600 (default 100)"
     )
     parser.set_defaults(func=run)
+
+
+def grid_algorithm(algo: str) -> str:
+    """The ``algorithm`` of :func:`grid.plan.plan_path` that ``--algo`` (or a batch's ``algo``) runs.
+
+    LIAN alone cannot tell an obstacle from a too tight turn: ``lian`` and ``auto`` run the paper's
+    protocol (:data:`grid.protocol.PROTOCOL`: LIAN, then Theta* only when it fails, to tell the two
+    apart), so they answer ``angle`` rather than ``blocked``; ``theta`` and ``astar`` run alone.
+
+    Examples
+    --------
+    >>> grid_algorithm("lian"), grid_algorithm("theta")
+    ('auto', 'theta')
+    """
+    from grid.protocol import PROTOCOL
+
+    return PROTOCOL if PATH_PLANNERS[algo].runs_protocol else algo
 
 
 def _point(text: str, option: str, integer: bool) -> tuple[float, float]:
@@ -206,14 +225,18 @@ def _output(world_path: WorldPath, is_map: bool) -> dict[str, Any]:
     return data
 
 
-def _summary(data: dict[str, Any]) -> str:
+def _summary(data: dict[str, Any], detour: Detour | None = None) -> str:
+    from engine.ui.text import _plural
+
     lines = []
     if data["found"]:
         lines.append(
-            f"found: {data['algorithm']} path, length {data['length']:.3f}, {data['sections']} sections, "
+            f"found: {data['algorithm']} path, length {data['length']:.3f}, {_plural(data['sections'], 'section')}, "
             f"max turn {data['max_turn_deg']:.1f} deg, total turn {data['total_turn_deg']:.1f} deg"
         )
-        lines.append(f"search: {data['expansions']} expansions, {data['time_s']:.4f} s")
+        if detour is not None:
+            lines.append(detour.text())
+        lines.append(f"search: {_plural(data['expansions'], 'expansion')}, {data['time_s']:.4f} s")
         points = data["path"]
         shown = " ".join(f"({x:g},{y:g})" for x, y in points[:12])
         lines.append(f"path: {shown}{' ...' if len(points) > 12 else ''}")
@@ -227,7 +250,7 @@ def _summary(data: dict[str, Any]) -> str:
             label = obstacle["name"] or f"obstacle #{obstacle['id']}"
             kind = f" ({obstacle['type']})" if obstacle["type"] else ""
             cx, cy = obstacle["centroid"]
-            lines.append(f"blocked by {label}{kind} at ({cx:.1f}, {cy:.1f}), {len(obstacle['cells'])} cells")
+            lines.append(f"blocked by {label}{kind} at ({cx:.1f}, {cy:.1f}), {_plural(len(obstacle['cells']), 'cell')}")
         if blocking["obstacles"] and blocking["path_length"] is not None:
             lines.append(f"path length once removed: {blocking['path_length']:.3f}")
     return "\n".join(lines)
@@ -269,28 +292,32 @@ def run(args: argparse.Namespace) -> int:
     # needs one free cell (plan_path says when it has none)
     _check_point(grid, goal, "--goal", args.goal, where, must_be_free=args.goal_radius == 0)
     from grid.plan import plan_path
-    from grid.protocol import PROTOCOL
+    from grid.protocol import find_detour
+    from grid.query import GridPlanner
 
-    # LIAN alone cannot tell an obstacle from a too tight turn: the protocol runs LIAN and, only
-    # when it fails, Theta* to tell them apart, so `--algo lian` answers `angle` rather than `blocked`
-    algorithm = PROTOCOL if PATH_PLANNERS[args.algo].runs_protocol else args.algo
+    planner = GridPlanner(grid.blocked)  # also answers the detour's Theta* query
     try:
         world_path = plan_path(
             grid,
             start,
             goal,
             goal_radius=args.goal_radius,
-            algorithm=algorithm,
+            algorithm=grid_algorithm(args.algo),
             alpha=args.alpha,
             delta=args.delta,
             hweight=args.hweight,
+            smoothing=args.smoothing,
             start_heading=args.start_heading,
+            planner=planner,
         )
     except ValueError as error:
         raise UsageError(str(error)) from None
     if world_path.status == "no_free_goal_cell":
         raise UsageError(f"--goal: {world_path.result.message}")
     data = _output(world_path, is_map)
+    detour = find_detour(planner, world_path.result, args.alpha, unit=1.0 if is_map else workspace.resolution)
+    if detour is not None:
+        data["detour"] = detour.to_dict()
     if args.picture is not None:
         from engine.ui.picture import save_path_picture
 
@@ -311,5 +338,5 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(data, sort_keys=True))
     else:
-        print(_summary(data))
+        print(_summary(data, detour))
     return EXIT_OK if world_path.found else EXIT_NO_PLAN

@@ -66,7 +66,28 @@ def test_tree_shows_which_obstacles_blocked_the_path_and_their_cells(trace: Trac
     assert 'blocked by "obstacle 1" at cells (15,4)–(17,11) (24 cells)' in text
     assert 'blocked by "obstacle 2" at cells (29,15)–(32,24) (40 cells)' in text
     assert "path lian(alpha=30, delta=4), status blocked, 0 expansions" in text
-    assert "path lian(alpha=45, delta=4), status ok, length 24.22, max turn 19.7°, 6" in text
+    assert "path lian(alpha=45, delta=4), status ok, length 24.04, max turn 0.0°, 6" in text
+
+
+def test_an_operator_record_counts_one_expansion_and_one_cell_in_the_singular() -> None:
+    # it read "1 expansions" and "(1 cells)", and a trace of one record "trace: 1 records"
+    trace = Trace()
+    trace.add(
+        "operator",
+        "path lian to X1: blocked",
+        operator="path lian",
+        status="blocked",
+        length=0.0,
+        max_turn_deg=0.0,
+        expansions=1,
+        blocking=["rock"],
+        cells=[[[3, 4]]],
+        message="no path",
+        alphas=[30.0],
+    )
+    text = text_of(TraceTree(trace))
+    assert text.startswith("trace: 1 record\n")
+    assert "status blocked, 1 expansion\n" in text and "blocked by rock at cells (3,4) (1 cell)" in text
 
 
 def test_tree_shows_bottom_up_recognition_as_activation_chains(trace: Trace) -> None:
@@ -167,7 +188,7 @@ def test_agent_filter_keeps_messages_the_agent_received() -> None:
 
 def test_root_shows_one_subtree(trace: Trace) -> None:
     text = text_of(TraceTree(trace, root=9))
-    assert text.splitlines()[0].startswith("recognition [A1] recognised 'obstacle 1' from 24 points")
+    assert text.splitlines()[0].startswith('recognition [A1] recognised "obstacle 1" from 24 points')
     assert "PMA" not in text and "#8" not in text
 
 
@@ -216,7 +237,7 @@ def test_an_a_step_without_an_action_shows_no_empty_call() -> None:
     trace = Trace()
     reason = "asking is faster: about 40.0 s with help against 90.0 s alone"
     trace.add("a_step", f"A1: {reason}", agent="A1", meaning="message", reason=reason)
-    assert text_of(TraceTree(trace)) == f"trace: 1 records\n└── A-step [A1] A1: {reason}  #0\n"
+    assert text_of(TraceTree(trace)) == f"trace: 1 record\n└── A-step [A1] A1: {reason}  #0\n"
 
 
 def test_every_record_kind_has_a_view() -> None:
