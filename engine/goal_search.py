@@ -43,14 +43,25 @@ class RunFeedback:
     the others, with the candidates adjusted by it.
 
     A planner keeps one per feedback state across runs: the grounder's candidates of an event stay
-    the same objects while its memo holds, so each is adjusted once per feedback state, not once
-    per run.
+    the same objects while its memo holds, so each is adjusted once per feedback state. Feedback
+    mostly grows from one run to the next: given the ``earlier`` state and the patterns added
+    since (``more_conditions``, ``more_excluded``), a candidate none of them matches keeps its
+    earlier adjustment.
     """
 
-    def __init__(self, extra_conditions: KeyPatterns, excluded: KeyPatterns) -> None:
+    def __init__(
+        self,
+        extra_conditions: KeyPatterns,
+        excluded: KeyPatterns,
+        earlier: tuple[RunFeedback, KeyPatterns, KeyPatterns] | None = None,
+    ) -> None:
         self.extra_conditions = extra_conditions
         self.excluded = excluded
-        self._adjusted: dict[Event, tuple[tuple[Candidate, ...], tuple[Candidate, ...]]] = {}
+        self._earlier = earlier
+        # event -> (the grounder's candidates, those kept after the feedback, each one's fate)
+        self._adjusted: dict[
+            Event, tuple[tuple[Candidate, ...], tuple[Candidate, ...], tuple[Candidate | None, ...]]
+        ] = {}
 
     def adjust(self, candidate: Candidate) -> Candidate | None:
         """Drop an excluded ground action; add its extra conditions to any other."""
@@ -68,8 +79,23 @@ class RunFeedback:
         known = self._adjusted.get(fact)
         if known is not None and known[0] is raw:
             return known[1]
-        found = tuple(c for c in map(self.adjust, raw) if c is not None)
-        self._adjusted[fact] = (raw, found)
+        before = self._earlier[0]._adjusted.get(fact) if self._earlier is not None else None
+        if before is not None and before[0] is raw:
+            assert self._earlier is not None
+            _, more_conditions, more_excluded = self._earlier
+            fates: list[Candidate | None] = []
+            for candidate, fate in zip(raw, before[2]):
+                key = candidate.action.key
+                if fate is None or more_excluded.lookup(key) is not None:
+                    fates.append(None)  # excluded before, or now
+                elif more_conditions.lookup(key) is None:
+                    fates.append(fate)  # nothing new about it
+                else:
+                    fates.append(self.adjust(candidate))
+        else:
+            fates = [self.adjust(c) for c in raw]
+        found = tuple(c for c in fates if c is not None)
+        self._adjusted[fact] = (raw, found, tuple(fates))
         return found
 
     def usable(self, key: ActionKey) -> bool:

@@ -53,6 +53,7 @@ from engine.ground import (
     Candidate,
     GroundAction,
     Grounder,
+    KeyPatterns,
     TypeQueries,
 )
 from engine.reachability import IsaTypes, is_ordered
@@ -248,30 +249,41 @@ class Planner:
         self._conditions: tuple[dict[ActionKey, frozenset[Event]], FeedbackLookups] = ({}, FeedbackLookups(()))
         self._excluded: dict[frozenset[ActionKey], FeedbackLookups] = {}
         self._feedback: dict[tuple[FeedbackLookups, FeedbackLookups], RunFeedback] = {}
+        self._last: tuple[FeedbackLookups, frozenset[ActionKey], RunFeedback] | None = None
 
     def _run_feedback(
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> RunFeedback:
         known, lookups = self._conditions
+        grows = all(extra_conditions.get(key, frozenset()) >= events for key, events in known.items())
+        added = [(key, frozenset(events)) for key, events in extra_conditions.items() if known.get(key) != events]
         if extra_conditions != known:
-            if all(extra_conditions.get(key, frozenset()) >= events for key, events in known.items()):
-                # feedback only grows in general: extend the last table with what is new
-                grown = [(key, events) for key, events in extra_conditions.items() if known.get(key) != events]
-                lookups = FeedbackLookups(((key, frozenset(events)) for key, events in grown), base=lookups)
-            else:
-                lookups = FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items())
+            # feedback only grows in general: then extend the last table with what is new
+            lookups = (
+                FeedbackLookups(added, base=lookups)
+                if grows
+                else FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items())
+            )
             self._conditions = (dict(extra_conditions), lookups)
         excluding = self._excluded.get(excluded)
         if excluding is None:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:
                 del self._excluded[next(iter(self._excluded))]
             excluding = self._excluded[excluded] = FeedbackLookups((key, frozenset()) for key in excluded)
-        pair = (self._conditions[1], excluding)
+        pair = (lookups, excluding)
         feedback = self._feedback.get(pair)
         if feedback is None:
             if len(self._feedback) >= 2 * _KEPT_EXCLUSIONS:
                 del self._feedback[next(iter(self._feedback))]
-            feedback = self._feedback[pair] = RunFeedback(*pair)
+            earlier = None
+            if self._last is not None and grows and self._last[1] <= excluded:
+                # what changed since the last run: its adjusted candidates carry over
+                last = self._last[2]
+                last._earlier = None  # one step back is enough; keep no chain alive
+                more_excluded = KeyPatterns((key, frozenset()) for key in excluded - self._last[1])
+                earlier = (last, KeyPatterns(added), more_excluded)
+            feedback = self._feedback[pair] = RunFeedback(*pair, earlier)
+        self._last = (lookups, excluded, feedback)
         return feedback
 
     def plan(
