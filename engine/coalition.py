@@ -62,6 +62,7 @@ from engine.members import (
     Request,
     ask_tiers_of,
     events_text,
+    failure_text,
     moves_to_nowhere,
     situation_data,
 )
@@ -214,7 +215,7 @@ class _Run(PathFeedback, MessageProtocol):
                 )
                 result = self._pma(agent, record)
             if not result.found:
-                agent.failure = _failure_text(result.reason, agent.excluded.values())
+                agent.failure = failure_text(result.reason, agent.excluded.values())
                 self.trace.add(
                     "failure",
                     f"{agent.name} finds no plan: {agent.failure}",
@@ -475,29 +476,6 @@ def _final_heading(points: tuple[tuple[float, float], ...], before: float | None
         if (x0, y0) != (x1, y1):
             return math.degrees(math.atan2(y1 - y0, x1 - x0))
     return before
-
-
-def _failure_text(search_reason: str, exclusions: Iterable[str]) -> str:
-    """Why an agent has no plan, root causes first: the members that refused it (with their own
-    reasons), then what it learned cannot be done (walled in, types nobody removes, turns it
-    cannot make), then what the search says; the same cause once, places it holds for gathered."""
-    causes = [r for r in dict.fromkeys(exclusions) if r]
-    refusals = [r for r in causes if " refused " in r]
-    rest = [r for r in causes if " refused " not in r]
-    return "; ".join([*refusals, *_gathered(rest), search_reason] if search_reason else [*refusals, *_gathered(rest)])
-
-
-def _gathered(reasons: list[str]) -> list[str]:
-    """Reasons that differ only in the quoted place they name, said once with every place."""
-    groups: dict[tuple[str, str], list[str]] = {}
-    for reason in reasons:
-        first = reason.find('"')
-        second = reason.find('"', first + 1) if first >= 0 else -1
-        if first < 0 or second < 0:
-            groups.setdefault((reason, ""), [])
-            continue
-        groups.setdefault((reason[:first], reason[second + 1 :]), []).append(reason[first : second + 1])
-    return [f"{head}{', '.join(places)}{tail}" if places else head for (head, tail), places in groups.items()]
 
 
 def plan_coalition(world: World, *, trace: Trace | None = None, conflict_free: bool = True) -> CoalitionResult:

@@ -262,6 +262,29 @@ class AgentTypes:
 ROOT_CAUSE_CHARS = 400
 
 
+def failure_text(search_reason: str, exclusions: Iterable[str]) -> str:
+    """Why an agent has no plan, root causes first: the members that refused it (with their own
+    reasons), then what it learned cannot be done (walled in, types nobody removes, turns it
+    cannot make), then what the search says; the same cause once, places it holds for gathered."""
+    causes = [r for r in dict.fromkeys(exclusions) if r]
+    refusals = [r for r in causes if " refused " in r]
+    rest = [r for r in causes if " refused " not in r]
+    return "; ".join([*refusals, *_gathered(rest), search_reason] if search_reason else [*refusals, *_gathered(rest)])
+
+
+def _gathered(reasons: list[str]) -> list[str]:
+    """Reasons that differ only in the quoted place they name, said once with every place."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for reason in reasons:
+        first = reason.find('"')
+        second = reason.find('"', first + 1) if first >= 0 else -1
+        if first < 0 or second < 0:
+            groups.setdefault((reason, ""), [])
+            continue
+        groups.setdefault((reason[:first], reason[second + 1 :]), []).append(reason[first : second + 1])
+    return [f"{head}{', '.join(places)}{tail}" if places else head for (head, tail), places in groups.items()]
+
+
 def root_cause(failure: str) -> str:
     """The first cause of a failure text, for an answer or a refusal that quotes it: members that
     refuse each other in turn would otherwise quote each other's whole reasons, nested without

@@ -85,8 +85,8 @@ class RemovalRegions:
         nodes = regions + len(covered_by) + 1
         self._covered_by = covered_by  # piece index (node - regions - 1) -> its obstacles
         self._pieces_of: dict[int, list[int]] = {}
-        for index, ids in enumerate(covered_by):
-            for obstacle in ids:
+        for index, covering in enumerate(covered_by):
+            for obstacle in covering:
                 self._pieces_of.setdefault(obstacle, []).append(regions + 1 + index)
 
         # which nodes touch (4-neighbours); two regions never do, so each pair has a piece

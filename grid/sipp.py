@@ -92,6 +92,8 @@ def _close_window(
 
 # a reserved piece as kept in the buckets: owner, t0, t1, start x, y, velocity x, y, serial
 _Entry = tuple[Hashable, float, float, float, float, float, float, int]
+# entries as columns: owner code, t0, t1, start x, y, velocity x, y
+_Columns = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 @dataclass
@@ -110,7 +112,7 @@ class Reservations:
     _serial: int = 0
     # the entries near a straight motion, as arrays (one search asks about the same motions many
     # times, at other times): dropped whenever a robot's pieces change
-    _segments: dict[tuple[Pose, Pose], tuple[list[Hashable], tuple[np.ndarray, ...]]] = field(default_factory=dict)
+    _segments: dict[tuple[Pose, Pose], tuple[list[Hashable], _Columns]] = field(default_factory=dict)
     _codes: dict[Hashable, int] = field(default_factory=dict)
 
     def _keys(self, piece: Piece) -> list[tuple[int, int]]:
@@ -205,14 +207,29 @@ class Reservations:
         owners, arrays = self._segment(a, b)
         if not owners:
             return None
+        codes, starts, ends, xs, ys, wxs, wys = arrays
         index, met = _meeting_kernel(
-            *arrays, self._codes.get(owner, -1), a[0], a[1], t0, t1, vx, vy, self.clearance * self.clearance
+            codes,
+            starts,
+            ends,
+            xs,
+            ys,
+            wxs,
+            wys,
+            self._codes.get(owner, -1),
+            a[0],
+            a[1],
+            t0,
+            t1,
+            vx,
+            vy,
+            self.clearance * self.clearance,
         )
         if index < 0:
             return None
         return owners[index], float(arrays[2][index] - met)
 
-    def _segment(self, a: Pose, b: Pose) -> tuple[list[Hashable], tuple[np.ndarray, ...]]:
+    def _segment(self, a: Pose, b: Pose) -> tuple[list[Hashable], _Columns]:
         """The entries of the buckets a motion from ``a`` to ``b`` may meet, once each, in bucket
         order: their owners, and as arrays (owner code, t0, t1, x, y, velocity x, y)."""
         found = self._segments.get((a, b))
@@ -226,7 +243,8 @@ class Reservations:
                         entries.append(entry)
             codes = np.fromiter((self._codes.setdefault(e[0], len(self._codes)) for e in entries), np.int64)
             values = np.array([e[1:7] for e in entries], dtype=np.float64).reshape(-1, 6).T.copy()
-            found = self._segments[(a, b)] = ([e[0] for e in entries], (codes, *values))
+            columns = (codes, values[0], values[1], values[2], values[3], values[4], values[5])
+            found = self._segments[(a, b)] = ([e[0] for e in entries], columns)
         return found
 
 
