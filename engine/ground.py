@@ -55,24 +55,39 @@ class Candidate:
 class _StartMemo:
     """A memoised result that depended on the start only through which of the unachievable
     facts ``tested`` it holds (``present``): such a fact can only be true if it is true at the
-    start, so bindings needing it are pruned exactly when it is absent."""
+    start, so bindings needing it are pruned exactly when it is absent. A condition no action can
+    ever state is tested for all its values at once: ``extended`` holds, for each of its bound
+    parts, the start's facts that extend it by one sign."""
 
     present: frozenset[Event] | None  # None: computed without a start (nothing pruned)
     absent: frozenset[Event]  # the tested facts the start did not hold
     value: tuple[Any, ...]
     asked: dict[tuple[Any, ...], bool] | None = None  # the keys a filter was asked about, and its answers
+    extended: tuple[tuple[frozenset[str], frozenset[Event]], ...] = ()
 
     @classmethod
-    def of(cls, start: Situation | None, tested: set[Event], value: tuple[Any, ...]) -> _StartMemo:
+    def of(
+        cls,
+        start: Situation | None,
+        tested: set[Event],
+        value: tuple[Any, ...],
+        extended: dict[frozenset[str], frozenset[Event]] | None = None,
+    ) -> _StartMemo:
         if start is None:
             return cls(None, frozenset(), value)
         present = frozenset(tested).intersection(start)
-        return cls(present, frozenset(tested) - present, value)
+        return cls(present, frozenset(tested) - present, value, extended=tuple((extended or {}).items()))
 
-    def valid_for(self, start: Situation | None) -> bool:
+    def valid_for(
+        self, start: Situation | None, extending: Callable[[Situation, frozenset[str]], frozenset[Event]]
+    ) -> bool:
         if start is None or self.present is None:
             return start is None and self.present is None
-        return self.present <= start and self.absent.isdisjoint(start)
+        return (
+            self.present <= start
+            and self.absent.isdisjoint(start)
+            and all(extending(start, bound) == facts for bound, facts in self.extended)
+        )
 
 
 class Grounder(ActorRules):
@@ -122,6 +137,8 @@ class Grounder(ActorRules):
         self._producers: dict[Event, tuple[tuple[int, int, tuple[tuple[str, str], ...]], ...]] = {}
         self._orders: dict[tuple[int, frozenset[str]], tuple[str, ...]] = {}
         self._columns_with: dict[tuple[int, str], tuple[TemplateColumn, ...]] = {}
+        self._unstated_columns: dict[tuple[int, str], tuple[TemplateColumn, ...]] = {}
+        self._start_index: tuple[Situation, dict[str, list[Event]]] | None = None
         # Start-dependent results, one per event: valid for any start that agrees with the one
         # they were computed for on the unachievable facts the computation asked about.
         self._candidates: dict[Event, _StartMemo] = {}
@@ -251,13 +268,16 @@ class Grounder(ActorRules):
     def candidates_of(self, fact: Event, start: Situation | None = None) -> tuple[Candidate, ...]:
         """:meth:`candidates_for` without the counts: the same tuple as long as the memo holds."""
         memo = self._candidates.get(fact)
-        if memo is None or not memo.valid_for(start):
+        if memo is None or not memo.valid_for(start, self._extending):
             tested: set[Event] = set()
+            extended: dict[frozenset[str], frozenset[Event]] = {}
             found: dict[tuple[Any, ...], Candidate] = {}
             for t, _, binding in self.producers(fact):
-                for candidate in self._complete(self.templates[t], dict(binding), start, tested=tested):
+                for candidate in self._complete(
+                    self.templates[t], dict(binding), start, tested=tested, extended=extended
+                ):
                     found.setdefault((candidate.action.key, candidate.action.pre), candidate)
-            memo = _StartMemo.of(start, tested, tuple(found.values()))
+            memo = _StartMemo.of(start, tested, tuple(found.values()), extended)
             self._candidates[fact] = memo
         return memo.value
 
@@ -277,12 +297,13 @@ class Grounder(ActorRules):
         memo = self._effects.get(fact)
         if (
             memo is not None
-            and memo.valid_for(start)
+            and memo.valid_for(start, self._extending)
             and (memo.asked is None) == (usable is None)
             and (usable is None or all(usable(key) == answer for key, answer in (memo.asked or {}).items()))
         ):
             return memo.value
         tested: set[Event] = set()
+        extended: dict[frozenset[str], frozenset[Event]] = {}
         asked: dict[tuple[Any, ...], bool] | None = None
         recording = None
         if usable is not None:
@@ -297,11 +318,17 @@ class Grounder(ActorRules):
         found: dict[frozenset[Event], None] = {}
         for t, _, binding in self.producers(fact):
             for candidate in self._complete(
-                self.templates[t], dict(binding), start, usable=recording, one_per_effects=True, tested=tested
+                self.templates[t],
+                dict(binding),
+                start,
+                usable=recording,
+                one_per_effects=True,
+                tested=tested,
+                extended=extended,
             ):
                 found.setdefault(candidate.action.add, None)
         result = tuple(found)
-        self._effects[fact] = replace(_StartMemo.of(start, tested, result), asked=asked)
+        self._effects[fact] = replace(_StartMemo.of(start, tested, result, extended), asked=asked)
         return result
 
     def _complete(
@@ -313,12 +340,15 @@ class Grounder(ActorRules):
         usable: Callable[[tuple[Any, ...]], bool] | None = None,
         one_per_effects: bool = False,
         tested: set[Event] | None = None,
+        extended: dict[frozenset[str], frozenset[Event]] | None = None,
     ) -> list[Candidate]:
         """Bind the remaining variables (typed candidates), checking conditions as they ground.
 
         Effect variables are bound first; with ``one_per_effects`` the other variables stop at
         the first completion that gives a (usable) candidate. The unachievable conditions whose
-        presence in ``start`` was asked go into ``tested`` (they are all the result depends on).
+        presence in ``start`` was asked go into ``tested`` (they are all the result depends on);
+        a condition no action can state at all restricts a variable to the values the start's
+        facts give it, and its bound part goes into ``extended`` with those facts.
         """
         results: list[Candidate] = []
         key = (id(template), frozenset(binding))
@@ -347,7 +377,14 @@ class Grounder(ActorRules):
             variable = variables[i]
             stop_early = one_per_effects and variable not in effect_variables
             found = False
+            allowed = (
+                self._given_by_start(template, binding, variable, start, actor, extended)
+                if start is not None and extended is not None
+                else None
+            )
             for value in self.domain_of(template, variable):
+                if allowed is not None and value not in allowed:
+                    continue  # a condition no action states, and the start does not hold
                 binding[variable] = value
                 if start is None or self._conditions_possible(template, binding, variable, start, actor, tested):
                     found = step(i + 1) or found  # noqa: F821 (itself; deleted after use)
@@ -383,6 +420,92 @@ class Grounder(ActorRules):
         return frozenset(
             v for index in mine for v in template.conditions[index].variables if v not in needed and v not in binding
         )
+
+    def _given_by_start(
+        self,
+        template: Template,
+        binding: Binding,
+        variable: str,
+        start: Situation,
+        actor: str | None,
+        extended: dict[frozenset[str], frozenset[Event]],
+    ) -> set[str] | None:
+        """The values of ``variable`` that :meth:`_conditions_possible` can accept, when binding it
+        completes a condition no action can ever state (an obstacle's place): those the start's
+        facts give it. None when there is no such condition (every value is tried)."""
+        allowed: set[str] | None = None
+        helper = actor if actor is not None and actor != self.kb.agent else None
+        for column in self._unstated(template, variable):
+            others = [v for v in column.variables if v != variable]
+            if any(v not in binding for v in others):
+                continue
+            bound = column.links.union([binding[v] for v in others])
+            if helper is not None and helper in bound:
+                continue  # the helper's business, not checked
+            facts = extended[bound] = self._extending(start, bound)
+            values = {next(iter(f - bound)) for f in facts if len(f) > len(bound)}
+            if bound in start:
+                values |= bound  # a value already in the bound part states the bound part itself
+            if helper is not None:
+                values.add(helper)  # then the condition names the helper: not checked
+            allowed = values if allowed is None else allowed & values
+        return allowed
+
+    def _unstated(self, template: Template, variable: str) -> tuple[TemplateColumn, ...]:
+        """Condition columns with ``variable`` that no effect column of any template can state
+        (memoised): every sign of a grounding must fit the effect column's links or typed
+        variables, and the effect column's links must fit the grounding."""
+        key = (id(template), variable)
+        cached = self._unstated_columns.get(key)
+        if cached is None:
+            cached = self._unstated_columns[key] = tuple(
+                column
+                for column in template.conditions
+                if variable in column.variables
+                and not any(
+                    self._may_state(effect, other, column, template)
+                    for other in self.templates
+                    for effect in other.effects
+                )
+            )
+        return cached
+
+    def _may_state(self, effect: TemplateColumn, owner: Template, column: TemplateColumn, template: Template) -> bool:
+        """Whether some grounding of ``effect`` (of ``owner``) might equal one of ``column`` (a
+        condition of ``template``): a necessary test, never False when they can meet."""
+
+        def signs(of: Template, variable: str) -> frozenset[str]:
+            type_name = of.types.get(variable)
+            return self._domain_set(type_name) if type_name is not None else frozenset(self._all_names)
+
+        effect_signs = [signs(owner, v) for v in effect.variables]
+        column_signs = [signs(template, v) for v in column.variables]
+
+        def fits(
+            links: frozenset[str], domains: list[frozenset[str]], into: frozenset[str], spaces: list[frozenset[str]]
+        ) -> bool:
+            # each sign and variable of one side can be some sign of the other side
+            return all(s in into or any(s in d for d in spaces) for s in links) and all(
+                not d.isdisjoint(into) or any(not d.isdisjoint(e) for e in spaces) for d in domains
+            )
+
+        return fits(column.links, column_signs, effect.links, effect_signs) and fits(
+            effect.links, effect_signs, column.links, column_signs
+        )
+
+    def _extending(self, start: Situation, bound: frozenset[str]) -> frozenset[Event]:
+        """The facts of ``start`` that hold ``bound`` and at most one sign more."""
+        index = self._start_index
+        if index is None or index[0] is not start:
+            by_sign: dict[str, list[Event]] = {}
+            for fact in start:
+                for sign in fact:
+                    by_sign.setdefault(sign, []).append(fact)
+            index = self._start_index = (start, by_sign)
+        if not bound:
+            return frozenset(f for f in start if len(f) <= 1)
+        size = len(bound) + 1
+        return frozenset(f for f in index[1].get(min(bound), ()) if len(f) <= size and bound <= f)
 
     def _conditions_possible(
         self,

@@ -229,3 +229,21 @@ def test_key_patterns_extended_from_a_base_answer_as_patterns_built_at_once() ->
     assert [grown.lookup(k) for k in keys] == [whole.lookup(k) for k in keys]
     assert grown.lookup(keys[0]) == {door, gone}
     assert KeyPatterns(first).lookup(keys[1]) == {door}  # the base is not changed by extending it
+
+
+def test_an_obstacle_learned_at_another_place_is_grounded_there_regression(kb_a1: KnowledgeBase, start) -> None:
+    # Where an obstacle is, no action states: destroy's place comes from the start's facts, and a
+    # start that learns the obstacle at a second place must not reuse the answer of the first.
+    grounder = Grounder(kb_a1, AGENTS)
+    gone = situation(("obstacle 1", "empty"))
+    assert [c.action.label() for c in grounder.ground(gone, start)] == ['destroy(A2, "obstacle 1", "place X6")']
+    learned = start | situation(("obstacle 1", "place X5"))
+    assert sorted(c.action.label() for c in grounder.ground(gone, learned)) == [
+        'destroy(A2, "obstacle 1", "place X5")',
+        'destroy(A2, "obstacle 1", "place X6")',
+    ]
+    assert [c.action.label() for c in grounder.ground(gone, start)] == ['destroy(A2, "obstacle 1", "place X6")']
+    fresh = Grounder(kb_a1, AGENTS)  # the same answers without any memo
+    assert [c.action.label() for c in fresh.ground(gone, learned)] == [
+        c.action.label() for c in grounder.ground(gone, learned)
+    ]
