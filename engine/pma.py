@@ -255,9 +255,12 @@ class Planner:
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> RunFeedback:
         known, lookups = self._conditions
-        grows = all(extra_conditions.get(key, frozenset()) >= events for key, events in known.items())
-        added = [(key, frozenset(events)) for key, events in extra_conditions.items() if known.get(key) != events]
-        if extra_conditions != known:
+        # set operations on the items (in C: the tables hold thousands of entries, few change)
+        grows = all(
+            extra_conditions.get(key, frozenset()) >= events for key, events in known.items() - extra_conditions.items()
+        )
+        added = [(key, frozenset(events)) for key, events in extra_conditions.items() - known.items()]
+        if added or not grows:
             # feedback only grows in general: then extend the last table with what is new
             lookups = (
                 FeedbackLookups(added, base=lookups)
