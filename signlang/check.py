@@ -61,8 +61,6 @@ class Analyzer(GeometryChecks, TrapChecks):
         self._ready = False  # the first workspace, or its absence, is known
         self._waiting: list[tuple[str, ast.Statement]] = []  # statements added before that
         self._workspace_spec: kb.WorkspaceSpec | None = None
-        # The common signs in statement order; an agent's is made once every name is declared.
-        self._built: dict[str, kb.Sign | None] = {}
         self._task: list[tuple[str, ast.Goal | ast.Fact]] = []
 
     # ---- pass 1: declarations
@@ -488,12 +486,16 @@ class Analyzer(GeometryChecks, TrapChecks):
         common = self._built
         if isinstance(statement, ast.SignDecl):
             sign = self.check_sign(filename, statement, None)
-            common.setdefault(sign.name, sign)
-            self._signs.setdefault(sign.name, sign)
+            if sign.name not in common:
+                common[sign.name] = sign
+            elif self._shadowed.get(sign.name, sign) is None:
+                self._shadowed[sign.name] = sign  # after an agent of that name (an error)
         elif isinstance(statement, ast.AgentDecl):
             for parent in statement.isa:
                 self.resolve(filename, parent, None)
-            common.setdefault(statement.name.value, None)  # its sign: see finish
+            if statement.name.value not in common:
+                common[statement.name.value] = None  # its sign: see finish
+                self._shadowed[statement.name.value] = None
         elif isinstance(statement, (ast.Goal, ast.Fact)):
             self._task.append((filename, statement))
         if len(self._polygons) >= _POLYGON_BATCH:
@@ -617,7 +619,9 @@ class Analyzer(GeometryChecks, TrapChecks):
         place, xy = start
         if isinstance(at.place, ast.PointG):
             place_isa = (self.roles["place_sign"],) if self.roles["place_sign"] in self.common else ()
-            common.setdefault(place, start_place(agent, xy, place_isa))
+            if place not in common:
+                common[place] = start_place(agent, xy, place_isa)
+                self._shadowed[place] = None
         spec = kb.AgentSpec(
             agent,
             place,

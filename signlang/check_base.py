@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import NamedTuple
 
 import kb
@@ -77,9 +77,12 @@ class CheckerBase:
         self._resolution = math.nan  # the workspace's, once checked: grid-size dependent checks
         self._goal_names: list[tuple[str, ast.Name]] = []
         self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
-        # The first common sign declaration of each name, as checked (image links, significance),
-        # and the agents' own sign declarations (their blocks are kept until they are checked).
-        self._signs: dict[str, kb.Sign] = {}
+        # The common signs in statement order (an agent's is made once every name is declared:
+        # None until then); the names whose entry is not their first sign declaration, with
+        # that one's sign (None: no sign declaration); see sign_decl. And the agents' own sign
+        # declarations (their blocks are kept until they are checked).
+        self._built: dict[str, kb.Sign | None] = {}
+        self._shadowed: dict[str, kb.Sign | None] = {}
         self._specific_nodes: dict[tuple[str, str], ast.SignDecl] = {}
         # While statements stream in (see Analyzer.add), a name not declared yet may be declared
         # later: it is resolved once all are in.
@@ -179,6 +182,21 @@ class CheckerBase:
         role = self.roles["agent_sign"]
         return (role,) if role in self.common else ()
 
+    def sign_decl(self, name: str) -> kb.Sign | None:
+        """The checked sign of the first common sign declaration of ``name``, if any."""
+        if name in self._shadowed:
+            return self._shadowed[name]
+        return self._built.get(name)
+
+    def sign_decls(self) -> Iterator[tuple[str, kb.Sign]]:
+        """Every name with a common sign declaration and its first one's sign, as checked."""
+        shadowed = self._shadowed
+        for name, sign in self._built.items():
+            if name in shadowed:
+                sign = shadowed[name]
+            if sign is not None:
+                yield name, sign
+
     def significance_params(self, name: str, agent: str | None) -> tuple[str, ...] | None:
         """The variables of the first significance of the sign ``name`` (the agent's own sign of
         that name first), or None when it has none."""
@@ -186,13 +204,13 @@ class CheckerBase:
         if node is not None:
             found = next((i for i in node.items if isinstance(i, ast.SignificanceDecl)), None)
             return tuple(p.name for p in found.params) if found is not None else None
-        sign = self._signs.get(name)
+        sign = self.sign_decl(name)
         if sign is None or not sign.significance:
             return None
         return tuple(p.name for p in sign.significance[0].parameters)
 
     def image_links(self, name: str) -> tuple[str, ...]:
-        sign = self._signs.get(name)
+        sign = self.sign_decl(name)
         if sign is None:
             for _, decl in self.agents:
                 if decl.name.value == name:
@@ -206,12 +224,12 @@ class CheckerBase:
         if self._linked_from is None:
             linked_from: dict[str, list[str]] = {}
             # image_links(name) of every name that has links: common signs, then agents
-            for name, sign in self._signs.items():
+            for name, sign in self.sign_decls():
                 for link in _sign_links(sign):
                     linked_from.setdefault(link, []).append(name)
             for _, decl in self.agents:
                 name = decl.name.value
-                if name not in self._signs:
+                if self.sign_decl(name) is None:
                     for link in self.image_links(name):
                         linked_from.setdefault(link, []).append(name)
             self._linked_from = linked_from

@@ -21,7 +21,7 @@ class TrapChecks(CheckerBase):
         name = op.name.value
         if name == action or self.known(name, agent):
             return
-        actions = [name for name, sign in self._signs.items() if sign.significance] + [
+        actions = [name for name, sign in self.sign_decls() if sign.significance] + [
             name
             for (_, name), node in self._specific_nodes.items()
             if any(isinstance(item, ast.SignificanceDecl) for item in node.items)
@@ -68,7 +68,7 @@ class TrapChecks(CheckerBase):
             if current in seen:
                 continue
             seen.add(current)
-            found = self._signs.get(current)
+            found = self.sign_decl(current)
             if found is not None:
                 stack.extend(found.isa)
         return False
@@ -79,7 +79,7 @@ class TrapChecks(CheckerBase):
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
         types = self.reaching(type_sign)
         obstacles = self.reaching(obstacle_sign)
-        for name, sign in self._signs.items():
+        for name, sign in self.sign_decls():
             if name in obstacles or name == obstacle_sign:
                 continue
             for image in sign.image:
