@@ -220,7 +220,11 @@ class CheckerBase:
 
     def reaching(self, target: str) -> set[str]:
         """Every name whose image links reach ``target``, in one step or more (cycles allowed),
-        found in one walk against the links."""
+        found in one walk against the links; asked once the world's signs are all checked, and
+        kept per target (the set is shared: not to be changed)."""
+        cached = self._reaching_cache.get(target)
+        if cached is not None:
+            return cached
         if self._linked_from is None:
             linked_from: dict[str, list[str]] = {}
             # image_links(name) of every name that has links: common signs, then agents
@@ -240,6 +244,7 @@ class CheckerBase:
                 if name not in found:
                     found.add(name)
                     stack.append(name)
+        self._reaching_cache[target] = found
         return found
 
 

@@ -176,8 +176,10 @@ class GeometryChecks(CheckerBase):
     def check_goal_places(self, workspace: kb.WorkspaceSpec, common: dict[str, kb.Sign]) -> None:
         """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
         overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
-        shapes = [(o, shapely.Polygon(o.polygon.vertices)) for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
-        shapes = [(o, shape) for o, shape in shapes if shape.is_valid]  # invalid ones are reported
+        obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        made = _shapes([o.polygon.vertices for o in obstacles])  # in bulk: one at a time is slow
+        valid = shapely.is_valid(made) if len(made) else np.zeros(0, dtype=bool)
+        shapes = [(o, shape) for o, shape, ok in zip(obstacles, made, valid) if ok]  # invalid ones are reported
         tree = shapely.STRtree([shape for _, shape in shapes]) if shapes else None
         for filename, feature in dict.fromkeys(self._goal_names):
             sign = common.get(feature.value)

@@ -49,13 +49,7 @@ class TrapChecks(CheckerBase):
     def _is_a(self, name: str, kind: str) -> bool:
         """Whether ``name``'s image links reach ``kind`` (or it is ``kind``): asked of the few
         kinds (the names reaching each) rather than of the many names."""
-        return name == kind or name in self._reaching(kind)
-
-    def _reaching(self, kind: str) -> set[str]:
-        found = self._reaching_cache.get(kind)
-        if found is None:
-            found = self._reaching_cache[kind] = self.reaching(kind)
-        return found
+        return name == kind or name in self.reaching(kind)
 
     def _isa_reaches(self, name: str, target: str) -> bool:
         """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
