@@ -87,12 +87,14 @@ class TrapChecks(CheckerBase):
                     ),
                     None,
                 )
+                if kind is None:  # most signs (places, ...): no polygon to look for
+                    continue
                 where = any(
                     isinstance(f, kb.Polygon)
                     or (isinstance(f, kb.SignLink) and f.name in common and own_polygon(common[f.name]))
                     for f in features
                 )
-                if kind is None or not where:
+                if not where:
                     continue
                 role = (
                     f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
