@@ -102,8 +102,8 @@ def _canonical(path: str) -> tuple[str, str]:
 
     Raises :class:`signlang.SignError` when the file cannot be read or formatted.
     """
-    from signlang import Diagnostic, SignError, parse
-    from signlang.fmt import fmt  # the function (the package name fmt is also its module)
+    from signlang import Diagnostic, SignError
+    from signlang.fmt import fmt_verified
     from signlang.loader import decode, normalize_newlines
 
     name = "<stdin>" if path == STDIN else path
@@ -112,12 +112,8 @@ def _canonical(path: str) -> tuple[str, str]:
     except OSError as error:
         raise SignError([Diagnostic(name, 0, 0, f"cannot read file: {error.strerror or error}")]) from None
     text = decode(data, name)
-    lines = normalize_newlines(text)
-    module = parse(lines, name)
-    out = fmt(module)
-    again = parse(out, name)
-    if again != module or len(again.comments) != len(module.comments):
-        raise SignError([Diagnostic(name, 0, 0, "formatting would change the model; file left as is")])
+    del data  # a large file is not held twice
+    out = fmt_verified(normalize_newlines(text), name)
     ending = line_ending(text)
     return text, out if ending == "\n" else out.replace("\n", ending)
 
