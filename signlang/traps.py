@@ -21,7 +21,7 @@ class TrapChecks(CheckerBase):
         name = op.name.value
         if name == action or self.known(name, agent):
             return
-        actions = [name for name, sign in self._signs.items() if sign.significance] + [
+        actions = [name for name, sign in self.sign_decls() if sign.significance] + [
             name
             for (_, name), node in self._specific_nodes.items()
             if any(isinstance(item, ast.SignificanceDecl) for item in node.items)
@@ -49,13 +49,7 @@ class TrapChecks(CheckerBase):
     def _is_a(self, name: str, kind: str) -> bool:
         """Whether ``name``'s image links reach ``kind`` (or it is ``kind``): asked of the few
         kinds (the names reaching each) rather than of the many names."""
-        return name == kind or name in self._reaching(kind)
-
-    def _reaching(self, kind: str) -> set[str]:
-        found = self._reaching_cache.get(kind)
-        if found is None:
-            found = self._reaching_cache[kind] = self.reaching(kind)
-        return found
+        return name == kind or name in self.reaching(kind)
 
     def _isa_reaches(self, name: str, target: str) -> bool:
         """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
@@ -68,7 +62,7 @@ class TrapChecks(CheckerBase):
             if current in seen:
                 continue
             seen.add(current)
-            found = self._signs.get(current)
+            found = self.sign_decl(current)
             if found is not None:
                 stack.extend(found.isa)
         return False
@@ -79,7 +73,7 @@ class TrapChecks(CheckerBase):
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
         types = self.reaching(type_sign)
         obstacles = self.reaching(obstacle_sign)
-        for name, sign in self._signs.items():
+        for name, sign in self.sign_decls():
             if name in obstacles or name == obstacle_sign:
                 continue
             for image in sign.image:
@@ -93,12 +87,14 @@ class TrapChecks(CheckerBase):
                     ),
                     None,
                 )
+                if kind is None:  # most signs (places, ...): no polygon to look for
+                    continue
                 where = any(
                     isinstance(f, kb.Polygon)
                     or (isinstance(f, kb.SignLink) and f.name in common and own_polygon(common[f.name]))
                     for f in features
                 )
-                if kind is None or not where:
+                if not where:
                     continue
                 role = (
                     f"link it to {_q(obstacle_sign)} (`sign {_q(name)} : {obstacle_sign} {{ ... }}`)"
