@@ -85,7 +85,7 @@ from kb import Polygon, World
 from kb.gcpause import collector_paused
 from kb.graph import SignGraph
 from kb.params import parameters_of
-from kb.situations import Event, quote_name
+from kb.situations import Event, counted, quote_name
 
 # regressed goals a PMA run may expand looking for a plan without requests (see Member.ask_tiers)
 OWN_PLAN_BUDGET = 100
@@ -304,8 +304,8 @@ class _Run(PathFeedback, MessageProtocol):
         return PMAResult(
             True,
             tuple(steps),
-            f"{agent.name} has a plan of {len(steps)} step(s), one request at a "
-            f"time ({expansions} regressed goals expanded)",
+            f"{agent.name} has a plan of {counted(len(steps), 'step')}, one request at a "
+            f"time ({counted(expansions, 'regressed goal')} expanded)",
             expansions,
             result.trace_id,
         )
@@ -552,7 +552,10 @@ def _plan_coalition(world: World, trace: Trace) -> CoalitionResult:
             run.rounds += 1
             batch, run.queue = run.queue, []
             record = trace.add(
-                "round", f"round {run.rounds}: {len(batch)} message(s) delivered", parent=root, number=run.rounds
+                "round",
+                f"round {run.rounds}: {counted(len(batch), 'message')} delivered",
+                parent=root,
+                number=run.rounds,
             )
             groups: dict[str, list[MessageState]] = {}
             for message in batch:

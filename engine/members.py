@@ -269,7 +269,12 @@ def failure_text(search_reason: str, exclusions: Iterable[str]) -> str:
     causes = [r for r in dict.fromkeys(exclusions) if r]
     refusals = [r for r in causes if " refused " in r]
     rest = [r for r in causes if " refused " not in r]
+    if causes and search_reason.startswith(_NO_PLAN):
+        search_reason = search_reason[len(_NO_PLAN) :]  # the text is already about having no plan
     return "; ".join([*refusals, *_gathered(rest), search_reason] if search_reason else [*refusals, *_gathered(rest)])
+
+
+_NO_PLAN = "no plan: "
 
 
 def _gathered(reasons: list[str]) -> list[str]:

@@ -67,6 +67,7 @@ from kb import (
 )
 from kb.gcpause import collector_paused
 from kb.params import CognitiveParameters
+from kb.situations import counted
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 
@@ -165,8 +166,8 @@ def _record_plan(search: GoalSearch, trace: Trace, pma_id: int, path: list[Searc
         step = node.candidate
         m_id = trace.add(
             "m_step",
-            f"regression {number}: {len(options)} candidates, {step.action.label()} covers "
-            f"{step.coverage} goal event(s)",
+            f"regression {number}: {counted(len(options), 'candidate')}, {step.action.label()} covers "
+            f"{counted(step.coverage, 'goal event')}",
             parent=pma_id,
             agent=agent,
             iteration=number,
@@ -188,7 +189,7 @@ def _record_plan(search: GoalSearch, trace: Trace, pma_id: int, path: list[Searc
         p_ids.append(
             trace.add(
                 "p_step",
-                f"regressed over {step.action.label()}: {len(node.goal - search.start)} event(s) still to achieve",
+                f"regressed over {step.action.label()}: {counted(len(node.goal - search.start), 'event')} still to achieve",
                 parent=m_id,
                 agent=agent,
                 action=step.action.action,
@@ -396,7 +397,10 @@ class Planner:
                 )
             )
         steps.reverse()  # forward order
-        reason = f"{kb.agent} has a plan of {len(steps)} step(s) ({search.expansions} regressed goals expanded)"
+        reason = (
+            f"{kb.agent} has a plan of {counted(len(steps), 'step')} "
+            f"({counted(search.expansions, 'regressed goal')} expanded)"
+        )
         return PMAResult(True, tuple(steps), reason, search.expansions, pma_id)
 
 

@@ -106,6 +106,17 @@ def quote_name(name: str) -> str:
     return f'"{escaped}"'
 
 
+def counted(count: int, word: str, plural: str | None = None) -> str:
+    """A count and its noun in the right number: ``1 record``, ``2 records``, ``0 records``.
+
+    Examples
+    --------
+    >>> counted(1, "record"), counted(3, "match", "matches")
+    ('1 record', '3 matches')
+    """
+    return f"{count} {word if count == 1 else plural or word + 's'}"
+
+
 def format_event(fact: Event) -> str:
     """``A1, "place X4"``: the names sorted, so the text is deterministic; ``on(A, B)`` for an atom."""
     if type(fact) is Atom:

@@ -47,10 +47,9 @@ def summary(files: list[str], world: Any) -> str:
     agents = len(world.agents)
     obstacles = len(world.workspace.obstacles) if world.workspace is not None else 0
 
-    def plural(count: int, word: str) -> str:
-        return f"{count} {word}{'' if count == 1 else 's'}"
+    from kb.situations import counted
 
-    return f"{', '.join(files)}: {plural(signs, 'sign')}, {plural(agents, 'agent')}, {plural(obstacles, 'obstacle')}"
+    return f"{', '.join(files)}: {counted(signs, 'sign')}, {counted(agents, 'agent')}, {counted(obstacles, 'obstacle')}"
 
 
 def run(args: argparse.Namespace) -> int:

@@ -226,17 +226,17 @@ def _output(world_path: WorldPath, is_map: bool) -> dict[str, Any]:
 
 
 def _summary(data: dict[str, Any], detour: Detour | None = None) -> str:
-    from engine.ui.text import _plural
+    from kb.situations import counted
 
     lines = []
     if data["found"]:
         lines.append(
-            f"found: {data['algorithm']} path, length {data['length']:.3f}, {_plural(data['sections'], 'section')}, "
+            f"found: {data['algorithm']} path, length {data['length']:.3f}, {counted(data['sections'], 'section')}, "
             f"max turn {data['max_turn_deg']:.1f} deg, total turn {data['total_turn_deg']:.1f} deg"
         )
         if detour is not None:
             lines.append(detour.text())
-        lines.append(f"search: {_plural(data['expansions'], 'expansion')}, {data['time_s']:.4f} s")
+        lines.append(f"search: {counted(data['expansions'], 'expansion')}, {data['time_s']:.4f} s")
         points = data["path"]
         shown = " ".join(f"({x:g},{y:g})" for x, y in points[:12])
         lines.append(f"path: {shown}{' ...' if len(points) > 12 else ''}")
@@ -250,7 +250,7 @@ def _summary(data: dict[str, Any], detour: Detour | None = None) -> str:
             label = obstacle["name"] or f"obstacle #{obstacle['id']}"
             kind = f" ({obstacle['type']})" if obstacle["type"] else ""
             cx, cy = obstacle["centroid"]
-            lines.append(f"blocked by {label}{kind} at ({cx:.1f}, {cy:.1f}), {_plural(len(obstacle['cells']), 'cell')}")
+            lines.append(f"blocked by {label}{kind} at ({cx:.1f}, {cy:.1f}), {counted(len(obstacle['cells']), 'cell')}")
         if blocking["obstacles"] and blocking["path_length"] is not None:
             lines.append(f"path length once removed: {blocking['path_length']:.3f}")
     return "\n".join(lines)

@@ -46,6 +46,7 @@ from matplotlib.patches import Polygon as PolygonPatch
 
 from engine.ui.labels import LabelPlacer
 from kb.model import Circle, Point, Polygon, World
+from kb.situations import counted
 
 if TYPE_CHECKING:
     from matplotlib.typing import RcKeyType
@@ -198,10 +199,6 @@ def _type_colours(types: Sequence[str | None]) -> dict[str, str]:
     return {t: TYPE_COLOURS[i % len(TYPE_COLOURS)] for i, t in enumerate(named)}
 
 
-def _plural(count: int, word: str) -> str:
-    return f"{count} {word}{'' if count == 1 else 's'}"
-
-
 # ---- the plan ---------------------------------------------------------------------------------
 
 
@@ -299,15 +296,15 @@ def plan_title(result: CoalitionResult) -> tuple[str, str]:
     --------
     ``('plan found for 2 agents', '9 steps, 1 message, 2 obstacles destroyed, makespan 52.3')``
     """
-    agents = _plural(len(result.world.agent_names), "agent")
+    agents = counted(len(result.world.agent_names), "agent")
     if not result.success:  # the reason is the second line: it is long, the first says what happened
         return f"no plan for {agents}", result.reason
     head = f"plan found for {agents}"
     steps = sum(1 for steps in result.steps.values() for s in steps if s.kind in ("move", "skill"))
     figures = [
-        _plural(steps, "step"),
-        _plural(len(result.messages), "message"),
-        f"{_plural(len(result.destroyed), 'obstacle')} destroyed",
+        counted(steps, "step"),
+        counted(len(result.messages), "message"),
+        f"{counted(len(result.destroyed), 'obstacle')} destroyed",
     ]
     if result.simulation is not None:
         figures.append(f"makespan {result.makespan:.1f}")
@@ -510,7 +507,7 @@ def path_title(world_path: Any, unit: str) -> tuple[str, str]:
         return f"no path ({result.status})", result.message
     return (
         f"{result.algorithm} path found",
-        f"length {float(world_path.length):.2f} {unit}, {_plural(int(result.sections), 'section')}, "
+        f"length {float(world_path.length):.2f} {unit}, {counted(int(result.sections), 'section')}, "
         f"max turn {result.max_turn_deg:.1f}°, {result.expansions:,} expansions",
     )
 

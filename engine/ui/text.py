@@ -34,17 +34,6 @@ from kb.model import (
 from kb.situations import Atom, format_event, quote_name
 
 
-def _plural(count: int, word: str, plural: str | None = None) -> str:
-    """``1 record``, ``2 records``, ``0 records``.
-
-    Examples
-    --------
-    >>> _plural(1, "record"), _plural(3, "match", "matches")
-    ('1 record', '3 matches')
-    """
-    return f"{count} {word if count == 1 else plural or word + 's'}"
-
-
 def _number(value: float) -> str:
     """Integers without a trailing ``.0``, other numbers with at most three decimals."""
     as_float = float(value)

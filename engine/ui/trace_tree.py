@@ -28,14 +28,13 @@ from rich.tree import Tree
 
 from engine.trace import Trace, TraceRecord
 from engine.ui.text import (
-    _plural,
     _value,
     cells_by_obstacle,
     format_call,
     format_cells,
     format_situation_data,
 )
-from kb.situations import quote_name
+from kb.situations import counted, quote_name
 
 # ---- the trace tree ----------------------------------------------------------------------------
 
@@ -75,7 +74,7 @@ def _m_step_details(record: TraceRecord, limit: int) -> list[str]:
         mark = "✔" if index == chosen else "·"
         lines.append(f"{mark} {format_call(candidate['action'], candidate['args'])}  covers {candidate['coverage']}")
     if len(candidates) > len(shown):
-        lines.append(f"… {_plural(len(candidates) - len(shown), 'more candidate')}")
+        lines.append(f"… {counted(len(candidates) - len(shown), 'more candidate')}")
     if not candidates:
         lines.append("no candidates")
     return lines
@@ -117,13 +116,13 @@ def _operator_details(record: TraceRecord, limit: int) -> list[str]:
         parts.append(f"length {data['length']:.2f}")
         if data["status"] == "ok":
             parts.append(f"max turn {data['max_turn_deg']:.1f}°")
-    parts.append(_plural(data["expansions"], "expansion"))
+    parts.append(counted(data["expansions"], "expansion"))
     lines = [", ".join(parts)]
     if data["blocking"]:
         per_obstacle = cells_by_obstacle(data["blocking"], data["cells"])
         for name in data["blocking"]:
             cells = per_obstacle.get(name)
-            where = f" at cells {format_cells(cells)} ({_plural(len(cells), 'cell')})" if cells else ""
+            where = f" at cells {format_cells(cells)} ({counted(len(cells), 'cell')})" if cells else ""
             lines.append(f"blocked by {quote_name(name)}{where}")
     if data["message"] and data["status"] != "ok":
         lines.append(data["message"])
@@ -380,7 +379,7 @@ class TraceTree:
         if self.depth is not None and level > self.depth:
             if children:
                 hidden = self._count_below(record_id)
-                node.add(Text(f"… {_plural(hidden, 'record')} below (raise the depth to see them)", style="dim"))
+                node.add(Text(f"… {counted(hidden, 'record')} below (raise the depth to see them)", style="dim"))
             return
         for group in self._groups(children):
             if isinstance(group, Text):
@@ -451,7 +450,7 @@ class TraceTree:
             top = Tree(self._label(self.trace[self.root]))
             self._add_children(top, self.root, 2)
             return top
-        title = f"trace: {_plural(len(self.trace), 'record')}"
+        title = f"trace: {counted(len(self.trace), 'record')}"
         if self.agent is not None:
             title += f", agent {self.agent}"
         top = Tree(Text(title, style="bold"))

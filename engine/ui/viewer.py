@@ -18,7 +18,6 @@ from rich.tree import Tree
 from engine.ui.text import (
     PIPE_WIDTH,
     _pairs,
-    _plural,
     cells_by_obstacle,
     format_call,
     format_cells,
@@ -33,7 +32,7 @@ from engine.ui.text import (
 )
 from engine.ui.trace_tree import KIND_VIEWS, KindView, TraceTree
 from kb.model import Meaning, Sign, Significance
-from kb.situations import quote_name
+from kb.situations import counted, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -60,7 +59,7 @@ class PlanReport:
     def _agent_table(self, agent: str, steps: Sequence[Any]) -> Table:
         # Four columns so the table stays readable in an 80-column terminal: the operator and the
         # path figures go under the action, the goal events it serves are in the "why" sentence.
-        table = Table(title=f"{agent}: {_plural(len(steps), 'step')}", title_justify="left", expand=False)
+        table = Table(title=f"{agent}: {counted(len(steps), 'step')}", title_justify="left", expand=False)
         table.add_column("step", no_wrap=True)
         table.add_column("time", justify="right", no_wrap=True)
         table.add_column("action", overflow="fold", ratio=3)

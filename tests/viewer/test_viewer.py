@@ -432,10 +432,10 @@ def test_a_kind_that_starts_the_summary_is_not_repeated() -> None:
 
 
 def test_one_more_candidate_is_singular() -> None:
-    from engine.ui.text import _plural
+    from kb.situations import counted
 
-    assert _plural(1, "more candidate") == "1 more candidate"
-    assert _plural(2, "more candidate") == "2 more candidates"
+    assert counted(1, "more candidate") == "1 more candidate"
+    assert counted(2, "more candidate") == "2 more candidates"
 
 
 def test_piped_reports_are_not_wrapped_at_80_columns() -> None:
