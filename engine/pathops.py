@@ -82,7 +82,7 @@ class PlannerSettings:
         LIAN's heuristic weight (default 2).
     smoothing : bool
         LIAN's post-smoothing, on by default: the path keeps every limit (turns, section length,
-        line of sight) or stays as found (:func:`grid.lian.smooth_kernel`).
+        line of sight) or stays as found (:func:`grid.smoothing.smooth_kernel`).
     given : tuple of str
         Which arguments the operator set explicitly (only those are shown by :meth:`label`).
 

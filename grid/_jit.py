@@ -38,7 +38,15 @@ def cache_dir() -> Path:
     return base / "signworld" / "numba"
 
 
-KERNEL_SOURCES: tuple[str, ...] = ("_jit.py", "los.py", "kernel.py", "cellsearch.py", "search.py", "lian.py")
+KERNEL_SOURCES: tuple[str, ...] = (
+    "_jit.py",
+    "los.py",
+    "kernel.py",
+    "cellsearch.py",
+    "search.py",
+    "smoothing.py",
+    "lian.py",
+)
 
 
 def source_key() -> str:

@@ -22,7 +22,6 @@ from grid.lian import (
     delta_levels,
     heading_filter,
     lian_kernel,
-    smooth_kernel,
     turn_fans,
 )
 from grid.result import PathResult
@@ -39,6 +38,7 @@ from grid.search import (
     finish,
     pre_search,
 )
+from grid.smoothing import smooth_kernel
 
 # what a search finds when the goal area lies outside the start's free region
 UNREACHABLE = "no path: the goal area is not reachable from the start"

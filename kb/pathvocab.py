@@ -94,7 +94,7 @@ PLANNER_ARGUMENTS: Mapping[str, PlannerArgument] = {
         # the weight of the heuristic in the search's priority
         PlannerArgument("hweight", 2.0, False, 1.0, math.inf, False, "a number >= 1", "a number >= 1"),
         # LIAN's post-smoothing: drop vertices where line of sight, the turn limit and the section
-        # length all still hold (grid.lian.smooth_kernel keeps the path unchanged otherwise)
+        # length all still hold (grid.smoothing.smooth_kernel keeps the path unchanged otherwise)
         PlannerArgument("smoothing", True, False, 0.0, 0.0, False, "true or false", "true or false", switch=True),
     )
 }

@@ -11,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from grid.lian import circle_table, delta_levels, lian, midpoint_circle, smooth_kernel, turn_fans
+from grid.lian import circle_table, delta_levels, lian, midpoint_circle, turn_fans
 from grid.los import los_exact_kernel
 from grid.search import read_only
+from grid.smoothing import smooth_kernel
 from grid.theta import theta_star
 
 
