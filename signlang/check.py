@@ -7,6 +7,13 @@ model (:mod:`kb.build`: agents' ``I`` signs, meanings on the agent's own copy of
 capabilities, obstacle derivation, start positions, goal expansion), so that hand-built worlds
 apply the same ones. The diagnostics about geometry and the world's layout are
 :mod:`signlang.geometry_checks`', the warnings about traps :mod:`signlang.traps`'.
+
+Why one module of this size, and why checking converts: the loader feeds the analyser one slice
+of statements at a time (:meth:`Analyzer.add`) so that a large file's syntax tree is never held
+whole; each statement is checked and turned into its kb value in the same step and its nodes are
+dropped. A separate conversion pass would need every node kept until the end. The rules a
+statement obeys and the value it becomes are read together here, one ``check_*`` method per kind
+of statement; geometry and traps, which look at the whole world, live in their own modules.
 """
 
 from __future__ import annotations
