@@ -73,10 +73,11 @@ def operator_label(operator: Operator) -> str:
     --------
     >>> operator_label(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
     'path lian(alpha=30, delta=4)'
-    >>> operator_label(Operator("skill", "destroy"))
-    'skill destroy'
+    >>> operator_label(Operator("skill", "destroy")), operator_label(Operator("message", "message"))
+    ('skill destroy', 'message')
     """
-    head = f"{operator.kind} {operator.name}" if operator.name else operator.kind
+    # a message meaning is named after its kind: "message", not "message message"
+    head = f"{operator.kind} {operator.name}" if operator.name not in ("", operator.kind) else operator.kind
     if not operator.arguments:
         return head
     arguments = ", ".join(f"{key}={_format_value(value)}" for key, value in operator.arguments)

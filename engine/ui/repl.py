@@ -54,9 +54,9 @@ from engine.ui.viewer import (
     SignView,
     TraceTree,
     format_feature,
-    format_operator,
     format_situation_data,
 )
+from kb.hierarchy import operator_label
 from kb.model import Literal, Point, Polygon, SignLink, World
 from kb.situations import Atom, Event, format_situation, quote_name
 
@@ -560,7 +560,7 @@ class Repl:
         for sign in sorted(kb.signs, key=lambda s: s.name):
             for meaning in sign.meanings_of(agent):
                 how = (
-                    format_operator(meaning.operator)
+                    operator_label(meaning.operator)
                     if meaning.operator is not None
                     else (" then ".join(call.action for call in meaning.steps))
                 )
@@ -659,7 +659,7 @@ class Repl:
             for index, step in enumerate(result.steps, 1):
                 how = "own meaning" if step.mode == "own" else f"ask {step.helper}"
                 if step.mode == "own" and step.meaning is not None and step.meaning.operator is not None:
-                    how = format_operator(step.meaning.operator)
+                    how = operator_label(step.meaning.operator)
                 table.add_row(
                     str(index),
                     escape(step.action.label()),

@@ -18,13 +18,13 @@ from typing import Any
 
 from rich.console import Console
 
+from kb.hierarchy import number_label
 from kb.model import (
     CausalMatrix,
     Circle,
     Column,
     Feature,
     Literal,
-    Operator,
     Pattern,
     Point,
     Polygon,
@@ -32,14 +32,6 @@ from kb.model import (
     Variable,
 )
 from kb.situations import Atom, format_event, quote_name
-
-
-def _number(value: float) -> str:
-    """Integers without a trailing ``.0``, other numbers with at most three decimals."""
-    as_float = float(value)
-    if as_float.is_integer():
-        return str(int(as_float))
-    return f"{as_float:.3f}".rstrip("0")
 
 
 def format_feature(feature: Feature) -> str:
@@ -58,13 +50,13 @@ def format_feature(feature: Feature) -> str:
         return f"?{feature.name}"
     if isinstance(feature, Literal):
         value = feature.value
-        return f'"{value}"' if isinstance(value, str) else _number(value)
+        return f'"{value}"' if isinstance(value, str) else number_label(value)
     if isinstance(feature, Point):
-        return f"point({_number(feature.x)}, {_number(feature.y)})"
+        return f"point({number_label(feature.x)}, {number_label(feature.y)})"
     if isinstance(feature, Circle):
-        return f"circle({_number(feature.x)}, {_number(feature.y)}, {_number(feature.radius)})"
+        return f"circle({number_label(feature.x)}, {number_label(feature.y)}, {number_label(feature.radius)})"
     if isinstance(feature, Polygon):
-        corners = ", ".join(f"({_number(x)},{_number(y)})" for x, y in feature.vertices)
+        corners = ", ".join(f"({number_label(x)},{number_label(y)})" for x, y in feature.vertices)
         return f"polygon({corners})"
     return str(feature)
 
@@ -89,24 +81,6 @@ def format_matrix(matrix: CausalMatrix) -> str:
         return conditions
     effects = " | ".join(format_column(c) for c in matrix.effects)
     return f"{conditions} => {effects}".strip()
-
-
-def format_operator(operator: Operator) -> str:
-    """``path lian(alpha=30, delta=4)``, ``skill destroy``, ``message``.
-
-    Examples
-    --------
-    >>> format_operator(Operator("path", "lian", (("alpha", 30), ("delta", 4))))
-    'path lian(alpha=30, delta=4)'
-    """
-    head = "message" if operator.kind == "message" else f"{operator.kind} {operator.name}"
-    if not operator.arguments:
-        return head
-    arguments = ", ".join(
-        f"{key}={_number(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value}"
-        for key, value in operator.arguments
-    )
-    return f"{head}({arguments})"
 
 
 def _pairs(args: Any) -> list[tuple[str, str]]:
@@ -279,7 +253,6 @@ __all__ = [
     "format_event_data",
     "format_feature",
     "format_matrix",
-    "format_operator",
     "format_situation_data",
     "render_text",
     "report_console",

@@ -25,12 +25,12 @@ from engine.ui.text import (
     format_event_data,
     format_feature,
     format_matrix,
-    format_operator,
     format_situation_data,
     render_text,
     report_console,
 )
 from engine.ui.trace_tree import KIND_VIEWS, KindView, TraceTree
+from kb.hierarchy import operator_label
 from kb.model import Meaning, Sign, Significance
 from kb.situations import counted, quote_name
 
@@ -167,7 +167,7 @@ def format_meaning(meaning: Meaning) -> str:
     for constraint in meaning.constraints:
         text += f" where ?{constraint.variable} : {quote_name(constraint.type)}"
     if meaning.operator is not None:
-        text += " → " + format_operator(meaning.operator)
+        text += " → " + operator_label(meaning.operator)
     else:
         text += " → " + "; ".join(
             f"{quote_name(call.action)}({', '.join(format_feature(f) for f in call.arguments)})"
@@ -238,7 +238,6 @@ __all__ = [
     "format_feature",
     "format_matrix",
     "format_meaning",
-    "format_operator",
     "format_significance",
     "format_situation_data",
     "render_text",

@@ -450,3 +450,13 @@ def test_piped_reports_are_not_wrapped_at_80_columns() -> None:
 @pytest.mark.parametrize("module", [engine.ui.text, engine.ui.trace_tree, engine.ui.viewer])
 def test_docstring_examples(module: object) -> None:
     assert doctest.testmod(module).failed == 0
+
+
+def test_features_print_numbers_as_the_file_wrote_them_regression() -> None:
+    # the viewer rounded to three decimals: 33.3333 read 33.333 and 1e-7 read "0." while the trace
+    # and the sign graph showed the file's numbers
+    from engine.ui.text import format_feature
+    from kb import Point
+
+    assert format_feature(Point(33.3333, 1e-7)) == "point(33.3333, 1e-07)"
+    assert format_feature(Point(16.5, 7.0)) == "point(16.5, 7)"
