@@ -121,7 +121,7 @@ def _coalition_row(job: Job, row: dict[str, Any]) -> None:
 
 def _pddl_row(job: Job, row: dict[str, Any]) -> None:
     """Through ``signworld plan DOMAIN PROBLEM --json`` itself: PDDL has one entry point."""
-    from engine.cli.main import main
+    from engine.cli.program import main
 
     domain, problem = job.task.files
     argv = ["plan", domain, problem, "--json"]
@@ -190,8 +190,8 @@ def _validate_pddl(domain: str, problem: str, plan: list[str]) -> str:
 
 def _path_row(job: Job, row: dict[str, Any]) -> None:
     """What ``signworld path MAP --start --goal --json`` computes, then the exact path check."""
-    from engine.cli.main import UsageError
     from engine.cli.path import _check_point, _output, grid_algorithm
+    from engine.cli.program import UsageError
     from grid.mapio import MapFormatError, read_map_grid
     from grid.plan import plan_path
     from grid.validate import validate_path

@@ -397,8 +397,8 @@ def _params(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...
 
 
 def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any], ...]:
-    from engine.cli.main import UsageError
     from engine.cli.path import ALGORITHMS, _check_numbers
+    from engine.cli.program import UsageError
 
     table = reader.table(value, key, tuple(PATH_OPTIONS))
     options = {**PATH_OPTIONS, **table}
@@ -410,7 +410,7 @@ def _path_options(reader: _Reader, value: Any, key: str) -> tuple[tuple[str, Any
     if not isinstance(options["smoothing"], bool):
         raise reader.fail(f"{key}.smoothing", f"expected true or false, got {_shown(options['smoothing'])}")
     # the rules of `signworld path`'s options, on its own defaults for every option not set here
-    from engine.cli.main import build_parser
+    from engine.cli.program import build_parser
 
     namespace = build_parser().parse_args(["path", "batch.map", "--start", "0,0", "--goal", "0,0"])
     try:

@@ -26,7 +26,7 @@ UNUSED = ("scipy", "matplotlib", "prompt_toolkit", "yaml", "dask", "distributed"
 # runs the command line in this process, then prints the modules it imported
 _PROBE = """
 import json, sys
-from engine.cli.main import main
+from engine.cli.program import main
 code = main(sys.argv[1:])
 print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
 """

@@ -14,7 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_OK, UsageError
+from engine.cli.program import EXIT_BAD_INPUT, EXIT_OK, UsageError
 
 EXIT_INTERRUPTED = 130
 
@@ -24,7 +24,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli.main import build_parser
+    >>> from engine.cli.program import build_parser
     >>> build_parser().parse_args(["batch", "s.toml", "--out", "r"]).executor
     'process'
     """

@@ -10,7 +10,7 @@ import argparse
 import sys
 from typing import Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_OK
+from engine.cli.program import EXIT_BAD_INPUT, EXIT_OK
 
 
 def register(subparsers: Any) -> None:
@@ -18,7 +18,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli.main import build_parser
+    >>> from engine.cli.program import build_parser
     >>> build_parser().parse_args(["check", "a.sign", "b.sign"]).files
     ['a.sign', 'b.sign']
     """

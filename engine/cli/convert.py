@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_OK, UsageError
+from engine.cli.program import EXIT_BAD_INPUT, EXIT_OK, UsageError
 
 
 def register(subparsers: Any) -> None:
@@ -22,7 +22,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli.main import build_parser
+    >>> from engine.cli.program import build_parser
     >>> build_parser().parse_args(["convert", "d.pddl", "p.pddl", "-o", "w.sign"]).output
     'w.sign'
     """

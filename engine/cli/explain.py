@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
+from engine.cli.program import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -35,7 +35,7 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from engine.cli.main import UsageError
+    from engine.cli.program import UsageError
     from engine.generate import TaskSpec, generate_task  # the language stack only when generating
 
     spec = TaskSpec(args.agents, args.obstacles, args.types, tuple(args.size), args.seed, args.unsolvable)

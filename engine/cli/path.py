@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from engine.cli.main import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
+from engine.cli.program import EXIT_BAD_INPUT, EXIT_NO_PLAN, EXIT_OK, UsageError
 from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 if TYPE_CHECKING:  # the grid stack (numba) is imported by run() only, to keep other commands quick
@@ -39,7 +39,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli.main import build_parser
+    >>> from engine.cli.program import build_parser
     >>> build_parser().parse_args(["path", "m.map", "--start", "0,0", "--goal", "3,4"]).algo
     'auto'
     """

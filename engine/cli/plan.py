@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from engine.cli.main import EXIT_NO_PLAN, EXIT_OK, UsageError
+from engine.cli.program import EXIT_NO_PLAN, EXIT_OK, UsageError
 
 PICTURE_SUFFIXES = (".png", ".svg")
 
@@ -24,7 +24,7 @@ def register(subparsers: Any) -> None:
 
     Examples
     --------
-    >>> from engine.cli.main import build_parser
+    >>> from engine.cli.program import build_parser
     >>> build_parser().parse_args(["plan", "w.sign", "--json"]).json
     True
     """

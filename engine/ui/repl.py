@@ -46,7 +46,7 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-from engine.cli.main import is_interrupt
+from engine.cli.program import is_interrupt
 from engine.pipeline import WorldError, load_world, plan_world
 from engine.trace import Trace
 from engine.ui.viewer import (

@@ -21,7 +21,7 @@ from typing import Any
 
 import pytest
 
-import engine.cli.main as cli
+import engine.cli.program as cli
 from engine.batch import ResultStore, parse_executor
 from engine.batch_report import summarize
 from engine.batch_run import COLUMNS, execute, mapped_bytes, run_isolated

@@ -18,7 +18,7 @@ import pytest
 from expectations import Expectation, read_expectation
 
 import signlang
-from engine.cli.main import main
+from engine.cli.program import main
 from engine.coalition import plan_coalition
 from engine.result import CoalitionResult
 

@@ -1,4 +1,4 @@
-"""``signworld path`` through ``engine.cli.main`` (and once as a subprocess)."""
+"""``signworld path`` through ``engine.cli.program`` (and once as a subprocess)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import engine.cli.main as cli
+import engine.cli.program as cli
 from grid.mapio import write_map
 
 # the shared benchmark maps lie beside the project (../shared/bench), as the benches find them
@@ -160,7 +160,7 @@ def test_picture(walled_map: Path, tmp_path: Path, capsys: pytest.CaptureFixture
 
 def test_subprocess_on_the_benchmark_map() -> None:
     program = (
-        "import sys, engine.cli.main as c; c.COMMAND_MODULES = ('engine.cli.path',); sys.exit(c.main(sys.argv[1:]))"
+        "import sys, engine.cli.program as c; c.COMMAND_MODULES = ('engine.cli.path',); sys.exit(c.main(sys.argv[1:]))"
     )
     argv = [
         sys.executable,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-import engine.cli.main as cli
+import engine.cli.program as cli
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

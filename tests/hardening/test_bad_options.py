@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from engine.cli.main import NEGATIVE_NUMBERS, build_parser
+from engine.cli.program import NEGATIVE_NUMBERS, build_parser
 
 
 @pytest.mark.parametrize("text", ["-1", "-1,0", "-1.5,-2", "-.5,3e2", "-1e-3,-0", "-2, -3"])

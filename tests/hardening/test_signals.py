@@ -137,7 +137,7 @@ def test_one_line_and_the_documented_code(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], error: BaseException, code: int, message: str
 ) -> None:
     import engine.cli.check
-    from engine.cli.main import main
+    from engine.cli.program import main
 
     monkeypatch.setattr(engine.cli.check, "run", _failing(error))
     assert main(["check", "w.sign"]) == code
@@ -147,7 +147,7 @@ def test_one_line_and_the_documented_code(
 
 def test_other_system_errors_are_not_taken_for_interrupts(monkeypatch: pytest.MonkeyPatch) -> None:
     import engine.cli.check
-    from engine.cli.main import is_interrupt, main
+    from engine.cli.program import is_interrupt, main
 
     assert not is_interrupt(SystemError("something else"))
     monkeypatch.setattr(engine.cli.check, "run", _failing(SystemError("something else")))

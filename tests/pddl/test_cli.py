@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from fresh import fresh_outputs
 
-from engine.cli.main import main
+from engine.cli.program import main
 
 DATA = Path(__file__).with_name("data")
 DOMAIN = str(DATA / "blocks_domain.pddl")
@@ -30,7 +30,7 @@ def test_plan_report_and_no_plan_exit_code(capsys: pytest.CaptureFixture[str]) -
 
 
 def test_the_json_output_is_the_same_in_fresh_processes() -> None:
-    code = "import sys; from engine.cli.main import main; main(sys.argv[1:])"
+    code = "import sys; from engine.cli.program import main; main(sys.argv[1:])"
     first, second = fresh_outputs(code, "plan", DOMAIN, str(DATA / "blocks_reverse3.pddl"), "--json")
     assert first == second and json.loads(first)["success"]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import signlang
-from engine.cli.main import main
+from engine.cli.program import main
 from signlang import SignError
 from signlang.pddl import load_pddl
 

@@ -8,7 +8,7 @@ import pytest
 
 import engine.cli.check as cmd_check
 import engine.cli.fmt as cmd_fmt
-from engine.cli.main import ArgumentParser
+from engine.cli.program import ArgumentParser
 
 ROOT = Path(__file__).resolve().parents[2]
 RELOCATION = ROOT / "examples" / "relocation.sign"
@@ -128,7 +128,7 @@ def test_fmt_reads_standard_input(monkeypatch: pytest.MonkeyPatch, capsys: pytes
 
 
 def test_fmt_write_refuses_standard_input() -> None:
-    from engine.cli.main import UsageError
+    from engine.cli.program import UsageError
 
     with pytest.raises(UsageError, match="--write: standard input"):
         run("fmt", "--write", "-")

@@ -423,7 +423,7 @@ def test_warnings_do_not_stop_the_load_and_errors_come_alone() -> None:
 
 
 def test_check_prints_warnings_and_exits_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from engine.cli.main import main
+    from engine.cli.program import main
 
     path = tmp_path / "w.sign"
     path.write_text(TRAPS + TRAP_AGENT)

@@ -213,7 +213,7 @@ def test_a_map_is_drawn_with_row_zero_on_top_and_cell_axes(tmp_path: Path) -> No
     import numpy as np
     from matplotlib.image import imread
 
-    import engine.cli.main as cli
+    import engine.cli.program as cli
     from grid.mapio import write_map
 
     blocked = np.zeros((40, 60), dtype=bool)
