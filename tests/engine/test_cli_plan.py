@@ -195,3 +195,12 @@ def test_a_move_the_turn_limit_makes_a_loop_is_reported_as_a_detour(capsys: pyte
         "straight": True,
         "ratio": pytest.approx(second["length"] / 9.0, abs=1e-6),
     }
+
+
+def test_the_package_s_main_is_the_program_regression() -> None:
+    # 'from engine.cli import main' gave the dispatcher's module once the command line became a
+    # package, and calling it raised TypeError
+    from engine.cli import main
+
+    assert main(["check", "examples/relocation.sign"]) == 0
+    assert main(["check", "no/such/file.sign"]) == 1
