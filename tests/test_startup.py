@@ -104,10 +104,10 @@ def test_the_program_runs_blas_in_one_thread_unless_told(given: str | None, seen
     # numpy's OpenBLAS would start a thread per core at import, for nothing the commands compute
     probe = (
         "import os, sys\n"
-        "from engine.cli import main\n"
-        "main._single_threaded_blas()\n"
+        "from engine.cli import program\n"
+        "program._single_threaded_blas()\n"
         "import numpy\n"
-        "print(os.environ.get(main.BLAS_THREADS_VARIABLE))\n"
+        "print(os.environ.get(program.BLAS_THREADS_VARIABLE))\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     env["PYTHONPATH"] = str(ROOT)
