@@ -79,7 +79,6 @@ from grid.theta import theta_star
 from grid.workspace import Workspace
 from kb import World
 from kb.params import parameters_of
-from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 Pose = tuple[float, float]
 # a robot held to its turn limit may need many safe-interval expansions to wait its way through
@@ -514,15 +513,12 @@ _OPERATOR = re.compile(r"path (\w+)(?:\((.*)\))?$")
 
 
 def _planner_options(operator: str) -> dict[str, Any]:
-    """``plan_path`` options of a step's operator label (``path lian(alpha=30, delta=4)``), with
-    the path operators' defaults for what the label leaves out (LIAN smooths unless told not to).
+    """``plan_path`` options of a step's operator label (``path lian(alpha=30, delta=4)``).
 
     Examples
     --------
     >>> _planner_options("path lian(alpha=30, delta=4)")
-    {'algorithm': 'lian', 'alpha': 30.0, 'delta': 4, 'smoothing': True}
-    >>> _planner_options("path lian(smoothing=false)")["smoothing"], _planner_options("path theta")
-    (False, {'algorithm': 'theta'})
+    {'algorithm': 'lian', 'alpha': 30.0, 'delta': 4}
     """
     match = _OPERATOR.match(operator)
     if match is None:
@@ -534,11 +530,6 @@ def _planner_options(operator: str) -> dict[str, Any]:
             options[name.strip()] = float(value)
         elif name.strip() == "delta":
             options["delta"] = int(float(value))
-        elif name.strip() == "smoothing":
-            options["smoothing"] = value.strip() == "true"
-    planner = PATH_PLANNERS.get(options["algorithm"])
-    if planner is not None and "smoothing" in planner.arguments:
-        options.setdefault("smoothing", PLANNER_ARGUMENTS["smoothing"].default)
     return options
 
 
