@@ -44,16 +44,16 @@ class RunFeedback:
 
     A planner keeps one per feedback state across runs: the grounder's candidates of an event stay
     the same objects while its memo holds, so each is adjusted once per feedback state. Feedback
-    mostly grows from one run to the next: given the ``earlier`` state and the patterns added
-    since (``more_conditions``, ``more_excluded``), a candidate none of them matches keeps its
-    earlier adjustment.
+    mostly grows from one run to the next: given the ``earlier`` state, the patterns added since
+    (``more_conditions``, ``more_excluded``) and whether some exclusions were dropped, a candidate
+    none of them concerns keeps its earlier adjustment.
     """
 
     def __init__(
         self,
         extra_conditions: KeyPatterns,
         excluded: KeyPatterns,
-        earlier: tuple[RunFeedback, KeyPatterns, KeyPatterns] | None = None,
+        earlier: tuple[RunFeedback, KeyPatterns, KeyPatterns, bool] | None = None,
     ) -> None:
         self.extra_conditions = extra_conditions
         self.excluded = excluded
@@ -82,16 +82,21 @@ class RunFeedback:
         before = self._earlier[0]._adjusted.get(fact) if self._earlier is not None else None
         if before is not None and before[0] is raw:
             assert self._earlier is not None
-            _, more_conditions, more_excluded = self._earlier
+            _, more_conditions, more_excluded, fewer_excluded = self._earlier
             fates: list[Candidate | None] = []
             for candidate, fate in zip(raw, before[2]):
                 key = candidate.action.key
-                if fate is None or more_excluded.lookup(key) is not None:
+                if fate is None and fewer_excluded:
+                    fates.append(self.adjust(candidate))  # its exclusion may be gone
+                elif fate is None or more_excluded.lookup(key) is not None:
                     fates.append(None)  # excluded before, or now
                 elif more_conditions.lookup(key) is None:
                     fates.append(fate)  # nothing new about it
                 else:
                     fates.append(self.adjust(candidate))
+            if all(fate is earlier for fate, earlier in zip(fates, before[2])):
+                self._adjusted[fact] = before  # the same objects: searches may share their work
+                return before[1]
         else:
             fates = [self.adjust(c) for c in raw]
         found = tuple(c for c in fates if c is not None)
@@ -123,6 +128,7 @@ class GoalSearch:
         start: Situation,
         params: CognitiveParameters,
         feedback: RunFeedback,
+        previous: GoalSearch | None = None,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
@@ -135,6 +141,10 @@ class GoalSearch:
         self._successors: dict[Situation, list[tuple[Candidate, Situation]]] = {}
         self._add_sets: dict[Event, tuple[frozenset[Event], ...]] = {}
         self._by_event: dict[Event, list[tuple[Candidate, int]]] = {}
+        self._adjusted: dict[Event, tuple[Candidate, ...]] = {}  # the feedback's answer per event
+        # the planner's last search, when it started from the same situation: a goal whose events
+        # have the very same candidates regresses the same way, so its successors are shared
+        self._previous = previous if previous is not None and previous.start == start else None
         self._where: dict[Event, frozenset[str] | None] = {}
         self._arrivals: dict[frozenset[str], frozenset[Event]] = {}
         self._rest_sets: dict[Event, tuple[frozenset[Event], ...] | None] = {}
@@ -145,14 +155,22 @@ class GoalSearch:
         self.impossible = 0
         self._depth_limited = False  # the greedy search stopped at max_depth somewhere
 
+    def forget_previous(self) -> None:
+        """Stop sharing with the search before this one (the planner keeps one search back)."""
+        self._previous = None
+
     def _candidates(self, fact: Event) -> list[tuple[Candidate, int]]:
         """The grounder's candidates for one event after path feedback, with how many of their
         conditions do not hold at the start; memoised."""
         cached = self._by_event.get(fact)
         if cached is None:
             start = self.start
-            raw = self.grounder.candidates_of(fact, start)
-            cached = [(c, len(c.action.pre - start)) for c in self.feedback.adjusted(fact, raw)]
+            adjusted = self._adjusted[fact] = self.feedback.adjusted(fact, self.grounder.candidates_of(fact, start))
+            previous = self._previous
+            if previous is not None and previous._adjusted.get(fact) is adjusted:
+                cached = previous._by_event[fact]
+            else:
+                cached = [(c, len(c.action.pre - start)) for c in adjusted]
             self._by_event[fact] = cached
         return cached
 
@@ -173,9 +191,17 @@ class GoalSearch:
         cached = self._successors.get(goal)
         if cached is not None:
             return cached
+        facts = sorted(goal, key=sorted)
+        lists = [self._candidates(fact) for fact in facts]
+        previous = self._previous
+        if previous is not None:
+            shared = previous._successors.get(goal)
+            if shared is not None and all(previous._by_event.get(f) is c for f, c in zip(facts, lists)):
+                self._successors[goal] = shared
+                return shared
         found: dict[tuple[ActionKey, frozenset[Event]], tuple[Candidate, int]] = {}
-        for fact in sorted(goal, key=sorted):
-            for item in self._candidates(fact):
+        for candidates in lists:
+            for item in candidates:
                 action = item[0].action
                 found.setdefault((action.key, action.pre), item)
         ranked = []

@@ -251,6 +251,7 @@ class Planner:
         self._excluded: dict[frozenset[ActionKey], FeedbackLookups] = {}
         self._feedback: dict[tuple[FeedbackLookups, FeedbackLookups], RunFeedback] = {}
         self._last: tuple[FeedbackLookups, frozenset[ActionKey], RunFeedback] | None = None
+        self._last_search: GoalSearch | None = None
 
     def _run_feedback(
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
@@ -280,12 +281,13 @@ class Planner:
             if len(self._feedback) >= 2 * _KEPT_EXCLUSIONS:
                 del self._feedback[next(iter(self._feedback))]
             earlier = None
-            if self._last is not None and grows and self._last[1] <= excluded:
-                # what changed since the last run: its adjusted candidates carry over
-                last = self._last[2]
+            if self._last is not None and grows:
+                # what changed since the last run: its adjusted candidates carry over (a member
+                # asks for help after no plan of its own: fewer exclusions, the same conditions)
+                last, before = self._last[2], self._last[1]
                 last._earlier = None  # one step back is enough; keep no chain alive
-                more_excluded = KeyPatterns((key, frozenset()) for key in excluded - self._last[1])
-                earlier = (last, KeyPatterns(added), more_excluded)
+                more_excluded = KeyPatterns((key, frozenset()) for key in excluded - before)
+                earlier = (last, KeyPatterns(added), more_excluded, not before <= excluded)
             feedback = self._feedback[pair] = RunFeedback(*pair, earlier)
         self._last = (lookups, excluded, feedback)
         return feedback
@@ -332,9 +334,18 @@ class Planner:
         params: CognitiveParameters,
     ) -> PMAResult:
         kb = self.kb
+        previous = self._last_search
+        if previous is not None:
+            previous.forget_previous()  # one run back is enough: keep no chain of searches alive
         search = GoalSearch(
-            self.grounder, self.places, start, params, self._run_feedback(extra_conditions or {}, frozenset(excluded))
+            self.grounder,
+            self.places,
+            start,
+            params,
+            self._run_feedback(extra_conditions or {}, frozenset(excluded)),
+            previous,
         )
+        self._last_search = search
         pma_id = None
         if trace is not None:
             pma_id = trace.add(
