@@ -69,6 +69,7 @@ from engine.members import (
 from engine.messages import MessageProtocol
 from engine.pathops import (
     PathOperators,
+    PathOutcome,
     PlannerSettings,
     Target,
     target_of,
@@ -380,15 +381,7 @@ class _Run(PathFeedback, MessageProtocol):
                 return None
             settings = PlannerSettings.from_operator(paths[0])
             removed_ids = self.ops.ids_of(removed)
-            outcome = self.ops.plan(
-                pose,
-                target,
-                settings,
-                removed=removed_ids,
-                ladder=agent.params.angle_ladder,
-                destroyable_types=self.destroyable[agent.name],
-                start_heading=heading,
-            )
+            outcome = self._move(agent, pose, target, settings, removed_ids, heading)
             op_record = self.trace.add(
                 "operator",
                 f"{outcome.settings.label()} to {quote_name(place)}: {outcome.status}",
@@ -409,15 +402,7 @@ class _Run(PathFeedback, MessageProtocol):
                 # go on as if the blocking obstacles were gone (the next plan makes sure they are),
                 # so that one S-step gathers the feedback of every later move too
                 opened = removed_ids | {b.id for b in outcome.blocking}
-                retry = self.ops.plan(
-                    pose,
-                    target,
-                    settings,
-                    removed=opened,
-                    ladder=agent.params.angle_ladder,
-                    destroyable_types=self.destroyable[agent.name],
-                    start_heading=heading,
-                )
+                retry = self._move(agent, pose, target, settings, opened, heading)
                 if retry.ok:
                     removed |= {b.name for b in outcome.blocking if b.name is not None}
                     pose = retry.points[-1]
@@ -427,6 +412,27 @@ class _Run(PathFeedback, MessageProtocol):
         if revised:
             return None
         return tuple(executed), tuple(requests)
+
+    def _move(
+        self,
+        agent: Member,
+        pose: tuple[float, float],
+        target: Target,
+        settings: PlannerSettings,
+        removed: frozenset[int],
+        heading: float | None,
+    ) -> PathOutcome:
+        """The path operator run for the agent: its angle ladder, the obstacle types it may be
+        told are in the way, and where it faces."""
+        return self.ops.plan(
+            pose,
+            target,
+            settings,
+            removed=removed,
+            ladder=agent.params.angle_ladder,
+            destroyable_types=self.destroyable[agent.name],
+            start_heading=heading,
+        )
 
     def _target_place(self, agent: Member, action: GroundAction) -> str | None:
         """Where a move takes its actor: the new event with the actor and a place."""
