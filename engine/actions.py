@@ -161,17 +161,25 @@ class KeyPatterns:
         self,
         patterns: Iterable[tuple[tuple[str, tuple[tuple[str, str], ...]], frozenset[Event]]],
         base: KeyPatterns | None = None,
+        more: KeyPatterns | None = None,
     ) -> None:
-        # action -> the variables a group's patterns bind -> their values -> events; with ``base``,
-        # its patterns and these (a feedback table grows run after run: copying it is cheaper)
-        by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]] = (
-            {}
-            if base is None
-            else {
-                action: {variables: dict(group) for variables, group in groups.items()}
-                for action, groups in base._by_variables.items()
-            }
-        )
+        # action -> the variables a group's patterns bind -> their values -> events; with ``base``
+        # and ``more``, their patterns as well (a feedback table grows run after run: merging the
+        # tables' groups is cheaper than adding each pattern again)
+        by_variables: dict[str, dict[tuple[str, ...], dict[Any, frozenset[Event]]]] = {}
+        for table in (base, more):
+            if table is None:
+                continue
+            for action, groups in table._by_variables.items():
+                into = by_variables.setdefault(action, {})
+                for variables, group in groups.items():
+                    known = into.get(variables)
+                    if known is None:
+                        into[variables] = dict(group)
+                        continue
+                    for bound, events in group.items():
+                        before = known.get(bound)
+                        known[bound] = events if before is None else before | events
         for (action, bindings), events in patterns:
             ordered = tuple(sorted(bindings))
             variables = tuple(v for v, _ in ordered)

@@ -13,8 +13,9 @@ import heapq
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from engine.ground import OWN, Candidate, Grounder, KeyPatterns
 from kb import Event, Situation, format_event
@@ -23,11 +24,78 @@ from kb.params import CognitiveParameters
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 
 
+class ConditionTable(dict[ActionKey, frozenset[Event]]):
+    """Path feedback's extra conditions per ground-action key, with a log of the keys written.
+
+    A planner given the same table run after run reads the keys written since its last run
+    instead of comparing the whole table (thousands of entries, few change). Only item
+    assignment is logged: any other change starts a new ``epoch``, and the planner compares the
+    whole table again.
+
+    Examples
+    --------
+    >>> table = ConditionTable()
+    >>> table[("move", (("a", "A1"),))] = frozenset()
+    >>> table.written, table.epoch
+    ([('move', (('a', 'A1'),))], 0)
+    """
+
+    __slots__ = ("written", "epoch")
+
+    def __init__(
+        self, items: Iterable[tuple[ActionKey, frozenset[Event]]] | Mapping[ActionKey, frozenset[Event]] = ()
+    ) -> None:
+        super().__init__(items)
+        self.written: list[ActionKey] = []
+        self.epoch = 0
+
+    def __setitem__(self, key: ActionKey, value: frozenset[Event]) -> None:
+        super().__setitem__(key, value)
+        self.written.append(key)
+
+    def _changed(self) -> None:
+        self.epoch += 1
+        self.written = []
+
+    def __delitem__(self, key: ActionKey) -> None:
+        super().__delitem__(key)
+        self._changed()
+
+    def pop(self, *args: Any) -> Any:
+        self._changed()
+        return super().pop(*args)
+
+    def popitem(self) -> tuple[ActionKey, frozenset[Event]]:
+        self._changed()
+        return super().popitem()
+
+    def clear(self) -> None:
+        self._changed()
+        super().clear()
+
+    def update(self, *args: Any, **kwargs: Any) -> None:
+        self._changed()
+        super().update(*args, **kwargs)
+
+    def setdefault(self, key: ActionKey, default: frozenset[Event] = frozenset()) -> frozenset[Event]:
+        self._changed()
+        return super().setdefault(key, default)
+
+    def __ior__(self, other: Any) -> ConditionTable:  # type: ignore[override,misc]
+        self._changed()
+        return super().__ior__(other)
+
+
 class FeedbackLookups(KeyPatterns):
     """Key patterns that remember their answers: a planner asks the same keys run after run."""
 
-    def __init__(self, patterns: Iterable[tuple[ActionKey, frozenset[Event]]], base: KeyPatterns | None = None) -> None:
-        super().__init__(patterns, base)
+    def __init__(
+        self,
+        patterns: Iterable[tuple[ActionKey, frozenset[Event]]],
+        base: KeyPatterns | None = None,
+        more: KeyPatterns | None = None,
+    ) -> None:
+        super().__init__(patterns, base, more)
         self._answers: dict[ActionKey, frozenset[Event] | None] = {}
 
     def lookup(self, key: ActionKey) -> frozenset[Event] | None:

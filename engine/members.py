@@ -21,6 +21,7 @@ import itertools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
+from engine.goal_search import ConditionTable
 from engine.ground import GroundAction
 from engine.pathops import (
     PathOutcome,
@@ -97,7 +98,7 @@ class Member:
     beliefs: set[Event]
     own_goal: frozenset[Event]
     requested: list[tuple[int, tuple[Event, ...]]] = field(default_factory=list)
-    extra_conditions: dict[ActionKey, frozenset[Event]] = field(default_factory=dict)
+    extra_conditions: ConditionTable = field(default_factory=ConditionTable)
     excluded: dict[ActionKey, str] = field(default_factory=dict)
     causes: dict[Event, str] = field(default_factory=dict)
     plan: tuple[Executed, ...] | None = None

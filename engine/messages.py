@@ -20,6 +20,7 @@ from collections.abc import Iterable, Mapping
 
 import networkx as nx
 
+from engine.goal_search import ConditionTable
 from engine.ground import GroundAction, key_matches
 from engine.members import (
     Executed,
@@ -398,11 +399,11 @@ class MessageProtocol(RunState):
             dict(agent.excluded),
             list(agent.requested),
             agent.ask_tiers,
-            dict(agent.extra_conditions),
+            ConditionTable(agent.extra_conditions),
         )
         # the path feedback generalised so far named the blocking sets of the old plan's ways:
         # it is gathered anew, preferring what the others remove anyway
-        agent.extra_conditions = {}
+        agent.extra_conditions = ConditionTable()
         pocketed = {entry for entry in self._pocketed if entry[0] == agent.name}
         self._pocketed -= pocketed
         reason = f"{agent.name} can use the ways the others open instead of removing {', '.join(sorted(step.removes))}"

@@ -47,7 +47,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
-from engine.goal_search import FeedbackLookups, GoalSearch, RunFeedback, SearchNode
+from engine.goal_search import ConditionTable, FeedbackLookups, GoalSearch, RunFeedback, SearchNode
 from engine.ground import (
     OWN,
     Candidate,
@@ -252,24 +252,58 @@ class Planner:
         self._feedback: dict[tuple[FeedbackLookups, FeedbackLookups], RunFeedback] = {}
         self._last: tuple[FeedbackLookups, frozenset[ActionKey], RunFeedback] | None = None
         self._last_search: GoalSearch | None = None
+        # the feedback table of the last run, its epoch and how much of its log was read then
+        self._table: ConditionTable | None = None
+        self._epoch = 0
+        self._seen = 0
+
+    def _changes(
+        self, extra_conditions: Mapping[ActionKey, frozenset[Event]]
+    ) -> tuple[list[tuple[ActionKey, frozenset[Event]]], bool]:
+        """The entries of ``extra_conditions`` new or changed since the last run, and whether the
+        table only grew (no entry lost events); the planner's copy of the table is brought up
+        to date."""
+        known = self._conditions[0]
+        table = extra_conditions
+        added: list[tuple[ActionKey, frozenset[Event]]]
+        if isinstance(table, ConditionTable) and table is self._table and table.epoch == self._epoch:
+            # the same table as last time: only the keys written since can have changed
+            added, grows = [], True
+            for key in dict.fromkeys(table.written[self._seen :]):
+                events, before = table[key], known.get(key)
+                if events != before:
+                    grows = grows and (before is None or events >= before)
+                    added.append((key, frozenset(events)))
+                    known[key] = events
+            if not grows:
+                self._conditions = (dict(table), self._conditions[1])
+        else:
+            # set operations on the items (in C: the tables hold thousands of entries, few change)
+            grows = all(table.get(key, frozenset()) >= events for key, events in known.items() - table.items())
+            added = [(key, frozenset(events)) for key, events in table.items() - known.items()]
+            if added or not grows:
+                self._conditions = (dict(table), self._conditions[1])
+        if isinstance(table, ConditionTable):
+            self._table, self._epoch, self._seen = table, table.epoch, len(table.written)
+        else:
+            self._table = None
+        return added, grows
 
     def _run_feedback(
         self, extra_conditions: Mapping[ActionKey, frozenset[Event]], excluded: frozenset[ActionKey]
     ) -> RunFeedback:
-        known, lookups = self._conditions
-        # set operations on the items (in C: the tables hold thousands of entries, few change)
-        grows = all(
-            extra_conditions.get(key, frozenset()) >= events for key, events in known.items() - extra_conditions.items()
-        )
-        added = [(key, frozenset(events)) for key, events in extra_conditions.items() - known.items()]
+        added, grows = self._changes(extra_conditions)
+        more = KeyPatterns(added)
         if added or not grows:
             # feedback only grows in general: then extend the last table with what is new
+            known, lookups = self._conditions
             lookups = (
-                FeedbackLookups(added, base=lookups)
+                FeedbackLookups((), base=lookups, more=more)
                 if grows
-                else FeedbackLookups((key, frozenset(events)) for key, events in extra_conditions.items())
+                else FeedbackLookups((key, frozenset(events)) for key, events in known.items())
             )
-            self._conditions = (dict(extra_conditions), lookups)
+            self._conditions = (known, lookups)
+        lookups = self._conditions[1]
         excluding = self._excluded.get(excluded)
         if excluding is None:
             if len(self._excluded) >= _KEPT_EXCLUSIONS:
@@ -287,7 +321,7 @@ class Planner:
                 last, before = self._last[2], self._last[1]
                 last._earlier = None  # one step back is enough; keep no chain alive
                 more_excluded = KeyPatterns((key, frozenset()) for key in excluded - before)
-                earlier = (last, KeyPatterns(added), more_excluded, not before <= excluded)
+                earlier = (last, more, more_excluded, not before <= excluded)
             feedback = self._feedback[pair] = RunFeedback(*pair, earlier)
         self._last = (lookups, excluded, feedback)
         return feedback
@@ -342,7 +376,7 @@ class Planner:
             self.places,
             start,
             params,
-            self._run_feedback(extra_conditions or {}, frozenset(excluded)),
+            self._run_feedback(extra_conditions if extra_conditions is not None else {}, frozenset(excluded)),
             previous,
         )
         self._last_search = search
