@@ -20,13 +20,38 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, replace
-from functools import cached_property
+from dataclasses import dataclass
 from operator import itemgetter
-from typing import Any, Protocol
+from typing import Any, Generic, Protocol, TypeVar, overload
 
 from kb import Atom, Event, KnowledgeBase, World
 from kb.situations import quote_name
+
+_Value = TypeVar("_Value")
+
+
+class _computed_once(Generic[_Value]):
+    """``functools.cached_property`` without its lock: Python 3.11 takes a lock on every first
+    access, and a plan grounds hundreds of thousands of actions whose key and deletes are read
+    once each. The value goes into the instance's ``__dict__`` (frozen dataclasses allow that),
+    where later reads find it without calling the descriptor."""
+
+    def __init__(self, compute: Callable[[Any], _Value]) -> None:
+        self._compute = compute
+        self._name = compute.__name__
+        self.__doc__ = compute.__doc__
+
+    @overload
+    def __get__(self, instance: None, owner: type | None = None) -> _computed_once[_Value]: ...
+
+    @overload
+    def __get__(self, instance: object, owner: type | None = None) -> _Value: ...
+
+    def __get__(self, instance: object | None, owner: type | None = None) -> _Value | _computed_once[_Value]:
+        if instance is None:
+            return self
+        value = instance.__dict__[self._name] = self._compute(instance)
+        return value
 
 
 class TypeQueries(Protocol):
@@ -78,7 +103,7 @@ class GroundAction:
     absent: frozenset[Event] = frozenset()
     removes: frozenset[Event] = frozenset()
 
-    @cached_property
+    @_computed_once
     def delete(self) -> frozenset[Event]:
         """What the action consumes: set-style conditions it does not restate as effects (nor
         prevail), and the explicit deletes."""
@@ -87,7 +112,7 @@ class GroundAction:
             consumed = frozenset(e for e in consumed if type(e) is not Atom) | self.removes
         return consumed
 
-    @cached_property
+    @_computed_once
     def key(self) -> tuple[str, tuple[tuple[str, str], ...]]:
         """The identity of the ground action (for path feedback): ``(action, bindings)``."""
         return (self.action, self.bindings)
@@ -122,7 +147,17 @@ class GroundAction:
         (1, 0)
         """
         extra = frozenset(extra) - self.pre
-        return replace(self, pre=self.pre | extra, prevail=self.prevail | extra)
+        # the constructor, not dataclasses.replace: feedback adjusts thousands of actions a run
+        return GroundAction(
+            self.action,
+            self.bindings,
+            self.actor,
+            self.pre | extra,
+            self.add,
+            self.prevail | extra,
+            self.absent,
+            self.removes,
+        )
 
 
 def key_matches(pattern: tuple[str, tuple[tuple[str, str], ...]], key: tuple[Any, ...]) -> bool:
