@@ -45,7 +45,7 @@ KERNEL_SOURCES: tuple[str, ...] = (
     "cellsearch.py",
     "search.py",
     "smoothing.py",
-    "lian.py",
+    "liansearch.py",
 )
 
 

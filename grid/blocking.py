@@ -57,6 +57,7 @@ import numpy as np
 from grid._jit import njit
 from grid.goal import GoalArea, area_cells
 from grid.label import edge_components
+from grid.los import as_nonnegative
 from grid.raster import Grid
 from grid.theta import theta_star
 from grid.workspace import Cell
@@ -553,9 +554,7 @@ def blocking_obstacles(
     height, width = grid.shape
     sx, sy = int(start[0]), int(start[1])
     gx, gy = int(goal[0]), int(goal[1])
-    radius = float(goal_radius)
-    if not (math.isfinite(radius) and radius >= 0):
-        raise ValueError(f"goal_radius: expected a finite number >= 0, got {goal_radius!r}")
+    radius = as_nonnegative(goal_radius, "goal_radius")
     if not (0 <= sx < width and 0 <= sy < height):
         raise ValueError(f"start: cell ({sx}, {sy}) lies outside the {width}x{height} grid")
     if grid.blocked[sy, sx]:

@@ -1,6 +1,6 @@
 """The A* and Basic Theta* search kernel: 8-connected moves over cells, with Theta*'s line-of-sight
 parent shortcut.  :class:`grid.query.GridPlanner` runs it (:func:`grid.runner.cell_search`); the
-LIAN kernel is :func:`grid.lian.lian_kernel`.
+LIAN kernel is :func:`grid.liansearch.lian_kernel`.
 """
 
 from __future__ import annotations

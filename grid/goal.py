@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from grid.los import as_cell, as_grid
+from grid.los import as_cell, as_grid, as_nonnegative
 
 
 @dataclass(frozen=True)
@@ -32,10 +32,7 @@ class GoalArea:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", as_cell(self.center, "goal"))
-        r = float(self.radius)
-        if not math.isfinite(r) or r < 0.0:
-            raise ValueError(f"goal_radius: expected a finite number >= 0, got {self.radius!r}")
-        object.__setattr__(self, "radius", r)
+        object.__setattr__(self, "radius", as_nonnegative(self.radius, "goal_radius"))
         try:
             ox, oy = (float(v) for v in self.offset)
         except (TypeError, ValueError):

@@ -246,6 +246,36 @@ def as_cell(value: Any, name: str) -> tuple[int, int]:
     return int(items[0]), int(items[1])
 
 
+def as_nonnegative(value: Any, name: str) -> float:
+    """Validate a finite number >= 0 (a radius, a weight, a clearance) and return it as a float.
+
+    Examples
+    --------
+    >>> as_nonnegative(2, "hweight")
+    2.0
+    >>> as_nonnegative(float("inf"), "clearance")
+    Traceback (most recent call last):
+    ...
+    ValueError: clearance: expected a finite number >= 0, got inf
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}") from None
+    if not math.isfinite(number) or number < 0.0:
+        raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
+    return number
+
+
+def _segment_on(blocked: Any, a: Any, b: Any) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+    """The grid and the two end cells of a line-of-sight query, validated (both on the grid)."""
+    grid = as_grid(blocked)
+    ends = as_cell(a, "a"), as_cell(b, "b")
+    for cell, name in zip(ends, "ab"):
+        _on_grid(grid, cell, name)
+    return grid, ends[0], ends[1]
+
+
 def _on_grid(grid: np.ndarray, cell: tuple[int, int], name: str) -> None:
     h, w = grid.shape
     if not (0 <= cell[0] < w and 0 <= cell[1] < h):
@@ -278,14 +308,8 @@ def line_of_sight(blocked: Any, a: Any, b: Any, clearance: float = 0.0) -> bool:
     >>> line_of_sight(g, (0, 1), (2, 1))
     True
     """
-    grid = as_grid(blocked)
-    ca = as_cell(a, "a")
-    cb = as_cell(b, "b")
-    _on_grid(grid, ca, "a")
-    _on_grid(grid, cb, "b")
-    r = float(clearance)
-    if not math.isfinite(r) or r < 0.0:
-        raise ValueError(f"clearance: expected a finite number >= 0, got {clearance!r}")
+    grid, ca, cb = _segment_on(blocked, a, b)
+    r = as_nonnegative(clearance, "clearance")
     return bool(los_kernel(grid, ca[0], ca[1], cb[0], cb[1], 0, r))
 
 
@@ -299,11 +323,7 @@ def line_of_sight_bresenham(blocked: Any, a: Any, b: Any) -> bool:
     >>> line_of_sight_bresenham(g, (0, 0), (1, 1))   # squeezes between the two blocked cells
     True
     """
-    grid = as_grid(blocked)
-    ca = as_cell(a, "a")
-    cb = as_cell(b, "b")
-    _on_grid(grid, ca, "a")
-    _on_grid(grid, cb, "b")
+    grid, ca, cb = _segment_on(blocked, a, b)
     return bool(los_bresenham_kernel(grid, ca[0], ca[1], cb[0], cb[1]))
 
 

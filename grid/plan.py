@@ -18,7 +18,8 @@ from shapely.geometry.base import BaseGeometry
 
 from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
-from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
+from grid.liansearch import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
+from grid.los import as_nonnegative
 from grid.query import GridPlanner
 from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
@@ -199,9 +200,7 @@ def plan_path(
     >>> plan_path(rasterize(ws).without([0]), (1.5, 1.5), (8.5, 8.5), algorithm="theta").points
     ((1.5, 1.5), (8.5, 8.5))
     """
-    radius = float(goal_radius)
-    if not (math.isfinite(radius) and radius >= 0):
-        raise ValueError(f"goal_radius: expected a finite number >= 0, got {goal_radius!r}")
+    radius = as_nonnegative(goal_radius, "goal_radius")
     start = _start_problem(grid, start_xy, algorithm)
     if isinstance(start, WorldPath):
         return start

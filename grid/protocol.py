@@ -9,11 +9,23 @@
 The answers are the paper's; the order of work is cheaper: Theta* fails exactly when the goal area
 lies outside the start's free region, which the connectivity labels of the free cells decide first
 (computed once per grid by :class:`grid.query.GridPlanner`), so LIAN runs next and Theta* only to
-confirm an ``angle`` failure.
+confirm an ``angle`` failure.  :meth:`grid.query.GridPlanner.plan` runs it (``algorithm`` is
+:data:`PROTOCOL` by default) and documents it; :func:`plan_with_protocol` is that method as one
+query.
 
 A LIAN path found can still be a long loop the turn limit forces (a robot that may not turn
 sharply goes round to face the other way): :func:`find_detour` says when it is, by the criterion
 of :data:`DETOUR_RATIO`.
+
+Examples
+--------
+>>> import numpy as np
+>>> g = np.zeros((9, 9), bool); g[:, 4] = True
+>>> plan_with_protocol(g, (0, 0), (8, 8)).status
+'blocked'
+>>> g[8, 4] = False   # a gap in the wall, too tight to turn through within 10 degrees
+>>> plan_with_protocol(g, (0, 0), (8, 8), alpha=10, delta=2).status
+'angle'
 """
 
 from __future__ import annotations
@@ -21,87 +33,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
-from grid.query import ALGORITHMS, GridPlanner
+from grid.liansearch import DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
+from grid.query import ALGORITHMS, PROTOCOL, GridPlanner, one_query
 from grid.result import Detour, PathResult
 
-# The ``algorithm`` that runs the paper's protocol rather than one planner: LIAN plans, Theta*
-# tells ``blocked`` from ``angle``. A ``path lian`` operator and ``signworld path --algo lian``
-# ask for this, since LIAN alone cannot say why it failed.
-PROTOCOL = "auto"
-
-
-def plan_with_protocol(
-    blocked: Any,
-    start: Any,
-    goal: Any,
-    *,
-    goal_radius: float = 0.0,
-    alpha: float = DEFAULT_ALPHA,
-    delta: int = DEFAULT_DELTA,
-    hweight: float = DEFAULT_HWEIGHT,
-    algorithm: str = PROTOCOL,
-    los: str = "exact",
-    variable_delta: bool = False,
-    smoothing: bool = False,
-    step_limit: int | None = None,
-    goal_offset: tuple[float, float] = (0.0, 0.0),
-    start_heading: float | tuple[float, float] | None = None,
-) -> PathResult:
-    """Plan one path with the paper's protocol (``algorithm="auto"``) or a single planner.
-
-    One query on a planner made for the call; :meth:`grid.query.GridPlanner.plan` answers many
-    queries on one grid without setting it up again.
-
-    Parameters
-    ----------
-    blocked : array_like of bool, shape (H, W)
-        True = untraversable, indexed ``[y, x]``.
-    start, goal : (x, y)
-        Start cell and goal-area centre.
-    goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit, goal_offset, start_heading
-        As in :func:`grid.lian.lian` (``step_limit`` applies to each search, ``start_heading`` to
-        LIAN only).
-    algorithm : {"auto", "astar", "theta", "lian"}
-        ``auto`` is the protocol; the others run that planner alone.
-
-    Returns
-    -------
-    PathResult
-        For ``auto``: the LIAN result when it succeeds; ``blocked`` (found from the connectivity
-        labels of the free cells: Theta* is complete, so this is exactly when it fails),
-        ``invalid_start`` or ``no_free_goal_cell`` without searching; otherwise a not-found result
-        with status ``angle`` once Theta* confirms a path exists (or ``step_limit`` if either
-        search ran out of steps).  After an angle failure, ``time_s``, ``expansions`` and
-        ``generated`` add up both searches.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> g = np.zeros((9, 9), bool); g[:, 4] = True
-    >>> plan_with_protocol(g, (0, 0), (8, 8)).status
-    'blocked'
-    >>> g[8, 4] = False   # a gap in the wall, too tight to turn through within 10 degrees
-    >>> plan_with_protocol(g, (0, 0), (8, 8), alpha=10, delta=2).status
-    'angle'
-    >>> plan_with_protocol(np.zeros((9, 9), bool), (0, 4), (8, 4), alpha=30, start_heading=180).status
-    'angle'
-    """
-    return GridPlanner(blocked, copy=False).plan(
-        start,
-        goal,
-        goal_radius=goal_radius,
-        alpha=alpha,
-        delta=delta,
-        hweight=hweight,
-        algorithm=algorithm,
-        los=los,
-        variable_delta=variable_delta,
-        smoothing=smoothing,
-        step_limit=step_limit,
-        goal_offset=goal_offset,
-        start_heading=start_heading,
-    )
+plan_with_protocol = one_query(GridPlanner.plan, "plan_with_protocol", __name__)
 
 
 def smallest_feasible_alpha(
@@ -211,6 +147,8 @@ def find_detour(
     return Detour(float(alpha), result.length * unit, any_angle.length * unit, any_angle.sections == 1)
 
 
+# ALGORITHMS, PROTOCOL and Detour are defined with the planner (grid.query) and the result
+# (grid.result); they are the protocol's vocabulary, so its callers find them here too
 __all__ = [
     "ALGORITHMS",
     "DETOUR_RATIO",

@@ -1,8 +1,11 @@
 """Many path queries on one grid: :class:`GridPlanner`, a planner object bound to a grid.
 
-The functional planners (:func:`grid.astar.astar`, :func:`grid.theta.theta_star`,
-:func:`grid.lian.lian`, :func:`grid.protocol.plan_with_protocol`) validate the grid and set up
-their search state on every call.  A :class:`GridPlanner` does that once:
+Each planner is a method here, documented here: :meth:`GridPlanner.astar`,
+:meth:`~GridPlanner.theta_star`, :meth:`~GridPlanner.lian` and :meth:`~GridPlanner.plan` (the
+paper's protocol).  Their functional forms (:func:`grid.astar.astar`, :func:`grid.theta.theta_star`,
+:func:`grid.lian.lian`, :func:`grid.protocol.plan_with_protocol`) are made from the methods by
+:func:`one_query`: one query on a planner made for the call, which validates the grid and sets up
+the search state every time.  A :class:`GridPlanner` does that once:
 
 * **once per grid** (at construction): the grid is validated and kept read-only (copied only when
   the caller's array is writable, so that later edits of it cannot reach the planner), and the
@@ -17,7 +20,6 @@ their search state on every call.  A :class:`GridPlanner` does that once:
   to the cells it reaches, through generation stamps: nothing is reset between queries) and the
   validation of the returned path (proportional to the path).
 
-Results are the same as the functional API's (which delegates to a planner made for the call).
 A planner is not re-entrant: use one per thread; planners derived with :meth:`GridPlanner.without`
 share their scratch.
 
@@ -35,13 +37,15 @@ Examples
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Concatenate, ParamSpec, TypeVar
 
 import numpy as np
 
 from grid.label import flood_labels_kernel, merge_freed_kernel
-from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
+from grid.liansearch import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT, check_lian_params
 from grid.los import LOS_MODES, as_cell, as_grid
 from grid.result import PathResult
 from grid.runner import UNREACHABLE, cell_search, lian_search, load_cell_search, load_lian
@@ -65,6 +69,10 @@ if TYPE_CHECKING:  # only for the annotations: grid.raster imports shapely
     from grid.raster import Grid
 
 ALGORITHMS: tuple[str, ...] = ("astar", "theta", "lian", "auto")
+# The ``algorithm`` that runs the paper's protocol rather than one planner: LIAN plans, Theta*
+# tells ``blocked`` from ``angle``. A ``path lian`` operator and ``signworld path --algo lian``
+# ask for this, since LIAN alone cannot say why it failed.
+PROTOCOL = "auto"
 _EXACT = LOS_MODES["exact"]
 
 
@@ -264,8 +272,19 @@ class GridPlanner:
         goal_offset: tuple[float, float] = (0.0, 0.0),
         algorithm: str = "theta",
     ) -> PathResult | None:
-        """The not-found result known without searching (bad start, no free goal cell, a goal area
-        outside the start's free region), else None; see :func:`grid.search.unreachable`."""
+        """The not-found result of any grid search when it is known without searching: a bad start,
+        no free goal cell, or a goal area outside the start's free region (the connectivity
+        labels); else None.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> wall = np.zeros((5, 5), bool); wall[:, 2] = True
+        >>> GridPlanner(wall).unreachable((0, 0), (4, 4)).status, GridPlanner(~wall | wall).unreachable((0, 0), (4, 4)).status
+        ('blocked', 'invalid_start')
+        >>> GridPlanner(np.zeros((5, 5), bool)).unreachable((0, 0), (4, 4)) is None
+        True
+        """
         problem = self._problem(start, goal, goal_radius, goal_offset)
         early = pre_search(problem, algorithm)
         if early is not None:
@@ -287,7 +306,31 @@ class GridPlanner:
         step_limit: int | None = None,
         goal_offset: tuple[float, float] = (0.0, 0.0),
     ) -> PathResult:
-        """:func:`grid.astar.astar` on this grid."""
+        """A*: the shortest 8-connected path; a diagonal step needs both orthogonal neighbours free.
+
+        Parameters
+        ----------
+        start, goal : (x, y)
+            Start cell and goal-area centre.
+        goal_radius : float
+            Goal-area radius in cells (0: the goal cell itself).
+        step_limit : int, optional
+            Maximum number of expansions (status ``step_limit`` when reached).
+        goal_offset : (float, float)
+            The true goal-area centre relative to the goal cell's centre, in cells (see
+            :class:`grid.goal.GoalArea`).
+
+        Returns
+        -------
+        PathResult
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> r = GridPlanner(np.zeros((3, 4), bool)).astar((0, 0), (3, 2))
+        >>> r.path[0], r.path[-1], r.sections, round(r.length, 3)
+        ((0, 0), (3, 2), 3, 3.828)
+        """
         limit = check_step_limit(step_limit)
         return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), False, _EXACT, limit, "astar")
 
@@ -301,7 +344,33 @@ class GridPlanner:
         step_limit: int | None = None,
         goal_offset: tuple[float, float] = (0.0, 0.0),
     ) -> PathResult:
-        """:func:`grid.theta.theta_star` on this grid."""
+        """Basic Theta* (Nash et al. 2007): an any-angle path, sound and complete with respect to
+        the 8-connected no-corner-cutting grid.
+
+        Parameters
+        ----------
+        start, goal : (x, y)
+            Start cell and goal-area centre.
+        goal_radius : float
+            Goal-area radius in cells (0: the goal cell itself).
+        los : {"exact", "bresenham"}
+            Line-of-sight test for the shortcuts (and for validating the result).
+        step_limit : int, optional
+            Maximum number of expansions (status ``step_limit`` when reached).
+        goal_offset : (float, float)
+            The true goal-area centre relative to the goal cell's centre, in cells (see
+            :class:`grid.goal.GoalArea`).
+
+        Returns
+        -------
+        PathResult
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> GridPlanner(np.zeros((3, 4), bool)).theta_star((0, 0), (3, 2)).path
+        ((0, 0), (3, 2))
+        """
         limit = check_step_limit(step_limit)
         mode = check_los(los)
         return self._cell_search(self._problem(start, goal, goal_radius, goal_offset), True, mode, limit, "theta")
@@ -323,7 +392,56 @@ class GridPlanner:
         goal_offset: tuple[float, float] = (0.0, 0.0),
         start_heading: float | tuple[float, float] | None = None,
     ) -> PathResult:
-        """:func:`grid.lian.lian` on this grid (same parameters, ``start_heading`` included)."""
+        """LIAN (Yakovlev et al. 2015): an angle-constrained path, every turn between consecutive
+        sections at most ``alpha`` (the search: :mod:`grid.liansearch`).
+
+        Parameters
+        ----------
+        start, goal : (x, y)
+            Start cell and goal-area centre (a blocked centre is replaced by the consistency check).
+        alpha : float
+            Maximum turn in degrees, in (0, 180].
+        delta : int
+            Section length Δ in cells (radius of the successor circle).
+        hweight : float
+            Heuristic weight (the reference default is 2; 1 gives shorter paths, much more slowly).
+        goal_radius : float
+            Goal-area radius in cells; reaching any free cell of the area ends the search.
+        los : {"exact", "bresenham"}
+            Line-of-sight test of the sections, also used to validate the returned path (Bresenham
+            is the paper's variant, meant for double-outlined grids).
+        variable_delta : bool
+            eLIAN: halve Δ where no successor fits, grow it back after a few steps.
+        smoothing : bool
+            Remove vertices afterwards where line of sight, the turn limit and the section length
+            still hold (:func:`grid.smoothing.smooth_kernel`; the path stays as found otherwise).
+        step_limit : int, optional
+            Maximum number of expansions (status ``step_limit``).
+        clearance : float
+            Radius (cells) of a disc that must fit along every section.
+        goal_offset : (float, float)
+            The true goal-area centre relative to the goal cell's centre, in cells.
+        start_heading : float or (float, float), optional
+            The direction the agent faces at the start, as eLIAN's start direction: degrees from
+            the +x axis towards +y (cell coordinates: x = column, y = row), or a non-zero vector
+            ``(dx, dy)``.  The first section then turns at most ``alpha`` from it, and that turn
+            counts in ``max_turn_deg``.  None (default): the first section may go anywhere.
+
+        Returns
+        -------
+        PathResult
+            ``blocked`` when the search space is exhausted without reaching the goal.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> planner = GridPlanner(np.zeros((20, 20), bool))
+        >>> r = planner.lian((0, 0), (15, 12), alpha=30)
+        >>> r.found, r.path[-1], r.max_turn_deg <= 30
+        (True, (15, 12), True)
+        >>> planner.lian((0, 0), (15, 0), alpha=30, start_heading=90).max_turn_deg <= 30
+        True
+        """
         a, dlt, wgt, r = check_lian_params(alpha, delta, hweight, clearance)
         limit = check_step_limit(step_limit)
         mode = check_los(los)
@@ -353,7 +471,7 @@ class GridPlanner:
         alpha: float = DEFAULT_ALPHA,
         delta: int = DEFAULT_DELTA,
         hweight: float = DEFAULT_HWEIGHT,
-        algorithm: str = "auto",
+        algorithm: str = PROTOCOL,
         los: str = "exact",
         variable_delta: bool = False,
         smoothing: bool = False,
@@ -361,8 +479,41 @@ class GridPlanner:
         goal_offset: tuple[float, float] = (0.0, 0.0),
         start_heading: float | tuple[float, float] | None = None,
     ) -> PathResult:
-        """:func:`grid.protocol.plan_with_protocol` on this grid (``start_heading`` applies to
-        LIAN, so also to ``auto``; A* and Theta* ignore it)."""
+        """One path with the paper's protocol (``algorithm="auto"``, :mod:`grid.protocol`) or a
+        single planner.
+
+        Parameters
+        ----------
+        start, goal : (x, y)
+            Start cell and goal-area centre.
+        goal_radius, alpha, delta, hweight, los, variable_delta, smoothing, step_limit, goal_offset, start_heading
+            As in :meth:`lian` (``step_limit`` applies to each search, ``start_heading`` to LIAN
+            only, so also to ``auto``; A* and Theta* ignore it).
+        algorithm : {"auto", "astar", "theta", "lian"}
+            ``auto`` is the protocol; the others run that planner alone.
+
+        Returns
+        -------
+        PathResult
+            For ``auto``: the LIAN result when it succeeds; ``blocked`` (found from the
+            connectivity labels of the free cells: Theta* is complete, so this is exactly when it
+            fails), ``invalid_start`` or ``no_free_goal_cell`` without searching; otherwise a
+            not-found result with status ``angle`` once Theta* confirms a path exists (or
+            ``step_limit`` if either search ran out of steps).  After an angle failure,
+            ``time_s``, ``expansions`` and ``generated`` add up both searches.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> g = np.zeros((9, 9), bool); g[:, 4] = True
+        >>> GridPlanner(g).plan((0, 0), (8, 8)).status
+        'blocked'
+        >>> g[8, 4] = False   # a gap in the wall, too tight to turn through within 10 degrees
+        >>> GridPlanner(g).plan((0, 0), (8, 8), alpha=10, delta=2).status
+        'angle'
+        >>> GridPlanner(np.zeros((9, 9), bool)).plan((0, 4), (8, 4), alpha=30, start_heading=180).status
+        'angle'
+        """
         if algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm: expected one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
         a, dlt, wgt, _ = check_lian_params(alpha, delta, hweight)
@@ -417,4 +568,53 @@ class GridPlanner:
         )
 
 
-__all__ = ["ALGORITHMS", "GridPlanner"]
+_Options = ParamSpec("_Options")
+_Answer = TypeVar("_Answer")
+
+
+def one_query(
+    method: Callable[Concatenate[GridPlanner, _Options], _Answer], name: str, module: str
+) -> Callable[Concatenate[Any, _Options], _Answer]:
+    """The functional form of a planner method: ``name(blocked, ...)`` is
+    ``GridPlanner(blocked, copy=False).method(...)``, one query on a planner made for the call.
+
+    The method's parameters (with ``blocked`` first) and docstring are the function's, so each
+    planner's signature, defaults and documentation are written once, on the method.
+
+    Parameters
+    ----------
+    method : a method of GridPlanner
+    name, module : str
+        The function's name and the module it is published in (for its ``repr``, pickling and
+        the documentation).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> theta = one_query(GridPlanner.theta_star, "theta", __name__)
+    >>> theta(np.zeros((3, 4), bool), (0, 0), (3, 2)).path
+    ((0, 0), (3, 2))
+    >>> list(inspect.signature(theta).parameters)[:3], theta.__doc__.splitlines()[0]
+    (['blocked', 'start', 'goal'], 'Basic Theta* (Nash et al. 2007): an any-angle path, sound and complete with respect to')
+    """
+
+    def query(blocked: Any, /, *args: _Options.args, **kwargs: _Options.kwargs) -> _Answer:
+        return method(GridPlanner(blocked, copy=False), *args, **kwargs)
+
+    signature = inspect.signature(method)
+    grid_parameter = inspect.Parameter("blocked", inspect.Parameter.POSITIONAL_ONLY, annotation="Any")
+    parameters = [grid_parameter, *list(signature.parameters.values())[1:]]
+    query.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
+    query.__name__ = query.__qualname__ = name
+    query.__module__ = module
+    summary, _, details = (inspect.getdoc(method) or "").partition("\n\n")
+    query.__doc__ = (
+        f"{summary}\n\nOne query on a planner made for the call: "
+        f"``GridPlanner(blocked, copy=False).{method.__name__}(...)``; ``blocked`` (array_like of bool,\n"
+        "shape (H, W), True = untraversable, indexed ``[y, x]``) is validated on every call, which a\n"
+        f":class:`grid.query.GridPlanner` does once for many queries.\n\n{details}"
+    )
+    return query
+
+
+__all__ = ["ALGORITHMS", "PROTOCOL", "GridPlanner", "one_query"]

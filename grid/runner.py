@@ -16,7 +16,9 @@ from collections.abc import Callable
 import numpy as np
 
 from grid._jit import is_loaded
-from grid.lian import (
+from grid.cellsearch import cell_search_kernel
+from grid.kernel import EXHAUSTED, FOUND, FULL_HEAP, STEP_LIMIT
+from grid.liansearch import (
     GROW_AFTER,
     circle_table,
     delta_levels,
@@ -26,13 +28,8 @@ from grid.lian import (
 )
 from grid.result import PathResult
 from grid.search import (
-    EXHAUSTED,
-    FOUND,
-    FULL_HEAP,
-    STEP_LIMIT,
     Problem,
     Scratch,
-    cell_search_kernel,
     clock,
     failure,
     finish,

@@ -6,7 +6,7 @@ shape, valid for the current query only where a cell's *stamp* says so (generati
 query touches only the cells its search reaches. :class:`grid.query.GridPlanner` keeps one.
 
 The kernels' status codes and binary heap live in :mod:`grid.kernel`, the A*/Theta* kernel in
-:mod:`grid.cellsearch`; both are importable from here too.
+:mod:`grid.cellsearch`, LIAN's in :mod:`grid.liansearch`.
 """
 
 from __future__ import annotations
@@ -20,20 +20,9 @@ from typing import Any
 import numpy as np
 
 from grid._jit import njit
-from grid.cellsearch import cell_search_kernel
 from grid.goal import GoalArea, area_cells, consistent_goal
-from grid.kernel import (
-    EXHAUSTED,
-    FOUND,
-    FULL_HEAP,
-    FULL_NODES,
-    FULL_POOL,
-    STEP_LIMIT,
-    Index,
-    heap_pop,
-    heap_push,
-)
-from grid.los import LOS_MODES, as_cell, as_grid, los_kernel
+from grid.kernel import FULL_HEAP, FULL_NODES, FULL_POOL
+from grid.los import LOS_MODES, as_cell, los_kernel
 from grid.result import PathResult
 
 _NO_BOX = np.array([1, 1, 0, 0], dtype=np.int64)
@@ -105,7 +94,7 @@ class Scratch:
             np.empty(1024, np.float64),
         )
         self.circles: dict[tuple[int, ...], tuple[np.ndarray, ...]] = {}
-        # LIAN's successor fans (grid.lian.turn_fans) by (Δ levels, cos α)
+        # LIAN's successor fans (grid.liansearch.turn_fans) by (Δ levels, cos α)
         self.fans: dict[tuple[tuple[int, ...], float], tuple[np.ndarray, np.ndarray]] = {}
         self.gen = 0
 
@@ -217,7 +206,17 @@ def read_only(grid: np.ndarray) -> np.ndarray:
 
 
 def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any, goal_offset: Any = (0.0, 0.0)) -> Problem:
-    """:func:`make_problem` on a grid validated already (cost proportional to the goal area)."""
+    """The query on a grid validated already (:func:`grid.los.as_grid`): the start, the goal area
+    and its consistency check, the free goal cells and their bounding box (cost proportional to
+    the goal area).  ``target`` is None when no free goal cell exists; ``cells`` is empty then.
+
+    Examples
+    --------
+    >>> from grid.los import as_grid
+    >>> p = problem_on(as_grid(np.zeros((2, 3), bool)), (0, 0), (2, 1), 0)
+    >>> p.target.center, p.cells.tolist()
+    ((2, 1), [5])
+    """
     s = as_cell(start, "start")
     area = GoalArea(as_cell(goal, "goal"), goal_radius, goal_offset)
     if area.radius == 0.0:
@@ -238,21 +237,6 @@ def problem_on(grid: np.ndarray, start: Any, goal: Any, goal_radius: Any, goal_o
     xs, ys = xs[free], ys[free]
     box = np.array([xs.min(), ys.min(), xs.max(), ys.max()], dtype=np.int64)
     return Problem(grid, s, area, target, ys * grid.shape[1] + xs, box)
-
-
-def make_problem(blocked: Any, start: Any, goal: Any, goal_radius: Any, goal_offset: Any = (0.0, 0.0)) -> Problem:
-    """Validate the common arguments and run the goal-area consistency check.
-
-    ``target`` is None when no free goal cell exists; ``cells`` is empty then.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> p = make_problem(np.zeros((2, 3), bool), (0, 0), (2, 1), 0)
-    >>> p.target.center, p.cells.tolist()
-    ((2, 1), [5])
-    """
-    return problem_on(read_only(as_grid(blocked)), start, goal, goal_radius, goal_offset)
 
 
 def heading_vector(start_heading: Any) -> tuple[float, float] | None:
@@ -434,63 +418,9 @@ def clock() -> float:
     return time.perf_counter()
 
 
-def unreachable(
-    blocked: Any, start: Any, goal: Any, goal_radius: Any = 0.0, goal_offset: Any = (0.0, 0.0), algorithm: str = "theta"
-) -> PathResult | None:
-    """The not-found result of any grid search when it is known without searching: a bad start, no
-    free goal cell, or a goal area outside the start's free region (connectivity labels); else None.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> wall = np.zeros((5, 5), bool); wall[:, 2] = True
-    >>> unreachable(wall, (0, 0), (4, 4)).status, unreachable(~wall | wall, (0, 0), (4, 4)).status
-    ('blocked', 'invalid_start')
-    >>> unreachable(np.zeros((5, 5), bool), (0, 0), (4, 4)) is None
-    True
-    """
-    from grid.query import GridPlanner  # the planner object builds on this module
-
-    return GridPlanner(blocked, copy=False).unreachable(
-        start, goal, goal_radius=goal_radius, goal_offset=goal_offset, algorithm=algorithm
-    )
-
-
-def run_cell_search(
-    blocked: Any,
-    start: Any,
-    goal: Any,
-    goal_radius: Any,
-    any_angle: bool,
-    los: str,
-    step_limit: Any,
-    algorithm: str,
-    goal_offset: Any = (0.0, 0.0),
-) -> PathResult:
-    """Shared driver of :func:`grid.astar.astar` and :func:`grid.theta.theta_star`: one query on a
-    planner made for this call (see :class:`grid.query.GridPlanner` for many queries on one grid)."""
-    from grid.query import GridPlanner
-
-    planner = GridPlanner(blocked, copy=False)
-    if any_angle:
-        return planner.theta_star(
-            start, goal, goal_radius=goal_radius, los=los, step_limit=step_limit, goal_offset=goal_offset
-        )
-    return planner.astar(start, goal, goal_radius=goal_radius, step_limit=step_limit, goal_offset=goal_offset)
-
-
-# the names other modules import from here (grid.lian, grid.warmup)
 __all__ = [
-    "EXHAUSTED",
-    "FOUND",
-    "FULL_HEAP",
-    "FULL_NODES",
-    "FULL_POOL",
-    "STEP_LIMIT",
-    "Index",
     "Problem",
     "Scratch",
-    "cell_search_kernel",
     "check_los",
     "check_step_limit",
     "clock",
@@ -498,15 +428,10 @@ __all__ = [
     "finish",
     "heading_turn",
     "heading_vector",
-    "heap_pop",
-    "heap_push",
-    "make_problem",
     "path_length",
     "path_valid_kernel",
     "pre_search",
     "problem_on",
     "read_only",
-    "run_cell_search",
     "turn_angles",
-    "unreachable",
 ]

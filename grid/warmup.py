@@ -32,11 +32,12 @@ from typing import Any, TextIO
 import numpy as np
 
 from grid.blocking import _min_distance
+from grid.cellsearch import cell_search_kernel
 from grid.label import _edge_kernel, flood_labels_kernel, merge_freed_kernel
-from grid.lian import lian_kernel
+from grid.liansearch import lian_kernel
 from grid.los import line_of_sight, los_kernel
 from grid.query import GridPlanner, _warm_cell_search, _warm_lian
-from grid.search import cell_search_kernel, path_valid_kernel
+from grid.search import path_valid_kernel
 from grid.smoothing import smooth_kernel
 
 Report = Callable[[int, int, str], None]

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from grid.lian import circle_table, delta_levels, lian, midpoint_circle, turn_fans
+from grid.lian import lian
+from grid.liansearch import circle_table, delta_levels, midpoint_circle, turn_fans
 from grid.los import los_exact_kernel
 from grid.search import read_only
 from grid.smoothing import smooth_kernel

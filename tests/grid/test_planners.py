@@ -14,7 +14,8 @@ from shapely.geometry import LineString, box
 
 from grid.astar import astar
 from grid.goal import GoalArea
-from grid.search import finish, make_problem
+from grid.los import as_grid
+from grid.search import finish, problem_on
 from grid.theta import theta_star
 
 
@@ -116,7 +117,7 @@ def test_result_json() -> None:
 def test_validation_rejects_bad_paths() -> None:
     g = np.zeros((3, 3), bool)
     g[0, 1] = True
-    p = make_problem(g, (0, 0), (2, 0), 0.0)
+    p = problem_on(as_grid(g), (0, 0), (2, 0), 0.0)
     cut = finish(p, "theta", np.array([[0, 0], [1, 1], [2, 0]]), 1, 1, 0.0, 0, 0.0, None)
     assert not cut.found and "line of sight" in cut.message
     short = finish(p, "theta", np.array([[0, 0], [0, 1]]), 1, 1, 0.0, 0, 0.0, None)

@@ -238,3 +238,31 @@ def test_a_query_that_outgrows_the_buffers_answers_as_with_large_ones() -> None:
             a, b = getattr(tight, name)(start, goal), getattr(roomy, name)(start, goal)
             assert (a.status, a.path, a.expansions, a.generated) == (b.status, b.path, b.expansions, b.generated)
         assert len(scratch.heap[0]) > 1 and len(scratch.nodes[0]) > 1 and len(scratch.pool) > 1
+
+
+@pytest.mark.parametrize(
+    ("function", "method"),
+    [
+        ("grid.astar.astar", "astar"),
+        ("grid.theta.theta_star", "theta_star"),
+        ("grid.lian.lian", "lian"),
+        ("grid.protocol.plan_with_protocol", "plan"),
+    ],
+)
+def test_the_functional_planners_take_their_methods_options(function: str, method: str) -> None:
+    # the functions are made from GridPlanner's methods: same options and defaults, grid first
+    import importlib
+    import inspect
+
+    module, _, name = function.rpartition(".")
+    planner_function = getattr(importlib.import_module(module), name)
+    own = inspect.signature(getattr(GridPlanner, method)).parameters
+    made = inspect.signature(planner_function).parameters
+    assert list(made) == ["blocked", *list(own)[1:]]
+    assert [(p.kind, p.default) for p in list(made.values())[1:]] == [
+        (p.kind, p.default) for p in list(own.values())[1:]
+    ]
+    grid = np.zeros((4, 5), bool)
+    assert same(planner_function(grid, (0, 0), (4, 3)), getattr(GridPlanner(grid), method)((0, 0), (4, 3)))
+    with pytest.raises(TypeError):
+        planner_function(grid, (0, 0), (4, 3), alhpa=30)
