@@ -51,6 +51,7 @@ from engine.ui.picture import (
     check_dpi,
     goal_places,
 )
+from engine.ui.text import measure
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult, PlanStep
@@ -314,7 +315,7 @@ class Replay:
                 arrow.set_positions(start, finish)
                 note.set_position(((start[0] + finish[0]) / 2, (start[1] + finish[1]) / 2))
                 note.set_text(text)
-        self.clock.set_text(f"t = {time:7.1f} / {self.span:.1f}")
+        self.clock.set_text(f"t = {measure(time, 'clock'):>7} / {measure(self.span, 'clock')}")
 
 
 def _temporary(target: Path) -> str:

@@ -24,7 +24,7 @@ from collections.abc import Iterable, Sequence
 
 from engine.result import CoalitionResult, Message, PlanStep
 from engine.trace import Trace, TraceRecord
-from engine.ui.viewer import _pairs, cells_by_obstacle, format_cells
+from engine.ui.text import binding_pairs, cells_by_obstacle, format_cells, measure
 
 # Variables whose name reads as a preposition in a sentence ("moves from X to Y", "destroys O at P").
 PREPOSITIONS = {"from": "from", "to": "to", "via": "via", "at": "at", "p": "at", "place": "at"}
@@ -137,7 +137,7 @@ def _recognised_from(trace: Trace, obstacle: str, agent: str | None) -> str:
             features = [str(f) for f in record.data.get("features") or ()]
             shown = ", ".join(features[:3]) + (", …" if len(features) > 3 else "")
             value = actualised[obstacle]
-            strength = f" (activation {float(value):.2f})" if isinstance(value, (int, float)) else ""
+            strength = f" (activation {measure(value, 'activation')})" if isinstance(value, (int, float)) else ""
             return f"recognised from {shown or 'its features'}{strength}"
     return ""
 
@@ -157,7 +157,7 @@ def _regressions(trace: Trace, trace_id: int | None) -> str:
         elif record.kind == "pma" and "iteration" in data:
             where.append(f"iteration {data['iteration']}")
         elif record.kind == "p_step" and "action" in data:
-            call = f"{data['action']}({', '.join(v for _, v in _pairs(data.get('args', ())))})"
+            call = f"{data['action']}({', '.join(v for _, v in binding_pairs(data.get('args', ())))})"
             goal = data.get("goal")
             steps.append(call + (f" (goal then: {_events_text(goal)})" if goal else ""))
     owner = next((r.agent for r in reversed(chain) if r.agent), None)
@@ -254,7 +254,8 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
         lines.append(regressions)
     if step.kind == "move" and step.path:
         lines.append(
-            f"Its path has {len(step.path)} points, length {step.length:.2f}, sharpest turn {step.max_turn_deg:.1f}°."
+            f"Its path has {len(step.path)} points, length {measure(step.length, 'length')}, "
+            f"sharpest turn {measure(step.max_turn_deg, 'angle')}°."
         )
     return "\n".join(lines)
 

@@ -45,6 +45,7 @@ from matplotlib.patches import Patch
 from matplotlib.patches import Polygon as PolygonPatch
 
 from engine.ui.labels import LabelPlacer
+from engine.ui.text import measure
 from kb.model import Circle, Point, Polygon, World
 from kb.situations import counted
 
@@ -307,7 +308,7 @@ def plan_title(result: CoalitionResult) -> tuple[str, str]:
         f"{counted(len(result.destroyed), 'obstacle')} destroyed",
     ]
     if result.simulation is not None:
-        figures.append(f"makespan {result.makespan:.1f}")
+        figures.append(f"makespan {measure(result.makespan, 'clock')}")
     return head, ", ".join(figures)
 
 
@@ -507,8 +508,8 @@ def path_title(world_path: Any, unit: str) -> tuple[str, str]:
         return f"no path ({result.status})", result.message
     return (
         f"{result.algorithm} path found",
-        f"length {float(world_path.length):.2f} {unit}, {counted(int(result.sections), 'section')}, "
-        f"max turn {result.max_turn_deg:.1f}°, {result.expansions:,} expansions",
+        f"length {measure(world_path.length, 'length')} {unit}, {counted(int(result.sections), 'section')}, "
+        f"max turn {measure(result.max_turn_deg, 'angle')}°, {result.expansions:,} expansions",
     )
 
 

@@ -49,13 +49,8 @@ from rich.text import Text
 from engine.cli.program import is_interrupt
 from engine.pipeline import WorldError, load_world, plan_world
 from engine.trace import Trace
-from engine.ui.viewer import (
-    PlanReport,
-    SignView,
-    TraceTree,
-    format_feature,
-    format_situation_data,
-)
+from engine.ui.text import format_feature, format_situation_data, measure
+from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
 from kb.model import Literal, Point, Polygon, SignLink, World
 from kb.situations import Atom, Event, format_situation, quote_name
@@ -601,7 +596,7 @@ class Repl:
         else:
             table = Table("sign", "activation")
             for name, value in recognition.actualised:
-                table.add_row(escape(quote_name(name)), f"{value:.2f}")
+                table.add_row(escape(quote_name(name)), measure(value, "activation"))
             self.console.print(table)
         trace = Trace()
         root = trace.add(
@@ -746,8 +741,8 @@ class Repl:
         line.append(outcome.status, style="green" if outcome.ok else "red")
         if outcome.ok:
             line.append(
-                f", length {outcome.length:.2f}, {len(outcome.points)} points, "
-                f"max turn {outcome.max_turn_deg:.1f}°, {outcome.expansions} expansions"
+                f", length {measure(outcome.length, 'length')}, {len(outcome.points)} points, "
+                f"max turn {measure(outcome.max_turn_deg, 'angle')}°, {outcome.expansions} expansions"
             )
         self.console.print(line)
         if outcome.message and not outcome.ok:

@@ -14,9 +14,7 @@ from __future__ import annotations
 import io
 import sys
 from collections.abc import Mapping, Sequence
-from typing import Any
-
-from rich.console import Console
+from typing import TYPE_CHECKING, Any
 
 from kb.hierarchy import number_label
 from kb.model import (
@@ -32,6 +30,9 @@ from kb.model import (
     Variable,
 )
 from kb.situations import Atom, format_event, quote_name
+
+if TYPE_CHECKING:  # rich is imported when a console is made: the pictures use the formatters alone
+    from rich.console import Console
 
 
 def format_feature(feature: Feature) -> str:
@@ -83,8 +84,15 @@ def format_matrix(matrix: CausalMatrix) -> str:
     return f"{conditions} => {effects}".strip()
 
 
-def _pairs(args: Any) -> list[tuple[str, str]]:
-    """Bindings as (variable, sign) pairs from a mapping or a sequence of pairs."""
+def binding_pairs(args: Any) -> list[tuple[str, str]]:
+    """Bindings as (variable, sign) pairs from a mapping or a sequence of pairs (a bare value is a
+    pair without a variable): the ``args`` of a step, a message or a trace record.
+
+    Examples
+    --------
+    >>> binding_pairs({"a": "A1"}), binding_pairs([["to", "place X1"], "A2"])
+    ([('a', 'A1')], [('to', 'place X1'), ('', 'A2')])
+    """
     if isinstance(args, Mapping):
         return [(str(k), str(v)) for k, v in args.items()]
     pairs = []
@@ -104,7 +112,7 @@ def format_call(action: str, args: Any) -> str:
     >>> format_call("move", {"a": "A1", "from": "place X4", "to": "place X1"})
     'move(A1, "place X4", "place X1")'
     """
-    return f"{action}({', '.join(quote_name(sign) for _, sign in _pairs(args))})"
+    return f"{action}({', '.join(quote_name(sign) for _, sign in binding_pairs(args))})"
 
 
 def _event_of(raw: Any) -> frozenset[str]:
@@ -203,11 +211,35 @@ def format_cells(cells: Any) -> str:
     return f"({low[0]},{low[1]})–({high[0]},{high[1]})"
 
 
-def _value(value: Any) -> str:
+# How many decimals a measurement is shown with, for people: the one table of the reports, the
+# trace tree, the pictures, the explanations and the shell. Machine output (JSON, the trace's data)
+# keeps 6 decimal places instead, so that it can be compared and recomputed (docs/engine.md,
+# "Numbers"); numbers of the model (an operator's alpha) print as written (kb.hierarchy.number_label).
+DECIMALS: dict[str, int] = {
+    "length": 2,  # world units: a hundredth is finer than any grid cell
+    "angle": 1,  # degrees, a path's sharpest turn
+    "mark": 0,  # the plan table's turn mark (∠30°): whole degrees keep its column narrow
+    "duration": 2,  # the makespan of a report or a trace record, seconds
+    "clock": 1,  # a time on the plan's clock: a step's start and end, the animation's clock and the
+    # makespan a picture's title reads off it (a tenth of a second is what a timeline resolves)
+    "activation": 2,  # a sign's activation, in [0, 1]
+}
+
+
+def measure(value: Any, quantity: str) -> str:
+    """A measurement as people read it, with the decimals :data:`DECIMALS` gives its quantity; a
+    value that is no number (a trace record from elsewhere) is shown as it is.
+
+    Examples
+    --------
+    >>> measure(97.9361, "length"), measure(29.96, "angle"), measure(1, "activation"), measure(None, "length")
+    ('97.94', '30.0', '1.00', 'None')
+    """
     try:
-        return f"{float(value):.2f}"
+        number = float(value)
     except (TypeError, ValueError):
         return str(value)
+    return f"{number:.{DECIMALS[quantity]}f}"
 
 
 PIPE_WIDTH = 10_000  # "no wrapping" for output that is not a terminal (rich needs some width)
@@ -223,6 +255,8 @@ def report_console(width: int | None = None, *, file: Any = None) -> Console:
     >>> report_console(file=io.StringIO()).width
     10000
     """
+    from rich.console import Console
+
     stream = file if file is not None else sys.stdout
     if width is None and not (hasattr(stream, "isatty") and stream.isatty()):
         width = PIPE_WIDTH
@@ -235,17 +269,20 @@ def render_text(renderable: Any, width: int = 100) -> str:
     Examples
     --------
     >>> from rich.text import Text
-    >>> from rich.text import Text
     >>> render_text(Text("hello"))
     'hello\\n'
     """
+    from rich.console import Console
+
     console = Console(record=True, width=width, file=io.StringIO(), color_system=None)
     console.print(renderable)
     return console.export_text()
 
 
 __all__ = [
+    "DECIMALS",
     "PIPE_WIDTH",
+    "binding_pairs",
     "cells_by_obstacle",
     "format_call",
     "format_cells",
@@ -254,6 +291,7 @@ __all__ = [
     "format_feature",
     "format_matrix",
     "format_situation_data",
+    "measure",
     "render_text",
     "report_console",
 ]

@@ -28,11 +28,11 @@ from rich.tree import Tree
 
 from engine.trace import Trace, TraceRecord
 from engine.ui.text import (
-    _value,
     cells_by_obstacle,
     format_call,
     format_cells,
     format_situation_data,
+    measure,
 )
 from kb.situations import counted, quote_name
 
@@ -113,9 +113,9 @@ def _operator_details(record: TraceRecord, limit: int) -> list[str]:
     data = record.data
     parts = [data["operator"], f"status {data['status']}"]
     if data["length"]:
-        parts.append(f"length {data['length']:.2f}")
+        parts.append(f"length {measure(data['length'], 'length')}")
         if data["status"] == "ok":
-            parts.append(f"max turn {data['max_turn_deg']:.1f}°")
+            parts.append(f"max turn {measure(data['max_turn_deg'], 'angle')}°")
     parts.append(counted(data["expansions"], "expansion"))
     lines = [", ".join(parts)]
     if data["blocking"]:
@@ -131,7 +131,7 @@ def _operator_details(record: TraceRecord, limit: int) -> list[str]:
 
 def _activation_details(record: TraceRecord, limit: int) -> list[str]:
     data = record.data
-    return [f"{data['source']} → {quote_name(data['target'])} ({_value(data['value'])})"]
+    return [f"{data['source']} → {quote_name(data['target'])} ({measure(data['value'], 'activation')})"]
 
 
 def _recognition_details(record: TraceRecord, limit: int) -> list[str]:
@@ -140,7 +140,7 @@ def _recognition_details(record: TraceRecord, limit: int) -> list[str]:
     if features:
         more = f", … {len(features) - limit} more" if len(features) > limit else ""
         lines.append(f"features: {', '.join(features[:limit])}{more}")
-    signs = ", ".join(f"{quote_name(a['sign'])} {_value(a['value'])}" for a in actualised)
+    signs = ", ".join(f"{quote_name(a['sign'])} {measure(a['value'], 'activation')}" for a in actualised)
     lines.append("actualised: " + (signs or "nothing"))
     return lines
 
@@ -161,7 +161,7 @@ def _failure_details(record: TraceRecord, limit: int) -> list[str]:
 
 def _simulation_details(record: TraceRecord, limit: int) -> list[str]:
     data = record.data
-    lines = [("ok" if data["ok"] else "FAILED") + f", makespan {_value(data['makespan'])}"]
+    lines = [("ok" if data["ok"] else "FAILED") + f", makespan {measure(data['makespan'], 'duration')}"]
     lines.extend(f"problem: {problem}" for problem in data["problems"][:limit])
     return lines
 
@@ -228,7 +228,7 @@ def _chains(edges: Sequence[tuple[str, str, Any]], limit: int) -> list[str]:
             chains.append(text)
             return
         for target, value in following:
-            walk(target, f"{text} → {quote_name(target)} ({_value(value)})", seen | {target})
+            walk(target, f"{text} → {quote_name(target)} ({measure(value, 'activation')})", seen | {target})
 
     for start in starts:
         walk(start, start, frozenset((start,)))

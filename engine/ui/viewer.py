@@ -1,8 +1,11 @@
 """Rich renderables for people: the trace as a tree, the plan report, a sign's components.
 
 Every object renders itself (``console.print(TraceTree(trace))``); nothing here prints on its own
-or reads files. The trace tree lives in :mod:`engine.ui.trace_tree`, the text formatting the
-renderables share in :mod:`engine.ui.text`; both are imported from here too.
+or reads files. A command that prints a report imports what it prints from here: the renderables
+(:class:`PlanReport`, :class:`SignView`, and :class:`~engine.ui.trace_tree.TraceTree`, which
+lives in :mod:`engine.ui.trace_tree`) and the console to print them on
+(:func:`~engine.ui.text.report_console`, :func:`~engine.ui.text.render_text`). The text
+formatters the renderables share are :mod:`engine.ui.text`'s, imported from there.
 """
 
 from __future__ import annotations
@@ -16,22 +19,18 @@ from rich.text import Text
 from rich.tree import Tree
 
 from engine.ui.text import (
-    PIPE_WIDTH,
-    _pairs,
-    cells_by_obstacle,
     format_call,
-    format_cells,
     format_column,
     format_event_data,
     format_feature,
     format_matrix,
-    format_situation_data,
+    measure,
     render_text,
     report_console,
 )
-from engine.ui.trace_tree import KIND_VIEWS, KindView, TraceTree
+from engine.ui.trace_tree import TraceTree
 from kb.hierarchy import operator_label
-from kb.model import Meaning, Sign, Significance
+from kb.model import Meaning, Parameter, Sign, Significance
 from kb.situations import counted, quote_name
 
 if TYPE_CHECKING:
@@ -39,10 +38,6 @@ if TYPE_CHECKING:
 
 
 # ---- the plan report --------------------------------------------------------------------------
-
-
-def format_args(args: Iterable[tuple[str, str]]) -> str:
-    return ", ".join(quote_name(sign) for _, sign in args)
 
 
 class PlanReport:
@@ -68,12 +63,12 @@ class PlanReport:
         agents = set(self.result.world.agent_names)
         for step in steps:
             operator = step.operator
-            call = f"{step.action}({format_args(step.args)})"
+            call = format_call(step.action, step.args)
             message = messages.get(step.message_id) if step.message_id is not None else None
             if step.kind in ("message", "wait") and message is not None:
                 # "ask A2: destroy(obstacle 2, place Y3)" / "wait for m0": who does what, then how
                 helper = message.receiver
-                request = f"{message.action}({format_args((k, v) for k, v in message.args if v not in agents)})"
+                request = format_call(message.action, [(k, v) for k, v in message.args if v not in agents])
                 if step.kind == "message":
                     call, operator = f"ask {helper}: {request}", f"message m{step.message_id}"
                 else:
@@ -81,14 +76,15 @@ class PlanReport:
             elif step.message_id is not None:
                 operator += f" (asked in m{step.message_id})"
             if step.kind == "move" and step.path:
-                operator += f" · {step.length:.2f}"
+                operator += f" · {measure(step.length, 'length')}"
                 if step.max_turn_deg:
-                    operator += f" ∠{step.max_turn_deg:.0f}°"
+                    operator += f" ∠{measure(step.max_turn_deg, 'mark')}°"
                 if step.detour is not None:
                     operator += f"\n{step.detour.text()}"
             action = Text(call)
             action.append(f"\n{operator}", style="dim")
-            when = f"{step.start:.1f}" if step.end == step.start else f"{step.start:.1f}–{step.end:.1f}"
+            start, end = measure(step.start, "clock"), measure(step.end, "clock")
+            when = start if step.end == step.start else f"{start}–{end}"
             table.add_row(step.id, when, action, step.reason)
         return table
 
@@ -100,7 +96,7 @@ class PlanReport:
             table.add_row(
                 f"m{message.id}",
                 f"{message.sender} → {message.receiver}",
-                f"{message.action}({format_args(message.args)})",
+                format_call(message.action, message.args),
                 " | ".join(format_event_data(e) for e in message.effect),
                 message.reason,
                 ("accepted" if message.accepted else "refused") + (f": {message.answer}" if message.answer else ""),
@@ -131,7 +127,7 @@ class PlanReport:
                 line.append("ok", style="green")
             else:
                 line.append("FAILED", style="bold red")
-            line.append(f", makespan {simulation.makespan:.2f}")
+            line.append(f", makespan {measure(simulation.makespan, 'duration')}")
             arrived = [a for a, inside in simulation.in_goal.items() if inside]
             if simulation.in_goal:
                 line.append(f", in the goal area: {', '.join(arrived) or 'nobody'}")
@@ -147,23 +143,20 @@ class PlanReport:
 # ---- a sign ------------------------------------------------------------------------------------
 
 
+def _parameters(parameters: Iterable[Parameter]) -> str:
+    return ", ".join(f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in parameters)
+
+
 def format_significance(significance: Significance) -> str:
     """``move(?a: agent, ?from: place, ?to: place): ?a, ?from => ?a, ?to``."""
-    parameters = ", ".join(
-        f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in significance.parameters
-    )
-    return f"{significance.action}({parameters}): {format_matrix(significance.matrix)}"
+    return f"{significance.action}({_parameters(significance.parameters)}): {format_matrix(significance.matrix)}"
 
 
 def format_meaning(meaning: Meaning) -> str:
     """``A2: destroy(?o: obstacle) where ?o : ot1 -> skill destroy``."""
     text = f"{meaning.agent}: {meaning.action}"
     if meaning.parameters:
-        text += (
-            "("
-            + ", ".join(f"?{p.name}" + (f": {quote_name(p.type)}" if p.type else "") for p in meaning.parameters)
-            + ")"
-        )
+        text += f"({_parameters(meaning.parameters)})"
     for constraint in meaning.constraints:
         text += f" where ?{constraint.variable} : {quote_name(constraint.type)}"
     if meaning.operator is not None:
@@ -221,25 +214,14 @@ class SignView:
         yield self.tree()
 
 
-# Re-exported: the shell, the explanations and the command line import these from here.
+# TraceTree, report_console and render_text are imported from here by the commands that print
+# reports (see the module's docstring); their homes are engine.ui.trace_tree and engine.ui.text.
 __all__ = [
-    "KIND_VIEWS",
-    "PIPE_WIDTH",
-    "KindView",
     "PlanReport",
     "SignView",
     "TraceTree",
-    "_pairs",
-    "cells_by_obstacle",
-    "format_call",
-    "format_cells",
-    "format_column",
-    "format_event_data",
-    "format_feature",
-    "format_matrix",
     "format_meaning",
     "format_significance",
-    "format_situation_data",
     "render_text",
     "report_console",
 ]

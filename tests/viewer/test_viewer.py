@@ -32,17 +32,9 @@ from engine.trace import (
     TraceRecordError,
     check_data,
 )
-from engine.ui.viewer import (
-    KIND_VIEWS,
-    PlanReport,
-    SignView,
-    TraceTree,
-    cells_by_obstacle,
-    format_call,
-    format_cells,
-    format_situation_data,
-    render_text,
-)
+from engine.ui.text import cells_by_obstacle, format_call, format_cells, format_situation_data, render_text
+from engine.ui.trace_tree import KIND_VIEWS
+from engine.ui.viewer import PlanReport, SignView, TraceTree
 
 GOLDEN = Path(__file__).parent / "golden"
 REGENERATE = os.environ.get("SIGNWORLD_REGENERATE_GOLDEN") == "1"
