@@ -257,6 +257,8 @@ def _explain_plan_step(result: CoalitionResult, step: PlanStep) -> str:
             f"Its path has {len(step.path)} points, length {measure(step.length, 'length')}, "
             f"sharpest turn {measure(step.max_turn_deg, 'angle')}°."
         )
+        if step.detour is not None:  # the line `signworld plan` prints under the move
+            lines.append(f"{step.detour.text().capitalize()}.")
     return "\n".join(lines)
 
 

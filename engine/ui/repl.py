@@ -53,7 +53,7 @@ from engine.ui.text import format_feature, format_situation_data, measure
 from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
 from kb.model import Literal, Point, Polygon, SignLink, World
-from kb.situations import Atom, Event, format_situation, quote_name
+from kb.situations import Atom, Event, counted, format_situation, quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -648,7 +648,7 @@ class Repl:
                 "action",
                 "how",
                 "serves",
-                title=f"{agent}'s plan ({result.expansions} expansions)",
+                title=f"{agent}'s plan ({counted(result.expansions, 'expansion')})",
                 title_justify="left",
             )
             for index, step in enumerate(result.steps, 1):
@@ -741,10 +741,12 @@ class Repl:
         line.append(outcome.status, style="green" if outcome.ok else "red")
         if outcome.ok:
             line.append(
-                f", length {measure(outcome.length, 'length')}, {len(outcome.points)} points, "
-                f"max turn {measure(outcome.max_turn_deg, 'angle')}°, {outcome.expansions} expansions"
+                f", length {measure(outcome.length, 'length')}, {counted(len(outcome.points), 'point')}, "
+                f"max turn {measure(outcome.max_turn_deg, 'angle')}°, {counted(outcome.expansions, 'expansion')}"
             )
         self.console.print(line)
+        if outcome.detour is not None:  # the line `signworld plan` prints under such a move
+            self.console.print(f"  {outcome.detour.text()}", markup=False)
         if outcome.message and not outcome.ok:
             self.console.print(f"  {outcome.message}", markup=False)
         for obstacle in outcome.blocking:
