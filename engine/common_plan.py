@@ -1,11 +1,11 @@
 """The common plan: every member's steps, the messages and the waits, on one timeline.
 
 Each agent's steps in order (its messages first: they are sent at time 0); every request becomes a
-``wait`` at the point of the plan that needs it; a networkx DAG with the edges sender's message ->
-message -> receiver's achieving step -> sender's wait. A step starts when everything before it in
-the DAG has ended: a move takes ``length / speed``, a skill one second, messages and waits none.
-Cyclic waits are reported with the cycle. The assembled result is simulated independently
-(:func:`engine.simulate.simulate`).
+``wait`` at the point of the plan that needs it; a DAG (:class:`engine.dependency_graph.DependencyGraph`)
+with the edges sender's message -> message -> receiver's achieving step -> sender's wait. A step
+starts when everything before it in the DAG has ended: a move takes ``length / speed``, a skill one
+second, messages and waits none. Cyclic waits are reported with the cycle. The assembled result is
+simulated independently (:func:`engine.simulate.simulate`).
 """
 
 from __future__ import annotations
@@ -14,8 +14,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import TypedDict
 
-import networkx as nx
-
+from engine.dependency_graph import DependencyGraph
 from engine.ground import GroundAction
 from engine.members import Executed, Member, MessageState, events_text
 from engine.pma import PlannedStep
@@ -43,7 +42,7 @@ class _Common:
     """The common plan before timing: per-agent items, the DAG, who answers which message."""
 
     items: dict[str, list[_Item]]
-    graph: nx.DiGraph[str]
+    graph: DependencyGraph[str]
     answers: dict[str, int]
     failure: str
     cycle: list[str]
@@ -75,10 +74,10 @@ def common_plan(run: RunState) -> _Common:
     failed = [a for a in run.agents.values() if a.plan is None]
     failure = "; ".join(f"{a.name}: {a.failure}" if not a.failure.startswith(a.name) else a.failure for a in failed)
     items = {name: _items_of(run, agent) for name, agent in run.agents.items()}
-    graph: nx.DiGraph[str] = nx.DiGraph()
+    graph: DependencyGraph[str] = DependencyGraph()
     for steps in items.values():
         for index, item in enumerate(steps):
-            graph.add_node(item.id, agent=item.agent, kind=item.kind)
+            graph.add_node(item.id)
             if index:
                 graph.add_edge(steps[index - 1].id, item.id)
     answers: dict[str, int] = {}
@@ -86,7 +85,6 @@ def common_plan(run: RunState) -> _Common:
         # sender's message step -> message -> the achieving step -> the sender's wait
         for item in (i for steps in items.values() for i in steps):
             if item.kind == "message" and item.message is not None:
-                graph.add_node(f"m{item.message.id}", kind="message")
                 graph.add_edge(item.id, f"m{item.message.id}")
         for item in (i for steps in items.values() for i in steps):
             if item.kind != "wait" or item.message is None:
@@ -107,10 +105,7 @@ def common_plan(run: RunState) -> _Common:
                 answers.setdefault(achiever, message.id)
     nodes: list[str] = []
     if not failure:
-        try:
-            nodes = [str(u) for u, _ in nx.find_cycle(graph)]
-        except nx.NetworkXNoCycle:
-            nodes = []
+        nodes = graph.find_cycle() or []
         if nodes:
             failure = "cyclic waits: " + " -> ".join([*nodes, nodes[0]])
     waiting = {
@@ -137,8 +132,8 @@ def assemble(run: RunState, root: int, failure: str, common: _Common) -> Coaliti
             elif item.kind == "skill":
                 durations[item.id] = SKILL_SECONDS
     times: dict[str, tuple[float, float]] = {}
-    if nx.is_directed_acyclic_graph(graph):
-        for node in nx.lexicographical_topological_sort(graph, key=str):
+    if graph.is_acyclic():
+        for node in graph.topological_order():  # any order that respects the edges gives the same times
             begin = max((times[p][1] for p in graph.predecessors(node)), default=0.0)
             times[node] = (begin, begin + durations.get(node, 0.0))
 

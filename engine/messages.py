@@ -18,8 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 
-import networkx as nx
-
+from engine.dependency_graph import DependencyGraph
 from engine.ground import GroundAction, key_matches
 from engine.members import (
     Executed,
@@ -136,11 +135,13 @@ class MessageProtocol(RunState):
         waits), else None. Checked when a member would accept, so that a request it can only
         serve after help from its sender is refused at once instead of withdrawn later."""
         keys = {m.request.key for m in self.messages if m.accepted} | {m.request.key for m in taken}
-        graph: nx.DiGraph[tuple[str, int]] = nx.DiGraph()
+        graph: DependencyGraph[tuple[str, int]] = DependencyGraph()
         for agent in self.agents.values():
             steps = agent.plan or ()
-            graph.add_nodes_from((agent.name, i) for i in range(len(steps)))
-            graph.add_edges_from(((agent.name, i - 1), (agent.name, i)) for i in range(1, len(steps)))
+            for i in range(len(steps)):
+                graph.add_node((agent.name, i))
+                if i:
+                    graph.add_edge((agent.name, i - 1), (agent.name, i))
         for agent in self.agents.values():
             requests = iter(agent.requests)
             for i, step in enumerate(agent.plan or ()):
@@ -154,11 +155,10 @@ class MessageProtocol(RunState):
                     achiever = helper.achiever(fact)
                     if achiever is not None:
                         graph.add_edge((helper.name, achiever), (agent.name, i))
-        try:
-            cycle = nx.find_cycle(graph)
-        except nx.NetworkXNoCycle:
+        cycle = graph.find_cycle()
+        if cycle is None:
             return None
-        return list(dict.fromkeys(node[0] for node, _ in cycle))
+        return list(dict.fromkeys(name for name, _ in cycle))
 
     def _accept_all(self, receiver: Member, messages: list[MessageState]) -> None:
         """Answer requests the receiver re-planned for; a later one asking for the same effect

@@ -23,8 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import networkx as nx
-
+from engine.dependency_graph import DependencyGraph
 from engine.trace import Trace
 from grid.result import Detour
 from kb import World
@@ -335,10 +334,10 @@ class CoalitionResult:
         Every message sent, accepted or not, by id.
     destroyed : tuple of str
         Obstacle sign names in the order they are destroyed on the timeline.
-    plan_graph : networkx.DiGraph
+    plan_graph : DependencyGraph
         The common plan: nodes are step ids and ``"m<id>"`` for messages; edges are "must happen
         before" (an agent's steps in order, sender's message step -> message -> the receiver's
-        achieving step -> the sender's wait).
+        achieving step -> the sender's wait). ``plan_graph.to_networkx()`` is a networkx copy.
     trace : Trace
         Every record of the run.
     simulation : SimulationReport or None
@@ -355,7 +354,7 @@ class CoalitionResult:
     steps: Mapping[str, tuple[PlanStep, ...]]
     messages: tuple[Message, ...]
     destroyed: tuple[str, ...]
-    plan_graph: nx.DiGraph[str]
+    plan_graph: DependencyGraph[str]
     trace: Trace
     simulation: SimulationReport | None
     world: World

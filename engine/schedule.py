@@ -64,9 +64,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import replace
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
+from engine.dependency_graph import DependencyGraph
 from engine.goal_spots import MARGIN, goal_spots, obstacle_ids
 from engine.result import CoalitionResult, PlanStep
 from engine.simulate import agent_speed, ground_effects, place_reached, simulate
@@ -207,10 +207,13 @@ def _scheduled_steps(
         for name, steps in result.steps.items()
     }
 
-    graph: nx.DiGraph[str] = nx.DiGraph(result.plan_graph)
-    graph.add_nodes_from(by_id)
+    graph: DependencyGraph[str] = result.plan_graph.copy()
     for steps in result.steps.values():
-        nx.add_path(graph, [s.id for s in steps])
+        ids = [s.id for s in steps]
+        for step_id in ids:
+            graph.add_node(step_id)
+        for before, after in zip(ids, ids[1:]):
+            graph.add_edge(before, after)
 
     def key(node: str) -> tuple[float, float, int, int, str]:
         step = by_id.get(str(node))
@@ -255,7 +258,7 @@ def _scheduled_steps(
                             continue
                 if timed is None:
                     later = _leaving_move(result, error.agents[1], new)
-                    if later is None or nx.has_path(graph, node, later):
+                    if later is None or graph.has_path(node, later):
                         raise
                     # the robot in the way leaves later: this move waits until that move has ended
                     graph.add_edge(later, node)

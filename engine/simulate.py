@@ -534,11 +534,11 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = True) -
 
     Examples
     --------
-    >>> import networkx as nx
+    >>> from engine.dependency_graph import DependencyGraph
     >>> from engine.trace import Trace
     >>> from kb import AgentSpec, WorkspaceSpec
     >>> world = World((), agents=(AgentSpec("A1", "X", (1.5, 1.5)),), workspace=WorkspaceSpec((0, 0, 4, 4)))
-    >>> empty = CoalitionResult(True, "", {"A1": ()}, (), (), nx.DiGraph(), Trace(), None, world)
+    >>> empty = CoalitionResult(True, "", {"A1": ()}, (), (), DependencyGraph(), Trace(), None, world)
     >>> report = simulate(world, empty)
     >>> report.ok, report.final_positions["A1"]
     (True, (1.5, 1.5))

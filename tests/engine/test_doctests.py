@@ -16,6 +16,7 @@ import pytest
         "engine.activation",
         "engine.coalition",
         "engine.conflicts",
+        "engine.dependency_graph",
         "engine.members",
         "engine.removal",
         "engine.schedule",

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import networkx as nx
 import pytest
 from fresh import fresh_outputs
 
@@ -63,7 +62,7 @@ def test_a1_waits_for_the_obstacles_then_moves_to_x1(result: CoalitionResult) ->
 
 def test_the_common_plan_is_an_acyclic_graph_with_message_edges(result: CoalitionResult) -> None:
     graph = result.plan_graph
-    assert nx.is_directed_acyclic_graph(graph)
+    assert graph.find_cycle() is None
     message = next(m for m in result.messages if dict(m.args)["o"] == "obstacle 1")
     node = f"m{message.id}"
     achiever = next(s for s in result.steps["A2"] if s.kind == "skill" and s.arg("o") == "obstacle 1")
