@@ -219,6 +219,11 @@ def _marker(
     )
 
 
+def _key(marker: str, colour: str, size: float, label: str, **style: Any) -> Line2D:
+    """A legend entry for a marker drawn without a line (a start, an end, a goal, a message)."""
+    return Line2D([], [], marker=marker, color=colour, markersize=size, linestyle="none", label=label, **style)
+
+
 def _draw_geometry(axes: Axes, geometry: Point | Circle | Polygon, **style: Any) -> None:
     if isinstance(geometry, Point):
         axes.plot(
@@ -394,41 +399,9 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         numbers.extend((number, where, colour) for number, where in _step_places(steps, start))
         handles.append(Line2D([], [], color=colour, linewidth=1.6, label=f"{agent}'s path"))
     if world.agent_names:
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="o",
-                color="#777777",
-                markeredgecolor="white",
-                markersize=7,
-                linestyle="none",
-                label="start",
-            )
-        )
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="s",
-                color="#777777",
-                markeredgecolor="black",
-                markersize=6,
-                linestyle="none",
-                label="end",
-            )
-        )
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="$1$",
-                color="#444444",
-                markersize=6,
-                linestyle="none",
-                label="step number (where it ends)",
-            )
-        )
+        handles.append(_key("o", "#777777", 7, "start", markeredgecolor="white"))
+        handles.append(_key("s", "#777777", 6, "end", markeredgecolor="black"))
+        handles.append(_key("$1$", "#444444", 6, "step number (where it ends)"))
 
     # Messages sent from the same place share one marker and one label.
     groups: dict[tuple[float, float], dict[tuple[str, str, str], list[int]]] = {}
@@ -441,18 +414,7 @@ def draw_plan(figure: Figure, axes: Axes, result: CoalitionResult) -> None:
         _marker(axes, (x, y), "D", 6, MESSAGE_COLOUR, "black", 7)
         placer.avoid_point((x, y))
     if groups:
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="D",
-                color=MESSAGE_COLOUR,
-                markeredgecolor="black",
-                markersize=6,
-                linestyle="none",
-                label="message sent (where the sender is)",
-            )
-        )
+        handles.append(_key("D", MESSAGE_COLOUR, 6, "message sent (where the sender is)", markeredgecolor="black"))
 
     # Step numbers first (they must stay by their point), then the names, then the messages.
     for number, where, colour in numbers:
@@ -611,30 +573,8 @@ def save_path_picture(
         _marker(axes, goal, "*", 11, GOAL_COLOUR, "black", 5)
         placer.avoid_point(start)
         placer.avoid_point(goal, 11)
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="o",
-                color=AGENT_COLOURS[1],
-                markeredgecolor="white",
-                markersize=7,
-                linestyle="none",
-                label="start",
-            )
-        )
-        handles.append(
-            Line2D(
-                [],
-                [],
-                marker="*",
-                color=GOAL_COLOUR,
-                markeredgecolor="black",
-                markersize=9,
-                linestyle="none",
-                label="goal",
-            )
-        )
+        handles.append(_key("o", AGENT_COLOURS[1], 7, "start", markeredgecolor="white"))
+        handles.append(_key("*", GOAL_COLOUR, 9, "goal", markeredgecolor="black"))
         blocking = getattr(world_path, "blocking", None)
         if blocking is not None and blocking.obstacles:
             for obstacle in blocking.obstacles:
@@ -655,18 +595,7 @@ def save_path_picture(
             for obstacle in blocking.obstacles:
                 label = obstacle.name or f"obstacle #{obstacle.id}"
                 placer.place(f"blocked by {label}", tuple(obstacle.centroid), colour="#b71c1c")
-            handles.append(
-                Line2D(
-                    [],
-                    [],
-                    marker="s",
-                    color=BLOCKING_COLOUR,
-                    alpha=0.6,
-                    markersize=5,
-                    linestyle="none",
-                    label="cells of a blocking obstacle",
-                )
-            )
+            handles.append(_key("s", BLOCKING_COLOUR, 5, "cells of a blocking obstacle", alpha=0.6))
         _legend(axes, handles)
         head, detail = path_title(world_path, "cells" if y_down else "units")
         _title(axes, f"{source}: {head}" if source else head, detail)

@@ -9,7 +9,8 @@ The session state (the world, the last coalition result, the last trace) lives i
 :class:`Repl` object, never in module globals.
 
 Why one module of this size: the shell is one class with one ``cmd_*`` method per command, so
-the command table reads in one place; the helpers above it serve only the shell.
+the command table reads in one place; the helpers above it serve only the shell (the feature
+syntax ``recognize`` reads is :func:`engine.ui.text.parse_features`, beside its writer).
 
 Examples
 --------
@@ -49,10 +50,10 @@ from rich.text import Text
 from engine.cli.program import is_interrupt
 from engine.pipeline import WorldError, load_world, plan_world
 from engine.trace import Trace
-from engine.ui.text import format_feature, format_situation_data, measure
+from engine.ui.text import NUMBER, format_feature, format_situation_data, measure, parse_features
 from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
-from kb.model import Literal, Point, Polygon, SignLink, World
+from kb.model import World
 from kb.situations import Atom, Event, counted, format_situation, quote_name
 
 if TYPE_CHECKING:
@@ -87,63 +88,6 @@ def history_path() -> Path:
     xdg = os.environ.get("XDG_DATA_HOME")
     root = Path(xdg) if xdg else Path.home() / ".local" / "share"
     return root / "signworld" / "history"
-
-
-# ---- parsing feature lists for `recognize` ---------------------------------------------------
-
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_POINT = re.compile(rf"point\s*\(\s*({_NUMBER})\s*,\s*({_NUMBER})\s*\)", re.IGNORECASE)
-_PAIR = re.compile(rf"\(\s*({_NUMBER})\s*,\s*({_NUMBER})\s*\)")
-_POLYGON = re.compile(r"polygon\s*\(((?:\s*\([^()]*\)\s*,?)+)\)", re.IGNORECASE)
-_QUOTED = re.compile(r'"((?:[^"\\]|\\.)*)"')
-_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_NUM_TOKEN = re.compile(_NUMBER)
-
-
-def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
-    """Features for recognition from text: ``point(x, y)``, ``polygon((x,y), ...)``, sign names
-    (bare or quoted), numbers; separated by spaces or commas.
-
-    Raises
-    ------
-    CommandError
-        Naming the first thing that is not a feature.
-
-    Examples
-    --------
-    >>> parse_features('point(16.5, 7.5) ot1 "place X6"')
-    [Point(x=16.5, y=7.5), SignLink(name='ot1'), SignLink(name='place X6')]
-    """
-    features: list[Point | Polygon | SignLink | Literal] = []
-    position = 0
-    while position < len(text):
-        if text[position] in " \t,":
-            position += 1
-            continue
-        rest = text[position:]
-        if match := _POINT.match(rest):
-            features.append(Point(float(match.group(1)), float(match.group(2))))
-        elif match := _POLYGON.match(rest):
-            corners = tuple((float(x), float(y)) for x, y in _PAIR.findall(match.group(1)))
-            if len(corners) < 3:
-                raise CommandError(f"a polygon needs at least 3 corners: {match.group(0)}")
-            features.append(Polygon(corners))
-        elif match := _QUOTED.match(rest):
-            features.append(SignLink(match.group(1).replace('\\"', '"').replace("\\\\", "\\")))
-        elif match := _NUM_TOKEN.match(rest):
-            number = match.group(0)
-            value = float(number)
-            features.append(Literal(int(value) if value.is_integer() and "." not in number else value))
-        elif match := _BARE.match(rest):
-            if rest[match.end() :].lstrip().startswith("("):
-                raise CommandError(f"cannot read the feature at {rest[:30]!r}: use point(x, y) or polygon((x,y), ...)")
-            features.append(SignLink(match.group(0)))
-        else:
-            raise CommandError(f"cannot read a feature at {rest[:30]!r}")
-        position += match.end()
-    if not features:
-        raise CommandError("recognize needs features, e.g. recognize point(16.5, 7.5) ot1")
-    return features
 
 
 def _raise_in(thread: threading.Thread, error: type[BaseException]) -> None:
@@ -582,13 +526,15 @@ class Repl:
             agent = self._agent(match.group(1))
             rest = rest[: match.start()]
         threshold = 1.0
-        match = re.search(rf"(?:^|\s)threshold\s*=\s*({_NUMBER})(?=\s|$)", rest)
+        match = re.search(rf"(?:^|\s)threshold\s*=\s*({NUMBER})(?=\s|$)", rest)
         if match:
             threshold = float(match.group(1))
             if not 0.0 < threshold <= 1.0:
                 raise CommandError(f"threshold must be in (0, 1], got {match.group(1)}")
             rest = rest[: match.start()] + rest[match.end() :]
         features = parse_features(rest)
+        if not features:
+            raise CommandError("recognize needs features, e.g. recognize point(16.5, 7.5) ot1")
         source: Any = world.knowledge_base(agent) if agent else world
         recognition = recognize(source, features, threshold=threshold)
         if not recognition.actualised:
@@ -792,4 +738,4 @@ def main(paths: Sequence[str], *, interactive: bool | None = None) -> int:
     return repl.run_lines(sys.stdin)
 
 
-__all__ = ["Command", "CommandError", "Repl", "did_you_mean", "history_path", "main", "parse_features"]
+__all__ = ["Command", "CommandError", "Repl", "did_you_mean", "history_path", "main"]

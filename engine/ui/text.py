@@ -1,7 +1,8 @@
-"""Text for people: signs, features, operators, calls, events and cells written out, and a rich
-renderable rendered to plain text.
+"""Text for people: signs, features, operators, calls, events, cells and measurements written
+out, features read back (the REPL's ``recognize``), and a rich renderable rendered to plain text.
 
-Shared by the trace tree, the plan report, explanations and the REPL; nothing here prints.
+Shared by the trace tree, the plan report, explanations, pictures and the REPL; nothing here
+prints.
 
 Examples
 --------
@@ -12,6 +13,7 @@ Examples
 from __future__ import annotations
 
 import io
+import re
 import sys
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -60,6 +62,62 @@ def format_feature(feature: Feature) -> str:
         corners = ", ".join(f"({number_label(x)},{number_label(y)})" for x, y in feature.vertices)
         return f"polygon({corners})"
     return str(feature)
+
+
+# a number as a person types it: sign, digits, decimals, exponent
+NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_POINT = re.compile(rf"point\s*\(\s*({NUMBER})\s*,\s*({NUMBER})\s*\)", re.IGNORECASE)
+_PAIR = re.compile(rf"\(\s*({NUMBER})\s*,\s*({NUMBER})\s*\)")
+_POLYGON = re.compile(r"polygon\s*\(((?:\s*\([^()]*\)\s*,?)+)\)", re.IGNORECASE)
+_QUOTED = re.compile(r'"((?:[^"\\]|\\.)*)"')
+_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_NUM_TOKEN = re.compile(NUMBER)
+
+
+def parse_features(text: str) -> list[Point | Polygon | SignLink | Literal]:
+    """Features read from text, the inverse of :func:`format_feature`: ``point(x, y)``,
+    ``polygon((x,y), ...)``, sign names (bare or quoted), numbers; separated by spaces or commas.
+
+    Raises
+    ------
+    ValueError
+        Naming the first thing that is not a feature.
+
+    Examples
+    --------
+    >>> parse_features('point(16.5, 7.5) ot1 "place X6"')
+    [Point(x=16.5, y=7.5), SignLink(name='ot1'), SignLink(name='place X6')]
+    >>> parse_features(" , ")
+    []
+    """
+    features: list[Point | Polygon | SignLink | Literal] = []
+    position = 0
+    while position < len(text):
+        if text[position] in " \t,":
+            position += 1
+            continue
+        rest = text[position:]
+        if match := _POINT.match(rest):
+            features.append(Point(float(match.group(1)), float(match.group(2))))
+        elif match := _POLYGON.match(rest):
+            corners = tuple((float(x), float(y)) for x, y in _PAIR.findall(match.group(1)))
+            if len(corners) < 3:
+                raise ValueError(f"a polygon needs at least 3 corners: {match.group(0)}")
+            features.append(Polygon(corners))
+        elif match := _QUOTED.match(rest):
+            features.append(SignLink(match.group(1).replace('\\"', '"').replace("\\\\", "\\")))
+        elif match := _NUM_TOKEN.match(rest):
+            number = match.group(0)
+            value = float(number)
+            features.append(Literal(int(value) if value.is_integer() and "." not in number else value))
+        elif match := _BARE.match(rest):
+            if rest[match.end() :].lstrip().startswith("("):
+                raise ValueError(f"cannot read the feature at {rest[:30]!r}: use point(x, y) or polygon((x,y), ...)")
+            features.append(SignLink(match.group(0)))
+        else:
+            raise ValueError(f"cannot read a feature at {rest[:30]!r}")
+        position += match.end()
+    return features
 
 
 def format_column(column: Column) -> str:
@@ -281,6 +339,7 @@ def render_text(renderable: Any, width: int = 100) -> str:
 
 __all__ = [
     "DECIMALS",
+    "NUMBER",
     "PIPE_WIDTH",
     "binding_pairs",
     "cells_by_obstacle",
@@ -292,6 +351,7 @@ __all__ = [
     "format_matrix",
     "format_situation_data",
     "measure",
+    "parse_features",
     "render_text",
     "report_console",
 ]

@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from engine.ui.repl import CommandError, Repl, history_path, parse_features
+from engine.ui.repl import Repl, history_path
+from engine.ui.text import parse_features
 from kb.model import Literal, Point, Polygon, SignLink
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -183,9 +184,15 @@ def test_parse_features() -> None:
         Literal(0.5),
     ]
     assert parse_features("polygon((0,0), (1,0), (1,1))") == [Polygon(((0.0, 0.0), (1.0, 0.0), (1.0, 1.0)))]
-    for bad in ("", "circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
-        with pytest.raises(CommandError):
+    assert parse_features("") == []
+    for bad in ("circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
+        with pytest.raises(ValueError):
             parse_features(bad)
+
+
+def test_recognize_without_features_says_how_to_write_them(shell: Shell) -> None:
+    assert "recognize needs features, e.g. recognize point(16.5, 7.5) ot1" in shell.run("recognize  ")
+    assert "error: cannot read a feature at '§'" in shell.run("recognize §")
 
 
 def test_history_lives_in_the_user_data_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
