@@ -40,6 +40,10 @@ order of a lower bound on the path length (the shortest straight-line tour from 
 the nearest cells of the set's obstacles, in any order, to the goal: every path after removal must
 touch each of them, since otherwise a smaller set would do), stopping as soon as that bound exceeds
 the best length found, and after at most ``max_evaluations`` (default 16) Theta* runs.
+
+Why one module of this size: the pieces, both bounds, the set search and the length bound are one
+exact algorithm over one decomposition (:class:`_Pieces`), each step correct only with the others'
+invariants (above); :func:`blocking_obstacles` is its only entry point.
 """
 
 from __future__ import annotations

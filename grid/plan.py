@@ -20,7 +20,7 @@ from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
 from grid.liansearch import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
 from grid.los import as_nonnegative
-from grid.query import GridPlanner
+from grid.query import PROTOCOL, GridPlanner
 from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
 from grid.validate import validate_path
@@ -139,7 +139,7 @@ def plan_path(
     goal_xy: Point,
     *,
     goal_radius: float = 0.0,
-    algorithm: str = "auto",
+    algorithm: str = PROTOCOL,
     alpha: float = DEFAULT_ALPHA,
     delta: int = DEFAULT_DELTA,
     hweight: float = DEFAULT_HWEIGHT,
@@ -330,7 +330,7 @@ def plan_to_region(
         raise ValueError("goal_radius: not accepted by plan_to_region (the region is the goal)")
     if max_candidates < 1:
         raise ValueError(f"max_candidates: expected an integer >= 1, got {max_candidates!r}")
-    algorithm = str(options.get("algorithm", "auto"))
+    algorithm = str(options.get("algorithm", PROTOCOL))
     start = _start_problem(grid, start_xy, algorithm)
     if isinstance(start, WorldPath):
         return start

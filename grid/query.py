@@ -23,6 +23,10 @@ the search state every time.  A :class:`GridPlanner` does that once:
 A planner is not re-entrant: use one per thread; planners derived with :meth:`GridPlanner.without`
 share their scratch.
 
+Why one module of this size: the grid's four planners are methods of this one class and are
+documented here once (their functional forms copy the methods' signatures and docstrings); the
+searches themselves are :mod:`grid.runner`'s and the kernels'.
+
 Examples
 --------
 >>> import numpy as np

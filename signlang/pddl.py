@@ -16,7 +16,9 @@ becomes ``?loc_from``).
 
 Why one module of this size: reading PDDL is one pass over one s-expression tree; the
 requirement checks, the type hierarchy, the domain and problem readers and the translation into
-the model share the reader's positions and diagnostics.
+the model share the reader's positions and diagnostics. The writer of the equivalent ``.sign``
+text (:func:`sign_text`) is that translation's inverse over the same fragment, kept beside it so
+that a construct the reader learns is written back too (``signworld convert``).
 
 Examples
 --------
