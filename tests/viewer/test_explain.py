@@ -40,6 +40,19 @@ def test_move_step_names_its_goal_and_path(result) -> None:
     assert "length 46.90, sharpest turn 27.0°" in text
 
 
+def test_a_move_the_turn_limit_makes_a_loop_ends_with_the_detour(result) -> None:
+    # signworld plan printed "detour: …" under such a move; its explanation did not say it
+    from grid.result import Detour
+
+    steps = dict(result.steps)
+    steps["A1"] = tuple(
+        replace(step, detour=Detour(30.0, 46.9, 20.0, True)) if step.id == "A1.3" else step for step in steps["A1"]
+    )
+    text = explain_step(replace(result, steps=steps), "A1.3")
+    assert text.endswith("sharpest turn 27.0°.\nDetour: turn limit 30°, 46.9 vs 20.0 straight.")
+    assert "Detour" not in explain_step(result, "A1.3")
+
+
 def test_a_preparing_step_says_what_it_makes_true(result) -> None:
     assert "It makes A2, place X6 true, a condition of a later step." in explain_step(result, "A2.1")
 
