@@ -18,7 +18,6 @@ from shapely.geometry.base import BaseGeometry
 
 from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
-from grid.liansearch import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
 from grid.los import as_nonnegative
 from grid.query import PROTOCOL, GridPlanner
 from grid.raster import Grid, dilate_cells, footprint
@@ -103,14 +102,21 @@ def _failure(status: str, algorithm: str, message: str) -> WorldPath:
     return WorldPath(result, (), 0.0, None)
 
 
+def _outside(grid: Grid, what: str, x: float, y: float) -> str | None:
+    """Why the point cannot be a path's end (not finite, or outside the workspace), else None."""
+    workspace = grid.workspace
+    if math.isfinite(x) and math.isfinite(y) and workspace.contains_point(x, y):
+        return None
+    return f"{what} ({x:g}, {y:g}) lies outside the workspace {workspace.bounds!r}"
+
+
 def _start_problem(grid: Grid, start_xy: Point, algorithm: str) -> WorldPath | Cell:
     """The start cell, or an ``invalid_start`` result saying why it is unusable."""
     workspace = grid.workspace
     x, y = float(start_xy[0]), float(start_xy[1])
-    if not (math.isfinite(x) and math.isfinite(y)) or not workspace.contains_point(x, y):
-        return _failure(
-            "invalid_start", algorithm, f"start ({x:g}, {y:g}) lies outside the workspace {workspace.bounds!r}"
-        )
+    why = _outside(grid, "start", x, y)
+    if why is not None:
+        return _failure("invalid_start", algorithm, why)
     cell = workspace.cell_of(x, y)
     if grid.blocked[cell[1], cell[0]]:
         names = ", ".join(workspace.obstacles[i].label for i in grid.obstacles_at(cell))
@@ -140,9 +146,6 @@ def plan_path(
     *,
     goal_radius: float = 0.0,
     algorithm: str = PROTOCOL,
-    alpha: float = DEFAULT_ALPHA,
-    delta: int = DEFAULT_DELTA,
-    hweight: float = DEFAULT_HWEIGHT,
     los: str = "exact",
     destroyable_types: Iterable[str] | None = None,
     kept_obstacles: Iterable[int] = (),
@@ -161,8 +164,8 @@ def plan_path(
         ``goal_xy`` itself (0: the cell containing ``goal_xy``).
     algorithm : {"auto", "astar", "theta", "lian"}
         ``auto`` is the paper's protocol (Theta* first, then LIAN).
-    alpha, delta, hweight, los
-        Passed to the planners (Δ in cells).
+    los : {"exact", "bresenham"}
+        The line-of-sight test, of the planners and of the returned path's validation.
     destroyable_types : iterable of str, optional
         For the blocking report (None: every typed obstacle counts as destroyable).
     kept_obstacles : iterable of int
@@ -171,8 +174,8 @@ def plan_path(
         A planner bound to ``grid.blocked`` (:meth:`grid.query.GridPlanner.for_grid`), reused across
         calls on the same obstacle state; None makes one for this call.
     **planner_options
-        ``variable_delta``, ``smoothing``, ``step_limit``, ``start_heading`` of
-        :meth:`grid.query.GridPlanner.plan`.
+        ``alpha``, ``delta`` (cells), ``hweight``, ``variable_delta``, ``smoothing``,
+        ``step_limit``, ``start_heading`` of :meth:`grid.query.GridPlanner.plan`, with its defaults.
 
     Returns
     -------
@@ -206,10 +209,9 @@ def plan_path(
         return start
     workspace = grid.workspace
     gx, gy = float(goal_xy[0]), float(goal_xy[1])
-    if not (math.isfinite(gx) and math.isfinite(gy)) or not workspace.contains_point(gx, gy):
-        return _failure(
-            "no_free_goal_cell", algorithm, f"goal ({gx:g}, {gy:g}) lies outside the workspace {workspace.bounds!r}"
-        )
+    why = _outside(grid, "goal", gx, gy)
+    if why is not None:
+        return _failure("no_free_goal_cell", algorithm, why)
     goal = workspace.cell_of(gx, gy)
     radius_cells = radius / workspace.resolution
     # The goal area is measured from the true centre, not from its cell's centre: every goal cell's
@@ -223,9 +225,6 @@ def plan_path(
         start,
         goal,
         goal_radius=radius_cells,
-        alpha=alpha,
-        delta=delta,
-        hweight=hweight,
         algorithm=algorithm,
         los=los,
         goal_offset=offset,
