@@ -40,6 +40,10 @@ order of a lower bound on the path length (the shortest straight-line tour from 
 the nearest cells of the set's obstacles, in any order, to the goal: every path after removal must
 touch each of them, since otherwise a smaller set would do), stopping as soon as that bound exceeds
 the best length found, and after at most ``max_evaluations`` (default 16) Theta* runs.
+
+Why one module of this size: the pieces, both bounds, the set search and the length bound are one
+exact algorithm over one decomposition (:class:`_Pieces`), each step correct only with the others'
+invariants (above); :func:`blocking_obstacles` is its only entry point.
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ import numpy as np
 from grid._jit import njit
 from grid.goal import GoalArea, area_cells
 from grid.label import edge_components
+from grid.los import as_nonnegative
 from grid.raster import Grid
 from grid.theta import theta_star
 from grid.workspace import Cell
@@ -553,9 +558,7 @@ def blocking_obstacles(
     height, width = grid.shape
     sx, sy = int(start[0]), int(start[1])
     gx, gy = int(goal[0]), int(goal[1])
-    radius = float(goal_radius)
-    if not (math.isfinite(radius) and radius >= 0):
-        raise ValueError(f"goal_radius: expected a finite number >= 0, got {goal_radius!r}")
+    radius = as_nonnegative(goal_radius, "goal_radius")
     if not (0 <= sx < width and 0 <= sy < height):
         raise ValueError(f"start: cell ({sx}, {sy}) lies outside the {width}x{height} grid")
     if grid.blocked[sy, sx]:

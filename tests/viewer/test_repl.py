@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from engine.ui.repl import CommandError, Repl, history_path, parse_features
+from engine.ui.repl import Repl, history_path
+from engine.ui.text import parse_features
 from kb.model import Literal, Point, Polygon, SignLink
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -138,6 +139,19 @@ def test_path_reports_the_blocking_obstacles(shell: Shell) -> None:
     assert ": ok, length" in found and "path: (5.5, 32.5)" in found
 
 
+def test_path_and_explain_report_a_detour_the_turn_limit_forces() -> None:
+    # `plan` printed the detour line under such a move; the shell's path and explain said nothing
+    detour = "detour: turn limit 30°, 45.5 vs 25.1 any-angle"
+    shell = Shell()
+    shell.run(f"load {ROOT / 'tests' / 'viewer' / 'data' / 'turn_limit_pocket.sign'}")
+    found = shell.run('path A1 "place G"')
+    assert ": ok, length 45.46" in found and f"\n  {detour}\n" in found
+    shell.run("run")
+    assert "\nDetour: turn limit 30°, 45.5 vs 25.1 any-angle.\n" in shell.run("explain A1.1") + "\n"
+    shell.run(f"load {EXAMPLE}")
+    assert "detour" not in shell.run("path A2 place X6")  # a path without a loop has no such line
+
+
 def test_trace_and_explain_browse_the_last_result(shell: Shell, result) -> None:
     shell.repl.result, shell.repl.trace = result, result.trace
     assert "because A1 asked (message 1)" in shell.run("explain A2.2")
@@ -170,9 +184,15 @@ def test_parse_features() -> None:
         Literal(0.5),
     ]
     assert parse_features("polygon((0,0), (1,0), (1,1))") == [Polygon(((0.0, 0.0), (1.0, 0.0), (1.0, 1.0)))]
-    for bad in ("", "circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
-        with pytest.raises(CommandError):
+    assert parse_features("") == []
+    for bad in ("circle(1, 2, 3)", "polygon((0,0), (1,0))", "point(1)"):
+        with pytest.raises(ValueError):
             parse_features(bad)
+
+
+def test_recognize_without_features_says_how_to_write_them(shell: Shell) -> None:
+    assert "recognize needs features, e.g. recognize point(16.5, 7.5) ot1" in shell.run("recognize  ")
+    assert "error: cannot read a feature at '§'" in shell.run("recognize §")
 
 
 def test_history_lives_in_the_user_data_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
