@@ -76,6 +76,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir() / source_key()))
 
 import contextlib  # noqa: E402
 import gc  # noqa: E402
+import importlib.util  # noqa: E402
 import sys  # noqa: E402
 from collections.abc import Callable, Iterator  # noqa: E402
 from typing import Any, TypeVar, cast  # noqa: E402
@@ -101,18 +102,39 @@ def _hidden(module: str) -> Iterator[None]:
 NUMBA_CONFIG_FILE = ".numba_config.yaml"
 
 
+def _loaded_on_first_use(module: str) -> None:
+    """Put ``module`` in ``sys.modules`` as a module whose code runs when one of its attributes is
+    first asked for (:class:`importlib.util.LazyLoader`), unless it is loaded already; an importer
+    that never asks for one never pays for it."""
+    if module in sys.modules:
+        return
+    spec = importlib.util.find_spec(module)
+    if spec is None or spec.loader is None:  # pragma: no cover - a Python without it
+        return
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    loaded = importlib.util.module_from_spec(spec)
+    sys.modules[module] = loaded
+    spec.loader.exec_module(loaded)
+    parent, _, name = module.rpartition(".")
+    setattr(sys.modules[parent], name, loaded)  # as the import system does for a submodule
+
+
 def _import_numba() -> Any:
-    """``import numba`` without two imports the grid kernels do not need:
+    """``import numba`` without three imports the grid kernels do not need:
 
     * scipy, which numba imports only to check its version (25-50 ms);
     * PyYAML (~13 ms), which numba imports only to read a :data:`NUMBA_CONFIG_FILE` in the
-      working directory: hidden only when there is no such file, so a configuration is still read.
+      working directory: hidden only when there is no such file, so a configuration is still read;
+    * :mod:`importlib.metadata` (20-40 ms with the email package it imports), which numba uses
+      only to find the entry points of its extensions before a kernel first runs (see
+      :func:`njit`): loaded on first use instead.
     """
     collecting = gc.isenabled()
     # numba's import makes ~100,000 objects that all stay alive: the cyclic collections they
     # trigger would only rescan them (~10 ms); paused as kb.gcpause does, which grid cannot import
     gc.disable()
     try:
+        _loaded_on_first_use("importlib.metadata")
         with contextlib.ExitStack() as hiding:
             hiding.enter_context(_hidden("scipy"))
             if not os.path.isfile(NUMBA_CONFIG_FILE):
@@ -177,6 +199,10 @@ _lighter_numba_start()
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+def _no_extension_types() -> None:
+    """A grid kernel's hook before it types its arguments: nothing to initialise (see :func:`njit`)."""
+
+
 def njit(*, cache: bool = False) -> Callable[[F], F]:
     """``numba.njit`` (``nogil``) that caches only functions of the installed ``grid`` package.
 
@@ -186,6 +212,12 @@ def njit(*, cache: bool = False) -> Callable[[F], F]:
 
     The decorated function keeps its annotated signature for type checkers (a numba dispatcher is
     called like the function it compiles); :func:`is_loaded` asks the dispatcher what it holds.
+
+    Before a dispatcher first picks a kernel for its arguments, numba looks up the entry points
+    of its extensions (which may add types): reading the metadata of every installed package,
+    10 ms and the import of :mod:`importlib.metadata` on each start. The grid kernels take only
+    arrays and numbers, so theirs skip that look-up; numba still makes it before it compiles
+    anything (its target refresh), so compiled code sees every extension.
     """
 
     def decorate(func: F) -> F:
@@ -193,7 +225,9 @@ def njit(*, cache: bool = False) -> Callable[[F], F]:
         # thread act on Ctrl-C while a long search runs (engine.cli._run_interruptible).
         in_package = str(getattr(func, "__module__", "")).startswith("grid.")
         keep = cache and in_package and os.path.isfile(func.__code__.co_filename)
-        return cast(F, numba.njit(nogil=True, cache=keep)(func))
+        dispatcher = numba.njit(nogil=True, cache=keep)(func)
+        dispatcher._compilation_chain_init_hook = _no_extension_types
+        return cast(F, dispatcher)
 
     return decorate
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import re
-import xml.etree.ElementTree as ElementTree
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -500,6 +499,9 @@ def read_lian_xml(path: PathLike) -> LianTask:
     >>> t.blocked.tolist(), t.start, t.goal, t.alpha
     ([[False, True, False]], (0, 0), (2, 0), 30.0)
     """
+    # imported here: the XML parser costs ~10 ms to import, and only this reader needs it
+    import xml.etree.ElementTree as ElementTree
+
     text = "\n".join(_read_lines(path))
     try:
         root = ElementTree.fromstring(text)

@@ -23,12 +23,14 @@ ROOT = Path(__file__).resolve().parent.parent
 # never needed by a command that neither draws, prompts, asks scipy nor reads numba's YAML file
 UNUSED = ("scipy", "matplotlib", "prompt_toolkit", "yaml", "dask", "distributed", "unified_planning")
 
-# runs the command line in this process, then prints the modules it imported
+# runs the command line in this process, then prints the modules it imported (a module that is
+# to load on first use, importlib.util.LazyLoader, counts once it has)
 _PROBE = """
 import json, sys
 from engine.cli.program import main
 code = main(sys.argv[1:])
-print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
+loaded = sorted(name for name, module in sys.modules.items() if type(module).__name__ != "_LazyModule")
+print(json.dumps({"code": code, "modules": loaded}))
 """
 
 
@@ -61,15 +63,35 @@ def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
     arguments = ["path", str(small_map), "--start", "2,15", "--goal", "37,15", "--json"]
     modules = imported_modules(arguments, small_map.parent)
     assert "numba" in packages(modules)  # the planners did run
-    assert not packages(modules) & {*UNUSED, "lark", "signlang", "networkx", "rich"}
+    assert not packages(modules) & {*UNUSED, "lark", "signlang", "networkx", "rich", "xml"}
     assert "kb.model" not in modules  # the path vocabulary alone, not the sign model
+    assert "importlib.metadata" not in modules  # numba's look-up of extensions, see grid._jit.njit
 
 
-def test_plan_imports_no_drawing_prompting_or_scipy(tmp_path: Path) -> None:
+def test_plan_imports_no_drawing_prompting_scipy_or_networkx(tmp_path: Path) -> None:
     world = ROOT / "examples" / "relocation.sign"
     used = packages(imported_modules(["plan", str(world), "--json"], tmp_path))
     assert {"numba", "lark"} <= used
-    assert not used & set(UNUSED)
+    assert not used & {*UNUSED, "networkx"}  # the common plan is a graph of the engine's own
+
+
+def test_compiling_a_kernel_still_initialises_numbas_extensions() -> None:
+    # the grid kernels skip numba's look-up of extension entry points when they load from the
+    # cache; numba makes it before it compiles anything (grid._jit.njit)
+    probe = """
+import numpy as np
+import numba.core.entrypoints as entrypoints
+from grid._jit import njit
+from grid.label import label_cells
+label_cells(np.zeros((2, 2), bool))
+@njit()
+def successor(x: int) -> int:
+    return x + 1
+print(successor(1), entrypoints._already_initialized)
+"""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert done.stdout.split() == ["2", "True"]
 
 
 def test_numba_still_reads_its_configuration_file(tmp_path: Path) -> None:
