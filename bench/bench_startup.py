@@ -18,17 +18,22 @@ filled by one run before the warm figures.
 tree instead of the installed script (a ``git worktree`` of the commit to compare with), the runs
 of the trees interleaved so that both see the same load.
 
+``--stages`` also says where a ``plan``'s CPU time goes: the same work in one process, stage by
+stage (the imports in the order the command makes them, loading the world, planning with the
+kernels it loads from numba's cache counted apart, the report), the fastest of ``--runs`` runs.
+
 Every run has its bytecode cached, as an installed package has it: where the environment forbids
 writing bytecode (``PYTHONDONTWRITEBYTECODE``) each process would compile the project's modules
 again (~0.4 s of a ``plan``), so the runs write it to a private ``PYTHONPYCACHEPREFIX`` in the
 temporary folder instead (filled by the untimed first run).
 
-Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold] [--tree OLD --tree NEW]``
+Usage: ``python bench/bench_startup.py [--runs 7] [--top 12] [--cold] [--stages] [--tree OLD --tree NEW]``
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import shutil
@@ -112,6 +117,80 @@ def report_imports(rows: list[tuple[int, int, str]], top: int) -> None:
         print(f"  {package}: " + (f"imported ({spent / 1e3:.0f} ms self time)" if spent >= 1000 else "not imported"))
 
 
+# One plan, stage by stage, in a process of its own: prints {stage: CPU seconds} as JSON. Each
+# import stage is what it adds to the ones before (the sign model first: the language needs it).
+_STAGES = """
+import json, os, sys, time
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the program does
+import gc
+gc.disable()  # as the program does for plan
+stages = {}
+clock = [time.process_time()]
+
+def stage(name):
+    now = time.process_time()
+    stages[name] = stages.get(name, 0.0) + now - clock[0]
+    clock[0] = now
+
+from engine.cli.program import build_parser
+build_parser("plan").parse_args(["plan", sys.argv[1]])
+stage("the command line")
+import numpy
+stage("numpy")
+import grid._jit
+stage("numba")
+import kb.model
+stage("the sign model")
+import signlang.loader
+stage("the language (lark, shapely, the syntax tree, the checks)")
+from engine.pipeline import load_world, plan_world
+world = load_world([sys.argv[1]]).world
+stage("loading the world")
+import engine.coalition
+stage("the engine's and the grid's modules")
+
+from numba.core import caching
+load = caching.Cache.load_overload
+loading = [0.0]
+
+def timed_load(self, *args):
+    begun = time.process_time()
+    try:
+        return load(self, *args)
+    finally:
+        loading[0] += time.process_time() - begun
+
+caching.Cache.load_overload = timed_load
+result = plan_world(world, [sys.argv[1]])
+stage("planning, scheduling, simulating")
+stages["planning, scheduling, simulating"] -= loading[0]
+stages["loading the kernels from numba's cache"] = loading[0]
+from engine.ui.viewer import PlanReport, report_console
+report_console(None).print(PlanReport(result))  # on the captured output: only the last line is read
+stage("the report")
+print(json.dumps(stages))
+"""
+
+
+def plan_stages(world: Path, runs: int, cwd: str, env: dict[str, str]) -> dict[str, float]:
+    """CPU seconds of each stage of a plan of ``world``, from the fastest of ``runs`` runs."""
+    fastest: dict[str, float] = {}
+    for _ in range(max(1, runs)):
+        done = subprocess.run(
+            [sys.executable, "-c", _STAGES, str(world)], cwd=cwd, capture_output=True, text=True, env=env, check=True
+        )
+        stages = json.loads(done.stdout.splitlines()[-1])
+        if not fastest or sum(stages.values()) < sum(fastest.values()):
+            fastest = stages
+    return fastest
+
+
+def report_stages(stages: dict[str, float]) -> None:
+    print(f"  CPU by stage (fastest run, {sum(stages.values()):.3f} s in all):")
+    for name, seconds in stages.items():
+        print(f"    {seconds:8.3f} s  {name}")
+
+
 def cpu_of_children() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
@@ -142,6 +221,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=7)
     parser.add_argument("--top", type=int, default=12)
     parser.add_argument("--cold", action="store_true", help="also time a run with an empty kernel cache")
+    parser.add_argument("--stages", action="store_true", help="also give a plan's CPU time stage by stage")
     parser.add_argument("--bench-dir", type=Path, default=ROOT.parent / "shared" / "bench")
     parser.add_argument(
         "--tree",
@@ -178,6 +258,8 @@ def main() -> None:
                 if len(trees) > 1:
                     print(f"  {tree}:")
                 report_imports(import_breakdown(arguments, cwd, tree_environment(tree)), args.top)
+                if args.stages and arguments is plan:
+                    report_stages(plan_stages(Path(plan[1]), args.runs, cwd, tree_environment(tree)))
         if args.cold:
             for tree in trees:
                 with tempfile.TemporaryDirectory() as cache:
