@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from shapely.geometry.base import BaseGeometry
 
-from grid.blocking import BlockingReport, blocking_obstacles, destroyable_mask
 from grid.label import label_cells
 from grid.los import as_nonnegative
 from grid.query import PROTOCOL, GridPlanner
@@ -24,6 +23,9 @@ from grid.raster import Grid, dilate_cells, footprint
 from grid.result import PathResult
 from grid.validate import validate_path
 from grid.workspace import Cell
+
+if TYPE_CHECKING:  # the blocking analysis is imported when a query is blocked (see plan_path)
+    from grid.blocking import BlockingReport
 
 Point = tuple[float, float]
 
@@ -233,6 +235,10 @@ def plan_path(
     points, length = _finish(grid, result, los)
     blocking = None
     if result.status == "blocked":
+        # imported here: a query that finds its path (signworld path, most of a plan's) never
+        # needs the blocking analysis
+        from grid.blocking import blocking_obstacles
+
         blocking = blocking_obstacles(
             grid,
             start,
@@ -382,6 +388,8 @@ def _reachable_once_opened(
     grid: Grid, start: Cell, cells: np.ndarray, destroyable_types: Any, kept: tuple[int, ...]
 ) -> np.ndarray:
     """The ``cells`` connected to ``start`` once every destroyable obstacle but ``kept`` is gone."""
+    from grid.blocking import destroyable_mask
+
     mask = destroyable_mask(grid, destroyable_types, kept)
     opened = grid.without(i for i in grid.present if mask[i])
     labels, _ = label_cells(~opened.blocked)

@@ -66,6 +66,7 @@ def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
     assert not packages(modules) & {*UNUSED, "lark", "signlang", "networkx", "rich", "xml"}
     assert "kb.model" not in modules  # the path vocabulary alone, not the sign model
     assert "importlib.metadata" not in modules  # numba's look-up of extensions, see grid._jit.njit
+    assert "grid.blocking" not in modules  # a path that is found needs no blocking analysis
 
 
 def test_plan_imports_no_drawing_prompting_scipy_or_networkx(tmp_path: Path) -> None:
