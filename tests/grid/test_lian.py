@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_grids import random_case
 from shapely.geometry import LineString, box
 
 from grid.lian import lian
@@ -212,13 +213,7 @@ def test_bad_arguments(kwargs: dict, word: str) -> None:
     smoothing=st.booleans(),
 )
 def test_random_grids(seed: int, density: float, alpha: float, delta: int, variable: bool, smoothing: bool) -> None:
-    rng = np.random.default_rng(seed)
-    g = rng.random((12, 12)) < density
-    free = np.argwhere(~g)
-    if len(free) < 2:
-        return
-    i, j = rng.choice(len(free), 2, replace=False)
-    s, t = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
+    g, s, t = random_case(seed, density)
     r = lian(g, s, t, alpha=alpha, delta=delta, variable_delta=variable, smoothing=smoothing)
     th = theta_star(g, s, t)
     if not r.found:

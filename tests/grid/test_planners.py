@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_grids import random_case
 from shapely.geometry import LineString, box
 
 from grid.astar import astar
@@ -41,17 +42,6 @@ def grid8(blocked: np.ndarray) -> nx.Graph:
 def segment_clear(blocked: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
     line = LineString([a, b])
     return not any(line.intersects(box(x - 0.5, y - 0.5, x + 0.5, y + 0.5)) for y, x in zip(*np.nonzero(blocked)))
-
-
-def random_case(seed: int, density: float, shape: tuple[int, int] = (12, 12)):
-    rng = np.random.default_rng(seed)
-    g = rng.random(shape) < density
-    free = np.argwhere(~g)
-    if len(free) < 2:
-        g[0, 0] = g[-1, -1] = False
-        free = np.argwhere(~g)
-    i, j = rng.choice(len(free), 2, replace=False)
-    return g, (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
 
 
 def test_empty_grid() -> None:

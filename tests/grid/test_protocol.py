@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_grids import random_case
 
 from grid.lian import lian
 from grid.protocol import plan_with_protocol, smallest_feasible_alpha
@@ -82,13 +83,7 @@ def test_bad_arguments(kwargs: dict, word: str) -> None:
 @settings(max_examples=50, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), density=st.floats(0.0, 0.35), alpha=st.sampled_from([20.0, 45.0, 90.0]))
 def test_classification_is_consistent(seed: int, density: float, alpha: float) -> None:
-    rng = np.random.default_rng(seed)
-    g = rng.random((12, 12)) < density
-    free = np.argwhere(~g)
-    if len(free) < 2:
-        return
-    i, j = rng.choice(len(free), 2, replace=False)
-    s, t = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
+    g, s, t = random_case(seed, density)
     r = plan_with_protocol(g, s, t, alpha=alpha, delta=3)
     th = theta_star(g, s, t).found
     li = lian(g, s, t, alpha=alpha, delta=3).found
