@@ -12,6 +12,10 @@ A causal matrix is a sequence of columns; a column is a tuple of features; a fea
 another sign, a variable, a literal value or a piece of geometry. The ``:`` of the language is an
 image link to a more general sign and is kept in :attr:`Sign.isa`.
 
+The classes have slots (a large world holds hundreds of thousands of signs, matrices, columns
+and features: an instance without a ``__dict__`` is about half the size), except
+:class:`KnowledgeBase` and :class:`World`, few per run, whose ``by_name`` is a cached property.
+
 Examples
 --------
 >>> place = Sign("place")
@@ -35,41 +39,41 @@ Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
 # ---- features ------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SignLink:
     """A feature that links to another sign by name."""
 
     name: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Variable:
     """A variable of a significance or meaning, written ``?name`` (stored without the ``?``)."""
 
     name: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Literal:
     """A low-level value: a number or a string."""
 
     value: int | float | str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Point:
     x: float
     y: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Circle:
     x: float
     y: float
     radius: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Polygon:
     """A simple polygon; vertices in order, not repeating the first one."""
 
@@ -81,7 +85,7 @@ Feature = Union[SignLink, Variable, Literal, Point, Circle, Polygon]
 GEOMETRY_TYPES = (Point, Circle, Polygon)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pattern:
     """An ordered column ``predicate(arguments...)``: it grounds to a :class:`kb.Atom`.
 
@@ -123,7 +127,7 @@ class Pattern:
 Column = Union[tuple[Feature, ...], Pattern]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Equality:
     """``?x = ?y`` (or ``?x != ?y`` when ``negated``): a constraint on a procedural matrix."""
 
@@ -135,7 +139,7 @@ class Equality:
 # ---- causal matrices -----------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class CausalMatrix:
     """Columns of features; a procedural matrix splits them into conditions and effects.
 
@@ -180,7 +184,7 @@ class CausalMatrix:
         return frozenset(f.name for f in named)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Parameter:
     """A declared variable ``?name: type`` (``type`` is a sign name, or None for untyped)."""
 
@@ -188,7 +192,7 @@ class Parameter:
     type: str | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Constraint:
     """``where ?variable : type`` - the bound sign's image hierarchy must reach ``type``."""
 
@@ -196,7 +200,7 @@ class Constraint:
     type: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Significance:
     """A procedural feature of a sign's significance: a generalised action with typed variables."""
 
@@ -211,7 +215,7 @@ class Significance:
         raise KeyError(f"action {self.action!r} has no parameter ?{name}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Operator:
     """The lowest level of a personal meaning: something that really acts.
 
@@ -230,7 +234,7 @@ class Operator:
         return default
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ActionCall:
     """One sub-action of a decomposed meaning: an action sign applied to arguments."""
 
@@ -238,7 +242,7 @@ class ActionCall:
     arguments: tuple[Feature, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Meaning:
     """A personal meaning of ``agent`` for the significance of ``action`` (linked by Xi).
 
@@ -263,7 +267,7 @@ class Meaning:
             )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Sign:
     """A sign: name, image links ``isa``, and the image, significance and meaning components."""
 
@@ -295,7 +299,7 @@ class Sign:
 # ---- workspace, agents, world --------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class WorkspaceObstacle:
     """A polygon of the workspace; ``type`` None is a wall (indestructible).
 
@@ -307,7 +311,7 @@ class WorkspaceObstacle:
     name: str | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class WorkspaceSpec:
     """The lowest level of images: what the grid is built from and recognition starts from."""
 
@@ -317,7 +321,7 @@ class WorkspaceSpec:
     obstacles: tuple[WorkspaceObstacle, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Capability:
     """What the coalition knows a member can do: an action, restricted by ``where`` clauses."""
 
@@ -325,7 +329,7 @@ class Capability:
     constraints: tuple[Constraint, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AgentSpec:
     """A coalition member: where it starts, what others know it can do, its cognitive parameters.
 
