@@ -134,6 +134,7 @@ class Analyzer(GeometryChecks, TrapChecks):
         common = self.common
         own = self.specific.get(agent, {}) if agent is not None else {}
         sign_links, known_variables = self._sign_links, self._variables
+        shared = True  # every column is a shared tuple (of variables alone)
         for column in columns:
             features: list[kb.Feature] = []
             ordered = None
@@ -159,6 +160,10 @@ class Analyzer(GeometryChecks, TrapChecks):
                         self.resolve(filename, feature, agent)
                     link = sign_links.get(name)
                     if link is None:
+                        # the declared sign's name string, not this reference's copy of it
+                        declared = self._built.get(name)
+                        if declared is not None:
+                            name = declared.name
                         link = sign_links[name] = kb.SignLink(name)
                     features.append(link)
                 elif isinstance(feature, ast.Var):
@@ -178,9 +183,14 @@ class Analyzer(GeometryChecks, TrapChecks):
                     features.append(self.feature(feature))
             if ordered is not None:
                 built.append(kb.Pattern(ordered.predicate.value, tuple(features)))
+                shared = False
+            elif all(feature.__class__ is kb.Variable for feature in features):
+                # an action's conditions (?a, ?p) recur in many signs: one tuple for them all
+                built.append(self.shared(tuple(features)))
             else:
                 built.append(tuple(features))
-        return tuple(built)
+                shared = False
+        return self.shared(tuple(built)) if shared else tuple(built)
 
     def check_matrix(
         self,
@@ -237,7 +247,7 @@ class Analyzer(GeometryChecks, TrapChecks):
             if parameter is None:
                 parameter = self._parameters[key] = kb.Parameter(*key)
             built.append(parameter)
-        return tuple(built)
+        return self.shared(tuple(built))  # many actions declare the same parameters
 
     def check_sign(self, filename: str, node: ast.SignDecl, agent: str | None) -> kb.Sign:
         common = self.common
@@ -253,7 +263,9 @@ class Analyzer(GeometryChecks, TrapChecks):
                 names = {p.name for p in params}
                 matrix = self.check_matrix(filename, item.conditions, item.effects, agent, names)
                 significances.append(kb.Significance(node.name.value, params, matrix))
-        return kb.Sign(node.name.value, self.isa(node.isa), tuple(images), tuple(significances))
+        link = self._sign_links.get(node.name.value)  # a link made before the declaration: one name string
+        name = link.name if link is not None else node.name.value
+        return kb.Sign(name, self.isa(node.isa), tuple(images), tuple(significances))
 
     def action_variables(self, filename: str, action: ast.Name, agent: str | None, what: str) -> set[str] | None:
         """The significance's variables of ``action``, or None (with a diagnostic) if it has none."""
@@ -546,6 +558,9 @@ class Analyzer(GeometryChecks, TrapChecks):
                 spec, at = built
                 agents.append(spec)
                 starts.append((filename, at, spec.name, spec.position))
+        # Every sign is built: the table that gave them one link object per name goes before the
+        # checks of the whole world, which make large tables of their own.
+        self._sign_links = {}
         if workspace is not None:
             workspace = kb.WorkspaceSpec(
                 workspace.bounds,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Iterator, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 import kb
 from kb.build import I_SIGN
@@ -48,7 +48,12 @@ class _Decl(NamedTuple):
     column: int
 
 
-_RADIX = 1 << 40  # a packed declaration: (file index * _RADIX + line) * _RADIX + column
+# A packed declaration: (file index * _LINES + line) * _COLUMNS + column, below 2**60 (a two-digit
+# int, 16 bytes less than a three-digit one) in the first file; a column past _COLUMNS (a line
+# of a million characters) is packed with _LINES for both, negated.
+_T = TypeVar("_T")
+_LINES = 1 << 40
+_COLUMNS = 1 << 20
 
 
 class CheckerBase:
@@ -76,7 +81,7 @@ class CheckerBase:
         self._box: tuple[float, float, float, float] | None = None
         self._resolution = math.nan  # the workspace's, once checked: grid-size dependent checks
         self._goal_names: list[tuple[str, ast.Name]] = []
-        self._linked_from: dict[str, list[str]] | None = None  # a name -> the names linking to it
+        self._linked_from: dict[str, str | list[str]] | None = None  # a name -> the names linking to it
         # The common signs in statement order (an agent's is made once every name is declared:
         # None until then); the names whose entry is not their first sign declaration, with
         # that one's sign (None: no sign declaration); see sign_decl. And the agents' own sign
@@ -95,6 +100,8 @@ class CheckerBase:
         self._parameters: dict[tuple[str, str | None], kb.Parameter] = {}
         self._floats: dict[int, float] = {}
         self._isas: dict[tuple[str, ...], tuple[str, ...]] = {}
+        # Tuples of shared values (see shared) by the identities of their items.
+        self._shared: dict[tuple[int, ...], tuple[Any, ...]] = {}
 
     def coordinate(self, value: float) -> float:
         """``float(value)``, with one float per integer value: most coordinates are integers that
@@ -105,6 +112,24 @@ class CheckerBase:
                 found = self._floats[value] = _float(value)
             return found
         return _float(value)
+
+    def shared(self, values: tuple[_T, ...]) -> tuple[_T, ...]:
+        """One tuple per distinct sequence of values that are themselves one object per value
+        (variables, parameters, tuples this returned): for them, being the same object is being
+        equal, so their identities are the key. The world keeps what the checker returns.
+
+        Examples
+        --------
+        >>> checker = CheckerBase([])
+        >>> a, p = kb.Variable("a"), kb.Variable("p")
+        >>> checker.shared((a, p)) is checker.shared((a, p)), checker.shared((a, p)) is checker.shared((p, a))
+        (True, False)
+        """
+        key = tuple(map(id, values))
+        found = self._shared.get(key)
+        if found is None:
+            found = self._shared[key] = values  # keeps the values, so no identity is reused
+        return found
 
     def polygon(self, node: ast.PolygonG) -> kb.Polygon:
         coordinate = self.coordinate
@@ -141,12 +166,14 @@ class CheckerBase:
     def where(self, filename: str, node: ast.Node) -> int:
         """The position of ``node`` in ``filename``, packed into one int (see :meth:`declared`)."""
         index = self._files.setdefault(filename, len(self._files))
-        return (index * _RADIX + node.line) * _RADIX + node.column
+        if node.column < _COLUMNS:
+            return (index * _LINES + node.line) * _COLUMNS + node.column
+        return -((index * _LINES + node.line) * _LINES + node.column)
 
     def declared(self, where: int) -> _Decl:
         """The position that :meth:`where` packed."""
-        rest, column = divmod(where, _RADIX)
-        index, line = divmod(rest, _RADIX)
+        rest, column = divmod(where, _COLUMNS) if where >= 0 else divmod(-where, _LINES)
+        index, line = divmod(rest, _LINES)
         return _Decl(next(name for name, i in self._files.items() if i == index), line, column)
 
     def _where(self, where: int) -> str:
@@ -218,6 +245,15 @@ class CheckerBase:
             return ()
         return _sign_links(sign)
 
+    def _linking(self) -> Iterator[tuple[str, tuple[str, ...]]]:
+        """Every name that has image links, with them: common signs, then agents."""
+        for name, sign in self.sign_decls():
+            yield name, _sign_links(sign)
+        for _, decl in self.agents:
+            name = decl.name.value
+            if self.sign_decl(name) is None:
+                yield name, self.image_links(name)
+
     def reaching(self, target: str) -> set[str]:
         """Every name whose image links reach ``target``, in one step or more (cycles allowed),
         found in one walk against the links; asked once the world's signs are all checked, and
@@ -226,21 +262,24 @@ class CheckerBase:
         if cached is not None:
             return cached
         if self._linked_from is None:
-            linked_from: dict[str, list[str]] = {}
-            # image_links(name) of every name that has links: common signs, then agents
-            for name, sign in self.sign_decls():
-                for link in _sign_links(sign):
-                    linked_from.setdefault(link, []).append(name)
-            for _, decl in self.agents:
-                name = decl.name.value
-                if self.sign_decl(name) is None:
-                    for link in self.image_links(name):
-                        linked_from.setdefault(link, []).append(name)
+            # One name, or a list of several, per name that is linked to: most are linked to
+            # once (a place from its obstacle), and a list for each is most of the table.
+            linked_from: dict[str, str | list[str]] = {}
+            for name, links in self._linking():
+                for link in links:
+                    before = linked_from.get(link)
+                    if before is None:
+                        linked_from[link] = name
+                    elif isinstance(before, str):
+                        linked_from[link] = [before, name]
+                    else:
+                        before.append(name)
             self._linked_from = linked_from
         found: set[str] = set()
         stack = [target]
         while stack:
-            for name in self._linked_from.get(stack.pop(), ()):
+            linking = self._linked_from.get(stack.pop(), ())
+            for name in (linking,) if isinstance(linking, str) else linking:
                 if name not in found:
                     found.add(name)
                     stack.append(name)

@@ -11,7 +11,7 @@ sign x
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 
@@ -62,6 +62,40 @@ class Diagnostic:
         return f"{self.header()}\n{line}\n{caret}"
 
 
+_BLOCK = 1 << 16  # characters whose newlines lines_of counts at once
+
+
+def lines_of(text: str, numbers: Iterable[int]) -> dict[int, str]:
+    """The lines ``numbers`` (1-based; lines end at ``"\\n"`` only, as for the lexer) of
+    ``text`` that exist, without splitting all of it: a diagnostic shows a few lines of a file
+    that may have millions.
+
+    Examples
+    --------
+    >>> lines_of("a\\nbc\\n", [2, 3, 4, 0])
+    {2: 'bc', 3: ''}
+    """
+    found: dict[int, str] = {}
+    line, start, length = 1, 0, len(text)  # ``start``: a position in line ``line``
+    for number in sorted(set(numbers)):
+        if number < 1:
+            continue
+        # whole blocks whose newlines stay before the line are skipped by counting them
+        while start + _BLOCK < length:
+            inside = text.count("\n", start, start + _BLOCK)
+            if line + inside >= number:
+                break
+            line, start = line + inside, start + _BLOCK
+        while line < number:  # then line by line, which leaves ``start`` at the line's first character
+            end = text.find("\n", start)
+            if end < 0:
+                return found
+            line, start = line + 1, end + 1
+        end = text.find("\n", start)
+        found[number] = text[start : end if end >= 0 else length]
+    return found
+
+
 class SignError(Exception):
     """Every diagnostic of a failed run; :meth:`render` shows them all with their source lines.
 
@@ -84,21 +118,19 @@ class SignError(Exception):
         self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
         #: how many problems were found; more than ``len(diagnostics)`` when the list was capped
         self.total = len(self.diagnostics) if total is None else total
-        self._lines: dict[str, Sequence[str]] = {
-            # Lines end at "\n" only, as for the lexer (str.splitlines also splits at \f, \x1c…).
-            name: text.split("\n")
+        # The source lines of the diagnostics only: a file may have millions.
+        self._lines: dict[str, dict[int, str]] = {
+            name: lines_of(text, (d.line for d in self.diagnostics if d.filename == name))
             for name, text in (sources or {}).items()
         }
         super().__init__(self.render())
 
     def source_line(self, diagnostic: Diagnostic) -> str | None:
-        lines = self._lines.get(diagnostic.filename)
-        if lines is None or not 1 <= diagnostic.line <= len(lines):
-            return None
-        return lines[diagnostic.line - 1]
+        """The source line of one of the diagnostics, if its file's text was given."""
+        return self._lines.get(diagnostic.filename, {}).get(diagnostic.line)
 
     def render(self) -> str:
         return "\n".join(d.render(self.source_line(d)) for d in self.diagnostics)
 
 
-__all__ = ["Diagnostic", "SignError"]
+__all__ = ["Diagnostic", "SignError", "lines_of"]

@@ -177,10 +177,7 @@ class GeometryChecks(CheckerBase):
         """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
         overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
         obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
-        made = _shapes([o.polygon.vertices for o in obstacles])  # in bulk: one at a time is slow
-        valid = shapely.is_valid(made) if len(made) else np.zeros(0, dtype=bool)
-        shapes = [(o, shape) for o, shape, ok in zip(obstacles, made, valid) if ok]  # invalid ones are reported
-        tree = shapely.STRtree([shape for _, shape in shapes]) if shapes else None
+        boxes = _boxes([o.polygon.vertices for o in obstacles])
         for filename, feature in dict.fromkeys(self._goal_names):
             sign = common.get(feature.value)
             geometry = sign.geometry() if sign is not None else None
@@ -193,7 +190,7 @@ class GeometryChecks(CheckerBase):
                     f"the goal place {_q(feature.value)} is a circle of radius 0: an agent must stop "
                     f"exactly at its centre; give the goal area a radius",
                 )
-            if tree is None:
+            if not obstacles:
                 continue
             if isinstance(geometry, kb.Point) or (isinstance(geometry, kb.Circle) and geometry.radius == 0):
                 shape: shapely.Geometry = shapely.Point(geometry.x, geometry.y)
@@ -203,8 +200,16 @@ class GeometryChecks(CheckerBase):
                 shape = shapely.Polygon(geometry.vertices)
                 if not shape.is_valid:
                     continue  # reported by check_polygons
-            # only the obstacles whose boxes meet the goal can cover it: no union of them all
-            near = [shapes[i] for i in sorted(tree.query(shape))]
+            # Only the obstacles whose boxes meet the goal's can cover it: no union of them all.
+            # Shapes are made for those alone (a world may have a hundred thousand obstacles and
+            # a few goal places); invalid ones are reported by check_polygons.
+            candidates = _near(boxes, shapely.bounds(shape), 0.0)
+            made = _shapes([obstacles[i].polygon.vertices for i in candidates])
+            valid = shapely.is_valid(made) if len(made) else np.zeros(0, dtype=bool)
+            near = [(obstacles[i], s) for i, s, ok in zip(candidates, made, valid) if ok]
+            if near:  # their boxes are close to the goal's: GEOS says which really meet it
+                tree = shapely.STRtree([s for _, s in near])
+                near = [near[i] for i in sorted(tree.query(shape))]
             union = shapely.union_all([s for _, s in near]) if near else None
             inside = union is not None and bool(union.contains(shape))
             if inside:
@@ -233,20 +238,16 @@ class GeometryChecks(CheckerBase):
         obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
         if not starts or not obstacles:
             return
-        shapes = _shapes([o.polygon.vertices for o in obstacles])
-        low_x, low_y, high_x, high_y = shapely.bounds(shapes).T
+        boxes = _boxes([o.polygon.vertices for o in obstacles])
         for filename, at, agent, xy in starts:
             x, y = xy
             # Only obstacles whose box, grown by more than the radius, holds the start can hit
             # (the slack covers rounding; NaN bounds stay in): the test below decides.
             slack = 2 * max(radius, 0.0) + 1.0 + 1e-6 * (abs(x) + abs(y))
-            with np.errstate(invalid="ignore"):
-                near = np.flatnonzero(
-                    ~((x < low_x - slack) | (x > high_x + slack) | (y < low_y - slack) | (y > high_y + slack))
-                )
+            near = _near(boxes, (x, y, x, y), slack)
             if not len(near):
                 continue
-            candidates = shapes[near]
+            candidates = _shapes([obstacles[i].polygon.vertices for i in near])
             # Inside, or closer than the agent's radius: its body overlaps the obstacle.
             with np.errstate(invalid="ignore"):  # an invalid polygon (reported) gives NaN
                 distance = shapely.distance(candidates, shapely.Point(xy))
@@ -258,9 +259,36 @@ class GeometryChecks(CheckerBase):
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
 
 
-def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
-    """Shapely polygons for many vertex lists (of 3 or more vertices), created in bulk."""
-    shapes = np.empty(len(vertex_lists), dtype=object)
+def _boxes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
+    """The bounding boxes ``(low x, low y, high x, high y)`` of many vertex lists, one row each
+    (NaN where a coordinate is), computed without making their shapes."""
+    boxes = np.empty((len(vertex_lists), 4))
+    for _, indices, coordinates in _by_size(vertex_lists):
+        boxes[indices, :2] = coordinates.min(axis=1)
+        boxes[indices, 2:] = coordinates.max(axis=1)
+    return boxes
+
+
+def _near(boxes: np.ndarray, box: Sequence[float], slack: float) -> np.ndarray:
+    """The indices, in order, of the ``boxes`` that meet ``box`` grown by ``slack`` (those
+    with NaN bounds are kept: a finer test decides)."""
+    low_x, low_y, high_x, high_y = boxes.T
+    with np.errstate(invalid="ignore"):
+        return np.flatnonzero(
+            ~(
+                (box[2] + slack < low_x)
+                | (box[0] - slack > high_x)
+                | (box[3] + slack < low_y)
+                | (box[1] - slack > high_y)
+            )
+        )
+
+
+def _by_size(
+    vertex_lists: Sequence[Sequence[tuple[float, float]]],
+) -> Iterable[tuple[int, list[int], np.ndarray]]:
+    """``(size, indices, coordinates)`` per number of vertices: the vertex lists of that size
+    (their indices) as one array of shape ``(len(indices), size, 2)``."""
     by_size: dict[int, list[int]] = {}
     for index, vertices in enumerate(vertex_lists):
         by_size.setdefault(len(vertices), []).append(index)
@@ -269,7 +297,14 @@ def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray
         # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
         flat = chain(chain(vertex_lists[i] for i in indices))
         coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
-        shapes[indices] = shapely.polygons(coordinates.reshape(len(indices), size, 2))
+        yield size, indices, coordinates.reshape(len(indices), size, 2)
+
+
+def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
+    """Shapely polygons for many vertex lists (of 3 or more vertices), created in bulk."""
+    shapes = np.empty(len(vertex_lists), dtype=object)
+    for _, indices, coordinates in _by_size(vertex_lists):
+        shapes[indices] = shapely.polygons(coordinates)
     return shapes
 
 

@@ -19,14 +19,15 @@ import errno
 import itertools
 import os
 import stat
-from collections.abc import Callable, Sequence
+import zlib
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import kb
 from kb.gcpause import collector_paused
 from signlang import ast
 from signlang.check import Analyzer
-from signlang.diagnostics import Diagnostic, SignError
+from signlang.diagnostics import Diagnostic, SignError, lines_of
 from signlang.parser import MAX_SYNTAX_ERRORS, parse, statement_chunks
 
 MAX_ERRORS = MAX_SYNTAX_ERRORS  # per file and for every kind, as the parser caps syntax errors
@@ -87,6 +88,40 @@ def normalize_newlines(text: str) -> str:
     return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
 
 
+class _Packed:
+    """A source text kept compressed (see :meth:`_Reader.read_path`); :meth:`text` gives it back.
+
+    Examples
+    --------
+    >>> _Packed("sign a\\n").text()
+    'sign a\\n'
+    """
+
+    __slots__ = ("_parts",)
+    _SLICE = 1 << 18  # characters encoded at a time: no whole bytes copy of a large text
+
+    def __init__(self, text: str) -> None:
+        packer = zlib.compressobj(1)  # the fastest level: most texts are never unpacked
+        # the parts are kept as they come (joining them would copy them all once more)
+        parts = [
+            packer.compress(text[start : start + self._SLICE].encode("utf-8", "surrogatepass"))
+            for start in range(0, len(text), self._SLICE)
+        ]
+        parts.append(packer.flush())
+        self._parts = tuple(part for part in parts if part)
+
+    def text(self) -> str:
+        unpacker = zlib.decompressobj()
+        data = b"".join([*(unpacker.decompress(part) for part in self._parts), unpacker.flush()])
+        return data.decode("utf-8", "surrogatepass")
+
+
+def _texts(sources: dict[str, str | _Packed], names: Iterable[str] | None = None) -> dict[str, str]:
+    """The texts of the files ``names`` (None: all) among ``sources``, unpacked."""
+    wanted = sources if names is None else {name: sources[name] for name in names if name in sources}
+    return {name: value if isinstance(value, str) else value.text() for name, value in wanted.items()}
+
+
 class _Broken(Exception):
     """A file of a streamed load does not parse: its statements must not count, and some of
     them may have been checked already (see :func:`_load`)."""
@@ -102,7 +137,7 @@ class _Reader:
         # The syntax errors of a file, by its name, found by a streamed run before this one.
         self.broken = broken if broken is not None else {}
         self.modules: list[ast.Module] = []
-        self.sources: dict[str, str] = {}
+        self.sources: dict[str, str | _Packed] = {}
         self.syntax: list[Diagnostic] = []
         self.other: list[Diagnostic] = []
         self.seen: set[Path] = set()
@@ -139,6 +174,11 @@ class _Reader:
             return
         del data  # the text is all that is needed: a large file is not held twice
         self.read_text(text, display, path.parent, stack + (resolved,))
+        if self.analyzer is not None and display in self.sources:
+            # Checked: the text serves a diagnostic's source line only, which few runs show.
+            # Kept compressed meanwhile (about a sixth), a large file's text is not held whole
+            # beside its world until the checks end.
+            self.sources[display] = _Packed(self.sources[display])
 
     def _missing(self, display: str, at: Diagnostic | None, why: str) -> None:
         if at is None:
@@ -220,12 +260,15 @@ def _report(reader: _Reader, analyzer: Analyzer, world: kb.World | None, warning
     if diagnostics or world is None:
         order = {name: index for index, name in enumerate(reader.sources)}
         diagnostics = sorted(set(diagnostics), key=lambda d: (order.get(d.filename, -1), d.line, d.column, d.message))
-        raise SignError(_capped(diagnostics), reader.sources, total=len(diagnostics))
+        raise SignError(_capped(diagnostics), _texts(reader.sources), total=len(diagnostics))
     if warnings is not None:
-        lines = {name: text.split("\n") for name, text in reader.sources.items()}
-        for warning in sorted(analyzer.warnings):
-            rows = lines.get(warning.filename, [])
-            source = rows[warning.line - 1] if 1 <= warning.line <= len(rows) else None
+        found = sorted(analyzer.warnings)
+        lines = {
+            name: lines_of(text, (w.line for w in found if w.filename == name))
+            for name, text in _texts(reader.sources, {w.filename for w in found}).items()
+        }
+        for warning in found:
+            source = lines.get(warning.filename, {}).get(warning.line)
             warnings.append(dataclasses.replace(warning, source=source))
     return world
 

@@ -43,6 +43,9 @@ class TrapChecks(CheckerBase):
         if not has_goal and first_file is not None:
             self.warn(first_file, None, "the world has no goal: there is nothing to plan (add `goal { ... }`)")
         self.check_obstacle_like(common)
+        # The names reaching the type sign are not asked again: their set goes before
+        # check_removals makes the one of the places (in a large world, both are large).
+        self._reaching_cache.pop(self.roles["type_sign"], None)
         if workspace is not None:
             self.check_removals(common, workspace)
 
@@ -115,11 +118,11 @@ class TrapChecks(CheckerBase):
         """An obstacle that a removing significance (``?o, ?p => ?o, empty``) could take but can
         never match, because the obstacle's image names no sign for the place variable."""
         obstacle_sign = self.roles["obstacle_sign"]
-        obstacle_types = self.reaching(obstacle_sign) | {obstacle_sign}
+        obstacle_types = self.reaching(obstacle_sign)  # and obstacle_sign itself
         removals = []  # (action, obstacle type, place variable types)
         for sign in common.values():
             for significance in sign.significance:
-                removal = _removal_shape(significance, obstacle_types)
+                removal = _removal_shape(significance, obstacle_sign, obstacle_types)
                 if removal is not None:
                     removals.append((sign.name, *removal))
         if not removals:
@@ -149,16 +152,16 @@ class TrapChecks(CheckerBase):
 
 
 def _removal_shape(
-    significance: kb.Significance, obstacle_types: set[str] | frozenset[str]
+    significance: kb.Significance, obstacle_sign: str, obstacle_types: set[str] | frozenset[str]
 ) -> tuple[str, tuple[str | None, ...]] | None:
     """(obstacle variable type, place variable types) when the significance removes what one of
-    its obstacle-typed variables names: a condition column with the variable that the effects
+    its obstacle-typed variables (typed ``obstacle_sign`` or one of ``obstacle_types``) names: a condition column with the variable that the effects
     drop, and an effect column with the variable and constant signs only (``?o, empty``); else
     None. Mirrors how the engine finds removals (engine.pathops)."""
     typed = {p.name: p.type for p in significance.parameters}
     matrix = significance.matrix
     for name, kind in typed.items():
-        if kind is None or kind not in obstacle_types:
+        if kind is None or (kind != obstacle_sign and kind not in obstacle_types):
             continue
         target = kb.Variable(name)
         after = [c for c in matrix.effects if target in c]

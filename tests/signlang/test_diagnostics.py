@@ -5,8 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from signlang import Diagnostic, SignError, load, load_text, parse
+from signlang import Diagnostic, SignError, diagnostics, load, load_text, parse
+from signlang.diagnostics import lines_of
 
 # A valid world; each case appends lines to it (so case lines start at line 11).
 BASE = """workspace {
@@ -434,3 +437,39 @@ def test_check_prints_warnings_and_exits_0(tmp_path: Path, capsys: pytest.Captur
         err
         == f"{path}: warning: the world has no goal: there is nothing to plan (add `goal {{ ... }}`)\nsignworld check: 1 warning\n"
     )
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet="ab\n", max_size=60), st.lists(st.integers(-1, 30), max_size=6))
+def test_lines_of_gives_the_lines_that_splitting_gives(text: str, numbers: list[int]) -> None:
+    rows = text.split("\n")
+    expected = {n: rows[n - 1] for n in numbers if 1 <= n <= len(rows)}
+    saved = diagnostics._BLOCK
+    try:
+        for block in (1, 3, saved):  # blocks of lines skipped by counting, of several sizes
+            diagnostics._BLOCK = block
+            assert lines_of(text, numbers) == expected
+    finally:
+        diagnostics._BLOCK = saved
+
+
+FILLER = "".join(f'sign "filler {i}" : place {{ image {{ point(1, 1) }} }}\n' for i in range(3000))
+
+
+def test_a_warning_of_a_large_file_shows_its_own_source_line(tmp_path: Path) -> None:
+    # the checked file's text is kept packed, and the line is found without splitting it
+    trap = 'sign "door" : place { image { "place D" | ot1 } }'
+    path = tmp_path / "w.sign"
+    path.write_text(TRAPS + FILLER + trap + "\n" + TRAP_AGENT + GOAL, encoding="utf-8")
+    found: list[Diagnostic] = []
+    load([path], warnings=found)
+    (warning,) = found
+    assert (warning.line, warning.source) == (TRAPS.count("\n") + 3001, trap)
+
+
+def test_an_error_of_a_large_file_shows_its_own_source_line(tmp_path: Path) -> None:
+    path = tmp_path / "w.sign"
+    path.write_text(BASE + FILLER + "sign z : nowhere\n", encoding="utf-8")
+    with pytest.raises(SignError) as caught:
+        load([path])
+    assert caught.value.render().splitlines()[1:] == ["sign z : nowhere", "         ^"]
