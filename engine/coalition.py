@@ -28,8 +28,9 @@ How a run goes (every choice is deterministic: agents in declaration order, mess
   the sender excludes that request and re-plans (another capable member, or a failure that
   explains why). A request its sender no longer makes after re-planning is *cancelled*.
 * **The common plan**: each agent's steps in order (its messages first: they are sent at time 0),
-  every request becomes a ``wait`` at the point of the plan that needs it; a networkx DAG with the
-  edges sender's message -> message -> receiver's achieving step -> sender's wait. Cyclic waits
+  every request becomes a ``wait`` at the point of the plan that needs it; a DAG
+  (:class:`engine.dependency_graph.DependencyGraph`) with the edges sender's message -> message
+  -> receiver's achieving step -> sender's wait. Cyclic waits
   are broken by withdrawing the request on the cycle whose sender has the most other members to
   ask (both re-plan); a cycle that cannot be broken is the failure, reported with the cycle.
   Times: a move takes ``length / speed`` (``speed`` agent parameter, 1 unit/s by default), a

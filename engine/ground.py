@@ -13,7 +13,9 @@ at the start nor be achieved by any action (no plan could use it). A parameter n
 stays unbound, and the link of a significance back to its own sign is not part of any event.
 
 The ground actions themselves are :mod:`engine.actions`, the prepared significances
-:mod:`engine.templates`; both are re-exported here.
+:mod:`engine.templates`; both are re-exported here. The module is one algorithm, the completion of
+a binding with its pruning rules and the memos that make it cheap across starts (about 600 lines):
+split, the rules would be read in one place and applied in another.
 """
 
 from __future__ import annotations

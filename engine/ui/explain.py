@@ -9,10 +9,10 @@ Examples
 >>> from engine.result import CoalitionResult, PlanStep
 >>> from engine.trace import Trace
 >>> from kb import World
->>> import networkx as nx
+>>> from engine.dependency_graph import DependencyGraph
 >>> step = PlanStep("A1.1", "A1", "move", (("a", "A1"), ("from", "place X4"), ("to", "place X1")),
 ...                 "move", "path theta", serves=(frozenset({"A1", "place X1"}),))
->>> result = CoalitionResult(True, "", {"A1": (step,)}, (), (), nx.DiGraph(), Trace(), None, World(()))
+>>> result = CoalitionResult(True, "", {"A1": (step,)}, (), (), DependencyGraph(), Trace(), None, World(()))
 >>> print(explain_step(result, "A1.1").splitlines()[0])
 A1.1: A1 moves from place X4 to place X1 (path theta).
 """
@@ -272,11 +272,11 @@ def explain_step(result: CoalitionResult, step_id: str) -> str:
 
     Examples
     --------
-    >>> import networkx as nx
+    >>> from engine.dependency_graph import DependencyGraph
     >>> from engine.result import CoalitionResult
     >>> from engine.trace import Trace
     >>> from kb import World
-    >>> empty = CoalitionResult(False, "no agents", {}, (), (), nx.DiGraph(), Trace(), None, World(()))
+    >>> empty = CoalitionResult(False, "no agents", {}, (), (), DependencyGraph(), Trace(), None, World(()))
     >>> try:
     ...     explain_step(empty, "A1.1")
     ... except UnknownStep as error:

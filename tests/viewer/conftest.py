@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import networkx as nx
 import pytest
 from casestudy import relocation_world
 
+from engine.dependency_graph import DependencyGraph
 from engine.result import CoalitionResult, Message, PlanStep, SimulationReport
 from engine.trace import Trace
 from kb.model import World
@@ -342,7 +342,7 @@ def make_result(world: World | None = None) -> CoalitionResult:
         "A2 can reach obstacle 1",
         trace_id=ids["message"],
     )
-    graph = nx.DiGraph(
+    graph = DependencyGraph(
         [("A1.1", "m1"), ("m1", "A2.2"), ("A2.2", "A1.2"), ("A1.2", "A1.3"), ("A2.1", "A2.2"), ("A2.2", "A2.3")]
     )
     simulation = SimulationReport(
