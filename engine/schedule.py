@@ -73,9 +73,9 @@ from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
 from grid.los import los_kernel
 from grid.plan import plan_path
+from grid.planners import theta_star
 from grid.raster import Grid, rasterize
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
-from grid.theta import theta_star
 from grid.workspace import Workspace
 from kb import World
 from kb.params import parameters_of

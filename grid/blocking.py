@@ -62,8 +62,8 @@ from grid._jit import njit
 from grid.goal import GoalArea, area_cells
 from grid.label import edge_components
 from grid.los import as_nonnegative
+from grid.planners import theta_star
 from grid.raster import Grid
-from grid.theta import theta_star
 from grid.workspace import Cell
 
 _INF = math.inf

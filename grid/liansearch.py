@@ -1,8 +1,8 @@
 """LIAN's search (Yakovlev et al. 2015): angle-constrained any-angle search on a grid.
 
 The compiled kernel, its successor tables and LIAN's parameters (defaults and checks); the query
-is :meth:`grid.query.GridPlanner.lian` (:func:`grid.lian.lian` for one query), as the A*/Theta*
-kernel of :mod:`grid.cellsearch` serves :mod:`grid.astar` and :mod:`grid.theta`.
+is :meth:`grid.query.GridPlanner.lian` (:func:`grid.planners.lian` for one query), as the A*/Theta*
+kernel of :mod:`grid.cellsearch` serves :func:`grid.planners.astar` and :func:`grid.planners.theta_star`.
 
 A search state is a cell together with the direction it was entered from (a node of the circle of
 radius Δ around its parent).  Successors of a state lie on the midpoint (Bresenham) circle of radius

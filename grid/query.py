@@ -2,8 +2,9 @@
 
 Each planner is a method here, documented here: :meth:`GridPlanner.astar`,
 :meth:`~GridPlanner.theta_star`, :meth:`~GridPlanner.lian` and :meth:`~GridPlanner.plan` (the
-paper's protocol).  Their functional forms (:func:`grid.astar.astar`, :func:`grid.theta.theta_star`,
-:func:`grid.lian.lian`, :func:`grid.protocol.plan_with_protocol`) are made from the methods by
+paper's protocol).  Their functional forms (:func:`grid.planners.astar`,
+:func:`grid.planners.theta_star`, :func:`grid.planners.lian`, :func:`grid.protocol.plan_with_protocol`)
+are made from the methods by
 :func:`one_query`: one query on a planner made for the call, which validates the grid and sets up
 the search state every time.  A :class:`GridPlanner` does that once:
 

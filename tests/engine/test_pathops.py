@@ -150,7 +150,7 @@ def test_pockets_are_regions_with_one_typed_way_out() -> None:
 def test_the_operator_vocabulary_defaults_are_the_grid_planners_defaults() -> None:
     # kb and grid import nothing of each other, so each states LIAN's defaults: they must agree,
     # or a path operator without arguments would plan differently from `signworld path`
-    from grid.lian import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
+    from grid.planners import DEFAULT_ALPHA, DEFAULT_DELTA, DEFAULT_HWEIGHT
     from kb.pathvocab import PLANNER_ARGUMENTS
 
     defaults = {name: argument.default for name, argument in PLANNER_ARGUMENTS.items()}

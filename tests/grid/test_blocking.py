@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 from grid.blocking import blocking_obstacles
+from grid.planners import theta_star
 from grid.raster import Grid, rasterize
-from grid.theta import theta_star
 from grid.workspace import Obstacle, Workspace
 
 FOUR = ndimage.generate_binary_structure(2, 1)

@@ -12,12 +12,11 @@ from hypothesis import strategies as st
 from random_grids import random_case
 from shapely.geometry import LineString, box
 
-from grid.lian import lian
 from grid.liansearch import circle_table, delta_levels, midpoint_circle, turn_fans
 from grid.los import los_exact_kernel
+from grid.planners import lian, theta_star
 from grid.search import read_only
 from grid.smoothing import smooth_kernel
-from grid.theta import theta_star
 
 
 def blocked_boxes(blocked: np.ndarray) -> list:

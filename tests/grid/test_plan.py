@@ -186,6 +186,24 @@ def test_package_exports_resolve() -> None:
         grid.no_such_name  # noqa: B018 (the attribute access is what is tested)
 
 
+def test_importing_every_grid_module_leaves_the_package_exports_what_they_were() -> None:
+    # grid.lian and grid.astar were modules named like the functions grid exports: once imported,
+    # ``from grid import lian`` gave the module
+    import importlib
+    import pkgutil
+    import types
+
+    import grid
+
+    for module in pkgutil.iter_modules(grid.__path__):
+        importlib.import_module(f"grid.{module.name}")
+    exported_modules = [name for name in grid.__all__ if isinstance(getattr(grid, name), types.ModuleType)]
+    assert exported_modules == []
+    from grid import astar, lian, theta_star
+
+    assert [f.__name__ for f in (astar, lian, theta_star)] == ["astar", "lian", "theta_star"]
+
+
 def test_region_of_an_inflated_obstacle_is_the_free_ring_around_its_cells() -> None:
     # agent radius of two cells: the cells next to the polygon itself are blocked by the inflation
     obstacle = Obstacle(0, shapely.box(10, 4, 12, 8), "ot1", "rock")

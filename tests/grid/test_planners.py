@@ -13,11 +13,10 @@ from hypothesis import strategies as st
 from random_grids import random_case
 from shapely.geometry import LineString, box
 
-from grid.astar import astar
 from grid.goal import GoalArea
 from grid.los import as_grid
+from grid.planners import astar, theta_star
 from grid.search import finish, problem_on
-from grid.theta import theta_star
 
 
 def grid8(blocked: np.ndarray) -> nx.Graph:

@@ -8,9 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from random_grids import random_case
 
-from grid.lian import lian
+from grid.planners import lian, theta_star
 from grid.protocol import plan_with_protocol, smallest_feasible_alpha
-from grid.theta import theta_star
 
 
 def wall(gap: bool) -> np.ndarray:

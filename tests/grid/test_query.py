@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grid.label import label_cells
-from grid.lian import lian
+from grid.planners import lian
 from grid.protocol import plan_with_protocol
 from grid.query import GridPlanner
 from grid.raster import rasterize
@@ -243,9 +243,9 @@ def test_a_query_that_outgrows_the_buffers_answers_as_with_large_ones() -> None:
 @pytest.mark.parametrize(
     ("function", "method"),
     [
-        ("grid.astar.astar", "astar"),
-        ("grid.theta.theta_star", "theta_star"),
-        ("grid.lian.lian", "lian"),
+        ("grid.planners.astar", "astar"),
+        ("grid.planners.theta_star", "theta_star"),
+        ("grid.planners.lian", "lian"),
         ("grid.protocol.plan_with_protocol", "plan"),
     ],
 )

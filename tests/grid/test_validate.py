@@ -7,8 +7,8 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from grid.planners import theta_star
 from grid.raster import rasterize
-from grid.theta import theta_star
 from grid.validate import validate_path
 from grid.workspace import Obstacle, Workspace
 
