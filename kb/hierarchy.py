@@ -27,6 +27,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
@@ -80,7 +81,7 @@ def operator_label(operator: Operator) -> str:
     head = f"{operator.kind} {operator.name}" if operator.name not in ("", operator.kind) else operator.kind
     if not operator.arguments:
         return head
-    arguments = ", ".join(f"{key}={_format_value(value)}" for key, value in operator.arguments)
+    arguments = ", ".join(f"{key}={value_text(value)}" for key, value in operator.arguments)
     return f"{head}({arguments})"
 
 
@@ -99,14 +100,75 @@ def number_label(value: float) -> str:
     return repr(value)
 
 
-def _format_value(value: Value) -> str:
+def number_text(value: float) -> str:
+    """A number as ``.sign`` text that reads back as the very same number.
+
+    An int is its digits; a float its shortest ``repr``, which always has a point or an exponent,
+    so that it reads back as a float (``30.0``, ``-0.0``, ``1e-07``, ``1e+16``); infinity is
+    ``1e999`` (a literal too large for a float reads as infinity, and none reads as ``inf``).
+
+    Raises
+    ------
+    ValueError
+        For NaN: no number literal reads as NaN.
+
+    Examples
+    --------
+    >>> number_text(30), number_text(30.0), number_text(1e-7), number_text(float("-inf"))
+    ('30', '30.0', '1e-07', '-1e999')
+    """
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "1e999" if value > 0 else "-1e999"
+        if math.isnan(value):
+            raise ValueError("NaN has no .sign text: no number literal reads as NaN")
+        return repr(value)
+    return str(int(value))
+
+
+def quoted(text: str, quote: str = '"') -> str:
+    """``text`` between ``quote`` characters, with backslashes and quotes escaped, as ``.sign``
+    writes a name, a string value (``"``) or a text literal (``'``).
+
+    Raises
+    ------
+    ValueError
+        For a line break: a quoted string of ``.sign`` ends at the line's end.
+
+    Examples
+    --------
+    >>> print(quoted('say "hi"'), quoted("it's", "'"))
+    "say \\"hi\\"" 'it\\'s'
+    """
+    if "\n" in text or "\r" in text:
+        raise ValueError(f"{text!r} has no .sign text: a quoted string cannot hold a line break")
+    escaped = text.replace("\\", "\\\\").replace(quote, "\\" + quote)
+    return f"{quote}{escaped}{quote}"
+
+
+def value_text(value: Value) -> str:
+    """A ``param`` or operator argument value as ``.sign`` text that reads back as the same
+    value: ``true``/``false``, a string in double quotes, a number (:func:`number_text`) or a
+    tuple of numbers. The pretty-printer, the labels of operators and the checker's diagnostics
+    all write values with it.
+
+    Raises
+    ------
+    ValueError
+        For a value no ``.sign`` text reads back as (NaN, a string with a line break).
+
+    Examples
+    --------
+    >>> value_text(True), value_text("greedy"), value_text((30, 45.5)), value_text(float("inf"))
+    ('true', '"greedy"', '(30, 45.5)', '1e999')
+    """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return quote_name(value)
+        return quoted(value)
     if isinstance(value, tuple):
-        return "(" + ", ".join(_format_value(v) for v in value) + ")"
-    return number_label(value)
+        return "(" + ", ".join(number_text(v) for v in value) + ")"
+    return number_text(value)
 
 
 def action_tree(
@@ -300,6 +362,9 @@ __all__ = [
     "activation_path",
     "meaning_holds",
     "number_label",
+    "number_text",
     "operator_label",
+    "quoted",
     "sub_bindings",
+    "value_text",
 ]

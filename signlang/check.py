@@ -32,16 +32,11 @@ from kb.build import (
     with_meanings,
     workspace_obstacles,
 )
+from kb.hierarchy import value_text
 from kb.params import PARAMETER_NAMES, parameters_of
 from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 from signlang import ast
-from signlang.check_base import (
-    ANY_VARIABLE,
-    RESERVED,
-    ROLE_DEFAULTS,
-    _fmt_number,
-    _q,
-)
+from signlang.check_base import ANY_VARIABLE, RESERVED, ROLE_DEFAULTS, _q
 from signlang.geometry_checks import GeometryChecks
 from signlang.traps import TrapChecks
 
@@ -314,7 +309,7 @@ class Analyzer(GeometryChecks, TrapChecks):
             value = arg.value
             if not PLANNER_ARGUMENTS[arg.name].accepts(value):
                 self.error(
-                    filename, arg, f"{arg.name} must be {PLANNER_ARGUMENTS[arg.name].must_be}, got {_value_text(value)}"
+                    filename, arg, f"{arg.name} must be {PLANNER_ARGUMENTS[arg.name].must_be}, got {_cited(value)}"
                 )
             elif arg.name == "delta":
                 shape = self.grid_shape()
@@ -329,7 +324,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                     self.error(
                         filename,
                         arg,
-                        f"delta {_value_text(value)} is longer than the workspace grid's diagonal "
+                        f"delta {_cited(value)} is longer than the workspace grid's diagonal "
                         f"({math.hypot(*shape):.1f} cells)",
                     )
 
@@ -654,14 +649,10 @@ class Analyzer(GeometryChecks, TrapChecks):
         return spec, at
 
 
-def _value_text(value: ast.Value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, tuple):
-        return "(" + ", ".join(_fmt_number(v) for v in value) + ")"
-    return _fmt_number(value)
+def _cited(value: ast.Value) -> str:
+    """A value a diagnostic cites: a word in single quotes, as the diagnostics quote the words
+    they cite (``got 'yes'``), any other value as ``.sign`` text (:func:`kb.hierarchy.value_text`)."""
+    return repr(value) if isinstance(value, str) else value_text(value)
 
 
 __all__ = ["ROLE_DEFAULTS", "Analyzer"]

@@ -292,12 +292,6 @@ def _q(name: str) -> str:
     return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _fmt_number(value: float) -> str:
-    if isinstance(value, int):
-        return str(value)
-    return str(int(value)) if value.is_integer() else repr(value)
-
-
 def _finite(value: float) -> bool:
     """A number usable as a float coordinate (``1e400`` is infinite, ``10**400`` too large)."""
     try:

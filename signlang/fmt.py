@@ -22,9 +22,9 @@ sign move {
 from __future__ import annotations
 
 import bisect
-import math
 import re
 
+from kb.hierarchy import number_text, quoted, value_text  # one rule for values (fmt re-exports)
 from kb.situations import quote_name
 from signlang import ast
 from signlang.diagnostics import Diagnostic, SignError
@@ -49,42 +49,6 @@ def name_text(name: str) -> str:
     return quote_name(name)
 
 
-def number_text(value: ast.Number) -> str:
-    """``30``, ``1.0``, ``-0.25``: ints stay ints, floats keep a decimal point or exponent.
-
-    Examples
-    --------
-    >>> number_text(30), number_text(30.0), number_text(1e-05), number_text(float("-inf"))
-    ('30', '30.0', '1e-05', '-1e999')
-    """
-    if isinstance(value, float) and math.isinf(value):
-        # A literal too large for a float reads as infinity; 1e999 reads back as the same value.
-        return "1e999" if value > 0 else "-1e999"
-    return repr(value) if isinstance(value, float) else str(int(value))
-
-
-def _string(value: str, quote: str = '"') -> str:
-    escaped = value.replace("\\", "\\\\").replace(quote, "\\" + quote)
-    return f"{quote}{escaped}{quote}"
-
-
-def value_text(value: ast.Value) -> str:
-    """A ``param`` or operator argument value as ``.sign`` text.
-
-    Examples
-    --------
-    >>> value_text(True), value_text("greedy"), value_text((30, 45.5))
-    ('true', '"greedy"', '(30, 45.5)')
-    """
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return _string(value)
-    if isinstance(value, tuple):
-        return "(" + ", ".join(number_text(v) for v in value) + ")"
-    return number_text(value)
-
-
 def _pair(pair: tuple[ast.Number, ast.Number]) -> str:
     return f"({number_text(pair[0])}, {number_text(pair[1])})"
 
@@ -97,7 +61,7 @@ def _feature_text(feature: ast.Feature) -> str:
     if isinstance(feature, ast.Num):
         return number_text(feature.value)
     if isinstance(feature, ast.Text):
-        return _string(feature.value, "'")
+        return quoted(feature.value, "'")
     if isinstance(feature, ast.PointG):
         return f"point({number_text(feature.x)}, {number_text(feature.y)})"
     if isinstance(feature, ast.CircleG):
@@ -256,7 +220,7 @@ def _one_line_text(node: ast.Node) -> str:
     if isinstance(node, ast.Fact):
         return f"fact {{ {_columns_text(node.columns)} }}"
     if isinstance(node, ast.Include):
-        return f"include {_string(node.path)}"
+        return f"include {quoted(node.path)}"
     raise TypeError(f"not a one-line node: {type(node).__name__}")
 
 

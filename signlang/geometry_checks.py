@@ -15,8 +15,9 @@ import numpy as np
 import shapely
 
 import kb
+from kb.hierarchy import number_label
 from signlang import ast
-from signlang.check_base import CheckerBase, _finite, _fmt_number, _q
+from signlang.check_base import CheckerBase, _finite, _q
 
 # The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
 # search state); past this many cells a plan needs gigabytes, so check refuses the world first.
@@ -46,7 +47,7 @@ class GeometryChecks(CheckerBase):
 
     def _bounds_text(self) -> str:
         x0, y0, x1, y1 = self._box or (0, 0, 0, 0)
-        return f"({_fmt_number(x0)}, {_fmt_number(y0)})-({_fmt_number(x1)}, {_fmt_number(y1)})"
+        return f"({number_label(x0)}, {number_label(y0)})-({number_label(x1)}, {number_label(y1)})"
 
     def check_geometry(self, filename: str, feature: ast.Feature) -> None:
         if isinstance(feature, ast.PointG):  # the most common geometry: checked without detours
@@ -83,7 +84,7 @@ class GeometryChecks(CheckerBase):
             inside = self._inside_bounds([v[0] for v in feature.vertices], [v[1] for v in feature.vertices])
         elif isinstance(feature, ast.CircleG):
             if feature.radius < 0:
-                self.error(filename, feature, f"negative radius {_fmt_number(feature.radius)}")
+                self.error(filename, feature, f"negative radius {number_label(feature.radius)}")
                 return
             r = feature.radius
             inside = self._inside_bounds((feature.x - r, feature.x + r), (feature.y - r, feature.y + r))
@@ -121,13 +122,13 @@ class GeometryChecks(CheckerBase):
                     bounds_ok = True
             elif isinstance(item, ast.Resolution):
                 if not (_finite(item.value) and item.value > 0):
-                    self.error(filename, item, f"resolution must be positive, got {_fmt_number(item.value)}")
+                    self.error(filename, item, f"resolution must be positive, got {number_label(item.value)}")
                 resolution = float(item.value)
             elif isinstance(item, ast.AgentRadius):
                 if not _finite(item.value):
                     self.error(filename, item, "agent_radius must be a finite number")
                 elif item.value < 0:
-                    self.error(filename, item, f"negative radius {_fmt_number(item.value)}")
+                    self.error(filename, item, f"negative radius {number_label(item.value)}")
                 radius = float(item.value)
             elif isinstance(item, ast.Wall):
                 self.check_geometry(filename, item.polygon)
@@ -255,7 +256,7 @@ class GeometryChecks(CheckerBase):
             if hit.any():
                 obstacle = obstacles[int(near[np.flatnonzero(hit)[0]])]
                 what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
-                where = f"({_fmt_number(xy[0])}, {_fmt_number(xy[1])})"
+                where = f"({number_label(xy[0])}, {number_label(xy[1])})"
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
 
 
@@ -314,7 +315,7 @@ def _reason(shape: shapely.Geometry) -> str:
     text, _, where = reason.partition("[")
     coordinates = where.rstrip("]").split()
     if len(coordinates) == 2:
-        x, y = (_fmt_number(float(c)) for c in coordinates)
+        x, y = (number_label(float(c)) for c in coordinates)
         return f"{text.lower()} at ({x}, {y})"
     return reason.lower()
 

@@ -325,7 +325,7 @@ def test_diagnostic_render_without_source() -> None:
         ('sign "place X2" : place { image { point(1e400, 5) } }', "a coordinate is too large"),
         ('sign "place X2" : place { image { point(' + "9" * 400 + ", 5) } }", "a coordinate is too large"),
         (AGENT + " param angle_ladder = (" + "9" * 400 + ") }", "bad parameter"),
-        (AGENT + " meaning move { path lian(alpha = 1e400) } }", "alpha must be in (0, 180] degrees, got inf"),
+        (AGENT + " meaning move { path lian(alpha = 1e400) } }", "alpha must be in (0, 180] degrees, got 1e999"),
         ("workspace { bounds (0, 0) (1, 1) agent_radius 1e999 }", "workspace defined twice"),
     ],
 )

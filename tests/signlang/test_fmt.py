@@ -9,6 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from kb.hierarchy import operator_label, value_text
+from kb.model import Operator
 from signlang import SignError, ast, fmt, fmt_text, parse
 
 # ---- strategies generating ASTs (positions left at 0) ----
@@ -48,7 +50,7 @@ free_text = st.text(alphabet=st.characters(blacklist_categories=("Cc", "Cs", "Zl
 sign_names = st.one_of(identifiers, st.sampled_from(KEYWORDS), free_text)
 numbers = st.one_of(
     st.integers(-10_000, 10_000),
-    st.floats(allow_nan=False, allow_infinity=False, width=64),
+    st.floats(allow_nan=False, width=64),  # infinities too: written 1e999, which reads as one
 )
 names = st.builds(ast.Name, sign_names)
 pairs = st.tuples(numbers, numbers)
@@ -118,6 +120,52 @@ statements = st.one_of(
     st.builds(ast.Include, free_text),
 )
 modules = st.builds(ast.Module, st.lists(statements, min_size=1, max_size=5).map(tuple))
+
+any_numbers = st.one_of(st.integers(), st.floats(allow_nan=False, width=64))
+one_line_text = st.text(alphabet=st.characters(blacklist_characters="\n\r", blacklist_categories=("Cs",)), max_size=8)
+any_values = st.one_of(st.booleans(), any_numbers, one_line_text, st.lists(any_numbers, max_size=3).map(tuple))
+
+
+def _same(a: object, b: object) -> bool:
+    """Equal and of the same type, floats to the bit (``-0.0`` is not ``0.0``, ``30.0`` not ``30``)."""
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return type(a) is type(b) and (repr(a) == repr(b) if isinstance(a, float) else a == b)
+
+
+@settings(max_examples=500, deadline=None)
+@given(any_values)
+def test_a_value_reads_back_as_itself_from_the_text_every_writer_gives(value: ast.Value) -> None:
+    # fmt, the operator labels of reports and the checker's diagnostics write values one way
+    text = value_text(value)
+    (statement,) = parse(f"agent A1 {{ param p = {text} }}").statements
+    (setting,) = statement.items
+    assert _same(setting.value, value), (text, setting.value)
+    assert fmt_text(f"agent A1 {{ param p = {text} }}") == f"agent A1 {{\n  param p = {text}\n}}\n"
+    assert operator_label(Operator("skill", "s", (("p", value),))) == f"skill s(p={text})"
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (float("inf"), "1e999"),
+        (float("-inf"), "-1e999"),
+        (1e300, "1e+300"),
+        (5e-324, "5e-324"),
+        (-0.0, "-0.0"),
+        (30.0, "30.0"),
+        (10**20, "100000000000000000000"),
+    ],
+)
+def test_numbers_that_need_care_are_written_to_read_back(value: float, text: str) -> None:
+    assert value_text(value) == text
+
+
+@pytest.mark.parametrize("value", [float("nan"), "two\nlines"])
+def test_a_value_no_text_reads_back_as_is_refused(value: ast.Value) -> None:
+    with pytest.raises(ValueError, match="has no .sign text"):
+        value_text(value)
+
 
 EXAMPLES = sorted(Path(__file__).resolve().parents[2].joinpath("examples").rglob("*.sign"))
 
