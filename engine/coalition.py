@@ -78,7 +78,7 @@ from engine.pathops import (
 from engine.pma import PlannedStep, Planner, PMAResult, apply
 from engine.recognition import Recognizer
 from engine.removal import destroyable_types, gone_event, removal_for
-from engine.result import CoalitionResult
+from engine.result import CoalitionResult, json_number
 from engine.schedule import schedule
 from engine.simulate import SKILL_SECONDS
 from engine.trace import Trace
@@ -533,7 +533,7 @@ def plan_coalition(world: World, *, trace: Trace | None = None, conflict_free: b
             else f"no conflict-free schedule: {scheduled.reason}",
             ok=scheduled.success,
             problems=list(report.problems) if report is not None else [],
-            makespan=round(report.makespan, 6) if report is not None else 0.0,
+            makespan=json_number(report.makespan) if report is not None else 0.0,
         )
         return scheduled
 

@@ -18,7 +18,7 @@ from engine.dependency_graph import DependencyGraph
 from engine.ground import GroundAction
 from engine.members import Executed, Member, MessageState, events_text
 from engine.pma import PlannedStep
-from engine.result import CoalitionResult, Message, PlanStep
+from engine.result import CoalitionResult, Message, PlanStep, json_number
 from engine.run_state import RunState
 from engine.simulate import SKILL_SECONDS, agent_speed, simulate
 from kb.situations import Event, format_event
@@ -199,7 +199,7 @@ def assemble(run: RunState, root: int, failure: str, common: _Common) -> Coaliti
         parent=root,
         ok=report.ok,
         problems=list(report.problems),
-        makespan=round(report.makespan, 6),
+        makespan=json_number(report.makespan),
     )
     reason = "" if report.ok else "the simulation rejects the plan: " + "; ".join(report.problems[:5])
     return replace(result, success=report.ok, reason=reason, simulation=report)

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from engine.result import json_number
 from grid.label import label_cells
 from grid.plan import plan_path, plan_to_region
 from grid.protocol import PROTOCOL, find_detour
@@ -278,8 +279,8 @@ class PathOutcome:
         return {
             "operator": self.settings.label(),
             "status": self.status,
-            "length": round(self.length, 6),
-            "max_turn_deg": round(self.max_turn_deg, 6),
+            "length": json_number(self.length),
+            "max_turn_deg": json_number(self.max_turn_deg),
             "expansions": self.expansions,
             "blocking": [b.name if b.name is not None else f"#{b.id}" for b in self.blocking],
             "cells": [[list(c) for c in b.cells] for b in self.blocking],

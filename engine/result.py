@@ -36,8 +36,13 @@ def _event_json(fact: Event) -> list[str]:
     return sorted(fact)
 
 
-def _number(value: float) -> float:
-    # Rounded so that the JSON output is short and does not depend on the last ulp of a sum.
+def json_number(value: float) -> float:
+    """A measurement as the JSON outputs give it: rounded to 6 decimal places, so that the output
+    is short and does not depend on the last ulp of a sum (docs/engine.md, "Numbers").
+
+    >>> json_number(0.1 + 0.2), json_number(2)
+    (0.3, 2.0)
+    """
     return round(float(value), 6)
 
 
@@ -173,14 +178,14 @@ class PlanStep:
             "operator": self.operator,
         }
         if self.kind == "move":
-            data["path"] = [[_number(x), _number(y)] for x, y in self.path]
-            data["times"] = [_number(t) for t in self.point_times()]
-            data["length"] = _number(self.length)
-            data["max_turn_deg"] = _number(self.max_turn_deg)
+            data["path"] = [[json_number(x), json_number(y)] for x, y in self.path]
+            data["times"] = [json_number(t) for t in self.point_times()]
+            data["length"] = json_number(self.length)
+            data["max_turn_deg"] = json_number(self.max_turn_deg)
             if self.detour is not None:
                 data["detour"] = self.detour.to_dict()
-        data["start"] = _number(self.start)
-        data["end"] = _number(self.end)
+        data["start"] = json_number(self.start)
+        data["end"] = json_number(self.end)
         data["serves"] = [_event_json(fact) for fact in self.serves]
         data["effects"] = [_event_json(fact) for fact in self.effects]
         data["reason"] = self.reason
@@ -267,9 +272,9 @@ class Conflict:
     def to_dict(self) -> dict[str, Any]:
         return {
             "agents": [self.first, self.second],
-            "time": _number(self.time),
-            "place": [_number(self.place[0]), _number(self.place[1])],
-            "distance": _number(self.distance),
+            "time": json_number(self.time),
+            "place": [json_number(self.place[0]), json_number(self.place[1])],
+            "distance": json_number(self.distance),
         }
 
 
@@ -309,9 +314,9 @@ class SimulationReport:
         return {
             "ok": self.ok,
             "problems": list(self.problems),
-            "makespan": _number(self.makespan),
+            "makespan": json_number(self.makespan),
             "timeline": [dict(entry) for entry in self.timeline],
-            "final": {name: [_number(x), _number(y)] for name, (x, y) in self.final_positions.items()},
+            "final": {name: [json_number(x), json_number(y)] for name, (x, y) in self.final_positions.items()},
             "in_goal": dict(self.in_goal),
             "not_executed": dict(self.not_executed),
             "conflicts": [conflict.to_dict() for conflict in self.conflicts],
@@ -412,9 +417,9 @@ class CoalitionResult:
         for spec in self.world.agents:
             x, y = self.final_position(spec.name)
             agents[spec.name] = {
-                "start": [_number(spec.position[0]), _number(spec.position[1])],
+                "start": [json_number(spec.position[0]), json_number(spec.position[1])],
                 "steps": [self._step_dict(step) for step in self.steps.get(spec.name, ())],
-                "final": [_number(x), _number(y)],
+                "final": [json_number(x), json_number(y)],
                 "in_goal": bool(in_goal.get(spec.name, False)),
             }
         return {
@@ -423,10 +428,10 @@ class CoalitionResult:
             "agents": agents,
             "messages": [message.to_dict() for message in self.messages],
             "destroyed": list(self.destroyed),
-            "makespan": _number(self.makespan),
+            "makespan": json_number(self.makespan),
             "simulation": None if self.simulation is None else self.simulation.to_dict(),
             "stats": dict(self.stats),
         }
 
 
-__all__ = ["CoalitionResult", "Conflict", "Message", "PlanStep", "STEP_KINDS", "SimulationReport"]
+__all__ = ["CoalitionResult", "Conflict", "Message", "PlanStep", "STEP_KINDS", "SimulationReport", "json_number"]

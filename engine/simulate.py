@@ -61,7 +61,7 @@ import shapely
 
 from engine.conflicts import find_conflicts
 from engine.ground import Grounder, Template
-from engine.result import CoalitionResult, Conflict, Message, PlanStep, SimulationReport
+from engine.result import CoalitionResult, Conflict, Message, PlanStep, SimulationReport, json_number
 from engine.worldgrid import workspace_of
 from grid.raster import Grid, rasterize
 from grid.validate import validate_path
@@ -360,8 +360,8 @@ class _Machine:
         agent.last_end = max(agent.last_end, step.end)
         self.timeline.append(
             {
-                "t0": round(step.start, 6),
-                "t1": round(step.end, 6),
+                "t0": json_number(step.start),
+                "t1": json_number(step.end),
                 "agent": agent.name,
                 "step": step.id,
                 "what": f"{step.kind} {step.label()}",
