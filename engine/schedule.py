@@ -73,8 +73,10 @@ from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
 from grid.los import los_kernel
 from grid.plan import plan_path
-from grid.planners import theta_star
+from grid.planners import DEFAULT_ALPHA, theta_star
+from grid.protocol import DETOUR_RATIO
 from grid.raster import Grid, rasterize
+from grid.result import Detour
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.workspace import Workspace
 from kb import World
@@ -269,7 +271,17 @@ def _scheduled_steps(
             path = tuple(p for p, _ in timed)
             times = tuple(t for _, t in timed)
             length = sum(math.dist(a, b) for a, b in zip(path, path[1:]))
-            new[step.id] = replace(step, path=path, times=times, length=length, start=times[0], end=times[-1])
+            max_turn, detour = _driven(step, path, length, workspace, grid)
+            new[step.id] = replace(
+                step,
+                path=path,
+                times=times,
+                length=length,
+                start=times[0],
+                end=times[-1],
+                max_turn_deg=max_turn,
+                detour=detour,
+            )
         else:
             new[step.id] = replace(step, start=ready, end=ready + (step.end - step.start))
             if step.kind in ("skill", "wait") and parameters_of(world.agent(step.agent)).turn_in_place:
@@ -406,16 +418,40 @@ def _plan_move(
     )
 
 
-def _keeps_turns(path: tuple[Pose, ...], heading: float | None, limit: float) -> bool:
-    """Whether every turn of ``path`` (and its first section from ``heading``) is at most ``limit``
-    degrees."""
+def _turns(path: tuple[Pose, ...], heading: float | None = None) -> list[float]:
+    """The turns (degrees) at the vertices of ``path``, and from ``heading`` into its first
+    section when given; points repeated (where the robot waits) make no vertex."""
     directions = [math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) for a, b in zip(path, path[1:]) if a != b]
     if heading is not None:
         directions.insert(0, heading)
-    return all(
-        abs((after - before + 180.0) % 360.0 - 180.0) <= limit + 1e-6
-        for before, after in zip(directions, directions[1:])
-    )
+    return [abs((after - before + 180.0) % 360.0 - 180.0) for before, after in zip(directions, directions[1:])]
+
+
+def _keeps_turns(path: tuple[Pose, ...], heading: float | None, limit: float) -> bool:
+    """Whether every turn of ``path`` (and its first section from ``heading``) is at most ``limit``
+    degrees."""
+    return all(turn <= limit + 1e-6 for turn in _turns(path, heading))
+
+
+def _driven(
+    step: PlanStep, path: tuple[Pose, ...], length: float, workspace: Workspace, grid: Grid
+) -> tuple[float, Detour | None]:
+    """The largest turn and the detour of the path a re-planned move drives: the report and the
+    explanation describe that path, not the operator's (both measured as the path operators do:
+    turns at its vertices, the detour against Theta* between its end cells)."""
+    points = _distinct(path)
+    max_turn = max(_turns(points), default=0.0)
+    options = _planner_options(step.operator)
+    if step.detour is None and "alpha" not in options and options["algorithm"] != "lian":
+        return max_turn, None  # no turn limit: no detour
+    alpha = options.get("alpha", step.detour.alpha if step.detour is not None else DEFAULT_ALPHA)
+    if length <= DETOUR_RATIO * math.dist(points[0], points[-1]):
+        return max_turn, None
+    any_angle = theta_star(grid.blocked, workspace.cell_of(*points[0]), workspace.cell_of(*points[-1]))
+    shortest = any_angle.length * workspace.resolution
+    if not any_angle.found or length <= DETOUR_RATIO * shortest:
+        return max_turn, None
+    return max_turn, Detour(float(alpha), length, shortest, any_angle.sections == 1)
 
 
 def _turns_in_place(world: World, step: PlanStep) -> bool:

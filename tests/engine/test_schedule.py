@@ -195,6 +195,22 @@ def test_the_examples_schedule_conflict_free(name: str) -> None:
         _check(world, schedule(world, planned))
 
 
+@pytest.mark.parametrize("name", ["four_agents.sign", "relocation.sign"])
+def test_a_rescheduled_move_reports_the_turns_and_detour_of_the_path_it_drives(name: str) -> None:
+    # four_agents' A2.3 kept the operator path's detour (60.4) for the 65.6 path it drove
+    world = signlang.load([Path(__file__).resolve().parents[2] / "examples" / name])
+    result = plan_coalition(world)
+    moves = [s for steps in result.steps.values() for s in steps if s.kind == "move" and len(s.path) > 1]
+    assert moves
+    for step in moves:
+        headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(step.path, step.path[1:]) if a != b]
+        turns = [abs(math.degrees((b - a + math.pi) % (2 * math.pi) - math.pi)) for a, b in zip(headings, headings[1:])]
+        assert step.max_turn_deg == pytest.approx(max([t for t in turns if t > 1e-6], default=0.0), abs=1e-6)
+        if step.detour is not None:
+            assert step.detour.length == pytest.approx(step.length)
+            assert step.detour.length > 1.5 * step.detour.any_angle
+
+
 def test_a_plan_rejected_only_for_its_conflicts_is_scheduled() -> None:
     world = signlang.load([WORLDS / "doorway.sign"])
     planned = plan_coalition(world, conflict_free=False)
