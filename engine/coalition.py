@@ -276,8 +276,9 @@ class _Run(PathFeedback, MessageProtocol):
 
     def _pma(self, agent: Member, record: int) -> PMAResult:
         """The agent's plan for its goal: PMA on the whole goal, or, when members asked it for
-        effects, one PMA run per request (in the order they came) and then its own goal, each from
-        where the plan so far leaves it and keeping what the plan achieved so far.
+        effects, one PMA run per request (in the order they came) and then its own goal with the
+        requests it merged, each from where the plan so far leaves it and keeping what the plan
+        achieved so far.
 
         Requests are independent in general (obstacles in different places), and one search over
         all their orders costs exponentially many regressed goals; served one after the other they
@@ -285,7 +286,9 @@ class _Run(PathFeedback, MessageProtocol):
         whole goal is planned in one search.
         """
         start = frozenset(agent.beliefs)
-        effects = [frozenset(effect) - agent.own_goal for _, effect in agent.requested]
+        # a merged request was achieved on the way to the agent's own goal: it stays with it
+        own = agent.own_goal.union(*(effect for mid, effect in agent.requested if mid in agent.merged))
+        effects = [frozenset(effect) - own for mid, effect in agent.requested if mid not in agent.merged]
         segments = [e for e in dict.fromkeys(effects) if e]
         if not segments:
             return self._pma_run(agent, start, agent.goal(), record)
@@ -293,7 +296,7 @@ class _Run(PathFeedback, MessageProtocol):
         steps: list[PlannedStep] = []
         expansions = 0
         result: PMAResult | None = None
-        for events in [*segments, agent.own_goal]:
+        for events in [*segments, own]:
             kept |= events
             result = self._pma_run(agent, state, kept, record)
             expansions += result.expansions

@@ -98,6 +98,9 @@ class Member:
     beliefs: set[Event]
     own_goal: frozenset[Event]
     requested: list[tuple[int, tuple[Event, ...]]] = field(default_factory=list)
+    # the ids of requests it accepted because its own plan achieved them already: commitments
+    # like the others, planned with its own goal rather than served first
+    merged: set[int] = field(default_factory=set)
     extra_conditions: ConditionTable = field(default_factory=ConditionTable)
     excluded: dict[ActionKey, str] = field(default_factory=dict)
     causes: dict[Event, str] = field(default_factory=dict)

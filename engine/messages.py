@@ -179,6 +179,11 @@ class MessageProtocol(RunState):
 
     def _merge(self, message: MessageState, receiver: Member) -> None:
         message.merged = True
+        # a commitment like any accepted request: were the receiver to re-plan later (for another
+        # request), a removal it made only for its own way could go, and the sender wait forever
+        if all(mid != message.id for mid, _ in receiver.requested):
+            receiver.requested.append((message.id, message.request.effect))
+            receiver.merged.add(message.id)
         self._answer(
             message, True, f"merged: {receiver.name} already plans {events_text(message.request.effect)}", receiver.name
         )

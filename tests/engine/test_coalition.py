@@ -150,3 +150,16 @@ def test_an_agent_that_may_ask_when_faster_asks_for_the_short_way() -> None:
     assert own.destroyed == ("rock",) and helped.destroyed == ("steel gate",)
     assert [(m.sender, m.receiver) for m in helped.messages if m.accepted] == [("A1", "A2")]
     assert helped.makespan < own.makespan
+
+
+def test_a_merged_request_stays_a_commitment_when_its_receiver_replans() -> None:
+    # A helper accepted requests because its own plan removed the obstacle already (merged); a
+    # later request made it re-plan along another way without that removal, and the senders
+    # waited for it forever ("nobody's plan achieves ... that A8 waits for")
+    result = plan_coalition(signlang.load([REGRESSIONS / "merged_request_kept.sign"]), conflict_free=False)
+    assert result.success, result.reason
+    assert result.simulation is not None and result.simulation.ok
+    merged = [m for m in result.messages if m.accepted and m.answer.startswith("merged")]
+    assert merged
+    for message in merged:
+        assert _removers(result, dict(message.args)["o"]) == [message.receiver], message.label()
