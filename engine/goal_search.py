@@ -17,8 +17,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from engine.ground import OWN, Candidate, Grounder, KeyPatterns
-from kb import Event, Situation, format_event
+from engine.ground import OWN, Candidate, GroundAction, Grounder, KeyPatterns
+from kb import Event, Polygon, Situation, format_event
 from kb.params import CognitiveParameters
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
@@ -222,6 +222,11 @@ class GoalSearch:
             self.places = None
         self.impossible = 0
         self._depth_limited = False  # the greedy search stopped at max_depth somewhere
+        self._centres: dict[str, tuple[float, float] | None] = {}
+        self._travels: dict[ActionKey, float] = {}
+        self._start_place = (
+            self._place_in(start) if self.places is not None else None
+        )  # the greedy search stopped at max_depth somewhere
 
     def forget_previous(self) -> None:
         """Stop sharing with the search before this one (the planner keeps one search back)."""
@@ -422,6 +427,54 @@ class GoalSearch:
         assert self.places is not None
         return sum(1 for e in goal if len(e) == 2 and self.me in e and not (e - {self.me}) - self.places)
 
+    # -- how far a plan travels: the tie-break among plans of one length --------------------
+
+    def _centre(self, name: str) -> tuple[float, float] | None:
+        """Where the place sign ``name`` is: its point, its circle's centre or the mean of its
+        polygon's vertices; None without geometry (memoised)."""
+        if name in self._centres:
+            return self._centres[name]
+        centre = None
+        geometry = self.kb.sign(name).geometry() if name in self.kb else None
+        if isinstance(geometry, Polygon):
+            xs, ys = zip(*geometry.vertices)
+            centre = (sum(xs) / len(xs), sum(ys) / len(ys))
+        elif geometry is not None:
+            centre = (geometry.x, geometry.y)
+        self._centres[name] = centre
+        return centre
+
+    def _place_in(self, events: Iterable[Event]) -> str | None:
+        """The single-valued place of the planning agent that ``events`` name, if exactly one."""
+        assert self.places is not None
+        found = [name for e in events if len(e) == 2 and self.me in e for name in e - {self.me} if name in self.places]
+        return found[0] if len(found) == 1 else None
+
+    def _travel(self, action: GroundAction) -> float:
+        """The straight line between the places a move of the planning agent takes it from and
+        to (the places it leaves and reaches, with a geometry); 0 for any other action
+        (memoised)."""
+        known = self._travels.get(action.key)
+        if known is None:
+            known = 0.0
+            if self.places is not None and action.actor == self.me:
+                here, there = self._place_in(action.pre - action.add), self._place_in(action.add - action.pre)
+                a = self._centre(here) if here is not None else None
+                b = self._centre(there) if there is not None else None
+                if a is not None and b is not None:
+                    known = math.dist(a, b)
+            self._travels[action.key] = known
+        return known
+
+    def _still_to_travel(self, goal: Situation) -> float:
+        """The straight line from the agent's start place to the place ``goal`` needs it at (0
+        when it names none): with the moves chosen, a lower bound on a plan's travel."""
+        if self._start_place is None:
+            return 0.0
+        there = self._place_in(goal)
+        a, b = self._centre(self._start_place), self._centre(there) if there is not None else None
+        return math.dist(a, b) if a is not None and b is not None else 0.0
+
     def contradictory(self, goal: Situation) -> bool:
         """Whether ``goal`` needs the planning agent at two single-valued places at once."""
         return self.places is not None and self._placed(goal) > 1
@@ -440,8 +493,9 @@ class GoalSearch:
 
         The estimate never overstates (and pathmax keeps ``f`` from decreasing along a path), so
         the first regressed goal generated that holds at the start ends a shortest plan; a goal
-        reached again more cheaply is reopened. Ties prefer the goal closer to the start, then
-        the earlier one (candidates in M-step order).
+        reached again more cheaply is reopened. Ties prefer the plan that travels less (see
+        :meth:`_travel`), then the goal closer to the start, then the earlier one (candidates in
+        M-step order).
 
         A regressed goal is estimated when it is first popped, not when it is generated: it waits
         under the key pathmax guarantees (its parent's estimate less one), which is never above
@@ -455,15 +509,16 @@ class GoalSearch:
         nodes: dict[Situation, SearchNode] = {root.goal: root}
         order = itertools.count()
         estimate = self.estimate(root.goal)
-        # (key, estimate, tie, goal, depth, parent's estimate or None once estimated)
-        frontier: list[tuple[float, float, int, Situation, int, float | None]] = [
-            (estimate, estimate, next(order), root.goal, 0, None)
+        travelled: dict[Situation, float] = {root.goal: 0.0}  # by the moves chosen so far
+        # (key, travel, estimate, tie, goal, depth, parent's estimate or None once estimated)
+        frontier: list[tuple[float, float, float, int, Situation, int, float | None]] = [
+            (estimate, self._still_to_travel(root.goal), estimate, next(order), root.goal, 0, None)
         ]
         waiting: dict[Situation, int] = {}  # generated, not estimated yet: how many times generated
         dead: set[Situation] = set()
         cut_by_depth = False
         while frontier:
-            first, h, tie, goal, depth, parent_h = heapq.heappop(frontier)
+            first, travel, h, tie, goal, depth, parent_h = heapq.heappop(frontier)
             if best.get(goal) != depth:
                 continue  # reached more cheaply since (or found dead)
             if parent_h is not None:
@@ -477,7 +532,7 @@ class GoalSearch:
                 waiting.pop(goal, None)
                 estimate = max(estimate, parent_h - 1)  # pathmax: one action closer at most
                 first = estimate if satisficing else depth + estimate
-                heapq.heappush(frontier, (first, estimate, tie, goal, depth, None))
+                heapq.heappush(frontier, (first, travel, estimate, tie, goal, depth, None))
                 continue
             node = nodes[goal]
             if goal <= self.start:
@@ -509,12 +564,14 @@ class GoalSearch:
                     continue
                 best[regressed] = depth
                 nodes[regressed] = SearchNode(regressed, node, candidate, depth)
+                so_far = travelled[regressed] = travelled[goal] + self._travel(candidate.action)
                 waiting[regressed] = waiting.get(regressed, 0) + 1
                 # not done yet, so at least one more action (the estimate says so too)
                 least = max(bound, 1)
                 # satisficing: best first on the estimate alone (a plan fast, maybe longer)
                 key = least if satisficing else depth + least
-                heapq.heappush(frontier, (key, least, next(order), regressed, depth, h))
+                travel = so_far + self._still_to_travel(regressed)
+                heapq.heappush(frontier, (key, travel, least, next(order), regressed, depth, h))
         if cut_by_depth:
             return None, f"no plan of at most {self.params.max_depth} actions (max_depth)"
         return None, self._exhausted_reason()

@@ -446,3 +446,43 @@ def test_plans_and_traces_do_not_depend_on_hash_seeds() -> None:
         )
         outputs.append(done.stdout)
     assert outputs[0] == outputs[1] and '"kind": "p_step"' in outputs[0]
+
+
+TWO_WAYS = """
+workspace { bounds (0, 0) (60, 60) }
+sign agent
+sign place
+sign "place S" : place { image { point(1, 1) } }
+sign "place G" : place { image { point(21, 1) } }
+sign "place B" : place { image { point(11, 55) } }
+sign "place Z" : place { image { point(11, 3) } }
+sign move {
+  significance (?a: agent, ?from: place, ?to: place) {
+    ?a, ?from => ?a, ?to
+  }
+}
+agent A1 : agent {
+  at "place S"
+  meaning move { path theta }
+}
+goal { A1, "place G" }
+"""
+
+
+@pytest.mark.parametrize("search", ["complete", "satisficing"])
+def test_of_two_plans_as_long_the_one_that_travels_less_is_found(search: str) -> None:
+    # The direct move excluded, S -> B -> G and S -> Z -> G both take two moves; B comes first in
+    # the M-step's order, but Z lies on the way (20.4 in straight lines against 108.2)
+    import signlang
+
+    world = signlang.load_text(TWO_WAYS, "two_ways.sign")
+    direct = ("move", (("a", "A1"), ("from", "place S"), ("to", "place G")))
+    result = pma(
+        world.knowledge_base("A1"),
+        world.start_situation(),
+        situation(("A1", "place G")),
+        agents=frozenset({"A1"}),
+        params=CognitiveParameters(search=search),
+        excluded=frozenset({direct}),
+    )
+    assert labels(result) == ['move(A1, "place S", "place Z")', 'move(A1, "place Z", "place G")']
