@@ -26,14 +26,45 @@ Point(x=5.0, y=8.0)
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, fields
 from functools import cached_property
-from typing import Union
+from typing import Any, TypeVar, Union
 
 from kb.situations import Atom, Event
 
 Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
+
+
+_T = TypeVar("_T")
+
+
+def maker(cls: type[_T], order: Sequence[str] | None = None) -> Callable[..., _T]:
+    """A fast positional constructor of a frozen dataclass with slots: every field given, in
+    ``order`` (default: the fields' order). ``maker(Point)(5.0, 8.0) == Point(5.0, 8.0)``.
+
+    A loader makes a few objects per line of input; a frozen dataclass's ``__init__`` sets each
+    field through ``object.__setattr__``, this sets the slots directly. The object is the same:
+    equal, hashed and frozen alike. Not for a class with a ``__post_init__`` (it would not run).
+
+    Examples
+    --------
+    >>> maker(Point)(5.0, 8.0) == Point(5.0, 8.0), maker(Point, ("y", "x"))(8.0, 5.0)
+    (True, Point(x=5.0, y=8.0))
+    """
+    if hasattr(cls, "__post_init__") or not hasattr(cls, "__slots__"):
+        raise TypeError(f"{cls.__name__} has a __post_init__ or no slots: use its own constructor")
+    names = list(order) if order is not None else [f.name for f in fields(cls)]  # type: ignore[arg-type]
+    if sorted(names) != sorted(f.name for f in fields(cls)):  # type: ignore[arg-type]
+        raise TypeError(f"{cls.__name__}: the order {names} does not name every field once")
+    namespace: dict[str, Any] = {"new": object.__new__, "cls": cls}
+    for name in names:
+        namespace[f"set_{name}"] = getattr(cls, name).__set__  # the slot's descriptor
+    body = "".join(f"    set_{name}(made, {name})\n" for name in names)
+    exec(f"def make({', '.join(names)}):\n    made = new(cls)\n{body}    return made\n", namespace)
+    make: Callable[..., _T] = namespace["make"]
+    make.__name__ = make.__qualname__ = f"make_{cls.__name__}"
+    return make
 
 
 # ---- features ------------------------------------------------------------------------------
@@ -512,4 +543,5 @@ __all__ = [
     "World",
     "WorkspaceObstacle",
     "WorkspaceSpec",
+    "maker",
 ]

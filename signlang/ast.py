@@ -16,7 +16,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
-from typing import Any, TypeVar, Union
+from typing import TypeVar, Union
+
+from kb.model import maker as model_maker
 
 Number = Union[int, float]
 Value = Union[bool, int, float, str, tuple[Union[int, float], ...]]
@@ -322,12 +324,8 @@ _N = TypeVar("_N", bound=Node)
 def maker(cls: type[_N]) -> Callable[..., _N]:
     """A fast positional constructor of a node class: its fields in order, then ``line``,
     ``column`` and ``end_line``; ``maker(Name)("x", 3, 7, 3) == Name("x", line=3, column=7,
-    end_line=3)``.
-
-    The parser makes about ten nodes per line of input; a frozen dataclass's ``__init__`` sets
-    each field through ``object.__setattr__``, this sets the slots directly. The node is the
-    same: equal, hashed and frozen alike (no node class has a ``__post_init__`` or a default
-    factory, and every field is given).
+    end_line=3)`` (:func:`kb.model.maker`, which sets the slots directly: the parser makes about
+    ten nodes per line of input).
 
     Examples
     --------
@@ -337,17 +335,8 @@ def maker(cls: type[_N]) -> Callable[..., _N]:
     >>> maker(PointG)(1, 2, 4, 5, 4) == PointG(1, 2)
     True
     """
-    assert not hasattr(cls, "__post_init__")
     positions = ("line", "column", "end_line")
-    names = [f.name for f in fields(cls) if f.name not in positions] + list(positions)
-    namespace: dict[str, Any] = {"new": object.__new__, "cls": cls}
-    for name in names:
-        namespace[f"set_{name}"] = getattr(cls, name).__set__  # the slot's descriptor
-    body = "".join(f"    set_{name}(node, {name})\n" for name in names)
-    exec(f"def make({', '.join(names)}):\n    node = new(cls)\n{body}    return node\n", namespace)
-    make: Callable[..., _N] = namespace["make"]
-    make.__name__ = make.__qualname__ = f"make_{cls.__name__}"
-    return make
+    return model_maker(cls, [f.name for f in fields(cls) if f.name not in positions] + list(positions))
 
 
 __all__ = [

@@ -41,6 +41,8 @@ from signlang.geometry_checks import GeometryChecks
 from signlang.traps import TrapChecks
 
 _POLYGON_BATCH = 4096  # polygons checked for validity at once (see check_polygons)
+# Positional constructors of what a large world has many of (kb.model.maker: every field given).
+_SIGN, _MATRIX, _LINK = kb.model.maker(kb.Sign), kb.model.maker(kb.CausalMatrix), kb.model.maker(kb.SignLink)
 
 
 class Analyzer(GeometryChecks, TrapChecks):
@@ -148,8 +150,10 @@ class Analyzer(GeometryChecks, TrapChecks):
                 if name not in common and name not in own:
                     self.resolve(filename, column.predicate, agent)
                 column = column.arguments
+            variables_only = True  # no link or geometry among the features (so far)
             for feature in column:
                 if isinstance(feature, ast.Name):
+                    variables_only = False
                     name = feature.value
                     if name not in common and name not in own:  # else known: see known()
                         self.resolve(filename, feature, agent)
@@ -159,7 +163,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                         declared = self._built.get(name)
                         if declared is not None:
                             name = declared.name
-                        link = sign_links[name] = kb.SignLink(name)
+                        link = sign_links[name] = _LINK(name)
                     features.append(link)
                 elif isinstance(feature, ast.Var):
                     name = feature.name
@@ -172,6 +176,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                         variable = known_variables[name] = kb.Variable(name)
                     features.append(variable)
                 else:
+                    variables_only = False
                     self.check_geometry(filename, feature)
                     if ordered is not None:
                         self.error(filename, feature, "an ordered event's arguments are signs or variables")
@@ -179,7 +184,7 @@ class Analyzer(GeometryChecks, TrapChecks):
             if ordered is not None:
                 built.append(kb.Pattern(ordered.predicate.value, tuple(features)))
                 shared = False
-            elif all(feature.__class__ is kb.Variable for feature in features):
+            elif variables_only:
                 # an action's conditions (?a, ?p) recur in many signs: one tuple for them all
                 built.append(self.shared(tuple(features)))
             else:
@@ -252,7 +257,7 @@ class Analyzer(GeometryChecks, TrapChecks):
         images, significances = [], []
         for item in node.items:
             if isinstance(item, ast.Image):
-                images.append(kb.CausalMatrix(self.check_columns(filename, item.columns, agent, None)))
+                images.append(_MATRIX(self.check_columns(filename, item.columns, agent, None), (), False, (), (), ()))
             else:
                 params = self.check_params(filename, item.params, agent)
                 names = {p.name for p in params}
@@ -260,7 +265,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 significances.append(kb.Significance(node.name.value, params, matrix))
         link = self._sign_links.get(node.name.value)  # a link made before the declaration: one name string
         name = link.name if link is not None else node.name.value
-        return kb.Sign(name, self.isa(node.isa), tuple(images), tuple(significances))
+        return _SIGN(name, self.isa(node.isa), tuple(images), tuple(significances), ())
 
     def action_variables(self, filename: str, action: ast.Name, agent: str | None, what: str) -> set[str] | None:
         """The significance's variables of ``action``, or None (with a diagnostic) if it has none."""

@@ -51,9 +51,12 @@ class _Decl(NamedTuple):
 # A packed declaration: (file index * _LINES + line) * _COLUMNS + column, below 2**60 (a two-digit
 # int, 16 bytes less than a three-digit one) in the first file; a column past _COLUMNS (a line
 # of a million characters) is packed with _LINES for both, negated.
-_T = TypeVar("_T")
 _LINES = 1 << 40
 _COLUMNS = 1 << 20
+
+_T = TypeVar("_T")
+# Positional constructors of the geometry a large world has many of (kb.model.maker).
+_POINT, _CIRCLE, _POLYGON = kb.model.maker(kb.Point), kb.model.maker(kb.Circle), kb.model.maker(kb.Polygon)
 
 
 class CheckerBase:
@@ -133,12 +136,12 @@ class CheckerBase:
 
     def polygon(self, node: ast.PolygonG) -> kb.Polygon:
         coordinate = self.coordinate
-        return kb.Polygon(tuple((coordinate(x), coordinate(y)) for x, y in node.vertices))
+        return _POLYGON(tuple((coordinate(x), coordinate(y)) for x, y in node.vertices))
 
     def feature(self, feature: ast.Feature) -> kb.Feature:
         """The kb feature of a geometry or literal feature (names and variables: see check_columns)."""
         if isinstance(feature, ast.PointG):
-            return kb.Point(self.coordinate(feature.x), self.coordinate(feature.y))
+            return _POINT(self.coordinate(feature.x), self.coordinate(feature.y))
         if isinstance(feature, ast.Name):
             return kb.SignLink(feature.value)
         if isinstance(feature, ast.Var):
@@ -147,7 +150,7 @@ class CheckerBase:
             return kb.Literal(feature.value)
         if isinstance(feature, ast.CircleG):
             coordinate = self.coordinate
-            return kb.Circle(coordinate(feature.x), coordinate(feature.y), coordinate(feature.radius))
+            return _CIRCLE(coordinate(feature.x), coordinate(feature.y), coordinate(feature.radius))
         return self.polygon(feature)
 
     def isa(self, names: tuple[ast.Name, ...]) -> tuple[str, ...]:
