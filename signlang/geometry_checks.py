@@ -270,7 +270,7 @@ def _boxes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
     return boxes
 
 
-def _near(boxes: np.ndarray, box: Sequence[float], slack: float) -> np.ndarray:
+def _near(boxes: np.ndarray, box: Sequence[float] | np.ndarray, slack: float) -> np.ndarray:
     """The indices, in order, of the ``boxes`` that meet ``box`` grown by ``slack`` (those
     with NaN bounds are kept: a finer test decides)."""
     low_x, low_y, high_x, high_y = boxes.T
@@ -287,16 +287,17 @@ def _near(boxes: np.ndarray, box: Sequence[float], slack: float) -> np.ndarray:
 
 def _by_size(
     vertex_lists: Sequence[Sequence[tuple[float, float]]],
-) -> Iterable[tuple[int, list[int], np.ndarray]]:
+) -> Iterable[tuple[int, np.ndarray, np.ndarray]]:
     """``(size, indices, coordinates)`` per number of vertices: the vertex lists of that size
     (their indices) as one array of shape ``(len(indices), size, 2)``."""
-    by_size: dict[int, list[int]] = {}
-    for index, vertices in enumerate(vertex_lists):
-        by_size.setdefault(len(vertices), []).append(index)
+    # the indices of each size as arrays: a large world has a hundred thousand polygons, most
+    # of one size, and a list of them would hold as many int objects
+    sizes = np.fromiter(map(len, vertex_lists), np.int64, count=len(vertex_lists))
     chain = itertools.chain.from_iterable
-    for size, indices in by_size.items():
+    for size in np.unique(sizes).tolist():
+        indices = np.flatnonzero(sizes == size)
         # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
-        flat = chain(chain(vertex_lists[i] for i in indices))
+        flat = chain(chain(vertex_lists[int(i)] for i in indices))
         coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
         yield size, indices, coordinates.reshape(len(indices), size, 2)
 

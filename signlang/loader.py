@@ -28,7 +28,7 @@ from kb.gcpause import collector_paused
 from signlang import ast
 from signlang.check import Analyzer
 from signlang.diagnostics import Diagnostic, SignError, lines_of
-from signlang.parser import MAX_SYNTAX_ERRORS, parse, statement_chunks
+from signlang.parser import MAX_SYNTAX_ERRORS, _use_fast, parse, statement_chunks
 
 MAX_ERRORS = MAX_SYNTAX_ERRORS  # per file and for every kind, as the parser caps syntax errors
 
@@ -88,32 +88,37 @@ def normalize_newlines(text: str) -> str:
     return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
 
 
+PIECE_CHARS = 1 << 23  # about how much of a file's text a streamed check holds (see _Reader._stream)
+
+
 class _Packed:
-    """A source text kept compressed (see :meth:`_Reader.read_path`); :meth:`text` gives it back.
+    """A source text kept compressed, added a piece at a time; :meth:`text` gives it back.
 
     Examples
     --------
-    >>> _Packed("sign a\\n").text()
-    'sign a\\n'
+    >>> packed = _Packed()
+    >>> packed.add("sign a\\n"); packed.add("sign b\\n")
+    >>> packed.text()
+    'sign a\\nsign b\\n'
     """
 
-    __slots__ = ("_parts",)
+    __slots__ = ("_packer", "_parts")
     _SLICE = 1 << 18  # characters encoded at a time: no whole bytes copy of a large text
 
-    def __init__(self, text: str) -> None:
-        packer = zlib.compressobj(1)  # the fastest level: most texts are never unpacked
-        # the parts are kept as they come (joining them would copy them all once more)
-        parts = [
-            packer.compress(text[start : start + self._SLICE].encode("utf-8", "surrogatepass"))
-            for start in range(0, len(text), self._SLICE)
-        ]
-        parts.append(packer.flush())
-        self._parts = tuple(part for part in parts if part)
+    def __init__(self) -> None:
+        self._packer = zlib.compressobj(1)  # the fastest level: most texts are never unpacked
+        self._parts: list[bytes] = []  # as they come: joining them would copy them all once more
+
+    def add(self, text: str) -> None:
+        for start in range(0, len(text), self._SLICE):
+            part = self._packer.compress(text[start : start + self._SLICE].encode("utf-8", "surrogatepass"))
+            if part:
+                self._parts.append(part)
 
     def text(self) -> str:
         unpacker = zlib.decompressobj()
-        data = b"".join([*(unpacker.decompress(part) for part in self._parts), unpacker.flush()])
-        return data.decode("utf-8", "surrogatepass")
+        data = [unpacker.decompress(part) for part in [*self._parts, self._packer.copy().flush()]]
+        return b"".join([*data, unpacker.flush()]).decode("utf-8", "surrogatepass")
 
 
 def _texts(sources: dict[str, str | _Packed], names: Iterable[str] | None = None) -> dict[str, str]:
@@ -173,12 +178,50 @@ class _Reader:
             self.syntax.extend(error.diagnostics)
             return
         del data  # the text is all that is needed: a large file is not held twice
-        self.read_text(text, display, path.parent, stack + (resolved,))
-        if self.analyzer is not None and display in self.sources:
-            # Checked: the text serves a diagnostic's source line only, which few runs show.
-            # Kept compressed meanwhile (about a sixth), a large file's text is not held whole
-            # beside its world until the checks end.
-            self.sources[display] = _Packed(self.sources[display])
+        if self.analyzer is None:
+            self.read_text(text, display, path.parent, stack + (resolved,))
+            return
+        held = [text]  # so that _stream holds the text alone and can let it go
+        del text
+        self._stream(held, display, path.parent, stack + (resolved,))
+
+    def _stream(self, held: list[str], display: str, base: Path, stack: tuple[Path, ...]) -> None:
+        """Check a file's text (which only ``held`` holds) as it is parsed, letting it go a piece
+        at a time: the rest of the text after a statement boundary past :data:`PIECE_CHARS` is
+        parsed as a text of its own, and the part before it, which no check reads again, is kept
+        compressed for the diagnostics' source lines (few runs show one). So a large file's text
+        is not held whole beside the world that grows from it."""
+        text = normalize_newlines(held.pop())
+        self.sources[display] = ""  # the place of the file among the sources; its text below
+        if display in self.broken:
+            self.sources[display] = text
+            self.syntax.extend(self.broken[display].diagnostics)
+            return
+        packed = _Packed()
+        line = 1  # the line number of the text's first line
+        try:
+            # lark numbers the lines of a text from 1 wherever it starts: only the fast parser
+            # reads the rest of a file as a text of its own
+            pieces = _use_fast(None)
+            while True:
+                cut = None
+                for _, end, statements in statement_chunks(text, display, line=line):
+                    for statement in statements:
+                        self._take(statement, display, base, stack)
+                    if pieces and end >= PIECE_CHARS and end < len(text):
+                        cut = end
+                        break
+                if cut is None:
+                    break
+                packed.add(text[:cut])
+                line += text.count("\n", 0, cut)
+                text = text[cut:]
+        except SignError as error:
+            if line == 1:  # else its lines count from a later piece: the fallback parses all
+                self.broken[display] = error
+            raise _Broken from None
+        packed.add(text)
+        self.sources[display] = packed
 
     def _missing(self, display: str, at: Diagnostic | None, why: str) -> None:
         if at is None:

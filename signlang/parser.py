@@ -665,7 +665,7 @@ def _parse_slice(text: str, fast: bool, start: int, end: int, line: int) -> tupl
 
 
 def statement_chunks(
-    text: str, filename: str = "<string>", *, fast: bool | None = None, size: int = CHUNK_CHARS
+    text: str, filename: str = "<string>", *, fast: bool | None = None, size: int = CHUNK_CHARS, line: int = 1
 ) -> Iterator[tuple[int, int, tuple[ast.Statement, ...]]]:
     """The statements of ``text`` as :func:`parse` reads them, a slice of about ``size``
     characters at a time: ``(start, end, statements)`` for consecutive slices ``text[start:end]``
@@ -677,7 +677,9 @@ def statement_chunks(
     does not parse and is grown up to the next such line, and so on, so every slice that parses
     ends between two statements, and the slices' statements are the file's. A syntax error
     raises the :class:`SignError` of :func:`parse` (every broken statement of the file), after
-    the slices before it were given; so does a file without statements.
+    the slices before it were given; so does a file without statements. ``line`` is the line
+    number of the text's first line (the rest of a file, its first statement on that line): the
+    nodes' lines count from it, those of a syntax error from 1.
 
     Examples
     --------
@@ -686,7 +688,7 @@ def statement_chunks(
     [(0, 18, ['a', 'b']), (18, 25, ['c'])]
     """
     fast = _use_fast(fast)
-    start, line, length, any_statement = 0, 1, len(text), False
+    start, length, any_statement = 0, len(text), False
     while start < length:
         grow = size
         while True:

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from signlang import Diagnostic, SignError, diagnostics, load, load_text, parse
+from signlang import Diagnostic, SignError, diagnostics, load, load_text, loader, parse
 from signlang.diagnostics import lines_of
 
 # A valid world; each case appends lines to it (so case lines start at line 11).
@@ -456,8 +456,17 @@ def test_lines_of_gives_the_lines_that_splitting_gives(text: str, numbers: list[
 FILLER = "".join(f'sign "filler {i}" : place {{ image {{ point(1, 1) }} }}\n' for i in range(3000))
 
 
-def test_a_warning_of_a_large_file_shows_its_own_source_line(tmp_path: Path) -> None:
+# A check lets the text of a large file go a piece at a time (signlang.loader.PIECE_CHARS):
+# with small pieces, the rest of these files is read as a text of its own several times over.
+PIECES = pytest.mark.parametrize("piece", [1000, loader.PIECE_CHARS], ids=["small pieces", "one piece"])
+
+
+@PIECES
+def test_a_warning_of_a_large_file_shows_its_own_source_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, piece: int
+) -> None:
     # the checked file's text is kept packed, and the line is found without splitting it
+    monkeypatch.setattr(loader, "PIECE_CHARS", piece)
     trap = 'sign "door" : place { image { "place D" | ot1 } }'
     path = tmp_path / "w.sign"
     path.write_text(TRAPS + FILLER + trap + "\n" + TRAP_AGENT + GOAL, encoding="utf-8")
@@ -467,9 +476,20 @@ def test_a_warning_of_a_large_file_shows_its_own_source_line(tmp_path: Path) -> 
     assert (warning.line, warning.source) == (TRAPS.count("\n") + 3001, trap)
 
 
-def test_an_error_of_a_large_file_shows_its_own_source_line(tmp_path: Path) -> None:
+@PIECES
+@pytest.mark.parametrize(
+    ("last", "line", "column"),
+    [("sign z : nowhere", "sign z : nowhere", 10), ("sign z : place {{ }}", "sign z : place {{ }}", 17)],
+    ids=["undefined name", "syntax error"],
+)
+def test_an_error_of_a_large_file_shows_its_own_source_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, piece: int, last: str, line: str, column: int
+) -> None:
+    monkeypatch.setattr(loader, "PIECE_CHARS", piece)
     path = tmp_path / "w.sign"
-    path.write_text(BASE + FILLER + "sign z : nowhere\n", encoding="utf-8")
+    path.write_text(BASE + FILLER + last + "\n", encoding="utf-8")
     with pytest.raises(SignError) as caught:
         load([path])
-    assert caught.value.render().splitlines()[1:] == ["sign z : nowhere", "         ^"]
+    (diagnostic,) = caught.value.diagnostics
+    assert (diagnostic.line, diagnostic.column) == (BASE.count("\n") + 3001, column)
+    assert caught.value.render().splitlines()[1:] == [line, " " * (column - 1) + "^"]
