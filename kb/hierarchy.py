@@ -81,23 +81,26 @@ def operator_label(operator: Operator) -> str:
     head = f"{operator.kind} {operator.name}" if operator.name not in ("", operator.kind) else operator.kind
     if not operator.arguments:
         return head
-    arguments = ", ".join(f"{key}={value_text(value)}" for key, value in operator.arguments)
+    arguments = ", ".join(f"{key}={value_text(value, number_label)}" for key, value in operator.arguments)
     return f"{head}({arguments})"
 
 
 def number_label(value: float) -> str:
-    """A number of a label as ``.sign`` text writes it: a whole number without ``.0``, any other
-    the shortest text that reads back as the same float (what the file said: ``33.3333``, not a
-    rounding of it; ``1e-07``, not ``0``).
+    """A number of a label (reports, traces, diagnostics) as ``.sign`` text writes it: a whole
+    number without ``.0``, any other as :func:`number_text` (the shortest text that reads back as
+    the same float, what the file said: ``33.3333``, not a rounding of it; ``1e-07``, not ``0``;
+    infinity ``1e999``); NaN, which no text reads back as, is ``nan``.
 
     Examples
     --------
-    >>> number_label(30.0), number_label(4), number_label(33.3333), number_label(1e-7)
-    ('30', '4', '33.3333', '1e-07')
+    >>> number_label(30.0), number_label(4), number_label(33.3333), number_label(1e-7), number_label(float("inf"))
+    ('30', '4', '33.3333', '1e-07', '1e999')
     """
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return str(int(value))  # alpha=30.0 reads as written: alpha=30
-    return repr(value)
+    if isinstance(value, float) and math.isnan(value):
+        return "nan"  # a label says what the value is; no .sign text reads back as it
+    return number_text(value)
 
 
 def number_text(value: float) -> str:
@@ -146,11 +149,12 @@ def quoted(text: str, quote: str = '"') -> str:
     return f"{quote}{escaped}{quote}"
 
 
-def value_text(value: Value) -> str:
+def value_text(value: Value, number: Callable[[float], str] = number_text) -> str:
     """A ``param`` or operator argument value as ``.sign`` text that reads back as the same
     value: ``true``/``false``, a string in double quotes, a number (:func:`number_text`) or a
-    tuple of numbers. The pretty-printer, the labels of operators and the checker's diagnostics
-    all write values with it.
+    tuple of numbers. The pretty-printer writes values with it, the labels of operators and the
+    checker's diagnostics too, with ``number`` :func:`number_label` (``alpha=30`` for 30.0: the
+    same number, without the point that keeps it a float).
 
     Raises
     ------
@@ -161,14 +165,16 @@ def value_text(value: Value) -> str:
     --------
     >>> value_text(True), value_text("greedy"), value_text((30, 45.5)), value_text(float("inf"))
     ('true', '"greedy"', '(30, 45.5)', '1e999')
+    >>> value_text((30.0, 45.5)), value_text((30.0, 45.5), number_label)
+    ('(30.0, 45.5)', '(30, 45.5)')
     """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
         return quoted(value)
     if isinstance(value, tuple):
-        return "(" + ", ".join(number_text(v) for v in value) + ")"
-    return number_text(value)
+        return "(" + ", ".join(number(v) for v in value) + ")"
+    return number(value)
 
 
 def action_tree(

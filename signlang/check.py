@@ -32,7 +32,7 @@ from kb.build import (
     with_meanings,
     workspace_obstacles,
 )
-from kb.hierarchy import value_text
+from kb.hierarchy import number_label, value_text
 from kb.params import PARAMETER_NAMES, parameters_of
 from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 from signlang import ast
@@ -656,8 +656,9 @@ class Analyzer(GeometryChecks, TrapChecks):
 
 def _cited(value: ast.Value) -> str:
     """A value a diagnostic cites: a word in single quotes, as the diagnostics quote the words
-    they cite (``got 'yes'``), any other value as ``.sign`` text (:func:`kb.hierarchy.value_text`)."""
-    return repr(value) if isinstance(value, str) else value_text(value)
+    they cite (``got 'yes'``), any other value as a label writes it (:func:`kb.hierarchy.value_text`
+    with :func:`kb.hierarchy.number_label`: ``got 200`` for 200.0, ``got 1e999`` for infinity)."""
+    return repr(value) if isinstance(value, str) else value_text(value, number_label)
 
 
 __all__ = ["ROLE_DEFAULTS", "Analyzer"]
