@@ -54,6 +54,32 @@ class TrapChecks(CheckerBase):
         kinds (the names reaching each) rather than of the many names."""
         return name == kind or name in self.reaching(kind)
 
+    def _reaches(self, name: str, target: str, known: dict[str, bool]) -> bool:
+        """Whether ``name``'s image links reach ``target`` in one step or more (``name in
+        self.reaching(target)``), found by a walk along the links from ``name``; ``known`` keeps
+        the answers for ``target`` found so far: the names on the way to it reach it, and every
+        name of a walk that does not get there does not (the walk saw all it reaches)."""
+        answer = known.get(name)
+        if answer is not None:
+            return answer
+        seen = {name}
+        stack = [(name, iter(self.image_links(name)))]
+        while stack:
+            for link in stack[-1][1]:
+                if link == target or known.get(link) is True:
+                    for on_the_way, _ in stack:
+                        known[on_the_way] = True
+                    return True
+                if link not in seen and link not in known:  # a known False reaches nothing useful
+                    seen.add(link)
+                    stack.append((link, iter(self.image_links(link))))
+                    break
+            else:
+                stack.pop()
+        for name_seen in seen:
+            known[name_seen] = False
+        return False
+
     def _isa_reaches(self, name: str, target: str) -> bool:
         """``name : a``, ``a : b``, ... reaches ``target`` by ``:`` links alone (a type is a
         type by its declaration, not because an obstacle's image names one)."""
@@ -127,6 +153,10 @@ class TrapChecks(CheckerBase):
                     removals.append((sign.name, *removal))
         if not removals:
             return
+        # Whether an obstacle's links reach a place type is asked forwards, of those links only:
+        # the names reaching a place type are most of a large world (a set of them all is its
+        # check's largest table).
+        reaches: dict[str, dict[str, bool]] = {}
         for obstacle in workspace.obstacles:
             if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
                 continue
@@ -136,7 +166,12 @@ class TrapChecks(CheckerBase):
                 continue
             missing = []
             for action, _, place_types in fitting:
-                lacking = [t for t in place_types if t is not None and not any(self._is_a(link, t) for link in links)]
+                lacking = [
+                    t
+                    for t in place_types
+                    if t is not None
+                    and not any(link == t or self._reaches(link, t, reaches.setdefault(t, {})) for link in links)
+                ]
                 if not lacking:
                     break
                 missing.append((action, lacking[0]))
