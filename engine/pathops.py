@@ -48,19 +48,13 @@ from grid.regions import RemovalRegions
 from grid.result import Detour
 from grid.workspace import Workspace
 from kb import Circle, KnowledgeBase, Operator, Point, Polygon
+from kb.hierarchy import number_label, value_text
 from kb.pathvocab import DEFAULT_PLANNER, PATH_PLANNERS, PLANNER_ARGUMENTS
 
 GRID_STATES = 64  # obstacle states whose grid is kept (least recently used go)
 # bytes of free-region labellings kept: feedback asks about one state per obstacle (what removing
 # it alone would open), so a state per obstacle of a few hundred fits on a 256 x 256 grid
 LABEL_BYTES = 128 * 2**20
-
-
-def _value_text(value: float | bool) -> str:
-    """An operator argument as ``.sign`` text writes it: ``true``, ``4``, ``22.5``."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return str(int(value)) if float(value).is_integer() else f"{float(value):g}"
 
 
 @dataclass(frozen=True)
@@ -141,7 +135,9 @@ class PlannerSettings:
 
     def label(self) -> str:
         """The operator as written in ``.sign`` text, e.g. ``path lian(alpha=30, delta=4)``."""
-        shown = [f"{key}={_value_text(getattr(self, key))}" for key in PLANNER_ARGUMENTS if key in self.given]
+        shown = [
+            f"{key}={value_text(getattr(self, key), number_label)}" for key in PLANNER_ARGUMENTS if key in self.given
+        ]
         return f"path {self.algorithm}" + (f"({', '.join(shown)})" if shown else "")
 
     def options(self) -> dict[str, Any]:
