@@ -61,6 +61,9 @@ def small_map(tmp_path: Path) -> Path:
 
 def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
     arguments = ["path", str(small_map), "--start", "2,15", "--goal", "37,15", "--json"]
+    # once to fill the kernel cache: a run that compiles imports what compiling needs (numba's
+    # extension look-up among them), and the cache may be cold or stale (another checkout)
+    imported_modules(arguments, small_map.parent)
     modules = imported_modules(arguments, small_map.parent)
     assert "numba" in packages(modules)  # the planners did run
     assert not packages(modules) & {*UNUSED, "lark", "signlang", "networkx", "rich", "xml"}
