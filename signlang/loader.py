@@ -337,8 +337,11 @@ def _capped(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
     return shown
 
 
-def load(paths: Sequence[str | os.PathLike[str]], *, warnings: list[Diagnostic] | None = None) -> kb.World:
-    """Load one world from one or more ``.sign`` files (and the files they include).
+def load(
+    paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]], *, warnings: list[Diagnostic] | None = None
+) -> kb.World:
+    """Load one world from one ``.sign`` file or several (and the files they include): ``paths``
+    is a path or a sequence of paths (a single string is one file name, not its characters).
 
     ``warnings``, when given, receives the warnings of a successful load (things that are
     allowed but rarely meant, see docs/signlang.md, *Warnings*), with their source lines.
@@ -354,6 +357,8 @@ def load(paths: Sequence[str | os.PathLike[str]], *, warnings: list[Diagnostic] 
     >>> world.agent_names  # doctest: +SKIP
     ('A1', 'A2')
     """
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
     if not paths:
         raise SignError([Diagnostic("<command line>", 0, 0, "no .sign file given")])
 

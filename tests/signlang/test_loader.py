@@ -224,3 +224,11 @@ def test_a_syntax_error_late_in_a_large_file_leaves_out_all_of_that_file(tmp_pat
         ("main.sign", "negative radius -2"),
         ("broken.sign", "expected 'image', 'significance' or '}', found end of file"),
     ]
+
+
+def test_one_path_given_as_a_string_is_one_file(tmp_path: Path) -> None:
+    # load("world.sign") read each character of the name as a file name
+    world_file = tmp_path / "world.sign"
+    world_file.write_text("sign agent\nagent A1 { at point(1, 2) }\n", encoding="utf-8")
+    for given in (str(world_file), world_file):
+        assert load(given) == load([world_file])
