@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from engine.ground import OWN, Candidate, GroundAction, Grounder, KeyPatterns
-from kb import Event, Polygon, Situation, format_event
+from kb import Event, KnowledgeBase, Polygon, Situation, format_event
 from kb.params import CognitiveParameters
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
@@ -175,6 +175,58 @@ class RunFeedback:
         return self.excluded.lookup(key) is None
 
 
+class Travel:
+    """How far the planning agent's moves take it, in straight lines between the centres of the
+    places they leave and reach: the best-first search's tie-break among plans of one length.
+
+    ``places`` are the signs the agent is at one of at a time (:meth:`Grounder.single_valued`);
+    a place's centre is its point, its circle's centre or the mean of its polygon's vertices. The
+    answers depend on the knowledge base alone, so a planner keeps one for all its runs.
+    """
+
+    def __init__(self, kb: KnowledgeBase, places: frozenset[str] | None) -> None:
+        self.kb = kb
+        self.me = kb.agent
+        self.places = places if places is not None else frozenset()
+        self._centres: dict[str, tuple[float, float] | None] = {}
+        self._moves: dict[ActionKey, float] = {}
+
+    def place_in(self, events: Iterable[Event]) -> str | None:
+        """The place of the planning agent that ``events`` name, if exactly one."""
+        found = [name for e in events if len(e) == 2 and self.me in e for name in e - {self.me} if name in self.places]
+        return found[0] if len(found) == 1 else None
+
+    def between(self, here: str | None, there: str | None) -> float:
+        """The straight line between two places; 0 when one is missing or has no geometry."""
+        a = self._centre(here) if here is not None else None
+        b = self._centre(there) if there is not None else None
+        return math.dist(a, b) if a is not None and b is not None else 0.0
+
+    def of(self, action: GroundAction) -> float:
+        """How far ``action`` takes the planning agent: from the place it leaves to the place it
+        reaches; 0 for an action that moves no one, or someone else (memoised)."""
+        known = self._moves.get(action.key)
+        if known is None:
+            known = 0.0
+            if action.actor == self.me:
+                known = self.between(self.place_in(action.pre - action.add), self.place_in(action.add - action.pre))
+            self._moves[action.key] = known
+        return known
+
+    def _centre(self, name: str) -> tuple[float, float] | None:
+        if name in self._centres:
+            return self._centres[name]
+        centre = None
+        geometry = self.kb.sign(name).geometry() if name in self.kb else None
+        if isinstance(geometry, Polygon):
+            xs, ys = zip(*geometry.vertices)
+            centre = (sum(xs) / len(xs), sum(ys) / len(ys))
+        elif geometry is not None:
+            centre = (geometry.x, geometry.y)
+        self._centres[name] = centre
+        return centre
+
+
 @dataclass(frozen=True)
 class SearchNode:
     """A regressed goal reached from its parent by ``candidate``, ``depth`` actions from the goal."""
@@ -197,6 +249,7 @@ class GoalSearch:
         params: CognitiveParameters,
         feedback: RunFeedback,
         previous: GoalSearch | None = None,
+        travel: Travel | None = None,
     ) -> None:
         self.kb = grounder.kb
         self.start = start
@@ -222,11 +275,8 @@ class GoalSearch:
             self.places = None
         self.impossible = 0
         self._depth_limited = False  # the greedy search stopped at max_depth somewhere
-        self._centres: dict[str, tuple[float, float] | None] = {}
-        self._travels: dict[ActionKey, float] = {}
-        self._start_place = (
-            self._place_in(start) if self.places is not None else None
-        )  # the greedy search stopped at max_depth somewhere
+        self.travel = travel if travel is not None else Travel(self.kb, places)
+        self._start_place = self.travel.place_in(start) if self.places is not None else None
 
     def forget_previous(self) -> None:
         """Stop sharing with the search before this one (the planner keeps one search back)."""
@@ -429,51 +479,17 @@ class GoalSearch:
 
     # -- how far a plan travels: the tie-break among plans of one length --------------------
 
-    def _centre(self, name: str) -> tuple[float, float] | None:
-        """Where the place sign ``name`` is: its point, its circle's centre or the mean of its
-        polygon's vertices; None without geometry (memoised)."""
-        if name in self._centres:
-            return self._centres[name]
-        centre = None
-        geometry = self.kb.sign(name).geometry() if name in self.kb else None
-        if isinstance(geometry, Polygon):
-            xs, ys = zip(*geometry.vertices)
-            centre = (sum(xs) / len(xs), sum(ys) / len(ys))
-        elif geometry is not None:
-            centre = (geometry.x, geometry.y)
-        self._centres[name] = centre
-        return centre
-
-    def _place_in(self, events: Iterable[Event]) -> str | None:
-        """The single-valued place of the planning agent that ``events`` name, if exactly one."""
-        assert self.places is not None
-        found = [name for e in events if len(e) == 2 and self.me in e for name in e - {self.me} if name in self.places]
-        return found[0] if len(found) == 1 else None
-
     def _travel(self, action: GroundAction) -> float:
-        """The straight line between the places a move of the planning agent takes it from and
-        to (the places it leaves and reaches, with a geometry); 0 for any other action
-        (memoised)."""
-        known = self._travels.get(action.key)
-        if known is None:
-            known = 0.0
-            if self.places is not None and action.actor == self.me:
-                here, there = self._place_in(action.pre - action.add), self._place_in(action.add - action.pre)
-                a = self._centre(here) if here is not None else None
-                b = self._centre(there) if there is not None else None
-                if a is not None and b is not None:
-                    known = math.dist(a, b)
-            self._travels[action.key] = known
-        return known
+        """How far a move of the planning agent takes it (see :class:`Travel`); 0 for any other
+        action, and when the agent is not at one place at a time."""
+        return self.travel.of(action) if self.places is not None else 0.0
 
     def _still_to_travel(self, goal: Situation) -> float:
         """The straight line from the agent's start place to the place ``goal`` needs it at (0
         when it names none): with the moves chosen, a lower bound on a plan's travel."""
         if self._start_place is None:
             return 0.0
-        there = self._place_in(goal)
-        a, b = self._centre(self._start_place), self._centre(there) if there is not None else None
-        return math.dist(a, b) if a is not None and b is not None else 0.0
+        return self.travel.between(self._start_place, self.travel.place_in(goal))
 
     def contradictory(self, goal: Situation) -> bool:
         """Whether ``goal`` needs the planning agent at two single-valued places at once."""
@@ -494,7 +510,7 @@ class GoalSearch:
         The estimate never overstates (and pathmax keeps ``f`` from decreasing along a path), so
         the first regressed goal generated that holds at the start ends a shortest plan; a goal
         reached again more cheaply is reopened. Ties prefer the plan that travels less (see
-        :meth:`_travel`), then the goal closer to the start, then the earlier one (candidates in
+        :class:`Travel`), then the goal closer to the start, then the earlier one (candidates in
         M-step order).
 
         A regressed goal is estimated when it is first popped, not when it is generated: it waits

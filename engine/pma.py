@@ -47,7 +47,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
-from engine.goal_search import ConditionTable, FeedbackLookups, GoalSearch, RunFeedback, SearchNode
+from engine.goal_search import ConditionTable, FeedbackLookups, GoalSearch, RunFeedback, SearchNode, Travel
 from engine.ground import (
     OWN,
     Candidate,
@@ -244,6 +244,7 @@ class Planner:
             self._regression = RegressionPlanner(kb, params=params, types=types)
         self.grounder = Grounder(kb, agents, types=types, may_ask=params.may_ask, never=never)
         self.places = self.grounder.single_valued()
+        self._travel = Travel(kb, self.places)  # the geometry of the agent's moves, for every run
         # the feedback of recent runs and its lookup tables: runs in a row mostly share it (a
         # coalition member alternates between its exclusions with and without the requests it
         # leaves out), and a table remembers its answers
@@ -378,6 +379,7 @@ class Planner:
             params,
             self._run_feedback(extra_conditions if extra_conditions is not None else {}, frozenset(excluded)),
             previous,
+            self._travel,
         )
         self._last_search = search
         pma_id = None
