@@ -23,16 +23,17 @@ A move is planned against the timed paths of the moves planned before it and the
 every robot stands (its start until it first moves, its last pose after its last planned step).
 Its geometric path is, in this order: its own path (it keeps its shape and turn limits); when the
 move now starts or ends elsewhere (a goal spot, another free end), the path its own planner finds
-(Theta* when that fails); a Theta* path round the robots that stand still for now. The first that
-can be timed safely is taken: the robot follows it vertex to vertex (every cell centre the path
-passes exactly through is a vertex), waits at vertices as long as needed, and may step aside into
-a free cell next to a vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When
-none can, an any-angle SIPP search on the grid of the obstacles standing then
-(:func:`grid.sipp.sipp_grid`) plans the move. Grid paths and side steps join cell centres with line
-of sight. A robot with a turn limit (a LIAN operator) drives only candidates whose every turn, the
-first one from the heading its previous move left it with included, keeps the limit, and steps
-aside only if it can turn in place; when no candidate keeps it, the schedule fails naming the robot
-in its way.
+(Theta* when that fails); a Theta* path round the robots that stand still for now; for a robot with
+a turn limit, its own planner's path round them from its heading. The first that can be timed safely
+is taken: the robot follows it vertex to vertex (every cell centre the path passes exactly through
+is a vertex), waits at vertices as long as needed, and may step aside into a free cell next to a
+vertex (a niche) to let another robot pass (:func:`grid.sipp.retime`). When none can, an any-angle
+SIPP search on the grid of the obstacles standing then (:func:`grid.sipp.sipp_grid`) plans the move.
+Grid paths and side steps join cell centres with line of sight. A robot with a turn limit (a
+``lian`` or ``auto`` operator: the protocol's planners, with the vocabulary's default limit when the
+operator gives none) drives only candidates whose every turn, the first one from the heading its
+previous move left it with included, keeps the limit, and steps aside only if it can turn in place;
+when no candidate keeps it, the schedule fails naming the robot in its way.
 
 Every robot's last pose is safe forever with respect to the robots planned before it, and every
 robot planned later avoids it, so the result is conflict-free by construction; the simulator
@@ -73,14 +74,16 @@ from engine.simulate import agent_speed, ground_effects, place_reached, simulate
 from engine.worldgrid import workspace_of
 from grid.los import los_kernel
 from grid.plan import plan_path
-from grid.planners import DEFAULT_ALPHA, theta_star
+from grid.planners import theta_star
 from grid.protocol import DETOUR_RATIO
+from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
 from grid.result import Detour
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.workspace import Workspace
 from kb import World
 from kb.params import parameters_of
+from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 
 Pose = tuple[float, float]
 # a robot held to its turn limit may need many safe-interval expansions to wait its way through
@@ -162,12 +165,15 @@ def schedule(world: World, result: CoalitionResult, *, max_expansions: int = MAX
             steps = _scheduled_steps(world, result, max_expansions, {name: i for i, name in enumerate(ranks)})
             break
         except ScheduleError as error:
-            moved, blocker = error.agents
-            if blocker is not None and blocker in ranks:
-                # the robot in the way goes first next time, if that order is new
-                ranks = [blocker] + [name for name in ranks if name != blocker]
-            if blocker is None or tuple(ranks) in tried:
+            # the robot in the way goes first next time, else the robot that failed: the first of
+            # those orders that is new
+            orders = (
+                [name] + [other for other in ranks if other != name] for name in reversed(error.agents) if name in ranks
+            )
+            new_order = next((order for order in orders if tuple(order) not in tried), None)
+            if new_order is None:
                 return replace(result, success=False, reason=f"no conflict-free plan: {error}")
+            ranks = new_order
     scheduled = replace(result, steps=steps, destroyed=_destroy_order(result.destroyed, steps))
     report = simulate(world, scheduled, conflicts=True)
     reason = "" if report.ok else "the simulation rejects the scheduled plan: " + "; ".join(report.problems[:5])
@@ -370,11 +376,12 @@ def _plan_move(
             taken=True,
         )
     tried: list[TimedPath] = []
-    limit = _planner_options(step.operator).get("alpha") if "lian" in step.operator else None
+    limit = _turn_limit(step)
     heading = timeline.heading.get(step.agent)
-    for path in _geometric_paths(workspace, grid, timeline, step, start, target):
-        if limit is not None and not _keeps_turns(path, heading, float(limit)):
-            continue  # a robot with a turn limit drives only paths that keep it
+    sides = limit is None or _turns_in_place(world, step)
+
+    def timed(path: tuple[Pose, ...]) -> tuple[tuple[Pose, float], ...] | None:
+        """The path's timed points, stepping aside when that waits less; None if it cannot be timed."""
         nodes = _through_centres(workspace, path)
         plain = retime(reservations, step.agent, nodes, depart, speed, max_expansions)
         alone = sum(math.dist(a, b) for a, b in zip(nodes, nodes[1:])) / speed
@@ -388,12 +395,27 @@ def _plan_move(
             depart,
             speed,
             max_expansions,
-            sides=_sides(workspace, grid, nodes) if limit is None or _turns_in_place(world, step) else None,
+            sides=_sides(workspace, grid, nodes) if sides else None,
             bound=plain.points[-1][1] - 1e-6 if plain.found else math.inf,
         )
         if aside.found or plain.found:
             return aside.points if aside.found else plain.points
         tried.append(aside)
+        return None
+
+    for path in _geometric_paths(workspace, grid, timeline, step, start, target):
+        if limit is not None and not _keeps_turns(path, heading, limit):
+            continue  # a robot with a turn limit drives only paths that keep it
+        points = timed(path)
+        if points is not None:
+            return points
+    if limit is not None:
+        # the grid search below knows no turn limit: first the robot's own planner, round the
+        # robots that stand still for now, from its heading
+        within = _within_limit(workspace, grid, timeline, step, start, target)
+        points = timed(within) if within is not None else None
+        if points is not None:
+            return points
     found = sipp_grid(
         reservations,
         step.agent,
@@ -405,15 +427,18 @@ def _plan_move(
         speed,
         max_expansions,
     )
-    if found.found and (limit is None or _keeps_turns(tuple(p for p, _ in found.points), heading, float(limit))):
+    if found.found and (limit is None or _keeps_turns(tuple(p for p, _ in found.points), heading, limit)):
         return found.points
     tried.append(found)
+    reason = found.reason
+    if found.found:  # but not within the turn limit
+        reason = f"no path within its turn limit of {limit:g} degrees"
     blocker = next((str(t.blocker) for t in reversed(tried) if t.blocker is not None), None)
     if blocker is None:
         blocker = _nearest(world, timeline, step.agent, start)
     raise ScheduleError(
         f"{step.agent} ({step.id}) cannot move to ({target[0]:.2f}, {target[1]:.2f}) without "
-        f"meeting {blocker}: {found.reason}",
+        f"meeting {blocker}: {reason}",
         (step.agent, blocker),
     )
 
@@ -441,10 +466,11 @@ def _driven(
     turns at its vertices, the detour against Theta* between its end cells)."""
     points = _distinct(path)
     max_turn = max(_turns(points), default=0.0)
-    options = _planner_options(step.operator)
-    if step.detour is None and "alpha" not in options and options["algorithm"] != "lian":
-        return max_turn, None  # no turn limit: no detour
-    alpha = options.get("alpha", step.detour.alpha if step.detour is not None else DEFAULT_ALPHA)
+    alpha = _turn_limit(step)
+    if alpha is None:
+        if step.detour is None:
+            return max_turn, None  # no turn limit: no detour
+        alpha = step.detour.alpha
     if length <= DETOUR_RATIO * math.dist(points[0], points[-1]):
         return max_turn, None
     any_angle = theta_star(grid.blocked, workspace.cell_of(*points[0]), workspace.cell_of(*points[-1]))
@@ -520,15 +546,41 @@ def _geometric_paths(
             if static.found and static.points and math.dist(static.points[-1], target) < 1e-6:
                 yield _distinct((start, *static.points[1:]))
                 break
-    # round the robots that stand still for now: the cells whose square comes too close to one,
-    # except next to the target (a goal spot may be next to another robot's)
+    blocked = _round_standing(workspace, grid, timeline, step.agent, target)
+    start_cell = workspace.cell_of(*start)
+    if blocked[start_cell[1], start_cell[0]]:
+        return
+    found = theta_star(blocked, start_cell, workspace.cell_of(*target))
+    if found.found:
+        yield _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
+
+
+def _within_limit(
+    workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose, target: Pose
+) -> tuple[Pose, ...] | None:
+    """The move's path by its own planner round the robots that stand still for now, from the
+    heading its previous move left it with (None when there is none)."""
+    blocked = _round_standing(workspace, grid, timeline, step.agent, target)
+    start_cell = workspace.cell_of(*start)
+    if blocked[start_cell[1], start_cell[0]]:
+        return None
+    options = {**_planner_options(step.operator), "start_heading": timeline.heading.get(step.agent)}
+    found = GridPlanner(blocked, copy=False).plan(start_cell, workspace.cell_of(*target), **options)
+    if not found.found:
+        return None
+    return _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
+
+
+def _round_standing(workspace: Workspace, grid: Grid, timeline: _Timeline, agent: str, target: Pose) -> np.ndarray:
+    """``grid.blocked`` with the cells whose square comes too close to a robot that stands still
+    for now, except next to the target (a goal spot may be next to another robot's)."""
     blocked = np.array(grid.blocked)
     goal_cell = workspace.cell_of(*target)
     res = workspace.resolution
     reach = timeline.reservations.clearance / res
     span = math.ceil(reach) + 1
     for name, pose in timeline.pose.items():
-        if name == step.agent:
+        if name == agent:
             continue
         cx, cy = workspace.cell_of(*pose)
         for y in range(max(0, cy - span), min(blocked.shape[0], cy + span + 1)):
@@ -540,24 +592,25 @@ def _geometric_paths(
                 dy = max(abs(pose[1] - centre[1]) / res - 0.5, 0.0)
                 if math.hypot(dx, dy) < reach:
                     blocked[y, x] = True
-    start_cell = workspace.cell_of(*start)
-    if blocked[start_cell[1], start_cell[0]]:
-        return
-    found = theta_star(blocked, start_cell, goal_cell)
-    if found.found:
-        yield _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
+    return blocked
 
 
 _OPERATOR = re.compile(r"path (\w+)(?:\((.*)\))?$")
 
 
 def _planner_options(operator: str) -> dict[str, Any]:
-    """``plan_path`` options of a step's operator label (``path lian(alpha=30, delta=4)``).
+    """``plan_path`` options of a step's operator label (``path lian(alpha=30, delta=4)``); a
+    planner that runs the paper's protocol always gets its turn limit, the vocabulary's default
+    when the label leaves it out (:mod:`kb.pathvocab`).
 
     Examples
     --------
     >>> _planner_options("path lian(alpha=30, delta=4)")
     {'algorithm': 'lian', 'alpha': 30.0, 'delta': 4}
+    >>> _planner_options("path auto")
+    {'algorithm': 'auto', 'alpha': 30.0}
+    >>> _planner_options("path theta")
+    {'algorithm': 'theta'}
     """
     match = _OPERATOR.match(operator)
     if match is None:
@@ -569,7 +622,16 @@ def _planner_options(operator: str) -> dict[str, Any]:
             options[name.strip()] = float(value)
         elif name.strip() == "delta":
             options["delta"] = int(float(value))
+    planner = PATH_PLANNERS.get(options["algorithm"])
+    if planner is not None and planner.runs_protocol:
+        options.setdefault("alpha", float(PLANNER_ARGUMENTS["alpha"].default))
     return options
+
+
+def _turn_limit(step: PlanStep) -> float | None:
+    """The largest turn (degrees) the step's robot may make, None when its planner has none."""
+    alpha = _planner_options(step.operator).get("alpha")
+    return None if alpha is None else float(alpha)
 
 
 def _distinct(path: tuple[Pose, ...]) -> tuple[Pose, ...]:

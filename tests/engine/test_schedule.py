@@ -4,6 +4,7 @@ every robot has its own spot in the goal area, dependencies hold and the simulat
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from engine.result import CoalitionResult
 from engine.schedule import schedule
 from engine.simulate import simulate
 from kb import Circle, World
+from kb.pathvocab import PLANNER_ARGUMENTS
 
 WORLDS = Path(__file__).resolve().parent / "worlds_schedule"
 
@@ -117,6 +119,44 @@ def test_a_goal_area_too_small_fails_saying_so() -> None:
     result = schedule(world, plan_coalition(world, conflict_free=False))
     assert not result.success
     assert "has room for 1 robot(s)" in result.reason and "5 must stand in it" in result.reason
+
+
+def _car_like(text: str) -> str:
+    """The world with every robot unable to turn in place (so it never steps aside either)."""
+    return re.sub(r"(agent A\d+ : agent \{)", r"\1\n  param turn_in_place = false", text)
+
+
+def _largest_turn(path: tuple[tuple[float, float], ...]) -> float:
+    """The largest heading change (degrees) at a vertex of ``path``; repeated points are waits."""
+    points = [p for i, p in enumerate(path) if i == 0 or p != path[i - 1]]
+    headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(points, points[1:])]
+    turns = [abs(math.degrees((b - a + math.pi) % (2 * math.pi) - math.pi)) for a, b in zip(headings, headings[1:])]
+    return max(turns, default=0.0)
+
+
+def test_a_turn_limited_robot_goes_round_robots_parked_in_the_goal_area() -> None:
+    text = (WORLDS / "turn_limited_past_parked.sign").read_text()
+    world, result = _planned(text)
+    _check(world, result)
+    # robots that cannot turn in place never step aside: every turn they drive keeps the limit
+    world, result = _planned(_car_like(text))
+    _check(world, result)
+    for step in (s for s in result.all_steps() if s.kind == "move"):
+        assert _largest_turn(step.path) <= 45 + 1e-6, step.id
+
+
+def test_a_robot_on_the_default_planner_keeps_its_default_turn_limit() -> None:
+    # "path auto" names no alpha: the schedule held it to no limit at all (a robot turned 81.9
+    # degrees on its way into the goal area); the protocol's default limit is 30 degrees
+    text = (WORLDS / "turn_limited_past_parked.sign").read_text()
+    text = text.replace("path lian(alpha = 45, delta = 2)", "path auto").replace(
+        "circle(10.5, 7.5, 1)", "circle(10.5, 7.5, 2)"
+    )
+    world, result = _planned(_car_like(text))
+    _check(world, result)
+    for step in (s for s in result.all_steps() if s.kind == "move"):
+        assert step.operator == "path auto"
+        assert _largest_turn(step.path) <= PLANNER_ARGUMENTS["alpha"].default + 1e-6, step.id
 
 
 def test_a_robot_in_the_way_goes_first() -> None:
