@@ -9,7 +9,8 @@ radius Δ around its parent).  Successors of a state lie on the midpoint (Bresen
 Δ around its cell; one is kept only when the turn from the incoming segment is at most α and the
 segment has line of sight.  As in the reference implementation, a (cell, incoming direction) state
 is expanded once (the closed list is keyed on cell and parent), f = g + hweight * h.  The goal is
-attached directly from any state within Δ of it whose turn into it is within α.
+attached directly from any state within Δ of it whose turn into it is within α: the nearest cell
+of the goal area that is (the centre is its only cell when the goal radius is 0).
 
 Options: eLIAN's variable Δ (halve Δ when no successor of a state fits the turn limit and line
 of sight, grow it back after ``GROW_AFTER`` steps), post-smoothing (drop vertices when line of
@@ -105,8 +106,6 @@ def lian_kernel(
     goal: np.ndarray,
     gen: int,
     box: np.ndarray,
-    tx: int,
-    ty: int,
     hx: int,
     hy: int,
     hrad: float,
@@ -186,7 +185,6 @@ def lian_kernel(
     size += 1
     found = -1
     status = EXHAUSTED
-    target_free = not blocked[ty, tx]
     while size > 0:
         fc, gc, n = heap_pop(hf, hg, hv, size)
         size -= 1
@@ -297,31 +295,47 @@ def lian_kernel(
             if feasible or lvl == nlev - 1:
                 break
             lvl += 1
-        # Attach the goal directly when it is within the current Δ (also covers start near goal).
-        gdx = tx - x
-        gdy = ty - y
-        gd = math.sqrt(gdx * gdx + gdy * gdy)
-        if target_free and gd > 0.0 and gd <= lvl_r[lvl] + 1e-9:
-            if d >= 0:
-                ok = (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
-            elif heading_here:
-                ok = (hdx * gdx + hdy * gdy) >= cos_alpha * gd - 1e-9
-            else:
-                ok = True
-            if ok and los_kernel(blocked, x, y, tx, ty, los_mode, clearance):
+        # Attach a goal cell directly when it is within the current Δ (also covers a start near
+        # the goal): the nearest one whose turn and line of sight allow it.  For a goal area, any
+        # of its cells, not only the centre: a section of exactly Δ rarely ends in a small area,
+        # and the centre may lie beyond the turn limit where a nearer cell of the area does not.
+        reach = lvl_r[lvl] + 1e-9
+        if box[0] - reach <= x <= box[2] + reach and box[1] - reach <= y <= box[3] + reach:
+            best = -1
+            best_d = math.inf
+            span = int(reach)
+            for gy in range(max(box[1], y - span), min(box[3], y + span) + 1):
+                for gx in range(max(box[0], x - span), min(box[2], x + span) + 1):
+                    if goal[gy * w + gx] != gen:
+                        continue
+                    gdx = gx - x
+                    gdy = gy - y
+                    gd = math.sqrt(gdx * gdx + gdy * gdy)
+                    if gd == 0.0 or gd > reach or gd >= best_d:
+                        continue
+                    if d >= 0:
+                        ok = (ix * gdx + iy * gdy) >= cos_alpha * inorm * gd - 1e-9
+                    elif heading_here:
+                        ok = (hdx * gdx + hdy * gdy) >= cos_alpha * gd - 1e-9
+                    else:
+                        ok = True
+                    if ok and los_kernel(blocked, x, y, gx, gy, los_mode, clearance):
+                        best = gy * w + gx
+                        best_d = gd
+            if best >= 0:
                 if nodes == ncell.shape[0]:
                     return FULL_NODES, none, expansions, generated, blocks
                 if size == hf.shape[0]:
                     return FULL_HEAP, none, expansions, generated, blocks
                 m = nodes
                 nodes += 1
-                ncell[m] = ty * w + tx
+                ncell[m] = best
                 npar[m] = n
                 ndirv[m] = -1
                 nlvl[m] = lvl
                 ncnt[m] = 0
-                ng[m] = g + gd
-                heap_push(hf, hg, hv, size, g + gd, g + gd, m)
+                ng[m] = g + best_d
+                heap_push(hf, hg, hv, size, g + best_d, g + best_d, m)
                 size += 1
                 generated += 1
     if found < 0:

@@ -91,8 +91,6 @@ def load_lian(smoothing: bool) -> None:
             np.array([1, 0, 1, 0]),
             1,
             0,
-            1,
-            0,
             0.0,
             offs,
             lo,
@@ -223,7 +221,7 @@ def lian_search(
         table = sc.circles[levels] = circle_table(list(levels))
     cos_alpha = math.cos(math.radians(alpha))
     hdx, hdy = heading if heading is not None else (0.0, 0.0)
-    target, center = problem.target.center, problem.goal.center
+    center = problem.goal.center
     offs, lo, hi, radii, norms = table
     fans = sc.fans.get((levels, cos_alpha))
     if fans is None:
@@ -244,8 +242,6 @@ def lian_search(
             sc.goal,
             gen,
             problem.box,
-            target[0],
-            target[1],
             center[0],
             center[1],
             float(problem.goal.reach),

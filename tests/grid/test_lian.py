@@ -245,6 +245,18 @@ def test_goal_area_with_blocked_centre() -> None:
     assert lian(g, (2, 15), (25, 15), goal_radius=2.0).status == "no_free_goal_cell"
 
 
+def test_a_goal_area_is_entered_at_any_of_its_cells_not_only_its_centre() -> None:
+    # An empty room: the centre (8, 12) lies beyond the turn limit from every state within delta
+    # of it, a nearer cell of the area does not (only the centre could be attached: "angle")
+    g = np.zeros((17, 24), bool)
+    r = lian(g, (13, 10), (8, 12), alpha=20, delta=4, goal_radius=1.29)
+    assert r.found, r.status
+    assert math.dist(r.path[-1], (8, 12)) <= 1.29 and r.max_turn_deg <= 20 + 1e-9
+    # with radius 0 the centre stays the only goal cell
+    exact = lian(g, (13, 10), (8, 12), alpha=20, delta=3)
+    assert exact.found and exact.path[-1] == (8, 12)
+
+
 def test_turn_fans_hold_exactly_the_offsets_within_the_turn_limit() -> None:
     offs, lo, hi, _, norms = circle_table([5, 2, 1])
     for alpha in (10.0, 30.0, 45.0, 90.0, 180.0):

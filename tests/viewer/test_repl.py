@@ -141,13 +141,13 @@ def test_path_reports_the_blocking_obstacles(shell: Shell) -> None:
 
 def test_path_and_explain_report_a_detour_the_turn_limit_forces() -> None:
     # `plan` printed the detour line under such a move; the shell's path and explain said nothing
-    detour = "detour: turn limit 30°, 45.5 vs 25.1 any-angle"
+    detour = "detour: turn limit 30°, 44.5 vs 25.2 any-angle"
     shell = Shell()
     shell.run(f"load {ROOT / 'tests' / 'viewer' / 'data' / 'turn_limit_pocket.sign'}")
     found = shell.run('path A1 "place G"')
-    assert ": ok, length 45.46" in found and f"\n  {detour}\n" in found
+    assert ": ok, length 44.46" in found and f"\n  {detour}\n" in found
     shell.run("run")
-    assert "\nDetour: turn limit 30°, 45.5 vs 25.1 any-angle.\n" in shell.run("explain A1.1") + "\n"
+    assert "\nDetour: turn limit 30°, 44.5 vs 25.2 any-angle.\n" in shell.run("explain A1.1") + "\n"
     shell.run(f"load {EXAMPLE}")
     assert "detour" not in shell.run("path A2 place X6")  # a path without a loop has no such line
 
