@@ -67,7 +67,7 @@ from kb import (
 )
 from kb.gcpause import collector_paused
 from kb.params import CognitiveParameters
-from kb.situations import counted
+from kb.situations import counted, situation_data
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 
@@ -149,6 +149,49 @@ def _a_reason(kb: KnowledgeBase, candidate: Candidate) -> str:
     )
 
 
+def open_run(
+    kb: KnowledgeBase,
+    params: CognitiveParameters,
+    start: Situation,
+    goal: Situation,
+    trace: Trace | None,
+    parent: int | None,
+    iteration: int,
+    method: str = "",
+) -> int | None:
+    """The ``pma`` record that opens a run, under ``parent`` (None without a trace); ``method``
+    says how the run searches where it is not the PMA's own search."""
+    if trace is None:
+        return None
+    how = f"{params.search} search" + (f", {method}" if method else "")
+    return trace.add(
+        "pma",
+        f"{kb.agent} plans (PMA run {iteration}, {how})",
+        parent=parent,
+        agent=kb.agent,
+        iteration=iteration,
+        start=situation_data(start),
+        goal=situation_data(goal),
+    )
+
+
+def no_plan(
+    kb: KnowledgeBase, reason: str, expansions: int, generated: int, trace: Trace | None, pma_id: int | None
+) -> PMAResult:
+    """The result of a run that found no plan, and its ``failure`` record under the run's."""
+    if trace is not None:
+        trace.add(
+            "failure",
+            reason,
+            parent=pma_id,
+            agent=kb.agent,
+            reason=reason,
+            expansions=expansions,
+            generated=generated,
+        )
+    return PMAResult(False, (), reason, expansions, pma_id)
+
+
 def _record_plan(search: GoalSearch, trace: Trace, pma_id: int, path: list[SearchNode]) -> list[int]:
     """M-, A- and P-step records of the chosen branch; returns the P-step ids, goal side first."""
     agent = search.kb.agent
@@ -194,14 +237,10 @@ def _record_plan(search: GoalSearch, trace: Trace, pma_id: int, path: list[Searc
                 agent=agent,
                 action=step.action.action,
                 args=_args(step.action),
-                goal=_situation_data(node.goal),
+                goal=situation_data(node.goal),
             )
         )
     return p_ids
-
-
-def _situation_data(state: Iterable[Event]) -> list[list[str]]:
-    return sorted(sorted(e) for e in state)
 
 
 class Planner:
@@ -340,33 +379,30 @@ class Planner:
         max_expansions: int | None = None,
     ) -> PMAResult:
         """One PMA run from ``start`` to ``goal`` (the arguments are those of :func:`pma`;
-        ``max_expansions`` lowers the parameter's budget for this run)."""
+        ``max_expansions`` lowers the parameter's budget for this run of the PMA search; an
+        ordered world's regression search keeps the parameter's)."""
+        extra = extra_conditions if extra_conditions is not None else {}
+        excluded = frozenset(excluded)
         if self._regression is not None:
-            return self._regression.plan(
-                start,
-                goal,
-                extra_conditions=extra_conditions,
-                excluded=excluded,
-                trace=trace,
-                parent=parent,
-                iteration=iteration,
-            )
+            method = "regression with fact costs from the start"
+            pma_id = open_run(self.kb, self.params, start, goal, trace, parent, iteration, method)
+            return self._regression.run(start, goal, extra, excluded, trace, pma_id)
         params = self.params
         if max_expansions is not None and max_expansions < params.max_expansions:
             params = replace(params, max_expansions=max_expansions)
+        pma_id = open_run(self.kb, params, start, goal, trace, parent, iteration)
         with collector_paused():
-            return self._plan(start, goal, extra_conditions, excluded, trace, parent, iteration, params)
+            return self._plan(start, goal, extra, excluded, params, trace, pma_id)
 
     def _plan(
         self,
         start: Situation,
         goal: Situation,
-        extra_conditions: Mapping[ActionKey, frozenset[Event]] | None,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]],
         excluded: frozenset[ActionKey],
-        trace: Trace | None,
-        parent: int | None,
-        iteration: int,
         params: CognitiveParameters,
+        trace: Trace | None,
+        pma_id: int | None,
     ) -> PMAResult:
         kb = self.kb
         previous = self._last_search
@@ -377,22 +413,11 @@ class Planner:
             self.places,
             start,
             params,
-            self._run_feedback(extra_conditions if extra_conditions is not None else {}, frozenset(excluded)),
+            self._run_feedback(extra_conditions, excluded),
             previous,
             self._travel,
         )
         self._last_search = search
-        pma_id = None
-        if trace is not None:
-            pma_id = trace.add(
-                "pma",
-                f"{kb.agent} plans (PMA run {iteration}, {params.search} search)",
-                parent=parent,
-                agent=kb.agent,
-                iteration=iteration,
-                start=_situation_data(start),
-                goal=_situation_data(goal),
-            )
         root = SearchNode(goal, None, None, 0)
         found: SearchNode | None
         if goal <= start:
@@ -406,17 +431,7 @@ class Planner:
             found, reason = search.best_first(root)
 
         if found is None:
-            if trace is not None:
-                trace.add(
-                    "failure",
-                    reason,
-                    parent=pma_id,
-                    agent=kb.agent,
-                    reason=reason,
-                    expansions=search.expansions,
-                    generated=search.generated,
-                )
-            return PMAResult(False, (), reason, search.expansions, pma_id)
+            return no_plan(kb, reason, search.expansions, search.generated, trace, pma_id)
 
         path: list[SearchNode] = []
         node = found
@@ -511,4 +526,4 @@ def pma(
     )
 
 
-__all__ = ["PMAResult", "PlannedStep", "Planner", "applicable", "apply", "pma"]
+__all__ = ["PMAResult", "PlannedStep", "Planner", "applicable", "apply", "no_plan", "open_run", "pma"]

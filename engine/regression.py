@@ -38,7 +38,8 @@ Examples
 ...   (:init (at a) (road a b) (road b c)) (:goal (at c)))'''
 >>> world = world_from_text(domain, problem)
 >>> kb = world.knowledge_base("planner")
->>> result = RegressionPlanner(kb).plan(frozenset(world.facts), frozenset(world.goal))
+>>> from engine.pma import Planner  # it plans ordered worlds with this module
+>>> result = Planner(kb, agents={kb.agent}).plan(frozenset(world.facts), frozenset(world.goal))
 >>> [step.action.label() for step in result.steps]
 ['go(a, b)', 'go(b, c)']
 """
@@ -49,7 +50,7 @@ import heapq
 import itertools
 import math
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -64,11 +65,12 @@ from engine.heuristic import (
     mutexes,
     relaxed_plans,
 )
-from engine.pma import PlannedStep, PMAResult
+from engine.pma import PlannedStep, PMAResult, no_plan
 from engine.reachability import ground_reachable, schemas
 from engine.trace import Trace
-from kb import Atom, Event, KnowledgeBase, Meaning, Situation, event_key, format_event
+from kb import Event, KnowledgeBase, Meaning, Situation, event_key, format_event
 from kb.params import CognitiveParameters
+from kb.situations import situation_data
 
 ActionKey = tuple[str, tuple[tuple[str, str], ...]]
 _CLOCK_EVERY = 16  # expansions between two looks at the clock
@@ -94,10 +96,10 @@ class _Timeout(Exception):
 
 
 class RegressionPlanner:
-    """The regression planner of one agent over an ordered world, reused across runs.
+    """The regression search of one agent's planner over an ordered world, reused across runs.
 
-    ``plan`` has the signature of :meth:`engine.pma.Planner.plan` and returns a
-    :class:`engine.pma.PMAResult`; grounding and fact costs are kept for the last start.
+    :class:`engine.pma.Planner` builds one for an ordered world and hands it each run
+    (:meth:`run`); grounding and fact costs are kept for the last start.
     """
 
     def __init__(
@@ -178,49 +180,26 @@ class RegressionPlanner:
 
     # -- the run -----------------------------------------------------------------------------
 
-    def plan(
+    def run(
         self,
         start: Situation,
         goal: Situation,
-        *,
-        extra_conditions: Mapping[ActionKey, frozenset[Event]] | None = None,
-        excluded: frozenset[ActionKey] = frozenset(),
-        trace: Trace | None = None,
-        parent: int | None = None,
-        iteration: int = 1,
+        extra_conditions: Mapping[ActionKey, frozenset[Event]],
+        excluded: frozenset[ActionKey],
+        trace: Trace | None,
+        pma_id: int | None,
     ) -> PMAResult:
-        """One run from ``start`` to ``goal`` (see :func:`engine.pma.pma` for the arguments)."""
+        """One run from ``start`` to ``goal``, its records under the ``pma`` record ``pma_id``
+        that :meth:`engine.pma.Planner.plan` opened (see :func:`engine.pma.pma` for the rest)."""
         params = self.params
-        pma_id = None
-        if trace is not None:
-            pma_id = trace.add(
-                "pma",
-                f"{self.kb.agent} plans (PMA run {iteration}, {params.search} search, "
-                "regression with fact costs from the start)",
-                parent=parent,
-                agent=self.kb.agent,
-                iteration=iteration,
-                start=_situation_data(start),
-                goal=_situation_data(goal),
-            )
-        prepared = self.prepare(start, goal, extra_conditions or {}, frozenset(excluded))
+        prepared = self.prepare(start, goal, extra_conditions, excluded)
         search = _Search(prepared, params)
         try:
             path, reason = search.run()
         except _Timeout:
             path, reason = None, f"gave up after {params.timeout:g} s (timeout)"
         if path is None:
-            if trace is not None:
-                trace.add(
-                    "failure",
-                    reason,
-                    parent=pma_id,
-                    agent=self.kb.agent,
-                    reason=reason,
-                    expansions=search.expansions,
-                    generated=search.generated,
-                )
-            return PMAResult(False, (), reason, search.expansions, pma_id)
+            return no_plan(self.kb, reason, search.expansions, search.generated, trace, pma_id)
         events = {i: e for e, i in prepared.numbers.items()}
         steps = []
         goal_ids = prepared.task.goal
@@ -237,7 +216,7 @@ class RegressionPlanner:
                     action=action.action,
                     args=dict(action.bindings),
                     iteration=number,
-                    goal=_situation_data(events[i] for i in regressed if i in events),
+                    goal=situation_data(events[i] for i in regressed if i in events),
                 )
             meaning = self.schemas_meaning(action.action)
             steps.append(PlannedStep(action, OWN, meaning, None, serves, p_id))
@@ -496,12 +475,6 @@ class _Search:
             goal = previous
         result.reverse()
         return result
-
-
-def _situation_data(state: Iterable[Event]) -> list[Any]:
-    """Events as the trace keeps them: sorted names; an atom as ``{"atom": [predicate, args…]}``."""
-    rows: list[Any] = [{"atom": list(e.names())} if type(e) is Atom else sorted(e) for e in state]
-    return sorted(rows, key=lambda row: ["("] + row["atom"] if isinstance(row, dict) else row)
 
 
 __all__ = ["Prepared", "RegressionPlanner"]

@@ -86,6 +86,24 @@ def event_key(fact: Event) -> tuple[str, ...]:
     return tuple(sorted(fact))
 
 
+def event_data(fact: Event) -> list[str] | dict[str, list[str]]:
+    """An event as JSON data: its names sorted; an atom as ``{"atom": [predicate, arguments...]}``."""
+    if type(fact) is Atom:
+        return {"atom": list(fact.names())}
+    return sorted(fact)
+
+
+def situation_data(state: Iterable[Event]) -> list[list[str] | dict[str, list[str]]]:
+    """A situation as JSON data (the trace's records, the REPL's): its events in :func:`event_key` order.
+
+    Examples
+    --------
+    >>> situation_data([event("A1", "place X4"), Atom("on", "A", "B")])
+    [{'atom': ['on', 'A', 'B']}, ['A1', 'place X4']]
+    """
+    return [event_data(fact) for fact in sorted(state, key=event_key)]
+
+
 def event(*names: str) -> Event:
     """The event made of the given sign names."""
     if not names:

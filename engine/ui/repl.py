@@ -54,7 +54,7 @@ from engine.ui.text import NUMBER, format_feature, format_situation_data, measur
 from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
 from kb.model import World
-from kb.situations import Atom, Event, counted, format_situation, quote_name
+from kb.situations import counted, format_situation, quote_name, situation_data
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -110,12 +110,6 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     folded = {c.lower(): c for c in pool}
     close = difflib.get_close_matches(name.lower(), list(folded), n=1, cutoff=0.6)
     return folded[close[0]] if close else None
-
-
-def _situation_json(state: Iterable[Event]) -> list[Any]:
-    """Events as JSON data: sorted names; an ordered event as ``{"atom": [predicate, args…]}``."""
-    rows: list[Any] = [{"atom": list(f.names())} if type(f) is Atom else sorted(f) for f in state]
-    return sorted(rows, key=lambda row: ["("] + row["atom"] if isinstance(row, dict) else row)
 
 
 # ---- the shell -------------------------------------------------------------------------------
@@ -574,7 +568,7 @@ class Repl:
         start = world.start_situation()
         goal = world.own_goal(agent)
         root = trace.add(
-            "agent", f"{agent} plans alone", agent=agent, start=_situation_json(start), goal=_situation_json(goal)
+            "agent", f"{agent} plans alone", agent=agent, start=situation_data(start), goal=situation_data(goal)
         )
         result = pma(
             kb,
@@ -605,7 +599,7 @@ class Repl:
                     str(index),
                     escape(step.action.label()),
                     escape(how),
-                    escape(format_situation_data(_situation_json(step.serves))),
+                    escape(format_situation_data(situation_data(step.serves))),
                 )
             self.console.print(table)
         self.console.print("(the trace command shows how it was found)", style="dim")
