@@ -17,14 +17,16 @@ from pathlib import Path
 
 import lark
 
+from kb.userdirs import user_dir
+
 NO_CACHE_VARIABLE = "SIGNWORLD_NO_CACHE"
 
 
 def cache_file(grammar: str) -> Path | None:
-    """Where the analysed grammar is cached: ``signworld/lark/`` in the user cache directory.
+    """Where the analysed grammar is cached: ``lark/`` in signworld's user cache folder.
 
-    ``$SIGNWORLD_CACHE_DIR`` when set, else ``$XDG_CACHE_HOME/signworld``, else
-    ``~/.cache/signworld``; the name carries a digest of the grammar and the lark version, so an
+    The folder is :func:`kb.userdirs.user_dir` ``("cache")``: ``$SIGNWORLD_CACHE_DIR`` when set,
+    else ``$XDG_CACHE_HOME/signworld``, else ``~/.cache/signworld``; the name carries a digest of the grammar and the lark version, so an
     edited grammar never meets a stale table. None (no cache) when ``$SIGNWORLD_NO_CACHE`` is
     set, when the home folder is unknown or missing (it is never created), or when the
     directory cannot be created.
@@ -36,20 +38,9 @@ def cache_file(grammar: str) -> Path | None:
     """
     if os.environ.get(NO_CACHE_VARIABLE):
         return None
-    explicit = os.environ.get("SIGNWORLD_CACHE_DIR")
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    if explicit:
-        base = Path(explicit)
-    elif xdg:
-        base = Path(xdg) / "signworld"
-    else:
-        try:
-            home = Path.home()
-        except RuntimeError:  # no $HOME and no password entry
-            return None
-        if not home.is_dir():
-            return None
-        base = home / ".cache" / "signworld"
+    base = user_dir("cache")
+    if base is None:
+        return None
     digest = hashlib.sha1(f"{grammar}\0{lark.__version__}\0{sys.version_info[:2]}".encode()).hexdigest()
     folder = base / "lark"
     try:

@@ -32,7 +32,6 @@ import copy
 import ctypes
 import fnmatch
 import io
-import os
 import re
 import shlex
 import sys
@@ -55,6 +54,7 @@ from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
 from kb.model import World
 from kb.situations import counted, format_situation, quote_name, situation_data
+from kb.userdirs import user_dir
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -74,20 +74,19 @@ class Command:
     completes: str = ""  # what the arguments complete to: "sign", "agent", "agent sign", "file"
 
 
-def history_path() -> Path:
-    """Where the shell's history lives: ``$SIGNWORLD_DATA_DIR``, else the XDG data dir.
+def history_path() -> Path | None:
+    """Where the shell's history lives: ``history`` in signworld's user data folder
+    (:func:`kb.userdirs.user_dir`: ``$SIGNWORLD_DATA_DIR``, else ``$XDG_DATA_HOME/signworld``,
+    else ``~/.local/share/signworld``); None without a home folder (the history is then kept in
+    memory).
 
     Examples
     --------
     >>> history_path().name
     'history'
     """
-    base = os.environ.get("SIGNWORLD_DATA_DIR")
-    if base:
-        return Path(base) / "history"
-    xdg = os.environ.get("XDG_DATA_HOME")
-    root = Path(xdg) if xdg else Path.home() / ".local" / "share"
-    return root / "signworld" / "history"
+    folder = user_dir("data")
+    return folder / "history" if folder is not None else None
 
 
 def _raise_in(thread: threading.Thread, error: type[BaseException]) -> None:
@@ -317,13 +316,14 @@ class Repl:
 
         from engine.ui.completion import ShellCompleter
 
-        history: Any
+        history: Any = InMemoryHistory()  # without a home, or a folder that cannot be written
         path = history_path()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            history = FileHistory(str(path))
-        except OSError:
-            history = InMemoryHistory()
+        if path is not None:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                history = FileHistory(str(path))
+            except OSError:
+                pass
         session: PromptSession[str] = PromptSession(
             history=history, completer=ShellCompleter(self), input=input, output=output
         )

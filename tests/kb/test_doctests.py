@@ -20,6 +20,7 @@ import pytest
         "kb.model",
         "kb.situations",
         "kb.gcpause",
+        "kb.userdirs",
     ],
 )
 def test_docstring_examples(module: str) -> None:

@@ -203,6 +203,23 @@ def test_history_lives_in_the_user_data_dir(monkeypatch: pytest.MonkeyPatch, tmp
     assert history_path() == tmp_path / "xdg" / "signworld" / "history"
 
 
+def test_the_history_never_creates_a_missing_home(
+    shell: Shell, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from prompt_toolkit.input import create_pipe_input
+    from prompt_toolkit.output import DummyOutput
+
+    for name in ("SIGNWORLD_DATA_DIR", "XDG_DATA_HOME"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path / "gone"))
+    assert history_path() is None
+    with create_pipe_input() as pipe:
+        pipe.send_text("beliefs A1\rquit\r")
+        assert shell.repl.run_interactive(input=pipe, output=DummyOutput()) == 0
+    assert 'A1 believes: A1, "place X4"' in shell.out.getvalue()
+    assert not (tmp_path / "gone").exists()
+
+
 def run_cli(args: list[str], stdin: str, data: Path) -> subprocess.CompletedProcess[str]:
     # Run from the repository root so the packages resolve the same way as in this process.
     env = dict(os.environ, COLUMNS="100", SIGNWORLD_DATA_DIR=str(data / "data"))
