@@ -15,7 +15,7 @@ it); its caches live for one run.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import replace
 
 import shapely
@@ -38,6 +38,18 @@ WIDEN_NEAREST = 6
 WIDEN_MAX = 2
 
 
+def smallest_first(ids: Sequence[int], most: int) -> Iterator[tuple[int, ...]]:
+    """The sets of 1 to ``most`` of ``ids``, smaller sets first, each size in combinations' order.
+
+    Examples
+    --------
+    >>> list(smallest_first([1, 2, 3], 2))
+    [(1,), (2,), (3,), (1, 2), (1, 3), (2, 3)]
+    """
+    sizes = range(1, min(most, len(ids)) + 1)
+    return itertools.chain.from_iterable(itertools.combinations(ids, size) for size in sizes)
+
+
 class PathFeedback(RunState):
     """The path-feedback part of a coalition run (see the module docstring)."""
 
@@ -52,15 +64,31 @@ class PathFeedback(RunState):
         """A blocked move's blocking set replaced by the smallest set of obstacles other members
         remove anyway that opens the way too (when one of at most three does): no new removal."""
         anyway = sorted(agent.prefer - removed_ids)
-        opened = self.ops.component(pose, None, removed_ids | frozenset(anyway))
-        if opened is None or not self.ops.touches_component(opened, target):
+        if not self._reaches(pose, removed_ids | frozenset(anyway), target):
+            return outcome  # removing fewer only splits regions: no part of them opens it either
+        subset = self._smallest_opening(pose, removed_ids, anyway, 3, target)
+        if subset is None:
             return outcome
-        for size in range(1, min(3, len(anyway)) + 1):
-            for subset in itertools.combinations(anyway, size):
-                region = self.ops.component(pose, None, removed_ids | frozenset(subset))
-                if region is not None and self.ops.touches_component(region, target):
-                    return replace(outcome, blocking=tuple(self._seen(i) for i in subset))
-        return outcome
+        return replace(outcome, blocking=tuple(self._seen(i) for i in subset))
+
+    def _reaches(self, pose: tuple[float, float], removed_ids: frozenset[int], target: Target) -> bool:
+        """Whether the pose's free region touches ``target`` once ``removed_ids`` are gone."""
+        region = self.ops.component(pose, None, removed_ids)
+        return region is not None and self.ops.touches_component(region, target)
+
+    def _smallest_opening(
+        self, pose: tuple[float, float], removed_ids: frozenset[int], ids: Sequence[int], most: int, target: Target
+    ) -> tuple[int, ...] | None:
+        """The first of the smallest sets of at most ``most`` of ``ids`` (:func:`smallest_first`)
+        whose removal, besides ``removed_ids``, opens the way from the pose to ``target``."""
+        return next(
+            (
+                subset
+                for subset in smallest_first(ids, most)
+                if self._reaches(pose, removed_ids | frozenset(subset), target)
+            ),
+            None,
+        )
 
     def _seen(self, obstacle_id: int) -> BlockingObstacle:
         """A workspace obstacle as a path operator reports it: its cells and their centres."""
@@ -190,38 +218,34 @@ class PathFeedback(RunState):
             for o in self.workspace.obstacles
             if o.type is not None and o.id not in removed_ids and (allowed is None or o.type in allowed)
         )[:WIDEN_NEAREST]
-        ids = [i for _, i in candidates]
-        for size in range(1, min(WIDEN_MAX, len(ids)) + 1):
-            for subset in itertools.combinations(ids, size):
-                trial = self.ops.plan(
-                    pose,
-                    target,
-                    outcome.settings,
-                    removed=removed_ids | frozenset(subset),
-                    ladder=agent.params.angle_ladder,
-                    destroyable_types=allowed,
-                    start_heading=heading,
+        for subset in smallest_first([i for _, i in candidates], WIDEN_MAX):
+            trial = self.ops.plan(
+                pose,
+                target,
+                outcome.settings,
+                removed=removed_ids | frozenset(subset),
+                ladder=agent.params.angle_ladder,
+                destroyable_types=allowed,
+                start_heading=heading,
+            )
+            if not trial.ok:
+                continue
+            gone = set()
+            for obstacle_id in subset:
+                learned = self._learn_obstacle(agent, obstacle_id, parent)
+                if learned is None:
+                    break
+                sign, event = learned
+                gone.add(event)
+                agent.causes.setdefault(
+                    event, f"{agent.name} cannot make the turns to {quote_name(place)} while {quote_name(sign)} stands"
                 )
-                if not trial.ok:
-                    continue
-                gone = set()
-                for obstacle_id in subset:
-                    sign = self._recognise(agent, self._seen(obstacle_id), parent)
-                    removal = removal_for(agent.kb, agent.graph, sign) if sign is not None else None
-                    if sign is None or removal is None:
-                        break
-                    agent.beliefs |= obstacle_facts(agent.kb, agent.graph, removal, sign)
-                    gone.add(gone_event(removal, sign))
-                    agent.causes.setdefault(
-                        gone_event(removal, sign),
-                        f"{agent.name} cannot make the turns to {quote_name(place)} while {quote_name(sign)} stands",
-                    )
-                else:
-                    known = agent.extra_conditions.get(action.key, frozenset())
-                    if frozenset(gone) <= known:
-                        return False  # already asked for, and still too tight: give up on this move
-                    agent.add_conditions(action.key, frozenset(gone))
-                    return True
+            else:
+                known = agent.extra_conditions.get(action.key, frozenset())
+                if frozenset(gone) <= known:
+                    return False  # already asked for, and still too tight: give up on this move
+                agent.add_conditions(action.key, frozenset(gone))
+                return True
         return False
 
     def _place_target(self, name: str, geometry: Point | Circle | Polygon) -> Target:
@@ -255,8 +279,7 @@ class PathFeedback(RunState):
         key = (geometry, removed_ids, here[1] if here is not None else None, target)
         opens = self._opens.get(key)
         if opens is None:
-            region = self.ops.component(pose, None, removed_ids | there)
-            opens = self._opens[key] = region is not None and self.ops.touches_component(region, target)
+            opens = self._opens[key] = self._reaches(pose, removed_ids | there, target)
         return opens
 
     def _learn_obstacle(self, agent: Member, obstacle_id: int, parent: int) -> tuple[str, Event] | None:
@@ -400,20 +423,20 @@ class PathFeedback(RunState):
                 continue
             if name not in starts:
                 starts.append(name)
-        for start in starts:
+
+        def give(start: str, needs: frozenset[Event]) -> None:
+            """``needs`` become conditions of the move from ``start`` to each of the ends."""
             for end in ends:
                 key = rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
                 if key != action.key:
-                    agent.add_conditions(key, conditions)
+                    agent.add_conditions(key, needs)
+
+        for start in starts:
+            give(start, conditions)
         for start, ids in sorted(doors.items()):
             learned = [self._learn_obstacle(agent, i, parent) for i in sorted(ids)]
-            if not ids or any(item is None for item in learned):
-                continue
-            gone = frozenset(item[1] for item in learned if item is not None)
-            for end in ends:
-                key = rebound(action, {variable: start, target_var: end} if target_var else {variable: start})
-                if key != action.key:
-                    agent.add_conditions(key, gone)
+            if ids and all(item is not None for item in learned):
+                give(start, frozenset(item[1] for item in learned if item is not None))
 
     def _share_targets(
         self,
@@ -433,7 +456,6 @@ class PathFeedback(RunState):
         if target_var is None or here is None or not gone_of:
             return
         ids = sorted(gone_of)
-        subsets = [frozenset(c) for size in range(1, len(ids) + 1) for c in itertools.combinations(ids, size)]
         for name in sorted(agent.kb.by_name):
             if name == place:
                 continue
@@ -443,11 +465,9 @@ class PathFeedback(RunState):
             target = self._place_target(name, geometry)
             if self.ops.touches_component(here, target):
                 continue
-            for subset in subsets:
-                region = self.ops.component(pose, None, removed_ids | subset)
-                if region is not None and self.ops.touches_component(region, target):
-                    agent.add_conditions(rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
-                    break
+            subset = self._smallest_opening(pose, removed_ids, ids, len(ids), target)
+            if subset is not None:
+                agent.add_conditions(rebound(action, {target_var: name}), frozenset(gone_of[i] for i in subset))
 
     def _exclude_unreachable(self, agent: Member, action: GroundAction, place: str, pose: tuple[float, float]) -> None:
         """After one ``unreachable`` move, exclude the sibling moves (same bindings but the target)

@@ -17,6 +17,7 @@ import pytest
         "engine.coalition",
         "engine.conflicts",
         "engine.dependency_graph",
+        "engine.feedback",
         "engine.members",
         "engine.removal",
         "engine.schedule",
