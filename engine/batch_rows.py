@@ -229,7 +229,7 @@ def _path_row(job: Job, row: dict[str, Any]) -> None:
     )
     row["time_planning"] = rounded(time.perf_counter() - started)
     data = _output(world_path, is_map=True)
-    row.update(expansions=data["expansions"], reason=data.get("message", "") or "")
+    row.update(expansions=data["expansions"], reason=data.get("reason", "") or "")
     if not world_path.found:
         row.update(outcome="unsolved", exit_code=2, validation="no path")
         return

@@ -191,7 +191,7 @@ class PathFeedback(RunState):
                 f"the angle limit (tried alpha {tried} deg)"
             )
             return
-        agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.message})"
+        agent.excluded[action.key] = f"{agent.name} finds no path to {where}: {outcome.status} ({outcome.reason})"
 
     def _widen(
         self,

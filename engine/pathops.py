@@ -245,8 +245,8 @@ class PathOutcome:
         World units.
     blocking : tuple of BlockingObstacle
         For ``blocked``: the obstacles to remove.
-    message : str
-        Why it failed.
+    reason : str
+        Why it failed (empty for ``ok``).
     tried_alphas : tuple of float
         Every angle limit tried, in order.
     detour : Detour or None
@@ -262,7 +262,7 @@ class PathOutcome:
     max_turn_deg: float = 0.0
     expansions: int = 0
     blocking: tuple[BlockingObstacle, ...] = ()
-    message: str = ""
+    reason: str = ""
     tried_alphas: tuple[float, ...] = ()
     detour: Detour | None = None
 
@@ -280,7 +280,7 @@ class PathOutcome:
             "expansions": self.expansions,
             "blocking": [b.name if b.name is not None else f"#{b.id}" for b in self.blocking],
             "cells": [[list(c) for c in b.cells] for b in self.blocking],
-            "message": self.message,
+            "reason": self.reason,
             "alphas": list(self.tried_alphas),
         }
 
@@ -553,17 +553,17 @@ class PathOperators:
                 length=float(world_path.length),
                 max_turn_deg=float(result.max_turn_deg),
                 expansions=int(result.expansions),
-                message=result.message,
+                reason=result.reason,
                 detour=find_detour(options["planner"], result, settings.alpha, unit=self.workspace.resolution),
             )
         blocking: tuple[BlockingObstacle, ...] = ()
         status = result.status
-        message = result.message
+        reason = result.reason
         report = world_path.blocking
         if status == "blocked" and report is not None:
             if not report.reachable_without:
                 status = "unreachable"
-                message = report.message
+                reason = report.summary
             else:
                 blocking = tuple(
                     BlockingObstacle(
@@ -576,7 +576,7 @@ class PathOperators:
                     for b in report.obstacles
                 )
         return PathOutcome(
-            status=status, settings=settings, expansions=int(result.expansions), blocking=blocking, message=message
+            status=status, settings=settings, expansions=int(result.expansions), blocking=blocking, reason=reason
         )
 
 

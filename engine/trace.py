@@ -146,7 +146,7 @@ class OperatorData(TypedDict):
     expansions: Annotated[int, "the search's expansions"]
     blocking: Annotated[list[str], "the obstacles in the way (sign names, `#id` for unnamed ones)"]
     cells: Annotated[list[list[Cell]], "the cells of each obstacle in `blocking`"]
-    message: Annotated[str, "the planner's message"]
+    reason: Annotated[str, "why the planner found no path (empty for a path)"]
     alphas: Annotated[list[float], "every angle limit tried, in order"]
 
 

@@ -124,7 +124,8 @@ class BlockingReport:
         ``()`` when it is reachable already or impossible.
     path_length : float or None
         Theta* path length (world units) once ``obstacles`` are removed; None when impossible.
-    message : str
+    summary : str
+        What the report found, in one sentence.
 
     Examples
     --------
@@ -135,7 +136,7 @@ class BlockingReport:
     reachable_without: bool
     obstacles: tuple[BlockingObstacle, ...]
     path_length: float | None
-    message: str
+    summary: str
 
     @property
     def ids(self) -> tuple[int, ...]:
@@ -160,7 +161,7 @@ class BlockingReport:
             "reachable_without": self.reachable_without,
             "obstacles": [o.to_dict() for o in self.obstacles],
             "path_length": self.path_length,
-            "message": self.message,
+            "summary": self.summary,
         }
 
 
@@ -599,5 +600,5 @@ def blocking_obstacles(
     chosen = tuple(_obstacle(grid, i) for i in best_ids)
     names = ", ".join((o.name or f"obstacle #{o.id}") + (f" ({o.type})" if o.type else "") for o in chosen)
     plural = "obstacle" if len(chosen) == 1 else "obstacles"
-    message = f"the goal area becomes reachable once {len(chosen)} {plural} {'is' if len(chosen) == 1 else 'are'} removed: {names}"
-    return BlockingReport(True, chosen, length * res, message)
+    summary = f"the goal area becomes reachable once {len(chosen)} {plural} {'is' if len(chosen) == 1 else 'are'} removed: {names}"
+    return BlockingReport(True, chosen, length * res, summary)

@@ -99,8 +99,8 @@ class WorldPath:
         return data
 
 
-def _failure(status: str, algorithm: str, message: str) -> WorldPath:
-    result = PathResult(False, status, (), 0.0, 0, 0.0, 0.0, 0, 0, 0.0, algorithm, message)
+def _failure(status: str, algorithm: str, reason: str) -> WorldPath:
+    result = PathResult(False, status, (), 0.0, 0, 0.0, 0.0, 0, 0, 0.0, algorithm, reason)
     return WorldPath(result, (), 0.0, None)
 
 

@@ -565,7 +565,7 @@ class GridPlanner:
             time_s=time_s,
             expansions=expansions,
             generated=generated,
-            message=(
+            reason=(
                 f"the angle constraint is too strict: Theta* found a path of length "
                 f"{any_angle.length:.3f} but LIAN found none with alpha={a:g} deg, "
                 f"delta={dlt}{facing}"

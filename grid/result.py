@@ -37,8 +37,8 @@ class PathResult:
         Search time in seconds (input checks excluded).
     algorithm : str
         ``astar``, ``theta`` or ``lian``.
-    message : str
-        Human explanation, mainly for failures.
+    reason : str
+        Why no path was found, in words (empty for a path found).
 
     Examples
     --------
@@ -58,7 +58,7 @@ class PathResult:
     generated: int
     time_s: float
     algorithm: str
-    message: str = ""
+    reason: str = ""
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -84,7 +84,7 @@ class PathResult:
             "generated": int(self.generated),
             "time_s": float(self.time_s),
             "algorithm": self.algorithm,
-            "message": self.message,
+            "reason": self.reason,
         }
 
 

@@ -323,7 +323,7 @@ def path_length(path: tuple[tuple[int, int], ...]) -> float:
 def failure(
     status: str, algorithm: str, reason: str, expansions: int = 0, generated: int = 0, time_s: float = 0.0
 ) -> PathResult:
-    """A not-found result; ``reason`` becomes its ``message``.
+    """A not-found result that says why (``reason``).
 
     Examples
     --------
@@ -369,7 +369,7 @@ def finish(
 
     A path that fails validation (a segment without line of sight, a turn over ``alpha`` — from
     ``heading`` into the first section too, when given —, wrong endpoints) is never returned: the
-    result is then ``found=False`` with the reason in ``message``.  With a heading, the turn from it
+    result is then ``found=False`` with the validation's finding as its ``reason``.  With a heading, the turn from it
     counts in ``max_turn_deg`` and ``total_turn_deg``.  The cost is proportional to the path.
     """
     path = tuple((int(c[0]), int(c[1])) for c in cells)

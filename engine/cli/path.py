@@ -241,11 +241,11 @@ def _summary(data: dict[str, Any], detour: Detour | None = None) -> str:
         shown = " ".join(f"({x:g},{y:g})" for x, y in points[:12])
         lines.append(f"path: {shown}{' ...' if len(points) > 12 else ''}")
     else:
-        lines.append(f"no path ({data['status']}): {data['message']}")
+        lines.append(f"no path ({data['status']}): {data['reason']}")
     blocking = data.get("blocking")
     if blocking is not None:
         if not blocking["obstacles"]:
-            lines.append(f"blocking: {blocking['message']}")
+            lines.append(f"blocking: {blocking['summary']}")
         for obstacle in blocking["obstacles"]:
             label = obstacle["name"] or f"obstacle #{obstacle['id']}"
             kind = f" ({obstacle['type']})" if obstacle["type"] else ""
@@ -313,7 +313,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(str(error)) from None
     if world_path.status == "no_free_goal_cell":
-        raise UsageError(f"--goal: {world_path.result.message}")
+        raise UsageError(f"--goal: {world_path.result.reason}")
     data = _output(world_path, is_map)
     detour = find_detour(planner, world_path.result, args.alpha, unit=1.0 if is_map else workspace.resolution)
     if detour is not None:

@@ -467,7 +467,7 @@ def path_title(world_path: Any, unit: str) -> tuple[str, str]:
     if result is None:
         return "path", ""
     if not result.found:
-        return f"no path ({result.status})", result.message
+        return f"no path ({result.status})", result.reason
     return (
         f"{result.algorithm} path found",
         f"length {measure(world_path.length, 'length')} {unit}, {counted(int(result.sections), 'section')}, "

@@ -687,8 +687,8 @@ class Repl:
         self.console.print(line)
         if outcome.detour is not None:  # the line `signworld plan` prints under such a move
             self.console.print(f"  {outcome.detour.text()}", markup=False)
-        if outcome.message and not outcome.ok:
-            self.console.print(f"  {outcome.message}", markup=False)
+        if outcome.reason and not outcome.ok:
+            self.console.print(f"  {outcome.reason}", markup=False)
         for obstacle in outcome.blocking:
             label = obstacle.name or f"obstacle #{obstacle.id}"
             self.console.print(

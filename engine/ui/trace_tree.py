@@ -124,8 +124,8 @@ def _operator_details(record: TraceRecord, limit: int) -> list[str]:
             cells = per_obstacle.get(name)
             where = f" at cells {format_cells(cells)} ({counted(len(cells), 'cell')})" if cells else ""
             lines.append(f"blocked by {quote_name(name)}{where}")
-    if data["message"] and data["status"] != "ok":
-        lines.append(data["message"])
+    if data["reason"] and data["status"] != "ok":
+        lines.append(data["reason"])
     return lines
 
 

@@ -249,7 +249,7 @@ def test_algo_lian_runs_the_protocol_as_path_algo_lian_does() -> None:
         config = Config(algo, path=(("algo", algo), ("alpha", 5.0), ("delta", 3)))
         row = execute(Job(task, config, Limits()))
         assert (row["outcome"], row["exit_code"]) == ("unsolved", 2)
-        assert (row["reason"], row["expansions"]) == (expected["message"], expected["expansions"])
+        assert (row["reason"], row["expansions"]) == (expected["reason"], expected["expansions"])
 
 
 def test_a_run_over_its_limits_is_a_row() -> None:

@@ -64,7 +64,7 @@ def test_destroyable_types_reach_the_report() -> None:
 def test_bad_endpoints(start: tuple, goal: tuple, status: str, fragment: str) -> None:
     out = plan_path(rasterize(corridor_world()), start, goal)
     assert out.status == status and not out.found
-    assert fragment in out.result.message
+    assert fragment in out.result.reason
 
 
 def test_bad_parameters_raise() -> None:
@@ -252,7 +252,7 @@ def test_circle_goal_is_exact_in_world_units(gx: float, gy: float, radius: float
         return
     if algorithm == "auto" and out.status == "angle":
         return  # the turn limit, not the goal area, decided (Theta* found a path)
-    assert out.found, out.result.message
+    assert out.found, out.result.reason
     assert tuple(out.result.path[-1]) in expected
     if radius > 0:
         assert np.hypot(out.points[-1][0] - gx, out.points[-1][1] - gy) <= radius + 1e-9

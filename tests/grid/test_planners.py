@@ -108,13 +108,13 @@ def test_validation_rejects_bad_paths() -> None:
     g[0, 1] = True
     p = problem_on(as_grid(g), (0, 0), (2, 0), 0.0)
     cut = finish(p, "theta", np.array([[0, 0], [1, 1], [2, 0]]), 1, 1, 0.0, 0, 0.0, None)
-    assert not cut.found and "line of sight" in cut.message
+    assert not cut.found and "line of sight" in cut.reason
     short = finish(p, "theta", np.array([[0, 0], [0, 1]]), 1, 1, 0.0, 0, 0.0, None)
-    assert not short.found and "goal" in short.message
+    assert not short.found and "goal" in short.reason
     sharp = finish(p, "lian", np.array([[0, 0], [0, 2], [1, 2], [2, 1], [2, 0]]), 1, 1, 0.0, 0, 0.0, 30.0)
-    assert not sharp.found and "exceeds alpha" in sharp.message
+    assert not sharp.found and "exceeds alpha" in sharp.reason
     through = finish(p, "theta", np.array([[0, 0], [1, 0], [2, 0]]), 1, 1, 0.0, 0, 0.0, None)
-    assert not through.found and "blocked" in through.message
+    assert not through.found and "blocked" in through.reason
 
 
 @pytest.mark.parametrize(

@@ -22,14 +22,14 @@ def wall(gap: bool) -> np.ndarray:
 
 def test_blocked() -> None:
     r = plan_with_protocol(wall(False), (0, 0), (8, 8))
-    assert r.status == "blocked" and not r.found and r.algorithm == "theta" and "obstacles" in r.message
+    assert r.status == "blocked" and not r.found and r.algorithm == "theta" and "obstacles" in r.reason
 
 
 def test_angle_then_ok() -> None:
     g = wall(True)
     tight = plan_with_protocol(g, (0, 0), (8, 8), alpha=10, delta=2)
     assert tight.status == "angle" and not tight.found and tight.path == ()
-    assert "angle constraint is too strict" in tight.message
+    assert "angle constraint is too strict" in tight.reason
     ok = plan_with_protocol(g, (0, 0), (8, 8), alpha=120, delta=2)
     assert ok.status == "ok" and ok.algorithm == "lian" and ok.max_turn_deg <= 120 + 1e-9
     single = lian(g, (0, 0), (8, 8), alpha=120, delta=2)

@@ -30,12 +30,12 @@ def free_cells(grid: np.ndarray) -> list[tuple[int, int]]:
 
 def same(a, b) -> bool:  # type: ignore[no-untyped-def]
     """Equal results apart from the timing."""
-    return (a.status, a.path, a.expansions, a.generated, a.message) == (
+    return (a.status, a.path, a.expansions, a.generated, a.reason) == (
         b.status,
         b.path,
         b.expansions,
         b.generated,
-        b.message,
+        b.reason,
     )
 
 
@@ -187,7 +187,7 @@ def test_start_heading_facing_away_is_an_angle_failure() -> None:
     corridor[1:4, :] = False
     assert plan_with_protocol(corridor, (2, 2), (27, 2), alpha=30, delta=3).found
     away = plan_with_protocol(corridor, (2, 2), (27, 2), alpha=30, delta=3, start_heading=180)
-    assert away.status == "angle" and "start heading" in away.message
+    assert away.status == "angle" and "start heading" in away.reason
     along = lian(corridor, (2, 2), (27, 2), alpha=30, delta=3, start_heading=(1, 0))
     assert along.found and first_turn((1.0, 0.0), along.path) <= 30
 

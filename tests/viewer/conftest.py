@@ -96,7 +96,7 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
         expansions=812,
         blocking=["obstacle 1", "obstacle 2"],
         cells=[[[16, 5], [16, 6], [16, 10]], [[30, 16], [31, 23]]],
-        message="",
+        reason="",
         alphas=[30.0],
     )
     ids["operator"] = op
@@ -234,7 +234,7 @@ def make_trace() -> tuple[Trace, dict[str, int]]:
         expansions=0,
         blocking=[],
         cells=[],
-        message="",
+        reason="",
         alphas=[],
     )
     t.add("failure", "A3 is unknown", parent=rnd, agent="A3", reason="nobody called A3")

@@ -107,7 +107,7 @@ def test_recognition_record_is_used_when_the_operator_has_no_cells(result) -> No
         expansions=0,
         blocking=["obstacle 1"],
         cells=[],
-        message="",
+        reason="",
         alphas=[],
     )
     trace.add(

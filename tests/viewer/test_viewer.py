@@ -74,7 +74,7 @@ def test_an_operator_record_counts_one_expansion_and_one_cell_in_the_singular() 
         expansions=1,
         blocking=["rock"],
         cells=[[[3, 4]]],
-        message="no path",
+        reason="no path",
         alphas=[30.0],
     )
     text = text_of(TraceTree(trace))
@@ -277,7 +277,7 @@ SAMPLES: dict[str, dict[str, Any]] = {
         "expansions": 3,
         "blocking": ["obstacle 1"],
         "cells": [[[1, 2]]],
-        "message": "",
+        "reason": "",
         "alphas": [],
     },
     "recognition": {"features": ["ot1"], "actualised": [{"sign": "obstacle 1", "value": 1.0}]},
