@@ -80,6 +80,7 @@ class SignLexer(Lexer):
                     literals.append((terminal.name, re.escape(terminal.pattern.value)))
             else:
                 patterns.append((terminal.name, terminal.pattern.to_regexp()))
+        self.patterns = dict(patterns)  # the regular expression of each terminal that has one
         ignored = [t.pattern.to_regexp() for t in lexer_conf.terminals if t.name in lexer_conf.ignore]
         literals.sort(key=lambda item: -len(item[1]))  # "=>" before "="
         # Atomic: a comment must not give back characters for a token to match inside it.
@@ -185,7 +186,7 @@ Leaves = Mapping[tuple[str, str], Callable[[str, int, int, int], Any]]
 
 def _tables(
     lark: Lark, leaves: Leaves, transformer_class: type
-) -> tuple[dict[str, Any], dict[str, Any], frozenset[str]]:
+) -> tuple[dict[str, Any], dict[str, Any], frozenset[str], tuple[dict[str, Any], ...]]:
     """Lark's LALR tables and rule callbacks, laid out for :meth:`FastParser.parse`.
 
     Per state, a dict from a terminal or rule name to the next state's dict (shift, goto), to a
@@ -200,7 +201,7 @@ def _tables(
     (``?feature: name``); a goto into a state that only passes its single child on
     (``?statement: sign_def``) goes on to that rule's goto. A valid input takes these
     reductions whatever comes next, and an invalid one is still rejected at the next token.
-    The last item is the set of terminals that get a value.
+    Then the set of terminals that get a value, and every state's dict.
 
     ``leaves``: ``(rule, terminal) -> builder(text, line, column, end_line)``, the node a rule of
     one token makes (its transformer method ``rule`` of ``transformer_class`` must build the
@@ -302,7 +303,7 @@ def _tables(
                 final = actions[rule.origin.name][1]
             states[state][str(symbol)] = states[final]
     start, end = table.start_states["start"], table.end_states["start"]
-    return states[start], states[end], frozenset(pushed)
+    return states[start], states[end], frozenset(pushed), tuple(states.values())
 
 
 class _Config:
@@ -314,11 +315,14 @@ class _Config:
     configurations are few (a few hundred): each step is compiled once per process.
     """
 
-    __slots__ = ("lexed", "stack", "steps")
+    __slots__ = ("after_sign", "lexed", "stack", "steps", "sign_read")
 
-    def __init__(self, stack: tuple[dict[str, Any], ...], lexed: dict[str, Any]) -> None:
+    def __init__(self, stack: tuple[dict[str, Any], ...], lexed: dict[str, Any], after_sign: bool) -> None:
         self.stack = stack
         self.lexed = lexed
+        # the last token is a `sign` keyword: the declaration may be read whole (FastParser.signs)
+        self.after_sign = after_sign
+        self.sign_read: _Config | None = None  # the configuration after such a declaration
         # terminal -> (step function or None, next configuration, its steps, its lexed)
         self.steps: dict[str, tuple[Callable[..., None] | None, _Config, dict[str, Any], dict[str, Any]]] = {}
 
@@ -338,12 +342,23 @@ class FastParser:
     is one call of such a step per token.
     """
 
-    def __init__(self, lark: Lark, leaves: Leaves, transformer_class: type) -> None:
+    def __init__(
+        self,
+        lark: Lark,
+        leaves: Leaves,
+        transformer_class: type,
+        sign_lines: Callable[[Mapping[str, str], frozenset[str]], Any] | None = None,
+    ) -> None:
         lexer = lark.parser.lexer
         if not isinstance(lexer, SignLexer):
             raise TypeError(f"FastParser needs a Lark built with lexer=SignLexer, not {type(lexer).__name__}")
         self.lexer = lexer
         self.tables = _tables(lark, leaves, transformer_class)
+        # The states a `sign` keyword is shifted to (one in an LALR table: top level and agent
+        # blocks share it), and the reader of whole declarations after it (see parse).
+        self.sign_states = {id(action) for actions in self.tables[3] if isinstance(action := actions.get("SIGN"), dict)}
+        # (Any: only configurations after `sign` call it, and they exist only when it does)
+        self.signs: Any = sign_lines(lexer.patterns, frozenset(lexer.keywords)) if sign_lines is not None else None
         self.configs: dict[tuple[int, ...], _Config] = {}
         self.start = self._config((self.tables[0],), self.tables[0])
 
@@ -351,8 +366,22 @@ class FastParser:
         key = (*map(id, stack), id(lexed))
         config = self.configs.get(key)
         if config is None:
-            config = self.configs[key] = _Config(stack, lexed)
+            after_sign = self.signs is not None and id(stack[-1]) in self.sign_states
+            config = self.configs[key] = _Config(stack, lexed, after_sign)
         return config
+
+    def _sign_read(self, config: _Config) -> _Config:
+        """The configuration after a whole sign declaration from ``config`` (its `sign` keyword
+        just shifted): the LALR loop's after the declaration's reduction, which the next token
+        triggers, with the keywords of the state its closing brace was shifted to."""
+        probe = config
+        for kind in ("NAME", "LBRACE", "IMAGE", "LBRACE", "NAME", "RBRACE", "RBRACE"):
+            step = probe.steps.get(kind) or self._compile(probe, kind)
+            assert step is not None, kind  # a valid declaration
+            probe = step[1]
+        below = config.stack[:-1]
+        read = config.sign_read = self._config((*below, below[-1]["sign_def"]), probe.lexed)
+        return read
 
     def _compile(self, config: _Config, kind: str) -> tuple[Any, ...] | None:
         """The step of a ``kind`` token from ``config`` (None: a syntax error there): the
@@ -441,34 +470,48 @@ class FastParser:
         config = self.start
         steps, lexed = config.steps, config.lexed
         value, column = None, 0  # what a step of a token without a value is given (it reads neither)
-        for found in self.lexer.stream.finditer(text, start, end):
-            kind: str = found.lastgroup  # type: ignore[assignment]  # every alternative is a named group
-            if kind in pushed:
-                begin = found.start(kind)
-                value = found.group(kind)
-                if kind == "NAME":
-                    keyword = keywords.get(value)
-                    if keyword is not None and keyword in lexed:
-                        kind = keyword
-                if begin > newline:  # the token is past the next line break: count the lines
-                    line += count("\n", newline, begin)
-                    line_start = text.rfind("\n", newline, begin) + 1
-                    newline = find("\n", begin)
-                    if newline < 0:
-                        newline = end
-                column = begin - line_start + 1
-            step = steps.get(kind)
-            if step is None:
-                if kind == NO_TOKEN:
-                    if rest(text, found.start(), end).end() == end:  # type: ignore[union-attr]
-                        break  # only white space and comments are left
-                    return None
-                step = compile_step(config, kind)
+        signs, stream = self.signs, self.lexer.stream.finditer
+        scanned = False
+        while not scanned:
+            scanned = True  # unless a whole sign declaration is read: the scan goes on after it
+            for found in stream(text, start, end):
+                kind: str = found.lastgroup  # type: ignore[assignment]  # every alternative is a named group
+                if kind in pushed:
+                    begin = found.start(kind)
+                    value = found.group(kind)
+                    if kind == "NAME":
+                        keyword = keywords.get(value)
+                        if keyword is not None and keyword in lexed:
+                            kind = keyword
+                    if begin > newline:  # the token is past the next line break: count the lines
+                        line += count("\n", newline, begin)
+                        line_start = text.rfind("\n", newline, begin) + 1
+                        newline = find("\n", begin)
+                        if newline < 0:
+                            newline = end
+                    column = begin - line_start + 1
+                step = steps.get(kind)
                 if step is None:
-                    return None
-            function, config, steps, lexed = step
-            if function is not None:
-                function(values, value, line, column)
+                    if kind == NO_TOKEN:
+                        if rest(text, found.start(), end).end() == end:  # type: ignore[union-attr]
+                            break  # only white space and comments are left
+                        return None
+                    step = compile_step(config, kind)
+                    if step is None:
+                        return None
+                function, config, steps, lexed = step
+                if function is not None:
+                    function(values, value, line, column)
+                    if config.after_sign:
+                        read = signs.read(text, found.end(), end, line, line_start, column)
+                        if read is not None:
+                            # the `sign` token's value becomes the declaration's node, and the
+                            # stack is the one its reduction leaves (see _sign_read)
+                            values[-1], start = read
+                            config = config.sign_read or self._sign_read(config)
+                            steps, lexed = config.steps, config.lexed
+                            scanned = False
+                            break
         return _end_of_input(list(config.stack), values, config.stack[-1], end_actions)
 
 

@@ -44,13 +44,29 @@ from signlang import ast
 from signlang.cache import cached_lark
 from signlang.diagnostics import Diagnostic, SignError
 from signlang.fastparse import FastParser, SignLexer
+from signlang.leaves import (
+    CIRCLE,
+    EQUALITY,
+    IMAGE,
+    LEAVES,
+    NEGATED,
+    ORDERED,
+    PARAM,
+    POINT,
+    POLYGON,
+    SIGN,
+    SIGNIFICANCE,
+    SignLines,
+    number_leaf,
+    text_leaf,
+    unquote,
+    variable_leaf,
+)
 
 GRAMMAR_PATH = Path(__file__).with_name("grammar.lark")
 MAX_SYNTAX_ERRORS = 50  # per file: past that, more messages rarely help
 PARSER_VARIABLE = "SIGNWORLD_PARSER"  # "fast" (the default) or "lark"
 
-_ESCAPE = re.compile(r"\\(.)")
-_INTEGER = re.compile(r"[+-]?\d+\Z")
 # Strings are matched so that a '#' inside quotes does not start a comment.
 _COMMENT_OR_STRING = re.compile(r"\"(?:[^\"\\\n]|\\.)*\"|'(?:[^'\\\n]|\\.)*'|#[^\n]*")
 _STATEMENT_START = re.compile(r"^(?:include|workspace|sign|agent|goal|fact)\b", re.MULTILINE)
@@ -64,19 +80,6 @@ _WORDS = {
     "TEXT": "a text literal",
     "$END": "end of file",
 }
-
-
-def _unquote(token: str) -> str:
-    body = token[1:-1]
-    return _ESCAPE.sub(_escaped, body) if "\\" in body else body
-
-
-def _escaped(match: re.Match[str]) -> str:
-    return match.group(1)
-
-
-def _number(token: str) -> int | float:
-    return int(token) if token.isdecimal() or _INTEGER.match(token) else float(token)
 
 
 def _pos(token: Token, end: Token | None = None) -> dict[str, int]:
@@ -94,51 +97,6 @@ def _node_pos(node: ast.Node) -> dict[str, int]:
 def _value(value: Any) -> ast.Value:
     """A ``value`` of a setting or an argument: numbers arrive as :class:`ast.Num` nodes."""
     return value.value if isinstance(value, ast.Num) else value
-
-
-# Positional constructors of the nodes made most often (see ast.maker).
-# (one per line, so that each keeps its node type)
-_NAME = ast.maker(ast.Name)
-_VAR = ast.maker(ast.Var)
-_NUM = ast.maker(ast.Num)
-_TEXT = ast.maker(ast.Text)
-_ORDERED = ast.maker(ast.Ordered)
-_NEGATED = ast.maker(ast.Negated)
-_EQUALITY = ast.maker(ast.Equality)
-_POINT = ast.maker(ast.PointG)
-_CIRCLE = ast.maker(ast.CircleG)
-_POLYGON = ast.maker(ast.PolygonG)
-_SIGN = ast.maker(ast.SignDecl)
-_IMAGE = ast.maker(ast.Image)
-_PARAM = ast.maker(ast.Param)
-_SIGNIFICANCE = ast.maker(ast.SignificanceDecl)
-
-
-def _string_leaf(value: str, line: int, column: int, end_line: int) -> ast.Name:
-    return _NAME(_unquote(value), line, column, end_line)
-
-
-def _variable_leaf(value: str, line: int, column: int, end_line: int) -> ast.Var:
-    return _VAR(value[1:], line, column, end_line)
-
-
-def _number_leaf(value: str, line: int, column: int, end_line: int) -> ast.Num:
-    return _NUM(int(value) if value.isdecimal() else _number(value), line, column, end_line)
-
-
-def _text_leaf(value: str, line: int, column: int, end_line: int) -> ast.Text:
-    return _TEXT(_unquote(value), line, column, end_line)
-
-
-# (rule, terminal) -> the node of that rule of one token, from the token's text and position:
-# what ToAst makes of it, without a token. The fast parser calls them directly.
-_LEAVES: dict[tuple[str, str], Any] = {
-    ("name", "NAME"): _NAME,
-    ("name", "STRING"): _string_leaf,
-    ("variable", "VARIABLE"): _variable_leaf,
-    ("number", "NUMBER"): _number_leaf,
-    ("text", "TEXT"): _text_leaf,
-}
 
 
 class _Isa(tuple[Any, ...]):
@@ -175,33 +133,33 @@ class ToAst(Transformer[Any, Any]):
     # ---- features (the fast parser calls the leaf builders below directly, without a token)
     def name(self, c: list[Any]) -> ast.Name:
         token = c[0]
-        leaf: ast.Name = _LEAVES["name", token.type](str(token), token.line, token.column, token.line)
+        leaf: ast.Name = LEAVES["name", token.type](str(token), token.line, token.column, token.line)
         return leaf
 
     def variable(self, c: list[Any]) -> ast.Var:
         token = c[0]
-        return _variable_leaf(str(token), token.line, token.column, token.line)
+        return variable_leaf(str(token), token.line, token.column, token.line)
 
     def number(self, c: list[Any]) -> ast.Num:
         token = c[0]
-        return _number_leaf(str(token), token.line, token.column, token.line)
+        return number_leaf(str(token), token.line, token.column, token.line)
 
     def text(self, c: list[Any]) -> ast.Text:
         token = c[0]
-        return _text_leaf(str(token), token.line, token.column, token.line)
+        return text_leaf(str(token), token.line, token.column, token.line)
 
     def point(self, c: list[Any]) -> ast.PointG:
         kw, x, y = c
-        return _POINT(x.value, y.value, kw.line, kw.column, kw.line)
+        return POINT(x.value, y.value, kw.line, kw.column, kw.line)
 
     def circle(self, c: list[Any]) -> ast.CircleG:
         kw, x, y, r = c
-        return _CIRCLE(x.value, y.value, r.value, kw.line, kw.column, kw.line)
+        return CIRCLE(x.value, y.value, r.value, kw.line, kw.column, kw.line)
 
     def polygon(self, c: list[Any]) -> ast.PolygonG:
         kw = c[0]
         vertices = tuple([p for p in c[1:] if p is not None])
-        return _POLYGON(vertices, kw.line, kw.column, kw.line)
+        return POLYGON(vertices, kw.line, kw.column, kw.line)
 
     def pair(self, c: list[Any]) -> tuple[int | float, int | float]:
         return (c[0].value, c[1].value)
@@ -212,19 +170,19 @@ class ToAst(Transformer[Any, Any]):
     def ordered(self, c: list[Any]) -> ast.Ordered:
         name = c[0]
         arguments = tuple([f for f in c[1:] if f is not None])
-        return _ORDERED(name, arguments, name.line, name.column, name.line)
+        return ORDERED(name, arguments, name.line, name.column, name.line)
 
     def negated(self, c: list[Any]) -> ast.Negated:
         kw, column = c
-        return _NEGATED(column, kw.line, kw.column, kw.line)
+        return NEGATED(column, kw.line, kw.column, kw.line)
 
     def equal(self, c: list[Any]) -> ast.Equality:
         left, right = c
-        return _EQUALITY(left, right, False, left.line, left.column, left.line)
+        return EQUALITY(left, right, False, left.line, left.column, left.line)
 
     def unequal(self, c: list[Any]) -> ast.Equality:
         left, right = c
-        return _EQUALITY(left, right, True, left.line, left.column, left.line)
+        return EQUALITY(left, right, True, left.line, left.column, left.line)
 
     def proc(self, c: list[Any]) -> tuple[ast.Columns, ast.Columns]:
         proc = _Proc((c[0] or (), c[2] or ()))
@@ -237,21 +195,21 @@ class ToAst(Transformer[Any, Any]):
 
     def image(self, c: list[Any]) -> ast.Image:
         kw, columns, end = c
-        return _IMAGE(columns, kw.line or 0, kw.column or 0, end.line or 0)
+        return IMAGE(columns, kw.line or 0, kw.column or 0, end.line or 0)
 
     def params(self, c: list[Any]) -> tuple[ast.Param, ...]:
         return tuple(p for p in c if p is not None)
 
     def param(self, c: list[Any]) -> ast.Param:
         var, type_ = c
-        return _PARAM(var[1:], type_, var.line, var.column, var.line)
+        return PARAM(var[1:], type_, var.line, var.column, var.line)
 
     def significance(self, c: list[Any]) -> ast.SignificanceDecl:
         params = c[1] if len(c) == 4 else ()
         conditions, effects = c[-2]
         arrow = getattr(c[-2], "arrow", 0)
         kw, end = c[0], c[-1]
-        return _SIGNIFICANCE(params, conditions, effects, arrow, kw.line or 0, kw.column or 0, end.line or 0)
+        return SIGNIFICANCE(params, conditions, effects, arrow, kw.line or 0, kw.column or 0, end.line or 0)
 
     def sign_def(self, c: list[Any]) -> ast.SignDecl:
         kw, name = c[0], c[1]
@@ -264,7 +222,7 @@ class ToAst(Transformer[Any, Any]):
             else:
                 items, end = part[:-1], part[-1]
         line = kw.line or 0
-        return _SIGN(name, isa, items, line, kw.column or 0, (end.line if end is not None else line) or 0)
+        return SIGN(name, isa, items, line, kw.column or 0, (end.line if end is not None else line) or 0)
 
     # ---- workspace
     def workspace(self, c: list[Any]) -> ast.Workspace:
@@ -360,7 +318,7 @@ class ToAst(Transformer[Any, Any]):
 
     def string(self, c: list[Any]) -> str:
         token = c[0]
-        return _unquote(token) if token.type == "STRING" else str(token)
+        return unquote(token) if token.type == "STRING" else str(token)
 
     def true(self, c: list[Any]) -> bool:
         return True
@@ -382,7 +340,7 @@ class ToAst(Transformer[Any, Any]):
 
     def include(self, c: list[Any]) -> ast.Include:
         kw, path = c
-        return ast.Include(_unquote(path), **_pos(kw))
+        return ast.Include(unquote(path), **_pos(kw))
 
 
 class _LikeSignLexer:
@@ -440,7 +398,7 @@ def _lark(fast: bool) -> Lark:
 
 @lru_cache(maxsize=1)
 def _fast_parser() -> FastParser:
-    return FastParser(_lark(True), _LEAVES, ToAst)
+    return FastParser(_lark(True), LEAVES, ToAst, SignLines)
 
 
 def _use_fast(fast: bool | None) -> bool:

@@ -13,6 +13,7 @@ MODULES = [
     "signlang.check",
     "signlang.diagnostics",
     "signlang.fmt",
+    "signlang.leaves",
     "signlang.loader",
     "signlang.parser",
     "engine.cli.check",

@@ -57,6 +57,13 @@ FAST_PATH_TEXTS = [
     "sign s { significance (?x, ?y) { on(?x, ?y) | not clear(?y) | not ?x, b | ?x != ?y | ?x = c => h() } }",
     "sign a # a comment at the very end",
     "\n\n  sign a\n\n   # trailing\n\n  \t",
+    # one-line signs, which the fast parser reads whole (signlang.leaves.SignLines), and near misses
+    'sign "place P0" : place { image { point(20, 20) } }\nsign "area C0" : place { image { circle(22, 29, 1.5) } }\n'
+    'sign "door D0" : place { image { polygon((28, 20), (29, 20), (29, 24), (28, 24)) } }\n'
+    'sign "obstacle O0" : obstacle { image { "door D0" | ot0 } }\n'
+    'sign\t"a \\" b":x,"y z" ,w{image{point(-1.5e3,+.5)|a,"b",circle(1.,2,3e-1) | polygon( (1,2) ,(3, 4))}}\n'
+    "sign point : circle { image { polygon((1, 2), (3, 4), (5, 6)) } }  sign q { image { 'text', 3 } }\n"
+    "agent A { sign x : y { image { a | b } } sign z { image { x } image { y } } }",
 ]
 
 
@@ -85,6 +92,30 @@ def test_both_parsers_give_the_same_diagnostics(text: str) -> None:
     fast = _outcome(text, fast=True)
     assert fast[0] == "error"
     assert fast == _outcome(text, fast=False)
+
+
+@pytest.mark.parametrize(
+    ("line", "whole"),
+    [
+        ('sign "place P0" : place { image { point(20, 20) } }', True),
+        ('sign "door D0" : place, "b c", d { image { polygon((28, 20), (29.5, 20), (2e1, -24)) } }', True),
+        ("sign o\t:\tobstacle{image{door | ot0, ot1 | circle(1, 2, 0.5), point(3, 4)}}", True),
+        # left to the parser: `point` is a name after `sign`, not alone where a feature stands
+        ("sign point { image { a } }", False),
+        ("sign a { image { point } }", False),
+        ("sign a { image { a }\n}", False),
+        ("sign a { image { ?x } }", False),
+        ("sign a { image { on(a) } }", False),
+    ],
+)
+def test_one_line_signs_are_read_whole_as_lark_reads_them(line: str, whole: bool) -> None:
+    # The fast parser builds these straight from one match (signlang.leaves.SignLines): the
+    # same nodes and positions as stock lark, at the top level and in an agent's block.
+    from signlang.parser import _fast_parser
+
+    assert (_fast_parser().signs.read(line, 4, len(line), 1, 0, 1) is not None) == whole
+    for text in (line, f"sign x\n  {line}  sign y # c", f"agent A {{\n {line}\n}}"):
+        assert _outcome(text, fast=True) == _outcome(text, fast=False)
 
 
 def test_fast_parser_gives_up_at_the_first_syntax_problem() -> None:
