@@ -135,28 +135,32 @@ class Analyzer(GeometryChecks, TrapChecks):
         for column in columns:
             features: list[kb.Feature] = []
             ordered = None
-            if isinstance(column, (ast.Negated, ast.Equality)):
-                self.error(filename, column, "`not` and `=`/`!=` stand only in the matrix of a significance or meaning")
-                continue
-            if isinstance(column, ast.Ordered):
-                ordered = column
-                if variables is None:
+            if column.__class__ is not tuple:  # a set-style column (the parser's) is a tuple
+                if isinstance(column, (ast.Negated, ast.Equality)):
                     self.error(
-                        filename,
-                        column,
-                        "an ordered event stands in a significance, a meaning, a fact or a goal, not in an image",
+                        filename, column, "`not` and `=`/`!=` stand only in the matrix of a significance or meaning"
                     )
-                name = column.predicate.value
-                if name not in common and name not in own:
-                    self.resolve(filename, column.predicate, agent)
-                column = column.arguments
+                    continue
+                if isinstance(column, ast.Ordered):
+                    ordered = column
+                    if variables is None:
+                        self.error(
+                            filename,
+                            column,
+                            "an ordered event stands in a significance, a meaning, a fact or a goal, not in an image",
+                        )
+                    name = column.predicate.value
+                    if name not in common and name not in own:
+                        self.resolve(filename, column.predicate, agent)
+                    column = column.arguments
             variables_only = True  # no link or geometry among the features (so far)
             for feature in column:
-                if isinstance(feature, ast.Name):
+                kind = feature.__class__
+                if kind is ast.Name:
                     variables_only = False
-                    name = feature.value
+                    name = feature.value  # type: ignore[union-attr,assignment]  # a Name
                     if name not in common and name not in own:  # else known: see known()
-                        self.resolve(filename, feature, agent)
+                        self.resolve(filename, feature, agent)  # type: ignore[arg-type]
                     link = sign_links.get(name)
                     if link is None:
                         # the declared sign's name string, not this reference's copy of it
@@ -165,8 +169,8 @@ class Analyzer(GeometryChecks, TrapChecks):
                             name = declared.name
                         link = sign_links[name] = _LINK(name)
                     features.append(link)
-                elif isinstance(feature, ast.Var):
-                    name = feature.name
+                elif kind is ast.Var:
+                    name = feature.name  # type: ignore[union-attr]
                     if variables is None:
                         self.error(filename, feature, f"variable ?{name} outside a significance or meaning")
                     elif name not in variables:
@@ -177,10 +181,18 @@ class Analyzer(GeometryChecks, TrapChecks):
                     features.append(variable)
                 else:
                     variables_only = False
-                    self.check_geometry(filename, feature)
+                    made: kb.Feature
+                    if kind is ast.PointG:
+                        made = self.checked_point(filename, feature)  # type: ignore[arg-type]
+                    elif kind is ast.CircleG:
+                        made = self.checked_circle(filename, feature)  # type: ignore[arg-type]
+                    elif kind is ast.PolygonG:
+                        made = self.checked_polygon(filename, feature)  # type: ignore[arg-type]
+                    else:  # a literal
+                        made = self.feature(feature)
                     if ordered is not None:
                         self.error(filename, feature, "an ordered event's arguments are signs or variables")
-                    features.append(self.feature(feature))
+                    features.append(made)
             if ordered is not None:
                 built.append(kb.Pattern(ordered.predicate.value, tuple(features)))
                 shared = False

@@ -17,7 +17,7 @@ import shapely
 import kb
 from kb.hierarchy import number_label
 from signlang import ast
-from signlang.check_base import CheckerBase, _finite, _q
+from signlang.check_base import _CIRCLE, _POINT, CheckerBase, _finite, _q
 
 # The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
 # search state); past this many cells a plan needs gigabytes, so check refuses the world first.
@@ -37,63 +37,68 @@ class GeometryChecks(CheckerBase):
                     return (float(x0), float(y0), float(x1), float(y1))
         return None
 
-    def _inside_bounds(self, xs: Iterable[float], ys: Iterable[float]) -> bool:
-        # The bounds are a box, so a shape is inside iff its extreme coordinates are.
-        box = self._box
-        if box is None:
-            return True
-        xs, ys = list(xs), list(ys)
-        return box[0] <= min(xs) and max(xs) <= box[2] and box[1] <= min(ys) and max(ys) <= box[3]
-
     def _bounds_text(self) -> str:
         x0, y0, x1, y1 = self._box or (0, 0, 0, 0)
         return f"({number_label(x0)}, {number_label(y0)})-({number_label(x1)}, {number_label(y1)})"
 
-    def check_geometry(self, filename: str, feature: ast.Feature) -> None:
-        if isinstance(feature, ast.PointG):  # the most common geometry: checked without detours
-            x, y = feature.x, feature.y
-            if not (_finite(x) and _finite(y)):
-                self.error(filename, feature, "a coordinate is too large to be a finite number")
-                return
-            box = self._box
-            if box is not None and not (box[0] <= x <= box[2] and box[1] <= y <= box[3]):
-                self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
-            return
-        if isinstance(feature, ast.PolygonG):
-            numbers: Iterable[float] = (c for vertex in feature.vertices for c in vertex)
-        elif isinstance(feature, ast.CircleG):
-            numbers = (feature.x, feature.y, feature.radius)
-        elif isinstance(feature, ast.PointG):
-            numbers = (feature.x, feature.y)
+    def _outside(self, filename: str, feature: ast.Feature, x0: float, y0: float, x1: float, y1: float) -> None:
+        """Report ``feature`` if its box (x0, y0)-(x1, y1) is not inside the bounds (a box too: a
+        shape is inside iff its extreme coordinates are). The coordinates as written, not as
+        floats: a large integer next to a bound compares exactly."""
+        box = self._box
+        if box is not None and not (box[0] <= x0 and x1 <= box[2] and box[1] <= y0 and y1 <= box[3]):
+            self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+
+    def _too_large(self, filename: str, feature: ast.Feature) -> None:
+        self.error(filename, feature, "a coordinate is too large to be a finite number")
+
+    # The geometry features, checked and made into kb values in one step (check_columns, where
+    # a large world has most of them). A coordinate is finite iff its float is (see _finite).
+    def checked_point(self, filename: str, feature: ast.PointG) -> kb.Point:
+        x, y = feature.x, feature.y
+        coordinate = self.coordinate
+        made = _POINT(coordinate(x), coordinate(y))
+        if not (math.isfinite(made.x) and math.isfinite(made.y)):
+            self._too_large(filename, feature)
         else:
-            return
-        if not all(_finite(n) for n in numbers):
-            self.error(filename, feature, "a coordinate is too large to be a finite number")
-            return
-        if isinstance(feature, ast.PolygonG):
-            if len(feature.vertices) < 3:
-                self.error(
-                    filename,
-                    feature,
-                    f"a polygon needs at least 3 vertices, found {len(feature.vertices)}",
-                )
-                return
+            self._outside(filename, feature, x, y, x, y)
+        return made
+
+    def checked_circle(self, filename: str, feature: ast.CircleG) -> kb.Circle:
+        x, y, r = feature.x, feature.y, feature.radius
+        coordinate = self.coordinate
+        made = _CIRCLE(coordinate(x), coordinate(y), coordinate(r))
+        if not (math.isfinite(made.x) and math.isfinite(made.y) and math.isfinite(made.radius)):
+            self._too_large(filename, feature)
+        elif r < 0:
+            self.error(filename, feature, f"negative radius {number_label(r)}")
+        else:
+            self._outside(filename, feature, x - r, y - r, x + r, y + r)
+        return made
+
+    def checked_polygon(self, filename: str, feature: ast.PolygonG) -> kb.Polygon:
+        made = self.polygon(feature)
+        vertices = feature.vertices
+        if not all(math.isfinite(x) and math.isfinite(y) for x, y in made.vertices):
+            self._too_large(filename, feature)
+        elif len(vertices) < 3:
+            self.error(filename, feature, f"a polygon needs at least 3 vertices, found {len(vertices)}")
+        else:
             # Validity is checked for all polygons at once (see check_polygons): GEOS is fast,
             # creating one shapely object at a time is not.
             self._polygons.append((filename, feature))
-            inside = self._inside_bounds([v[0] for v in feature.vertices], [v[1] for v in feature.vertices])
+            xs, ys = [v[0] for v in vertices], [v[1] for v in vertices]
+            self._outside(filename, feature, min(xs), min(ys), max(xs), max(ys))
+        return made
+
+    def check_geometry(self, filename: str, feature: ast.Feature) -> None:
+        """Report what is wrong with a geometry feature (other features: nothing)."""
+        if isinstance(feature, ast.PointG):
+            self.checked_point(filename, feature)
         elif isinstance(feature, ast.CircleG):
-            if feature.radius < 0:
-                self.error(filename, feature, f"negative radius {number_label(feature.radius)}")
-                return
-            r = feature.radius
-            inside = self._inside_bounds((feature.x - r, feature.x + r), (feature.y - r, feature.y + r))
-        elif isinstance(feature, ast.PointG):
-            inside = self._inside_bounds((feature.x,), (feature.y,))
-        else:
-            return
-        if not inside:
-            self.error(filename, feature, f"geometry outside the workspace bounds {self._bounds_text()}")
+            self.checked_circle(filename, feature)
+        elif isinstance(feature, ast.PolygonG):
+            self.checked_polygon(filename, feature)
 
     def check_workspace(self) -> kb.WorkspaceSpec | None:
         if self.workspace is None:
