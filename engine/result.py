@@ -27,13 +27,9 @@ from engine.dependency_graph import DependencyGraph
 from engine.trace import Trace
 from grid.result import Detour
 from kb import World
-from kb.situations import Event, quote_name
+from kb.situations import Event, event_data, format_call
 
 STEP_KINDS = ("move", "skill", "message", "wait")
-
-
-def _event_json(fact: Event) -> list[str]:
-    return sorted(fact)
 
 
 def json_number(value: float) -> float:
@@ -160,7 +156,7 @@ class PlanStep:
         >>> PlanStep("A1.2", "A1", "wait", (), "wait", "wait").label()
         'wait()'
         """
-        return f"{self.action}({', '.join(quote_name(value) for _, value in self.args)})"
+        return format_call(self.action, self.args)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (``path`` only for move steps).
@@ -186,8 +182,8 @@ class PlanStep:
                 data["detour"] = self.detour.to_dict()
         data["start"] = json_number(self.start)
         data["end"] = json_number(self.end)
-        data["serves"] = [_event_json(fact) for fact in self.serves]
-        data["effects"] = [_event_json(fact) for fact in self.effects]
+        data["serves"] = [event_data(fact) for fact in self.serves]
+        data["effects"] = [event_data(fact) for fact in self.effects]
         data["reason"] = self.reason
         data["message"] = self.message_id
         data["trace"] = self.trace_id
@@ -228,7 +224,7 @@ class Message:
         >>> Message(1, "A1", "A2", "destroy", (("a", "A2"),), (), "", False, "").label()
         'destroy(A2)'
         """
-        return f"{self.action}({', '.join(quote_name(value) for _, value in self.args)})"
+        return format_call(self.action, self.args)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -237,7 +233,7 @@ class Message:
             "to": self.receiver,
             "action": self.action,
             "args": _args_json(self.args),
-            "effect": [_event_json(fact) for fact in self.effect],
+            "effect": [event_data(fact) for fact in self.effect],
             "reason": self.reason,
             "accepted": self.accepted,
             "answer": self.answer,

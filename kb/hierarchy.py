@@ -43,7 +43,7 @@ from kb.model import (
     Value,
     Variable,
 )
-from kb.situations import quote_name
+from kb.situations import format_call
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -355,8 +355,7 @@ def _walk(
         options = [m for m in kb.own_meanings(call.action) if meaning_holds(m, dict(sub), types)]
         if not options:
             raise ValueError(
-                f"{kb.agent} has no meaning of its own for {call.action}"
-                f"({', '.join(quote_name(v) for _, v in sub)}), a part of {name}"
+                f"{kb.agent} has no meaning of its own for {format_call(call.action, sub)}, a part of {name}"
             )
         _walk(kb, types, result, call.action, sub, options[0], depth + 1, (*active, name))
 

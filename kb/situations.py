@@ -135,6 +135,17 @@ def counted(count: int, word: str, plural: str | None = None) -> str:
     return f"{count} {word if count == 1 else plural or word + 's'}"
 
 
+def format_call(action: str, bindings: Iterable[tuple[str, str]]) -> str:
+    """An action called with its bound signs, in parameter order, names as in ``.sign`` text.
+
+    Examples
+    --------
+    >>> format_call("move", (("a", "A1"), ("from", "place X4")))
+    'move(A1, "place X4")'
+    """
+    return f"{action}({', '.join(quote_name(sign) for _, sign in bindings)})"
+
+
 def format_event(fact: Event) -> str:
     """``A1, "place X4"``: the names sorted, so the text is deterministic; ``on(A, B)`` for an atom."""
     if type(fact) is Atom:

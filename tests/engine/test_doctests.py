@@ -20,6 +20,7 @@ import pytest
         "engine.feedback",
         "engine.members",
         "engine.removal",
+        "engine.result",
         "engine.schedule",
         "engine.simulate",
     ],
