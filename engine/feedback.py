@@ -25,6 +25,7 @@ from engine.members import Member, rebound, source_variables
 from engine.pathops import (
     BlockingObstacle,
     PathOutcome,
+    PlannerSettings,
     Target,
 )
 from engine.recognition import recognize_obstacle, record_recognition
@@ -183,7 +184,7 @@ class PathFeedback(RunState):
             self._exclude_unreachable(agent, action, place, pose)
             return
         if outcome.status == "angle":
-            if self._widen(agent, action, outcome, place, target, pose, removed_ids, parent, heading):
+            if self._widen(agent, action, outcome.settings, target, pose, removed_ids, parent, heading):
                 return
             tried = ", ".join(f"{a:g}" for a in outcome.tried_alphas)
             agent.excluded[action.key] = (
@@ -197,8 +198,7 @@ class PathFeedback(RunState):
         self,
         agent: Member,
         action: GroundAction,
-        outcome: PathOutcome,
-        place: str,
+        settings: PlannerSettings,
         target: Target,
         pose: tuple[float, float],
         removed_ids: frozenset[int],
@@ -222,7 +222,7 @@ class PathFeedback(RunState):
             trial = self.ops.plan(
                 pose,
                 target,
-                outcome.settings,
+                settings,
                 removed=removed_ids | frozenset(subset),
                 ladder=agent.params.angle_ladder,
                 destroyable_types=allowed,
@@ -238,7 +238,8 @@ class PathFeedback(RunState):
                 sign, event = learned
                 gone.add(event)
                 agent.causes.setdefault(
-                    event, f"{agent.name} cannot make the turns to {quote_name(place)} while {quote_name(sign)} stands"
+                    event,
+                    f"{agent.name} cannot make the turns to {quote_name(target.place)} while {quote_name(sign)} stands",
                 )
             else:
                 known = agent.extra_conditions.get(action.key, frozenset())
