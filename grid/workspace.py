@@ -135,7 +135,7 @@ class Workspace:
         11
         """
         xmin, _, xmax, _ = self.bounds
-        return max(1, math.ceil((xmax - xmin) / self.resolution - 1e-9))
+        return self._cells_across(xmin, xmax)
 
     @property
     def height(self) -> int:
@@ -147,7 +147,11 @@ class Workspace:
         7
         """
         _, ymin, _, ymax = self.bounds
-        return max(1, math.ceil((ymax - ymin) / self.resolution - 1e-9))
+        return self._cells_across(ymin, ymax)
+
+    def _cells_across(self, low: float, high: float) -> int:
+        # an extent of a whole number of cells, up to rounding, makes that many cells, not one more
+        return max(1, math.ceil((high - low) / self.resolution - 1e-9))
 
     def contains_point(self, x: float, y: float) -> bool:
         """True when the point lies in the closed rectangle of the bounds.
