@@ -24,6 +24,7 @@ from __future__ import annotations
 import bisect
 import re
 
+from kb.gcpause import collector_paused
 from kb.hierarchy import number_text, quoted, value_text  # one rule for values (fmt re-exports)
 from kb.situations import quote_name
 from signlang import ast
@@ -350,6 +351,11 @@ def _formatted(text: str, filename: str, verify: bool, size: int) -> str:
     may be in the next slice: such slices are printed together); the blank line between them is
     the one :func:`fmt` would emit.
     """
+    with collector_paused():  # many small acyclic objects (kb.gcpause): the slices' trees
+        return _formatted_paused(text, filename, verify, size)
+
+
+def _formatted_paused(text: str, filename: str, verify: bool, size: int) -> str:
     comments = _comments(text)
     comment_lines = [comment.line for comment in comments]
     blank = _blank_lines(text)
