@@ -7,8 +7,9 @@ Runs, as subprocesses of the installed script from a temporary working directory
   target <= 0.4 s warm;
 
 and prints median, minimum and maximum wall time, then one ``python -X importtime`` run of each:
-the heaviest top-level imports and whether scipy, matplotlib or prompt_toolkit were imported at
-all (none of them should be: the commands neither ask, draw nor prompt).  ``--cold`` also times
+the heaviest top-level imports and whether scipy, matplotlib, prompt_toolkit, rich or interegular
+were imported at all (none of them should be: the commands neither ask, draw nor prompt, a piped
+report needs no rich, a cached grammar no interegular).  ``--cold`` also times
 the first run after an install: the same ``plan`` with an empty kernel cache (a temporary
 ``NUMBA_CACHE_DIR``), target <= 15 s, reporting wall and CPU time (user + sys, children included),
 since on a shared machine the wall time mostly measures the other processes.  The caches are
@@ -112,7 +113,7 @@ def report_imports(rows: list[tuple[int, int, str]], top: int) -> None:
     for cumulative, _, name in sorted(top_level, reverse=True)[:top]:
         print(f"    {cumulative / 1e6:8.3f} s  {name.strip()}")
     # an import that failed on purpose (grid._jit hides scipy from numba) costs a few microseconds
-    for package in ("scipy", "matplotlib", "prompt_toolkit"):
+    for package in ("scipy", "matplotlib", "prompt_toolkit", "rich", "interegular"):
         spent = sum(own for _, own, name in rows if name.strip().split(".")[0] == package)
         print(f"  {package}: " + (f"imported ({spent / 1e3:.0f} ms self time)" if spent >= 1000 else "not imported"))
 
@@ -165,8 +166,17 @@ result = plan_world(world, [sys.argv[1]])
 stage("planning, scheduling, simulating")
 stages["planning, scheduling, simulating"] -= loading[0]
 stages["loading the kernels from numba's cache"] = loading[0]
-from engine.ui.viewer import PlanReport, report_console
-report_console(None).print(PlanReport(result))  # on the captured output: only the last line is read
+# as the command prints it on a pipe (no --width): without rich when it can (engine.ui.report)
+try:
+    from engine.ui.report import plain_report, plan_report_blocks
+    text = plain_report(plan_report_blocks(result))
+except ImportError:  # a tree from before it (an A/B comparison)
+    text = None
+if text is None:
+    from engine.ui.viewer import PlanReport, report_console
+    report_console(None).print(PlanReport(result))
+else:
+    sys.stdout.write(text)  # on the captured output: only the last line is read
 stage("the report")
 print(json.dumps(stages))
 """

@@ -151,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.json:
         sys.stdout.write(json.dumps(result.to_dict(), indent=2, ensure_ascii=False) + "\n")
-    else:
+    elif not _print_plain_report(args, result):
         from engine.ui.viewer import PlanReport, TraceTree, report_console
 
         console = report_console(args.width)
@@ -168,6 +168,21 @@ def run(args: argparse.Namespace) -> int:
         )
         return EXIT_NO_PLAN
     return EXIT_OK
+
+
+def _print_plain_report(args: argparse.Namespace, result: Any) -> bool:
+    """Print the report without rich when rich would print plain text anyway (piped, no
+    ``--width``, no ``--trace``): the same bytes, without rich's import (a tenth of a start-up).
+    False when the report is left to rich (see :func:`engine.ui.report.plain_report`)."""
+    from engine.ui.report import plain_report, plan_report_blocks, prints_plain
+
+    if args.trace or not prints_plain(sys.stdout, args.width):
+        return False
+    text = plain_report(plan_report_blocks(result))
+    if text is None:
+        return False
+    sys.stdout.write(text)
+    return True
 
 
 def _write_trace(args: argparse.Namespace, trace: Any) -> None:

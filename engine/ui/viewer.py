@@ -10,7 +10,7 @@ formatters the renderables share are :mod:`engine.ui.text`'s, imported from ther
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console, ConsoleOptions, Group, RenderResult
@@ -18,20 +18,18 @@ from rich.table import Table
 from rich.text import Text
 from rich.tree import Tree
 
+from engine.ui.report import ReportTable, Styled, plan_report_blocks
 from engine.ui.text import (
-    format_call,
     format_column,
-    format_event_data,
     format_feature,
     format_matrix,
-    measure,
     render_text,
     report_console,
 )
 from engine.ui.trace_tree import TraceTree
 from kb.hierarchy import operator_label
 from kb.model import Meaning, Parameter, Sign, Significance
-from kb.situations import counted, quote_name
+from kb.situations import quote_name
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -40,8 +38,33 @@ if TYPE_CHECKING:
 # ---- the plan report --------------------------------------------------------------------------
 
 
+def rich_text(styled: Styled) -> Text:
+    """A report's styled text as a rich Text (its pieces never read as markup)."""
+    text = Text(style=styled.style)
+    for part, style in styled.spans:
+        text.append(part, style=style or None)
+    return text
+
+
+def rich_table(table: ReportTable) -> Table:
+    """A report's table drawn by rich, its title above it on the left."""
+    drawn = Table(title=table.title, title_justify="left", expand=False)
+    for column in table.columns:
+        drawn.add_column(
+            column.header,
+            justify=column.justify,  # type: ignore[arg-type]
+            no_wrap=column.no_wrap,
+            overflow=column.overflow,  # type: ignore[arg-type]
+            ratio=column.ratio,
+        )
+    for row in table.rows:
+        drawn.add_row(*(rich_text(cell) if isinstance(cell, Styled) else cell for cell in row))
+    return drawn
+
+
 class PlanReport:
-    """The coalition's plan for people: outcome, each agent's steps, messages, simulation.
+    """The coalition's plan for people: outcome, each agent's steps, messages, simulation
+    (what :func:`engine.ui.report.plan_report_blocks` says, drawn with rich).
 
     Examples
     --------
@@ -51,90 +74,11 @@ class PlanReport:
     def __init__(self, result: CoalitionResult) -> None:
         self.result = result
 
-    def _agent_table(self, agent: str, steps: Sequence[Any]) -> Table:
-        # Four columns so the table stays readable in an 80-column terminal: the operator and the
-        # path figures go under the action, the goal events it serves are in the "why" sentence.
-        table = Table(title=f"{agent}: {counted(len(steps), 'step')}", title_justify="left", expand=False)
-        table.add_column("step", no_wrap=True)
-        table.add_column("time", justify="right", no_wrap=True)
-        table.add_column("action", overflow="fold", ratio=3)
-        table.add_column("why", overflow="fold", ratio=2)
-        messages = {m.id: m for m in self.result.messages}
-        agents = set(self.result.world.agent_names)
-        for step in steps:
-            operator = step.operator
-            call = format_call(step.action, step.args)
-            message = messages.get(step.message_id) if step.message_id is not None else None
-            if step.kind in ("message", "wait") and message is not None:
-                # "ask A2: destroy(obstacle 2, place Y3)" / "wait for m0": who does what, then how
-                helper = message.receiver
-                request = format_call(message.action, [(k, v) for k, v in message.args if v not in agents])
-                if step.kind == "message":
-                    call, operator = f"ask {helper}: {request}", f"message m{step.message_id}"
-                else:
-                    call, operator = f"wait for m{step.message_id}", f"until {helper}: {request}"
-            elif step.message_id is not None:
-                operator += f" (asked in m{step.message_id})"
-            if step.kind == "move" and step.path:
-                operator += f" · {measure(step.length, 'length')}"
-                if step.max_turn_deg:
-                    operator += f" ∠{measure(step.max_turn_deg, 'mark')}°"
-                if step.detour is not None:
-                    operator += f"\n{step.detour.text()}"
-            action = Text(call)
-            action.append(f"\n{operator}", style="dim")
-            start, end = measure(step.start, "clock"), measure(step.end, "clock")
-            when = start if step.end == step.start else f"{start}–{end}"
-            table.add_row(step.id, when, action, step.reason)
-        return table
-
-    def _message_table(self) -> Table:
-        table = Table(title="messages", title_justify="left")
-        for column in ("id", "from → to", "request", "effect", "why", "answer"):
-            table.add_column(column, overflow="fold")
-        for message in self.result.messages:
-            table.add_row(
-                f"m{message.id}",
-                f"{message.sender} → {message.receiver}",
-                format_call(message.action, message.args),
-                " | ".join(format_event_data(e) for e in message.effect),
-                message.reason,
-                ("accepted" if message.accepted else "refused") + (f": {message.answer}" if message.answer else ""),
-            )
-        return table
-
     def renderables(self) -> list[Any]:
-        result = self.result
-        parts: list[Any] = []
-        headline = Text()
-        if result.success:
-            headline.append("✔ plan found", style="bold green")
-        else:
-            headline.append("✘ no plan", style="bold red")
-        if result.reason:
-            headline.append(f": {result.reason}")
-        parts.append(headline)
-        for agent, steps in result.steps.items():
-            parts.append(self._agent_table(agent, steps))
-        if result.messages:
-            parts.append(self._message_table())
-        if result.destroyed:
-            parts.append(Text("destroyed: " + ", ".join(quote_name(n) for n in result.destroyed)))
-        simulation = result.simulation
-        if simulation is not None:
-            line = Text("simulation: ")
-            if simulation.ok:
-                line.append("ok", style="green")
-            else:
-                line.append("FAILED", style="bold red")
-            line.append(f", makespan {measure(simulation.makespan, 'duration')}")
-            arrived = [a for a, inside in simulation.in_goal.items() if inside]
-            if simulation.in_goal:
-                line.append(f", in the goal area: {', '.join(arrived) or 'nobody'}")
-            parts.append(line)
-            for problem in simulation.problems:
-                parts.append(Text(f"  problem: {problem}", style="red"))
-        return parts
+        return [
+            rich_table(block) if isinstance(block, ReportTable) else rich_text(block)
+            for block in plan_report_blocks(self.result)
+        ]
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         yield Group(*self.renderables())
@@ -223,5 +167,7 @@ __all__ = [
     "format_meaning",
     "format_significance",
     "render_text",
+    "rich_table",
+    "rich_text",
     "report_console",
 ]
