@@ -24,12 +24,13 @@ ROOT = Path(__file__).resolve().parent.parent
 UNUSED = ("scipy", "matplotlib", "prompt_toolkit", "yaml", "dask", "distributed", "unified_planning")
 
 # runs the command line in this process, then prints the modules it imported (a module that is
-# to load on first use, importlib.util.LazyLoader, counts once it has)
+# to load on first use, importlib.util.LazyLoader's or signlang's for interegular, counts once it has)
 _PROBE = """
 import json, sys
+UNLOADED = ("_LazyModule", "_RunOnFirstUse")
 from engine.cli.program import main
 code = main(sys.argv[1:])
-loaded = sorted(name for name, module in sys.modules.items() if type(module).__name__ != "_LazyModule")
+loaded = sorted(name for name, module in sys.modules.items() if type(module).__name__ not in UNLOADED)
 print(json.dumps({"code": code, "modules": loaded}))
 """
 
@@ -77,6 +78,30 @@ def test_plan_imports_no_drawing_prompting_scipy_or_networkx(tmp_path: Path) -> 
     used = packages(imported_modules(["plan", str(world), "--json"], tmp_path))
     assert {"numba", "lark"} <= used
     assert not used & {*UNUSED, "networkx"}  # the common plan is a graph of the engine's own
+
+
+def test_a_piped_plan_report_imports_neither_rich_nor_interegular(tmp_path: Path) -> None:
+    # the report is written as rich would write it to a pipe (engine.ui.report), the grammar is
+    # loaded from the cache (lark checks terminals with interegular only when it analyses one)
+    world = ROOT / "examples" / "relocation.sign"
+    imported_modules(["plan", str(world)], tmp_path)  # the grammar cache filled, should it be empty
+    modules = imported_modules(["plan", str(world)], tmp_path)
+    assert not packages(modules) & {"rich", "interegular"}
+
+
+def test_lark_still_checks_a_strict_grammar_with_interegular() -> None:
+    # interegular loads on first use (signlang), and lark still finds terminals that collide
+    probe = """
+import signlang, sys, lark
+print(type(sys.modules["interegular"]).__name__)
+try:
+    lark.Lark("start: A | B\\nA: /ab?/\\nB: /a[bc]/\\n", parser="lalr", lexer="basic", strict=True)
+except lark.exceptions.LexError as error:
+    print(str(error).splitlines()[0], type(sys.modules["interegular"]).__name__)
+"""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    assert done.stdout.splitlines() == ["_RunOnFirstUse", "Collision between Terminals A and B.  module"]
 
 
 def test_compiling_a_kernel_still_initialises_numbas_extensions() -> None:
