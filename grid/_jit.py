@@ -78,6 +78,7 @@ import contextlib  # noqa: E402
 import gc  # noqa: E402
 import importlib.util  # noqa: E402
 import sys  # noqa: E402
+import types  # noqa: E402
 from collections.abc import Callable, Iterator  # noqa: E402
 from typing import Any, TypeVar, cast  # noqa: E402
 
@@ -185,6 +186,7 @@ def _lighter_numba_start() -> None:
             return self._load_overload(sig, target_context)
 
     def load_additional_registries(self: Any) -> None:
+        _run_deferred_modules()  # what compiling registers, registered (see _environments_on_first_use)
         with _hidden("scipy.linalg.cython_blas"):
             load_registries(self)
 
@@ -194,6 +196,166 @@ def _lighter_numba_start() -> None:
 
 
 _lighter_numba_start()
+
+
+def _array_typing_without_numpy_ma() -> None:
+    """numba types an array argument (the first call of a kernel with each kind of array) by
+    first asking whether it is a ``numpy.ma.MaskedArray``, which numpy 2 imports on that first
+    question (``np.ma``, ~20 ms of every command that runs a kernel). No masked array can exist
+    before ``numpy.ma`` is loaded: until then arrays are typed without asking, as numba types
+    them; after it, by numba's own function. Kept as numba does it should its layout differ."""
+    try:
+        from numba.core import errors, types
+        from numba.core.typing.typeof import typeof_impl
+        from numba.np.numpy_support import from_dtype, map_layout
+    except ImportError:  # pragma: no cover - another numba layout
+        return
+    import numpy as np
+
+    numbas: Callable[[Any, Any], Any] = typeof_impl.dispatch(np.ndarray)
+
+    def typeof_array(val: Any, c: Any) -> Any:
+        if "numpy.ma" in sys.modules:
+            return numbas(val, c)
+        try:
+            dtype = from_dtype(val.dtype)
+        except errors.NumbaNotImplementedError:
+            raise errors.NumbaValueError(f"Unsupported array dtype: {val.dtype}") from None
+        return types.Array(dtype, val.ndim, map_layout(val), readonly=not val.flags.writeable)
+
+    typeof_array.numbas = numbas  # type: ignore[attr-defined]  # for the tests that compare the two
+    typeof_impl.register(np.ndarray)(typeof_array)
+
+
+_array_typing_without_numpy_ma()
+
+
+class _RunOnFirstUse(types.ModuleType):
+    """A module whose code runs when one of its attributes is first asked for; its ``__spec__``
+    (which every ``import`` statement reads) and its ``__dict__`` (the namespace its code will
+    fill) are given without running it. (signlang has a twin for lark's interegular: grid
+    imports nothing of ours.)"""
+
+    def __getattribute__(self, name: str) -> Any:
+        if name in ("__spec__", "__dict__"):
+            return super().__getattribute__(name)
+        spec = super().__getattribute__("__spec__")
+        object.__setattr__(self, "__class__", types.ModuleType)  # this method is not called again
+        spec.loader.exec_module(self)
+        return getattr(self, name)
+
+
+def _run_deferred_modules() -> None:
+    """Run the code of every module :func:`_environments_on_first_use` put off."""
+    for module in list(sys.modules.values()):
+        if type(module) is _RunOnFirstUse:
+            getattr(module, "__name__")  # noqa: B009 - asking for any attribute runs it
+
+
+def _environments_on_first_use() -> None:
+    """Loading a cached kernel without importing the numba modules of the functions it inlines.
+
+    Each compiled function, the kernel and every function of numba's it inlines (``np.empty``,
+    ``np.zeros``, ``max``, ...), has an environment holding its module's namespace, which the
+    cache rebuilds by importing that module: ``numba.np.arrayobj``, with numba's strings, for a
+    first kernel (~40 ms). The namespace is read only by code that runs in Python's object mode
+    and while compiling, never by a loaded kernel: a numba module not imported yet is given to
+    the environment as the namespace its code will fill, and runs when first used, at the
+    latest before anything is compiled (see :func:`_lighter_numba_start`).
+    """
+    try:
+        from numba.core import environment
+    except ImportError:  # pragma: no cover - another numba layout
+        return
+    rebuild: Callable[..., Any] = environment._rebuild_env
+    existing: Callable[[str], Any] = environment.lookup_environment
+
+    def rebuild_env(modname: str, consts: Any, env_name: str) -> Any:
+        if modname.startswith("numba.") and modname not in sys.modules and existing(env_name) is None:
+            parent, _, child = modname.rpartition(".")
+            spec = importlib.util.find_spec(modname)
+            if spec is not None and spec.loader is not None and parent in sys.modules:
+                module = importlib.util.module_from_spec(spec)
+                module.__class__ = _RunOnFirstUse
+                sys.modules[modname] = module
+                setattr(sys.modules[parent], child, module)  # as the import system does for a submodule
+        return rebuild(modname, consts, env_name)
+
+    # pickle refers to the function by its module and name, in the cache files numba writes and
+    # reads: the same reference as numba's own, so that either reads the other's files
+    rebuild_env.__module__, rebuild_env.__qualname__ = environment.__name__, rebuild.__qualname__
+    environment._rebuild_env = rebuild_env
+
+
+_environments_on_first_use()
+
+# numba's runtime compiled to machine code, kept beside the kernels: one file per IR and compiler
+RUNTIME_FOLDER = "signworld-runtime"
+
+
+def _runtime_from_cache() -> None:
+    """Load numba's runtime (NRT: reference counting and allocation, which every kernel calls)
+    from the kernel cache's folder instead of compiling it in each process.
+
+    numba compiles it from LLVM IR on the first kernel call of a process, loaded from the cache
+    or not: a third of that first call (~45 ms). The machine code is kept as numba keeps a
+    kernel's (object code and the bitcode later compilations link in), under a digest of all it
+    depends on: numba's and llvmlite's versions, the target (triple, CPU, its features), the
+    optimisation level and the IR itself, which is built each time (a millisecond) to be
+    compared. A file that cannot be read or written is not an error: the runtime is compiled.
+    """
+    try:
+        from numba.core import config
+        from numba.core.runtime import nrtdynmod
+    except ImportError:  # pragma: no cover - another numba layout
+        return
+    compile_runtime: Callable[[Any], Any] = nrtdynmod.compile_nrt_functions
+    runtime_module: Callable[[Any], tuple[Any, Any]] | None = getattr(nrtdynmod, "create_nrt_module", None)
+    if runtime_module is None:
+        return  # pragma: no cover - another numba layout
+
+    def compile_nrt_functions(context: Any) -> Any:
+        import pickle
+
+        codegen = context.codegen()
+        optimisation = getattr(config, "OPT", None)
+        if not all(hasattr(codegen, a) for a in ("magic_tuple", "unserialize_library")):
+            return compile_runtime(context)  # pragma: no cover - another numba layout
+        ir_module, library = runtime_module(context)
+        digest = hashlib.sha256(
+            repr((numba.__version__, sys.modules["llvmlite"].__version__, codegen.magic_tuple(), optimisation)).encode()
+            + str(ir_module).encode()
+        ).hexdigest()[:24]
+        path = Path(getattr(config, "CACHE_DIR", "") or cache_dir()) / RUNTIME_FOLDER / f"{digest}.pickle"
+        try:
+            state = pickle.loads(path.read_bytes())
+        except Exception:  # noqa: BLE001 - no file, or a damaged one (unpickling raises anything): compiled
+            state = None
+        if isinstance(state, tuple) and len(state) == 3 and state[1] == "object":
+            return codegen.unserialize_library(state)
+        library.enable_object_caching()
+        library.add_ir_module(ir_module)
+        library.finalize()
+        _write_whole(path, pickle.dumps(library.serialize_using_object_code(), protocol=pickle.HIGHEST_PROTOCOL))
+        return library
+
+    nrtdynmod.compile_nrt_functions = compile_nrt_functions
+
+
+def _write_whole(path: Path, data: bytes) -> None:
+    """``data`` into ``path`` under a private name, then renamed: a concurrent reader never sees
+    half a file; a folder that cannot be written leaves nothing."""
+    partial = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial.write_bytes(data)
+        os.replace(partial, path)
+    except OSError:
+        with contextlib.suppress(OSError):
+            partial.unlink()
+
+
+_runtime_from_cache()
 
 
 F = TypeVar("F", bound=Callable[..., Any])

@@ -71,6 +71,7 @@ def test_path_on_a_map_imports_only_what_it_uses(small_map: Path) -> None:
     assert "kb.model" not in modules  # the path vocabulary alone, not the sign model
     assert "importlib.metadata" not in modules  # numba's look-up of extensions, see grid._jit.njit
     assert "grid.blocking" not in modules  # a path that is found needs no blocking analysis
+    assert "numpy.ma" not in modules  # numba types arrays without asking numpy.ma (grid._jit)
 
 
 def test_plan_imports_no_drawing_prompting_scipy_or_networkx(tmp_path: Path) -> None:
@@ -102,6 +103,60 @@ except lark.exceptions.LexError as error:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
     assert done.stdout.splitlines() == ["_RunOnFirstUse", "Collision between Terminals A and B.  module"]
+
+
+def test_arrays_are_typed_as_numba_types_them() -> None:
+    # grid._jit types arrays without numpy.ma while it is not loaded: the same numba types
+    from numba.core.typing.typeof import typeof_impl
+
+    import grid._jit  # noqa: F401
+
+    typeof_array = typeof_impl.dispatch(np.ndarray)
+    readonly = np.zeros((2, 3), np.bool_)
+    readonly.setflags(write=False)
+    arrays = [
+        np.zeros(3),
+        np.zeros((3, 4), np.int32)[:, ::2],
+        np.zeros((2, 2), order="F"),
+        readonly,
+        np.zeros(0, np.complex64),
+        np.zeros(2, "U3"),
+        np.zeros((1, 1, 1), np.uint8),
+    ]
+    for array in arrays:
+        assert typeof_array(array, None) == typeof_array.numbas(array, None)
+    from numba.core.errors import NumbaValueError
+
+    for typing in (typeof_array, typeof_array.numbas):
+        with pytest.raises(NumbaValueError, match="Unsupported array dtype"):
+            typing(np.zeros(2, "V3"), None)
+
+
+def test_numbas_runtime_is_compiled_once_and_then_loaded(tmp_path: Path) -> None:
+    # the first process compiles numba's runtime and keeps it beside the kernels; the next ones
+    # load it; a damaged file is compiled again and replaced
+    probe = """
+import numpy as np
+from grid._jit import njit
+@njit()
+def ramp(n: int) -> np.ndarray:
+    return np.arange(n) * 2  # allocates: the runtime is needed
+print(ramp(4).tolist())
+"""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_CACHE_DIR=str(tmp_path))
+
+    def run() -> str:
+        done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+        return done.stdout.strip()
+
+    assert run() == "[0, 2, 4, 6]"
+    (kept,) = (tmp_path / "signworld-runtime").iterdir()
+    written = kept.stat().st_mtime_ns
+    assert run() == "[0, 2, 4, 6]"
+    assert kept.stat().st_mtime_ns == written  # loaded, not written again
+    kept.write_bytes(b"damaged")
+    assert run() == "[0, 2, 4, 6]"
+    assert kept.read_bytes() != b"damaged"
 
 
 def test_compiling_a_kernel_still_initialises_numbas_extensions() -> None:
@@ -166,3 +221,37 @@ def test_the_program_runs_blas_in_one_thread_unless_told(given: str | None, seen
         env["OPENBLAS_NUM_THREADS"] = given
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
     assert done.stdout.strip() == seen
+
+
+def test_a_cached_kernel_loads_without_the_numba_modules_it_inlines(tmp_path: Path) -> None:
+    # np.zeros is numba.np.arrayobj's: a loaded kernel runs without that module's code having
+    # run, which runs before anything is compiled; the cache files stay numba's own format
+    (tmp_path / "kern.py").write_text(
+        "import numpy as np\n"
+        "import grid._jit\n"
+        "import numba\n"
+        "@numba.njit(cache=True)\n"
+        "def zeros_then(n):\n"
+        "    a = np.zeros(n)\n"
+        "    a[0] = max(n, 3)\n"
+        "    return a\n"
+    )
+    probe = """
+import sys, kern, numba, numpy as np
+state = lambda: type(sys.modules.get("numba.np.arrayobj")).__name__
+print(kern.zeros_then(3).tolist(), sum(kern.zeros_then.stats.cache_hits.values()), state())
+@numba.njit
+def later(n):
+    return np.empty(n).shape[0] + np.ones(2).sum()
+print(later(4), state())
+"""
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{tmp_path}", NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def run() -> list[str]:
+        done = subprocess.run(
+            [sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, env=env, check=True
+        )
+        return done.stdout.splitlines()
+
+    assert run() == ["[3.0, 0.0, 0.0] 0 module", "6.0 module"]  # compiled and written
+    assert run() == ["[3.0, 0.0, 0.0] 1 _RunOnFirstUse", "6.0 module"]  # loaded, then compiled
