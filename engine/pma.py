@@ -160,7 +160,18 @@ def open_run(
     method: str = "",
 ) -> int | None:
     """The ``pma`` record that opens a run, under ``parent`` (None without a trace); ``method``
-    says how the run searches where it is not the PMA's own search."""
+    says how the run searches where it is not the PMA's own search.
+
+    Examples
+    --------
+    >>> from kb import situation
+    >>> from kb.samples import one_mover
+    >>> trace = Trace()
+    >>> run = open_run(one_mover(), CognitiveParameters(), situation(("A1", "X4")), situation(("A1", "X1")),
+    ...                trace, None, 1)
+    >>> trace.roots()[0].summary, trace.roots()[0].data["goal"]
+    ('A1 plans (PMA run 1, complete search)', [['A1', 'X1']])
+    """
     if trace is None:
         return None
     how = f"{params.search} search" + (f", {method}" if method else "")
@@ -178,7 +189,16 @@ def open_run(
 def no_plan(
     kb: KnowledgeBase, reason: str, expansions: int, generated: int, trace: Trace | None, pma_id: int | None
 ) -> PMAResult:
-    """The result of a run that found no plan, and its ``failure`` record under the run's."""
+    """The result of a run that found no plan, and its ``failure`` record under the run's.
+
+    Examples
+    --------
+    >>> from kb.samples import one_mover
+    >>> trace = Trace()
+    >>> result = no_plan(one_mover(), "no action achieves X9", 3, 5, trace, None)
+    >>> result.found, result.reason, trace.of_kind("failure")[0].data["generated"]
+    (False, 'no action achieves X9', 5)
+    """
     if trace is not None:
         trace.add(
             "failure",

@@ -87,7 +87,13 @@ def event_key(fact: Event) -> tuple[str, ...]:
 
 
 def event_data(fact: Event) -> list[str] | dict[str, list[str]]:
-    """An event as JSON data: its names sorted; an atom as ``{"atom": [predicate, arguments...]}``."""
+    """An event as JSON data: its names sorted; an atom as ``{"atom": [predicate, arguments...]}``.
+
+    Examples
+    --------
+    >>> event_data(event("place X4", "A1")), event_data(Atom("on", "B", "A"))
+    (['A1', 'place X4'], {'atom': ['on', 'B', 'A']})
+    """
     if type(fact) is Atom:
         return {"atom": list(fact.names())}
     return sorted(fact)
