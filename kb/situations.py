@@ -86,6 +86,30 @@ def event_key(fact: Event) -> tuple[str, ...]:
     return tuple(sorted(fact))
 
 
+def event_data(fact: Event) -> list[str] | dict[str, list[str]]:
+    """An event as JSON data: its names sorted; an atom as ``{"atom": [predicate, arguments...]}``.
+
+    Examples
+    --------
+    >>> event_data(event("place X4", "A1")), event_data(Atom("on", "B", "A"))
+    (['A1', 'place X4'], {'atom': ['on', 'B', 'A']})
+    """
+    if type(fact) is Atom:
+        return {"atom": list(fact.names())}
+    return sorted(fact)
+
+
+def situation_data(state: Iterable[Event]) -> list[list[str] | dict[str, list[str]]]:
+    """A situation as JSON data (the trace's records, the REPL's): its events in :func:`event_key` order.
+
+    Examples
+    --------
+    >>> situation_data([event("A1", "place X4"), Atom("on", "A", "B")])
+    [{'atom': ['on', 'A', 'B']}, ['A1', 'place X4']]
+    """
+    return [event_data(fact) for fact in sorted(state, key=event_key)]
+
+
 def event(*names: str) -> Event:
     """The event made of the given sign names."""
     if not names:
@@ -115,6 +139,17 @@ def counted(count: int, word: str, plural: str | None = None) -> str:
     ('1 record', '3 matches')
     """
     return f"{count} {word if count == 1 else plural or word + 's'}"
+
+
+def format_call(action: str, bindings: Iterable[tuple[str, str]]) -> str:
+    """An action called with its bound signs, in parameter order, names as in ``.sign`` text.
+
+    Examples
+    --------
+    >>> format_call("move", (("a", "A1"), ("from", "place X4")))
+    'move(A1, "place X4")'
+    """
+    return f"{action}({', '.join(quote_name(sign) for _, sign in bindings)})"
 
 
 def format_event(fact: Event) -> str:

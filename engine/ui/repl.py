@@ -32,7 +32,6 @@ import copy
 import ctypes
 import fnmatch
 import io
-import os
 import re
 import shlex
 import sys
@@ -54,7 +53,8 @@ from engine.ui.text import NUMBER, format_feature, format_situation_data, measur
 from engine.ui.viewer import PlanReport, SignView, TraceTree
 from kb.hierarchy import operator_label
 from kb.model import World
-from kb.situations import Atom, Event, counted, format_situation, quote_name
+from kb.situations import counted, format_situation, quote_name, situation_data
+from kb.userdirs import user_dir
 
 if TYPE_CHECKING:
     from engine.result import CoalitionResult
@@ -74,20 +74,19 @@ class Command:
     completes: str = ""  # what the arguments complete to: "sign", "agent", "agent sign", "file"
 
 
-def history_path() -> Path:
-    """Where the shell's history lives: ``$SIGNWORLD_DATA_DIR``, else the XDG data dir.
+def history_path() -> Path | None:
+    """Where the shell's history lives: ``history`` in signworld's user data folder
+    (:func:`kb.userdirs.user_dir`: ``$SIGNWORLD_DATA_DIR``, else ``$XDG_DATA_HOME/signworld``,
+    else ``~/.local/share/signworld``); None without a home folder (the history is then kept in
+    memory).
 
     Examples
     --------
     >>> history_path().name
     'history'
     """
-    base = os.environ.get("SIGNWORLD_DATA_DIR")
-    if base:
-        return Path(base) / "history"
-    xdg = os.environ.get("XDG_DATA_HOME")
-    root = Path(xdg) if xdg else Path.home() / ".local" / "share"
-    return root / "signworld" / "history"
+    folder = user_dir("data")
+    return folder / "history" if folder is not None else None
 
 
 def _raise_in(thread: threading.Thread, error: type[BaseException]) -> None:
@@ -110,12 +109,6 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     folded = {c.lower(): c for c in pool}
     close = difflib.get_close_matches(name.lower(), list(folded), n=1, cutoff=0.6)
     return folded[close[0]] if close else None
-
-
-def _situation_json(state: Iterable[Event]) -> list[Any]:
-    """Events as JSON data: sorted names; an ordered event as ``{"atom": [predicate, args…]}``."""
-    rows: list[Any] = [{"atom": list(f.names())} if type(f) is Atom else sorted(f) for f in state]
-    return sorted(rows, key=lambda row: ["("] + row["atom"] if isinstance(row, dict) else row)
 
 
 # ---- the shell -------------------------------------------------------------------------------
@@ -323,13 +316,14 @@ class Repl:
 
         from engine.ui.completion import ShellCompleter
 
-        history: Any
+        history: Any = InMemoryHistory()  # without a home, or a folder that cannot be written
         path = history_path()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            history = FileHistory(str(path))
-        except OSError:
-            history = InMemoryHistory()
+        if path is not None:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                history = FileHistory(str(path))
+            except OSError:
+                pass
         session: PromptSession[str] = PromptSession(
             history=history, completer=ShellCompleter(self), input=input, output=output
         )
@@ -574,7 +568,7 @@ class Repl:
         start = world.start_situation()
         goal = world.own_goal(agent)
         root = trace.add(
-            "agent", f"{agent} plans alone", agent=agent, start=_situation_json(start), goal=_situation_json(goal)
+            "agent", f"{agent} plans alone", agent=agent, start=situation_data(start), goal=situation_data(goal)
         )
         result = pma(
             kb,
@@ -605,7 +599,7 @@ class Repl:
                     str(index),
                     escape(step.action.label()),
                     escape(how),
-                    escape(format_situation_data(_situation_json(step.serves))),
+                    escape(format_situation_data(situation_data(step.serves))),
                 )
             self.console.print(table)
         self.console.print("(the trace command shows how it was found)", style="dim")
@@ -693,8 +687,8 @@ class Repl:
         self.console.print(line)
         if outcome.detour is not None:  # the line `signworld plan` prints under such a move
             self.console.print(f"  {outcome.detour.text()}", markup=False)
-        if outcome.message and not outcome.ok:
-            self.console.print(f"  {outcome.message}", markup=False)
+        if outcome.reason and not outcome.ok:
+            self.console.print(f"  {outcome.reason}", markup=False)
         for obstacle in outcome.blocking:
             label = obstacle.name or f"obstacle #{obstacle.id}"
             self.console.print(
