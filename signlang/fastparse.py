@@ -358,9 +358,15 @@ class FastParser:
         # blocks share it), and the reader of whole declarations after it (see parse).
         self.sign_states = {id(action) for actions in self.tables[3] if isinstance(action := actions.get("SIGN"), dict)}
         # (Any: only configurations after `sign` call it, and they exist only when it does)
-        self.signs: Any = sign_lines(lexer.patterns, frozenset(lexer.keywords)) if sign_lines is not None else None
+        self.signs: Any = sign_lines(lexer.patterns, self._name_keywords()) if sign_lines is not None else None
         self.configs: dict[tuple[int, ...], _Config] = {}
         self.start = self._config((self.tables[0],), self.tables[0])
+
+    def _name_keywords(self) -> frozenset[str]:
+        """The keywords of some state where a name can stand too (``point``, where a feature
+        stands): any other word is a name wherever a name can stand."""
+        words = {terminal: word for word, terminal in self.lexer.keywords.items()}
+        return frozenset(words[t] for actions in self.tables[3] if "NAME" in actions for t in actions if t in words)
 
     def _config(self, stack: tuple[dict[str, Any], ...], lexed: dict[str, Any]) -> _Config:
         key = (*map(id, stack), id(lexed))

@@ -85,19 +85,24 @@ LEAVES: dict[tuple[str, str], Callable[[str, int, int, int], Any]] = {
 
 
 class SignLines:
-    """Reads a sign declaration of one line and one image, ``sign NAME [: NAME, ...] { image {
+    """Reads a sign declaration of the common shapes: one line and one image, ``sign NAME [: NAME, ...] { image {
     FEATURE, ... | ... } }``, the features names and geometry, into the node the parser builds.
 
     A generated world is mostly such lines (places with a point, a circle or a polygon,
     obstacles naming their place and type): read by one regular expression and built at once,
     they cost a fraction of their tokens' turns through the LALR loop. Only what is surely that
     shape is read: blanks and tabs alone between its tokens (no line break, no comment), no
-    bare word that is a keyword anywhere (``point`` alone is no name where a feature stands),
-    features that are names, quoted names, ``point``, ``circle`` or a ``polygon`` with vertices;
-    anything else is left to the parser (:meth:`read` gives None), which reads it token by token.
+    bare word that is a keyword where a name can stand too (``point`` alone is no name where a
+    feature stands), features that are names, quoted names, ``point``, ``circle`` or a
+    ``polygon`` with vertices. So is a sign of one significance over several lines, its
+    features names and variables (``sign move {``, ``significance (?a: agent, ?p: place) {``,
+    ``?a => ?a, ?p``, ``}``, ``}``), blanks and line breaks between its tokens. Anything else is
+    left to the parser (:meth:`read` gives None), which reads it token by token.
 
-    ``patterns``: the regular expressions of the terminals ``NAME``, ``STRING`` and ``NUMBER``,
-    as the lexer reads them; ``keywords``: the words that are keywords somewhere.
+    ``patterns``: the regular expressions of the terminals ``NAME``, ``STRING``, ``NUMBER``
+    and ``VARIABLE``, as the lexer reads them; ``keywords``: the words that are keywords in
+    some parser state where a name can stand too (any other word is a name wherever a name
+    can stand).
 
     Examples
     --------
@@ -144,6 +149,30 @@ class SignLines:
         self.names = re.compile(rf"{blank},{blank}(?:(?P<word>{name})|(?P<string>{string}))")
         self.pairs = re.compile(rf"\({blank}({num}){blank},{blank}({num}){blank}\)")
 
+        # A sign of one significance, over several lines: `sign NAME [: ...] {`, `significance
+        # [(?a: type, ...)] {`, `?a, name | ... => ...`, `}`, `}`; its features variables and names.
+        space = r"[ \t\n]*"
+        variable = patterns["VARIABLE"]
+        param = rf"{variable}(?:{space}:{space}{either})?"
+        plain = f"(?:{variable}|{name}|{string})"
+        matrix = rf"{plain}(?:{space}[,|]{space}{plain})*"
+        # The groups, in order: name, its first parent, the other parents, significance (the
+        # keyword), the parameters, the conditions, the arrow, the effects, the two braces.
+        self.significance = re.compile(
+            rf"{space}(?P<name>{either})(?:{space}:{space}(?P<isa>{either})(?P<more>(?:{space},{space}{either})*))?"
+            rf"{space}\{{{space}(?P<significance>significance){space}"
+            rf"(?:\((?P<params>{space}(?:{param}(?:{space},{space}{param})*{space})?)\){space})?"
+            rf"\{{{space}(?P<conditions>{matrix})?{space}(?P<arrow>=>){space}(?P<effects>{matrix})?"
+            rf"{space}(?P<close>\}}){space}(?P<end>\}})"
+        )
+        self.parents = re.compile(rf"{space},{space}(?:(?P<word>{name})|(?P<string>{string}))")
+        self.params = re.compile(
+            rf"{space},?{space}(?P<variable>{variable})(?:{space}:{space}(?:(?P<word>{name})|(?P<string>{string})))?"
+        )
+        self.plain = re.compile(
+            rf"(?:{space}(?P<bar>\|)|{space},)?{space}(?:(?P<variable>{variable})|(?P<word>{name})|(?P<string>{string}))"
+        )
+
     def read(
         self, text: str, pos: int, end: int, line: int, line_start: int, column: int
     ) -> tuple[ast.SignDecl, int] | None:
@@ -152,7 +181,7 @@ class SignLines:
         text from ``pos`` is not of the one-line shape (or the shape ends past ``end``)."""
         found = self.shape.match(text, pos, end)
         if found is None:
-            return None
+            return self._significance(text, pos, end, line, line_start, column)
         name_text, parent, more, _, _, *parts, rest = found.groups()
         name = self._name(name_text, line, found.start(1) - line_start + 1)
         if name is None:
@@ -192,6 +221,75 @@ class SignLines:
         image = IMAGE(columns, line, found.start(4) - line_start + 1, line)
         return SIGN(name, isa, (image,), line, column, line), found.end()
 
+    def _significance(
+        self, text: str, pos: int, end: int, line: int, line_start: int, column: int
+    ) -> tuple[ast.SignDecl, int] | None:
+        """:meth:`read` for a sign of one significance (see __init__), over several lines."""
+        found = self.significance.match(text, pos, end)
+        if found is None:
+            return None
+        at = _Lines(text, pos, line, line_start).at
+        name_text, parent, more, _, params_text, conditions, _, effects, _, _ = found.groups()
+        name = self._name(name_text, *at(found.start(1)))
+        if name is None:
+            return None
+        isa: tuple[ast.Name, ...] = ()
+        if parent is not None:
+            first = self._name(parent, *at(found.start(2)))
+            if first is None:
+                return None
+            isa = (first,)
+            for other in self.parents.finditer(text, found.start(3), found.end(3)) if more else ():
+                word, quoted = other.groups()
+                next_one = self._name(word or quoted, *at(other.start(1 if word else 2)))
+                if next_one is None:
+                    return None
+                isa += (next_one,)
+        keyword_line, keyword_column = at(found.start(4))
+        params: list[ast.Param] = []
+        for part in self.params.finditer(text, found.start(5), found.end(5)) if params_text else ():
+            variable, word, quoted = part.groups()
+            variable_line, variable_column = at(part.start(1))
+            kind = None
+            if word is not None or quoted is not None:
+                kind = self._name(word or quoted, *at(part.start(2 if word else 3)))
+                if kind is None:
+                    return None
+            params.append(PARAM(variable[1:], kind, variable_line, variable_column, variable_line))
+        before = self._plain(text, found.start(6), found.end(6), at) if conditions is not None else ()
+        arrow = at(found.start(7))[0]
+        after = self._plain(text, found.start(8), found.end(8), at) if effects is not None else ()
+        if before is None or after is None:
+            return None
+        significance = SIGNIFICANCE(
+            tuple(params), before, after, arrow, keyword_line, keyword_column, at(found.start(9))[0]
+        )
+        return SIGN(name, isa, (significance,), line, column, at(found.start(10))[0]), found.end()
+
+    def _plain(
+        self, text: str, start: int, end: int, at: Callable[[int], tuple[int, int]]
+    ) -> tuple[tuple[ast.Feature, ...], ...] | None:
+        """The columns of a matrix of variables and names in ``text[start:end]``; None for a bare
+        keyword."""
+        columns: list[tuple[ast.Feature, ...]] = []
+        features: list[ast.Feature] = []
+        for part in self.plain.finditer(text, start, end):
+            bar, variable, word, quoted = part.groups()
+            if bar is not None:
+                columns.append(tuple(features))
+                features = []
+            line, column = at(part.start(part.lastindex))  # type: ignore[arg-type]  # the feature's group
+            if variable is not None:
+                features.append(VAR(variable[1:], line, column, line))
+            elif word is not None:
+                if word in self.keywords:
+                    return None
+                features.append(NAME(word, line, column, line))
+            else:
+                features.append(string_leaf(quoted, line, column, line))
+        columns.append(tuple(features))
+        return tuple(columns)
+
     def _name(self, value: str, line: int, column: int) -> ast.Name | None:
         """A sign name's node (None for a bare keyword: the parser decides what it is there)."""
         if value[0] == '"':
@@ -211,6 +309,24 @@ class SignLines:
             return CIRCLE(_value(cx), _value(cy), _value(cr), line, column, line)  # type: ignore[arg-type]
         pairs = self.pairs.findall(vertices)  # type: ignore[arg-type]
         return POLYGON(tuple([(_value(x), _value(y)) for x, y in pairs]), line, column, line)
+
+
+class _Lines:
+    """The line and column of positions in a text, asked in increasing order: the line breaks
+    are counted from the position asked before."""
+
+    __slots__ = ("line", "pos", "start", "text")
+
+    def __init__(self, text: str, pos: int, line: int, line_start: int) -> None:
+        self.text, self.pos, self.line, self.start = text, pos, line, line_start
+
+    def at(self, pos: int) -> tuple[int, int]:
+        breaks = self.text.count("\n", self.pos, pos)
+        if breaks:
+            self.line += breaks
+            self.start = self.text.rfind("\n", self.pos, pos) + 1
+        self.pos = pos
+        return self.line, pos - self.start + 1
 
 
 def _value(token: str) -> int | float:

@@ -64,6 +64,9 @@ FAST_PATH_TEXTS = [
     'sign\t"a \\" b":x,"y z" ,w{image{point(-1.5e3,+.5)|a,"b",circle(1.,2,3e-1) | polygon( (1,2) ,(3, 4))}}\n'
     "sign point : circle { image { polygon((1, 2), (3, 4), (5, 6)) } }  sign q { image { 'text', 3 } }\n"
     "agent A { sign x : y { image { a | b } } sign z { image { x } image { y } } }",
+    'sign "act 0" {\n  significance (?a: agent, ?p: place) {\n    ?a, ?p => ?a, "place P0"\n  }\n}\n'
+    "sign destroy {\n  significance (?a: agent, ?o: obstacle, ?p: place) {\n    ?a, ?p | ?o, ?p => ?a, ?p | ?o, empty\n"
+    "  }\n}\nsign m { significance () { => } }\nsign n { significance { ?x => not ?x } }",
 ]
 
 
@@ -100,17 +103,26 @@ def test_both_parsers_give_the_same_diagnostics(text: str) -> None:
         ('sign "place P0" : place { image { point(20, 20) } }', True),
         ('sign "door D0" : place, "b c", d { image { polygon((28, 20), (29.5, 20), (2e1, -24)) } }', True),
         ("sign o\t:\tobstacle{image{door | ot0, ot1 | circle(1, 2, 0.5), point(3, 4)}}", True),
+        ('sign "act 0" {\n  significance (?a: agent, ?p: place) {\n    ?a, ?p => ?a, "place P0"\n  }\n}', True),
+        ('sign d : a,\n"b" {\n\tsignificance(?o, ?p:"t t"){?a,?p|?o, p\n\n=>\n?o, empty}\n}', True),
+        ("sign m { significance () { => } }", True),
         # left to the parser: `point` is a name after `sign`, not alone where a feature stands
         ("sign point { image { a } }", False),
         ("sign a { image { point } }", False),
         ("sign a { image { a }\n}", False),
         ("sign a { image { ?x } }", False),
         ("sign a { image { on(a) } }", False),
+        ("sign s { significance (?a) { not ?a => } }", False),
+        ("sign s { significance (?a) { ?a = b => ?a } }", False),
+        ("sign s { significance (?a: agent) { ?a => true } }", False),
+        ("sign s { significance (?a) { ?a => ?a }\n# c\n}", False),
+        ("sign s { significance (?a) { ?a => ?a } significance { => } }", False),
     ],
 )
 def test_one_line_signs_are_read_whole_as_lark_reads_them(line: str, whole: bool) -> None:
     # The fast parser builds these straight from one match (signlang.leaves.SignLines): the
-    # same nodes and positions as stock lark, at the top level and in an agent's block.
+    # same nodes and positions as stock lark, at the top level and in an agent's block; the
+    # others go through its LALR loop token by token.
     from signlang.parser import _fast_parser
 
     assert (_fast_parser().signs.read(line, 4, len(line), 1, 0, 1) is not None) == whole
