@@ -150,8 +150,32 @@ def _import_numba() -> Any:
 numba = _import_numba()  # the environment above has to be set first
 
 
+@contextlib.contextmanager
+def _llvm_calls_untimed() -> Iterator[None]:
+    """A block whose calls into LLVM numba does not time.
+
+    numba marks every call into LLVM with two events (llvmlite's lock callbacks), to report the
+    time a compilation spent in LLVM in its metadata; loading a cached kernel makes thousands
+    of such calls (listing the symbols of its code), a quarter of the load, for nothing: a
+    kernel loaded from the cache has no metadata to record the time in. The callbacks are taken
+    off for the load alone, which runs under numba's compiler lock (no compilation is timed
+    meanwhile). Nothing changes should llvmlite's lock not look as expected.
+    """
+    ffi = sys.modules.get("llvmlite.binding.ffi")  # numba's import loaded it
+    callbacks = getattr(getattr(getattr(ffi, "lib", None), "_lock", None), "_cblist", None)
+    if not isinstance(callbacks, list):
+        yield  # pragma: no cover - another llvmlite layout
+        return
+    taken = callbacks[:]
+    callbacks.clear()
+    try:
+        yield
+    finally:
+        callbacks[:] = taken
+
+
 def _lighter_numba_start() -> None:
-    """Two changes to how numba sets up its CPU target, for the start-up of every command.
+    """Changes to how numba sets up its CPU target, for the start-up of every command.
 
     * Before loading a kernel from the disk cache numba "refreshes" its target: it imports and
       registers every implementation registry it has (``numba.np``, ``numba.typed``, random,
@@ -162,8 +186,9 @@ def _lighter_numba_start() -> None:
     * That refresh probes BLAS (``import scipy.linalg.cython_blas``, ~0.25 s) to support
       ``np.dot`` and ``np.linalg`` in compiled code; the grid kernels use neither, so the probe is
       made to fail while the registries load (see :func:`_hidden`).
+    * The load's calls into LLVM are not timed (:func:`_llvm_calls_untimed`).
 
-    Both are skipped, keeping numba's own behaviour, should its internals not look as expected.
+    All are skipped, keeping numba's own behaviour, should its internals not look as expected.
     """
     try:
         from numba.core import caching, cpu
@@ -182,7 +207,7 @@ def _lighter_numba_start() -> None:
 
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
         nrt.rtsys.initialize(target_context)
-        with self._guard_against_spurious_io_errors():
+        with self._guard_against_spurious_io_errors(), _llvm_calls_untimed():
             return self._load_overload(sig, target_context)
 
     def load_additional_registries(self: Any) -> None:

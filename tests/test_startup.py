@@ -238,12 +238,16 @@ def test_a_cached_kernel_loads_without_the_numba_modules_it_inlines(tmp_path: Pa
     )
     probe = """
 import sys, kern, numba, numpy as np
+from llvmlite.binding import ffi
+timing = list(ffi.lib._lock._cblist)  # numba's timing of LLVM calls, off while a kernel loads
 state = lambda: type(sys.modules.get("numba.np.arrayobj")).__name__
 print(kern.zeros_then(3).tolist(), sum(kern.zeros_then.stats.cache_hits.values()), state())
 @numba.njit
 def later(n):
     return np.empty(n).shape[0] + np.ones(2).sum()
-print(later(4), state())
+value = later(4)
+timed = later.overloads[(numba.int64,)].metadata["timers"]["llvm_lock"]  # a compilation is timed
+print(value, state(), list(ffi.lib._lock._cblist) == timing, timed > 0)
 """
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{tmp_path}", NUMBA_CACHE_DIR=str(tmp_path / "cache"))
 
@@ -253,5 +257,5 @@ print(later(4), state())
         )
         return done.stdout.splitlines()
 
-    assert run() == ["[3.0, 0.0, 0.0] 0 module", "6.0 module"]  # compiled and written
-    assert run() == ["[3.0, 0.0, 0.0] 1 _RunOnFirstUse", "6.0 module"]  # loaded, then compiled
+    assert run() == ["[3.0, 0.0, 0.0] 0 module", "6.0 module True True"]  # compiled and written
+    assert run() == ["[3.0, 0.0, 0.0] 1 _RunOnFirstUse", "6.0 module True True"]  # loaded, then compiled
