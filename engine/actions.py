@@ -25,7 +25,7 @@ from operator import itemgetter
 from typing import Any, Generic, Protocol, TypeVar, overload
 
 from kb import Atom, Event, KnowledgeBase, World
-from kb.situations import quote_name
+from kb.situations import format_call
 
 _Value = TypeVar("_Value")
 
@@ -132,7 +132,7 @@ class GroundAction:
 
     def label(self) -> str:
         """``move(A1, "place X4", "place X1")``: the bound signs in parameter order."""
-        return f"{self.action}({', '.join(quote_name(value) for _, value in self.bindings)})"
+        return format_call(self.action, self.bindings)
 
     def with_conditions(self, extra: Iterable[Event]) -> GroundAction:
         """The same action with more conditions (e.g. ``"obstacle 1", empty`` from path feedback).

@@ -65,7 +65,6 @@ from engine.members import (
     events_text,
     failure_text,
     moves_to_nowhere,
-    situation_data,
 )
 from engine.messages import MessageProtocol
 from engine.pathops import (
@@ -87,7 +86,7 @@ from kb import Polygon, World
 from kb.gcpause import collector_paused
 from kb.graph import SignGraph
 from kb.params import parameters_of
-from kb.situations import Event, counted, quote_name
+from kb.situations import Event, counted, quote_name, situation_data
 
 # regressed goals a PMA run may expand looking for a plan without requests (see Member.ask_tiers)
 OWN_PLAN_BUDGET = 100

@@ -40,10 +40,6 @@ def events_text(events: Iterable[Event]) -> str:
     return " and ".join(f"{{{format_event(e)}}}" for e in sorted(events, key=sorted))
 
 
-def situation_data(events: Iterable[Event]) -> list[list[str]]:
-    return sorted(sorted(e) for e in events)
-
-
 @dataclass(frozen=True)
 class Executed:
     """One step of an agent's plan after the S-step."""

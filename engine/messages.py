@@ -30,7 +30,6 @@ from engine.members import (
     events_text,
     rebound,
     root_cause,
-    situation_data,
     with_actor,
 )
 from engine.pathops import (
@@ -38,7 +37,7 @@ from engine.pathops import (
     target_of,
 )
 from engine.run_state import RunState
-from kb.situations import Event, quote_name
+from kb.situations import Event, quote_name, situation_data
 
 
 class MessageProtocol(RunState):

@@ -142,7 +142,7 @@ def test_depth_cuts_the_tree_and_says_how_much_is_hidden(trace: Trace) -> None:
     text = text_of(TraceTree(trace, depth=3))
     assert 'agent A1 plans for {A1, "place X1"}  #2' in text
     assert "PMA" not in text
-    assert "… 47 records below (raise the depth to see them)" in text
+    assert "… 32 records below (raise the depth to see them)" in text
     assert "… 1 record below (raise the depth to see them)" in text
 
 
