@@ -216,9 +216,10 @@ def _plain_table(table: ReportTable) -> str | None:
         if row is None:
             return None
         lines_of.append([text.split("\n") for text in row])
+    header_lines = [name.split("\n") for name in header]
     widths = []  # as rich measures them: the longest line of the column, and a space on each side
-    for index, name in enumerate(header):
-        widths.append(max([len(name), *(len(line) for cells in lines_of for line in cells[index])]) + 2)
+    for index, names in enumerate(header_lines):
+        widths.append(max(len(line) for cells in [names, *(row[index] for row in lines_of)] for line in cells) + 2)
     table_width = sum(widths) + len(widths) + 1
     if table_width > PIPE_WIDTH or len(title) > table_width or "\n" in title:
         return None
@@ -239,7 +240,7 @@ def _plain_table(table: ReportTable) -> str | None:
 
     text = [title.ljust(table_width) + "\n"] if title else []  # rich shows no empty title
     text.append(_border(_TOP, widths))
-    text += row_lines([[name] for name in header], _HEAD_VERTICAL)
+    text += row_lines(header_lines, _HEAD_VERTICAL)
     text.append(_border(_BELOW_HEAD, widths))
     for cells in lines_of:
         text += row_lines(cells, _BODY_VERTICAL)

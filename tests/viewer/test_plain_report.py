@@ -100,6 +100,12 @@ def test_other_text_is_written_as_rich_writes_it_or_left_to_rich(report: list[St
     assert plain is None or plain == rich_piped(report)
 
 
+def test_a_header_of_two_lines_is_written_as_rich_writes_it() -> None:
+    # found by hypothesis: the header row was written as one line, its newline inside the box
+    table = ReportTable("", (ReportColumn("1\n"),), ())
+    assert plain_report([table]) == rich_piped([table]) == "┏━━━┓\n┃ 1 ┃\n┃   ┃\n┡━━━┩\n└───┘\n"
+
+
 def test_markup_in_a_reason_is_left_to_rich() -> None:
     # rich reads a str cell as console markup: "[bold]" vanishes, ":thumbs_up:" becomes an emoji
     for reason in ("[bold]x[/bold]", "ok :thumbs_up: ok"):
