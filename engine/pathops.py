@@ -539,10 +539,9 @@ class PathOperators:
                 grown = polygon.buffer(self.workspace.agent_radius, join_style="mitre")
                 world_path = plan_to_region(grid, start, grown, **options)
         else:
-            # the grid's goal area is the cells whose centres lie within the radius of the centre's
-            # cell; shrinking it by half a cell diagonal keeps every such centre in the true circle
-            radius = max(0.0, target.radius - self.workspace.resolution * math.sqrt(0.5)) if target.radius else 0.0
-            world_path = plan_path(grid, start, (target.x, target.y), goal_radius=radius, **options)
+            # the goal cells are the free cells whose centre lies in the true circle (plan_path
+            # measures from the circle's own centre), where the simulator counts the place reached
+            world_path = plan_path(grid, start, (target.x, target.y), goal_radius=target.radius, **options)
         result = world_path.result
         if result.found:
             return PathOutcome(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -184,16 +185,17 @@ def test_a_move_the_turn_limit_makes_a_loop_is_reported_as_a_detour(capsys: pyte
     world = str(ROOT / "tests" / "engine" / "worlds" / "turn_limit_detour.sign")
     code, out, _ = run(capsys, "plan", world, "--width", "120")
     assert code == 0
-    assert out.count("detour: turn limit 30°, 42.5 vs 9.0 straight") == 1
+    assert out.count("detour: turn limit 30°, 41.5 vs 9.1 straight") == 1
     code, out, _ = run(capsys, "plan", world, "--json")
     first, second = json.loads(out)["agents"]["A1"]["steps"]
     assert "detour" not in first  # facing the stop from the start: a straight 25 units
     assert second["detour"] == {
         "alpha": 30.0,
         "length": second["length"],
-        "any_angle": 9.0,
+        # the straight line from the stop's cell (30.5, 20.5) to the cell the loop enters X1 at
+        "any_angle": pytest.approx(math.hypot(9, 1), abs=1e-6),
         "straight": True,
-        "ratio": pytest.approx(second["length"] / 9.0, abs=1e-6),
+        "ratio": pytest.approx(second["length"] / math.hypot(9, 1), abs=1e-6),
     }
 
 
