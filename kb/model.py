@@ -29,6 +29,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, fields
 from functools import cached_property
+from itertools import chain
 from typing import Any, TypeVar, Union
 
 from kb.situations import Atom, Event
@@ -201,8 +202,8 @@ class CausalMatrix:
         )
 
     def features(self) -> Iterator[Feature]:
-        for column in self.columns:
-            yield from column
+        # (not a generator: a large world's checks walk the features of every matrix)
+        return chain.from_iterable(self.columns)
 
     def sign_names(self) -> frozenset[str]:
         """Names of every sign this matrix links to."""
@@ -318,9 +319,9 @@ class Sign:
 
     def image_links(self) -> tuple[str, ...]:
         """Every sign this sign's image links to: the ``isa`` links first, then image features."""
-        linked = list(self.isa)
+        linked = [*self.isa]
         for matrix in self.image:
-            linked.extend(f.name for f in matrix.features() if isinstance(f, SignLink))
+            linked += [f.name for f in matrix.features() if isinstance(f, SignLink)]
         return tuple(dict.fromkeys(linked))
 
     def meanings_of(self, agent: str) -> tuple[Meaning, ...]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any, NamedTuple, TypeVar
 
 import kb
@@ -257,6 +257,39 @@ class CheckerBase:
             if self.sign_decl(name) is None:
                 yield name, self.image_links(name)
 
+    def _links_against(self) -> dict[str, str | list[str]]:
+        """The image links against their direction: a name -> the name linking to it, or the
+        list of several (most names are linked to once, a place from its obstacle, and a list
+        for each would be most of the table); made once the world's signs are all checked."""
+        table = self._linked_from
+        if table is None:
+            table = self._linked_from = {}
+            for name, links in self._linking():
+                for link in links:
+                    before = table.get(link)
+                    if before is None:
+                        table[link] = name
+                    elif isinstance(before, str):
+                        table[link] = [before, name]
+                    else:
+                        before.append(name)
+        return table
+
+    def linking_to(self, targets: Iterable[str]) -> set[str]:
+        """The names whose image links name one of ``targets`` directly (one step), from the
+        table :meth:`reaching` walks."""
+        table = self._links_against()
+        found: set[str] = set()
+        for target in targets:
+            linking = table.get(target)
+            if linking is None:
+                continue
+            if isinstance(linking, str):
+                found.add(linking)
+            else:
+                found.update(linking)
+        return found
+
     def reaching(self, target: str) -> set[str]:
         """Every name whose image links reach ``target``, in one step or more (cycles allowed),
         found in one walk against the links; asked once the world's signs are all checked, and
@@ -264,24 +297,11 @@ class CheckerBase:
         cached = self._reaching_cache.get(target)
         if cached is not None:
             return cached
-        if self._linked_from is None:
-            # One name, or a list of several, per name that is linked to: most are linked to
-            # once (a place from its obstacle), and a list for each is most of the table.
-            linked_from: dict[str, str | list[str]] = {}
-            for name, links in self._linking():
-                for link in links:
-                    before = linked_from.get(link)
-                    if before is None:
-                        linked_from[link] = name
-                    elif isinstance(before, str):
-                        linked_from[link] = [before, name]
-                    else:
-                        before.append(name)
-            self._linked_from = linked_from
+        table = self._links_against()
         found: set[str] = set()
         stack = [target]
         while stack:
-            linking = self._linked_from.get(stack.pop(), ())
+            linking = table.get(stack.pop(), ())
             for name in (linking,) if isinstance(linking, str) else linking:
                 if name not in found:
                     found.add(name)
@@ -306,13 +326,18 @@ def _finite(value: float) -> bool:
 def _sign_links(sign: kb.Sign) -> tuple[str, ...]:
     """The image links of a checked sign declaration: its ``: isa`` names, then the names in its
     images. An ordered event in an image (reported by check_columns) links nothing, unlike in
-    :meth:`kb.Sign.image_links`: the declaration is what the author wrote, errors aside."""
-    links = list(sign.isa)
+    :meth:`kb.Sign.image_links`: the declaration is what the author wrote, errors aside.
+
+    Asked of every sign of a large world (see :meth:`CheckerBase.reaching`): most images name
+    no sign (a place's point), and the ``isa`` tuple is then the answer itself."""
+    links = sign.isa
     for matrix in sign.image:
         for column in matrix.conditions:
             if isinstance(column, tuple):
-                links.extend(feature.name for feature in column if isinstance(feature, kb.SignLink))
-    return tuple(links)
+                named = [feature.name for feature in column if isinstance(feature, kb.SignLink)]
+                if named:
+                    links += tuple(named)
+    return links
 
 
 def _float(value: float) -> float:

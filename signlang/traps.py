@@ -49,11 +49,6 @@ class TrapChecks(CheckerBase):
         if workspace is not None:
             self.check_removals(common, workspace)
 
-    def _is_a(self, name: str, kind: str) -> bool:
-        """Whether ``name``'s image links reach ``kind`` (or it is ``kind``): asked of the few
-        kinds (the names reaching each) rather than of the many names."""
-        return name == kind or name in self.reaching(kind)
-
     def _reaches(self, name: str, target: str, known: dict[str, bool]) -> bool:
         """Whether ``name``'s image links reach ``target`` in one step or more (``name in
         self.reaching(target)``), found by a walk along the links from ``name``; ``known`` keeps
@@ -102,8 +97,14 @@ class TrapChecks(CheckerBase):
         obstacle_sign, type_sign = self.roles["obstacle_sign"], self.roles["type_sign"]
         types = self.reaching(type_sign)
         obstacles = self.reaching(obstacle_sign)
+        # Only a sign whose image names a type can have an obstacle's image: the table of links
+        # says which (in a large world a few, or none, among the many places that name none).
+        candidates = self.linking_to(types) - obstacles
+        candidates.discard(obstacle_sign)
+        if not candidates:
+            return
         for name, sign in self.sign_decls():
-            if name in obstacles or name == obstacle_sign:
+            if name not in candidates:
                 continue
             for image in sign.image:
                 # "place" | type: set-style columns (an ordered event in an image is reported elsewhere)
@@ -157,33 +158,48 @@ class TrapChecks(CheckerBase):
         # the names reaching a place type are most of a large world (a set of them all is its
         # check's largest table).
         reaches: dict[str, dict[str, bool]] = {}
+        # the names of each obstacle kind of the removals: an obstacle fits one if it is one of them
+        kinds = {kind: self.reaching(kind) for _, kind, _ in removals}
         for obstacle in workspace.obstacles:
-            if obstacle.name is None or obstacle.type is None or obstacle.name not in common:
+            name = obstacle.name
+            if name is None or obstacle.type is None or name not in common:
                 continue
-            links = common[obstacle.name].image_links()
-            fitting = [r for r in removals if self._is_a(obstacle.name, r[1])]
+            fitting = [r for r in removals if name == r[1] or name in kinds[r[1]]]
             if not fitting:
                 continue
+            links = common[name].image_links()
             missing = []
             for action, _, place_types in fitting:
                 lacking = [
                     t
                     for t in place_types
-                    if t is not None
-                    and not any(link == t or self._reaches(link, t, reaches.setdefault(t, {})) for link in links)
+                    if t is not None and not self._links_reach(links, t, reaches.setdefault(t, {}))
                 ]
                 if not lacking:
                     break
                 missing.append((action, lacking[0]))
             else:
-                declared = self.declared(self.common[obstacle.name])
+                declared = self.declared(self.common[name])
                 action, place_type = missing[0]
                 self.warn(
                     declared.filename,
                     declared,
-                    f"obstacle {_q(obstacle.name)} can never be removed: {_q(action)} needs its "
+                    f"obstacle {_q(name)} can never be removed: {_q(action)} needs its "
                     f'{_q(place_type)}, but its image names none (write it as `{{ "PLACE" | TYPE }}`)',
                 )
+
+    def _links_reach(self, links: tuple[str, ...], target: str, known: dict[str, bool]) -> bool:
+        """Whether one of ``links`` is ``target`` or reaches it (:meth:`_reaches`, whose answers
+        ``known`` keeps: most links of a large world's obstacles are asked again and again)."""
+        for link in links:
+            if link == target:
+                return True
+            answer = known.get(link)
+            if answer is None:
+                answer = self._reaches(link, target, known)
+            if answer:
+                return True
+        return False
 
 
 def _removal_shape(

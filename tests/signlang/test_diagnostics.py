@@ -394,6 +394,37 @@ def test_sign_traps(extra: str, line: int, column: int, message: str) -> None:
     assert warning.source is not None  # rendered with its source line after the load
 
 
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        ('sign "door" { image { "place D" | ot1 } }\n', ["door"]),
+        ('sign ot2 : ot1\nsign "door" { image { "place D" | ot2 } }\n', ["door"]),
+        ('sign "door" { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) | ot1 } }\n', ["door"]),
+        ('sign "door" : ot1 { image { "place D" } }\n', []),
+        ('sign "door" { image { "place G" | ot1 } }\n', []),
+        ('sign "door" { image { "place D" | ot1 } }\nsign "gate" { image { ot1 | "place D" } }\n', ["door", "gate"]),
+        (
+            'sign "door" : obstacle { image { "place D" | ot1 } }\nsign "gate" : "door" { image { "place D" | ot1 } }\n',
+            [],
+        ),
+    ],
+    ids=[
+        "place and type",
+        "subtype",
+        "polygon and type",
+        "type by ':' only",
+        "place without polygon",
+        "two",
+        "obstacles",
+    ],
+)
+def test_obstacle_like_signs(extra: str, named: list[str]) -> None:
+    """Only the signs whose image names a type are looked at (the table of links finds them):
+    the same warnings as a look at every sign, and none for what is no obstacle's image."""
+    found = [w.message for w in _warnings(TRAPS + extra + TRAP_AGENT + GOAL) if "obstacle's image" in w.message]
+    assert [message.split('"')[1] for message in found] == named
+
+
 def test_unknown_skill_name() -> None:
     agent = TRAP_AGENT.replace("skill destroy", "skill destory")
     (warning,) = _warnings(TRAPS + agent + GOAL)
