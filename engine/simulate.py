@@ -19,7 +19,8 @@ from the situation and ``add`` added. Besides:
   the grid *and* the true polygons of the obstacles still standing when the move starts
   (:func:`grid.validate.validate_path`);
 * a skill that removes an obstacle (a fact about it consumed, another produced) is performed by an
-  agent capable of it (a capability whose ``where`` constraints hold), next to an obstacle that
+  agent capable of it (a personal meaning of its own whose ``where`` constraints hold: ``can``
+  lines say only what the others know of it), next to an obstacle that
   still stands; from its end the obstacle's cells are free for everyone;
 * a wait ends only once every awaited event holds; a message takes no time;
 * an agent's steps do not overlap in time.
@@ -66,7 +67,7 @@ from engine.worldgrid import workspace_of
 from grid.raster import Grid, rasterize
 from grid.validate import validate_path
 from grid.workspace import Workspace
-from kb import Circle, Point, Polygon, World
+from kb import Circle, Meaning, Point, Polygon, World
 from kb.graph import SignGraph
 from kb.params import parameters_of
 from kb.situations import Event, format_event, quote_name
@@ -142,6 +143,11 @@ class _Actions:
             grounder = Grounder(kb, self.world.agent_names, types=SignGraph.of_kb(kb))
             self._grounders[agent] = grounder
         return grounder
+
+    def meanings(self, agent: str, action: str) -> tuple[Meaning, ...]:
+        """The performer's own meanings of ``action``: what it can really do (its ``can`` lines
+        are only what the others know of it)."""
+        return self._grounder(agent).kb.own_meanings(action)
 
     def options(self, step: PlanStep) -> list[GroundStep]:
         """Every way the performer can do the step's action with its bindings (own meanings with
@@ -452,17 +458,16 @@ class _Machine:
         return removed
 
     def _check_skill(self, agent: _Agent, step: PlanStep, effects: GroundStep) -> str | None:
-        spec = self.world.agent(agent.name)
-        capabilities = [c for c in spec.capabilities if c.action == step.action]
+        meanings = self.actions.meanings(agent.name, step.action)
         bindings = dict(step.args)
-        if not capabilities:
+        if not meanings:
             return f"{step.id}: {agent.name} cannot {step.action} at all"
         if not any(
             all(
                 c.variable in bindings and self.graph.has_type(bindings[c.variable], c.type)
-                for c in capability.constraints
+                for c in meaning.constraints
             )
-            for capability in capabilities
+            for meaning in meanings
         ):
             return f"{step.id}: {agent.name} may not {step.label()} (its where constraints do not hold)"
         for name in dict.fromkeys(bindings.values()):
@@ -518,7 +523,7 @@ def simulate(world: World, result: CoalitionResult, *, conflicts: bool = True) -
     Parameters
     ----------
     world : World
-        The input world (the truth: workspace, agents, signs, facts, capabilities, goal).
+        The input world (the truth: workspace, agents and their meanings, signs, facts, goal).
     result : CoalitionResult
         The steps with their start and end times, the messages.
     conflicts : bool
