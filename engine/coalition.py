@@ -134,6 +134,7 @@ class _Run(PathFeedback, MessageProtocol):
         self._pocketed: set[tuple[str, str, tuple[tuple[str, str], ...]]] = set()
         self._regions: dict[str, dict[str, frozenset[int]]] = {}
         self._opens: dict[tuple[object, ...], bool] = {}
+        self._relaxed: set[tuple[str, ActionKey, frozenset[Event]]] = set()
         for agent in self.agents.values():
             if agent.ask_tiers and not self._may_do_alone(agent):
                 agent.ask_tiers = agent.ask_tiers[1:]
@@ -393,6 +394,8 @@ class _Run(PathFeedback, MessageProtocol):
                 **outcome.trace_data(),
             )
             if outcome.ok:
+                if self._relax_conditions(agent, action, pose, removed_ids, target):
+                    revised = True  # the next plan does without the removals this move never needed
                 executed.append(Executed(planned, "move", outcome.settings.label(), outcome, place))
                 pose = outcome.points[-1]
                 heading = _final_heading(outcome.points, heading)

@@ -72,6 +72,42 @@ class PathFeedback(RunState):
             return outcome
         return replace(outcome, blocking=tuple(self._seen(i) for i in subset))
 
+    def _relax_conditions(
+        self,
+        agent: Member,
+        action: GroundAction,
+        pose: tuple[float, float],
+        removed_ids: frozenset[int],
+        target: Target,
+    ) -> bool:
+        """Drop the obstacle conditions of a move whose path was found that it does not need.
+
+        A move's conditions are the union of what every piece of feedback gave it, and feedback
+        shared from one free region to a place bordering two (a gate) joins the blocking sets of
+        both sides, where either side's set opens the way. The smallest set of the move's removed
+        obstacles that opens the way from where it starts (others' removals anyway first, see
+        :meth:`_prefer_removed_anyway`) replaces them. Once per move and set of conditions, so
+        feedback that gives them back cannot make the plans alternate. True when some were dropped.
+        """
+        conditions = agent.extra_conditions.get(action.key)
+        if not conditions or (agent.name, action.key, conditions) in self._relaxed:
+            return False
+        self._relaxed.add((agent.name, action.key, conditions))
+        id_of: dict[int, Event] = {}
+        for fact in conditions:
+            named = self.ops.ids_of(self._gone(agent, [fact])) & removed_ids
+            if len(named) == 1:
+                id_of[next(iter(named))] = fact
+        if len(id_of) < 2:
+            return False  # a blocking set of one is smallest already
+        ids = sorted(id_of, key=lambda i: (i not in agent.prefer, i))
+        subset = self._smallest_opening(pose, removed_ids - id_of.keys(), ids, len(ids) - 1, target)
+        if subset is None:
+            return False
+        needless = frozenset(id_of[i] for i in ids if i not in subset)
+        agent.extra_conditions[action.key] = conditions - needless
+        return True
+
     def _reaches(self, pose: tuple[float, float], removed_ids: frozenset[int], target: Target) -> bool:
         """Whether the pose's free region touches ``target`` once ``removed_ids`` are gone."""
         region = self.ops.component(pose, None, removed_ids)

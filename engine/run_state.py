@@ -47,6 +47,7 @@ class RunState:
     _regions: dict[str, dict[str, frozenset[int]]]
     _opens: dict[tuple[object, ...], bool]
     _reused: set[tuple[str, ActionKey]]
+    _relaxed: set[tuple[str, ActionKey, frozenset[Event]]]
 
     # -- what one part asks of another (the run, or the other part, defines them) -------------
     # declared as callables, not as methods with a body: a part calls them, never defines them
