@@ -43,6 +43,7 @@ from signlang.traps import TrapChecks
 _POLYGON_BATCH = 4096  # polygons checked for validity at once (see check_polygons)
 # Positional constructors of what a large world has many of (kb.model.maker: every field given).
 _SIGN, _MATRIX, _LINK = kb.model.maker(kb.Sign), kb.model.maker(kb.CausalMatrix), kb.model.maker(kb.SignLink)
+_SIGNIFICANCE = kb.model.maker(kb.Significance)
 
 
 class Analyzer(GeometryChecks, TrapChecks):
@@ -236,13 +237,14 @@ class Analyzer(GeometryChecks, TrapChecks):
         for equality in equalities:
             left, right = self.check_columns(filename, ((equality.left, equality.right),), agent, variables)[0]
             built_equalities.append(kb.Equality(left, right, equality.negated))
-        return kb.CausalMatrix(
+        # (most matrices have no absences and no deletes: nothing to check, an empty tuple)
+        return _MATRIX(
             self.check_columns(filename, tuple(pre), agent, variables),
             self.check_columns(filename, tuple(add), agent, variables),
-            procedural=True,
-            absent=self.check_columns(filename, tuple(absent), agent, variables),
-            deletes=self.check_columns(filename, tuple(deletes), agent, variables),
-            equalities=tuple(built_equalities),
+            True,
+            self.check_columns(filename, tuple(absent), agent, variables) if absent else (),
+            self.check_columns(filename, tuple(deletes), agent, variables) if deletes else (),
+            tuple(built_equalities),
         )
 
     def check_params(self, filename: str, params: Iterable[ast.Param], agent: str | None) -> tuple[kb.Parameter, ...]:
@@ -266,7 +268,8 @@ class Analyzer(GeometryChecks, TrapChecks):
         for parent in node.isa:
             if parent.value not in common:
                 self.resolve(filename, parent, agent)
-        images, significances = [], []
+        images: list[kb.CausalMatrix] = []
+        significances: list[kb.Significance] = []
         for item in node.items:
             if isinstance(item, ast.Image):
                 images.append(_MATRIX(self.check_columns(filename, item.columns, agent, None), (), False, (), (), ()))
@@ -274,7 +277,7 @@ class Analyzer(GeometryChecks, TrapChecks):
                 params = self.check_params(filename, item.params, agent)
                 names = {p.name for p in params}
                 matrix = self.check_matrix(filename, item.conditions, item.effects, agent, names)
-                significances.append(kb.Significance(node.name.value, params, matrix))
+                significances.append(_SIGNIFICANCE(node.name.value, params, matrix))
         link = self._sign_links.get(node.name.value)  # a link made before the declaration: one name string
         name = link.name if link is not None else node.name.value
         return _SIGN(name, self.isa(node.isa), tuple(images), tuple(significances), ())

@@ -97,7 +97,7 @@ class _Packed:
     Examples
     --------
     >>> packed = _Packed()
-    >>> packed.add("sign a\\n"); packed.add("sign b\\n")
+    >>> packed.add("sign a\\n"); packed.add("sign b\\nsign c\\n", 7)
     >>> packed.text()
     'sign a\\nsign b\\n'
     """
@@ -109,9 +109,12 @@ class _Packed:
         self._packer = zlib.compressobj(1)  # the fastest level: most texts are never unpacked
         self._parts: list[bytes] = []  # as they come: joining them would copy them all once more
 
-    def add(self, text: str) -> None:
-        for start in range(0, len(text), self._SLICE):
-            part = self._packer.compress(text[start : start + self._SLICE].encode("utf-8", "surrogatepass"))
+    def add(self, text: str, end: int | None = None) -> None:
+        """Add ``text[:end]`` (all of it when ``end`` is None), a slice at a time: the part is
+        never copied whole."""
+        end = len(text) if end is None else end
+        for start in range(0, end, self._SLICE):
+            part = self._packer.compress(text[start : min(start + self._SLICE, end)].encode("utf-8", "surrogatepass"))
             if part:
                 self._parts.append(part)
 
@@ -213,7 +216,7 @@ class _Reader:
                         break
                 if cut is None:
                     break
-                packed.add(text[:cut])
+                packed.add(text, cut)
                 line += text.count("\n", 0, cut)
                 text = text[cut:]
         except SignError as error:
