@@ -476,48 +476,48 @@ class FastParser:
         config = self.start
         steps, lexed = config.steps, config.lexed
         value, column = None, 0  # what a step of a token without a value is given (it reads neither)
-        signs, stream = self.signs, self.lexer.stream.finditer
-        scanned = False
-        while not scanned:
-            scanned = True  # unless a whole sign declaration is read: the scan goes on after it
-            for found in stream(text, start, end):
-                kind: str = found.lastgroup  # type: ignore[assignment]  # every alternative is a named group
-                if kind in pushed:
-                    begin = found.start(kind)
-                    value = found.group(kind)
-                    if kind == "NAME":
-                        keyword = keywords.get(value)
-                        if keyword is not None and keyword in lexed:
-                            kind = keyword
-                    if begin > newline:  # the token is past the next line break: count the lines
-                        line += count("\n", newline, begin)
-                        line_start = text.rfind("\n", newline, begin) + 1
-                        newline = find("\n", begin)
-                        if newline < 0:
-                            newline = end
-                    column = begin - line_start + 1
-                step = steps.get(kind)
+        signs, match = self.signs, self.lexer.stream.match
+        pos = start
+        # The scan goes on from where the last token, or a whole sign declaration, ends: the
+        # pattern matches at every position (one character is NO_TOKEN when nothing else does).
+        while pos < end:
+            found: Any = match(text, pos, end)
+            pos = found.end()
+            kind: str = found.lastgroup  # every alternative is a named group
+            if kind in pushed:
+                begin = found.start(kind)
+                value = found.group(kind)
+                if kind == "NAME":
+                    keyword = keywords.get(value)
+                    if keyword is not None and keyword in lexed:
+                        kind = keyword
+                if begin > newline:  # the token is past the next line break: count the lines
+                    line += count("\n", newline, begin)
+                    line_start = text.rfind("\n", newline, begin) + 1
+                    newline = find("\n", begin)
+                    if newline < 0:
+                        newline = end
+                column = begin - line_start + 1
+            step = steps.get(kind)
+            if step is None:
+                if kind == NO_TOKEN:
+                    if rest(text, found.start(), end).end() == end:  # type: ignore[union-attr]
+                        break  # only white space and comments are left
+                    return None
+                step = compile_step(config, kind)
                 if step is None:
-                    if kind == NO_TOKEN:
-                        if rest(text, found.start(), end).end() == end:  # type: ignore[union-attr]
-                            break  # only white space and comments are left
-                        return None
-                    step = compile_step(config, kind)
-                    if step is None:
-                        return None
-                function, config, steps, lexed = step
-                if function is not None:
-                    function(values, value, line, column)
-                    if config.after_sign:
-                        read = signs.read(text, found.end(), end, line, line_start, column)
-                        if read is not None:
-                            # the `sign` token's value becomes the declaration's node, and the
-                            # stack is the one its reduction leaves (see _sign_read)
-                            values[-1], start = read
-                            config = config.sign_read or self._sign_read(config)
-                            steps, lexed = config.steps, config.lexed
-                            scanned = False
-                            break
+                    return None
+            function, config, steps, lexed = step
+            if function is not None:
+                function(values, value, line, column)
+                if config.after_sign:
+                    read = signs.read(text, pos, end, line, line_start, column)
+                    if read is not None:
+                        # the `sign` token's value becomes the declaration's node, and the
+                        # stack is the one its reduction leaves (see _sign_read)
+                        values[-1], pos = read
+                        config = config.sign_read or self._sign_read(config)
+                        steps, lexed = config.steps, config.lexed
         return _end_of_input(list(config.stack), values, config.stack[-1], end_actions)
 
 
