@@ -37,7 +37,7 @@ from kb.params import PARAMETER_NAMES, parameters_of
 from kb.pathvocab import PATH_PLANNERS, PLANNER_ARGUMENTS
 from signlang import ast
 from signlang.check_base import ANY_VARIABLE, RESERVED, ROLE_DEFAULTS, _q
-from signlang.geometry_checks import GeometryChecks
+from signlang.geometry_checks import GeometryChecks, solid_obstacles
 from signlang.traps import TrapChecks
 
 _POLYGON_BATCH = 4096  # polygons checked for validity at once (see check_polygons)
@@ -583,8 +583,10 @@ class Analyzer(GeometryChecks, TrapChecks):
                 workspace.agent_radius,
                 workspace.obstacles + self.obstacles(common),
             )
-            self.check_starts(starts, workspace)
-            self.check_goal_places(workspace, common)
+            solid = solid_obstacles(workspace)
+            self.check_starts(starts, workspace, solid)
+            self.check_goal_places(solid, common)
+            del solid  # before the checks of the whole world's signs
         self.check_polygons()
         if self.diagnostics or self.references:
             return None

@@ -22,6 +22,7 @@ from signlang.check_base import _CIRCLE, _POINT, CheckerBase, _finite, _q
 # The grid a workspace rasterises to holds several arrays of its cells (blocked, owners, labels,
 # search state); past this many cells a plan needs gigabytes, so check refuses the world first.
 MAX_GRID_CELLS = 4096 * 4096
+_BATCH = 1 << 14  # polygons whose coordinates are read into one array at a time (see _by_size)
 
 
 class GeometryChecks(CheckerBase):
@@ -179,11 +180,11 @@ class GeometryChecks(CheckerBase):
             )
             self._resolution = math.nan  # no further checks against a grid that is never built
 
-    def check_goal_places(self, workspace: kb.WorkspaceSpec, common: dict[str, kb.Sign]) -> None:
+    def check_goal_places(self, solid: Solid, common: dict[str, kb.Sign]) -> None:
         """A goal place inside a wall or an obstacle (wholly: a circle or polygon that only
-        overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning)."""
-        obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
-        boxes = _boxes([o.polygon.vertices for o in obstacles])
+        overlaps one is fine) is unreachable; a circle of radius 0 is a trap (a warning).
+        ``solid``: the workspace's obstacles and their boxes (:func:`solid_obstacles`)."""
+        obstacles, boxes = solid
         for filename, feature in dict.fromkeys(self._goal_names):
             sign = common.get(feature.value)
             geometry = sign.geometry() if sign is not None else None
@@ -238,13 +239,14 @@ class GeometryChecks(CheckerBase):
         self,
         starts: Sequence[tuple[str, ast.At | ast.AgentDecl, str, tuple[float, float]]],
         workspace: kb.WorkspaceSpec,
+        solid: Solid,
     ) -> None:
-        """An agent must not start inside a wall or an obstacle sign (its radius counts)."""
+        """An agent must not start inside a wall or an obstacle sign (its radius counts);
+        ``solid``: the workspace's obstacles and their boxes (:func:`solid_obstacles`)."""
         radius = workspace.agent_radius
-        obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+        obstacles, boxes = solid
         if not starts or not obstacles:
             return
-        boxes = _boxes([o.polygon.vertices for o in obstacles])
         for filename, at, agent, xy in starts:
             x, y = xy
             # Only obstacles whose box, grown by more than the radius, holds the start can hit
@@ -263,6 +265,17 @@ class GeometryChecks(CheckerBase):
                 what = f"obstacle {_q(obstacle.name)}" if obstacle.name else "a wall"
                 where = f"({number_label(xy[0])}, {number_label(xy[1])})"
                 self.error(filename, at, f"agent {_q(agent)} starts inside {what} at {where}")
+
+
+# The obstacles of a workspace that have an area (3 vertices or more) and their boxes, one row each.
+Solid = tuple[list[kb.WorkspaceObstacle], np.ndarray]
+
+
+def solid_obstacles(workspace: kb.WorkspaceSpec) -> Solid:
+    """The obstacles (walls too) of ``workspace`` with 3 vertices or more, and their boxes
+    (:func:`_boxes`): made once for the checks of the starts and of the goal places."""
+    obstacles = [o for o in workspace.obstacles if len(o.polygon.vertices) >= 3]
+    return obstacles, _boxes([o.polygon.vertices for o in obstacles])
 
 
 def _boxes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
@@ -293,18 +306,22 @@ def _near(boxes: np.ndarray, box: Sequence[float] | np.ndarray, slack: float) ->
 def _by_size(
     vertex_lists: Sequence[Sequence[tuple[float, float]]],
 ) -> Iterable[tuple[int, np.ndarray, np.ndarray]]:
-    """``(size, indices, coordinates)`` per number of vertices: the vertex lists of that size
-    (their indices) as one array of shape ``(len(indices), size, 2)``."""
+    """``(size, indices, coordinates)`` per number of vertices, in batches of at most about
+    :data:`_BATCH`: the vertex lists of that size (their indices) as one array of shape
+    ``(len(indices), size, 2)``."""
     # the indices of each size as arrays: a large world has a hundred thousand polygons, most
     # of one size, and a list of them would hold as many int objects
     sizes = np.fromiter(map(len, vertex_lists), np.int64, count=len(vertex_lists))
     chain = itertools.chain.from_iterable
     for size in np.unique(sizes).tolist():
-        indices = np.flatnonzero(sizes == size)
-        # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
-        flat = chain(chain(vertex_lists[int(i)] for i in indices))
-        coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
-        yield size, indices, coordinates.reshape(len(indices), size, 2)
+        of_size = np.flatnonzero(sizes == size)
+        for indices in np.array_split(of_size, 1 + len(of_size) // _BATCH):
+            # Flat, then shaped: numpy reads a flat iterator of numbers faster than nested tuples.
+            # A batch at a time: the coordinates of all of a large world's polygons at once are
+            # several times the size of their boxes.
+            flat = chain(chain(vertex_lists[int(i)] for i in indices))
+            coordinates = np.fromiter(flat, float, count=len(indices) * size * 2)
+            yield size, indices, coordinates.reshape(len(indices), size, 2)
 
 
 def _shapes(vertex_lists: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
