@@ -293,7 +293,7 @@ class SignLines:
     def _name(self, value: str, line: int, column: int) -> ast.Name | None:
         """A sign name's node (None for a bare keyword: the parser decides what it is there)."""
         if value[0] == '"':
-            return string_leaf(value, line, column, line)
+            return NAME(unquote(value), line, column, line)  # string_leaf's node
         return None if value in self.keywords else NAME(value, line, column, line)
 
     def _feature(self, parts: list[str | None], line: int, column: int) -> ast.Feature | None:
@@ -313,20 +313,28 @@ class SignLines:
 
 class _Lines:
     """The line and column of positions in a text, asked in increasing order: the line breaks
-    are counted from the position asked before."""
+    are counted only for a position past the next one (most positions are on the line of the
+    one asked before)."""
 
-    __slots__ = ("line", "pos", "start", "text")
+    __slots__ = ("line", "next", "start", "text")
 
     def __init__(self, text: str, pos: int, line: int, line_start: int) -> None:
-        self.text, self.pos, self.line, self.start = text, pos, line, line_start
+        self.text, self.line, self.start = text, line, line_start
+        self.next = _next_break(text, pos)
 
     def at(self, pos: int) -> tuple[int, int]:
-        breaks = self.text.count("\n", self.pos, pos)
-        if breaks:
-            self.line += breaks
-            self.start = self.text.rfind("\n", self.pos, pos) + 1
-        self.pos = pos
+        if pos > self.next:
+            text = self.text
+            self.line += text.count("\n", self.next, pos)
+            self.start = text.rfind("\n", self.next, pos) + 1
+            self.next = _next_break(text, pos)
         return self.line, pos - self.start + 1
+
+
+def _next_break(text: str, pos: int) -> int:
+    """The position of the first line break at or after ``pos`` (the text's length if none)."""
+    found = text.find("\n", pos)
+    return len(text) if found < 0 else found
 
 
 def _value(token: str) -> int | float:
