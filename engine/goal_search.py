@@ -5,6 +5,10 @@ each event after path feedback, their effect sets, where the agent must be for t
 searches with it: best first on plan length (``complete``, A* with an estimate that never
 overstates), on the estimate alone (``satisficing``), or the paper's greedy rule. The planner,
 its trace records and the plan's assembly are :mod:`engine.pma`'s.
+
+Why one module of this size: the three searches read the same memos of one run (candidates after
+feedback, effect sets, the estimate's groups, the travel tie-break), and the estimate's exactness
+argument (never overstating, pathmax) spans the search and the memos it is built on.
 """
 
 from __future__ import annotations

@@ -39,6 +39,10 @@ Every robot's last pose is safe forever with respect to the robots planned befor
 robot planned later avoids it, so the result is conflict-free by construction; the simulator
 checks it independently.
 
+Why one module of this size: the order of the steps, the choice of each move's path and ends, and
+the retries with another order are one loop over one timeline; the goal spots are
+:mod:`engine.goal_spots`, the timed searches :mod:`grid.sipp`.
+
 **When a robot is in the way.** If another robot stands for good where a move must end, the move
 takes another free end that reaches the same place (a circle, the surroundings of a polygon). If
 the robot in the way moves on later, the move waits until that later move has ended (unless that
