@@ -43,8 +43,9 @@ Why one module of this size: the order of the steps, the choice of each move's p
 the retries with another order are one loop over one timeline; the goal spots are
 :mod:`engine.goal_spots`, the timed searches :mod:`grid.sipp`.
 
-**When a robot is in the way.** If another robot stands for good where a move must end, the move
-takes another free end that reaches the same place (a circle, the surroundings of a polygon). If
+**When a robot is in the way.** If another robot stands for good where a move must end, or a robot
+cannot reach its goal spot, the move takes another free end that reaches the same place (a circle,
+the surroundings of a polygon), nearest first. If
 the robot in the way moves on later, the move waits until that later move has ended (unless that
 move depends on this one). If it never moves again, it is ranked first (the rank is otherwise the
 declaration order) and the plan is scheduled again, each order at most once. Otherwise the result
@@ -260,9 +261,10 @@ def _scheduled_steps(
                 timed = _plan_move(world, workspace, grid, timeline, step, goal, ready, max_expansions)
             except ScheduleError as error:
                 # another free spot of the same place, when the robot in the way stands on its end
+                # or the robot cannot reach its own goal spot in time
                 timed = None
-                if goal is None and error.taken:
-                    for other in _other_ends(world, workspace, grid, timeline, step):
+                if error.taken or goal is not None:
+                    for other in _other_ends(world, workspace, grid, timeline, step, goal):
                         try:
                             timed = _plan_move(world, workspace, grid, timeline, step, other, ready, max_expansions)
                             break
@@ -310,10 +312,17 @@ def _scheduled_steps(
 
 
 def _other_ends(
-    world: World, workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, limit: int = 6
+    world: World,
+    workspace: Workspace,
+    grid: Grid,
+    timeline: _Timeline,
+    step: PlanStep,
+    around: Pose | None = None,
+    limit: int = 6,
 ) -> list[Pose]:
     """Other free cell centres that reach the move's target place as its end does (in a circle,
-    next to a polygon; a point has none), nearest first, where nobody stands for good."""
+    next to a polygon; a point has none), nearest to ``around`` (the move's end when None) first,
+    where nobody stands for good."""
     pre, add = ground_effects(world, step)
     places = sorted(
         name
@@ -324,7 +333,7 @@ def _other_ends(
     )
     if not places:
         return []
-    end = step.path[-1]
+    end = around if around is not None else step.path[-1]
     cx, cy = workspace.cell_of(*end)
     span = 4
     found = []

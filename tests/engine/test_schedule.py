@@ -145,6 +145,11 @@ def test_a_turn_limited_robot_goes_round_robots_parked_in_the_goal_area() -> Non
         assert _largest_turn(step.path) <= 45 + 1e-6, step.id
 
 
+def test_a_turn_limited_robot_takes_another_spot_when_it_cannot_reach_its_own() -> None:
+    world, result = _planned((WORLDS / "tiny_goal_other_spot.sign").read_text())
+    _check(world, result)
+
+
 def test_a_robot_on_the_default_planner_keeps_its_default_turn_limit() -> None:
     # "path auto" names no alpha: the schedule held it to no limit at all (a robot turned 81.9
     # degrees on its way into the goal area); the protocol's default limit is 30 degrees
