@@ -47,10 +47,19 @@ def _tiny_grid() -> np.ndarray:
     return tiny
 
 
+# The kernel families known loaded in this process. A loaded kernel stays loaded (grid never
+# recompiles one), and asking numba's dispatcher costs 20-40 us (it lists its signatures), as
+# much as a short query's whole search: the answer is kept once it is yes.
+_LOADED: set[str] = set()
+
+
 def load_cell_search() -> None:
     """Load (or compile) the A*/Theta* kernel outside the timed region, with the argument types of
     a real query (grids are always read-only, so there is one specialisation)."""
+    if "cell" in _LOADED:
+        return
     if is_loaded(cell_search_kernel):
+        _LOADED.add("cell")
         return
     sc = Scratch((1, 2))
     gen = sc.next_gen()
@@ -73,10 +82,13 @@ def load_cell_search() -> None:
         sc.cell,
         *sc.heap,
     )
+    _LOADED.add("cell")
 
 
 def load_lian(smoothing: bool) -> None:
     """As :func:`load_cell_search`, for LIAN (and its smoothing)."""
+    if "lian" in _LOADED and (not smoothing or "smoothing" in _LOADED):
+        return
     if not is_loaded(lian_kernel):
         sc = Scratch((1, 2))
         gen = sc.next_gen()
@@ -114,8 +126,11 @@ def load_lian(smoothing: bool) -> None:
             *sc.heap,
             *sc.nodes,
         )
-    if smoothing and not is_loaded(smooth_kernel):
-        smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
+    _LOADED.add("lian")
+    if smoothing:
+        if not is_loaded(smooth_kernel):
+            smooth_kernel(_tiny_grid(), np.zeros((2, 2), np.int64), 0.5, 0, 0.0, False, 0.0, 0.0)
+        _LOADED.add("smoothing")
 
 
 def _result(

@@ -169,7 +169,12 @@ class Problem:
     box: np.ndarray  # (x0, y0, x1, y1) of the goal cells, int64; x0 > x1 when there is none
 
     def in_goal(self, cell: tuple[int, int]) -> bool:
-        """Whether ``cell`` is one of the free goal cells (cost proportional to the goal area)."""
+        """Whether ``cell`` is one of the free goal cells (cost proportional to the goal area).
+
+        The box is asked first: a cell outside it (a start, mostly) needs no array operation."""
+        x0, y0, x1, y1 = (int(v) for v in self.box)
+        if not (x0 <= cell[0] <= x1 and y0 <= cell[1] <= y1):
+            return False
         return bool(np.any(self.cells == cell[1] * self.grid.shape[1] + cell[0]))
 
 
@@ -307,6 +312,32 @@ def turn_angles(path: tuple[tuple[int, int], ...]) -> np.ndarray:
     return turns
 
 
+def path_measures(path: tuple[tuple[int, int], ...]) -> tuple[float, np.ndarray]:
+    """:func:`path_length` and :func:`turn_angles` of a path, its sections measured once.
+
+    What :func:`finish` reports (a short query's path has a few sections: each numpy call on them
+    costs microseconds).  A section's norm is computed row by row, so it is the same number
+    whether it is taken from all the sections or from those before or after a vertex: the
+    figures equal the two functions' own, to the bit.
+
+    Examples
+    --------
+    >>> length, turns = path_measures(((0, 0), (3, 4), (3, 8)))
+    >>> length, [round(t, 6) for t in turns.tolist()]
+    (9.0, [36.869898])
+    """
+    if len(path) < 2:
+        return 0.0, np.zeros(0)
+    v = np.diff(np.asarray(path, dtype=np.float64), axis=0)
+    norms = np.linalg.norm(v, axis=1)
+    length = float(norms.sum())
+    if len(path) < 3:
+        return length, np.zeros(0)
+    cos = np.einsum("ij,ij->i", v[:-1], v[1:]) / (norms[:-1] * norms[1:])
+    turns: np.ndarray = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return length, turns
+
+
 def path_length(path: tuple[tuple[int, int], ...]) -> float:
     """Euclidean length of a path of cell centres.
 
@@ -383,7 +414,7 @@ def finish(
         problem_msg = "the path does not end in the goal area"
     elif any(p == q for p, q in itertools.pairwise(path)):
         problem_msg = "the path repeats a vertex (an empty section)"
-    turns = turn_angles(path)
+    length, turns = path_measures(path)
     first = heading_turn(heading, path)
     if first is not None:
         turns = np.concatenate(([first], turns))
@@ -402,7 +433,7 @@ def finish(
         found=True,
         status="ok",
         path=path,
-        length=path_length(path),
+        length=length,
         sections=len(path) - 1,
         max_turn_deg=float(turns.max()) if turns.size else 0.0,
         total_turn_deg=float(turns.sum()),
@@ -429,6 +460,7 @@ __all__ = [
     "heading_turn",
     "heading_vector",
     "path_length",
+    "path_measures",
     "path_valid_kernel",
     "pre_search",
     "problem_on",

@@ -16,7 +16,7 @@ from shapely.geometry import LineString, box
 from grid.goal import GoalArea
 from grid.los import as_grid
 from grid.planners import astar, theta_star
-from grid.search import finish, problem_on
+from grid.search import finish, path_length, path_measures, problem_on, turn_angles
 
 
 def grid8(blocked: np.ndarray) -> nx.Graph:
@@ -166,3 +166,13 @@ def test_goal_area_with_blocked_centre() -> None:
     r = theta_star(g, (0, 2), (7, 2), goal_radius=2.0)
     assert r.found and math.dist(r.path[-1], (7, 2)) <= 2.0 and not g[r.path[-1][1], r.path[-1][0]]
     assert GoalArea((7, 2), 2.0).radius == 2.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(-60, 60), st.integers(-60, 60)), min_size=0, max_size=40))
+def test_path_measures_are_the_length_and_turns_to_the_bit(points: list[tuple[int, int]]) -> None:
+    # the validation measures a path's sections once for both: the very numbers of each function
+    path = tuple(p for i, p in enumerate(points) if i == 0 or p != points[i - 1])  # no empty section
+    length, turns = path_measures(path)
+    assert length == path_length(path)
+    assert turns.tolist() == turn_angles(path).tolist()
