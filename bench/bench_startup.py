@@ -12,7 +12,9 @@ were imported at all (none of them should be: the commands neither ask, draw nor
 report needs no rich, a cached grammar no interegular).  ``--cold`` also times
 the first run after an install: the same ``plan`` with an empty kernel cache (a temporary
 ``NUMBA_CACHE_DIR``), target <= 15 s, reporting wall and CPU time (user + sys, children included),
-since on a shared machine the wall time mostly measures the other processes.  The caches are
+since on a shared machine the wall time mostly measures the other processes; once piped and once
+with stderr on a pseudo-terminal, where the command compiles every kernel up front with its
+progress line (:mod:`grid.warmup`), which the bench shows.  The caches are
 filled by one run before the warm figures.
 
 ``--tree DIR`` (given twice: an A/B comparison) times ``python -m engine.cli`` from each source
@@ -82,6 +84,35 @@ def time_runs(
         if done.returncode not in (0, 2):
             raise RuntimeError(f"{' '.join(command)} failed ({done.returncode}): {done.stderr.strip()}")
     return times
+
+
+def time_on_terminal(command: list[str], cwd: str, env: dict[str, str]) -> tuple[float, str]:
+    """Wall seconds of one run of ``command`` with its stderr on a pseudo-terminal (stdout
+    discarded), as a person at a terminal starts it, and the last line it drew there (the
+    first run's progress line, which only a terminal gets); raises if the run fails."""
+    import pty
+
+    main_end, child_end = pty.openpty()
+    t0 = time.perf_counter()
+    process = subprocess.Popen(command, cwd=cwd, stdout=subprocess.DEVNULL, stderr=child_end, env=env)
+    os.close(child_end)
+    drawn = bytearray()
+    while True:  # read while it runs: a full terminal buffer would stop the child
+        try:
+            chunk = os.read(main_end, 4096)
+        except OSError:  # the child closed its end (Linux reports EIO)
+            break
+        if not chunk:
+            break
+        drawn += chunk
+    code = process.wait()
+    wall = time.perf_counter() - t0
+    os.close(main_end)
+    text = drawn.decode(errors="replace").replace("\r\n", "\n")
+    if code not in (0, 2):
+        raise RuntimeError(f"{' '.join(command)} failed ({code}): {text.strip()}")
+    lines = [part.strip() for part in text.replace("\r", "\n").split("\n") if part.strip()]
+    return wall, lines[-1] if lines else ""
 
 
 def import_breakdown(arguments: list[str], cwd: str, env: dict[str, str] | None = None) -> list[tuple[int, int, str]]:
@@ -271,16 +302,23 @@ def main() -> None:
                 if args.stages and arguments is plan:
                     report_stages(plan_stages(Path(plan[1]), args.runs, cwd, tree_environment(tree)))
         if args.cold:
-            for tree in trees:
-                with tempfile.TemporaryDirectory() as cache:
-                    env = dict(tree_environment(tree), NUMBA_CACHE_DIR=cache)
-                    before = cpu_of_children()
-                    (cold_wall,) = time_runs(command + plan, 1, cwd, env)
-                    spent = cpu_of_children() - before
-                    print(
-                        f"{tree or 'installed'}: first run with an empty kernel cache: wall {cold_wall:.1f} s, CPU "
-                        f"{spent:.1f} s (user + sys, children included; target <= 15 s)"
-                    )
+            for terminal in (False, True):
+                for tree in trees:
+                    with tempfile.TemporaryDirectory() as cache:
+                        env = dict(tree_environment(tree), NUMBA_CACHE_DIR=cache)
+                        before = cpu_of_children()
+                        if terminal:
+                            cold_wall, shown = time_on_terminal(command + plan, cwd, env)
+                        else:
+                            (cold_wall,) = time_runs(command + plan, 1, cwd, env)
+                        spent = cpu_of_children() - before
+                        how = "stderr on a terminal" if terminal else "output piped"
+                        said = f"; progress line: {shown!r}" if terminal else ""
+                        print(
+                            f"{tree or 'installed'}: first run with an empty kernel cache ({how}): wall "
+                            f"{cold_wall:.1f} s, CPU {spent:.1f} s (user + sys, children included; target <= 15 s, "
+                            f"load average {os.getloadavg()[0]:.2f}){said}"
+                        )
 
 
 if __name__ == "__main__":

@@ -96,8 +96,32 @@ def cold_steps() -> list[str]:
 
 
 # Compiled by a second process while this one compiles the rest, when both are cold and the
-# machine has a second core: LIAN is the other half of the compilation time.
+# machine has a core to spare: LIAN is the other half of the compilation time.
 HELPER_STEPS = ("LIAN", "LIAN smoothing")
+
+
+def spare_core() -> bool:
+    """Whether a second compiling process would have a core of its own: more than one CPU, and a
+    one-minute load average (where the system keeps one) below the CPUs but this process's.
+
+    A helper on a busy machine only shares the cores the others leave: it then adds its own
+    start (numba's import and its first compilation, about a second) to the work and makes the
+    first run longer, not shorter (an empty cache under a load of 2.5 on 2 cores: 31.6 s with
+    the helper, 18.2 s without).
+
+    Examples
+    --------
+    >>> isinstance(spare_core(), bool)
+    True
+    """
+    cpus = os.cpu_count() or 1
+    if cpus < 2:
+        return False
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # pragma: no cover - a system without a load average
+        return True
+    return load < cpus - 1
 
 
 def _run_steps(names: list[str], report: Report | None, done: int, total: int) -> int:
@@ -113,15 +137,15 @@ def _run_steps(names: list[str], report: Report | None, done: int, total: int) -
 def prepare(report: Report | None = None, *, parallel: bool = True) -> float:
     """Compile or load every step's kernels now; ``report(k, n, name)`` before step ``k`` of ``n``.
 
-    With ``parallel`` (and more than one CPU), when the LIAN kernels are to be compiled, a child
-    process compiles them into the shared cache while this one compiles the others; this
-    process then loads them.  Returns the seconds spent.
+    With ``parallel`` (and a core to spare: :func:`spare_core`), when the LIAN kernels are to be
+    compiled, a child process compiles them into the shared cache while this one compiles the
+    others; this process then loads them.  Returns the seconds spent.
     """
     t0 = time.perf_counter()
     names = [name for name, _, _ in STEPS]
     cold = set(cold_steps())
     helper = None
-    if parallel and (os.cpu_count() or 1) > 1 and cold & set(HELPER_STEPS) and cold - set(HELPER_STEPS):
+    if parallel and cold & set(HELPER_STEPS) and cold - set(HELPER_STEPS) and spare_core():
         helper = subprocess.Popen(
             [sys.executable, "-m", "grid.warmup", *HELPER_STEPS], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
         )
@@ -163,7 +187,7 @@ def prepare_for_terminal(stream: TextIO | None = None) -> None:
     out.flush()
 
 
-__all__ = ["STEPS", "cold_steps", "prepare", "prepare_for_terminal"]
+__all__ = ["STEPS", "cold_steps", "prepare", "prepare_for_terminal", "spare_core"]
 
 
 if __name__ == "__main__":  # the helper process of prepare(): compile the named steps

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import io
+import os
 import subprocess
 import sys
+
+import pytest
 
 from grid.warmup import STEPS, cold_steps, prepare, prepare_for_terminal
 
@@ -38,3 +41,31 @@ def test_nothing_is_printed_with_a_warm_cache_or_without_a_terminal() -> None:
     for stream in (FakeTerminal(), io.StringIO()):
         prepare_for_terminal(stream)
         assert stream.getvalue() == ""
+
+
+def test_a_second_compiling_process_only_when_a_core_is_spare(monkeypatch: pytest.MonkeyPatch) -> None:
+    import grid.warmup as warmup
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.0, 0.0))
+    assert warmup.spare_core()
+    monkeypatch.setattr(os, "getloadavg", lambda: (2.5, 0.0, 0.0))  # the others keep both cores busy
+    assert not warmup.spare_core()
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert not warmup.spare_core()
+
+
+def test_no_helper_process_on_a_busy_machine(monkeypatch: pytest.MonkeyPatch) -> None:
+    import grid.warmup as warmup
+
+    def no_process(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a helper process was started")
+
+    # every step cold, no core to spare: everything is compiled (here: loaded) in this process
+    monkeypatch.setattr(warmup, "cold_steps", lambda: [name for name, _, _ in STEPS])
+    monkeypatch.setattr(warmup, "spare_core", lambda: False)
+    monkeypatch.setattr(subprocess, "Popen", no_process)
+    seen: list[str] = []
+    warmup.prepare(lambda k, n, name: seen.append(name))
+    assert seen == [name for name, _, _ in STEPS]
