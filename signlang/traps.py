@@ -196,7 +196,10 @@ class TrapChecks(CheckerBase):
                 return True
             answer = known.get(link)
             if answer is None:
-                answer = self._reaches(link, target, known)
+                if target in self.image_links(link):  # one step (an obstacle's place): no walk
+                    known[link] = answer = True
+                else:
+                    answer = self._reaches(link, target, known)
             if answer:
                 return True
         return False

@@ -425,6 +425,29 @@ def test_obstacle_like_signs(extra: str, named: list[str]) -> None:
     assert [message.split('"')[1] for message in found] == named
 
 
+@pytest.mark.parametrize(
+    ("extra", "removable"),
+    [
+        ('sign "door" : obstacle { image { "place D" | ot1 } }\n', True),
+        (
+            'sign "room" : place\nsign "hall" : "room" { image { polygon((8, 8), (9, 8), (9, 9), (8, 9)) } }\nsign "door" : obstacle { image { "hall" | ot1 } }\n',
+            True,
+        ),
+        (
+            'sign "hall" { image { polygon((8, 8), (9, 8), (9, 9), (8, 9)) } }\nsign "door" : obstacle { image { "hall" | ot1 } }\n',
+            False,
+        ),
+        ('sign "door" : obstacle { image { polygon((5, 5), (6, 5), (6, 6), (5, 6)) | ot1 } }\n', False),
+    ],
+    ids=["place", "place two links away", "no place", "a polygon alone"],
+)
+def test_removable_obstacles(extra: str, removable: bool) -> None:
+    """An obstacle whose image names a place, in one step or more, can be removed; one that
+    names none cannot (the place variable of the removing action has nothing to bind)."""
+    found = [w for w in _warnings(TRAPS + extra + TRAP_AGENT + GOAL) if "can never be removed" in w.message]
+    assert not found if removable else len(found) == 1
+
+
 def test_unknown_skill_name() -> None:
     agent = TRAP_AGENT.replace("skill destroy", "skill destory")
     (warning,) = _warnings(TRAPS + agent + GOAL)
