@@ -14,7 +14,8 @@ generated file of that size (issue 12, *Large inputs*): per command the medians 
 seconds (user + system of the process: on a shared machine the wall time also counts the time
 other processes hold the cores), lines per second by each, the peak resident memory and its
 ratio to the file size, and each figure against its target (``x target``: >= 30,000 lines/s and
-< 10x the file; >= 1.0 meets the speed target, <= 1.0 the memory one). ``--against DIR`` runs
+< 10x the file; >= 1.0 meets the speed target, <= 1.0 the memory one), then the range of the CPU
+seconds and of the peaks over the runs (a loaded machine spreads them). ``--against DIR`` runs
 the same commands with the code of another checkout too (a ``git worktree`` of an older commit),
 interleaved run by run, for an A/B in the same minutes. ``--sizes ''`` skips the first two tables.
 
@@ -211,7 +212,7 @@ def commands(megabytes: float, repeat: int, against: str | None = None) -> None:
         )
         print(
             f"{'command':>8} {'code':>10} {'wall s':>7} {'lines/s':>8} {'cpu s':>7} {'cpu lines/s':>11} "
-            f"{'x target':>8} {'peak MB':>8} {'peak/file':>9} {'x target':>8}"
+            f"{'x target':>8} {'peak MB':>8} {'peak/file':>9} {'x target':>8} {'cpu s range':>12} {'peak MB range':>14}"
         )
         for command in ("check", "fmt"):
             runs: dict[str, list[tuple[float, float, int]]] = {label: [] for label, _ in codes}
@@ -222,10 +223,12 @@ def commands(megabytes: float, repeat: int, against: str | None = None) -> None:
                 wall = statistics.median(r[0] for r in runs[label])
                 cpu = statistics.median(r[1] for r in runs[label])
                 peak = statistics.median(r[2] for r in runs[label])
+                cpus, peaks = [r[1] for r in runs[label]], [r[2] / 1e6 for r in runs[label]]
                 print(
                     f"{command:>8} {label:>10} {wall:>7.1f} {lines / wall:>8.0f} {cpu:>7.1f} {lines / cpu:>11.0f} "
                     f"{lines / cpu / LINES_PER_SECOND_TARGET:>8.2f} {peak / 1e6:>8.0f} {peak / size:>9.1f} "
-                    f"{peak / size / MEMORY_TARGET:>8.2f}"
+                    f"{peak / size / MEMORY_TARGET:>8.2f} {f'{min(cpus):.1f}-{max(cpus):.1f}':>12} "
+                    f"{f'{min(peaks):.0f}-{max(peaks):.0f}':>14}"
                 )
 
 
