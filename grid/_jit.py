@@ -382,6 +382,92 @@ def _write_whole(path: Path, data: bytes) -> None:
 
 _runtime_from_cache()
 
+# the names each cached library defines, kept beside the kernels under a digest of its bitcode
+SYMBOLS_FOLDER = "signworld-symbols"
+
+
+def _symbols_path(bitcode: bytes) -> Path:
+    from numba.core import config
+
+    digest = hashlib.sha256(bitcode).hexdigest()[:32]
+    return Path(getattr(config, "CACHE_DIR", "") or cache_dir()) / SYMBOLS_FOLDER / f"{digest}.json"
+
+
+def _read_symbols(path: Path) -> list[str] | None:
+    """The names kept in ``path``; None when there is no such file or it is not a list of names."""
+    import json
+
+    try:
+        names = json.loads(path.read_bytes())
+    except (OSError, ValueError):
+        return None
+    if isinstance(names, list) and all(isinstance(name, str) for name in names):
+        return names
+    return None
+
+
+def _bitcode_parsed_when_linked() -> None:
+    """Load a cached kernel without parsing the bitcode kept for linking it into later code.
+
+    numba's cache keeps, beside a kernel's machine code, its LLVM bitcode, which a later
+    compilation links in when it calls the kernel; loading the kernel parses that bitcode (30 ms
+    of the ten libraries a plan loads, a third of their load) only to list the names it defines,
+    which numba's execution engine must know to find the kernel's entry points. The names are
+    kept in a file beside the kernels under a digest of the bitcode (written by the first load
+    that parses it), and the bitcode is parsed when something is linked against it, if ever
+    (never in a command that only loads kernels). The library is otherwise made as numba makes
+    it; a file that cannot be read or written is not an error: the bitcode is parsed then.
+    """
+    try:
+        from numba.core import codegen as numba_codegen
+    except ImportError:  # pragma: no cover - another numba layout
+        return
+    llvm = importlib.import_module("llvmlite.binding")  # numba's import loaded it
+    library_class = getattr(numba_codegen, "CPUCodeLibrary", None)
+    needed = ("_unserialize", "_get_module_for_linking", "enable_object_caching", "_set_compiled_object")
+    if library_class is None or not all(hasattr(library_class, a) for a in needed + ("_finalize_final_module",)):
+        return  # pragma: no cover - another numba layout
+    unserialize: Callable[..., Any] = library_class._unserialize.__func__
+    module_for_linking: Callable[[Any], Any] = library_class._get_module_for_linking
+
+    def _unserialize(cls: Any, codegen: Any, state: Any) -> Any:
+        name, kind, data = state
+        known = getattr(getattr(codegen, "_engine", None), "_defined_symbols", None)  # the engine's names
+        if kind != "object" or not isinstance(known, set):
+            return unserialize(cls, codegen, state)
+        object_code, bitcode = data
+        path = _symbols_path(bitcode)
+        names = _read_symbols(path)
+        if names is None:
+            library = unserialize(cls, codegen, state)  # parses the bitcode: its names, as numba lists them
+            module = library._shared_module
+            values = (module.functions, module.global_variables)
+            defined = sorted({value.name for group in values for value in group if not value.is_declaration})
+            import json
+
+            _write_whole(path, json.dumps(defined).encode())
+            return library
+        library = codegen.create_library(name)
+        library.enable_object_caching()
+        library._set_compiled_object(object_code)
+        library._signworld_bitcode = bitcode  # parsed by _get_module_for_linking, if ever
+        library._finalize_final_module()
+        known.update(names)  # what numba's load adds to them, from the bitcode
+        return library
+
+    def _get_module_for_linking(self: Any) -> Any:
+        bitcode = self.__dict__.pop("_signworld_bitcode", None)
+        if bitcode is not None and self._shared_module is None:
+            self._shared_module = llvm.parse_bitcode(bitcode)
+        return module_for_linking(self)
+
+    # deliberate replacements of numba's methods, for every numba user of this process (see above)
+    library_class._unserialize = classmethod(_unserialize)
+    library_class._get_module_for_linking = _get_module_for_linking
+
+
+_bitcode_parsed_when_linked()
+
 
 F = TypeVar("F", bound=Callable[..., Any])
 

@@ -259,3 +259,45 @@ print(value, state(), list(ffi.lib._lock._cblist) == timing, timed > 0)
 
     assert run() == ["[3.0, 0.0, 0.0] 0 module", "6.0 module True True"]  # compiled and written
     assert run() == ["[3.0, 0.0, 0.0] 1 _RunOnFirstUse", "6.0 module True True"]  # loaded, then compiled
+
+
+def test_a_cached_kernels_bitcode_is_parsed_only_to_link_it(tmp_path: Path) -> None:
+    # the names a cached library defines are kept beside the kernels by the first load (which
+    # parses the bitcode); later loads read them, and the bitcode is parsed when a compilation
+    # links the kernel in; a damaged file is parsed again and replaced
+    (tmp_path / "kern.py").write_text(
+        "import numpy as np\n"
+        "import grid._jit\n"
+        "import numba\n"
+        "@numba.njit(cache=True)\n"
+        "def cube(x):\n"
+        "    return np.full(2, x * x * x)\n"
+    )
+    probe = """
+import kern, numba, numpy as np
+first = kern.cube(3).tolist()
+library = kern.cube.overloads[kern.cube.signatures[0]].library
+parsed = library._shared_module is not None
+@numba.njit
+def later(x):
+    return kern.cube(x)[1] + 1  # links cube's library in
+print(first, parsed, later(2), library._shared_module is not None)
+"""
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{tmp_path}", NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def run() -> str:
+        done = subprocess.run(
+            [sys.executable, "-c", probe], cwd=tmp_path, capture_output=True, text=True, env=env, check=True
+        )
+        return done.stdout.strip()
+
+    assert run() == "[27, 27] True 9 True"  # compiled: numba's own library
+    assert not (tmp_path / "cache" / "signworld-symbols").exists()
+    assert run() == "[27, 27] True 9 True"  # loaded: the bitcode parsed, its names kept
+    # one file per library: the kernel's and numba's runtime's (grid._jit loads it from the cache)
+    (kept,) = [p for p in (tmp_path / "cache" / "signworld-symbols").iterdir() if "cube" in p.read_text()]
+    names = json.loads(kept.read_text())
+    assert run() == "[27, 27] False 9 True"  # loaded without parsing, parsed to link
+    kept.write_text("damaged")
+    assert run() == "[27, 27] True 9 True"
+    assert json.loads(kept.read_text()) == names
