@@ -101,13 +101,14 @@ HELPER_STEPS = ("LIAN", "LIAN smoothing")
 
 
 def spare_core() -> bool:
-    """Whether a second compiling process would have a core of its own: more than one CPU, and a
-    one-minute load average (where the system keeps one) below the CPUs but this process's.
+    """Whether a second compiling process would find room: more than one CPU, and a one-minute
+    load average (where the system keeps one) below the number of CPUs.
 
-    A helper on a busy machine only shares the cores the others leave: it then adds its own
-    start (numba's import and its first compilation, about a second) to the work and makes the
-    first run longer, not shorter (an empty cache under a load of 2.5 on 2 cores: 31.6 s with
-    the helper, 18.2 s without).
+    A helper on a machine the other processes keep busy only shares the cores they leave: it
+    then adds its own start (numba's import and its first compilation, about a second) to the
+    work and makes the first run longer, not shorter. Measured on 2 cores, a first plan on an
+    empty cache: under a load of 1.2, 9.3 s with the helper and 12.6 s without; under 2.5
+    (:func:`prepare` alone), 31.6 s with it and 18.2 s without; under 3.0-3.2, 21.8 s and 21.0 s.
 
     Examples
     --------
@@ -121,7 +122,7 @@ def spare_core() -> bool:
         load = os.getloadavg()[0]
     except (AttributeError, OSError):  # pragma: no cover - a system without a load average
         return True
-    return load < cpus - 1
+    return load < cpus
 
 
 def _run_steps(names: list[str], report: Report | None, done: int, total: int) -> int:

@@ -49,6 +49,8 @@ def test_a_second_compiling_process_only_when_a_core_is_spare(monkeypatch: pytes
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.0, 0.0))
     assert warmup.spare_core()
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.0, 0.0))  # a core partly free: the helper still gains
+    assert warmup.spare_core()
     monkeypatch.setattr(os, "getloadavg", lambda: (2.5, 0.0, 0.0))  # the others keep both cores busy
     assert not warmup.spare_core()
     monkeypatch.setattr(os, "cpu_count", lambda: 1)
