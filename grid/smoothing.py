@@ -76,7 +76,7 @@ def _keeps_limits(
         length = _section(path, t, t + 1)
         if length == 0.0 or (t < k - 2 and length < shortest - 1e-9):
             return False
-        if t == 0 and has_heading and not _heading_ok(fp, 1, hdx, hdy, cos_alpha):
+        if t == 0 and has_heading and not _heading_ok(fp, t + 1, hdx, hdy, cos_alpha):  # not a literal 1
             return False
         if t >= 1 and not _turn_ok(
             fp[t - 1, 0], fp[t - 1, 1], fp[t, 0], fp[t, 1], fp[t + 1, 0], fp[t + 1, 1], cos_alpha
@@ -116,7 +116,7 @@ def smooth_kernel(
     keep = np.empty(k, np.int64)
     keep[0] = 0
     nk = 1
-    i = 0
+    i = keep[0]  # an int64, not a literal 0: one variant of _section
     while i < k - 1:
         nxt = i + 1
         for j in range(k - 1, i + 1, -1):
