@@ -66,8 +66,9 @@ from __future__ import annotations
 import heapq
 import math
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import replace
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -83,7 +84,7 @@ from grid.planners import theta_star
 from grid.protocol import DETOUR_RATIO
 from grid.query import GridPlanner
 from grid.raster import Grid, rasterize
-from grid.result import Detour
+from grid.result import Detour, PathResult
 from grid.sipp import Piece, Reservations, TimedPath, retime, sipp_grid
 from grid.workspace import Workspace
 from kb import World
@@ -416,7 +417,9 @@ def _plan_move(
         tried.append(aside)
         return None
 
-    for path in _geometric_paths(workspace, grid, timeline, step, start, target):
+    # round the robots that stand still for now: made once, when a candidate first needs it
+    standing = cache(lambda: _round_standing(workspace, grid, timeline, step.agent, target))
+    for path in _geometric_paths(workspace, grid, timeline, step, start, target, standing):
         if limit is not None and not _keeps_turns(path, heading, limit):
             continue  # a robot with a turn limit drives only paths that keep it
         points = timed(path)
@@ -425,7 +428,7 @@ def _plan_move(
     if limit is not None:
         # the grid search below knows no turn limit: first the robot's own planner, round the
         # robots that stand still for now, from its heading
-        within = _within_limit(workspace, grid, timeline, step, start, target)
+        within = _within_limit(workspace, standing(), timeline, step, start, target)
         points = timed(within) if within is not None else None
         if points is not None:
             return points
@@ -541,10 +544,17 @@ def _nearest(world: World, timeline: _Timeline, agent: str, point: Pose) -> str 
 
 
 def _geometric_paths(
-    workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose, target: Pose
+    workspace: Workspace,
+    grid: Grid,
+    timeline: _Timeline,
+    step: PlanStep,
+    start: Pose,
+    target: Pose,
+    standing: Callable[[], np.ndarray],
 ) -> Iterator[tuple[Pose, ...]]:
     """Candidate paths of the move from ``start`` to ``target``, best first, each computed only
-    when the previous ones could not be timed safely."""
+    when the previous ones could not be timed safely; the last one by Theta* on ``standing()``
+    (:func:`_round_standing`)."""
     if math.dist(start, step.path[0]) < 1e-9 and math.dist(target, step.path[-1]) < 1e-9:
         yield _distinct(step.path)
     else:
@@ -559,26 +569,35 @@ def _geometric_paths(
             if static.found and static.points and math.dist(static.points[-1], target) < 1e-6:
                 yield _distinct((start, *static.points[1:]))
                 break
-    blocked = _round_standing(workspace, grid, timeline, step.agent, target)
-    start_cell = workspace.cell_of(*start)
-    if blocked[start_cell[1], start_cell[0]]:
-        return
-    found = theta_star(blocked, start_cell, workspace.cell_of(*target))
-    if found.found:
-        yield _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
+    around = _path_on(workspace, standing(), start, target, theta_star)
+    if around is not None:
+        yield around
 
 
 def _within_limit(
-    workspace: Workspace, grid: Grid, timeline: _Timeline, step: PlanStep, start: Pose, target: Pose
+    workspace: Workspace, standing: np.ndarray, timeline: _Timeline, step: PlanStep, start: Pose, target: Pose
 ) -> tuple[Pose, ...] | None:
-    """The move's path by its own planner round the robots that stand still for now, from the
-    heading its previous move left it with (None when there is none)."""
-    blocked = _round_standing(workspace, grid, timeline, step.agent, target)
+    """The move's path by its own planner on ``standing`` (round the robots that stand still for
+    now), from the heading its previous move left it with (None when there is none)."""
+    options = {**_planner_options(step.operator), "start_heading": timeline.heading.get(step.agent)}
+    return _path_on(
+        workspace, standing, start, target, lambda blocked, a, b: GridPlanner(blocked, copy=False).plan(a, b, **options)
+    )
+
+
+def _path_on(
+    workspace: Workspace,
+    blocked: np.ndarray,
+    start: Pose,
+    target: Pose,
+    planner: Callable[[np.ndarray, tuple[int, int], tuple[int, int]], PathResult],
+) -> tuple[Pose, ...] | None:
+    """The planner's path on ``blocked`` from the pose ``start`` through cell centres to
+    ``target``'s cell; None when the start's cell is blocked or there is no path."""
     start_cell = workspace.cell_of(*start)
     if blocked[start_cell[1], start_cell[0]]:
         return None
-    options = {**_planner_options(step.operator), "start_heading": timeline.heading.get(step.agent)}
-    found = GridPlanner(blocked, copy=False).plan(start_cell, workspace.cell_of(*target), **options)
+    found = planner(blocked, start_cell, workspace.cell_of(*target))
     if not found.found:
         return None
     return _distinct((start, *(workspace.center_of(c) for c in found.path[1:])))
